@@ -1,0 +1,40 @@
+"""``heedful``: one console script, one subcommand per service or tool."""
+
+from __future__ import annotations
+
+import importlib
+import sys
+from typing import Sequence
+
+#: Subcommand -> (module with ``main(argv) -> int``, one line of help).
+COMMANDS: dict[str, tuple[str, str]] = {
+    "tap": ("heedful.services.tap.__main__", "print every message on the bus as JSON lines"),
+    "router": ("heedful.services.router.__main__", "run a Zenoh router (the GPU host, or a demo)"),
+}
+
+
+def usage() -> str:
+    """The list of subcommands."""
+    width = max(map(len, COMMANDS))
+    lines = ["usage: heedful <command> [options]", "", "commands:"]
+    lines += [f"  {name:<{width}}  {help_}" for name, (_, help_) in COMMANDS.items()]
+    lines += ["", "heedful <command> --help shows a command's options."]
+    return "\n".join(lines)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Dispatch to a subcommand (imported only when used, so ``tap`` loads no models)."""
+    args = list(sys.argv[1:] if argv is None else argv)
+    if not args or args[0] in ("-h", "--help", "help"):
+        print(usage())
+        return 0 if args else 2
+    name, rest = args[0], args[1:]
+    if name not in COMMANDS:
+        print(f"heedful: unknown command {name!r}\n\n{usage()}", file=sys.stderr)
+        return 2
+    module = importlib.import_module(COMMANDS[name][0])
+    return int(module.main(rest) or 0)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,1 @@
+"""``heedful router``: a Zenoh router, so no separate zenohd is needed."""

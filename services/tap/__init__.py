@@ -1,0 +1,1 @@
+"""``heedful tap``: every message on the bus, decoded, one JSON line each."""

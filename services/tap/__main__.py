@@ -1,0 +1,93 @@
+"""``heedful tap [KEYEXPR]``: print every decoded message on the bus as one JSON line.
+
+From a laptop: ``heedful tap --mode client --connect tcp/<pi>:7447 'heedful/**'``.
+Each line is ``{"key": ..., "at": ..., "msg": {...}}``; a payload that does not
+decode as its key's type prints as ``{"key": ..., "error": ...}`` instead, and
+``--alive`` adds liveliness changes as ``{"key": ..., "alive": true|false}``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import signal
+import sys
+import threading
+import time
+from typing import Sequence, TextIO
+
+import msgspec
+import zenoh
+
+from heedful.shared import topics
+from heedful.shared.bus import Inbox
+from heedful.shared.errors import HeedfulError
+from heedful.shared.service import common_arguments, open_session, setup_logging
+
+log = logging.getLogger(__name__)
+
+
+class Tap:
+    """Turns samples into JSON lines on a stream."""
+
+    def __init__(self, out: TextIO) -> None:
+        self._out = out
+        self._encoder = msgspec.json.Encoder()
+        self.lines = Inbox[bytes]()
+
+    def on_sample(self, sample: zenoh.Sample) -> None:
+        """Decode one data sample (runs on a Zenoh thread: no I/O here)."""
+        key = str(sample.key_expr)
+        decoder = topics.decoder_for_key(key)
+        record: dict[str, object] = {"key": key, "at": round(time.time(), 6)}
+        if decoder is None:
+            record["error"] = "not a heedful key"
+        else:
+            try:
+                record["msg"] = decoder.decode(sample.payload.to_bytes())
+            except (msgspec.ValidationError, msgspec.DecodeError) as exc:
+                record["error"] = str(exc)
+        self.lines.put(self._encoder.encode(record))
+
+    def on_alive(self, sample: zenoh.Sample) -> None:
+        """One liveliness change."""
+        alive = sample.kind == zenoh.SampleKind.PUT
+        self.lines.put(self._encoder.encode({"key": str(sample.key_expr), "at": round(time.time(), 6), "alive": alive}))
+
+    def drain(self, stop: threading.Event) -> None:
+        """Write lines until ``stop`` is set."""
+        while not stop.is_set():
+            line = self.lines.get(timeout=0.1)
+            if line is not None:
+                self._out.write(line.decode() + "\n")
+                self._out.flush()
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``heedful tap``."""
+    parser = argparse.ArgumentParser(prog="heedful tap", description=__doc__.splitlines()[0])
+    parser.add_argument("keyexpr", nargs="?", default=f"{topics.ROOT}/**")
+    parser.add_argument("--alive", action="store_true", help="also print liveliness changes")
+    common_arguments(parser)
+    args = parser.parse_args(argv)
+    setup_logging(args.log_level)
+    stop = threading.Event()
+    signal.signal(signal.SIGTERM, lambda *_: stop.set())
+    signal.signal(signal.SIGINT, lambda *_: stop.set())
+    try:
+        session = open_session(args)
+    except HeedfulError as exc:
+        log.error("%s", exc)
+        return 2
+    tap = Tap(sys.stdout)
+    with session:
+        subscriber = session.declare_subscriber(args.keyexpr, tap.on_sample)
+        alive = session.liveliness().declare_subscriber(args.keyexpr, tap.on_alive, history=True) if args.alive else None
+        try:
+            tap.drain(stop)
+        except BrokenPipeError:
+            pass
+        subscriber.undeclare()
+        if alive is not None:
+            alive.undeclare()
+    return 0

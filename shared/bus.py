@@ -1,0 +1,310 @@
+"""Typed publish and subscribe over a Zenoh session.
+
+A service gets a :class:`Bus` from the runner in :mod:`heedful.shared.service`.
+Subscriptions decode with their topic's type inside the Zenoh callback (pure
+CPU, no Zenoh calls, no blocking) and hand the message to a queue that the
+service's own thread drains: an :class:`Inbox` where nothing may be lost, a
+:class:`Latest` where only the newest matters.
+
+A payload that is garbage, another message type, or out of range is logged with
+its key and the failing field, counted, reported as a ``ServiceError`` on the
+service's error key, and dropped. The subscriber keeps running.
+"""
+
+from __future__ import annotations
+
+import collections
+import logging
+import os
+import queue
+import threading
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable, Generic, Sequence, TypeVar
+
+import msgspec
+import zenoh
+
+from . import __version__
+from . import messages as m
+from . import topics
+from .config import to_builtins
+from .errors import ConfigError
+from .topics import Topic
+
+log = logging.getLogger(__name__)
+
+M = TypeVar("M", bound=m.Message)
+T = TypeVar("T")
+
+#: Error reports published per second at most; beyond that they are only counted.
+ERROR_REPORTS_PER_SEC = 10
+
+
+@dataclass(frozen=True, slots=True)
+class Received(Generic[M]):
+    """A decoded message with where and when it arrived."""
+
+    key: str
+    robot_id: str
+    msg: M
+    at: float
+
+
+class Inbox(Generic[T]):
+    """A FIFO for messages that must not be lost (answers, triggers, responses).
+
+    Bounded only as a guard against a runaway sender: an overflow is logged and counted.
+    """
+
+    def __init__(self, maxsize: int = 10_000) -> None:
+        self._queue: queue.Queue[T] = queue.Queue(maxsize)
+        self.dropped = 0
+
+    def put(self, item: T) -> None:
+        """Add an item without blocking (safe inside a Zenoh callback)."""
+        try:
+            self._queue.put_nowait(item)
+        except queue.Full:
+            self.dropped += 1
+            log.warning("inbox full, dropped %d so far", self.dropped)
+
+    def get(self, timeout: float | None = None) -> T | None:
+        """The next item, or ``None`` after ``timeout`` seconds."""
+        try:
+            return self._queue.get(timeout=timeout)
+        except queue.Empty:
+            return None
+
+
+class Latest(Generic[T]):
+    """A ring of the newest items; older ones are dropped (frames, energy levels)."""
+
+    def __init__(self, size: int = 1) -> None:
+        self._items: collections.deque[T] = collections.deque(maxlen=size)
+        self._ready = threading.Condition()
+        self.dropped = 0
+
+    def put(self, item: T) -> None:
+        """Add an item, dropping the oldest when full."""
+        with self._ready:
+            if len(self._items) == self._items.maxlen:
+                self.dropped += 1
+            self._items.append(item)
+            self._ready.notify()
+
+    def get(self, timeout: float | None = None) -> T | None:
+        """The oldest item kept, or ``None`` after ``timeout`` seconds."""
+        with self._ready:
+            if not self._items and not self._ready.wait_for(lambda: bool(self._items), timeout):
+                return None
+            return self._items.popleft()
+
+
+class Publisher(Generic[M]):
+    """Publishes one topic's messages on one key."""
+
+    def __init__(self, bus: "Bus", topic: Topic[M], key: str) -> None:
+        self.topic = topic
+        self.key = key
+        self._bus = bus
+        self._encoder = msgspec.msgpack.Encoder()
+        self._publisher = bus.session.declare_publisher(key)
+
+    def put(self, msg: M) -> None:
+        """Encode and publish ``msg``; a message of the wrong type is a programming error."""
+        if type(msg) is not self.topic.type:
+            raise TypeError(f"{self.key} carries {self.topic.type.__name__}, not {type(msg).__name__}")
+        self._publisher.put(self._encoder.encode(msg))
+        self._bus.count(f"published.{self.topic.name}")
+
+    def undeclare(self) -> None:
+        """Stop publishing on the key."""
+        self._publisher.undeclare()
+
+
+class Bus:
+    """A service's handle on the bus: typed publishers and subscriptions, its
+    liveliness token, its info queryable and its error reports."""
+
+    def __init__(self, session: zenoh.Session, service: str, robot_id: str, *, config: msgspec.Struct | None = None) -> None:
+        self.session = session
+        self.service = service
+        self.robot_id = topics.check_robot_id(robot_id)
+        self.config = config
+        self.started_at = time.time()
+        self._counters: collections.Counter[str] = collections.Counter()
+        self._lock = threading.Lock()
+        self._declared: list[Any] = []
+        self._errors: queue.Queue[m.ServiceError | None] = queue.Queue(1000)
+        self._closed = threading.Event()
+        self._error_publisher = Publisher(self, topics.error_topic(service), topics.error_topic(service).key(robot_id))
+        self._token = session.liveliness().declare_token(topics.alive_key(robot_id, service))
+        self._info = session.declare_queryable(topics.info_key(robot_id, service))
+        self._threads = [
+            threading.Thread(target=self._report_errors, name=f"{service}-errors", daemon=True),
+            threading.Thread(target=self._answer_info, name=f"{service}-info", daemon=True),
+        ]
+        for thread in self._threads:
+            thread.start()
+
+    # counters ---------------------------------------------------------------
+
+    def count(self, name: str, n: int = 1) -> None:
+        """Add to a named counter (shown by the info queryable)."""
+        with self._lock:
+            self._counters[name] += n
+
+    @property
+    def counters(self) -> dict[str, int]:
+        """A copy of the counters."""
+        with self._lock:
+            return dict(self._counters)
+
+    # publish and subscribe --------------------------------------------------
+
+    def publisher(self, topic: Topic[M], robot_id: str | None = None) -> Publisher[M]:
+        """A publisher for ``topic`` under this robot's id (or another's, for the gateway)."""
+        pub = Publisher(self, topic, topic.key(robot_id or self.robot_id))
+        self._declared.append(pub)
+        return pub
+
+    def subscribe(
+        self,
+        topic: Topic[M],
+        deliver: Callable[[Received[M]], None],
+        *,
+        every_robot: bool = False,
+        robot_id: str | None = None,
+    ) -> None:
+        """Decode ``topic`` and hand each message to ``deliver`` (an ``Inbox.put``, say).
+
+        ``deliver`` runs on a Zenoh thread: it must not block or call Zenoh.
+        """
+        key = topic.every_robot() if every_robot else topic.key(robot_id or self.robot_id)
+        decoder = topic.decoder
+
+        def on_sample(sample: zenoh.Sample) -> None:
+            sample_key = str(sample.key_expr)
+            try:
+                msg = decoder.decode(sample.payload.to_bytes())
+            except (msgspec.ValidationError, msgspec.DecodeError) as exc:
+                self.reject(sample_key, str(exc))
+                return
+            parts = topics.parse_key(sample_key)
+            self.count(f"received.{topic.name}")
+            deliver(Received(sample_key, parts.robot_id if parts else "", msg, time.time()))
+
+        self._declared.append(self.session.declare_subscriber(key, on_sample))
+
+    def reject(self, key: str, problem: str) -> None:
+        """Log, count and report a payload that could not be decoded."""
+        self.count("rejected")
+        log.warning("dropped a bad message on %s: %s", key, problem)
+        self.report_error("bad_message", problem, key=key)
+
+    def report_error(self, kind: str, detail: str, *, key: str = "") -> None:
+        """Publish a ``ServiceError`` (from a worker thread, never the caller's)."""
+        try:
+            self._errors.put_nowait(m.ServiceError(service=self.service, kind=kind, key=key, detail=detail[:500], t=time.time()))
+        except queue.Full:
+            self.count("errors_unreported")
+
+    # housekeeping threads ---------------------------------------------------
+
+    def _report_errors(self) -> None:
+        sent_in_second, second = 0, int(time.monotonic())
+        while True:
+            report = self._errors.get()
+            if report is None:
+                return
+            now = int(time.monotonic())
+            if now != second:
+                sent_in_second, second = 0, now
+            if sent_in_second >= ERROR_REPORTS_PER_SEC:
+                self.count("errors_unreported")
+                continue
+            sent_in_second += 1
+            try:
+                self._error_publisher.put(report)
+            except zenoh.ZError:
+                return
+
+    def info(self) -> m.ServiceInfo:
+        """What the info queryable answers."""
+        return m.ServiceInfo(
+            service=self.service,
+            robot_id=self.robot_id,
+            version=__version__,
+            pid=os.getpid(),
+            started_at=self.started_at,
+            config=to_builtins(self.config) if self.config is not None else {},
+            counters=self.counters,
+            t=time.time(),
+        )
+
+    def _answer_info(self) -> None:
+        encoder = msgspec.msgpack.Encoder()
+        # Reply on the queryable's own key: the query's may hold wildcards.
+        key = topics.info_key(self.robot_id, self.service)
+        for query in self._info:
+            try:
+                query.reply(key, encoder.encode(self.info()))
+            except zenoh.ZError as exc:
+                log.debug("info reply failed: %s", exc)
+            finally:
+                query.drop()
+
+    def close(self) -> None:
+        """Undeclare everything this bus declared; the session stays open."""
+        if self._closed.is_set():
+            return
+        self._closed.set()
+        self._errors.put(None)
+        self._threads[0].join(timeout=1)
+        for item in reversed(self._declared):
+            try:
+                item.undeclare()
+            except zenoh.ZError:
+                pass
+        self._declared.clear()
+        self._error_publisher.undeclare()
+        self._info.undeclare()
+        self._token.undeclare()
+
+
+def zenoh_config(
+    path: Path | None = None,
+    *,
+    mode: str | None = None,
+    connect: Sequence[str] = (),
+    listen: Sequence[str] = (),
+) -> zenoh.Config:
+    """A Zenoh config from a json5 file and command-line overrides.
+
+    The file is ``path``, else ``$HEEDFUL_ZENOH_CONFIG``, else ``./zenoh.json5``;
+    with none of them, a peer that connects to a router on this machine and
+    does no multicast scouting.
+    """
+    if path is None:
+        env = os.environ.get("HEEDFUL_ZENOH_CONFIG")
+        path = Path(env) if env else (Path("zenoh.json5") if Path("zenoh.json5").is_file() else None)
+    try:
+        if path is not None:
+            conf = zenoh.Config.from_file(str(path))
+        else:
+            conf = zenoh.Config()
+            conf.insert_json5("mode", '"peer"')
+            conf.insert_json5("connect/endpoints", '["tcp/127.0.0.1:7447"]')
+            conf.insert_json5("listen/endpoints", '["tcp/127.0.0.1:0"]')
+            conf.insert_json5("scouting/multicast/enabled", "false")
+        if mode:
+            conf.insert_json5("mode", msgspec.json.encode(mode).decode())
+        if connect:
+            conf.insert_json5("connect/endpoints", msgspec.json.encode(list(connect)).decode())
+        if listen:
+            conf.insert_json5("listen/endpoints", msgspec.json.encode(list(listen)).decode())
+    except (zenoh.ZError, OSError) as exc:
+        raise ConfigError("zenoh", f"{path or 'built-in defaults'}: {exc}") from exc
+    return conf

@@ -1,0 +1,39 @@
+"""Every message that crosses the bus, one module per area.
+
+Which key carries which message, who publishes it and who consumes it is in
+:mod:`heedful.shared.topics`.
+"""
+
+from ._base import Message
+from .engagement import PRIORITY, TRIGGER_TYPES, Trigger, TriggerType
+from .llm import Attempt, ChatMessage, LLMResponse, Mode, ResponseRequest
+from .quiz import (
+    AnswerHeard,
+    AnswerResult,
+    LevelChange,
+    PastAnswer,
+    QuestionAsked,
+    QuizContext,
+    TypedAnswer,
+)
+from .robot import (
+    EmergencyStop,
+    GestureCancel,
+    GestureFeedback,
+    GestureGoal,
+    GestureResult,
+    RobotStatus,
+)
+from .sensing import SENSOR_FIELDS, Observation
+from .session import ServiceError, ServiceInfo, SessionEnded, SessionStarted
+from .speech import SayRequest, SpeechEnergy, SpeechState, StopSpeech, Transcript
+
+__all__ = [
+    "PRIORITY", "SENSOR_FIELDS", "TRIGGER_TYPES",
+    "AnswerHeard", "AnswerResult", "Attempt", "ChatMessage", "EmergencyStop",
+    "GestureCancel", "GestureFeedback", "GestureGoal", "GestureResult",
+    "LLMResponse", "LevelChange", "Message", "Mode", "Observation", "PastAnswer",
+    "QuestionAsked", "QuizContext", "ResponseRequest", "RobotStatus", "SayRequest",
+    "ServiceError", "ServiceInfo", "SessionEnded", "SessionStarted", "SpeechEnergy",
+    "SpeechState", "StopSpeech", "Transcript", "Trigger", "TriggerType", "TypedAnswer",
+]

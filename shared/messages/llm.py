@@ -1,0 +1,67 @@
+"""LLM response requests and responses (Sections III-D and IV)."""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+import msgspec
+from msgspec import Meta
+
+from ._base import Ident, Message, Seconds, Stamp, Text
+from .engagement import Trigger, TriggerType
+
+Mode = Literal["grounded", "ungrounded"]
+
+
+class ChatMessage(msgspec.Struct, frozen=True, kw_only=True):
+    """One message of a chat-completions prompt."""
+
+    role: Literal["system", "user", "assistant"]
+    content: str
+
+
+class ResponseRequest(Message, frozen=True, kw_only=True, tag="llm.request"):
+    """Ask the gateway for a response to a trigger in a given prompt mode."""
+
+    id: Ident
+    robot_id: Ident
+    trigger: Trigger
+    mode: Mode = "grounded"
+    t: Stamp
+
+
+class Attempt(msgspec.Struct, frozen=True, kw_only=True):
+    """One call to the model and what the validator said of its output."""
+
+    number: Annotated[int, Meta(ge=1)]
+    temperature: float
+    raw: str
+    #: "ok", or the reason the output was refused ("too_short", "field_name", "timeout", ...).
+    verdict: str
+    detail: str = ""
+    first_token_sec: Seconds | None = None
+    elapsed_sec: Seconds
+
+
+class LLMResponse(Message, frozen=True, kw_only=True, tag="llm.response"):
+    """What the robot should say for a trigger, with the record of how it was made.
+
+    ``text`` is always speakable: a validated model output or a fallback phrase.
+    """
+
+    id: Ident
+    trigger_id: Ident
+    robot_id: Ident
+    trigger_type: TriggerType
+    mode: Mode
+    text: Text
+    fallback_used: bool
+    fallback_reason: str = ""
+    attempts: list[Attempt] = []
+    prompt: list[ChatMessage] = []
+    backend_id: str
+    model: str
+    received_at: Stamp
+    total_sec: Seconds
+    backend_sec: Seconds
+    t: Stamp

@@ -1,0 +1,96 @@
+"""The adaptive quiz (Section III-B): questions, answers, results and the context
+that grounds every LLM prompt."""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+import msgspec
+from msgspec import Meta
+
+from ._base import Ident, Message, Seconds, Stamp, Text
+
+Level = Annotated[int, Meta(ge=1, le=3)]
+AnswerKind = Literal["number", "dont_know", "repeat", "unclear"]
+QuizState = Literal["idle", "asking", "waiting", "feedback", "finished"]
+
+
+class PastAnswer(msgspec.Struct, frozen=True, kw_only=True):
+    """One of the child's recent answers, as the prompt shows it."""
+
+    question: Text
+    given: Text
+    correct: bool
+
+
+class QuizContext(Message, frozen=True, kw_only=True, tag="quiz.context"):
+    """Where the quiz stands now; the gateway puts it in every prompt."""
+
+    session_id: Ident
+    state: QuizState
+    question_id: str = ""
+    question: Text = ""
+    topic: str = ""
+    level: Level = 1
+    audience: str = "children aged 7 to 14"
+    asked_at: Stamp | None = None
+    #: When the question finished being spoken: the ``no_answer`` clock starts here.
+    spoken_at: Stamp | None = None
+    recent_answers: list[PastAnswer] = []
+    correct: Annotated[int, Meta(ge=0)] = 0
+    answered: Annotated[int, Meta(ge=0)] = 0
+    t: Stamp
+
+
+class QuestionAsked(Message, frozen=True, kw_only=True, tag="quiz.question"):
+    """A question put to the child (speech says it under the same id)."""
+
+    session_id: Ident
+    question_id: Ident
+    number: Annotated[int, Meta(ge=1)]
+    text: Text
+    topic: str
+    level: Level
+    t: Stamp
+
+
+class TypedAnswer(Message, frozen=True, kw_only=True, tag="quiz.typed_answer"):
+    """An answer typed on a keyboard (demo, laptop) instead of spoken."""
+
+    text: Text
+    t: Stamp
+
+
+class AnswerHeard(Message, frozen=True, kw_only=True, tag="quiz.answer"):
+    """What the quiz understood the child to say."""
+
+    session_id: Ident
+    question_id: Ident
+    text: Text
+    source: Literal["speech", "typed"]
+    kind: AnswerKind
+    value: float | None = None
+    t: Stamp
+
+
+class AnswerResult(Message, frozen=True, kw_only=True, tag="quiz.result"):
+    """Whether an answer was right, and the sentence the robot says about it."""
+
+    session_id: Ident
+    question_id: Ident
+    correct: bool
+    given: Text
+    expected: Text
+    feedback: Text
+    response_sec: Seconds
+    t: Stamp
+
+
+class LevelChange(Message, frozen=True, kw_only=True, tag="quiz.level"):
+    """The difficulty moved after three answers in a row went the same way."""
+
+    session_id: Ident
+    old: Level
+    new: Level
+    reason: Literal["three_correct", "three_incorrect"]
+    t: Stamp

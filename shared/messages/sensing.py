@@ -1,0 +1,54 @@
+"""What the sensing service sees, as the paper's observation dictionary (Section III-A).
+
+No frame or sound is ever part of a message: only these derived numbers.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from msgspec import Meta
+
+from ._base import Message, Seconds, Stamp, Unit
+
+HandSide = Literal["none", "left", "right", "both"]
+Degrees = Annotated[float, Meta(ge=-180.0, le=180.0)]
+
+
+class Observation(Message, frozen=True, kw_only=True, tag="sensing.observation"):
+    """Sensor readings averaged over a sliding window (default 5 s).
+
+    Head yaw is positive when the child turns to their left (the camera's
+    right); pitch is positive when they look up. ``gaze_on_robot`` is the
+    paper's proxy from head yaw, not eye tracking.
+    """
+
+    face_detected: bool
+    gaze_on_robot: Unit
+    head_yaw_deg: Degrees
+    head_pitch_deg: Degrees
+    head_moving: bool
+    body_detected: bool
+    hand_raised: bool
+    hand_raise_side: HandSide = "none"
+    no_movement_sec: Seconds
+    speech_energy: Unit = 0.0
+    window_start: Stamp
+    window_end: Stamp
+    frames: Annotated[int, Meta(ge=0)]
+
+
+#: The observation's sensor fields, in the paper's order. The gateway's
+#: validator refuses any response that names one of them.
+SENSOR_FIELDS: tuple[str, ...] = (
+    "face_detected",
+    "gaze_on_robot",
+    "head_yaw_deg",
+    "head_pitch_deg",
+    "head_moving",
+    "body_detected",
+    "hand_raised",
+    "hand_raise_side",
+    "no_movement_sec",
+    "speech_energy",
+)

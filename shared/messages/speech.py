@@ -1,0 +1,71 @@
+"""Speech output and input (Sections III-A and III-E).
+
+Only text and derived numbers travel: never audio.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from ._base import Ident, Message, Seconds, Stamp, Text, Unit
+
+#: Which queued utterance goes first: engagement responses, then questions, then feedback.
+SayPriority = Literal["engagement", "question", "feedback"]
+SPEAK_ORDER: dict[str, int] = {"engagement": 0, "question": 1, "feedback": 2}
+
+
+class SayRequest(Message, frozen=True, kw_only=True, tag="speech.say"):
+    """Something for the robot to say."""
+
+    id: Ident
+    text: Text
+    priority: SayPriority
+    interruptible: bool = True
+    #: What it answers: a trigger id, a question id.
+    about: str = ""
+    t: Stamp
+
+
+class StopSpeech(Message, frozen=True, kw_only=True, tag="speech.stop"):
+    """Stop talking now (a hand went up). An empty ``say_id`` stops whatever plays."""
+
+    reason: str
+    say_id: str = ""
+    t: Stamp
+
+
+class SpeechState(Message, frozen=True, kw_only=True, tag="speech.state"):
+    """The life of one utterance."""
+
+    say_id: Ident
+    state: Literal["started", "finished", "interrupted", "failed"]
+    priority: SayPriority
+    about: str = ""
+    requested_at: Stamp
+    started_at: Stamp | None = None
+    ended_at: Stamp | None = None
+    #: From the say request to the first audio sample.
+    first_audio_sec: Seconds | None = None
+    detail: str = ""
+    t: Stamp
+
+
+class Transcript(Message, frozen=True, kw_only=True, tag="speech.transcript"):
+    """What speech-in heard."""
+
+    text: Text
+    confidence: Unit
+    start: Stamp
+    end: Stamp
+    engine: str
+    #: From the end of speech to this transcript.
+    latency_sec: Seconds = 0.0
+    t: Stamp
+
+
+class SpeechEnergy(Message, frozen=True, kw_only=True, tag="speech.energy"):
+    """How loud the room is, for the observation's ``speech_energy``."""
+
+    energy: Unit
+    voiced: bool
+    t: Stamp

@@ -1,0 +1,123 @@
+"""The command-line runner every service's ``__main__`` calls.
+
+It parses the common options, reads and validates the host config, opens the
+Zenoh session, builds the service's :class:`~heedful.shared.bus.Bus`, and calls
+``run(config, bus, stop)``. SIGTERM and SIGINT set ``stop``; ``run`` returns,
+the bus undeclares everything, the session closes and the service logs
+"stopped" and exits 0.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import os
+import signal
+import threading
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Generic, Sequence, TypeVar
+
+import msgspec
+import zenoh
+
+from . import config as cfg
+from .bus import Bus, zenoh_config
+from .errors import ConfigError, HeedfulError, ModelError
+
+log = logging.getLogger(__name__)
+
+C = TypeVar("C", bound=msgspec.Struct)
+
+#: Every section a host config file may have: one per service.
+SECTIONS = {"sensing", "engagement", "quiz", "gateway", "speech_out", "speech_in", "marty", "logger", "monitor", "demo", "eval"}
+DEFAULT_ROBOT_ID = "marty-1"
+
+Run = Callable[[Any, Bus, threading.Event], None]
+
+
+@dataclass
+class Service(Generic[C]):
+    """What a service tells the runner about itself."""
+
+    name: str
+    summary: str
+    config_type: type[C]
+    run: Callable[[C, Bus, threading.Event], None]
+    #: Adds the service's own options; ``apply`` folds them into the config.
+    add_arguments: Callable[[argparse.ArgumentParser], None] = lambda parser: None
+    apply: Callable[[C, argparse.Namespace], C] = lambda config, args: config
+    section: str = ""
+    extra: dict[str, Any] = field(default_factory=dict)
+
+
+def common_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options every process that joins the bus takes."""
+    parser.add_argument("--config", type=Path, help="host config file (TOML; default $HEEDFUL_CONFIG)")
+    parser.add_argument("--zenoh-config", type=Path, help="zenoh json5 file (default $HEEDFUL_ZENOH_CONFIG or ./zenoh.json5)")
+    parser.add_argument("--robot-id", help=f"this robot's id (default from config, else {DEFAULT_ROBOT_ID})")
+    parser.add_argument("--mode", choices=["peer", "client", "router"], help="zenoh session mode")
+    parser.add_argument("--connect", action="append", default=[], metavar="ENDPOINT", help="e.g. tcp/192.0.2.10:7447 (repeatable)")
+    parser.add_argument("--listen", action="append", default=[], metavar="ENDPOINT", help="e.g. tcp/0.0.0.0:7447 (repeatable)")
+    parser.add_argument("--log-level", default=os.environ.get("HEEDFUL_LOG_LEVEL", "INFO"), help="DEBUG, INFO, WARNING")
+
+
+def setup_logging(level: str) -> None:
+    """One line per record on stderr, which journald keeps on the Pi."""
+    logging.basicConfig(level=level.upper(), format="%(asctime)s %(levelname)s %(name)s: %(message)s")
+
+
+def open_session(args: argparse.Namespace) -> zenoh.Session:
+    """Open the Zenoh session the options describe."""
+    return zenoh.open(zenoh_config(args.zenoh_config, mode=args.mode, connect=args.connect, listen=args.listen))
+
+
+def robot_id_from(args: argparse.Namespace, host: dict[str, Any]) -> str:
+    """The robot id: the flag, else the host file, else ``$HEEDFUL_ROBOT_ID``, else the default."""
+    robot_id = args.robot_id or host.get("robot_id") or os.environ.get("HEEDFUL_ROBOT_ID") or DEFAULT_ROBOT_ID
+    if not isinstance(robot_id, str):
+        raise ConfigError("robot_id", "must be a string")
+    return robot_id
+
+
+def main(service: Service[C], argv: Sequence[str] | None = None) -> int:
+    """Run ``service`` as a process; returns the exit code."""
+    parser = argparse.ArgumentParser(prog=f"heedful {service.name}", description=service.summary)
+    common_arguments(parser)
+    service.add_arguments(parser)
+    args = parser.parse_args(argv)
+    setup_logging(args.log_level)
+    try:
+        host = cfg.read_host_file(args.config, SECTIONS)
+        config = service.apply(cfg.load_section(host, service.section or service.name, service.config_type), args)
+        robot_id = robot_id_from(args, host)
+        session = open_session(args)
+    except HeedfulError as exc:
+        log.error("%s", exc)
+        return 2
+
+    stop = threading.Event()
+
+    def on_signal(signum: int, _frame: object) -> None:
+        log.info("%s received, stopping", signal.Signals(signum).name)
+        stop.set()
+
+    signal.signal(signal.SIGTERM, on_signal)
+    signal.signal(signal.SIGINT, on_signal)
+    code = 0
+    with session:
+        try:
+            bus = Bus(session, service.name, robot_id, config=config)
+        except ConfigError as exc:
+            log.error("%s", exc)
+            return 2
+        log.info("%s started for robot %s", service.name, robot_id)
+        try:
+            service.run(config, bus, stop)
+        except (ModelError, ConfigError) as exc:
+            log.error("%s", exc)
+            code = 2
+        finally:
+            bus.close()
+    log.info("%s stopped", service.name)
+    return code

@@ -1,0 +1,180 @@
+"""Every key on the bus, built in one place: ``heedful/<robot_id>/<service>/<topic>``.
+
+The service segment is the one service that publishes on the key; the table
+below also says who consumes it. Only monitors, the logger and the gateway
+(which serves every robot) subscribe with a wildcard robot id.
+
+==========================  ================  =====================================
+key (after heedful/<id>/)   message           consumed by
+==========================  ================  =====================================
+sensing/observation         Observation       engagement, logger, monitor
+speech_in/energy            SpeechEnergy      sensing
+speech_in/transcript        Transcript        quiz, logger
+speech_out/state            SpeechState       engagement, quiz, marty, speech_in, logger
+engagement/trigger          Trigger           gateway, marty, logger, monitor
+engagement/say              SayRequest        speech_out, marty, logger
+engagement/stop             StopSpeech        speech_out, logger
+gateway/request             ResponseRequest   gateway (eval and tools ask directly)
+gateway/response            LLMResponse       engagement, logger, monitor
+quiz/context                QuizContext       engagement, gateway (inside triggers), logger, monitor
+quiz/question               QuestionAsked     logger, monitor
+quiz/say                    SayRequest        speech_out, marty, logger
+quiz/answer                 AnswerHeard       logger, monitor
+quiz/result                 AnswerResult      marty, logger, monitor
+quiz/level                  LevelChange       marty, logger, monitor
+quiz/typed_answer           TypedAnswer       quiz (published by a keyboard, the demo)
+marty/goal                  GestureGoal       marty (published by tools; marty also acts on its own)
+marty/cancel                GestureCancel     marty
+marty/estop                 EmergencyStop     marty
+marty/feedback              GestureFeedback   logger
+marty/result                GestureResult     logger
+marty/status                RobotStatus       logger, monitor
+session/started             SessionStarted    logger, monitor (published by quiz)
+session/ended               SessionEnded      logger, monitor (published by quiz)
+<service>/error             ServiceError      logger, monitor
+<service>/info              ServiceInfo       queryable: ``z_get`` on it answers
+<service>/alive             (liveliness)      monitor
+==========================  ================  =====================================
+
+Speech-out says what reaches it on ``*/say`` from its own robot: the engagement
+service (LLM responses and fallbacks) and the quiz (questions and feedback).
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from typing import Generic, TypeVar
+
+import msgspec
+
+from . import messages as m
+from .errors import ConfigError
+
+ROOT = "heedful"
+M = TypeVar("M", bound=m.Message)
+
+_ROBOT_ID = re.compile(r"^[a-z0-9][a-z0-9_-]{0,62}$")
+
+
+def check_robot_id(robot_id: str) -> str:
+    """Return ``robot_id`` if it is a valid key chunk, else raise ``ConfigError``.
+
+    Lower-case letters, digits, ``-`` and ``_``: no ``/``, ``*``, ``$`` or ``?``,
+    which would make the id a wildcard or a second key level.
+    """
+    if not _ROBOT_ID.match(robot_id):
+        raise ConfigError(
+            "robot_id",
+            f"{robot_id!r} is not a robot id (lower-case letters, digits, '-' and '_', up to 63)",
+        )
+    return robot_id
+
+
+@dataclass(frozen=True)
+class Topic(Generic[M]):
+    """One kind of message on one key, with the codec built once for it."""
+
+    service: str
+    name: str
+    type: type[M]
+    consumers: tuple[str, ...] = ()
+    decoder: msgspec.msgpack.Decoder = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "decoder", msgspec.msgpack.Decoder(self.type))
+
+    def key(self, robot_id: str) -> str:
+        """The key for one robot."""
+        return f"{ROOT}/{robot_id}/{self.service}/{self.name}"
+
+    def every_robot(self) -> str:
+        """The key expression matching this topic for every robot."""
+        return f"{ROOT}/*/{self.service}/{self.name}"
+
+
+OBSERVATION = Topic("sensing", "observation", m.Observation, ("engagement", "logger", "monitor"))
+SPEECH_ENERGY = Topic("speech_in", "energy", m.SpeechEnergy, ("sensing",))
+TRANSCRIPT = Topic("speech_in", "transcript", m.Transcript, ("quiz", "logger"))
+SPEECH_STATE = Topic("speech_out", "state", m.SpeechState, ("engagement", "quiz", "marty", "speech_in", "logger"))
+TRIGGER = Topic("engagement", "trigger", m.Trigger, ("gateway", "marty", "logger", "monitor"))
+ENGAGEMENT_SAY = Topic("engagement", "say", m.SayRequest, ("speech_out", "marty", "logger"))
+STOP_SPEECH = Topic("engagement", "stop", m.StopSpeech, ("speech_out", "logger"))
+RESPONSE_REQUEST = Topic("gateway", "request", m.ResponseRequest, ("gateway",))
+RESPONSE = Topic("gateway", "response", m.LLMResponse, ("engagement", "logger", "monitor"))
+QUIZ_CONTEXT = Topic("quiz", "context", m.QuizContext, ("engagement", "logger", "monitor"))
+QUESTION = Topic("quiz", "question", m.QuestionAsked, ("logger", "monitor"))
+QUIZ_SAY = Topic("quiz", "say", m.SayRequest, ("speech_out", "marty", "logger"))
+ANSWER = Topic("quiz", "answer", m.AnswerHeard, ("logger", "monitor"))
+RESULT = Topic("quiz", "result", m.AnswerResult, ("marty", "logger", "monitor"))
+LEVEL = Topic("quiz", "level", m.LevelChange, ("marty", "logger", "monitor"))
+TYPED_ANSWER = Topic("quiz", "typed_answer", m.TypedAnswer, ("quiz",))
+GESTURE_GOAL = Topic("marty", "goal", m.GestureGoal, ("marty",))
+GESTURE_CANCEL = Topic("marty", "cancel", m.GestureCancel, ("marty",))
+ESTOP = Topic("marty", "estop", m.EmergencyStop, ("marty",))
+GESTURE_FEEDBACK = Topic("marty", "feedback", m.GestureFeedback, ("logger",))
+GESTURE_RESULT = Topic("marty", "result", m.GestureResult, ("logger",))
+ROBOT_STATUS = Topic("marty", "status", m.RobotStatus, ("logger", "monitor"))
+SESSION_STARTED = Topic("session", "started", m.SessionStarted, ("logger", "monitor"))
+SESSION_ENDED = Topic("session", "ended", m.SessionEnded, ("logger", "monitor"))
+
+#: Every fixed topic, in the order of the table above.
+TOPICS: tuple[Topic, ...] = (
+    OBSERVATION, SPEECH_ENERGY, TRANSCRIPT, SPEECH_STATE, TRIGGER, ENGAGEMENT_SAY,
+    STOP_SPEECH, RESPONSE_REQUEST, RESPONSE, QUIZ_CONTEXT, QUESTION, QUIZ_SAY,
+    ANSWER, RESULT, LEVEL, TYPED_ANSWER, GESTURE_GOAL, GESTURE_CANCEL, ESTOP,
+    GESTURE_FEEDBACK, GESTURE_RESULT, ROBOT_STATUS, SESSION_STARTED, SESSION_ENDED,
+)
+#: Topics every service has: ``<service>/error`` and the reply of ``<service>/info``.
+ERROR_NAME = "error"
+INFO_NAME = "info"
+ALIVE_NAME = "alive"
+
+_ERROR_DECODER = msgspec.msgpack.Decoder(m.ServiceError)
+_INFO_DECODER = msgspec.msgpack.Decoder(m.ServiceInfo)
+_BY_PATH: dict[tuple[str, str], Topic] = {(t.service, t.name): t for t in TOPICS}
+
+
+def error_topic(service: str) -> Topic[m.ServiceError]:
+    """The topic a service reports its errors on."""
+    return Topic(service, ERROR_NAME, m.ServiceError, ("logger", "monitor"))
+
+
+def info_key(robot_id: str, service: str) -> str:
+    """The key of a service's info queryable."""
+    return f"{ROOT}/{robot_id}/{service}/{INFO_NAME}"
+
+
+def alive_key(robot_id: str, service: str) -> str:
+    """The key of a service's liveliness token."""
+    return f"{ROOT}/{robot_id}/{service}/{ALIVE_NAME}"
+
+
+@dataclass(frozen=True)
+class KeyParts:
+    """A heedful key taken apart."""
+
+    robot_id: str
+    service: str
+    name: str
+
+
+def parse_key(key: str) -> KeyParts | None:
+    """Split ``heedful/<robot>/<service>/<name>``; ``None`` for any other key."""
+    parts = key.split("/")
+    if len(parts) != 4 or parts[0] != ROOT:
+        return None
+    return KeyParts(parts[1], parts[2], parts[3])
+
+
+def decoder_for_key(key: str) -> msgspec.msgpack.Decoder | None:
+    """The typed decoder for whatever a key carries, for tools that watch everything."""
+    parts = parse_key(key)
+    if parts is None:
+        return None
+    if parts.name == ERROR_NAME:
+        return _ERROR_DECODER
+    if parts.name == INFO_NAME:
+        return _INFO_DECODER
+    topic = _BY_PATH.get((parts.service, parts.name))
+    return topic.decoder if topic else None

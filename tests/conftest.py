@@ -1,0 +1,140 @@
+"""Shared fixtures: a real Zenoh router on loopback and sessions connected to it.
+
+Every test network is explicit ``tcp/127.0.0.1:<free port>`` endpoints with
+multicast scouting off, so tests never see each other or the classroom.
+"""
+
+from __future__ import annotations
+
+import os
+import queue
+import socket
+import threading
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Callable, Iterator
+
+import pytest
+import zenoh
+
+REPO = Path(__file__).resolve().parent.parent
+
+
+def free_port() -> int:
+    """A TCP port nobody listens on right now."""
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
+
+
+def loopback_config(mode: str, *, listen: list[str] | None = None, connect: list[str] | None = None) -> zenoh.Config:
+    conf = zenoh.Config()
+    conf.insert_json5("mode", f'"{mode}"')
+    conf.insert_json5("scouting/multicast/enabled", "false")
+    conf.insert_json5("listen/endpoints", str(listen or []).replace("'", '"'))
+    conf.insert_json5("connect/endpoints", str(connect or []).replace("'", '"'))
+    return conf
+
+
+def wait_for(predicate: Callable[[], object], timeout: float = 5.0, what: str = "condition") -> object:
+    """Poll ``predicate`` until it is truthy; fail the test after ``timeout`` seconds."""
+    deadline = time.monotonic() + timeout
+    while True:
+        value = predicate()
+        if value:
+            return value
+        if time.monotonic() > deadline:
+            pytest.fail(f"timed out after {timeout} s waiting for {what}")
+        time.sleep(0.01)
+
+
+@pytest.fixture
+def router() -> Iterator[str]:
+    """A Zenoh router on a free loopback port; yields its endpoint."""
+    endpoint = f"tcp/127.0.0.1:{free_port()}"
+    with zenoh.open(loopback_config("router", listen=[endpoint])):
+        yield endpoint
+
+
+@pytest.fixture
+def open_peer(router: str) -> Iterator[Callable[[], zenoh.Session]]:
+    """Opens peer sessions connected to the router, closed after the test."""
+    sessions: list[zenoh.Session] = []
+
+    def factory() -> zenoh.Session:
+        session = zenoh.open(loopback_config("peer", connect=[router], listen=["tcp/127.0.0.1:0"]))
+        sessions.append(session)
+        return session
+
+    yield factory
+    for session in sessions:
+        session.close()
+
+
+@pytest.fixture
+def heedful_env(tmp_path: Path) -> dict[str, str]:
+    """The environment a heedful subprocess runs in during tests."""
+    env = dict(os.environ)
+    env["HEEDFUL_ZENOH_CONFIG"] = str(REPO / "zenoh.json5")
+    env["HEEDFUL_DATA"] = str(tmp_path / "data")
+    env.pop("HEEDFUL_CONFIG", None)
+    return env
+
+
+class Process:
+    """A heedful subprocess whose output lines can be awaited."""
+
+    def __init__(self, args: list[str], env: dict[str, str]) -> None:
+        self.args = args
+        self.proc = subprocess.Popen(
+            [sys.executable, "-m", "heedful.services.cli", *args],
+            stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env, text=True, cwd=REPO,
+        )
+        self.lines: queue.Queue[str] = queue.Queue()
+        self.stderr: list[str] = []
+        threading.Thread(target=self._pump, args=(self.proc.stdout, self.lines.put), daemon=True).start()
+        threading.Thread(target=self._pump, args=(self.proc.stderr, self.stderr.append), daemon=True).start()
+
+    @staticmethod
+    def _pump(stream, put: Callable[[str], None]) -> None:
+        for line in stream:
+            put(line.rstrip("\n"))
+
+    def readline(self, timeout: float = 10.0) -> str:
+        """The next stdout line; fails the test after ``timeout`` seconds."""
+        try:
+            return self.lines.get(timeout=timeout)
+        except queue.Empty:
+            pytest.fail(f"heedful {' '.join(self.args)} printed nothing in {timeout} s; stderr:\n" + "\n".join(self.stderr[-30:]))
+
+    def wait_stderr(self, text: str, timeout: float = 10.0) -> str:
+        """Wait until a stderr line contains ``text``."""
+        found = wait_for(lambda: next((l for l in self.stderr if text in l), None), timeout, f"{text!r} in stderr of heedful {' '.join(self.args)}")
+        return str(found)
+
+    def stop(self, timeout: float = 5.0) -> int:
+        if self.proc.poll() is None:
+            self.proc.terminate()
+            try:
+                self.proc.wait(timeout=timeout)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait()
+        return self.proc.returncode
+
+
+@pytest.fixture
+def spawn(heedful_env: dict[str, str]) -> Iterator[Callable[..., Process]]:
+    """Starts ``heedful <args>`` subprocesses, stopped after the test."""
+    procs: list[Process] = []
+
+    def start(*args: str, env: dict[str, str] | None = None) -> Process:
+        proc = Process(list(args), env or heedful_env)
+        procs.append(proc)
+        return proc
+
+    yield start
+    for proc in procs:
+        proc.stop()
