@@ -9,6 +9,7 @@ from typing import Sequence
 #: Subcommand -> (module with ``main(argv) -> int``, one line of help).
 COMMANDS: dict[str, tuple[str, str]] = {
     "tap": ("heedful.services.tap.__main__", "print every message on the bus as JSON lines"),
+    "engagement": ("heedful.services.engagement.__main__", "detect engagement triggers (Pi)"),
     "router": ("heedful.services.router.__main__", "run a Zenoh router (the GPU host, or a demo)"),
 }
 

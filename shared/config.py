@@ -46,6 +46,9 @@ def convert(raw: dict[str, Any], type_: type[C], where: str) -> C:
         text = str(exc)
         found = _PATH_IN_ERROR.search(text)
         field = f"{where}.{found.group(1)}" if found and found.group(1) else where
+        unknown = re.search(r"unknown field `([^`]*)`", text)
+        if unknown:
+            field = f"{field}.{unknown.group(1)}"
         problem = _PATH_IN_ERROR.sub("", text)
         raise ConfigError(field, problem) from exc
 

@@ -40,6 +40,9 @@ class QuizContext(Message, frozen=True, kw_only=True, tag="quiz.context"):
     correct: Annotated[int, Meta(ge=0)] = 0
     answered: Annotated[int, Meta(ge=0)] = 0
     t: Stamp
+    #: The accepted answers, so the gateway can refuse a response that gives one
+    #: away. Never put into a prompt.
+    accepted_answers: list[str] = []
 
 
 class QuestionAsked(Message, frozen=True, kw_only=True, tag="quiz.question"):

@@ -1,0 +1,1 @@
+"""``heedful engagement``: the paper's Engagement Manager (Section III-C)."""

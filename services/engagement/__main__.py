@@ -1,0 +1,46 @@
+"""``heedful engagement``: observations, quiz and speech state in; triggers and speech out."""
+
+from __future__ import annotations
+
+import threading
+import time
+from typing import Sequence
+
+from heedful.shared import topics
+from heedful.shared.bus import Bus, Inbox, Received
+from heedful.shared.service import Service, main as run_service
+
+from .config import EngagementConfig
+from .manager import EngagementManager
+
+
+def run(config: EngagementConfig, bus: Bus, stop: threading.Event) -> None:
+    """Move messages between the bus and the state machine until ``stop``."""
+    inbox: Inbox[Received] = Inbox()
+    for topic in (topics.OBSERVATION, topics.QUIZ_CONTEXT, topics.SPEECH_STATE, topics.RESPONSE):
+        bus.subscribe(topic, inbox.put)
+    publish = {
+        "Trigger": bus.publisher(topics.TRIGGER).put,
+        "SayRequest": bus.publisher(topics.ENGAGEMENT_SAY).put,
+        "StopSpeech": bus.publisher(topics.STOP_SPEECH).put,
+    }
+    manager = EngagementManager(config, bus.robot_id)
+    while not stop.is_set():
+        item = inbox.get(timeout=config.tick_sec)
+        now = time.time()
+        for msg in manager.handle(item.msg, now) if item else manager.tick(now):
+            publish[type(msg).__name__](msg)
+            bus.count(type(msg).__name__)
+
+
+SERVICE = Service(
+    name="engagement",
+    summary="Detect the five engagement triggers and see that each gets spoken to.",
+    config_type=EngagementConfig,
+    run=run,
+)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``heedful engagement``."""
+    return run_service(SERVICE, argv)

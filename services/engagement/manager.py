@@ -1,0 +1,195 @@
+"""The engagement state machine: five prioritised triggers, snapshots, cooldowns.
+
+It is pure: messages and the time go in, messages to publish come out, so
+tests drive it with a scripted clock. The service around it only moves
+messages between the bus and :meth:`EngagementManager.handle`/:meth:`tick`.
+
+Rules, from the paper (Section III-C) and what a teacher would expect:
+
+- the five conditions are checked in the paper's fixed priority and at most
+  one trigger fires per evaluation: the highest active condition, or nothing
+  if that one is cooling down (a lower one never slips in under it);
+- each type has its own cooldown, so no other type's cooldown holds back a
+  hand raise;
+- while the robot speaks or waits for a response, passive triggers wait; a
+  hand raise still fires and asks speech to stop;
+- the trigger carries the observation that made it true when it fired;
+- when no response arrives in time the robot says a fallback itself.
+"""
+
+from __future__ import annotations
+
+import logging
+import uuid
+from dataclasses import dataclass, field
+
+from heedful.shared import messages as m
+from heedful.shared.fallbacks import Fallbacks
+from heedful.shared.validation import validate
+
+from .config import EngagementConfig
+
+log = logging.getLogger(__name__)
+
+Outgoing = m.Trigger | m.SayRequest | m.StopSpeech
+
+
+@dataclass
+class Pending:
+    """A trigger waiting for the gateway's response."""
+
+    trigger: m.Trigger
+    fired_at: float
+
+
+@dataclass
+class EngagementManager:
+    """Turns observations, quiz state and speech state into triggers and speech."""
+
+    config: EngagementConfig
+    robot_id: str
+    fallbacks: Fallbacks = field(default_factory=Fallbacks)
+    observation: m.Observation | None = None
+    observed_at: float = 0.0
+    quiz: m.QuizContext | None = None
+    #: When the face was last seen (None: not seen since start).
+    face_seen_at: float | None = None
+    face_missing_since: float | None = None
+    last_fired: dict[str, float] = field(default_factory=dict)
+    speaking: dict[str, float] = field(default_factory=dict)
+    pending: dict[str, Pending] = field(default_factory=dict)
+
+    # inputs -----------------------------------------------------------------
+
+    def handle(self, msg: m.Message, now: float) -> list[Outgoing]:
+        """Take one message from the bus; returns what to publish."""
+        match msg:
+            case m.Observation():
+                self._observe(msg, now)
+            case m.QuizContext():
+                self.quiz = msg
+            case m.SpeechState(state="started"):
+                self.speaking[msg.say_id] = now
+            case m.SpeechState():
+                self.speaking.pop(msg.say_id, None)
+            case m.LLMResponse():
+                return self._respond(msg)
+        return self.tick(now)
+
+    def _observe(self, obs: m.Observation, now: float) -> None:
+        self.observation, self.observed_at = obs, now
+        if obs.face_detected:
+            self.face_seen_at, self.face_missing_since = now, None
+        elif self.face_missing_since is None:
+            self.face_missing_since = now
+
+    # evaluation -------------------------------------------------------------
+
+    def active(self, now: float) -> list[str]:
+        """The trigger conditions true now, highest priority first."""
+        cfg = self.config
+        found: list[str] = []
+        obs = self.observation
+        fresh = obs is not None and now - self.observed_at <= cfg.observation_stale_sec
+        if fresh and obs.hand_raised:  # type: ignore[union-attr]
+            found.append("hand_raised")
+        if fresh and self.face_missing_since is not None and now - self.face_missing_since >= cfg.face_absent_sec:
+            found.append("face_absent")
+        quiz = self.quiz
+        if quiz is not None and quiz.state == "waiting" and quiz.spoken_at is not None and now - quiz.spoken_at >= cfg.no_answer_sec:
+            found.append("no_answer")
+        if fresh and obs.face_detected and obs.gaze_on_robot < cfg.gaze_threshold:  # type: ignore[union-attr]
+            found.append("head_turned")
+        if fresh and obs.body_detected and obs.no_movement_sec >= cfg.no_movement_sec:  # type: ignore[union-attr]
+            found.append("no_movement")
+        return found
+
+    def cooling(self, kind: str, now: float) -> bool:
+        """Whether ``kind`` fired within its cooldown."""
+        last = self.last_fired.get(kind)
+        return last is not None and now - last < getattr(self.config.cooldown_sec, kind)
+
+    def busy(self, now: float) -> bool:
+        """Speaking, or waiting for a response to say."""
+        limit = self.config.max_speech_sec
+        for say_id, started in list(self.speaking.items()):
+            if now - started > limit:
+                log.warning("speech %s started %.0f s ago and never ended; taking it as over", say_id, now - started)
+                del self.speaking[say_id]
+        return bool(self.speaking) or bool(self.pending)
+
+    def tick(self, now: float) -> list[Outgoing]:
+        """Evaluate the conditions and the response timeouts; returns what to publish."""
+        out: list[Outgoing] = self._expire(now)
+        active = self.active(now)
+        if not active:
+            return out
+        kind = active[0]
+        if self.cooling(kind, now):
+            return out
+        if kind != "hand_raised" and self.busy(now):
+            return out
+        trigger = self._fire(kind, now)
+        if kind == "hand_raised":
+            if self.speaking:
+                out.append(m.StopSpeech(reason="hand_raised", t=now))
+            # The child's question comes first: what was pending is no longer fitting.
+            for stale in list(self.pending):
+                if stale != trigger.id:
+                    log.info("dropping the pending response to %s: a hand went up", self.pending[stale].trigger.type)
+                    del self.pending[stale]
+        self.pending[trigger.id] = Pending(trigger, now)
+        out.append(trigger)
+        return out
+
+    def _fire(self, kind: str, now: float) -> m.Trigger:
+        assert self.observation is not None or kind == "no_answer"
+        snapshot = self.observation or _empty_observation(now)
+        self.last_fired[kind] = now
+        return m.Trigger(
+            id=f"t-{uuid.uuid4().hex[:12]}",
+            robot_id=self.robot_id,
+            type=kind,  # type: ignore[arg-type]
+            priority=m.PRIORITY[kind],
+            observation=snapshot,
+            quiz=self.quiz,
+            t=now,
+        )
+
+    # responses --------------------------------------------------------------
+
+    def _say(self, trigger: m.Trigger, text: str, now: float) -> m.SayRequest:
+        return m.SayRequest(id=f"say-{uuid.uuid4().hex[:12]}", text=text, priority="engagement", about=trigger.id, t=now)
+
+    def _respond(self, response: m.LLMResponse) -> list[Outgoing]:
+        pending = self.pending.pop(response.trigger_id, None)
+        if pending is None:
+            log.info("response to %s came too late or was superseded; not said", response.trigger_id)
+            return []
+        now = response.t
+        # The gateway validated it already; checking again here means a broken
+        # or impostor gateway still cannot make the robot say anything unchecked.
+        verdict = validate(response.text, pending.trigger.observation, pending.trigger.quiz)
+        if verdict.ok or response.text in self.fallbacks.all_phrases():
+            text = verdict.text if verdict.ok else response.text
+        else:
+            log.warning("refused the gateway's response to %s (%s); saying a fallback", response.trigger_id, verdict.verdict)
+            text = self.fallbacks.next(self.robot_id, pending.trigger.type)
+        return [self._say(pending.trigger, text, now)]
+
+    def _expire(self, now: float) -> list[Outgoing]:
+        out: list[Outgoing] = []
+        for trigger_id, pending in list(self.pending.items()):
+            if now - pending.fired_at >= self.config.response_timeout_sec:
+                del self.pending[trigger_id]
+                log.warning("no response to %s in %.1f s; saying a fallback", pending.trigger.type, now - pending.fired_at)
+                out.append(self._say(pending.trigger, self.fallbacks.next(self.robot_id, pending.trigger.type), now))
+        return out
+
+
+def _empty_observation(now: float) -> m.Observation:
+    """What ``no_answer`` carries when the camera has sent nothing at all."""
+    return m.Observation(
+        face_detected=False, gaze_on_robot=0.0, head_yaw_deg=0.0, head_pitch_deg=0.0, head_moving=False,
+        body_detected=False, hand_raised=False, no_movement_sec=0.0, window_start=now, window_end=now, frames=0,
+    )
