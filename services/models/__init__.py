@@ -1,0 +1,1 @@
+"""``heedful models``: fetch, list and verify the model files the services load."""

@@ -1,0 +1,100 @@
+"""The models store: checksums on download, clear errors for missing and damaged files.
+
+Official downloads are exercised against a real HTTP server on loopback; no
+test reaches outside this machine or fetches from a registry.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import http.server
+import io
+import threading
+import zipfile
+from pathlib import Path
+from typing import Iterator
+
+import pytest
+
+from heedful.services.models.catalogue import MODELS, Download, Model
+from heedful.services.models.store import Store, digest
+from heedful.shared.errors import ModelError
+
+
+@pytest.fixture
+def files_server(tmp_path: Path) -> Iterator[tuple[str, Path]]:
+    """A real HTTP server on loopback serving a folder."""
+    root = tmp_path / "www"
+    root.mkdir()
+    handler = lambda *a, **k: http.server.SimpleHTTPRequestHandler(*a, directory=str(root), **k)  # noqa: E731
+    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    yield f"http://127.0.0.1:{server.server_port}", root
+    server.shutdown()
+
+
+def zipped_model() -> bytes:
+    buf = io.BytesIO()
+    with zipfile.ZipFile(buf, "w") as zf:
+        zf.writestr("tiny-model/am/final.mdl", b"acoustic")
+        zf.writestr("tiny-model/conf/model.conf", b"--sample-frequency=16000\n")
+    return buf.getvalue()
+
+
+def test_official_download_is_checked_unpacked_and_recorded(files_server, tmp_path: Path) -> None:
+    url, root = files_server
+    data = zipped_model()
+    (root / "tiny.zip").write_bytes(data)
+    model = Model(name="tiny-model", kind="dir", used_by="test",
+                  official=(Download(f"{url}/tiny.zip", hashlib.sha256(data).hexdigest(), unpack="zip"),))
+    store = Store(tmp_path / "models")
+    assert store.fetch(model, "official") == "official"
+    path = store.path("tiny-model")
+    assert (path / "am" / "final.mdl").read_bytes() == b"acoustic"
+    assert store.manifest()["tiny-model"]["sha256"] == digest(path)
+    assert store.fetch(model, "official") == "present"
+
+
+def test_a_download_with_the_wrong_checksum_is_refused(files_server, tmp_path: Path) -> None:
+    url, root = files_server
+    (root / "face.task").write_bytes(b"not the real model")
+    model = Model(name="face.task", kind="file", used_by="test", official=(Download(f"{url}/face.task", "0" * 64),))
+    store = Store(tmp_path / "models")
+    with pytest.raises(ModelError, match="sha256"):
+        store.fetch(model, "official")
+    assert not (tmp_path / "models" / "face.task").exists()
+    assert [p.name for p in (tmp_path / "models").iterdir()] == [], "staging files were left behind"
+
+
+def test_unreachable_official_source_is_a_clear_error(files_server, tmp_path: Path) -> None:
+    url, _ = files_server
+    model = Model(name="gone.task", kind="file", used_by="test", official=(Download(f"{url}/nothing-here.task", None),))
+    with pytest.raises(ModelError, match="could not fetch gone.task: official: .*404"):
+        Store(tmp_path / "models").fetch(model, "official")
+
+
+def test_missing_and_damaged_models_name_the_file_and_the_fix(files_server, tmp_path: Path) -> None:
+    url, root = files_server
+    (root / "m.task").write_bytes(b"model bytes")
+    store = Store(tmp_path / "models")
+    with pytest.raises(ModelError, match=r"m\.task is missing .*heedful models fetch m\.task"):
+        store.path("m.task")
+    store.fetch(Model(name="m.task", kind="file", used_by="test", official=(Download(f"{url}/m.task", None),)), "official")
+    (tmp_path / "models" / "m.task").write_bytes(b"model bytez")
+    with pytest.raises(ModelError, match=r"m\.task is damaged .*heedful models fetch --force m\.task"):
+        store.path("m.task")
+
+
+def test_every_catalogue_model_has_a_pinned_or_recorded_route() -> None:
+    for model in MODELS:
+        assert model.official or model.registry, model.name
+        for member in model.registry:
+            assert "==" in member.package, f"{model.name}: registry packages are pinned to a version"
+
+
+def test_set_up_fetched_the_offline_models() -> None:
+    """What ./run's set-up put in the models directory is there and intact."""
+    store = Store()
+    for name in ("face_landmarker.task", "pose_landmarker_full.task", "en_US-joe-medium",
+                 "faster-whisper-base", "vosk-model-small-ko-0.22", "SmolLM2-135M-Instruct.Q4_1.gguf"):
+        assert store.path(name).exists()
