@@ -10,6 +10,7 @@ from typing import Sequence
 COMMANDS: dict[str, tuple[str, str]] = {
     "tap": ("heedful.services.tap.__main__", "print every message on the bus as JSON lines"),
     "engagement": ("heedful.services.engagement.__main__", "detect engagement triggers (Pi)"),
+    "gateway": ("heedful.services.gateway.__main__", "answer triggers with validated LLM responses (GPU host)"),
     "models": ("heedful.services.models.__main__", "fetch, list and verify model files"),
     "router": ("heedful.services.router.__main__", "run a Zenoh router (the GPU host, or a demo)"),
 }

@@ -40,6 +40,10 @@ _SNAKE = re.compile(r"\b[a-z]+(?:_[a-z]+)+\b")
 _URL = re.compile(r"(https?://|www\.|\.com\b|\.org\b|\.net\b)", re.I)
 _MARKUP = re.compile(r"(\*\*|__|`|^\s*#|^\s*[-*]\s|<[a-z/][^>]*>|\[[^\]]*\]\([^)]*\)|\{|\})", re.M)
 _QUOTES = "\"'“”‘’"
+#: The prompt's own headings: a response holding one is the model echoing its instructions.
+PROMPT_LABELS = ("situation:", "observation:", "quiz:", "your last responses", "you are marty", "write what marty says")
+#: The robot talks to the child, not about them.
+THIRD_PERSON = ("the user", "the child", "the student", "the learner")
 
 
 @dataclass(frozen=True)
@@ -129,6 +133,12 @@ def validate(raw: str, observation: Observation | None = None, quiz: QuizContext
     if len(words) > MAX_WORDS:
         return Verdict("too_long", f"{len(words)} words")
     lower = text.lower()
+    for label in PROMPT_LABELS:
+        if label in lower:
+            return Verdict("prompt_echo", label)
+    for phrase in THIRD_PERSON:
+        if re.search(rf"\b{phrase}\b", lower):
+            return Verdict("third_person", phrase)
     snake = _SNAKE.search(lower)
     if snake:
         return Verdict("field_name", snake.group(0))
@@ -139,14 +149,14 @@ def validate(raw: str, observation: Observation | None = None, quiz: QuizContext
         if re.search(rf"\b{re.escape(word)}\b", lower):
             return Verdict("blocked_word", word)
     question = quiz.question if quiz else ""
-    if observation is not None:
-        copied = {n.lstrip("-") for n in _NUMBER.findall(text)} & _sensor_numbers(observation)
-        copied -= set(_NUMBER.findall(question))
-        if copied:
-            return Verdict("sensor_value", ", ".join(sorted(copied)))
     if quiz is not None:
         for answer in quiz.accepted_answers:
             for pattern in _answer_forms(answer):
                 if pattern.search(text) and not pattern.search(question):
                     return Verdict("gives_answer", answer)
+    if observation is not None:
+        copied = {n.lstrip("-") for n in _NUMBER.findall(text)} & _sensor_numbers(observation)
+        copied -= set(_NUMBER.findall(question))
+        if copied:
+            return Verdict("sensor_value", ", ".join(sorted(copied)))
     return Verdict("ok", text=text)

@@ -138,3 +138,12 @@ def spawn(heedful_env: dict[str, str]) -> Iterator[Callable[..., Process]]:
     yield start
     for proc in procs:
         proc.stop()
+
+
+@pytest.fixture(scope="session")
+def llm_server() -> Iterator[str]:
+    """The real embedded llama.cpp server on the real SmolLM2 model; yields its endpoint."""
+    from heedful.services.gateway.embedded import EmbeddedServer
+
+    with EmbeddedServer() as server:
+        yield server.endpoint

@@ -1,0 +1,161 @@
+"""``heedful gateway``: answers every robot's triggers with a validated response.
+
+It subscribes to ``heedful/*/engagement/trigger`` and publishes exactly one
+``LLMResponse`` per trigger on ``heedful/<that robot>/gateway/response``.
+``heedful/*/gateway/request`` is a queryable: a ``get`` carrying a
+``ResponseRequest`` is answered with the ``LLMResponse`` (evaluation uses it).
+With no endpoint configured it starts the embedded llama.cpp server.
+"""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+import logging
+import os
+import threading
+import time
+from typing import Sequence
+
+import msgspec
+import zenoh
+
+from heedful.shared import messages as m
+from heedful.shared import topics
+from heedful.shared.bus import Bus, Publisher, Received
+from heedful.shared.errors import ConfigError
+from heedful.shared.service import Service, main as run_service
+
+from .backend import Backend
+from .config import GatewayConfig
+from .embedded import EmbeddedServer
+from .responder import Responder
+
+log = logging.getLogger(__name__)
+
+
+class Gateway:
+    """Schedules one response task per trigger on an asyncio loop."""
+
+    def __init__(self, bus: Bus, responder: Responder, loop: asyncio.AbstractEventLoop) -> None:
+        self.bus = bus
+        self.responder = responder
+        self.loop = loop
+        self._publishers: dict[str, Publisher[m.LLMResponse]] = {}
+        self._tasks: set[asyncio.Task[None]] = set()
+        self._encoder = msgspec.msgpack.Encoder()
+
+    def on_trigger(self, item: Received[m.Trigger]) -> None:
+        """Zenoh callback: hand the trigger to the loop, nothing more."""
+        self.loop.call_soon_threadsafe(self._start, item)
+
+    def _start(self, item: Received[m.Trigger]) -> None:
+        if item.msg.robot_id != item.robot_id:
+            # A robot may only ask for itself: the key (which access control
+            # guards) is the truth, not what the payload claims.
+            self.bus.report_error("robot_mismatch", f"trigger says {item.msg.robot_id}, key says {item.robot_id}", key=item.key)
+            return
+        task = self.loop.create_task(self._answer(item))
+        self._tasks.add(task)
+        task.add_done_callback(self._tasks.discard)
+
+    async def _answer(self, item: Received[m.Trigger]) -> None:
+        response = await self.responder.respond(item.msg, item.robot_id, received_at=item.at)
+        publisher = self._publishers.get(item.robot_id)
+        if publisher is None:
+            publisher = self._publishers[item.robot_id] = self.bus.publisher(topics.RESPONSE, item.robot_id)
+        publisher.put(response)
+        self.bus.count("responses")
+        self.bus.count("fallbacks" if response.fallback_used else "validated")
+
+    def on_query(self, query: zenoh.Query) -> None:
+        """Zenoh callback for the request queryable: decode, then answer on the loop."""
+        try:
+            request = topics.RESPONSE_REQUEST.decoder.decode(query.payload.to_bytes() if query.payload else b"")
+        except (msgspec.ValidationError, msgspec.DecodeError) as exc:
+            self.bus.reject(str(query.key_expr), str(exc))
+            query.reply_err(str(exc).encode())
+            query.drop()
+            return
+        received = time.time()
+        self.loop.call_soon_threadsafe(self._start_query, query, request, received)
+
+    def _start_query(self, query: zenoh.Query, request: m.ResponseRequest, received: float) -> None:
+        async def answer() -> None:
+            try:
+                response = await self.responder.respond(request.trigger, request.robot_id, mode=request.mode, received_at=received)
+                query.reply(topics.RESPONSE_REQUEST.key(request.robot_id), self._encoder.encode(response))
+            finally:
+                query.drop()
+
+        task = self.loop.create_task(answer())
+        self._tasks.add(task)
+        task.add_done_callback(self._tasks.discard)
+
+    async def drain(self, stop: threading.Event) -> None:
+        """Run until ``stop``, then let answers under way finish."""
+        while not stop.is_set():
+            await asyncio.sleep(0.05)
+        if self._tasks:
+            await asyncio.wait(self._tasks, timeout=self.responder.config.deadline_sec + 1)
+
+
+def run(config: GatewayConfig, bus: Bus, stop: threading.Event) -> None:
+    """Serve every robot's triggers until ``stop``."""
+    server: EmbeddedServer | None = None
+    endpoint = config.endpoint
+    if not endpoint:
+        server = EmbeddedServer(port=config.embedded_port, threads=config.embedded_threads)
+        endpoint = server.start()
+    api_key = ""
+    if config.api_key_env:
+        api_key = os.environ.get(config.api_key_env, "")
+        if not api_key:
+            raise ConfigError("gateway.api_key_env", f"${config.api_key_env} is not set")
+    loop = asyncio.new_event_loop()
+    backend = Backend(endpoint, model=config.model, api_key=api_key, backend_id=config.backend_id or ("llama.cpp-embedded" if server else ""), max_connections=config.max_concurrent)
+    try:
+        loop.run_until_complete(backend.discover_model())
+        gateway = Gateway(bus, Responder(config, backend), loop)
+        bus.subscribe(topics.TRIGGER, gateway.on_trigger, every_robot=True)
+        queryable = bus.session.declare_queryable(f"{topics.ROOT}/*/{topics.RESPONSE_REQUEST.service}/{topics.RESPONSE_REQUEST.name}", gateway.on_query)
+        log.info("gateway serving every robot with %s (%s), %s mode by default", backend.backend_id, backend.model, config.mode)
+        loop.run_until_complete(gateway.drain(stop))
+        queryable.undeclare()
+    finally:
+        loop.run_until_complete(backend.aclose())
+        loop.close()
+        if server:
+            server.stop()
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--endpoint", help="OpenAI-compatible base URL (default: the embedded llama.cpp server)")
+    parser.add_argument("--model", help="model name to request")
+    parser.add_argument("--ungrounded", action="store_true", help="ungrounded prompts for every robot (experiments)")
+
+
+def apply(config: GatewayConfig, args: argparse.Namespace) -> GatewayConfig:
+    changes = {}
+    if args.endpoint:
+        changes["endpoint"] = args.endpoint
+    if args.model:
+        changes["model"] = args.model
+    if args.ungrounded:
+        changes["mode"] = "ungrounded"
+    return msgspec.structs.replace(config, **changes) if changes else config
+
+
+SERVICE = Service(
+    name="gateway",
+    summary="Answer every robot's engagement triggers with validated, grounded LLM responses.",
+    config_type=GatewayConfig,
+    run=run,
+    add_arguments=add_arguments,
+    apply=apply,
+)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``heedful gateway``."""
+    return run_service(SERVICE, argv)

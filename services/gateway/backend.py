@@ -1,0 +1,138 @@
+"""An OpenAI-compatible chat-completions client over httpx (vLLM, llama.cpp's
+server, Ollama, or a cloud API), streaming, with httpx's errors translated."""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import logging
+import time
+from dataclasses import dataclass
+
+import httpx
+
+from heedful.shared.errors import LLMBadResponse, LLMTimeout, LLMUnavailable
+from heedful.shared.messages import ChatMessage
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class Completion:
+    """One model output and how long it took."""
+
+    text: str
+    first_token_sec: float | None
+    elapsed_sec: float
+    #: Why generation ended: "stop", or "length" when max_tokens cut it off.
+    finish_reason: str = "stop"
+
+
+class Backend:
+    """One endpoint; one pooled ``httpx.AsyncClient`` reused for every request."""
+
+    def __init__(self, endpoint: str, *, model: str = "", api_key: str = "", backend_id: str = "", max_connections: int = 64) -> None:
+        self.endpoint = endpoint.rstrip("/")
+        self.model = model
+        self.backend_id = backend_id or httpx.URL(self.endpoint).host + (f":{httpx.URL(self.endpoint).port}" if httpx.URL(self.endpoint).port else "")
+        headers = {"Authorization": f"Bearer {api_key}"} if api_key else {}
+        self._client = httpx.AsyncClient(
+            base_url=self.endpoint, headers=headers,
+            limits=httpx.Limits(max_connections=max_connections, max_keepalive_connections=max_connections),
+            timeout=httpx.Timeout(30.0, connect=2.0),
+        )
+
+    async def discover_model(self) -> str:
+        """Ask the server which model it serves, when none was configured."""
+        if not self.model:
+            try:
+                response = await self._client.get("/models", timeout=5.0)
+                response.raise_for_status()
+                self.model = response.json()["data"][0]["id"]
+            except (httpx.HTTPError, KeyError, IndexError, ValueError) as exc:
+                log.warning("could not ask %s for its model (%s); requests name none", self.endpoint, exc)
+        return self.model
+
+    async def complete(self, messages: list[ChatMessage], *, temperature: float, max_tokens: int, timeout: float) -> Completion:
+        """Stream one chat completion; raises an ``LLMError`` subclass on failure.
+
+        ``timeout`` bounds the whole call, so a server that stalls mid-stream
+        cannot hold the caller past its deadline.
+        """
+        body = {
+            "model": self.model or "default",
+            "messages": [{"role": msg.role, "content": msg.content} for msg in messages],
+            "temperature": temperature,
+            "max_tokens": max_tokens,
+            # The robot says one short paragraph; what a model adds after a
+            # blank line is never said, so it is not worth generating.
+            "stop": ["\n\n"],
+            "stream": True,
+        }
+        start = time.perf_counter()
+        first: float | None = None
+        pieces: list[str] = []
+        finish = "stop"
+
+        async def stream() -> None:
+            nonlocal first, finish
+            async with self._client.stream("POST", "/chat/completions", json=body) as response:
+                if response.status_code != 200:
+                    detail = (await response.aread())[:200].decode(errors="replace")
+                    raise LLMUnavailable(f"HTTP {response.status_code}: {detail}")
+                kind = response.headers.get("content-type", "")
+                if "text/event-stream" not in kind:
+                    # A server that ignores "stream" answers with one JSON body.
+                    content, finish = _message_content(await response.aread())
+                    pieces.append(content)
+                    first = time.perf_counter() - start
+                    return
+                async for line in response.aiter_lines():
+                    if not line.startswith("data:"):
+                        continue
+                    data = line[5:].strip()
+                    if data == "[DONE]":
+                        break
+                    piece, reason = _delta_content(data)
+                    finish = reason or finish
+                    if piece:
+                        if first is None:
+                            first = time.perf_counter() - start
+                        pieces.append(piece)
+
+        try:
+            await asyncio.wait_for(stream(), timeout)
+        except asyncio.TimeoutError as exc:
+            raise LLMTimeout(f"no complete answer within {timeout:.2f} s") from exc
+        except httpx.TimeoutException as exc:
+            raise LLMTimeout(str(exc) or "timed out") from exc
+        except httpx.HTTPError as exc:
+            raise LLMUnavailable(f"{type(exc).__name__}: {exc}") from exc
+        return Completion("".join(pieces), first, time.perf_counter() - start, finish)
+
+    async def aclose(self) -> None:
+        await self._client.aclose()
+
+
+def _delta_content(data: str) -> tuple[str, str | None]:
+    try:
+        chunk = json.loads(data)
+        choice = chunk["choices"][0]
+    except (ValueError, KeyError, IndexError, TypeError) as exc:
+        raise LLMBadResponse(f"not a chat-completion chunk: {data[:120]!r}") from exc
+    delta = choice.get("delta") or {}
+    content = delta.get("content")
+    if content is not None and not isinstance(content, str):
+        raise LLMBadResponse(f"content is {type(content).__name__}, not text")
+    return content or "", choice.get("finish_reason")
+
+
+def _message_content(body: bytes) -> tuple[str, str]:
+    try:
+        choice = json.loads(body)["choices"][0]
+        content = choice["message"]["content"]
+    except (ValueError, KeyError, IndexError, TypeError) as exc:
+        raise LLMBadResponse(f"not a chat completion: {body[:120]!r}") from exc
+    if not isinstance(content, str):
+        raise LLMBadResponse("content is not text")
+    return content, choice.get("finish_reason") or "stop"

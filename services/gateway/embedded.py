@@ -1,0 +1,95 @@
+"""The embedded model server: llama.cpp's OpenAI-compatible server on
+SmolLM2-135M-Instruct, so a laptop with no GPU runs the whole system."""
+
+from __future__ import annotations
+
+import logging
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import IO
+
+import httpx
+
+from heedful.services.models.store import model_path
+from heedful.shared.errors import LLMUnavailable
+
+log = logging.getLogger(__name__)
+
+MODEL = "SmolLM2-135M-Instruct.Q4_1.gguf"
+ALIAS = "SmolLM2-135M-Instruct"
+
+
+def _free_port() -> int:
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
+
+
+class EmbeddedServer:
+    """``python -m llama_cpp.server`` as a child process on loopback."""
+
+    def __init__(self, *, port: int = 0, threads: int = 2, model: Path | None = None) -> None:
+        self.model = model or model_path(MODEL)
+        self.port = port or _free_port()
+        self.threads = threads
+        self.process: subprocess.Popen[bytes] | None = None
+        self._log: IO[bytes] | None = None
+
+    @property
+    def endpoint(self) -> str:
+        return f"http://127.0.0.1:{self.port}/v1"
+
+    def start(self, timeout: float = 120.0) -> str:
+        """Start the server and wait until it answers; returns its endpoint."""
+        try:
+            import llama_cpp.server  # noqa: F401
+        except ImportError as exc:
+            raise LLMUnavailable("llama-cpp-python[server] is not installed: run ./run setup") from exc
+        command = [
+            sys.executable, "-m", "llama_cpp.server", "--model", str(self.model), "--model_alias", ALIAS,
+            "--host", "127.0.0.1", "--port", str(self.port), "--n_ctx", "2048", "--n_threads", str(self.threads),
+            "--verbose", "False",
+        ]
+        log.info("starting the embedded model server on %s", self.endpoint)
+        # Its output goes to a file: a pipe nobody reads fills up and stalls the server.
+        self._log = tempfile.TemporaryFile()
+        self.process = subprocess.Popen(command, stdout=self._log, stderr=subprocess.STDOUT)
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if self.process.poll() is not None:
+                self._log.seek(0)
+                err = self._log.read().decode(errors="replace")[-800:]
+                raise LLMUnavailable(f"the embedded model server exited with {self.process.returncode}: {err}")
+            try:
+                if httpx.get(f"{self.endpoint}/models", timeout=1.0).status_code == 200:
+                    log.info("embedded model server ready (%s)", ALIAS)
+                    return self.endpoint
+            except httpx.HTTPError:
+                pass
+            time.sleep(0.2)
+        self.stop()
+        raise LLMUnavailable(f"the embedded model server did not answer within {timeout:.0f} s")
+
+    def stop(self) -> None:
+        """Stop the server."""
+        if self.process and self.process.poll() is None:
+            self.process.terminate()
+            try:
+                self.process.wait(timeout=5)
+            except subprocess.TimeoutExpired:
+                self.process.kill()
+                self.process.wait()
+        if self._log is not None:
+            self._log.close()
+            self._log = None
+
+    def __enter__(self) -> "EmbeddedServer":
+        self.start()
+        return self
+
+    def __exit__(self, *_exc: object) -> None:
+        self.stop()

@@ -1,0 +1,77 @@
+"""The prompt, in the paper's four parts (Section III-D):
+
+1. a system prompt with the robot's role for the audience and the output rules;
+2. the observation snapshot, the sensor values as the paper's dictionary;
+3. a history block with the robot's last responses, not to be repeated;
+4. in Grounded Mode only, the plain-English description of the situation.
+
+The quiz context (question, topic, level, recent answers) goes into both
+modes; the accepted answers never do.
+"""
+
+from __future__ import annotations
+
+from heedful.shared import messages as m
+
+from .config import SITUATIONS, GatewayConfig
+
+LEVELS = {1: "easy", 2: "medium", 3: "hard"}
+
+SYSTEM = (
+    "You are Marty, a friendly robot tutor helping {audience} with a {domain}. "
+    "Reply with exactly what Marty says out loud: one or two short sentences, between 5 and 35 words. "
+    "Use simple, warm words a child understands. "
+    "Never mention sensors, cameras, scores, numbers from the observation or any field name. "
+    "Never give away the answer to the question. No lists, no emoji, no quotation marks."
+)
+
+
+def observation_block(obs: m.Observation) -> str:
+    """The snapshot as the paper's observation dictionary."""
+
+    def show(value: object) -> str:
+        if isinstance(value, bool):
+            return "yes" if value else "no"
+        if isinstance(value, float):
+            return f"{value:.2f}"
+        return str(value)
+
+    fields = ("face_detected", "gaze_on_robot", "head_yaw_deg", "head_pitch_deg", "head_moving", "body_detected",
+              "hand_raised", "hand_raise_side", "no_movement_sec", "speech_energy")
+    return "Observation:\n" + "\n".join(f"- {name}: {show(getattr(obs, name))}" for name in fields)
+
+
+def quiz_block(quiz: m.QuizContext | None) -> str:
+    """The learning context, so the response fits where the child is."""
+    if quiz is None or not quiz.question:
+        return "Quiz: not started yet."
+    lines = [f'Quiz: the current question is "{quiz.question}" (topic {quiz.topic}, {LEVELS.get(quiz.level, quiz.level)} level).']
+    if quiz.recent_answers:
+        said = "; ".join(f'"{a.given}" to "{a.question}" ({"right" if a.correct else "not right"})' for a in quiz.recent_answers[-3:])
+        lines.append(f"The child's recent answers: {said}.")
+    return "\n".join(lines)
+
+
+def history_block(history: list[str]) -> str:
+    """The last responses, with the instruction not to repeat them."""
+    if not history:
+        return ""
+    return "Your last responses (do not repeat them):\n" + "\n".join(f"- {text}" for text in history)
+
+
+def situation(kind: str, config: GatewayConfig) -> str:
+    """The plain-English description of a trigger, for Grounded Mode."""
+    template = config.situations.get(kind) or SITUATIONS[kind]
+    return template.format(domain=config.domain, audience=config.audience)
+
+
+def build(trigger: m.Trigger, mode: m.Mode, history: list[str], config: GatewayConfig) -> list[m.ChatMessage]:
+    """The chat messages for one trigger."""
+    parts = [observation_block(trigger.observation), quiz_block(trigger.quiz), history_block(history)]
+    if mode == "grounded":
+        parts.append(f"Situation: {situation(trigger.type, config)}")
+    parts.append("Write what Marty says now.")
+    return [
+        m.ChatMessage(role="system", content=SYSTEM.format(audience=config.audience, domain=config.domain)),
+        m.ChatMessage(role="user", content="\n\n".join(p for p in parts if p)),
+    ]

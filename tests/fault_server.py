@@ -1,0 +1,94 @@
+"""A real OpenAI-compatible HTTP server on loopback that misbehaves on purpose.
+
+Faults are only for injecting failures; every test of what the model says
+runs against the real llama.cpp server with the real model.
+"""
+
+from __future__ import annotations
+
+import http.server
+import json
+import threading
+import time
+
+
+OK_ANSWERS = (
+    "You are doing really well, let's keep going together!",
+    "Nice work so far, shall we try the next part now?",
+    "I like how hard you are thinking, keep it up!",
+)
+
+
+class FaultServer:
+    """Serves ``/v1/chat/completions`` in one of several modes, switchable at run time."""
+
+    MODES = ("ok", "stall", "http500", "garbage", "long", "field_name", "answer")
+
+    def __init__(self, mode: str = "ok", port: int = 0) -> None:
+        self.mode = mode
+        self.requests: list[dict] = []
+        self.stop_stalling = threading.Event()
+        server = self
+
+        class Handler(http.server.BaseHTTPRequestHandler):
+            def log_message(self, *_args: object) -> None:
+                pass
+
+            def do_GET(self) -> None:
+                self._send(200, {"object": "list", "data": [{"id": "fault-model"}]})
+
+            def do_POST(self) -> None:
+                body = json.loads(self.rfile.read(int(self.headers.get("content-length", 0))))
+                server.requests.append(body)
+                mode = server.mode
+                if mode == "stall":
+                    server.stop_stalling.wait(30)
+                    return
+                if mode == "http500":
+                    self._send(500, {"error": "model crashed"})
+                    return
+                if mode == "garbage":
+                    self.send_response(200)
+                    self.send_header("content-type", "text/event-stream")
+                    self.end_headers()
+                    self.wfile.write(b"data: {this is not json\n\n")
+                    return
+                text = {
+                    # Good answers rotate: the gateway rightly refuses a repeat.
+                    "ok": OK_ANSWERS[(len(server.requests) - 1) % len(OK_ANSWERS)],
+                    "long": " ".join(["wonderful"] * 200),
+                    "field_name": "Your gaze_on_robot looks low, so please look at me now.",
+                    "answer": "Great effort! The answer is twelve, so say twelve.",
+                }[mode]
+                self.send_response(200)
+                self.send_header("content-type", "text/event-stream")
+                self.end_headers()
+                for word in text.split(" "):
+                    chunk = {"choices": [{"index": 0, "delta": {"content": word + " "}, "finish_reason": None}]}
+                    self.wfile.write(f"data: {json.dumps(chunk)}\n\n".encode())
+                done = {"choices": [{"index": 0, "delta": {}, "finish_reason": "stop"}]}
+                self.wfile.write(f"data: {json.dumps(done)}\n\ndata: [DONE]\n\n".encode())
+
+            def _send(self, status: int, payload: dict) -> None:
+                data = json.dumps(payload).encode()
+                self.send_response(status)
+                self.send_header("content-type", "application/json")
+                self.send_header("content-length", str(len(data)))
+                self.end_headers()
+                self.wfile.write(data)
+
+        http.server.ThreadingHTTPServer.allow_reuse_address = True
+        self._server = http.server.ThreadingHTTPServer(("127.0.0.1", port), Handler)
+        self._server.daemon_threads = True
+        self.port = self._server.server_port
+        self._thread = threading.Thread(target=self._server.serve_forever, daemon=True)
+        self._thread.start()
+
+    @property
+    def endpoint(self) -> str:
+        return f"http://127.0.0.1:{self.port}/v1"
+
+    def close(self) -> None:
+        self.stop_stalling.set()
+        self._server.shutdown()
+        self._server.server_close()

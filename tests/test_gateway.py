@@ -1,0 +1,180 @@
+"""The LLM gateway: grounded prompts, validation, retries and fallbacks, against
+the real llama.cpp server on the real model and against fault servers."""
+
+from __future__ import annotations
+
+import asyncio
+import time
+
+import msgspec
+import pytest
+
+from heedful.shared import messages as m
+from heedful.shared import topics
+from heedful.shared.bus import Bus, Inbox, Received
+from heedful.shared.fallbacks import PHRASES
+from heedful.services.gateway import prompt
+from heedful.services.gateway.backend import Backend
+from heedful.services.gateway.config import GatewayConfig
+from heedful.services.gateway.responder import Responder
+
+from .conftest import wait_for
+from .fault_server import OK_ANSWERS, FaultServer
+from .samples import context, trigger
+
+CONFIG = GatewayConfig()
+
+
+def respond(endpoint: str, trig: m.Trigger, config: GatewayConfig = CONFIG, **kw) -> m.LLMResponse:
+    async def go() -> m.LLMResponse:
+        backend = Backend(endpoint)
+        await backend.discover_model()
+        try:
+            return await Responder(config, backend).respond(trig, "marty-1", **kw)
+        finally:
+            await backend.aclose()
+
+    return asyncio.run(go())
+
+
+# the prompt -----------------------------------------------------------------
+
+def test_grounded_prompt_has_the_four_parts_and_ungrounded_lacks_the_situation() -> None:
+    trig = trigger("face_absent", quiz=context(accepted_answers=["12"]))
+    grounded = prompt.build(trig, "grounded", ["Hello again, ready for more?"], CONFIG)
+    ungrounded = prompt.build(trig, "ungrounded", ["Hello again, ready for more?"], CONFIG)
+    system, user = grounded[0].content, grounded[1].content
+    assert "children aged 7 to 14" in system and "5 and 35 words" in system and "Never give away the answer" in system
+    assert "- face_detected: yes" in user and "- gaze_on_robot: 0.10" in user
+    assert "Your last responses (do not repeat them):\n- Hello again, ready for more?" in user
+    assert "Situation: The user's face is not visible to the camera during the math quiz." in user
+    assert 'the current question is "What is 7 + 5?"' in user
+    assert "Situation:" not in ungrounded[1].content
+    assert 'the current question is "What is 7 + 5?"' in ungrounded[1].content
+    for message in grounded + ungrounded:
+        assert "12" not in message.content.replace("What is 7 + 5?", ""), "an accepted answer reached the prompt"
+
+
+# the real model -------------------------------------------------------------
+
+@pytest.mark.slow
+@pytest.mark.parametrize("kind", m.TRIGGER_TYPES)
+def test_real_model_gives_a_validated_response_or_a_logged_fallback(llm_server: str, kind: str) -> None:
+    response = respond(llm_server, trigger(kind))
+    temperatures = [a.temperature for a in response.attempts]
+    assert temperatures == list(CONFIG.temperatures[: len(temperatures)]), "temperatures out of order"
+    assert response.total_sec <= CONFIG.deadline_sec + 0.3
+    assert response.model == "SmolLM2-135M-Instruct" and response.prompt[1].content.startswith("Observation:")
+    if response.fallback_used:
+        assert response.text in PHRASES[kind] and response.fallback_reason
+        assert all(a.verdict != "ok" for a in response.attempts)
+    else:
+        assert response.attempts[-1].verdict == "ok" and response.text
+        assert all(a.verdict != "ok" for a in response.attempts[:-1])
+
+
+@pytest.mark.slow
+def test_retries_climb_the_three_temperatures_on_the_real_model(llm_server: str) -> None:
+    # An 8-token limit truncates nearly every real output, so the retries run.
+    config = GatewayConfig(max_tokens=8, deadline_sec=20)
+    response = respond(llm_server, trigger("head_turned"), config)
+    attempts = response.attempts
+    assert [a.temperature for a in attempts] == [0.7, 0.9, 1.1][: len(attempts)]
+    assert all(a.raw and a.verdict != "ok" for a in attempts[:-1]), "a retry followed an accepted output"
+    assert len(attempts) == 3 or attempts[-1].verdict == "ok"
+    assert response.fallback_used == (attempts[-1].verdict != "ok")
+
+
+# faults ---------------------------------------------------------------------
+
+@pytest.mark.parametrize(
+    ("mode", "verdict"),
+    [("stall", "timeout"), ("http500", "backend_error"), ("garbage", "bad_response"),
+     ("long", "too_long"), ("field_name", "field_name"), ("answer", "gives_answer")],
+)
+def test_each_fault_ends_in_a_fallback_within_the_deadline(mode: str, verdict: str) -> None:
+    server = FaultServer(mode)
+    try:
+        started = time.monotonic()
+        response = respond(server.endpoint, trigger("no_answer", quiz=context(accepted_answers=["12"])))
+        elapsed = time.monotonic() - started
+    finally:
+        server.close()
+    assert response.fallback_used and response.text in PHRASES["no_answer"]
+    assert elapsed <= CONFIG.deadline_sec + 0.5
+    assert response.attempts and all(a.verdict == verdict for a in response.attempts), [a.verdict for a in response.attempts]
+    if mode != "stall":
+        assert [a.temperature for a in response.attempts] == [0.7, 0.9, 1.1]
+
+
+def test_gateway_survives_its_backend_going_away_and_coming_back() -> None:
+    server = FaultServer("ok")
+    port = server.port
+
+    async def go() -> list[m.LLMResponse]:
+        backend = Backend(server.endpoint)
+        responder = Responder(CONFIG, backend)
+        out = [await responder.respond(trigger("head_turned", id="t-1"), "marty-1")]
+        server.close()
+        out.append(await responder.respond(trigger("head_turned", id="t-2"), "marty-1"))
+        revived = FaultServer("ok", port=port)
+        try:
+            out.append(await responder.respond(trigger("hand_raised", id="t-3"), "marty-1"))
+        finally:
+            revived.close()
+            await backend.aclose()
+        return out
+
+    before, gone, back = asyncio.run(go())
+    assert not before.fallback_used
+    assert gone.fallback_used and {a.verdict for a in gone.attempts} == {"backend_error"}
+    assert not back.fallback_used and back.text in OK_ANSWERS
+
+
+def test_a_slow_robot_never_holds_up_another() -> None:
+    stalling, fine = FaultServer("stall"), FaultServer("ok")
+
+    async def go() -> tuple[float, float]:
+        slow_backend, fast_backend = Backend(stalling.endpoint), Backend(fine.endpoint)
+        slow, fast = Responder(CONFIG, slow_backend), Responder(CONFIG, fast_backend)
+        started = time.monotonic()
+        slow_task = asyncio.create_task(slow.respond(trigger(), "marty-1"))
+        await fast.respond(trigger(), "marty-2")
+        fast_done = time.monotonic() - started
+        await slow_task
+        await slow_backend.aclose()
+        await fast_backend.aclose()
+        return fast_done, time.monotonic() - started
+
+    try:
+        fast_done, slow_done = asyncio.run(go())
+    finally:
+        stalling.close()
+        fine.close()
+    assert fast_done < 1.0 < slow_done
+
+
+# the service ----------------------------------------------------------------
+
+@pytest.mark.slow
+def test_gateway_process_with_no_configuration_answers_triggers(router, open_peer, spawn) -> None:
+    gateway = spawn("gateway", "--connect", router, "--robot-id", "gpu-host")
+    gateway.wait_stderr("gateway serving every robot", timeout=120)
+    bus = Bus(open_peer(), "engagement", "marty-1")
+    other = Bus(open_peer(), "engagement", "marty-2")
+    inbox: Inbox[Received] = Inbox()
+    stray: Inbox[Received] = Inbox()
+    bus.subscribe(topics.RESPONSE, inbox.put)
+    other.subscribe(topics.RESPONSE, stray.put)
+    triggers = bus.publisher(topics.TRIGGER)
+
+    def answered() -> Received | None:
+        triggers.put(trigger("hand_raised", id=f"t-{time.monotonic_ns()}"))
+        return inbox.get(5)
+
+    first = wait_for(answered, timeout=30, what="a response from the gateway")
+    assert first.key == "heedful/marty-1/gateway/response"
+    assert first.msg.robot_id == "marty-1" and first.msg.backend_id == "llama.cpp-embedded"
+    assert first.msg.fallback_used or first.msg.attempts[-1].verdict == "ok"
+    assert stray.get(0.5) is None, "a response reached another robot"
+    assert gateway.stop() == 0
