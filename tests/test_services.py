@@ -15,7 +15,7 @@ from heedful.shared.bus import Bus, Inbox, Received
 from .conftest import wait_for
 from .samples import observation
 
-SERVICES = ["engagement"]
+SERVICES = ["engagement", "quiz"]
 
 
 @pytest.mark.parametrize("name", SERVICES)

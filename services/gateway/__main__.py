@@ -113,7 +113,7 @@ def run(config: GatewayConfig, bus: Bus, stop: threading.Event) -> None:
         if not api_key:
             raise ConfigError("gateway.api_key_env", f"${config.api_key_env} is not set")
     loop = asyncio.new_event_loop()
-    backend = Backend(endpoint, model=config.model, api_key=api_key, backend_id=config.backend_id or ("llama.cpp-embedded" if server else ""), max_connections=config.max_concurrent)
+    backend = Backend(endpoint, model=config.model, api_key=api_key, backend_id=config.backend_id or ("llama.cpp-embedded" if server else ""), max_connections=config.max_concurrent or 64)
     try:
         loop.run_until_complete(backend.discover_model())
         gateway = Gateway(bus, Responder(config, backend), loop)

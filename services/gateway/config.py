@@ -48,7 +48,10 @@ class GatewayConfig(Settings, frozen=True, kw_only=True):
     #: The embedded server: port (0 picks a free one) and CPU threads.
     embedded_port: Annotated[int, Meta(ge=0, le=65535)] = 0
     embedded_threads: Annotated[int, Meta(ge=1, le=64)] = 2
-    max_concurrent: Annotated[int, Meta(ge=1, le=1000)] = 64
+    #: Requests in flight to the backend at once; the rest queue in the gateway
+    #: and fall back at their deadline. 0: 1 for the embedded server (it works
+    #: one request at a time), 64 for a configured endpoint (vLLM batches).
+    max_concurrent: Annotated[int, Meta(ge=0, le=1000)] = 0
 
     def __post_init__(self) -> None:
         from heedful.shared.errors import ConfigError

@@ -29,7 +29,7 @@ class Responder:
         self.backend = backend
         self.fallbacks = fallbacks or Fallbacks()
         self._history: dict[str, collections.deque[str]] = collections.defaultdict(lambda: collections.deque(maxlen=config.history))
-        self._slots = asyncio.Semaphore(config.max_concurrent)
+        self._slots = asyncio.Semaphore(config.max_concurrent or (64 if config.endpoint else 1))
 
     def mode_for(self, robot_id: str) -> m.Mode:
         """The prompt mode for a robot: its own setting, else the default."""

@@ -1,0 +1,171 @@
+"""What a child said, as a number, or as "I don't know" or "say it again".
+
+Spoken answers come from speech-to-text ("fifty six", "56.", "um... twelve?",
+"I think it's fifty-six", "five and a half") or from a keyboard. When a child
+corrects themselves ("twelve, no, thirteen") the last number counts.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from fractions import Fraction
+from typing import Literal
+
+Kind = Literal["number", "dont_know", "repeat", "unclear"]
+
+UNITS = {
+    "zero": 0, "nought": 0, "none": 0, "one": 1, "two": 2, "three": 3, "four": 4, "five": 5, "six": 6,
+    "seven": 7, "eight": 8, "nine": 9, "ten": 10, "eleven": 11, "twelve": 12, "thirteen": 13, "fourteen": 14,
+    "fifteen": 15, "sixteen": 16, "seventeen": 17, "eighteen": 18, "nineteen": 19,
+}
+TENS = {"twenty": 20, "thirty": 30, "forty": 40, "fourty": 40, "fifty": 50, "sixty": 60, "seventy": 70, "eighty": 80, "ninety": 90}
+SCALES = {"hundred": 100, "thousand": 1000}
+FRACTIONS = {
+    "half": Fraction(1, 2), "halves": Fraction(1, 2), "third": Fraction(1, 3), "thirds": Fraction(1, 3),
+    "quarter": Fraction(1, 4), "quarters": Fraction(1, 4), "fourth": Fraction(1, 4), "fourths": Fraction(1, 4),
+    "fifth": Fraction(1, 5), "fifths": Fraction(1, 5), "tenth": Fraction(1, 10), "tenths": Fraction(1, 10),
+}
+
+DONT_KNOW = re.compile(
+    r"\b(i\s*(do\s*n[o']?t|dont|don't|really\s+don'?t)\s+know|no\s+idea|not\s+sure|dunno|i\s+give\s+up|i\s+can'?t\s+do\s+(it|this)"
+    r"|(i'?m|i\s+am)\s+stuck|i\s+have\s+no\s+clue|no\s+clue|pass|skip(\s+it)?|too\s+hard|help(\s+me)?)\b"
+)
+REPEAT = re.compile(
+    r"\b(again|repeat|pardon|what\s+was\s+the\s+question|say\s+(it|that)|what\s+did\s+you\s+say|didn'?t\s+hear"
+    r"|one\s+more\s+time|come\s+again|sorry\s+what|huh|what\??$)"
+)
+#: Phrases with a number word in them that are not answers.
+IDIOMS = re.compile(r"\b(one more time|one (sec|second|moment|minute)|hold on a (sec|second)|(give me|wait) a (sec|second|minute))\b")
+_NUMERIC = re.compile(r"^-?\d+(?:\.\d+)?$|^-?\d+/\d+$|^-?\.\d+$")
+
+
+@dataclass(frozen=True)
+class Answer:
+    """A parsed utterance."""
+
+    kind: Kind
+    value: float | None = None
+
+
+def _tokens(text: str) -> list[str]:
+    text = text.lower().replace("-", " ").replace(",", " ")
+    text = re.sub(r"(\d)\s*\.\s*(\d)", r"\1.\2", text)  # "5 . 5" from some recognisers
+    text = re.sub(r"[^\w./' ]+", " ", text)
+    text = re.sub(r"(?<!\d)\.|\.(?!\d)", " ", text)  # a full stop, not a decimal point
+    return text.split()
+
+
+def _is_number_word(token: str) -> bool:
+    return token in UNITS or token in TENS or token in SCALES or bool(_NUMERIC.match(token))
+
+
+def _group_value(words: list[str]) -> Fraction | None:
+    """The value of one spoken number: "two hundred and fifty six", "5", "three point five"."""
+    if len(words) == 1 and _NUMERIC.match(words[0]):
+        return Fraction(words[0])
+    if "point" in words:
+        whole, _, decimals = " ".join(words).partition(" point ")
+        head = _group_value(whole.split()) if whole else Fraction(0)
+        digits = [UNITS.get(w, w) for w in decimals.split()]
+        if head is None or not digits or not all(isinstance(d, int) and d < 10 for d in digits):
+            return None
+        return head + Fraction(int("".join(map(str, digits))), 10 ** len(digits))
+    total, current = 0, 0
+    last_kind = ""
+    for word in words:
+        if word == "and":
+            continue
+        if word in UNITS:
+            if last_kind in ("unit",) and current % 10 != 0:
+                return None  # "five six": two numbers, not one
+            if last_kind == "unit" and current >= 10 and current % 10 == 0 and current < 100:
+                return None  # "ten five"
+            current += UNITS[word]
+            last_kind = "unit"
+        elif word in TENS:
+            if last_kind in ("unit", "tens") and current % 100 != 0:
+                return None
+            current += TENS[word]
+            last_kind = "tens"
+        elif word in SCALES:
+            current = max(current, 1) * SCALES[word]
+            if SCALES[word] >= 1000:
+                total, current = total + current, 0
+            last_kind = "scale"
+        elif _NUMERIC.match(word):
+            return None
+        else:
+            return None
+    return Fraction(total + current)
+
+
+def _numbers(tokens: list[str]) -> list[Fraction]:
+    """Every number mentioned, in order, with fractions such as "and a half" attached."""
+    found: list[Fraction] = []
+    i = 0
+    while i < len(tokens):
+        token = tokens[i]
+        # "a half", "one quarter", "three quarters" (a count then a fraction word)
+        if token in FRACTIONS and (i == 0 or tokens[i - 1] not in UNITS):
+            if i > 0 and tokens[i - 1] in ("a", "an", "one"):
+                found.append(FRACTIONS[token])
+            i += 1
+            continue
+        if not _is_number_word(token):
+            i += 1
+            continue
+        j = i
+        while j < len(tokens) and (_is_number_word(tokens[j]) or (tokens[j] == "and" and j + 1 < len(tokens) and _is_number_word(tokens[j + 1]) and tokens[j - 1] in SCALES) or tokens[j] == "point"):
+            if _NUMERIC.match(tokens[j]) and j > i:
+                break
+            j += 1
+        words = tokens[i:j]
+        value = _group_value(words)
+        if value is None:
+            # Not one number ("five six"): take each word on its own.
+            value = _group_value(words[-1:])
+            for word in words[:-1]:
+                single = _group_value([word])
+                if single is not None:
+                    found.append(single)
+        if value is None:
+            i = j
+            continue
+        # "three quarters", "two thirds"
+        if j < len(tokens) and tokens[j] in FRACTIONS and value.denominator == 1 and value < 20:
+            value = value * FRACTIONS[tokens[j]]
+            j += 1
+        # "five and a half", "two and three quarters"
+        elif j + 2 < len(tokens) + 1 and j < len(tokens) and tokens[j] == "and":
+            rest = tokens[j + 1:j + 3]
+            if len(rest) == 2 and rest[0] in ("a", "an", "one") and rest[1] in FRACTIONS:
+                value += FRACTIONS[rest[1]]
+                j += 3
+            elif len(rest) == 2 and rest[0] in UNITS and rest[1] in FRACTIONS:
+                value += UNITS[rest[0]] * FRACTIONS[rest[1]]
+                j += 3
+        if i > 0 and tokens[i - 1] in ("minus", "negative") and (i < 2 or not _is_number_word(tokens[i - 2])):
+            value = -value
+        found.append(value)
+        i = j
+    return found
+
+
+def parse_number(text: str) -> float | None:
+    """The number a piece of text states (the last one, if several), or ``None``."""
+    values = _numbers(_tokens(text))
+    return float(values[-1]) if values else None
+
+
+def parse(text: str) -> Answer:
+    """Classify and parse what the child said."""
+    lower = text.lower().strip()
+    value = parse_number(IDIOMS.sub(" ", lower))
+    if value is not None:
+        return Answer("number", value)
+    if DONT_KNOW.search(lower):
+        return Answer("dont_know")
+    if REPEAT.search(lower):
+        return Answer("repeat")
+    return Answer("unclear")

@@ -1,0 +1,95 @@
+"""Question banks: human-editable TOML files decoded by msgspec with validation.
+
+A bank holds questions at levels 1 (easy) to 3 (hard); each has an id, a
+topic, the text the robot says, its accepted answers and a hint. A malformed
+bank is refused with the file and the field named, so a teacher editing one
+sees exactly what to fix.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from importlib import resources
+from pathlib import Path
+from typing import Annotated
+
+import msgspec
+from msgspec import Meta
+
+from heedful.shared.errors import ConfigError
+
+from .answers import parse_number
+
+Level = Annotated[int, Meta(ge=1, le=3)]
+NonEmpty = Annotated[str, Meta(min_length=1, max_length=500)]
+
+
+class Question(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fields=True):
+    """One question."""
+
+    id: Annotated[str, Meta(pattern=r"^[a-z0-9][a-z0-9_.-]{0,40}$")]
+    level: Level
+    topic: NonEmpty
+    text: NonEmpty
+    answers: Annotated[list[NonEmpty], Meta(min_length=1)]
+    hint: NonEmpty
+
+
+class Bank(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fields=True):
+    """A question bank for one domain and audience."""
+
+    name: Annotated[str, Meta(pattern=r"^[a-z0-9][a-z0-9_.-]{0,40}$")]
+    title: NonEmpty
+    audience: NonEmpty = "children aged 7 to 14"
+    domain: NonEmpty = "quiz"
+    questions: Annotated[list[Question], Meta(min_length=1)]
+
+    def level(self, level: int) -> list[Question]:
+        """The questions of one level, in file order."""
+        return [q for q in self.questions if q.level == level]
+
+
+def _check(bank: Bank, where: str) -> Bank:
+    seen: set[str] = set()
+    for i, question in enumerate(bank.questions):
+        if question.id in seen:
+            raise ConfigError(f"{where}: $.questions[{i}].id", f"{question.id!r} is used twice")
+        seen.add(question.id)
+        for j, answer in enumerate(question.answers):
+            if parse_number(answer) is None:
+                raise ConfigError(f"{where}: $.questions[{i}].answers[{j}]", f"{answer!r} is not a number the quiz can check")
+    for level in (1, 2, 3):
+        if not bank.level(level):
+            raise ConfigError(f"{where}: $.questions", f"no question at level {level}")
+    return bank
+
+
+def load(path: Path) -> Bank:
+    """Load and validate a bank file; raises ``ConfigError`` naming the file and field."""
+    try:
+        raw = tomllib.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError as exc:
+        raise ConfigError(str(path), "no such question bank") from exc
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(str(path), f"not valid TOML: {exc}") from exc
+    try:
+        bank = msgspec.convert(raw, Bank)
+    except msgspec.ValidationError as exc:
+        text = str(exc)
+        where, _, problem = text.rpartition(" - at ")
+        raise ConfigError(f"{path}: {problem.strip('`') if where else '$'}", where or text) from exc
+    return _check(bank, str(path))
+
+
+def builtin(name: str = "maths-7-14") -> Bank:
+    """A bank shipped in ``quiz/banks/``."""
+    with resources.as_file(resources.files("heedful.quiz") / "banks" / f"{name}.toml") as path:
+        return load(path)
+
+
+def resolve(name_or_path: str) -> Bank:
+    """A shipped bank by name, or a bank file by path."""
+    path = Path(name_or_path)
+    if path.suffix == ".toml" or path.exists():
+        return load(path)
+    return builtin(name_or_path)

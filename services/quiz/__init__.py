@@ -1,0 +1,1 @@
+"""``heedful quiz``: the adaptive quiz on the bus (the engine itself is ``heedful.quiz``)."""

@@ -1,0 +1,115 @@
+"""``heedful quiz``: runs the adaptive quiz over the bus.
+
+It says questions and feedback through speech-out, takes answers from
+speech-in transcripts and from typed answers, and publishes the quiz context
+that grounds the LLM prompts. ``--typed`` reads answers from this terminal.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import threading
+import time
+from typing import Sequence, TextIO
+
+import msgspec
+
+from heedful.quiz import bank as banks
+from heedful.quiz.engine import QuizEngine
+from heedful.shared import messages as m
+from heedful.shared import topics
+from heedful.shared.bus import Bus, Inbox, Received
+from heedful.shared.service import Service, main as run_service
+
+from .flow import QuizConfig, QuizFlow
+
+#: How often the context is published even when nothing changes, for late joiners.
+CONTEXT_EVERY_SEC = 1.0
+
+
+class Console:
+    """A terminal for typed answers: shows what the robot says, reads lines."""
+
+    def __init__(self, stdin: TextIO, stdout: TextIO, inbox: Inbox[Received]) -> None:
+        self._out = stdout
+        self._inbox = inbox
+        threading.Thread(target=self._read, args=(stdin,), daemon=True).start()
+
+    def _read(self, stdin: TextIO) -> None:
+        for line in stdin:
+            if line.strip():
+                self._inbox.put(Received("", "", m.TypedAnswer(text=line.strip(), t=time.time()), time.time()))
+
+    def show(self, msg: m.Message) -> None:
+        if isinstance(msg, m.SayRequest):
+            self._out.write(f"robot: {msg.text}\n> ")
+            self._out.flush()
+        elif isinstance(msg, m.SessionEnded):
+            self._out.write("(session finished)\n")
+            self._out.flush()
+
+
+def run(config: QuizConfig, bus: Bus, stop: threading.Event) -> None:
+    """Run one session, then keep answering until ``stop``."""
+    bank = banks.resolve(config.bank)
+    flow = QuizFlow(QuizEngine(bank, seed=config.seed, level=config.start_level), config)
+    inbox: Inbox[Received] = Inbox()
+    for topic in (topics.SPEECH_STATE, topics.TRANSCRIPT, topics.TYPED_ANSWER):
+        bus.subscribe(topic, inbox.put)
+    publishers = {
+        m.SessionStarted: bus.publisher(topics.SESSION_STARTED), m.SessionEnded: bus.publisher(topics.SESSION_ENDED),
+        m.QuestionAsked: bus.publisher(topics.QUESTION), m.SayRequest: bus.publisher(topics.QUIZ_SAY),
+        m.QuizContext: bus.publisher(topics.QUIZ_CONTEXT), m.AnswerHeard: bus.publisher(topics.ANSWER),
+        m.AnswerResult: bus.publisher(topics.RESULT), m.LevelChange: bus.publisher(topics.LEVEL),
+    }
+    typed_publisher = bus.publisher(topics.TYPED_ANSWER)
+    console = Console(sys.stdin, sys.stdout, inbox) if config.typed else None
+    # Give subscribers on the bus a moment to match before the first question.
+    time.sleep(0.5)
+    last_context = 0.0
+
+    def publish(out: list[m.Message]) -> None:
+        nonlocal last_context
+        for msg in out:
+            publishers[type(msg)].put(msg)
+            bus.count(type(msg).__name__)
+            if console:
+                console.show(msg)
+            if isinstance(msg, m.QuizContext):
+                last_context = time.time()
+
+    publish(flow.start(time.time()))
+    while not stop.is_set():
+        item = inbox.get(timeout=0.1)
+        now = time.time()
+        if item is not None:
+            if not item.key and isinstance(item.msg, m.TypedAnswer):
+                typed_publisher.put(item.msg)  # so the logger sees typed answers too
+            publish(flow.handle(item.msg, now))
+        publish(flow.tick(now))
+        if now - last_context >= CONTEXT_EVERY_SEC:
+            publish([flow.context(now)])
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--bank", help="a shipped bank's name or a bank file (default maths-7-14)")
+    parser.add_argument("--questions", type=int, help="questions in the session")
+    parser.add_argument("--seed", type=int, help="make the session reproducible")
+    parser.add_argument("--typed", action="store_true", help="type answers in this terminal")
+
+
+def apply(config: QuizConfig, args: argparse.Namespace) -> QuizConfig:
+    changes = {k: v for k, v in (("bank", args.bank), ("questions", args.questions), ("seed", args.seed)) if v is not None}
+    if args.typed:
+        changes["typed"] = True
+    return msgspec.structs.replace(config, **changes) if changes else config
+
+
+SERVICE = Service(name="quiz", summary="Run the adaptive quiz.", config_type=QuizConfig, run=run,
+                  add_arguments=add_arguments, apply=apply)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``heedful quiz``."""
+    return run_service(SERVICE, argv)
