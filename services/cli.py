@@ -12,6 +12,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "engagement": ("heedful.services.engagement.__main__", "detect engagement triggers (Pi)"),
     "gateway": ("heedful.services.gateway.__main__", "answer triggers with validated LLM responses (GPU host)"),
     "models": ("heedful.services.models.__main__", "fetch, list and verify model files"),
+    "sensing": ("heedful.services.sensing.__main__", "camera, video or images into observations (Pi)"),
     "quiz": ("heedful.services.quiz.__main__", "run the adaptive quiz (Pi); --typed for a keyboard"),
     "router": ("heedful.services.router.__main__", "run a Zenoh router (the GPU host, or a demo)"),
 }

@@ -15,15 +15,27 @@ from heedful.shared.bus import Bus, Inbox, Received
 from .conftest import wait_for
 from .samples import observation
 
-SERVICES = ["engagement", "quiz"]
+def image_folder(tmp_path) -> list[str]:
+    import cv2
+
+    from . import images
+
+    folder = tmp_path / "frames"
+    folder.mkdir()
+    cv2.imwrite(str(folder / "0.png"), images.astronaut()[:, :, ::-1])
+    return ["--images", str(folder), "--loop"]
+
+
+#: Each service, with what it needs to start on a machine with no camera.
+SERVICES = {"engagement": lambda tmp: [], "quiz": lambda tmp: [], "sensing": image_folder}
 
 
 @pytest.mark.parametrize("name", SERVICES)
-def test_sigterm_exits_zero_within_two_seconds_and_liveliness_goes(name, router, open_peer, spawn) -> None:
+def test_sigterm_exits_zero_within_two_seconds_and_liveliness_goes(name, tmp_path, router, open_peer, spawn) -> None:
     watcher = open_peer()
     alive: Inbox[zenoh.Sample] = Inbox()
     watcher.liveliness().declare_subscriber(topics.alive_key("marty-1", name), alive.put, history=True)
-    service = spawn(name, "--connect", router, "--robot-id", "marty-1")
+    service = spawn(name, "--connect", router, "--robot-id", "marty-1", *SERVICES[name](tmp_path))
     up = alive.get(20)
     assert up is not None and up.kind == zenoh.SampleKind.PUT, "no liveliness token appeared"
     started = time.monotonic()

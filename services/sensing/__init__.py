@@ -1,0 +1,1 @@
+"""``heedful sensing``: the paper's perception layer (Section III-A)."""

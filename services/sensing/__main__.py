@@ -1,0 +1,149 @@
+"""``heedful sensing``: camera (or video, or images) in, observations out.
+
+A reader thread takes frames from the source into a one-slot ring (when
+processing falls behind, the newest frame wins); a worker thread runs
+MediaPipe on them; the service thread publishes an observation of the
+sliding window twice a second. Frames never leave memory.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import threading
+import time
+from typing import Sequence
+
+import msgspec
+import numpy as np
+
+from heedful.shared import messages as m
+from heedful.shared import topics
+from heedful.shared.bus import Bus, Latest, Received
+from heedful.shared.errors import HeedfulError
+from heedful.shared.service import Service, main as run_service
+
+from . import sources
+from .config import SensingConfig
+from .detector import Detector
+from .window import Window
+
+log = logging.getLogger(__name__)
+
+
+class Sensing:
+    """Reader, worker and window; the service thread calls :meth:`observation`."""
+
+    def __init__(self, config: SensingConfig, detector: Detector) -> None:
+        self.config = config
+        self.detector = detector
+        self.window = Window(config)
+        self.ring: Latest[tuple[np.ndarray, float]] = Latest(1)
+        self.lock = threading.Lock()
+        self.done = threading.Event()
+        self.processed = 0
+        self.error: Exception | None = None
+        #: Wall-clock time of the source's time zero.
+        self.zero = time.time()
+        self.clock_offset = 0.0
+
+    def read(self, stop: threading.Event) -> None:
+        """Reader thread: frames into the ring."""
+        try:
+            self.zero = time.time()
+            for frame in sources.frames(self.config):
+                if stop.is_set():
+                    break
+                self.ring.put(frame)
+        except HeedfulError as exc:
+            self.error = exc
+        finally:
+            self.done.set()
+
+    def work(self, stop: threading.Event) -> None:
+        """Worker thread: MediaPipe on the newest frame."""
+        while not stop.is_set():
+            item = self.ring.get(timeout=0.1)
+            if item is None:
+                if self.done.is_set():
+                    return
+                continue
+            rgb, t = item
+            features = self.detector.process(rgb, t)
+            del rgb, item  # the frame goes no further than this
+            with self.lock:
+                self.window.add(features)
+                self.processed += 1
+
+    def speech(self, item: Received[m.SpeechEnergy]) -> None:
+        with self.lock:
+            self.window.speech(item.msg.energy, item.msg.t)
+
+    def observation(self) -> m.Observation:
+        with self.lock:
+            now = time.time() - self.zero
+            return self.window.observation(now, wall_offset=self.zero)
+
+
+def run(config: SensingConfig, bus: Bus, stop: threading.Event) -> None:
+    """Publish observations until ``stop`` (or until a file source ends)."""
+    with Detector(pose_model=config.pose_model) as detector:
+        sensing = Sensing(config, detector)
+        bus.subscribe(topics.SPEECH_ENERGY, sensing.speech)
+        publish = bus.publisher(topics.OBSERVATION).put
+        threads = [threading.Thread(target=sensing.read, args=(stop,), name="sensing-reader", daemon=True),
+                   threading.Thread(target=sensing.work, args=(stop,), name="sensing-worker", daemon=True)]
+        for thread in threads:
+            thread.start()
+        log.info("sensing from %s %s", config.source, config.path or config.camera)
+        next_at = time.monotonic()
+        while not stop.is_set():
+            next_at += config.publish_every_sec
+            stop.wait(max(0.0, next_at - time.monotonic()))
+            if sensing.processed:
+                publish(sensing.observation())
+            if sensing.error is not None:
+                raise sensing.error
+            if not threads[1].is_alive():
+                log.info("source ended after %d frames (%d dropped while busy)", sensing.processed, sensing.ring.dropped)
+                break
+        bus.count("frames", sensing.processed)
+        bus.count("frames_dropped", sensing.ring.dropped)
+        for thread in threads:
+            thread.join(timeout=2)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    source = parser.add_mutually_exclusive_group()
+    source.add_argument("--camera", type=int, metavar="INDEX", help="OpenCV camera index (default 0)")
+    source.add_argument("--video", metavar="FILE")
+    source.add_argument("--images", metavar="DIR")
+    parser.add_argument("--fps", type=float, help="frame rate of an image folder")
+    parser.add_argument("--loop", action="store_true", help="replay a file source forever")
+    parser.add_argument("--pose", choices=["lite", "full"], help="pose model")
+
+
+def apply(config: SensingConfig, args: argparse.Namespace) -> SensingConfig:
+    changes: dict = {}
+    if args.camera is not None:
+        changes.update(source="camera", camera=args.camera)
+    if args.video:
+        changes.update(source="video", path=args.video)
+    if args.images:
+        changes.update(source="images", path=args.images)
+    if args.fps:
+        changes["fps"] = args.fps
+    if args.loop:
+        changes["loop"] = True
+    if args.pose:
+        changes["pose_model"] = args.pose
+    return msgspec.structs.replace(config, **changes) if changes else config
+
+
+SERVICE = Service(name="sensing", summary="Turn camera frames into engagement observations.", config_type=SensingConfig,
+                  run=run, add_arguments=add_arguments, apply=apply)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``heedful sensing``."""
+    return run_service(SERVICE, argv)
