@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import importlib
+import logging
+import os
 import sys
 from typing import Sequence
 
@@ -14,6 +16,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "models": ("heedful.services.models.__main__", "fetch, list and verify model files"),
     "sensing": ("heedful.services.sensing.__main__", "camera, video or images into observations (Pi)"),
     "quiz": ("heedful.services.quiz.__main__", "run the adaptive quiz (Pi); --typed for a keyboard"),
+    "speech-in": ("heedful.services.speech_in.__main__", "microphone or WAV to transcripts, Vosk or Whisper (Pi)"),
+    "speech-out": ("heedful.services.speech_out.__main__", "say what the robot says, with Piper (Pi)"),
     "router": ("heedful.services.router.__main__", "run a Zenoh router (the GPU host, or a demo)"),
 }
 
@@ -41,5 +45,21 @@ def main(argv: Sequence[str] | None = None) -> int:
     return int(module.main(rest) or 0)
 
 
+def run() -> None:
+    """The console script: run a command, then leave without interpreter teardown.
+
+    By the time a command returns it has shut down cleanly (undeclared,
+    flushed, logged "stopped"). Tearing down the interpreter after that only
+    gives native thread pools (CTranslate2's, MediaPipe's) the chance to abort
+    the process (faster-whisper issues #480 and #1293), which would turn a
+    clean exit into a crash; so flush and exit directly.
+    """
+    code = main()
+    logging.shutdown()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    run()

@@ -194,7 +194,12 @@ class Bus:
                 return
             parts = topics.parse_key(sample_key)
             self.count(f"received.{topic.name}")
-            deliver(Received(sample_key, parts.robot_id if parts else "", msg, time.time()))
+            try:
+                deliver(Received(sample_key, parts.robot_id if parts else "", msg, time.time()))
+            except Exception as exc:  # noqa: BLE001 - one bad message must not silence the subscription
+                self.count("deliver_errors")
+                log.exception("handling a message on %s failed", sample_key)
+                self.report_error("handler_failed", f"{type(exc).__name__}: {exc}", key=sample_key)
 
         self._declared.append(self.session.declare_subscriber(key, on_sample))
 

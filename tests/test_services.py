@@ -27,14 +27,19 @@ def image_folder(tmp_path) -> list[str]:
 
 
 #: Each service, with what it needs to start on a machine with no camera.
-SERVICES = {"engagement": lambda tmp: [], "quiz": lambda tmp: [], "sensing": image_folder}
+SERVICES = {
+    "engagement": lambda tmp: [],
+    "quiz": lambda tmp: [],
+    "sensing": image_folder,
+    "speech-out": lambda tmp: ["--wav-dir", str(tmp / "voice")],
+}
 
 
 @pytest.mark.parametrize("name", SERVICES)
 def test_sigterm_exits_zero_within_two_seconds_and_liveliness_goes(name, tmp_path, router, open_peer, spawn) -> None:
     watcher = open_peer()
     alive: Inbox[zenoh.Sample] = Inbox()
-    watcher.liveliness().declare_subscriber(topics.alive_key("marty-1", name), alive.put, history=True)
+    watcher.liveliness().declare_subscriber(topics.alive_key("marty-1", name.replace("-", "_")), alive.put, history=True)
     service = spawn(name, "--connect", router, "--robot-id", "marty-1", *SERVICES[name](tmp_path))
     up = alive.get(20)
     assert up is not None and up.kind == zenoh.SampleKind.PUT, "no liveliness token appeared"

@@ -26,10 +26,10 @@ from .robot import (
 )
 from .sensing import SENSOR_FIELDS, Observation
 from .session import ServiceError, ServiceInfo, SessionEnded, SessionStarted
-from .speech import SayRequest, SpeechEnergy, SpeechState, StopSpeech, Transcript
+from .speech import SPEAK_ORDER, SayRequest, SpeechEnergy, SpeechState, StopSpeech, Transcript
 
 __all__ = [
-    "PRIORITY", "SENSOR_FIELDS", "TRIGGER_TYPES",
+    "PRIORITY", "SENSOR_FIELDS", "SPEAK_ORDER", "TRIGGER_TYPES",
     "AnswerHeard", "AnswerResult", "Attempt", "ChatMessage", "EmergencyStop",
     "GestureCancel", "GestureFeedback", "GestureGoal", "GestureResult",
     "LLMResponse", "LevelChange", "Message", "Mode", "Observation", "PastAnswer",

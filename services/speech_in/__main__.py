@@ -1,0 +1,141 @@
+"""``heedful speech-in``: microphone (or WAV) -> voice activity -> text.
+
+Publishes ``speech_in/transcript`` for each utterance and ``speech_in/energy``
+for the sensing service. While the robot is talking (``speech_out/state``)
+the input is ignored, so the robot never answers its own voice.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import threading
+import time
+from pathlib import Path
+from typing import Sequence
+
+import msgspec
+
+from heedful.shared import messages as m
+from heedful.shared import topics
+from heedful.shared.bus import Bus, Inbox, Received
+from heedful.shared.service import Service, main as run_service
+
+from .config import SpeechInConfig
+from .recognizers import Recognizer, make_recognizer, normalise
+from .sources import mic_blocks, wav_blocks
+from .vad import SAMPLE_RATE, EnergyVAD, Utterance
+
+log = logging.getLogger(__name__)
+
+#: Put on the work queue when the source has no more sound.
+END = object()
+
+
+class Listener:
+    """Blocks in, transcripts and energy out; half-duplex with the robot's voice."""
+
+    def __init__(self, config: SpeechInConfig, recognizer: Recognizer, bus: Bus) -> None:
+        self.config = config
+        self.recognizer = recognizer
+        self.vad = EnergyVAD(factor=config.vad_factor, min_rms=config.vad_min_rms, end_silence_sec=config.end_silence_sec,
+                             min_speech_sec=config.min_speech_sec, max_speech_sec=config.max_speech_sec)
+        self.transcripts = bus.publisher(topics.TRANSCRIPT)
+        self.energy = bus.publisher(topics.SPEECH_ENERGY)
+        self.bus = bus
+        self.robot_talking: set[str] = set()
+        self.quiet_until = 0.0
+        self.work: Inbox[tuple[Utterance, float] | object] = Inbox()
+        self._lock = threading.Lock()
+
+    def on_speech_state(self, item: Received[m.SpeechState]) -> None:
+        """Zenoh callback: track when the robot is talking."""
+        with self._lock:
+            if item.msg.state == "started":
+                self.robot_talking.add(item.msg.say_id)
+            else:
+                self.robot_talking.discard(item.msg.say_id)
+                self.quiet_until = time.time() + self.config.echo_tail_sec
+
+    def deaf(self) -> bool:
+        with self._lock:
+            return bool(self.robot_talking) or time.time() < self.quiet_until
+
+    def listen(self, blocks, stop: threading.Event) -> None:  # noqa: ANN001 - iterator of blocks
+        """Source thread: run voice activity detection and publish energy."""
+        zero = time.time()
+        next_energy = 0.0
+        for block in blocks:
+            if stop.is_set():
+                break
+            if self.deaf():
+                self.vad.reset()
+                self.vad.position += len(block) / SAMPLE_RATE
+                continue
+            level = self.vad.rms(block)
+            if self.vad.position >= next_energy:
+                next_energy = self.vad.position + 1.0 / self.config.energy_hz
+                self.energy.put(m.SpeechEnergy(energy=min(1.0, level * 10), voiced=level > self.vad.threshold(), t=time.time()))
+            for utterance in self.vad.feed(block):
+                self.work.put((utterance, zero))
+        for utterance in self.vad.flush():
+            self.work.put((utterance, zero))
+        self.work.put(END)
+
+    def recognise(self, utterance: Utterance, zero: float) -> None:
+        """Speech-to-text for one utterance (on the service thread, off the audio thread)."""
+        ended_at = zero + utterance.end
+        text, confidence = self.recognizer.transcribe(utterance.audio)
+        text = normalise(text)
+        now = time.time()
+        if not text:
+            return
+        transcript = m.Transcript(text=text[:2000], confidence=confidence, start=zero + utterance.start, end=ended_at,
+                                  engine=self.recognizer.name, latency_sec=max(0.0, now - ended_at), t=now)
+        log.info("heard (%s, %.2f, %.2f s after speech): %s", self.recognizer.name, confidence, transcript.latency_sec, text)
+        self.transcripts.put(transcript)
+        self.bus.count("transcripts")
+
+
+def run(config: SpeechInConfig, bus: Bus, stop: threading.Event) -> None:
+    """Listen until ``stop`` (or until a WAV source ends)."""
+    recognizer = make_recognizer(config.engine, vosk_model=config.vosk_model, whisper_model=config.whisper_model, language=config.language)
+    listener = Listener(config, recognizer, bus)
+    bus.subscribe(topics.SPEECH_STATE, listener.on_speech_state)
+    blocks = wav_blocks(Path(config.path), config.realtime) if config.source == "wav" else mic_blocks(stop)
+    source = threading.Thread(target=listener.listen, args=(blocks, stop), name="speech-in-source", daemon=True)
+    source.start()
+    log.info("listening (%s) with %s", config.source, recognizer.name)
+    while not stop.is_set():
+        item = listener.work.get(timeout=0.1)
+        if item is END:
+            break
+        if item is not None:
+            listener.recognise(*item)
+    source.join(timeout=2)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--wav", help="listen to a WAV file instead of the microphone")
+    parser.add_argument("--engine", choices=["auto", "vosk", "whisper"])
+    parser.add_argument("--vosk-model", help="a Vosk model in the models directory")
+    parser.add_argument("--language", help="language code for Whisper")
+
+
+def apply(config: SpeechInConfig, args: argparse.Namespace) -> SpeechInConfig:
+    changes: dict = {}
+    if args.wav:
+        changes.update(source="wav", path=args.wav)
+    for field, value in (("engine", args.engine), ("vosk_model", args.vosk_model), ("language", args.language)):
+        if value:
+            changes[field] = value
+    return msgspec.structs.replace(config, **changes) if changes else config
+
+
+SERVICE = Service(name="speech_in", summary="Turn the child's speech into transcripts.", config_type=SpeechInConfig,
+                  run=run, add_arguments=add_arguments, apply=apply)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``heedful speech-in``."""
+    return run_service(SERVICE, argv)

@@ -1,0 +1,1 @@
+"""``heedful speech-out``: the robot's voice (Section III-E)."""

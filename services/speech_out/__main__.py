@@ -1,0 +1,76 @@
+"""``heedful speech-out``: says what the engagement service and the quiz ask it to.
+
+Subscribes to this robot's ``engagement/say``, ``quiz/say`` and
+``engagement/stop``; publishes ``speech_out/state`` for every utterance.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import threading
+from pathlib import Path
+from typing import Sequence
+
+import msgspec
+
+from heedful.shared import topics
+from heedful.shared.bus import Bus, Received
+from heedful.shared.paths import data_dir
+from heedful.shared.service import Service, main as run_service
+
+from .config import SpeechOutConfig
+from .sinks import DeviceSink, Sink, WavSink, has_output_device
+from .speaker import Speaker
+from .synth import PiperSynth
+
+log = logging.getLogger(__name__)
+
+
+def make_sink(config: SpeechOutConfig) -> Sink:
+    """The sound device, or WAV files where there is none (or when asked)."""
+    if config.output == "device" or (config.output == "auto" and has_output_device()):
+        return DeviceSink(config.block_ms)
+    folder = Path(config.wav_dir) if config.wav_dir else data_dir() / "speech-out"
+    log.info("no sound device in use; writing the robot's voice to %s", folder)
+    return WavSink(folder, config.block_ms)
+
+
+def run(config: SpeechOutConfig, bus: Bus, stop: threading.Event) -> None:
+    """Speak until ``stop``."""
+    synth = PiperSynth(config.voice, length_scale=config.length_scale)
+    speaker = Speaker(synth, make_sink(config), bus.publisher(topics.SPEECH_STATE).put)
+
+    def on_say(item: Received) -> None:
+        speaker.say(item.msg, item.at)
+
+    bus.subscribe(topics.ENGAGEMENT_SAY, on_say)
+    bus.subscribe(topics.QUIZ_SAY, on_say)
+    # Stopping only sets an event, so it is safe to do from the Zenoh callback.
+    bus.subscribe(topics.STOP_SPEECH, lambda item: speaker.stop(item.msg))
+    log.info("speaking with %s at %d Hz", config.voice, synth.sample_rate)
+    stop.wait()
+    speaker.close()
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--wav-dir", help="write the voice to WAV files in this folder instead of a sound device")
+    parser.add_argument("--voice", help="Piper voice (a model name)")
+
+
+def apply(config: SpeechOutConfig, args: argparse.Namespace) -> SpeechOutConfig:
+    changes: dict = {}
+    if args.wav_dir:
+        changes.update(output="wav", wav_dir=args.wav_dir)
+    if args.voice:
+        changes["voice"] = args.voice
+    return msgspec.structs.replace(config, **changes) if changes else config
+
+
+SERVICE = Service(name="speech_out", summary="Say what the robot has to say, with Piper.", config_type=SpeechOutConfig,
+                  run=run, add_arguments=add_arguments, apply=apply)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``heedful speech-out``."""
+    return run_service(SERVICE, argv)

@@ -1,0 +1,25 @@
+"""The ``[speech_out]`` table of a host config file."""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from msgspec import Meta
+
+from heedful.shared.config import Settings
+
+
+class SpeechOutConfig(Settings, frozen=True, kw_only=True):
+    """Which voice, and where its audio goes."""
+
+    #: A Piper voice in the models directory.
+    voice: str = "en_US-joe-medium"
+    #: "device" plays on the default sound device; "wav" writes one file per
+    #: utterance (paced in real time, as if played); "auto" picks device when there is one.
+    output: Literal["auto", "device", "wav"] = "auto"
+    #: Where "wav" output goes (default: <data dir>/speech-out).
+    wav_dir: str = ""
+    #: Playback block: a stop is noticed within one block.
+    block_ms: Annotated[int, Meta(ge=5, le=100)] = 20
+    #: Speed: Piper's length scale (above 1 is slower, kinder for young children).
+    length_scale: Annotated[float, Meta(gt=0.3, le=3)] = 1.0

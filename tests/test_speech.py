@@ -1,0 +1,191 @@
+"""Speech with real models: Piper speaks, faster-whisper and Vosk hear, over real Zenoh."""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import time
+import wave
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from heedful.quiz.answers import parse
+from heedful.shared import messages as m
+from heedful.shared import topics
+from heedful.shared.bus import Bus, Inbox, Received
+from heedful.services.speech_in.recognizers import VoskRecognizer, WhisperRecognizer, normalise
+from heedful.services.speech_in.sources import read_wav, to_16k
+from heedful.services.speech_in.vad import SAMPLE_RATE, EnergyVAD
+from heedful.services.speech_out.synth import PiperSynth, sentences
+
+from .conftest import wait_for
+
+pytestmark = pytest.mark.slow
+
+
+@pytest.fixture(scope="module")
+def piper() -> PiperSynth:
+    return PiperSynth("en_US-joe-medium")
+
+
+@pytest.fixture(scope="module")
+def whisper() -> WhisperRecognizer:
+    return WhisperRecognizer("faster-whisper-base", "en")
+
+
+def speak(piper: PiperSynth, text: str, silence: float = 0.5) -> np.ndarray:
+    """Piper's voice for ``text`` at 16 kHz, with silence around it."""
+    audio = to_16k(np.concatenate(list(piper.chunks(text))), piper.sample_rate)
+    pad = np.zeros(int(silence * SAMPLE_RATE), np.float32)
+    return np.concatenate([pad, audio, pad])
+
+
+def write_wav(path: Path, audio: np.ndarray) -> Path:
+    with wave.open(str(path), "wb") as out:
+        out.setnchannels(1)
+        out.setsampwidth(2)
+        out.setframerate(SAMPLE_RATE)
+        out.writeframes((np.clip(audio, -1, 1) * 32767).astype("<i2").tobytes())
+    return path
+
+
+def test_sentences_split_for_streaming() -> None:
+    assert sentences("Well done! What is 7 plus 5? Take your time.") == ["Well done!", "What is 7 plus 5?", "Take your time."]
+
+
+def test_maths_symbols_become_words() -> None:
+    assert normalise("What is 7x8?") == "What is 7 times 8?"
+    assert normalise("3 + 4 = 7") == "3 plus 4 equals 7"
+
+
+def test_piper_says_a_question_and_whisper_hears_it(piper, whisper) -> None:
+    text, confidence = whisper.transcribe(speak(piper, "What is seven times eight?"))
+    heard = normalise(text).lower()
+    assert "7 times 8" in heard or "seven times eight" in heard, heard
+    assert 0 < confidence <= 1
+
+
+def test_voice_activity_finds_the_utterance(piper) -> None:
+    audio = speak(piper, "Fifty six.", silence=1.0)
+    vad = EnergyVAD()
+    found = []
+    for i in range(0, len(audio), 480):
+        found += vad.feed(audio[i:i + 480])
+    found += vad.flush()
+    assert len(found) == 1
+    assert 0.7 <= found[0].start <= 1.05 and found[0].end <= len(audio) / SAMPLE_RATE - 0.9
+
+
+@pytest.mark.parametrize(("said", "value"), [("Fifty six.", 56), ("I think it's twelve.", 12), ("Five and a half.", 5.5)])
+def test_child_like_answers_reach_the_quiz_parser_through_speech_in(tmp_path, piper, router, open_peer, spawn, said, value) -> None:
+    wav = write_wav(tmp_path / "answer.wav", speak(piper, said, silence=1.0))
+    bus = Bus(open_peer(), "quiz", "marty-1")
+    heard: Inbox[Received] = Inbox()
+    bus.subscribe(topics.TRANSCRIPT, heard.put)
+    listener = spawn("speech-in", "--connect", router, "--robot-id", "marty-1", "--wav", str(wav), "--engine", "whisper")
+    assert listener.proc.wait(timeout=120) == 0, listener.stderr[-15:]
+    item = heard.get(5)
+    assert item is not None, listener.stderr[-15:]
+    transcript: m.Transcript = item.msg
+    assert transcript.engine == "whisper" and transcript.end > transcript.start
+    answer = parse(transcript.text)
+    assert answer.kind == "number" and answer.value == pytest.approx(value), transcript.text
+
+
+def test_speech_in_ignores_the_robot_s_own_voice(piper, open_peer) -> None:
+    from heedful.services.speech_in.__main__ import END, Listener
+    from heedful.services.speech_in.config import SpeechInConfig
+
+    class NeverCalled:
+        name = "none"
+
+        def transcribe(self, audio):  # noqa: ANN001, ANN201
+            raise AssertionError("the robot's own voice was sent to the recogniser")
+
+    bus = Bus(open_peer(), "speech_in", "marty-1")
+    listener = Listener(SpeechInConfig(), NeverCalled(), bus)
+    listener.on_speech_state(Received("", "marty-1", m.SpeechState(say_id="s1", state="started", priority="question", requested_at=0, t=0), 0))
+    audio = speak(piper, "What is seven times eight?")
+    listener.listen(iter([audio[i:i + 480] for i in range(0, len(audio), 480)]), __import__("threading").Event())
+    assert listener.work.get(0.1) is END, "an utterance was queued while the robot was talking"
+
+
+# speech-out --------------------------------------------------------------------
+
+def say(bus_pub, text: str, priority: str = "engagement") -> m.SayRequest:
+    request = m.SayRequest(id=f"say-{time.monotonic_ns()}", text=text, priority=priority, t=time.time())  # type: ignore[arg-type]
+    bus_pub.put(request)
+    return request
+
+
+def test_speech_out_plays_by_priority_and_a_stop_cuts_it_within_100_ms(tmp_path, router, open_peer, spawn) -> None:
+    out = spawn("speech-out", "--connect", router, "--robot-id", "marty-1", "--wav-dir", str(tmp_path / "voice"))
+    out.wait_stderr("speaking with", timeout=60)
+    bus = Bus(open_peer(), "engagement", "marty-1")
+    states: Inbox[Received] = Inbox()
+    bus.subscribe(topics.SPEECH_STATE, states.put)
+    engagement, quiz, stop = bus.publisher(topics.ENGAGEMENT_SAY), bus.publisher(topics.QUIZ_SAY), bus.publisher(topics.STOP_SPEECH)
+
+    # The subscription may take a moment to match: say short pings until one is
+    # heard, then let every ping finish before the real sequence.
+    pings: set[str] = set()
+
+    def heard_a_ping() -> bool:
+        pings.add(say(quiz, "Ready.", "feedback").id)
+        item = states.get(0.5)
+        return bool(item and item.msg.say_id in pings)
+
+    wait_for(heard_a_ping, timeout=20, what="speech-out to answer")
+    done: set[str] = set()
+    while done != pings:
+        item = states.get(10)
+        assert item is not None, "a ping never finished"
+        if item.msg.state != "started":
+            done.add(item.msg.say_id)
+
+    long = "Let's count together slowly. One, two, three, four, five, six, seven, eight, nine, ten. Now let's count back down again."
+    request = say(quiz, long, "question")
+    begun = states.get(10)
+    assert begun is not None and begun.msg.say_id == request.id and begun.msg.state == "started"
+    assert begun.msg.first_audio_sec is not None and begun.msg.first_audio_sec < 2.0
+    # While the long question plays, queue feedback, then a question, then an engagement response.
+    queued = [say(quiz, "Well done, that is right.", "feedback"), say(quiz, "What is two plus two?", "question"),
+              say(engagement, "I see your hand is up, what would you like to ask?", "engagement")]
+    time.sleep(0.3)
+    stopped_at = time.time()
+    stop.put(m.StopSpeech(reason="hand_raised", t=stopped_at))
+    order, interrupted = [], None
+    while len(order) < 3:
+        item = states.get(30)
+        assert item is not None, out.stderr[-10:]
+        state = item.msg
+        if state.say_id == request.id and state.state in ("interrupted", "finished"):
+            interrupted = state
+        elif state.state == "finished":
+            order.append(state.say_id)
+    assert interrupted is not None and interrupted.state == "interrupted"
+    assert interrupted.ended_at - stopped_at <= 0.1, f"stopped {interrupted.ended_at - stopped_at:.3f} s after the stop"
+    assert order == [queued[2].id, queued[1].id, queued[0].id]
+    assert (tmp_path / "voice" / f"{queued[2].id}.wav").exists()
+    assert out.stop() == 0
+
+
+# Vosk --------------------------------------------------------------------------
+
+@pytest.mark.skipif(shutil.which("espeak-ng") is None, reason="espeak-ng is not installed (./run setup installs it as root)")
+def test_vosk_adapter_runs_on_a_real_model_and_real_speech(tmp_path, router, open_peer, spawn) -> None:
+    wav = tmp_path / "ko.wav"
+    subprocess.run(["espeak-ng", "-v", "ko", "-s", "130", "-w", str(wav), "안녕하세요. 저는 로봇입니다."], check=True)
+    text, confidence = VoskRecognizer("vosk-model-small-ko-0.22").transcribe(read_wav(wav))
+    assert text.strip() and 0 < confidence <= 1, (text, confidence)
+    # And the same through the speech-in process, as the Pi runs it.
+    bus = Bus(open_peer(), "quiz", "marty-1")
+    heard: Inbox[Received] = Inbox()
+    bus.subscribe(topics.TRANSCRIPT, heard.put)
+    listener = spawn("speech-in", "--connect", router, "--robot-id", "marty-1", "--wav", str(wav),
+                     "--engine", "vosk", "--vosk-model", "vosk-model-small-ko-0.22")
+    assert listener.proc.wait(timeout=60) == 0, listener.stderr[-15:]
+    item = heard.get(5)
+    assert item is not None and item.msg.engine == "vosk" and item.msg.text.strip()
