@@ -13,6 +13,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "tap": ("heedful.services.tap.__main__", "print every message on the bus as JSON lines"),
     "engagement": ("heedful.services.engagement.__main__", "detect engagement triggers (Pi)"),
     "gateway": ("heedful.services.gateway.__main__", "answer triggers with validated LLM responses (GPU host)"),
+    "marty": ("heedful.services.marty.__main__", "gestures in step with speech; --sim without a robot (Pi)"),
     "models": ("heedful.services.models.__main__", "fetch, list and verify model files"),
     "sensing": ("heedful.services.sensing.__main__", "camera, video or images into observations (Pi)"),
     "quiz": ("heedful.services.quiz.__main__", "run the adaptive quiz (Pi); --typed for a keyboard"),

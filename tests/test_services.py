@@ -32,6 +32,7 @@ SERVICES = {
     "quiz": lambda tmp: [],
     "sensing": image_folder,
     "speech-out": lambda tmp: ["--wav-dir", str(tmp / "voice")],
+    "marty": lambda tmp: ["--sim"],
 }
 
 
