@@ -1,0 +1,225 @@
+"""``heedful demo``: a whole tutoring session on embedded defaults.
+
+Starts a Zenoh router and every service as its own process on this machine:
+the logger, the gateway (llama.cpp's server on SmolLM2-135M), engagement,
+speech-out (Piper into WAV files, or the sound device), Marty simulated, the
+quiz, and a simulated child from a scenario file (``--camera 0`` or
+``--video FILE`` sees a real one instead). Prints the session as it goes and,
+at the end, where its log and report are. No camera, robot, GPU or internet
+is needed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import os
+import signal
+import socket
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+from typing import Sequence, TextIO
+
+import msgspec
+import zenoh
+
+from heedful.shared import messages as m
+from heedful.shared import topics
+from heedful.shared.bus import Inbox, zenoh_config
+from heedful.shared.paths import data_dir
+from heedful.shared.service import setup_logging
+
+log = logging.getLogger(__name__)
+ROBOT = "marty-1"
+HOST = "demo-host"
+
+
+def free_port() -> int:
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
+
+
+class Progress:
+    """Prints the session as it happens, one line per event."""
+
+    def __init__(self, out: TextIO, started: float) -> None:
+        self.out = out
+        self.started = started
+        self.session_id = ""
+        self.ended = threading.Event()
+        self.triggers: dict[str, int] = {}
+        self.responses = {"validated": 0, "fallback": 0}
+        self.results = {"right": 0, "wrong": 0}
+        self.lines: Inbox[str] = Inbox()
+
+    def say(self, text: str) -> None:
+        self.lines.put(f"[{time.time() - self.started:6.1f}s] {text}")
+
+    def on_sample(self, sample: zenoh.Sample) -> None:
+        """Zenoh callback: decode and queue a line (printing happens on the main thread)."""
+        key = str(sample.key_expr)
+        decoder = topics.decoder_for_key(key)
+        if decoder is None:
+            return
+        try:
+            msg = decoder.decode(sample.payload.to_bytes())
+        except (msgspec.ValidationError, msgspec.DecodeError):
+            return
+        match msg:
+            case m.SessionStarted():
+                self.session_id = msg.session_id
+                self.say(f"session {msg.session_id} started ({msg.bank})")
+            case m.QuestionAsked():
+                self.say(f"Q{msg.number} (level {msg.level}, {msg.topic}): {msg.text}")
+            case m.AnswerResult():
+                self.results["right" if msg.correct else "wrong"] += 1
+                self.say(f"   child: {msg.given} -> {'right' if msg.correct else 'wrong, it was ' + msg.expected}")
+            case m.LevelChange():
+                self.say(f"   level {msg.old} -> {msg.new}")
+            case m.Trigger():
+                self.triggers[msg.type] = self.triggers.get(msg.type, 0) + 1
+                self.say(f"!! {msg.type} (gaze {msg.observation.gaze_on_robot:.2f}, face {'yes' if msg.observation.face_detected else 'no'})")
+            case m.LLMResponse():
+                kind = "fallback" if msg.fallback_used else "validated"
+                self.responses[kind] += 1
+                how = f"fallback: {msg.fallback_reason}" if msg.fallback_used else f"{msg.model}, attempt {len(msg.attempts)}"
+                self.say(f"   robot ({how}, {msg.total_sec:.1f} s): {msg.text}")
+            case m.SessionEnded():
+                self.say(f"session ended ({msg.reason})")
+                self.ended.set()
+
+    def drain(self) -> None:
+        while (line := self.lines.get(timeout=0)) is not None:
+            self.out.write(line + "\n")
+        self.out.flush()
+
+
+class Fleet:
+    """The demo's processes, started in order and stopped in reverse."""
+
+    def __init__(self, endpoint: str, env: dict[str, str], logs: Path) -> None:
+        self.endpoint = endpoint
+        self.env = env
+        self.logs = logs
+        self.procs: list[tuple[str, subprocess.Popen[bytes]]] = []
+
+    def start(self, name: str, *args: str, robot: str = ROBOT) -> None:
+        command = [sys.executable, "-m", "heedful.services.cli", name, *args]
+        if name != "router":
+            command += ["--connect", self.endpoint, "--robot-id", robot]
+        log_file = (self.logs / f"{name}.log").open("ab")
+        self.procs.append((name, subprocess.Popen(command, stdout=log_file, stderr=subprocess.STDOUT, env=self.env)))
+
+    def dead(self) -> list[str]:
+        return [name for name, proc in self.procs if proc.poll() is not None]
+
+    def stop(self) -> None:
+        for name, proc in reversed(self.procs):
+            if proc.poll() is None:
+                proc.send_signal(signal.SIGTERM)
+        deadline = time.monotonic() + 15
+        for name, proc in reversed(self.procs):
+            try:
+                proc.wait(timeout=max(0.1, deadline - time.monotonic()))
+            except subprocess.TimeoutExpired:
+                log.warning("%s did not stop; killing it", name)
+                proc.kill()
+
+
+def wait_alive(session: zenoh.Session, keys: list[str], timeout: float, fleet: Fleet) -> None:
+    """Wait for the services' liveliness tokens (no sleeping and hoping)."""
+    deadline = time.monotonic() + timeout
+    missing = set(keys)
+    while missing and time.monotonic() < deadline:
+        for key in list(missing):
+            if any(r.ok is not None for r in session.liveliness().get(key, timeout=0.5)):
+                missing.discard(key)
+        if fleet.dead():
+            raise RuntimeError(f"{', '.join(fleet.dead())} exited during start-up; see {fleet.logs}")
+    if missing:
+        raise RuntimeError(f"not up after {timeout:.0f} s: {', '.join(sorted(missing))}; see {fleet.logs}")
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``heedful demo``."""
+    parser = argparse.ArgumentParser(prog="heedful demo", description=__doc__.splitlines()[0])
+    parser.add_argument("--scenario", default="default", help="the simulated child's scenario (a file or a shipped name)")
+    parser.add_argument("--questions", type=int, help="questions in the session (default: the scenario's)")
+    source = parser.add_mutually_exclusive_group()
+    source.add_argument("--camera", type=int, metavar="INDEX", help="see a real child through this camera")
+    source.add_argument("--video", metavar="FILE", help="see the child in this video")
+    parser.add_argument("--timeout", type=float, default=600.0, help="give up after this many seconds")
+    parser.add_argument("--no-report", action="store_true", help="skip the HTML report")
+    parser.add_argument("--log-level", default="WARNING")
+    args = parser.parse_args(argv)
+    setup_logging(args.log_level)
+
+    from heedful.services.student.__main__ import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    questions = args.questions or scenario.questions
+    started = time.time()
+    run_dir = data_dir() / "demo" / time.strftime("%Y%m%d-%H%M%S")
+    run_dir.mkdir(parents=True, exist_ok=True)
+    voice = data_dir() / "speech-out"
+    endpoint = f"tcp/127.0.0.1:{free_port()}"
+    env = dict(os.environ)
+    fleet = Fleet(endpoint, env, run_dir)
+    progress = Progress(sys.stdout, started)
+    print(f"heedful demo: starting the services (logs in {run_dir})", flush=True)
+    fleet.start("router", "--listen", endpoint)
+    conf = zenoh_config(None, mode="peer", connect=[endpoint], listen=["tcp/127.0.0.1:0"])
+    code = 0
+    with zenoh.open(conf) as session:
+        session.declare_subscriber(f"{topics.ROOT}/{ROBOT}/**", progress.on_sample)
+        try:
+            fleet.start("logger")
+            fleet.start("gateway", robot=HOST)
+            fleet.start("engagement")
+            fleet.start("speech-out", "--wav-dir", str(voice))
+            fleet.start("marty", "--sim")
+            if args.camera is not None or args.video:
+                fleet.start("sensing", *(["--camera", str(args.camera)] if args.camera is not None else ["--video", args.video]))
+            wait_alive(session, [topics.alive_key(ROBOT, s) for s in ("logger", "engagement", "speech_out", "marty")]
+                       + [topics.alive_key(HOST, "gateway")], 180, fleet)
+            print(f"[{time.time() - started:6.1f}s] all services up; the quiz begins", flush=True)
+            fleet.start("quiz", "--questions", str(questions), "--seed", str(scenario.seed))
+            fleet.start("student", "--scenario", args.scenario, *(["--no-observations"] if args.camera is not None or args.video else []))
+            deadline = time.monotonic() + args.timeout
+            while not progress.ended.is_set():
+                progress.drain()
+                if fleet.dead():
+                    raise RuntimeError(f"{', '.join(fleet.dead())} stopped during the session; see {run_dir}")
+                if time.monotonic() > deadline:
+                    raise RuntimeError(f"the session did not finish within {args.timeout:.0f} s")
+                progress.ended.wait(0.2)
+            progress.drain()
+        except (RuntimeError, KeyboardInterrupt) as exc:
+            print(f"heedful demo: {exc}", file=sys.stderr, flush=True)
+            code = 1
+        finally:
+            fleet.stop()
+    session_id = progress.session_id
+    if not session_id:
+        return code or 1
+    from heedful.services.logger.store import SessionStore
+
+    store = SessionStore()
+    folder = store.folder(session_id)
+    print()
+    print(f"triggers: {', '.join(f'{k} {v}' for k, v in sorted(progress.triggers.items())) or 'none'}")
+    print(f"responses: {progress.responses['validated']} validated, {progress.responses['fallback']} fallbacks;"
+          f" answers: {progress.results['right']} right, {progress.results['wrong']} wrong")
+    print(f"session log: {folder / 'log.jsonl'}")
+    if (folder / "session.json").exists():
+        print(f"session document: {folder / 'session.json'}")
+    if not args.no_report:
+        from heedful.services.report.render import render
+
+        print(f"report: {render(session_id, store)}")
+    print(f"the robot's voice: {voice}")
+    return code

@@ -1,0 +1,109 @@
+"""``heedful logger``: records one robot's sessions (or every robot's, ``--all-robots``).
+
+Subscribes to ``heedful/<robot>/**`` and writes each session to
+``<data>/sessions/<session_id>/`` (see ``store.py``). Purges sessions older
+than the retention period (30 days by default) at start and every hour.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import threading
+import time
+from pathlib import Path
+from typing import Annotated, Sequence
+
+import msgspec
+import zenoh
+from msgspec import Meta
+
+from heedful.shared import topics
+from heedful.shared.bus import Bus, Inbox
+from heedful.shared.config import Settings
+from heedful.shared.paths import data_dir
+from heedful.shared.service import Service, main as run_service
+
+from .recorder import Recorder
+from .store import SessionStore
+
+log = logging.getLogger(__name__)
+PURGE_EVERY_SEC = 3600.0
+
+
+class LoggerConfig(Settings, frozen=True, kw_only=True):
+    """The ``[logger]`` table of a host config file."""
+
+    all_robots: bool = False
+    #: Sessions are deleted this many days after they started (parents can ask for sooner).
+    retention_days: Annotated[float, Meta(gt=0, le=3650)] = 30.0
+    pre_session_sec: Annotated[float, Meta(ge=0, le=120)] = 10.0
+    fsync_every_sec: Annotated[float, Meta(gt=0, le=1)] = 1.0
+    #: Where speech-out writes the robot's voice, so deleting a session removes it too.
+    voice_dir: str = ""
+
+
+def voice_dir(config: LoggerConfig) -> Path:
+    return Path(config.voice_dir) if config.voice_dir else data_dir() / "speech-out"
+
+
+def run(config: LoggerConfig, bus: Bus, stop: threading.Event) -> None:
+    """Record until ``stop``."""
+    store = SessionStore()
+    recorder = Recorder(store, config.pre_session_sec, config.fsync_every_sec, voice_dir(config))
+    gone = store.purge(config.retention_days, voice_dir=voice_dir(config))
+    if gone:
+        log.info("purged %d sessions older than %g days", len(gone), config.retention_days)
+    recorder.resume()
+    inbox: Inbox[tuple[str, float, bytes, object]] = Inbox(100_000)
+    encoder = msgspec.json.Encoder()
+
+    def on_sample(sample: zenoh.Sample) -> None:
+        key = str(sample.key_expr)
+        decoder = topics.decoder_for_key(key)
+        if decoder is None:
+            return
+        try:
+            msg = decoder.decode(sample.payload.to_bytes())
+        except (msgspec.ValidationError, msgspec.DecodeError) as exc:
+            bus.reject(key, str(exc))
+            return
+        at = time.time()
+        inbox.put((key, at, encoder.encode({"key": key, "at": at, "msg": msg}), msg))
+
+    keyexpr = f"{topics.ROOT}/**" if config.all_robots else f"{topics.ROOT}/{bus.robot_id}/**"
+    subscriber = bus.session.declare_subscriber(keyexpr, on_sample)
+    log.info("recording %s into %s", keyexpr, store.root)
+    last_purge = time.monotonic()
+    try:
+        while not stop.is_set():
+            item = inbox.get(timeout=0.1)
+            if item is not None:
+                recorder.record(*item)  # type: ignore[arg-type]
+                bus.count("records")
+            recorder.tick(time.time())
+            if time.monotonic() - last_purge > PURGE_EVERY_SEC:
+                store.purge(config.retention_days, voice_dir=voice_dir(config))
+                last_purge = time.monotonic()
+        subscriber.undeclare()
+        while (item := inbox.get(timeout=0)) is not None:  # what arrived before the stop
+            recorder.record(*item)  # type: ignore[arg-type]
+    finally:
+        recorder.close()
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--all-robots", action="store_true", help="record every robot on the bus")
+
+
+def apply(config: LoggerConfig, args: argparse.Namespace) -> LoggerConfig:
+    return msgspec.structs.replace(config, all_robots=True) if args.all_robots else config
+
+
+SERVICE = Service(name="logger", summary="Record tutoring sessions, crash-safe.", config_type=LoggerConfig,
+                  run=run, add_arguments=add_arguments, apply=apply)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``heedful logger``."""
+    return run_service(SERVICE, argv)

@@ -1,0 +1,1 @@
+"""``heedful report SESSION``: an HTML report of one session, with plots."""

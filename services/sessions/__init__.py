@@ -1,0 +1,1 @@
+"""``heedful sessions``: list, export, delete and purge recorded sessions."""
