@@ -19,6 +19,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "marty": ("heedful.services.marty.__main__", "gestures in step with speech; --sim without a robot (Pi)"),
     "models": ("heedful.services.models.__main__", "fetch, list and verify model files"),
     "sensing": ("heedful.services.sensing.__main__", "camera, video or images into observations (Pi)"),
+    "monitor": ("heedful.services.monitor.__main__", "a live terminal dashboard of every robot (laptop)"),
     "quiz": ("heedful.services.quiz.__main__", "run the adaptive quiz (Pi); --typed for a keyboard"),
     "sessions": ("heedful.services.sessions.__main__", "list, export, delete and purge recorded sessions"),
     "speech-in": ("heedful.services.speech_in.__main__", "microphone or WAV to transcripts, Vosk or Whisper (Pi)"),

@@ -60,6 +60,8 @@ def group_of(key: str) -> str:
     service, name = (parts[2], parts[3]) if len(parts) == 4 else ("", "")
     if name == "error":
         return "errors"
+    if name in ("say", "stop") or service in ("speech_out", "speech_in"):
+        return "speech"
     if service in ("quiz", "session"):
         return "quiz"
     if service == "sensing":
@@ -68,8 +70,6 @@ def group_of(key: str) -> str:
         return "triggers"
     if service == "gateway":
         return "responses"
-    if service in ("speech_out", "speech_in") or (service == "engagement" and name in ("say", "stop")):
-        return "speech"
     if service == "marty":
         return "robot"
     return "other"

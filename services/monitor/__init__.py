@@ -1,0 +1,1 @@
+"""``heedful monitor``: a live terminal dashboard of every robot on the bus."""

@@ -1,0 +1,76 @@
+"""``heedful monitor``: a live terminal dashboard, from a laptop:
+``heedful monitor --mode client --connect tcp/<host>:7447``."""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import signal
+import threading
+import time
+from typing import Sequence
+
+import msgspec
+import zenoh
+from rich.console import Console
+from rich.live import Live
+
+from heedful.shared import topics
+from heedful.shared.bus import Inbox
+from heedful.shared.errors import HeedfulError
+from heedful.shared.service import common_arguments, open_session, setup_logging
+
+from .dashboard import Dashboard
+
+log = logging.getLogger(__name__)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``heedful monitor``."""
+    parser = argparse.ArgumentParser(prog="heedful monitor", description=__doc__.splitlines()[0])
+    parser.add_argument("robot", nargs="?", default="*", help="one robot's id (default: every robot)")
+    common_arguments(parser)
+    args = parser.parse_args(argv)
+    setup_logging("WARNING" if args.log_level.upper() == "INFO" else args.log_level)
+    stop = threading.Event()
+    signal.signal(signal.SIGTERM, lambda *_: stop.set())
+    signal.signal(signal.SIGINT, lambda *_: stop.set())
+    try:
+        session = open_session(args)
+    except HeedfulError as exc:
+        log.error("%s", exc)
+        return 2
+    dashboard = Dashboard()
+    inbox: Inbox[tuple] = Inbox()
+
+    def on_sample(sample: zenoh.Sample) -> None:
+        key = str(sample.key_expr)
+        parts, decoder = topics.parse_key(key), topics.decoder_for_key(key)
+        if parts is None or decoder is None:
+            return
+        try:
+            inbox.put(("msg", parts.robot_id, decoder.decode(sample.payload.to_bytes())))
+        except (msgspec.ValidationError, msgspec.DecodeError):
+            pass
+
+    def on_alive(sample: zenoh.Sample) -> None:
+        parts = topics.parse_key(str(sample.key_expr))
+        if parts is not None:
+            inbox.put(("alive", parts.robot_id, parts.service, sample.kind == zenoh.SampleKind.PUT))
+
+    with session:
+        session.declare_subscriber(f"{topics.ROOT}/{args.robot}/**", on_sample)
+        session.liveliness().declare_subscriber(f"{topics.ROOT}/*/*/{topics.ALIVE_NAME}", on_alive, history=True)
+        with Live(dashboard.render(), console=Console(), refresh_per_second=4, screen=False) as live:
+            next_draw = 0.0
+            while not stop.is_set():
+                item = inbox.get(timeout=0.1)
+                if item is not None:
+                    if item[0] == "msg":
+                        dashboard.update(item[1], item[2])
+                    else:
+                        dashboard.alive(item[1], item[2], item[3])
+                if time.monotonic() >= next_draw:
+                    live.update(dashboard.render())
+                    next_draw = time.monotonic() + 0.25
+    return 0

@@ -1,0 +1,104 @@
+"""The dashboard's state and its drawing (rich), apart from the bus, so a test
+can feed it messages and read what it draws."""
+
+from __future__ import annotations
+
+import collections
+import time
+from dataclasses import dataclass, field
+
+from rich.console import Group
+from rich.panel import Panel
+from rich.table import Table
+from rich.text import Text
+
+from heedful.shared import messages as m
+
+SERVICES = ("sensing", "engagement", "quiz", "speech_out", "speech_in", "marty", "logger")
+
+
+def bar(value: float, width: int = 20) -> str:
+    filled = int(round(max(0.0, min(1.0, value)) * width))
+    return "█" * filled + "·" * (width - filled)
+
+
+@dataclass
+class Robot:
+    """What the monitor knows of one robot."""
+
+    alive: set[str] = field(default_factory=set)
+    observation: m.Observation | None = None
+    triggers: collections.deque[tuple[float, str]] = field(default_factory=lambda: collections.deque(maxlen=5))
+    response: m.LLMResponse | None = None
+    context: m.QuizContext | None = None
+    status: m.RobotStatus | None = None
+    errors: int = 0
+
+
+@dataclass
+class Dashboard:
+    robots: dict[str, Robot] = field(default_factory=dict)
+    gateways: set[str] = field(default_factory=set)
+
+    def robot(self, robot_id: str) -> Robot:
+        return self.robots.setdefault(robot_id, Robot())
+
+    def alive(self, robot_id: str, service: str, up: bool) -> None:
+        if service == "gateway":
+            (self.gateways.add if up else self.gateways.discard)(robot_id)
+            return
+        if service in ("tap", "monitor", "tester"):
+            return
+        robot = self.robot(robot_id)
+        (robot.alive.add if up else robot.alive.discard)(service)
+
+    def update(self, robot_id: str, msg: m.Message) -> None:
+        robot = self.robot(robot_id)
+        match msg:
+            case m.Observation():
+                robot.observation = msg
+            case m.Trigger():
+                robot.triggers.appendleft((msg.t, msg.type))
+            case m.LLMResponse():
+                robot.response = msg
+            case m.QuizContext():
+                robot.context = msg
+            case m.RobotStatus():
+                robot.status = msg
+            case m.ServiceError():
+                robot.errors += 1
+
+    def _panel(self, robot_id: str, robot: Robot) -> Panel:
+        grid = Table.grid(padding=(0, 2))
+        grid.add_column(style="bold")
+        grid.add_column()
+        up = Text()
+        for service in SERVICES:
+            up.append(f"{service} ", style="green" if service in robot.alive else "red dim")
+        grid.add_row("services", up)
+        obs = robot.observation
+        if obs is not None:
+            grid.add_row("gaze", f"{bar(obs.gaze_on_robot)} {obs.gaze_on_robot:.2f}")
+            grid.add_row("face / body", f"{'yes' if obs.face_detected else 'NO'} / {'yes' if obs.body_detected else 'NO'}"
+                                        f"   yaw {obs.head_yaw_deg:+.0f}°  pitch {obs.head_pitch_deg:+.0f}°")
+            grid.add_row("hand", f"up ({obs.hand_raise_side})" if obs.hand_raised else "down")
+            grid.add_row("still for", f"{bar(obs.no_movement_sec / 20)} {obs.no_movement_sec:.0f} s")
+        triggers = ", ".join(f"{kind} ({time.time() - t:.0f} s ago)" for t, kind in robot.triggers) or "none yet"
+        grid.add_row("triggers", triggers)
+        if robot.response is not None:
+            r = robot.response
+            verdict = f"fallback ({r.fallback_reason})" if r.fallback_used else f"validated, attempt {len(r.attempts)}"
+            grid.add_row("last response", f"{r.text}\n[dim]{r.trigger_type}: {verdict}, {r.total_sec:.1f} s, {r.model}[/dim]")
+        if robot.context is not None:
+            c = robot.context
+            grid.add_row("quiz", f"level {c.level} · {c.correct}/{c.answered} right · {c.state} · {c.question}")
+        if robot.status is not None:
+            battery = f", battery {robot.status.battery:.0%}" if robot.status.battery is not None else ""
+            grid.add_row("robot", f"{robot.status.connection} ({robot.status.method}{battery})")
+        if robot.errors:
+            grid.add_row("errors", Text(str(robot.errors), style="red"))
+        return Panel(grid, title=f"[bold]{robot_id}[/bold]", border_style="cyan")
+
+    def render(self) -> Group:
+        header = Text(f"heedful monitor · {len(self.robots)} robots · gateway {'up on ' + ', '.join(sorted(self.gateways)) if self.gateways else 'DOWN'}")
+        return Group(header, *(self._panel(rid, r) for rid, r in sorted(self.robots.items())))

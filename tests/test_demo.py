@@ -1,0 +1,43 @@
+"""The README's main command, end to end, as a new user runs it."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import msgspec
+import pytest
+
+from heedful.shared.messages import TRIGGER_TYPES
+from heedful.services.logger.store import SessionDocument, SessionStore
+
+pytestmark = pytest.mark.slow
+
+
+def test_demo_runs_a_whole_session_with_every_trigger(tmp_path: Path, heedful_env) -> None:
+    env = dict(heedful_env, HEEDFUL_DATA=str(tmp_path / "data"))
+    started = time.monotonic()
+    demo = subprocess.run([sys.executable, "-m", "heedful.services.cli", "demo"], env=env, capture_output=True, text=True, timeout=300)
+    elapsed = time.monotonic() - started
+    assert demo.returncode == 0, demo.stdout[-3000:] + demo.stderr[-3000:]
+    assert elapsed < 300
+    store = SessionStore(tmp_path / "data" / "sessions")
+    (session_id,) = store.ids()
+    document = msgspec.json.decode((store.folder(session_id) / "session.json").read_bytes(), type=SessionDocument)
+    assert document.end_reason == "finished"
+    fired = {r.msg["id"]: r.msg["type"] for r in document.triggers}
+    assert set(fired.values()) == set(TRIGGER_TYPES), f"triggers: {sorted(set(fired.values()))}"
+    answered = {r.msg["trigger_id"]: r.msg for r in document.responses if r.msg["message"] == "llm.response"}
+    for trigger_id, kind in fired.items():
+        response = answered.get(trigger_id)
+        assert response is not None, f"{kind} got no response"
+        assert response["fallback_used"] or response["attempts"][-1]["verdict"] == "ok"
+    said = [r.msg for r in document.speech if r.msg["message"] == "speech.say" and r.msg["priority"] == "engagement"]
+    assert said, "the robot said nothing about the triggers"
+    results = [r for r in document.quiz if r.msg["message"] == "quiz.result"]
+    assert len(results) >= 10
+    assert (store.folder(session_id) / "report.html").exists()
+    for line in ("session log:", "report:", "triggers:"):
+        assert line in demo.stdout
