@@ -12,6 +12,7 @@ from typing import Sequence
 COMMANDS: dict[str, tuple[str, str]] = {
     "student": ("heedful.services.student.__main__", "a simulated child from a scenario file (demo, tests)"),
     "tap": ("heedful.services.tap.__main__", "print every message on the bus as JSON lines"),
+    "access": ("heedful.services.access.__main__", "write the host router's profile: logins and per-robot access rules"),
     "demo": ("heedful.services.demo.__main__", "a whole tutoring session on this machine, nothing else needed"),
     "engagement": ("heedful.services.engagement.__main__", "detect engagement triggers (Pi)"),
     "gateway": ("heedful.services.gateway.__main__", "answer triggers with validated LLM responses (GPU host)"),

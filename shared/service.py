@@ -22,6 +22,7 @@ import msgspec
 import zenoh
 
 from . import config as cfg
+from . import systemd
 from .bus import Bus, zenoh_config
 from .errors import ConfigError, HeedfulError, ModelError
 
@@ -112,12 +113,15 @@ def main(service: Service[C], argv: Sequence[str] | None = None) -> int:
             log.error("%s", exc)
             return 2
         log.info("%s started for robot %s", service.name, robot_id)
+        systemd.notify("READY=1")
+        systemd.watchdog(lambda: not session.is_closed(), stop)
         try:
             service.run(config, bus, stop)
         except (ModelError, ConfigError) as exc:
             log.error("%s", exc)
             code = 2
         finally:
+            systemd.notify("STOPPING=1")
             bus.close()
     log.info("%s stopped", service.name)
     return code

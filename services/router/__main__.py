@@ -15,6 +15,7 @@ from typing import Sequence
 
 import zenoh
 
+from heedful.shared import systemd
 from heedful.shared.bus import zenoh_config
 from heedful.shared.errors import HeedfulError
 from heedful.shared.service import setup_logging
@@ -45,6 +46,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     with session:
         log.info("router listening on %s", ", ".join(listen) or "its profile's endpoints")
+        systemd.notify("READY=1")
+        systemd.watchdog(lambda: not session.is_closed(), stop)
         stop.wait()
     log.info("router stopped")
     return 0

@@ -1,0 +1,75 @@
+"""A classroom: ten robots on one router with one gateway, for a minute."""
+
+from __future__ import annotations
+
+import collections
+import time
+
+import msgspec
+import pytest
+import zenoh
+
+from heedful.shared import messages as m
+from heedful.shared import topics
+from heedful.shared.bus import Bus, Inbox
+
+from .samples import observation
+
+pytestmark = pytest.mark.slow
+ROBOTS = [f"room-{i:02d}" for i in range(1, 11)]
+
+
+def test_ten_robots_each_trigger_gets_exactly_one_response_at_its_own_robot(router, open_peer, spawn) -> None:
+    gateway = spawn("gateway", "--connect", router, "--robot-id", "gateway")
+    robots = [spawn("engagement", "--connect", router, "--robot-id", robot) for robot in ROBOTS]
+    gateway.wait_stderr("gateway serving every robot", timeout=120)
+    for robot in robots:
+        robot.wait_stderr("engagement started", timeout=30)
+    watcher = open_peer()
+    events: Inbox[tuple[str, bytes]] = Inbox(100_000)
+    watcher.declare_subscriber("heedful/*/engagement/trigger", lambda s: events.put((str(s.key_expr), s.payload.to_bytes())))
+    watcher.declare_subscriber("heedful/*/gateway/response", lambda s: events.put((str(s.key_expr), s.payload.to_bytes())))
+    watcher.declare_subscriber("heedful/*/engagement/say", lambda s: events.put((str(s.key_expr), s.payload.to_bytes())))
+    children = {robot: Bus(open_peer(), "sensing", robot).publisher(topics.OBSERVATION) for robot in ROBOTS}
+    time.sleep(1.0)  # let the subscriptions meet before the minute starts
+
+    start = time.monotonic()
+    while time.monotonic() - start < 60:
+        t = time.monotonic() - start
+        for i, (robot, child) in enumerate(children.items()):
+            phase = (t + i * 1.7) % 20
+            # Each child looks away for four seconds in every twenty, and raises a hand once.
+            looking_away = phase < 4
+            hand = 30 + i <= t < 31.5 + i
+            child.put(observation(gaze_on_robot=0.1 if looking_away else 0.9, head_yaw_deg=50.0 if looking_away else 3.0,
+                                  hand_raised=hand, hand_raise_side="left" if hand else "none", window_end=time.time()))
+        time.sleep(0.25)
+    time.sleep(8)  # the last triggers' deadlines and fallbacks
+
+    triggers: dict[str, str] = {}
+    responses: dict[str, list[tuple[str, m.LLMResponse]]] = collections.defaultdict(list)
+    said: dict[str, list[str]] = collections.defaultdict(list)
+    while (item := events.get(0.2)) is not None:
+        key, payload = item
+        robot = topics.parse_key(key).robot_id
+        if key.endswith("/engagement/trigger"):
+            fired = topics.TRIGGER.decoder.decode(payload)
+            assert fired.robot_id == robot
+            triggers[fired.id] = robot
+        elif key.endswith("/gateway/response"):
+            response = topics.RESPONSE.decoder.decode(payload)
+            responses[response.trigger_id].append((robot, response))
+        else:
+            said[robot].append(topics.ENGAGEMENT_SAY.decoder.decode(payload).about)
+    assert len(triggers) >= 30, f"only {len(triggers)} triggers in a minute"
+    assert set(triggers.values()) == set(ROBOTS), "some robot never triggered"
+    for trigger_id, robot in triggers.items():
+        answers = responses.get(trigger_id, [])
+        assert len(answers) == 1, f"{trigger_id} of {robot} got {len(answers)} responses"
+        delivered_to, response = answers[0]
+        assert delivered_to == robot and response.robot_id == robot, f"{trigger_id} of {robot} went to {delivered_to}"
+    assert set(responses) <= set(triggers), "a response answered no trigger"
+    for robot in ROBOTS:
+        assert set(said[robot]) <= {t for t, r in triggers.items() if r == robot}, f"{robot} said something about another robot's trigger"
+    for proc in [gateway, *robots]:
+        assert proc.proc.poll() is None, f"{' '.join(proc.args)} died"
