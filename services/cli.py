@@ -15,6 +15,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "access": ("heedful.services.access.__main__", "write the host router's profile: logins and per-robot access rules"),
     "demo": ("heedful.services.demo.__main__", "a whole tutoring session on this machine, nothing else needed"),
     "engagement": ("heedful.services.engagement.__main__", "detect engagement triggers (Pi)"),
+    "eval": ("heedful.services.eval.__main__", "reproduce the paper's Table I (relevance) and Table II (latency)"),
     "gateway": ("heedful.services.gateway.__main__", "answer triggers with validated LLM responses (GPU host)"),
     "logger": ("heedful.services.logger.__main__", "record sessions, crash-safe (Pi, or a laptop with --all-robots)"),
     "marty": ("heedful.services.marty.__main__", "gestures in step with speech; --sim without a robot (Pi)"),

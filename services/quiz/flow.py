@@ -9,6 +9,7 @@ in; messages to publish come out.
 from __future__ import annotations
 
 import logging
+import platform
 import uuid
 from dataclasses import dataclass, field
 from typing import Annotated
@@ -66,7 +67,8 @@ class QuizFlow:
 
     def start(self, now: float) -> list[m.Message]:
         """Begin the session with its first question."""
-        return [m.SessionStarted(session_id=self.session_id, bank=self.engine.bank.name, t=now), *self._ask(now)]
+        where = f"{platform.system()} {platform.machine()}"
+        return [m.SessionStarted(session_id=self.session_id, bank=self.engine.bank.name, t=now, platform=where), *self._ask(now)]
 
     def _ask(self, now: float) -> list[m.Message]:
         question = self.engine.next_question()

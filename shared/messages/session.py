@@ -15,6 +15,8 @@ class SessionStarted(Message, frozen=True, kw_only=True, tag="session.started"):
     session_id: Ident
     bank: str
     t: Stamp
+    #: Where the session ran ("Linux aarch64"), for the latency table per platform.
+    platform: str = ""
 
 
 class SessionEnded(Message, frozen=True, kw_only=True, tag="session.ended"):

@@ -1,0 +1,1 @@
+"""``heedful eval``: the paper's Table I (relevance, grounded vs ungrounded) and Table II (latency), automatically."""

@@ -1,0 +1,99 @@
+"""``heedful eval relevance`` and ``heedful eval latency``.
+
+    heedful eval relevance --per-type 10                 # the local SmolLM2, scenario snapshots
+    heedful eval relevance --endpoint URL --compare URL  # e.g. Phi-3-mini on vLLM against the local model
+    heedful eval relevance --sessions s-1234abcd         # the triggers of recorded sessions
+    heedful eval latency [SESSION ...]                   # Table II from session logs
+"""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+import sys
+from pathlib import Path
+from typing import Sequence
+
+import msgspec
+
+from heedful.services.gateway.config import GatewayConfig
+from heedful.services.gateway.embedded import EmbeddedServer
+from heedful.services.logger.store import SessionStore
+from heedful.shared.errors import HeedfulError
+from heedful.shared.paths import data_dir
+from heedful.shared.service import setup_logging
+
+from . import latency, relevance, snapshots
+
+
+def _relevance(args: argparse.Namespace) -> int:
+    from rich.progress import Progress
+
+    triggers = snapshots.from_sessions(args.sessions) if args.sessions else snapshots.scenario_set(args.per_type, args.seed)
+    if not triggers:
+        print("heedful eval: no triggers to evaluate", file=sys.stderr)
+        return 1
+    config = GatewayConfig(deadline_sec=args.deadline)
+    server = None
+    endpoints: dict[str, str] = {}
+    if args.endpoint:
+        endpoints[args.name or "endpoint"] = args.endpoint
+    else:
+        server = EmbeddedServer()
+        endpoints["SmolLM2"] = server.start()
+    if args.compare:
+        endpoints[args.compare_name or "compare"] = args.compare
+    try:
+        with Progress(transient=False) as bar:
+            task = bar.add_task("responses", total=len(triggers) * 2 * len(endpoints))
+            result = asyncio.run(relevance.evaluate(triggers, endpoints, config=config, judge_endpoint=args.judge,
+                                                    progress=lambda: bar.advance(task)))
+    finally:
+        if server:
+            server.stop()
+    print("\nRelevance of the raw model output (first attempt):")
+    print(relevance.render(result, "raw"))
+    print("\nRelevance of what the robot would say (after validation, retries and fallback):")
+    print(relevance.render(result, "said"))
+    out = args.out or data_dir() / "eval" / "relevance.json"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_bytes(msgspec.json.format(msgspec.json.encode(result.rows), indent=1))
+    print(f"\nevery prompt, response and verdict: {out}")
+    return 0
+
+
+def _latency(args: argparse.Namespace) -> int:
+    store = SessionStore()
+    ids = args.sessions or store.ids()
+    if not ids:
+        print("heedful eval: no sessions recorded yet", file=sys.stderr)
+        return 1
+    print(latency.render(latency.table(ids, store)))
+    return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``heedful eval``."""
+    parser = argparse.ArgumentParser(prog="heedful eval", description=__doc__.splitlines()[0])
+    parser.add_argument("--log-level", default="WARNING")
+    sub = parser.add_subparsers(dest="command", required=True)
+    rel = sub.add_parser("relevance", help="Table I: grounded against ungrounded relevance")
+    rel.add_argument("--per-type", type=int, default=5, help="scenario snapshots per trigger type")
+    rel.add_argument("--seed", type=int, default=1)
+    rel.add_argument("--sessions", nargs="*", help="evaluate the triggers of these recorded sessions instead")
+    rel.add_argument("--endpoint", help="an OpenAI-compatible endpoint (default: the embedded SmolLM2)")
+    rel.add_argument("--name", help="its column name")
+    rel.add_argument("--compare", help="a second endpoint, side by side")
+    rel.add_argument("--compare-name")
+    rel.add_argument("--judge", default="", help="an LLM-as-judge endpoint, given the same rubric")
+    rel.add_argument("--deadline", type=float, default=10.0, help="seconds per trigger (the gateway's live deadline is 3)")
+    rel.add_argument("--out", type=Path, help="where the JSON of every row goes")
+    lat = sub.add_parser("latency", help="Table II from session logs")
+    lat.add_argument("sessions", nargs="*")
+    args = parser.parse_args(argv)
+    setup_logging(args.log_level)
+    try:
+        return _relevance(args) if args.command == "relevance" else _latency(args)
+    except HeedfulError as exc:
+        print(f"heedful eval: {exc}", file=sys.stderr)
+        return 2
