@@ -17,6 +17,7 @@ import collections
 import logging
 import os
 import queue
+import socket
 import threading
 import time
 from dataclasses import dataclass
@@ -277,6 +278,13 @@ class Bus:
         self._error_publisher.undeclare()
         self._info.undeclare()
         self._token.undeclare()
+
+
+def free_port() -> int:
+    """A TCP port on loopback that nothing listens on right now."""
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
 
 
 def zenoh_config(

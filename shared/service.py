@@ -68,6 +68,19 @@ def setup_logging(level: str) -> None:
     logging.basicConfig(level=level.upper(), format="%(asctime)s %(levelname)s %(name)s: %(message)s")
 
 
+def stop_on_signals() -> threading.Event:
+    """An event that SIGTERM and SIGINT set (for tools that run until stopped)."""
+    stop = threading.Event()
+
+    def on_signal(signum: int, _frame: object) -> None:
+        log.info("%s received, stopping", signal.Signals(signum).name)
+        stop.set()
+
+    signal.signal(signal.SIGTERM, on_signal)
+    signal.signal(signal.SIGINT, on_signal)
+    return stop
+
+
 def open_session(args: argparse.Namespace) -> zenoh.Session:
     """Open the Zenoh session the options describe."""
     return zenoh.open(zenoh_config(args.zenoh_config, mode=args.mode, connect=args.connect, listen=args.listen))
@@ -97,14 +110,7 @@ def main(service: Service[C], argv: Sequence[str] | None = None) -> int:
         log.error("%s", exc)
         return 2
 
-    stop = threading.Event()
-
-    def on_signal(signum: int, _frame: object) -> None:
-        log.info("%s received, stopping", signal.Signals(signum).name)
-        stop.set()
-
-    signal.signal(signal.SIGTERM, on_signal)
-    signal.signal(signal.SIGINT, on_signal)
+    stop = stop_on_signals()
     code = 0
     with session:
         try:

@@ -167,6 +167,16 @@ def parse_key(key: str) -> KeyParts | None:
     return KeyParts(parts[1], parts[2], parts[3])
 
 
+def decode(key: str, payload: bytes) -> m.Message | None:
+    """Decode whatever a key carries, for tools that watch everything.
+
+    ``None`` for a key that is not a heedful topic; a payload that is not its
+    key's message raises ``msgspec.ValidationError`` or ``msgspec.DecodeError``.
+    """
+    decoder = decoder_for_key(key)
+    return None if decoder is None else decoder.decode(payload)
+
+
 def decoder_for_key(key: str) -> msgspec.msgpack.Decoder | None:
     """The typed decoder for whatever a key carries, for tools that watch everything."""
     parts = parse_key(key)

@@ -15,7 +15,6 @@ import argparse
 import logging
 import os
 import signal
-import socket
 import subprocess
 import sys
 import threading
@@ -28,19 +27,13 @@ import zenoh
 
 from heedful.shared import messages as m
 from heedful.shared import topics
-from heedful.shared.bus import Inbox, zenoh_config
+from heedful.shared.bus import Inbox, free_port, zenoh_config
 from heedful.shared.paths import data_dir
 from heedful.shared.service import setup_logging
 
 log = logging.getLogger(__name__)
 ROBOT = "marty-1"
 HOST = "demo-host"
-
-
-def free_port() -> int:
-    with socket.socket() as sock:
-        sock.bind(("127.0.0.1", 0))
-        return sock.getsockname()[1]
 
 
 class Progress:
@@ -61,12 +54,8 @@ class Progress:
 
     def on_sample(self, sample: zenoh.Sample) -> None:
         """Zenoh callback: decode and queue a line (printing happens on the main thread)."""
-        key = str(sample.key_expr)
-        decoder = topics.decoder_for_key(key)
-        if decoder is None:
-            return
         try:
-            msg = decoder.decode(sample.payload.to_bytes())
+            msg = topics.decode(str(sample.key_expr), sample.payload.to_bytes())
         except (msgspec.ValidationError, msgspec.DecodeError):
             return
         match msg:

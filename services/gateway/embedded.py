@@ -4,7 +4,6 @@ SmolLM2-135M-Instruct, so a laptop with no GPU runs the whole system."""
 from __future__ import annotations
 
 import logging
-import socket
 import subprocess
 import sys
 import tempfile
@@ -15,6 +14,7 @@ from typing import IO
 import httpx
 
 from heedful.services.models.store import model_path
+from heedful.shared.bus import free_port
 from heedful.shared.errors import LLMUnavailable
 
 log = logging.getLogger(__name__)
@@ -23,18 +23,12 @@ MODEL = "SmolLM2-135M-Instruct.Q4_1.gguf"
 ALIAS = "SmolLM2-135M-Instruct"
 
 
-def _free_port() -> int:
-    with socket.socket() as sock:
-        sock.bind(("127.0.0.1", 0))
-        return sock.getsockname()[1]
-
-
 class EmbeddedServer:
     """``python -m llama_cpp.server`` as a child process on loopback."""
 
     def __init__(self, *, port: int = 0, threads: int = 2, model: Path | None = None) -> None:
         self.model = model or model_path(MODEL)
-        self.port = port or _free_port()
+        self.port = port or free_port()
         self.threads = threads
         self.process: subprocess.Popen[bytes] | None = None
         self._log: IO[bytes] | None = None

@@ -60,13 +60,12 @@ def run(config: LoggerConfig, bus: Bus, stop: threading.Event) -> None:
 
     def on_sample(sample: zenoh.Sample) -> None:
         key = str(sample.key_expr)
-        decoder = topics.decoder_for_key(key)
-        if decoder is None:
-            return
         try:
-            msg = decoder.decode(sample.payload.to_bytes())
+            msg = topics.decode(key, sample.payload.to_bytes())
         except (msgspec.ValidationError, msgspec.DecodeError) as exc:
             bus.reject(key, str(exc))
+            return
+        if msg is None:
             return
         at = time.time()
         inbox.put((key, at, encoder.encode({"key": key, "at": at, "msg": msg}), msg))

@@ -5,8 +5,6 @@ from __future__ import annotations
 
 import argparse
 import logging
-import signal
-import threading
 import time
 from typing import Sequence
 
@@ -18,7 +16,7 @@ from rich.live import Live
 from heedful.shared import topics
 from heedful.shared.bus import Inbox
 from heedful.shared.errors import HeedfulError
-from heedful.shared.service import common_arguments, open_session, setup_logging
+from heedful.shared.service import common_arguments, open_session, setup_logging, stop_on_signals
 
 from .dashboard import Dashboard
 
@@ -32,9 +30,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     common_arguments(parser)
     args = parser.parse_args(argv)
     setup_logging("WARNING" if args.log_level.upper() == "INFO" else args.log_level)
-    stop = threading.Event()
-    signal.signal(signal.SIGTERM, lambda *_: stop.set())
-    signal.signal(signal.SIGINT, lambda *_: stop.set())
+    stop = stop_on_signals()
     try:
         session = open_session(args)
     except HeedfulError as exc:
@@ -45,13 +41,12 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     def on_sample(sample: zenoh.Sample) -> None:
         key = str(sample.key_expr)
-        parts, decoder = topics.parse_key(key), topics.decoder_for_key(key)
-        if parts is None or decoder is None:
-            return
         try:
-            inbox.put(("msg", parts.robot_id, decoder.decode(sample.payload.to_bytes())))
+            msg = topics.decode(key, sample.payload.to_bytes())
         except (msgspec.ValidationError, msgspec.DecodeError):
-            pass
+            return
+        if msg is not None:
+            inbox.put(("msg", topics.parse_key(key).robot_id, msg))
 
     def on_alive(sample: zenoh.Sample) -> None:
         parts = topics.parse_key(str(sample.key_expr))

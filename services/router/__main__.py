@@ -9,8 +9,6 @@ from __future__ import annotations
 
 import argparse
 import logging
-import signal
-import threading
 from typing import Sequence
 
 import zenoh
@@ -18,7 +16,7 @@ import zenoh
 from heedful.shared import systemd
 from heedful.shared.bus import zenoh_config
 from heedful.shared.errors import HeedfulError
-from heedful.shared.service import setup_logging
+from heedful.shared.service import setup_logging, stop_on_signals
 
 log = logging.getLogger(__name__)
 DEFAULT_LISTEN = "tcp/127.0.0.1:7447"
@@ -33,9 +31,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     setup_logging(args.log_level)
     listen = args.listen or ([] if args.zenoh_config else [DEFAULT_LISTEN])
-    stop = threading.Event()
-    signal.signal(signal.SIGTERM, lambda *_: stop.set())
-    signal.signal(signal.SIGINT, lambda *_: stop.set())
+    stop = stop_on_signals()
     try:
         conf = zenoh_config(args.zenoh_config, mode="router", listen=listen)
         if not args.zenoh_config:

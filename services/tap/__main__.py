@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import argparse
 import logging
-import signal
 import sys
 import threading
 import time
@@ -22,7 +21,7 @@ import zenoh
 from heedful.shared import topics
 from heedful.shared.bus import Inbox
 from heedful.shared.errors import HeedfulError
-from heedful.shared.service import common_arguments, open_session, setup_logging
+from heedful.shared.service import common_arguments, open_session, setup_logging, stop_on_signals
 
 log = logging.getLogger(__name__)
 
@@ -38,15 +37,15 @@ class Tap:
     def on_sample(self, sample: zenoh.Sample) -> None:
         """Decode one data sample (runs on a Zenoh thread: no I/O here)."""
         key = str(sample.key_expr)
-        decoder = topics.decoder_for_key(key)
         record: dict[str, object] = {"key": key, "at": round(time.time(), 6)}
-        if decoder is None:
-            record["error"] = "not a heedful key"
-        else:
-            try:
-                record["msg"] = decoder.decode(sample.payload.to_bytes())
-            except (msgspec.ValidationError, msgspec.DecodeError) as exc:
-                record["error"] = str(exc)
+        try:
+            msg = topics.decode(key, sample.payload.to_bytes())
+            if msg is None:
+                record["error"] = "not a heedful key"
+            else:
+                record["msg"] = msg
+        except (msgspec.ValidationError, msgspec.DecodeError) as exc:
+            record["error"] = str(exc)
         self.lines.put(self._encoder.encode(record))
 
     def on_alive(self, sample: zenoh.Sample) -> None:
@@ -71,9 +70,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     common_arguments(parser)
     args = parser.parse_args(argv)
     setup_logging(args.log_level)
-    stop = threading.Event()
-    signal.signal(signal.SIGTERM, lambda *_: stop.set())
-    signal.signal(signal.SIGINT, lambda *_: stop.set())
+    stop = stop_on_signals()
     try:
         session = open_session(args)
     except HeedfulError as exc:
