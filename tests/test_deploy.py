@@ -108,3 +108,41 @@ def test_the_gateway_serves_robots_through_the_secured_router(secured_router) ->
 def test_a_wrong_password_does_not_connect(secured_router) -> None:
     with pytest.raises(zenoh.ZError):
         login(secured_router, "marty-1", "not-the-password")
+
+
+def make_certificates(folder: Path) -> None:
+    """A test CA and a router certificate for localhost, made with openssl."""
+    run = lambda *args: subprocess.run(["openssl", *args], check=True, capture_output=True, cwd=folder, timeout=60)  # noqa: E731
+    run("req", "-x509", "-newkey", "rsa:2048", "-nodes", "-keyout", "ca-key.pem", "-out", "ca.pem", "-days", "2", "-subj", "/CN=heedful-test-ca")
+    run("req", "-newkey", "rsa:2048", "-nodes", "-keyout", "router-key.pem", "-out", "router.csr", "-subj", "/CN=localhost")
+    (folder / "ext.cnf").write_text("subjectAltName=DNS:localhost,IP:127.0.0.1\nbasicConstraints=CA:FALSE\n"
+                                    "keyUsage=digitalSignature,keyEncipherment\nextendedKeyUsage=serverAuth\n")
+    run("x509", "-req", "-in", "router.csr", "-CA", "ca.pem", "-CAkey", "ca-key.pem", "-CAcreateserial",
+        "-out", "router.pem", "-days", "2", "-extfile", "ext.cnf")
+
+
+@pytest.mark.skipif(shutil.which("openssl") is None, reason="openssl is not installed")
+def test_the_router_profile_works_over_tls_and_refuses_an_unknown_ca(tmp_path: Path) -> None:
+    make_certificates(tmp_path)
+    (tmp_path / "credentials.txt").write_text("marty-1:pw-1\nlaptop:pw-l\n")
+    endpoint = f"tls/localhost:{free_port()}"
+    config = profile(["marty-1"], listen=[endpoint], credentials=str(tmp_path / "credentials.txt"), router_password="pw-r", tls_dir=str(tmp_path))
+
+    def tls_login(user: str, password: str, *, ca: bool = True) -> zenoh.Session:
+        conf = zenoh.Config()
+        conf.insert_json5("mode", '"client"')
+        conf.insert_json5("connect/endpoints", json.dumps([endpoint]))
+        conf.insert_json5("scouting/multicast/enabled", "false")
+        conf.insert_json5("transport/auth/usrpwd", json.dumps({"user": user, "password": password}))
+        if ca:
+            conf.insert_json5("transport/link/tls/root_ca_certificate", json.dumps(str(tmp_path / "ca.pem")))
+        return zenoh.open(conf)
+
+    with zenoh.open(zenoh.Config.from_json5(json.dumps(config))):
+        with tls_login("marty-1", "pw-1") as robot, tls_login("laptop", "pw-l") as laptop:
+            seen: Inbox[str] = Inbox()
+            laptop.declare_subscriber("heedful/**", lambda s: seen.put(str(s.key_expr)))
+            wait_for(lambda: robot.put(topics.OBSERVATION.key("marty-1"), msgspec.msgpack.encode(observation())) or seen.get(0.2),
+                     what="a message over TLS")
+        with pytest.raises(zenoh.ZError):
+            tls_login("laptop", "pw-l", ca=False)
