@@ -204,3 +204,25 @@ def test_service_publishes_small_observations_and_writes_no_file(tmp_path: Path,
     assert max(sizes) < 4096, f"a message of {max(sizes)} bytes"
     assert snapshot(home, tmpdir, frames_dir) == before, "the service wrote a file"
     assert not any(p for p in Path(heedful_env["HEEDFUL_DATA"]).parent.rglob("*") if p.suffix in {".png", ".jpg", ".npy", ".raw"} and "frames" not in str(p))
+
+
+def test_a_video_file_source_yields_its_frames_with_their_times(tmp_path: Path) -> None:
+    from heedful.services.sensing import sources
+
+    path = tmp_path / "child.avi"
+    writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"MJPG"), 10, (512, 512))
+    for _ in range(12):
+        writer.write(cv2.cvtColor(images.astronaut(), cv2.COLOR_RGB2BGR))
+    writer.release()
+    frames = list(sources.frames(SensingConfig(source="video", path=str(path), realtime=False)))
+    assert len(frames) == 12 and frames[0][0].shape == (480, 480, 3)  # shrunk to fit 640x480
+    assert [round(t, 2) for _, t in frames[:3]] == [0.0, 0.1, 0.2]
+
+
+def test_a_missing_video_or_folder_is_a_clear_config_error(tmp_path: Path) -> None:
+    from heedful.services.sensing import sources
+    from heedful.shared.errors import ConfigError
+
+    for config in (SensingConfig(source="video", path=str(tmp_path / "none.mp4")), SensingConfig(source="images", path=str(tmp_path))):
+        with pytest.raises(ConfigError, match="sensing.path"):
+            next(sources.frames(config))
