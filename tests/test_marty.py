@@ -143,6 +143,16 @@ def test_gestures_start_with_the_speech_they_belong_to() -> None:
     assert timeline == [(0.0, "thinking"), (1.2, "attention"), (5.4, "celebrate"), (5.4, "dance")]
 
 
+def test_a_level_change_that_arrives_after_its_feedback_request_still_dances() -> None:
+    behaviour = Behaviour(BEHAVIOURS, speech_wait_sec=3.0)
+    result = m.AnswerResult(session_id="s-1", question_id="q-2", correct=True, given="9", expected="9", feedback="Yes!", response_sec=2, t=T0)
+    behaviour.handle(result, T0)
+    behaviour.handle(m.SayRequest(id="say-9", text="Yes! Harder ones now.", priority="feedback", about="q-2", t=T0), T0 + 0.01)
+    behaviour.handle(m.LevelChange(session_id="s-1", old=2, new=3, reason="three_correct", t=T0), T0 + 0.02)
+    started = behaviour.handle(m.SpeechState(say_id="say-9", state="started", priority="feedback", about="q-2", requested_at=T0, t=T0 + 0.3), T0 + 0.3)
+    assert [g.gesture for g in started] == ["celebrate", "dance"]
+
+
 def test_without_a_speaker_the_gesture_goes_after_the_wait() -> None:
     behaviour = Behaviour(BEHAVIOURS, speech_wait_sec=3.0)
     behaviour.handle(trigger("face_absent", id="t-1"), T0)

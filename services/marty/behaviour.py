@@ -50,10 +50,7 @@ class Behaviour:
             case m.AnswerResult():
                 self._later(msg.question_id, "correct" if msg.correct else "wrong", now)
             case m.LevelChange():
-                # After the result's gesture, on the same feedback sentence.
-                if self.by_topic:
-                    about = next(reversed(self.by_topic))
-                    self._later(about, "level_up" if msg.new > msg.old else "level_down", now)
+                return self._level(msg, now)
             case m.SayRequest(priority="engagement" | "feedback"):
                 waiting = self.by_topic.pop(msg.about, None)
                 if waiting:
@@ -61,6 +58,23 @@ class Behaviour:
             case m.SpeechState(state="started"):
                 return [self._goal(w.gesture, w.reason, now) for w in self.by_say.pop(msg.say_id, [])]
         return []
+
+    def _level(self, change: m.LevelChange, now: float) -> list[m.GestureGoal]:
+        """After the result's gesture, on the same feedback sentence, wherever that is waiting.
+
+        The level change and the feedback's say request come on different keys,
+        so either may arrive first.
+        """
+        event = "level_up" if change.new > change.old else "level_down"
+        gesture = self.behaviours.get(event)
+        if not gesture:
+            return []
+        for table in (self.by_topic, self.by_say):
+            for waiting in reversed(table.values()):
+                if any(w.reason in ("correct", "wrong") for w in waiting):
+                    waiting.append(Waiting(gesture, event, now))
+                    return []
+        return [self._goal(gesture, event, now)]
 
     def tick(self, now: float) -> list[m.GestureGoal]:
         """Gestures whose speech never started (no speaker running) go anyway."""
