@@ -178,3 +178,26 @@ def test_gateway_process_with_no_configuration_answers_triggers(router, open_pee
     assert first.msg.fallback_used or first.msg.attempts[-1].verdict == "ok"
     assert stray.get(0.5) is None, "a response reached another robot"
     assert gateway.stop() == 0
+
+
+def test_requests_queue_for_a_single_stream_backend_and_still_meet_the_deadline() -> None:
+    server = FaultServer("stall")
+
+    async def go() -> list[m.LLMResponse]:
+        backend = Backend(server.endpoint)
+        responder = Responder(CONFIG, backend)  # no endpoint configured: one request in flight at a time
+        try:
+            return list(await asyncio.gather(responder.respond(trigger(id="t-a"), "marty-1"), responder.respond(trigger(id="t-b"), "marty-2")))
+        finally:
+            await backend.aclose()
+
+    try:
+        started = time.monotonic()
+        first, second = asyncio.run(go())
+        elapsed = time.monotonic() - started
+    finally:
+        server.close()
+    assert elapsed <= CONFIG.deadline_sec + 0.5
+    assert first.fallback_used and second.fallback_used
+    assert max(first.queued_sec, second.queued_sec) >= CONFIG.deadline_sec - 0.5
+    assert "deadline" in {first.fallback_reason, second.fallback_reason}

@@ -44,7 +44,9 @@ class Responder:
         messages = prompt.build(trigger, mode, history, self.config)
         attempts: list[m.Attempt] = []
         text, reason = "", ""
+        waiting = time.monotonic()
         async with self._slots:
+            queued = time.monotonic() - waiting
             for number, temperature in enumerate(self.config.temperatures, start=1):
                 left = deadline - time.monotonic()
                 if left <= 0.05:
@@ -94,6 +96,7 @@ class Responder:
             total_sec=done - received,
             backend_sec=sum(a.elapsed_sec for a in attempts),
             t=done,
+            queued_sec=queued,
         )
         log.info("%s %s for %s in %.2f s: %s%s", mode, trigger.type, robot_id, response.total_sec,
                  "fallback " if fallback else "", text)

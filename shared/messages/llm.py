@@ -65,3 +65,5 @@ class LLMResponse(Message, frozen=True, kw_only=True, tag="llm.response"):
     total_sec: Seconds
     backend_sec: Seconds
     t: Stamp
+    #: Time spent waiting for a free slot at the backend (a single-stream server queues).
+    queued_sec: Seconds = 0.0
