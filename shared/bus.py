@@ -129,7 +129,8 @@ class Bus:
     """A service's handle on the bus: typed publishers and subscriptions, its
     liveliness token, its info queryable and its error reports."""
 
-    def __init__(self, session: zenoh.Session, service: str, robot_id: str, *, config: msgspec.Struct | None = None) -> None:
+    def __init__(self, session: zenoh.Session, service: str, robot_id: str, *, config: msgspec.Struct | None = None,
+                 alive: bool = True) -> None:
         self.session = session
         self.service = service
         self.robot_id = topics.check_robot_id(robot_id)
@@ -141,7 +142,11 @@ class Bus:
         self._errors: queue.Queue[m.ServiceError | None] = queue.Queue(1000)
         self._closed = threading.Event()
         self._error_publisher = Publisher(self, topics.error_topic(service), topics.error_topic(service).key(robot_id))
-        self._token = session.liveliness().declare_token(topics.alive_key(robot_id, service))
+        self._token: zenoh.LivelinessToken | None = None
+        #: Called once, when the service says it is ready (the runner tells systemd).
+        self.on_ready: list[Callable[[], None]] = []
+        if alive:
+            self.ready()
         self._info = session.declare_queryable(topics.info_key(robot_id, service))
         self._threads = [
             threading.Thread(target=self._report_errors, name=f"{service}-errors", daemon=True),
@@ -149,6 +154,13 @@ class Bus:
         ]
         for thread in self._threads:
             thread.start()
+
+    def ready(self) -> None:
+        """Say the service is up: declare its liveliness token (once)."""
+        if self._token is None:
+            self._token = self.session.liveliness().declare_token(topics.alive_key(self.robot_id, self.service))
+            for callback in self.on_ready:
+                callback()
 
     # counters ---------------------------------------------------------------
 
@@ -277,7 +289,8 @@ class Bus:
         self._declared.clear()
         self._error_publisher.undeclare()
         self._info.undeclare()
-        self._token.undeclare()
+        if self._token is not None:
+            self._token.undeclare()
 
 
 def free_port() -> int:

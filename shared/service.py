@@ -49,6 +49,9 @@ class Service(Generic[C]):
     add_arguments: Callable[[argparse.ArgumentParser], None] = lambda parser: None
     apply: Callable[[C, argparse.Namespace], C] = lambda config, args: config
     section: str = ""
+    #: The service calls ``bus.ready()`` itself once its slow start-up is done
+    #: (a model loaded); until then it is not announced as up.
+    announces_ready: bool = False
     extra: dict[str, Any] = field(default_factory=dict)
 
 
@@ -114,12 +117,19 @@ def main(service: Service[C], argv: Sequence[str] | None = None) -> int:
     code = 0
     with session:
         try:
-            bus = Bus(session, service.name, robot_id, config=config)
+            bus = Bus(session, service.name, robot_id, config=config, alive=False)
         except ConfigError as exc:
             log.error("%s", exc)
             return 2
+
+        def announced() -> None:
+            log.info("%s ready for robot %s", service.name, robot_id)
+            systemd.notify("READY=1")
+
+        bus.on_ready.append(announced)
         log.info("%s started for robot %s", service.name, robot_id)
-        systemd.notify("READY=1")
+        if not service.announces_ready:
+            bus.ready()
         systemd.watchdog(lambda: not session.is_closed(), stop)
         try:
             service.run(config, bus, stop)

@@ -120,6 +120,7 @@ def run(config: GatewayConfig, bus: Bus, stop: threading.Event) -> None:
         bus.subscribe(topics.TRIGGER, gateway.on_trigger, every_robot=True)
         queryable = bus.session.declare_queryable(f"{topics.ROOT}/*/{topics.RESPONSE_REQUEST.service}/{topics.RESPONSE_REQUEST.name}", gateway.on_query)
         log.info("gateway serving every robot with %s (%s), %s mode by default", backend.backend_id, backend.model, config.mode)
+        bus.ready()
         loop.run_until_complete(gateway.drain(stop))
         queryable.undeclare()
     finally:
@@ -153,6 +154,7 @@ SERVICE = Service(
     run=run,
     add_arguments=add_arguments,
     apply=apply,
+    announces_ready=True,
 )
 
 

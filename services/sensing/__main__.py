@@ -96,6 +96,7 @@ def run(config: SensingConfig, bus: Bus, stop: threading.Event) -> None:
         for thread in threads:
             thread.start()
         log.info("sensing from %s %s", config.source, config.path or config.camera)
+        bus.ready()
         next_at = time.monotonic()
         while not stop.is_set():
             next_at += config.publish_every_sec
@@ -141,7 +142,7 @@ def apply(config: SensingConfig, args: argparse.Namespace) -> SensingConfig:
 
 
 SERVICE = Service(name="sensing", summary="Turn camera frames into engagement observations.", config_type=SensingConfig,
-                  run=run, add_arguments=add_arguments, apply=apply)
+                  run=run, add_arguments=add_arguments, apply=apply, announces_ready=True)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -49,6 +49,7 @@ def run(config: SpeechOutConfig, bus: Bus, stop: threading.Event) -> None:
     # Stopping only sets an event, so it is safe to do from the Zenoh callback.
     bus.subscribe(topics.STOP_SPEECH, lambda item: speaker.stop(item.msg))
     log.info("speaking with %s at %d Hz", config.voice, synth.sample_rate)
+    bus.ready()
     stop.wait()
     speaker.close()
 
@@ -68,7 +69,7 @@ def apply(config: SpeechOutConfig, args: argparse.Namespace) -> SpeechOutConfig:
 
 
 SERVICE = Service(name="speech_out", summary="Say what the robot has to say, with Piper.", config_type=SpeechOutConfig,
-                  run=run, add_arguments=add_arguments, apply=apply)
+                  run=run, add_arguments=add_arguments, apply=apply, announces_ready=True)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
