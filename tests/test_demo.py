@@ -41,3 +41,26 @@ def test_demo_runs_a_whole_session_with_every_trigger(tmp_path: Path, heedful_en
     assert (store.folder(session_id) / "report.html").exists()
     for line in ("session log:", "report:", "triggers:"):
         assert line in demo.stdout
+
+
+def test_demo_watches_a_video_with_real_sensing(tmp_path: Path, heedful_env) -> None:
+    import cv2
+
+    from . import images
+
+    video = tmp_path / "child.avi"
+    writer = cv2.VideoWriter(str(video), cv2.VideoWriter_fourcc(*"MJPG"), 10, (512, 512))
+    for i in range(50):
+        writer.write(cv2.cvtColor(images.shifted(images.astronaut(), i % 5), cv2.COLOR_RGB2BGR))
+    writer.release()
+    env = dict(heedful_env, HEEDFUL_DATA=str(tmp_path / "data"))
+    demo = subprocess.run([sys.executable, "-m", "heedful.services.cli", "demo", "--video", str(video), "--questions", "2", "--no-report"],
+                          env=env, capture_output=True, text=True, timeout=240)
+    assert demo.returncode == 0, demo.stdout[-2000:] + demo.stderr[-2000:]
+    store = SessionStore(tmp_path / "data" / "sessions")
+    (session_id,) = store.ids()
+    document = msgspec.json.decode((store.folder(session_id) / "session.json").read_bytes(), type=SessionDocument)
+    seen = [r.msg for r in document.observations]
+    # Observations from MediaPipe on the video (the simulated child only answered).
+    assert seen and any(o["face_detected"] and o["body_detected"] and o["frames"] > 0 for o in seen)
+    assert len([r for r in document.quiz if r.msg["message"] == "quiz.result"]) == 2

@@ -172,9 +172,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             fleet.start("speech-out", "--wav-dir", str(voice))
             fleet.start("marty", "--sim")
             if args.camera is not None or args.video:
-                fleet.start("sensing", *(["--camera", str(args.camera)] if args.camera is not None else ["--video", args.video]))
-            wait_alive(session, [topics.alive_key(ROBOT, s) for s in ("logger", "engagement", "speech_out", "marty")]
-                       + [topics.alive_key(HOST, "gateway")], 180, fleet)
+                # A video replays for as long as the session lasts.
+                fleet.start("sensing", *(["--camera", str(args.camera)] if args.camera is not None else ["--video", args.video, "--loop"]))
+            services = ["logger", "engagement", "speech_out", "marty"] + (["sensing"] if args.camera is not None or args.video else [])
+            wait_alive(session, [topics.alive_key(ROBOT, s) for s in services] + [topics.alive_key(HOST, "gateway")], 180, fleet)
             print(f"[{time.time() - started:6.1f}s] all services up; the quiz begins", flush=True)
             fleet.start("quiz", "--questions", str(questions), "--seed", str(scenario.seed))
             fleet.start("student", "--scenario", args.scenario, *(["--no-observations"] if args.camera is not None or args.video else []))
