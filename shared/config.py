@@ -53,6 +53,12 @@ def convert(raw: dict[str, Any], type_: type[C], where: str) -> C:
         raise ConfigError(field, problem) from exc
 
 
+def override(config: C, **values: object) -> C:
+    """``config`` with fields replaced from the command line; ``None`` means "not given"."""
+    changes = {field: value for field, value in values.items() if value is not None}
+    return msgspec.structs.replace(config, **changes) if changes else config
+
+
 def read_host_file(path: Path | None, known_sections: set[str]) -> dict[str, Any]:
     """Read a host config file (or ``$HEEDFUL_CONFIG``); an empty dict when there is none."""
     if path is None:

@@ -14,7 +14,7 @@ import logging
 import os
 import signal
 import threading
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Generic, Sequence, TypeVar
 
@@ -34,8 +34,6 @@ C = TypeVar("C", bound=msgspec.Struct)
 SECTIONS = {"sensing", "engagement", "quiz", "gateway", "speech_out", "speech_in", "marty", "logger", "monitor", "student", "demo", "eval"}
 DEFAULT_ROBOT_ID = "marty-1"
 
-Run = Callable[[Any, Bus, threading.Event], None]
-
 
 @dataclass
 class Service(Generic[C]):
@@ -52,7 +50,6 @@ class Service(Generic[C]):
     #: The service calls ``bus.ready()`` itself once its slow start-up is done
     #: (a model loaded); until then it is not announced as up.
     announces_ready: bool = False
-    extra: dict[str, Any] = field(default_factory=dict)
 
 
 def common_arguments(parser: argparse.ArgumentParser) -> None:

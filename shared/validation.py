@@ -120,10 +120,10 @@ def validate(raw: str, observation: Observation | None = None, quiz: QuizContext
         return Verdict("empty")
     if "\n\n" in text or text.count("\n") > 1:
         return Verdict("paragraphs", "more than one paragraph")
-    if _URL.search(text):
-        return Verdict("url", _URL.search(text).group(0))  # type: ignore[union-attr]
-    if _MARKUP.search(text):
-        return Verdict("markup", _MARKUP.search(text).group(0).strip())  # type: ignore[union-attr]
+    if url := _URL.search(text):
+        return Verdict("url", url.group(0))
+    if markup := _MARKUP.search(text):
+        return Verdict("markup", markup.group(0).strip())
     for char in text:
         if unicodedata.category(char) == "So" or 0x1F000 <= ord(char) <= 0x1FFFF:
             return Verdict("emoji", repr(char))

@@ -5,9 +5,7 @@ from __future__ import annotations
 import collections
 import time
 
-import msgspec
 import pytest
-import zenoh
 
 from heedful.shared import messages as m
 from heedful.shared import topics
@@ -36,7 +34,7 @@ def test_ten_robots_each_trigger_gets_exactly_one_response_at_its_own_robot(rout
     start = time.monotonic()
     while time.monotonic() - start < 60:
         t = time.monotonic() - start
-        for i, (robot, child) in enumerate(children.items()):
+        for i, child in enumerate(children.values()):
             phase = (t + i * 1.7) % 20
             # Each child looks away for four seconds in every twenty, and raises a hand once.
             looking_away = phase < 4

@@ -6,7 +6,6 @@ from __future__ import annotations
 import asyncio
 import time
 
-import msgspec
 import pytest
 
 from heedful.shared import messages as m

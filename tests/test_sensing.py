@@ -3,12 +3,9 @@
 from __future__ import annotations
 
 import dataclasses
-import os
-import time
 from pathlib import Path
 
 import cv2
-import msgspec
 import pytest
 import zenoh
 
@@ -107,7 +104,7 @@ def test_shifted_and_rotated_crops_are_movement_and_stillness_is_counted(detecto
     still = window.observation(clock.now)
     # The first frames after the face appears settle the trackers; allow them.
     assert not still.head_moving and 2.5 <= still.no_movement_sec <= 2.9 + 1e-6
-    for i, (dx, angle) in enumerate([(12, 0), (24, 4), (36, 8), (24, 4)]):  # shifting in the seat
+    for dx, angle in [(12, 0), (24, 4), (36, 8), (24, 4)]:  # shifting in the seat
         window.add(detector.process(images.shifted(face, dx, angle=angle), clock.next()))
     moving = window.observation(clock.now)
     assert moving.head_moving and moving.no_movement_sec < 0.15

@@ -107,7 +107,7 @@ class Fleet:
         return [name for name, proc in self.procs if proc.poll() is not None]
 
     def stop(self) -> None:
-        for name, proc in reversed(self.procs):
+        for _name, proc in reversed(self.procs):
             if proc.poll() is None:
                 proc.send_signal(signal.SIGTERM)
         deadline = time.monotonic() + 15

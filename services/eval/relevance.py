@@ -5,13 +5,11 @@ endpoint and an LLM judge."""
 
 from __future__ import annotations
 
-import asyncio
 from dataclasses import dataclass, field
 from typing import Callable
 
 import msgspec
 
-from heedful.services.gateway import prompt
 from heedful.services.gateway.backend import Backend
 from heedful.services.gateway.config import GatewayConfig
 from heedful.services.gateway.responder import Responder
@@ -94,7 +92,7 @@ async def evaluate(triggers: list[m.Trigger], endpoints: dict[str, str], *, conf
         await backend.aclose()
     if templated:
         fallbacks = Fallbacks()
-        for i, trigger in enumerate(triggers):
+        for trigger in triggers:
             phrase = fallbacks.next("eval", trigger.type)
             for mode in ("grounded", "ungrounded"):
                 result.rows.append(Row(system="templated", trigger_id=trigger.id, trigger_type=trigger.type, mode=mode,
@@ -103,6 +101,10 @@ async def evaluate(triggers: list[m.Trigger], endpoints: dict[str, str], *, conf
     if judge:
         await judge.aclose()
     return result
+
+
+def _cell(relevant: int, total: int) -> str:
+    return f"{relevant:>3} / {total:<3} {100 * relevant / total if total else 0:5.1f}%"
 
 
 def render(result: Result, column: str) -> str:
@@ -116,17 +118,17 @@ def render(result: Result, column: str) -> str:
     for kind in ORDER:
         line = NAMES[kind].ljust(14)
         for system in systems:
+            cells = []
             for mode in ("grounded", "ungrounded"):
                 r, n = result.table(system, mode, column)[kind]
                 totals[(system, mode)][0] += r
                 totals[(system, mode)][1] += n
-                line += f"| {r:>3} / {n:<3} {100 * r / n if n else 0:5.1f}% " if mode == "grounded" else f"{r:>3} / {n:<3} {100 * r / n if n else 0:5.1f}%  "
+                cells.append(_cell(r, n))
+            line += f"| {cells[0]} {cells[1]}  "
         lines.append(line)
     line = "Total".ljust(14)
     for system in systems:
-        for mode in ("grounded", "ungrounded"):
-            r, n = totals[(system, mode)]
-            line += f"| {r:>3} / {n:<3} {100 * r / n if n else 0:5.1f}% " if mode == "grounded" else f"{r:>3} / {n:<3} {100 * r / n if n else 0:5.1f}%  "
+        line += f"| {_cell(*totals[(system, 'grounded')])} {_cell(*totals[(system, 'ungrounded')])}  "
     lines.append(line)
     lines.append("Paper, Table I (Phi-3-mini, manual review): grounded 62 / 72 = 86.1%, ungrounded 17 / 73 = 23.3%")
     return "\n".join(lines)

@@ -24,6 +24,7 @@ from heedful.shared import messages as m
 from heedful.shared import topics
 from heedful.shared.bus import Bus, Publisher, Received
 from heedful.shared.errors import ConfigError
+from heedful.shared.config import override
 from heedful.shared.service import Service, main as run_service
 
 from .backend import Backend
@@ -137,14 +138,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def apply(config: GatewayConfig, args: argparse.Namespace) -> GatewayConfig:
-    changes = {}
-    if args.endpoint:
-        changes["endpoint"] = args.endpoint
-    if args.model:
-        changes["model"] = args.model
-    if args.ungrounded:
-        changes["mode"] = "ungrounded"
-    return msgspec.structs.replace(config, **changes) if changes else config
+    return override(config, endpoint=args.endpoint or None, model=args.model or None,
+                    mode="ungrounded" if args.ungrounded else None)
 
 
 SERVICE = Service(

@@ -20,7 +20,7 @@ from msgspec import Meta
 
 from heedful.shared import topics
 from heedful.shared.bus import Bus, Inbox
-from heedful.shared.config import Settings
+from heedful.shared.config import Settings, override
 from heedful.shared.paths import data_dir
 from heedful.shared.service import Service, main as run_service
 
@@ -96,7 +96,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def apply(config: LoggerConfig, args: argparse.Namespace) -> LoggerConfig:
-    return msgspec.structs.replace(config, all_robots=True) if args.all_robots else config
+    return override(config, all_robots=True if args.all_robots else None)
 
 
 SERVICE = Service(name="logger", summary="Record tutoring sessions, crash-safe.", config_type=LoggerConfig,

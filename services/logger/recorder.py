@@ -14,7 +14,6 @@ import collections
 import json
 import logging
 import os
-import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO

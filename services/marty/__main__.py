@@ -14,11 +14,10 @@ import threading
 import time
 from typing import Sequence
 
-import msgspec
 
-from heedful.shared import messages as m
 from heedful.shared import topics
 from heedful.shared.bus import Bus, Inbox, Received
+from heedful.shared.config import override
 from heedful.shared.service import Service, main as run_service
 
 from .actions import GestureServer
@@ -68,14 +67,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def apply(config: MartyConfig, args: argparse.Namespace) -> MartyConfig:
-    changes: dict = {}
-    if args.sim:
-        changes["method"] = "sim"
-    if args.method:
-        changes["method"] = args.method
-    if args.locator:
-        changes["locator"] = args.locator
-    return msgspec.structs.replace(config, **changes) if changes else config
+    return override(config, method=args.method or ("sim" if args.sim else None), locator=args.locator or None)
 
 
 SERVICE = Service(name="marty", summary="Move Marty in step with what it says.", config_type=MartyConfig,

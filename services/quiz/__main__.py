@@ -13,13 +13,13 @@ import threading
 import time
 from typing import Sequence, TextIO
 
-import msgspec
 
 from heedful.quiz import bank as banks
 from heedful.quiz.engine import QuizEngine
 from heedful.shared import messages as m
 from heedful.shared import topics
 from heedful.shared.bus import Bus, Inbox, Received
+from heedful.shared.config import override
 from heedful.shared.service import Service, main as run_service
 
 from .flow import QuizConfig, QuizFlow
@@ -100,10 +100,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def apply(config: QuizConfig, args: argparse.Namespace) -> QuizConfig:
-    changes = {k: v for k, v in (("bank", args.bank), ("questions", args.questions), ("seed", args.seed)) if v is not None}
-    if args.typed:
-        changes["typed"] = True
-    return msgspec.structs.replace(config, **changes) if changes else config
+    return override(config, bank=args.bank, questions=args.questions, seed=args.seed, typed=True if args.typed else None)
 
 
 SERVICE = Service(name="quiz", summary="Run the adaptive quiz.", config_type=QuizConfig, run=run,

@@ -8,7 +8,6 @@ import io
 import platform
 import time
 from pathlib import Path
-from typing import Sequence
 
 from heedful.services.logger.store import SessionStore
 

@@ -14,12 +14,12 @@ import threading
 import time
 from typing import Sequence
 
-import msgspec
 import numpy as np
 
 from heedful.shared import messages as m
 from heedful.shared import topics
 from heedful.shared.bus import Bus, Latest, Received
+from heedful.shared.config import override
 from heedful.shared.errors import HeedfulError
 from heedful.shared.service import Service, main as run_service
 
@@ -125,20 +125,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def apply(config: SensingConfig, args: argparse.Namespace) -> SensingConfig:
-    changes: dict = {}
-    if args.camera is not None:
-        changes.update(source="camera", camera=args.camera)
-    if args.video:
-        changes.update(source="video", path=args.video)
-    if args.images:
-        changes.update(source="images", path=args.images)
-    if args.fps:
-        changes["fps"] = args.fps
-    if args.loop:
-        changes["loop"] = True
-    if args.pose:
-        changes["pose_model"] = args.pose
-    return msgspec.structs.replace(config, **changes) if changes else config
+    source = "camera" if args.camera is not None else "video" if args.video else "images" if args.images else None
+    return override(config, source=source, camera=args.camera, path=args.video or args.images or None,
+                    fps=args.fps or None, loop=True if args.loop else None, pose_model=args.pose or None)
 
 
 SERVICE = Service(name="sensing", summary="Turn camera frames into engagement observations.", config_type=SensingConfig,

@@ -31,7 +31,6 @@ class Window:
     last_moved_at: float | None = None
     head_moved_at: float | None = None
     hand_run: int = 0
-    hand_side_run: str = "none"
     hand_up: str = "none"
     energy: float = 0.0
     energy_at: float = 0.0
@@ -60,8 +59,7 @@ class Window:
             self.last_moved_at = frame.t
         side = raised_hands(frame.pose, cfg.min_visibility)
         self.hand_run = self.hand_run + 1 if side != "none" else 0
-        self.hand_side_run = side if side != "none" else "none"
-        self.hand_up = self.hand_side_run if self.hand_run >= cfg.hand_frames else "none"
+        self.hand_up = side if self.hand_run >= cfg.hand_frames else "none"
         self.frames.append(frame)
         while self.frames and self.frames[0].t < frame.t - cfg.window_sec:
             self.frames.popleft()

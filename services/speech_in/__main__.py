@@ -14,11 +14,11 @@ import time
 from pathlib import Path
 from typing import Sequence
 
-import msgspec
 
 from heedful.shared import messages as m
 from heedful.shared import topics
 from heedful.shared.bus import Bus, Inbox, Received
+from heedful.shared.config import override
 from heedful.shared.service import Service, main as run_service
 
 from .config import SpeechInConfig
@@ -123,13 +123,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def apply(config: SpeechInConfig, args: argparse.Namespace) -> SpeechInConfig:
-    changes: dict = {}
-    if args.wav:
-        changes.update(source="wav", path=args.wav)
-    for field, value in (("engine", args.engine), ("vosk_model", args.vosk_model), ("language", args.language)):
-        if value:
-            changes[field] = value
-    return msgspec.structs.replace(config, **changes) if changes else config
+    return override(config, source="wav" if args.wav else None, path=args.wav or None, engine=args.engine or None,
+                    vosk_model=args.vosk_model or None, language=args.language or None)
 
 
 SERVICE = Service(name="speech_in", summary="Turn the child's speech into transcripts.", config_type=SpeechInConfig,

@@ -12,10 +12,10 @@ import threading
 from pathlib import Path
 from typing import Sequence
 
-import msgspec
 
 from heedful.shared import topics
 from heedful.shared.bus import Bus, Received
+from heedful.shared.config import override
 from heedful.shared.paths import data_dir
 from heedful.shared.service import Service, main as run_service
 
@@ -60,12 +60,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def apply(config: SpeechOutConfig, args: argparse.Namespace) -> SpeechOutConfig:
-    changes: dict = {}
-    if args.wav_dir:
-        changes.update(output="wav", wav_dir=args.wav_dir)
-    if args.voice:
-        changes["voice"] = args.voice
-    return msgspec.structs.replace(config, **changes) if changes else config
+    return override(config, output="wav" if args.wav_dir else None, wav_dir=args.wav_dir or None, voice=args.voice or None)
 
 
 SERVICE = Service(name="speech_out", summary="Say what the robot has to say, with Piper.", config_type=SpeechOutConfig,

@@ -24,7 +24,7 @@ from msgspec import Meta
 from heedful.shared import messages as m
 from heedful.shared import topics
 from heedful.shared.bus import Bus, Inbox, Received
-from heedful.shared.config import Settings, convert
+from heedful.shared.config import Settings, convert, override
 from heedful.shared.errors import ConfigError
 from heedful.shared.service import Service, main as run_service
 
@@ -58,10 +58,6 @@ class Scenario(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fields=
             if stretch.start <= t:
                 current = stretch
         return current
-
-    @property
-    def length_sec(self) -> float:
-        return self.stretch[-1].start
 
 
 def load_scenario(path: str) -> Scenario:
@@ -170,12 +166,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def apply(config: StudentConfig, args: argparse.Namespace) -> StudentConfig:
-    changes: dict = {}
-    if args.scenario:
-        changes["scenario"] = args.scenario
-    if args.no_observations:
-        changes["observations"] = False
-    return msgspec.structs.replace(config, **changes) if changes else config
+    return override(config, scenario=args.scenario or None, observations=False if args.no_observations else None)
 
 
 SERVICE = Service(name="student", summary="A simulated child for demos and tests.", config_type=StudentConfig,
