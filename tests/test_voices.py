@@ -35,6 +35,17 @@ def test_the_system_voice_makes_speech_that_whisper_understands() -> None:
     assert "seven" in text.lower() or "7" in text, text
 
 
+def test_the_system_voice_speaks_more_slowly_when_asked_and_back_at_its_pace_after() -> None:
+    from heedful.services.speech_out.system_voice import SystemSynth
+
+    voice = SystemSynth()
+    text = "What is seven times eight?"
+    lengths = [sum(len(c) for c in voice.chunks(text, pace=pace)) for pace in (1.0, 1.4, 1.0, 1.4)]
+    normal, slower, again, slower_again = lengths
+    assert slower > 1.25 * normal and slower_again > 1.25 * normal, lengths  # espeak-ng's rate is exact: 1.4 here
+    assert abs(again - normal) < 0.05 * normal, lengths  # the rate after a slow sentence is the normal one again
+
+
 def test_piper_speaks_more_slowly_when_asked() -> None:
     from heedful.services.speech_out.synth import PiperSynth
 

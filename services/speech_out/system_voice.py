@@ -6,8 +6,10 @@ library's ``save_to_file`` and handed out as audio, so the same sinks play it
 in blocks and a stop cuts it within one block, exactly as for Piper. Only the
 robot's own synthesised voice is written, and the file is removed at once.
 Tested here with espeak-ng; the Windows path is pyttsx3's own and untested.
-A slower pace is asked of the voice as a lower rate; espeak-ng, driven this
-way, was seen to keep its rate, so "slower" is only sure with Piper.
+A slower pace is asked of the voice as a lower rate. espeak-ng takes a new
+rate through its command queue, so the synthesiser waits for the queue
+(``espeak_Synchronize``) before it speaks: without that, the rate of the
+sentence before, or none of the change, was heard.
 """
 
 from __future__ import annotations
@@ -54,6 +56,10 @@ class SystemSynth:
         # the event loop, and on espeak-ng a queued voice change then resets the rate.
         driver = getattr(getattr(self._engine, "proxy", None), "_driver", None)
         (driver if driver is not None else self._engine).setProperty(name, value)
+        if type(driver).__module__.endswith(".espeak"):
+            from pyttsx3.drivers import _espeak
+
+            _espeak.Synchronize()  # the change is queued; let it take effect before the next sentence
 
     def _pick(self, wanted: str, language: str) -> str:
         voices = self._engine.getProperty("voices")
