@@ -12,11 +12,14 @@ speech_in/energy            SpeechEnergy      sensing
 speech_in/transcript        Transcript        quiz, logger
 speech_out/state            SpeechState       engagement, quiz, marty, speech_in, logger
 engagement/trigger          Trigger           gateway, quiz, marty, logger, monitor
+engagement/pending          PendingTrigger    gateway, logger (a timed trigger is coming, or no longer)
+engagement/prepare          SpeechPrepare     speech_out, logger (synthesise ahead, do not play)
 engagement/say              SayRequest        speech_out, marty, logger
 engagement/stop             StopSpeech        speech_out, logger
 engagement/settings         EngagementSettings logger (so replay can reproduce a session)
 gateway/request             ResponseRequest   gateway (eval and tools ask directly)
 gateway/response            LLMResponse       engagement, logger, monitor
+gateway/prepared            PreparedReply     engagement, logger (made ahead for a pending trigger)
 quiz/context                QuizContext       engagement, gateway (inside triggers), logger, monitor
 quiz/question               QuestionAsked     logger, monitor
 quiz/say                    SayRequest        speech_out, marty, logger
@@ -109,11 +112,13 @@ TRANSCRIPT = Topic("speech_in", "transcript", m.Transcript, ("quiz", "logger"))
 SPEECH_STATE = Topic("speech_out", "state", m.SpeechState, ("engagement", "quiz", "marty", "speech_in", "logger"))
 TRIGGER = Topic("engagement", "trigger", m.Trigger, ("gateway", "quiz", "marty", "logger", "monitor"))
 PENDING = Topic("engagement", "pending", m.PendingTrigger, ("gateway", "logger"))
+SPEECH_PREPARE = Topic("engagement", "prepare", m.SpeechPrepare, ("speech_out", "logger"))
 ENGAGEMENT_SAY = Topic("engagement", "say", m.SayRequest, ("speech_out", "marty", "logger"))
 STOP_SPEECH = Topic("engagement", "stop", m.StopSpeech, ("speech_out", "logger"))
 ENGAGEMENT_SETTINGS = Topic("engagement", "settings", m.EngagementSettings, ("logger",))
 RESPONSE_REQUEST = Topic("gateway", "request", m.ResponseRequest, ("gateway",))
 RESPONSE = Topic("gateway", "response", m.LLMResponse, ("engagement", "logger", "monitor"))
+PREPARED = Topic("gateway", "prepared", m.PreparedReply, ("engagement", "logger"))
 QUIZ_CONTEXT = Topic("quiz", "context", m.QuizContext, ("engagement", "logger", "monitor"))
 QUESTION = Topic("quiz", "question", m.QuestionAsked, ("logger", "monitor"))
 QUIZ_SAY = Topic("quiz", "say", m.SayRequest, ("speech_out", "marty", "logger"))
@@ -135,8 +140,8 @@ SESSION_ENDED = Topic("session", "ended", m.SessionEnded, ("logger", "monitor"))
 
 #: Every fixed topic, in the order of the table above.
 TOPICS: tuple[Topic, ...] = (
-    OBSERVATION, SPEECH_ENERGY, TRANSCRIPT, SPEECH_STATE, TRIGGER, PENDING, ENGAGEMENT_SAY,
-    STOP_SPEECH, ENGAGEMENT_SETTINGS, RESPONSE_REQUEST, RESPONSE, QUIZ_CONTEXT, QUESTION, QUIZ_SAY,
+    OBSERVATION, SPEECH_ENERGY, TRANSCRIPT, SPEECH_STATE, TRIGGER, PENDING, SPEECH_PREPARE, ENGAGEMENT_SAY,
+    STOP_SPEECH, ENGAGEMENT_SETTINGS, RESPONSE_REQUEST, RESPONSE, PREPARED, QUIZ_CONTEXT, QUESTION, QUIZ_SAY,
     ANSWER, RESULT, LEVEL, TYPED_ANSWER, QUIZ_PAUSE, QUESTION_REQUEST, QUESTION_REPLY, GESTURE_GOAL, GESTURE_CANCEL, ESTOP,
     GESTURE_FEEDBACK, GESTURE_RESULT, ROBOT_STATUS, SESSION_STARTED, SESSION_ENDED,
 )

@@ -3,6 +3,8 @@ timed triggers announced ahead and cancelled, and a reply said in two parts."""
 
 from __future__ import annotations
 
+import msgspec
+
 from heedful.shared import messages as m
 from heedful.services.engagement.config import EngagementConfig
 from heedful.services.engagement.manager import EngagementManager
@@ -79,3 +81,31 @@ def test_a_fallback_said_by_engagement_says_why() -> None:
     assert any(isinstance(msg, m.Trigger) for msg in out)
     says = [s for s in manager.tick(7.0) if isinstance(s, m.SayRequest)]
     assert len(says) == 1 and says[0].fallback == "response_timeout"
+
+
+def prepared(pending: m.PendingTrigger, text: str, t: float) -> m.PreparedReply:
+    return m.PreparedReply(pending_id=pending.id, robot_id="marty-1", type=pending.type, text=text, made_sec=0.8, t=t)
+
+
+def test_a_reply_made_ahead_has_its_sound_made_ahead_while_its_announcement_stands() -> None:
+    manager = EngagementManager(CFG, "marty-1")
+    feed(manager, 0, 2)
+    out = feed(manager, 2, 3, **AWAY)
+    announced = next(msg for msg in out if isinstance(msg, m.PendingTrigger))
+    ahead = [msg for msg in manager.handle(prepared(announced, "I can't see you. Please come back!", 3.0), 3.0)
+             if isinstance(msg, m.SpeechPrepare)]
+    assert [(s.text, s.about) for s in ahead] == [("I can't see you. Please come back!", announced.id)]
+    # Only synthesised: nothing is said before the trigger fires.
+    assert not [msg for msg in out if isinstance(msg, m.SayRequest)]
+
+
+def test_a_reply_made_ahead_is_not_voiced_when_stale_or_unfit() -> None:
+    manager = EngagementManager(CFG, "marty-1")
+    feed(manager, 0, 2)
+    out = feed(manager, 2, 3, **AWAY)
+    announced = next(msg for msg in out if isinstance(msg, m.PendingTrigger))
+    unfit = manager.handle(prepared(announced, "Your gaze_on_robot is low. Come back!", 3.0), 3.0)
+    other = manager.handle(msgspec.structs.replace(prepared(announced, "I can't see you. Please come back!", 3.0), pending_id="t-000000000000"), 3.0)
+    feed(manager, 3, 4)  # the face is back: the announcement is cancelled
+    late = manager.handle(prepared(announced, "I can't see you. Please come back!", 4.0), 4.0)
+    assert not [msg for msg in unfit + other + late if isinstance(msg, m.SpeechPrepare)]

@@ -79,7 +79,7 @@ def test_retries_climb_the_three_temperatures_on_the_real_model(llm_server: str)
     config = GatewayConfig(max_tokens=8, deadline_sec=20)
     response = respond(llm_server, trigger("head_turned"), config)
     attempts = response.attempts
-    assert [a.temperature for a in attempts] == [0.7, 0.9, 1.1][: len(attempts)]
+    assert [a.temperature for a in attempts] == list(config.temperatures)[: len(attempts)]
     assert all(a.raw and a.verdict != "ok" for a in attempts[:-1]), "a retry followed an accepted output"
     assert len(attempts) == 3 or attempts[-1].verdict == "ok"
     assert response.fallback_used == (attempts[-1].verdict != "ok")
@@ -104,7 +104,7 @@ def test_each_fault_ends_in_a_fallback_within_the_deadline(mode: str, verdict: s
     assert elapsed <= CONFIG.deadline_sec + 0.5
     assert response.attempts and all(a.verdict == verdict for a in response.attempts), [a.verdict for a in response.attempts]
     if mode != "stall":
-        assert [a.temperature for a in response.attempts] == [0.7, 0.9, 1.1]
+        assert [a.temperature for a in response.attempts] == list(CONFIG.temperatures)
 
 
 def test_gateway_survives_its_backend_going_away_and_coming_back() -> None:

@@ -72,7 +72,8 @@ def test_a_pending_trigger_is_spoken_from_its_prepared_reply_and_a_cancelled_one
     speech.wait_stderr("speaking with", timeout=60)
     bus = Bus(open_peer(), "sensing", "marty-1")
     seen: Inbox[Received] = Inbox()
-    for topic in (topics.PENDING, topics.TRIGGER, topics.RESPONSE, topics.ENGAGEMENT_SAY, topics.SPEECH_STATE):
+    for topic in (topics.PENDING, topics.TRIGGER, topics.RESPONSE, topics.ENGAGEMENT_SAY, topics.SPEECH_STATE,
+                  topics.PREPARED, topics.SPEECH_PREPARE):
         bus.subscribe(topic, seen.put)
     camera = Camera(bus)
     try:
@@ -89,6 +90,7 @@ def test_a_pending_trigger_is_spoken_from_its_prepared_reply_and_a_cancelled_one
         after = collect(seen, time.monotonic() + 9.0)  # past when it would have fired
         assert [(p.id, p.state) for p in after if isinstance(p, m.PendingTrigger)] == [(announced.id, "cancelled")]
         assert not [x for x in after if isinstance(x, (m.Trigger, m.SayRequest, m.SpeechState))], "a cancelled trigger was spoken to"
+        assert not [x for x in after if isinstance(x, m.SpeechPrepare)], "the sound of a cancelled trigger's reply was made"
 
         # Fired: the face stays away; the reply prepared ahead is the one spoken.
         camera.face = False
@@ -101,6 +103,10 @@ def test_a_pending_trigger_is_spoken_from_its_prepared_reply_and_a_cancelled_one
         assert response.total_sec < 0.5, "a prepared reply is served at once"
         said = next(s for s in got if isinstance(s, m.SayRequest) and s.about == fired.id)
         assert response.text.startswith(said.text) and not said.fallback
+        # Made ahead, and its sound too, before the trigger fired.
+        ahead = next(r for r in got if isinstance(r, m.PreparedReply) and r.pending_id == pending.id)
+        voiced = next(r for r in got if isinstance(r, m.SpeechPrepare) and r.about == pending.id)
+        assert ahead.text == response.text and voiced.text == said.text and voiced.t <= fired.t
         started = next(s for s in got if isinstance(s, m.SpeechState) and s.say_id == said.id and s.state == "started")
         assert started.first_audio_sec is not None
         assert (tmp_path / "voice" / f"{said.id}.wav").stat().st_size > 1000

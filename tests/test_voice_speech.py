@@ -56,3 +56,49 @@ def test_the_rest_of_a_reply_follows_its_beginning_and_is_dropped_when_it_was_cu
         assert not (tmp_path / f"{dropped.say_id}.wav").exists()
     finally:
         speaker.close()
+
+
+class Counting:
+    """The real Piper voice, counting the sentences it is asked to synthesise."""
+
+    def __init__(self, synth: PiperSynth) -> None:
+        self.synth, self.sample_rate, self.made = synth, synth.sample_rate, []
+
+    def chunks(self, text: str, pace: float = 1.0):
+        self.made.append(text)
+        return self.synth.chunks(text, pace)
+
+
+@pytest.mark.slow
+def test_a_reply_prepared_ahead_is_synthesised_once_when_idle_and_played_from_its_kept_sound(tmp_path: Path) -> None:
+    states: queue.Queue[m.SpeechState] = queue.Queue()
+    voice = Counting(PiperSynth("en_US-joe-medium"))
+    speaker = Speaker(voice, WavSink(tmp_path / "ahead", 20), states.put)
+    try:
+        text = "I can't see you right now. Please come back so we can carry on."
+        speaker.prepare(m.SpeechPrepare(text=text, about="t-0001", t=time.time()))
+        deadline = time.monotonic() + 30
+        while len(voice.made) < 2 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        time.sleep(0.3)
+        assert voice.made == ["I can't see you right now.", "Please come back so we can carry on."]
+        assert states.empty(), "preparing played nothing"
+        request = say(text)
+        speaker.say(request)
+        (done,) = ended(states, 1)
+        assert done.state == "finished" and speaker.prepared_hits == 2
+        assert len(voice.made) == 2, "the kept sound was played, not made again"
+        # The same sound as a reply that was not prepared.
+        fresh = Speaker(PiperSynth("en_US-joe-medium"), WavSink(tmp_path / "fresh", 20), states.put)
+        try:
+            again = say(text)
+            fresh.say(again)
+            assert ended(states, 1)[0].state == "finished"
+        finally:
+            fresh.close()
+        import wave
+
+        lengths = [wave.open(str(tmp_path / folder / f"{r.id}.wav")).getnframes() for folder, r in (("ahead", request), ("fresh", again))]
+        assert abs(lengths[0] - lengths[1]) < 0.15 * lengths[1], lengths  # Piper's noise varies durations a little
+    finally:
+        speaker.close()

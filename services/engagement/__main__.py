@@ -19,10 +19,10 @@ from .manager import EngagementManager
 def run(config: EngagementConfig, bus: Bus, stop: threading.Event) -> None:
     """Move messages between the bus and the state machine until ``stop``."""
     inbox: Inbox[Received] = Inbox()
-    for topic in (topics.OBSERVATION, topics.QUIZ_CONTEXT, topics.SPEECH_STATE, topics.RESPONSE):
+    for topic in (topics.OBSERVATION, topics.QUIZ_CONTEXT, topics.SPEECH_STATE, topics.RESPONSE, topics.PREPARED):
         bus.subscribe(topic, inbox.put)
     bus.subscribe(topics.SESSION_STARTED, inbox.put)
-    publishers = bus.publishers(topics.TRIGGER, topics.PENDING, topics.ENGAGEMENT_SAY, topics.STOP_SPEECH, topics.ENGAGEMENT_SETTINGS)
+    publishers = bus.publishers(topics.TRIGGER, topics.PENDING, topics.SPEECH_PREPARE, topics.ENGAGEMENT_SAY, topics.STOP_SPEECH, topics.ENGAGEMENT_SETTINGS)
     # The session log keeps the settings, so a replay can reproduce what fired.
     publishers.put(m.EngagementSettings(config=to_builtins(config), t=time.time()))
     bus.watch("speech_out", inbox.put)

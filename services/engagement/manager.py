@@ -38,7 +38,7 @@ from .config import EngagementConfig
 
 log = logging.getLogger(__name__)
 
-Outgoing = m.Trigger | m.SayRequest | m.StopSpeech | m.PendingTrigger
+Outgoing = m.Trigger | m.SayRequest | m.StopSpeech | m.PendingTrigger | m.SpeechPrepare
 #: Utterances tracked as playing at most (the robot has one voice).
 MAX_SPEAKING = 16
 #: Triggers that fire after a known time, so they can be announced ahead.
@@ -93,6 +93,8 @@ class EngagementManager:
                 self.speaking.pop(msg.say_id, None)
             case m.LLMResponse():
                 return self._respond(msg)
+            case m.PreparedReply():
+                return self._prepare_speech(msg, now) + self.tick(now)
         return self.tick(now)
 
     def speaker_changed(self, now: float) -> None:
@@ -219,6 +221,21 @@ class EngagementManager:
                     observation=self.observation or _empty_observation(now), quiz=self.quiz, fires_at=now + left, t=now)
                 out.append(self.announced[kind])
         return out
+
+    def _prepare_speech(self, reply: m.PreparedReply, now: float) -> list[Outgoing]:
+        """A reply made ahead for an announcement still pending: have its sound made ahead too.
+
+        Checked like any response, against the announced snapshot; it is only
+        synthesised, never said, until the fired trigger's response says it.
+        """
+        announced = self.announced.get(reply.type)
+        if announced is None or announced.id != reply.pending_id:
+            return []
+        verdict = validate(reply.text, announced.observation, announced.quiz)
+        if not verdict.ok:
+            log.info("not preparing the sound of a reply made for %s: %s", reply.type, verdict.verdict)
+            return []
+        return [m.SpeechPrepare(text=verdict.text, about=reply.pending_id, t=now)]
 
     # responses --------------------------------------------------------------
 

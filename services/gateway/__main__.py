@@ -4,7 +4,8 @@ It subscribes to ``heedful/*/engagement/trigger`` and publishes exactly one
 final ``LLMResponse`` per trigger on ``heedful/<that robot>/gateway/response``,
 preceded by a partial one with the first sentence when the model's reply has
 more than one. It also subscribes to ``heedful/*/engagement/pending`` and
-prepares replies for timed triggers before they fire.
+prepares replies for timed triggers before they fire, publishing each on
+``heedful/<robot>/gateway/prepared`` once made.
 ``heedful/*/quiz/ask`` (the child's own questions) is answered with one
 ``QuestionReply`` on ``heedful/<that robot>/gateway/reply`` (``tutor.py``).
 ``heedful/*/gateway/request`` is a queryable: a ``get`` carrying a
@@ -55,7 +56,8 @@ class Gateway:
         #: Each robot's tasks, oldest first: at most ``per_robot``, the newest win.
         self._by_robot: dict[str, collections.deque[asyncio.Task[None]]] = {}
         self._encoder = msgspec.msgpack.Encoder()
-        self.prepared = Prepared(responder)
+        self.prepared = Prepared(responder, on_ready=self._prepared_ready)
+        self._prepared_publishers: dict[str, Publisher[m.PreparedReply]] = {}
 
     def on_pending(self, item: Received[m.PendingTrigger]) -> None:
         """Zenoh callback: a timed trigger is coming (or no longer is)."""
@@ -63,6 +65,14 @@ class Gateway:
             self.bus.report_error("robot_mismatch", f"pending trigger says {item.msg.robot_id}, key says {item.robot_id}", key=item.key)
             return
         self.loop.call_soon_threadsafe(self.prepared.announce, item.msg, item.robot_id)
+
+    def _prepared_ready(self, robot_id: str, reply: m.PreparedReply) -> None:
+        """A reply made ahead: tell the robot, whose speech-out may make its sound ahead too."""
+        publisher = self._prepared_publishers.get(robot_id)
+        if publisher is None:
+            publisher = self._prepared_publishers[robot_id] = self.bus.publisher(topics.PREPARED, robot_id)
+        publisher.put(reply)
+        self.bus.count("prepared_ahead")
 
     def _spawn(self, robot_id: str, work: Coroutine[Any, Any, None]) -> asyncio.Task[None]:
         """Run ``work`` for ``robot_id``, cancelling that robot's oldest task beyond its limit."""
@@ -215,7 +225,7 @@ async def warm_up(responder: Responder, timeout: float = 120.0) -> None:
         trigger = m.Trigger(id="t-warm-up", robot_id="warm-up", type=kind, priority=m.PRIORITY[kind], observation=seen, t=now)  # type: ignore[arg-type]
         made = responder.prompt_for(trigger, responder.config.mode)
         try:
-            await responder.backend.complete(made.messages, temperature=0.7, max_tokens=8, timeout=timeout, text=made.text)
+            await responder.backend.complete(made.messages, temperature=responder.config.temperatures[0], max_tokens=8, timeout=timeout, text=made.text)
         except LLMError as exc:
             log.warning("warm-up request failed (%s); the first trigger may be slow", exc)
             return

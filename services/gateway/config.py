@@ -41,8 +41,10 @@ class GatewayConfig(Settings, frozen=True, kw_only=True):
     backend_id: str = ""
     #: End-to-end deadline per trigger, from arrival to response.
     deadline_sec: Annotated[float, Meta(gt=0, le=60)] = 3.0
-    #: One attempt per temperature, in order (the paper's 0.7, 0.9, 1.1).
-    temperatures: Annotated[tuple[Annotated[float, Meta(ge=0, le=2)], ...], Meta(min_length=1, max_length=5)] = (0.7, 0.9, 1.1)
+    #: One attempt per temperature, in order. The paper used 0.7, 0.9, 1.1; the
+    #: embedded gemma-3-270m's first attempt fitted the moment more often at 0.5
+    #: (hand labels in issue 15's note), and the later ones still vary the reply.
+    temperatures: Annotated[tuple[Annotated[float, Meta(ge=0, le=2)], ...], Meta(min_length=1, max_length=5)] = (0.5, 0.8, 1.1)
     max_tokens: Annotated[int, Meta(ge=8, le=512)] = 60
     mode: Mode = "grounded"
     #: Per-robot prompt modes, for experiments: ``{"marty-3" = "ungrounded"}``.

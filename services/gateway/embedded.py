@@ -53,6 +53,9 @@ class EmbeddedServer:
             sys.executable, "-m", "llama_cpp.server", "--model", str(self.model), "--model_alias", self.alias,
             "--host", "127.0.0.1", "--port", str(self.port), "--n_ctx", "1024", "--n_threads", str(self.threads),
             "--n_threads_batch", str(self.threads),
+            # No logits for every prompt token: with gemma's 262k vocabulary they doubled
+            # the prompt's time and held 0.9 GB (issue 15). Flash attention: 15% faster here.
+            "--logits_all", "False", "--flash_attn", "True",
             "--verbose", "False",
         ]
         log.info("starting the embedded model server on %s", self.endpoint)

@@ -14,6 +14,7 @@ import asyncio
 import logging
 import time
 from dataclasses import dataclass
+from typing import Callable
 
 import msgspec
 
@@ -36,8 +37,10 @@ class Preparation:
 class Prepared:
     """The replies prepared ahead, per robot and announcement."""
 
-    def __init__(self, responder: Responder) -> None:
+    def __init__(self, responder: Responder, on_ready: Callable[[str, m.PreparedReply], None] | None = None) -> None:
         self.responder = responder
+        #: Told of each reply made ahead (not of fallbacks), so its sound can be made ahead too.
+        self.on_ready = on_ready
         self._by_id: dict[tuple[str, str], Preparation] = {}
 
     def fits(self, fired: m.Trigger, made_for: m.Trigger, robot_id: str) -> bool:
@@ -62,7 +65,19 @@ class Prepared:
         deadline = max(0.0, pending.fires_at - time.time()) + self.responder.config.deadline_sec
         task = asyncio.get_running_loop().create_task(self.responder.respond(trigger, robot_id, record=False, deadline_sec=deadline))
         self._by_id[key] = Preparation(pending, task, time.time())
+        task.add_done_callback(lambda done: self._made(key, done))
         log.info("preparing the reply for %s on %s, due in %.1f s", pending.type, robot_id, pending.fires_at - time.time())
+
+    def _made(self, key: tuple[str, str], task: asyncio.Task[m.LLMResponse]) -> None:
+        prep = self._by_id.get(key)
+        if prep is None or prep.task is not task or task.cancelled() or task.exception() is not None or self.on_ready is None:
+            return
+        made = task.result()
+        if made.fallback_used:
+            return
+        robot_id, pending = key[0], prep.pending
+        self.on_ready(robot_id, m.PreparedReply(pending_id=pending.id, robot_id=robot_id, type=pending.type, text=made.text,
+                                                made_sec=made.total_sec, t=time.time()))
 
     def make_way(self) -> None:
         """A real trigger is waiting: cancel preparations still being made (their trigger may never fire)."""

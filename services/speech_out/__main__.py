@@ -1,7 +1,8 @@
 """``heedful speech-out``: says what the engagement service and the quiz ask it to.
 
 Subscribes to this robot's ``engagement/say``, ``quiz/say`` and
-``engagement/stop``; publishes ``speech_out/state`` for every utterance.
+``engagement/stop``, and ``engagement/prepare`` (sound made ahead, not played);
+publishes ``speech_out/state`` for every utterance.
 """
 
 from __future__ import annotations
@@ -55,6 +56,8 @@ def run(config: SpeechOutConfig, bus: Bus, stop: threading.Event) -> None:
     bus.subscribe(topics.QUIZ_SAY, on_say)
     # Stopping only sets an event, so it is safe to do from the Zenoh callback.
     bus.subscribe(topics.STOP_SPEECH, lambda item: speaker.stop(item.msg))
+    # A reply prepared for a pending trigger: its sound is made ahead, not played.
+    bus.subscribe(topics.SPEECH_PREPARE, lambda item: speaker.prepare(item.msg))
     log.info("speaking with %s at %d Hz", config.voice if config.engine == "piper" else "the system voice", synth.sample_rate)
     # The liveliness token is speech-out's announcement: a new one after a restart
     # tells the quiz, engagement and speech-in to drop what they waited for.

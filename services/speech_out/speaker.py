@@ -11,6 +11,10 @@ A reply can come in two say requests: its first sentence, sent while the
 model still writes, and the rest, which ``continues`` it. The rest goes
 straight after the first and is dropped if the first was cut off. Each
 sentence is synthesised while the one before plays.
+
+A reply prepared for a pending trigger comes first as a ``SpeechPrepare``:
+its sentences are synthesised while the speaker is idle and kept (a few
+dozen sentences at most), so that when it is said its sound starts at once.
 """
 
 from __future__ import annotations
@@ -29,7 +33,7 @@ import numpy as np
 from heedful.shared import messages as m
 
 from .sinks import Sink
-from .synth import Synth
+from .synth import Synth, sentences
 
 log = logging.getLogger(__name__)
 
@@ -62,6 +66,11 @@ class Speaker:
         self._warned_at = 0.0
         #: Say requests cut off or failed lately: what continues them is not said.
         self._cut: collections.deque[str] = collections.deque(maxlen=64)
+        #: Sentences to synthesise ahead, and their sound once made, newest last.
+        self._to_prepare: collections.deque[m.SpeechPrepare] = collections.deque(maxlen=4)
+        self._sounds: collections.OrderedDict[tuple[str, float], np.ndarray] = collections.OrderedDict()
+        self._sounds_lock = threading.Lock()  # the speaker thread fills it, the synth-ahead thread reads it
+        self.prepared_hits = 0
         self.thread = threading.Thread(target=self._run, name="speaker", daemon=True)
         self.thread.start()
 
@@ -81,6 +90,12 @@ class Speaker:
             self._ready.notify()
         if dropped is not None:
             self._not_said(dropped, f"dropped: more than {self.per_priority} {request.priority} requests queued")
+
+    def prepare(self, request: m.SpeechPrepare) -> None:
+        """Synthesise ``request.text`` when idle and keep its sound; nothing is played."""
+        with self._ready:
+            self._to_prepare.append(request)
+            self._ready.notify()
 
     def queued(self) -> int:
         """How many requests wait."""
@@ -103,10 +118,15 @@ class Speaker:
     def _run(self) -> None:
         while True:
             with self._ready:
-                while not self._closed and (item := self._next()) is None:
+                while not self._closed and (item := self._next()) is None and not self._to_prepare:
                     self._ready.wait()
                 if self._closed:
                     return
+                if item is None:
+                    ahead = self._to_prepare.popleft()
+            if item is None:
+                self._synthesise_ahead(ahead)
+                continue
             try:
                 if time.time() - item.received_at > self.ttl_sec:
                     self._not_said(item, f"expired: waited more than {self.ttl_sec:g} s")
@@ -114,6 +134,37 @@ class Speaker:
                     self._play(item)
             except Exception:  # noqa: BLE001 - the speaker thread outlives any one utterance
                 log.exception("speaking %s failed", item.request.id)
+
+    SOUNDS_KEPT = 32
+
+    def _synthesise_ahead(self, request: m.SpeechPrepare) -> None:
+        """Make and keep the sound of each sentence not kept yet (between utterances, so it delays none)."""
+        try:
+            for sentence in sentences(request.text):
+                key = (sentence, request.pace)
+                with self._sounds_lock:
+                    if key in self._sounds:
+                        continue
+                pieces = list(self.synth.chunks(sentence, request.pace))
+                if pieces:
+                    with self._sounds_lock:
+                        self._sounds[key] = np.concatenate(pieces)
+                        while len(self._sounds) > self.SOUNDS_KEPT:
+                            self._sounds.popitem(last=False)
+            log.debug("made the sound of %s ahead", request.about or "a reply")
+        except Exception:  # noqa: BLE001 - a failure here only costs the head start
+            log.exception("could not synthesise ahead for %s", request.about)
+
+    def _chunks(self, text: str, pace: float) -> Iterator[np.ndarray]:
+        """The sound of ``text``, sentence by sentence: kept ones at once, the rest synthesised."""
+        for sentence in sentences(text):
+            with self._sounds_lock:
+                kept = self._sounds.get((sentence, pace))
+            if kept is not None:
+                self.prepared_hits += 1
+                yield kept
+            else:
+                yield from self.synth.chunks(sentence, pace)
 
     def _not_said(self, item: _Queued, why: str) -> None:
         self.not_said += 1
@@ -139,7 +190,7 @@ class Speaker:
             self.report(self._state(request, item, "started", started_at=started[0]))
 
         try:
-            finished = self.sink.play(_ahead(self.synth.chunks(request.text, request.pace)), self.synth.sample_rate, self._stop_current,
+            finished = self.sink.play(_ahead(self._chunks(request.text, request.pace)), self.synth.sample_rate, self._stop_current,
                                       first_audio, request.id)
             state = "finished" if finished else "interrupted"
             detail = ""

@@ -6,7 +6,7 @@ Which key carries which message, who publishes it and who consumes it is in
 
 from ._base import Message
 from .engagement import PRIORITY, TRIGGER_TYPES, EngagementSettings, PendingTrigger, Trigger, TriggerType
-from .llm import Attempt, ChatMessage, LLMResponse, Mode, ResponseRequest
+from .llm import Attempt, ChatMessage, LLMResponse, Mode, PreparedReply, ResponseRequest
 from .quiz import (
     AnswerHeard,
     AnswerResult,
@@ -27,15 +27,15 @@ from .robot import (
 )
 from .sensing import SENSOR_FIELDS, Observation
 from .session import ServiceError, ServiceInfo, SessionEnded, SessionStarted
-from .speech import SPEAK_ORDER, SayRequest, SpeechEnergy, SpeechState, StopSpeech, Transcript
+from .speech import SPEAK_ORDER, SayRequest, SpeechEnergy, SpeechPrepare, SpeechState, StopSpeech, Transcript
 from .tutor import QuestionReply, QuestionRequest, ReplySource
 
 __all__ = [
     "PRIORITY", "SENSOR_FIELDS", "SPEAK_ORDER", "TRIGGER_TYPES",
     "AnswerHeard", "AnswerResult", "Attempt", "ChatMessage", "EmergencyStop", "EngagementSettings",
     "GestureCancel", "GestureFeedback", "GestureGoal", "GestureResult",
-    "LLMResponse", "LevelChange", "Message", "Mode", "Observation", "PastAnswer", "PendingTrigger",
+    "LLMResponse", "LevelChange", "Message", "Mode", "Observation", "PastAnswer", "PendingTrigger", "PreparedReply",
     "QuestionAsked", "QuestionReply", "QuestionRequest", "QuizContext", "QuizPause", "ReplySource", "ResponseRequest", "RobotStatus", "SayRequest",
     "ServiceError", "ServiceInfo", "SessionEnded", "SessionStarted", "SpeechEnergy",
-    "SpeechState", "StopSpeech", "Transcript", "Trigger", "TriggerType", "TypedAnswer",
+    "SpeechPrepare", "SpeechState", "StopSpeech", "Transcript", "Trigger", "TriggerType", "TypedAnswer",
 ]

@@ -76,3 +76,21 @@ class LLMResponse(Message, frozen=True, kw_only=True, tag="llm.response"):
     #: Made ahead for a pending trigger, before it fired; ``prepared_sec`` is how long that took.
     prepared: bool = False
     prepared_sec: Seconds | None = None
+
+
+class PreparedReply(Message, frozen=True, kw_only=True, tag="llm.prepared"):
+    """A reply the gateway made ahead for a pending timed trigger (issue 15).
+
+    Nothing is said on it: the engagement service checks it against the
+    announced snapshot and has speech-out synthesise it, so that the sound is
+    ready when the trigger fires. The fired trigger's own response still
+    decides what is said.
+    """
+
+    pending_id: Ident
+    robot_id: RobotId
+    type: TriggerType
+    text: Text
+    #: How long the model took to make it.
+    made_sec: Seconds
+    t: Stamp

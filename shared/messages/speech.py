@@ -35,6 +35,18 @@ class SayRequest(Message, frozen=True, kw_only=True, tag="speech.say"):
     pace: Annotated[float, Meta(ge=0.5, le=2.0)] = 1.0
 
 
+class SpeechPrepare(Message, frozen=True, kw_only=True, tag="speech.prepare"):
+    """Synthesise this text now, when idle, and keep the sound: it is likely
+    to be said soon (a reply prepared for a pending trigger). Never played on
+    its own; a later ``SayRequest`` with the same sentences plays at once."""
+
+    text: Text
+    #: The pending trigger it is for.
+    about: OptionalIdent = ""
+    pace: Annotated[float, Meta(ge=0.5, le=2.0)] = 1.0
+    t: Stamp
+
+
 class StopSpeech(Message, frozen=True, kw_only=True, tag="speech.stop"):
     """Stop talking now (a hand went up). An empty ``say_id`` stops whatever plays."""
 
