@@ -109,3 +109,24 @@ def test_a_reply_made_ahead_is_not_voiced_when_stale_or_unfit() -> None:
     feed(manager, 3, 4)  # the face is back: the announcement is cancelled
     late = manager.handle(prepared(announced, "I can't see you. Please come back!", 4.0), 4.0)
     assert not [msg for msg in unfit + other + late if isinstance(msg, m.SpeechPrepare)]
+
+
+def test_a_silence_that_goes_on_is_announced_again_before_its_cooldown_ends() -> None:
+    from .samples import context
+
+    manager = EngagementManager(CFG, "marty-1")
+    manager.handle(context(state="waiting", spoken_at=100.0), 100)
+    out = []
+    t = 100.0
+    while t < 132:
+        out += manager.handle(observation(), t)
+        for msg in list(out):
+            if isinstance(msg, m.Trigger) and not any(isinstance(s, m.SayRequest) and s.about == msg.id for s in out):
+                out += manager.handle(response(msg, "Take your time. Would you like a little hint?", t), t)
+                out += manager.handle(m.SpeechState(say_id=out[-1].id, state="finished", priority="engagement", requested_at=t, t=t), t)
+        t += 0.5
+    fired = [msg for msg in out if isinstance(msg, m.Trigger)]
+    assert [(f.type, f.t) for f in fired] == [("no_answer", 115.0), ("no_answer", 130.0)], "again when the cooldown ends"
+    announced = [p for p in out if isinstance(p, m.PendingTrigger)]
+    assert [(p.state, p.t, p.fires_at) for p in announced] == [("pending", 112.5, 115.0), ("pending", 127.5, 130.0)]
+    assert [f.pending_id for f in fired] == [p.id for p in announced]

@@ -90,6 +90,11 @@ def test_no_fallback_repeats_until_every_one_was_said() -> None:
         ("face_absent", "I can't see you any more. Please come back!", "ok"),
         ("head_turned", "Hey, look over here! Let's finish this one together.", "ok"),
         ("no_movement", "Are you okay? Give me a wave!", "ok"),
+        # From the quiet-machine demo run of issue 15's second note.
+        ("no_answer", "Let's try and tell you my best guess.", "confused"),
+        ("no_answer", "Take your time. Tell me if you think I have a guess?", "confused"),
+        ("no_movement", "I'm so tired. Are you ok? Give me a big wave!", "confused"),
+        ("no_answer", "Take your time. Tell me when you have a guess.", "ok"),
     ],
 )
 def test_the_gate_refuses_replies_that_miss_the_moment(kind: str, text: str, verdict: str) -> None:

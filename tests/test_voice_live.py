@@ -21,7 +21,7 @@ from heedful.shared import topics
 from heedful.shared.bus import Bus, Inbox, Received
 from heedful.shared.voice import load
 
-from .conftest import wait_for
+from .conftest import service_counters, wait_for
 from .samples import observation, trigger
 
 VOICE_FILE = Path(__file__).parents[1] / "quiz" / "voice" / "default.toml"
@@ -110,6 +110,9 @@ def test_a_pending_trigger_is_spoken_from_its_prepared_reply_and_a_cancelled_one
         started = next(s for s in got if isinstance(s, m.SpeechState) and s.say_id == said.id and s.state == "started")
         assert started.first_audio_sec is not None
         assert (tmp_path / "voice" / f"{said.id}.wav").stat().st_size > 1000
+        # Idle again after a face_absent reply: the server is made to read the hand-raise prompt again.
+        wait_for(lambda: service_counters(bus.session, "gpu-host", "gateway").get("kept_warm", 0) >= 1, timeout=20,
+                 what="the hand-raise prompt kept warm")
     finally:
         camera.close()
     assert gateway.stop() == 0 and engagement.stop() == 0 and speech.stop() == 0

@@ -211,11 +211,16 @@ class EngagementManager:
         lead = self.config.pending_lead_sec
         for kind in TIMED:
             left = self.fires_in(kind, now)
+            if left is not None:
+                # A condition that still holds after its trigger fired fires again when the cooldown ends.
+                last = self.last_fired.get(kind)
+                cooled_in = last + getattr(self.config.cooldown_sec, kind) - now if last is not None else 0.0
+                left = max(left, cooled_in)
             old = self.announced.get(kind)
             if old is not None and (left is None or left > lead):
                 del self.announced[kind]
                 out.append(msgspec.structs.replace(old, state="cancelled", t=now))
-            elif old is None and lead > 0 and left is not None and 0 < left <= lead and not self.cooling(kind, now + left):
+            elif old is None and lead > 0 and left is not None and 0 < left <= lead:
                 self.announced[kind] = m.PendingTrigger(
                     id=f"t-{uuid.uuid4().hex[:12]}", robot_id=self.robot_id, type=kind,  # type: ignore[arg-type]
                     observation=self.observation or _empty_observation(now), quiz=self.quiz, fires_at=now + left, t=now)

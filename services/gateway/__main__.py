@@ -47,7 +47,7 @@ log = logging.getLogger(__name__)
 class Gateway:
     """Schedules one response task per trigger on an asyncio loop."""
 
-    def __init__(self, bus: Bus, responder: Responder, loop: asyncio.AbstractEventLoop) -> None:
+    def __init__(self, bus: Bus, responder: Responder, loop: asyncio.AbstractEventLoop, *, keep_warm: str = "") -> None:
         self.bus = bus
         self.responder = responder
         self.loop = loop
@@ -58,6 +58,11 @@ class Gateway:
         self._encoder = msgspec.msgpack.Encoder()
         self.prepared = Prepared(responder, on_ready=self._prepared_ready)
         self._prepared_publishers: dict[str, Publisher[m.PreparedReply]] = {}
+        #: The trigger type whose prompt the model server is made to hold between replies (embedded server only).
+        self.keep_warm = keep_warm
+        self._warming: asyncio.Task[None] | None = None
+        #: The last trigger of another type answered: the server now holds its prompt, not the kept one.
+        self._last_other: tuple[str, m.Trigger] | None = None
 
     def on_pending(self, item: Received[m.PendingTrigger]) -> None:
         """Zenoh callback: a timed trigger is coming (or no longer is)."""
@@ -73,6 +78,34 @@ class Gateway:
             publisher = self._prepared_publishers[robot_id] = self.bus.publisher(topics.PREPARED, robot_id)
         publisher.put(reply)
         self.bus.count("prepared_ahead")
+        self._warm_again(reply.robot_id, None)
+
+    def _warm_again(self, robot_id: str, like: m.Trigger | None) -> None:
+        """When nothing else is under way, have the model server read the ``keep_warm`` type's prompt again.
+
+        llama.cpp reuses the beginning it shares with the last prompt it read;
+        after a reply of another type that is only the first line. Reading the
+        kept type's prompt while idle means its next trigger starts at once.
+        A trigger arriving meanwhile waits at most for this one short request.
+        """
+        if not self.keep_warm or (self._warming is not None and not self._warming.done()) or self._tasks or self.prepared.busy():
+            return
+        self._last_other = None
+        now = time.time()
+        observation = like.observation if like is not None else _seen(now)
+        quiz = like.quiz if like is not None else None
+        trigger = m.Trigger(id="t-keep-warm", robot_id=robot_id, type=self.keep_warm, priority=m.PRIORITY[self.keep_warm],  # type: ignore[arg-type]
+                            observation=observation, quiz=quiz, t=now)
+
+        async def warm() -> None:
+            made = self.responder.prompt_for(trigger, self.responder.mode_for(robot_id))
+            try:
+                await self.responder.backend.complete(made.messages, temperature=0.0, max_tokens=1, timeout=10.0, text=made.text)
+                self.bus.count("kept_warm")
+            except LLMError as exc:
+                log.debug("keeping the %s prompt warm failed: %s", self.keep_warm, exc)
+
+        self._warming = self.loop.create_task(warm())
 
     def _spawn(self, robot_id: str, work: Coroutine[Any, Any, None]) -> asyncio.Task[None]:
         """Run ``work`` for ``robot_id``, cancelling that robot's oldest task beyond its limit."""
@@ -88,6 +121,8 @@ class Gateway:
 
     def _done(self, robot_id: str, task: asyncio.Task[None]) -> None:
         self._tasks.discard(task)
+        if self._last_other is not None and not self._tasks:
+            self._warm_again(*self._last_other)
         mine = self._by_robot.get(robot_id)
         if mine is not None:
             if task in mine:
@@ -129,6 +164,8 @@ class Gateway:
 
                 response = await self.responder.respond(trigger, robot_id, mode=mode, received_at=item.at, on_sentence=first_sentence)
             self._publisher(robot_id).put(response)
+            if trigger.type != self.keep_warm:
+                self._last_other = (robot_id, trigger)
             self.bus.count("responses")
             self.bus.count("fallbacks" if response.fallback_used else "validated")
             if response.prepared:
@@ -194,8 +231,8 @@ def run(config: GatewayConfig, bus: Bus, stop: threading.Event) -> None:
     try:
         loop.run_until_complete(backend.discover_model())
         responder = Responder(config, backend)
-        loop.run_until_complete(warm_up(responder))
-        gateway = Gateway(bus, responder, loop)
+        loop.run_until_complete(warm_up(responder, last=config.keep_warm if server else ""))
+        gateway = Gateway(bus, responder, loop, keep_warm=config.keep_warm if server else "")
         bus.subscribe(topics.TRIGGER, gateway.on_trigger, every_robot=True)
         bus.subscribe(topics.PENDING, gateway.on_pending, every_robot=True)
         # The child's own questions (issue 16): a second kind of request beside triggers.
@@ -214,14 +251,20 @@ def run(config: GatewayConfig, bus: Bus, stop: threading.Event) -> None:
             server.stop()
 
 
-async def warm_up(responder: Responder, timeout: float = 120.0) -> None:
+def _seen(now: float) -> m.Observation:
+    """An attentive child: the snapshot of warm-up requests."""
+    return m.Observation(face_detected=True, gaze_on_robot=0.9, head_yaw_deg=0.0, head_pitch_deg=0.0, head_moving=False,
+                         body_detected=True, hand_raised=False, no_movement_sec=1.0, window_start=now, window_end=now, frames=1)
+
+
+async def warm_up(responder: Responder, timeout: float = 120.0, last: str = "") -> None:
     """One request per trigger type before serving: the first ones pay for
-    paging in the weights and reading each few-shot prefix, not a child."""
+    paging in the weights and reading each few-shot prefix, not a child.
+    ``last`` goes last, so the server holds its prompt when serving starts."""
     started = time.monotonic()
     now = time.time()
-    seen = m.Observation(face_detected=True, gaze_on_robot=0.9, head_yaw_deg=0.0, head_pitch_deg=0.0, head_moving=False,
-                         body_detected=True, hand_raised=False, no_movement_sec=1.0, window_start=now, window_end=now, frames=1)
-    for kind in m.TRIGGER_TYPES:
+    seen = _seen(now)
+    for kind in sorted(m.TRIGGER_TYPES, key=lambda k: k == last):
         trigger = m.Trigger(id="t-warm-up", robot_id="warm-up", type=kind, priority=m.PRIORITY[kind], observation=seen, t=now)  # type: ignore[arg-type]
         made = responder.prompt_for(trigger, responder.config.mode)
         try:

@@ -67,6 +67,12 @@ class GatewayConfig(Settings, frozen=True, kw_only=True):
     #: cancels the oldest, so one robot flooding cannot starve another.
     per_robot: Annotated[int, Meta(ge=1, le=100)] = 2
 
+    #: The embedded server keeps one prompt's beginning in memory: the last one
+    #: it read. After every reply the gateway has it read this trigger type's
+    #: prompt again, so that a child's raised hand is answered without first
+    #: reading the whole few-shot prompt (1.3-2 s on one thread). "" turns it off.
+    keep_warm: Literal["", "hand_raised", "head_turned", "face_absent", "no_answer", "no_movement"] = "hand_raised"
+
     def strategy_for(self, embedded: bool) -> Strategy:
         """The strategy in use: the configured one, or the backend's best."""
         if self.strategy != "auto":

@@ -38,8 +38,10 @@ PROPER = {"i", "i'm", "i'll", "i've", "i'd", "marty", "ok", "okay"}
 #: Signs that the model is working the sum, reading the question out or narrating.
 SUMS = re.compile(r"\d|=|\b(plus|minus|times|divided|multiplied|equals?|sum of|answer is\s+\w+|is the answer)\b", re.I)
 NARRATION = re.compile(r"\b(the robot|robot says|robot's|robot tutor|as an ai|language model|situation|sensors?|topic)\b", re.I)
-#: The robot speaking of itself as if it were the child: "my hand is up", "I'm not sleeping", "I'm not sure".
-SELF_CONFUSED = re.compile(r"\b(my hand|i'?m not (sure|sleeping)|i am not (sure|sleeping)|let me (try|think|guess)|i'?ll guess|i can'?t wait)\b", re.I)
+#: The robot speaking of itself as if it were the child: "my hand is up", "I'm not sleeping", "I'm not sure",
+#: "tell you my best guess", "I have a guess", "I'm so tired" (all seen from gemma-3-270m in demo runs).
+SELF_CONFUSED = re.compile(r"\b(my hand|i'?m not (sure|sleeping)|i am not (sure|sleeping)|let me (try|think|guess)|i'?ll guess|i can'?t wait"
+                           r"|my (best )?guess|i (have|had|can|will|could) (a )?guess|i'?m (so )?tired)\b", re.I)
 #: Words that judge an answer: wrong for a child who has not answered yet.
 JUDGES_ANSWER = re.compile(r"\b(try (it )?again|that'?s (right|correct|wrong)|you'?re (right|wrong)|you are (right|wrong)|well done|good job|you got it)\b", re.I)
 MAX_SENTENCES = 3

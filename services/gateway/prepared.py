@@ -79,6 +79,10 @@ class Prepared:
         self.on_ready(robot_id, m.PreparedReply(pending_id=pending.id, robot_id=robot_id, type=pending.type, text=made.text,
                                                 made_sec=made.total_sec, t=time.time()))
 
+    def busy(self) -> bool:
+        """Whether a preparation is still being made."""
+        return any(not prep.task.done() for prep in self._by_id.values())
+
     def make_way(self) -> None:
         """A real trigger is waiting: cancel preparations still being made (their trigger may never fire)."""
         for key, prep in list(self._by_id.items()):

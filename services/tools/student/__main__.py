@@ -152,8 +152,9 @@ def run(config: StudentConfig, bus: Bus, stop: threading.Event) -> None:
     bus.subscribe(topics.SPEECH_STATE, inbox.put)
     started = time.time()
     numbers: dict[str, int] = {}
-    answered: set[str] = set()
-    due: dict[str, tuple[float, str]] = {}
+    # Keyed by question id and its place in the session: a long session asks a bank's question again.
+    answered: set[tuple[str, int]] = set()
+    due: dict[tuple[str, int], tuple[float, str]] = {}
     next_observation = 0.0
     log.info("student following scenario %s (%d questions)", config.scenario, scenario.questions)
     while not stop.is_set():
@@ -168,20 +169,21 @@ def run(config: StudentConfig, bus: Bus, stop: threading.Event) -> None:
             elif isinstance(msg, m.SpeechState):
                 talker.speech(msg, now)
             elif isinstance(msg, m.QuizContext) and (talk := talker.next(msg, now)) is not None:
-                due.pop(msg.question_id, None)
+                due.pop((msg.question_id, msg.number), None)
                 typed.put(m.TypedAnswer(text=talk.text, t=now))
                 log.info("student says about question %d: %s", talk.question, talk.text)
-            elif isinstance(msg, m.QuizContext) and msg.state == "waiting" and msg.spoken_at and msg.question_id not in answered:
+            elif isinstance(msg, m.QuizContext) and msg.state == "waiting" and msg.spoken_at and (msg.question_id, msg.number) not in answered:
                 if not talker.pending:
-                    number = numbers.get(msg.question_id, 0)
+                    number = msg.number or numbers.get(msg.question_id, 0)
                     wait = scenario.answers.silent_answer_after_sec if number in scenario.answers.silent else scenario.answers.delay_sec
-                    due.setdefault(msg.question_id, (msg.spoken_at + wait, answer_for(number, msg, scenario)))
+                    due.setdefault((msg.question_id, msg.number), (msg.spoken_at + wait, answer_for(number, msg, scenario)))
             elif isinstance(msg, m.QuizContext) and msg.state != "waiting":
-                due.pop(msg.question_id, None)
-        for question_id, (when, text) in list(due.items()):
+                due.pop((msg.question_id, msg.number), None)
+        for key, (when, text) in list(due.items()):
             if now >= when:
-                del due[question_id]
-                answered.add(question_id)
+                del due[key]
+                answered.add(key)
+                question_id = key[0]
                 typed.put(m.TypedAnswer(text=text, t=now))
                 log.info("student answers %s: %s", question_id, text)
         if config.observations and now >= next_observation:
