@@ -62,7 +62,7 @@ class Gateway:
         self.keep_warm = keep_warm
         self._warming: asyncio.Task[None] | None = None
         #: The last trigger of another type answered: the server now holds its prompt, not the kept one.
-        self._last_other: tuple[str, m.Trigger] | None = None
+        self._last_other: tuple[str, m.Trigger | None] | None = None
 
     def on_pending(self, item: Received[m.PendingTrigger]) -> None:
         """Zenoh callback: a timed trigger is coming (or no longer is)."""
@@ -79,6 +79,12 @@ class Gateway:
         publisher.put(reply)
         self.bus.count("prepared_ahead")
         self._warm_again(reply.robot_id, None)
+
+    def served_other(self, robot_id: str, like: m.Trigger | None = None) -> None:
+        """The model server read another prompt than the kept one (a child's question, say): warm it again when idle."""
+        self._last_other = (robot_id, like) if self.keep_warm else None
+        if not self._tasks:
+            self._warm_again(robot_id, like)
 
     def _warm_again(self, robot_id: str, like: m.Trigger | None) -> None:
         """When nothing else is under way, have the model server read the ``keep_warm`` type's prompt again.
@@ -236,7 +242,7 @@ def run(config: GatewayConfig, bus: Bus, stop: threading.Event) -> None:
         bus.subscribe(topics.TRIGGER, gateway.on_trigger, every_robot=True)
         bus.subscribe(topics.PENDING, gateway.on_pending, every_robot=True)
         # The child's own questions (issue 16): a second kind of request beside triggers.
-        desk = TutorDesk(bus, Tutor(config, backend), loop)
+        desk = TutorDesk(bus, Tutor(config, backend), loop, after=gateway.served_other)
         desk.listen()
         queryable = bus.session.declare_queryable(topics.RESPONSE_REQUEST.every_robot(), gateway.on_query)
         log.info("gateway serving every robot with %s (%s), %s mode by default", backend.backend_id, backend.model, config.mode)

@@ -21,6 +21,7 @@ import logging
 import re
 import time
 import uuid
+from typing import Callable
 
 from heedful.quiz.answers import numbers
 from heedful.shared import messages as m
@@ -169,10 +170,12 @@ class Tutor:
 class TutorDesk:
     """The gateway's hook: questions from every robot in, one reply each out on that robot's key."""
 
-    def __init__(self, bus: Bus, tutor: Tutor, loop: asyncio.AbstractEventLoop) -> None:
+    def __init__(self, bus: Bus, tutor: Tutor, loop: asyncio.AbstractEventLoop, after: Callable[[str], None] | None = None) -> None:
         self.bus = bus
         self.tutor = tutor
         self.loop = loop
+        #: Told after each reply (the gateway then keeps its hand-raise prompt warm).
+        self.after = after
         self._publishers: dict[str, Publisher[m.QuestionReply]] = {}
         self._tasks: set[asyncio.Task[None]] = set()
 
@@ -199,6 +202,8 @@ class TutorDesk:
             publisher = self._publishers[item.robot_id] = self.bus.publisher(topics.QUESTION_REPLY, item.robot_id)
         publisher.put(reply)
         self.bus.count("question_replies")
+        if self.after is not None:
+            self.after(item.robot_id)
 
     async def drain(self, timeout: float) -> None:
         """Let replies under way finish."""
