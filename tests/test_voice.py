@@ -164,7 +164,7 @@ def test_the_report_counts_each_fallback_by_phrase_and_reason() -> None:
 
 
 def test_a_prepared_reply_fits_only_a_fired_trigger_with_the_same_prompt() -> None:
-    from heedful.services.gateway.prepared import Prepared, made_for
+    from heedful.services.gateway.prepared import Prepared, _mentions, made_for
 
     from .samples import T0, observation
 
@@ -174,6 +174,14 @@ def test_a_prepared_reply_fits_only_a_fired_trigger_with_the_same_prompt() -> No
     # The next question of the same topic: the grounded few-shot prompt shows only the topic.
     next_question = trigger("face_absent", observation=away, quiz=context(question_id="q-2", question="What is 9 + 4?"))
     other_topic = trigger("face_absent", observation=away, quiz=context(topic="fractions"))
-    assert prepared.fits(next_question, made_for(pending, "marty-1"), "marty-1")
-    assert not prepared.fits(other_topic, made_for(pending, "marty-1"), "marty-1")
-    assert not prepared.fits(trigger("no_movement", observation=away), made_for(pending, "marty-1"), "marty-1")
+    assert prepared.fits(next_question, made_for(pending, "marty-1"), "marty-1") == "same"
+    # The quiz moved on to another topic: usable only if the reply does not speak of the old one.
+    assert prepared.fits(other_topic, made_for(pending, "marty-1"), "marty-1") == "quiz"
+    assert context().topic == "addition"
+    assert _mentions("Come back so we can finish the addition!", context())
+    assert _mentions("Come back, we can do more fractions!", context(topic="fraction"))
+    assert not _mentions("I can't see you right now. Please come back!", context())
+    assert prepared.fits(trigger("no_movement", observation=away), made_for(pending, "marty-1"), "marty-1") == "no"
+    # The child came back meanwhile: the prompt shows another situation.
+    back = trigger("face_absent", observation=observation(), quiz=context())
+    assert prepared.fits(back, made_for(pending, "marty-1"), "marty-1") in ("same", "no")

@@ -3,7 +3,8 @@
 The timed triggers (face_absent, no_movement, no_answer) are announced by the
 engagement service seconds before they fire. The gateway makes the reply
 then, so it is ready the moment the trigger fires. A prepared reply is used
-only when the fired trigger's situation matches the one it was made for; a
+only when the fired trigger's situation matches the one it was made for (the
+quiz may have moved on meanwhile, if the reply does not speak of it); a
 cancelled announcement drops it, and a real trigger that finds the model busy
 with a preparation cancels that preparation rather than wait behind it.
 """
@@ -12,6 +13,7 @@ from __future__ import annotations
 
 import asyncio
 import logging
+import re
 import time
 from dataclasses import dataclass
 from typing import Callable
@@ -43,11 +45,17 @@ class Prepared:
         self.on_ready = on_ready
         self._by_id: dict[tuple[str, str], Preparation] = {}
 
-    def fits(self, fired: m.Trigger, made_for: m.Trigger, robot_id: str) -> bool:
-        """Whether the fired trigger asks what the prepared one asked: the same
-        prompt (type, mode, what the prompt shows of the snapshot and the quiz)."""
+    def fits(self, fired: m.Trigger, made_for: m.Trigger, robot_id: str) -> str:
+        """Whether the fired trigger asks what the prepared one asked: "same" (the
+        same prompt: type, mode, what the prompt shows of the snapshot and the
+        quiz), "quiz" (the same but for the quiz, which moved on meanwhile), or "no"."""
         mode = self.responder.mode_for(robot_id)
-        return fired.type == made_for.type and self.responder.prompt_for(fired, mode).record == self.responder.prompt_for(made_for, mode).record
+        if fired.type != made_for.type:
+            return "no"
+        if self.responder.prompt_for(fired, mode).record == self.responder.prompt_for(made_for, mode).record:
+            return "same"
+        moved_on = msgspec.structs.replace(made_for, quiz=fired.quiz)
+        return "quiz" if self.responder.prompt_for(fired, mode).record == self.responder.prompt_for(moved_on, mode).record else "no"
 
     def announce(self, pending: m.PendingTrigger, robot_id: str) -> None:
         """Start (state "pending") or drop (state "cancelled") a preparation. Runs on the loop."""
@@ -96,7 +104,8 @@ class Prepared:
         prep = self._by_id.pop((robot_id, trigger.pending_id), None) if trigger.pending_id else None
         if prep is None:
             return None
-        if not self.fits(trigger, made_for(prep.pending, robot_id), robot_id):
+        fit = self.fits(trigger, made_for(prep.pending, robot_id), robot_id)
+        if fit == "no":
             prep.task.cancel()
             log.info("the reply prepared for %s does not fit the fired snapshot; making a fresh one", trigger.type)
             return None
@@ -109,6 +118,9 @@ class Prepared:
         if made.fallback_used:
             log.info("the reply prepared for %s was a fallback (%s); making a fresh one", trigger.type, made.fallback_reason)
             return None  # a fresh attempt may do better than a fallback made ahead
+        if fit == "quiz" and _mentions(made.text, prep.pending.quiz):
+            log.info("the reply prepared for %s speaks of the question before; making a fresh one", trigger.type)
+            return None
         # The fired snapshot rules: checked again against it (its question's answer, its readings).
         checked = self.responder.check(trigger, made.text, [])
         if not checked.ok:
@@ -120,6 +132,15 @@ class Prepared:
                  trigger.type, robot_id, made.total_sec, now - received, made.text)
         return msgspec.structs.replace(made, trigger_id=trigger.id, received_at=received, total_sec=max(0.0, now - received),
                                        t=now, prepared=True, prepared_sec=made.total_sec)
+
+
+def _mentions(text: str, quiz: m.QuizContext | None) -> bool:
+    """Whether ``text`` names the topic (or a word of it) of the question it was made during."""
+    if quiz is None or not quiz.topic:
+        return False
+    words = {w for w in re.findall(r"[a-z]+", quiz.topic.lower()) if len(w) > 3}
+    stems = {w[:5] for w in words}  # "multiplication" and "multiply", "fractions" and "fraction"
+    return any(w[:5] in stems for w in re.findall(r"[a-z]+", text.lower()) if len(w) > 3)
 
 
 def made_for(pending: m.PendingTrigger, robot_id: str) -> m.Trigger:
