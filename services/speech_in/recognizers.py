@@ -75,28 +75,69 @@ WHISPER_FAST: dict[str, object] = {"beam_size": 1, "without_timestamps": True, "
 
 
 class WhisperRecognizer:
-    """faster-whisper (CTranslate2): more accurate, heavier; a PC's choice."""
+    """faster-whisper (CTranslate2): more accurate, heavier; a PC's choice.
+
+    Whisper reads 30 s of sound at a time, silence included: for a child's two
+    seconds that is most of the work. An utterance shorter than
+    ``SHORT_WINDOW_SEC`` is encoded on a window of that length instead
+    (CTranslate2 takes a shorter input), then decoded greedily with no
+    timestamps: 0.66 s became 0.18 s for 2.2 s of speech on this machine, with
+    the same words (``./run bench speech``). Longer ones take the library's own
+    path.
+    """
 
     name = "whisper"
+    #: The encoder's window for short utterances (Whisper's own is 30 s).
+    SHORT_WINDOW_SEC = 10.0
 
     def __init__(self, model: str, language: str) -> None:
         from faster_whisper import WhisperModel
+        from faster_whisper.tokenizer import Tokenizer
 
         self._model = WhisperModel(str(model_path(model)), device="cpu", compute_type="int8", cpu_threads=2)
         self._language = language
+        tokenizer = Tokenizer(self._model.hf_tokenizer, self._model.model.is_multilingual, task="transcribe", language=language)
+        self._tokenizer = tokenizer
+        self._prompt = [*tokenizer.sot_sequence, tokenizer.no_timestamps]
         self._lock = threading.Lock()
         # The first decode builds CTranslate2's caches (seconds); pay for it at start-up, not on the child's first words.
         self.transcribe(np.zeros(SAMPLE_RATE, np.float32))
 
     def transcribe(self, audio: np.ndarray) -> tuple[str, float]:
+        audio = audio.astype(np.float32)
         with self._lock:
-            segments, _info = self._model.transcribe(audio.astype(np.float32), **WHISPER_FAST, language=self._language)
+            if len(audio) <= (self.SHORT_WINDOW_SEC - 0.5) * SAMPLE_RATE:
+                return self._short(audio)
+            segments, _info = self._model.transcribe(audio, **WHISPER_FAST, language=self._language)
             segments = list(segments)
         text = " ".join(s.text.strip() for s in segments).strip()
         if not segments:
             return "", 0.0
         confidence = sum(math.exp(s.avg_logprob) for s in segments) / len(segments)
         return text, min(1.0, max(0.0, confidence))
+
+    def _short(self, audio: np.ndarray) -> tuple[str, float]:
+        """One utterance on a short window: encode, greedy decode, the library's no-speech rule."""
+        import ctranslate2
+
+        features = self._model.feature_extractor(audio)
+        frames = int(self.SHORT_WINDOW_SEC * self._model.feature_extractor.sampling_rate // self._model.feature_extractor.hop_length)
+        window = np.zeros((features.shape[0], frames), np.float32)  # faster-whisper pads features with zeros too
+        window[:, : min(frames, features.shape[1])] = features[:, :frames]
+        encoded = self._model.model.encode(ctranslate2.StorageView.from_array(window[None]), to_cpu=False)
+        result = self._model.model.generate(encoded, [self._prompt], beam_size=1, max_length=int(self.SHORT_WINDOW_SEC * 10),
+                                            return_scores=True, return_no_speech_prob=True, suppress_blank=True)[0]
+        tokens = [t for t in result.sequences_ids[0] if t < self._tokenizer.eot]
+        avg_logprob = result.scores[0] if result.scores else -10.0
+        # faster-whisper's rule (likely silence and a poor decode: nothing was said), made
+        # stricter: on the short window noise scored no-speech 0.58-0.75 at -1.8 to -3.5
+        # and came out as words, while speech, also with noise, scored -0.08 to -0.84.
+        if (result.no_speech_prob > 0.3 and avg_logprob < -1.0) or avg_logprob < -1.5:
+            return "", 0.0
+        text = self._tokenizer.decode(tokens).strip()
+        if not text:
+            return "", 0.0
+        return text, min(1.0, max(0.0, math.exp(avg_logprob)))
 
 
 def pick_engine(engine: str) -> str:

@@ -60,11 +60,22 @@ def whisper_latency(piper: PiperSynth, repeats: int) -> None:
             wall.append(time.perf_counter() - start)
             cpu.append(time.process_time() - start_cpu)
         rows.append((label, p50(wall), p50(cpu), text))
+    # What speech-in does now: the same model on a 10 s window (WhisperRecognizer).
+    from heedful.services.speech_in.recognizers import WhisperRecognizer
+
+    recognizer = WhisperRecognizer("faster-whisper-base", "en")
+    wall, cpu, text = [], [], ""
+    for _ in range(repeats):
+        start, start_cpu = time.perf_counter(), time.process_time()
+        text = recognizer.transcribe(audio)[0]
+        wall.append(time.perf_counter() - start)
+        cpu.append(time.process_time() - start_cpu)
+    rows.append((f"{recognizer.SHORT_WINDOW_SEC:g} s window", p50(wall), p50(cpu), text))
     print(f"Whisper base (int8, 2 threads), end of speech to transcript for {seconds:.1f} s of speech:")
     print(f"  first decode of a cold model {cold:.2f} s (now paid at start-up)")
     for label, wall, cpu, text in rows:
         print(f"  {label:16} warm p50 {wall:.2f} s wall, {cpu:.2f} s CPU -> {text!r}")
-    print(f"  ratio fast / earlier (wall, same run): {rows[1][1] / rows[0][1]:.2f};"
+    print(f"  ratio fast / earlier (wall, same run): {rows[1][1] / rows[0][1]:.2f}; short window / earlier: {rows[2][1] / rows[0][1]:.2f};"
           " target <= 0.5 s; earlier figure 1.92 s for 1 s of speech (cold, before issue 16)")
     print("  (wall time is shared with other work on this machine: CPU time / 2 threads is the idle-machine estimate)")
 
