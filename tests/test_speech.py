@@ -212,3 +212,16 @@ def test_two_utterances_with_a_long_gap_stay_two(piper) -> None:
     from heedful.services.speech_in.config import SpeechInConfig
 
     assert utterances(pause_between(piper, "Twelve.", "Is it more than ten?", 2.5), SpeechInConfig().end_silence_sec) == 2
+
+
+@pytest.mark.slow
+def test_whisper_on_its_short_window_hears_a_child_s_words_and_not_noise(piper: PiperSynth, whisper: WhisperRecognizer) -> None:
+    for said, heard in (("Twelve.", "12"), ("Is it more than ten?", "more than 10"), ("Can I have a hint?", "hint")):
+        text, confidence = whisper.transcribe(speak(piper, said))
+        assert heard in text and confidence > 0.4, (said, text, confidence)
+    rng = np.random.default_rng(0)
+    for level in (0.003, 0.01, 0.03):
+        assert whisper.transcribe(rng.normal(0, level, 2 * SAMPLE_RATE).astype(np.float32)) == ("", 0.0), level
+    # Longer than the short window: the library's own 30 s path.
+    long = np.concatenate([speak(piper, "Is it more than ten?"), np.zeros(10 * SAMPLE_RATE, np.float32)])
+    assert "more than 10" in whisper.transcribe(long)[0]
