@@ -170,7 +170,11 @@ def test_gateway_process_with_no_configuration_answers_triggers(router, open_pee
 
     def answered() -> Received | None:
         triggers.put(trigger("hand_raised", id=f"t-{time.monotonic_ns()}"))
-        return inbox.get(5)
+        deadline = time.monotonic() + 5
+        while (item := inbox.get(max(0.0, deadline - time.monotonic()))) is not None:
+            if not item.msg.partial:  # a streamed first sentence may come ahead of the whole reply
+                return item
+        return None
 
     first = wait_for(answered, timeout=30, what="a response from the gateway")
     assert first.key == topics.RESPONSE.key("marty-1")

@@ -106,7 +106,8 @@ class Gateway:
         async def warm() -> None:
             made = self.responder.prompt_for(trigger, self.responder.mode_for(robot_id))
             try:
-                await self.responder.backend.complete(made.messages, temperature=0.0, max_tokens=1, timeout=10.0, text=made.text)
+                await self.responder.backend_for(self.keep_warm).complete(made.messages, temperature=0.0, max_tokens=1, timeout=10.0,
+                                                                          text=made.text)
                 self.bus.count("kept_warm")
             except LLMError as exc:
                 log.debug("keeping the %s prompt warm failed: %s", self.keep_warm, exc)
@@ -160,7 +161,7 @@ class Gateway:
             # A preparation under way is further along than a fresh start would be: wait for it, within the deadline.
             response = await self.prepared.take(trigger, robot_id, wait=max(0.0, self.responder.config.deadline_sec - 0.3), received=item.at)
             if response is None:
-                self.prepared.make_way()
+                self.prepared.make_way(trigger.type)
                 publish = self._publisher(robot_id).put
                 mode = self.responder.mode_for(robot_id)
 
@@ -223,10 +224,14 @@ class Gateway:
 def run(config: GatewayConfig, bus: Bus, stop: threading.Event) -> None:
     """Serve every robot's triggers until ``stop``."""
     server: EmbeddedServer | None = None
+    own: dict[str, EmbeddedServer] = {}
     endpoint = config.endpoint
     if not endpoint:
         server = EmbeddedServer(port=config.embedded_port, threads=config.embedded_threads, model=config.embedded_model)
         endpoint = server.start()
+        for kind in dict.fromkeys(config.own_server):
+            own[kind] = EmbeddedServer(threads=config.embedded_threads, model=config.embedded_model)
+            own[kind].start()
     api_key = ""
     if config.api_key_env:
         api_key = os.environ.get(config.api_key_env, "")
@@ -234,11 +239,17 @@ def run(config: GatewayConfig, bus: Bus, stop: threading.Event) -> None:
             raise ConfigError("gateway.api_key_env", f"${config.api_key_env} is not set")
     loop = asyncio.new_event_loop()
     backend = Backend(endpoint, model=config.model, api_key=api_key, backend_id=config.backend_id or ("llama.cpp-embedded" if server else ""), max_connections=config.max_concurrent or 64)
+    routes = {kind: Backend(extra.endpoint, backend_id=f"llama.cpp-embedded-{kind}") for kind, extra in own.items()}
     try:
         loop.run_until_complete(backend.discover_model())
-        responder = Responder(config, backend)
+        for routed in routes.values():
+            loop.run_until_complete(routed.discover_model())
+        responder = Responder(config, backend, routes=routes)
         loop.run_until_complete(warm_up(responder, last=config.keep_warm if server else ""))
-        gateway = Gateway(bus, responder, loop, keep_warm=config.keep_warm if server else "")
+        if routes:
+            log.info("own embedded servers for %s", ", ".join(routes))
+        kept = config.keep_warm if server and config.keep_warm not in routes else ""
+        gateway = Gateway(bus, responder, loop, keep_warm=kept)
         bus.subscribe(topics.TRIGGER, gateway.on_trigger, every_robot=True)
         bus.subscribe(topics.PENDING, gateway.on_pending, every_robot=True)
         # The child's own questions (issue 16): a second kind of request beside triggers.
@@ -251,10 +262,12 @@ def run(config: GatewayConfig, bus: Bus, stop: threading.Event) -> None:
         loop.run_until_complete(desk.drain(config.deadline_sec + 1))
         queryable.undeclare()
     finally:
-        loop.run_until_complete(backend.aclose())
+        for closing in (backend, *routes.values()):
+            loop.run_until_complete(closing.aclose())
         loop.close()
-        if server:
-            server.stop()
+        for stopping in (server, *own.values()):
+            if stopping is not None:
+                stopping.stop()
 
 
 def _seen(now: float) -> m.Observation:
@@ -274,7 +287,8 @@ async def warm_up(responder: Responder, timeout: float = 120.0, last: str = "") 
         trigger = m.Trigger(id="t-warm-up", robot_id="warm-up", type=kind, priority=m.PRIORITY[kind], observation=seen, t=now)  # type: ignore[arg-type]
         made = responder.prompt_for(trigger, responder.config.mode)
         try:
-            await responder.backend.complete(made.messages, temperature=responder.config.temperatures[0], max_tokens=8, timeout=timeout, text=made.text)
+            await responder.backend_for(kind).complete(made.messages, temperature=responder.config.temperatures[0], max_tokens=8,
+                                                       timeout=timeout, text=made.text)
         except LLMError as exc:
             log.warning("warm-up request failed (%s); the first trigger may be slow", exc)
             return

@@ -72,6 +72,11 @@ class GatewayConfig(Settings, frozen=True, kw_only=True):
     #: prompt again, so that a child's raised hand is answered without first
     #: reading the whole few-shot prompt (1.3-2 s on one thread). "" turns it off.
     keep_warm: Literal["", "hand_raised", "head_turned", "face_absent", "no_answer", "no_movement"] = "hand_raised"
+    #: Trigger types that get an embedded server of their own (same model file,
+    #: shared in memory; about 0.2 GB more each), which then always holds their
+    #: prompt: a head turn, like a raised hand, is answered at once. The timed
+    #: triggers need none: their replies are made ahead.
+    own_server: tuple[Literal["hand_raised", "head_turned", "face_absent", "no_answer", "no_movement"], ...] = ("head_turned",)
 
     def strategy_for(self, embedded: bool) -> Strategy:
         """The strategy in use: the configured one, or the backend's best."""

@@ -91,10 +91,12 @@ class Prepared:
         """Whether a preparation is still being made."""
         return any(not prep.task.done() for prep in self._by_id.values())
 
-    def make_way(self) -> None:
-        """A real trigger is waiting: cancel preparations still being made (their trigger may never fire)."""
+    def make_way(self, kind: str) -> None:
+        """A real trigger of type ``kind`` is waiting: cancel preparations still being
+        made on its model server (their trigger may never fire)."""
+        needed = self.responder.backend_for(kind)
         for key, prep in list(self._by_id.items()):
-            if not prep.task.done():
+            if not prep.task.done() and self.responder.backend_for(prep.pending.type) is needed:
                 prep.task.cancel()
                 del self._by_id[key]
                 log.info("cancelled the preparation for %s: a trigger needs the model now", prep.pending.type)

@@ -70,14 +70,21 @@ class Responder:
     """Makes one validated, relevant response per trigger, for any number of robots at once."""
 
     def __init__(self, config: GatewayConfig, backend: Backend, fallbacks: Fallbacks | None = None, *,
-                 strategy: Strategy | None = None, voice: Voice | None = None) -> None:
+                 strategy: Strategy | None = None, voice: Voice | None = None, routes: dict[str, Backend] | None = None) -> None:
         self.config = config
         self.backend = backend
+        #: Trigger types answered by a backend of their own (an embedded server that holds only their prompt).
+        self.routes = dict(routes or {})
         self.voice = voice or resolve(config.voice)
         self.fallbacks = fallbacks or Fallbacks(self.voice.fallbacks())
         self.strategy: Strategy = strategy or config.strategy_for(embedded=not config.endpoint)
         self._history = History(config.history)
-        self._slots = asyncio.Semaphore(config.max_concurrent or (64 if config.endpoint else 1))
+        slots = config.max_concurrent or (64 if config.endpoint else 1)
+        self._slots = {id(b): asyncio.Semaphore(slots) for b in (backend, *self.routes.values())}
+
+    def backend_for(self, kind: str) -> Backend:
+        """The backend that answers triggers of type ``kind``."""
+        return self.routes.get(kind, self.backend)
 
     def mode_for(self, robot_id: str) -> m.Mode:
         """The prompt mode for a robot: its own setting, else the default."""
@@ -141,7 +148,7 @@ class Responder:
         response = m.LLMResponse(
             id=f"r-{uuid.uuid4().hex[:12]}", trigger_id=trigger.id, robot_id=robot_id, trigger_type=trigger.type, mode=mode,
             text=text, fallback_used=fallback, fallback_reason=reason, attempts=attempts,
-            prompt=made.record, backend_id=self.backend.backend_id, model=self.backend.model, received_at=received,
+            prompt=made.record, backend_id=self.backend_for(trigger.type).backend_id, model=self.backend_for(trigger.type).model, received_at=received,
             total_sec=done - received, backend_sec=sum(a.elapsed_sec for a in attempts), t=done, queued_sec=outcome.queued_sec,
             strategy=made.strategy,
         )
@@ -172,7 +179,8 @@ class Responder:
                 on_sentence(checked.text)
 
         waiting = time.monotonic()
-        async with self._slots:
+        backend = self.backend_for(trigger.type)
+        async with self._slots[id(backend)]:
             outcome.queued_sec = time.monotonic() - waiting
             for number, temperature in enumerate(self.config.temperatures, start=1):
                 left = deadline - time.monotonic()
@@ -180,7 +188,7 @@ class Responder:
                     outcome.reason = "deadline"
                     break
                 try:
-                    completion = await self.backend.complete(made.messages, temperature=temperature, max_tokens=self.config.max_tokens,
+                    completion = await backend.complete(made.messages, temperature=temperature, max_tokens=self.config.max_tokens,
                                                              timeout=left, text=made.text, on_text=stream)
                 except LLMError as exc:
                     verdict = "timeout" if isinstance(exc, LLMTimeout) else "backend_error" if isinstance(exc, LLMUnavailable) else "bad_response"
@@ -215,6 +223,6 @@ class Responder:
         now = time.time()
         return m.LLMResponse(
             id=f"r-{uuid.uuid4().hex[:12]}", trigger_id=trigger.id, robot_id=robot_id, trigger_type=trigger.type, mode=mode,
-            text=text, fallback_used=False, backend_id=self.backend.backend_id, model=self.backend.model,
+            text=text, fallback_used=False, backend_id=self.backend_for(trigger.type).backend_id, model=self.backend_for(trigger.type).model,
             received_at=received, total_sec=now - received, backend_sec=0.0, t=now, strategy=self.strategy, partial=True,
         )
