@@ -95,6 +95,10 @@ def test_no_fallback_repeats_until_every_one_was_said() -> None:
         ("no_answer", "Take your time. Tell me if you think I have a guess?", "confused"),
         ("no_movement", "I'm so tired. Are you ok? Give me a big wave!", "confused"),
         ("no_answer", "Take your time. Tell me when you have a guess.", "ok"),
+        ("no_answer", "Take your time. Is this right?", "judges_no_answer"),
+        ("hand_raised", "Oh, a hand is up! Let's ask you something.", "takes_the_turn"),
+        ("head_turned", "I'm sorry, but I think that question is not right for you. Can we look at the problem again together?", "off_trigger"),
+        ("no_answer", "No hurry. Have a go and tell me your best guess.", "ok"),
     ],
 )
 def test_the_gate_refuses_replies_that_miss_the_moment(kind: str, text: str, verdict: str) -> None:

@@ -22,7 +22,7 @@ CUES: dict[str, tuple[str, ...]] = {
     "hand_raised": ("hand", "question", "ask", "say", "tell", "listen", "speak", "talk", "your turn", "go ahead", "all ears"),
     "face_absent": ("see you", "see your face", "where", "come back", "there?", "hiding", "hide", "lost sight", "in front",
                     "miss you", "peekaboo", "back here"),
-    "no_answer": ("time", "guess", "try", "have a go", "give it a go", "think", "again", "repeat", "hint", "answer", "rush",
+    "no_answer": ("time", "guess", "try", "have a go", "give it a go", "think", "again", "repeat", "hint", "answer", "rush", "hurry",
                   "help", "stuck", "sure", "tricky", "you can do it"),
     "head_turned": ("look", "eyes", "over here", "this way", "focus", "attention", "turn", "watch", "caught your eye", "see me"),
     "no_movement": ("still", "okay", "ok", "all right", "alright", "stretch", "wave", "wiggle", "move", "awake", "with me",
@@ -43,7 +43,10 @@ NARRATION = re.compile(r"\b(the robot|robot says|robot's|robot tutor|as an ai|la
 SELF_CONFUSED = re.compile(r"\b(my hand|i'?m not (sure|sleeping)|i am not (sure|sleeping)|let me (try|think|guess)|i'?ll guess|i can'?t wait"
                            r"|my (best )?guess|i (have|had|can|will|could) (a )?guess|i'?m (so )?tired)\b", re.I)
 #: Words that judge an answer: wrong for a child who has not answered yet.
-JUDGES_ANSWER = re.compile(r"\b(try (it )?again|that'?s (right|correct|wrong)|you'?re (right|wrong)|you are (right|wrong)|well done|good job|you got it)\b", re.I)
+JUDGES_ANSWER = re.compile(r"\b(try (it )?again|that'?s (right|correct|wrong)|you'?re (right|wrong)|you are (right|wrong)|well done|good job|you got it"
+                           r"|is (this|that|it) (right|correct)|is that your answer)\b", re.I)
+#: A raised hand is the child's turn to speak: the robot asking its own question misses it.
+TAKES_THE_TURN = re.compile(r"\b(let me ask|let'?s ask you|let us ask you|i (will|want to|'ll) ask you|i have a question for you)\b", re.I)
 MAX_SENTENCES = 3
 _SENTENCE_END = re.compile(r"[.!?]+(?:\s|$)")
 _WORD = re.compile(r"[A-Za-z']+")
@@ -61,11 +64,25 @@ def check(kind: str, text: str) -> Verdict:
         return Verdict("confused", found.group(0))
     if kind == "no_answer" and (found := JUDGES_ANSWER.search(text)):
         return Verdict("judges_no_answer", found.group(0))
+    if kind == "hand_raised" and (found := TAKES_THE_TURN.search(text)):
+        return Verdict("takes_the_turn", found.group(0))
     if len(_SENTENCE_END.findall(text.strip() + " ")) > MAX_SENTENCES:
         return Verdict("rambles", f"more than {MAX_SENTENCES} sentences")
-    if not _CUES[kind].search(text):
-        return Verdict("off_trigger", f"nothing about {kind.replace('_', ' ')}")
+    # The moment is named first: a reply that opens on something else ("I think that
+    # question is not right for you. Can we look...") has wandered off before it gets there.
+    if not _CUES[kind].search(opening(text)):
+        return Verdict("off_trigger", f"its first sentence says nothing about {kind.replace('_', ' ')}")
     return Verdict("ok", text=text)
+
+
+def opening(text: str) -> str:
+    """The reply up to its first sentence of three words or more ("Hello? I can't see you." whole)."""
+    taken = []
+    for sentence in re.split(r"(?<=[.!?])\s+", text.strip()):
+        taken.append(sentence)
+        if len(_WORD.findall(sentence)) >= 3:
+            break
+    return " ".join(taken)
 
 
 def invented_name(text: str) -> str:
