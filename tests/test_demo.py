@@ -83,3 +83,42 @@ def test_demo_watches_a_video_with_real_sensing(tmp_path: Path, heedful_env) -> 
     assert seen and any(o["face_detected"] and o["body_detected"] and o["frames"] > 0 for o in seen)
     assert len([r for r in document.quiz if r.msg["message"] == "quiz.result"]) == 2
     assert_replay_reproduces(session_id, env, exactly=False)
+
+
+def _processes_with(marker: str) -> list[int]:
+    """Processes whose environment holds ``marker`` (the demo's data folder)."""
+    found = []
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                if marker.encode() in (entry / "environ").read_bytes():
+                    found.append(int(entry.name))
+            except OSError:
+                continue
+    return found
+
+
+@pytest.mark.skipif(not Path("/proc/self/environ").exists(), reason="reads /proc")
+def test_a_demo_stopped_from_outside_stops_every_service(tmp_path: Path, heedful_env) -> None:
+    import signal
+
+    data = str(tmp_path / "data")
+    env = dict(heedful_env, HEEDFUL_DATA=data)
+    demo = subprocess.Popen([sys.executable, "-m", "heedful.services.cli", "demo", "--no-report"], env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        assert demo.stdout is not None
+        for line in demo.stdout:
+            if "the quiz begins" in line:
+                break
+        assert len(_processes_with(data)) >= 8, "the services are up"
+        demo.send_signal(signal.SIGTERM)
+        demo.send_signal(signal.SIGTERM)  # twice, as a process supervisor may: the stop still completes
+        demo.wait(timeout=60)
+        deadline = time.monotonic() + 10
+        while _processes_with(data) and time.monotonic() < deadline:
+            time.sleep(0.2)
+        assert not _processes_with(data), "a service outlived the demo"
+    finally:
+        if demo.poll() is None:
+            demo.kill()

@@ -99,6 +99,9 @@ def test_no_fallback_repeats_until_every_one_was_said() -> None:
         ("hand_raised", "Oh, a hand is up! Let's ask you something.", "takes_the_turn"),
         ("head_turned", "I'm sorry, but I think that question is not right for you. Can we look at the problem again together?", "off_trigger"),
         ("no_answer", "No hurry. Have a go and tell me your best guess.", "ok"),
+        ("no_movement", "You are very still. Let's do a multiplication!", "off_trigger"),
+        ("no_movement", "You have been very still. Let's do a little work together!", "off_trigger"),
+        ("no_movement", "You have been very still. Let's do a little stretch together!", "ok"),
     ],
 )
 def test_the_gate_refuses_replies_that_miss_the_moment(kind: str, text: str, verdict: str) -> None:

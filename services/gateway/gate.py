@@ -28,6 +28,12 @@ CUES: dict[str, tuple[str, ...]] = {
     "no_movement": ("still", "okay", "ok", "all right", "alright", "stretch", "wave", "wiggle", "move", "awake", "with me",
                     "sleep", "tired", "shake", "jump", "wake"),
 }
+#: What a reply must also offer, beyond noticing: for a child who sat still, a
+#: move or a check on them (not "You are very still. Let's do a multiplication!").
+OFFERS: dict[str, re.Pattern[str]] = {
+    "no_movement": re.compile(r"\b(okay|ok|all right|alright|stretch|wave|wiggle|move|moving|awake|with me|shake|jump|dance|wake|"
+                              r"tired|stand|arms|fingers|hands up|feel)", re.I),
+}
 _CUES = {kind: re.compile(r"\b(" + "|".join(re.escape(c) for c in cues) + ")", re.I) for kind, cues in CUES.items()}
 #: Words a reply may start with before a comma; any other capitalised word there is taken as a made-up name.
 OPENERS = {"hey", "hi", "hello", "oh", "ooh", "okay", "ok", "well", "wow", "great", "yes", "no", "look", "sorry", "thanks",
@@ -72,6 +78,8 @@ def check(kind: str, text: str) -> Verdict:
     # question is not right for you. Can we look...") has wandered off before it gets there.
     if not _CUES[kind].search(opening(text)):
         return Verdict("off_trigger", f"its first sentence says nothing about {kind.replace('_', ' ')}")
+    if kind in OFFERS and not OFFERS[kind].search(text):
+        return Verdict("off_trigger", f"it offers nothing for {kind.replace('_', ' ')}")
     return Verdict("ok", text=text)
 
 

@@ -112,6 +112,9 @@ class Fleet:
         self.env = env
         self.logs = logs
         self.procs: list[tuple[str, subprocess.Popen[bytes]]] = []
+        #: A stop (SIGTERM, Ctrl-C) that came while a process was being started: honoured once it is on the list.
+        self._starting = False
+        self._stop_asked = ""
 
     def start(self, name: str, *args: str, robot: str = ROBOT, nice: int = 0) -> None:
         """Start ``heedful <name>``; ``nice`` lowers its CPU priority (Unix)."""
@@ -120,7 +123,20 @@ class Fleet:
             command += ["--connect", self.endpoint, "--robot-id", robot]
         log_file = (self.logs / f"{name}.log").open("ab")
         lower = (lambda: os.nice(nice)) if nice and hasattr(os, "nice") else None
-        self.procs.append((name, subprocess.Popen(command, stdout=log_file, stderr=subprocess.STDOUT, env=self.env, preexec_fn=lower)))
+        self._starting = True
+        try:
+            self.procs.append((name, subprocess.Popen(command, stdout=log_file, stderr=subprocess.STDOUT, env=self.env, preexec_fn=lower)))
+        finally:
+            self._starting = False
+        if self._stop_asked:
+            raise KeyboardInterrupt(self._stop_asked)
+
+    def interrupt(self, why: str) -> None:
+        """Stop the demo, but never between starting a process and listing it (it would outlive the demo)."""
+        if self._starting:
+            self._stop_asked = why
+            return
+        raise KeyboardInterrupt(why)
 
     def dead(self) -> list[str]:
         return [name for name, proc in self.procs if proc.poll() is not None]
@@ -261,6 +277,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     voice = data_dir() / "speech-out"
     endpoint = f"tcp/127.0.0.1:{free_port()}"
     fleet = Fleet(endpoint, dict(os.environ), run_dir)
+
+    def stopped(signum: int, _frame: object) -> None:
+        for each in (signal.SIGTERM, signal.SIGINT):
+            signal.signal(each, signal.SIG_IGN)  # once: a second one must not cut the stopping short
+        fleet.interrupt(f"stopped by {signal.Signals(signum).name}")
+
+    # A stop from outside (kill, a CI timeout, Ctrl-C) must stop the services too, not leave them running.
+    signal.signal(signal.SIGTERM, stopped)
+    signal.signal(signal.SIGINT, stopped)
     progress = Progress(sys.stdout, started)
     print(f"heedful demo: starting the services (logs in {run_dir})", flush=True)
     fleet.start("router", "--listen", endpoint)
