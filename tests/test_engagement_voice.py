@@ -130,3 +130,18 @@ def test_a_silence_that_goes_on_is_announced_again_before_its_cooldown_ends() ->
     announced = [p for p in out if isinstance(p, m.PendingTrigger)]
     assert [(p.state, p.t, p.fires_at) for p in announced] == [("pending", 112.5, 115.0), ("pending", 127.5, 130.0)]
     assert [f.pending_id for f in fired] == [p.id for p in announced]
+
+
+def test_a_question_that_starts_just_after_a_hand_went_up_is_stopped() -> None:
+    manager = EngagementManager(CFG, "marty-1")
+    out = feed(manager, 0, 2, hand_raised=True)
+    fired = next(msg for msg in out if isinstance(msg, m.Trigger))
+    assert fired.type == "hand_raised"
+    # The quiz had decided to ask before it heard of the hand: its question starts now.
+    started = m.SpeechState(say_id="say-q", state="started", priority="question", requested_at=2.0, started_at=2.0, t=2.0)
+    stops = [msg for msg in manager.handle(started, 2.0) if isinstance(msg, m.StopSpeech)]
+    assert [(s.say_id, s.reason) for s in stops] == [("say-q", "hand_raised")]
+    # Once the hand raise is answered, the quiz's speech is left alone.
+    manager.handle(response(fired, "I see your hand is up! What would you like to ask me?", 2.5), 2.5)
+    later = m.SpeechState(say_id="say-q2", state="started", priority="question", requested_at=9.0, started_at=9.0, t=9.0)
+    assert not [msg for msg in manager.handle(later, 9.0) if isinstance(msg, m.StopSpeech)]

@@ -102,6 +102,7 @@ def test_no_fallback_repeats_until_every_one_was_said() -> None:
         ("no_movement", "You are very still. Let's do a multiplication!", "off_trigger"),
         ("no_movement", "You have been very still. Let's do a little work together!", "off_trigger"),
         ("no_movement", "You have been very still. Let's do a little stretch together!", "ok"),
+        ("no_answer", "No hurry. Tell me when you have a guess, and I will tell you the answer.", "promises_answer"),
     ],
 )
 def test_the_gate_refuses_replies_that_miss_the_moment(kind: str, text: str, verdict: str) -> None:

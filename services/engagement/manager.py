@@ -89,6 +89,9 @@ class EngagementManager:
                 self.speaking[msg.say_id] = now
                 if len(self.speaking) > MAX_SPEAKING:  # a flood of "started" cannot grow it: one voice, a few at most
                     del self.speaking[next(iter(self.speaking))]
+                if msg.priority != "engagement" and any(p.trigger.type == "hand_raised" for p in self.pending.values()):
+                    # A question the quiz began just as the hand went up: the child speaks first.
+                    return [m.StopSpeech(reason="hand_raised", say_id=msg.say_id, t=now), *self.tick(now)]
             case m.SpeechState():
                 self.speaking.pop(msg.say_id, None)
             case m.LLMResponse():

@@ -51,6 +51,8 @@ SELF_CONFUSED = re.compile(r"\b(my hand|i'?m not (sure|sleeping)|i am not (sure|
 #: Words that judge an answer: wrong for a child who has not answered yet.
 JUDGES_ANSWER = re.compile(r"\b(try (it )?again|that'?s (right|correct|wrong)|you'?re (right|wrong)|you are (right|wrong)|well done|good job|you got it"
                            r"|is (this|that|it) (right|correct)|is that your answer)\b", re.I)
+#: The robot promising or claiming the answer: "I will tell you the answer", "I know the answer".
+PROMISES_ANSWER = re.compile(r"\b((tell|give|show) you the answer|i know the answer|the answer for you)\b", re.I)
 #: A raised hand is the child's turn to speak: the robot asking its own question misses it.
 TAKES_THE_TURN = re.compile(r"\b(let me ask|let'?s ask you|let us ask you|i (will|want to|'ll) ask you|i have a question for you)\b", re.I)
 MAX_SENTENCES = 3
@@ -68,6 +70,8 @@ def check(kind: str, text: str) -> Verdict:
         return Verdict("invents_name", name)
     if found := SELF_CONFUSED.search(text):
         return Verdict("confused", found.group(0))
+    if found := PROMISES_ANSWER.search(text):
+        return Verdict("promises_answer", found.group(0))
     if kind == "no_answer" and (found := JUDGES_ANSWER.search(text)):
         return Verdict("judges_no_answer", found.group(0))
     if kind == "hand_raised" and (found := TAKES_THE_TURN.search(text)):
