@@ -78,6 +78,9 @@ def test_every_spelling_of_the_answer_is_refused(reply: str) -> None:
     ('A: "The answer is 25 (8+10)', "not_speech"),  # SmolLM2's own words in a demo run, for "What is 12 plus 5?"
     ("The answer is 25, because you add eight and ten.", "claims_answer"),
     ("Try adding 8 and 13 to get there, my friend.", "stray_number"),
+    # gemma-3-270m's own words in a demo run, for the same question.
+    ("(Hint: 12+5 is a word in the word problem, not a number. This one is just a hint.)", "not_speech"),
+    ("Think of 12 + 5 as counting on.", "not_speech"),
 ])
 def test_a_made_up_result_is_refused(reply: str, verdict: str) -> None:
     asked = m.QuestionRequest(id="ask-2", robot_id="marty-1", utterance="Is it more than ten?", hint="Start at 12 and count on 5 more.",

@@ -74,6 +74,9 @@ def prompt(request: m.QuestionRequest, config: GatewayConfig) -> list[m.ChatMess
 _CLAIMS_ANSWER = re.compile(r"\b(the answer is|answer\s*:|the answer would be|it equals)\b", re.I)
 #: "A:", "Q:", "Answer:" at the start: the model writing a transcript, not speaking.
 _LABEL = re.compile(r"^\s*[A-Za-z]{1,9}\s*:")
+#: What a voice cannot say well and a child should not hear: brackets and maths symbols ("(Hint: 12+5 is a word in the word problem...)" was
+#: gemma-3-270m's reply to "Is it more than ten?" in a demo run).
+_NOT_SPOKEN = re.compile(r"[()\[\]{}+=×÷*/<>#]")
 #: Small numbers a hint may use freely ("count on one at a time", "in groups of two").
 _SMALL = set(range(0, 11))
 
@@ -86,8 +89,8 @@ def check(text: str, request: m.QuestionRequest) -> Verdict:
     (beyond 0-10), so a model cannot mislead with a made-up result ("The answer
     is 25 (8+10)" for "What is 12 plus 5?").
     """
-    if _LABEL.match(text) or '"' in text:
-        return Verdict("not_speech", "a label or quotation mark")
+    if _LABEL.match(text) or '"' in text or _NOT_SPOKEN.search(text):
+        return Verdict("not_speech", "a label, bracket, quotation mark or maths symbol")  # the bank's hint has none
     if claim := _CLAIMS_ANSWER.search(text):
         return Verdict("claims_answer", claim.group(0))
     quiz = request.quiz
