@@ -140,10 +140,14 @@ class EngagementManager:
             found.append("no_movement")
         return found
 
+    def cooled_in(self, kind: str, now: float) -> float:
+        """Seconds until ``kind``'s cooldown since it last fired ends (0 or less: not cooling)."""
+        last = self.last_fired.get(kind)
+        return last + getattr(self.config.cooldown_sec, kind) - now if last is not None else 0.0
+
     def cooling(self, kind: str, now: float) -> bool:
         """Whether ``kind`` fired within its cooldown."""
-        last = self.last_fired.get(kind)
-        return last is not None and now - last < getattr(self.config.cooldown_sec, kind)
+        return self.cooled_in(kind, now) > 0
 
     def busy(self, now: float) -> bool:
         """Speaking, or waiting for a response to say."""
@@ -216,9 +220,7 @@ class EngagementManager:
             left = self.fires_in(kind, now)
             if left is not None:
                 # A condition that still holds after its trigger fired fires again when the cooldown ends.
-                last = self.last_fired.get(kind)
-                cooled_in = last + getattr(self.config.cooldown_sec, kind) - now if last is not None else 0.0
-                left = max(left, cooled_in)
+                left = max(left, self.cooled_in(kind, now))
             old = self.announced.get(kind)
             if old is not None and (left is None or left > lead):
                 del self.announced[kind]

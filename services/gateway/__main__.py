@@ -22,7 +22,7 @@ import logging
 import os
 import threading
 import time
-from typing import Any, Coroutine, Sequence
+from typing import Any, Coroutine, Sequence, TypeVar
 
 import msgspec
 import zenoh
@@ -42,6 +42,7 @@ from .responder import Responder
 from .tutor import Tutor, TutorDesk
 
 log = logging.getLogger(__name__)
+M = TypeVar("M", bound=m.Message)
 
 
 class Gateway:
@@ -51,13 +52,13 @@ class Gateway:
         self.bus = bus
         self.responder = responder
         self.loop = loop
-        self._publishers: dict[str, Publisher[m.LLMResponse]] = {}
+        #: One publisher per key (topic and robot), made when first needed.
+        self._publishers: dict[str, Publisher[Any]] = {}
         self._tasks: set[asyncio.Task[None]] = set()
         #: Each robot's tasks, oldest first: at most ``per_robot``, the newest win.
         self._by_robot: dict[str, collections.deque[asyncio.Task[None]]] = {}
         self._encoder = msgspec.msgpack.Encoder()
         self.prepared = Prepared(responder, on_ready=self._prepared_ready)
-        self._prepared_publishers: dict[str, Publisher[m.PreparedReply]] = {}
         #: The trigger type whose prompt the model server is made to hold between replies (embedded server only).
         self.keep_warm = keep_warm
         self._warming: asyncio.Task[None] | None = None
@@ -73,18 +74,16 @@ class Gateway:
 
     def _prepared_ready(self, robot_id: str, reply: m.PreparedReply) -> None:
         """A reply made ahead: tell the robot, whose speech-out may make its sound ahead too."""
-        publisher = self._prepared_publishers.get(robot_id)
-        if publisher is None:
-            publisher = self._prepared_publishers[robot_id] = self.bus.publisher(topics.PREPARED, robot_id)
-        publisher.put(reply)
+        self._publisher(topics.PREPARED, robot_id).put(reply)
         self.bus.count("prepared_ahead")
-        self._warm_again(reply.robot_id, None)
+        self.served_other(robot_id)
 
     def served_other(self, robot_id: str, like: m.Trigger | None = None) -> None:
-        """The model server read another prompt than the kept one (a child's question, say): warm it again when idle."""
-        self._last_other = (robot_id, like) if self.keep_warm else None
-        if not self._tasks:
-            self._warm_again(robot_id, like)
+        """The model server read another prompt than the kept one (a reply of
+        another type, a child's question): warm it again now if idle, else when
+        the last task under way is done."""
+        self._last_other = (robot_id, like)
+        self._warm_again(robot_id, like)
 
     def _warm_again(self, robot_id: str, like: m.Trigger | None) -> None:
         """When nothing else is under way, have the model server read the ``keep_warm`` type's prompt again.
@@ -149,10 +148,10 @@ class Gateway:
             return
         self._spawn(item.robot_id, self._answer(item))
 
-    def _publisher(self, robot_id: str) -> Publisher[m.LLMResponse]:
-        publisher = self._publishers.get(robot_id)
+    def _publisher(self, topic: topics.Topic[M], robot_id: str) -> Publisher[M]:
+        publisher = self._publishers.get(topic.key(robot_id))
         if publisher is None:
-            publisher = self._publishers[robot_id] = self.bus.publisher(topics.RESPONSE, robot_id)
+            publisher = self._publishers[topic.key(robot_id)] = self.bus.publisher(topic, robot_id)
         return publisher
 
     async def _answer(self, item: Received[m.Trigger]) -> None:
@@ -162,7 +161,7 @@ class Gateway:
             response = await self.prepared.take(trigger, robot_id, wait=max(0.0, self.responder.config.deadline_sec - 0.3), received=item.at)
             if response is None:
                 self.prepared.make_way(trigger.type)
-                publish = self._publisher(robot_id).put
+                publish = self._publisher(topics.RESPONSE, robot_id).put
                 mode = self.responder.mode_for(robot_id)
 
                 def first_sentence(text: str) -> None:
@@ -170,9 +169,9 @@ class Gateway:
                     self.bus.count("first_sentences")
 
                 response = await self.responder.respond(trigger, robot_id, mode=mode, received_at=item.at, on_sentence=first_sentence)
-            self._publisher(robot_id).put(response)
+            self._publisher(topics.RESPONSE, robot_id).put(response)
             if trigger.type != self.keep_warm:
-                self._last_other = (robot_id, trigger)
+                self.served_other(robot_id, trigger)  # this task is under way: warmed when it is done
             self.bus.count("responses")
             self.bus.count("fallbacks" if response.fallback_used else "validated")
             if response.prepared:

@@ -30,11 +30,19 @@ CUES: dict[str, tuple[str, ...]] = {
 }
 #: What a reply must also offer, beyond noticing: for a child who sat still, a
 #: move or a check on them (not "You are very still. Let's do a multiplication!").
-OFFERS: dict[str, re.Pattern[str]] = {
-    "no_movement": re.compile(r"\b(okay|ok|all right|alright|stretch|wave|wiggle|move|moving|awake|with me|shake|jump|dance|wake|"
-                              r"tired|stand|arms|fingers|hands up|feel)", re.I),
+OFFERS: dict[str, tuple[str, ...]] = {
+    "no_movement": ("okay", "ok", "all right", "alright", "stretch", "wave", "wiggle", "move", "moving", "awake", "with me",
+                    "shake", "jump", "dance", "wake", "tired", "stand", "arms", "fingers", "hands up", "feel"),
 }
-_CUES = {kind: re.compile(r"\b(" + "|".join(re.escape(c) for c in cues) + ")", re.I) for kind, cues in CUES.items()}
+
+
+def _stems(words: tuple[str, ...]) -> re.Pattern[str]:
+    """Any of ``words``, matched at a word start."""
+    return re.compile(r"\b(" + "|".join(re.escape(w) for w in words) + ")", re.I)
+
+
+_CUES = {kind: _stems(cues) for kind, cues in CUES.items()}
+_OFFERS = {kind: _stems(offers) for kind, offers in OFFERS.items()}
 #: Words a reply may start with before a comma; any other capitalised word there is taken as a made-up name.
 OPENERS = {"hey", "hi", "hello", "oh", "ooh", "okay", "ok", "well", "wow", "great", "yes", "no", "look", "sorry", "thanks",
            "alright", "now", "so", "hmm", "oops", "remember", "friend", "buddy", "please", "right", "good", "come", "wait",
@@ -58,6 +66,7 @@ TAKES_THE_TURN = re.compile(r"\b(let me ask|let'?s ask you|let us ask you|i (wil
 MAX_SENTENCES = 3
 _SENTENCE_END = re.compile(r"[.!?]+(?:\s|$)")
 _WORD = re.compile(r"[A-Za-z']+")
+_SENTENCES = re.compile(r"(?<=[.!?])\s+")
 
 
 def check(kind: str, text: str) -> Verdict:
@@ -82,7 +91,7 @@ def check(kind: str, text: str) -> Verdict:
     # question is not right for you. Can we look...") has wandered off before it gets there.
     if not _CUES[kind].search(opening(text)):
         return Verdict("off_trigger", f"its first sentence says nothing about {kind.replace('_', ' ')}")
-    if kind in OFFERS and not OFFERS[kind].search(text):
+    if kind in _OFFERS and not _OFFERS[kind].search(text):
         return Verdict("off_trigger", f"it offers nothing for {kind.replace('_', ' ')}")
     return Verdict("ok", text=text)
 
@@ -90,7 +99,7 @@ def check(kind: str, text: str) -> Verdict:
 def opening(text: str) -> str:
     """The reply up to its first sentence of three words or more ("Hello? I can't see you." whole)."""
     taken = []
-    for sentence in re.split(r"(?<=[.!?])\s+", text.strip()):
+    for sentence in _SENTENCES.split(text.strip()):
         taken.append(sentence)
         if len(_WORD.findall(sentence)) >= 3:
             break
@@ -99,7 +108,7 @@ def opening(text: str) -> str:
 
 def invented_name(text: str) -> str:
     """A capitalised word the robot has no reason to say (a name it made up), or ""."""
-    for sentence in re.split(r"(?<=[.!?])\s+", text.strip()):
+    for sentence in _SENTENCES.split(text.strip()):
         words = _WORD.findall(sentence)
         if not words:
             continue

@@ -49,13 +49,14 @@ class Prepared:
         """Whether the fired trigger asks what the prepared one asked: "same" (the
         same prompt: type, mode, what the prompt shows of the snapshot and the
         quiz), "quiz" (the same but for the quiz, which moved on meanwhile), or "no"."""
-        mode = self.responder.mode_for(robot_id)
         if fired.type != made_for.type:
             return "no"
-        if self.responder.prompt_for(fired, mode).record == self.responder.prompt_for(made_for, mode).record:
+        mode = self.responder.mode_for(robot_id)
+        asked = self.responder.prompt_for(fired, mode).record
+        if asked == self.responder.prompt_for(made_for, mode).record:
             return "same"
         moved_on = msgspec.structs.replace(made_for, quiz=fired.quiz)
-        return "quiz" if self.responder.prompt_for(fired, mode).record == self.responder.prompt_for(moved_on, mode).record else "no"
+        return "quiz" if asked == self.responder.prompt_for(moved_on, mode).record else "no"
 
     def announce(self, pending: m.PendingTrigger, robot_id: str) -> None:
         """Start (state "pending") or drop (state "cancelled") a preparation. Runs on the loop."""

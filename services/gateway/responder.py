@@ -145,10 +145,11 @@ class Responder:
             self._history[robot_id].append(text)
         done = time.time()
         attempts = outcome.attempts
+        backend = self.backend_for(trigger.type)
         response = m.LLMResponse(
             id=f"r-{uuid.uuid4().hex[:12]}", trigger_id=trigger.id, robot_id=robot_id, trigger_type=trigger.type, mode=mode,
             text=text, fallback_used=fallback, fallback_reason=reason, attempts=attempts,
-            prompt=made.record, backend_id=self.backend_for(trigger.type).backend_id, model=self.backend_for(trigger.type).model, received_at=received,
+            prompt=made.record, backend_id=backend.backend_id, model=backend.model, received_at=received,
             total_sec=done - received, backend_sec=sum(a.elapsed_sec for a in attempts), t=done, queued_sec=outcome.queued_sec,
             strategy=made.strategy,
         )
@@ -221,8 +222,9 @@ class Responder:
     def partial(self, trigger: m.Trigger, robot_id: str, mode: m.Mode, text: str, received: float) -> m.LLMResponse:
         """The partial response that carries the first sentence ahead of the rest."""
         now = time.time()
+        backend = self.backend_for(trigger.type)
         return m.LLMResponse(
             id=f"r-{uuid.uuid4().hex[:12]}", trigger_id=trigger.id, robot_id=robot_id, trigger_type=trigger.type, mode=mode,
-            text=text, fallback_used=False, backend_id=self.backend_for(trigger.type).backend_id, model=self.backend_for(trigger.type).model,
+            text=text, fallback_used=False, backend_id=backend.backend_id, model=backend.model,
             received_at=received, total_sec=now - received, backend_sec=0.0, t=now, strategy=self.strategy, partial=True,
         )

@@ -48,6 +48,9 @@ class _Queued:
 class Speaker:
     """Plays say requests one at a time on its own thread; reports each as SpeechState."""
 
+    #: Sentences whose sound is kept after being made ahead (oldest dropped first).
+    SOUNDS_KEPT = 32
+
     def __init__(self, synth: Synth, sink: Sink, report: Callable[[m.SpeechState], None], *,
                  per_priority: int = 2, ttl_sec: float = 30.0) -> None:
         self.synth = synth
@@ -134,8 +137,6 @@ class Speaker:
                     self._play(item)
             except Exception:  # noqa: BLE001 - the speaker thread outlives any one utterance
                 log.exception("speaking %s failed", item.request.id)
-
-    SOUNDS_KEPT = 32
 
     def _synthesise_ahead(self, request: m.SpeechPrepare) -> None:
         """Make and keep the sound of each sentence not kept yet (between utterances, so it delays none)."""
