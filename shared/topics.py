@@ -32,7 +32,7 @@ gateway/reply               QuestionReply     quiz, logger, monitor
 quiz/pause                  QuizPause         quiz (published by the teacher's dashboard)
 marty/goal                  GestureGoal       marty (published by tools; marty also acts on its own)
 marty/cancel                GestureCancel     marty
-marty/estop                 EmergencyStop     marty (published by tools, the teacher's dashboard)
+marty/estop                 EmergencyStop     marty, speech_out, logger (published by tools, the teacher's dashboard)
 marty/feedback              GestureFeedback   logger
 marty/result                GestureResult     logger
 marty/status                RobotStatus       logger, monitor
@@ -45,6 +45,11 @@ session/ended               SessionEnded      logger, monitor (published by quiz
 
 Speech-out says what reaches it on ``*/say`` from its own robot: the engagement
 service (LLM responses and fallbacks) and the quiz (questions and feedback).
+
+Where each service runs is :data:`RUNS_ON`: a robot's Pi, the GPU host's
+gateway or a teacher's laptop. From it and the table, ``heedful access``
+derives the router's rules (who may put, hear or ask which key), so a new
+topic is one entry here and its rules follow.
 """
 
 from __future__ import annotations
@@ -92,10 +97,20 @@ class Topic(Generic[M]):
     name: str
     type: type[M]
     consumers: tuple[str, ...] = ()
+    #: Who puts on the key when it is not (only) the service named in it: the
+    #: teacher's dashboard, a person's tools.
+    published_by: tuple[str, ...] = ()
+    #: The consumers answer it as a queryable (``get``), rather than subscribing.
+    queried: bool = False
     decoder: msgspec.msgpack.Decoder = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "decoder", msgspec.msgpack.Decoder(self.type))
+
+    @property
+    def publishers(self) -> tuple[str, ...]:
+        """The services that put on this key (or, when ``queried``, ask it)."""
+        return self.published_by or (self.service,)
 
     def key(self, robot_id: str) -> str:
         """The key for one robot."""
@@ -116,7 +131,7 @@ SPEECH_PREPARE = Topic("engagement", "prepare", m.SpeechPrepare, ("speech_out", 
 ENGAGEMENT_SAY = Topic("engagement", "say", m.SayRequest, ("speech_out", "marty", "logger"))
 STOP_SPEECH = Topic("engagement", "stop", m.StopSpeech, ("speech_out", "logger"))
 ENGAGEMENT_SETTINGS = Topic("engagement", "settings", m.EngagementSettings, ("logger",))
-RESPONSE_REQUEST = Topic("gateway", "request", m.ResponseRequest, ("gateway",))
+RESPONSE_REQUEST = Topic("gateway", "request", m.ResponseRequest, ("gateway",), published_by=("tools",), queried=True)
 RESPONSE = Topic("gateway", "response", m.LLMResponse, ("engagement", "logger", "monitor"))
 PREPARED = Topic("gateway", "prepared", m.PreparedReply, ("engagement", "logger"))
 QUIZ_CONTEXT = Topic("quiz", "context", m.QuizContext, ("engagement", "logger", "monitor"))
@@ -125,18 +140,18 @@ QUIZ_SAY = Topic("quiz", "say", m.SayRequest, ("speech_out", "marty", "logger"))
 ANSWER = Topic("quiz", "answer", m.AnswerHeard, ("logger", "monitor"))
 RESULT = Topic("quiz", "result", m.AnswerResult, ("marty", "logger", "monitor"))
 LEVEL = Topic("quiz", "level", m.LevelChange, ("marty", "logger", "monitor"))
-TYPED_ANSWER = Topic("quiz", "typed_answer", m.TypedAnswer, ("quiz",))
+TYPED_ANSWER = Topic("quiz", "typed_answer", m.TypedAnswer, ("quiz",), published_by=("tools",))
 QUESTION_REQUEST = Topic("quiz", "ask", m.QuestionRequest, ("gateway", "logger", "monitor"))
 QUESTION_REPLY = Topic("gateway", "reply", m.QuestionReply, ("quiz", "logger", "monitor"))
-QUIZ_PAUSE = Topic("quiz", "pause", m.QuizPause, ("quiz",))
-GESTURE_GOAL = Topic("marty", "goal", m.GestureGoal, ("marty",))
-GESTURE_CANCEL = Topic("marty", "cancel", m.GestureCancel, ("marty",))
-ESTOP = Topic("marty", "estop", m.EmergencyStop, ("marty",))
+QUIZ_PAUSE = Topic("quiz", "pause", m.QuizPause, ("quiz",), published_by=("dashboard", "tools"))
+GESTURE_GOAL = Topic("marty", "goal", m.GestureGoal, ("marty",), published_by=("tools", "marty"))
+GESTURE_CANCEL = Topic("marty", "cancel", m.GestureCancel, ("marty",), published_by=("tools", "marty"))
+ESTOP = Topic("marty", "estop", m.EmergencyStop, ("marty", "speech_out", "logger"), published_by=("tools", "dashboard"))
 GESTURE_FEEDBACK = Topic("marty", "feedback", m.GestureFeedback, ("logger",))
 GESTURE_RESULT = Topic("marty", "result", m.GestureResult, ("logger",))
 ROBOT_STATUS = Topic("marty", "status", m.RobotStatus, ("logger", "monitor"))
-SESSION_STARTED = Topic("session", "started", m.SessionStarted, ("logger", "monitor"))
-SESSION_ENDED = Topic("session", "ended", m.SessionEnded, ("logger", "monitor"))
+SESSION_STARTED = Topic("session", "started", m.SessionStarted, ("logger", "monitor"), published_by=("quiz",))
+SESSION_ENDED = Topic("session", "ended", m.SessionEnded, ("logger", "monitor"), published_by=("quiz",))
 
 #: Every fixed topic, in the order of the table above.
 TOPICS: tuple[Topic, ...] = (
@@ -145,6 +160,24 @@ TOPICS: tuple[Topic, ...] = (
     ANSWER, RESULT, LEVEL, TYPED_ANSWER, QUIZ_PAUSE, QUESTION_REQUEST, QUESTION_REPLY, GESTURE_GOAL, GESTURE_CANCEL, ESTOP,
     GESTURE_FEEDBACK, GESTURE_RESULT, ROBOT_STATUS, SESSION_STARTED, SESSION_ENDED,
 )
+#: Where each service (a key's service segment, a consumer, a publisher) runs:
+#: ``robot`` is a robot's Pi, which uses only keys under its own id; ``gateway`` the
+#: GPU host's LLM gateway, which serves every robot; ``laptop`` a teacher's or
+#: researcher's machine, which watches every robot (the logger runs there too, as
+#: ``logger --all-robots``). ``tools`` are the commands a person runs on a robot.
+RUNS_ON: dict[str, tuple[str, ...]] = {
+    "sensing": ("robot",), "speech_in": ("robot",), "speech_out": ("robot",), "engagement": ("robot",),
+    "quiz": ("robot",), "marty": ("robot",), "tools": ("robot",), "logger": ("robot", "laptop"),
+    "gateway": ("gateway",), "monitor": ("laptop",), "dashboard": ("laptop",),
+}
+MACHINES = ("robot", "gateway", "laptop")
+
+
+def machines(services: tuple[str, ...]) -> set[str]:
+    """Where these services run (``KeyError`` for one not in :data:`RUNS_ON`)."""
+    return {machine for service in services for machine in RUNS_ON[service]}
+
+
 #: Topics every service has: ``<service>/error`` and the reply of ``<service>/info``.
 ERROR_NAME = "error"
 INFO_NAME = "info"

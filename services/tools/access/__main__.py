@@ -16,16 +16,25 @@ TLS is the default: the router listens on ``tls/0.0.0.0:7447`` with
 (``/etc/heedful/tls``) and every client checks it against ``ca.pem``.
 ``--no-tls`` is for a closed network only.
 
-Access control denies by default and allows:
+Access control denies by default. Its rules are derived from the topic table
+(``shared/topics.py``: each key's publishers and consumers, and
+``topics.RUNS_ON``, which says where each service runs), never listed by hand:
 
-- each robot (user name = robot id) everything under ``heedful/<its id>/**``,
-  and nothing under another robot's id;
-- the gateway to take every robot's triggers and requests and to publish
-  responses to each robot (never a trigger, never a say request);
-- the laptop to watch (subscribe), to query each service's ``info``, and to
-  put only the teacher's controls (rule ``laptop-teacher-controls``):
-  pause/resume a robot's quiz (``quiz/pause``) and its motors' emergency stop
-  (``marty/estop``); nothing else.
+- a robot (user name = robot id) may put the keys its own services publish,
+  under its own id only, and hear the keys its services consume, under its
+  own id only; never another robot's keys, nor the keys the gateway or the
+  laptop publish (``gateway/response``, ``gateway/reply``, ...);
+- the gateway may hear, for every robot, what it consumes (triggers, pending
+  triggers, the child's questions), answer ``gateway/request`` queries, and
+  put only what it publishes (responses, prepared replies, replies to a
+  child's question): never a trigger, never a say request;
+- the laptop may watch (subscribe to what the laptop's services consume, ask
+  each service's ``info``) and put only the teacher's controls (rule
+  ``laptop-teacher-controls``): pause/resume a robot's quiz (``quiz/pause``)
+  and its motors' emergency stop (``marty/estop``); nothing else.
+
+Each machine also has its services' own keys: ``<service>/error``, the
+``info`` queryable and the liveliness token, under its own id.
 """
 
 from __future__ import annotations
@@ -41,8 +50,6 @@ from typing import Any, Sequence
 from heedful.shared import topics
 from heedful.shared.errors import ConfigError
 
-ALL = ["put", "delete", "declare_subscriber", "declare_queryable", "query", "reply",
-       "liveliness_token", "declare_liveliness_subscriber", "liveliness_query"]
 PORT = 7447
 
 
@@ -51,46 +58,107 @@ def password() -> str:
     return secrets.token_urlsafe(24)
 
 
+def _rule(rule_id: str, flow: str, messages: Sequence[str], keys: Sequence[str]) -> dict[str, Any]:
+    return {"id": rule_id, "permission": "allow", "flows": [flow], "messages": list(messages), "key_exprs": sorted(set(keys))}
+
+
+def machine_rules(machine: str, prefix: str, rule_id: str) -> list[dict[str, Any]]:
+    """The rules of one machine (``robot``, ``gateway`` or ``laptop``), derived from the topic table.
+
+    ``prefix`` is the robot-id chunk of the keys it may use: its own id for a
+    robot, ``*`` for the gateway (which serves every robot) and the laptop
+    (which watches every robot). Ingress is what the machine sends into the
+    router, egress what the router passes on to it.
+    """
+    root = topics.ROOT
+    # A wildcard subscription in reach: ``heedful/<id>/**`` for a robot, ``heedful/**`` for a watcher.
+    reach = f"{root}/**" if prefix == "*" else f"{root}/{prefix}/**"
+    put: list[str] = []
+    hear: list[str] = []
+    ask: list[str] = []
+    answer: list[str] = []
+    for topic in topics.TOPICS:
+        key = f"{root}/{prefix}/{topic.service}/{topic.name}"
+        sends = machine in topics.machines(topic.publishers)
+        gets = machine in topics.machines(topic.consumers)
+        if topic.queried:
+            if sends:
+                ask.append(key)
+            if gets:
+                answer.append(key)
+        else:
+            if sends:
+                put.append(key)
+            if gets:
+                hear.append(key)
+    own = [service for service, where in topics.RUNS_ON.items() if machine in where and service != "tools"]
+    errors_heard = any(machine in topics.RUNS_ON[s] for s in topics.error_topic("any").consumers)
+    rules: list[dict[str, Any]] = []
+    if put:
+        rules.append(_rule(f"{rule_id}-put", "ingress", ["put"], put))
+    if hear or errors_heard:
+        errors = [f"{root}/{prefix}/*/{topics.ERROR_NAME}"] if errors_heard else []
+        # Declaring a subscriber (a wildcard one too: the logger's, a monitor's) gives
+        # nothing by itself; what reaches it is only the keys allowed out below.
+        rules.append(_rule(f"{rule_id}-subscribe", "ingress", ["declare_subscriber"], [reach]))
+        rules.append(_rule(f"{rule_id}-hear", "egress", ["put"], [*hear, *errors]))
+    if ask:
+        rules.append(_rule(f"{rule_id}-ask", "ingress", ["query"], ask))
+        rules.append(_rule(f"{rule_id}-ask-answers", "egress", ["reply"], ask))
+    if answer:
+        rules.append(_rule(f"{rule_id}-answer", "ingress", ["declare_queryable", "reply"], answer))
+        rules.append(_rule(f"{rule_id}-answer-queries", "egress", ["query"], answer))
+    # Every service's info queryable answers whoever may watch; a machine asks those in its reach.
+    info = f"{root}/{prefix}/*/{topics.INFO_NAME}"
+    rules.append(_rule(f"{rule_id}-info", "ingress", ["query"], [info]))
+    rules.append(_rule(f"{rule_id}-info-answers", "egress", ["reply"], [info]))
+    # Liveliness: which services are up, in its reach.
+    rules.append(_rule(f"{rule_id}-alive", "ingress", ["declare_liveliness_subscriber", "liveliness_query"], [reach]))
+    rules.append(_rule(f"{rule_id}-alive-seen", "egress", ["liveliness_token"], [reach]))
+    return rules
+
+
+def own_rules(user: str, services: Sequence[str], rule_id: str) -> list[dict[str, Any]]:
+    """A machine's services' own keys under its own id: errors, the info queryable, the liveliness token."""
+    root = topics.ROOT
+    errors = [topics.error_topic(s).key(user) for s in services]
+    infos = [topics.info_key(user, s) for s in services]
+    alive = [topics.alive_key(user, s) for s in services]
+    return [
+        _rule(f"{rule_id}-errors", "ingress", ["put"], errors),
+        _rule(f"{rule_id}-info-queryable", "ingress", ["declare_queryable", "reply"], infos),
+        _rule(f"{rule_id}-info-queries", "egress", ["query"], infos),
+        _rule(f"{rule_id}-tokens", "ingress", ["liveliness_token"], alive),
+    ] if services else []
+
+
 def profile(robots: Sequence[str], *, gateway: str = "gateway", laptop: str = "laptop", listen: Sequence[str] = (f"tls/0.0.0.0:{PORT}",),
             credentials: str = "/etc/heedful/credentials.txt", router_password: str, tls_dir: str = "") -> dict[str, Any]:
-    """The router's Zenoh config as a dict (written out as JSON, which is valid json5)."""
-    for robot in robots:
-        topics.check_robot_id(robot)
+    """The router's Zenoh config as a dict (written out as JSON, which is valid json5).
+
+    The rules come from the topic table (:func:`machine_rules`): one set per
+    robot under its own id, one for the gateway and one for the laptop.
+    """
+    for user in (*robots, gateway, laptop):
+        topics.check_robot_id(user)
+    if len({*robots, gateway, laptop}) != len(robots) + 2:
+        raise ConfigError("robots", "every robot, the gateway and the laptop need user names of their own")
     if not router_password:
         raise ConfigError("router_password", "the router needs a password of its own")
-    root = topics.ROOT
     rules: list[dict[str, Any]] = []
     subjects: list[dict[str, Any]] = []
     policies: list[dict[str, Any]] = []
-    for robot in [*robots, gateway]:
-        rules.append({"id": f"{robot}-own", "permission": "allow", "flows": ["ingress", "egress"], "messages": ALL,
-                      "key_exprs": [f"{root}/{robot}/**"]})
-        subjects.append({"id": robot, "usernames": [robot]})
-        policies.append({"rules": [f"{robot}-own"], "subjects": [robot]})
-    trigger, request, response = topics.TRIGGER.every_robot(), topics.RESPONSE_REQUEST.every_robot(), topics.RESPONSE.every_robot()
-    info, estop = f"{root}/*/*/{topics.INFO_NAME}", topics.ESTOP.every_robot()
-    rules += [
-        # The gateway takes triggers and requests in, and sends only responses out.
-        {"id": "gateway-triggers", "permission": "allow", "flows": ["ingress"], "messages": ["declare_subscriber"], "key_exprs": [trigger]},
-        {"id": "gateway-triggers-in", "permission": "allow", "flows": ["egress"], "messages": ["put"], "key_exprs": [trigger]},
-        {"id": "gateway-requests", "permission": "allow", "flows": ["ingress"], "messages": ["declare_queryable", "reply"], "key_exprs": [request]},
-        {"id": "gateway-requests-in", "permission": "allow", "flows": ["egress"], "messages": ["query"], "key_exprs": [request]},
-        {"id": "gateway-responses", "permission": "allow", "flows": ["ingress"], "messages": ["put"], "key_exprs": [response]},
-        # The laptop watches everything, asks services how they are, and may pause a quiz or stop a robot.
-        {"id": "laptop-watch", "permission": "allow", "flows": ["ingress"],
-         "messages": ["declare_subscriber", "declare_liveliness_subscriber", "liveliness_query"], "key_exprs": [f"{root}/**"]},
-        {"id": "laptop-watch-in", "permission": "allow", "flows": ["egress"], "messages": ["put", "delete", "liveliness_token"],
-         "key_exprs": [f"{root}/**"]},
-        {"id": "laptop-info", "permission": "allow", "flows": ["ingress"], "messages": ["query"], "key_exprs": [info]},
-        {"id": "laptop-info-in", "permission": "allow", "flows": ["egress"], "messages": ["reply"], "key_exprs": [info]},
-        # The classroom page's controls, and nothing else the laptop could put.
-        {"id": "laptop-teacher-controls", "permission": "allow", "flows": ["ingress"], "messages": ["put"],
-         "key_exprs": [topics.QUIZ_PAUSE.every_robot(), estop]},
-    ]
-    subjects.append({"id": laptop, "usernames": [laptop]})
-    gateway_rules = ["gateway-triggers", "gateway-triggers-in", "gateway-requests", "gateway-requests-in", "gateway-responses"]
-    laptop_rules = ["laptop-watch", "laptop-watch-in", "laptop-info", "laptop-info-in", "laptop-teacher-controls"]
-    policies += [{"rules": gateway_rules, "subjects": [gateway]}, {"rules": laptop_rules, "subjects": [laptop]}]
+    for user, machine in [*((robot, "robot") for robot in robots), (gateway, "gateway"), (laptop, "laptop")]:
+        prefix = user if machine == "robot" else "*"
+        services = [s for s, where in topics.RUNS_ON.items() if machine in where and s not in ("tools", "logger" if machine == "laptop" else "")]
+        mine = machine_rules(machine, prefix, user) + own_rules(user, services if machine != "laptop" else [], f"{user}-own")
+        if machine == "laptop":
+            for rule in mine:  # the name the README and the dashboard's docs give the laptop's only puts
+                if rule["id"] == f"{user}-put":
+                    rule["id"] = f"{user}-teacher-controls"
+        rules += mine
+        subjects.append({"id": user, "usernames": [user]})
+        policies.append({"rules": [rule["id"] for rule in mine], "subjects": [user]})
     config: dict[str, Any] = {
         "mode": "router",
         "listen": {"endpoints": list(listen)},
