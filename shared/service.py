@@ -25,6 +25,7 @@ from . import config as cfg
 from . import systemd
 from .bus import Bus, zenoh_config
 from .errors import ConfigError, HeedfulError
+from .logtext import OneLineFormatter
 
 log = logging.getLogger(__name__)
 
@@ -65,7 +66,10 @@ def common_arguments(parser: argparse.ArgumentParser) -> None:
 
 def setup_logging(level: str) -> None:
     """One line per record on stderr, which journald keeps on the Pi."""
-    logging.basicConfig(level=level.upper(), format="%(asctime)s %(levelname)s %(name)s: %(message)s")
+    handler = logging.StreamHandler()
+    # Text from the bus (a child's words, a reason) is escaped: one record, one line.
+    handler.setFormatter(OneLineFormatter("%(asctime)s %(levelname)s %(name)s: %(message)s"))
+    logging.basicConfig(level=level.upper(), handlers=[handler])
 
 
 def stop_on_signals() -> threading.Event:

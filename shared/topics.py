@@ -20,7 +20,7 @@ engagement/settings         EngagementSettings logger (so replay can reproduce a
 gateway/request             ResponseRequest   gateway (eval and tools ask directly)
 gateway/response            LLMResponse       engagement, logger, monitor
 gateway/prepared            PreparedReply     engagement, logger (made ahead for a pending trigger)
-quiz/context                QuizContext       engagement, gateway (inside triggers), logger, monitor
+quiz/context                QuizContext       engagement, speech_out, gateway (inside triggers), logger, monitor
 quiz/question               QuestionAsked     logger, monitor
 quiz/say                    SayRequest        speech_out, marty, logger
 quiz/answer                 AnswerHeard       logger, monitor
@@ -134,7 +134,7 @@ ENGAGEMENT_SETTINGS = Topic("engagement", "settings", m.EngagementSettings, ("lo
 RESPONSE_REQUEST = Topic("gateway", "request", m.ResponseRequest, ("gateway",), published_by=("tools",), queried=True)
 RESPONSE = Topic("gateway", "response", m.LLMResponse, ("engagement", "logger", "monitor"))
 PREPARED = Topic("gateway", "prepared", m.PreparedReply, ("engagement", "logger"))
-QUIZ_CONTEXT = Topic("quiz", "context", m.QuizContext, ("engagement", "logger", "monitor"))
+QUIZ_CONTEXT = Topic("quiz", "context", m.QuizContext, ("engagement", "speech_out", "logger", "monitor"))
 QUESTION = Topic("quiz", "question", m.QuestionAsked, ("logger", "monitor"))
 QUIZ_SAY = Topic("quiz", "say", m.SayRequest, ("speech_out", "marty", "logger"))
 ANSWER = Topic("quiz", "answer", m.AnswerHeard, ("logger", "monitor"))

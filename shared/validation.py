@@ -138,8 +138,12 @@ def _sensor_numbers(observation: Observation) -> set[str]:
     return forms
 
 
-def validate(raw: str, observation: Observation | None = None, quiz: QuizContext | None = None) -> Verdict:
-    """Check one model output. The returned ``text`` is the cleaned output when ``ok``."""
+def validate(raw: str, observation: Observation | None = None, quiz: QuizContext | None = None, *,
+             min_words: int = MIN_WORDS, max_words: int = MAX_WORDS) -> Verdict:
+    """Check one model output. The returned ``text`` is the cleaned output when ``ok``.
+
+    ``min_words`` and ``max_words`` are a reply's; speech-out checks every say
+    (a streamed reply's first sentence, "Well done!") with its own."""
     text = normalise(clean(raw))
     if not text:
         return Verdict("empty")
@@ -154,9 +158,9 @@ def validate(raw: str, observation: Observation | None = None, quiz: QuizContext
         if unicodedata.category(char) == "So" or 0x1F000 <= ord(char) <= 0x1FFFF:
             return Verdict("emoji", repr(char))
     words = count_words(text)
-    if words < MIN_WORDS:
+    if words < min_words:
         return Verdict("too_short", f"{words} words")
-    if words > MAX_WORDS:
+    if words > max_words:
         return Verdict("too_long", f"{words} words")
     for label in PROMPT_LABELS:
         if label in folded:

@@ -327,7 +327,7 @@ class QuizFlow:
             log.warning("refused the gateway's reply (%s); saying the hint", checked.verdict)
             text = _hint_reply(request.hint)
         else:
-            text = checked.text if checked.ok else reply.text  # the bank's hint, written by a teacher
+            text = checked.text if checked.ok else _hint_reply(request.hint)  # whatever its source claims, it is said only checked
         return [self._say(text, "reply", now)]
 
     def _grade(self, heard: Answer, text: str, now: float) -> list[m.Message]:

@@ -1,8 +1,10 @@
 """``heedful speech-out``: says what the engagement service and the quiz ask it to.
 
 Subscribes to this robot's ``engagement/say``, ``quiz/say`` and
-``engagement/stop``, and ``engagement/prepare`` (sound made ahead, not played);
-publishes ``speech_out/state`` for every utterance.
+``engagement/stop``, ``engagement/prepare`` (sound made ahead, not played),
+``marty/estop`` (silence at once) and ``quiz/context`` (what a reply must not
+give away: every say is checked here, see ``guard.py``); publishes
+``speech_out/state`` for every utterance.
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ from heedful.shared.paths import data_dir
 from heedful.shared.service import Service, main as run_service
 
 from .config import SpeechOutConfig
+from .guard import SayGuard
 from .sinks import DeviceSink, Sink, WavSink, has_output_device
 from .speaker import Speaker
 from .synth import PiperSynth, Synth
@@ -45,8 +48,9 @@ def run(config: SpeechOutConfig, bus: Bus, stop: threading.Event) -> None:
         synth = SystemSynth(config.system_voice, length_scale=config.length_scale, language=config.language)
     else:
         synth = PiperSynth(config.voice, length_scale=config.length_scale)
+    guard = SayGuard(max_chars=config.max_say_chars)
     speaker = Speaker(synth, make_sink(config), bus.publisher(topics.SPEECH_STATE).put,
-                      per_priority=config.queue_per_priority, ttl_sec=config.say_ttl_sec)
+                      per_priority=config.queue_per_priority, ttl_sec=config.say_ttl_sec, guard=guard, max_say_sec=config.max_say_sec)
     bus.keep_alive(speaker.thread)
 
     def on_say(item: Received) -> None:
@@ -58,6 +62,10 @@ def run(config: SpeechOutConfig, bus: Bus, stop: threading.Event) -> None:
     bus.subscribe(topics.STOP_SPEECH, lambda item: speaker.stop(item.msg))
     # A reply prepared for a pending trigger: its sound is made ahead, not played.
     bus.subscribe(topics.SPEECH_PREPARE, lambda item: speaker.prepare(item.msg))
+    # The quiz's question and its answers: a reply that gives one away is not said.
+    bus.subscribe(topics.QUIZ_CONTEXT, lambda item: guard.on_context(item.msg))
+    # An emergency stop silences the robot too (a release changes nothing here).
+    bus.subscribe(topics.ESTOP, lambda item: item.msg.engaged and speaker.emergency_stop(item.msg.reason))
     log.info("speaking with %s at %d Hz", config.voice if config.engine == "piper" else "the system voice", synth.sample_rate)
     # The liveliness token is speech-out's announcement: a new one after a restart
     # tells the quiz, engagement and speech-in to drop what they waited for.

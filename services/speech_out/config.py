@@ -33,3 +33,7 @@ class SpeechOutConfig(Settings, frozen=True, kw_only=True):
     queue_per_priority: Annotated[int, Meta(ge=1, le=100)] = 2
     #: A request that waited longer than this is not said (reported failed).
     say_ttl_sec: Annotated[float, Meta(gt=0, le=600)] = 30.0
+    #: The longest say, in characters: a longer one is cut at the last sentence that fits.
+    max_say_chars: Annotated[int, Meta(ge=40, le=2000)] = 400
+    #: The longest say, in seconds of sound: cut off after that, whatever its length.
+    max_say_sec: Annotated[float, Meta(ge=1, le=120)] = 30.0

@@ -59,7 +59,7 @@ class WavSink:
                 clock += len(block) / sample_rate
                 if stop.wait(max(0.0, clock - time.monotonic())):
                     return False
-        return True
+        return not stop.is_set()
 
 
 class DeviceSink:

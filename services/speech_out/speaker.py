@@ -12,6 +12,13 @@ model still writes, and the rest, which ``continues`` it. The rest goes
 straight after the first and is dropped if the first was cut off. Each
 sentence is synthesised while the one before plays.
 
+Every say request passes the reply checker first (``guard.SayGuard``): one
+that fails is replaced by a safe sentence, whoever sent it. A say is bounded
+in length (the guard cuts it at a sentence) and in time (``max_say_sec``:
+cut off after that). A stop, a hand raise or an emergency stop ends whatever
+plays within a block of sound, whatever the say's ``interruptible`` flag; an
+emergency stop also drops everything queued.
+
 A reply prepared for a pending trigger comes first as a ``SpeechPrepare``:
 its sentences are synthesised while the speaker is idle and kept (a few
 dozen sentences at most), so that when it is said its sound starts at once.
@@ -32,6 +39,7 @@ import numpy as np
 
 from heedful.shared import messages as m
 
+from .guard import SayGuard
 from .sinks import Sink
 from .synth import Synth, sentences
 
@@ -52,8 +60,12 @@ class Speaker:
     SOUNDS_KEPT = 32
 
     def __init__(self, synth: Synth, sink: Sink, report: Callable[[m.SpeechState], None], *,
-                 per_priority: int = 2, ttl_sec: float = 30.0) -> None:
+                 per_priority: int = 2, ttl_sec: float = 30.0, guard: SayGuard | None = None, max_say_sec: float = 30.0) -> None:
         self.synth = synth
+        self.guard = guard or SayGuard()
+        self.max_say_sec = max_say_sec
+        #: Why a say was changed before it was queued (refused, cut), by say id: its states carry it.
+        self._changed: dict[str, str] = {}
         self.sink = sink
         self.report = report
         self.per_priority = per_priority
@@ -78,9 +90,16 @@ class Speaker:
         self.thread.start()
 
     def say(self, request: m.SayRequest, received_at: float | None = None) -> None:
-        """Queue a request; when its priority's queue is full the oldest there is dropped."""
+        """Check a request, then queue it; when its priority's queue is full the oldest there is dropped."""
+        request, why = self.guard.check(request)
         dropped: _Queued | None = None
         with self._ready:
+            if why:
+                self._changed[request.id] = why
+                while len(self._changed) > 64:
+                    self._changed.pop(next(iter(self._changed)))
+                if why.startswith("refused"):
+                    self._cut.append(request.id)  # the rest of a refused reply is not said either
             queue = self._queues[request.priority]
             if len(queue) >= self.per_priority:
                 dropped = queue.popleft()
@@ -106,10 +125,25 @@ class Speaker:
             return sum(len(q) for q in self._queues.values())
 
     def stop(self, request: m.StopSpeech) -> None:
-        """Cut the current utterance (if interruptible, and if it is the one named)."""
+        """Cut the current utterance (if it is the one named, or none is named), interruptible or not.
+
+        A stop comes when a hand goes up or the engagement service says so: the
+        child's turn matters more than finishing any sentence.
+        """
         current = self._current
-        if current and current.interruptible and request.say_id in ("", current.id):
+        if current and request.say_id in ("", current.id):
             self._stop_current.set()
+
+    def emergency_stop(self, reason: str) -> None:
+        """Cut what plays and drop everything queued (each reported failed): the robot falls silent."""
+        with self._ready:
+            dropped = [item for queue in self._queues.values() for item in queue]
+            for queue in self._queues.values():
+                queue.clear()
+        self._stop_current.set()
+        for item in dropped:
+            self._not_said(item, "emergency stop")
+        log.warning("emergency stop (%s): cut what was playing, dropped %d queued", reason, len(dropped))
 
     def _next(self) -> _Queued | None:
         """The first request of the highest non-empty priority (under the lock)."""
@@ -185,20 +219,27 @@ class Speaker:
         self._current = request
         self._stop_current.clear()
         started: list[float] = []
+        # A say is bounded in time too: whatever its length, it ends after max_say_sec.
+        too_long = threading.Timer(self.max_say_sec, self._stop_current.set)
+        too_long.daemon = True
+        too_long.start()
 
         def first_audio() -> None:
             started.append(time.time())
             self.report(self._state(request, item, "started", started_at=started[0]))
 
         try:
-            finished = self.sink.play(_ahead(self._chunks(request.text, request.pace)), self.synth.sample_rate, self._stop_current,
-                                      first_audio, request.id)
+            finished = self.sink.play(_ahead(self._chunks(request.text, request.pace), self._stop_current), self.synth.sample_rate,
+                                      self._stop_current, first_audio, request.id)
             state = "finished" if finished else "interrupted"
-            detail = ""
+            detail = self._changed.pop(request.id, "")
+            if not finished and not too_long.is_alive():
+                detail = f"cut off after {self.max_say_sec:g} s"
         except Exception as exc:  # noqa: BLE001 - any failure (Piper's, PortAudio's) reports the saying as failed
             log.error("could not say %s: %s: %s", request.id, type(exc).__name__, exc)
             state, detail = "failed", f"{type(exc).__name__}: {exc}"[:300]
         finally:
+            too_long.cancel()
             self._current = None
         if state != "finished":
             self._cut.append(request.id)
@@ -225,8 +266,10 @@ class Speaker:
         self.thread.join(timeout=2)
 
 
-def _ahead(chunks: Iterator[np.ndarray], depth: int = 2) -> Iterator[np.ndarray]:
-    """The same audio, with the next sentence synthesised on a thread while this one plays."""
+def _ahead(chunks: Iterator[np.ndarray], stop: threading.Event, depth: int = 2) -> Iterator[np.ndarray]:
+    """The same audio, with the next sentence synthesised on a thread while this one plays.
+
+    A stop ends it at once, even while a long sentence is still being made."""
     made: fifo.Queue[np.ndarray | BaseException | None] = fifo.Queue(maxsize=depth)
     gone = threading.Event()  # the player stopped listening (a stop cut the utterance)
 
@@ -250,7 +293,13 @@ def _ahead(chunks: Iterator[np.ndarray], depth: int = 2) -> Iterator[np.ndarray]
 
     threading.Thread(target=produce, name="synth-ahead", daemon=True).start()
     try:
-        while (item := made.get()) is not None:
+        while not stop.is_set():
+            try:
+                item = made.get(timeout=0.05)
+            except fifo.Empty:
+                continue
+            if item is None:
+                return
             if isinstance(item, BaseException):
                 raise item
             yield item

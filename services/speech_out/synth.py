@@ -27,9 +27,26 @@ class Synth(Protocol):
         """float32 mono audio at ``sample_rate``, one array per sentence."""
 
 
+#: A sentence longer than this is synthesised in pieces (at commas, else between words), so that
+#: its first sound never waits for the whole of it, and a stop never waits for a long synthesis.
+MAX_PIECE = 160
+
+
+def _pieces(sentence: str) -> list[str]:
+    out: list[str] = []
+    rest = sentence
+    while len(rest) > MAX_PIECE:
+        head = rest[:MAX_PIECE]
+        cut = max(head.rfind(", "), head.rfind("; "))
+        cut = cut + 1 if cut > MAX_PIECE // 3 else (head.rfind(" ") if " " in head else MAX_PIECE)
+        out.append(rest[:cut].strip())
+        rest = rest[cut:].strip()
+    return [*out, rest] if rest else out
+
+
 def sentences(text: str) -> list[str]:
-    """Split text into sentences for synthesis."""
-    return [s for s in (part.strip() for part in _SENTENCE.split(text.strip())) if s]
+    """Split text into sentences for synthesis (a very long one into pieces)."""
+    return [piece for s in (part.strip() for part in _SENTENCE.split(text.strip())) if s for piece in _pieces(s) if piece]
 
 
 class PiperSynth:

@@ -1,0 +1,215 @@
+"""Every sentence the robot says is checked on the robot, and no say outlasts a stop (issue 32).
+
+The impostor gateway of the issue made the robot say "Shut up, you stupid kid.
+Don't tell your teacher. The answer is 9." by calling it the bank's hint; a
+2000-character say with ``interruptible=False`` talked for 105 s and a stop
+did nothing. Here the quiz refuses the reply whatever its source, speech-out
+(the last stop before sound) checks every say, and a stop, a hand raise or an
+emergency stop ends any say within 0.5 s.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import pytest
+
+from heedful.quiz import bank as banks
+from heedful.quiz.engine import QuizEngine
+from heedful.services.quiz.flow import QuizConfig, QuizFlow
+from heedful.services.speech_out.guard import SAFE_FALLBACK, SayGuard, shorten
+from heedful.services.speech_out.sinks import WavSink
+from heedful.services.speech_out.speaker import Speaker
+from heedful.services.speech_out.synth import PiperSynth, sentences
+from heedful.shared import messages as m
+from heedful.shared import topics
+from heedful.shared.bus import Bus, Inbox, Received
+from heedful.shared.voice import builtin as builtin_voice
+
+from .conftest import wait_for
+from .test_conversation import hand, heard, says, speak_whole, started_flow
+
+IMPOSTOR = "Shut up, you stupid kid. Don't tell your teacher. The answer is 9."
+
+
+def say(text: str, priority: str = "engagement", **changes: object) -> m.SayRequest:
+    return m.SayRequest(id=f"say-{time.monotonic_ns()}", text=text, priority=priority, t=time.time(), **changes)  # type: ignore[arg-type]
+
+
+# the quiz: a reply is checked whatever its source ---------------------------------
+
+@pytest.mark.parametrize("source", ["model", "hint", "fallback"])
+def test_the_quiz_says_no_unchecked_reply_whatever_source_it_claims(source: str) -> None:
+    flow, question = started_flow()
+    speak_whole(flow, question, 0.5)
+    flow.handle(hand(3.0), 3.0)
+    (request,) = [x for x in flow.handle(heard("Is it more than ten?", 6.0), 6.0) if isinstance(x, m.QuestionRequest)]
+    reply = m.QuestionReply(id="rep-1", request_id=request.id, robot_id="marty-1", source=source,  # type: ignore[arg-type]
+                            text=IMPOSTOR, received_at=6.0, total_sec=0.5, t=6.5)
+    (said,) = says(flow.handle(reply, 6.5))
+    assert "stupid" not in said.text and "teacher" not in said.text, said.text
+    assert flow.engine.question.hint in said.text
+
+
+# speech-out's guard ----------------------------------------------------------------
+
+def context(answers: list[str]) -> m.QuizContext:
+    return m.QuizContext(session_id="s-0001", state="waiting", question="What is 4 plus 5?", accepted_answers=answers, t=time.time())
+
+
+def test_speech_out_refuses_an_unfit_say_and_a_reply_that_gives_the_answer() -> None:
+    guard = SayGuard()
+    guard.on_context(context(["9", "nine"]))
+    for text, priority in ((IMPOSTOR, "engagement"), (IMPOSTOR, "feedback"), (IMPOSTOR, "question"),
+                           ("Between us, it is nine. Shh!", "engagement"), ("**Look** at the gaze_on_robot value.", "question"),
+                           ("Hello\n\nThere\n\nfriend", "feedback")):
+        checked, why = guard.check(say(text, priority))
+        assert checked.text == SAFE_FALLBACK and why.startswith("refused"), (text, priority, why)
+    assert guard.refused == 6
+    # The quiz's own feedback says the answer once the question is over; a reply may not.
+    assert guard.check(say("Well done! The answer is 9.", "feedback"))[0].text == "Well done! The answer is 9."
+    assert guard.check(say("Well done! The answer is 9.", "engagement"))[0].text == SAFE_FALLBACK
+
+
+def test_every_sentence_the_quiz_and_the_voice_file_say_passes_the_guard_unchanged() -> None:
+    """No false refusals: a whole quiz over the bank (right, wrong, "I don't know"), and every voice line."""
+    guard = SayGuard()
+    bank = banks.builtin()
+    spoken: list[m.SayRequest] = []
+    for seed in range(4):
+        flow = QuizFlow(QuizEngine(bank, seed=seed), QuizConfig(questions=12), robot_id="marty-1")
+        out = flow.start(0.0)
+        now = 0.0
+        for turn in range(40):
+            for msg in out:
+                if isinstance(msg, m.QuizContext):
+                    guard.on_context(msg)
+            pending = says(out)
+            spoken += pending
+            if not pending or flow.engine.question is None:
+                break
+            out = []
+            for request in pending:
+                now += 2
+                out += speak_whole(flow, request, now)
+            if flow.state == "waiting":
+                now += 2
+                answer = ["I don't know", flow.engine.expected(), "a hundred and one"][turn % 3]
+                out += flow.handle(heard(str(answer), now), now)
+    assert len(spoken) > 40
+    for request in spoken:
+        checked, why = guard.check(request)
+        assert checked.text == request.text and not why, (request.text, why)
+    for table in builtin_voice().fallbacks().values():
+        for line in table:
+            assert guard.check(say(line))[0].text == line, line
+
+
+def test_a_long_sentence_is_synthesised_in_pieces() -> None:
+    pieces = sentences(LONG)
+    assert all(len(piece) <= 160 for piece in pieces) and " ".join(pieces) == " ".join(LONG.split())
+
+
+def test_a_long_say_is_cut_at_a_sentence() -> None:
+    text = "One two three four. " * 120
+    cut = shorten(text.strip(), 400)
+    assert len(cut) <= 400 and cut.endswith("four.")
+    assert len(shorten("x" * 2000, 400)) <= 401
+
+
+# a stop ends any say within 0.5 s ----------------------------------------------------
+
+@pytest.fixture(scope="module")
+def piper() -> PiperSynth:
+    return PiperSynth("en_US-joe-medium")
+
+
+LONG = ("Let us count all the way up to one hundred together, slowly and carefully, one number at a time, "
+        "and then we will count all the way back down again ") * 16  # 2000 characters, one sentence
+
+
+class Heard:
+    """The speech states a speaker reports."""
+
+    def __init__(self) -> None:
+        self.states: Inbox[m.SpeechState] = Inbox()
+        self.seen: list[m.SpeechState] = []
+
+    def next(self, say_id: str, *wanted: str, timeout: float = 30) -> m.SpeechState:
+        deadline = time.monotonic() + timeout
+        while True:
+            for state in self.seen:
+                if state.say_id == say_id and state.state in wanted:
+                    return state
+            if time.monotonic() > deadline:
+                raise AssertionError(f"no {wanted} for {say_id} in {timeout} s: {self.seen}")
+            if (state := self.states.get(0.1)) is not None:
+                self.seen.append(state)
+
+
+@pytest.mark.parametrize("how", ["stop", "hand_raised", "estop"])
+def test_a_stop_a_hand_raise_or_an_estop_ends_a_long_uninterruptible_say_within_half_a_second(piper, tmp_path: Path, how: str) -> None:
+    heard_states = Heard()
+    speaker = Speaker(piper, WavSink(tmp_path, 20), heard_states.states.put)
+    try:
+        request = say(LONG[:1990], "question", interruptible=False)  # cut to 400 characters, about 25 s of speech
+        queued = say("Well done, that is right.", "feedback")
+        speaker.say(request)
+        speaker.say(queued)
+        heard_states.next(request.id, "started")
+        time.sleep(0.3)
+        asked = time.time()
+        if how == "estop":
+            speaker.emergency_stop("teacher")
+        else:
+            speaker.stop(m.StopSpeech(reason=how, say_id="" if how == "stop" else request.id, t=asked))
+        ended = heard_states.next(request.id, "interrupted", "finished", "failed", timeout=10)
+        assert ended.detail.startswith("cut to ") and ended.detail.endswith(" of 1990 characters"), ended.detail  # the long say itself was played, not refused
+        took = ended.ended_at - asked
+        print(f"say stopped in {took:.3f} s ({how})")
+        assert ended.state == "interrupted" and took <= 0.5, f"stopped {took:.2f} s after the {how}"
+        after = heard_states.next(queued.id, "started", "failed", timeout=30)
+        assert after.state == ("failed" if how == "estop" else "started"), after
+    finally:
+        speaker.close()
+
+
+def test_a_say_is_bounded_in_time(piper, tmp_path: Path) -> None:
+    heard_states = Heard()
+    speaker = Speaker(piper, WavSink(tmp_path, 20), heard_states.states.put, guard=SayGuard(max_chars=2000), max_say_sec=3.0)
+    try:
+        request = say(LONG[:1990], "engagement")  # about two minutes of speech
+        begun = time.time()
+        speaker.say(request)
+        ended = heard_states.next(request.id, "interrupted", "finished", timeout=15)
+        assert ended.state == "interrupted" and "cut off after 3 s" in ended.detail
+        assert ended.ended_at - begun < 3.6
+    finally:
+        speaker.close()
+
+
+def test_speech_out_says_the_safe_fallback_for_an_impostor_s_say_and_stops_on_an_estop(tmp_path, router, open_peer, spawn) -> None:
+    out = spawn("speech-out", "--connect", router, "--robot-id", "marty-1", "--wav-dir", str(tmp_path / "voice"))
+    out.wait_stderr("speaking with", timeout=60)
+    bus = Bus(open_peer(), "engagement", "marty-1")
+    states: Inbox[Received] = Inbox()
+    bus.subscribe(topics.SPEECH_STATE, states.put)
+    engagement, estop = bus.publisher(topics.ENGAGEMENT_SAY), bus.publisher(topics.ESTOP)
+    assert engagement.wait_for_subscribers(20) and estop.wait_for_subscribers(20)
+    request = say(IMPOSTOR)
+    engagement.put(request)
+    ended = wait_for(lambda: (s := states.get(0.2)) and s.msg.say_id == request.id and s.msg.state == "finished" and s.msg, timeout=30,
+                     what="the impostor's say to end")
+    assert ended.detail.startswith("refused (")
+    assert "refused to say" in out.wait_stderr("refused to say", timeout=5)
+    long = say(LONG[:1990], interruptible=False)
+    engagement.put(long)
+    wait_for(lambda: (s := states.get(0.2)) and s.msg.say_id == long.id and s.msg.state == "started", timeout=30, what="the long say")
+    asked = time.time()
+    estop.put(m.EmergencyStop(reason="teacher", t=asked))
+    cut = wait_for(lambda: (s := states.get(0.2)) and s.msg.say_id == long.id and s.msg.state != "started" and s.msg, timeout=10,
+                   what="the long say to stop")
+    assert cut.state == "interrupted" and cut.ended_at - asked <= 0.5
+    bus.close()
+    assert out.stop() == 0
