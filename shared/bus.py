@@ -31,7 +31,9 @@ import zenoh
 from . import __version__
 from . import messages as m
 from . import topics
+from .clock import stale
 from .config import to_builtins
+from .logtext import loggable
 from .errors import ConfigError
 from .topics import Topic
 
@@ -206,6 +208,8 @@ def decode_sample(sample: zenoh.Sample) -> Decoded:
         return Decoded(key, robot_id, topics.decode(key, sample.payload.to_bytes()))
     except (msgspec.ValidationError, msgspec.DecodeError) as exc:
         return Decoded(key, robot_id, None, str(exc))
+    except Exception as exc:  # noqa: BLE001 - RecursionError (nested too deep) and the like: a bad message too
+        return Decoded(key, robot_id, None, f"{type(exc).__name__}: {exc}")
 
 
 class Bus:
@@ -314,10 +318,17 @@ class Bus:
             except (msgspec.ValidationError, msgspec.DecodeError) as exc:
                 self.reject(sample_key, str(exc))
                 return
+            except Exception as exc:  # noqa: BLE001 - RecursionError (nested too deep), MemoryError: counted like the rest
+                self.reject(sample_key, f"{type(exc).__name__}: {exc}")
+                return
+            now = time.time()
+            if (problem := stale(msg, now)) is not None:  # a replayed pause, release or transcript
+                self.reject(sample_key, problem)
+                return
             parts = topics.parse_key(sample_key)
             self.count(f"received.{topic.name}")
             with self.handling(sample_key):
-                deliver(Received(sample_key, parts.robot_id if parts else "", msg, time.time()))
+                deliver(Received(sample_key, parts.robot_id if parts else "", msg, now))
 
         self._declared.append(self.session.declare_subscriber(key, on_sample))
 
@@ -344,9 +355,9 @@ class Bus:
         except Exception as exc:  # noqa: BLE001 - one bad message must not stop a service
             self.count("handler_errors")
             if self._log_budget():
-                log.exception("handling a message on %s failed", key or "(local)")
+                log.exception("handling a message on %s failed", loggable(key or "(local)", 200))
             else:  # a flood of bad messages must not flood the journal: counted, and shown at DEBUG
-                log.debug("handling a message on %s failed: %s: %s", key or "(local)", type(exc).__name__, exc)
+                log.debug("handling a message on %s failed: %s: %s", loggable(key or "(local)", 200), type(exc).__name__, loggable(exc, 300))
             self.report_error("handler_failed", f"{type(exc).__name__}: {exc}", key=key)
 
     def _log_budget(self) -> bool:
@@ -374,9 +385,9 @@ class Bus:
         """Log, count and report a payload that could not be decoded."""
         self.count("rejected")
         if self._log_budget():
-            log.warning("dropped a bad message on %s: %s", key, problem)
+            log.warning("dropped a bad message on %s: %s", loggable(key, 200), loggable(problem, 300))
         else:
-            log.debug("dropped a bad message on %s: %s", key, problem)
+            log.debug("dropped a bad message on %s: %s", loggable(key, 200), loggable(problem, 300))
         self.report_error("bad_message", problem, key=key)
 
     def report_error(self, kind: str, detail: str, *, key: str = "") -> None:

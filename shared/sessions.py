@@ -254,13 +254,22 @@ class SessionStore:
                 removed += 1
         return removed
 
+    def started_here(self, session_id: str) -> float:
+        """When this machine began the session: ``meta.json``'s ``started_at`` (the logger's
+        clock), and never later than when the file was written, so that a sender's clock
+        (a ``SessionStarted`` from the future) cannot keep a session from ``purge``."""
+        folder = self.folder(session_id)
+        meta_file = folder / "meta.json"
+        written = (meta_file if meta_file.exists() else folder).stat().st_mtime
+        started = self.meta(session_id).get("started_at")
+        return min(float(started), written) if isinstance(started, (int, float)) and not isinstance(started, bool) else written
+
     def purge(self, older_than_days: float, *, voice_dir: Path | None = None, now: float | None = None) -> list[str]:
         """Delete sessions that started more than ``older_than_days`` ago."""
         limit = (now or time.time()) - older_than_days * 86400
         gone = []
         for session_id in self.ids():
-            started = self.meta(session_id).get("started_at") or (self.folder(session_id)).stat().st_mtime
-            if started < limit:
+            if self.started_here(session_id) < limit:
                 self.delete(session_id, voice_dir=voice_dir)
                 gone.append(session_id)
         if voice_dir is not None:

@@ -19,7 +19,7 @@ import zenoh
 from msgspec import Meta
 
 from heedful.shared import topics
-from heedful.shared.bus import Bus, Inbox, decode_sample
+from heedful.shared.bus import Bus, Inbox, Presence, decode_sample
 from heedful.shared.config import Settings, override
 from heedful.shared.paths import data_dir
 from heedful.shared.service import Service, main as run_service
@@ -71,26 +71,47 @@ def run(config: LoggerConfig, bus: Bus, stop: threading.Event) -> None:
             line = bounded(encoder.encode({"key": got.key, "at": at, "msg": got.msg}), got.key, at, got.msg, recorder.max_record_bytes)
             inbox.put((got.key, at, line, got.msg))
 
+    def on_quiz_token(sample: zenoh.Sample) -> None:
+        key = str(sample.key_expr)
+        with bus.handling(key):
+            inbox.put((key, time.time(), b"", Presence("quiz", sample.kind == zenoh.SampleKind.PUT)))
+
     keyexpr = topics.robot_keys(None if config.all_robots else bus.robot_id)
     subscriber = bus.session.declare_subscriber(keyexpr, on_sample)
+    # A quiz that stops mid-session sends no end: its token going is how the session ends.
+    tokens = bus.session.liveliness().declare_subscriber(topics.alive_key("*" if config.all_robots else bus.robot_id, "quiz"), on_quiz_token)
     log.info("recording %s into %s", keyexpr, store.root)
+
+    def handle(item: tuple[str, float, bytes, object]) -> None:
+        key, at, line, msg = item
+        if isinstance(msg, Presence):
+            parts = topics.parse_key(key)
+            if parts is not None:
+                recorder.quiz_presence(parts.robot_id, msg.up, at)
+            return
+        before = sum(recorder.refused.values())
+        recorder.record(key, at, line, msg)  # type: ignore[arg-type]
+        if sum(recorder.refused.values()) > before:
+            bus.count("refused")
+        else:
+            bus.count("records")
     last_purge = time.monotonic()
     try:
         while not stop.is_set():
             item = inbox.get(timeout=0.1)
             if item is not None:
                 with bus.handling(item[0]):
-                    recorder.record(*item)  # type: ignore[arg-type]
-                    bus.count("records")
+                    handle(item)
             with bus.handling(""):
                 recorder.tick(time.time())
                 if time.monotonic() - last_purge > PURGE_EVERY_SEC:
                     last_purge = time.monotonic()
                     store.purge(config.retention_days, voice_dir=voice_dir(config))
         subscriber.undeclare()
+        tokens.undeclare()
         while (item := inbox.get(timeout=0)) is not None:  # what arrived before the stop
             with bus.handling(item[0]):
-                recorder.record(*item)  # type: ignore[arg-type]
+                handle(item)
     finally:
         recorder.close()
 

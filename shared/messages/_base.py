@@ -51,6 +51,16 @@ Detail = Annotated[str, Meta(max_length=1000)]
 #: Free text of bounded size: what a child said, what the robot says.
 Text = Annotated[str, Meta(max_length=2000)]
 
+#: One value of a config on the wire: a flag, a bounded number, a short string, nothing.
+ConfigScalar = bool | Annotated[int, Meta(ge=-(2**53), le=2**53)] | Annotated[float, Meta(ge=-1e15, le=1e15)] | Text | None
+#: A config value: a scalar or a short list of scalars.
+ConfigValue = ConfigScalar | Annotated[list[ConfigScalar], Meta(max_length=200)]
+#: A config's tables as data (``engagement.cooldown_sec.hand_raised``): at most three
+#: levels of tables, each of at most 200 entries. Deeper is refused at decode, with its path,
+#: so no payload can nest deep enough to exhaust a receiver's stack.
+ConfigTable = Annotated[dict[Name, ConfigValue | Annotated[dict[Name, ConfigValue | Annotated[
+    dict[Name, ConfigValue], Meta(max_length=200)]], Meta(max_length=200)]], Meta(max_length=200)]
+
 
 class Message(msgspec.Struct, frozen=True, kw_only=True, tag_field="message"):
     """A message on the bus. Subclasses set ``tag="area.name"``."""

@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-from typing import Annotated, Any, Literal
+from typing import Annotated, Literal
 
 from msgspec import Meta
 
-from ._base import Ident, Message, Name, RobotId, Stamp
+from ._base import ConfigTable, Ident, Message, OptionalIdent, RobotId, Stamp
 from .quiz import QuizContext
 from .sensing import Observation
 
@@ -35,7 +35,7 @@ class Trigger(Message, frozen=True, kw_only=True, tag="engagement.trigger"):
     quiz: QuizContext | None = None
     t: Stamp
     #: The pending announcement this trigger fulfils, if one was made.
-    pending_id: str = ""
+    pending_id: OptionalIdent = ""
 
 
 class PendingTrigger(Message, frozen=True, kw_only=True, tag="engagement.pending"):
@@ -65,5 +65,5 @@ class EngagementSettings(Message, frozen=True, kw_only=True, tag="engagement.set
     """
 
     #: The config's tables, bounded (a config is small; its own limits bound what is inside).
-    config: Annotated[dict[Name, Any], Meta(max_length=200)]
+    config: ConfigTable
     t: Stamp

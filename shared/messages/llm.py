@@ -69,7 +69,7 @@ class LLMResponse(Message, frozen=True, kw_only=True, tag="llm.response"):
     #: Time spent waiting for a free slot at the backend (a single-stream server queues).
     queued_sec: Seconds = 0.0
     #: The prompt strategy: "chat", "fewshot_chat" or "fewshot_completion".
-    strategy: str = ""
+    strategy: Name = ""
     #: True for the first sentence, sent while the model still writes the rest;
     #: the full response (starting with that sentence) follows with ``partial`` False.
     partial: bool = False

@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-from typing import Annotated, Any, Literal
+from typing import Annotated, Literal
 
 from msgspec import Meta
 
-from ._base import Detail, Message, Name, RobotId, SessionId, Stamp
+from ._base import ConfigTable, Detail, Message, Name, RobotId, SessionId, Stamp
 
 
 class SessionStarted(Message, frozen=True, kw_only=True, tag="session.started"):
@@ -46,6 +46,6 @@ class ServiceInfo(Message, frozen=True, kw_only=True, tag="service.info"):
     pid: Annotated[int, Meta(ge=0, le=2**32)]
     started_at: Stamp
     #: The service's settings (a config's tables are small; nesting is the config's own).
-    config: Annotated[dict[Name, Any], Meta(max_length=200)] = {}
-    counters: Annotated[dict[Name, int], Meta(max_length=1000)] = {}
+    config: ConfigTable = {}
+    counters: Annotated[dict[Name, Annotated[int, Meta(ge=-(2**62), le=2**62)]], Meta(max_length=1000)] = {}
     t: Stamp

@@ -28,9 +28,9 @@ class SayRequest(Message, frozen=True, kw_only=True, tag="speech.say"):
     t: Stamp
     #: The say request this one carries on (the rest of a streamed reply):
     #: spoken straight after it, and not at all if that one was cut off.
-    continues: str = ""
+    continues: OptionalIdent = ""
     #: Why a fallback phrase is said ("deadline", "response_timeout", ...); empty for a model's reply.
-    fallback: str = ""
+    fallback: Name = ""
     #: How much slower than the voice's normal pace (1.5: half as long again), when a child asks "slower".
     pace: Annotated[float, Meta(ge=0.5, le=2.0)] = 1.0
 
