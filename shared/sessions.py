@@ -277,14 +277,47 @@ class SessionStore:
         return gone
 
 
+def _make_private_parents(path: Path) -> None:
+    """Create each missing folder of ``path`` as its owner's only (0700), whatever the umask; existing ones are left."""
+    for folder in [*reversed(path.parents), path]:
+        if not folder.exists():
+            folder.mkdir(mode=0o700, exist_ok=True)
+            os.chmod(folder, 0o700)
+
+
+def private_dir(path: Path) -> Path:
+    """Make one of heedful's own folders (the data folder, a session's, the voice's) its owner's only (0700).
+
+    Missing folders above it are made 0700 too; existing ones above are left as they are.
+    """
+    _make_private_parents(path)
+    os.chmod(path, 0o700)
+    return path
+
+
+def write_private_file(path: Path, data: bytes) -> Path:
+    """Write ``path`` whole, its owner's only (0600; folders made for it 0700): a report, an export.
+
+    A folder that was there (where a person asked an export to go) keeps its mode.
+    """
+    _make_private_parents(path.parent)
+    with private_write(path) as out:
+        out.write(data)
+    return path
+
+
 def private_append(path: Path) -> IO[bytes]:
-    """Open ``path`` for appending, created readable by its owner only."""
-    return os.fdopen(os.open(path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o600), "ab")
+    """Open ``path`` for appending, readable by its owner only (also a file that was there)."""
+    fd = os.open(path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o600)
+    os.fchmod(fd, 0o600)
+    return os.fdopen(fd, "ab")
 
 
 def private_write(path: Path) -> IO[bytes]:
-    """Open ``path`` for writing from scratch, created readable by its owner only."""
-    return os.fdopen(os.open(path, os.O_WRONLY | os.O_TRUNC | os.O_CREAT, 0o600), "wb")
+    """Open ``path`` for writing from scratch, readable by its owner only (also a file that was there)."""
+    fd = os.open(path, os.O_WRONLY | os.O_TRUNC | os.O_CREAT, 0o600)
+    os.fchmod(fd, 0o600)
+    return os.fdopen(fd, "wb")
 
 
 def repair_torn_tail(path: Path) -> bool:

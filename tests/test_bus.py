@@ -3,6 +3,8 @@ dropped with the failing field named, and the subscriber keeps running."""
 
 from __future__ import annotations
 
+import time
+
 import msgspec
 import pytest
 import zenoh
@@ -10,6 +12,7 @@ import zenoh
 from heedful.shared import messages as m
 from heedful.shared import topics
 from heedful.shared.bus import Bus, Inbox, Received
+from heedful.shared.clock import CHECKED
 
 from .conftest import wait_for
 from .samples import observation, one_of_each
@@ -19,7 +22,9 @@ def test_every_message_round_trips_between_two_sessions(open_peer) -> None:
     sender = Bus(open_peer(), "tester", "marty-1")
     receiver = Bus(open_peer(), "listener", "marty-1")
     inbox: Inbox[Received] = Inbox()
-    samples = one_of_each()
+    # Stamps that change what happens are checked against the receiver's clock (shared/clock.py): sent now.
+    samples = {topic: msgspec.structs.replace(msg, t=time.time()) if isinstance(msg, CHECKED) else msg
+               for topic, msg in one_of_each().items()}
     assert set(samples) == set(topics.TOPICS), "a topic has no sample message"
     for topic in samples:
         receiver.subscribe(topic, inbox.put)

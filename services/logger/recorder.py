@@ -35,7 +35,7 @@ from heedful.shared import messages as m
 from heedful.shared import topics
 from heedful.shared.clock import stale
 
-from heedful.shared.sessions import SessionStore, private_append, private_write, repair_torn_tail
+from heedful.shared.sessions import SessionStore, private_append, private_dir, private_write, repair_torn_tail
 
 log = logging.getLogger(__name__)
 
@@ -140,8 +140,8 @@ class Recorder:
                 self._refuse("reopen", "ignored a start of session %s on %s: it is finished or another robot's",
                              started.session_id, robot)
                 return False
-        self.store.root.mkdir(mode=0o700, parents=True, exist_ok=True)
-        folder.mkdir(mode=0o700, exist_ok=True)
+        private_dir(self.store.root)
+        private_dir(folder)
         if not (folder / "meta.json").exists():  # an unfinished session of this robot goes on, its meta kept
             # The receiver's time, not the sender's: purge and the session list read it.
             meta = {"session_id": started.session_id, "robot_id": robot, "bank": started.bank, "started_at": at, "sent_at": started.t}

@@ -17,6 +17,8 @@ from typing import Callable, Iterator, Protocol
 
 import numpy as np
 
+from heedful.shared.sessions import private_dir, private_write
+
 log = logging.getLogger(__name__)
 
 
@@ -38,13 +40,13 @@ class WavSink:
     def __init__(self, folder: Path, block_ms: int) -> None:
         self.folder = folder
         self.block_ms = block_ms
-        folder.mkdir(parents=True, exist_ok=True)
+        private_dir(folder)
 
     def play(self, chunks: Iterator[np.ndarray], sample_rate: int, stop: threading.Event,
              on_first_audio: Callable[[], None], name: str) -> bool:
         size = sample_rate * self.block_ms // 1000
         path = self.folder / f"{name}.wav"
-        with wave.open(str(path), "wb") as out:
+        with private_write(path) as file, wave.open(file, "wb") as out:
             out.setnchannels(1)
             out.setsampwidth(2)
             out.setframerate(sample_rate)

@@ -91,7 +91,6 @@ def machine_rules(machine: str, prefix: str, rule_id: str) -> list[dict[str, Any
                 put.append(key)
             if gets:
                 hear.append(key)
-    own = [service for service, where in topics.RUNS_ON.items() if machine in where and service != "tools"]
     errors_heard = any(machine in topics.RUNS_ON[s] for s in topics.error_topic("any").consumers)
     rules: list[dict[str, Any]] = []
     if put:
@@ -120,7 +119,6 @@ def machine_rules(machine: str, prefix: str, rule_id: str) -> list[dict[str, Any
 
 def own_rules(user: str, services: Sequence[str], rule_id: str) -> list[dict[str, Any]]:
     """A machine's services' own keys under its own id: errors, the info queryable, the liveliness token."""
-    root = topics.ROOT
     errors = [topics.error_topic(s).key(user) for s in services]
     infos = [topics.info_key(user, s) for s in services]
     alive = [topics.alive_key(user, s) for s in services]

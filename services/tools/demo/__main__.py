@@ -28,6 +28,7 @@ from heedful.shared import messages as m
 from heedful.shared import topics
 from heedful.shared.bus import Inbox, decode_sample, free_port, zenoh_config
 from heedful.shared.paths import data_dir
+from heedful.shared.sessions import private_append, private_dir
 from heedful.shared.service import setup_logging
 
 log = logging.getLogger(__name__)
@@ -121,7 +122,7 @@ class Fleet:
         command = [sys.executable, "-m", "heedful.services.cli", name, *args]
         if name != "router":
             command += ["--connect", self.endpoint, "--robot-id", robot]
-        log_file = (self.logs / f"{name}.log").open("ab")
+        log_file = private_append(self.logs / f"{name}.log")  # may hold what the child said
         lower = (lambda: os.nice(nice)) if nice and hasattr(os, "nice") else None
         self._starting = True
         try:
@@ -157,8 +158,7 @@ class Fleet:
 def keep_logs_with_session(run_dir: Path, folder: Path) -> Path:
     """Move the services' logs into the session's folder, so that deleting or purging
     the session removes them too (they may hold what the child said)."""
-    logs = folder / "logs"
-    logs.mkdir(mode=0o700, parents=True, exist_ok=True)
+    logs = private_dir(folder / "logs")
     for path in run_dir.glob("*.log"):
         os.replace(path, logs / path.name)
     try:
@@ -273,7 +273,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     scenario = load_scenario(args.scenario)
     started = time.time()
     run_dir = data_dir() / "demo" / time.strftime("%Y%m%d-%H%M%S")
-    run_dir.mkdir(mode=0o700, parents=True, exist_ok=True)
+    private_dir(run_dir)
     voice = data_dir() / "speech-out"
     endpoint = f"tcp/127.0.0.1:{free_port()}"
     fleet = Fleet(endpoint, dict(os.environ), run_dir)

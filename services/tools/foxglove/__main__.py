@@ -8,7 +8,11 @@ tables and raw-message panels show each field. In Foxglove: Open connection,
 Foxglove WebSocket, ``ws://127.0.0.1:8765``.
 
 The server listens on loopback only unless ``--host`` says otherwise: what
-the bus carries includes what the children say.
+the bus carries includes what the children say. Beyond loopback it needs the
+dashboard's password rule (``shared/passwords.py``: a file of mode 0600 with
+at least 12 characters that are no placeholder) and a TLS certificate, or it
+refuses to start; the SDK's server then stays on loopback behind a gate
+(``gate.py``) that serves ``wss://HOST:PORT/?password=...``.
 """
 
 from __future__ import annotations
@@ -16,6 +20,7 @@ from __future__ import annotations
 import argparse
 import ipaddress
 import logging
+import ssl
 import threading
 import time
 from typing import Any, Sequence
@@ -26,8 +31,11 @@ import zenoh
 from heedful.shared import messages as m
 from heedful.shared import schemas, topics
 from heedful.shared.bus import Decoded, Inbox, decode_sample
-from heedful.shared.errors import HeedfulError
+from heedful.shared.errors import ConfigError, HeedfulError
+from heedful.shared.passwords import read_password_file
 from heedful.shared.service import common_arguments, open_session, setup_logging, stop_on_signals
+
+from .gate import PasswordGate, tls_context
 
 log = logging.getLogger(__name__)
 
@@ -112,33 +120,60 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("robot", nargs="?", default="*", help="one robot's id (default: every robot)")
     parser.add_argument("--host", default="127.0.0.1", help="address the WebSocket server listens on (default loopback)")
     parser.add_argument("--port", type=int, default=DEFAULT_PORT, help=f"its port (default {DEFAULT_PORT}; 0 picks a free one)")
+    parser.add_argument("--password-file", help="file (mode 0600) with the password clients give (required beyond loopback)")
+    parser.add_argument("--tls-cert", help="PEM certificate for wss:// (required beyond loopback)")
+    parser.add_argument("--tls-key", help="its PEM private key")
     common_arguments(parser)
     args = parser.parse_args(argv)
     setup_logging(args.log_level)
     if args.robot != "*":
         topics.check_robot_id(args.robot)  # a HeedfulError is one line and its exit code (services/cli.py)
-    if not _is_loopback(args.host):
-        log.warning("listening on %s: anyone who reaches it sees the sessions live, children's words included", args.host)
+    wide = not _is_loopback(args.host)
+    password = tls = None
+    if wide:
+        if not args.password_file:
+            raise ConfigError("foxglove.password_file", f"the bridge would listen on {args.host}, beyond loopback, where anyone "
+                              "could watch the children's words: give --password-file FILE (mode 0600, 12 characters or more)")
+        password = read_password_file(args.password_file, "foxglove.password_file", strict=True)
+        if not (args.tls_cert and args.tls_key):
+            raise ConfigError("foxglove.tls_cert", f"the bridge would listen on {args.host} without TLS: the password would "
+                              "cross the room in clear; give --tls-cert and --tls-key")
+        try:
+            tls = tls_context(args.tls_cert, args.tls_key)
+        except (OSError, ssl.SSLError) as exc:
+            raise ConfigError("foxglove.tls_cert", f"cannot use {args.tls_cert} and {args.tls_key}: {exc}") from exc
     stop = stop_on_signals()
     session = open_session(args)
 
     import foxglove
 
     context = foxglove.Context()
+    gate: PasswordGate | None = None
     try:
-        server = foxglove.start_server(name="heedful", host=args.host, port=args.port, context=context)
-    except RuntimeError as exc:  # the SDK reports a port in use or a bad address this way
+        # Beyond loopback the SDK's server stays on loopback, behind the password gate.
+        server = foxglove.start_server(name="heedful", host="127.0.0.1" if wide else args.host, port=0 if wide else args.port,
+                                       context=context)
+        if wide:
+            assert password is not None and tls is not None
+            gate = PasswordGate(args.host, args.port, server.port, password, tls)
+            gate.start()
+    except (RuntimeError, OSError) as exc:  # the SDK reports a port in use or a bad address as a RuntimeError
         log.error("cannot listen on %s:%s: %s", args.host, args.port, exc)
         session.close()
         return 2
     bridge = Bridge(context)
     with session:
         subscriber = session.declare_subscriber(topics.robot_keys(args.robot), bridge.on_sample)
-        log.info("foxglove bridge ready on ws://%s:%d for %s", args.host, server.port, topics.robot_keys(args.robot))
+        if gate is not None:
+            log.info("foxglove bridge ready on wss://%s:%d (password required) for %s", args.host, gate.port, topics.robot_keys(args.robot))
+        else:
+            log.info("foxglove bridge ready on ws://%s:%d for %s", args.host, server.port, topics.robot_keys(args.robot))
         try:
             bridge.drain(stop)
         finally:
             subscriber.undeclare()
+            if gate is not None:
+                gate.stop()
             server.stop()
     log.info("foxglove bridge stopped after %d messages (%d not decodable)", bridge.forwarded, bridge.rejected)
     return 0

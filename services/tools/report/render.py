@@ -9,7 +9,7 @@ import platform
 import time
 from pathlib import Path
 
-from heedful.shared.sessions import SessionStore
+from heedful.shared.sessions import SessionStore, write_private_file
 
 from .figures import Facts, facts
 
@@ -131,5 +131,5 @@ STT 0.93 (Whisper) / 0.08 (Vosk) s, LLM response 0.89 / 0.54 s.</p>
 <p class="small">Only derived numbers, transcripts and the robot's responses are recorded: no camera frame, no audio.</p>
 </body></html>"""
     path = store.folder(session_id) / "report.html"
-    path.write_text(page, encoding="utf-8")
+    write_private_file(path, page.encode("utf-8"))  # the child's words: the owner's only
     return path

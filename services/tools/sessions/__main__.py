@@ -14,7 +14,7 @@ from typing import Sequence
 
 import msgspec
 
-from heedful.shared.sessions import SessionStore
+from heedful.shared.sessions import SessionStore, write_private_file
 from heedful.shared.paths import data_dir
 
 
@@ -53,7 +53,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         elif args.command == "export":
             data = msgspec.json.format(msgspec.json.encode(store.document(args.session_id)), indent=1)
             if args.out:
-                args.out.write_bytes(data)
+                write_private_file(args.out, data)  # the child's words: the owner's only
             else:
                 sys.stdout.buffer.write(data + b"\n")
         elif args.command == "delete":

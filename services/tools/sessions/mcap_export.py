@@ -26,7 +26,7 @@ from typing import Any
 import msgspec
 
 from heedful.shared import __version__, ros2, schemas, topics
-from heedful.shared.sessions import SessionStore
+from heedful.shared.sessions import SessionStore, private_write
 
 log = logging.getLogger(__name__)
 
@@ -81,7 +81,7 @@ def export_mcap(store: SessionStore, session_id: str, path: Path, *, ros2_types:
         raise FileNotFoundError(session_id)
     done = Exported()
     encoder = msgspec.json.Encoder()
-    with path.open("wb") as stream:
+    with private_write(path) as stream:  # the child's words: the owner's only
         writer = Writer(stream)
         writer.start(profile="ros2" if ros2_types else "", library=f"heedful/{__version__}")
         channels = _Channels(writer, done)
