@@ -1,25 +1,30 @@
-"""Engagement thresholds, durations and cooldowns: the paper's untuned defaults."""
+"""Engagement thresholds, durations, priorities and cooldowns: the paper's untuned defaults."""
 
 from __future__ import annotations
 
 from typing import Annotated
 
+import msgspec
 from msgspec import Meta
 
+from heedful.shared import messages as m
 from heedful.shared.config import Settings
+
+from .triggers import TRIGGERS
 
 Positive = Annotated[float, Meta(gt=0, le=3600)]
 NonNegative = Annotated[float, Meta(ge=0, le=3600)]
+Rank = Annotated[int, Meta(ge=1, le=len(TRIGGERS))]
 
-
-class Cooldowns(Settings, frozen=True, kw_only=True):
-    """Seconds before the same trigger type may fire again."""
-
-    hand_raised: NonNegative = 15.0
-    face_absent: NonNegative = 15.0
-    no_answer: NonNegative = 15.0
-    head_turned: NonNegative = 15.0
-    no_movement: NonNegative = 15.0
+# One field per trigger type, from the trigger table, so a new type needs no edit here.
+#: Seconds before the same trigger type may fire again.
+Cooldowns = msgspec.defstruct(
+    "Cooldowns", [(kind, NonNegative, rule.cooldown) for kind, rule in TRIGGERS.items()],
+    bases=(Settings,), module=__name__, frozen=True, kw_only=True)
+#: Each trigger type's rank, 1 highest: of the conditions that hold, the highest fires.
+Priorities = msgspec.defstruct(
+    "Priorities", [(kind, Rank, m.PRIORITY[kind]) for kind in TRIGGERS],
+    bases=(Settings,), module=__name__, frozen=True, kw_only=True)
 
 
 class EngagementConfig(Settings, frozen=True, kw_only=True):
@@ -33,7 +38,7 @@ class EngagementConfig(Settings, frozen=True, kw_only=True):
     gaze_threshold: Annotated[float, Meta(gt=0, lt=1)] = 0.3
     #: No movement for this long fires ``no_movement``.
     no_movement_sec: Positive = 10.0
-    cooldown_sec: Cooldowns = Cooldowns()
+    cooldown_sec: Cooldowns = Cooldowns()  # type: ignore[valid-type]
     #: An observation older than this is not acted on: a dead camera is not an absent child.
     observation_stale_sec: Positive = 2.0
     #: With no response from the gateway this long after a trigger, the robot says a fallback.
@@ -45,3 +50,19 @@ class EngagementConfig(Settings, frozen=True, kw_only=True):
     pending_lead_sec: NonNegative = 2.5
     #: How often the conditions are evaluated.
     tick_sec: Annotated[float, Meta(gt=0, le=1)] = 0.1
+    #: Each type's rank (distinct, 1 highest).
+    priority: Priorities = Priorities()  # type: ignore[valid-type]
+    #: Trigger types that never fire (``["no_movement"]``).
+    off: Annotated[list[m.TriggerType], Meta(max_length=len(TRIGGERS))] = []
+
+    def __post_init__(self) -> None:
+        ranks = msgspec.structs.asdict(self.priority)
+        shared = sorted(k for k, r in ranks.items() if list(ranks.values()).count(r) > 1)
+        if shared:
+            raise ValueError(f"priority: {', '.join(shared)} share a rank; each type needs its own")
+
+    @property
+    def order(self) -> tuple[str, ...]:
+        """The trigger types that may fire, highest priority first."""
+        ranks = msgspec.structs.asdict(self.priority)
+        return tuple(sorted((k for k in TRIGGERS if k not in self.off), key=ranks.__getitem__))

@@ -1,4 +1,4 @@
-"""The engagement state machine: five prioritised triggers, snapshots, cooldowns.
+"""The engagement state machine: prioritised triggers, snapshots, cooldowns.
 
 It is pure: messages and the time go in, messages to publish come out, so
 tests drive it with a scripted clock. The service around it only moves
@@ -6,9 +6,11 @@ messages between the bus and :meth:`EngagementManager.handle`/:meth:`tick`.
 
 Rules, from the paper (Section III-C) and what a teacher would expect:
 
-- the five conditions are checked in the paper's fixed priority and at most
-  one trigger fires per evaluation: the highest active condition, or nothing
-  if that one is cooling down (a lower one never slips in under it);
+- each trigger type's condition is stated once, in the trigger table
+  (:mod:`.triggers`); the conditions are checked in the configured priority
+  (the paper's fixed order by default) and at most one trigger fires per
+  evaluation: the highest active condition, or nothing if that one is
+  cooling down (a lower one never slips in under it);
 - each type has its own cooldown, so no other type's cooldown holds back a
   hand raise;
 - while the robot speaks or waits for a response, passive triggers wait; a
@@ -35,14 +37,13 @@ from heedful.shared.fallbacks import Fallbacks
 from heedful.shared.validation import validate
 
 from .config import EngagementConfig
+from .triggers import TRIGGERS
 
 log = logging.getLogger(__name__)
 
 Outgoing = m.Trigger | m.SayRequest | m.StopSpeech | m.PendingTrigger | m.SpeechPrepare
 #: Utterances tracked as playing at most (the robot has one voice).
 MAX_SPEAKING = 16
-#: Triggers that fire after a known time, so they can be announced ahead.
-TIMED = ("face_absent", "no_answer", "no_movement")
 
 
 @dataclass
@@ -89,7 +90,7 @@ class EngagementManager:
                 self.speaking[msg.say_id] = now
                 if len(self.speaking) > MAX_SPEAKING:  # a flood of "started" cannot grow it: one voice, a few at most
                     del self.speaking[next(iter(self.speaking))]
-                if msg.priority != "engagement" and any(p.trigger.type == "hand_raised" for p in self.pending.values()):
+                if msg.priority != "engagement" and any(TRIGGERS[p.trigger.type].interrupts for p in self.pending.values()):
                     # A question the quiz began just as the hand went up: the child speaks first.
                     return [m.StopSpeech(reason="hand_raised", say_id=msg.say_id, t=now), *self.tick(now)]
             case m.SpeechState():
@@ -121,24 +122,14 @@ class EngagementManager:
 
     # evaluation -------------------------------------------------------------
 
+    def fresh(self, now: float) -> m.Observation | None:
+        """The latest observation, unless it is too old to act on (a dead camera is not an absent child)."""
+        obs = self.observation
+        return obs if obs is not None and now - self.observed_at <= self.config.observation_stale_sec else None
+
     def active(self, now: float) -> list[str]:
         """The trigger conditions true now, highest priority first."""
-        cfg = self.config
-        found: list[str] = []
-        obs = self.observation
-        fresh = obs is not None and now - self.observed_at <= cfg.observation_stale_sec
-        if fresh and obs.hand_raised:  # type: ignore[union-attr]
-            found.append("hand_raised")
-        if fresh and self.face_missing_since is not None and now - self.face_missing_since >= cfg.face_absent_sec:
-            found.append("face_absent")
-        quiz = self.quiz
-        if quiz is not None and quiz.state == "waiting" and quiz.spoken_at is not None and now - quiz.spoken_at >= cfg.no_answer_sec:
-            found.append("no_answer")
-        if fresh and _face_now(obs) and _gaze_now(obs) < cfg.gaze_threshold:  # type: ignore[arg-type]
-            found.append("head_turned")
-        if fresh and obs.body_detected and self.still_since is not None and now - self.still_since >= cfg.no_movement_sec:  # type: ignore[union-attr]
-            found.append("no_movement")
-        return found
+        return [kind for kind in self.config.order if TRIGGERS[kind].holds(self, now)]
 
     def cooled_in(self, kind: str, now: float) -> float:
         """Seconds until ``kind``'s cooldown since it last fired ends (0 or less: not cooling)."""
@@ -167,10 +158,10 @@ class EngagementManager:
         kind = active[0]
         if self.cooling(kind, now):
             return out
-        if kind != "hand_raised" and self.busy(now):
+        if not TRIGGERS[kind].interrupts and self.busy(now):
             return out
         trigger = self._fire(kind, now)
-        if kind == "hand_raised":
+        if TRIGGERS[kind].interrupts:
             if self.speaking:
                 out.append(m.StopSpeech(reason="hand_raised", t=now))
             # The child's question comes first: what was pending is no longer fitting.
@@ -191,7 +182,7 @@ class EngagementManager:
             id=f"t-{uuid.uuid4().hex[:12]}",
             robot_id=self.robot_id,
             type=kind,  # type: ignore[arg-type]
-            priority=m.PRIORITY[kind],
+            priority=getattr(self.config.priority, kind),
             observation=snapshot,
             quiz=self.quiz,
             t=now,
@@ -200,24 +191,14 @@ class EngagementManager:
 
     # announcements ----------------------------------------------------------
 
-    def fires_in(self, kind: str, now: float) -> float | None:
-        """Seconds until timed trigger ``kind`` fires if its condition holds; None when it is not building."""
-        cfg, obs, quiz = self.config, self.observation, self.quiz
-        fresh = obs is not None and now - self.observed_at <= cfg.observation_stale_sec
-        if kind == "face_absent" and fresh and self.face_missing_since is not None:
-            return cfg.face_absent_sec - (now - self.face_missing_since)
-        if kind == "no_answer" and quiz is not None and quiz.state == "waiting" and quiz.spoken_at is not None:
-            return cfg.no_answer_sec - (now - quiz.spoken_at)
-        if kind == "no_movement" and fresh and obs.body_detected and obs.no_movement_sec > 0:  # type: ignore[union-attr]
-            return cfg.no_movement_sec - obs.no_movement_sec - (now - self.observed_at)  # type: ignore[union-attr]
-        return None
-
     def _announce(self, now: float) -> list[Outgoing]:
         """Announce timed triggers ``pending_lead_sec`` ahead; cancel those whose condition ended."""
         out: list[Outgoing] = []
         lead = self.config.pending_lead_sec
-        for kind in TIMED:
-            left = self.fires_in(kind, now)
+        for kind in self.config.order:
+            if not TRIGGERS[kind].timed:
+                continue
+            left = TRIGGERS[kind].fires_in(self, now)
             if left is not None:
                 # A condition that still holds after its trigger fired fires again when the cooldown ends.
                 left = max(left, self.cooled_in(kind, now))
@@ -292,16 +273,6 @@ class EngagementManager:
                 out.append(self._say(pending.trigger, self.fallbacks.next(self.robot_id, pending.trigger.type), now,
                                      fallback="response_timeout"))
         return out
-
-
-def _face_now(obs: m.Observation) -> bool:
-    """Whether the face is there now (the window's verdict from a sender without the current state)."""
-    return obs.face_detected if obs.face_now is None else obs.face_now
-
-
-def _gaze_now(obs: m.Observation) -> float:
-    """The current gaze (the window's average from a sender without the current state)."""
-    return obs.gaze_on_robot if obs.gaze_now is None else obs.gaze_now
 
 
 def _empty_observation(now: float) -> m.Observation:

@@ -37,6 +37,8 @@ from heedful.shared.validation import validate
 
 log = logging.getLogger(__name__)
 
+#: The states with a question open: the child may answer, ask, or raise a hand.
+OPEN: frozenset[m.QuizState] = frozenset({"asking", "waiting", "conversing"})
 #: Said when the child's remark has nothing to do with the question.
 BACK_TO_IT = "That sounds interesting! Let's come back to our question."
 #: Said before the question when the child asked to hear it again.
@@ -92,10 +94,11 @@ class QuizFlow:
     session_id: str = field(default_factory=lambda: f"s-{uuid.uuid4().hex[:12]}")
     #: The robot this quiz runs on: questions to the gateway name it.
     robot_id: str = "robot"
-    state: str = "idle"
+    #: Where the session stands; changed only by :meth:`_enter`, which sets the clocks that go with it.
+    state: m.QuizState = "idle"
     asked_at: float | None = None
+    #: When the question finished being spoken: the ``no_answer`` clock, set only while ``waiting``.
     spoken_at: float | None = None
-    answer_started: float | None = None
     recent: list[m.PastAnswer] = field(default_factory=list)
     sayings: dict[str, Saying] = field(default_factory=dict)
     #: The child's question waiting for the gateway's reply: its id and when it was sent.
@@ -115,9 +118,28 @@ class QuizFlow:
         where = f"{platform.system()} {platform.machine()}"
         return [m.SessionStarted(session_id=self.session_id, bank=self.engine.bank.name, t=now, platform=where), *self._ask(now)]
 
+    def _enter(self, state: m.QuizState, now: float, *, resume_in: float | None = None) -> None:
+        """Move to ``state``: the one place the state changes, with the clocks that go with it.
+
+        ``waiting`` starts the no_answer clock (``spoken_at``, none while paused);
+        ``asking`` and ``conversing`` stop it; ``feedback`` and ``finished`` keep
+        it, as the time the answer is measured from. ``resume_in``: while
+        conversing, say the question again after this long if nothing else
+        happens first (every other move cancels that).
+        """
+        if state == "waiting":
+            self.spoken_at = None if self.paused else now
+        elif state in ("asking", "conversing"):
+            self.spoken_at = None
+        self.resume_at = now + resume_in if resume_in is not None and state == "conversing" else None
+        if state != self.state:
+            log.debug("quiz %s -> %s", self.state, state)
+        self.state = state
+
     def _ask(self, now: float) -> list[m.Message]:
         question = self.engine.next_question()
-        self.state, self.asked_at, self.spoken_at = "asking", now, None
+        self.asked_at = now
+        self._enter("asking", now)
         log.info("question %d (level %d, %s): %s", self.engine.asked, question.level, question.topic, question.id)
         log.debug("asking %s: %s", question.id, question.text)  # the robot's sentences stay out of the journal at INFO
         return [
@@ -139,7 +161,7 @@ class QuizFlow:
         """Say the current question again (after a reply, a cut-off, or because the child asked)."""
         question = self.engine.question
         assert question is not None
-        self.state, self.spoken_at, self.resume_at = "asking", None, None
+        self._enter("asking", now)
         text = f"{lead} {question.text}" if lead else question.text
         return [self._say(text, "question", now, pace), self.context(now)]
 
@@ -147,7 +169,7 @@ class QuizFlow:
         """The quiz context the engagement service and the prompts need."""
         q = self.engine.question
         return m.QuizContext(
-            session_id=self.session_id, state=self.state,  # type: ignore[arg-type]
+            session_id=self.session_id, state=self.state,
             question_id=q.id if q else "", question=q.text if q else "", topic=q.topic if q else "",
             level=self.engine.level, audience=self.engine.bank.audience, asked_at=self.asked_at,
             spoken_at=self.spoken_at, recent_answers=self.recent[-self.config.recent_answers:] if self.config.recent_answers else [],
@@ -196,7 +218,7 @@ class QuizFlow:
             self.held = False
             return self._next(now)
         elif self.state == "waiting":
-            self.spoken_at = now  # the child gets the whole no_answer time again
+            self._enter("waiting", now)  # the child gets the whole no_answer time again
         return [self.context(now)]
 
     def tick(self, now: float) -> list[m.Message]:
@@ -239,22 +261,20 @@ class QuizFlow:
         return out
 
     def _hand_raised(self, now: float) -> list[m.Message]:
-        if self.state not in ("asking", "waiting", "conversing"):
+        if self.state not in OPEN:
             return []
         # The child wants to talk: the no_answer clock stops until the question has been said again.
-        self.state, self.spoken_at = "conversing", None
-        self.resume_at = now + self.config.invite_wait_sec + self.config.listen_sec
+        self._enter("conversing", now, resume_in=self.config.invite_wait_sec + self.config.listen_sec)
         return [self.context(now)]
 
     def _said(self, saying: Saying, how: str, now: float) -> list[m.Message]:
-        if saying.purpose == "question" and how == "interrupted" and self.state in ("asking", "waiting", "conversing"):
+        if saying.purpose == "question" and how == "interrupted" and self.state in OPEN:
             # Cut off mid-sentence: not asked yet. It is said again after the child has spoken.
-            self.state, self.spoken_at = "conversing", None
-            self.resume_at = now + self.config.listen_sec
+            self._enter("conversing", now, resume_in=self.config.listen_sec)
             return [self.context(now)]
         if saying.purpose in ("question", "hint") and self.state in ("asking", "waiting"):
             # The no_answer clock starts (again) when the robot stops talking.
-            self.state, self.spoken_at = "waiting", None if self.paused else now
+            self._enter("waiting", now)
             return [self.context(now)]
         if saying.purpose == "reply" and self.state == "conversing":
             return self._ask_again(now)
@@ -268,14 +288,14 @@ class QuizFlow:
     def _next(self, now: float) -> list[m.Message]:
         """After the feedback: the next question, or the end of the session."""
         if self.engine.asked >= self.config.questions:
-            self.state = "finished"
+            self._enter("finished", now)
             log.info("session %s finished: %d of %d right", self.session_id, self.engine.correct, self.engine.answered)
             return [self.context(now), m.SessionEnded(session_id=self.session_id, reason="finished", t=now)]
         return self._ask(now)
 
     def _heard(self, text: str, source: str, now: float) -> list[m.Message]:
         question = self.engine.question
-        if question is None or self.state not in ("asking", "waiting", "conversing") or self.paused:
+        if question is None or self.state not in OPEN or self.paused:
             return []
         intent = classify(text)
         out: list[m.Message] = [m.AnswerHeard(session_id=self.session_id, question_id=question.id, text=text[:2000],
@@ -304,13 +324,13 @@ class QuizFlow:
 
     def _hint(self, text: str, now: float) -> list[m.Message]:
         """Say a hint (or "say your answer again"); the no_answer clock waits until it has been said."""
-        self.state, self.spoken_at, self.resume_at = "asking", None, None
+        self._enter("asking", now)
         return [self._say(text, "hint", now), self.context(now)]
 
     def _ask_gateway(self, text: str, now: float) -> list[m.Message]:
         question = self.engine.question
         assert question is not None
-        self.state, self.spoken_at, self.resume_at = "conversing", None, None
+        self._enter("conversing", now)
         request = m.QuestionRequest(id=f"ask-{uuid.uuid4().hex[:12]}", robot_id=self.robot_id, utterance=text[:2000],
                                     quiz=self.context(now), hint=question.hint, t=now)
         self.asking = (request, now)
@@ -348,7 +368,7 @@ class QuizFlow:
             old, new = outcome.level_change
             out.append(m.LevelChange(session_id=self.session_id, old=old, new=new,
                                      reason="three_correct" if new > old else "three_incorrect", t=now))
-        self.state, self.resume_at = "feedback", None
+        self._enter("feedback", now)
         out += [self._say(outcome.feedback, "feedback", now), self.context(now)]
         return out
 

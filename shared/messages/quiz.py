@@ -14,7 +14,9 @@ Level = Annotated[int, Meta(ge=1, le=3)]
 #: What the child meant (quiz/intent.py): an answer ("number"), a question, a request
 #: (repeat, hint, slower, skip), "I don't know", off topic, or unclear.
 AnswerKind = Literal["number", "dont_know", "repeat", "unclear", "question", "hint", "slower", "skip", "off_topic"]
+#: Where a session stands: the quiz flow's own state (services/quiz/flow.py), reported as is.
 #: "conversing": the child is asking or being answered; the no_answer clock does not run.
+#: A new state goes last and old receivers refuse it, so add one only with a reason.
 QuizState = Literal["idle", "asking", "waiting", "feedback", "finished", "conversing"]
 
 
