@@ -21,10 +21,9 @@ from collections import Counter
 from dataclasses import dataclass
 from fractions import Fraction
 
-from heedful.quiz.answers import IDIOMS, numbers
-
 from .messages import SENSOR_FIELDS, Observation, QuizContext
 from .normalise import count_words, fold, normalise
+from .numbers import IDIOMS, numbers
 from .unsafe import blocked_word, prepare, unsafe_phrase
 
 MIN_WORDS = 5
