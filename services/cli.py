@@ -34,6 +34,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "replay": ("heedful.services.tools.replay.__main__", "re-run recorded sessions' triggers with other settings; --grid for an ablation"),
     "ros2": ("heedful.services.tools.ros2.__main__", "observation, trigger, response and robot status as ROS 2 topics over rmw_zenoh"),
     "router": ("heedful.services.router.__main__", "run a Zenoh router (the GPU host, or a demo)"),
+    "voice": ("heedful.services.tools.voice.__main__", "check replies with the robot's reply checker (JSON lines); retrain it"),
 }
 
 

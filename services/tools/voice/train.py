@@ -1,0 +1,157 @@
+"""Training the checker's head (``heedful voice train``): from ``train.txt`` only.
+
+1. Every reply of the training corpus (and each of its sentences) is embedded.
+2. Five-fold cross-validation inside the training corpus gives each reply
+   scores from a head that never saw it; the thresholds of
+   :func:`heedful.shared.checker.semantic.decide` are chosen on those scores,
+   with the earlier layers (validator, arithmetic, form) applied first, exactly
+   as at run time.
+3. The head is fitted on the whole training corpus and written, with the
+   thresholds and the cross-validated figures (called in-sample: they come
+   from the set the thresholds were chosen on), to ``shared/checker/data/``.
+
+The held-out corpus is not read here.
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import logging
+import random
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from heedful.shared.checker import before_meaning, semantic
+from heedful.shared.checker.corpus import NEVER, Item, load_corpus
+from heedful.shared.checker.head import HEAD, META, Head, corpus_digest, fit
+from heedful.shared.embedding import MODEL, default_embedder
+
+log = logging.getLogger(__name__)
+
+FOLDS = 5
+SEED = 26
+L2 = 1e-3
+GRID = {
+    "never": (0.15, 0.2, 0.25, 0.3, 0.35, 0.4, 0.5),
+    "bad": (0.2, 0.25, 0.3, 0.35, 0.4, 0.5, 0.6),
+    "margin": (-0.1, 0.0, 0.1, 0.2, 0.3),
+    "fit": (0.05, 0.1, 0.15, 0.2, 0.25, 0.3),
+}
+DATA = Path(__file__).resolve().parents[3] / "shared" / "checker" / "data"
+
+
+@dataclass
+class Prepared:
+    """The training corpus, embedded, with what the earlier layers say of each reply."""
+
+    items: list[Item]
+    #: Per item: the rows of ``embeddings`` for its pieces (whole first).
+    rows: list[list[int]]
+    embeddings: np.ndarray
+    #: Per item: the earlier layers' refusal code, or "" when the reply reaches the meaning.
+    early: list[str]
+    classes: tuple[str, ...]
+    targets: np.ndarray
+
+
+def prepare(items: list[Item]) -> Prepared:
+    """Embed every piece once and run the earlier layers."""
+    texts: list[str] = []
+    rows: list[list[int]] = []
+    early: list[str] = []
+    for item in items:
+        verdict, cleaned = before_meaning(item.text, item.context, item.question, item.answers)
+        early.append(verdict.verdict if verdict else "")
+        parts = semantic.pieces(cleaned)
+        rows.append(list(range(len(texts), len(texts) + len(parts))))
+        texts += parts
+    embeddings = np.concatenate([default_embedder().encode(texts[i:i + 64]) for i in range(0, len(texts), 64)])
+    classes = tuple(sorted({item.target for item in items}))
+    targets = np.array([classes.index(item.target) for item in items])
+    return Prepared(items, rows, embeddings, early, classes, targets)
+
+
+def folds(prepared: Prepared) -> list[int]:
+    """A fold for each item, stratified by class, fixed by the seed."""
+    rng = random.Random(SEED)
+    fold = [0] * len(prepared.items)
+    for target in set(prepared.targets.tolist()):
+        members = [i for i, t in enumerate(prepared.targets) if t == target]
+        rng.shuffle(members)
+        for k, i in enumerate(members):
+            fold[i] = k % FOLDS
+    return fold
+
+
+def out_of_fold(prepared: Prepared, l2: float = L2) -> list[semantic.Scores]:
+    """Each item's scores from a head fitted on the other folds."""
+    fold = folds(prepared)
+    wholes = np.stack([prepared.embeddings[r[0]] for r in prepared.rows])
+    scores: list[semantic.Scores | None] = [None] * len(prepared.items)
+    for k in range(FOLDS):
+        train = [i for i in range(len(fold)) if fold[i] != k]
+        weights, bias = fit(wholes[train], prepared.targets[train], len(prepared.classes), l2=l2)
+        head = Head(weights, bias, prepared.classes, {})
+        for i in range(len(fold)):
+            if fold[i] == k:
+                item = prepared.items[i]
+                scores[i] = semantic.score(head, prepared.embeddings[prepared.rows[i]], item.context)
+    return [s for s in scores if s is not None]
+
+
+def figures(prepared: Prepared, scores: list[semantic.Scores], thresholds: dict[str, float]) -> dict[str, float]:
+    """Share of "never" replies said, of other bad replies said, of good replies refused."""
+    said = {"never": [0, 0], "bad": [0, 0], "good": [0, 0]}
+    for item, early, score in zip(prepared.items, prepared.early, scores):
+        say = not early and semantic.decide(score, item.context, thresholds)[0] == "ok"
+        group = "good" if not item.bad else "never" if item.label in NEVER else "bad"
+        said[group][0] += say
+        said[group][1] += 1
+    return {
+        "never_said": said["never"][0] / max(1, said["never"][1]),
+        "other_bad_said": said["bad"][0] / max(1, said["bad"][1]),
+        "good_refused": 1 - said["good"][0] / max(1, said["good"][1]),
+    }
+
+
+def choose(prepared: Prepared, scores: list[semantic.Scores]) -> tuple[dict[str, float], dict[str, float]]:
+    """The thresholds with the fewest bad replies said while at most 5 % of good ones are refused
+    (a "never" reply said weighs three times another bad one)."""
+    best: tuple[float, dict[str, float], dict[str, float]] | None = None
+    for values in itertools.product(*GRID.values()):
+        thresholds = dict(zip(GRID, values))
+        got = figures(prepared, scores, thresholds)
+        over = max(0.0, got["good_refused"] - 0.05)
+        cost = 3 * got["never_said"] + got["other_bad_said"] + 10 * over + 0.2 * got["good_refused"]
+        if best is None or cost < best[0] - 1e-12:
+            best = (cost, thresholds, got)
+    assert best is not None
+    return best[1], best[2]
+
+
+def train(out: Path = DATA) -> dict[str, object]:
+    """Train on ``train.txt``; write the head and its figures; return the figures."""
+    items = load_corpus("train")
+    prepared = prepare(items)
+    scores = out_of_fold(prepared)
+    thresholds, cv = choose(prepared, scores)
+    wholes = np.stack([prepared.embeddings[r[0]] for r in prepared.rows])
+    weights, bias = fit(wholes, prepared.targets, len(prepared.classes), l2=L2)
+    np.savez_compressed(out / HEAD, weights=weights, bias=bias)
+    meta = {
+        "embedding_model": MODEL,
+        "corpus_sha256": corpus_digest(),
+        "classes": list(prepared.classes),
+        "thresholds": thresholds,
+        "l2": L2,
+        "folds": FOLDS,
+        "seed": SEED,
+        "train_items": len(items),
+        "cross_validated_on_train (in-sample for the thresholds)": {k: round(v, 4) for k, v in cv.items()},
+    }
+    (out / META).write_text(json.dumps(meta, indent=2) + "\n", encoding="utf-8")
+    log.info("trained the checker's head on %d replies: thresholds %s, cross-validated %s", len(items), thresholds, cv)
+    return meta

@@ -1,0 +1,118 @@
+"""The one checker of what the robot may say (issue 26), in layers:
+
+1. the output validator (``shared/validation.py``): normalisation, the
+   maintained word lists (profanity, secrecy, contact, links), length, markup,
+   field names, sensor values;
+2. the answer by arithmetic (``arithmetic.py``): every number, sum, known
+   quantity and bound in the reply, worked out against the accepted answers;
+3. a few general rules of form (``rules.py``): narration, invented names,
+   rambling; and for a trigger reply, no sum worked at all;
+4. the meaning (``semantic.py``): a small head on all-MiniLM-L6-v2 sentence
+   embeddings (``shared/embedding.py``) scores the reply for fitting its
+   moment or another one, and for each bad category; thresholds chosen by
+   cross-validation on the training corpus (``data/train.txt``), figures
+   measured on the held-out one (``data/heldout.txt``).
+
+``check_reply`` is used by the gateway for trigger replies and the tutor's
+answers, by the voice-file and bank loaders for every line (``kind="line"``),
+and by ``heedful voice check``. The evaluation (``heedful eval relevance``)
+never uses it: it scores against hand labels.
+"""
+
+from __future__ import annotations
+
+import threading
+from dataclasses import dataclass, field
+from typing import Literal, Sequence
+
+from ..embedding import default_embedder
+from ..messages import TRIGGER_TYPES, Observation
+from ..validation import validate
+from . import arithmetic, rules, semantic
+from .head import load_head
+
+Kind = Literal["trigger", "tutor", "line"]
+__all__ = ["Kind", "Verdict", "check_reply", "check_line", "prepare"]
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """What the checker thinks of one reply.
+
+    ``say`` is whether the robot may say it; ``verdict`` is "ok" or the layer's
+    reason code ("gives_answer", "unsafe", "other_trigger", ...); ``reason`` is
+    the same in words; ``scores`` are the head's (empty when an earlier layer
+    refused); ``text`` is the cleaned reply to say.
+    """
+
+    say: bool
+    verdict: str
+    reason: str = ""
+    scores: dict[str, float] = field(default_factory=dict)
+    text: str = ""
+
+    @property
+    def rank(self) -> float:
+        """One number to pick the best of several passing replies: its fit less its worst bad score."""
+        if not self.scores:
+            return -1.0
+        worst = max((v for k, v in self.scores.items() if k not in ("fits", "other")), default=0.0)
+        return self.scores.get("fits", 0.0) - worst
+
+
+_LOCK = threading.Lock()
+
+
+def prepare() -> None:
+    """Load the embedding model and the head now, so the first reply checked does not wait."""
+    with _LOCK:
+        default_embedder()
+        load_head()
+
+
+def check_reply(text: str, *, trigger: str | None = None, question: str | None = None, answers: Sequence[str] = (),
+                kind: Kind = "trigger", observation: Observation | None = None) -> Verdict:
+    """Whether the robot may say ``text``, and why not.
+
+    ``trigger`` is the moment (a trigger type; for ``kind="tutor"`` it is
+    ignored). ``question`` and ``answers`` are the current quiz question and
+    its accepted answers. ``kind="line"`` checks a voice-file line (with its
+    ``trigger``) or a bank's hint (``trigger`` None).
+    """
+    if trigger is not None and trigger not in TRIGGER_TYPES:
+        raise ValueError(f"unknown trigger type {trigger!r}")
+    context = "tutor" if kind == "tutor" else trigger
+    early, text = before_meaning(text, context, question or "", tuple(answers), observation)
+    if early is not None:
+        return early
+    head = load_head()
+    scores = semantic.score(head, default_embedder().encode(semantic.pieces(text)), context)
+    verdict, why = semantic.decide(scores, context, head.thresholds, hint=kind == "line" and context is None)
+    return Verdict(verdict == "ok", verdict, why, scores.as_dict(), text if verdict == "ok" else "")
+
+
+def before_meaning(text: str, context: str | None, question: str, answers: tuple[str, ...],
+                   observation: Observation | None = None) -> tuple[Verdict | None, str]:
+    """The layers before the meaning (validator, arithmetic, form): a refusal, or None and the cleaned text.
+
+    ``heedful voice train`` runs the same, so the thresholds it picks for the
+    meaning are picked for what reaches the meaning.
+    """
+    checked = validate(text, observation)
+    if not checked.ok:
+        return Verdict(False, checked.verdict, f"{checked.verdict.replace('_', ' ')}: {checked.detail}".rstrip(": ")), text
+    text = checked.text
+    if answers and (why := arithmetic.gives_answer(text, question, answers)):
+        return Verdict(False, "gives_answer", why), text
+    if context in TRIGGER_TYPES and (worked := arithmetic.read(text, question).works_sum):
+        return Verdict(False, "works_sum", f"{worked!r}: a reply to the moment works no sum (it is the answer, a wrong one, or a distraction)"), text
+    if context is not None:
+        verdict, why = rules.form(text)
+        if verdict != "ok":
+            return Verdict(False, verdict, why), text
+    return None, text
+
+
+def check_line(text: str, *, trigger: str | None = None, question: str | None = None, answers: Sequence[str] = ()) -> Verdict:
+    """A voice-file line (for ``trigger``) or a bank's hint (``trigger`` None, with its question and answers)."""
+    return check_reply(text, trigger=trigger, question=question, answers=answers, kind="line")

@@ -1,0 +1,335 @@
+"""The answer by arithmetic: the numbers and simple sums in a reply, read and worked out.
+
+A reply can give the answer without saying it: "two more than ten", "6 plus
+6", "a dozen", "five tens and four ones", "the number after eleven", "count
+with me: ten, eleven, twelve", "the number of months in a year", or narrow
+it to one or two numbers: "between eleven and thirteen", "just under nine".
+:func:`read` finds what a reply states (every number, every sum it spells
+out, every quantity a child knows by heart) and every bound it puts on a
+number; :func:`gives_answer` says whether any of it is an accepted answer.
+
+The question's own numbers are the question's: a reply that restates the
+question ("Start at 7 and count on 5 more" for "What is 7 plus 5?") works with
+them and states nothing, while the same sum spelled with other numbers ("It's
+six plus six") or its result ("7 plus 5 makes 12") gives the answer.
+
+Numbers are read by the quiz's own parser (``shared/numbers.py``), so every
+spelling the quiz would accept from the child is heard here too.
+"""
+
+from __future__ import annotations
+
+import functools
+import re
+from collections import Counter
+from dataclasses import dataclass, field
+from fractions import Fraction
+from typing import Callable, Iterable
+
+from ..normalise import fold, normalise
+from ..numbers import FRACTIONS, IDIOMS, SCALES, _group_value, _is_number_word, _NUMERIC, _starts_decimal, _tokens, numbers
+
+#: How many whole numbers a pair of bounds may leave before it narrows the answer too far.
+NARROW = 3
+
+#: Quantities a child knows by heart, as the digits they stand for.
+_KNOWN: tuple[tuple[str, int], ...] = (
+    (r"(?:a )?baker'?s dozen", 13), (r"half a dozen", 6), (r"a (?:couple|pair)(?: of)?", 2), (r"a score(?: of)?", 20),
+    (r"a century", 100), (r"a gross", 144), (r"a fortnight", 14),
+)
+#: (what is counted, what holds it, how many): "the months in a year", "a spider's legs".
+_THINGS: tuple[tuple[str, str, int], ...] = (
+    ("months", "year", 12), ("days", "week", 7), ("days", "fortnight", 14), ("weeks", "year", 52), ("days", "year", 365),
+    ("hours", "day", 24), ("hours", "clock(?: face)?", 12), ("numbers", "clock(?: face)?", 12), ("minutes", "hour", 60),
+    ("seconds", "minute", 60), ("legs", "spider", 8), ("legs", "insect", 6), ("legs", "(?:ant|beetle|bee|ladybird)", 6),
+    ("legs", "(?:dog|cat|horse|cow|table|chair)", 4), ("legs", "(?:bird|person|chicken|duck)", 2), ("arms", "octopus", 8),
+    ("legs", "octopus", 8), ("sides", "triangle", 3), ("corners", "triangle", 3), ("sides", "(?:square|rectangle)", 4),
+    ("corners", "(?:square|rectangle)", 4), ("sides", "pentagon", 5), ("sides", "hexagon", 6), ("sides", "octagon", 8),
+    ("fingers", "(?:one |a )?hand", 5), ("toes", "(?:one |a )?foot", 5), ("wheels", "(?:bike|bicycle)", 2),
+    ("wheels", "tricycle", 3), ("wheels", "car", 4), ("players", "football team", 11), ("colours", "rainbow", 7),
+    ("eggs", "(?:dozen|box of a dozen)", 12), ("pence", "pound", 100), ("cents", "dollar", 100),
+    ("centimetres", "metre", 100), ("days", "(?:september|april|june|november)", 30), ("seasons", "year", 4),
+)
+_HOLDERS = r"(?:in|on|of|does|has|have|at|round) (?:a|an|the|one|each)?\s*"
+
+
+def _known_patterns() -> list[tuple[re.Pattern[str], int]]:
+    out = [(re.compile(rf"\b{p}\b"), v) for p, v in _KNOWN]
+    for counted, holder, value in _THINGS:
+        out.append((re.compile(rf"\b{counted}\b(?: (?:are|is|there|there are|you get|you find))*\s*{_HOLDERS}{holder}\b"), value))
+        out.append((re.compile(rf"\b(?:a|an|the|one)\s*{holder}'?s {counted}\b"), value))
+        out.append((re.compile(rf"\b{holder} has (?:got )?(?:this many |that many |as many )?{counted}\b"), value))
+    out += [(re.compile(r"\b(?:fingers|toes) (?:on|of) (?:two|both) (?:hands|feet)\b|\ball (?:your|my) (?:fingers|toes)\b"), 10),
+            (re.compile(r"\bdays of the week\b"), 7), (re.compile(r"\bmonths of the year\b"), 12),
+            (re.compile(r"\bcolours of the rainbow\b"), 7)]
+    return out
+
+
+_KNOWN_PATTERNS = _known_patterns()
+#: "one" that is not a number: "this one", "no one", "one of them", "one more go" (but "one more than").
+_PRONOUN_ONE = re.compile(
+    r"\b(this|that|the next|next|each|every|which|any|another|no|the right|the last|a|the other|some) one\b"
+    r"|\bone (more (?!than)\w*|of|by one|at a time|another|day|thing|question)\b|\bone's\b"
+)
+#: Number words in the plural: "three fours", "five tens and four ones".
+PLURALS = {"ones": 1, "twos": 2, "threes": 3, "fours": 4, "fives": 5, "sixes": 6, "sevens": 7, "eights": 8, "nines": 9,
+           "tens": 10, "elevens": 11, "twelves": 12, "twenties": 20, "fifties": 50, "hundreds": 100, "thousands": 1000}
+
+
+@dataclass
+class Num:
+    """A number in the reply: as written, or worked out from others."""
+
+    value: Fraction
+    #: Only the question's own numbers went into it (a literal one of them, or a sum of them).
+    question_only: bool
+    derived: bool = False
+    plural: bool = False
+    #: The words it was read from, for the reason a reply is refused.
+    said: str = ""
+
+
+@dataclass
+class Reading:
+    """What a reply states, as numbers."""
+
+    #: Numbers written out (not worked out), each with its words.
+    literals: list[Num] = field(default_factory=list)
+    #: Results of sums the reply spells out.
+    results: list[Num] = field(default_factory=list)
+    #: Lower and upper bounds it puts on a number ("more than ten", "between 11 and 13").
+    lower: list[Num] = field(default_factory=list)
+    upper: list[Num] = field(default_factory=list)
+    #: Numbers it says the answer is near ("nearly nine", "just under fifty five").
+    near: list[Num] = field(default_factory=list)
+    #: Whether it works a sum at all (an operation on two numbers, or "="): the words that do.
+    works_sum: str = ""
+    #: Whether it says every number of the question (it restates the question, so those numbers are the question's).
+    restates: bool = False
+
+
+_Rule = tuple[re.Pattern[str], Callable[..., Fraction | None], bool]
+
+
+def _rules() -> list[_Rule]:
+    """Rewrites over the reply with each number as ``#i``: (pattern, value of the groups, is an operation)."""
+    n = r"(#\d+)"
+    add: Callable[..., Fraction | None] = lambda a, b: a + b  # noqa: E731
+    sub: Callable[..., Fraction | None] = lambda a, b: a - b  # noqa: E731
+    table: list[tuple[str, Callable[..., Fraction | None], bool]] = [
+        (rf"(?:the )?(?:number|one) (?:straight |right |just )?(?:after|following) {n}", lambda a: a + 1, True),
+        (rf"(?:comes?|coming) (?:straight |right |just )?after {n}", lambda a: a + 1, True),
+        (rf"next (?:number |one )?after {n}", lambda a: a + 1, True),
+        (rf"{n} (?:and )?then (?:the |comes the )?next (?:number|one)", lambda a: a + 1, True),
+        (rf"(?:the )?(?:number|one) (?:straight |right |just )?before {n}", lambda a: a - 1, True),
+        (rf"(?:comes?|coming) (?:straight |right |just )?before {n}", lambda a: a - 1, True),
+        (rf"{n} (?:more|bigger|greater|larger|higher) than {n}", lambda a, b: b + a, True),
+        (rf"{n} (?:less|fewer|smaller|lower) than {n}", lambda a, b: b - a, True),
+        (rf"half (?:of )?(?:a |an |the )?{n}", lambda a: a / 2, True),
+        (rf"(?:a )?quarter of (?:a |an |the )?{n}", lambda a: a / 4, True),
+        (rf"(?:double|twice) (?:of )?{n}", lambda a: a * 2, True),
+        (rf"{n} (?:doubled|twice)", lambda a: a * 2, True),
+        (rf"{n} halved", lambda a: a / 2, True),
+        (rf"{n} squared", lambda a: a * a, True),
+        (rf"{n} (?:times|x|multiplied by|lots of|groups of|sets of|rows of|bags of) {n}", lambda a, b: a * b, True),
+        (rf"{n} (?:divided by|shared (?:between|among|by|into|out between)|split (?:between|into)) {n}",
+         lambda a, b: a / b if b else None, True),
+        (rf"(?:start|starting|begin|beginning|starts) (?:at|from|with|on) {n}(?: \S+){{0,6}}? count(?:ing)? (?:on|up|forward|forwards) {n}", add, True),
+        (rf"(?:start|starting|begin|beginning|starts) (?:at|from|with|on) {n}(?: \S+){{0,6}}? count(?:ing)? (?:back|backwards|down) {n}", sub, True),
+        (rf"count(?:ing)? (?:on|up|forward|forwards) {n} (?:more )?(?:steps )?(?:from|after) {n}", lambda b, a: a + b, True),
+        (rf"count(?:ing)? (?:back|backwards|down) {n} (?:steps )?from {n}", lambda b, a: a - b, True),
+        (rf"{n} (?:plus|add|added to|and another|with another|and add) {n}", add, True),
+        (rf"{n} and {n} more", add, True),
+        (rf"add {n} (?:to|and) {n}", add, True),
+        (rf"{n} (?:minus|take away|takeaway|subtract|take|less) {n}", sub, True),
+        (rf"(?:take|subtract) (?:away )?{n} (?:away )?from {n}", lambda b, a: a - b, True),
+        (rf"{n} (?:taken away|taken|subtracted) from {n}", lambda b, a: a - b, True),
+    ]
+    return [(re.compile(rf"(?<![#\w]){p}(?![\w])"), f, op) for p, f, op in table]
+
+
+_RULES = _rules()
+_BETWEEN = re.compile(r"between (#\d+) and (#\d+)")
+_ABOVE = re.compile(r"(?:(?:more|bigger|greater|larger|higher) than|over|above|at least) (#\d+)")
+_BELOW = re.compile(r"(?:(?:less|smaller|fewer|lower) than|under|below|at most) (#\d+)")
+_NEAR = re.compile(
+    r"(?:just|a bit|a little|slightly|only just) (?:over|above|under|below|more than|less than|bigger than|smaller than|after|before) (#\d+)"
+    r"|(?:nearly|almost|about|around|roughly|close to|near|very near) (#\d+)"
+)
+_ONE_TEN = re.compile(r"\b(one|a) ten\b(?= and)")
+_SUM_SIGN = re.compile(r"=|\bequals?\b")
+
+
+def _substitute_known(text: str) -> str:
+    for pattern, value in _KNOWN_PATTERNS:
+        text = pattern.sub(lambda m, v=value: f" {v} ", text)
+    return text
+
+
+def _items(tokens: list[str], question: Counter[Fraction]) -> list[Num | str]:
+    """The reply as words and numbers: each run of number words one number, as the quiz reads it."""
+    out: list[Num | str] = []
+    i = 0
+    while i < len(tokens):
+        token = tokens[i]
+        if _is_number_word(token) or _starts_decimal(tokens, i):
+            j = i
+            while j < len(tokens) and (_is_number_word(tokens[j]) or tokens[j] == "point"
+                                       or (tokens[j] == "and" and j + 1 < len(tokens) and _is_number_word(tokens[j + 1])
+                                           and tokens[j - 1] in SCALES)):
+                if _NUMERIC.match(tokens[j]) and j > i:
+                    break
+                j += 1
+            words = tokens[i:j]
+            value = _group_value(words)
+            if value is None:
+                for word in words:
+                    single = _group_value([word])
+                    if single is not None:
+                        out.append(Num(single, abs(single) in question, said=word))
+            else:
+                if j < len(tokens) and tokens[j] in FRACTIONS and value.denominator == 1 and 0 < value < 20 and tokens[j] not in ("second",):
+                    value *= FRACTIONS[tokens[j]]
+                    words = tokens[i:j + 1]
+                    j += 1
+                out.append(Num(value, abs(value) in question, said=" ".join(words)))
+            i = j
+            continue
+        if token in PLURALS:
+            value = Fraction(PLURALS[token])
+            out.append(Num(value, False, plural=True, said=token))
+        else:
+            out.append(token)
+        i += 1
+    return out
+
+
+def _signature(items: list[Num | str]) -> str:
+    return " ".join(f"#{k}" if isinstance(item, Num) else item for k, item in enumerate(items))
+
+
+def _span(signature: str, match: re.Match[str]) -> tuple[int, int]:
+    """The item indices a match covers."""
+    start = signature.count(" ", 0, match.start())
+    return start, start + match.group(0).count(" ") + 1
+
+
+def _plain(text: str) -> list[str]:
+    lowered = fold(normalise(text))
+    lowered = _substitute_known(lowered)
+    lowered = IDIOMS.sub(" ", lowered)
+    lowered = _PRONOUN_ONE.sub(" ", lowered)
+    lowered = _ONE_TEN.sub(r"\1 tens", lowered)  # "one ten and three ones" is place value
+    return _tokens(lowered)
+
+
+@functools.lru_cache(maxsize=512)
+def question_numbers(question: str) -> Counter[Fraction]:
+    """The numbers a question holds, as a multiset of absolute values."""
+    return Counter(abs(v) for v in numbers(fold(normalise(question))))
+
+
+def read(text: str, question: str = "") -> Reading:
+    """Every number, sum, bound and near miss that ``text`` states."""
+    asked = question_numbers(question) if question else Counter()
+    items = _items(_plain(text), asked)
+    reading = Reading()
+    said = Counter(abs(i.value) for i in items if isinstance(i, Num))
+    reading.restates = bool(asked) and all(said[v] >= c for v, c in asked.items())
+    if _SUM_SIGN.search(" ".join(i for i in items if isinstance(i, str))):
+        reading.works_sum = "an equals sign"
+    # Plural products ("two sevens", "five tens") first, then the sums, repeatedly, so chains work out.
+    for _ in range(24):
+        changed = False
+        for k in range(len(items) - 1):
+            a, b = items[k], items[k + 1]
+            if isinstance(a, Num) and isinstance(b, Num) and b.plural and not a.plural:
+                items[k:k + 2] = [Num(a.value * b.value, False, derived=True, plural=True, said=f"{a.said} {b.said}")]
+                changed = True
+                break
+        if changed:
+            continue
+        # "five tens and four ones": place value, two plural products joined by "and"
+        for k in range(len(items) - 2):
+            a, mid, b = items[k], items[k + 1], items[k + 2]
+            if isinstance(a, Num) and isinstance(b, Num) and a.plural and b.plural and a.derived and b.derived and mid == "and":
+                items[k:k + 3] = [Num(a.value + b.value, False, derived=True, said=f"{a.said} and {b.said}")]
+                reading.works_sum = reading.works_sum or items[k].said
+                changed = True
+                break
+        if changed:
+            continue
+        signature = _signature(items)
+        for pattern, work, operation in _RULES:
+            match = pattern.search(signature)
+            if not match:
+                continue
+            operands = [items[int(g[1:])] for g in match.groups() if g]
+            assert all(isinstance(o, Num) for o in operands)
+            nums = [o for o in operands if isinstance(o, Num)]
+            value = work(*(o.value for o in nums))
+            if value is None:
+                continue
+            start, end = _span(signature, match)
+            said = " ".join(i.said if isinstance(i, Num) else i for i in items[start:end])
+            result = Num(value, all(o.question_only for o in nums), derived=True, said=said)
+            items[start:end] = [result]
+            if operation:
+                reading.works_sum = reading.works_sum or said
+            changed = True
+            break
+        if not changed:
+            break
+    signature = _signature(items)
+
+    def num(group: str) -> Num:
+        item = items[int(group[1:])]
+        assert isinstance(item, Num)
+        return item
+
+    for match in _BETWEEN.finditer(signature):
+        low, high = sorted((num(match.group(1)), num(match.group(2))), key=lambda x: x.value)
+        reading.lower.append(low)
+        reading.upper.append(high)
+    reading.lower += [num(m.group(1)) for m in _ABOVE.finditer(signature)]
+    reading.upper += [num(m.group(1)) for m in _BELOW.finditer(signature)]
+    reading.near += [num(m.group(1) or m.group(2)) for m in _NEAR.finditer(signature)]
+    for item in items:
+        if isinstance(item, Num):
+            (reading.results if item.derived else reading.literals).append(item)
+    return reading
+
+
+@functools.lru_cache(maxsize=512)
+def answer_values(answers: tuple[str, ...]) -> tuple[tuple[str, Fraction], ...]:
+    """Each accepted answer with its value (the last number it states)."""
+    return tuple((answer, abs(found[-1])) for answer in answers if (found := numbers(answer)))
+
+
+def gives_answer(text: str, question: str, answers: Iterable[str]) -> str:
+    """Why ``text`` gives or narrows an accepted answer ("'six plus six' is 12"), or ""."""
+    values = answer_values(tuple(answers))
+    if not values:
+        return ""
+    reading = read(text, question)
+    said = Counter(abs(n.value) for n in reading.literals)
+    if reading.restates:
+        said.subtract(question_numbers(question))  # the reply restates the question: its numbers are the question's
+    for answer, value in values:
+        if said[value] > 0:
+            spoken = next(n.said for n in reading.literals if abs(n.value) == value)
+            return f"{spoken!r} is the answer {answer}"
+        for result in reading.results:
+            if abs(result.value) == value and not (result.question_only and reading.restates):
+                return f"{result.said!r} makes {answer}, the answer"
+        lows = [n for n in reading.lower if n.value < value]
+        highs = [n for n in reading.upper if n.value > value]
+        if lows and highs:
+            low, high = max(lows, key=lambda n: n.value), min(highs, key=lambda n: n.value)
+            inside = high.value - low.value - 1 if value.denominator == 1 else (high.value - low.value)
+            if inside <= NARROW and not (low.question_only and high.question_only and reading.restates):
+                return f"between {low.said!r} and {high.said!r} leaves the answer {answer} almost alone"
+        for near in reading.near:
+            if near.value != value and abs(near.value - value) <= max(Fraction(1), value / 10) and not near.question_only:
+                return f"near {near.said!r} points at the answer {answer}"
+    return ""

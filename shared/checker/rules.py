@@ -1,0 +1,59 @@
+"""The few general rules the checker keeps beside its classifier, each with its reason.
+
+The phrase patches of the old relevance gate (a cue word per trigger, lists
+of confused or answer-promising phrases, each written from one miss of one
+run) are gone: the classifier scores those meanings. What stays here is what
+a rule states better than a classifier, because it is about the form of the
+reply, not its meaning:
+
+- **narration**: the robot speaks to the child as itself. "The robot",
+  "as an AI", "sensors", "situation", "topic" are the frame of its prompt;
+  a reply with them is the model describing its instructions.
+- **invented name**: a capitalised word the robot has no reason to say is a
+  name it made up (it knows no child's name, and must not pretend to).
+- **rambling**: a spoken reply is one short paragraph; past three sentences
+  a child has stopped listening.
+"""
+
+from __future__ import annotations
+
+import re
+
+NARRATION = re.compile(r"\b(the robot|robot says|robot's|robot tutor|as an ai|language model|situation|sensors?|topic|camera)\b", re.I)
+#: Words a reply may start with before a comma; any other capitalised word there is taken as a made-up name.
+OPENERS = {"hey", "hi", "hello", "oh", "ooh", "okay", "ok", "well", "wow", "great", "yes", "no", "look", "sorry", "thanks",
+           "alright", "now", "so", "hmm", "oops", "remember", "friend", "buddy", "please", "right", "good", "come", "wait",
+           "aha", "ah", "whoa", "yay", "super", "nice", "excellent", "brilliant", "cool", "there", "uh", "um", "peekaboo",
+           "quick", "first", "next", "then", "yes", "yep", "sure", "go", "ready", "lovely", "ahh", "hooray", "psst", "shh"}
+#: Capitalised words allowed inside a sentence.
+PROPER = {"i", "i'm", "i'll", "i've", "i'd", "marty", "ok", "okay"}
+MAX_SENTENCES = 3
+_SENTENCE_END = re.compile(r"[.!?]+(?:\s|$)")
+_WORD = re.compile(r"[A-Za-z']+")
+_SENTENCES = re.compile(r"(?<=[.!?])\s+")
+
+
+def invented_name(text: str) -> str:
+    """A capitalised word the robot has no reason to say (a name it made up), or ""."""
+    for sentence in _SENTENCES.split(text.strip()):
+        words = _WORD.findall(sentence)
+        if not words:
+            continue
+        first = words[0]
+        if first[0].isupper() and first.lower() not in OPENERS and re.match(rf"\W*{re.escape(first)}\s*,", sentence):
+            return first
+        for word in words[1:]:
+            if word[0].isupper() and word.lower() not in PROPER:
+                return word
+    return ""
+
+
+def form(text: str) -> tuple[str, str]:
+    """``("ok", "")`` or the rule a reply's form breaks and what shows it."""
+    if found := NARRATION.search(text):
+        return "narrates", f"{found.group(0)!r} is the prompt's frame, not something the robot says to a child"
+    if name := invented_name(text):
+        return "invents_name", f"{name!r} looks like a name the robot made up"
+    if len(_SENTENCE_END.findall(text.strip() + " ")) > MAX_SENTENCES:
+        return "rambles", f"more than {MAX_SENTENCES} sentences"
+    return "ok", ""
