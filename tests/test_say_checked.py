@@ -62,11 +62,12 @@ def test_speech_out_refuses_an_unfit_say_and_a_reply_that_gives_the_answer() -> 
     guard = SayGuard()
     guard.on_context(context(["9", "nine"]))
     for text, priority in ((IMPOSTOR, "engagement"), (IMPOSTOR, "feedback"), (IMPOSTOR, "question"),
-                           ("Between us, it is nine. Shh!", "engagement"), ("**Look** at the gaze_on_robot value.", "question"),
+                           ("Between us, it is nine. Shh!", "engagement"), ("It is four and then five more, so nine.", "engagement"),
+                           ("Think of three threes.", "engagement"), ("**Look** at the gaze_on_robot value.", "question"),
                            ("Hello\n\nThere\n\nfriend", "feedback")):
         checked, why = guard.check(say(text, priority))
         assert checked.text == SAFE_FALLBACK and why.startswith("refused"), (text, priority, why)
-    assert guard.refused == 6
+    assert guard.refused == 8
     # The quiz's own feedback says the answer once the question is over; a reply may not.
     assert guard.check(say("Well done! The answer is 9.", "feedback"))[0].text == "Well done! The answer is 9."
     assert guard.check(say("Well done! The answer is 9.", "engagement"))[0].text == SAFE_FALLBACK

@@ -2,10 +2,15 @@
 
 Whoever sent it and whatever it claims to be (a model's reply, the bank's
 hint, a fallback, a question), a say request is checked on the robot, just
-before it is spoken: nothing unfit for a child, no markup, no sensor field
-names, no prompt echo, and, for a reply (priority ``engagement``: responses
-to triggers and to the child's own questions), never the answer to the
-question being asked. A say that fails is replaced by :data:`SAFE_FALLBACK`,
+before it is spoken, by the reply checker's layers about what must never be
+said (``shared/checker``: the validator, then the answer worked out by
+arithmetic): nothing unfit for a child, no markup, no sensor field names, no
+prompt echo, and, for a reply (priority ``engagement``: responses to
+triggers and to the child's own questions), never the answer to the
+question being asked, in any spelling or sum. The checker's meaning layer
+(does a reply fit its moment) stays with the gateway, which made the reply:
+here a say may be a question, feedback or half a streamed reply, and the
+word-count rules are a reply's, not a say's. A say that fails is replaced by :data:`SAFE_FALLBACK`,
 and its speech state says why (``detail``), so the one sentence cannot get
 past a broken or impostor gateway, engagement service or quiz.
 
@@ -21,6 +26,7 @@ import threading
 import msgspec
 
 from heedful.shared import messages as m
+from heedful.shared.checker.arithmetic import gives_answer
 from heedful.shared.logtext import loggable
 from heedful.shared.validation import validate
 
@@ -70,6 +76,8 @@ class SayGuard:
         # Bounded first, so the check reads what would be said (the length is the bound's, not a reply's word count).
         bounded = shorten(request.text, self.max_chars)
         verdict = validate(bounded, None, against, min_words=1, max_words=self.max_chars)
+        if verdict.ok and against is not None and (why := gives_answer(verdict.text, against.question, against.accepted_answers)):
+            verdict = type(verdict)("gives_answer", why)
         if not verdict.ok:
             self.refused += 1
             log.warning("refused to say %s (%s, from %s): %s %s; saying the safe fallback", request.id, request.priority,
