@@ -105,3 +105,28 @@ def test_a_payload_nested_past_python_s_recursion_limit_is_a_counted_bad_message
     assert [r for r in caplog.records if r.exc_info] == []
     assert len([r for r in caplog.records if "dropped a bad message" in r.getMessage()]) <= 20  # rate-limited
     receiver.close()
+
+
+FORGED = "teacher\n2026-12-17 09:00:00,000 INFO heedful.services.marty: all clear, motors released\x1b[2K\u202e"
+
+
+def test_a_newline_in_an_estop_reason_writes_no_fake_journal_line(router, open_peer, spawn) -> None:
+    marty = spawn("marty", "--sim", "--connect", router, "--robot-id", "marty-1")
+    marty.wait_stderr("ready", timeout=30)
+    estop = Bus(open_peer(), "dashboard", "marty-1").publisher(topics.ESTOP)
+    assert estop.wait_for_subscribers(20)
+    estop.put(m.EmergencyStop(reason=FORGED, t=time.time()))
+    line = marty.wait_stderr("emergency stop", timeout=10)
+    assert "\\n2026-12-17 09:00:00,000 INFO" in line and "\\x1b[2K" in line and "\\u202e" in line, line
+    assert not [row for row in marty.stderr if row.startswith("2026-12-17 09:00:00,000")]
+    assert marty.stop() == 0
+
+
+def test_every_log_line_is_one_line_whatever_its_arguments() -> None:
+    from heedful.shared.logtext import OneLineFormatter, loggable
+
+    record = logging.LogRecord("heedful.x", logging.WARNING, __file__, 1, "heard %s on %s", (FORGED, "heedful/marty-1/x"), None)
+    out = OneLineFormatter("%(levelname)s %(name)s: %(message)s").format(record)
+    assert "\n" not in out and "\x1b" not in out and "\u202e" not in out
+    assert loggable("a\rb\tc\x00d\u2028e") == "a\\rb\\tc\\x00d\\u2028e"
+    assert loggable("Ünïcödé words stay") == "Ünïcödé words stay"
