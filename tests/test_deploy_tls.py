@@ -119,6 +119,10 @@ def test_the_profiles_deliver_every_needed_path_and_block_every_forbidden_one(de
     controls = received(robot1, "heedful/marty-1/**")
     for key in (topics.QUIZ_PAUSE.key("marty-1"), topics.ESTOP.key("marty-1")):
         wait_for(lambda: laptop.put(key, payload) or controls.get(0.2) == key, timeout=10, what=f"{key} from the laptop")
+    # the laptop asks a robot's service how it is
+    robot1.declare_queryable(topics.info_key("marty-1", "quiz"), lambda query: query.reply(topics.info_key("marty-1", "quiz"), payload))
+    wait_for(lambda: any(r.ok is not None for r in laptop.get(topics.info_key("marty-1", "quiz"), timeout=1.0)), timeout=10,
+             what="the quiz's info answered to the laptop")
     # the laptop watches every robot
     watched = received(laptop, topics.robot_keys())
     delivered(lambda: robot2.put(topics.OBSERVATION.key("marty-2"), payload), watched, "marty-2 on the laptop")

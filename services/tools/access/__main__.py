@@ -125,7 +125,8 @@ def own_rules(user: str, services: Sequence[str], rule_id: str) -> list[dict[str
     return [
         _rule(f"{rule_id}-errors", "ingress", ["put"], errors),
         _rule(f"{rule_id}-info-queryable", "ingress", ["declare_queryable", "reply"], infos),
-        _rule(f"{rule_id}-info-queries", "egress", ["query"], infos),
+        # A query for one service's info, or for all of this machine's services (heedful/<id>/*/info).
+        _rule(f"{rule_id}-info-queries", "egress", ["query"], [*infos, topics.info_key(user, "*")]),
         _rule(f"{rule_id}-tokens", "ingress", ["liveliness_token"], alive),
     ] if services else []
 
