@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import logging
 import re
+import traceback
 
 #: Control characters (C0, DEL, C1), line and paragraph separators, zero-width and bidi controls.
 _UNSAFE = re.compile("[\x00-\x1f\x7f-\x9f\u2028\u2029\u200b-\u200f\u202a-\u202e\u2060-\u2069\ufeff]")
@@ -34,10 +35,29 @@ def loggable(text: object, max_chars: int | None = None) -> str:
 class OneLineFormatter(logging.Formatter):
     """A formatter whose message part is always one line: its arguments (bus text) escaped.
 
-    The traceback of ``log.exception`` still follows on its own lines: it is
-    our code's, added after the message.
+    The traceback of ``log.exception`` still follows on its own lines (our
+    code's frames), but each exception's own message, which may quote bus
+    text, is escaped onto one line.
     """
 
     def formatMessage(self, record: logging.LogRecord) -> str:  # noqa: N802 - logging's name
         record.message = loggable(record.message)
         return super().formatMessage(record)
+
+    def formatException(self, ei) -> str:  # noqa: ANN001, N802 - logging's name and exc_info triple
+        if ei[1] is None:
+            return super().formatException(ei)
+        return "".join(_traceback(traceback.TracebackException(ei[0], ei[1], ei[2]))).rstrip("\n")
+
+
+def _traceback(te: traceback.TracebackException) -> list[str]:
+    """``te`` formatted as Python does, chained causes first, with every exception message on one line."""
+    lines: list[str] = []
+    if te.__cause__ is not None:
+        lines += [*_traceback(te.__cause__), "\nThe above exception was the direct cause of the following exception:\n\n"]
+    elif te.__context__ is not None and not te.__suppress_context__:
+        lines += [*_traceback(te.__context__), "\nDuring handling of the above exception, another exception occurred:\n\n"]
+    if te.stack:
+        lines += ["Traceback (most recent call last):\n", *te.stack.format()]
+    lines.append(loggable("".join(te.format_exception_only()).rstrip("\n")) + "\n")
+    return lines

@@ -129,4 +129,16 @@ def test_every_log_line_is_one_line_whatever_its_arguments() -> None:
     out = OneLineFormatter("%(levelname)s %(name)s: %(message)s").format(record)
     assert "\n" not in out and "\x1b" not in out and "\u202e" not in out
     assert loggable("a\rb\tc\x00d\u2028e") == "a\\rb\\tc\\x00d\\u2028e"
+    try:
+        try:
+            raise KeyError("inner")
+        except KeyError as exc:
+            raise ValueError(f"bad reason {FORGED}") from exc
+    except ValueError:
+        import sys
+
+        crashed = logging.LogRecord("heedful.x", logging.ERROR, __file__, 1, "handling %s failed", ("k",), sys.exc_info())
+    text = OneLineFormatter("%(levelname)s %(name)s: %(message)s").format(crashed)
+    assert "Traceback (most recent call last):" in text and "KeyError: 'inner'" in text and "direct cause" in text
+    assert not [row for row in text.splitlines() if row.startswith("2026-12-17")], text
     assert loggable("Ünïcödé words stay") == "Ünïcödé words stay"
