@@ -14,11 +14,11 @@ import hmac
 import stat
 from pathlib import Path
 
+from .bus import PLACEHOLDERS
 from .errors import ConfigError
 
 MIN_PASSWORD = 12
-#: Templates' placeholders (as ``bus.PLACEHOLDERS``) and the first guesses of anyone trying.
-PLACEHOLDER_PREFIXES = ("set-on-", "changeme", "change-me", "password", "placeholder", "secret", "xxx")
+#: The first guesses of anyone trying (templates' placeholders are ``bus.PLACEHOLDERS``).
 WEAK_PASSWORDS = frozenset({"123456789012", "1234567890123", "qwertyuiopas", "letmeinletmein", "iloveyouiloveyou",
                             "administrator", "heedfulheedful", "passw0rdpassw0rd"})
 
@@ -28,7 +28,7 @@ def weak_password(password: str) -> str:
     if len(password) < MIN_PASSWORD:
         return f"is {len(password)} characters: beyond loopback it needs {MIN_PASSWORD} or more"
     lowered = password.strip().lower()
-    if lowered in WEAK_PASSWORDS or lowered.startswith(PLACEHOLDER_PREFIXES) or len(set(lowered)) <= 2:
+    if lowered in WEAK_PASSWORDS or lowered.startswith(PLACEHOLDERS) or len(set(lowered)) <= 2:
         return "is a placeholder or a first guess, not a secret"
     return ""
 
