@@ -112,6 +112,9 @@ def test_the_profiles_deliver_every_needed_path_and_block_every_forbidden_one(de
     for asked, answered in ((topics.TRIGGER, topics.RESPONSE), (topics.PENDING, topics.PREPARED),
                             (topics.QUESTION_REQUEST, topics.QUESTION_REPLY)):
         at_gateway = received(gateway, asked.every_robot())
+        # The robot's publisher learns that the gateway listens (the quiz waits for its first listener so).
+        publisher = robot1.declare_publisher(asked.key("marty-1"))
+        wait_for(lambda: publisher.matching_status.matching, timeout=10, what=f"{asked.name}'s publisher to match the gateway")
         delivered(lambda: robot1.put(asked.key("marty-1"), payload), at_gateway, f"{asked.name} at the gateway")
         at_robot = received(robot1, answered.key("marty-1"))
         delivered(lambda: gateway.put(answered.key("marty-1"), payload), at_robot, f"{answered.name} at the robot")

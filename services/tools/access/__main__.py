@@ -95,6 +95,10 @@ def machine_rules(machine: str, prefix: str, rule_id: str) -> list[dict[str, Any
     rules: list[dict[str, Any]] = []
     if put:
         rules.append(_rule(f"{rule_id}-put", "ingress", ["put"], put))
+        # Told of the subscribers to what it puts (a publisher's matching status: the quiz waits for its first
+        # listener). A declaration carries the subscriber's key expression, which may be a wildcard of every
+        # robot's (the gateway's, a laptop's): being told one exists gives no data, so any is passed on.
+        rules.append(_rule(f"{rule_id}-put-listeners", "egress", ["declare_subscriber"], [f"{root}/**"]))
     if hear or errors_heard:
         errors = [f"{root}/{prefix}/*/{topics.ERROR_NAME}"] if errors_heard else []
         # Declaring a subscriber (a wildcard one too: the logger's, a monitor's) gives
@@ -111,6 +115,7 @@ def machine_rules(machine: str, prefix: str, rule_id: str) -> list[dict[str, Any
     info = f"{root}/{prefix}/*/{topics.INFO_NAME}"
     rules.append(_rule(f"{rule_id}-info", "ingress", ["query"], [info]))
     rules.append(_rule(f"{rule_id}-info-answers", "egress", ["reply"], [info]))
+    rules.append(_rule(f"{rule_id}-info-answerers", "egress", ["declare_queryable"], [f"{root}/**"]))
     # Liveliness: which services are up, in its reach.
     rules.append(_rule(f"{rule_id}-alive", "ingress", ["declare_liveliness_subscriber", "liveliness_query"], [reach]))
     rules.append(_rule(f"{rule_id}-alive-seen", "egress", ["liveliness_token"], [reach]))
