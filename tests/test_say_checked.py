@@ -17,7 +17,7 @@ import pytest
 
 from heedful.quiz import bank as banks
 from heedful.quiz.engine import QuizEngine
-from heedful.services.quiz.flow import QuizConfig, QuizFlow
+from heedful.services.quiz.flow import QuizConfig, QuizFlow, _hint_reply
 from heedful.services.speech_out.guard import SAFE_FALLBACK, SayGuard, shorten
 from heedful.services.speech_out.sinks import WavSink
 from heedful.services.speech_out.speaker import Speaker
@@ -25,6 +25,7 @@ from heedful.services.speech_out.synth import PiperSynth, sentences
 from heedful.shared import messages as m
 from heedful.shared import topics
 from heedful.shared.bus import Bus, Inbox, Received
+from heedful.shared.checker import check_line
 from heedful.shared.voice import builtin as builtin_voice
 
 from .conftest import wait_for
@@ -105,6 +106,17 @@ def test_every_sentence_the_quiz_and_the_voice_file_say_passes_the_guard_unchang
     for table in builtin_voice().fallbacks().values():
         for line in table:
             assert guard.check(say(line))[0].text == line, line
+    # The quiz's own reply when the gateway has none (priority engagement, checked against the question): every hint.
+    for question in bank.questions:
+        guard.on_context(m.QuizContext(session_id="s-0001", state="conversing", question=question.text,
+                                       accepted_answers=list(question.answers), t=time.time()))
+        reply = _hint_reply(question.hint)
+        checked, why = guard.check(say(reply))
+        if why:  # only a hint that itself gives the answer, as the checker's own line check says (issue 29.5's loader)
+            assert why == "refused (gives_answer): said the safe fallback", (question.text, why)
+            assert check_line(question.hint, question=question.text, answers=question.answers).verdict == "gives_answer", question.hint
+        else:
+            assert checked.text == reply, (question.text, reply)
 
 
 def test_a_long_sentence_is_synthesised_in_pieces() -> None:
