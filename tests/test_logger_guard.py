@@ -127,3 +127,30 @@ def test_the_bus_refuses_a_replayed_pause_release_or_transcript(open_peer) -> No
     wait_for(lambda: receiver.counters.get("rejected", 0) >= 3, timeout=5, what="the three replays counted")
     sender.close()
     receiver.close()
+
+
+def test_the_logger_process_keeps_the_live_session_and_ends_one_whose_quiz_stopped(tmp_path, router, open_peer, spawn, heedful_env) -> None:
+    logger = spawn("logger", "--connect", router, "--robot-id", "marty-1")
+    logger.wait_stderr("recording", timeout=30)
+    store = SessionStore(tmp_path / "data" / "sessions")
+    quiz = Bus(open_peer(), "quiz", "marty-1")  # its liveliness token is the quiz's
+    impostor = Bus(open_peer(), "impostor", "marty-1", alive=False)
+    started = quiz.publisher(topics.SESSION_STARTED)
+    assert started.wait_for_subscribers(20)
+    started.put(m.SessionStarted(session_id=LIVE, bank="b", t=time.time()))
+    wait_for(lambda: LIVE in store.ids(), timeout=10, what="the live session")
+    impostor.publisher(topics.SESSION_STARTED).put(m.SessionStarted(session_id=OTHER, bank="evil", t=time.time()))
+    logger.wait_stderr(f"ignored a start of session {OTHER}", timeout=10)
+    quiz.publisher(topics.OBSERVATION).put(observation(window_end=time.time()))
+    # The quiz is killed mid-session (no end): its token goes, and the session ends after the grace.
+    quiz.close()
+    wait_for(lambda: store.is_final(LIVE), timeout=20, what="the session whose quiz stopped to end")
+    assert json.loads((store.folder(LIVE) / "session.json").read_text())["end_reason"] == "quiz_gone"
+    assert "sensing.observation" in kinds(store, LIVE) and OTHER not in store.ids()
+    # A new quiz's session is recorded.
+    again = Bus(open_peer(), "quiz", "marty-1")
+    again.publisher(topics.SESSION_STARTED).put(m.SessionStarted(session_id="s-44444444", bank="b", t=time.time()))
+    wait_for(lambda: "s-44444444" in store.ids(), timeout=10, what="the next session")
+    again.close()
+    impostor.close()
+    assert logger.stop() == 0
