@@ -22,6 +22,8 @@ class SayRequest(Message, frozen=True, kw_only=True, tag="speech.say"):
     id: Ident
     text: Text
     priority: SayPriority
+    #: Kept so older senders decode; speech-out ends any say on a stop, a hand raise or an
+    #: emergency stop, whatever this says (the child's turn and safety come first).
     interruptible: bool = True
     #: What it answers: a trigger id, a question id.
     about: OptionalIdent = ""
