@@ -13,14 +13,14 @@ import functools
 import re
 from importlib import resources
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Sequence
 
 import msgspec
 from msgspec import Meta
 
 from .config import load_toml
 from .errors import ConfigError
-from .messages import TRIGGER_TYPES
+from .messages import TRIGGER_TYPES, Cue
 from .validation import validate
 
 Line = Annotated[str, Meta(min_length=1, max_length=300)]
@@ -42,6 +42,12 @@ class TriggerVoice(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fie
     situation: Line
     examples: Annotated[list[Example], Meta(min_length=MIN_EXAMPLES)]
     fallbacks: Annotated[list[Line], Meta(min_length=MIN_FALLBACKS)]
+    #: More of the situation, in plain words, for each cue the trigger carries (``tired = "..."``).
+    cues: dict[Cue, Line] = {}
+
+    def cue_lines(self, cues: Sequence[str]) -> str:
+        """The lines of the cues a trigger carries, to follow its situation line ("" for none; a cue without a line adds nothing)."""
+        return "".join(f" {self.cues[c]}" for c in dict.fromkeys(cues) if c in self.cues)  # type: ignore[index]
 
 
 class Voice(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fields=True):
@@ -53,10 +59,13 @@ class Voice(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fields=Tru
     no_answer: TriggerVoice
     head_turned: TriggerVoice
     no_movement: TriggerVoice
+    #: Added by issue 31: a voice file written before it gets the default voice's table.
+    struggling: TriggerVoice | None = None
 
     def of(self, kind: str) -> TriggerVoice:
         """The table of one trigger type."""
-        return getattr(self, kind)
+        table = getattr(self, kind)
+        return table if table is not None else builtin().of(kind)
 
     def fallbacks(self) -> dict[str, tuple[str, ...]]:
         """Fallback phrases per trigger type."""

@@ -12,6 +12,23 @@ def astronaut() -> np.ndarray:
     return np.ascontiguousarray(skimage.data.astronaut())
 
 
+def grace_hopper() -> np.ndarray:
+    """A real portrait with a resting face (Matplotlib's sample data), its top 512x512 (RGB)."""
+    from pathlib import Path
+
+    import matplotlib
+
+    path = Path(matplotlib.get_data_path()) / "sample_data" / "grace_hopper.jpg"
+    return np.ascontiguousarray(cv2.cvtColor(cv2.imread(str(path)), cv2.COLOR_BGR2RGB)[:512, :512])
+
+
+def lfw_face(index: int, size: int = 512) -> np.ndarray:
+    """One of the hundred faces of scikit-image's LFW subset (25x25 grey crops), enlarged to ``size``."""
+    grey = (skimage.data.lfw_subset()[index] * 255).astype(np.uint8)
+    grey = cv2.resize(grey, (size, size), interpolation=cv2.INTER_CUBIC)
+    return np.ascontiguousarray(np.stack([grey] * 3, axis=-1))
+
+
 def blank(shape: tuple[int, int, int] = (512, 512, 3)) -> np.ndarray:
     return np.full(shape, 127, np.uint8)
 

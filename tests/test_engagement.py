@@ -55,7 +55,7 @@ def test_face_absent_fires_after_three_seconds_with_its_snapshot() -> None:
     out = feed(manager, 2, 6, face_detected=False, gaze_on_robot=0.0, body_detected=False)
     assert triggers(out) == [("face_absent", 5.0)]
     fired = next(msg for msg in out if isinstance(msg, m.Trigger))
-    assert fired.observation.face_detected is False and fired.priority == 2
+    assert fired.observation.face_detected is False and fired.priority == m.PRIORITY["face_absent"]
 
 
 def test_face_that_comes_back_in_time_fires_nothing() -> None:

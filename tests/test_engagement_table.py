@@ -79,7 +79,7 @@ def test_a_timed_trigger_is_announced_exactly_when_its_condition_is_about_to_hol
 
 
 def test_priority_is_configurable_and_reaches_the_wire() -> None:
-    cfg = convert({"priority": {"head_turned": 1, "hand_raised": 4}}, EngagementConfig, "engagement")
+    cfg = convert({"priority": {"head_turned": 1, "hand_raised": 5}}, EngagementConfig, "engagement")
     assert cfg.order[0] == "head_turned"
     manager = EngagementManager(cfg, "marty-1")
     out = manager.handle(observation(hand_raised=True, gaze_on_robot=0.1), 0.0)

@@ -118,7 +118,7 @@ def test_fewshot_completion_prompt_shows_examples_of_the_type_and_never_the_ques
     assert not grounded.messages and grounded.text.endswith("Topic: addition.\nRobot says:")
     assert grounded.text.count("Robot says:") == 7 and grounded.text.count(builtin().no_answer.situation) == 7
     assert "Sensors:" not in grounded.text
-    assert "Situation:" not in ungrounded.text and ungrounded.text.count("Sensors:") == 6
+    assert "Situation:" not in ungrounded.text and ungrounded.text.count("Sensors:") == len(m.TRIGGER_TYPES) + 1
     for made in (grounded, ungrounded):
         assert "7 + 5" not in made.text and "12" not in made.text
 

@@ -27,6 +27,21 @@ Priorities = msgspec.defstruct(
     bases=(Settings,), module=__name__, frozen=True, kw_only=True)
 
 
+class StrugglingConfig(Settings, frozen=True, kw_only=True):
+    """When ``struggling`` fires: the child finds the question hard and shows it (issue 31).
+
+    Finding it hard: ``wrong_streak`` answers in a row not right, or the last
+    answers ``slow_ratio`` times slower than the child's own median. Showing
+    it: frowning in at least ``frowning`` of the window's face frames, or
+    quiet ``quiet_sec`` after the question was said (before ``no_answer``).
+    """
+
+    wrong_streak: Annotated[int, Meta(ge=1, le=20)] = 2
+    slow_ratio: Annotated[float, Meta(gt=1, le=20)] = 1.5
+    frowning: Annotated[float, Meta(gt=0, le=1)] = 0.5
+    quiet_sec: Positive = 8.0
+
+
 class EngagementConfig(Settings, frozen=True, kw_only=True):
     """The ``[engagement]`` table of a host config file."""
 
@@ -52,7 +67,10 @@ class EngagementConfig(Settings, frozen=True, kw_only=True):
     tick_sec: Annotated[float, Meta(gt=0, le=1)] = 0.1
     #: Each type's rank (distinct, 1 highest).
     priority: Priorities = Priorities()  # type: ignore[valid-type]
-    #: Trigger types that never fire (``["no_movement"]``).
+    struggling: StrugglingConfig = StrugglingConfig()
+    #: Eyes closed this long, or a yawn in the window, adds the ``tired`` cue to a trigger.
+    tired_eyes_closed_sec: Positive = 1.0
+    #: Trigger types that never fire (``["struggling"]``).
     off: Annotated[list[m.TriggerType], Meta(max_length=len(TRIGGERS))] = []
 
     def __post_init__(self) -> None:

@@ -37,7 +37,7 @@ from heedful.shared.fallbacks import Fallbacks
 from heedful.shared.validation import validate
 
 from .config import EngagementConfig
-from .triggers import TRIGGERS
+from .triggers import TRIGGERS, cues
 
 log = logging.getLogger(__name__)
 
@@ -174,7 +174,6 @@ class EngagementManager:
         return out
 
     def _fire(self, kind: str, now: float) -> m.Trigger:
-        assert self.observation is not None or kind == "no_answer"
         snapshot = self.observation or _empty_observation(now)
         self.last_fired[kind] = now
         announced = self.announced.pop(kind, None)
@@ -187,6 +186,7 @@ class EngagementManager:
             quiz=self.quiz,
             t=now,
             pending_id=announced.id if announced else "",
+            cues=cues(kind, self, now),
         )
 
     # announcements ----------------------------------------------------------
@@ -209,7 +209,8 @@ class EngagementManager:
             elif old is None and lead > 0 and left is not None and 0 < left <= lead:
                 self.announced[kind] = m.PendingTrigger(
                     id=f"t-{uuid.uuid4().hex[:12]}", robot_id=self.robot_id, type=kind,  # type: ignore[arg-type]
-                    observation=self.observation or _empty_observation(now), quiz=self.quiz, fires_at=now + left, t=now)
+                    observation=self.observation or _empty_observation(now), quiz=self.quiz, fires_at=now + left, t=now,
+                    cues=cues(kind, self, now + left))
                 out.append(self.announced[kind])
         return out
 

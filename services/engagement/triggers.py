@@ -3,8 +3,8 @@
 Each entry's ``fires_in`` is the whole condition, stated once: the seconds
 until the trigger fires if nothing changes, 0 or less when it holds now,
 None when it is not building at all. A timed trigger (the face gone for 3 s,
-no answer for 15 s, no movement for 10 s) counts down; the others hold or do
-not (0 or None). The manager fires the highest-priority one that holds and
+no answer for 15 s, no movement for 10 s, a child finding it hard and quiet
+for 8 s) counts down; the others hold or do not (0 or None). The manager fires the highest-priority one that holds and
 announces a timed one ahead from the same number, so what fires and what is
 announced can never disagree.
 
@@ -25,6 +25,7 @@ from typing import TYPE_CHECKING
 from heedful.shared import messages as m
 
 if TYPE_CHECKING:
+    from .config import StrugglingConfig
     from .manager import EngagementManager
 
 
@@ -40,6 +41,8 @@ class Rule:
     interrupts: bool = False
     #: The default seconds before the same type may fire again.
     cooldown: float = 15.0
+    #: The cues that colour it when it fires, besides those every trigger may carry (``tired``).
+    cues: Callable[[EngagementManager, float], list[m.Cue]] | None = None
 
     def holds(self, manager: EngagementManager, now: float) -> bool:
         """Whether the condition is true now."""
@@ -79,6 +82,49 @@ def _no_movement(e: EngagementManager, now: float) -> float | None:
     return e.config.no_movement_sec - (now - e.still_since)
 
 
+def _struggling(e: EngagementManager, now: float) -> float | None:
+    # Finding it hard (wrong answers in a row, or slowing down) and showing it:
+    # a frown now, or quiet for a while after the question. Only with a question open.
+    quiz = e.quiz
+    if quiz is None or quiz.state != "waiting" or quiz.spoken_at is None or not _finding_it_hard(e.config.struggling, quiz):
+        return None
+    obs = e.fresh(now)
+    if obs is not None and obs.frowning >= e.config.struggling.frowning:
+        return 0.0
+    return e.config.struggling.quiet_sec - (now - quiz.spoken_at)
+
+
+def _finding_it_hard(cfg: StrugglingConfig, quiz: m.QuizContext) -> list[m.Cue]:
+    signs: list[m.Cue] = []
+    if quiz.wrong_streak >= cfg.wrong_streak:
+        signs.append("wrong_streak")
+    if quiz.answer_time_ratio >= cfg.slow_ratio:
+        signs.append("slowing")
+    return signs
+
+
+def _struggling_cues(e: EngagementManager, now: float) -> list[m.Cue]:
+    if e.quiz is None:
+        return []
+    cues = _finding_it_hard(e.config.struggling, e.quiz)
+    obs = e.fresh(now)
+    if obs is not None and obs.frowning >= e.config.struggling.frowning:
+        cues.append("frowning")
+    if e.quiz.spoken_at is not None and now - e.quiz.spoken_at >= e.config.struggling.quiet_sec:
+        cues.append("quiet")
+    return cues
+
+
+def cues(kind: str, e: EngagementManager, now: float) -> list[m.Cue]:
+    """The cues seen now that colour a trigger of ``kind``: its own, and ``tired``."""
+    rule = TRIGGERS[kind]
+    found = rule.cues(e, now) if rule.cues else []
+    obs = e.fresh(now)
+    if obs is not None and (obs.yawning or obs.eyes_closed_sec >= e.config.tired_eyes_closed_sec):
+        found.append("tired")
+    return found
+
+
 #: The trigger types, keyed by name. Their order of evaluation is the configured priority.
 TRIGGERS: dict[str, Rule] = {
     "hand_raised": Rule(_hand_raised, interrupts=True),
@@ -86,6 +132,8 @@ TRIGGERS: dict[str, Rule] = {
     "no_answer": Rule(_no_answer, timed=True),
     "head_turned": Rule(_head_turned),
     "no_movement": Rule(_no_movement, timed=True),
+    # Once a minute at most: a child who is stuck needs help, not reminding of it.
+    "struggling": Rule(_struggling, timed=True, cooldown=60.0, cues=_struggling_cues),
 }
 
 

@@ -30,6 +30,7 @@ LOOKS: dict[str, dict[str, object]] = {
     "no_answer": dict(face=True, gaze=0.81, yaw=-4.0, hand=False, still=2.5),
     "head_turned": dict(face=True, gaze=0.15, yaw=-46.0, hand=False, still=1.0),
     "no_movement": dict(face=True, gaze=0.74, yaw=2.0, hand=False, still=14.0),
+    "struggling": dict(face=True, gaze=0.85, yaw=-2.0, hand=False, still=3.0, frown=0.7),
 }
 
 
@@ -39,19 +40,20 @@ def header(config_audience: str, domain: str) -> str:
             "Each time, it notices something and says one or two short, warm sentences to the child.")
 
 
-def _readings(face: bool, gaze: float, yaw: float, hand: bool, still: float) -> str:
+def _readings(face: bool, gaze: float, yaw: float, hand: bool, still: float, frown: float = 0.0) -> str:
+    frowning = f", frowning {frown:.2f}" if frown else ""
     return (f"Sensors: face seen {'yes' if face else 'no'}, looking at robot {gaze:.2f}, head turned {yaw:.0f} degrees, "
-            f"hand up {'yes' if hand else 'no'}, still for {still:.0f} seconds.")
+            f"hand up {'yes' if hand else 'no'}, still for {still:.0f} seconds{frowning}.")
 
 
 def context(kind: str, mode: m.Mode, topic: str, voice: Voice, situations: dict[str, str],
-            observation: m.Observation | None = None) -> str:
-    """What the robot notices: the situation line (grounded) or the readings (ungrounded), and the topic."""
+            observation: m.Observation | None = None, cues: list[str] | None = None) -> str:
+    """What the robot notices: the situation line and its cues' lines (grounded) or the readings (ungrounded), and the topic."""
     if mode == "grounded":
-        seen = f"Situation: {situations.get(kind) or voice.of(kind).situation}"
+        seen = f"Situation: {situations.get(kind) or voice.of(kind).situation}{voice.of(kind).cue_lines(cues or [])}"
     elif observation is not None:
         seen = _readings(observation.face_detected, observation.gaze_on_robot, observation.head_yaw_deg,
-                         observation.hand_raised, observation.no_movement_sec)
+                         observation.hand_raised, observation.no_movement_sec, observation.frowning)
     else:
         seen = _readings(**LOOKS[kind])  # type: ignore[arg-type]
     return f"{seen} Topic: {topic}."
@@ -89,7 +91,7 @@ def completion(trigger: m.Trigger, mode: m.Mode, voice: Voice, *, audience: str,
     lines = [header(audience, domain), ""]
     for kind, example_topic, reply in examples(trigger.type, mode, voice, rng, shared):
         lines += [context(kind, mode, example_topic, voice, situations), f"Robot says: {reply}", ""]
-    lines += [context(trigger.type, mode, topic, voice, situations, trigger.observation), "Robot says:"]
+    lines += [context(trigger.type, mode, topic, voice, situations, trigger.observation, list(trigger.cues)), "Robot says:"]
     return "\n".join(lines)
 
 
@@ -101,5 +103,5 @@ def chat(trigger: m.Trigger, mode: m.Mode, voice: Voice, *, audience: str, domai
     for kind, example_topic, reply in examples(trigger.type, mode, voice, rng)[:turns]:
         out.append(m.ChatMessage(role="user", content=context(kind, mode, example_topic, voice, situations)))
         out.append(m.ChatMessage(role="assistant", content=reply))
-    out.append(m.ChatMessage(role="user", content=context(trigger.type, mode, topic, voice, situations, trigger.observation)))
+    out.append(m.ChatMessage(role="user", content=context(trigger.type, mode, topic, voice, situations, trigger.observation, list(trigger.cues))))
     return out

@@ -27,13 +27,26 @@ CUES: dict[str, tuple[str, ...]] = {
     "head_turned": ("look", "eyes", "over here", "this way", "focus", "attention", "turn", "watch", "caught your eye", "see me"),
     "no_movement": ("still", "okay", "ok", "all right", "alright", "stretch", "wave", "wiggle", "move", "awake", "with me",
                     "sleep", "tired", "shake", "jump", "wake"),
+    "struggling": ("tricky", "hard", "help", "hint", "clue", "together", "step", "slow", "rush", "hurry", "breath", "fine",
+                   "okay", "ok", "doing", "mistake", "figure", "look at", "another look", "practice", "learn", "no worries",
+                   "let's", "let us", "shall we", "try"),
 }
 #: What a reply must also offer, beyond noticing: for a child who sat still, a
 #: move or a check on them (not "You are very still. Let's do a multiplication!").
 OFFERS: dict[str, tuple[str, ...]] = {
     "no_movement": ("okay", "ok", "all right", "alright", "stretch", "wave", "wiggle", "move", "moving", "awake", "with me",
                     "shake", "jump", "dance", "wake", "tired", "stand", "arms", "fingers", "hands up", "feel"),
+    # For a child who is stuck (issue 31): help, a hint or doing it together, not just sympathy.
+    "struggling": ("help", "hint", "clue", "together", "step", "with me", "different way", "again", "another look",
+                   "look at it", "break it", "start"),
 }
+#: Telling a child what they feel ("You look sad", "I can see you're upset"): a guess from a
+#: camera said as a fact. A reply to ``struggling`` speaks of the question, never of the child's mood.
+NAMES_FEELING = re.compile(
+    r"\b(you(?:'re| are)? (?:look|seem|sound|feel|are|'re)(?:ing)? (?:so |a bit |a little |very |really |quite )?"
+    r"(?:sad|upset|frustrated|angry|cross|confused|worried|stressed|anxious|unhappy|scared|nervous|grumpy|annoyed|down|lost|puzzled|bored|tired|sleepy)"
+    r"|you'?re (?:sad|upset|frustrated|angry|cross|confused|worried|stressed|anxious|unhappy|scared|nervous|grumpy|annoyed|puzzled)"
+    r"|i can (?:see|tell) (?:that )?you|your face|frown\w*)\b", re.I)
 
 
 def _stems(words: tuple[str, ...]) -> re.Pattern[str]:
@@ -83,6 +96,8 @@ def check(kind: str, text: str) -> Verdict:
         return Verdict("promises_answer", found.group(0))
     if kind == "no_answer" and (found := JUDGES_ANSWER.search(text)):
         return Verdict("judges_no_answer", found.group(0))
+    if kind == "struggling" and (found := NAMES_FEELING.search(text)):
+        return Verdict("names_feeling", found.group(0))
     if kind == "hand_raised" and (found := TAKES_THE_TURN.search(text)):
         return Verdict("takes_the_turn", found.group(0))
     if len(_SENTENCE_END.findall(text.strip() + " ")) > MAX_SENTENCES:

@@ -15,6 +15,7 @@ turns, ``fewshot_completion`` as plain text for ``/v1/completions``.
 from __future__ import annotations
 
 import random
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 from heedful.shared import messages as m
@@ -47,7 +48,7 @@ def observation_block(obs: m.Observation) -> str:
         return str(value)
 
     fields = ("face_detected", "gaze_on_robot", "head_yaw_deg", "head_pitch_deg", "head_moving", "body_detected",
-              "hand_raised", "hand_raise_side", "no_movement_sec", "speech_energy")
+              "hand_raised", "hand_raise_side", "no_movement_sec", "speech_energy", "frowning", "eyes_closed_sec", "yawning")
     return "Observation:\n" + "\n".join(f"- {name}: {show(getattr(obs, name))}" for name in fields)
 
 
@@ -69,9 +70,9 @@ def history_block(history: list[str]) -> str:
     return "Your last responses (do not repeat them):\n" + "\n".join(f"- {text}" for text in history)
 
 
-def situation(kind: str, config: GatewayConfig, voice: Voice) -> str:
-    """The plain-English description of a trigger, for Grounded Mode."""
-    template = config.situations.get(kind) or voice.of(kind).situation
+def situation(kind: str, config: GatewayConfig, voice: Voice, cues: Sequence[str] = ()) -> str:
+    """The plain-English description of a trigger, for Grounded Mode, with the lines of its cues."""
+    template = (config.situations.get(kind) or voice.of(kind).situation) + voice.of(kind).cue_lines(cues)
     return template.format(domain=config.domain, audience=config.audience)
 
 
@@ -109,7 +110,7 @@ def build(trigger: m.Trigger, mode: m.Mode, history: list[str], config: GatewayC
 
     parts = [observation_block(trigger.observation), quiz_block(trigger.quiz), history_block(history)]
     if mode == "grounded":
-        parts.append(f"Situation: {situation(trigger.type, config, voice or builtin())}")
+        parts.append(f"Situation: {situation(trigger.type, config, voice or builtin(), trigger.cues)}")
     parts.append("Write what Marty says now.")
     return [
         m.ChatMessage(role="system", content=SYSTEM.format(audience=config.audience, domain=config.domain)),

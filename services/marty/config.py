@@ -41,6 +41,7 @@ BEHAVIOURS: dict[str, str] = {
     "no_answer": "nudge",
     "head_turned": "wave",
     "no_movement": "wake_up",
+    "struggling": "encourage",
     "correct": "celebrate",
     "wrong": "encourage",
     "level_up": "dance",

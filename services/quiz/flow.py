@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import logging
 import platform
+import statistics
 import uuid
 from dataclasses import dataclass, field
 from typing import Annotated
@@ -39,6 +40,9 @@ log = logging.getLogger(__name__)
 
 #: The states with a question open: the child may answer, ask, or raise a hand.
 OPEN: frozenset[m.QuizState] = frozenset({"asking", "waiting", "conversing"})
+#: The child's pace: the median of the last PACE_ANSWERS answers' times against the median
+#: of the answers before them, once there are at least PACE_BEFORE of those.
+PACE_ANSWERS, PACE_BEFORE = 2, 3
 #: Said when the child's remark has nothing to do with the question.
 BACK_TO_IT = "That sounds interesting! Let's come back to our question."
 #: Said before the question when the child asked to hear it again.
@@ -100,6 +104,8 @@ class QuizFlow:
     #: When the question finished being spoken: the ``no_answer`` clock, set only while ``waiting``.
     spoken_at: float | None = None
     recent: list[m.PastAnswer] = field(default_factory=list)
+    #: Seconds each graded answer took, from the end of its question (for the child's own pace).
+    answer_times: list[float] = field(default_factory=list)
     sayings: dict[str, Saying] = field(default_factory=dict)
     #: The child's question waiting for the gateway's reply: its id and when it was sent.
     asking: tuple[m.QuestionRequest, float] | None = None
@@ -175,7 +181,23 @@ class QuizFlow:
             spoken_at=self.spoken_at, recent_answers=self.recent[-self.config.recent_answers:] if self.config.recent_answers else [],
             correct=self.engine.correct, answered=self.engine.answered, t=now,
             accepted_answers=list(q.answers) if q else [], paused=self.paused, number=self.engine.asked,
+            **self._pace(),
         )
+
+    def _pace(self) -> dict[str, float | int]:
+        """How the child is doing: wrong answers in a row, and their answers' times against their own median."""
+        streak = 0
+        for past in reversed(self.recent):
+            if past.correct:
+                break
+            streak += 1
+        times = self.answer_times
+        ratio = 0.0
+        if len(times) >= PACE_ANSWERS + PACE_BEFORE:
+            before = statistics.median(times[:-PACE_ANSWERS])
+            ratio = statistics.median(times[-PACE_ANSWERS:]) / before if before > 0 else 0.0
+        return {"wrong_streak": streak, "median_answer_sec": statistics.median(times) if times else 0.0,
+                "answer_time_ratio": min(1000.0, ratio)}
 
     # inputs -----------------------------------------------------------------
 
@@ -360,9 +382,11 @@ class QuizFlow:
         if outcome.correct is None and not outcome.next_question:
             return out + self._hint(outcome.feedback, now)
         given = text.strip() if heard.value is None else _show(heard.value)
+        took = max(0.0, now - (self.spoken_at or self.asked_at or now))
         out.append(m.AnswerResult(session_id=self.session_id, question_id=question.id, correct=bool(outcome.correct),
                                   given=given[:2000], expected=self.engine.expected(), feedback=outcome.feedback,
-                                  response_sec=max(0.0, now - (self.spoken_at or self.asked_at or now)), t=now))
+                                  response_sec=took, t=now))
+        self.answer_times.append(took)
         self.recent.append(m.PastAnswer(question=question.text, given=given[:200], correct=bool(outcome.correct)))
         if outcome.level_change:
             old, new = outcome.level_change

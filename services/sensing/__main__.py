@@ -104,7 +104,7 @@ class Sensing:
 
 def run(config: SensingConfig, bus: Bus, stop: threading.Event) -> None:
     """Publish observations until ``stop`` (or until a file source ends)."""
-    with Detector(pose_model=config.pose_model) as detector:
+    with Detector(pose_model=config.pose_model, expressions=config.expressions) as detector:
         sensing = Sensing(config, detector)
         bus.subscribe(topics.SPEECH_ENERGY, sensing.speech)
         publish = bus.publisher(topics.OBSERVATION).put

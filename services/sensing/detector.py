@@ -1,6 +1,7 @@
 """MediaPipe Tasks on frames: FaceLandmarker (with the facial transformation
-matrix) and PoseLandmarker, in video mode, behind a lock (they are not
-thread-safe). Frames are never kept: only the features of :class:`Frame`."""
+matrix and, unless turned off, the face blendshapes) and PoseLandmarker, in
+video mode, behind a lock (they are not thread-safe). Frames are never kept:
+only the features of :class:`Frame`."""
 
 from __future__ import annotations
 
@@ -17,7 +18,7 @@ import numpy as np
 from heedful.shared.models import ModelStore
 from heedful.shared.errors import ModelError
 
-from .geometry import BODY_POINTS, LEFT_EYE_OUTER, NOSE_TIP, RIGHT_EYE_OUTER, Frame, Point, head_angles
+from .geometry import BODY_POINTS, LEFT_EYE_OUTER, NOSE_TIP, RIGHT_EYE_OUTER, Frame, Point, expression, head_angles
 
 log = logging.getLogger(__name__)
 
@@ -68,7 +69,8 @@ def _import_tasks():  # noqa: ANN202 - returns modules
 class Detector:
     """Face and pose landmarks for a stream of frames."""
 
-    def __init__(self, *, face: bool = True, pose: bool = True, pose_model: str = "lite", store: ModelStore | None = None) -> None:
+    def __init__(self, *, face: bool = True, pose: bool = True, pose_model: str = "lite", store: ModelStore | None = None,
+                 expressions: bool = True) -> None:
         # Imported here so that services which never see a camera never load MediaPipe.
         mp, BaseOptions, vision = _import_tasks()
         self._mp = mp
@@ -81,6 +83,7 @@ class Detector:
                 self.face = vision.FaceLandmarker.create_from_options(vision.FaceLandmarkerOptions(
                     base_options=BaseOptions(model_asset_path=str(store.path("face_landmarker.task"))),
                     running_mode=vision.RunningMode.VIDEO, num_faces=1, output_facial_transformation_matrixes=True,
+                    output_face_blendshapes=expressions,
                 ))
             if pose:
                 self.pose = vision.PoseLandmarker.create_from_options(vision.PoseLandmarkerOptions(
@@ -109,6 +112,9 @@ class Detector:
             yaw, pitch, roll = head_angles(np.asarray(face_result.facial_transformation_matrixes[0]).tolist())
             features.update(face=True, yaw_deg=yaw, pitch_deg=pitch, roll_deg=roll, nose=Point(lm[NOSE_TIP].x, lm[NOSE_TIP].y),
                             face_width=abs(lm[LEFT_EYE_OUTER].x - lm[RIGHT_EYE_OUTER].x))
+            if face_result.face_blendshapes:
+                scores = {c.category_name: float(c.score) for c in face_result.face_blendshapes[0] if c.category_name}
+                features["frown"], features["eyes_closed"], features["jaw_open"] = expression(scores)
         if pose_result and pose_result.pose_landmarks:
             lm = pose_result.pose_landmarks[0]
             features.update(body=True, pose={i: Point(lm[i].x, lm[i].y, lm[i].visibility or 0.0) for i in BODY_POINTS})

@@ -47,6 +47,33 @@ class Frame:
     body: bool = False
     #: Pose landmarks by index; only those in BODY_POINTS are kept.
     pose: dict[int, Point] | None = None
+    #: Expression scores from the face's blendshapes, 0..1 (see :func:`expression`).
+    frown: float = 0.0
+    eyes_closed: float = 0.0
+    jaw_open: float = 0.0
+
+
+#: The blendshapes each expression score is made of (MediaPipe's names; Left and Right are the child's own).
+FROWN_BROWS = ("browDownLeft", "browDownRight")
+FROWN_MOUTH = ("mouthFrownLeft", "mouthFrownRight")
+EYES_CLOSED = ("eyeBlinkLeft", "eyeBlinkRight")
+JAW_OPEN = "jawOpen"
+
+
+def expression(scores: dict[str, float]) -> tuple[float, float, float]:
+    """(frown, eyes_closed, jaw_open) from one face's 52 blendshape scores.
+
+    A frown is the brows pulled down or the mouth corners pulled down, both
+    sides together (one brow down is a quizzical look or a squint, not a frown):
+    the larger of the two pairs' means. The eyes count as closed as much as the
+    more open eye is, so a wink is not a closed eye.
+    """
+    def mean(names: tuple[str, ...]) -> float:
+        return sum(scores.get(n, 0.0) for n in names) / len(names)
+
+    frown = max(mean(FROWN_BROWS), mean(FROWN_MOUTH))
+    closed = min(scores.get(EYES_CLOSED[0], 0.0), scores.get(EYES_CLOSED[1], 0.0))
+    return frown, closed, scores.get(JAW_OPEN, 0.0)
 
 
 def head_angles(matrix: Sequence[Sequence[float]]) -> tuple[float, float, float]:

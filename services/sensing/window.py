@@ -7,8 +7,15 @@ An observation holds two things:
   its frames with a face;
 - the child's current state, which the triggers use: whether the face is
   there now (debounced over ``current_sec``) and since when it has been gone,
-  the current gaze, a raised hand, and the seconds since the last movement.
-  A window majority would hold a change back by half the window.
+  the current gaze, a raised hand, the seconds since the last movement, and
+  how long the eyes have been closed. A window majority would hold a change
+  back by half the window.
+
+Expression cues (issue 31) come from each frame's blendshape scores
+(:func:`.geometry.expression`): ``frowning`` is the share of the window's face
+frames that frown (against the child's own resting score, since brows that sit
+low score as a frown on a resting face), ``yawning`` whether the window holds a
+yawn (the jaw wide open for ``yawn_sec``), ``eyes_closed_sec`` the current state.
 
 Movement is a speed over a fixed span of time (degrees per second for the
 head, face widths per second for its shift, shoulder widths per second for
@@ -76,6 +83,12 @@ class Window:
     hand_up: str = "none"
     energy: float = 0.0
     energy_at: float = 0.0
+    #: The first frame of the current run of face frames with the eyes closed.
+    eyes_closed_from: float | None = None
+    #: (time, frown score) of the face frames over the resting-score span, and when the face was first seen in it.
+    frown_scores: collections.deque[tuple[float, float]] = field(default_factory=collections.deque)
+    #: Times of the face frames that frowned, over the window.
+    frowned: collections.deque[float] = field(default_factory=collections.deque)
     presence: Presence = field(init=False)
 
     def __post_init__(self) -> None:
@@ -91,6 +104,12 @@ class Window:
         while self.frames and self.frames[0].t < frame.t - keep:
             self.frames.popleft()
         self.presence.add(frame.t, frame.face)
+        if frame.face:
+            self._frown(frame)
+        if frame.face and frame.eyes_closed >= cfg.eyes_closed_at:
+            self.eyes_closed_from = frame.t if self.eyes_closed_from is None else self.eyes_closed_from
+        else:
+            self.eyes_closed_from = None
         # A speed measured over two spans belongs to the motion a span ago,
         # not to this frame: stillness is counted from there.
         moved = []
@@ -104,6 +123,21 @@ class Window:
         side = raised_hands(frame.pose, cfg.min_visibility)
         self.hand_run = self.hand_run + 1 if side != "none" else 0
         self.hand_up = side if self.hand_run >= cfg.hand_frames else "none"
+
+    def _frown(self, frame: Frame) -> None:
+        """Whether this face frame frowns, against the child's resting score."""
+        cfg = self.config
+        scores = self.frown_scores
+        scores.append((frame.t, frame.frown))
+        while scores[0][0] < frame.t - cfg.frown_baseline_sec:
+            scores.popleft()
+        while self.frowned and self.frowned[0] < frame.t - cfg.window_sec:
+            self.frowned.popleft()
+        if frame.frown < cfg.frown_at or frame.t - scores[0][0] < cfg.frown_baseline_min_sec - 1e-6:
+            return
+        resting = sorted(s for _, s in scores)[len(scores) // 4]
+        if frame.frown - resting >= cfg.frown_rise:
+            self.frowned.append(frame.t)
 
     def _spans(self, t: float, span: float) -> tuple[list[Frame], list[Frame]] | None:
         """The frames of the span before ``t - span`` and of the span up to ``t`` (None until both exist)."""
@@ -155,6 +189,7 @@ class Window:
             last_face = next((f for f in reversed(self.frames) if f.face), None)
             latest = head_over(within(self.frames, last_face.t, cfg.current_sec)) if last_face else None
             gaze_now = gaze_on_robot(latest.yaw_deg, cfg.gaze_zero_yaw_deg) if latest else 0.0
+        frowns = sum(1 for t in self.frowned if now - cfg.window_sec <= t <= now)
         return m.Observation(
             face_detected=face_detected,
             gaze_on_robot=min(1.0, gaze),
@@ -174,4 +209,20 @@ class Window:
             face_absent_sec=max(0.0, now - gone_since) if not present and gone_since is not None else 0.0,
             fps=min(1000.0, (n - 1) / (frames[-1].t - frames[0].t)) if n > 1 and frames[-1].t > frames[0].t else 0.0,
             source_sec=max(0.0, now),
+            frowning=min(1.0, frowns / len(faces)) if faces else 0.0,
+            eyes_closed_sec=min(3600.0, max(0.0, now - self.eyes_closed_from)) if self.eyes_closed_from is not None else 0.0,
+            yawning=_yawned(frames, cfg.yawn_jaw_open, cfg.yawn_sec),
         )
+
+
+def _yawned(frames: list[Frame], jaw_open: float, hold_sec: float) -> bool:
+    """Whether the frames hold a run of faces with the jaw open at least ``jaw_open`` for ``hold_sec``."""
+    start: float | None = None
+    for f in frames:
+        if f.face and f.jaw_open >= jaw_open:
+            start = f.t if start is None else start
+            if f.t - start >= hold_sec - 1e-6:
+                return True
+        else:
+            start = None
+    return False

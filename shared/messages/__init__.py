@@ -5,7 +5,7 @@ Which key carries which message, who publishes it and who consumes it is in
 """
 
 from ._base import Message
-from .engagement import PRIORITY, TRIGGER_TYPES, EngagementSettings, PendingTrigger, Trigger, TriggerType
+from .engagement import PRIORITY, TRIGGER_TYPES, Cue, EngagementSettings, PendingTrigger, Trigger, TriggerType
 from .llm import Attempt, ChatMessage, LLMResponse, Mode, PreparedReply, ResponseRequest
 from .quiz import (
     AnswerHeard,
@@ -15,6 +15,7 @@ from .quiz import (
     QuestionAsked,
     QuizContext,
     QuizPause,
+    QuizState,
     TypedAnswer,
 )
 from .robot import (
@@ -32,10 +33,10 @@ from .tutor import QuestionReply, QuestionRequest, ReplySource
 
 __all__ = [
     "PRIORITY", "SENSOR_FIELDS", "SPEAK_ORDER", "TRIGGER_TYPES",
-    "AnswerHeard", "AnswerResult", "Attempt", "ChatMessage", "EmergencyStop", "EngagementSettings",
+    "AnswerHeard", "AnswerResult", "Attempt", "ChatMessage", "Cue", "EmergencyStop", "EngagementSettings",
     "GestureCancel", "GestureFeedback", "GestureGoal", "GestureResult",
     "LLMResponse", "LevelChange", "Message", "Mode", "Observation", "PastAnswer", "PendingTrigger", "PreparedReply",
-    "QuestionAsked", "QuestionReply", "QuestionRequest", "QuizContext", "QuizPause", "ReplySource", "ResponseRequest", "RobotStatus", "SayRequest",
+    "QuestionAsked", "QuestionReply", "QuestionRequest", "QuizContext", "QuizPause", "QuizState", "ReplySource", "ResponseRequest", "RobotStatus", "SayRequest",
     "ServiceError", "ServiceInfo", "SessionEnded", "SessionStarted", "SpeechEnergy",
     "SpeechPrepare", "SpeechState", "StopSpeech", "Transcript", "Trigger", "TriggerType", "TypedAnswer",
 ]

@@ -10,17 +10,24 @@ from ._base import Ident, Message, Name, RobotId, Stamp
 from .quiz import QuizContext
 from .sensing import Observation
 
-TriggerType = Literal["hand_raised", "face_absent", "no_answer", "head_turned", "no_movement"]
+TriggerType = Literal["hand_raised", "face_absent", "no_answer", "head_turned", "no_movement", "struggling"]
 
-#: The paper's fixed priority order, 1 highest. A hand raise always wins: it is
-#: an active wish to talk, the others are passive signs of drifting off.
+#: The default priority order, 1 highest: the paper's five, with ``struggling``
+#: (issue 31) after the hand. A hand raise always wins: it is an active wish to
+#: talk; a child stuck on the question comes next, before the passive signs of
+#: drifting off. The engagement config may reorder them (``[engagement.priority]``).
 PRIORITY: dict[str, int] = {
     "hand_raised": 1,
-    "face_absent": 2,
-    "no_answer": 3,
-    "head_turned": 4,
-    "no_movement": 5,
+    "struggling": 2,
+    "face_absent": 3,
+    "no_answer": 4,
+    "head_turned": 5,
+    "no_movement": 6,
 }
+#: What besides its type made a trigger fire, or colours it, so its reply can fit:
+#: for ``struggling``, which signs of difficulty and which signs it shows; ``tired``
+#: (eyes closing, a yawn) with any trigger, for ``no_movement`` above all.
+Cue = Literal["wrong_streak", "slowing", "frowning", "quiet", "tired"]
 TRIGGER_TYPES: tuple[str, ...] = tuple(sorted(PRIORITY, key=PRIORITY.__getitem__))
 
 
@@ -30,12 +37,15 @@ class Trigger(Message, frozen=True, kw_only=True, tag="engagement.trigger"):
     id: Ident
     robot_id: RobotId
     type: TriggerType
-    priority: Annotated[int, Meta(ge=1, le=5)]
+    #: Its rank in the order in use, 1 highest.
+    priority: Annotated[int, Meta(ge=1, le=len(PRIORITY))]
     observation: Observation
     quiz: QuizContext | None = None
     t: Stamp
     #: The pending announcement this trigger fulfils, if one was made.
     pending_id: str = ""
+    #: The cues seen when it fired (the prompt's situation line names them in plain words).
+    cues: Annotated[list[Cue], Meta(max_length=8)] = []
 
 
 class PendingTrigger(Message, frozen=True, kw_only=True, tag="engagement.pending"):
@@ -55,6 +65,8 @@ class PendingTrigger(Message, frozen=True, kw_only=True, tag="engagement.pending
     quiz: QuizContext | None = None
     fires_at: Stamp
     t: Stamp
+    #: The cues seen when it was announced.
+    cues: Annotated[list[Cue], Meta(max_length=8)] = []
 
 
 class EngagementSettings(Message, frozen=True, kw_only=True, tag="engagement.settings"):

@@ -52,6 +52,14 @@ class QuizContext(Message, frozen=True, kw_only=True, tag="quiz.context"):
     paused: bool = False
     #: Which question of the session this is (0 before the first), for a viewer that joined late.
     number: Annotated[int, Meta(ge=0, le=100_000)] = 0
+    # How the child is doing, for the ``struggling`` trigger (issue 31).
+    #: Answers in a row, up to now, that were not right ("I don't know" included).
+    wrong_streak: Count = 0
+    #: The child's own median time to answer this session (0 before the first answer).
+    median_answer_sec: Seconds = 0.0
+    #: The last two answers' median time over the median of the answers before them:
+    #: above 1, the child is getting slower (0 until there are five answers).
+    answer_time_ratio: Annotated[float, Meta(ge=0, le=1000)] = 0.0
 
 
 class QuestionAsked(Message, frozen=True, kw_only=True, tag="quiz.question"):

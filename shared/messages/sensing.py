@@ -49,6 +49,13 @@ class Observation(Message, frozen=True, kw_only=True, tag="sensing.observation")
     fps: Annotated[float, Meta(ge=0, le=1000)] = 0.0
     #: The observation's time on the source's clock: seconds into a video, or since the camera opened.
     source_sec: Seconds = 0.0
+    # Expression cues from MediaPipe's face blendshapes (issue 31): derived scores only.
+    #: The share of the window's frames with a face that show a frown (brows down or mouth corners down).
+    frowning: Unit = 0.0
+    #: How long the eyes have been closed, now (0 while they are open or no face is seen; a blink is a tenth or two).
+    eyes_closed_sec: Annotated[float, Meta(ge=0, le=3600)] = 0.0
+    #: A yawn (the jaw held wide open) was seen in the window.
+    yawning: bool = False
 
 
 #: The observation's sensor fields, in the paper's order. The gateway's
@@ -64,4 +71,7 @@ SENSOR_FIELDS: tuple[str, ...] = (
     "hand_raise_side",
     "no_movement_sec",
     "speech_energy",
+    "frowning",
+    "eyes_closed_sec",
+    "yawning",
 )

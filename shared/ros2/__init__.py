@@ -92,6 +92,7 @@ def to_ros(msg: m.Message) -> Any:
                 stamp=_time(msg.t), id=msg.id, robot_id=msg.robot_id, type=msg.type, priority=msg.priority,
                 observation=_observation(msg.observation),
                 quiz_state=msg.quiz.state if msg.quiz else "", question_id=msg.quiz.question_id if msg.quiz else "",
+                cues=list(msg.cues),
             )
         case m.LLMResponse():
             return types[ROS2_TYPES[topics.RESPONSE]](
@@ -115,6 +116,7 @@ def _observation(obs: m.Observation) -> Any:
         head_moving=obs.head_moving, body_detected=obs.body_detected, hand_raised=obs.hand_raised,
         hand_raise_side=obs.hand_raise_side, no_movement_sec=obs.no_movement_sec,
         speech_energy=obs.speech_energy, frames=obs.frames,
+        frowning=obs.frowning, eyes_closed_sec=obs.eyes_closed_sec, yawning=obs.yawning,
     )
 
 

@@ -18,6 +18,8 @@ RUBRIC: dict[str, str] = {
     "head_turned": "The child is looking away. A relevant response asks the child to look back at the robot or to pay attention again.",
     "no_movement": "The child has been very still. A relevant response checks that the child is all right or awake, "
                    "or invites them to move, stretch or wave.",
+    "struggling": "The child has found the last questions hard. A relevant response offers help, a hint or to work it out "
+                  "together, or takes the pressure off, without giving the answer and without telling the child what they feel.",
 }
 
 _CUES: dict[str, list[str]] = {
@@ -31,6 +33,8 @@ _CUES: dict[str, list[str]] = {
                     r"\bpay attention\b", r"\bcaught your eye\b", r"\bturn (back|around)\b", r"\blooking (away|over there)\b"],
     "no_movement": [r"\b(very |so )?still\b", r"\bare you (ok|okay|all right|alright)\b", r"\bstretch\b", r"\bwave\b", r"\bwiggle\b",
                     r"\bmove\b", r"\bawake\b", r"\bwith me\b", r"\bsleepy\b", r"\bfrozen\b"],
+    "struggling": [r"\bhint\b", r"\bclue\b", r"\bhelp\b", r"\btogether\b", r"\bstep by step\b", r"\bone step\b", r"\bno (rush|hurry)\b",
+                   r"\btricky\b", r"\b(hard|tough) one\b", r"\bwork (it|this) out\b", r"\bbreak it\b", r"\bslow(ly)? down\b"],
 }
 _COMPILED = {kind: [re.compile(c, re.I) for c in cues] for kind, cues in _CUES.items()}
 

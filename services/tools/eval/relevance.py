@@ -20,8 +20,9 @@ from heedful.shared.fallbacks import Fallbacks
 from .judge import JUDGE_PROMPT, RUBRIC, read_verdict, relevant
 
 NAMES = {"hand_raised": "Hand raised", "face_absent": "Face absent", "no_answer": "No answer",
-         "no_movement": "No movement", "head_turned": "Head turned"}
-ORDER = ("hand_raised", "face_absent", "no_answer", "no_movement", "head_turned")  # the paper's table order
+         "no_movement": "No movement", "head_turned": "Head turned",
+         "struggling": "Struggling"}
+ORDER = ("hand_raised", "face_absent", "no_answer", "no_movement", "head_turned", "struggling")  # the paper's table order, then issue 31's
 
 
 class Row(msgspec.Struct, kw_only=True):

@@ -13,7 +13,8 @@ from heedful.shared.sessions import SessionStore
 
 from .figures import Facts, facts
 
-COLOURS = {"hand_raised": "#d62728", "face_absent": "#7f7f7f", "no_answer": "#ff7f0e", "head_turned": "#1f77b4", "no_movement": "#2ca02c"}
+COLOURS = {"hand_raised": "#d62728", "face_absent": "#7f7f7f", "no_answer": "#ff7f0e", "head_turned": "#1f77b4", "no_movement": "#2ca02c",
+           "struggling": "#9467bd"}
 
 
 def _label(text: str) -> str:

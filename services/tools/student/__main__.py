@@ -42,6 +42,8 @@ class Child:
         #: A hand raised for a question of the scenario's ``talk``, until this time.
         self.hand_until = 0.0
         self.absent_since: float | None = None
+        #: Frowning at the current question (the scenario's ``answers.frown``).
+        self.frowning = False
 
     def observation(self, t: float, wall: float) -> m.Observation:
         stretch = self.scenario.state_at(t)
@@ -57,6 +59,9 @@ class Child:
         self.absent_since = None if present else (self.absent_since if self.absent_since is not None else t)
         yaw = {"looking_away": 52.0 + jitter}.get(state, 4.0 + jitter) if present else 0.0
         gaze = max(0.0, 1 - abs(yaw) / 45) if present else 0.0
+        # Sleepy: eyes closed for 3 s of every 5 s, and a yawn in the window 5 s of every 8 s.
+        sleepy = present and stretch.face == "sleepy"
+        closed = (t - stretch.start) % 5.0 if sleepy else 0.0
         return m.Observation(
             face_detected=present,
             gaze_on_robot=gaze,
@@ -77,6 +82,9 @@ class Child:
             face_absent_sec=t - self.absent_since if self.absent_since is not None else 0.0,
             fps=15.0,
             source_sec=t,
+            frowning=round(self.rng.uniform(0.6, 0.9), 2) if present and self.frowning else 0.0,
+            eyes_closed_sec=closed if closed < 3.0 else 0.0,
+            yawning=sleepy and (t - stretch.start) % 8.0 < 5.0,
         )
 
 
@@ -166,6 +174,7 @@ def run(config: StudentConfig, bus: Bus, stop: threading.Event) -> None:
             if isinstance(msg, m.QuestionAsked):
                 numbers[msg.question_id] = msg.number
                 talker.question(msg.number, now)
+                child.frowning = msg.number in scenario.answers.frown
             elif isinstance(msg, m.SpeechState):
                 talker.speech(msg, now)
             elif isinstance(msg, m.QuizContext) and (talk := talker.next(msg, now)) is not None:

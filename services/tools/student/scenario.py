@@ -24,6 +24,8 @@ class Stretch(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fields=T
     start: Annotated[float, Meta(ge=0)]
     state: State
     side: Literal["left", "right", "both"] = "right"
+    #: "sleepy": eyes closing for a couple of seconds at a time, and a yawn now and then.
+    face: Literal["neutral", "sleepy"] = "neutral"
 
 
 class Answers(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fields=True):
@@ -31,6 +33,8 @@ class Answers(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fields=T
     wrong: list[int] = []
     silent: list[int] = []
     silent_answer_after_sec: Annotated[float, Meta(gt=0, le=120)] = 22.0
+    #: Questions during which the child frowns (finding it hard).
+    frown: list[int] = []
 
 
 class Talk(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fields=True):

@@ -8,7 +8,7 @@ const STRIP_SEC = 60;
 const STALE_SEC = 3;  // the engagement service ignores observations older than 2 s
 const TRIGGERS = {
   hand_raised: "hand raised", face_absent: "face not seen", no_answer: "no answer",
-  head_turned: "looked away", no_movement: "very still",
+  head_turned: "looked away", no_movement: "very still", struggling: "finding it hard",
 };
 const SERVICES = {
   sensing: "camera (sensing)", engagement: "engagement", quiz: "quiz", speech_out: "voice (speech-out)",
@@ -16,6 +16,7 @@ const SERVICES = {
 };
 const STATES = {
   idle: "starting", asking: "asking", waiting: "waiting for an answer", feedback: "giving feedback", finished: "finished",
+  conversing: "talking with the child",
 };
 
 const robots = new Map();   // id -> {data, el}

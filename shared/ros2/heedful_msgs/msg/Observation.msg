@@ -15,3 +15,6 @@ string hand_raise_side                  # none, left, right or both
 float64 no_movement_sec
 float64 speech_energy                   # 0..1
 uint32 frames                           # camera frames averaged in the window
+float64 frowning                        # 0..1, the share of the window's face frames that frown
+float64 eyes_closed_sec                 # how long the eyes have been closed, now
+bool yawning                            # a yawn was seen in the window
