@@ -75,7 +75,7 @@ class Live:
 
 
 def scripted_session(store: SessionStore, config: EngagementConfig = EngagementConfig()) -> None:
-    """Two minutes of a child: attentive, a hand up, looking away, gone, a question left unanswered, still."""
+    """Two minutes of a child: attentive, a hand up, stuck and frowning, looking away, gone, a question left unanswered, still."""
     script: list[tuple[float, topics.Topic, m.Message]] = []
     for i in range(240):
         t = T0 + i * 0.5
@@ -83,6 +83,8 @@ def scripted_session(store: SessionStore, config: EngagementConfig = EngagementC
         state = dict(face_now=True, gaze_now=0.9, no_movement_sec=1.0)
         if 10 <= s < 12:
             state.update(hand_raised=True, hand_raise_side="right")
+        if 18 <= s < 22:
+            state.update(frowning=0.8)
         if 30 <= s < 40:
             state.update(gaze_now=0.12 + (s - 30) * 0.02)  # slowly turning back
         if 50 <= s < 60:
@@ -90,6 +92,8 @@ def scripted_session(store: SessionStore, config: EngagementConfig = EngagementC
         if 90 <= s:
             state.update(no_movement_sec=s - 90)
         script.append((t, topics.OBSERVATION, observation(window_end=t, **state)))
+    script.append((T0 + 15, topics.QUIZ_CONTEXT, context(state="waiting", spoken_at=T0 + 15, wrong_streak=2, t=T0 + 15)))
+    script.append((T0 + 24, topics.QUIZ_CONTEXT, context(state="feedback", spoken_at=T0 + 15, wrong_streak=2, t=T0 + 24)))
     script.append((T0 + 64, topics.QUIZ_CONTEXT, context(state="waiting", spoken_at=T0 + 64, t=T0 + 64)))
     script.append((T0 + 85, topics.QUIZ_CONTEXT, context(state="feedback", spoken_at=T0 + 64, t=T0 + 85)))
     Live(store, config).run(script, T0 + 120)

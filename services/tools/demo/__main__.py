@@ -85,7 +85,8 @@ class Progress:
                 self.say(f"   level {msg.old} -> {msg.new}")
             case m.Trigger():
                 self.triggers[msg.type] = self.triggers.get(msg.type, 0) + 1
-                self.say(f"!! {msg.type} (gaze {msg.observation.gaze_on_robot:.2f}, face {'yes' if msg.observation.face_detected else 'no'})")
+                cues = f", {' and '.join(c.replace('_', ' ') for c in msg.cues)}" if msg.cues else ""
+                self.say(f"!! {msg.type} (gaze {msg.observation.gaze_on_robot:.2f}, face {'yes' if msg.observation.face_detected else 'no'}{cues})")
             case m.LLMResponse(partial=True):
                 self.say(f"   robot (first sentence, {msg.total_sec:.1f} s): {msg.text}")
             case m.LLMResponse():

@@ -30,6 +30,11 @@ ALIASES = {
     "no_movement": "no_movement_sec",
     "gaze": "gaze_threshold",
     "cooldown": "cooldown_sec",
+    "wrong_streak": "struggling.wrong_streak",
+    "slow_ratio": "struggling.slow_ratio",
+    "frowning": "struggling.frowning",
+    "quiet": "struggling.quiet_sec",
+    "tired": "tired_eyes_closed_sec",
 }
 
 
