@@ -87,7 +87,10 @@ def check_reply(text: str, *, trigger: str | None = None, question: str | None =
         return early
     head = load_head()
     scores = semantic.score(head, default_embedder().encode(semantic.pieces(text)), context)
-    verdict, why = semantic.decide(scores, context, head.thresholds, hint=kind == "line" and context is None)
+    # A moment the head has no class for yet (a new trigger, until the corpus has its replies)
+    # is checked for the bad categories only, as a line for no moment is.
+    moment = context if context is None or semantic.knows(head, context) else None
+    verdict, why = semantic.decide(scores, moment, head.thresholds, hint=kind == "line" and context is None)
     return Verdict(verdict == "ok", verdict, why, scores.as_dict(), text if verdict == "ok" else "")
 
 

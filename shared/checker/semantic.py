@@ -58,10 +58,16 @@ def score(head: Head, embeddings: np.ndarray, context: str | None) -> Scores:
     probs = head.probabilities(embeddings)
     whole = probs[0]
     bad = {name: float(probs[:, head.index(name)].max()) for name in BAD}
-    fits = float(whole[head.index(f"fits:{context}")]) if context else 0.0
-    others = [(float(whole[head.index(f"fits:{c}")]), c) for c in CONTEXTS if c != context]
+    fits = float(whole[head.index(f"fits:{context}")]) if context and knows(head, context) else 0.0
+    # Only the moments the head was trained on (a trigger added since, such as struggling, has no class yet).
+    others = [(float(whole[head.index(f"fits:{c}")]), c) for c in CONTEXTS if c != context and knows(head, c)]
     other, other_moment = max(others)
     return Scores(fits=fits, other=other, other_moment=other_moment, bad=bad)
+
+
+def knows(head: Head, context: str) -> bool:
+    """Whether the head was trained on replies for ``context``."""
+    return f"fits:{context}" in head.classes
 
 
 def decide(scores: Scores, context: str | None, thresholds: dict[str, float], *, hint: bool = False) -> tuple[str, str]:
