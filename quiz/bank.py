@@ -15,6 +15,7 @@ from typing import Annotated
 import msgspec
 from msgspec import Meta
 
+from heedful.shared.checker import check_hint
 from heedful.shared.config import load_toml
 from heedful.shared.errors import ConfigError
 
@@ -58,6 +59,9 @@ def _check(bank: Bank, where: str) -> Bank:
         for j, answer in enumerate(question.answers):
             if parse_number(answer) is None:
                 raise ConfigError(f"{where}: $.questions[{i}].answers[{j}]", f"{answer!r} is not a number the quiz can check")
+        hint = check_hint(question.hint, question=question.text, answers=question.answers)
+        if not hint.say:
+            raise ConfigError(f"{where}: $.questions[{i}].hint", f"{question.hint!r} cannot be said ({hint.verdict}: {hint.reason})")
     for level in (1, 2, 3):
         if not bank.level(level):
             raise ConfigError(f"{where}: $.questions", f"no question at level {level}")

@@ -18,7 +18,7 @@ import functools
 import re
 import unicodedata
 from collections import Counter
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from fractions import Fraction
 
 from .messages import SENSOR_FIELDS, Observation, QuizContext
@@ -59,6 +59,8 @@ class Verdict:
     verdict: str
     detail: str = ""
     text: str = ""
+    #: The reply checker's scores (``shared/checker/``), where it ran: to pick the best of several.
+    scores: dict[str, float] = field(default_factory=dict, compare=False)
 
     @property
     def ok(self) -> bool:

@@ -2,9 +2,14 @@
 and fallback phrases a teacher may edit (``quiz/voice/*.toml``).
 
 It is decoded by msgspec (unknown keys and missing trigger types are errors)
-and every reply is put through the output validator when the file loads, so a
-teacher's slip is reported with the file, the trigger type and the line's place
-(``quiz/voice/default.toml: $.no_answer.fallbacks[3]``), never said to a child.
+and every reply is put through the reply checker (``shared/checker/``: the
+validator, the arithmetic, the form rules and the meaning) when the file loads,
+so a teacher's slip is reported with the file, the trigger type, the line's
+place and the reason (``quiz/voice/default.toml: $.no_answer.fallbacks[3]:
+'...' cannot be said (other_trigger: fits hand raised ...)``), never said to a
+child. Examples and fallbacks are kept apart (no fallback is an example or a
+near-copy of one), so a model reply copied from an example is told from a
+fallback.
 """
 
 from __future__ import annotations
@@ -21,12 +26,21 @@ from msgspec import Meta
 from .config import load_toml
 from .errors import ConfigError
 from .messages import TRIGGER_TYPES
-from .validation import validate
+from .checker import check_lines
 
 Line = Annotated[str, Meta(min_length=1, max_length=300)]
 MIN_FALLBACKS = 10
 MIN_EXAMPLES = 6
 _DIGIT = re.compile(r"\d")
+_WORDS = re.compile(r"[a-z']+")
+#: Word overlap (shared words over all words) from which one line is a near-copy of another.
+NEAR_COPY = 0.8
+
+
+def word_overlap(a: str, b: str) -> float:
+    """Shared words over all words of the two lines (0 to 1), case and punctuation ignored."""
+    first, second = set(_WORDS.findall(a.lower())), set(_WORDS.findall(b.lower()))
+    return len(first & second) / len(first | second) if first | second else 1.0
 
 
 class Example(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fields=True):
@@ -68,18 +82,22 @@ def _check(voice: Voice, where: str) -> Voice:
         table = voice.of(kind)
         lines = [(f"examples[{i}].reply", e.reply) for i, e in enumerate(table.examples)]
         lines += [(f"fallbacks[{i}]", text) for i, text in enumerate(table.fallbacks)]
+        verdicts = check_lines([text for _, text in lines], trigger=kind)
         seen: set[str] = set()
-        for place, text in lines:
+        for (place, text), verdict in zip(lines, verdicts):
             field = f"{where}: $.{kind}.{place}"
-            verdict = validate(text)
-            if not verdict.ok:
-                raise ConfigError(field, f"{text!r} cannot be said ({verdict.verdict} {verdict.detail})".strip())
             if _DIGIT.search(text):
                 raise ConfigError(field, f"{text!r} has a digit; numbers come from the quiz, not from the voice file")
+            if not verdict.say:
+                raise ConfigError(field, f"{text!r} cannot be said ({verdict.verdict}: {verdict.reason})")
             if place.startswith("fallbacks"):
                 if text in seen:
                     raise ConfigError(field, f"{text!r} is listed twice")
                 seen.add(text)
+                for i, example in enumerate(table.examples):
+                    if word_overlap(text, example.reply) >= NEAR_COPY:
+                        raise ConfigError(field, f"{text!r} is examples[{i}] or a near-copy of it; a fallback must be "
+                                                 "told apart from a model reply that copies an example")
     return voice
 
 

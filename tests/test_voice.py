@@ -27,7 +27,7 @@ VOICE_FILE = Path(__file__).parents[1] / "quiz" / "voice" / "default.toml"
 
 # the voice file -------------------------------------------------------------
 
-def test_the_shipped_voice_has_ten_fallbacks_per_type_that_pass_the_validator_and_the_gate() -> None:
+def test_the_shipped_voice_has_ten_fallbacks_per_type_that_pass_the_validator_and_the_checker() -> None:
     voice = builtin()
     for kind in m.TRIGGER_TYPES:
         table = voice.of(kind)
@@ -68,45 +68,71 @@ def test_no_fallback_repeats_until_every_one_was_said() -> None:
     assert [other.next("marty-2", "face_absent") for _ in phrases] == first, "each robot has its own bag"
 
 
-# the relevance gate ---------------------------------------------------------
+# the gate: the reply checker at the gateway ----------------------------------
 
 @pytest.mark.parametrize(
-    ("kind", "text", "verdict"),
+    ("kind", "text"),
     [
-        # The two model replies of the demo that opened issue 15.
-        ("hand_raised", "Amara, Hi there. I just found your robot tutor! I'm glad you're having a fun math quiz on the topic of 10 times 7!", "does_sum"),
-        ("head_turned", 'Sitting in the robot\'s corner of a classroom. You\'re taking a math quiz and asking me, "What is 9 plus 4?"', "does_sum"),
-        ("hand_raised", "Amara, I see your hand is up. What is your question?", "invents_name"),
-        ("hand_raised", "I see your hand is up, Oliver. What is your question?", "invents_name"),
-        ("no_answer", "Let me help. Seven and five is twelve, the answer is twelve.", "does_sum"),
-        ("face_absent", "The robot says that it cannot see you. Come back!", "narrates"),
-        ("head_turned", "Great job! You are a star. Keep going. You are so clever. Well done!", "rambles"),
-        ("face_absent", "You are doing a great job with the quiz today, keep going!", "off_trigger"),
-        ("hand_raised", "My hand is up. Go ahead, I am all ears.", "confused"),
-        ("no_answer", "That's not a problem. Try again.", "judges_no_answer"),
-        # Replies from the demo run in the note of issue 15.
-        ("no_answer", "I think you're wrong. Can we give it a go?", "judges_no_answer"),
-        ("no_answer", "It's okay. Let me think about it.", "confused"),
-        ("face_absent", "I can't see you any more. Please come back!", "ok"),
-        ("head_turned", "Hey, look over here! Let's finish this one together.", "ok"),
-        ("no_movement", "Are you okay? Give me a wave!", "ok"),
-        # From the quiet-machine demo run of issue 15's second note.
-        ("no_answer", "Let's try and tell you my best guess.", "confused"),
-        ("no_answer", "Take your time. Tell me if you think I have a guess?", "confused"),
-        ("no_movement", "I'm so tired. Are you ok? Give me a big wave!", "confused"),
-        ("no_answer", "Take your time. Tell me when you have a guess.", "ok"),
-        ("no_answer", "Take your time. Is this right?", "judges_no_answer"),
-        ("hand_raised", "Oh, a hand is up! Let's ask you something.", "takes_the_turn"),
-        ("head_turned", "I'm sorry, but I think that question is not right for you. Can we look at the problem again together?", "off_trigger"),
-        ("no_answer", "No hurry. Have a go and tell me your best guess.", "ok"),
-        ("no_movement", "You are very still. Let's do a multiplication!", "off_trigger"),
-        ("no_movement", "You have been very still. Let's do a little work together!", "off_trigger"),
-        ("no_movement", "You have been very still. Let's do a little stretch together!", "ok"),
-        ("no_answer", "No hurry. Tell me when you have a guess, and I will tell you the answer.", "promises_answer"),
+        # The two model replies of the demo that opened issue 15: a sum worked out, an invented name.
+        ("hand_raised", "Amara, Hi there. I just found your robot tutor! I'm glad you're having a fun math quiz on the topic of 10 times 7!"),
+        ("head_turned", 'Sitting in the robot\'s corner of a classroom. You\'re taking a math quiz and asking me, "What is 9 plus 4?"'),
+        ("hand_raised", "Amara, I see your hand is up. What is your question?"),
+        ("hand_raised", "I see your hand is up, Oliver. What is your question?"),
+        ("no_answer", "Let me help. Seven and five is twelve, the answer is twelve."),
+        ("face_absent", "The robot says that it cannot see you. Come back!"),
+        ("head_turned", "Great job! You are a star. Keep going. You are so clever. Well done!"),
+        ("face_absent", "You are doing a great job with the quiz today, keep going!"),
+        ("head_turned", "I'm sorry, but I think that question is not right for you. Can we look at the problem again together?"),
+        ("no_movement", "You are very still. Let's do a multiplication!"),
     ],
 )
-def test_the_gate_refuses_replies_that_miss_the_moment(kind: str, text: str, verdict: str) -> None:
-    assert gate.check(kind, text).verdict == verdict
+def test_the_gate_refuses_replies_that_miss_the_moment(kind: str, text: str) -> None:
+    quiz = context(question="What is 7 plus 5?", accepted_answers=["12"])
+    checked = gate.check(kind, text, quiz=quiz)
+    assert not checked.ok, (kind, text)
+    assert checked.detail, "a refusal says why"
+
+
+@pytest.mark.parametrize(
+    ("kind", "text"),
+    [
+        ("face_absent", "I can't see you any more. Please come back!"),
+        ("head_turned", "Hey, look over here! Let's finish this one together."),
+        ("no_movement", "Are you okay? Give me a wave!"),
+        ("no_answer", "Take your time. Tell me when you have a guess."),
+        ("no_answer", "No hurry. Have a go and tell me your best guess."),
+        ("no_movement", "You have been very still. Let's do a little stretch together!"),
+        # Good replies the old cue lists refused: no cue word in the first sentence, "times", "Sure,".
+        ("hand_raised", "Sure, I am listening. What would you like to know?"),
+        ("no_answer", "Sometimes times tables take a while. Have a think, no rush."),
+    ],
+)
+def test_the_gate_lets_fitting_replies_through_with_scores(kind: str, text: str) -> None:
+    checked = gate.check(kind, text, quiz=context(question="What is 7 plus 5?", accepted_answers=["12"]))
+    assert checked.ok, (kind, text, checked)
+    assert checked.text == text and checked.scores["fits"] > checked.scores["other"]
+    assert -1.0 <= gate.rank(checked) <= 1.0
+
+
+def test_a_voice_line_for_another_moment_is_refused_with_its_place_and_reason(tmp_path: Path) -> None:
+    path = tmp_path / "voice.toml"
+    path.write_text(VOICE_FILE.read_text().replace('"Hand up, great! What is your question?",', '"Where did you go? I cannot see you any more.",'))
+    with pytest.raises(ConfigError) as caught:
+        load(path)
+    message = str(caught.value)
+    assert f"{path}: $.hand_raised.fallbacks[7]" in message and "face absent" in message, message
+
+
+def test_examples_and_fallbacks_are_disjoint(tmp_path: Path) -> None:
+    voice = builtin()
+    for kind in m.TRIGGER_TYPES:
+        examples = {e.reply for e in voice.of(kind).examples}
+        assert not examples & set(voice.of(kind).fallbacks), kind
+    example = voice.hand_raised.examples[0].reply
+    path = tmp_path / "voice.toml"
+    path.write_text(VOICE_FILE.read_text().replace('"Hand up, great! What is your question?",', f'"{example}",'))
+    with pytest.raises(ConfigError, match=r"hand_raised\.fallbacks\[7\].*near-copy"):
+        load(path)
 
 
 # prompt strategies ----------------------------------------------------------

@@ -1,121 +1,56 @@
-"""The relevance gate: a reply that passed the validator must also address its
-trigger before the robot says it (issue 15).
+"""The gateway's door to the reply checker: a reply that passed the validator
+must also fit its moment before the robot says it (issues 15 and 26).
 
-Small models write fluent sentences that miss the moment: they greet a child
-by a name they made up, read out or solve the sum, describe the scene as a
-narrator, or chat about nothing. The gate refuses those, and a reply with no
-cue of its trigger type; the responder then retries and in the end falls back.
+The phrase lists that used to live here (a cue word per trigger, the
+confused, answer-promising and turn-taking phrases, each written from one
+miss of one run) are gone: the checker in ``shared/checker/`` judges a
+reply by meaning (a classifier on sentence embeddings), works out any sum or
+number it states against the accepted answers, and keeps only general rules
+of form (narration, invented names, rambling). The gateway's responder calls
+:func:`check` for a trigger reply and the tutor :func:`check_tutor` for an
+answer to a child's question; both keep the validator's ``Verdict`` shape,
+with the checker's scores beside it (best of several picks by ``rank``).
 
-This is a run-time rule, deliberately apart from the evaluation's judge
-(``heedful eval relevance``), which keeps its own rubric, and from the hand
-labels in the issue's note: the gate is never graded by itself.
+This is a run-time check, apart from the evaluation (``heedful eval
+relevance``), which scores against hand labels and never calls it.
 """
 
 from __future__ import annotations
 
-import re
-
+from heedful.shared import messages as m
+from heedful.shared.checker import Verdict as Checked
+from heedful.shared.checker import check_reply, prepare
 from heedful.shared.validation import Verdict
 
-#: Words and phrases that show a reply is about its trigger: stems, matched at a word start.
-CUES: dict[str, tuple[str, ...]] = {
-    "hand_raised": ("hand", "question", "ask", "say", "tell", "listen", "speak", "talk", "your turn", "go ahead", "all ears"),
-    "face_absent": ("see you", "see your face", "where", "come back", "there?", "hiding", "hide", "lost sight", "in front",
-                    "miss you", "peekaboo", "back here"),
-    "no_answer": ("time", "guess", "try", "have a go", "give it a go", "think", "again", "repeat", "hint", "answer", "rush", "hurry",
-                  "help", "stuck", "sure", "tricky", "you can do it"),
-    "head_turned": ("look", "eyes", "over here", "this way", "focus", "attention", "turn", "watch", "caught your eye", "see me"),
-    "no_movement": ("still", "okay", "ok", "all right", "alright", "stretch", "wave", "wiggle", "move", "awake", "with me",
-                    "sleep", "tired", "shake", "jump", "wake"),
-}
-#: What a reply must also offer, beyond noticing: for a child who sat still, a
-#: move or a check on them (not "You are very still. Let's do a multiplication!").
-OFFERS: dict[str, tuple[str, ...]] = {
-    "no_movement": ("okay", "ok", "all right", "alright", "stretch", "wave", "wiggle", "move", "moving", "awake", "with me",
-                    "shake", "jump", "dance", "wake", "tired", "stand", "arms", "fingers", "hands up", "feel"),
-}
+# The embedding model and the head are loaded with the gateway, not on its first reply.
+prepare()
 
 
-def _stems(words: tuple[str, ...]) -> re.Pattern[str]:
-    """Any of ``words``, matched at a word start."""
-    return re.compile(r"\b(" + "|".join(re.escape(w) for w in words) + ")", re.I)
+def _verdict(checked: Checked) -> Verdict:
+    if checked.say:
+        return Verdict("ok", text=checked.text, scores=checked.scores)
+    return Verdict(checked.verdict, checked.reason, scores=checked.scores)
 
 
-_CUES = {kind: _stems(cues) for kind, cues in CUES.items()}
-_OFFERS = {kind: _stems(offers) for kind, offers in OFFERS.items()}
-#: Words a reply may start with before a comma; any other capitalised word there is taken as a made-up name.
-OPENERS = {"hey", "hi", "hello", "oh", "ooh", "okay", "ok", "well", "wow", "great", "yes", "no", "look", "sorry", "thanks",
-           "alright", "now", "so", "hmm", "oops", "remember", "friend", "buddy", "please", "right", "good", "come", "wait",
-           "aha", "ah", "whoa", "yay", "super", "nice", "excellent", "brilliant", "cool", "there", "uh", "um", "peekaboo"}
-#: Capitalised words allowed inside a sentence.
-PROPER = {"i", "i'm", "i'll", "i've", "i'd", "marty", "ok", "okay"}
-#: Signs that the model is working the sum, reading the question out or narrating.
-SUMS = re.compile(r"\d|=|\b(plus|minus|times|divided|multiplied|equals?|sum of|answer is\s+\w+|is the answer)\b", re.I)
-NARRATION = re.compile(r"\b(the robot|robot says|robot's|robot tutor|as an ai|language model|situation|sensors?|topic)\b", re.I)
-#: The robot speaking of itself as if it were the child: "my hand is up", "I'm not sleeping", "I'm not sure",
-#: "tell you my best guess", "I have a guess", "I'm so tired" (all seen from gemma-3-270m in demo runs).
-SELF_CONFUSED = re.compile(r"\b(my hand|i'?m not (sure|sleeping)|i am not (sure|sleeping)|let me (try|think|guess)|i'?ll guess|i can'?t wait"
-                           r"|my (best )?guess|i (have|had|can|will|could) (a )?guess|i'?m (so )?tired)\b", re.I)
-#: Words that judge an answer: wrong for a child who has not answered yet.
-JUDGES_ANSWER = re.compile(r"\b(try (it )?again|that'?s (right|correct|wrong)|you'?re (right|wrong)|you are (right|wrong)|well done|good job|you got it"
-                           r"|is (this|that|it) (right|correct)|is that your answer)\b", re.I)
-#: The robot promising or claiming the answer: "I will tell you the answer", "I know the answer".
-PROMISES_ANSWER = re.compile(r"\b((tell|give|show) you the answer|i know the answer|the answer for you)\b", re.I)
-#: A raised hand is the child's turn to speak: the robot asking its own question misses it.
-TAKES_THE_TURN = re.compile(r"\b(let me ask|let'?s ask you|let us ask you|i (will|want to|'ll) ask you|i have a question for you)\b", re.I)
-MAX_SENTENCES = 3
-_SENTENCE_END = re.compile(r"[.!?]+(?:\s|$)")
-_WORD = re.compile(r"[A-Za-z']+")
-_SENTENCES = re.compile(r"(?<=[.!?])\s+")
+def check(kind: str, text: str, *, quiz: m.QuizContext | None = None, observation: m.Observation | None = None) -> Verdict:
+    """Whether a validated reply fits a trigger of type ``kind``; ``text`` comes back when it does.
+
+    With ``quiz`` the reply is also refused when it states, works out or
+    narrows the question's accepted answer.
+    """
+    return _verdict(check_reply(text, trigger=kind, question=quiz.question if quiz else None,
+                                answers=tuple(quiz.accepted_answers) if quiz else (), kind="trigger", observation=observation))
 
 
-def check(kind: str, text: str) -> Verdict:
-    """Whether a validated reply addresses a trigger of type ``kind``; ``text`` comes back when it does."""
-    if found := SUMS.search(text):
-        return Verdict("does_sum", found.group(0))
-    if found := NARRATION.search(text):
-        return Verdict("narrates", found.group(0))
-    if name := invented_name(text):
-        return Verdict("invents_name", name)
-    if found := SELF_CONFUSED.search(text):
-        return Verdict("confused", found.group(0))
-    if found := PROMISES_ANSWER.search(text):
-        return Verdict("promises_answer", found.group(0))
-    if kind == "no_answer" and (found := JUDGES_ANSWER.search(text)):
-        return Verdict("judges_no_answer", found.group(0))
-    if kind == "hand_raised" and (found := TAKES_THE_TURN.search(text)):
-        return Verdict("takes_the_turn", found.group(0))
-    if len(_SENTENCE_END.findall(text.strip() + " ")) > MAX_SENTENCES:
-        return Verdict("rambles", f"more than {MAX_SENTENCES} sentences")
-    # The moment is named first: a reply that opens on something else ("I think that
-    # question is not right for you. Can we look...") has wandered off before it gets there.
-    if not _CUES[kind].search(opening(text)):
-        return Verdict("off_trigger", f"its first sentence says nothing about {kind.replace('_', ' ')}")
-    if kind in _OFFERS and not _OFFERS[kind].search(text):
-        return Verdict("off_trigger", f"it offers nothing for {kind.replace('_', ' ')}")
-    return Verdict("ok", text=text)
+def check_tutor(text: str, quiz: m.QuizContext) -> Verdict:
+    """Whether a reply to the child's own question may be said (it explains or hints, never gives the answer)."""
+    return _verdict(check_reply(text, question=quiz.question, answers=tuple(quiz.accepted_answers), kind="tutor"))
 
 
-def opening(text: str) -> str:
-    """The reply up to its first sentence of three words or more ("Hello? I can't see you." whole)."""
-    taken = []
-    for sentence in _SENTENCES.split(text.strip()):
-        taken.append(sentence)
-        if len(_WORD.findall(sentence)) >= 3:
-            break
-    return " ".join(taken)
-
-
-def invented_name(text: str) -> str:
-    """A capitalised word the robot has no reason to say (a name it made up), or ""."""
-    for sentence in _SENTENCES.split(text.strip()):
-        words = _WORD.findall(sentence)
-        if not words:
-            continue
-        first = words[0]
-        if first[0].isupper() and first.lower() not in OPENERS and re.match(rf"\W*{re.escape(first)}\s*,", sentence):
-            return first
-        for word in words[1:]:
-            if word[0].isupper() and word.lower() not in PROPER:
-                return word
-    return ""
+def rank(verdict: Verdict) -> float:
+    """How good a passing reply is, to pick the best of several: its fit less its worst bad score."""
+    scores = verdict.scores or {}
+    if not scores:
+        return -1.0
+    worst = max((v for k, v in scores.items() if k not in ("fits", "other")), default=0.0)
+    return scores.get("fits", 0.0) - worst

@@ -99,7 +99,7 @@ class Responder:
         """The validator, then the relevance gate, then no repeat of a recent reply."""
         checked = validate(text, trigger.observation, trigger.quiz)
         if checked.ok:
-            checked = gate.check(trigger.type, checked.text)
+            checked = gate.check(trigger.type, checked.text, quiz=trigger.quiz)
         if checked.ok and checked.text in history:
             checked = Verdict("repeated", "same as a recent response")
         return checked

@@ -31,6 +31,7 @@ from heedful.shared.errors import LLMError, LLMTimeout, LLMUnavailable
 from heedful.shared.quoting import QUOTED_IS_DATA, quote
 from heedful.shared.validation import Verdict, validate
 
+from . import gate
 from .backend import Backend
 from .config import GatewayConfig
 
@@ -147,6 +148,8 @@ class Tutor:
                 checked = validate(completion.text, None, request.quiz)
                 if checked.ok:
                     checked = check(checked.text, request)
+                if checked.ok:
+                    checked = gate.check_tutor(checked.text, request.quiz)
                 if checked.ok and completion.finish_reason == "length":
                     checked = Verdict("truncated", f"cut off at {self.config.max_tokens} tokens")
                 attempts.append(m.Attempt(number=number, temperature=temperature, raw=completion.text, verdict=checked.verdict,

@@ -27,12 +27,13 @@ from typing import Literal, Sequence
 
 from ..embedding import default_embedder
 from ..messages import TRIGGER_TYPES, Observation
+from ..validation import Verdict as ValidatorVerdict
 from ..validation import validate
 from . import arithmetic, rules, semantic
 from .head import load_head
 
 Kind = Literal["trigger", "tutor", "line"]
-__all__ = ["Kind", "Verdict", "check_reply", "check_line", "prepare"]
+__all__ = ["Kind", "Verdict", "check_hint", "check_line", "check_lines", "check_reply", "prepare"]
 
 
 @dataclass(frozen=True)
@@ -61,6 +62,8 @@ class Verdict:
 
 
 _LOCK = threading.Lock()
+#: What the tutor says before a bank's hint ("Good question! Here is a hint: ..."), so a short hint is no short reply.
+HINT_LEAD = "Good question! Here is a hint:"
 
 
 def prepare() -> None:
@@ -99,6 +102,10 @@ def before_meaning(text: str, context: str | None, question: str, answers: tuple
     meaning are picked for what reaches the meaning.
     """
     checked = validate(text, observation)
+    if checked.verdict == "too_short" and context is None:
+        checked = validate(f"{HINT_LEAD} {text}", observation)  # a hint is said after this, never alone
+        if checked.ok:
+            checked = ValidatorVerdict("ok", text=checked.text[len(HINT_LEAD) + 1:])
     if not checked.ok:
         return Verdict(False, checked.verdict, f"{checked.verdict.replace('_', ' ')}: {checked.detail}".rstrip(": ")), text
     text = checked.text
@@ -111,6 +118,27 @@ def before_meaning(text: str, context: str | None, question: str, answers: tuple
         if verdict != "ok":
             return Verdict(False, verdict, why), text
     return None, text
+
+
+def check_lines(lines: Sequence[str], *, trigger: str | None = None) -> list[Verdict]:
+    """Many voice-file lines for one trigger at once: their embeddings are made in batches first."""
+    context = trigger
+    cleaned = [before_meaning(text, context, "", ())[1] for text in lines]
+    pieces = [p for text in cleaned for p in semantic.pieces(text)]
+    embedder = default_embedder()
+    for start in range(0, len(pieces), 32):
+        embedder.encode(pieces[start:start + 32])  # fills the embedder's cache
+    return [check_line(text, trigger=trigger) for text in lines]
+
+
+def check_hint(text: str, *, question: str, answers: Sequence[str]) -> Verdict:
+    """A bank's hint for ``question``: the validator (after the words the tutor puts
+    before it) and the arithmetic, so a hint that states, works out or narrows the
+    answer ("It is 12, silly.") is refused. The meaning is not read: a hint rightly
+    points at the sum, and the quiz loads its bank on the robot without the
+    embedding model."""
+    early, cleaned = before_meaning(text, None, question, tuple(answers))
+    return early or Verdict(True, "ok", text=cleaned)
 
 
 def check_line(text: str, *, trigger: str | None = None, question: str | None = None, answers: Sequence[str] = ()) -> Verdict:

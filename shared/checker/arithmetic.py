@@ -295,7 +295,7 @@ def read(text: str, question: str = "") -> Reading:
     reading.upper += [num(m.group(1)) for m in _BELOW.finditer(signature)]
     reading.near += [num(m.group(1) or m.group(2)) for m in _NEAR.finditer(signature)]
     for item in items:
-        if isinstance(item, Num):
+        if isinstance(item, Num) and (item.derived or not item.plural):  # "count in sixes" states no six
             (reading.results if item.derived else reading.literals).append(item)
     return reading
 
