@@ -6,12 +6,14 @@ multicast scouting off, so tests never see each other or the classroom.
 
 from __future__ import annotations
 
+import ctypes.util
 import json
 import os
 import queue
-import threading
+import shutil
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 from typing import Callable, Iterator
@@ -46,6 +48,25 @@ def wait_for(predicate: Callable[[], object], timeout: float = 5.0, what: str = 
         if time.monotonic() > deadline:
             pytest.fail(f"timed out after {timeout} s waiting for {what}")
         time.sleep(0.01)
+
+
+def need_tool(*names: str, library: str | None = None, install: str = "./run setup installs it as root") -> str:
+    """The path of the first of ``names`` on PATH (or ``library`` when only the shared library is found).
+
+    When none is there the test skips on a developer's machine, but under
+    ``CI=true`` it fails: CI installs every tool, and a green run must not
+    hide a test that never ran.
+    """
+    for name in names:
+        path = shutil.which(name)
+        if path is not None:
+            return path
+    if library is not None and ctypes.util.find_library(library) is not None:
+        return library
+    problem = f"{names[0]} is not installed ({install})"
+    if os.environ.get("CI") == "true":
+        pytest.fail(f"{problem}: under CI=true a missing tool fails the test", pytrace=False)
+    pytest.skip(problem)
 
 
 def login(endpoint: str, user: str, password: str) -> zenoh.Session:

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import contextlib
-import shutil
 import ssl
 import threading
 import time
@@ -22,8 +21,8 @@ from heedful.shared.bus import Bus, Inbox, Received, free_port
 from heedful.shared.fallbacks import PHRASES
 from heedful.shared.sessions import SessionStore
 
-from .browser import Browser, chromium_path
-from .conftest import REPO, wait_for
+from .browser import Browser
+from .conftest import REPO, need_tool, wait_for
 from .test_deploy import make_certificates
 from .samples import context, observation, trigger
 
@@ -122,8 +121,8 @@ def test_sessions_behind_a_login_list_report_export_and_delete_with_confirmation
     assert dashboard.stop() == 0
 
 
-@pytest.mark.skipif(shutil.which("openssl") is None, reason="openssl is not installed")
 def test_over_https_the_page_asks_a_login_and_its_cookie_is_secure(router, spawn, tmp_path: Path) -> None:
+    need_tool("openssl")
     make_certificates(tmp_path)
     (tmp_path / "password").write_text("correct horse")
     port = free_port()
@@ -149,9 +148,9 @@ def card_js(robot: str, expression: str) -> str:
             f"const shown = (s) => c.querySelector(s).getClientRects().length > 0; return c ? {expression} : null; }})()")
 
 
-@pytest.mark.skipif(chromium_path() is None, reason="chromium is not installed (./run setup installs it as root)")
 def test_two_robots_live_in_chromium_trigger_within_two_seconds_and_pause_only_one(router, open_peer, spawn, heedful_env,
                                                                                   tmp_path: Path) -> None:
+    need_tool("chromium", "chromium-browser")
     store = SessionStore(Path(heedful_env["HEEDFUL_DATA"]) / "sessions")
     record_session(store, "s-00cc0003", "room-a", time.time() - 7200, right=4, wrong=1)
     procs = {}

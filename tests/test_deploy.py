@@ -19,14 +19,14 @@ from heedful.shared import messages as m
 from heedful.shared import topics
 from heedful.shared.bus import Bus, Inbox, Received
 
-from .conftest import REPO, free_port, login, wait_for
+from .conftest import REPO, free_port, login, need_tool, wait_for
 from .samples import observation, trigger
 
 UNITS = REPO / "deploy" / "systemd"
 
 
-@pytest.mark.skipif(shutil.which("systemd-analyze") is None, reason="systemd-analyze is not installed")
 def test_units_pass_systemd_analyze_verify(tmp_path: Path) -> None:
+    need_tool("systemd-analyze", install="Debian's systemd package")
     heedful = Path(sys.executable).with_name("heedful")
     for unit in UNITS.glob("*.target"):
         shutil.copy(unit, tmp_path / unit.name)
@@ -149,8 +149,8 @@ def make_certificates(folder: Path) -> None:
         "-out", "router.pem", "-days", "2", "-extfile", "ext.cnf")
 
 
-@pytest.mark.skipif(shutil.which("openssl") is None, reason="openssl is not installed")
 def test_the_router_profile_works_over_tls_and_refuses_an_unknown_ca(tmp_path: Path) -> None:
+    need_tool("openssl")
     make_certificates(tmp_path)
     (tmp_path / "credentials.txt").write_text("marty-1:pw-1\nlaptop:pw-l\n")
     endpoint = f"tls/localhost:{free_port()}"

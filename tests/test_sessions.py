@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 import os
-import shutil
 import signal
 import subprocess
 import time
@@ -19,7 +18,7 @@ from heedful.shared.bus import Bus
 from heedful.services.logger.recorder import Recorder
 from heedful.shared.sessions import SessionDocument, SessionStore
 
-from .conftest import wait_for
+from .conftest import need_tool, wait_for
 from .samples import observation, trigger
 
 
@@ -133,9 +132,7 @@ def test_report_renders_and_shows_in_headless_chromium(tmp_path: Path) -> None:
     page = render("s-0004dddd", store)
     text = page.read_text()
     assert text.count("<img") == 4 and "Avg TTS Question (s)" in text and "<td>2.00</td>" in text
-    chromium = shutil.which("chromium") or shutil.which("chromium-browser")
-    if chromium is None:
-        pytest.skip("chromium is not installed (./run setup installs it as root)")
+    chromium = need_tool("chromium", "chromium-browser")
     shot = tmp_path / "report.png"
     subprocess.run([chromium, "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
                     "--disable-component-update", "--disable-sync", "--no-first-run", f"--user-data-dir={tmp_path / 'chrome'}",
@@ -143,8 +140,8 @@ def test_report_renders_and_shows_in_headless_chromium(tmp_path: Path) -> None:
     assert shot.stat().st_size > 20_000, "the screenshot is blank"
 
 
-@pytest.mark.skipif(shutil.which("tmux") is None, reason="tmux is not installed")
 def test_monitor_draws_in_a_terminal(router, open_peer, heedful_env, tmp_path: Path) -> None:
+    need_tool("tmux")
     import sys
 
     name = f"heedful-monitor-{os.getpid()}"

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import shutil
 import subprocess
 import time
 import wave
@@ -20,7 +19,7 @@ from heedful.services.speech_in.sources import read_wav, to_16k
 from heedful.services.speech_in.vad import SAMPLE_RATE, EnergyVAD
 from heedful.services.speech_out.synth import PiperSynth, sentences
 
-from .conftest import service_counters, wait_for
+from .conftest import need_tool, service_counters, wait_for
 
 pytestmark = pytest.mark.slow
 
@@ -162,8 +161,8 @@ def test_speech_out_plays_by_priority_and_a_stop_cuts_it_within_100_ms(tmp_path,
 
 # Vosk --------------------------------------------------------------------------
 
-@pytest.mark.skipif(shutil.which("espeak-ng") is None, reason="espeak-ng is not installed (./run setup installs it as root)")
 def test_vosk_adapter_runs_on_a_real_model_and_real_speech(tmp_path, router, open_peer, spawn) -> None:
+    need_tool("espeak-ng")
     wav = tmp_path / "ko.wav"
     subprocess.run(["espeak-ng", "-v", "ko", "-s", "130", "-w", str(wav), "안녕하세요. 저는 로봇입니다."], check=True)
     text, confidence = VoskRecognizer("vosk-model-small-ko-0.22").transcribe(read_wav(wav))

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import ctypes.util
-import shutil
 import time
 
 import numpy as np
@@ -14,13 +12,14 @@ from heedful.shared import topics
 from heedful.shared.bus import Bus, Inbox, Received
 from heedful.services.speech_in.sources import read_wav
 
-from .conftest import wait_for
+from .conftest import need_tool, wait_for
 
-pytestmark = [
-    pytest.mark.slow,
-    pytest.mark.skipif(shutil.which("espeak-ng") is None and ctypes.util.find_library("espeak-ng") is None,
-                       reason="espeak-ng is not installed (./run setup installs it as root)"),
-]
+pytestmark = pytest.mark.slow
+
+
+@pytest.fixture(autouse=True)
+def _espeak() -> None:
+    need_tool("espeak-ng", library="espeak-ng")
 
 
 def test_the_system_voice_makes_speech_that_whisper_understands() -> None:
