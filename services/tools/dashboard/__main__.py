@@ -14,9 +14,12 @@ import argparse
 import asyncio
 import logging
 import os
+import stat
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Annotated, Sequence
+from typing import Annotated, Literal
 
+import msgspec
 import uvicorn
 from msgspec import Meta
 
@@ -27,11 +30,14 @@ from heedful.shared.errors import ConfigError
 from heedful.shared.paths import data_dir
 from heedful.shared.service import SECTIONS, common_arguments, open_session, setup_logging, stop_on_signals
 
-from .app import build
-from .guard import Logins, is_loopback
+from ..classroom import SERVICES
+from .app import Options, build
+from .guard import Logins, is_loopback, weak_password
 
 log = logging.getLogger(__name__)
 PASSWORD_ENV = "HEEDFUL_DASHBOARD_PASSWORD"
+#: A robot's services, as its deploy profile (deploy/systemd/heedful-pi.target) starts them.
+Service = Literal["sensing", "engagement", "quiz", "speech_out", "speech_in", "marty", "logger"]
 
 
 class DashboardConfig(Settings, frozen=True, kw_only=True):
@@ -40,52 +46,106 @@ class DashboardConfig(Settings, frozen=True, kw_only=True):
     #: Where the page listens: loopback unless a tablet must reach it (then a password is required).
     host: str = "127.0.0.1"
     port: Annotated[int, Meta(ge=1, le=65535)] = 8080
-    #: A file holding the login password (or ``$HEEDFUL_DASHBOARD_PASSWORD``); never the password itself here.
+    #: A file holding the login password (mode 0600); never the password itself here.
     password_file: str = ""
     #: Serve HTTPS with this certificate and key, so the password does not cross the room in clear.
     tls_cert: str = ""
     tls_key: str = ""
+    #: A TLS reverse proxy (nginx, Caddy) serves the page to the room: a login and a Secure cookie, as beyond loopback.
+    behind_proxy: bool = False
     #: Which robots to show: one id, or ``*`` for every robot.
     robot: str = "*"
     #: Where speech-out keeps the robot's voice files, deleted with their session.
     voice_dir: str = ""
+    #: The services every robot should run (the Pi's deploy profile starts all seven); one missing is flagged.
+    expect: Annotated[list[Service], Meta(max_length=16)] = msgspec.field(default_factory=lambda: list(SERVICES))
+    #: ... and for a robot that runs fewer (or other) services: ``{"marty-3" = ["sensing", "quiz"]}``.
+    expect_by_robot: Annotated[dict[str, Annotated[list[Service], Meta(max_length=16)]], Meta(max_length=1000)] = {}
+
+
+def beyond_loopback(config: DashboardConfig) -> bool:
+    """Someone other than this machine's users can reach the page (it listens wide, or a proxy serves it)."""
+    return config.behind_proxy or not is_loopback(config.host)
+
+
+def read_password_file(path: str, *, strict: bool) -> str:
+    """The password in ``path``; ``strict`` (beyond loopback): only its owner may read the file."""
+    file = Path(path)
+    try:
+        mode = file.stat().st_mode
+        password = file.read_text(encoding="utf-8").strip()
+    except OSError as exc:
+        raise ConfigError("dashboard.password_file", f"cannot read {path}: {exc}") from exc
+    if not password:
+        raise ConfigError("dashboard.password_file", f"{path} is empty")
+    if strict and mode & (stat.S_IRWXG | stat.S_IRWXO):
+        raise ConfigError("dashboard.password_file",
+                          f"{path} is mode {stat.S_IMODE(mode):04o}: others can read it; `chmod 600 {path}`")
+    return password
 
 
 def password_for(config: DashboardConfig) -> str | None:
-    """The login password, or ``None`` when no login is asked (loopback and none given)."""
+    """The login password, or ``None`` when no login is asked (loopback and none given).
+
+    Beyond loopback: a password of at least 12 characters that is no
+    placeholder, from a file only its owner can read, and HTTPS (or a TLS
+    proxy) so that the cookie is ``Secure``.
+    """
+    wide = beyond_loopback(config)
+    where = f"on {config.host}, beyond loopback" if not is_loopback(config.host) else "behind a proxy, to the room"
     password: str | None = None
     if config.password_file:
-        try:
-            password = Path(config.password_file).read_text(encoding="utf-8").strip()
-        except OSError as exc:
-            raise ConfigError("dashboard.password_file", f"cannot read {config.password_file}: {exc}") from exc
-        if not password:
-            raise ConfigError("dashboard.password_file", f"{config.password_file} is empty")
+        password = read_password_file(config.password_file, strict=wide)
     elif os.environ.get(PASSWORD_ENV):
+        if wide:
+            raise ConfigError("dashboard.password_file", f"the page would listen {where}: the password comes from a file "
+                              f"only you can read (--password-file FILE, mode 0600), not ${PASSWORD_ENV}")
         password = os.environ[PASSWORD_ENV]
-    if password is None and not is_loopback(config.host):
-        raise ConfigError("dashboard.password_file",
-                          f"the page would listen on {config.host}, beyond loopback: give a login password "
-                          f"(--password-file FILE or ${PASSWORD_ENV})")
+    if wide:
+        if password is None:
+            raise ConfigError("dashboard.password_file", f"the page would listen {where}: give a login password "
+                              "(--password-file FILE, mode 0600)")
+        problem = weak_password(password)
+        if problem:
+            raise ConfigError("dashboard.password_file", f"the password in {config.password_file} {problem}")
     if config.robot != "*" and not topics.valid_robot_id(config.robot):
         raise ConfigError("dashboard.robot", f"{config.robot!r} is neither '*' nor a robot id")
     if bool(config.tls_cert) != bool(config.tls_key):
         raise ConfigError("dashboard.tls_key" if config.tls_cert else "dashboard.tls_cert", "TLS needs both a certificate and its key")
+    if wide and not config.tls_cert and not config.behind_proxy:
+        raise ConfigError("dashboard.tls_cert", f"the page would listen {where} without TLS: the password and the login cookie "
+                          "would cross the room in clear; give --tls-cert and --tls-key, or --behind-proxy when a TLS "
+                          "reverse proxy serves the page (deploy/README.md)")
+    for robot in config.expect_by_robot:
+        if not topics.valid_robot_id(robot):
+            raise ConfigError(f"dashboard.expect_by_robot.{robot}", "is not a robot id")
     return password
+
+
+def _services(text: str) -> list[str]:
+    names = [name.strip().replace("-", "_") for name in text.split(",") if name.strip()]
+    unknown = [name for name in names if name not in SERVICES]
+    if unknown:
+        raise argparse.ArgumentTypeError(f"{', '.join(unknown)}: not a robot's service ({', '.join(SERVICES)})")
+    return names
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--host", help="address to listen on (default 127.0.0.1)")
     parser.add_argument("--port", type=int, help="port to listen on (default 8080)")
-    parser.add_argument("--password-file", help="file with the login password (required beyond loopback)")
+    parser.add_argument("--password-file", help="file with the login password, mode 0600 (required beyond loopback)")
     parser.add_argument("--tls-cert", help="serve HTTPS with this certificate (PEM)")
     parser.add_argument("--tls-key", help="... and this private key (PEM)")
+    parser.add_argument("--behind-proxy", action="store_true", default=None,
+                        help="a TLS reverse proxy serves the page: ask a login and send Secure cookies")
     parser.add_argument("--robot", help="show one robot (default: every robot)")
+    parser.add_argument("--expect", type=_services, metavar="SERVICE,...",
+                        help=f"the services every robot should run (default: {','.join(SERVICES)})")
 
 
 def apply(config: DashboardConfig, args: argparse.Namespace) -> DashboardConfig:
-    return override(config, host=args.host, port=args.port, password_file=args.password_file,
-                    tls_cert=args.tls_cert, tls_key=args.tls_key, robot=args.robot)
+    return override(config, host=args.host, port=args.port, password_file=args.password_file, tls_cert=args.tls_cert,
+                    tls_key=args.tls_key, behind_proxy=args.behind_proxy, robot=args.robot, expect=args.expect)
 
 
 async def serve(server: uvicorn.Server, url: str) -> None:
@@ -110,14 +170,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     logins = Logins(password_for(config))
     session = open_session(args)
     tls = bool(config.tls_cert)
-    if not is_loopback(config.host) and not tls:
-        log.warning("listening on %s without TLS: the password crosses the network in clear (--tls-cert, --tls-key)", config.host)
     loopback_names = ["127.0.0.1", "localhost", "::1", config.host]
+    options = Options(
+        robot=config.robot, secure_cookie=tls or config.behind_proxy,
+        voice_dir=Path(config.voice_dir) if config.voice_dir else data_dir() / "speech-out",
+        # On loopback, refuse other host names: no DNS-rebinding site can reach the page.
+        allowed_hosts=tuple(loopback_names) if not beyond_loopback(config) else ("*",),
+        expected=tuple(config.expect), expected_by_robot={robot: list(services) for robot, services in config.expect_by_robot.items()},
+    )
     with session:
-        app = build(session, logins, voice_dir=Path(config.voice_dir) if config.voice_dir else data_dir() / "speech-out",
-                    robot=config.robot, secure_cookie=tls,
-                    # On loopback, refuse other host names: no DNS-rebinding site can reach the page.
-                    allowed_hosts=loopback_names if is_loopback(config.host) else ["*"])
+        app = build(session, logins, options=options)
         server = uvicorn.Server(uvicorn.Config(
             app, host=config.host, port=config.port, log_level="warning", access_log=False, lifespan="on",
             timeout_graceful_shutdown=1, ssl_certfile=config.tls_cert or None, ssl_keyfile=config.tls_key or None,

@@ -12,7 +12,10 @@ document.getElementById("login").addEventListener("submit", async (event) => {
   if (response.ok) {
     window.location.assign("/");
   } else {
-    problem.textContent = response.status === 401 ? "That password is not right." : "Could not log in.";
+    const wait = response.headers.get("Retry-After");
+    problem.textContent = response.status === 401 ? "That password is not right."
+      : response.status === 429 ? `Too many wrong passwords: try again in ${wait || "a few"} seconds.`
+      : "Could not log in.";
     problem.hidden = false;
   }
 });
