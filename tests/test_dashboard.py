@@ -1,8 +1,10 @@
-"""The teacher's classroom page: live cards, controls, sessions, the login."""
+"""The teacher's classroom page: live cards, controls, sessions, the login and its limits."""
 
 from __future__ import annotations
 
+import asyncio
 import contextlib
+import os
 import ssl
 import threading
 import time
@@ -11,10 +13,16 @@ from pathlib import Path
 import httpx
 import msgspec
 import pytest
+from starlette.applications import Starlette
+from starlette.routing import Route
 
 from heedful.services.logger.recorder import Recorder
 from heedful.services.tools.classroom import Alive, Classroom, Seen
-from heedful.services.tools.dashboard.views import card
+from heedful.services.tools.dashboard import app as web_app
+from heedful.services.tools.dashboard.__main__ import DashboardConfig, password_for
+from heedful.services.tools.dashboard.guard import LoginLimiter, Logins
+from heedful.services.tools.dashboard.views import Words, card
+from heedful.shared.errors import ConfigError
 from heedful.shared import messages as m
 from heedful.shared import topics
 from heedful.shared.bus import Bus, Inbox, Received, free_port
@@ -79,7 +87,180 @@ def test_a_card_says_connected_gone_down_and_marks_a_fallback() -> None:
     assert not card("room-a", room.robots["room-a"])["connected"]
 
 
+def test_a_card_flags_expected_services_that_never_started_and_shows_the_childs_words() -> None:
+    room = Classroom()
+    for service in ("sensing", "engagement", "quiz"):
+        room.apply(Alive("room-a", service, True))
+    room.apply(Seen("room-a", context(session_id="s-00aa0001")))
+    robot = room.robots["room-a"]
+    said = Words(text="twelve", kind="answer (speech)", session_id="s-00aa0001", t=5.0)
+    view = card("room-a", robot, first_seen=1.0, words=said)
+    assert view["missing"] == ["speech_out", "speech_in", "marty", "logger"] and view["down"] == []
+    assert view["first_seen"] == 1.0 and view["grace_sec"] > 0
+    assert view["words"] == {"text": "twelve", "kind": "answer (speech)", "t": 5.0}
+    # A robot configured to run three services misses none; another session's words are not shown.
+    other = Words(text="nine", kind="question", session_id="s-00bb0002", t=6.0)
+    view = card("room-a", robot, expected=("sensing", "engagement", "quiz"), words=other)
+    assert view["missing"] == [] and view["words"] is None
+
+
+# each handler alone, on the state it reads ----------------------------------------
+
+def alone(handler, path: str = "/", methods: tuple[str, ...] = ("GET",), **state: object) -> Starlette:
+    """An app with one route to ``handler`` and only ``state``: what the handler reads and nothing else."""
+    app = Starlette(routes=[Route(path, handler, methods=list(methods))], exception_handlers=web_app.ERRORS)
+    for name, value in state.items():
+        setattr(app.state, name, value)
+    return app
+
+
+async def call(app: Starlette, method: str, path: str, *, json: object = None, many: int = 1) -> list[httpx.Response]:
+    """``many`` requests at once through the ASGI app (one event loop: they really overlap)."""
+    transport = httpx.ASGITransport(app=app)
+    async with httpx.AsyncClient(transport=transport, base_url="http://127.0.0.1") as client:
+        return list(await asyncio.gather(*(client.request(method, path, json=json) for _ in range(many))))
+
+
+def test_the_sessions_handler_runs_on_a_store_alone(tmp_path: Path) -> None:
+    store = SessionStore(tmp_path / "sessions")
+    record_session(store, "s-00aa0001", "room-a", time.time() - 60, right=2, wrong=1)
+    (response,) = asyncio.run(call(alone(web_app.sessions, store=store), "GET", "/"))
+    assert [(s["session_id"], s["robot_id"], s["correct"], s["answered"]) for s in response.json()] == [("s-00aa0001", "room-a", 2, 3)]
+
+
+def test_the_robots_handler_runs_on_the_live_classroom_alone() -> None:
+    async def run() -> httpx.Response:
+        live = web_app.Live(expected=("sensing", "quiz"))  # its wake event needs a running loop
+        live.apply(Alive("room-a", "quiz", True), now=100.0)
+        live.apply(Seen("room-a", context()), now=101.0)
+        live.apply(Seen("room-a", m.AnswerHeard(session_id=context().session_id, question_id="q-1", text="it is 12", source="typed",
+                                                kind="number", value=12.0, t=102.0)))
+        (response,) = await call(alone(web_app.robots, live=live), "GET", "/")
+        return response
+
+    (robot,) = asyncio.run(run()).json()["robots"]
+    assert robot["id"] == "room-a" and robot["missing"] == ["sensing"] and robot["first_seen"] == 100.0
+    assert robot["words"] == {"text": "it is 12", "kind": "answer (typed)", "t": 102.0}
+
+
+def test_wrong_passwords_are_checked_one_at_a_time_then_locked_out_even_for_the_right_one() -> None:
+    clock = [1000.0]
+    limiter = LoginLimiter(delay_sec=0.01, clock=lambda: clock[0])
+    app = alone(web_app.login, methods=("POST",), logins=Logins("a long classroom passphrase"), limiter=limiter, secure_cookie=True)
+    # Twenty guesses at once from one address: one is checked, the others wait for its answer.
+    statuses = sorted(r.status_code for r in asyncio.run(call(app, "POST", "/", json={"password": "guess"}, many=20)))
+    assert statuses == [401] + [429] * 19, statuses
+    for _ in range(LoginLimiter.FREE_FAILURES - 1):
+        (wrong,) = asyncio.run(call(app, "POST", "/", json={"password": "guess"}))
+        assert wrong.status_code == 401
+    (locked,) = asyncio.run(call(app, "POST", "/", json={"password": "a long classroom passphrase"}))
+    assert locked.status_code == 429 and int(locked.headers["retry-after"]) == LoginLimiter.LOCK_SEC, "the lock let a password through"
+    clock[0] += LoginLimiter.LOCK_SEC + 1
+    (right,) = asyncio.run(call(app, "POST", "/", json={"password": "a long classroom passphrase"}))
+    assert right.status_code == 200 and "secure" in right.headers["set-cookie"].lower()
+    # The count starts again after the right password; a new streak of failures locks for longer each time.
+    for _ in range(LoginLimiter.FREE_FAILURES):
+        assert asyncio.run(call(app, "POST", "/", json={"password": "guess"}))[0].status_code == 401
+    assert limiter.wait("127.0.0.1") == pytest.approx(LoginLimiter.LOCK_SEC)
+    clock[0] += LoginLimiter.LOCK_SEC + 1
+    assert asyncio.run(call(app, "POST", "/", json={"password": "guess"}))[0].status_code == 401
+    assert limiter.wait("127.0.0.1") == pytest.approx(2 * LoginLimiter.LOCK_SEC)
+
+
+def test_guesses_from_many_addresses_lock_the_login_for_everyone() -> None:
+    clock = [1000.0]
+    limiter = LoginLimiter(delay_sec=0.0, clock=lambda: clock[0])
+    for i in range(LoginLimiter.ROOM_FAILURES):
+        assert limiter.admit(f"192.0.2.{i}") == 0
+        limiter.failed(f"192.0.2.{i}")
+    assert limiter.admit("198.51.100.7") > 0, "a fresh address could still guess after a spread-out attack"
+    clock[0] += LoginLimiter.LOCK_SEC + 1
+    assert limiter.admit("198.51.100.7") == 0
+
+
+@pytest.mark.parametrize("host, password, mode, extra, field", [
+    ("0.0.0.0", "short-one", 0o600, {"tls_cert": "c.pem", "tls_key": "k.pem"}, "dashboard.password_file"),
+    ("0.0.0.0", "changeme-changeme", 0o600, {"tls_cert": "c.pem", "tls_key": "k.pem"}, "dashboard.password_file"),
+    ("0.0.0.0", "password1234567", 0o600, {"tls_cert": "c.pem", "tls_key": "k.pem"}, "dashboard.password_file"),
+    ("0.0.0.0", "1", 0o600, {"tls_cert": "c.pem", "tls_key": "k.pem"}, "dashboard.password_file"),
+    ("0.0.0.0", "a long classroom passphrase", 0o644, {"tls_cert": "c.pem", "tls_key": "k.pem"}, "dashboard.password_file"),
+    ("0.0.0.0", "a long classroom passphrase", 0o600, {}, "dashboard.tls_cert"),
+    ("127.0.0.1", "changeme", 0o600, {"behind_proxy": True}, "dashboard.password_file"),
+    ("0.0.0.0", "a long classroom passphrase", 0o600, {"tls_cert": "c.pem", "tls_key": "k.pem"}, None),
+    ("10.0.0.5", "a long classroom passphrase", 0o600, {"behind_proxy": True}, None),
+    ("127.0.0.1", "1", 0o644, {}, None),  # on loopback any password is the owner's choice
+])
+def test_beyond_loopback_the_password_is_long_secret_private_and_the_cookie_secure(tmp_path: Path, host, password, mode, extra,
+                                                                                 field) -> None:
+    secret = tmp_path / "password"
+    secret.write_text(password + "\n")
+    secret.chmod(mode)
+    config = DashboardConfig(host=host, password_file=str(secret), **extra)
+    if field is None:
+        assert password_for(config) == password
+    else:
+        with pytest.raises(ConfigError) as refused:
+            password_for(config)
+        assert refused.value.field == field, refused.value
+
+
+def test_beyond_loopback_the_environment_password_is_refused(monkeypatch) -> None:
+    monkeypatch.setenv("HEEDFUL_DASHBOARD_PASSWORD", "a long classroom passphrase")
+    with pytest.raises(ConfigError, match="0600"):
+        password_for(DashboardConfig(host="0.0.0.0", tls_cert="c.pem", tls_key="k.pem"))
+    assert password_for(DashboardConfig()) == "a long classroom passphrase"
+
+
+def test_controls_go_through_the_typed_bus_path(router, open_peer) -> None:
+    watcher = Bus(open_peer(), "tester", "room-a")
+    paused: Inbox[Received] = Inbox()
+    watcher.subscribe(topics.QUIZ_PAUSE, paused.put)
+    bus = Bus(open_peer(), "dashboard", web_app.BUS_ID, alive=False)
+    controls = web_app.Controls(bus)
+    time.sleep(0.5)
+    controls.pause("room-a", True)
+    got = paused.get(5)
+    assert got is not None and got.robot_id == "room-a" and got.msg.paused and got.msg.reason == "teacher's dashboard"
+    with pytest.raises(TypeError, match="carries EmergencyStop"):
+        controls._put(topics.ESTOP, "room-a", m.QuizPause(paused=True, reason="x", t=time.time()))  # noqa: SLF001 - the check is the point
+    with pytest.raises(ConfigError):
+        controls.pause("room-a/../*", True)
+    assert bus.counters.get("published.pause") == 1 and "published.estop" not in bus.counters
+    bus.close()
+
+
 # the server ----------------------------------------------------------------------
+
+def test_a_huge_body_is_refused_before_it_is_read(router, spawn, tmp_path: Path) -> None:
+    (tmp_path / "password").write_text("correct horse")
+    port = free_port()
+    dashboard = spawn("dashboard", "--connect", router, "--port", str(port), "--password-file", str(tmp_path / "password"))
+    dashboard.wait_stderr("dashboard on http://127.0.0.1", timeout=30)
+    change = {"X-Heedful": "1", "Content-Type": "application/json"}
+    big = b'{"password": "' + b"x" * 300_000 + b'"}'
+    with httpx.Client(base_url=f"http://127.0.0.1:{port}", timeout=30) as web:
+        stated = web.post("/login", content=big, headers=change)
+        assert stated.status_code == 413, stated.text
+        chunked = web.post("/login", content=iter([big[i:i + 10_000] for i in range(0, len(big), 10_000)]), headers=change)
+        assert chunked.status_code == 413 and "content-length" not in chunked.request.headers, chunked.text
+        assert web.post("/login", json={"password": "correct horse"}, headers=change).status_code == 200
+    assert dashboard.proc.poll() is None
+
+
+def test_behind_a_tls_proxy_the_page_asks_a_login_and_sends_a_secure_cookie(router, spawn, tmp_path: Path) -> None:
+    secret = tmp_path / "password"
+    secret.write_text("a long classroom passphrase\n")
+    port = free_port()
+    refused = spawn("dashboard", "--connect", router, "--port", str(port), "--password-file", str(secret), "--behind-proxy")
+    assert refused.proc.wait(timeout=30) == 2 and any("chmod 600" in line for line in refused.stderr), refused.stderr
+    os.chmod(secret, 0o600)
+    dashboard = spawn("dashboard", "--connect", router, "--port", str(port), "--password-file", str(secret), "--behind-proxy")
+    dashboard.wait_stderr(f"dashboard on http://127.0.0.1:{port}", timeout=30)
+    with httpx.Client(base_url=f"http://127.0.0.1:{port}", timeout=30) as web:
+        assert web.get("/api/robots", headers={"Host": "classroom.example"}).status_code == 401
+        login = web.post("/login", json={"password": "a long classroom passphrase"}, headers={"X-Heedful": "1"})
+        assert login.status_code == 200 and "secure" in login.headers["set-cookie"].lower()
+
 
 def test_beyond_loopback_the_dashboard_refuses_to_start_without_a_password(spawn) -> None:
     dashboard = spawn("dashboard", "--host", "0.0.0.0", "--port", str(free_port()))
@@ -230,6 +411,11 @@ def test_two_robots_live_in_chromium_trigger_within_two_seconds_and_pause_only_o
             typed[robot].put(m.TypedAnswer(text=latest[robot].accepted_answers[0], t=time.time()))
         result = wait_for(lambda: seen["result"].get(0.2), timeout=15, what="an answer judged")
         assert result.robot_id == "room-b", "the paused robot judged an answer"
+        # The child's words on room-b's card, while its session runs.
+        answer = latest["room-b"].accepted_answers[0]
+        wait_for(lambda: page.js(card_js("room-b", "shown('.words-line') && c.querySelector('.words').textContent")) == f"“{answer}”",
+                 timeout=5, what="the child's words on room-b's card")
+        assert page.js(card_js("room-b", "c.querySelector('.words-kind').textContent")).startswith("answer (typed)")
         assert seen["result"].get(1.5) is None, "the paused robot judged an answer"
 
         # 4. The emergency stop reaches room-b's motors and only them.
@@ -245,6 +431,10 @@ def test_two_robots_live_in_chromium_trigger_within_two_seconds_and_pause_only_o
         procs["room-b", "engagement"].stop()
         wait_for(lambda: page.js(card_js("room-b", "shown('.down-warning') && c.querySelector('.down-warning').textContent")) == "Not running: engagement",
                  timeout=10, what="the warning on room-b's card")
+        # Services the robot should run and never started are flagged too, once the others had time to start.
+        wait_for(lambda: page.js(card_js("room-b", "shown('.missing-warning') && c.querySelector('.missing-warning').textContent"))
+                 == "Never started: voice (speech-out), listening (speech-in), recording (logger)", timeout=20,
+                 what="the never-started warning on room-b's card")
         OUTPUT.mkdir(exist_ok=True)
         shot = page.screenshot(OUTPUT / "dashboard.png")
         print(f"screenshot: {shot}")
@@ -262,7 +452,7 @@ def test_two_robots_live_in_chromium_trigger_within_two_seconds_and_pause_only_o
         page.js("window.location.hash = '#sessions'")
         wait_for(lambda: page.js("document.querySelectorAll('#session-rows tr').length") == 1, timeout=10, what="the sessions list")
         row = page.js("[...document.querySelectorAll('#session-rows tr td')].map(td => td.textContent)")
-        assert row[0] == "room-a" and row[2] == "1:35" and row[3] == "2" and row[4] == "4 of 5", row
+        assert row[0] == "s-00cc0003" and row[1] == "room-a" and row[3] == "1:35" and row[4] == "2" and row[5] == "4 of 5", row
         page.screenshot(OUTPUT / "dashboard-sessions.png")
         page.js("document.querySelector('#session-rows button.delete').click()")
         assert store.ids() == ["s-00cc0003"], "deleted without asking"

@@ -246,7 +246,7 @@ async def login(request: Request) -> Response:
     token = request.app.state.logins.open(password)
     if token is None:
         try:
-            await asyncio.sleep(limiter.DELAY_SEC)
+            await asyncio.sleep(limiter.delay_sec)
         finally:  # counted also when the guesser hangs up before the answer
             limiter.failed(client)
         log.warning("wrong dashboard password from %s", client)

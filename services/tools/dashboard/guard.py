@@ -21,6 +21,7 @@ import math
 import secrets
 import time
 from collections import OrderedDict
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -138,30 +139,32 @@ class LoginLimiter:
     #: Clients remembered; the oldest is forgotten first.
     CLIENTS = 4096
 
-    def __init__(self) -> None:
+    def __init__(self, *, delay_sec: float = DELAY_SEC, clock: Callable[[], float] = time.monotonic) -> None:
+        self.delay_sec = delay_sec
+        self._clock = clock
         self._clients: OrderedDict[str, _Failures] = OrderedDict()
         self._room: list[float] = []
         self._room_locked_until = 0.0
 
     def wait(self, client: str, now: float | None = None) -> float:
         """Seconds before ``client``'s next attempt may be checked (0: now)."""
-        now = time.monotonic() if now is None else now
+        now = self._clock() if now is None else now
         failures = self._clients.get(client)
         mine = failures.locked_until - now if failures is not None else 0.0
         return max(0.0, mine, self._room_locked_until - now)
 
     def admit(self, client: str, now: float | None = None) -> float:
         """0 when ``client``'s attempt may be checked now (it is then held until answered), else the seconds to wait."""
-        now = time.monotonic() if now is None else now
+        now = self._clock() if now is None else now
         wait = self.wait(client, now)
         if wait == 0:
             # Held: a second attempt sent alongside waits for this one's answer.
-            self._entry(client).locked_until = now + self.DELAY_SEC + 30.0
+            self._entry(client).locked_until = now + self.delay_sec + 30.0
         return wait
 
     def failed(self, client: str, now: float | None = None) -> None:
         """A wrong password from ``client`` (answered now)."""
-        now = time.monotonic() if now is None else now
+        now = self._clock() if now is None else now
         failures = self._entry(client)
         failures.count += 1
         over = failures.count - self.FREE_FAILURES

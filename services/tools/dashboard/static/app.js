@@ -112,6 +112,7 @@ function drawCard(entry) {
   const down = d.connected ? d.down.map((s) => SERVICES[s] || s) : [];
   warning.textContent = down.length ? `Not running: ${down.join(", ")}` : "";
   show(warning, down.length > 0);
+  drawMissing(entry);
 
   const n = d.now;
   setValue(el(node, ".face"), n ? (n.face ? "seen" : "not seen") : "–", n ? (n.face ? "good" : "bad") : "");
@@ -128,6 +129,10 @@ function drawCard(entry) {
                      STATES[q.state] || q.state].filter(Boolean).join(" · ") : "No quiz running";
   el(node, ".quiz-where").textContent = where;
   el(node, ".question").textContent = q && q.state !== "finished" ? q.question : "";
+  const words = d.words;
+  el(node, ".words").textContent = words ? `“${words.text}”` : "";
+  el(node, ".words-kind").textContent = words ? `${words.kind}, ${ago(words.t)}` : "";
+  show(el(node, ".words-line"), Boolean(words));
   show(el(node, ".paused-badge"), Boolean(q && q.paused));
 
   const trigger = el(node, ".trigger");
@@ -155,7 +160,19 @@ function drawCard(entry) {
 }
 
 function drawAgo(entry) {
-  el(entry.el, ".trigger-ago").textContent = entry.data.trigger ? ago(entry.data.trigger.t) : "";
+  const d = entry.data;
+  el(entry.el, ".trigger-ago").textContent = d.trigger ? ago(d.trigger.t) : "";
+  if (d.words) el(entry.el, ".words-kind").textContent = `${d.words.kind}, ${ago(d.words.t)}`;
+}
+
+function drawMissing(entry) {
+  // A service the robot should run and that never started, once the others had time to.
+  const d = entry.data;
+  const late = d.first_seen != null && now() - d.first_seen > d.grace_sec;
+  const missing = d.connected && late ? d.missing.map((s) => SERVICES[s] || s) : [];
+  const warning = el(entry.el, ".missing-warning");
+  warning.textContent = missing.length ? `Never started: ${missing.join(", ")}` : "";
+  show(warning, missing.length > 0);
 }
 
 function drawStale(entry) {
@@ -262,6 +279,7 @@ async function loadSessions() {
   for (const s of sessions) {
     const row = document.createElement("tr");
     row.dataset.session = s.session_id;
+    cell(row, s.session_id).className = "session-id";
     cell(row, s.robot_id || "?");
     cell(row, new Date(s.started_at * 1000).toLocaleString([], {dateStyle: "medium", timeStyle: "short"}));
     cell(row, length(s.length_sec) + (s.finished ? "" : " (running)"));
@@ -295,6 +313,7 @@ setInterval(() => {
   for (const entry of robots.values()) {
     drawAgo(entry);
     drawStale(entry);
+    drawMissing(entry);
     drawStrip(el(entry.el, ".spark"), entry.data.strip);
   }
 }, 1000);
