@@ -3,8 +3,14 @@
 Each module belongs to one part: ``shared`` (the contract, the bus, the
 stores), ``quiz`` (the question banks and answer parsing, no bus), one bus
 ``service`` (``services/<name>/``), one ``tool`` a person runs
-(``services/tools/<name>/``) or the ``cli``. The rules below say which part
+(``services/tools/<name>/``, or a helper module that tools share,
+``services/tools/<name>.py``) or the ``cli``. The rules below say which part
 may not import which; "another service" means any service but the module's own.
+
+Between tools: a tool may use another tool's modules that are named for what
+they do (``report.render``, ``student.scenario``, the shared
+``classroom``), never its ``__main__`` (that tool's command line: options,
+process set-up) nor a private ``_module``.
 """
 
 from __future__ import annotations
@@ -23,6 +29,9 @@ RULES: list[tuple[str, str, str]] = [
     ("shared", "service", "shared code is below every service"),
     ("shared", "tool", "shared code is below every tool"),
     ("shared", "cli", "shared code is below the console script"),
+    ("shared", "quiz", "shared code is below the quiz library (the quiz library imports shared)"),
+    ("tool", "another tool's entry",
+     "a tool uses another tool through a module named for what it does, never its __main__ or a _private module"),
     ("quiz", "service", "the quiz library is below every service"),
     ("quiz", "tool", "the quiz library is below every tool"),
     ("quiz", "heedful.shared.bus", "the quiz library has no bus"),
@@ -85,6 +94,8 @@ def broken(importer: str, imported: str) -> list[str]:
             continue
         if forbidden == "another service":
             hit = what == "service" and name != own
+        elif forbidden == "another tool's entry":
+            hit = what == "tool" and name != own and any(p == "__main__" or p.startswith("_") for p in imported.split(".")[4:])
         elif forbidden in ("service", "tool", "cli", "shared", "quiz"):
             hit = what == forbidden
         else:
@@ -129,6 +140,8 @@ def test_each_rule_catches_its_forbidden_import() -> None:
         "heedful.shared.x": "from heedful.services.logger import recorder",
         "heedful.shared.y": "from heedful.services.tools.report import render",
         "heedful.shared.z": "from heedful.services import cli",
+        "heedful.shared.q": "from heedful.quiz.answers import parse",
+        "heedful.services.tools.demo.x": "from heedful.services.tools.access.__main__ import profile",
         "heedful.quiz.x": "from heedful.services.quiz.flow import QuizFlow",
         "heedful.quiz.y": "from heedful.services.tools.student.scenario import load_scenario",
         "heedful.quiz.z": "from heedful.shared.bus import Bus",
@@ -142,6 +155,59 @@ def test_each_rule_catches_its_forbidden_import() -> None:
         "heedful.services.quiz.y": "from heedful.quiz.engine import QuizEngine\nfrom .flow import QuizFlow",
         "heedful.services.tools.eval.y": "from heedful.services.gateway.responder import Responder",
         "heedful.services.tools.demo.y": "from ..student.scenario import load_scenario",
+        "heedful.services.tools.dashboard.y": "from ..classroom import Classroom\nfrom ..report.render import render",
+        "heedful.services.tools.access.y": "from .__main__ import profile\nfrom ._rules import x",
         "heedful.quiz.u": "from heedful.shared import messages\nfrom .answers import parse",
     }
     assert violations({module: (source, False) for module, source in allowed.items()}) == []
+
+
+# size -------------------------------------------------------------------------------
+
+#: The longest a function may be outside tests, in lines (its signature and docstring included).
+MAX_FUNCTION_LINES = 60
+#: Functions allowed past it, each with the reason it stays whole ("module:function": reason).
+LONG_FUNCTIONS: dict[str, str] = {
+    "heedful.services.gateway.backend:Backend.complete": "one streamed HTTP call: the request, the stream loop and the "
+    "mapping of each httpx failure to an LLMError read best in one place (a third of it is its docstring)",
+    "heedful.services.tools.report.figures:_gather": "one flat branch per message kind of a session record, no nesting: split "
+    "up it would be a dispatch table of one-line functions",
+}
+
+
+def long_functions(sources: dict[str, tuple[str, bool]], limit: int = MAX_FUNCTION_LINES) -> dict[str, int]:
+    """``{"module:Class.function": lines}`` for every function longer than ``limit`` lines."""
+    found: dict[str, int] = {}
+
+    def visit(module: str, node: ast.AST, prefix: str) -> None:
+        for child in ast.iter_child_nodes(node):
+            if isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                name = f"{prefix}{child.name}"
+                start = min([child.lineno, *(d.lineno for d in child.decorator_list)])
+                if child.end_lineno - start + 1 > limit:
+                    found[f"{module}:{name}"] = child.end_lineno - start + 1
+                visit(module, child, f"{name}.")
+            elif isinstance(child, ast.ClassDef):
+                visit(module, child, f"{prefix}{child.name}.")
+
+    for module, (source, _package) in sources.items():
+        visit(module, ast.parse(source), "")
+    return found
+
+
+def test_no_function_outside_tests_is_longer_than_sixty_lines_unless_listed_with_a_reason() -> None:
+    found = long_functions(tree())
+    unlisted = {name: lines for name, lines in found.items() if name not in LONG_FUNCTIONS}
+    assert not unlisted, "split these, or list them in LONG_FUNCTIONS with a reason: " + ", ".join(
+        f"{name} ({lines} lines)" for name, lines in sorted(unlisted.items()))
+    # An entry whose function was since split hides nothing; it is named here to be taken out.
+    for name in sorted(set(LONG_FUNCTIONS) - set(found)):
+        print(f"{name} is no longer past {MAX_FUNCTION_LINES} lines: take it out of LONG_FUNCTIONS")
+
+
+def test_the_length_check_sees_nested_functions_and_methods() -> None:
+    body = "\n".join(f"    x{i} = {i}" for i in range(70))
+    source = f"class A:\n    def short(self):\n        pass\n    def long(self):\n{body.replace('    ', '        ')}\n" \
+             f"def outer():\n    def inner():\n{body.replace('    ', '        ')}\n    return inner\n"
+    assert long_functions({"heedful.shared.x": (source, False)}) == {"heedful.shared.x:A.long": 71, "heedful.shared.x:outer": 73,
+                                                                     "heedful.shared.x:outer.inner": 71}
