@@ -1,6 +1,12 @@
 """A bounded flood on loopback (issue 17, done-when): every service takes
 thousands of well-typed, out-of-range and garbage messages on every key it
-consumes, and is alive afterwards with its memory bounded."""
+consumes, and is alive afterwards with its memory bounded.
+
+Everything is put with congestion control BLOCK, so nothing is dropped on the
+way: each service's counters must then show every well-typed message of the
+topics it consumes (``received.<topic>``) and every bad one refused
+(``rejected``), by the topic table's consumers (shared/topics.py).
+"""
 
 from __future__ import annotations
 
@@ -11,6 +17,7 @@ from pathlib import Path
 import msgspec
 import numpy as np
 import pytest
+import zenoh
 
 from heedful.shared import messages as m
 from heedful.shared import topics
@@ -18,13 +25,18 @@ from heedful.shared.bus import Bus, Inbox, Received
 
 from .conftest import wait_for
 from .fault_server import FaultServer
-from .samples import context, observation, trigger
+from .samples import context, observation, one_of_each, trigger
 
 pytestmark = pytest.mark.slow
 
 ROBOT = "marty-1"
 #: Messages per kind in the flood (each kind goes to the services that consume it).
 PER_KIND = 1500
+#: Rounds of bad messages, each round one undecodable and one out-of-range payload on every key.
+BAD_ROUNDS = 150
+#: Keys answered by a queryable, not a subscriber: a put there reaches nobody.
+QUERIED = (topics.RESPONSE_REQUEST,)
+BLOCK = zenoh.CongestionControl.BLOCK
 
 
 def rss_mb(pid: int) -> float:
@@ -44,8 +56,8 @@ def silence(path: Path, seconds: int) -> Path:
     return path
 
 
-def flood(publishers: dict, raw, i: int) -> None:  # noqa: ANN001 - a zenoh session
-    """One round of every kind of message, ``i`` making ids unique."""
+def typed_round(i: int) -> list[tuple[topics.Topic, m.Message]]:
+    """One round of every well-typed kind in the flood, ``i`` making ids unique."""
     now = time.time()
     text = "7" * 400 + " and " + "x" * 1500
     say = m.SayRequest(id=f"say-f{i}", text="Look at me!", priority="engagement", about=f"t-f{i}", t=now)
@@ -53,7 +65,7 @@ def flood(publishers: dict, raw, i: int) -> None:  # noqa: ANN001 - a zenoh sess
     response = m.LLMResponse(id=f"r-f{i}", trigger_id=f"t-f{i}", robot_id=ROBOT, trigger_type="hand_raised", mode="grounded",
                              text="Well done!", fallback_used=False, backend_id="b", model="m", received_at=now, total_sec=0.1,
                              backend_sec=0.1, t=now)
-    for topic, msg in (
+    return [
         (topics.OBSERVATION, observation(hand_raised=bool(i % 3), window_end=now)),
         (topics.QUIZ_CONTEXT, context(t=now)),
         (topics.SPEECH_STATE, state),
@@ -67,11 +79,25 @@ def flood(publishers: dict, raw, i: int) -> None:  # noqa: ANN001 - a zenoh sess
         (topics.GESTURE_GOAL, m.GestureGoal(id=f"g-f{i}", gesture="celebrate", t=now)),
         (topics.GESTURE_CANCEL, m.GestureCancel(goal_id=f"g-none-{i}", t=now)),
         (topics.SPEECH_ENERGY, m.SpeechEnergy(energy=0.5, voiced=True, t=now)),
-    ):
-        publishers[topic].put(msg)
-    # Garbage and a number out of range on a few keys.
-    raw.put(topics.OBSERVATION.key(ROBOT), b"\xc1 not msgpack")
-    raw.put(topics.TRIGGER.key(ROBOT), msgspec.msgpack.encode(msgspec.to_builtins(trigger()) | {"t": float("inf")}))
+    ]
+
+
+def bad_payloads() -> dict[topics.Topic, list[bytes]]:
+    """For every key: bytes that are not msgpack, and its message with a number out of range (``t`` infinite)."""
+    samples = one_of_each()
+    assert set(samples) == set(topics.TOPICS), "samples.one_of_each() misses a topic"
+    return {topic: [b"\xc1 not msgpack", msgspec.msgpack.encode(msgspec.to_builtins(msg) | {"t": float("inf")})]
+            for topic, msg in samples.items()}
+
+
+def expected_counts(service: str, rounds: int) -> tuple[dict[str, int], int]:
+    """What ``service``'s counters must show at least: well-typed messages by topic name, and bad ones refused."""
+    consumed = [t for t in topics.TOPICS if t not in QUERIED and (service in t.consumers or service == "logger")]
+    received: dict[str, int] = {}
+    for topic, _ in typed_round(0):
+        if topic in consumed and service != "logger":
+            received[f"received.{topic.name}"] = received.get(f"received.{topic.name}", 0) + rounds
+    return received, 2 * BAD_ROUNDS * len(consumed)
 
 
 def test_every_service_is_alive_with_bounded_memory_after_a_flood(tmp_path, router, open_peer, spawn) -> None:
@@ -105,30 +131,45 @@ def test_every_service_is_alive_with_bounded_memory_after_a_flood(tmp_path, rout
             return None
 
         for name in services:
-            wait_for(lambda: info(name), timeout=120, what=f"{name} to answer its info query")
+            wait_for(lambda name=name: info(name), timeout=120, what=f"{name} to answer its info query")
         # Subscribed and loaded (speech-in answers its info query before its recogniser is loaded).
         services["speech_in"].wait_stderr("listening", timeout=120)
         time.sleep(2)
         before = {name: rss_mb(proc.proc.pid) for name, proc in services.items()}
         bus = Bus(open_peer(), "flood", ROBOT)
-        publishers = {t: bus.publisher(t) for t in topics.TOPICS}
         raw = open_peer()
+        time.sleep(1)  # the flood's session has joined the router's routes
+        encoder = msgspec.msgpack.Encoder()
+        bad = bad_payloads()
         started = time.monotonic()
         for i in range(1, PER_KIND + 1):
-            flood(publishers, raw, i)
+            for topic, msg in typed_round(i):
+                raw.put(topic.key(ROBOT), encoder.encode(msg), congestion_control=BLOCK)
+            if i <= BAD_ROUNDS:
+                for topic, payloads in bad.items():
+                    for payload in payloads:
+                        raw.put(topic.key(ROBOT), payload, congestion_control=BLOCK)
         sent = time.monotonic() - started
         time.sleep(5)  # let the queues drain: this is a measurement, not a wait for an event
         contexts: Inbox[Received] = Inbox()
         bus.subscribe(topics.QUIZ_CONTEXT, contexts.put)
-        print(f"\nflood: {PER_KIND} rounds of 15 messages in {sent:.1f} s")
+        print(f"\nflood: {PER_KIND} rounds of {len(typed_round(0))} messages and {BAD_ROUNDS} rounds of "
+              f"{sum(map(len, bad.values()))} bad ones in {sent:.1f} s")
         print(f"{'service':12} {'RSS before':>11} {'RSS after':>10}  counters")
+        short: list[str] = []
         for name, proc in services.items():
             assert proc.proc.poll() is None, f"{name} died in the flood: {proc.stderr[-10:]}"
-            alive = wait_for(lambda: info(name), timeout=20, what=f"{name} to answer after the flood")
+            alive = wait_for(lambda name=name: info(name), timeout=20, what=f"{name} to answer after the flood")
             after = rss_mb(proc.proc.pid)
             keep = {k: v for k, v in alive.counters.items() if k.startswith(("rejected", "handler", "received", "errors"))}
             print(f"{name:12} {before[name]:9.0f} MB {after:8.0f} MB  {keep}")
             assert after - before[name] < 200, f"{name} grew by {after - before[name]:.0f} MB"
+            received, rejected = expected_counts(name, PER_KIND)
+            short += [f"{name} {counter} {alive.counters.get(counter, 0)} < {least}" for counter, least in received.items()
+                      if alive.counters.get(counter, 0) < least]
+            if alive.counters.get("rejected", 0) < rejected:
+                short.append(f"{name} rejected {alive.counters.get('rejected', 0)} < {rejected}")
+        assert not short, "a service did not count what it was sent:\n" + "\n".join(short)
         wait_for(lambda: (item := contexts.get(0.5)) is not None and item.msg.t > time.time() - 3, timeout=10,
                  what="the quiz to keep publishing its context after the flood")
     finally:

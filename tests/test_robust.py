@@ -11,7 +11,8 @@ from pathlib import Path
 
 import msgspec
 import pytest
-import zenoh
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from heedful.services.logger.recorder import Recorder
 from heedful.services.marty.actions import GestureServer
@@ -20,6 +21,7 @@ from heedful.shared import messages as m
 from heedful.shared import topics
 from heedful.shared.bus import Bus, Inbox, Received
 from heedful.shared.fallbacks import Fallbacks
+from heedful.shared.messages._base import SESSION_ID_PATTERN
 from heedful.shared.sessions import SessionStore
 
 from .conftest import wait_for
@@ -80,12 +82,52 @@ def test_the_contract_bounds_every_string_list_and_dict() -> None:
         decoder.decode(ENCODE(info | {"counters": {f"c{i}": i for i in range(5000)}}))
 
 
-@pytest.mark.parametrize("session_id", ["marty.1", "s-../../etc", "S-ABCDEF", "s-zzzzzz", "s-" + "0" * 40])
-def test_a_session_id_the_contract_accepts_is_one_the_session_store_accepts(session_id, tmp_path) -> None:
+#: Ids the contract must refuse: each once reached the logger's store and killed it.
+ODD_SESSION_IDS = ["marty.1", "s-../../etc", "S-ABCDEF", "s-zzzzzz", "s-" + "0" * 40, "s-abcd\n", "s-ab/cd", ""]
+
+
+def session_started(session_id: str) -> dict:
+    return {"message": "session.started", "session_id": session_id, "bank": "maths", "t": T0}
+
+
+@pytest.mark.parametrize("session_id", ODD_SESSION_IDS)
+def test_an_odd_session_id_is_refused_by_the_contract_and_by_the_store(session_id, tmp_path) -> None:
+    assert refused(topics.SESSION_STARTED, session_started(session_id)), f"the contract let {session_id!r} through"
+    with pytest.raises(ValueError):
+        SessionStore(tmp_path).folder(session_id)
+
+
+#: Ids that look like what the contract allows, and some that almost do: every one the contract accepts is checked by the store.
+SESSION_ID_LIKE = st.one_of(
+    st.from_regex(SESSION_ID_PATTERN),
+    st.from_regex(r"\As-[0-9a-fA-F./\\\n_-]{0,36}\Z"),
+    st.text(alphabet="s-0123456789abcdef\n./", max_size=36),
+)
+
+
+@settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(session_id=SESSION_ID_LIKE)
+def test_a_session_id_the_contract_accepts_is_a_plain_folder_of_the_store(session_id, tmp_path) -> None:
     # Once a robot could kill a classroom's logger with an id the store refused.
-    started = {"message": "session.started", "session_id": session_id, "bank": "maths", "t": T0}
-    if not refused(topics.SESSION_STARTED, started):
-        SessionStore(tmp_path).folder(session_id)  # raises if the store refuses what the contract let through
+    if refused(topics.SESSION_STARTED, session_started(session_id)):
+        return
+    store = SessionStore(tmp_path)
+    folder = store.folder(session_id)  # raises if the store refuses what the contract let through
+    assert folder.parent == store.root and folder.name == session_id and session_id.isprintable(), repr(session_id)
+
+
+
+
+def test_the_store_check_ran_on_ids_the_contract_accepts(tmp_path) -> None:
+    """The property above must not pass by refusing everything: real ids, and the shortest and longest, reach the store."""
+    from heedful.quiz.bank import builtin
+    from heedful.quiz.engine import QuizEngine
+    from heedful.services.quiz.flow import QuizConfig, QuizFlow
+
+    made = [QuizFlow(QuizEngine(builtin()), QuizConfig()).session_id for _ in range(5)]
+    for session_id in [*made, "s-0000", "s-" + "f" * 32]:
+        assert not refused(topics.SESSION_STARTED, session_started(session_id)), f"the contract refused a real id {session_id!r}"
+        assert SessionStore(tmp_path).folder(session_id).name == session_id
 
 
 @pytest.mark.parametrize("robot_id", ["Marty-1", "marty/2", "marty*", "a" * 70, "marty.1"])

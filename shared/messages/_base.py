@@ -29,12 +29,15 @@ Unit = Annotated[float, Meta(ge=0.0, le=1.0)]
 #: A count of things (frames, answers, steps).
 Count = Annotated[int, Meta(ge=0, le=1_000_000_000)]
 
+# Each pattern ends in ``(?!\n)$``: Python's ``$`` also matches before a final
+# newline, so "s-abcd\n" passed and became a folder name; the lookahead keeps the
+# pattern valid in JSON Schema (ECMAScript) as well, unlike ``\Z``.
 #: The robot id pattern: a single key chunk, no wildcard or separator characters.
-ROBOT_ID_PATTERN = r"^[a-z0-9][a-z0-9_-]{0,62}$"
+ROBOT_ID_PATTERN = r"^[a-z0-9][a-z0-9_-]{0,62}(?!\n)$"
 #: The session id pattern; the session store accepts exactly these as folder names.
-SESSION_ID_PATTERN = r"^s-[0-9a-f]{4,32}$"
+SESSION_ID_PATTERN = r"^s-[0-9a-f]{4,32}(?!\n)$"
 #: Any other identifier: a message id, a question id.
-IDENT_PATTERN = r"^[A-Za-z0-9][A-Za-z0-9_.:-]*$"
+IDENT_PATTERN = r"^[A-Za-z0-9][A-Za-z0-9_.:-]*(?!\n)$"
 
 #: An identifier: a message id, a question id, a say id.
 Ident = Annotated[str, Meta(min_length=1, max_length=64, pattern=IDENT_PATTERN)]
