@@ -170,6 +170,8 @@ MAX_FUNCTION_LINES = 60
 LONG_FUNCTIONS: dict[str, str] = {
     "heedful.services.gateway.backend:Backend.complete": "one streamed HTTP call: the request, the stream loop and the "
     "mapping of each httpx failure to an LLMError read best in one place (a third of it is its docstring)",
+    "heedful.shared.checker.arithmetic:read": "one fixed-point loop of token rewrites (products, place value, sums) that "
+    "must run in a set order until nothing changes; each rewrite could become a function of its own (left to its owner)",
     "heedful.services.tools.report.figures:_gather": "one flat branch per message kind of a session record, no nesting: split "
     "up it would be a dispatch table of one-line functions",
 }
