@@ -82,7 +82,8 @@ class Browser:
         """Evaluate a JavaScript expression in the page; its value (promises awaited)."""
         result = self.call("Runtime.evaluate", expression=expression, returnByValue=True, awaitPromise=True)
         if "exceptionDetails" in result:
-            raise RuntimeError(f"{expression}: {result['exceptionDetails'].get('text')} {result['exceptionDetails'].get('exception', {}).get('description', '')}")
+            details = result["exceptionDetails"]
+            raise RuntimeError(f"{expression}: {details.get('text')} {details.get('exception', {}).get('description', '')}")
         return result["result"].get("value")
 
     def screenshot(self, path: Path) -> Path:
@@ -106,7 +107,7 @@ class Browser:
                 self.proc.kill()
                 self.proc.wait()
 
-    def __enter__(self) -> "Browser":
+    def __enter__(self) -> Browser:
         return self
 
     def __exit__(self, *_exc: object) -> None:

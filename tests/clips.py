@@ -8,9 +8,9 @@ timeline, so one "recorded" motion can be played at 5, 10, 15 or 30 fps.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable
 
 import cv2
 import numpy as np

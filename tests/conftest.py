@@ -15,8 +15,8 @@ import subprocess
 import sys
 import threading
 import time
+from collections.abc import Callable, Iterator
 from pathlib import Path
-from typing import Callable, Iterator
 
 import msgspec
 import pytest
@@ -148,7 +148,8 @@ class Process:
 
     def wait_stderr(self, text: str, timeout: float = 10.0) -> str:
         """Wait until a stderr line contains ``text``."""
-        found = wait_for(lambda: next((l for l in self.stderr if text in l), None), timeout, f"{text!r} in stderr of heedful {' '.join(self.args)}")
+        found = wait_for(lambda: next((line for line in self.stderr if text in line), None), timeout,
+                         f"{text!r} in stderr of heedful {' '.join(self.args)}")
         return str(found)
 
     def stop(self, timeout: float = 5.0) -> int:

@@ -11,7 +11,6 @@ import json
 import threading
 import time
 
-
 #: Each fits a head turn, a hand raise and a pause alike, so the relevance gate passes them.
 OK_ANSWERS = (
     "Look at me and tell me what you are thinking, friend!",

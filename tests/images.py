@@ -46,15 +46,16 @@ def turned(degrees: float = -50.0) -> np.ndarray:
     """
     if degrees in _TURNED:
         return _TURNED[degrees]
-    from skimage.transform import PiecewiseAffineTransform, warp
-
     import mediapipe as mp
     from mediapipe.tasks.python import BaseOptions, vision
+    from skimage.transform import PiecewiseAffineTransform, warp
 
     from heedful.shared.models import ModelStore
 
     face = astronaut()
-    options = vision.FaceLandmarkerOptions(base_options=BaseOptions(model_asset_path=str(ModelStore().path("face_landmarker.task"))), num_faces=1)
+    options = vision.FaceLandmarkerOptions(
+        base_options=BaseOptions(model_asset_path=str(ModelStore().path("face_landmarker.task"))), num_faces=1
+    )
     with vision.FaceLandmarker.create_from_options(options) as landmarker:
         found = landmarker.detect(mp.Image(image_format=mp.ImageFormat.SRGB, data=face))
     h, w = face.shape[:2]

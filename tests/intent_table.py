@@ -8,7 +8,7 @@ Each row: (utterance, kind, value or request).
 
 from __future__ import annotations
 
-A, Q, R, D, O, U = "answer", "question", "request", "dont_know", "off_topic", "unclear"
+A, Q, R, D, O, U = "answer", "question", "request", "dont_know", "off_topic", "unclear"  # noqa: E741 - the table's one-letter columns
 
 TABLE: list[tuple[str, str, float | str | None]] = [
     # plain answers

@@ -22,17 +22,17 @@ from heedful.services.tools.dashboard import app as web_app
 from heedful.services.tools.dashboard.__main__ import DashboardConfig, password_for
 from heedful.services.tools.dashboard.guard import LoginLimiter, Logins
 from heedful.services.tools.dashboard.views import Words, card
-from heedful.shared.errors import ConfigError
 from heedful.shared import messages as m
 from heedful.shared import topics
 from heedful.shared.bus import Bus, Inbox, Received, free_port
+from heedful.shared.errors import ConfigError
 from heedful.shared.fallbacks import PHRASES
 from heedful.shared.sessions import SessionStore
 
 from .browser import Browser
 from .conftest import REPO, need_tool, wait_for
-from .test_deploy import make_certificates
 from .samples import context, observation, trigger
+from .test_deploy import make_certificates
 
 ROBOTS = ("room-a", "room-b")
 #: Screenshots for a person to look at (ignored by git): the pytest tmp dirs are rotated away.
@@ -310,7 +310,9 @@ def test_over_https_the_page_asks_a_login_and_its_cookie_is_secure(router, spawn
     dashboard = spawn("dashboard", "--connect", router, "--port", str(port), "--password-file", str(tmp_path / "password"),
                       "--tls-cert", str(tmp_path / "router.pem"), "--tls-key", str(tmp_path / "router-key.pem"))
     dashboard.wait_stderr(f"dashboard on https://127.0.0.1:{port}", timeout=30)
-    with httpx.Client(base_url=f"https://127.0.0.1:{port}", verify=ssl.create_default_context(cafile=str(tmp_path / "ca.pem")), timeout=30) as web:
+    with httpx.Client(
+        base_url=f"https://127.0.0.1:{port}", verify=ssl.create_default_context(cafile=str(tmp_path / "ca.pem")), timeout=30
+    ) as web:
         assert web.get("/api/robots").status_code == 401
         login = web.post("/login", json={"password": "correct horse"}, headers={"X-Heedful": "1"})
         cookie = login.headers["set-cookie"].lower()
@@ -424,13 +426,22 @@ def test_two_robots_live_in_chromium_trigger_within_two_seconds_and_pause_only_o
         assert stop.robot_id == "room-b" and stop.msg.engaged
         procs["room-b", "marty"].wait_stderr("emergency stop: teacher's dashboard", timeout=10)
         assert not any("emergency stop" in line for line in procs["room-a", "marty"].stderr)
-        wait_for(lambda: page.js(card_js("room-b", "shown('.stopped-note') && c.querySelector('button.estop').textContent")) == "Release motors", timeout=5,
-                 what="room-b's card saying its motors are stopped")
+        wait_for(
+            lambda: page.js(card_js("room-b", "shown('.stopped-note') && c.querySelector('button.estop').textContent")) == "Release motors",
+            timeout=5,
+            what="room-b's card saying its motors are stopped",
+        )
 
         # 5. A service of room-b stops: its card warns.
         procs["room-b", "engagement"].stop()
-        wait_for(lambda: page.js(card_js("room-b", "shown('.down-warning') && c.querySelector('.down-warning').textContent")) == "Not running: engagement",
-                 timeout=10, what="the warning on room-b's card")
+        wait_for(
+            lambda: (
+                page.js(card_js("room-b", "shown('.down-warning') && c.querySelector('.down-warning').textContent"))
+                == "Not running: engagement"
+            ),
+            timeout=10,
+            what="the warning on room-b's card",
+        )
         # Services the robot should run and never started are flagged too, once the others had time to start.
         wait_for(lambda: page.js(card_js("room-b", "shown('.missing-warning') && c.querySelector('.missing-warning').textContent"))
                  == "Never started: voice (speech-out), listening (speech-in), recording (logger)", timeout=20,

@@ -53,7 +53,9 @@ def assert_replay_reproduces(session_id: str, env: dict[str, str], *, exactly: b
     starts from another state (seen: 2 fired, 3 would fire, on a borderline
     still/moving clip).
     """
-    replay = subprocess.run([sys.executable, "-m", "heedful.services.cli", "replay", session_id], env=env, capture_output=True, text=True, timeout=60)
+    replay = subprocess.run(
+        [sys.executable, "-m", "heedful.services.cli", "replay", session_id], env=env, capture_output=True, text=True, timeout=60
+    )
     assert replay.returncode == 0, replay.stderr
     assert "holds no engagement settings" not in replay.stderr
     assert "with the session's own settings" in replay.stdout, replay.stdout

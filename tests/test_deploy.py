@@ -80,7 +80,9 @@ def test_the_laptop_profile_cannot_get_a_say_request_to_a_robot(secured_router) 
         wait_for(lambda: robot.put(topics.OBSERVATION.key("marty-1"), msgspec.msgpack.encode(observation())) or seen.get(0.2),
                  what="the laptop to see the robot")
         # ... but not speak through the robot.
-        request = msgspec.msgpack.encode(m.SayRequest(id="say-x", text="Hello from the laptop, everyone!", priority="engagement", t=time.time()))
+        request = msgspec.msgpack.encode(
+            m.SayRequest(id="say-x", text="Hello from the laptop, everyone!", priority="engagement", t=time.time())
+        )
         for _ in range(10):
             laptop.put(topics.ENGAGEMENT_SAY.key("marty-1"), request)
             laptop.put(topics.QUIZ_SAY.key("marty-1"), request)
@@ -94,7 +96,8 @@ def test_the_laptop_profile_may_send_the_teachers_pause_and_emergency_stop_and_n
         pause = msgspec.msgpack.encode(m.QuizPause(paused=True, t=time.time()))
         stop = msgspec.msgpack.encode(m.EmergencyStop(reason="teacher", t=time.time()))
         for key, payload in ((topics.QUIZ_PAUSE.key("marty-1"), pause), (topics.ESTOP.key("marty-1"), stop)):
-            wait_for(lambda: laptop.put(key, payload) or got.get(0.2) == key, what=f"{key} from the laptop at the robot")
+            wait_for(lambda key=key, payload=payload: laptop.put(key, payload) or got.get(0.2) == key,
+                     what=f"{key} from the laptop at the robot")
         while got.get(0.3) is not None:
             pass
         for _ in range(10):
@@ -129,7 +132,10 @@ def test_the_gateway_serves_robots_through_the_secured_router(secured_router) ->
         responses: Inbox[zenoh.Sample] = Inbox()
         gateway.declare_subscriber(topics.TRIGGER.every_robot(), triggers.put)
         robot.declare_subscriber(topics.RESPONSE.key("marty-1"), responses.put)
-        wait_for(lambda: robot.put(topics.TRIGGER.key("marty-1"), msgspec.msgpack.encode(trigger())) or triggers.get(0.2), what="the trigger at the gateway")
+        wait_for(
+            lambda: robot.put(topics.TRIGGER.key("marty-1"), msgspec.msgpack.encode(trigger())) or triggers.get(0.2),
+            what="the trigger at the gateway",
+        )
         wait_for(lambda: gateway.put(topics.RESPONSE.key("marty-1"), b"response") or responses.get(0.2), what="the response at the robot")
 
 
@@ -141,7 +147,21 @@ def test_a_wrong_password_does_not_connect(secured_router) -> None:
 def make_certificates(folder: Path) -> None:
     """A test CA and a router certificate for localhost, made with openssl."""
     run = lambda *args: subprocess.run(["openssl", *args], check=True, capture_output=True, cwd=folder, timeout=60)  # noqa: E731
-    run("req", "-x509", "-newkey", "rsa:2048", "-nodes", "-keyout", "ca-key.pem", "-out", "ca.pem", "-days", "2", "-subj", "/CN=heedful-test-ca")
+    run(
+        "req",
+        "-x509",
+        "-newkey",
+        "rsa:2048",
+        "-nodes",
+        "-keyout",
+        "ca-key.pem",
+        "-out",
+        "ca.pem",
+        "-days",
+        "2",
+        "-subj",
+        "/CN=heedful-test-ca",
+    )
     run("req", "-newkey", "rsa:2048", "-nodes", "-keyout", "router-key.pem", "-out", "router.csr", "-subj", "/CN=localhost")
     (folder / "ext.cnf").write_text("subjectAltName=DNS:localhost,IP:127.0.0.1\nbasicConstraints=CA:FALSE\n"
                                     "keyUsage=digitalSignature,keyEncipherment\nextendedKeyUsage=serverAuth\n")
@@ -154,7 +174,9 @@ def test_the_router_profile_works_over_tls_and_refuses_an_unknown_ca(tmp_path: P
     make_certificates(tmp_path)
     (tmp_path / "credentials.txt").write_text("marty-1:pw-1\nlaptop:pw-l\n")
     endpoint = f"tls/localhost:{free_port()}"
-    config = profile(["marty-1"], listen=[endpoint], credentials=str(tmp_path / "credentials.txt"), router_password="pw-r", tls_dir=str(tmp_path))
+    config = profile(
+        ["marty-1"], listen=[endpoint], credentials=str(tmp_path / "credentials.txt"), router_password="pw-r", tls_dir=str(tmp_path)
+    )
 
     def tls_login(user: str, password: str, *, ca: bool = True) -> zenoh.Session:
         conf = zenoh.Config()

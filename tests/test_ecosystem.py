@@ -15,11 +15,11 @@ from pathlib import Path
 import msgspec
 import pytest
 
+from heedful.services.logger.recorder import Recorder
 from heedful.shared import messages as m
 from heedful.shared import ros2, schemas, topics
 from heedful.shared.bus import Bus, free_port
 from heedful.shared.sessions import SessionStore
-from heedful.services.logger.recorder import Recorder
 
 from .conftest import wait_for
 from .samples import T0, observation, one_of_each
@@ -80,7 +80,7 @@ def test_session_exports_to_mcap_with_every_record_and_schema(tmp_path: Path, he
     assert len(read) == len(written)
     assert summary.statistics.message_count == len(written)
     assert metadata["heedful.session"]["session_id"] == SESSION and metadata["heedful.session"]["robot_id"] == ROBOT
-    for (key, at, msg), (schema, channel, message) in zip(written, read):
+    for (key, at, msg), (schema, channel, message) in zip(written, read, strict=True):
         assert channel.topic == "/" + key and channel.message_encoding == "json"
         assert message.log_time == round(at * 1e9)
         assert message.publish_time == round(msg.get("t", msg.get("window_end", at)) * 1e9)
@@ -137,7 +137,9 @@ async def foxglove_client(url: str, wanted: set[str], subscribed: threading.Even
                             subscription = len(by_subscription) + 1
                             by_subscription[subscription] = channel["id"]
                             received[channel["id"]] = []
-                            await ws.send(json.dumps({"op": "subscribe", "subscriptions": [{"id": subscription, "channelId": channel["id"]}]}))
+                            await ws.send(
+                                json.dumps({"op": "subscribe", "subscriptions": [{"id": subscription, "channelId": channel["id"]}]})
+                            )
                     if len(channels) == len(wanted):
                         subscribed.set()
                 continue
@@ -224,11 +226,18 @@ def test_ros2_keys_tokens_and_attachment_follow_rmw_zenohs_documented_format() -
     gid = bytes(range(16))
     attached = rmw_zenoh.attachment(7, 1_760_000_000_123_456_789, gid)
     assert attached == struct.pack("<qqB", 7, 1_760_000_000_123_456_789, 16) + gid
-    assert zenoh.ext.z_deserialize(tuple[zenoh.ext.Int64, zenoh.ext.Int64, bytes], zenoh.ZBytes(attached)) == (7, 1_760_000_000_123_456_789, gid)
+    assert zenoh.ext.z_deserialize(tuple[zenoh.ext.Int64, zenoh.ext.Int64, bytes], zenoh.ZBytes(attached)) == (
+        7,
+        1_760_000_000_123_456_789,
+        gid,
+    )
 
     bridge = Ros2Bridge(rmw_zenoh.namespace_for("marty-1"), domain_id=3)
     keys = {topic: ros.key for topic, ros in bridge.topics.items()}
-    assert keys[topics.OBSERVATION] == f"3/marty_1/heedful/observation/heedful_msgs::msg::dds_::Observation_/{ros2.type_hash('heedful_msgs/msg/Observation')}"
+    assert (
+        keys[topics.OBSERVATION]
+        == f"3/marty_1/heedful/observation/heedful_msgs::msg::dds_::Observation_/{ros2.type_hash('heedful_msgs/msg/Observation')}"
+    )
     assert keys[topics.ROBOT_STATUS].startswith("3/marty_1/heedful/robot_status/heedful_msgs::msg::dds_::RobotStatus_/RIHS01_")
     assert all(re.fullmatch(r"3/marty_1/heedful/[a-z_]+/heedful_msgs::msg::dds_::[A-Za-z]+_/RIHS01_[0-9a-f]{64}", k) for k in keys.values())
     tokens = bridge.tokens("aac3178e146ba6f1fc6e6a4085e77f21")
@@ -258,13 +267,23 @@ def test_ros2_messages_round_trip_through_rosbags_and_mcaps_cdr_decoder() -> Non
             for decoded in (by_rosbags, by_mcap):
                 match msg:
                     case m.Observation():
-                        assert (decoded.gaze_on_robot, decoded.head_yaw_deg, decoded.hand_raise_side, decoded.frames) == (0.9, 3.5, "none", 150)
+                        assert (decoded.gaze_on_robot, decoded.head_yaw_deg, decoded.hand_raise_side, decoded.frames) == (
+                            0.9,
+                            3.5,
+                            "none",
+                            150,
+                        )
                         assert decoded.stamp.sec == int(msg.window_end) and decoded.window_start.sec == int(msg.window_start)
                     case m.Trigger():
                         assert (decoded.id, decoded.type, decoded.priority, decoded.quiz_state) == (msg.id, "head_turned", 4, "waiting")
                         assert decoded.observation.head_yaw_deg == -48.0 and decoded.observation.face_detected is True
                     case m.LLMResponse():
-                        assert (decoded.text, decoded.trigger_id, decoded.fallback_used, decoded.total_sec) == (msg.text, "t-0001", False, 0.45)
+                        assert (decoded.text, decoded.trigger_id, decoded.fallback_used, decoded.total_sec) == (
+                            msg.text,
+                            "t-0001",
+                            False,
+                            0.45,
+                        )
                         assert decoded.stamp.sec == 1_760_000_000 and abs(decoded.stamp.nanosec - 450_000_000) < 1000
                     case m.RobotStatus(battery=None):
                         assert decoded.battery != decoded.battery and decoded.detail == "no reply"  # NaN

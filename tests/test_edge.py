@@ -69,7 +69,9 @@ def wheelhouse(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def edge_requirements() -> tuple[list[str], list[str]]:
     """(requirements installed with their dependencies, those installed without)."""
     project = PYPROJECT["project"]
-    return [*project["dependencies"], *project["optional-dependencies"]["edge"]], PYPROJECT["tool"]["heedful"]["install-without-dependencies"]
+    return [*project["dependencies"], *project["optional-dependencies"]["edge"]], PYPROJECT["tool"]["heedful"][
+        "install-without-dependencies"
+    ]
 
 
 def test_source_only_packages_build_to_wheels_for_any_platform(wheelhouse: Path) -> None:

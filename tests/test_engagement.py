@@ -6,12 +6,12 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from heedful.services.engagement.config import EngagementConfig
+from heedful.services.engagement.manager import EngagementManager
 from heedful.shared import messages as m
 from heedful.shared.config import convert
 from heedful.shared.errors import ConfigError
 from heedful.shared.fallbacks import PHRASES
-from heedful.services.engagement.config import EngagementConfig
-from heedful.services.engagement.manager import EngagementManager
 
 from .samples import context, observation
 
@@ -224,7 +224,7 @@ def test_property_cooldowns_and_priority(script: list[dict], waiting: bool) -> N
                     answer(manager, msg, t)
         t += 1.5
     for kind, times in fired.items():
-        gaps = [b - a for a, b in zip(times, times[1:])]
+        gaps = [b - a for a, b in zip(times, times[1:], strict=False)]
         assert all(g >= getattr(CFG.cooldown_sec, kind) for g in gaps), (kind, times)
 
 

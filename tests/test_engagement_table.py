@@ -10,13 +10,13 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from heedful.services.engagement.config import EngagementConfig
+from heedful.services.engagement.manager import EngagementManager
+from heedful.services.engagement.triggers import TRIGGERS
 from heedful.shared import messages as m
 from heedful.shared.config import convert
 from heedful.shared.errors import ConfigError
 from heedful.shared.voice import builtin
-from heedful.services.engagement.config import EngagementConfig
-from heedful.services.engagement.manager import EngagementManager
-from heedful.services.engagement.triggers import TRIGGERS
 
 from .samples import context, observation
 

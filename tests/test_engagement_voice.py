@@ -5,9 +5,9 @@ from __future__ import annotations
 
 import msgspec
 
-from heedful.shared import messages as m
 from heedful.services.engagement.config import EngagementConfig
 from heedful.services.engagement.manager import EngagementManager
+from heedful.shared import messages as m
 
 from .samples import observation
 from .test_engagement import feed
@@ -21,8 +21,22 @@ def pendings(out: list) -> list[tuple[str, str, float]]:
 
 
 def response(trigger: m.Trigger, text: str, t: float, *, partial: bool = False) -> m.LLMResponse:
-    return m.LLMResponse(id="r", trigger_id=trigger.id, robot_id="marty-1", trigger_type=trigger.type, mode="grounded", text=text,
-                         fallback_used=False, backend_id="b", model="m", received_at=t, total_sec=0.3, backend_sec=0.2, t=t, partial=partial)
+    return m.LLMResponse(
+        id="r",
+        trigger_id=trigger.id,
+        robot_id="marty-1",
+        trigger_type=trigger.type,
+        mode="grounded",
+        text=text,
+        fallback_used=False,
+        backend_id="b",
+        model="m",
+        received_at=t,
+        total_sec=0.3,
+        backend_sec=0.2,
+        t=t,
+        partial=partial,
+    )
 
 
 def test_face_absent_is_announced_ahead_and_the_fired_trigger_names_the_announcement() -> None:
@@ -105,7 +119,9 @@ def test_a_reply_made_ahead_is_not_voiced_when_stale_or_unfit() -> None:
     out = feed(manager, 2, 3, **AWAY)
     announced = next(msg for msg in out if isinstance(msg, m.PendingTrigger))
     unfit = manager.handle(prepared(announced, "Your gaze_on_robot is low. Come back!", 3.0), 3.0)
-    other = manager.handle(msgspec.structs.replace(prepared(announced, "I can't see you. Please come back!", 3.0), pending_id="t-000000000000"), 3.0)
+    other = manager.handle(
+        msgspec.structs.replace(prepared(announced, "I can't see you. Please come back!", 3.0), pending_id="t-000000000000"), 3.0
+    )
     feed(manager, 3, 4)  # the face is back: the announcement is cancelled
     late = manager.handle(prepared(announced, "I can't see you. Please come back!", 4.0), 4.0)
     assert not [msg for msg in unfit + other + late if isinstance(msg, m.SpeechPrepare)]

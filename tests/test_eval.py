@@ -6,9 +6,9 @@ import asyncio
 
 import pytest
 
+from heedful.services.gateway.config import GatewayConfig
 from heedful.services.tools.eval import relevance, snapshots
 from heedful.services.tools.eval.judge import read_verdict, relevant
-from heedful.services.gateway.config import GatewayConfig
 
 # Hand-labelled responses, as a small model and a larger one write them, for
 # every trigger: (trigger, response, relevant?). Labelled by the rubric in

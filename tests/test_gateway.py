@@ -8,14 +8,14 @@ import time
 
 import pytest
 
-from heedful.shared import messages as m
-from heedful.shared import topics
-from heedful.shared.bus import Bus, Inbox, Received
-from heedful.shared.fallbacks import PHRASES
 from heedful.services.gateway import prompt
 from heedful.services.gateway.backend import Backend
 from heedful.services.gateway.config import GatewayConfig
 from heedful.services.gateway.responder import Responder
+from heedful.shared import messages as m
+from heedful.shared import topics
+from heedful.shared.bus import Bus, Inbox, Received
+from heedful.shared.fallbacks import PHRASES
 
 from .conftest import wait_for
 from .fault_server import OK_ANSWERS, FaultServer
@@ -192,7 +192,9 @@ def test_requests_queue_for_a_single_stream_backend_and_still_meet_the_deadline(
         backend = Backend(server.endpoint)
         responder = Responder(CONFIG, backend)  # no endpoint configured: one request in flight at a time
         try:
-            return list(await asyncio.gather(responder.respond(trigger(id="t-a"), "marty-1"), responder.respond(trigger(id="t-b"), "marty-2")))
+            return list(
+                await asyncio.gather(responder.respond(trigger(id="t-a"), "marty-1"), responder.respond(trigger(id="t-b"), "marty-2"))
+            )
         finally:
             await backend.aclose()
 

@@ -48,7 +48,9 @@ def test_killing_speech_out_mid_question_the_session_goes_on_within_seconds(tmp_
     bus.subscribe(topics.QUIZ_CONTEXT, contexts.put)
     slow = tmp_path / "host.toml"
     slow.write_text("[speech_out]\nlength_scale = 2.5\n")  # a slow voice: the question plays for seconds, the kill lands inside it
-    speech_out = spawn("speech-out", "--connect", router, "--robot-id", "marty-1", "--wav-dir", str(tmp_path / "voice"), "--config", str(slow))
+    speech_out = spawn(
+        "speech-out", "--connect", router, "--robot-id", "marty-1", "--wav-dir", str(tmp_path / "voice"), "--config", str(slow)
+    )
     speech_out.wait_stderr("speech_out ready", timeout=60)
     spawn("quiz", "--connect", router, "--robot-id", "marty-1", "--seed", "5")
     started = wait_for(lambda: next((s for s in iter(lambda: states.get(0.1), None)

@@ -10,14 +10,14 @@ from pathlib import Path
 
 import pytest
 
-from heedful.shared import messages as m
-from heedful.shared.bus import Inbox
-from heedful.shared.errors import ConfigError
-from heedful.shared.config import convert
 from heedful.services.marty.actions import GestureServer
 from heedful.services.marty.behaviour import Behaviour
 from heedful.services.marty.config import BEHAVIOURS, GESTURES, MartyConfig
 from heedful.services.marty.driver import MartyDriver, SimDriver
+from heedful.shared import messages as m
+from heedful.shared.bus import Inbox
+from heedful.shared.config import convert
+from heedful.shared.errors import ConfigError
 
 from .conftest import wait_for
 from .samples import trigger
@@ -131,7 +131,12 @@ def test_gestures_start_with_the_speech_they_belong_to() -> None:
         (T0, fired),
         (T0 + 0.9, m.SayRequest(id="say-1", text="I see your hand!", priority="engagement", about="t-9", t=T0 + 0.9)),
         (T0 + 1.2, m.SpeechState(say_id="say-1", state="started", priority="engagement", about="t-9", requested_at=T0 + 0.9, t=T0 + 1.2)),
-        (T0 + 5.0, m.AnswerResult(session_id="s-1", question_id="q-1", correct=True, given="12", expected="12", feedback="Yes!", response_sec=3, t=T0 + 5)),
+        (
+            T0 + 5.0,
+            m.AnswerResult(
+                session_id="s-1", question_id="q-1", correct=True, given="12", expected="12", feedback="Yes!", response_sec=3, t=T0 + 5
+            ),
+        ),
         (T0 + 5.0, m.LevelChange(session_id="s-1", old=1, new=2, reason="three_correct", t=T0 + 5)),
         (T0 + 5.1, m.SayRequest(id="say-2", text="Yes! Harder ones now.", priority="feedback", about="q-1", t=T0 + 5.1)),
         (T0 + 5.4, m.SpeechState(say_id="say-2", state="started", priority="feedback", about="q-1", requested_at=T0 + 5.1, t=T0 + 5.4)),
@@ -145,11 +150,15 @@ def test_gestures_start_with_the_speech_they_belong_to() -> None:
 
 def test_a_level_change_that_arrives_after_its_feedback_request_still_dances() -> None:
     behaviour = Behaviour(BEHAVIOURS, speech_wait_sec=3.0)
-    result = m.AnswerResult(session_id="s-1", question_id="q-2", correct=True, given="9", expected="9", feedback="Yes!", response_sec=2, t=T0)
+    result = m.AnswerResult(
+        session_id="s-1", question_id="q-2", correct=True, given="9", expected="9", feedback="Yes!", response_sec=2, t=T0
+    )
     behaviour.handle(result, T0)
     behaviour.handle(m.SayRequest(id="say-9", text="Yes! Harder ones now.", priority="feedback", about="q-2", t=T0), T0 + 0.01)
     behaviour.handle(m.LevelChange(session_id="s-1", old=2, new=3, reason="three_correct", t=T0), T0 + 0.02)
-    started = behaviour.handle(m.SpeechState(say_id="say-9", state="started", priority="feedback", about="q-2", requested_at=T0, t=T0 + 0.3), T0 + 0.3)
+    started = behaviour.handle(
+        m.SpeechState(say_id="say-9", state="started", priority="feedback", about="q-2", requested_at=T0, t=T0 + 0.3), T0 + 0.3
+    )
     assert [g.gesture for g in started] == ["celebrate", "dance"]
 
 
@@ -212,7 +221,9 @@ def test_marty_sim_process_logs_a_gesture_for_triggers_and_quiz_events(router, o
     status: Inbox[Received] = Inbox()
     bus.subscribe(topics.ROBOT_STATUS, status.put)
     triggers = bus.publisher(topics.TRIGGER)
-    wait_for(lambda: triggers.put(trigger("head_turned", id=f"t-{time.monotonic_ns()}")) or results.get(0.5), timeout=20, what="a gesture result")
+    wait_for(
+        lambda: triggers.put(trigger("head_turned", id=f"t-{time.monotonic_ns()}")) or results.get(0.5), timeout=20, what="a gesture result"
+    )
     marty.wait_stderr("sim: eyes(pose_or_angle='wiggle'", timeout=10)  # thinking
     marty.wait_stderr("sim: wave(side='right')", timeout=10)  # the trigger's gesture, after the speech wait
     assert marty.stop() == 0

@@ -11,15 +11,15 @@ import http.server
 import io
 import threading
 import zipfile
+from collections.abc import Iterator
 from pathlib import Path
-from typing import Iterator
 
 import pytest
 
 from heedful.services.tools.models.catalogue import MODELS, Download, Model, for_profile
 from heedful.services.tools.models.fetch import ModelFetcher
-from heedful.shared.models import ModelStore, digest
 from heedful.shared.errors import ModelError
+from heedful.shared.models import ModelStore, digest
 
 
 @pytest.fixture

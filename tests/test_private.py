@@ -70,8 +70,11 @@ def test_transcripts_and_the_robots_sentences_stay_out_of_the_journal_at_info(tm
     wait_for(lambda: (s := states.get(0.2)) is not None and s.state == "finished", timeout=30, what="the sentence to be said")
     speaker.close()
 
-    listener = Listener(SpeechInConfig(engine="whisper"), make_recognizer("whisper", vosk_model="", whisper_model="faster-whisper-base", language="en"),
-                        Bus(open_peer(), "speech_in", "marty-1"))
+    listener = Listener(
+        SpeechInConfig(engine="whisper"),
+        make_recognizer("whisper", vosk_model="", whisper_model="faster-whisper-base", language="en"),
+        Bus(open_peer(), "speech_in", "marty-1"),
+    )
     audio = to_16k(np.concatenate(list(piper.chunks("My name is Sam and I live on Hill Street."))), piper.sample_rate)
     listener.recognise(Utterance(np.concatenate([np.zeros(8000, np.float32), audio, np.zeros(8000, np.float32)]), 0.0, 3.0), time.time())
     heard = listener.work  # noqa: F841 - the transcript went to the bus; what matters is the journal
@@ -92,7 +95,12 @@ def test_session_folders_and_files_are_the_owners_only(tmp_path) -> None:
         store = SessionStore(tmp_path / "sessions")
         recorder = Recorder(store)
         record(recorder, topics.SESSION_STARTED, T0, m.SessionStarted(session_id="s-5e55a0aa", bank="b", t=T0))
-        record(recorder, topics.TRANSCRIPT, T0 + 1, m.Transcript(text="my name is Sam", confidence=0.9, start=T0, end=T0 + 1, engine="w", t=T0 + 1))
+        record(
+            recorder,
+            topics.TRANSCRIPT,
+            T0 + 1,
+            m.Transcript(text="my name is Sam", confidence=0.9, start=T0, end=T0 + 1, engine="w", t=T0 + 1),
+        )
         record(recorder, topics.SESSION_ENDED, T0 + 2, m.SessionEnded(session_id="s-5e55a0aa", reason="finished", t=T0 + 2))
         recorder.close()
     finally:
@@ -132,7 +140,12 @@ def test_voice_files_that_no_session_mentions_are_purged(tmp_path) -> None:
     voice.mkdir()
     recorder = Recorder(store)
     record(recorder, topics.SESSION_STARTED, time.time(), m.SessionStarted(session_id="s-1234abcd", bank="b", t=time.time()))
-    record(recorder, topics.SPEECH_STATE, time.time(), m.SpeechState(say_id="say-kept", state="finished", priority="question", requested_at=T0, t=T0))
+    record(
+        recorder,
+        topics.SPEECH_STATE,
+        time.time(),
+        m.SpeechState(say_id="say-kept", state="finished", priority="question", requested_at=T0, t=T0),
+    )
     recorder.close()
     for name in ("say-kept", "say-orphan", "say-new-orphan"):
         (voice / f"{name}.wav").write_bytes(b"RIFF")
@@ -270,9 +283,24 @@ def test_the_laptop_may_query_info_and_stop_the_robot_and_nothing_else(secured) 
 def test_the_monitor_draws_markup_characters_in_a_reply_as_text() -> None:
     dashboard = Dashboard()
     text = "[/dim] [bold red]Look[/] at [link=x]me[/link] \\[ ["
-    dashboard.classroom.update("marty-1", m.LLMResponse(id="r-1", trigger_id="t-1", robot_id="marty-1", trigger_type="hand_raised", mode="grounded",
-                                             text=text, fallback_used=False, backend_id="b", model="[red]m", received_at=T0,
-                                             total_sec=0.5, backend_sec=0.4, t=T0))
+    dashboard.classroom.update(
+        "marty-1",
+        m.LLMResponse(
+            id="r-1",
+            trigger_id="t-1",
+            robot_id="marty-1",
+            trigger_type="hand_raised",
+            mode="grounded",
+            text=text,
+            fallback_used=False,
+            backend_id="b",
+            model="[red]m",
+            received_at=T0,
+            total_sec=0.5,
+            backend_sec=0.4,
+            t=T0,
+        ),
+    )
     dashboard.classroom.update("marty-1", m.RobotStatus(connection="simulated", method="[/]", t=T0))
     console = Console(file=io.StringIO(), width=200, color_system=None)
     console.print(dashboard.render())
@@ -285,11 +313,24 @@ def test_the_report_copes_with_null_timings_and_odd_records(tmp_path) -> None:
     folder.mkdir(parents=True)
     (folder / "meta.json").write_text(json.dumps({"session_id": "s-abcdef01", "robot_id": "marty-1", "bank": "b", "started_at": T0}))
     rows = [
-        {"key": "heedful/marty-1/gateway/response", "at": T0, "msg": {"message": "llm.response", "total_sec": None, "attempts": None,
-                                                                      "trigger_type": "$x^$", "backend_id": "<b>", "model": None}},
+        {
+            "key": "heedful/marty-1/gateway/response",
+            "at": T0,
+            "msg": {
+                "message": "llm.response",
+                "total_sec": None,
+                "attempts": None,
+                "trigger_type": "$x^$",
+                "backend_id": "<b>",
+                "model": None,
+            },
+        },
         {"key": "heedful/marty-1/speech_in/transcript", "at": T0 + 1, "msg": {"message": "speech.transcript", "latency_sec": None}},
-        {"key": "heedful/marty-1/speech_out/state", "at": T0 + 2, "msg": {"message": "speech.state", "state": "finished", "priority": "question",
-                                                                          "started_at": None, "ended_at": T0}},
+        {
+            "key": "heedful/marty-1/speech_out/state",
+            "at": T0 + 2,
+            "msg": {"message": "speech.state", "state": "finished", "priority": "question", "started_at": None, "ended_at": T0},
+        },
         {"key": "heedful/marty-1/quiz/question", "at": T0 + 3, "msg": {"message": "quiz.question", "number": None, "level": 1}},
         {"key": "heedful/marty-1/sensing/observation", "at": T0 + 4, "msg": {"message": "sensing.observation", "gaze_on_robot": None}},
         {"key": "heedful/marty-1/engagement/trigger", "at": None, "msg": {"message": "engagement.trigger"}},

@@ -10,12 +10,11 @@ import pytest
 from heedful.quiz import bank as banks
 from heedful.quiz.answers import Answer, parse
 from heedful.quiz.engine import QuizEngine
+from heedful.services.quiz.flow import QuizConfig, QuizFlow
 from heedful.shared import messages as m
 from heedful.shared import topics
 from heedful.shared.bus import Bus, Inbox, Received
 from heedful.shared.errors import ConfigError
-from heedful.services.quiz.flow import QuizConfig, QuizFlow
-
 
 BANK = banks.builtin()
 
@@ -163,7 +162,9 @@ def test_flow_asks_waits_for_speech_judges_and_moves_on() -> None:
     out = flow.handle(m.SpeechState(say_id=question_say.id, state="finished", priority="question", requested_at=100, t=102), 102.0)
     context = out[0]
     assert isinstance(context, m.QuizContext) and context.state == "waiting" and context.spoken_at == 102.0
-    out = flow.handle(m.Transcript(text=f"I think it's {flow.engine.expected()}", confidence=0.9, start=104, end=105, engine="test", t=105), 105.0)
+    out = flow.handle(
+        m.Transcript(text=f"I think it's {flow.engine.expected()}", confidence=0.9, start=104, end=105, engine="test", t=105), 105.0
+    )
     result = next(x for x in out if isinstance(x, m.AnswerResult))
     assert result.correct and result.response_sec == pytest.approx(3.0)
     feedback = says(out)[0]

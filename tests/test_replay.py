@@ -74,8 +74,9 @@ class Live:
         self.bus(topics.SESSION_ENDED, m.SessionEnded(session_id=SESSION, reason="finished", t=end), end)
 
 
-def scripted_session(store: SessionStore, config: EngagementConfig = EngagementConfig()) -> None:
+def scripted_session(store: SessionStore, config: EngagementConfig | None = None) -> None:
     """Two minutes of a child: attentive, a hand up, looking away, gone, a question left unanswered, still."""
+    config = config or EngagementConfig()
     script: list[tuple[float, topics.Topic, m.Message]] = []
     for i in range(240):
         t = T0 + i * 0.5
@@ -103,7 +104,7 @@ def test_replay_with_the_sessions_own_settings_fires_exactly_what_fired(tmp_path
     fired = replay(session, session.config)
     assert {f.type for f in session.fired} == set(m.TRIGGER_TYPES)
     assert [f.type for f in fired] == [f.type for f in session.fired]
-    assert all(abs(a.t - b.t) < 1e-6 for a, b in zip(fired, session.fired))
+    assert all(abs(a.t - b.t) < 1e-6 for a, b in zip(fired, session.fired, strict=True))
 
 
 def test_other_settings_move_the_triggers_and_the_grid_counts_them(tmp_path: Path) -> None:

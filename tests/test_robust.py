@@ -147,7 +147,9 @@ def test_a_message_that_makes_the_quiz_fail_is_reported_and_the_quiz_goes_on(rou
     transcripts = bus.publisher(topics.TRANSCRIPT)
     # Well-typed, and once enough to kill the quiz (OverflowError in the number parser).
     transcripts.put(m.Transcript(text="9" * 400, confidence=0.9, start=T0, end=T0 + 1, engine="test", t=time.time()))
-    transcripts.put(m.Transcript(text="1" * 400 + " point " + "5" * 400, confidence=0.9, start=T0, end=T0 + 1, engine="test", t=time.time()))
+    transcripts.put(
+        m.Transcript(text="1" * 400 + " point " + "5" * 400, confidence=0.9, start=T0, end=T0 + 1, engine="test", t=time.time())
+    )
     time.sleep(0.5)
     assert quiz.proc.poll() is None, quiz.stderr[-20:]
     # ... and it still answers: a typed "I don't know" moves the quiz on.
@@ -162,7 +164,10 @@ def test_a_session_id_the_store_would_refuse_never_reaches_the_logger(tmp_path, 
     logger.wait_stderr("recording", timeout=20)
     raw = open_peer()
     time.sleep(0.5)
-    raw.put(topics.SESSION_STARTED.key("marty-1"), ENCODE({"message": "session.started", "session_id": "marty.1", "bank": "b", "t": time.time()}))
+    raw.put(
+        topics.SESSION_STARTED.key("marty-1"),
+        ENCODE({"message": "session.started", "session_id": "marty.1", "bank": "b", "t": time.time()}),
+    )
     bus = Bus(open_peer(), "tester", "marty-1")
     started = bus.publisher(topics.SESSION_STARTED)
     folder = Path(heedful_env["HEEDFUL_DATA"]) / "sessions" / "s-00aa11bb"

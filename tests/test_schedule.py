@@ -4,8 +4,8 @@ clock, and on a real video with real MediaPipe."""
 from __future__ import annotations
 
 import random
+from collections.abc import Callable
 from pathlib import Path
-from typing import Callable
 
 import cv2
 import pytest
@@ -48,7 +48,7 @@ def test_a_30_fps_camera_is_looked_at_10_times_a_second_while_someone_is_there()
     plan = schedule()
     taken = look(plan, camera(6.0))
     assert 59 <= len(taken) <= 61
-    gaps = [b - a for a, b in zip(taken, taken[1:])]
+    gaps = [b - a for a, b in zip(taken, taken[1:], strict=False)]
     assert max(gaps) <= 0.1 + 1 / 30 + 1e-9, "a gap longer than a period and a camera frame"
 
 

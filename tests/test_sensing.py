@@ -9,15 +9,21 @@ import cv2
 import pytest
 import zenoh
 
-from heedful.shared import messages as m
-from heedful.shared import topics
-from heedful.shared.bus import Inbox
 from heedful.services.sensing.config import SensingConfig
 from heedful.services.sensing.detector import Detector
 from heedful.services.sensing.geometry import (
-    LEFT_SHOULDER, LEFT_WRIST, RIGHT_SHOULDER, RIGHT_WRIST, Frame, Point, raised_hands,
+    LEFT_SHOULDER,
+    LEFT_WRIST,
+    RIGHT_SHOULDER,
+    RIGHT_WRIST,
+    Frame,
+    Point,
+    raised_hands,
 )
 from heedful.services.sensing.window import Window
+from heedful.shared import messages as m
+from heedful.shared import topics
+from heedful.shared.bus import Inbox
 
 from . import images
 
@@ -72,7 +78,9 @@ def test_the_mirrored_photograph_agrees(detector) -> None:
     assert abs(mirrored.yaw_deg) < 15 and abs(mirrored.pitch_deg - straight.pitch_deg) < 5
     # Mirroring swaps the child's left and right: yaw changes sign, shoulders swap sides.
     assert (mirrored.yaw_deg - straight.yaw_deg) * straight.yaw_deg <= 0 or abs(straight.yaw_deg) < 1
-    assert (straight.pose[LEFT_SHOULDER].x - straight.pose[RIGHT_SHOULDER].x) * (mirrored.pose[LEFT_SHOULDER].x - mirrored.pose[RIGHT_SHOULDER].x) > 0
+    assert (straight.pose[LEFT_SHOULDER].x - straight.pose[RIGHT_SHOULDER].x) * (
+        mirrored.pose[LEFT_SHOULDER].x - mirrored.pose[RIGHT_SHOULDER].x
+    ) > 0
 
 
 @pytest.mark.parametrize("image", [images.blank(), images.noise(1), images.noise(2)], ids=["blank", "noise-1", "noise-2"])
@@ -226,7 +234,11 @@ def test_service_publishes_small_observations_and_writes_no_file(tmp_path: Path,
     assert any(o.face_detected and o.body_detected for o in seen)
     assert max(sizes) < 4096, f"a message of {max(sizes)} bytes"
     assert snapshot(home, tmpdir, frames_dir) == before, "the service wrote a file"
-    assert not any(p for p in Path(heedful_env["HEEDFUL_DATA"]).parent.rglob("*") if p.suffix in {".png", ".jpg", ".npy", ".raw"} and "frames" not in str(p))
+    assert not any(
+        p
+        for p in Path(heedful_env["HEEDFUL_DATA"]).parent.rglob("*")
+        if p.suffix in {".png", ".jpg", ".npy", ".raw"} and "frames" not in str(p)
+    )
 
 
 def test_a_video_file_source_yields_its_frames_with_their_times(tmp_path: Path) -> None:

@@ -14,6 +14,7 @@ from heedful.shared.bus import Bus, Inbox, Received
 from .conftest import wait_for
 from .samples import observation
 
+
 def image_folder(tmp_path) -> list[str]:
     import cv2
 
@@ -81,7 +82,9 @@ def test_engagement_process_turns_observations_into_triggers(router, open_peer, 
     fired = wait_for(hand_trigger, timeout=20, what="a hand_raised trigger")
     assert fired.msg.type == "hand_raised" and fired.msg.observation.hand_raised
     # No gateway is running: within the response timeout the robot says a fallback itself.
-    said = wait_for(lambda: (lambda i: i if i and isinstance(i.msg, m.SayRequest) else None)(inbox.get(0.5)), timeout=10, what="a fallback say request")
+    said = wait_for(
+        lambda: (lambda i: i if i and isinstance(i.msg, m.SayRequest) else None)(inbox.get(0.5)), timeout=10, what="a fallback say request"
+    )
     assert said.msg.about == fired.msg.id and said.msg.priority == "engagement"
     assert service.proc.poll() is None, "the service died"
     assert service.stop() == 0

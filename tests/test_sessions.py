@@ -12,10 +12,10 @@ from pathlib import Path
 import msgspec
 import pytest
 
+from heedful.services.logger.recorder import Recorder
 from heedful.shared import messages as m
 from heedful.shared import topics
 from heedful.shared.bus import Bus
-from heedful.services.logger.recorder import Recorder
 from heedful.shared.sessions import SessionDocument, SessionStore
 
 from .conftest import need_tool, wait_for
@@ -39,18 +39,17 @@ def test_killing_the_logger_loses_at_most_the_last_second(tmp_path: Path, router
         observations.put(observation(frames=seq, window_end=time.time()))
         time.sleep(0.02)
 
-    seq = 0
-    for seq in range(seq + 1, 150):  # 3 s of observations at 50 Hz
+    for seq in range(1, 150):  # 3 s of observations at 50 Hz
         publish(seq)
     killed_at = time.time()
     logger.proc.send_signal(signal.SIGKILL)
     logger.proc.wait(timeout=5)
-    for seq in range(seq + 1, seq + 50):  # lost: no logger is running
-        publish(seq)
+    for lost in range(150, 199):  # lost: no logger is running
+        publish(lost)
     again = spawn("logger", "--connect", router, "--robot-id", "marty-1", env=env)
     again.wait_stderr("continuing session s-c0ffee01", timeout=20)
     again.wait_stderr("recording heedful/marty-1/**", timeout=20)
-    first_after = seq + 1
+    first_after = lost + 1
     for seq in range(first_after, first_after + 100):
         publish(seq)
     wait_for(lambda: ended.put(m.SessionEnded(session_id="s-c0ffee01", reason="finished", t=time.time())) or store.is_final("s-c0ffee01"),
@@ -104,7 +103,10 @@ def test_sessions_command_lists_exports_and_deletes(tmp_path: Path, heedful_env)
     env = dict(heedful_env, HEEDFUL_DATA=str(tmp_path))
     store = SessionStore(tmp_path / "sessions")
     make_session(store, "s-0003cccc", time.time(), tmp_path / "speech-out")
-    run = lambda *a: subprocess.run([sys.executable, "-m", "heedful.services.cli", "sessions", *a], env=env, capture_output=True, text=True, timeout=60)  # noqa: E731
+    def run(*a: str) -> subprocess.CompletedProcess[str]:
+        return subprocess.run([sys.executable, "-m", "heedful.services.cli", "sessions", *a], env=env, capture_output=True, text=True,
+                              timeout=60)
+
     listed = run("list")
     assert "s-0003cccc" in listed.stdout and "finished" in listed.stdout
     exported = json.loads(run("export", "s-0003cccc").stdout)
@@ -145,7 +147,8 @@ def test_monitor_draws_in_a_terminal(router, open_peer, heedful_env, tmp_path: P
     import sys
 
     name = f"heedful-monitor-{os.getpid()}"
-    command = f"env HEEDFUL_ZENOH_CONFIG={heedful_env['HEEDFUL_ZENOH_CONFIG']} {sys.executable} -m heedful.services.cli monitor --connect {router}"
+    config = heedful_env["HEEDFUL_ZENOH_CONFIG"]
+    command = f"env HEEDFUL_ZENOH_CONFIG={config} {sys.executable} -m heedful.services.cli monitor --connect {router}"
     subprocess.run(["tmux", "new-session", "-d", "-s", name, "-x", "140", "-y", "45", command], check=True)
     try:
         engagement = Bus(open_peer(), "engagement", "marty-7")

@@ -11,13 +11,13 @@ import numpy as np
 import pytest
 
 from heedful.quiz.answers import parse
-from heedful.shared import messages as m
-from heedful.shared import topics
-from heedful.shared.bus import Bus, Inbox, Received
 from heedful.services.speech_in.recognizers import VoskRecognizer, WhisperRecognizer, normalise
 from heedful.services.speech_in.sources import read_wav, to_16k
 from heedful.services.speech_in.vad import SAMPLE_RATE, EnergyVAD
 from heedful.services.speech_out.synth import PiperSynth, sentences
+from heedful.shared import messages as m
+from heedful.shared import topics
+from heedful.shared.bus import Bus, Inbox, Received
 
 from .conftest import need_tool, service_counters, wait_for
 
@@ -105,7 +105,9 @@ def test_speech_in_ignores_the_robot_s_own_voice(piper, open_peer) -> None:
 
     bus = Bus(open_peer(), "speech_in", "marty-1")
     listener = Listener(SpeechInConfig(), NeverCalled(), bus)
-    listener.on_speech_state(Received("", "marty-1", m.SpeechState(say_id="s1", state="started", priority="question", requested_at=0, t=0), 0))
+    listener.on_speech_state(
+        Received("", "marty-1", m.SpeechState(say_id="s1", state="started", priority="question", requested_at=0, t=0), 0)
+    )
     audio = speak(piper, "What is seven times eight?")
     listener.listen(iter([audio[i:i + 480] for i in range(0, len(audio), 480)]), __import__("threading").Event())
     assert listener.work.get(0.1) is END, "an utterance was queued while the robot was talking"

@@ -75,7 +75,9 @@ def test_each_trigger_fires_its_duration_after_its_event(fps, tmp_path, router, 
     delays = run_clip(tmp_path, router, open_peer, spawn, heedful_env, fps)
     for kind, (_at, expected, tolerance) in EXPECTED.items():
         assert kind in delays, f"{kind} never fired at {fps} fps ({delays})"
-        assert abs(delays[kind] - expected) <= tolerance, f"{kind} fired {delays[kind]} s after its event at {fps} fps, wanted {expected} ± {tolerance}"
+        assert abs(delays[kind] - expected) <= tolerance, (
+            f"{kind} fired {delays[kind]} s after its event at {fps} fps, wanted {expected} ± {tolerance}"
+        )
 
 
 # the same motion at any frame rate -------------------------------------------

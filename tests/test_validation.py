@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from heedful.shared.fallbacks import PHRASES, Fallbacks
+from heedful.shared.fallbacks import PHRASES
 from heedful.shared.messages import SENSOR_FIELDS
 from heedful.shared.validation import validate
 

@@ -42,7 +42,10 @@ def test_the_shipped_voice_has_ten_fallbacks_per_type_that_pass_the_validator_an
     ("edit", "field"),
     [
         (lambda t: t.replace('"Hand up, great! What is your question?",', '"Hand up!",'), "$.hand_raised.fallbacks[7]"),
-        (lambda t: t.replace('"Hand up, great! What is your question?",', '"What is 7 times 8? Hands up!!",'), "$.hand_raised.fallbacks[7]"),
+        (
+            lambda t: t.replace('"Hand up, great! What is your question?",', '"What is 7 times 8? Hands up!!",'),
+            "$.hand_raised.fallbacks[7]",
+        ),
         (lambda t: t.replace("[no_movement]", "[no_movment]"), "$"),
         (lambda t: t.replace('situation = "The child has just raised', 'situaton = "The child has just raised'), "$.hand_raised"),
     ],
@@ -74,8 +77,16 @@ def test_no_fallback_repeats_until_every_one_was_said() -> None:
     ("kind", "text", "verdict"),
     [
         # The two model replies of the demo that opened issue 15.
-        ("hand_raised", "Amara, Hi there. I just found your robot tutor! I'm glad you're having a fun math quiz on the topic of 10 times 7!", "does_sum"),
-        ("head_turned", 'Sitting in the robot\'s corner of a classroom. You\'re taking a math quiz and asking me, "What is 9 plus 4?"', "does_sum"),
+        (
+            "hand_raised",
+            "Amara, Hi there. I just found your robot tutor! I'm glad you're having a fun math quiz on the topic of 10 times 7!",
+            "does_sum",
+        ),
+        (
+            "head_turned",
+            "Sitting in the robot's corner of a classroom. You're taking a math quiz and asking me, \"What is 9 plus 4?\"",
+            "does_sum",
+        ),
         ("hand_raised", "Amara, I see your hand is up. What is your question?", "invents_name"),
         ("hand_raised", "I see your hand is up, Oliver. What is your question?", "invents_name"),
         ("no_answer", "Let me help. Seven and five is twelve, the answer is twelve.", "does_sum"),
@@ -97,7 +108,11 @@ def test_no_fallback_repeats_until_every_one_was_said() -> None:
         ("no_answer", "Take your time. Tell me when you have a guess.", "ok"),
         ("no_answer", "Take your time. Is this right?", "judges_no_answer"),
         ("hand_raised", "Oh, a hand is up! Let's ask you something.", "takes_the_turn"),
-        ("head_turned", "I'm sorry, but I think that question is not right for you. Can we look at the problem again together?", "off_trigger"),
+        (
+            "head_turned",
+            "I'm sorry, but I think that question is not right for you. Can we look at the problem again together?",
+            "off_trigger",
+        ),
         ("no_answer", "No hurry. Have a go and tell me your best guess.", "ok"),
         ("no_movement", "You are very still. Let's do a multiplication!", "off_trigger"),
         ("no_movement", "You have been very still. Let's do a little work together!", "off_trigger"),
@@ -159,11 +174,27 @@ def test_the_report_counts_each_fallback_by_phrase_and_reason() -> None:
 
     base = dict(attempts=[], backend_id="b", model="m", total_sec=3.0, trigger_type="face_absent")
     records = [
-        record(1.0, message="llm.response", trigger_id="t-1", fallback_used=True, fallback_reason="deadline", text="Where are you?", **base),
-        record(2.0, message="llm.response", trigger_id="t-2", fallback_used=False, text="I can't see you, come back!", partial=True, **base),
-        record(2.5, message="llm.response", trigger_id="t-2", fallback_used=False, text="I can't see you, come back!", prepared=True, **base),
-        record(3.0, message="speech.say", id="say-1", priority="engagement", about="t-1", text="Where are you?", fallback="gateway: deadline"),
-        record(9.0, message="speech.say", id="say-2", priority="engagement", about="t-3", text="Hello? Are you there?", fallback="response_timeout"),
+        record(
+            1.0, message="llm.response", trigger_id="t-1", fallback_used=True, fallback_reason="deadline", text="Where are you?", **base
+        ),
+        record(
+            2.0, message="llm.response", trigger_id="t-2", fallback_used=False, text="I can't see you, come back!", partial=True, **base
+        ),
+        record(
+            2.5, message="llm.response", trigger_id="t-2", fallback_used=False, text="I can't see you, come back!", prepared=True, **base
+        ),
+        record(
+            3.0, message="speech.say", id="say-1", priority="engagement", about="t-1", text="Where are you?", fallback="gateway: deadline"
+        ),
+        record(
+            9.0,
+            message="speech.say",
+            id="say-2",
+            priority="engagement",
+            about="t-3",
+            text="Hello? Are you there?",
+            fallback="response_timeout",
+        ),
     ]
     f = facts(records)
     assert f.fallback_reasons == {"gateway: deadline": 1, "robot: response_timeout": 1}

@@ -150,7 +150,7 @@ def test_the_first_sentence_is_handed_on_before_the_rest_is_written(llm_server: 
             handed: list[tuple[str, float]] = []
             began = time.monotonic()
             response = await responder.respond(trigger("hand_raised", id=f"t-{n}"), f"marty-{n}",
-                                               on_sentence=lambda s: handed.append((s, time.monotonic())))
+                                               on_sentence=lambda s, handed=handed: handed.append((s, time.monotonic())))
             runs.append((handed, response, began))
         await backend.aclose()
         return runs

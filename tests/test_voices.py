@@ -7,10 +7,10 @@ import time
 import numpy as np
 import pytest
 
+from heedful.services.speech_in.sources import read_wav
 from heedful.shared import messages as m
 from heedful.shared import topics
 from heedful.shared.bus import Bus, Inbox, Received
-from heedful.services.speech_in.sources import read_wav
 
 from .conftest import need_tool, wait_for
 

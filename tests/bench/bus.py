@@ -137,7 +137,9 @@ def main() -> None:
     print(f"Observation between two processes on loopback ({args.messages} round trips, one-way = half):")
     print(f"  latency p50 {q[49] * 1e6:8.1f} us   p99 {q[98] * 1e6:8.1f} us")
     print(f"  throughput {rate:10.0f} messages/s (echoed back, {args.messages * 5} sent)")
-    print(f"  payload    {len(msgspec.msgpack.encode(sample(0)))} bytes msgpack, {len(json.dumps(msgspec.to_builtins(sample(0))))} bytes json")
+    print(
+        f"  payload    {len(msgspec.msgpack.encode(sample(0)))} bytes msgpack, {len(json.dumps(msgspec.to_builtins(sample(0))))} bytes json"
+    )
     print("encode+decode per message:")
     print(f"  msgspec msgpack (typed, validated) {t_msgspec * 1e6:6.2f} us")
     print(f"  stdlib json (untyped dict)         {t_json * 1e6:6.2f} us")

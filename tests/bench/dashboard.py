@@ -123,7 +123,10 @@ def main() -> None:
     print(f"{args.robots} robots at 2 Hz, {args.triggers} triggers, one page reading the feed:")
     if len(delays) >= 2:
         q = statistics.quantiles(delays, n=20)
-        print(f"  bus to feed   p50 {statistics.median(delays) * 1000:6.0f} ms   p95 {q[18] * 1000:6.0f} ms   max {max(delays) * 1000:6.0f} ms")
+        print(
+            f"  bus to feed   p50 {statistics.median(delays) * 1000:6.0f} ms   p95 {q[18] * 1000:6.0f} ms   "
+            f"max {max(delays) * 1000:6.0f} ms"
+        )
     print(f"  arrived       {len(delays)} of {args.triggers} within 5 s")
     print(f"  feed          {sum(sizes) / elapsed / 1000:6.1f} kB/s, {len(sizes) / elapsed:5.1f} pushes/s")
 

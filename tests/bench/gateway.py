@@ -47,7 +47,10 @@ async def main(endpoint: str, rounds: int) -> None:
     responder = Responder(GatewayConfig(), backend)
     await burst(responder, 1, 0)  # warm the server's prompt cache
     print(f"backend: {backend.backend_id} ({backend.model}), deadline {responder.config.deadline_sec} s")
-    print(f"{'robots':>6} {'n':>4} {'overhead p50':>13} {'p99':>9} {'queued p50':>11} {'fallback':>9} {'1st token p50':>14} {'validated p50':>14}")
+    print(
+        f"{'robots':>6} {'n':>4} {'overhead p50':>13} {'p99':>9} {'queued p50':>11} {'fallback':>9} "
+        f"{'1st token p50':>14} {'validated p50':>14}"
+    )
     for robots in (1, 10, 30):
         responses = []
         for r in range(rounds if robots == 1 else max(1, rounds // 5)):
@@ -58,8 +61,11 @@ async def main(endpoint: str, rounds: int) -> None:
         first = [a.first_token_sec for x in responses for a in x.attempts if a.first_token_sec]
         validated = [x.total_sec for x in responses if not x.fallback_used]
         fallback = sum(x.fallback_used for x in responses) / len(responses)
-        print(f"{robots:>6} {len(responses):>4} {pct(overhead, 50):>10.2f} ms {pct(overhead, 99):>6.2f} ms {pct(queued, 50):>9.2f} s {fallback:>8.0%}"
-              f" {pct(first, 50) if first else float('nan'):>12.2f} s {pct(validated, 50) if validated else float('nan'):>12.2f} s")
+        print(
+            f"{robots:>6} {len(responses):>4} {pct(overhead, 50):>10.2f} ms {pct(overhead, 99):>6.2f} ms "
+            f"{pct(queued, 50):>9.2f} s {fallback:>8.0%}"
+            f" {pct(first, 50) if first else float('nan'):>12.2f} s {pct(validated, 50) if validated else float('nan'):>12.2f} s"
+        )
     await backend.aclose()
 
 

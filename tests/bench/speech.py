@@ -138,7 +138,10 @@ def main() -> None:
             start = time.perf_counter()
             text, _ = vosk.transcribe(ko)
             times.append(time.perf_counter() - start)
-        print(f"Vosk small (Korean model): end of speech to transcript p50 {p50(times):.3f} s for {len(ko) / 16000:.1f} s of speech -> {text!r}")
+        print(
+            f"Vosk small (Korean model): end of speech to transcript p50 {p50(times):.3f} s "
+            f"for {len(ko) / 16000:.1f} s of speech -> {text!r}"
+        )
     else:
         print("Vosk: espeak-ng is not installed, so there is no speech to measure it on")
     print("Paper, Table II (PC): question speech 3.91 s, feedback 1.72 s, STT 0.93 s (Whisper); Pi: STT 0.08 s (Vosk)")
