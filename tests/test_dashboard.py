@@ -104,6 +104,15 @@ def test_a_card_flags_expected_services_that_never_started_and_shows_the_childs_
     assert view["missing"] == [] and view["words"] is None
 
 
+def test_the_services_a_robot_is_expected_to_run_are_its_deploy_profiles() -> None:
+    """The default expectation is what deploy/systemd/heedful-pi.target starts on a robot's Pi."""
+    from heedful.services.tools.classroom import SERVICES
+
+    wants = next(line for line in (REPO / "deploy" / "systemd" / "heedful-pi.target").read_text().splitlines() if line.startswith("Wants="))
+    started = [unit.removeprefix("heedful@").removesuffix(".service").replace("-", "_") for unit in wants.removeprefix("Wants=").split()]
+    assert sorted(started) == sorted(SERVICES) == sorted(DashboardConfig().expect)
+
+
 # each handler alone, on the state it reads ----------------------------------------
 
 def alone(handler, path: str = "/", methods: tuple[str, ...] = ("GET",), **state: object) -> Starlette:
