@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 import os
-import shutil
 import signal
 import subprocess
 import time
@@ -13,13 +12,13 @@ from pathlib import Path
 import msgspec
 import pytest
 
+from heedful.services.logger.recorder import Recorder
 from heedful.shared import messages as m
 from heedful.shared import topics
 from heedful.shared.bus import Bus
-from heedful.services.logger.recorder import Recorder
 from heedful.shared.sessions import SessionDocument, SessionStore
 
-from .conftest import wait_for
+from .conftest import need_tool, wait_for
 from .samples import observation, trigger
 
 
@@ -40,18 +39,17 @@ def test_killing_the_logger_loses_at_most_the_last_second(tmp_path: Path, router
         observations.put(observation(frames=seq, window_end=time.time()))
         time.sleep(0.02)
 
-    seq = 0
-    for seq in range(seq + 1, 150):  # 3 s of observations at 50 Hz
+    for seq in range(1, 150):  # 3 s of observations at 50 Hz
         publish(seq)
     killed_at = time.time()
     logger.proc.send_signal(signal.SIGKILL)
     logger.proc.wait(timeout=5)
-    for seq in range(seq + 1, seq + 50):  # lost: no logger is running
-        publish(seq)
+    for lost in range(150, 199):  # lost: no logger is running
+        publish(lost)
     again = spawn("logger", "--connect", router, "--robot-id", "marty-1", env=env)
     again.wait_stderr("continuing session s-c0ffee01", timeout=20)
     again.wait_stderr("recording heedful/marty-1/**", timeout=20)
-    first_after = seq + 1
+    first_after = lost + 1
     for seq in range(first_after, first_after + 100):
         publish(seq)
     wait_for(lambda: ended.put(m.SessionEnded(session_id="s-c0ffee01", reason="finished", t=time.time())) or store.is_final("s-c0ffee01"),
@@ -105,7 +103,10 @@ def test_sessions_command_lists_exports_and_deletes(tmp_path: Path, heedful_env)
     env = dict(heedful_env, HEEDFUL_DATA=str(tmp_path))
     store = SessionStore(tmp_path / "sessions")
     make_session(store, "s-0003cccc", time.time(), tmp_path / "speech-out")
-    run = lambda *a: subprocess.run([sys.executable, "-m", "heedful.services.cli", "sessions", *a], env=env, capture_output=True, text=True, timeout=60)  # noqa: E731
+    def run(*a: str) -> subprocess.CompletedProcess[str]:
+        return subprocess.run([sys.executable, "-m", "heedful.services.cli", "sessions", *a], env=env, capture_output=True, text=True,
+                              timeout=60)
+
     listed = run("list")
     assert "s-0003cccc" in listed.stdout and "finished" in listed.stdout
     exported = json.loads(run("export", "s-0003cccc").stdout)
@@ -133,9 +134,7 @@ def test_report_renders_and_shows_in_headless_chromium(tmp_path: Path) -> None:
     page = render("s-0004dddd", store)
     text = page.read_text()
     assert text.count("<img") == 4 and "Avg TTS Question (s)" in text and "<td>2.00</td>" in text
-    chromium = shutil.which("chromium") or shutil.which("chromium-browser")
-    if chromium is None:
-        pytest.skip("chromium is not installed (./run setup installs it as root)")
+    chromium = need_tool("chromium", "chromium-browser")
     shot = tmp_path / "report.png"
     subprocess.run([chromium, "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
                     "--disable-component-update", "--disable-sync", "--no-first-run", f"--user-data-dir={tmp_path / 'chrome'}",
@@ -143,12 +142,13 @@ def test_report_renders_and_shows_in_headless_chromium(tmp_path: Path) -> None:
     assert shot.stat().st_size > 20_000, "the screenshot is blank"
 
 
-@pytest.mark.skipif(shutil.which("tmux") is None, reason="tmux is not installed")
 def test_monitor_draws_in_a_terminal(router, open_peer, heedful_env, tmp_path: Path) -> None:
+    need_tool("tmux")
     import sys
 
     name = f"heedful-monitor-{os.getpid()}"
-    command = f"env HEEDFUL_ZENOH_CONFIG={heedful_env['HEEDFUL_ZENOH_CONFIG']} {sys.executable} -m heedful.services.cli monitor --connect {router}"
+    config = heedful_env["HEEDFUL_ZENOH_CONFIG"]
+    command = f"env HEEDFUL_ZENOH_CONFIG={config} {sys.executable} -m heedful.services.cli monitor --connect {router}"
     subprocess.run(["tmux", "new-session", "-d", "-s", name, "-x", "140", "-y", "45", command], check=True)
     try:
         engagement = Bus(open_peer(), "engagement", "marty-7")

@@ -42,7 +42,10 @@ def test_the_shipped_voice_has_ten_fallbacks_per_type_that_pass_the_validator_an
     ("edit", "field"),
     [
         (lambda t: t.replace('"Hand up, great! What is your question?",', '"Hand up!",'), "$.hand_raised.fallbacks[7]"),
-        (lambda t: t.replace('"Hand up, great! What is your question?",', '"What is 7 times 8? Hands up!!",'), "$.hand_raised.fallbacks[7]"),
+        (
+            lambda t: t.replace('"Hand up, great! What is your question?",', '"What is 7 times 8? Hands up!!",'),
+            "$.hand_raised.fallbacks[7]",
+        ),
         (lambda t: t.replace("[no_movement]", "[no_movment]"), "$"),
         (lambda t: t.replace('situation = "The child has just raised', 'situaton = "The child has just raised'), "$.hand_raised"),
     ],
@@ -185,11 +188,27 @@ def test_the_report_counts_each_fallback_by_phrase_and_reason() -> None:
 
     base = dict(attempts=[], backend_id="b", model="m", total_sec=3.0, trigger_type="face_absent")
     records = [
-        record(1.0, message="llm.response", trigger_id="t-1", fallback_used=True, fallback_reason="deadline", text="Where are you?", **base),
-        record(2.0, message="llm.response", trigger_id="t-2", fallback_used=False, text="I can't see you, come back!", partial=True, **base),
-        record(2.5, message="llm.response", trigger_id="t-2", fallback_used=False, text="I can't see you, come back!", prepared=True, **base),
-        record(3.0, message="speech.say", id="say-1", priority="engagement", about="t-1", text="Where are you?", fallback="gateway: deadline"),
-        record(9.0, message="speech.say", id="say-2", priority="engagement", about="t-3", text="Hello? Are you there?", fallback="response_timeout"),
+        record(
+            1.0, message="llm.response", trigger_id="t-1", fallback_used=True, fallback_reason="deadline", text="Where are you?", **base
+        ),
+        record(
+            2.0, message="llm.response", trigger_id="t-2", fallback_used=False, text="I can't see you, come back!", partial=True, **base
+        ),
+        record(
+            2.5, message="llm.response", trigger_id="t-2", fallback_used=False, text="I can't see you, come back!", prepared=True, **base
+        ),
+        record(
+            3.0, message="speech.say", id="say-1", priority="engagement", about="t-1", text="Where are you?", fallback="gateway: deadline"
+        ),
+        record(
+            9.0,
+            message="speech.say",
+            id="say-2",
+            priority="engagement",
+            about="t-3",
+            text="Hello? Are you there?",
+            fallback="response_timeout",
+        ),
     ]
     f = facts(records)
     assert f.fallback_reasons == {"gateway: deadline": 1, "robot: response_timeout": 1}
