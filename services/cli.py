@@ -60,7 +60,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return int(module.main(rest) or 0)
     except HeedfulError as exc:  # a tool that did not catch its own: one line, not a traceback
-        logging.getLogger("heedful").error("%s", exc)
+        (logging.getLogger("heedful").error if exc.exit_code else logging.getLogger("heedful").info)("%s", exc)
         return exc.exit_code
 
 

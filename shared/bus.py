@@ -32,6 +32,7 @@ from . import __version__
 from . import messages as m
 from . import topics
 from .config import to_builtins
+from .connection import check_endpoint, check_endpoints
 from .errors import ConfigError
 from .topics import Topic
 
@@ -473,6 +474,11 @@ def zenoh_config(
     if path is None:
         env = os.environ.get("HEEDFUL_ZENOH_CONFIG")
         path = Path(env) if env else (Path("zenoh.json5") if Path("zenoh.json5").is_file() else None)
+    # A missing port reads, in Zenoh's words, as a network problem: name the flag instead.
+    for endpoint in connect:
+        check_endpoint(endpoint, "--connect")
+    for endpoint in listen:
+        check_endpoint(endpoint, "--listen", listening=True)
     try:
         if path is not None:
             conf = zenoh.Config.from_file(str(path))
@@ -489,6 +495,7 @@ def zenoh_config(
         if listen:
             conf.insert_json5("listen/endpoints", msgspec.json.encode(list(listen)).decode())
         refuse_placeholders(conf)
+        check_endpoints(conf)
     except (zenoh.ZError, OSError) as exc:
         raise ConfigError("zenoh", f"{path or 'built-in defaults'}: {exc}") from exc
     return conf

@@ -22,6 +22,7 @@ import msgspec
 import zenoh
 
 from . import config as cfg
+from . import connection
 from . import systemd
 from .bus import Bus, zenoh_config
 from .errors import ConfigError, HeedfulError
@@ -81,9 +82,23 @@ def stop_on_signals() -> threading.Event:
     return stop
 
 
-def open_session(args: argparse.Namespace) -> zenoh.Session:
-    """Open the Zenoh session the options describe."""
-    return zenoh.open(zenoh_config(args.zenoh_config, mode=args.mode, connect=args.connect, listen=args.listen))
+def open_session(args: argparse.Namespace, stop: threading.Event | None = None, who: str = "heedful") -> zenoh.Session:
+    """Open the Zenoh session the options describe, once it reaches its router.
+
+    Until then ``who`` says every so often that it cannot reach the router
+    (:mod:`heedful.shared.connection`) and keeps trying; ``stop`` set first
+    raises :class:`~heedful.shared.connection.StoppedWaiting` (exit code 0).
+    Afterwards a lost and regained router is logged.
+    """
+    conf = zenoh_config(args.zenoh_config, mode=args.mode, connect=args.connect, listen=args.listen)
+    stop = stop or threading.Event()
+    session = connection.open_connected(conf, who, stop)
+    if session is None:
+        raise connection.StoppedWaiting(f"{who} stopped before it reached the router")
+    endpoints = connection.endpoints_of(conf)
+    if endpoints:
+        connection.watch_connection(session, who, endpoints, stop)
+    return session
 
 
 def robot_id_from(args: argparse.Namespace, host: dict[str, Any]) -> str:
@@ -105,12 +120,17 @@ def main(service: Service[C], argv: Sequence[str] | None = None) -> int:
         host = cfg.read_host_file(args.config, SECTIONS)
         config = service.apply(cfg.load_section(host, service.section or service.name, service.config_type), args)
         robot_id = robot_id_from(args, host)
-        session = open_session(args)
     except HeedfulError as exc:
         log.error("%s", exc)
         return exc.exit_code
-
     stop = stop_on_signals()
+    try:
+        # Waits for the router, saying so: "ready" (below) only once connected.
+        session = open_session(args, stop, service.name)
+    except HeedfulError as exc:
+        (log.error if exc.exit_code else log.info)("%s", exc)
+        return exc.exit_code
+
     code = 0
     with session:
         try:

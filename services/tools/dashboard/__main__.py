@@ -12,8 +12,10 @@ from __future__ import annotations
 
 import argparse
 import asyncio
+import errno
 import logging
 import os
+import socket
 from pathlib import Path
 from typing import Annotated, Sequence
 
@@ -88,6 +90,21 @@ def apply(config: DashboardConfig, args: argparse.Namespace) -> DashboardConfig:
                     tls_cert=args.tls_cert, tls_key=args.tls_key, robot=args.robot)
 
 
+def port_free(host: str, port: int) -> None:
+    """Raise ``ConfigError`` naming ``--port`` when another program already listens there
+    (uvicorn would only log ``[Errno 98]`` and exit)."""
+    family = socket.AF_INET6 if ":" in host else socket.AF_INET
+    with socket.socket(family, socket.SOCK_STREAM) as probe:
+        probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        try:
+            probe.bind((host, port))
+        except OSError as exc:
+            if exc.errno == errno.EADDRINUSE:
+                raise ConfigError("dashboard.port", f"{host}:{port} is already in use (another dashboard?): stop it, "
+                                  f"or choose another port with --port {port + 1 if port < 65535 else 8081}") from exc
+            raise ConfigError("dashboard.host", f"cannot listen on {host}:{port}: {exc.strerror}") from exc
+
+
 async def serve(server: uvicorn.Server, url: str) -> None:
     """Run the server; say where once it listens (tests and scripts wait for that line)."""
     task = asyncio.create_task(server.serve())
@@ -108,7 +125,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     # A HeedfulError (a bad setting, named) is one line and its exit code (services/cli.py).
     config = apply(cfg.load_section(cfg.read_host_file(args.config, SECTIONS), "dashboard", DashboardConfig), args)
     logins = Logins(password_for(config))
-    session = open_session(args)
+    port_free(config.host, config.port)
+    stop = stop_on_signals()
+    session = open_session(args, stop, "heedful dashboard")
     tls = bool(config.tls_cert)
     if not is_loopback(config.host) and not tls:
         log.warning("listening on %s without TLS: the password crosses the network in clear (--tls-cert, --tls-key)", config.host)

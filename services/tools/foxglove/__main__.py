@@ -120,7 +120,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not _is_loopback(args.host):
         log.warning("listening on %s: anyone who reaches it sees the sessions live, children's words included", args.host)
     stop = stop_on_signals()
-    session = open_session(args)
+    session = open_session(args, stop, "heedful foxglove")
 
     import foxglove
 

@@ -28,7 +28,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     setup_logging("WARNING" if args.log_level.upper() == "INFO" else args.log_level)
     stop = stop_on_signals()
-    session = open_session(args)  # a HeedfulError is one line and its exit code (services/cli.py)
+    session = open_session(args, stop, "heedful monitor")  # a HeedfulError is one line and its exit code (services/cli.py)
     dashboard = Dashboard()
     inbox: Inbox[Seen | Alive] = Inbox()
     with session:

@@ -84,7 +84,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     bridge = Ros2Bridge(args.namespace or rmw_zenoh.namespace_for(robot_id), domain_id=domain_id(args.domain_id),
                         node_name=args.node_name)
     ros_conf = ros_session_config(args)
-    heedful_session = open_session(args)
+    heedful_session = open_session(args, stop, "heedful ros2")
     inbox: Inbox[tuple[topics.Topic, Decoded]] = Inbox()
     published = rejected = 0
     with heedful_session, zenoh.open(ros_conf) as ros_session:

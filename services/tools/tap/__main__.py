@@ -57,16 +57,33 @@ class Tap:
                 self._out.flush()
 
 
+def key_pattern_problem(keyexpr: str) -> str:
+    """What is wrong with a key pattern, in one line naming a right one; empty when it is fine."""
+    try:
+        zenoh.KeyExpr(keyexpr)
+    except (zenoh.ZError, ValueError) as exc:
+        why = str(exc).split(": ", 1)[-1].split(" at /")[0]
+        return (f"{keyexpr!r} is not a key pattern ({why}). Keys are heedful/ROBOT/SERVICE/TOPIC, "
+                f"with * for one part and ** for any number: e.g. 'heedful/**' or 'heedful/marty-1/engagement/*'")
+    return ""
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``heedful tap``."""
     parser = argparse.ArgumentParser(prog="heedful tap", description=__doc__.splitlines()[0])
-    parser.add_argument("keyexpr", nargs="?", default=topics.robot_keys())
+    parser.add_argument("keyexpr", nargs="?", default=topics.robot_keys(), help="which keys (default: every robot's, heedful/**)")
     parser.add_argument("--alive", action="store_true", help="also print liveliness changes")
     common_arguments(parser)
     args = parser.parse_args(argv)
     setup_logging(args.log_level)
+    problem = key_pattern_problem(args.keyexpr)
+    if problem:
+        print(f"heedful tap: {problem}", file=sys.stderr)
+        return 2
     stop = stop_on_signals()
-    session = open_session(args)  # a HeedfulError is one line and its exit code (services/cli.py)
+    # Says within seconds when the router cannot be reached, and keeps trying;
+    # a HeedfulError is one line and its exit code (services/cli.py).
+    session = open_session(args, stop, "heedful tap")
     tap = Tap(sys.stdout)
     with session:
         subscriber = session.declare_subscriber(args.keyexpr, tap.on_sample)
