@@ -12,7 +12,9 @@ folder is its owner's only (0700) and every file 0600.
 
 from __future__ import annotations
 
+import difflib
 import json
+import math
 import os
 import re
 import shutil
@@ -22,11 +24,16 @@ from typing import IO, Any, Iterator
 
 import msgspec
 
+from heedful.shared.errors import HeedfulError
 from heedful.shared.messages._base import SESSION_ID_PATTERN
 from heedful.shared.paths import data_dir
 
 #: The contract's session id pattern: any id a message may carry is a valid folder here.
 _SESSION_ID = re.compile(SESSION_ID_PATTERN)
+
+
+class UnknownSession(HeedfulError, FileNotFoundError):
+    """No session has that id; the message names the nearest ones."""
 
 
 class Section(msgspec.Struct, frozen=True, kw_only=True):
@@ -115,9 +122,43 @@ class SessionStore:
         return self.root / session_id
 
     def ids(self) -> list[str]:
+        """Every session's id, oldest first (by when it started; the newest is last).
+
+        Ids are random, so sorting them by name would put sessions in no order at all."""
         if not self.root.is_dir():
             return []
-        return sorted(p.name for p in self.root.iterdir() if p.is_dir() and _SESSION_ID.match(p.name))
+        found = [p.name for p in self.root.iterdir() if p.is_dir() and _SESSION_ID.match(p.name)]
+        return sorted(found, key=lambda session_id: (self.started_at(session_id), session_id))
+
+    def started_at(self, session_id: str) -> float:
+        """When the session started (its ``meta.json``; else when its folder was made)."""
+        started = self.meta(session_id).get("started_at")
+        if isinstance(started, (int, float)) and not isinstance(started, bool):
+            return float(started)
+        try:
+            return self.folder(session_id).stat().st_mtime
+        except OSError:
+            return 0.0
+
+    def latest(self) -> str | None:
+        """The session that started last, or ``None`` when there is none."""
+        ids = self.ids()
+        return ids[-1] if ids else None
+
+    def require(self, session_id: str) -> str:
+        """``session_id`` if that session is on disk; else :class:`UnknownSession`, naming the nearest ids."""
+        if _SESSION_ID.match(session_id) and (self.root / session_id).is_dir():
+            return session_id
+        known = self.ids()
+        nearest = difflib.get_close_matches(session_id, known, n=3, cutoff=0.4)
+        shape = "" if _SESSION_ID.match(session_id) else " (ids look like s-3f2a9c01b7e4: s- and hex digits)"
+        if nearest:
+            hint = f"nearest: {', '.join(nearest)}"
+        elif known:
+            hint = f"the newest is {known[-1]}"
+        else:
+            hint = f"no session is recorded in {self.root} yet"
+        raise UnknownSession(f"no session {session_id!r}{shape}; {hint} (`heedful sessions list` shows them all)")
 
     def meta(self, session_id: str) -> dict[str, Any]:
         try:
@@ -174,8 +215,8 @@ class SessionStore:
         return summary
 
     def document(self, session_id: str, *, end_reason: str = "", ended_at: float | None = None) -> SessionDocument:
-        """The session as one document (from the log, final or not)."""
-        meta = self.meta(session_id)
+        """The session as one document (from the log, final or not); an unknown id is :class:`UnknownSession`."""
+        meta = self.meta(self.require(session_id))
         groups: dict[str, list[Section]] = {g: [] for g in GROUPS}
         last = meta.get("started_at", 0.0)
         for record in self.records(session_id):
@@ -224,9 +265,7 @@ class SessionStore:
 
     def delete(self, session_id: str, *, voice_dir: Path | None = None) -> int:
         """Remove every trace of a session: its folder and the robot's voice files it caused."""
-        folder = self.folder(session_id)
-        if not folder.exists():
-            raise FileNotFoundError(session_id)
+        folder = self.folder(self.require(session_id))
         removed = 0
         if voice_dir is not None and voice_dir.is_dir():
             for record in self.records(session_id):
@@ -254,15 +293,21 @@ class SessionStore:
                 removed += 1
         return removed
 
+    def older_than(self, days: float, *, now: float | None = None) -> list[str]:
+        """The sessions that started more than ``days`` ago, oldest first.
+
+        A negative or infinite number of days is a ``ValueError``: ``-3`` would mean every session."""
+        if not isinstance(days, (int, float)) or not math.isfinite(days) or days < 0:
+            raise ValueError(f"{days!r} is not a number of days to keep: give 0 or more")
+        limit = (now or time.time()) - days * 86400
+        return [session_id for session_id in self.ids() if self.started_at(session_id) < limit]
+
     def purge(self, older_than_days: float, *, voice_dir: Path | None = None, now: float | None = None) -> list[str]:
         """Delete sessions that started more than ``older_than_days`` ago."""
-        limit = (now or time.time()) - older_than_days * 86400
         gone = []
-        for session_id in self.ids():
-            started = self.meta(session_id).get("started_at") or (self.folder(session_id)).stat().st_mtime
-            if started < limit:
-                self.delete(session_id, voice_dir=voice_dir)
-                gone.append(session_id)
+        for session_id in self.older_than(older_than_days, now=now):
+            self.delete(session_id, voice_dir=voice_dir)
+            gone.append(session_id)
         if voice_dir is not None:
             self.purge_voice(voice_dir, now=now)
         return gone

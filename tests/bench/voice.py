@@ -63,7 +63,8 @@ def main() -> None:
     parser.add_argument("sessions", nargs="*")
     args = parser.parse_args()
     store = SessionStore()
-    ids = args.sessions or store.ids()[-1:]
+    # The session that started last (ids are random: the last by name is any session).
+    ids = [store.require(s) for s in args.sessions] or [s for s in [store.latest()] if s]
     if not ids:
         sys.exit("no sessions recorded: run ./run demo first")
     table = [row for session_id in ids for row in rows(list(store.records(session_id)))]

@@ -30,6 +30,8 @@ from . import latency, relevance, snapshots
 def _relevance(args: argparse.Namespace) -> int:
     from rich.progress import Progress
 
+    for session_id in args.sessions or []:
+        SessionStore().require(session_id)  # a mistyped id: UnknownSession names the nearest
     triggers = snapshots.from_sessions(args.sessions) if args.sessions else snapshots.scenario_set(args.per_type, args.seed)
     if not triggers:
         print("heedful eval: no triggers to evaluate", file=sys.stderr)
@@ -69,7 +71,7 @@ def _relevance(args: argparse.Namespace) -> int:
 
 def _latency(args: argparse.Namespace) -> int:
     store = SessionStore()
-    ids = args.sessions or store.ids()
+    ids = [store.require(s) for s in args.sessions] or store.ids()  # a mistyped id: UnknownSession names the nearest
     if not ids:
         print("heedful eval: no sessions recorded yet", file=sys.stderr)
         return 1

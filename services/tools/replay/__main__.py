@@ -36,6 +36,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--grid", nargs="+", default=[], metavar="NAME=V1,V2", help="every combination, e.g. face_absent=2,3,5 gaze=0.2,0.3")
     parser.add_argument("--plot", type=Path, metavar="FILE", help="write the grid as a figure (PNG, SVG or PDF)")
     args = parser.parse_args(argv)
+    if args.plot and not args.grid:
+        parser.error("--plot draws a grid's figure: give the grid too, e.g. --grid face_absent=2,3,5 --plot grid.png")
     # The state machine logs what the live service would (fallbacks said); a replay says nothing aloud.
     logging.getLogger("heedful.services.engagement").setLevel(logging.ERROR)
     store = SessionStore()
@@ -45,7 +47,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         grid = parse_grid(args.grid)
         sessions = []
         for session_id in args.sessions:
-            session = load(store, session_id)
+            session = load(store, store.require(session_id))
             own = override or session.config
             if own is None:
                 print(f"{session_id}: the log holds no engagement settings; replaying with the defaults", file=sys.stderr)

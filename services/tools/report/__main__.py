@@ -17,13 +17,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("session_id", nargs="?", help="a session id (default: the newest)")
     args = parser.parse_args(argv)
     store = SessionStore()
-    session_id = args.session_id or (store.ids() and max(store.ids(), key=lambda s: store.meta(s).get("started_at", 0)))
-    if not session_id:
-        print("heedful report: no sessions recorded yet", file=sys.stderr)
-        return 1
     try:
+        session_id = store.require(args.session_id) if args.session_id else store.latest()
+        if not session_id:
+            print(f"heedful report: no sessions recorded yet in {store.root} (`heedful demo` records one)", file=sys.stderr)
+            return 1
         print(render(session_id, store))
-    except (FileNotFoundError, ValueError) as exc:
+    except (FileNotFoundError, ValueError) as exc:  # UnknownSession names the nearest ids
         print(f"heedful report: {exc}", file=sys.stderr)
         return 1
     return 0

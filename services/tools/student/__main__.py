@@ -197,7 +197,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def apply(config: StudentConfig, args: argparse.Namespace) -> StudentConfig:
-    return override(config, scenario=args.scenario or None, observations=False if args.no_observations else None)
+    config = override(config, scenario=args.scenario or None, observations=False if args.no_observations else None)
+    load_scenario(config.scenario)  # a bad file is one line before the bus is joined, not after
+    return config
 
 
 SERVICE = Service(name="student", summary="A simulated child for demos and tests.", config_type=StudentConfig,

@@ -63,5 +63,15 @@ def load_scenario(path: str) -> Scenario:
     try:
         text = file.read_text() if file.exists() else (resources.files("heedful.services.tools.student") / "scenarios" / f"{path}.toml").read_text()
     except FileNotFoundError as exc:
-        raise ConfigError("student.scenario", f"no scenario {path!r}") from exc
-    return convert(tomllib.loads(text), Scenario, f"scenario {path}")
+        shipped = ", ".join(sorted(p.name.removesuffix(".toml") for p in (resources.files("heedful.services.tools.student") / "scenarios").iterdir()
+                                   if p.name.endswith(".toml")))
+        raise ConfigError("student.scenario", f"no scenario {path!r}: give a TOML file, or one of {shipped}") from exc
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError("student.scenario", f"cannot read {path}: {exc}") from exc
+    try:
+        raw = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        # tomllib says where ("at line 2, column 10"); say what file, and where a good one is.
+        raise ConfigError("student.scenario", f"{path} is not valid TOML: {exc}; "
+                          "services/tools/student/scenarios/default.toml shows the shape") from exc
+    return convert(raw, Scenario, f"scenario {path}")
