@@ -111,7 +111,7 @@ def test_sessions_command_lists_exports_and_deletes(tmp_path: Path, heedful_env)
     exported = json.loads(run("export", "s-0003cccc").stdout)
     assert exported["session_id"] == "s-0003cccc"
     assert run("export", "s-nothere00").returncode == 1
-    assert "deleted s-0003cccc and 1 voice files" in run("delete", "s-0003cccc").stdout
+    assert "deleted s-0003cccc and 1 voice files" in run("delete", "s-0003cccc", "--yes").stdout
     assert run("list").stdout.strip() == ""
 
 
