@@ -23,7 +23,7 @@ import zenoh
 
 from . import config as cfg
 from . import connection
-from . import systemd
+from . import systemd, voice
 from .bus import Bus, zenoh_config
 from .errors import ConfigError, HeedfulError
 
@@ -31,8 +31,8 @@ log = logging.getLogger(__name__)
 
 C = TypeVar("C", bound=msgspec.Struct)
 
-#: Every section a host config file may have: one per service.
-SECTIONS = {"sensing", "engagement", "quiz", "gateway", "speech_out", "speech_in", "marty", "logger", "monitor", "dashboard", "student", "demo", "eval"}
+#: Every section a host config file may have: one per service, and ``[voice]`` (the teacher's voice file).
+SECTIONS = {"voice", "sensing", "engagement", "quiz", "gateway", "speech_out", "speech_in", "marty", "logger", "monitor", "dashboard", "student", "demo", "eval"}
 DEFAULT_ROBOT_ID = "marty-1"
 
 
@@ -120,6 +120,8 @@ def main(service: Service[C], argv: Sequence[str] | None = None) -> int:
         host = cfg.read_host_file(args.config, SECTIONS)
         config = service.apply(cfg.load_section(host, service.section or service.name, service.config_type), args)
         robot_id = robot_id_from(args, host)
+        # The host's one voice file, for the gateway's prompts and fallbacks and the robot's own fallbacks.
+        voice.choose(cfg.load_section(host, "voice", voice.VoiceSettings).file)
     except HeedfulError as exc:
         log.error("%s", exc)
         return exc.exit_code

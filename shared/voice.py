@@ -18,7 +18,7 @@ from typing import Annotated
 import msgspec
 from msgspec import Meta
 
-from .config import load_toml
+from .config import Settings, load_toml
 from .errors import ConfigError
 from .messages import TRIGGER_TYPES
 from .validation import validate
@@ -95,10 +95,50 @@ def builtin(name: str = "default") -> Voice:
         return load(path)
 
 
-def resolve(name_or_path: str) -> Voice:
-    """A shipped voice by name (empty: the default), or a voice file by path."""
-    if not name_or_path:
+class VoiceSettings(Settings, frozen=True, kw_only=True):
+    """The ``[voice]`` table of a host config file: the one voice file of this host.
+
+    ``file`` is a teacher's own copy of ``quiz/voice/default.toml`` (a path), or a
+    shipped voice's name; empty is the shipped default. The gateway draws its
+    situations, examples and fallbacks from it, and the robot says its
+    fallbacks from it when the gateway is down or slow.
+    """
+
+    file: str = ""
+
+
+#: The host's ``[voice] file`` (``shared/service.py`` records it when a service starts).
+_chosen = {"file": ""}
+
+
+def choose(setting: str) -> None:
+    """Record the host's ``[voice] file``; :func:`chosen` loads it when a service first needs it."""
+    _chosen["file"] = setting
+
+
+def chosen() -> Voice:
+    """The host's voice: ``[voice] file``, else the shipped default; a bad file is a
+    ``ConfigError`` naming ``voice.file`` and the line."""
+    setting = _chosen["file"]
+    if not setting:
         return builtin()
+    try:
+        return _resolve_cached(setting)
+    except ConfigError as exc:
+        raise ConfigError(f"voice.file ({exc.field})", exc.problem) from exc
+    except OSError as exc:
+        raise ConfigError("voice.file", f"cannot read {setting}: {exc.strerror or exc}") from exc
+
+
+@functools.lru_cache(maxsize=4)
+def _resolve_cached(setting: str) -> Voice:
+    return resolve(setting)
+
+
+def resolve(name_or_path: str) -> Voice:
+    """A shipped voice by name, or a voice file by path; empty is the host's ``[voice] file``."""
+    if not name_or_path:
+        return chosen()
     path = Path(name_or_path)
     if path.suffix == ".toml" or path.exists():
         return load(path)

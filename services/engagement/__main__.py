@@ -7,7 +7,8 @@ import time
 from typing import Sequence
 
 from heedful.shared import messages as m
-from heedful.shared import topics
+from heedful.shared import topics, voice
+from heedful.shared.fallbacks import Fallbacks
 from heedful.shared.bus import Bus, Inbox, Presence, Received
 from heedful.shared.config import to_builtins
 from heedful.shared.service import Service, main as run_service
@@ -26,7 +27,8 @@ def run(config: EngagementConfig, bus: Bus, stop: threading.Event) -> None:
     # The session log keeps the settings, so a replay can reproduce what fired.
     publishers.put(m.EngagementSettings(config=to_builtins(config), t=time.time()))
     bus.watch("speech_out", inbox.put)
-    manager = EngagementManager(config, bus.robot_id)
+    # The robot's own fallbacks (the gateway down or slow) come from the host's [voice] file too.
+    manager = EngagementManager(config, bus.robot_id, fallbacks=Fallbacks(voice.chosen().fallbacks()))
     while not stop.is_set():
         item = inbox.get(timeout=config.tick_sec)
         now = time.time()

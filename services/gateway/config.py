@@ -31,8 +31,9 @@ class GatewayConfig(Settings, frozen=True, kw_only=True):
     #: Few-shot completion: two examples of every type in one fixed order for
     #: every trigger (one prompt prefix the server reuses), instead of six of the trigger's type.
     shared_examples: bool = False
-    #: The voice file (situations, example replies, fallbacks): a shipped name or a path.
-    voice: str = "default"
+    #: The voice file (situations, example replies, fallbacks): empty is the host's
+    #: ``[voice] file`` (the one setting to use); a shipped name or a path overrides it here only.
+    voice: str = ""
     #: The model name to ask for; empty asks the server which it serves.
     model: str = ""
     #: The name of an environment variable holding the API key (cloud endpoints).
