@@ -1,26 +1,10 @@
-"""What the report measures, from a session's records (no plotting here)."""
+"""What the report measures, from a session's records (no plotting here; the story's rows are in story.py)."""
 
 from __future__ import annotations
 
 import statistics
 from dataclasses import dataclass, field
 from typing import Any
-
-
-@dataclass(frozen=True)
-class Exchange:
-    """One turn of the conversation: what the child said, how it was taken, what the robot said back."""
-
-    t: float
-    said: str
-    kind: str
-    reply: str
-    how: str = ""
-    seconds: float | None = None
-
-
-#: What the child said that is talk, not an answer to grade (quiz/intent.py's kinds on the wire).
-TALK = ("question", "hint", "repeat", "slower", "skip", "off_topic")
 
 
 @dataclass
@@ -43,7 +27,6 @@ class Facts:
     stt_sec: list[float] = field(default_factory=list)
     stt_engine: str = ""
     backend: str = ""
-    conversation: list[Exchange] = field(default_factory=list)
     #: Fallback phrases said, and why: (who chose it, reason) -> count, and phrase -> count.
     fallback_reasons: dict[str, int] = field(default_factory=dict)
     fallback_phrases: dict[str, int] = field(default_factory=dict)
@@ -53,9 +36,6 @@ class Facts:
     trigger_at: dict[str, float] = field(default_factory=dict)
     say_about: dict[str, str] = field(default_factory=dict)
     question_number: int = 0
-    #: While gathering: the child's questions by id, and a request waiting for what the quiz says next.
-    asked: dict[str, tuple[float, str]] = field(default_factory=dict)
-    awaiting: tuple[float, str, str] | None = None
 
     def table_ii(self) -> list[tuple[str, str, int]]:
         """The paper's Table II rows for this session: (metric, average, n)."""
@@ -88,7 +68,6 @@ def facts(records: list[dict[str, Any]]) -> Facts:
             _gather(out, record)
         except (KeyError, TypeError, ValueError, AttributeError):
             continue
-    out.conversation.sort(key=lambda e: e.t)
     return out
 
 
@@ -149,18 +128,6 @@ def _gather(out: Facts, record: dict[str, Any]) -> None:  # noqa: C901 - one bra
         out.levels.append((out.question_number, int(msg["level"])))
     elif kind == "quiz.result":
         out.answers.append((out.question_number, bool(msg.get("correct"))))
-    elif kind == "quiz.answer" and msg.get("kind") in TALK and msg["kind"] != "question":
-        out.awaiting = (t, str(msg.get("text", "")), str(msg["kind"]))
-    elif kind == "speech.say" and out.awaiting is not None and str(record.get("key", "")).endswith("/quiz/say"):
-        when, said, how = out.awaiting
-        out.conversation.append(Exchange(when, said, how, str(msg.get("text", "")), "quiz"))
-        out.awaiting = None
-    elif kind == "tutor.question":
-        out.asked[str(msg["id"])] = (t, str(msg.get("utterance", "")))
-    elif kind == "tutor.reply" and str(msg.get("request_id")) in out.asked:
-        when, said = out.asked.pop(str(msg["request_id"]))
-        out.conversation.append(Exchange(when, said, "question", str(msg.get("text", "")), str(msg.get("source", "")),
-                                         _number(msg.get("total_sec"))))
 
 
 def _count(counts: dict[str, int], key: str) -> None:
