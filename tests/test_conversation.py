@@ -194,7 +194,7 @@ def test_the_session_log_and_report_hold_the_conversation_in_time_order(tmp_path
     assert asked["utterance"].startswith("Is it more than ten?") and answered["text"] == reply.text and "total_sec" in answered
     assert classified == ["question", "hint"]
     page = render(flow.session_id, store).read_text()
-    section = page[page.index("<h2>Conversation</h2>"):]
+    section = page[page.index('<table id="timeline">'):]
     assert "Is it more than ten? &lt;b&gt;&quot;" in section and "<b>\"" not in section, "the child's words are not escaped"
     assert section.index("Is it more than ten?") < section.index(reply.text) < section.index("can I have a hint?")
     assert flow.engine.question.hint in section

@@ -132,7 +132,8 @@ def test_report_renders_and_shows_in_headless_chromium(tmp_path: Path) -> None:
     make_session(store, "s-0004dddd", time.time(), voice)
     page = render("s-0004dddd", store)
     text = page.read_text()
-    assert text.count("<img") == 4 and "Avg TTS Question (s)" in text and "<td>2.00</td>" in text
+    # One plot (the engagement timeline): the others have nothing to show and are left out, not drawn empty.
+    assert text.count("<img") == 1 and "Avg TTS Question (s)" in text and "<td>2.00</td>" in text
     chromium = shutil.which("chromium") or shutil.which("chromium-browser")
     if chromium is None:
         pytest.skip("chromium is not installed (./run setup installs it as root)")
