@@ -146,9 +146,9 @@ def _row_html(row: Row) -> str:
 
 def _summary(f: Facts, story: Story) -> str:
     questions = story.of("question")
-    right = sum(1 for r in questions if r.outcome == "right")
-    wrong = sum(1 for r in questions if r.outcome.startswith("wrong"))
-    unanswered = len(questions) - right - wrong
+    right = sum(ok for _, ok in f.answers)
+    wrong = len(f.answers) - right
+    unanswered = max(0, len(questions) - len(f.answers))
     counts = {k: sum(1 for _, kind in f.triggers if kind == k) for k in SHORT}
     triggers = ", ".join(f"{SHORT[k]} {n}" for k, n in counts.items() if n) or "none"
     made = story.made_by()

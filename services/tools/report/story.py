@@ -249,14 +249,15 @@ def tell(records: Iterable[dict[str, Any]], voice: Voice | None = None) -> Story
                         row.child = f"{row.child}; “{words_}”" if row.child else f"“{words_}”"
             elif kind == "quiz.result":
                 row = questions.get(str(msg.get("question_id")))
-                if row is not None:
-                    if not row.child:
-                        row.child = f"“{msg.get('given', '')}”"
-                    right = bool(msg.get("correct"))
-                    row.outcome = "right" if right else f"wrong (it was {msg.get('expected', '?')})"
-                    row.seconds = _num(msg.get("response_sec"))
-                    row.robot = str(msg.get("feedback", ""))
-                    row.how = "the quiz's feedback"
+                if row is None:  # asked before the log began (a logger that joined late)
+                    row = questions[str(msg.get("question_id"))] = Row(t, "question", "A question asked before the record began")
+                    story.rows.append(row)
+                if not row.child:
+                    row.child = f"“{msg.get('given', '')}”"
+                row.outcome = "right" if msg.get("correct") else f"wrong (it was {msg.get('expected', '?')})"
+                row.seconds = _num(msg.get("response_sec"))
+                row.robot = str(msg.get("feedback", ""))
+                row.how = "the quiz's feedback"
             elif kind == "tutor.question" and talk is not None:
                 asked[str(msg["id"])] = talk
             elif kind == "tutor.reply" and str(msg.get("request_id")) in asked:
