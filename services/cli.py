@@ -30,18 +30,35 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "sessions": ("heedful.services.tools.sessions.__main__", "list, export, delete and purge recorded sessions"),
     "speech-in": ("heedful.services.speech_in.__main__", "microphone or WAV to transcripts, Vosk or Whisper (Pi)"),
     "speech-out": ("heedful.services.speech_out.__main__", "say what the robot says, with Piper (Pi)"),
-    "report": ("heedful.services.tools.report.__main__", "an HTML report of a session, with plots"),
+    "report": ("heedful.services.tools.report.__main__", "a session's story as HTML and CSV: questions, triggers, talk, plots"),
     "replay": ("heedful.services.tools.replay.__main__", "re-run recorded sessions' triggers with other settings; --grid for an ablation"),
     "ros2": ("heedful.services.tools.ros2.__main__", "observation, trigger, response and robot status as ROS 2 topics over rmw_zenoh"),
     "router": ("heedful.services.router.__main__", "run a Zenoh router (the GPU host, or a demo)"),
 }
 
 
+#: Where each command runs, in the order ``heedful --help`` shows them. A command
+#: in no group is listed last, under "other commands".
+GROUPS: dict[str, tuple[str, ...]] = {
+    "on the robot (Raspberry Pi 5; systemd starts these)": (
+        "sensing", "engagement", "quiz", "speech-in", "speech-out", "marty", "logger"),
+    "on the GPU host": ("router", "gateway", "access"),
+    "on a laptop or tablet, watching the robots (connect to the host's router)": (
+        "dashboard", "monitor", "tap", "foxglove", "ros2"),
+    "on any machine, no robot needed (sessions are in $HEEDFUL_DATA/sessions)": (
+        "demo", "student", "report", "sessions", "replay", "eval", "models"),
+}
+
+
 def usage() -> str:
-    """The list of subcommands."""
+    """The subcommands, grouped by where they run."""
     width = max(map(len, COMMANDS))
-    lines = ["usage: heedful <command> [options]", "", "commands:"]
-    lines += [f"  {name:<{width}}  {help_}" for name, (_, help_) in COMMANDS.items()]
+    lines = ["usage: heedful <command> [options]"]
+    groups = [(title, [n for n in names if n in COMMANDS]) for title, names in GROUPS.items()]
+    groups.append(("other commands", [n for n in COMMANDS if all(n not in names for names in GROUPS.values())]))
+    for title, names in groups:
+        if names:
+            lines += ["", f"{title}:"] + [f"  {name:<{width}}  {COMMANDS[name][1]}" for name in names]
     lines += ["", "heedful <command> --help shows a command's options."]
     return "\n".join(lines)
 

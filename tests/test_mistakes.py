@@ -229,3 +229,15 @@ def test_sessions_are_listed_and_picked_by_when_they_started(tmp_path: Path, hee
     bench = subprocess.run([sys.executable, str(REPO / "tests" / "bench" / "voice.py")], env=env, capture_output=True,
                            text=True, timeout=60, cwd=REPO)
     assert "sessions: s-0000aaaa" in bench.stdout, bench.stdout + bench.stderr
+
+
+def test_help_groups_every_command_once_by_where_it_runs(heedful_env) -> None:
+    from heedful.services.cli import COMMANDS
+
+    shown = heedful(heedful_env, "--help").stdout
+    headings = [line for line in shown.splitlines() if line.endswith(":") and not line.startswith(" ")]
+    assert any("robot" in h for h in headings) and any("GPU host" in h for h in headings) and any("laptop" in h for h in headings)
+    listed = [line.split()[0] for line in shown.splitlines() if line.startswith("  ")]
+    assert sorted(listed) == sorted(COMMANDS), "a command is missing from the help, or listed twice"
+    robot = shown[shown.index("on the robot"):shown.index("on the GPU host")]
+    assert "  sensing " in robot and "  dashboard " not in robot
