@@ -1,6 +1,6 @@
 """``heedful tap [KEYEXPR]``: print every decoded message on the bus as one JSON line.
 
-From a laptop: ``heedful tap --mode client --connect tcp/<pi>:7447 'heedful/**'``.
+From a laptop, through the GPU host's router: ``heedful tap --zenoh-config deploy/zenoh/laptop.json5 'heedful/**'``.
 Each line is ``{"key": ..., "at": ..., "msg": {...}}``; a payload that does not
 decode as its key's type prints as ``{"key": ..., "error": ...}`` instead, and
 ``--alive`` adds liveliness changes as ``{"key": ..., "alive": true|false}``.
