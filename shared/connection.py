@@ -101,11 +101,12 @@ def connected(session: zenoh.Session) -> bool:
     return bool(list(info.routers_zid()) or list(info.peers_zid()))
 
 
-def _unreachable(who: str, endpoints: Sequence[str], why: str) -> None:
+def _unreachable(who: str, endpoints: Sequence[str], why: str, user: str) -> None:
     where = ", ".join(endpoints) or "(none configured)"
+    login = f" If it is, the router may refuse this profile's login (user {user})." if user else ""
     log.warning("%s cannot reach the router at %s%s; still trying. Is `heedful router` running there? "
-                "Point at it with --connect tcp/HOST:7447 or --zenoh-config FILE (deploy/zenoh/).",
-                who, where, f" ({why})" if why else "")
+                "Point at it with --connect tcp/HOST:7447 or --zenoh-config FILE (deploy/zenoh/).%s",
+                who, where, f" ({why})" if why else "", login)
     systemd.notify(f"STATUS=waiting for the router at {where}")
 
 
@@ -122,6 +123,7 @@ def open_connected(conf: zenoh.Config, who: str, stop: threading.Event | None = 
     stop = stop or threading.Event()
     check_endpoints(conf)
     endpoints = endpoints_of(conf)
+    user = msgspec.json.decode(conf.get_json("transport/auth/usrpwd/user")) or ""
     started = time.monotonic()
     warn_at = started + FIRST_WARNING_SEC
     warned = False
@@ -143,7 +145,7 @@ def open_connected(conf: zenoh.Config, who: str, stop: threading.Event | None = 
             return session
         now = time.monotonic()
         if now >= warn_at:
-            _unreachable(who, endpoints, why)
+            _unreachable(who, endpoints, why, str(user))
             warned, warn_at = True, now + REPEAT_WARNING_SEC
         # Waiting extends systemd's start timeout, so a robot that boots before its host is not restarted in a loop.
         systemd.notify(f"EXTEND_TIMEOUT_USEC={int((RETRY_SEC + 5) * 1e6)}")
