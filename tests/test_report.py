@@ -144,6 +144,7 @@ def test_the_report_reads_as_a_story_in_headless_chromium(tmp_path: Path) -> Non
                            " return !n || n.tagName === 'H2' || (n.tagName === 'TABLE' && n.rows.length < 2); }).map(h => h.innerText)")
         images = browser.js("[...document.images].map(i => { const r = i.getBoundingClientRect();"
                             " return [r.top, r.bottom, r.left, r.right, i.naturalWidth]; })")
+        linked = browser.js("decodeURIComponent(document.querySelector('a[download]').href.split(',').slice(1).join(','))")
         browser.screenshot(tmp_path / "report.png")
     # Every question with the child's words and the outcome; every trigger with what was said and how it was made.
     assert "What is 9 plus 8?" in text and "“sixteen” → 16" in text and "wrong (it was 17)" in text
@@ -160,6 +161,7 @@ def test_the_report_reads_as_a_story_in_headless_chromium(tmp_path: Path) -> Non
     assert len(images) >= 3 and all(width > 0 for *_, width in images), "a plot did not load"
     for (top_a, bottom_a, *_), (top_b, *_rest) in zip(images, images[1:]):
         assert bottom_a <= top_b, "two plots overlap on the page"
+    assert linked == (page.parent / "report.csv").read_bytes().decode(), "the page's CSV link is not the report's CSV"
     with (page.parent / "report.csv").open(newline="") as f:
         table = list(csv.reader(f))
     assert table[0] == ["at_sec", "kind", "what", "child", "outcome", "robot", "how", "seconds"]

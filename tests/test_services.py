@@ -58,7 +58,7 @@ def test_bad_config_value_stops_the_service_naming_the_field(tmp_path, router, s
     config.write_text('robot_id = "marty-1"\n[engagement]\nno_answer_sec = -15\n')
     service = spawn("engagement", "--connect", router, "--config", str(config))
     assert service.proc.wait(timeout=20) == 2
-    assert any("engagement.no_answer_sec" in line for line in service.stderr), service.stderr
+    service.wait_stderr("engagement.no_answer_sec", timeout=5)  # the pipe may still be draining after the exit
 
 
 def test_engagement_process_turns_observations_into_triggers(router, open_peer, spawn) -> None:

@@ -11,6 +11,7 @@ import io
 import os
 import platform
 import time
+import urllib.parse
 from pathlib import Path
 from typing import Any
 
@@ -196,7 +197,9 @@ def page(session_id: str, meta: dict[str, Any], records: list[dict[str, Any]], v
                   "<p class=\"small\">Replies to triggers and to the child's questions. A near-copy is a reply whose words are "
                   "at least 80% those of one example reply in the voice file.</p>") if sum(made.values()) else ""
     timeline = (f'<h2 id="story">What happened, step by step</h2><p class="small">Every question, every time the robot stepped in, and '
-                f'every turn of talk. The same rows: <a href="report.csv">report.csv</a>.</p>'
+                f'every turn of talk. The same rows as a spreadsheet: <a download="{e(session_id)}.csv" '
+                f'href="data:text/csv;charset=utf-8,{urllib.parse.quote(story.csv())}">download the CSV</a> '
+                f'(also <code>report.csv</code> beside this page).</p>'
                 f'<table id="timeline"><tr><th>When</th><th>What happened</th><th>The child</th><th>Outcome</th>'
                 f"<th>The robot said</th><th>How the robot's words were made</th><th>Time taken</th></tr>"
                 f"{''.join(_row_html(r) for r in story.rows)}</table>"
