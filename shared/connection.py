@@ -16,7 +16,7 @@ import logging
 import re
 import threading
 import time
-from typing import Callable, Sequence
+from typing import Sequence
 
 import msgspec
 import zenoh
@@ -36,8 +36,9 @@ _HOST_PORT = ("tcp", "udp", "tls", "quic", "ws")
 _ADDRESS = re.compile(r"^(?P<host>\[[0-9A-Fa-f:.]+\]|[^\[\]:/\s]+):(?P<port>\d{1,5})$")
 
 
-class RouterUnreachable(HeedfulError):
-    """The session could not be opened for a reason other than a router that is not there yet."""
+class SessionOpenError(HeedfulError):
+    """The session could not be opened for a reason other than a router that is not there yet
+    (a listening port taken, a certificate that cannot be read)."""
 
     exit_code = 2
 
@@ -118,7 +119,7 @@ def open_connected(conf: zenoh.Config, who: str, stop: threading.Event | None = 
     so the wait is for the first router or peer. Either way the process says
     so at ``FIRST_WARNING_SEC`` and every ``REPEAT_WARNING_SEC`` after.
     A config or listening problem (a port taken, a bad certificate) is not
-    waited on: it raises :class:`RouterUnreachable` with Zenoh's words.
+    waited on: it raises :class:`SessionOpenError` with Zenoh's words.
     """
     stop = stop or threading.Event()
     check_endpoints(conf)
@@ -136,7 +137,7 @@ def open_connected(conf: zenoh.Config, who: str, stop: threading.Event | None = 
             except zenoh.ZError as exc:
                 text = str(exc)
                 if "Unable to connect" not in text:
-                    raise RouterUnreachable(f"{who} cannot open its Zenoh session: {text.split(' at /')[0]}") from exc
+                    raise SessionOpenError(f"{who} cannot open its Zenoh session: {text.split(' at /')[0]}") from exc
                 why = "nothing answered"
         if session is not None and (not endpoints or connected(session)):
             if warned:
@@ -156,7 +157,7 @@ def open_connected(conf: zenoh.Config, who: str, stop: threading.Event | None = 
 
 
 def watch_connection(session: zenoh.Session, who: str, endpoints: Sequence[str], stop: threading.Event,
-                     on_change: Callable[[bool], None] | None = None, period: float = 1.0) -> threading.Thread:
+                     period: float = 1.0) -> threading.Thread:
     """Log when the router goes away and when it is reached again (a thread until ``stop``)."""
     where = f"the router at {', '.join(endpoints)}" if endpoints else "its router"
 
@@ -173,8 +174,6 @@ def watch_connection(session: zenoh.Session, who: str, endpoints: Sequence[str],
                     log.info("%s reached %s again", who, where)
                 else:
                     log.warning("%s lost %s; still trying to reconnect", who, where)
-                if on_change is not None:
-                    on_change(up)
 
     thread = threading.Thread(target=watch, name=f"{who}-connection", daemon=True)
     thread.start()
