@@ -60,6 +60,15 @@ SPOKE = {
     "unclear": "The child said something the robot did not understand",
 }
 
+#: What the quiz says back, by how the child's words were taken (when no model is asked).
+OWN_WORDS = {
+    "hint": "the question's hint, from the bank",
+    "dont_know": "the quiz's own words: a hint first, then the answer",
+    "skip": "the quiz tells the answer and moves on",
+    "off_topic": "the quiz brings the child back to the question",
+    "unclear": "the quiz asks again",
+}
+
 #: Why a reply was a fallback, or a model's attempt was refused: verdicts and reasons in plain words.
 WHY = {
     "deadline": "the model had no fitting reply in time",
@@ -219,6 +228,7 @@ def tell(records: Iterable[dict[str, Any]], voice: Voice | None = None) -> Story
     triggers: dict[str, _Trigger] = {}     # trigger id -> its row being filled
     by_say: dict[str, _Trigger] = {}       # say id -> the trigger it speaks to
     talk: Row | None = None                # a turn of talk waiting for what the robot says back
+    talk_kind = ""                         # how that turn was taken
     asked: dict[str, Row] = {}             # tutor request id -> its talk row
 
     for record in records:
@@ -242,6 +252,7 @@ def tell(records: Iterable[dict[str, Any]], voice: Voice | None = None) -> Story
                     row.child = f"{row.child}; {said}" if row.child else said
                     row.outcome = "heard, not yet marked"
                 else:
+                    talk_kind = str(heard)
                     talk = Row(t, "talk", SPOKE.get(str(heard), "The child said something"), child=f"“{words_}”",
                                outcome=f"taken as {TAKEN.get(str(heard), str(heard).replace('_', ' '))}")
                     story.rows.append(talk)
@@ -274,7 +285,7 @@ def tell(records: Iterable[dict[str, Any]], voice: Voice | None = None) -> Story
             elif kind == "speech.say" and key.endswith("/quiz/say") and talk is not None and msg.get("priority") != "question":
                 talk.robot = str(msg.get("text", ""))
                 if not talk.how:
-                    talk.how = "the quiz's own words"
+                    talk.how = OWN_WORDS.get(talk_kind, "the quiz's own words")
                     talk.made_by = "quiz"
                 talk = None
             elif kind == "speech.say" and key.endswith("/quiz/say") and msg.get("priority") == "question" and talk is not None:
