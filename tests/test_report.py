@@ -153,7 +153,7 @@ def test_the_report_reads_as_a_story_in_headless_chromium(tmp_path: Path) -> Non
     assert "The child looked away" in text and "The child's face went out of view" in text and "The child raised a hand" in text
     assert "fallback from the voice file: the model had no fitting reply in time" in text
     assert "a near-copy of a voice-file example" in text
-    assert "2 were the model's own, 1 near-copies of a voice-file example and 1 fallbacks" in text
+    assert "The robot's 4 replies to triggers and questions: 2 the model's own, 1 near-copy of a voice-file example, 1 fallback." in text
     for jargon in ("off_trigger", "head_turned", "face_absent", "fallback_used", "response_timeout", "gateway: deadline"):
         assert jargon not in text, jargon
     assert [r[0] for r in rows] == ["0:00", "0:08", "0:10", "0:15", "0:22", "0:30", "0:42", "0:50", "0:53"]

@@ -160,8 +160,9 @@ def _summary(f: Facts, story: Story) -> str:
     parts.append(f"The child spoke up {talk} time{'s' if talk != 1 else ''} besides answering." if talk else "The child only answered.")
     replies = made["model"] + made["copy"] + made["fallback"]
     if replies:
-        parts.append(f"Of the robot's {replies} replies to triggers and questions, {made['model']} were the model's own, "
-                     f"{made['copy']} near-copies of a voice-file example and {made['fallback']} fallbacks.")
+        parts.append(f"The robot's {replies} replies to triggers and questions: {made['model']} the model's own, "
+                     f"{made['copy']} {'near-copy' if made['copy'] == 1 else 'near-copies'} of a voice-file example, "
+                     f"{made['fallback']} {'fallback' if made['fallback'] == 1 else 'fallbacks'}.")
     return " ".join(parts)
 
 
