@@ -112,7 +112,7 @@ def test_sessions_command_lists_exports_and_deletes(tmp_path: Path, heedful_env)
     exported = json.loads(run("export", "s-0003cccc").stdout)
     assert exported["session_id"] == "s-0003cccc"
     assert run("export", "s-nothere00").returncode == 1
-    assert "deleted s-0003cccc and 1 voice files" in run("delete", "s-0003cccc").stdout
+    assert "deleted s-0003cccc and 1 voice files" in run("delete", "s-0003cccc", "--yes").stdout
     assert run("list").stdout.strip() == ""
 
 
@@ -133,7 +133,8 @@ def test_report_renders_and_shows_in_headless_chromium(tmp_path: Path) -> None:
     make_session(store, "s-0004dddd", time.time(), voice)
     page = render("s-0004dddd", store)
     text = page.read_text()
-    assert text.count("<img") == 4 and "Avg TTS Question (s)" in text and "<td>2.00</td>" in text
+    # One plot (the engagement timeline): the others have nothing to show and are left out, not drawn empty.
+    assert text.count("<img") == 1 and "Avg TTS Question (s)" in text and "<td>2.00</td>" in text
     chromium = need_tool("chromium", "chromium-browser")
     shot = tmp_path / "report.png"
     subprocess.run([chromium, "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
