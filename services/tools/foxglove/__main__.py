@@ -143,7 +143,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         except (OSError, ssl.SSLError) as exc:
             raise ConfigError("foxglove.tls_cert", f"cannot use {args.tls_cert} and {args.tls_key}: {exc}") from exc
     stop = stop_on_signals()
-    session = open_session(args)
+    session = open_session(args, stop, "heedful foxglove")
 
     import foxglove
 
