@@ -139,7 +139,9 @@ def test_the_logger_process_keeps_the_live_session_and_ends_one_whose_quiz_stopp
     assert started.wait_for_subscribers(20)
     started.put(m.SessionStarted(session_id=LIVE, bank="b", t=time.time()))
     wait_for(lambda: LIVE in store.ids(), timeout=10, what="the live session")
-    impostor.publisher(topics.SESSION_STARTED).put(m.SessionStarted(session_id=OTHER, bank="evil", t=time.time()))
+    forged = impostor.publisher(topics.SESSION_STARTED)
+    assert forged.wait_for_subscribers(20)
+    forged.put(m.SessionStarted(session_id=OTHER, bank="evil", t=time.time()))
     logger.wait_stderr(f"ignored a start of session {OTHER}", timeout=10)
     quiz.publisher(topics.OBSERVATION).put(observation(window_end=time.time()))
     # The quiz is killed mid-session (no end): its token goes, and the session ends after the grace.
@@ -149,8 +151,9 @@ def test_the_logger_process_keeps_the_live_session_and_ends_one_whose_quiz_stopp
     assert "sensing.observation" in kinds(store, LIVE) and OTHER not in store.ids()
     # A new quiz's session is recorded.
     again = Bus(open_peer(), "quiz", "marty-1")
-    again.publisher(topics.SESSION_STARTED).put(m.SessionStarted(session_id="s-44444444", bank="b", t=time.time()))
-    wait_for(lambda: "s-44444444" in store.ids(), timeout=10, what="the next session")
+    next_start = again.publisher(topics.SESSION_STARTED)
+    wait_for(lambda: next_start.put(m.SessionStarted(session_id="s-44444444", bank="b", t=time.time())) or "s-44444444" in store.ids(),
+             timeout=20, what="the next session")
     again.close()
     impostor.close()
     assert logger.stop() == 0
