@@ -81,27 +81,13 @@ def run(config: LoggerConfig, bus: Bus, stop: threading.Event) -> None:
     # A quiz that stops mid-session sends no end: its token going is how the session ends.
     tokens = bus.session.liveliness().declare_subscriber(topics.alive_key("*" if config.all_robots else bus.robot_id, "quiz"), on_quiz_token)
     log.info("recording %s into %s", keyexpr, store.root)
-
-    def handle(item: tuple[str, float, bytes, object]) -> None:
-        key, at, line, msg = item
-        if isinstance(msg, Presence):
-            parts = topics.parse_key(key)
-            if parts is not None:
-                recorder.quiz_presence(parts.robot_id, msg.up, at)
-            return
-        before = sum(recorder.refused.values())
-        recorder.record(key, at, line, msg)  # type: ignore[arg-type]
-        if sum(recorder.refused.values()) > before:
-            bus.count("refused")
-        else:
-            bus.count("records")
     last_purge = time.monotonic()
     try:
         while not stop.is_set():
             item = inbox.get(timeout=0.1)
             if item is not None:
                 with bus.handling(item[0]):
-                    handle(item)
+                    file_item(recorder, bus, item)
             with bus.handling(""):
                 recorder.tick(time.time())
                 if time.monotonic() - last_purge > PURGE_EVERY_SEC:
@@ -111,9 +97,22 @@ def run(config: LoggerConfig, bus: Bus, stop: threading.Event) -> None:
         tokens.undeclare()
         while (item := inbox.get(timeout=0)) is not None:  # what arrived before the stop
             with bus.handling(item[0]):
-                handle(item)
+                file_item(recorder, bus, item)
     finally:
         recorder.close()
+
+
+def file_item(recorder: Recorder, bus: Bus, item: tuple[str, float, bytes, object]) -> None:
+    """One item of the inbox: a record for the recorder, or a quiz's token coming or going."""
+    key, at, line, msg = item
+    if isinstance(msg, Presence):
+        parts = topics.parse_key(key)
+        if parts is not None:
+            recorder.quiz_presence(parts.robot_id, msg.up, at)
+        return
+    before = sum(recorder.refused.values())
+    recorder.record(key, at, line, msg)  # type: ignore[arg-type]
+    bus.count("refused" if sum(recorder.refused.values()) > before else "records")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

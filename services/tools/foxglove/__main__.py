@@ -114,6 +114,21 @@ def _is_loopback(host: str) -> bool:
         return host == "localhost"
 
 
+def beyond_loopback(args: argparse.Namespace) -> tuple[str, ssl.SSLContext]:
+    """The password clients must give and the TLS context, or ``ConfigError`` saying what is missing."""
+    if not args.password_file:
+        raise ConfigError("foxglove.password_file", f"the bridge would listen on {args.host}, beyond loopback, where anyone "
+                          "could watch the children's words: give --password-file FILE (mode 0600, 12 characters or more)")
+    password = read_password_file(args.password_file, "foxglove.password_file", strict=True)
+    if not (args.tls_cert and args.tls_key):
+        raise ConfigError("foxglove.tls_cert", f"the bridge would listen on {args.host} without TLS: the password would "
+                          "cross the room in clear; give --tls-cert and --tls-key")
+    try:
+        return password, tls_context(args.tls_cert, args.tls_key)
+    except (OSError, ssl.SSLError) as exc:
+        raise ConfigError("foxglove.tls_cert", f"cannot use {args.tls_cert} and {args.tls_key}: {exc}") from exc
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``heedful foxglove``."""
     parser = argparse.ArgumentParser(prog="heedful foxglove", description=__doc__.splitlines()[0])
@@ -129,19 +144,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.robot != "*":
         topics.check_robot_id(args.robot)  # a HeedfulError is one line and its exit code (services/cli.py)
     wide = not _is_loopback(args.host)
-    password = tls = None
-    if wide:
-        if not args.password_file:
-            raise ConfigError("foxglove.password_file", f"the bridge would listen on {args.host}, beyond loopback, where anyone "
-                              "could watch the children's words: give --password-file FILE (mode 0600, 12 characters or more)")
-        password = read_password_file(args.password_file, "foxglove.password_file", strict=True)
-        if not (args.tls_cert and args.tls_key):
-            raise ConfigError("foxglove.tls_cert", f"the bridge would listen on {args.host} without TLS: the password would "
-                              "cross the room in clear; give --tls-cert and --tls-key")
-        try:
-            tls = tls_context(args.tls_cert, args.tls_key)
-        except (OSError, ssl.SSLError) as exc:
-            raise ConfigError("foxglove.tls_cert", f"cannot use {args.tls_cert} and {args.tls_key}: {exc}") from exc
+    password, tls = beyond_loopback(args) if wide else (None, None)
     stop = stop_on_signals()
     session = open_session(args, stop, "heedful foxglove")
 
