@@ -14,6 +14,11 @@ def models_dir() -> Path:
     return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "heedful" / "models"
 
 
+def cache_dir() -> Path:
+    """What may be thrown away and made again: ``$XDG_CACHE_HOME/heedful``, else ``~/.cache/heedful``."""
+    return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "heedful"
+
+
 def data_dir() -> Path:
     """Session logs and reports: ``$HEEDFUL_DATA``, else ``~/.local/share/heedful``."""
     env = os.environ.get("HEEDFUL_DATA")

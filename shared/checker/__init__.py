@@ -21,11 +21,21 @@ never uses it: it scores against hand labels.
 
 from __future__ import annotations
 
+import hashlib
+import json
+import logging
+import os
 import threading
 from dataclasses import dataclass, field
 from typing import Literal, Sequence
 
+from importlib import resources
+from pathlib import Path
+
+from ..embedding import MODEL as EMBEDDING_MODEL
 from ..embedding import default_embedder
+from ..models import ModelStore
+from ..paths import cache_dir
 from ..messages import TRIGGER_TYPES, Observation
 from ..validation import Verdict as ValidatorVerdict
 from ..validation import validate
@@ -62,6 +72,7 @@ class Verdict:
 
 
 _LOCK = threading.Lock()
+log = logging.getLogger(__name__)
 #: What the tutor says before a bank's hint ("Good question! Here is a hint: ..."), so a short hint is no short reply.
 HINT_LEAD = "Good question! Here is a hint:"
 
@@ -126,14 +137,81 @@ def before_meaning(text: str, context: str | None, question: str, answers: tuple
 
 
 def check_lines(lines: Sequence[str], *, trigger: str | None = None) -> list[Verdict]:
-    """Many voice-file lines for one trigger at once: their embeddings are made in batches first."""
-    context = trigger
-    cleaned = [before_meaning(text, context, "", ())[1] for text in lines]
-    pieces = [p for text in cleaned for p in semantic.pieces(text)]
-    embedder = default_embedder()
-    for start in range(0, len(pieces), 32):
-        embedder.encode(pieces[start:start + 32])  # fills the embedder's cache
-    return [check_line(text, trigger=trigger) for text in lines]
+    """Many voice-file lines for one trigger at once: their embeddings are made in batches first.
+
+    A line this same checker (head and embedding model) passed before is not
+    read for meaning again (``_PASSED``): every service that loads the voice file
+    would otherwise spend seconds at each start on lines that cannot have changed.
+    The layers before the meaning always run, and a refused line is never cached.
+    """
+    passed = _PASSED.load()
+    early = [before_meaning(text, trigger, "", ()) for text in lines]
+    pieces = [piece for text, (refused, cleaned) in zip(lines, early, strict=True)
+              if refused is None and (trigger, text) not in passed for piece in semantic.pieces(cleaned)]
+    if pieces:
+        embedder = default_embedder()
+        for start in range(0, len(pieces), 32):
+            embedder.encode(pieces[start:start + 32])  # fills the embedder's cache
+    verdicts = []
+    for text, (refused, cleaned) in zip(lines, early, strict=True):
+        if refused is not None:
+            verdicts.append(refused)
+        elif (trigger, text) in passed:
+            verdicts.append(Verdict(True, "ok", "passed before by this checker", text=cleaned))
+        else:
+            verdicts.append(verdict := check_line(text, trigger=trigger))
+            if verdict.say:
+                passed.add((trigger, text))
+    _PASSED.save(passed)
+    return verdicts
+
+
+class _PassedLines:
+    """Lines this checker passed, kept in the user's cache under the checker's own digest.
+
+    The digest covers the head (weights, thresholds, corpus) and the embedding
+    model's checksum, so a retrained head or another model reads every line anew.
+    """
+
+    def __init__(self) -> None:
+        self._loaded: tuple[Path, set[tuple[str | None, str]]] | None = None
+
+    def _path(self) -> Path:
+        data = resources.files("heedful.shared.checker").joinpath("data")
+        sha = hashlib.sha256()
+        for name in ("head.npz", "head.json"):
+            sha.update(data.joinpath(name).read_bytes())
+        sha.update(str(ModelStore().manifest().get(EMBEDDING_MODEL, {}).get("sha256", "")).encode())
+        return cache_dir() / "checked-lines" / f"{sha.hexdigest()[:24]}.json"
+
+    def load(self) -> set[tuple[str | None, str]]:
+        with _LOCK:
+            if self._loaded is None:
+                path = self._path()
+                try:
+                    rows = json.loads(path.read_text(encoding="utf-8"))
+                    lines = {(row[0], row[1]) for row in rows if isinstance(row, list) and len(row) == 2}
+                except (OSError, ValueError):
+                    lines = set()
+                self._loaded = (path, lines)
+            return set(self._loaded[1])
+
+    def save(self, lines: set[tuple[str | None, str]]) -> None:
+        with _LOCK:
+            if self._loaded is None or lines == self._loaded[1]:
+                return
+            path = self._loaded[0]
+            try:
+                path.parent.mkdir(parents=True, exist_ok=True)
+                temp = path.with_suffix(f".{os.getpid()}.tmp")
+                temp.write_text(json.dumps(sorted([list(row) for row in lines], key=lambda r: (r[0] or "", r[1]))), encoding="utf-8")
+                os.replace(temp, path)
+            except OSError as exc:  # a read-only cache only costs the next start its seconds
+                log.debug("cannot keep checked lines in %s: %s", path, exc)
+            self._loaded = (path, set(lines))
+
+
+_PASSED = _PassedLines()
 
 
 def check_hint(text: str, *, question: str, answers: Sequence[str]) -> Verdict:
