@@ -46,7 +46,6 @@ class Concept(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fields=T
     title: Line
     topics: Annotated[list[Line], Meta(min_length=1)]
     asks: Annotated[list[Ask], Meta(min_length=2)]
-    words: list[Ask] = []
     explanations: Annotated[list[Line], Meta(min_length=2, max_length=3)]
     examples: list[Line] = []
 

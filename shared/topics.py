@@ -30,6 +30,8 @@ quiz/typed_answer           TypedAnswer       quiz (published by a keyboard, the
 quiz/ask                    QuestionRequest   gateway, logger, monitor (the child's own question)
 gateway/reply               QuestionReply     quiz, logger, monitor
 quiz/pause                  QuizPause         quiz (published by the teacher's dashboard)
+quiz/alert                  SafeguardingAlert dashboard, logger, monitor (a child in distress: stays until cleared)
+quiz/alert_clear            AlertClear        quiz, logger (published by the teacher's dashboard)
 marty/goal                  GestureGoal       marty (published by tools; marty also acts on its own)
 marty/cancel                GestureCancel     marty
 marty/estop                 EmergencyStop     marty (published by tools, the teacher's dashboard)
@@ -129,6 +131,8 @@ TYPED_ANSWER = Topic("quiz", "typed_answer", m.TypedAnswer, ("quiz",))
 QUESTION_REQUEST = Topic("quiz", "ask", m.QuestionRequest, ("gateway", "logger", "monitor"))
 QUESTION_REPLY = Topic("gateway", "reply", m.QuestionReply, ("quiz", "logger", "monitor"))
 QUIZ_PAUSE = Topic("quiz", "pause", m.QuizPause, ("quiz",))
+SAFEGUARDING_ALERT = Topic("quiz", "alert", m.SafeguardingAlert, ("dashboard", "logger", "monitor"))
+ALERT_CLEAR = Topic("quiz", "alert_clear", m.AlertClear, ("quiz", "logger"))
 GESTURE_GOAL = Topic("marty", "goal", m.GestureGoal, ("marty",))
 GESTURE_CANCEL = Topic("marty", "cancel", m.GestureCancel, ("marty",))
 ESTOP = Topic("marty", "estop", m.EmergencyStop, ("marty",))
@@ -143,7 +147,7 @@ TOPICS: tuple[Topic, ...] = (
     OBSERVATION, SPEECH_ENERGY, TRANSCRIPT, SPEECH_STATE, TRIGGER, PENDING, SPEECH_PREPARE, ENGAGEMENT_SAY,
     STOP_SPEECH, ENGAGEMENT_SETTINGS, RESPONSE_REQUEST, RESPONSE, PREPARED, QUIZ_CONTEXT, QUESTION, QUIZ_SAY,
     ANSWER, RESULT, LEVEL, TYPED_ANSWER, QUIZ_PAUSE, QUESTION_REQUEST, QUESTION_REPLY, GESTURE_GOAL, GESTURE_CANCEL, ESTOP,
-    GESTURE_FEEDBACK, GESTURE_RESULT, ROBOT_STATUS, SESSION_STARTED, SESSION_ENDED,
+    GESTURE_FEEDBACK, GESTURE_RESULT, ROBOT_STATUS, SESSION_STARTED, SESSION_ENDED, SAFEGUARDING_ALERT, ALERT_CLEAR,
 )
 #: Topics every service has: ``<service>/error`` and the reply of ``<service>/info``.
 ERROR_NAME = "error"

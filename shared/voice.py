@@ -44,8 +44,18 @@ class TriggerVoice(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fie
     fallbacks: Annotated[list[Line], Meta(min_length=MIN_FALLBACKS)]
 
 
+class SafeguardingVoice(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fields=True):
+    """Fixed lines for what must never get a hint (issue 27): caring lines that point a child
+    in distress to a trusted grown-up, and kind answers to personal questions and secrets."""
+
+    caring: Annotated[list[Line], Meta(min_length=1)]
+    personal: Annotated[list[Line], Meta(min_length=1)]
+    secret: Annotated[list[Line], Meta(min_length=1)]
+
+
 class Voice(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fields=True):
-    """The whole file: one table per trigger type."""
+    """The whole file: one table per trigger type (and the safeguarding lines, optional:
+    a file without them gets the shipped default's)."""
 
     name: Annotated[str, Meta(pattern=r"^[a-z0-9][a-z0-9_.-]{0,40}$")]
     hand_raised: TriggerVoice
@@ -53,6 +63,7 @@ class Voice(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fields=Tru
     no_answer: TriggerVoice
     head_turned: TriggerVoice
     no_movement: TriggerVoice
+    safeguarding: SafeguardingVoice | None = None
 
     def of(self, kind: str) -> TriggerVoice:
         """The table of one trigger type."""
@@ -80,6 +91,12 @@ def _check(voice: Voice, where: str) -> Voice:
                 if text in seen:
                     raise ConfigError(field, f"{text!r} is listed twice")
                 seen.add(text)
+    if voice.safeguarding is not None:
+        for kind in ("caring", "personal", "secret"):
+            for i, text in enumerate(getattr(voice.safeguarding, kind)):
+                verdict = validate(text)
+                if not verdict.ok or _DIGIT.search(text):
+                    raise ConfigError(f"{where}: $.safeguarding.{kind}[{i}]", f"{text!r} cannot be said ({verdict.verdict} {verdict.detail})".strip())
     return voice
 
 

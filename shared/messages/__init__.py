@@ -25,10 +25,11 @@ from .robot import (
     GestureResult,
     RobotStatus,
 )
+from .safeguarding import AlertClear, Concern, SafeguardingAlert
 from .sensing import SENSOR_FIELDS, Observation
 from .session import ServiceError, ServiceInfo, SessionEnded, SessionStarted
 from .speech import SPEAK_ORDER, SayRequest, SpeechEnergy, SpeechPrepare, SpeechState, StopSpeech, Transcript
-from .tutor import QuestionReply, QuestionRequest, ReplySource
+from .tutor import Explanation, QuestionReply, QuestionRequest, ReplySource
 
 __all__ = [
     "PRIORITY", "SENSOR_FIELDS", "SPEAK_ORDER", "TRIGGER_TYPES",
@@ -38,4 +39,5 @@ __all__ = [
     "QuestionAsked", "QuestionReply", "QuestionRequest", "QuizContext", "QuizPause", "ReplySource", "ResponseRequest", "RobotStatus", "SayRequest",
     "ServiceError", "ServiceInfo", "SessionEnded", "SessionStarted", "SpeechEnergy",
     "SpeechPrepare", "SpeechState", "StopSpeech", "Transcript", "Trigger", "TriggerType", "TypedAnswer",
+    "AlertClear", "Concern", "Explanation", "SafeguardingAlert",
 ]

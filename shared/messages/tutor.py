@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
+import msgspec
 from msgspec import Meta
 
 from ._base import Detail, Ident, Message, Name, Seconds, Stamp, Text
@@ -17,6 +18,22 @@ from .quiz import QuizContext
 
 #: How the tutor's reply was made: by the model, or the bank's hint / a fitting phrase.
 ReplySource = Literal["model", "hint", "fallback"]
+
+
+class Explanation(msgspec.Struct, frozen=True, kw_only=True):
+    """What the robot found to say to the child's question (issue 27), from the explanation bank.
+
+    ``text`` is checked and speakable as written: the embedded model's gateway
+    says it so, a host model gets it as grounding and may rephrase it (falling
+    back to it). ``concept`` is empty when no concept fitted and ``text`` is
+    the offer to help with the question and its hint.
+    """
+
+    concept: Name = ""
+    title: Name = ""
+    text: Text
+    #: How well the child's words matched the concept (cosine similarity of the embeddings).
+    score: Annotated[float, Meta(ge=-1.0, le=1.0)] = 0.0
 
 
 class QuestionRequest(Message, frozen=True, kw_only=True, tag="tutor.question"):
@@ -34,6 +51,8 @@ class QuestionRequest(Message, frozen=True, kw_only=True, tag="tutor.question"):
     #: The bank's hint for the current question: grounding for the model, and the fallback.
     hint: Text = ""
     t: Stamp
+    #: The explanation the quiz matched to the question (issue 27); None from an older quiz.
+    explanation: Explanation | None = None
 
 
 class QuestionReply(Message, frozen=True, kw_only=True, tag="tutor.reply"):

@@ -1,0 +1,264 @@
+"""The child's own words, answered (issue 27): safeguarding first, then an explanation found by meaning.
+
+What the child says reaches :meth:`Explainer.before` before anything else
+reads it, and what :mod:`heedful.quiz.intent` classifies as a question then
+reaches :meth:`Explainer.answer`:
+
+1. distress, harm or abuse (:mod:`.safeguard`): a caring line from the voice
+   file that points to a trusted grown-up, and an alert (the flow pauses the
+   quiz); a personal question to the robot or a secret: a kind, fixed line;
+2. "I still don't get it" right after an explanation of this question: the
+   concept's next explanation;
+3. a question about the answer itself ("is it more than ten?"): an honest
+   reply that checks the child's own reasoning, never yes or no;
+4. a concept of the explanation bank, matched by meaning: the child's words
+   and the concept's title and ``asks`` embedded by the sentence-embedding
+   model, the closest ask's cosine similarity, plus a little when the concept
+   belongs to the question's topic (a bonus for the concept's own key words
+   was tried and made the tune set worse: children name two operations in
+   "is it a times or a plus");
+5. nothing close enough: the robot offers to help with the question and says
+   its hint.
+
+The thresholds and weights below were tuned on
+``quiz/explanations/questions/tune.toml`` only; ``heedful eval questions``
+prints the accuracy on it (in-sample) and on ``heldout.toml``.
+
+Every reply is checked before it is returned (the shared validator with the
+question's accepted answers), so no explanation or example states the answer;
+an example whose numbers are in the question or its answer is not used.
+The explainer is a state machine without I/O: words and the question go in,
+a :class:`Reply` comes out; it remembers only which concept it explained last.
+"""
+
+from __future__ import annotations
+
+import functools
+import logging
+import re
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+from heedful.quiz import concepts
+from heedful.quiz.bank import Bank, Question
+from heedful.quiz.concepts import Concept, ExplanationBank
+from heedful.quiz.intent import classify, normalise
+from heedful.shared import messages as m
+from heedful.shared.validation import validate
+from heedful.shared.voice import SafeguardingVoice, Voice, builtin as builtin_voice
+
+from .safeguard import Concern, Encode, Rules, Safeguard, load_rules, words_of
+
+log = logging.getLogger(__name__)
+
+Kind = Literal["caring", "personal", "secret", "follow_up", "probe", "explanation", "no_match"]
+#: A concept is the child's question when its score reaches this (tuned on the tune set:
+#: 0.60 to 0.65 did equally well there, 115 of 117; the middle is taken).
+CONCEPT_THRESHOLD = 0.62
+#: Added when the concept belongs to the current question's topic (0, 0.04, 0.08 tried: 0.08 best).
+TOPIC_BONUS = 0.08
+#: A question is about the answer itself when it is this close to an ``answer_probe`` ask.
+PROBE_THRESHOLD = 0.72
+#: "I still don't get it", this close to a ``follow_up`` ask.
+FOLLOW_UP_THRESHOLD = 0.70
+#: Said before the question's hint when no concept fits.
+HINT_LEAD = "Here's a hint:"
+
+#: A question about the answer, worded plainly: "is it more than ten", "will the answer be even".
+PROBE = re.compile(
+    r"^(is|isn'?t|will|would|could|does|do|has|can) (it|the answer|that|the number|my answer|this one)( be| have| going to be)?\b"
+    r".*\b(more|less|bigger|smaller|greater|fewer|over|under|above|below|between|even|odd|close|near|big|small|large|tiny|digits?"
+    r"|ends?|starts?|whole|round|higher|lower|positive|negative|half|double|a (big|small|large) number)\b"
+    r"|^am i (close|near|nearly|right|getting (close|warm|warmer))\b|^(am i )?(hot|warm|cold) or (cold|warm|hot)\b"
+)
+#: "I still don't get it", plainly.
+FOLLOW_UP = re.compile(
+    r"\b(still (don'?t|do not|dont) (get|understand)|(don'?t|do not|dont) (get it|understand)|another way|differently|explain (it |that )?again"
+    r"|what do you mean|(doesn'?t|does not) make sense|(i'?m|i am) (still )?confused|say it (another|a different) way|not (getting|understanding) it)\b"
+)
+
+
+@dataclass(frozen=True)
+class Reply:
+    """What the robot says to the child's words, and why."""
+
+    kind: Kind
+    text: str
+    #: The concept explained ("" for anything else).
+    concept: str = ""
+    title: str = ""
+    #: The match's similarity, for the record.
+    score: float = 0.0
+    #: For a caring reply: what was recognised (the flow pauses the quiz and raises the alert).
+    concern: Concern | None = None
+
+    @property
+    def grounding(self) -> m.Explanation | None:
+        """The explanation to send to the gateway (a host model may rephrase it; the embedded one says it as written)."""
+        if self.kind not in ("explanation", "follow_up", "no_match"):
+            return None
+        return m.Explanation(concept=self.concept, title=self.title[:128], text=self.text[:2000], score=max(-1.0, min(1.0, self.score)))
+
+
+@dataclass
+class _Explained:
+    question_id: str
+    concept: str
+    turn: int
+
+
+def speakable(text: str, question: Question) -> bool:
+    """Whether ``text`` passes the reply checks for this question (never its answer, in any spelling)."""
+    quiz = m.QuizContext(session_id="s-0000", state="conversing", question_id=question.id, question=question.text,
+                         topic=question.topic, level=question.level, accepted_answers=list(question.answers), t=0.0)
+    return validate(text, None, quiz).ok
+
+
+class Explainer:
+    """Answers the child's words for one session; see the module docstring for the order."""
+
+    def __init__(self, explanations: ExplanationBank, rules: Rules, lines: SafeguardingVoice, encode: Encode) -> None:
+        self.explanations = explanations
+        self.lines = lines
+        self.encode = encode
+        self.safeguard = Safeguard(rules, encode)
+        rows = [(c, text) for c in explanations.concept for text in (c.title, *c.asks)]
+        self._ask_owner = np.array([i for i, c in enumerate(explanations.concept) for _ in range(1 + len(c.asks))])
+        self._asks = _encode_all(encode, [words_of(t) for _, t in rows])
+        self._probes = _encode_all(encode, [words_of(t) for t in explanations.answer_probe.asks])
+        self._follow_ups = _encode_all(encode, [words_of(t) for t in explanations.follow_up.asks])
+        self._topics = [set(c.topics) for c in explanations.concept]
+        self._turns: dict[str, int] = {}
+        self._last: _Explained | None = None
+        self._vector: tuple[str, np.ndarray] | None = None
+
+    # the two entry points ---------------------------------------------------
+
+    def before(self, text: str, question: Question | None) -> Reply | None:
+        """Checked before the words are classified: safeguarding, then a follow-up to the last explanation."""
+        vector = self._embed(text)
+        concern = self.safeguard.check(text, vector)
+        if concern is not None:
+            log.info("safeguarding: %s (%s, %.2f)", concern.category, concern.recognised_by, concern.score)
+            return Reply(concern.reply, self._line(concern.reply, getattr(self.lines, concern.reply)), score=concern.score, concern=concern)
+        last = self._last
+        if question is None or last is None or last.question_id != question.id:
+            return None
+        if not (FOLLOW_UP.search(words_of(text)) or float(np.max(self._follow_ups @ vector)) >= FOLLOW_UP_THRESHOLD):
+            return None
+        concept = self.explanations.get(last.concept)
+        assert concept is not None
+        said = self._explain(concept, last.turn + 1, question)
+        if said is None:
+            return None
+        text_, turn = said
+        lead = self._line("lead", self.explanations.follow_up.leads)
+        reply = f"{lead} {text_}"
+        if not speakable(reply, question):
+            reply = text_
+        self._last = _Explained(question.id, concept.id, turn)
+        return Reply("follow_up", reply, concept=concept.id, title=concept.title)
+
+    def respond(self, text: str, question: Question) -> Reply | None:
+        """The whole path for one utterance, as the quiz takes it: :meth:`before`, then, for what
+        :func:`~heedful.quiz.intent.classify` calls a question, :meth:`answer`. ``None``: not a
+        question (an answer, a request, "I don't know"), which the quiz handles as before."""
+        reply = self.before(text, question)
+        if reply is None and classify(text).kind == "question":
+            reply = self.answer(text, question)
+        return reply
+
+    def answer(self, text: str, question: Question) -> Reply:
+        """A question about the problem: a check on the child's reasoning, an explanation, or help with the question."""
+        vector = self._embed(text)
+        said = words_of(normalise(text).rstrip("?"))
+        probe = float(np.max(self._probes @ vector))
+        scores = self.scores(text, question, vector)
+        best = int(np.argmax(scores))
+        if PROBE.search(said) or (probe >= PROBE_THRESHOLD and probe >= scores[best]):
+            return Reply("probe", self._line("probe", self.explanations.answer_probe.replies), score=probe)
+        concept = self.explanations.concept[best]
+        if scores[best] >= CONCEPT_THRESHOLD and (found := self._explain(concept, 0, question)) is not None:
+            explanation, turn = found
+            self._last = _Explained(question.id, concept.id, turn)
+            return Reply("explanation", explanation, concept=concept.id, title=concept.title, score=float(scores[best]))
+        lead = self._line("no_match", self.explanations.no_match.replies)
+        return Reply("no_match", f"{lead} {HINT_LEAD} {question.hint}", score=float(scores[best]))
+
+    def forget(self) -> None:
+        """A new conversation: no follow-up to an earlier explanation (the next question, or a new case)."""
+        self._last = None
+
+    # matching ---------------------------------------------------------------
+
+    def scores(self, text: str, question: Question | None, vector: np.ndarray | None = None) -> np.ndarray:
+        """Each concept's score for the child's words (the closest ask, plus the topic bonus)."""
+        if vector is None:
+            vector = self._embed(text)
+        similarity = self._asks @ vector
+        best = np.full(len(self.explanations.concept), -1.0, dtype=np.float32)
+        np.maximum.at(best, self._ask_owner, similarity)
+        for i in range(len(best)):
+            if question is not None and (question.topic in self._topics[i] or concepts.ANY_TOPIC in self._topics[i]):
+                best[i] += TOPIC_BONUS
+        return best
+
+    def match(self, text: str, question: Question | None) -> tuple[Concept | None, float]:
+        """The concept the words are about, or ``None`` below the threshold."""
+        scores = self.scores(text, question)
+        best = int(np.argmax(scores))
+        concept = self.explanations.concept[best] if scores[best] >= CONCEPT_THRESHOLD else None
+        return concept, float(scores[best])
+
+    # helpers ----------------------------------------------------------------
+
+    def _embed(self, text: str) -> np.ndarray:
+        said = words_of(normalise(text).rstrip("?")) or words_of(text)
+        if self._vector is None or self._vector[0] != said:
+            self._vector = (said, self.encode([said])[0])
+        return self._vector[1]
+
+    def _explain(self, concept: Concept, turn: int, question: Question) -> tuple[str, int] | None:
+        """The concept's explanation for this turn, with an example that fits, checked; ``None`` if none can be said."""
+        for step in range(len(concept.explanations)):
+            found = concept.say(turn + step, question.text, question.answers)
+            if found is None:
+                return None
+            text, index = found
+            if speakable(text, question):
+                return text, index
+            bare = concept.explanations[index]
+            if speakable(bare, question):
+                return bare, index
+        return None
+
+    def _line(self, key: str, lines: list[str]) -> str:
+        """The next of a list of fixed lines, in turn, so a child who asks twice hears another."""
+        turn = self._turns.get(key, 0)
+        self._turns[key] = turn + 1
+        return lines[turn % len(lines)]
+
+
+def _encode_all(encode: Encode, texts: list[str], batch: int = 64) -> np.ndarray:
+    """Encode in batches (short sentences pad little), one float32 row each."""
+    return np.concatenate([encode(texts[i:i + batch]) for i in range(0, len(texts), batch)]).astype(np.float32)
+
+
+@functools.cache
+def _default_encode() -> Encode:
+    from heedful.shared.embedding import default_embedder
+
+    return default_embedder().encode
+
+
+def for_bank(questions: Bank, voice: Voice | None = None, path: str = "", encode: Encode | None = None) -> Explainer | None:
+    """The explainer for a question bank (its shipped explanation bank, or the file at ``path``); ``None``
+    when the bank has none. The voice's safeguarding lines, or the shipped default's."""
+    explanations = concepts.resolve(path, questions)
+    if explanations is None:
+        return None
+    lines = (voice.safeguarding if voice is not None else None) or builtin_voice().safeguarding
+    assert lines is not None, "the shipped voice file has its safeguarding lines"
+    return Explainer(explanations, load_rules(), lines, encode or _default_encode())
