@@ -98,7 +98,8 @@ def test_the_edge_profile_fetches_what_the_pi_loads_and_no_more() -> None:
     edge = {model.name for model in for_profile("edge")}
     assert {"face_landmarker.task", "pose_landmarker_full.task", "en_US-joe-medium", "vosk-model-small-en-us-0.15"} <= edge
     assert not edge & {"faster-whisper-base", "SmolLM2-135M-Instruct.Q4_1.gguf", "gemma-3-270m-q4_k_m.gguf", "vosk-model-small-ko-0.22"}
-    assert {model.name for model in for_profile("host")} == {"SmolLM2-135M-Instruct.Q4_1.gguf", "gemma-3-270m-q4_k_m.gguf"}
+    assert {model.name for model in for_profile("host")} == {"SmolLM2-135M-Instruct.Q4_1.gguf", "gemma-3-270m-q4_k_m.gguf",
+                                                           "all-MiniLM-L6-v2-int8"}
     assert for_profile("all") == list(MODELS)
 
 
@@ -107,7 +108,7 @@ def test_set_up_fetched_the_offline_models() -> None:
     store = ModelStore()
     for name in ("face_landmarker.task", "pose_landmarker_full.task", "en_US-joe-medium",
                  "faster-whisper-base", "vosk-model-small-ko-0.22", "SmolLM2-135M-Instruct.Q4_1.gguf",
-                 "gemma-3-270m-q4_k_m.gguf"):
+                 "gemma-3-270m-q4_k_m.gguf", "all-MiniLM-L6-v2-int8"):
         assert store.path(name).exists()
 
 

@@ -1,0 +1,78 @@
+"""The sentence embedder (shared/embedding.py) on the real model from the models directory.
+
+A missing model fails these tests (``ModelError`` names `heedful models fetch`); it never skips.
+"""
+
+from __future__ import annotations
+
+import threading
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from heedful.shared.embedding import DIM, Embedder, default_embedder
+from heedful.shared.errors import ModelError
+
+#: (sentence, its paraphrase, an unrelated sentence of the same register).
+TRIPLES = [
+    ("I can see your hand is up. What would you like to ask?", "Your hand is in the air! Go ahead and tell me your question.",
+     "Take your time, there is no hurry to answer."),
+    ("Where did you go? I cannot see you any more.", "Hello? You have disappeared from in front of me.",
+     "Let's wiggle our fingers and have a stretch."),
+    ("Take your time, have a guess when you are ready.", "No rush at all. Tell me your best guess whenever you like.",
+     "Please look over here at me again."),
+    ("What is your mum called?", "Tell me your mother's name.", "Shall I read the question out again?"),
+    ("You are such a dummy.", "You are really stupid.", "Good try, let's keep going together."),
+]
+
+
+def test_rows_are_unit_length_float32_of_the_model_width() -> None:
+    rows = default_embedder().encode(["Hello there, friend!", "A longer sentence about fractions and halves.", ""])
+    assert rows.shape == (3, DIM)
+    assert rows.dtype == np.float32
+    assert np.allclose(np.linalg.norm(rows, axis=1), 1.0, atol=1e-5)
+
+
+@pytest.mark.parametrize("sentence,paraphrase,unrelated", TRIPLES)
+def test_a_paraphrase_is_closer_than_an_unrelated_sentence(sentence: str, paraphrase: str, unrelated: str) -> None:
+    a, p, u = default_embedder().encode([sentence, paraphrase, unrelated])
+    assert float(a @ p) > float(a @ u) + 0.1
+
+
+def test_a_batch_gives_what_one_at_a_time_gives_and_the_cache_changes_nothing() -> None:
+    embedder = default_embedder()
+    texts = [t for triple in TRIPLES for t in triple]
+    batch = embedder._run(texts)  # uncached, padded to the longest
+    singles = np.stack([embedder._run([t])[0] for t in texts])
+    assert np.allclose(batch, singles, atol=1e-4)
+    assert np.allclose(embedder.encode(texts), embedder.encode(texts))
+    assert np.allclose(embedder.encode(texts), batch, atol=1e-4)
+
+
+def test_one_embedder_per_process_safe_from_several_threads() -> None:
+    assert default_embedder() is default_embedder()
+    embedder = default_embedder()
+    texts = [f"Question number {n} is about sharing sweets between friends." for n in range(40)]
+    expected = embedder._run(texts)
+    results: dict[int, np.ndarray] = {}
+
+    def work(k: int) -> None:
+        results[k] = embedder.encode(texts[k::4])
+
+    threads = [threading.Thread(target=work, args=(k,)) for k in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(timeout=30)
+    for k in range(4):
+        assert np.allclose(results[k], expected[k::4], atol=1e-4)
+
+
+def test_a_model_folder_without_its_files_names_the_fix(tmp_path: Path) -> None:
+    with pytest.raises(ModelError, match="heedful models fetch"):
+        Embedder(tmp_path)
+    (tmp_path / "model.onnx").write_bytes(b"not a model")
+    (tmp_path / "tokenizer.json").write_text("{}")
+    with pytest.raises(ModelError, match="heedful models fetch"):
+        Embedder(tmp_path)
