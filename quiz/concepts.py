@@ -67,8 +67,8 @@ class Concept(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fields=T
             text = self.explanations[index]
             if _values(text) & answer_values:
                 continue
-            for example in examples:
-                return f"{text} {example}", index
+            if examples:  # a different example on each turn, where there are more
+                return f"{text} {examples[(turn + step) % len(examples)]}", index
             return text, index
         return None
 

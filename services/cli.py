@@ -19,6 +19,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "demo": ("heedful.services.tools.demo.__main__", "a whole tutoring session on this machine, nothing else needed"),
     "engagement": ("heedful.services.engagement.__main__", "detect engagement triggers (Pi)"),
     "eval": ("heedful.services.tools.eval.__main__", "reproduce the paper's Table I (relevance) and Table II (latency)"),
+    "explain": ("heedful.services.tools.explain.__main__", "what the robot says to a child's question: JSON lines in and out, no bus"),
     "foxglove": ("heedful.services.tools.foxglove.__main__", "a live Foxglove view of the bus over WebSocket (laptop)"),
     "gateway": ("heedful.services.gateway.__main__", "answer triggers with validated LLM responses (GPU host)"),
     "logger": ("heedful.services.logger.__main__", "record sessions, crash-safe (Pi, or a laptop with --all-robots)"),

@@ -119,11 +119,13 @@ def speakable(text: str, question: Question) -> bool:
 class Explainer:
     """Answers the child's words for one session; see the module docstring for the order."""
 
-    def __init__(self, explanations: ExplanationBank, rules: Rules, lines: SafeguardingVoice, encode: Encode) -> None:
-        self.explanations = explanations
+    def __init__(self, explanations: ExplanationBank | None, rules: Rules, lines: SafeguardingVoice, encode: Encode) -> None:
         self.lines = lines
         self.encode = encode
         self.safeguard = Safeguard(rules, encode)
+        # A question bank without an explanation bank still gets safeguarding; its questions go on to the gateway as before.
+        self.has_concepts = explanations is not None
+        self.explanations = explanations = explanations or _EMPTY
         rows = [(c, text) for c in explanations.concept for text in (c.title, *c.asks)]
         self._ask_owner = np.array([i for i, c in enumerate(explanations.concept) for _ in range(1 + len(c.asks))])
         self._asks = _encode_all(encode, [words_of(t) for _, t in rows])
@@ -144,7 +146,7 @@ class Explainer:
             log.info("safeguarding: %s (%s, %.2f)", concern.category, concern.recognised_by, concern.score)
             return Reply(concern.reply, self._line(concern.reply, getattr(self.lines, concern.reply)), score=concern.score, concern=concern)
         last = self._last
-        if question is None or last is None or last.question_id != question.id:
+        if question is None or last is None or not self.has_concepts or last.question_id != question.id:
             return None
         if not (FOLLOW_UP.search(words_of(text)) or float(np.max(self._follow_ups @ vector)) >= FOLLOW_UP_THRESHOLD):
             return None
@@ -170,8 +172,11 @@ class Explainer:
             reply = self.answer(text, question)
         return reply
 
-    def answer(self, text: str, question: Question) -> Reply:
-        """A question about the problem: a check on the child's reasoning, an explanation, or help with the question."""
+    def answer(self, text: str, question: Question) -> Reply | None:
+        """A question about the problem: a check on the child's reasoning, an explanation, or help with the
+        question; ``None`` without an explanation bank (the gateway answers as before)."""
+        if not self.has_concepts:
+            return None
         vector = self._embed(text)
         said = words_of(normalise(text).rstrip("?"))
         probe = float(np.max(self._probes @ vector))
@@ -243,6 +248,8 @@ class Explainer:
 
 def _encode_all(encode: Encode, texts: list[str], batch: int = 64) -> np.ndarray:
     """Encode in batches (short sentences pad little), one float32 row each."""
+    if not texts:
+        return np.zeros((0, 384), dtype=np.float32)
     return np.concatenate([encode(texts[i:i + batch]) for i in range(0, len(texts), batch)]).astype(np.float32)
 
 
@@ -253,12 +260,18 @@ def _default_encode() -> Encode:
     return default_embedder().encode
 
 
-def for_bank(questions: Bank, voice: Voice | None = None, path: str = "", encode: Encode | None = None) -> Explainer | None:
-    """The explainer for a question bank (its shipped explanation bank, or the file at ``path``); ``None``
-    when the bank has none. The voice's safeguarding lines, or the shipped default's."""
+#: For a question bank without explanations: safeguarding only.
+_EMPTY = ExplanationBank(
+    bank="none", concept=[],
+    answer_probe=concepts.Probe(asks=["-", "-", "-"], replies=["-", "-"]), no_match=concepts.NoMatch(replies=["-"]),
+    follow_up=concepts.FollowUp(asks=["-", "-", "-"], leads=["-"]),
+)
+
+
+def for_bank(questions: Bank, voice: Voice | None = None, path: str = "", encode: Encode | None = None) -> Explainer:
+    """The explainer for a question bank: its shipped explanation bank, or the file at ``path``
+    (without either, safeguarding only). The voice's safeguarding lines, or the shipped default's."""
     explanations = concepts.resolve(path, questions)
-    if explanations is None:
-        return None
     lines = (voice.safeguarding if voice is not None else None) or builtin_voice().safeguarding
     assert lines is not None, "the shipped voice file has its safeguarding lines"
     return Explainer(explanations, load_rules(), lines, encode or _default_encode())

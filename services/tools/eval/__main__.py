@@ -5,6 +5,7 @@
     heedful eval relevance --endpoint URL --compare URL  # e.g. Phi-3-mini on vLLM against the local model
     heedful eval relevance --sessions s-1234abcd         # the triggers of recorded sessions
     heedful eval latency [SESSION ...]                   # Table II from session logs
+    heedful eval questions                               # the child's-question path on its tune and held-out sets
 """
 
 from __future__ import annotations
@@ -77,6 +78,23 @@ def _latency(args: argparse.Namespace) -> int:
     return 0
 
 
+def _questions(args: argparse.Namespace) -> int:
+    from heedful.quiz import bank as banks
+    from heedful.services.quiz.explainer import for_bank
+
+    from . import questions
+
+    bank = banks.resolve(args.bank)
+    explainer = for_bank(bank)
+    failed = False
+    for name in args.sets or questions.SETS:
+        outcome = questions.run(name, questions.load_set(name), explainer, bank)
+        print(questions.render(outcome, show_wrong=not args.quiet))
+        failed |= outcome.revealing > 0 or outcome.caring_right < outcome.caring_expected or outcome.hints_to_caring > 0
+    print("(tune sets are in-sample: the thresholds were chosen on them; the held-out sets were not used to tune)")
+    return 1 if failed else 0
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``heedful eval``."""
     parser = argparse.ArgumentParser(prog="heedful eval", description=__doc__.splitlines()[0])
@@ -98,9 +116,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     rel.add_argument("--out", type=Path, help="where the JSON of every row goes")
     lat = sub.add_parser("latency", help="Table II from session logs")
     lat.add_argument("sessions", nargs="*")
+    qs = sub.add_parser("questions", help="the child's questions: right concept (or rightly none), on tune and held-out sets")
+    qs.add_argument("sets", nargs="*", help="set names (tune, heldout, safeguarding-tune, safeguarding-heldout) or files; default all")
+    qs.add_argument("--bank", default="maths-7-14")
+    qs.add_argument("--quiet", action="store_true", help="figures only, not each miss")
     args = parser.parse_args(argv)
     setup_logging(args.log_level)
     try:
+        if args.command == "questions":
+            return _questions(args)
         return _relevance(args) if args.command == "relevance" else _latency(args)
     except HeedfulError as exc:
         print(f"heedful eval: {exc}", file=sys.stderr)
