@@ -62,6 +62,8 @@ def prompt(request: m.QuestionRequest, config: GatewayConfig) -> list[m.ChatMess
     lines = [f'Quiz: the current question is "{quiz.question}" (topic {quiz.topic}, {LEVELS.get(quiz.level, quiz.level)} level).']
     if request.hint:
         lines.append(f"A hint the teacher wrote for it: {request.hint}")
+    if request.explanation is not None:  # issue 27: what the teacher's explanation bank says; the model may put it in its own words
+        lines.append(f"What the teacher would say to this (say it in your own words, never the answer): {request.explanation.text}")
     lines.append(f"The child said: {quote(request.utterance)}")
     lines.append("Write what Marty says now.")
     return [
@@ -94,7 +96,8 @@ def check(text: str, request: m.QuestionRequest) -> Verdict:
     if claim := _CLAIMS_ANSWER.search(text):
         return Verdict("claims_answer", claim.group(0))
     quiz = request.quiz
-    allowed = _SMALL | {abs(v) for source in (quiz.question, request.hint, request.utterance) for v in numbers(source)}
+    grounding = request.explanation.text if request.explanation is not None else ""  # its example's numbers (issue 27)
+    allowed = _SMALL | {abs(v) for source in (quiz.question, request.hint, request.utterance, grounding) for v in numbers(source)}
     stray = [v for v in numbers(text) if abs(v) not in allowed]
     if stray:
         return Verdict("stray_number", ", ".join(f"{float(v):g}" for v in stray))
@@ -107,7 +110,9 @@ def check(text: str, request: m.QuestionRequest) -> Verdict:
 
 
 def fallback_text(request: m.QuestionRequest) -> tuple[str, m.ReplySource]:
-    """The bank's hint, or a fitting phrase when there is none."""
+    """The quiz's matched explanation, else the bank's hint, else a fitting phrase."""
+    if request.explanation is not None:
+        return request.explanation.text, "hint"  # teacher-written and checked by the quiz
     if request.hint:
         return f"Good question! Here is a hint: {request.hint}", "hint"
     return NO_HINT, "fallback"
@@ -124,6 +129,12 @@ class Tutor:
     async def reply(self, request: m.QuestionRequest, *, received_at: float | None = None) -> m.QuestionReply:
         """The reply to ``request``; always returns, by the deadline, with speakable text."""
         received = received_at or time.time()
+        if request.explanation is not None and not self.config.endpoint:
+            # Issue 27: the embedded model says the explanation bank's text as written; no model call, no wait for a slot.
+            done = time.time()
+            return m.QuestionReply(id=f"rep-{uuid.uuid4().hex[:12]}", request_id=request.id, robot_id=request.robot_id,
+                                   text=request.explanation.text, source="hint", fallback_reason="as_written", received_at=received,
+                                   total_sec=done - received, t=done)
         deadline = time.monotonic() + self.config.deadline_sec - (time.time() - received)
         messages = prompt(request, self.config)
         attempts: list[m.Attempt] = []
