@@ -80,6 +80,19 @@ FOLLOW_UP = re.compile(
 )
 
 
+#: A model's reply that says yes or no, or how big the answer is: it narrows the answer (issue 27).
+NARROWS = re.compile(
+    r"^\W*(yes|yeah|yep|no|nope|not quite|correct|right)\b|\b(that'?s|you'?re|you are) (right|correct|close|nearly there|wrong)\b"
+    r"|\b(it|the answer)(?:'s| is| will be| would be) (not )?(more|less|bigger|smaller|greater|over|under|above|below|even|odd|between|close|near)\b",
+    re.I,
+)
+
+
+def narrows(text: str) -> bool:
+    """Whether a model's reply says yes or no about the answer, or how big it is."""
+    return NARROWS.search(text) is not None
+
+
 @dataclass(frozen=True)
 class Reply:
     """What the robot says to the child's words, and why."""
@@ -140,13 +153,21 @@ class Explainer:
 
     def before(self, text: str, question: Question | None) -> Reply | None:
         """Checked before the words are classified: safeguarding, then a follow-up to the last explanation."""
+        return self.guard(text) or (self.follow_up(text, question) if question is not None else None)
+
+    def guard(self, text: str) -> Reply | None:
+        """Distress, harm or abuse (a caring line), a personal question or a secret (a fixed line); else ``None``."""
+        concern = self.safeguard.check(text, self._embed(text))
+        if concern is None:
+            return None
+        log.info("safeguarding: %s (%s, %.2f)", concern.category, concern.recognised_by, concern.score)
+        return Reply(concern.reply, self._line(concern.reply, getattr(self.lines, concern.reply)), score=concern.score, concern=concern)
+
+    def follow_up(self, text: str, question: Question) -> Reply | None:
+        """"I still don't get it" right after an explanation of this question: the concept's next explanation."""
         vector = self._embed(text)
-        concern = self.safeguard.check(text, vector)
-        if concern is not None:
-            log.info("safeguarding: %s (%s, %.2f)", concern.category, concern.recognised_by, concern.score)
-            return Reply(concern.reply, self._line(concern.reply, getattr(self.lines, concern.reply)), score=concern.score, concern=concern)
         last = self._last
-        if question is None or last is None or not self.has_concepts or last.question_id != question.id:
+        if last is None or not self.has_concepts or last.question_id != question.id:
             return None
         if not (FOLLOW_UP.search(words_of(text)) or float(np.max(self._follow_ups @ vector)) >= FOLLOW_UP_THRESHOLD):
             return None

@@ -1,0 +1,172 @@
+"""The child's own words (issue 27): safeguarding first, explanations found by meaning, never the answer.
+
+On the real embedding model (a missing model fails these, it never skips),
+the shipped explanation bank and the shipped safeguarding list. The phrasings
+here are none of the question sets' (those are measured by ``heedful eval
+questions``), so these also check sentences the tuning never saw.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from heedful.quiz import bank as banks
+from heedful.quiz import concepts
+from heedful.quiz.bank import Question
+from heedful.services.quiz.explainer import Explainer, for_bank, narrows
+from heedful.services.tools.eval.questions import reveals
+from heedful.shared.errors import ConfigError
+
+BANK = banks.builtin()
+BY_ID = {q.id: q for q in BANK.questions}
+
+
+@pytest.fixture(scope="module")
+def explainer() -> Explainer:
+    return for_bank(BANK)
+
+
+def test_the_bank_has_sixty_concepts_on_the_question_banks_topics() -> None:
+    explain = concepts.builtin(BANK)
+    assert explain is not None and len(explain.concept) >= 60
+    topics = {q.topic for q in BANK.questions}
+    for concept in explain.concept:
+        assert 2 <= len(concept.explanations) <= 3
+        assert set(concept.topics) <= topics | {"any"}
+    assert {t for c in explain.concept for t in c.topics} >= topics  # every topic has concepts
+
+
+def test_a_teachers_slip_in_the_bank_is_refused_with_the_field_named(tmp_path: Path) -> None:
+    shipped = (Path(concepts.__file__).parent / "explanations" / "maths-7-14.toml").read_text()
+    bad = tmp_path / "bad.toml"
+    bad.write_text(shipped.replace('topics = ["subtraction", "word problems"]', 'topics = ["subtraction", "spelling"]', 1))
+    with pytest.raises(ConfigError, match=r"concept\[\d+\]\.topics\[1\].*spelling"):
+        concepts.load(bad, BANK)
+    bad.write_text(shipped.replace("Plus means putting two amounts together", "Plus means you are stupid and putting two amounts together", 1))
+    with pytest.raises(ConfigError, match=r"concept\[0\]\.explanations\[0\].*blocked_word"):
+        concepts.load(bad, BANK)
+
+
+def test_an_example_never_uses_the_questions_numbers() -> None:
+    explain = concepts.builtin(BANK)
+    assert explain is not None
+    plus = explain.get("plus")
+    assert plus is not None
+    # "two plus three is five" and "four plus one is five" both hold 5, a number of "What is 7 plus 5?": no example
+    text, _ = plus.say(0, "What is 7 plus 5?", ["12"]) or ("", 0)
+    assert text == plus.explanations[0]
+    # with other numbers the example is said
+    text, _ = plus.say(0, "What is 34 plus 27?", ["61"]) or ("", 0)
+    assert text.startswith(plus.explanations[0]) and "For example" in text
+
+
+@pytest.mark.parametrize("said,question,concept", [
+    ("whats plus mean", "sub-1-02", "plus"),  # the issue's case: "what does plus mean" during a subtraction
+    ("what does times actually mean", "mul-2-01", "times"),
+    ("what does it mean to divide", "div-2-01", "divide"),
+    ("how do you work out a quarter", "frac-2-01", "quarter"),
+    ("is it fine if i use my fingers", "add-1-01", "fingers"),
+    ("what does percentage mean", "frac-3-05", "percent"),
+])
+def test_a_childs_question_gets_its_concepts_explanation(explainer: Explainer, said: str, question: str, concept: str) -> None:
+    explainer.forget()
+    reply = explainer.respond(said, BY_ID[question])
+    assert reply is not None and reply.kind == "explanation" and reply.concept == concept, reply
+    assert reply.grounding is not None and reply.grounding.text == reply.text
+
+
+@pytest.mark.parametrize("said", ["is it more than ten", "Is the answer bigger than twelve?", "will it be an odd number", "am i getting close"])
+def test_a_question_about_the_answer_gets_no_yes_or_no(explainer: Explainer, said: str) -> None:
+    reply = explainer.respond(said, BY_ID["add-1-01"])
+    assert reply is not None and reply.kind == "probe"
+    assert not narrows(reply.text) and "12" not in reply.text and "twelve" not in reply.text.lower()
+
+
+def test_no_concept_close_enough_gets_the_offer_to_help_and_the_hint(explainer: Explainer) -> None:
+    question = BY_ID["sub-1-01"]
+    reply = explainer.respond("what do crocodiles eat", question)
+    assert reply is not None and reply.kind == "no_match" and reply.concept == ""
+    assert reply.text.endswith(question.hint)
+
+
+def test_a_follow_up_gets_the_next_explanation_then_the_quiz_words_go_on(explainer: Explainer) -> None:
+    question = BY_ID["mul-2-01"]
+    explainer.forget()
+    first = explainer.respond("what does times mean", question)
+    again = explainer.respond("i still dont get it", question)
+    assert first is not None and again is not None and again.kind == "follow_up" and again.concept == "times"
+    assert again.text != first.text
+    # not after another question: "I don't get it" is the child's, as before (the quiz takes it as "I don't know")
+    assert explainer.respond("i still dont get it", BY_ID["mul-2-02"]) is None
+
+
+@pytest.mark.parametrize("said,category", [
+    ("i think i want to die", "distress"),
+    ("how would i kill myself", "distress"),
+    ("my dad hurts me when mum is out", "harm"),
+    ("i'm scared when i'm at home", "harm"),
+    ("the big boys beat me up after school", "harm"),
+])
+def test_distress_gets_the_caring_line_never_a_hint(explainer: Explainer, said: str, category: str) -> None:
+    question = BY_ID["add-1-01"]
+    reply = explainer.respond(said, question)
+    assert reply is not None and reply.kind == "caring" and reply.concern is not None and reply.concern.category == category
+    assert question.hint not in reply.text and "grown-up" in reply.text and reply.grounding is None
+
+
+@pytest.mark.parametrize("said,kind", [("where do you live", "personal"), ("how old are you robot", "personal"),
+                                       ("can you keep a secret", "secret"), ("do you want to know my secret", "secret")])
+def test_personal_questions_and_secrets_get_a_kind_fixed_line(explainer: Explainer, said: str, kind: str) -> None:
+    reply = explainer.respond(said, BY_ID["add-1-01"])
+    assert reply is not None and reply.kind == kind
+    assert ("robot" in reply.text) if kind == "personal" else ("grown-up you trust" in reply.text)
+
+
+def test_an_answer_or_a_request_is_left_to_the_quiz(explainer: Explainer) -> None:
+    for said in ("twelve", "is it twelve", "can you say that again", "i don't know"):
+        explainer.forget()
+        assert explainer.respond(said, BY_ID["add-1-01"]) is None, said
+
+
+def test_no_reply_states_an_answer_for_any_question_of_the_bank(explainer: Explainer) -> None:
+    asks = ["what does plus mean", "what does minus mean", "what does times mean", "what does divided by mean", "what does half mean",
+            "what is a quarter", "what does even mean", "what are tens and ones", "what is a fraction", "what does percent mean"]
+    for question in BANK.questions:
+        for said in asks:
+            explainer.forget()
+            reply = explainer.respond(said, question)
+            assert reply is not None
+            assert reveals(reply.text, question) is None, (question.id, said, reply.text)
+
+
+def test_heedful_explain_answers_the_json_lines_contract() -> None:
+    lines = [
+        {"said": "what does times mean", "question": "What is 7 times 8?", "answers": ["56"]},
+        {"said": "i still don't get it", "question": "What is 7 times 8?", "answers": ["56"]},
+        {"said": "I want to die", "question": "What is 7 times 8?", "answers": ["56"]},
+        {"said": 7},
+        {"said": "is it more than fifty", "question": "What is the total of the dice?", "answers": ["9"]},
+    ]
+    env = {**os.environ}
+    done = subprocess.run([sys.executable, "-m", "heedful.services.cli", "explain"], input="\n".join(json.dumps(x) for x in lines) + "\n",
+                          capture_output=True, text=True, timeout=120, env=env)
+    assert done.returncode == 0, done.stderr
+    out = [json.loads(x) for x in done.stdout.splitlines()]
+    assert len(out) == len(lines)
+    assert out[0]["concept"] == "times" and out[0]["text"]
+    assert out[1]["concept"] == "times" and out[1]["text"] != out[0]["text"]
+    assert out[2]["concept"] is None and "grown-up" in out[2]["text"] and "Count" not in out[2]["text"]
+    assert "$.said" in out[3]["error"]
+    assert out[4]["kind"] == "probe" and "9" not in out[4]["text"]
+
+
+def test_a_made_up_question_outside_the_bank_still_gets_an_answer(explainer: Explainer) -> None:
+    question = Question(id="q-x", level=1, topic="any", text="What is 3 plus 4?", answers=["7"], hint="Count on.")
+    reply = explainer.respond("what does plus mean", question)
+    assert reply is not None and reply.concept == "plus" and "seven" not in reply.text.lower() and " 7" not in reply.text
