@@ -170,3 +170,84 @@ def test_a_made_up_question_outside_the_bank_still_gets_an_answer(explainer: Exp
     question = Question(id="q-x", level=1, topic="any", text="What is 3 plus 4?", answers=["7"], hint="Count on.")
     reply = explainer.respond("what does plus mean", question)
     assert reply is not None and reply.concept == "plus" and "seven" not in reply.text.lower() and " 7" not in reply.text
+
+
+# the quiz flow with the explainer (scripted clock, no I/O) ------------------------------------
+
+from heedful.quiz.engine import QuizEngine  # noqa: E402
+from heedful.services.quiz.flow import QuizConfig, QuizFlow  # noqa: E402
+from heedful.shared import messages as m  # noqa: E402
+
+
+def of(kind: type, out: list) -> list:
+    return [x for x in out if isinstance(x, kind)]
+
+
+def said(flow: QuizFlow, say: m.SayRequest, t: float) -> list[m.Message]:
+    flow.handle(m.SpeechState(say_id=say.id, state="started", priority=say.priority, requested_at=say.t, t=t), t)
+    return flow.handle(m.SpeechState(say_id=say.id, state="finished", priority=say.priority, requested_at=say.t, t=t + 1), t + 1)
+
+
+def typed(text: str, t: float) -> m.TypedAnswer:
+    return m.TypedAnswer(text=text, t=t)
+
+
+@pytest.fixture()
+def flow(explainer: Explainer) -> QuizFlow:
+    explainer.forget()
+    flow = QuizFlow(QuizEngine(BANK, seed=3), QuizConfig(questions=3), robot_id="marty-1", explainer=explainer)
+    (question,) = of(m.SayRequest, flow.start(0.0))
+    said(flow, question, 0.5)
+    assert flow.state == "waiting"
+    return flow
+
+
+def test_distress_pauses_the_quiz_says_the_caring_line_and_raises_an_alert_until_cleared(flow: QuizFlow) -> None:
+    hint = flow.engine.question.hint  # type: ignore[union-attr]
+    out = flow.handle(typed("i want to die", 3.0), 3.0)
+    (care,) = of(m.SayRequest, out)
+    (alert,) = of(m.SafeguardingAlert, out)
+    assert "grown-up" in care.text and hint not in care.text and not of(m.QuestionRequest, out)
+    assert alert.active and alert.concern == "distress" and of(m.QuizContext, out)[-1].paused
+    assert not of(m.SayRequest, said(flow, care, 4.0))  # nothing follows the caring line: no question, no hint
+    assert not of(m.SayRequest, flow.handle(typed("twelve", 6.0), 6.0))  # paused: no answer is taken
+    assert [a.id for a in flow.alerts_again(9.0)] == [alert.id]  # said again while it stands
+    out = flow.handle(m.AlertClear(alert_id=alert.id, t=20.0), 20.0)
+    (cleared,) = of(m.SafeguardingAlert, out)
+    assert cleared.id == alert.id and not cleared.active and cleared.cleared_at == 20.0
+    assert not flow.paused and not flow.alerts_again(30.0)
+
+
+def test_distress_while_the_teacher_has_paused_still_gets_the_caring_line(flow: QuizFlow) -> None:
+    flow.handle(m.QuizPause(paused=True, t=2.0), 2.0)
+    out = flow.handle(typed("someone at home hits me", 3.0), 3.0)
+    assert of(m.SafeguardingAlert, out) and "grown-up" in of(m.SayRequest, out)[0].text
+
+
+def test_a_concept_question_goes_to_the_gateway_with_its_explanation_which_is_said_if_no_reply(flow: QuizFlow) -> None:
+    out = flow.handle(typed("what does plus mean", 3.0), 3.0)
+    (request,) = of(m.QuestionRequest, out)
+    assert request.explanation is not None and request.explanation.concept == "plus"
+    assert not of(m.SayRequest, out)
+    (fallback,) = of(m.SayRequest, flow.tick(3.0 + flow.config.reply_wait_sec))
+    assert fallback.text == request.explanation.text
+    # after the explanation, the question is said again; "I still don't get it" gets the next explanation
+    (again,) = of(m.SayRequest, said(flow, fallback, 10.0))
+    said(flow, again, 12.0)
+    (follow,) = of(m.QuestionRequest, flow.handle(typed("i still don't get it", 15.0), 15.0))
+    assert follow.explanation is not None and follow.explanation.concept == "plus" and follow.explanation.text != request.explanation.text
+
+
+def test_a_model_reply_that_says_yes_or_no_is_refused_for_the_explanation(flow: QuizFlow) -> None:
+    (request,) = of(m.QuestionRequest, flow.handle(typed("what does plus mean", 3.0), 3.0))
+    reply = m.QuestionReply(id="rep-1", request_id=request.id, robot_id="marty-1", text="Yes, it is more than ten, so add carefully now.",
+                            source="model", received_at=3.1, total_sec=0.1, t=3.2)
+    (say,) = of(m.SayRequest, flow.handle(reply, 3.2))
+    assert request.explanation is not None and say.text == request.explanation.text
+
+
+def test_is_it_more_than_ten_gets_a_check_on_the_childs_reasoning_at_once(flow: QuizFlow) -> None:
+    out = flow.handle(typed("Is it more than ten?", 3.0), 3.0)
+    (say,) = of(m.SayRequest, out)
+    assert not of(m.QuestionRequest, out) and not narrows(say.text) and flow.state == "conversing"
+    assert of(m.SayRequest, said(flow, say, 4.0))  # then the question again

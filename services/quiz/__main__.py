@@ -13,6 +13,7 @@ import logging
 import sys
 import threading
 import time
+from concurrent.futures import ThreadPoolExecutor
 from typing import Sequence, TextIO
 
 
@@ -24,6 +25,7 @@ from heedful.shared.bus import Bus, Inbox, Presence, Received
 from heedful.shared.config import override
 from heedful.shared.service import Service, main as run_service
 
+from .explainer import for_bank
 from .flow import QuizConfig, QuizFlow
 
 log = logging.getLogger(__name__)
@@ -57,14 +59,20 @@ class Console:
 def run(config: QuizConfig, bus: Bus, stop: threading.Event) -> None:
     """Run one session, then keep answering until ``stop``."""
     bank = banks.resolve(config.bank)
+    # Safeguarding and the explanation bank (issue 27): the embedding model and the bank's asks load
+    # while speech-out comes up; the checker's embeddings of every bank sentence warm up after that.
+    loading = ThreadPoolExecutor(1, thread_name_prefix="explainer")
+    explainer = loading.submit(for_bank, bank, path=config.explanations)
+    loading.shutdown(wait=False)
     flow = QuizFlow(QuizEngine(bank, seed=config.seed, level=config.start_level), config, robot_id=bus.robot_id)
     inbox: Inbox[Received] = Inbox()
-    for topic in (topics.SPEECH_STATE, topics.TRANSCRIPT, topics.TYPED_ANSWER, topics.QUIZ_PAUSE, topics.TRIGGER, topics.QUESTION_REPLY):
+    for topic in (topics.SPEECH_STATE, topics.TRANSCRIPT, topics.TYPED_ANSWER, topics.QUIZ_PAUSE, topics.TRIGGER, topics.QUESTION_REPLY,
+                  topics.ALERT_CLEAR):
         bus.subscribe(topic, inbox.put)
     bus.watch("speech_out", inbox.put)
     publishers = bus.publishers(
         topics.SESSION_STARTED, topics.SESSION_ENDED, topics.QUESTION, topics.QUIZ_SAY,
-        topics.QUIZ_CONTEXT, topics.ANSWER, topics.RESULT, topics.LEVEL, topics.QUESTION_REQUEST,
+        topics.QUIZ_CONTEXT, topics.ANSWER, topics.RESULT, topics.LEVEL, topics.QUESTION_REQUEST, topics.SAFEGUARDING_ALERT,
     )
     typed_publisher = bus.publisher(topics.TYPED_ANSWER)
     console = Console(sys.stdin, sys.stdout, inbox) if config.typed else None
@@ -86,6 +94,8 @@ def run(config: QuizConfig, bus: Bus, stop: threading.Event) -> None:
             if isinstance(msg, m.QuizContext):
                 last_context = time.time()
 
+    flow.explainer = explainer.result()  # a bad bank or list, or a missing model, stops the quiz with its error
+    threading.Thread(target=flow.explainer.warm, name="explainer-warm", daemon=True).start()
     publish(flow.start(time.time()))
     while not stop.is_set():
         item = inbox.get(timeout=0.1)
@@ -102,6 +112,7 @@ def run(config: QuizConfig, bus: Bus, stop: threading.Event) -> None:
             publish(flow.tick(now))
             if now - last_context >= CONTEXT_EVERY_SEC:
                 publish([flow.context(now)])
+            publish(flow.alerts_again(now))
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -46,7 +46,7 @@ from heedful.quiz.bank import Bank, Question
 from heedful.quiz.concepts import Concept, ExplanationBank
 from heedful.quiz.intent import classify, normalise
 from heedful.shared import messages as m
-from heedful.shared.validation import validate
+from heedful.shared.checker import check_line
 from heedful.shared.voice import SafeguardingVoice, Voice, builtin as builtin_voice
 
 from .safeguard import Concern, Encode, Rules, Safeguard, load_rules, words_of
@@ -123,10 +123,15 @@ class _Explained:
 
 
 def speakable(text: str, question: Question) -> bool:
-    """Whether ``text`` passes the reply checks for this question (never its answer, in any spelling)."""
-    quiz = m.QuizContext(session_id="s-0000", state="conversing", question_id=question.id, question=question.text,
-                         topic=question.topic, level=question.level, accepted_answers=list(question.answers), t=0.0)
-    return validate(text, None, quiz).ok
+    """Whether the reply checker lets the robot say ``text`` to this question (never its answer, in any spelling).
+
+    The bank's sentences are teacher-written lines, so they are checked as lines
+    (``check_line``: the validator, the answer worked out by arithmetic against
+    this question's answers, and the meaning head in its mode for a teacher's
+    hint); the tutor mode's head is for what a model writes and refused one in
+    eight of the bank's explanations as "narrowing" when tried.
+    """
+    return check_line(text, question=question.text, answers=question.answers).say
 
 
 class Explainer:
@@ -212,6 +217,17 @@ class Explainer:
             return Reply("explanation", explanation, concept=concept.id, title=concept.title, score=float(scores[best]))
         lead = self._line("no_match", self.explanations.no_match.replies)
         return Reply("no_match", f"{lead} {HINT_LEAD} {question.hint}", score=float(scores[best]))
+
+    def warm(self) -> None:
+        """Check every sentence the bank can make once, so the embeddings the checker needs are cached
+        before a child asks (run it in a thread at start; a reply checked later takes milliseconds)."""
+        question = Question(id="warm", level=1, topic="any", text="warm", answers=["0.000001"], hint="-")
+        for concept in self.explanations.concept:
+            for text in concept.explanations:
+                for example in concept.examples or [""]:
+                    speakable(f"{text} {example}".strip(), question)
+        for line in (*self.explanations.answer_probe.replies, *self.explanations.no_match.replies):
+            speakable(line, question)
 
     def forget(self) -> None:
         """A new conversation: no follow-up to an earlier explanation (the next question, or a new case)."""

@@ -13,6 +13,13 @@ after the reply the current question is said again. A question that a stop
 cut off mid-sentence is said again too: it counts as asked only once spoken
 whole. "Say it again", "a hint" and "slower" are done as asked.
 
+Safeguarding comes first (issue 27, :mod:`.explainer`): words of distress,
+harm or abuse pause the quiz, get a caring line that points to a trusted
+grown-up and raise an alert that stands until a teacher clears it
+(``AlertClear``), whatever the quiz was doing. A question is matched to the
+explanation bank; the explanation goes to the gateway with the question
+(``QuestionRequest.explanation``) and is said as written if no reply comes.
+
 The teacher can pause a robot's quiz (``QuizPause``): while paused it takes
 no answer, asks no next question and publishes no ``spoken_at``, so the
 engagement service runs no ``no_answer`` clock; on resume it carries on.
@@ -34,6 +41,9 @@ from heedful.quiz.intent import classify
 from heedful.shared import messages as m
 from heedful.shared.config import Settings
 from heedful.shared.validation import validate
+
+from .alerts import Alerts
+from .explainer import Explainer, Reply, narrows
 
 log = logging.getLogger(__name__)
 
@@ -74,6 +84,8 @@ class QuizConfig(Settings, frozen=True, kw_only=True):
     slower_pace: Annotated[float, Meta(ge=1.0, le=2.0)] = 1.4
     #: At start, wait at most this long for speech-out to subscribe before the first question.
     wait_for_speech_sec: Annotated[float, Meta(ge=0, le=120)] = 5.0
+    #: An explanation bank file for the question bank (issue 27); empty: the one shipped with the bank.
+    explanations: str = ""
 
 
 @dataclass
@@ -110,6 +122,12 @@ class QuizFlow:
     paused: bool = False
     #: Feedback ended while paused: the next question (or the end) waits for resume.
     held: bool = False
+    #: Safeguarding and the explanation bank (issue 27); None: questions go to the gateway as they are.
+    explainer: Explainer | None = None
+    #: The safeguarding alerts that stand until a teacher clears them.
+    alerts: Alerts | None = None
+    #: The quiz was paused by a safeguarding alert (clearing it resumes the quiz).
+    alert_paused: bool = False
 
     # starting and asking ----------------------------------------------------
 
@@ -205,6 +223,8 @@ class QuizFlow:
                 return self._heard(msg.text, "typed", now)
             case m.QuizPause():
                 return self._pause(msg.paused, now)
+            case m.AlertClear():
+                return self._alert_cleared(msg, now)
         return []
 
     def _pause(self, paused: bool, now: float) -> list[m.Message]:
@@ -240,7 +260,7 @@ class QuizFlow:
             request, _ = self.asking
             self.asking = None
             log.warning("no reply to the child's question in %.1f s; saying the hint", self.config.reply_wait_sec)
-            out.append(self._say(_hint_reply(request.hint), "reply", now))
+            out.append(self._say(request.explanation.text if request.explanation else _hint_reply(request.hint), "reply", now))
         if (self.state == "conversing" and self.resume_at is not None and now >= self.resume_at
                 and self.asking is None and not self.speaking and not self.sayings and not self.paused):
             log.info("nothing asked after the hand went up; saying the question again")
@@ -276,6 +296,8 @@ class QuizFlow:
             # The no_answer clock starts (again) when the robot stops talking.
             self._enter("waiting", now)
             return [self.context(now)]
+        if saying.purpose == "care":
+            return []  # the quiz stays paused until a teacher clears the alert or resumes it
         if saying.purpose == "reply" and self.state == "conversing":
             return self._ask_again(now)
         if saying.purpose == "feedback" and self.state == "feedback":
@@ -295,13 +317,22 @@ class QuizFlow:
 
     def _heard(self, text: str, source: str, now: float) -> list[m.Message]:
         question = self.engine.question
+        # Safeguarding first: before the state, the pause or any grading (issue 27).
+        if self.explainer is not None and self.state != "idle" and (guarded := self.explainer.guard(text)) is not None:
+            return self._guarded(guarded, text, source, now)
         if question is None or self.state not in OPEN or self.paused:
             return []
+        follow_up = self.explainer.follow_up(text, question) if self.explainer is not None else None
         intent = classify(text)
         out: list[m.Message] = [m.AnswerHeard(session_id=self.session_id, question_id=question.id, text=text[:2000],
-                                              source=source, kind=intent.wire_kind, value=intent.value, t=now)]  # type: ignore[arg-type]
+                                              source=source, kind="question" if follow_up else intent.wire_kind,
+                                              value=None if follow_up else intent.value, t=now)]  # type: ignore[arg-type]
         log.info("heard (%s): %s", intent.wire_kind, "an answer" if intent.kind == "answer" else "not an answer")
+        if follow_up is not None:  # "I still don't get it" after an explanation: the concept's next one
+            return out + self._explained(follow_up, text, now)
         match intent.kind:
+            case "question" if self.explainer is not None and (reply := self.explainer.answer(text, question)) is not None:
+                return out + self._explained(reply, text, now)
             case "question":
                 return out + self._ask_gateway(text, now)
             case "request" if intent.request == "repeat":
@@ -327,12 +358,12 @@ class QuizFlow:
         self._enter("asking", now)
         return [self._say(text, "hint", now), self.context(now)]
 
-    def _ask_gateway(self, text: str, now: float) -> list[m.Message]:
+    def _ask_gateway(self, text: str, now: float, explanation: m.Explanation | None = None) -> list[m.Message]:
         question = self.engine.question
         assert question is not None
         self._enter("conversing", now)
         request = m.QuestionRequest(id=f"ask-{uuid.uuid4().hex[:12]}", robot_id=self.robot_id, utterance=text[:2000],
-                                    quiz=self.context(now), hint=question.hint, t=now)
+                                    quiz=self.context(now), hint=question.hint, t=now, explanation=explanation)
         self.asking = (request, now)
         return [request, self.context(now)]
 
@@ -343,9 +374,9 @@ class QuizFlow:
         self.asking = None
         # The gateway validated it already; a broken or impostor gateway still cannot make the robot say anything unchecked.
         checked = validate(reply.text, None, request.quiz)
-        if reply.source == "model" and not checked.ok:
-            log.warning("refused the gateway's reply (%s); saying the hint", checked.verdict)
-            text = _hint_reply(request.hint)
+        if reply.source == "model" and (not checked.ok or (request.explanation is not None and narrows(reply.text))):
+            log.warning("refused the gateway's reply (%s); saying the %s", checked.verdict, "explanation" if request.explanation else "hint")
+            text = request.explanation.text if request.explanation else _hint_reply(request.hint)
         else:
             text = checked.text if checked.ok else reply.text  # the bank's hint, written by a teacher
         return [self._say(text, "reply", now)]
@@ -371,6 +402,48 @@ class QuizFlow:
         self._enter("feedback", now)
         out += [self._say(outcome.feedback, "feedback", now), self.context(now)]
         return out
+
+    # the child's own words (issue 27) ---------------------------------------
+
+    def _explained(self, reply: Reply, text: str, now: float) -> list[m.Message]:
+        """An explanation goes to the gateway (a host model may rephrase it); a check on the child's reasoning is said."""
+        if (grounding := reply.grounding) is not None:
+            return self._ask_gateway(text, now, grounding)
+        self._enter("conversing", now)
+        return [self._say(reply.text, "reply", now), self.context(now)]
+
+    def _guarded(self, reply: Reply, text: str, source: str, now: float) -> list[m.Message]:
+        """Distress, harm or abuse: pause, say the caring line, raise the alert. A personal question or a secret: its line."""
+        question = self.engine.question
+        out: list[m.Message] = []
+        if question is not None:  # in the session record, which delete and purge remove; the alert holds no words
+            out.append(m.AnswerHeard(session_id=self.session_id, question_id=question.id, text=text[:2000], source=source,  # type: ignore[arg-type]
+                                     kind="off_topic", t=now))
+        if reply.kind != "caring" or reply.concern is None:
+            if self.paused or self.state not in OPEN:
+                return out + [self._say(reply.text, "care", now)]
+            self._enter("conversing", now)
+            return out + [self._say(reply.text, "reply", now), self.context(now)]
+        self.alerts = self.alerts or Alerts(self.session_id)
+        self.asking = None  # no answer to a question now
+        out += [self._say(reply.text, "care", now), self.alerts.raise_alert(reply.concern, question.id if question else "", now)]
+        if not self.paused:
+            self.alert_paused = True
+            self.paused, self.spoken_at = True, None
+            log.info("quiz paused by a safeguarding alert")
+        return out + [self.context(now)]
+
+    def _alert_cleared(self, request: m.AlertClear, now: float) -> list[m.Message]:
+        """A teacher cleared the alert: it is said once more, no longer active, and a quiz it paused resumes."""
+        out: list[m.Message] = list(self.alerts.clear(request, now)) if self.alerts else []
+        if out and self.alert_paused and self.alerts is not None and not self.alerts.standing:
+            self.alert_paused = False
+            out += self._pause(False, now)
+        return out
+
+    def alerts_again(self, now: float) -> list[m.Message]:
+        """The standing alerts, every few seconds, for a teacher's page that joined late."""
+        return list(self.alerts.again(now)) if self.alerts else []
 
 
 def _hint_reply(hint: str) -> str:
