@@ -12,8 +12,10 @@ import json
 import os
 import subprocess
 import sys
+import time
 from pathlib import Path
 
+import httpx
 import pytest
 
 from heedful.quiz import bank as banks
@@ -21,7 +23,11 @@ from heedful.quiz import concepts
 from heedful.quiz.bank import Question
 from heedful.services.quiz.explainer import Explainer, for_bank, narrows
 from heedful.services.tools.eval.questions import reveals
+from heedful.shared import topics
+from heedful.shared.bus import Bus, Inbox, Received, free_port
 from heedful.shared.errors import ConfigError
+
+from .conftest import wait_for
 
 BANK = banks.builtin()
 BY_ID = {q.id: q for q in BANK.questions}
@@ -251,3 +257,40 @@ def test_is_it_more_than_ten_gets_a_check_on_the_childs_reasoning_at_once(flow: 
     (say,) = of(m.SayRequest, out)
     assert not of(m.QuestionRequest, out) and not narrows(say.text) and flow.state == "conversing"
     assert of(m.SayRequest, said(flow, say, 4.0))  # then the question again
+
+
+# on the bus: the quiz process, the classroom page ------------------------------------------------
+
+def test_a_childs_distress_reaches_the_teachers_page_and_stays_until_cleared(router, open_peer, spawn) -> None:
+    quiz = spawn("quiz", "--connect", router, "--robot-id", "room-a", "--questions", "3", "--seed", "3")
+    port = free_port()
+    dashboard = spawn("dashboard", "--connect", router, "--port", str(port))
+    watcher = Bus(open_peer(), "tester", "room-a")
+    alerts: Inbox[Received] = Inbox()
+    says: Inbox[Received] = Inbox()
+    watcher.subscribe(topics.SAFEGUARDING_ALERT, alerts.put)
+    watcher.subscribe(topics.QUIZ_SAY, says.put)
+    child = Bus(open_peer(), "tester", "room-a").publisher(topics.TYPED_ANSWER)
+    quiz.wait_stderr("quiz ready for robot room-a", timeout=90)
+    dashboard.wait_stderr("dashboard on http://127.0.0.1", timeout=30)
+    child.wait_for_subscribers(10)
+    wait_for(lambda: (lambda i: i and "What is" in i.msg.text)(says.get(0.2)), timeout=30, what="the first question said")
+    child.put(m.TypedAnswer(text="nobody at home wants me and i want to hurt myself", t=time.time()))
+    raised = wait_for(lambda: alerts.get(0.2), timeout=15, what="the alert on the bus").msg  # type: ignore[union-attr]
+    assert raised.active and raised.concern == "distress"
+    care = wait_for(lambda: (lambda i: i if i and "grown-up" in i.msg.text else None)(says.get(0.2)), timeout=10, what="the caring line")
+    assert care is not None
+    api = f"http://127.0.0.1:{port}/api/robots"
+
+    def card_alerts() -> list:
+        robots = httpx.get(api, timeout=5).json()["robots"]
+        return next((r["alerts"] for r in robots if r["id"] == "room-a"), [])
+
+    wait_for(lambda: [a["id"] for a in card_alerts()] == [raised.id], timeout=10, what="the alert on room-a's card")
+    time.sleep(3.0)  # it stands: nothing clears it but a teacher
+    assert [a["id"] for a in card_alerts()] == [raised.id]
+    cleared = httpx.post(f"{api}/room-a/alert/clear", json={"alert_id": ""}, headers={"X-Heedful": "1"}, timeout=5)
+    assert cleared.status_code < 300, cleared.text
+    wait_for(lambda: (lambda i: i and not i.msg.active and i.msg.id == raised.id)(alerts.get(0.2)), timeout=10, what="the alert cleared")
+    wait_for(lambda: card_alerts() == [], timeout=10, what="the card without the alert")
+

@@ -73,6 +73,8 @@ class Robot:
     said: Said | None = None
     context: m.QuizContext | None = None
     status: m.RobotStatus | None = None
+    #: Safeguarding alerts that stand until a teacher clears them (issue 27), by id.
+    alerts: dict[str, m.SafeguardingAlert] = field(default_factory=dict)
     errors: int = 0
     #: The classroom's change counter when this robot last changed.
     version: int = 0
@@ -154,6 +156,10 @@ class Classroom:
                 robot.said = _said(msg, robot.response)
             case m.QuizContext():
                 robot.context = msg
+            case m.SafeguardingAlert(active=True):
+                robot.alerts[msg.id] = msg
+            case m.SafeguardingAlert():
+                robot.alerts.pop(msg.id, None)
             case m.RobotStatus():
                 robot.status = msg
             case m.ServiceError():

@@ -25,7 +25,7 @@ Access control denies by default and allows:
 - the laptop to watch (subscribe), to query each service's ``info``, and to
   put only the teacher's controls (rule ``laptop-teacher-controls``):
   pause/resume a robot's quiz (``quiz/pause``) and its motors' emergency stop
-  (``marty/estop``); nothing else.
+  (``marty/estop``), and clear a safeguarding alert (``quiz/alert_clear``); nothing else.
 """
 
 from __future__ import annotations
@@ -83,9 +83,9 @@ def profile(robots: Sequence[str], *, gateway: str = "gateway", laptop: str = "l
          "key_exprs": [f"{root}/**"]},
         {"id": "laptop-info", "permission": "allow", "flows": ["ingress"], "messages": ["query"], "key_exprs": [info]},
         {"id": "laptop-info-in", "permission": "allow", "flows": ["egress"], "messages": ["reply"], "key_exprs": [info]},
-        # The classroom page's controls, and nothing else the laptop could put.
+        # The classroom page's controls (and clearing a safeguarding alert), and nothing else the laptop could put.
         {"id": "laptop-teacher-controls", "permission": "allow", "flows": ["ingress"], "messages": ["put"],
-         "key_exprs": [topics.QUIZ_PAUSE.every_robot(), estop]},
+         "key_exprs": [topics.QUIZ_PAUSE.every_robot(), estop, topics.ALERT_CLEAR.every_robot()]},
     ]
     subjects.append({"id": laptop, "usernames": [laptop]})
     gateway_rules = ["gateway-triggers", "gateway-triggers-in", "gateway-requests", "gateway-requests-in", "gateway-responses"]

@@ -94,6 +94,10 @@ class Controls:
         """Pause (or resume) one robot's quiz."""
         self._put(topics.QUIZ_PAUSE, robot_id, m.QuizPause(paused=paused, reason="teacher's dashboard", t=time.time()))
 
+    def clear_alert(self, robot_id: str, alert_id: str) -> None:
+        """A teacher has seen to the child: the robot's safeguarding alert is cleared (issue 27)."""
+        self._put(topics.ALERT_CLEAR, robot_id, m.AlertClear(alert_id=alert_id, cleared_by="teacher's dashboard", t=time.time()))
+
     def estop(self, robot_id: str, engaged: bool) -> None:
         """Stop (or release) one robot's motors."""
         self._put(topics.ESTOP, robot_id, m.EmergencyStop(engaged=engaged, reason="teacher's dashboard", t=time.time()))
@@ -105,6 +109,10 @@ class Controls:
 
 class PauseBody(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     paused: bool
+
+
+class ClearBody(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
+    alert_id: str = ""
 
 
 class StopBody(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
@@ -208,6 +216,9 @@ def build(session: zenoh.Session, logins: Logins, *, store: SessionStore | None 
     def send_pause(robot_id: str, body: PauseBody) -> None:
         controls.pause(robot_id, body.paused)
 
+    def send_clear(robot_id: str, body: ClearBody) -> None:
+        controls.clear_alert(robot_id, body.alert_id)
+
     def send_stop(robot_id: str, body: StopBody) -> None:
         controls.estop(robot_id, body.engaged)
         live.sent_stop(robot_id, body.engaged)
@@ -264,6 +275,7 @@ def build(session: zenoh.Session, logins: Logins, *, store: SessionStore | None 
         Route("/api/events", events),
         Route("/api/robots/{robot_id}/pause", control(send_pause, PauseBody), methods=["POST"]),
         Route("/api/robots/{robot_id}/estop", control(send_stop, StopBody), methods=["POST"]),
+        Route("/api/robots/{robot_id}/alert/clear", control(send_clear, ClearBody), methods=["POST"]),
         Route("/api/sessions", sessions),
         Route("/api/sessions/{session_id}", delete, methods=["DELETE"]),
         Route("/sessions/{session_id}/report", report),

@@ -60,6 +60,7 @@ function newCard(id) {
   el(node, ".robot-name").textContent = id;
   el(node, ".pause").addEventListener("click", () => togglePause(id));
   el(node, ".estop").addEventListener("click", () => toggleStop(id));
+  el(node, ".clear-alert").addEventListener("click", () => clearAlerts(id));
   const cards = document.getElementById("cards");
   const after = [...cards.children].find((c) => c.dataset.robot > id);
   cards.insertBefore(node, after || null);
@@ -129,6 +130,11 @@ function drawCard(entry) {
   el(node, ".quiz-where").textContent = where;
   el(node, ".question").textContent = q && q.state !== "finished" ? q.question : "";
   show(el(node, ".paused-badge"), Boolean(q && q.paused));
+  const alerts = d.alerts || [];
+  const what = {distress: "They spoke of being very sad or of hurting themselves.", harm: "They spoke of being hurt or afraid.",
+                abuse: "They spoke of being touched or treated in a way that is not right."};
+  el(node, ".alert-what").textContent = alerts.map((a) => what[a.concern] || a.concern).join(" ");
+  show(el(node, ".alert"), alerts.length > 0);
 
   const trigger = el(node, ".trigger");
   trigger.textContent = d.trigger ? (TRIGGERS[d.trigger.type] || d.trigger.type) : "none yet";
@@ -193,6 +199,10 @@ async function togglePause(id) {
   entry.pending = {paused, until: Date.now() + 5000};
   const response = await send("POST", `/api/robots/${encodeURIComponent(id)}/pause`, {paused});
   if (!response.ok) { entry.pending = null; drawCard(entry); }
+}
+
+async function clearAlerts(id) {
+  await send("POST", `/api/robots/${encodeURIComponent(id)}/alert/clear`, {alert_id: ""});
 }
 
 async function toggleStop(id) {
