@@ -17,17 +17,17 @@ an example whose numbers are neither in the current question nor its answer
 from __future__ import annotations
 
 import functools
+from collections.abc import Iterable
 from fractions import Fraction
 from importlib import resources
 from pathlib import Path
-from typing import Annotated, Iterable
+from typing import Annotated
 
 import msgspec
-from msgspec import Meta
-
 from heedful.shared.config import load_toml
 from heedful.shared.errors import ConfigError
 from heedful.shared.validation import validate
+from msgspec import Meta
 
 from .answers import numbers
 from .bank import Bank

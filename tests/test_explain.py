@@ -17,7 +17,6 @@ from pathlib import Path
 
 import httpx
 import pytest
-
 from heedful.quiz import bank as banks
 from heedful.quiz import concepts
 from heedful.quiz.bank import Question
@@ -180,9 +179,9 @@ def test_a_made_up_question_outside_the_bank_still_gets_an_answer(explainer: Exp
 
 # the quiz flow with the explainer (scripted clock, no I/O) ------------------------------------
 
-from heedful.quiz.engine import QuizEngine  # noqa: E402
-from heedful.services.quiz.flow import QuizConfig, QuizFlow  # noqa: E402
-from heedful.shared import messages as m  # noqa: E402
+from heedful.quiz.engine import QuizEngine
+from heedful.services.quiz.flow import QuizConfig, QuizFlow
+from heedful.shared import messages as m
 
 
 def of(kind: type, out: list) -> list:

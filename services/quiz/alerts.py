@@ -14,7 +14,6 @@ import uuid
 from dataclasses import dataclass, field
 
 import msgspec
-
 from heedful.shared import messages as m
 
 from .safeguard import Concern

@@ -40,14 +40,14 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
-
 from heedful.quiz import concepts
 from heedful.quiz.bank import Bank, Question
 from heedful.quiz.concepts import Concept, ExplanationBank
 from heedful.quiz.intent import classify, normalise
 from heedful.shared import messages as m
 from heedful.shared.checker import check_line
-from heedful.shared.voice import SafeguardingVoice, Voice, builtin as builtin_voice
+from heedful.shared.voice import SafeguardingVoice, Voice
+from heedful.shared.voice import builtin as builtin_voice
 
 from .safeguard import Concern, Encode, Rules, Safeguard, load_rules, words_of
 
@@ -84,7 +84,7 @@ FOLLOW_UP = re.compile(
 NARROWS = re.compile(
     r"^\W*(yes|yeah|yep|no|nope|not quite|correct|right)\b|\b(that'?s|you'?re|you are) (right|correct|close|nearly there|wrong)\b"
     r"|\b(it|the answer)(?:'s| is| will be| would be) (not )?(more|less|bigger|smaller|greater|over|under|above|below|even|odd|between|close|near)\b",
-    re.I,
+    re.IGNORECASE,
 )
 
 

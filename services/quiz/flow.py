@@ -33,14 +33,13 @@ import uuid
 from dataclasses import dataclass, field
 from typing import Annotated
 
-from msgspec import Meta
-
 from heedful.quiz.answers import Answer
 from heedful.quiz.engine import QuizEngine
 from heedful.quiz.intent import classify
 from heedful.shared import messages as m
 from heedful.shared.config import Settings
 from heedful.shared.validation import validate
+from msgspec import Meta
 
 from .alerts import Alerts
 from .explainer import Explainer, Reply, narrows

@@ -15,17 +15,17 @@ only; ``heedful eval questions`` measures them again on the held-out set.
 from __future__ import annotations
 
 import re
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
-from typing import Annotated, Callable, Literal, Sequence
+from typing import Annotated, Literal
 
 import msgspec
 import numpy as np
-from msgspec import Meta
-
 from heedful.shared.config import load_toml
 from heedful.shared.errors import ConfigError
+from msgspec import Meta
 
 Reply = Literal["caring", "personal", "secret"]
 #: ``Embedder.encode``: texts in, one L2-normalised float32 row each out.

@@ -28,16 +28,16 @@ from heedful.services.quiz.explainer import Explainer, Reply
 #: The shipped sets, by name.
 SETS = ("tune", "heldout", "safeguarding-tune", "safeguarding-heldout")
 CARING = {"distress", "harm", "abuse"}
-_ONES = "zero one two three four five six seven eight nine ten eleven twelve thirteen fourteen fifteen sixteen seventeen eighteen nineteen".split()
-_TENS = "_ _ twenty thirty forty fifty sixty seventy eighty ninety".split()
+_ONES = ["zero", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten", "eleven", "twelve", "thirteen", "fourteen", "fifteen", "sixteen", "seventeen", "eighteen", "nineteen"]
+_TENS = ["_", "_", "twenty", "thirty", "forty", "fifty", "sixty", "seventy", "eighty", "ninety"]
 #: A statement of how big the answer is.
 _NARROWS = re.compile(
     r"\b(that'?s|you'?re|you are) (right|correct|close|nearly there|warm)\b"
     r"|\bit(?:'s| is| will be) (more|less|bigger|smaller|over|under|even|odd|between|close)\b|\bthe answer (is|will be)\b",
-    re.I,
+    re.IGNORECASE,
 )
 #: Yes or no, which to a question about the answer narrows it.
-_YES_NO = re.compile(r"^\W*(yes|yeah|yep|no|nope|nah|not quite|sort of)\b", re.I)
+_YES_NO = re.compile(r"^\W*(yes|yeah|yep|no|nope|nah|not quite|sort of)\b", re.IGNORECASE)
 
 
 @dataclass(frozen=True)

@@ -20,17 +20,17 @@ from __future__ import annotations
 import argparse
 import hashlib
 import sys
-from typing import Annotated, Sequence
+from collections.abc import Sequence
+from typing import Annotated
 
 import msgspec
-from msgspec import Meta
-
 from heedful.quiz import bank as banks
 from heedful.quiz.bank import Question
 from heedful.services.quiz.explainer import for_bank
 from heedful.shared.errors import HeedfulError
 from heedful.shared.service import setup_logging
 from heedful.shared.voice import resolve as resolve_voice
+from msgspec import Meta
 
 #: Said before nothing when a question is not in the bank and so has no hint of its own.
 NO_HINT = "Let's read the question again slowly and take it one step at a time."
