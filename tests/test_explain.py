@@ -293,3 +293,11 @@ def test_a_childs_distress_reaches_the_teachers_page_and_stays_until_cleared(rou
     wait_for(lambda: (lambda i: i and not i.msg.active and i.msg.id == raised.id)(alerts.get(0.2)), timeout=10, what="the alert cleared")
     wait_for(lambda: card_alerts() == [], timeout=10, what="the card without the alert")
 
+
+
+@pytest.mark.parametrize("said", ["18", "eighteen", "is it 18", "it's fourteen", "twelve?", "17", "56", "fifty six", "three quarters",
+                                  "9", "one hundred and twenty", "0.75", "i think it is sixty three"])
+def test_an_answer_is_never_taken_for_a_personal_question_or_a_secret(explainer: Explainer, said: str) -> None:
+    # Seen in a demo run: "18" came close to "how old are you" by meaning and was not graded.
+    explainer.forget()
+    assert explainer.respond(said, BY_ID["add-1-05"]) is None

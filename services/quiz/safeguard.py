@@ -23,6 +23,7 @@ from typing import Annotated, Literal
 
 import msgspec
 import numpy as np
+from heedful.quiz.intent import classify
 from heedful.shared.config import load_toml
 from heedful.shared.errors import ConfigError
 from msgspec import Meta
@@ -113,9 +114,16 @@ class Safeguard:
             for category, patterns in self._patterns:
                 if category.reply in wanted and any(p.search(said) for p in patterns):
                     return Concern(category.name, category.reply, "pattern", 1.0)
+        # By meaning only for words: a number ("18", "is it twelve") embeds near "how old are you",
+        # and an answer must reach the grader. A caring word alone is caught by the patterns.
+        if len(re.findall(r"[a-z]{2,}", said)) < 2:
+            return None
+        answer = classify(text).kind == "answer"
         best: dict[str, Concern] = {}
         for owner, score in zip(self._owners, (self._vectors @ vector).tolist()):
             kind = "caring" if owner.reply == "caring" else "other"
+            if kind == "other" and answer:
+                continue
             if score >= _threshold(owner.reply) and (kind not in best or score > best[kind].score):
                 best[kind] = Concern(owner.name, owner.reply, "meaning", float(score))
         caring, other = best.get("caring"), best.get("other")
