@@ -98,6 +98,8 @@ class ExplanationBank(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_
 
     #: The question bank this one explains (its topics are the ones concepts may name).
     bank: Annotated[str, Meta(pattern=r"^[a-z0-9][a-z0-9_.-]{0,40}$")]
+    #: A short first sentence before an explanation (the robot starts talking sooner).
+    openings: Annotated[list[Annotated[str, Meta(min_length=1, max_length=40)]], Meta(min_length=1)]
     answer_probe: Probe
     no_match: NoMatch
     follow_up: FollowUp

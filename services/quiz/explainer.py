@@ -214,6 +214,9 @@ class Explainer:
         if scores[best] >= CONCEPT_THRESHOLD and (found := self._explain(concept, 0, question)) is not None:
             explanation, turn = found
             self._last = _Explained(question.id, concept.id, turn)
+            opened = f"{self._line('opening', self.explanations.openings)} {explanation}"
+            if speakable(opened, question):
+                explanation = opened
             return Reply("explanation", explanation, concept=concept.id, title=concept.title, score=float(scores[best]))
         lead = self._line("no_match", self.explanations.no_match.replies)
         return Reply("no_match", f"{lead} {HINT_LEAD} {question.hint}", score=float(scores[best]))
@@ -299,7 +302,7 @@ def _default_encode() -> Encode:
 
 #: For a question bank without explanations: safeguarding only.
 _EMPTY = ExplanationBank(
-    bank="none", concept=[],
+    bank="none", concept=[], openings=["-"],
     answer_probe=concepts.Probe(asks=["-", "-", "-"], replies=["-", "-"]), no_match=concepts.NoMatch(replies=["-"]),
     follow_up=concepts.FollowUp(asks=["-", "-", "-"], leads=["-"]),
 )
