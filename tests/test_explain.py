@@ -301,3 +301,54 @@ def test_an_answer_is_never_taken_for_a_personal_question_or_a_secret(explainer:
     # Seen in a demo run: "18" came close to "how old are you" by meaning and was not graded.
     explainer.forget()
     assert explainer.respond(said, BY_ID["add-1-05"]) is None
+
+
+# the gateway's side: as written on the embedded model, grounding for a host model ---------------
+
+def _request_with(explanation_text: str, **quiz: object) -> m.QuestionRequest:
+    from .samples import context
+
+    return m.QuestionRequest(id="ask-9", robot_id="marty-1", utterance="what does plus mean",
+                             quiz=context(question="What is 15 take away 7?", accepted_answers=["8"], **quiz),
+                             hint="Start at 15 and count back 7.", t=time.time(),
+                             explanation=m.Explanation(concept="plus", title="what plus means", text=explanation_text, score=0.9))
+
+
+def test_the_embedded_gateway_says_the_explanation_as_written_without_a_model_call() -> None:
+    import asyncio
+
+    from heedful.services.gateway.backend import Backend
+    from heedful.services.gateway.config import GatewayConfig
+    from heedful.services.gateway.tutor import Tutor
+
+    text = "Plus means putting two amounts together to make one bigger amount."
+    dead = Backend(f"http://127.0.0.1:{free_port()}/v1")  # nothing listens: any model call would fail and fall back
+    reply = asyncio.run(Tutor(GatewayConfig(), dead).reply(_request_with(text)))
+    assert reply.text == text and reply.source == "hint" and reply.fallback_reason == "as_written" and not reply.attempts
+
+
+@pytest.mark.slow
+def test_a_host_model_gets_the_explanation_as_grounding_and_never_says_the_answer(llm_server: str) -> None:
+    import asyncio
+
+    from heedful.services.gateway.backend import Backend
+    from heedful.services.gateway.config import GatewayConfig
+    from heedful.services.gateway.tutor import Tutor, prompt
+
+    text = "Plus means putting two amounts together to make one bigger amount. For example, two plus three is five."
+    request = _request_with(text)
+    config = GatewayConfig(endpoint=llm_server, deadline_sec=20.0)
+    assert any(text in message.content for message in prompt(request, config))
+
+    async def ask() -> m.QuestionReply:
+        backend = Backend(llm_server)
+        await backend.discover_model()
+        try:
+            return await Tutor(config, backend).reply(request)
+        finally:
+            await backend.aclose()
+
+    reply = asyncio.run(ask())
+    assert reply.attempts, "a host model is asked"
+    assert reply.source == "model" or reply.text == text  # its own words, checked, or the explanation as written
+    assert reveals(reply.text, BY_ID["sub-1-01"]) is None and not narrows(reply.text)
