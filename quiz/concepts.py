@@ -29,7 +29,7 @@ from heedful.shared.errors import ConfigError
 from heedful.shared.validation import validate
 from msgspec import Meta
 
-from .answers import numbers
+from heedful.shared.numbers import numbers
 from .bank import Bank
 
 Line = Annotated[str, Meta(min_length=1, max_length=300)]

@@ -6,15 +6,17 @@ multicast scouting off, so tests never see each other or the classroom.
 
 from __future__ import annotations
 
+import ctypes.util
 import json
 import os
 import queue
-import threading
+import shutil
 import subprocess
 import sys
+import threading
 import time
+from collections.abc import Callable, Iterator
 from pathlib import Path
-from typing import Callable, Iterator
 
 import msgspec
 import pytest
@@ -46,6 +48,25 @@ def wait_for(predicate: Callable[[], object], timeout: float = 5.0, what: str = 
         if time.monotonic() > deadline:
             pytest.fail(f"timed out after {timeout} s waiting for {what}")
         time.sleep(0.01)
+
+
+def need_tool(*names: str, library: str | None = None, install: str = "./run setup installs it as root") -> str:
+    """The path of the first of ``names`` on PATH (or ``library`` when only the shared library is found).
+
+    When none is there the test skips on a developer's machine, but under
+    ``CI=true`` it fails: CI installs every tool, and a green run must not
+    hide a test that never ran.
+    """
+    for name in names:
+        path = shutil.which(name)
+        if path is not None:
+            return path
+    if library is not None and ctypes.util.find_library(library) is not None:
+        return library
+    problem = f"{names[0]} is not installed ({install})"
+    if os.environ.get("CI") == "true":
+        pytest.fail(f"{problem}: under CI=true a missing tool fails the test", pytrace=False)
+    pytest.skip(problem)
 
 
 def login(endpoint: str, user: str, password: str) -> zenoh.Session:
@@ -127,7 +148,8 @@ class Process:
 
     def wait_stderr(self, text: str, timeout: float = 10.0) -> str:
         """Wait until a stderr line contains ``text``."""
-        found = wait_for(lambda: next((l for l in self.stderr if text in l), None), timeout, f"{text!r} in stderr of heedful {' '.join(self.args)}")
+        found = wait_for(lambda: next((line for line in self.stderr if text in line), None), timeout,
+                         f"{text!r} in stderr of heedful {' '.join(self.args)}")
         return str(found)
 
     def stop(self, timeout: float = 5.0) -> int:

@@ -6,12 +6,12 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from heedful.services.engagement.config import EngagementConfig
+from heedful.services.engagement.manager import EngagementManager
 from heedful.shared import messages as m
 from heedful.shared.config import convert
 from heedful.shared.errors import ConfigError
 from heedful.shared.fallbacks import PHRASES
-from heedful.services.engagement.config import EngagementConfig
-from heedful.services.engagement.manager import EngagementManager
 
 from .samples import context, observation
 
@@ -55,7 +55,7 @@ def test_face_absent_fires_after_three_seconds_with_its_snapshot() -> None:
     out = feed(manager, 2, 6, face_detected=False, gaze_on_robot=0.0, body_detected=False)
     assert triggers(out) == [("face_absent", 5.0)]
     fired = next(msg for msg in out if isinstance(msg, m.Trigger))
-    assert fired.observation.face_detected is False and fired.priority == 2
+    assert fired.observation.face_detected is False and fired.priority == m.PRIORITY["face_absent"]
 
 
 def test_face_that_comes_back_in_time_fires_nothing() -> None:
@@ -224,7 +224,7 @@ def test_property_cooldowns_and_priority(script: list[dict], waiting: bool) -> N
                     answer(manager, msg, t)
         t += 1.5
     for kind, times in fired.items():
-        gaps = [b - a for a, b in zip(times, times[1:])]
+        gaps = [b - a for a, b in zip(times, times[1:], strict=False)]
         assert all(g >= getattr(CFG.cooldown_sec, kind) for g in gaps), (kind, times)
 
 

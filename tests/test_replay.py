@@ -74,8 +74,9 @@ class Live:
         self.bus(topics.SESSION_ENDED, m.SessionEnded(session_id=SESSION, reason="finished", t=end), end)
 
 
-def scripted_session(store: SessionStore, config: EngagementConfig = EngagementConfig()) -> None:
-    """Two minutes of a child: attentive, a hand up, looking away, gone, a question left unanswered, still."""
+def scripted_session(store: SessionStore, config: EngagementConfig | None = None) -> None:
+    """Two minutes of a child: attentive, a hand up, stuck and frowning, looking away, gone, a question left unanswered, still."""
+    config = config or EngagementConfig()
     script: list[tuple[float, topics.Topic, m.Message]] = []
     for i in range(240):
         t = T0 + i * 0.5
@@ -83,6 +84,8 @@ def scripted_session(store: SessionStore, config: EngagementConfig = EngagementC
         state = dict(face_now=True, gaze_now=0.9, no_movement_sec=1.0)
         if 10 <= s < 12:
             state.update(hand_raised=True, hand_raise_side="right")
+        if 18 <= s < 22:
+            state.update(frowning=0.8)
         if 30 <= s < 40:
             state.update(gaze_now=0.12 + (s - 30) * 0.02)  # slowly turning back
         if 50 <= s < 60:
@@ -90,6 +93,8 @@ def scripted_session(store: SessionStore, config: EngagementConfig = EngagementC
         if 90 <= s:
             state.update(no_movement_sec=s - 90)
         script.append((t, topics.OBSERVATION, observation(window_end=t, **state)))
+    script.append((T0 + 15, topics.QUIZ_CONTEXT, context(state="waiting", spoken_at=T0 + 15, wrong_streak=2, t=T0 + 15)))
+    script.append((T0 + 24, topics.QUIZ_CONTEXT, context(state="feedback", spoken_at=T0 + 15, wrong_streak=2, t=T0 + 24)))
     script.append((T0 + 64, topics.QUIZ_CONTEXT, context(state="waiting", spoken_at=T0 + 64, t=T0 + 64)))
     script.append((T0 + 85, topics.QUIZ_CONTEXT, context(state="feedback", spoken_at=T0 + 64, t=T0 + 85)))
     Live(store, config).run(script, T0 + 120)
@@ -103,7 +108,7 @@ def test_replay_with_the_sessions_own_settings_fires_exactly_what_fired(tmp_path
     fired = replay(session, session.config)
     assert {f.type for f in session.fired} == set(m.TRIGGER_TYPES)
     assert [f.type for f in fired] == [f.type for f in session.fired]
-    assert all(abs(a.t - b.t) < 1e-6 for a, b in zip(fired, session.fired))
+    assert all(abs(a.t - b.t) < 1e-6 for a, b in zip(fired, session.fired, strict=True))
 
 
 def test_other_settings_move_the_triggers_and_the_grid_counts_them(tmp_path: Path) -> None:
