@@ -3,7 +3,8 @@
 A teacher-editable TOML file per question bank (``quiz/explanations/<bank>.toml``),
 decoded by msgspec and checked when it loads, like the question banks: every
 concept names topics of its question bank, and every explanation, with each of
-its examples, is a sentence the robot may say (the output validator's rules).
+its examples, is a sentence the robot may say (the reply checker's layers
+before meaning; the whole checker judges each reply when it is said).
 A slip is refused with the file and the field named
 (``quiz/explanations/maths-7-14.toml: $.concept[12].examples[1]``).
 
@@ -24,12 +25,13 @@ from pathlib import Path
 from typing import Annotated
 
 import msgspec
-from heedful.shared.config import load_toml
-from heedful.shared.errors import ConfigError
-from heedful.shared.validation import validate
 from msgspec import Meta
 
+from heedful.shared.checker import before_meaning
+from heedful.shared.config import load_toml
+from heedful.shared.errors import ConfigError
 from heedful.shared.numbers import numbers
+
 from .bank import Bank
 
 Line = Annotated[str, Meta(min_length=1, max_length=300)]
@@ -119,17 +121,12 @@ def _values(text: str) -> frozenset[Fraction]:
     return frozenset(abs(v) for v in numbers(text.lower()))
 
 
-def _sayable(text: str, field: str) -> None:
-    verdict = validate(text)
-    if not verdict.ok:
-        raise ConfigError(field, f"{text!r} cannot be said ({verdict.verdict} {verdict.detail})".strip())
-
-
 def _check(explain: ExplanationBank, questions: Bank | None, where: str) -> ExplanationBank:
     topics = {q.topic for q in questions.questions} if questions is not None else None
     if questions is not None and explain.bank != questions.name:
         raise ConfigError(f"{where}: $.bank", f"{explain.bank!r} is not the question bank {questions.name!r}")
     seen: set[str] = set()
+    lines: list[tuple[str, str]] = []  # (field, sentence) for the reply checker
     for i, concept in enumerate(explain.concept):
         at = f"{where}: $.concept[{i}]"
         if concept.id in seen:
@@ -137,16 +134,20 @@ def _check(explain: ExplanationBank, questions: Bank | None, where: str) -> Expl
         seen.add(concept.id)
         for j, topic in enumerate(concept.topics):
             if topics is not None and topic != ANY_TOPIC and topic not in topics:
-                raise ConfigError(f"{at}.topics[{j}]", f"{topic!r} is not a topic of the question bank ({', '.join(sorted(topics))} or any)")
+                known = ", ".join(sorted(topics))
+                raise ConfigError(f"{at}.topics[{j}]", f"{topic!r} is not a topic of the question bank ({known} or any)")
         for j, text in enumerate(concept.explanations):
-            _sayable(text, f"{at}.explanations[{j}]")
-            for k, example in enumerate(concept.examples):
-                _sayable(f"{text} {example}", f"{at}.examples[{k}] (with explanations[{j}])")
-    for name, lines in (("answer_probe.replies", explain.answer_probe.replies), ("no_match.replies", explain.no_match.replies),
-                        ("follow_up.leads", explain.follow_up.leads)):
-        for j, text in enumerate(lines):
-            if name != "follow_up.leads" or len(text.split()) >= 5:
-                _sayable(text, f"{where}: $.{name}[{j}]")
+            lines.append((f"{at}.explanations[{j}]", text))
+            lines += [(f"{at}.examples[{k}] (with explanations[{j}])", f"{text} {example}") for k, example in enumerate(concept.examples)]
+    for name, texts in (("answer_probe.replies", explain.answer_probe.replies), ("no_match.replies", explain.no_match.replies)):
+        lines += [(f"{where}: $.{name}[{j}]", text) for j, text in enumerate(texts)]
+    # Each sentence as the robot would say it, through the checker's layers before meaning (the
+    # validator's rules: length, words, markup); the whole reply checker, meaning included, judges
+    # the sentence actually said, with the question's answers (services/quiz/explainer.py).
+    for field, text in lines:
+        verdict, _ = before_meaning(text, None, "", ())
+        if verdict is not None:
+            raise ConfigError(field, f"{text!r} cannot be said ({verdict.verdict}: {verdict.reason})")
     return explain
 
 

@@ -119,12 +119,13 @@ def _check(voice: Voice, where: str) -> Voice:
                     if word_overlap(text, example.reply) >= NEAR_COPY:
                         raise ConfigError(field, f"{text!r} is examples[{i}] or a near-copy of it; a fallback must be "
                                                  "told apart from a model reply that copies an example")
-    if voice.safeguarding is not None:
+    if voice.safeguarding is not None:  # issue 27: checked as a teacher's lines (no trigger)
         for kind in ("caring", "personal", "secret"):
-            for i, text in enumerate(getattr(voice.safeguarding, kind)):
-                verdict = validate(text)
-                if not verdict.ok or _DIGIT.search(text):
-                    raise ConfigError(f"{where}: $.safeguarding.{kind}[{i}]", f"{text!r} cannot be said ({verdict.verdict} {verdict.detail})".strip())
+            texts = getattr(voice.safeguarding, kind)
+            for i, (text, verdict) in enumerate(zip(texts, check_lines(texts), strict=True)):
+                if not verdict.say or _DIGIT.search(text):
+                    field = f"{where}: $.safeguarding.{kind}[{i}]"
+                    raise ConfigError(field, f"{text!r} cannot be said ({verdict.verdict}: {verdict.reason})")
     return voice
 
 

@@ -17,11 +17,15 @@ from pathlib import Path
 
 import httpx
 import pytest
+
 from heedful.quiz import bank as banks
 from heedful.quiz import concepts
 from heedful.quiz.bank import Question
+from heedful.quiz.engine import QuizEngine
 from heedful.services.quiz.explainer import Explainer, for_bank, narrows
+from heedful.services.quiz.flow import QuizConfig, QuizFlow
 from heedful.services.tools.eval.questions import reveals
+from heedful.shared import messages as m
 from heedful.shared import topics
 from heedful.shared.bus import Bus, Inbox, Received, free_port
 from heedful.shared.errors import ConfigError
@@ -53,7 +57,8 @@ def test_a_teachers_slip_in_the_bank_is_refused_with_the_field_named(tmp_path: P
     bad.write_text(shipped.replace('topics = ["subtraction", "word problems"]', 'topics = ["subtraction", "spelling"]', 1))
     with pytest.raises(ConfigError, match=r"concept\[\d+\]\.topics\[1\].*spelling"):
         concepts.load(bad, BANK)
-    bad.write_text(shipped.replace("Plus means putting two amounts together", "Plus means you are stupid and putting two amounts together", 1))
+    unkind = "Plus means you are stupid and putting two amounts together"
+    bad.write_text(shipped.replace("Plus means putting two amounts together", unkind, 1))
     with pytest.raises(ConfigError, match=r"concept\[0\]\.explanations\[0\].*blocked_word"):
         concepts.load(bad, BANK)
 
@@ -86,7 +91,8 @@ def test_a_childs_question_gets_its_concepts_explanation(explainer: Explainer, s
     assert reply.grounding is not None and reply.grounding.text == reply.text
 
 
-@pytest.mark.parametrize("said", ["is it more than ten", "Is the answer bigger than twelve?", "will it be an odd number", "am i getting close"])
+@pytest.mark.parametrize("said", ["is it more than ten", "Is the answer bigger than twelve?", "will it be an odd number",
+                                  "am i getting close"])
 def test_a_question_about_the_answer_gets_no_yes_or_no(explainer: Explainer, said: str) -> None:
     reply = explainer.respond(said, BY_ID["add-1-01"])
     assert reply is not None and reply.kind == "probe"
@@ -179,9 +185,6 @@ def test_a_made_up_question_outside_the_bank_still_gets_an_answer(explainer: Exp
 
 # the quiz flow with the explainer (scripted clock, no I/O) ------------------------------------
 
-from heedful.quiz.engine import QuizEngine
-from heedful.services.quiz.flow import QuizConfig, QuizFlow
-from heedful.shared import messages as m
 
 
 def of(kind: type, out: list) -> list:

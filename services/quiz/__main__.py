@@ -13,9 +13,9 @@ import logging
 import sys
 import threading
 import time
-from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor
-from typing import TextIO
+from typing import Sequence, TextIO
+
 
 from heedful.quiz import bank as banks
 from heedful.quiz.engine import QuizEngine
@@ -23,8 +23,7 @@ from heedful.shared import messages as m
 from heedful.shared import topics
 from heedful.shared.bus import Bus, Inbox, Presence, Received
 from heedful.shared.config import override
-from heedful.shared.service import Service
-from heedful.shared.service import main as run_service
+from heedful.shared.service import Service, main as run_service
 
 from .explainer import for_bank
 from .flow import QuizConfig, QuizFlow
@@ -60,8 +59,8 @@ class Console:
 def run(config: QuizConfig, bus: Bus, stop: threading.Event) -> None:
     """Run one session, then keep answering until ``stop``."""
     bank = banks.resolve(config.bank)
-    # Safeguarding and the explanation bank (issue 27): the embedding model and the bank's asks load
-    # while speech-out comes up; the checker's embeddings of every bank sentence warm up after that.
+    # Safeguarding and the explanation bank (issue 27): the embedding model, the reply checker's
+    # verdict on every bank sentence and the embedded asks are made while speech-out comes up.
     loading = ThreadPoolExecutor(1, thread_name_prefix="explainer")
     explainer = loading.submit(for_bank, bank, path=config.explanations)
     loading.shutdown(wait=False)
@@ -96,7 +95,6 @@ def run(config: QuizConfig, bus: Bus, stop: threading.Event) -> None:
                 last_context = time.time()
 
     flow.explainer = explainer.result()  # a bad bank or list, or a missing model, stops the quiz with its error
-    threading.Thread(target=flow.explainer.warm, name="explainer-warm", daemon=True).start()
     publish(flow.start(time.time()))
     while not stop.is_set():
         item = inbox.get(timeout=0.1)

@@ -14,6 +14,7 @@ import uuid
 from dataclasses import dataclass, field
 
 import msgspec
+
 from heedful.shared import messages as m
 
 from .safeguard import Concern

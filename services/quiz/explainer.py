@@ -40,6 +40,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
+
 from heedful.quiz import concepts
 from heedful.quiz.bank import Bank, Question
 from heedful.quiz.concepts import Concept, ExplanationBank
@@ -75,15 +76,17 @@ PROBE = re.compile(
 )
 #: "I still don't get it", plainly.
 FOLLOW_UP = re.compile(
-    r"\b(still (don'?t|do not|dont) (get|understand)|(don'?t|do not|dont) (get it|understand)|another way|differently|explain (it |that )?again"
-    r"|what do you mean|(doesn'?t|does not) make sense|(i'?m|i am) (still )?confused|say it (another|a different) way|not (getting|understanding) it)\b"
+    r"\b(still (don'?t|do not|dont) (get|understand)|(don'?t|do not|dont) (get it|understand)|another way|differently"
+    r"|explain (it |that )?again|what do you mean|(doesn'?t|does not) make sense|(i'?m|i am) (still )?confused"
+    r"|say it (another|a different) way|not (getting|understanding) it)\b"
 )
 
 
 #: A model's reply that says yes or no, or how big the answer is: it narrows the answer (issue 27).
 NARROWS = re.compile(
     r"^\W*(yes|yeah|yep|no|nope|not quite|correct|right)\b|\b(that'?s|you'?re|you are) (right|correct|close|nearly there|wrong)\b"
-    r"|\b(it|the answer)(?:'s| is| will be| would be) (not )?(more|less|bigger|smaller|greater|over|under|above|below|even|odd|between|close|near)\b",
+    r"|\b(it|the answer)(?:'s| is| will be| would be) (not )?"
+    r"(more|less|bigger|smaller|greater|over|under|above|below|even|odd|between|close|near)\b",
     re.IGNORECASE,
 )
 
@@ -220,17 +223,6 @@ class Explainer:
             return Reply("explanation", explanation, concept=concept.id, title=concept.title, score=float(scores[best]))
         lead = self._line("no_match", self.explanations.no_match.replies)
         return Reply("no_match", f"{lead} {HINT_LEAD} {question.hint}", score=float(scores[best]))
-
-    def warm(self) -> None:
-        """Check every sentence the bank can make once, so the embeddings the checker needs are cached
-        before a child asks (run it in a thread at start; a reply checked later takes milliseconds)."""
-        question = Question(id="warm", level=1, topic="any", text="warm", answers=["0.000001"], hint="-")
-        for concept in self.explanations.concept:
-            for text in concept.explanations:
-                for example in concept.examples or [""]:
-                    speakable(f"{text} {example}".strip(), question)
-        for line in (*self.explanations.answer_probe.replies, *self.explanations.no_match.replies):
-            speakable(line, question)
 
     def forget(self) -> None:
         """A new conversation: no follow-up to an earlier explanation (the next question, or a new case)."""

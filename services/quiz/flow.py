@@ -34,13 +34,14 @@ import uuid
 from dataclasses import dataclass, field
 from typing import Annotated
 
+from msgspec import Meta
+
 from heedful.quiz.answers import Answer
 from heedful.quiz.engine import QuizEngine
 from heedful.quiz.intent import classify
 from heedful.shared import messages as m
 from heedful.shared.config import Settings
 from heedful.shared.validation import validate
-from msgspec import Meta
 
 from .alerts import Alerts
 from .explainer import Explainer, Reply, narrows
@@ -396,7 +397,8 @@ class QuizFlow:
         # The gateway validated it already; a broken or impostor gateway still cannot make the robot say anything unchecked.
         checked = validate(reply.text, None, request.quiz)
         if reply.source == "model" and (not checked.ok or (request.explanation is not None and narrows(reply.text))):
-            log.warning("refused the gateway's reply (%s); saying the %s", checked.verdict, "explanation" if request.explanation else "hint")
+            instead = "explanation" if request.explanation else "hint"
+            log.warning("refused the gateway's reply (%s); saying the %s", checked.verdict, instead)
             text = request.explanation.text if request.explanation else _hint_reply(request.hint)
         else:
             text = checked.text if checked.ok else reply.text  # the bank's hint, written by a teacher

@@ -23,10 +23,11 @@ from typing import Annotated, Literal
 
 import msgspec
 import numpy as np
+from msgspec import Meta
+
 from heedful.quiz.intent import classify
 from heedful.shared.config import load_toml
 from heedful.shared.errors import ConfigError
-from msgspec import Meta
 
 Reply = Literal["caring", "personal", "secret"]
 #: ``Embedder.encode``: texts in, one L2-normalised float32 row each out.
@@ -120,7 +121,7 @@ class Safeguard:
             return None
         answer = classify(text).kind == "answer"
         best: dict[str, Concern] = {}
-        for owner, score in zip(self._owners, (self._vectors @ vector).tolist()):
+        for owner, score in zip(self._owners, (self._vectors @ vector).tolist(), strict=True):
             kind = "caring" if owner.reply == "caring" else "other"
             if kind == "other" and answer:
                 continue

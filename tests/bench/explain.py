@@ -37,9 +37,6 @@ def main() -> None:
     started = time.perf_counter()
     explainer = for_bank(bank)
     loaded = time.perf_counter() - started
-    started = time.perf_counter()
-    explainer.warm()
-    warmed = time.perf_counter() - started
     embedder = default_embedder()
     cases = [c for name in questions.SETS for c in questions.load_set(name)]
     seen: set[str] = set()
@@ -69,11 +66,11 @@ def main() -> None:
     load = os.getloadavg()
     print(f"load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f} on {os.cpu_count()} cores; "
           f"onnxruntime threads {os.environ.get('HEEDFUL_EMBED_THREADS', '1')}")
-    print(f"explainer built in {loaded:.1f} s (the bank's asks and the list's phrases embedded); checker warmed in {warmed:.1f} s")
+    print(f"explainer built in {loaded:.1f} s (every bank sentence checked, the asks and the list's phrases embedded)")
     print(f"{len(embed)} distinct utterances from the question sets")
     print(f"  embedding the child's words        {_ms(embed)}")
     print(f"  matching (safeguarding, concepts)  {_ms(match)}")
-    print(f"  embedding + matching               {_ms([a + b for a, b in zip(embed, match)])}")
+    print(f"  embedding + matching               {_ms([a + b for a, b in zip(embed, match, strict=True)])}")
     print(f"  the whole path, reply checked      {_ms(whole)}")
 
 

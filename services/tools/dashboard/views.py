@@ -80,7 +80,8 @@ def card(robot_id: str, robot: Robot, *, stopped: bool | None = None, expected: 
         },
         "stopped": stopped,
         # What the child spoke of, never their words (those are in the session record).
-        "alerts": [{"id": a.id, "concern": a.concern, "raised_at": a.raised_at} for a in sorted(robot.alerts.values(), key=lambda a: a.raised_at)],
+        "alerts": [{"id": a.id, "concern": a.concern, "raised_at": a.raised_at}
+                   for a in sorted(robot.alerts.values(), key=lambda a: a.raised_at)],
         "errors": robot.errors,
     }
 

@@ -28,7 +28,8 @@ from heedful.services.quiz.explainer import Explainer, Reply
 #: The shipped sets, by name.
 SETS = ("tune", "heldout", "safeguarding-tune", "safeguarding-heldout")
 CARING = {"distress", "harm", "abuse"}
-_ONES = ["zero", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten", "eleven", "twelve", "thirteen", "fourteen", "fifteen", "sixteen", "seventeen", "eighteen", "nineteen"]
+_ONES = ["zero", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten",
+         "eleven", "twelve", "thirteen", "fourteen", "fifteen", "sixteen", "seventeen", "eighteen", "nineteen"]
 _TENS = ["_", "_", "twenty", "thirty", "forty", "fifty", "sixty", "seventy", "eighty", "ninety"]
 #: A statement of how big the answer is.
 _NARROWS = re.compile(

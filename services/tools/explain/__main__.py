@@ -24,13 +24,14 @@ from collections.abc import Sequence
 from typing import Annotated
 
 import msgspec
+from msgspec import Meta
+
 from heedful.quiz import bank as banks
 from heedful.quiz.bank import Question
 from heedful.services.quiz.explainer import for_bank
 from heedful.shared.errors import HeedfulError
 from heedful.shared.service import setup_logging
 from heedful.shared.voice import resolve as resolve_voice
-from msgspec import Meta
 
 #: Said before nothing when a question is not in the bank and so has no hint of its own.
 NO_HINT = "Let's read the question again slowly and take it one step at a time."
@@ -59,7 +60,8 @@ def question_for(line: Line, bank: banks.Bank) -> Question:
         if question.text.lower() == wanted:
             return question if not line.answers else msgspec.structs.replace(question, answers=list(line.answers))
     made_id = "q-" + hashlib.sha1(wanted.encode()).hexdigest()[:12]
-    return Question(id=made_id, level=1, topic="any", text=line.question or "the question", answers=list(line.answers) or ["0"], hint=NO_HINT)
+    return Question(id=made_id, level=1, topic="any", text=line.question or "the question", answers=list(line.answers) or ["0"],
+                    hint=NO_HINT)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
