@@ -144,6 +144,10 @@ class Controls:
         """Pause (or resume) one robot's quiz."""
         self._put(topics.QUIZ_PAUSE, robot_id, m.QuizPause(paused=paused, reason="teacher's dashboard", t=time.time()))
 
+    def clear_alert(self, robot_id: str, alert_id: str) -> None:
+        """A teacher has seen to the child: the robot's safeguarding alert ("" every one) is cleared (issue 27)."""
+        self._put(topics.ALERT_CLEAR, robot_id, m.AlertClear(alert_id=alert_id, cleared_by="teacher's dashboard", t=time.time()))
+
     def estop(self, robot_id: str, engaged: bool) -> None:
         """Stop (or release) one robot's motors."""
         self._put(topics.ESTOP, robot_id, m.EmergencyStop(engaged=engaged, reason="teacher's dashboard", t=time.time()))
@@ -160,6 +164,10 @@ class Controls:
 
 class PauseBody(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     paused: bool
+
+
+class ClearBody(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
+    alert_id: str = ""
 
 
 class StopBody(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
@@ -304,6 +312,14 @@ async def pause(request: Request) -> Response:
     return JSONResponse({"sent": True}, status_code=202)
 
 
+async def clear_alert(request: Request) -> Response:
+    """Clear one robot's safeguarding alert (issue 27)."""
+    robot_id = _known_robot(request)
+    body: ClearBody = await _body(request, ClearBody)
+    request.app.state.controls.clear_alert(robot_id, body.alert_id)
+    return JSONResponse({"sent": True}, status_code=202)
+
+
 async def estop(request: Request) -> Response:
     """Stop or release one robot's motors."""
     robot_id = _known_robot(request)
@@ -393,6 +409,7 @@ ROUTES = [
     Route("/api/events", events),
     Route("/api/robots/{robot_id}/pause", pause, methods=["POST"]),
     Route("/api/robots/{robot_id}/estop", estop, methods=["POST"]),
+    Route("/api/robots/{robot_id}/alert/clear", clear_alert, methods=["POST"]),
     Route("/api/sessions", sessions),
     Route("/api/sessions/{session_id}", delete, methods=["DELETE"]),
     Route("/sessions/{session_id}/report", report),
