@@ -21,6 +21,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "eval": ("heedful.services.tools.eval.__main__", "reproduce the paper's Table I (relevance) and Table II (latency)"),
     "foxglove": ("heedful.services.tools.foxglove.__main__", "a live Foxglove view of the bus over WebSocket (laptop)"),
     "gateway": ("heedful.services.gateway.__main__", "answer triggers with validated LLM responses (GPU host)"),
+    "listen": ("heedful.services.tools.listen.__main__", "what speech-in hears in WAV files, one JSON line per utterance"),
     "logger": ("heedful.services.logger.__main__", "record sessions, crash-safe (Pi, or a laptop with --all-robots)"),
     "marty": ("heedful.services.marty.__main__", "gestures in step with speech; --sim without a robot (Pi)"),
     "models": ("heedful.services.tools.models.__main__", "fetch, list and verify model files"),

@@ -1,4 +1,4 @@
-"""``heedful speech-in``: microphone (or WAV) -> voice activity -> text.
+"""``heedful speech-in``: microphone (or WAV) -> voice activity -> end of turn -> text.
 
 Publishes ``speech_in/transcript`` for each utterance and ``speech_in/energy``
 for the sensing service. While the robot is talking (``speech_out/state``)
@@ -25,7 +25,8 @@ from heedful.shared.service import Service, main as run_service
 from .config import SpeechInConfig
 from .recognizers import Recognizer, make_recognizer, normalise
 from .sources import mic_blocks, wav_blocks
-from .vad import SAMPLE_RATE, EnergyVAD, Utterance
+from .turns import Segmenter, segmenter_for
+from .vad import SAMPLE_RATE, Utterance, rms
 
 log = logging.getLogger(__name__)
 
@@ -36,11 +37,10 @@ END = object()
 class Listener:
     """Blocks in, transcripts and energy out; half-duplex with the robot's voice."""
 
-    def __init__(self, config: SpeechInConfig, recognizer: Recognizer, bus: Bus) -> None:
+    def __init__(self, config: SpeechInConfig, recognizer: Recognizer, bus: Bus, segmenter: Segmenter | None = None) -> None:
         self.config = config
         self.recognizer = recognizer
-        self.vad = EnergyVAD(factor=config.vad_factor, min_rms=config.vad_min_rms, end_silence_sec=config.end_silence_sec,
-                             min_speech_sec=config.min_speech_sec, max_speech_sec=config.max_speech_sec)
+        self.vad = segmenter or segmenter_for(config)
         self.transcripts = bus.publisher(topics.TRANSCRIPT)
         self.energy = bus.publisher(topics.SPEECH_ENERGY)
         self.bus = bus
@@ -91,10 +91,10 @@ class Listener:
                     self.vad.reset()
                     self.vad.position += len(block) / SAMPLE_RATE
                     continue
-                level = self.vad.rms(block)
+                level = rms(block)
                 if self.vad.position >= next_energy:
                     next_energy = self.vad.position + 1.0 / self.config.energy_hz
-                    self.energy.put(m.SpeechEnergy(energy=min(1.0, level * 10), voiced=level > self.vad.threshold(), t=time.time()))
+                    self.energy.put(m.SpeechEnergy(energy=min(1.0, level * 10), voiced=self.vad.speaking, t=time.time()))
                 for utterance in self.vad.feed(block):
                     self.work.put((utterance, zero))
             for utterance in self.vad.flush():
@@ -124,14 +124,16 @@ class Listener:
 
 def run(config: SpeechInConfig, bus: Bus, stop: threading.Event) -> None:
     """Listen until ``stop`` (or until a WAV source ends)."""
-    recognizer = make_recognizer(config.engine, vosk_model=config.vosk_model, whisper_model=config.whisper_model, language=config.language)
+    recognizer = make_recognizer(config.engine, vosk_model=config.vosk_model, whisper_model=config.whisper_model,
+                                 language=config.language, edge_whisper_model=config.edge_whisper_model)
     listener = Listener(config, recognizer, bus)
     bus.subscribe(topics.SPEECH_STATE, listener.on_speech_state)
     bus.watch("speech_out", listener.on_speaker)
     blocks = wav_blocks(Path(config.path), config.realtime) if config.source == "wav" else mic_blocks(stop)
     source = threading.Thread(target=listener.listen, args=(blocks, stop), name="speech-in-source", daemon=True)
     source.start()
-    log.info("listening (%s) with %s", config.source, recognizer.name)
+    log.info("listening (%s) with %s, %s voice activity, end of turn by %s", config.source, recognizer.name,
+             config.detector, config.end_of_turn)
     while not stop.is_set():
         item = listener.work.get(timeout=0.1)
         if item is END:
@@ -149,11 +151,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--engine", choices=["auto", "vosk", "whisper"])
     parser.add_argument("--vosk-model", help="a Vosk model in the models directory")
     parser.add_argument("--language", help="language code for Whisper")
+    parser.add_argument("--whisper-model", help="a faster-whisper model in the models directory (faster-whisper-tiny.en on a Pi)")
+    parser.add_argument("--detector", choices=["silero", "energy"], help="voice activity detector")
+    parser.add_argument("--end-of-turn", choices=["smart-turn", "silence"], help="what decides that the child has finished")
 
 
 def apply(config: SpeechInConfig, args: argparse.Namespace) -> SpeechInConfig:
     return override(config, source="wav" if args.wav else None, path=args.wav or None, engine=args.engine or None,
-                    vosk_model=args.vosk_model or None, language=args.language or None)
+                    vosk_model=args.vosk_model or None, language=args.language or None,
+                    whisper_model=args.whisper_model or None, detector=args.detector or None, end_of_turn=args.end_of_turn or None)
 
 
 SERVICE = Service(name="speech_in", summary="Turn the child's speech into transcripts.", config_type=SpeechInConfig,

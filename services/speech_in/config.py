@@ -12,21 +12,42 @@ from heedful.shared.config import Settings
 class SpeechInConfig(Settings, frozen=True, kw_only=True):
     """Where sound comes from and which recogniser hears it."""
 
-    #: "auto": Vosk on an ARM board (the Pi), faster-whisper elsewhere (a PC), as in the paper.
+    #: "auto": on an ARM board (the Pi) Vosk where its model is fetched, else faster-whisper
+    #: ``edge_whisper_model``; elsewhere (a PC) faster-whisper ``whisper_model``, as in the paper.
     engine: Literal["auto", "vosk", "whisper"] = "auto"
     vosk_model: str = "vosk-model-small-en-us-0.15"
     whisper_model: str = "faster-whisper-base"
+    #: English on the Pi offline: tiny.en comes from a registry package (the Vosk English model does not).
+    edge_whisper_model: str = "faster-whisper-tiny.en"
     language: str = "en"
     #: "mic" (the default input device) or "wav" (a file, for tests and demos).
     source: Literal["mic", "wav"] = "mic"
     path: str = ""
     realtime: bool = True
-    #: Voice activity: RMS (0..1 full scale) above the noise floor times this factor is speech.
+    #: Voice activity: "silero" (Silero VAD, gated by loudness over the room's level) or
+    #: "energy" (loudness over the noise floor alone). Chosen by ``./run bench listening``.
+    detector: Literal["silero", "energy"] = "silero"
+    vad_model: str = "silero_vad.onnx"
+    #: Silero's speech probability at which a window is speech (its authors' default).
+    vad_threshold: Annotated[float, Meta(gt=0.15, lt=1)] = 0.5
+    #: Silero: a voiced window must also be this many times louder than the room (the babble behind the child).
+    vad_level_factor: Annotated[float, Meta(ge=1, le=100)] = 2.0
+    #: Energy: RMS (0..1 full scale) above the noise floor times this factor is speech.
     vad_factor: Annotated[float, Meta(gt=1, le=100)] = 3.0
     vad_min_rms: Annotated[float, Meta(gt=0, le=1)] = 0.01
-    #: Silence that ends an utterance. Children pause mid-sentence: measured on Piper speech
-    #: ("Is it more than ... ten?"), 1.2 s keeps a 1.0 s pause in one utterance, 1.0 s does not
-    #: (``./run bench speech``); 1.3 s leaves a margin.
+    #: When the child has finished: "smart-turn" (a model hears it after ``pause_sec`` of quiet)
+    #: or "silence" (``end_silence_sec`` of quiet, whatever was said).
+    end_of_turn: Literal["smart-turn", "silence"] = "smart-turn"
+    turn_model: str = "smart-turn-v3.2-cpu.onnx"
+    #: Quiet after which Smart Turn is asked; a finished answer is closed then.
+    pause_sec: Annotated[float, Meta(ge=0.064, le=1)] = 0.2
+    #: The longest quiet an unfinished utterance is waited for ("Is it more than... um... ten?").
+    max_pause_sec: Annotated[float, Meta(gt=0.2, le=10)] = 3.0
+    #: Smart Turn's P(finished) from which an utterance is closed (Pipecat's 0.5).
+    finished_above: Annotated[float, Meta(gt=0, lt=1)] = 0.5
+    #: Silence that ends an utterance without the model. Children pause mid-sentence: measured on
+    #: Piper speech ("Is it more than ... ten?"), 1.2 s keeps a 1.0 s pause in one utterance,
+    #: 1.0 s does not (``./run bench speech``); 1.3 s leaves a margin.
     end_silence_sec: Annotated[float, Meta(gt=0, le=5)] = 1.3
     min_speech_sec: Annotated[float, Meta(gt=0, le=5)] = 0.2
     max_speech_sec: Annotated[float, Meta(gt=1, le=60)] = 15.0

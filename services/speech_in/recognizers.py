@@ -86,7 +86,6 @@ class WhisperRecognizer:
     path.
     """
 
-    name = "whisper"
     #: The encoder's window for short utterances (Whisper's own is 30 s).
     SHORT_WINDOW_SEC = 10.0
 
@@ -94,8 +93,11 @@ class WhisperRecognizer:
         from faster_whisper import WhisperModel
         from faster_whisper.tokenizer import Tokenizer
 
+        #: "whisper" and the model, as transcripts name their engine ("whisper" for the PC's base, as before).
+        self.name = "whisper" if model == "faster-whisper-base" else f"whisper-{model.removeprefix('faster-whisper-')}"
         self._model = WhisperModel(str(model_path(model)), device="cpu", compute_type="int8", cpu_threads=2)
-        self._language = language
+        # An English-only model (tiny.en) takes no language token.
+        self._language = language if self._model.model.is_multilingual else None
         tokenizer = Tokenizer(self._model.hf_tokenizer, self._model.model.is_multilingual, task="transcribe", language=language)
         self._tokenizer = tokenizer
         self._prompt = [*tokenizer.sot_sequence, tokenizer.no_timestamps]
@@ -140,18 +142,35 @@ class WhisperRecognizer:
         return text, min(1.0, max(0.0, math.exp(avg_logprob)))
 
 
-def pick_engine(engine: str) -> str:
-    """The paper's platform rule: Vosk on the Pi (ARM), Whisper on a PC."""
-    if engine != "auto":
-        return engine
-    return "vosk" if platform.machine().lower() in ("aarch64", "arm64", "armv7l") else "whisper"
+def on_arm() -> bool:
+    """Whether this is an ARM board (a robot's Pi)."""
+    return platform.machine().lower() in ("aarch64", "arm64", "armv7l")
 
 
-def make_recognizer(engine: str, *, vosk_model: str, whisper_model: str, language: str) -> Recognizer:
-    chosen = pick_engine(engine)
+def pick_engine(engine: str, *, vosk_model: str = "", whisper_model: str = "", edge_whisper_model: str = "") -> tuple[str, str]:
+    """(engine, model) by the paper's platform rule, with English on a Pi offline.
+
+    A PC runs faster-whisper ``whisper_model``. A Pi runs Vosk where its model
+    is fetched (the English one has no offline source) and faster-whisper
+    ``edge_whisper_model`` (tiny.en, from a registry package) otherwise.
+    """
+    from heedful.shared.models import ModelStore
+
+    if engine == "vosk":
+        return "vosk", vosk_model
+    if engine == "whisper":
+        return "whisper", whisper_model
+    if not on_arm():
+        return "whisper", whisper_model
+    return ("vosk", vosk_model) if ModelStore().has(vosk_model) else ("whisper", edge_whisper_model)
+
+
+def make_recognizer(engine: str, *, vosk_model: str, whisper_model: str, language: str, edge_whisper_model: str = "") -> Recognizer:
+    """The recogniser ``engine`` names ("auto", "vosk" or "whisper"), loaded and warmed up."""
+    chosen, model = pick_engine(engine, vosk_model=vosk_model, whisper_model=whisper_model, edge_whisper_model=edge_whisper_model)
     try:
         if chosen == "vosk":
-            return VoskRecognizer(vosk_model)
-        return WhisperRecognizer(whisper_model, language)
+            return VoskRecognizer(model)
+        return WhisperRecognizer(model, language)
     except (OSError, RuntimeError) as exc:
-        raise SpeechError(f"cannot load the {chosen} recogniser: {exc}") from exc
+        raise SpeechError(f"cannot load the {chosen} recogniser {model}: {exc}") from exc

@@ -1,84 +1,183 @@
-"""Voice activity detection by energy over an adaptive noise floor.
+"""Voice activity: is there speech in this 32 ms window?
 
-Blocks of 16 kHz mono audio go in; whole utterances come out when enough
-silence follows them. Pure and clocked by the audio itself.
+Two detectors behind one interface, each scoring windows of ``WINDOW``
+samples (512 at 16 kHz, Silero's own size) from 0 (no speech) to 1:
+
+- :class:`EnergyDetector`: loudness over an adaptive noise floor. Cheap, and
+  fooled by anything loud: a fan close by, another child talking.
+- :class:`SileroDetector`: Silero VAD v6 on onnxruntime (no torch), gated by a
+  lower loudness bar so that a distant voice (the classroom behind the child)
+  does not count as the child's.
+
+Which one speech-in uses, and with which thresholds, comes from
+``./run bench listening`` (see ``SpeechInConfig.detector``). Turning window
+scores into utterances is :mod:`.turns`' job.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from collections import deque
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Protocol
 
 import numpy as np
 
 SAMPLE_RATE = 16000
+#: Samples per scored window: Silero's fixed 512 at 16 kHz (32 ms).
+WINDOW = 512
+WINDOW_SEC = WINDOW / SAMPLE_RATE
 
 
 @dataclass(frozen=True)
 class Utterance:
-    """A stretch of speech: its audio (float32, 16 kHz) and where it lies in the stream."""
+    """A stretch of speech: its audio (float32, 16 kHz) and where it lies in the stream.
+
+    ``closed`` is the stream position at which it was ended and ``why`` says
+    what ended it: "finished" (the end-of-turn model heard a finished
+    sentence), "silence" (the quiet ran out), "long" (the longest utterance
+    allowed) or "end" (the stream ended).
+    """
 
     audio: np.ndarray
     start: float
     end: float
+    closed: float = 0.0
+    why: str = "silence"
 
 
-@dataclass
-class EnergyVAD:
-    """Finds utterances in a stream of blocks."""
+def rms(window: np.ndarray) -> float:
+    """Root mean square of float audio (0..1 full scale)."""
+    return float(np.sqrt(np.mean(np.square(window, dtype=np.float64)))) if len(window) else 0.0
 
-    factor: float = 3.0
-    min_rms: float = 0.01
-    end_silence_sec: float = 1.3
-    min_speech_sec: float = 0.2
-    max_speech_sec: float = 15.0
-    floor: float = 0.003
-    position: float = 0.0
-    _speech: list[np.ndarray] = field(default_factory=list)
-    _start: float = 0.0
-    _silence: float = 0.0
-    _pre: list[np.ndarray] = field(default_factory=list)
 
-    @staticmethod
-    def rms(block: np.ndarray) -> float:
-        return float(np.sqrt(np.mean(np.square(block)))) if len(block) else 0.0
+class Detector(Protocol):
+    """Scores windows of ``WINDOW`` samples; stateful, one stream at a time."""
 
-    def threshold(self) -> float:
-        return max(self.min_rms, self.floor * self.factor)
+    name: str
 
-    def feed(self, block: np.ndarray) -> list[Utterance]:
-        """Add one block (float32 in -1..1); returns the utterances it completed."""
-        duration = len(block) / SAMPLE_RATE
-        level = self.rms(block)
-        voiced = level > self.threshold()
-        out: list[Utterance] = []
-        if self._speech:
-            self._speech.append(block)
-            self._silence = 0.0 if voiced else self._silence + duration
-            length = self.position + duration - self._start
-            if self._silence >= self.end_silence_sec or length >= self.max_speech_sec:
-                out += self._close(self.position + duration - self._silence)
-        elif voiced:
-            # Keep a little audio from before the onset: the first consonant is quiet.
-            self._start = self.position - sum(len(b) for b in self._pre) / SAMPLE_RATE
-            self._speech = [*self._pre, block]
-            self._silence = 0.0
-        else:
-            self.floor = 0.95 * self.floor + 0.05 * level  # follow the room's noise
-            self._pre = [*self._pre[-4:], block]
-        self.position += duration
-        return out
-
-    def _close(self, end: float) -> list[Utterance]:
-        audio = np.concatenate(self._speech)
-        start = self._start
-        self._speech, self._pre, self._silence = [], [], 0.0
-        speech_sec = end - start
-        return [Utterance(audio, start, end)] if speech_sec >= self.min_speech_sec else []
-
-    def flush(self) -> list[Utterance]:
-        """End the stream: an utterance still open is complete."""
-        return self._close(self.position - self._silence) if self._speech else []
+    def score(self, window: np.ndarray) -> float:
+        """Speech probability of the window, 0..1."""
 
     def reset(self) -> None:
-        """Forget audio in progress (the robot started talking)."""
-        self._speech, self._pre, self._silence = [], [], 0.0
+        """Forget the stream so far (the robot talked over it)."""
+
+
+class NoiseFloor:
+    """The room's level, followed while nobody speaks (an exponential average of quiet windows)."""
+
+    def __init__(self, floor: float = 0.003, follow: float = 0.05) -> None:
+        self.level = floor
+        self._follow = follow
+
+    def update(self, level: float) -> None:
+        self.level = (1 - self._follow) * self.level + self._follow * level
+
+
+class EnergyDetector:
+    """Speech is a window louder than ``factor`` times the noise floor (and than ``min_rms``)."""
+
+    name = "energy"
+
+    def __init__(self, factor: float = 3.0, min_rms: float = 0.01) -> None:
+        self.factor = factor
+        self.min_rms = min_rms
+        self.floor = NoiseFloor()
+
+    def threshold(self) -> float:
+        return max(self.min_rms, self.floor.level * self.factor)
+
+    def score(self, window: np.ndarray) -> float:
+        level = rms(window)
+        voiced = level > self.threshold()
+        if not voiced:
+            self.floor.update(level)
+        return 1.0 if voiced else 0.0
+
+    def reset(self) -> None:
+        """The floor is the room's, not the stream's: it is kept."""
+
+
+class RoomLevel:
+    """The room's level under everything: a low percentile of the last few seconds' window levels.
+
+    Unlike :class:`NoiseFloor`, it follows every window, speech included: in a
+    room full of voices the floor is the babble, which Silero also calls
+    speech, so a floor taken only from windows without speech would never rise
+    to it. The child's words stand above the 20th percentile; the room sits on it.
+    """
+
+    def __init__(self, seconds: float = 3.0, percentile: float = 20.0, initial: float = 0.003) -> None:
+        self._levels: deque[float] = deque(maxlen=max(8, round(seconds / WINDOW_SEC)))
+        self._percentile = percentile
+        self.level = initial
+
+    def update(self, level: float) -> None:
+        self._levels.append(level)
+        if len(self._levels) >= 8:
+            self.level = float(np.percentile(self._levels, self._percentile))
+
+
+class SileroDetector:
+    """Silero VAD (ONNX) with its recurrent state and 64 samples of context, as its authors run it.
+
+    The model reads ``[64 samples of the previous window, 512 new]`` and a
+    ``(2, 1, 128)`` state it returns updated; ``sr`` is the sample rate as an
+    int64 scalar (snakers4/silero-vad ``utils_vad.OnnxWrapper``). Long
+    non-speech drifts the state so that the next speech scores low; like
+    Pipecat's analyser, the state is cleared every ``RESET_SEC`` of audio, but
+    only inside a run of clearly quiet windows, never mid-word.
+
+    A window counts as speech only if it is also louder than ``level_factor``
+    times the room's level (:class:`RoomLevel`) and ``min_rms``: Silero hears
+    voices at any distance, and the children at the next table are voices too.
+    """
+
+    name = "silero"
+    CONTEXT = 64
+    RESET_SEC = 2.0
+    RESET_BELOW = 0.1
+    RESET_AFTER_LOW = 5
+
+    def __init__(self, model: Path, *, level_factor: float = 2.0, min_rms: float = 0.005) -> None:
+        import onnxruntime as ort
+
+        options = ort.SessionOptions()
+        # One thread: a window takes well under a millisecond, and speech-in shares the cores with Whisper.
+        options.intra_op_num_threads = 1
+        options.inter_op_num_threads = 1
+        self._session = ort.InferenceSession(str(model), sess_options=options, providers=["CPUExecutionProvider"])
+        self._sr = np.array(SAMPLE_RATE, dtype=np.int64)
+        self.level_factor = level_factor
+        self.min_rms = min_rms
+        self.room = RoomLevel()
+        self.reset()
+
+    def reset(self) -> None:
+        self._state = np.zeros((2, 1, 128), np.float32)
+        self._context = np.zeros((1, self.CONTEXT), np.float32)
+        self._since_reset = 0
+        self._low = 0
+
+    def probability(self, window: np.ndarray) -> float:
+        """The model's own speech probability for one window (no loudness gate)."""
+        x = np.concatenate([self._context, window.astype(np.float32, copy=False).reshape(1, -1)], axis=1)
+        out, self._state = self._session.run(None, {"input": x, "state": self._state, "sr": self._sr})
+        self._context = x[:, -self.CONTEXT:]
+        p = float(out[0, 0])
+        self._since_reset += 1
+        self._low = self._low + 1 if p < self.RESET_BELOW else 0
+        if self._since_reset * WINDOW_SEC >= self.RESET_SEC and self._low >= self.RESET_AFTER_LOW:
+            self._state = np.zeros((2, 1, 128), np.float32)
+            self._context = np.zeros((1, self.CONTEXT), np.float32)
+            self._since_reset = 0
+        return p
+
+    def score(self, window: np.ndarray) -> float:
+        if len(window) != WINDOW:
+            raise ValueError(f"Silero scores windows of {WINDOW} samples, not {len(window)}")
+        p = self.probability(window)
+        level = rms(window)
+        loud = level > max(self.min_rms, self.room.level * self.level_factor)
+        self.room.update(level)
+        return p if loud else 0.0

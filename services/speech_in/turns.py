@@ -1,0 +1,217 @@
+"""Utterances out of scored windows, and when the child has finished: the end of a turn.
+
+:class:`Segmenter` opens an utterance on speech and closes it after a pause.
+How long a pause is enough is the end-of-turn question:
+
+- without a model, a fixed ``end_silence_sec`` of quiet (1.3 s), which keeps a
+  child who stops to think in one piece but makes one who has finished wait;
+- with :class:`SmartTurn`, after ``pause_sec`` of quiet (0.2 s) the model hears
+  the utterance so far and says whether it is finished. Finished ("Fifty
+  six."): closed at once. Unfinished ("Is it more than... um"): waited for, up
+  to ``max_pause_sec`` of quiet; when the child speaks again the model is
+  asked again at the next pause.
+
+Pure and clocked by the audio itself: a test feeds windows and reads utterances.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from collections import deque
+from pathlib import Path
+from typing import TYPE_CHECKING, Protocol
+
+import numpy as np
+
+from .vad import SAMPLE_RATE, WINDOW, WINDOW_SEC, Detector, EnergyDetector, SileroDetector, Utterance
+
+if TYPE_CHECKING:
+    from .config import SpeechInConfig
+
+log = logging.getLogger(__name__)
+
+
+class EndOfTurn(Protocol):
+    """Hears whether an utterance is finished."""
+
+    name: str
+
+    def finished(self, audio: np.ndarray) -> float:
+        """P(the speaker has finished) for an utterance so far (float32, 16 kHz)."""
+
+
+class SmartTurn:
+    """Pipecat's Smart Turn v3 on onnxruntime: the last 8 s of an utterance in, P(finished) out.
+
+    The model's contract (pipecat ``local_smart_turn_v3.py``): 16 kHz audio,
+    the last 8 s kept, zero-padded at the front to 8 s; zero-mean,
+    unit-variance normalised; Whisper's 80-bin log-mel features, 800 frames,
+    as ``input_features`` of shape (1, 80, 800); one sigmoid output.
+    The features are faster-whisper's own numpy extractor (the same as
+    transformers' and Pipecat's numpy copy, to float32 rounding).
+    """
+
+    name = "smart-turn"
+    SECONDS = 8
+
+    def __init__(self, model: Path, threads: int = 1) -> None:
+        import onnxruntime as ort
+        from faster_whisper.feature_extractor import FeatureExtractor
+
+        options = ort.SessionOptions()
+        options.execution_mode = ort.ExecutionMode.ORT_SEQUENTIAL
+        options.intra_op_num_threads = threads
+        options.inter_op_num_threads = 1
+        options.graph_optimization_level = ort.GraphOptimizationLevel.ORT_ENABLE_ALL
+        self._session = ort.InferenceSession(str(model), sess_options=options, providers=["CPUExecutionProvider"])
+        self._features = FeatureExtractor(feature_size=80, chunk_length=self.SECONDS)
+        #: Seconds the last call took (features and model), for the log and the benchmark.
+        self.last_sec = 0.0
+        self.finished(np.zeros(SAMPLE_RATE, np.float32))  # first-run allocations at start-up, not on the child's words
+
+    def features(self, audio: np.ndarray) -> np.ndarray:
+        """The (1, 80, 800) input for ``audio``."""
+        n = self.SECONDS * SAMPLE_RATE
+        audio = audio[-n:].astype(np.float32)
+        x = np.zeros(n, np.float32)
+        x[n - len(audio):] = audio
+        x = (x - x.mean()) / np.sqrt(x.var() + 1e-7)
+        return self._features(x, padding=0)[None, :, :800].astype(np.float32)
+
+    def finished(self, audio: np.ndarray) -> float:
+        start = time.perf_counter()
+        out = self._session.run(None, {"input_features": self.features(audio)})[0]
+        self.last_sec = time.perf_counter() - start
+        return float(np.asarray(out).reshape(-1)[0])
+
+
+class Segmenter:
+    """Finds utterances in a stream of blocks (any length), scoring 512-sample windows.
+
+    A window scoring ``threshold`` or more is voiced; an utterance opens when
+    ``start_windows`` of the last ``start_windows + 1`` windows are voiced,
+    keeping ``pre_roll_sec`` of audio from before (the first consonant is
+    quiet, and Smart Turn hears a finished sentence better with quiet before it). Inside one, a window counts as quiet below ``threshold - 0.15``
+    (Silero's own hysteresis; the energy detector scores 0 or 1). An utterance
+    with less than ``min_speech_sec`` of voiced windows is dropped: a cough, a
+    door.
+    """
+
+    def __init__(self, detector: Detector, *, end_of_turn: EndOfTurn | None = None, threshold: float = 0.5,
+                 end_silence_sec: float = 1.3, pause_sec: float = 0.2, max_pause_sec: float = 3.0,
+                 finished_above: float = 0.5, start_windows: int = 3, pre_roll_sec: float = 0.5,
+                 min_speech_sec: float = 0.2, max_speech_sec: float = 15.0, tail_sec: float = 0.15) -> None:
+        self.detector = detector
+        self.end_of_turn = end_of_turn
+        self.threshold = threshold
+        self.end_silence_sec = end_silence_sec
+        self.pause_sec = pause_sec
+        self.max_pause_sec = max_pause_sec
+        self.finished_above = finished_above
+        self.start_windows = start_windows
+        self.min_speech_sec = min_speech_sec
+        self.max_speech_sec = max_speech_sec
+        self.tail_sec = tail_sec
+        self.quiet_below = max(0.05, threshold - 0.15)
+        self.position = 0.0  # seconds of stream scored so far
+        #: The end-of-turn model's answers in this stream: (position, P(finished)), for the benchmark.
+        self.verdicts: list[tuple[float, float]] = []
+        self._pending = np.zeros(0, np.float32)
+        self._pre: deque[np.ndarray] = deque(maxlen=max(1, round(pre_roll_sec / WINDOW_SEC)))
+        self._recent: deque[bool] = deque(maxlen=start_windows + 1)
+        self._speech: list[np.ndarray] = []
+        self._start = 0.0
+        self._last_voiced = 0.0
+        self._voiced_sec = 0.0
+        self._asked = False
+
+    @property
+    def speaking(self) -> bool:
+        """Whether an utterance is open."""
+        return bool(self._speech)
+
+    def feed(self, block: np.ndarray) -> list[Utterance]:
+        """Add audio (float32, -1..1, 16 kHz); returns the utterances it completed."""
+        self._pending = np.concatenate([self._pending, block.astype(np.float32, copy=False)])
+        out: list[Utterance] = []
+        while len(self._pending) >= WINDOW:
+            window, self._pending = self._pending[:WINDOW], self._pending[WINDOW:]
+            out += self._window(window)
+        return out
+
+    def _window(self, window: np.ndarray) -> list[Utterance]:
+        score = self.detector.score(window)
+        at, self.position = self.position, self.position + WINDOW_SEC
+        if not self._speech:
+            self._recent.append(score >= self.threshold)
+            if sum(self._recent) >= self.start_windows:
+                self._start = at - len(self._pre) * WINDOW_SEC
+                self._speech = [*self._pre, window]
+                self._last_voiced, self._voiced_sec, self._asked = self.position, WINDOW_SEC * self.start_windows, False
+                self._recent.clear()
+                self._pre.clear()
+            else:
+                self._pre.append(window)
+            return []
+        self._speech.append(window)
+        if score >= self.quiet_below:
+            if score >= self.threshold:
+                self._voiced_sec += WINDOW_SEC
+            self._last_voiced = self.position
+            self._asked = False
+            return []
+        quiet = self.position - self._last_voiced
+        if self.position - self._start >= self.max_speech_sec:
+            return self._close("long")
+        if self.end_of_turn is None:
+            return self._close("silence") if quiet >= self.end_silence_sec else []
+        if quiet >= self.max_pause_sec:
+            return self._close("silence")
+        if quiet >= self.pause_sec and not self._asked:
+            self._asked = True
+            p = self.end_of_turn.finished(np.concatenate(self._speech))
+            self.verdicts.append((self.position, p))
+            log.debug("end of turn: P(finished) %.2f after %.2f s of quiet", p, quiet)
+            if p >= self.finished_above:
+                return self._close("finished")
+        return []
+
+    def _close(self, why: str) -> list[Utterance]:
+        end = min(self.position, self._last_voiced + self.tail_sec)
+        keep = max(1, round((end - self._start) / WINDOW_SEC))
+        audio = np.concatenate(self._speech[:keep])
+        voiced, start = self._voiced_sec, self._start
+        self._speech, self._asked = [], False
+        self._recent.clear()
+        if voiced < self.min_speech_sec:
+            return []
+        return [Utterance(audio, start, self._last_voiced, closed=self.position, why=why)]
+
+    def flush(self) -> list[Utterance]:
+        """End the stream: an utterance still open is complete."""
+        return self._close("end") if self._speech else []
+
+    def reset(self) -> None:
+        """Forget audio in progress (the robot started talking)."""
+        self._speech, self._asked, self._pending = [], False, np.zeros(0, np.float32)
+        self._pre.clear()
+        self._recent.clear()
+        self.detector.reset()
+
+
+def segmenter_for(config: SpeechInConfig) -> Segmenter:
+    """The detector, end-of-turn model and segmenter that ``config`` names, models loaded."""
+    from heedful.shared.errors import SpeechError
+    from heedful.shared.models import model_path
+
+    try:
+        detector: Detector = (SileroDetector(model_path(config.vad_model), level_factor=config.vad_level_factor)
+                              if config.detector == "silero" else EnergyDetector(config.vad_factor, config.vad_min_rms))
+        end_of_turn = SmartTurn(model_path(config.turn_model)) if config.end_of_turn == "smart-turn" else None
+    except (OSError, RuntimeError) as exc:  # onnxruntime's load errors
+        raise SpeechError(f"cannot load the voice activity or end-of-turn model: {exc}") from exc
+    return Segmenter(detector, end_of_turn=end_of_turn, threshold=config.vad_threshold if config.detector == "silero" else 0.5,
+                     end_silence_sec=config.end_silence_sec, pause_sec=config.pause_sec, max_pause_sec=config.max_pause_sec,
+                     finished_above=config.finished_above, min_speech_sec=config.min_speech_sec,
+                     max_speech_sec=config.max_speech_sec)

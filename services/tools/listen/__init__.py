@@ -1,0 +1,1 @@
+"""``heedful listen``: speech-in's voice activity, end of turn and recogniser on WAV files."""
