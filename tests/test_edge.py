@@ -38,7 +38,8 @@ SOURCE_ONLY = ("srt",)
 #: mediapipe requirements that ./run leaves out on purpose (pyproject's [tool.heedful]).
 LEFT_OUT = {"opencv-contrib-python", "matplotlib"}
 #: What the edge profile must not pull in.
-NOT_ON_A_PI = {"llama-cpp-python", "faster-whisper", "ctranslate2", "torch", "pytest", "scikit-image", "matplotlib"}
+#: faster-whisper (and CTranslate2) are on the Pi since issue 28: tiny.en is its English recogniser.
+NOT_ON_A_PI = {"llama-cpp-python", "torch", "pytest", "scikit-image", "matplotlib"}
 
 
 def pip(*args: str, timeout: float = 240) -> subprocess.CompletedProcess[str]:

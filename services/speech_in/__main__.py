@@ -40,7 +40,7 @@ class Listener:
     def __init__(self, config: SpeechInConfig, recognizer: Recognizer, bus: Bus, segmenter: Segmenter | None = None) -> None:
         self.config = config
         self.recognizer = recognizer
-        self.vad = segmenter or segmenter_for(config)
+        self.vad = segmenter or segmenter_for(config, recognizer)
         self.transcripts = bus.publisher(topics.TRANSCRIPT)
         self.energy = bus.publisher(topics.SPEECH_ENERGY)
         self.bus = bus
@@ -108,7 +108,7 @@ class Listener:
     def recognise(self, utterance: Utterance, zero: float) -> None:
         """Speech-to-text for one utterance (on the service thread, off the audio thread)."""
         ended_at = zero + utterance.end
-        text, confidence = self.recognizer.transcribe(utterance.audio)
+        text, confidence = utterance.heard or self.recognizer.transcribe(utterance.audio)
         text = normalise(text)
         now = time.time()
         if not text:
@@ -153,7 +153,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--language", help="language code for Whisper")
     parser.add_argument("--whisper-model", help="a faster-whisper model in the models directory (faster-whisper-tiny.en on a Pi)")
     parser.add_argument("--detector", choices=["silero", "energy"], help="voice activity detector")
-    parser.add_argument("--end-of-turn", choices=["smart-turn", "silence"], help="what decides that the child has finished")
+    parser.add_argument("--end-of-turn", choices=["smart-turn+words", "smart-turn", "silence"], help="what decides that the child has finished")
 
 
 def apply(config: SpeechInConfig, args: argparse.Namespace) -> SpeechInConfig:

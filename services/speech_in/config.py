@@ -30,14 +30,17 @@ class SpeechInConfig(Settings, frozen=True, kw_only=True):
     vad_model: str = "silero_vad.onnx"
     #: Silero's speech probability at which a window is speech (its authors' default).
     vad_threshold: Annotated[float, Meta(gt=0.15, lt=1)] = 0.5
-    #: Silero: a voiced window must also be this many times louder than the room (the babble behind the child).
-    vad_level_factor: Annotated[float, Meta(ge=1, le=100)] = 2.0
+    #: Silero: a window opens an utterance only this many times louder than the room (the babble
+    #: behind the child), and keeps one open from ``vad_hold_factor`` times.
+    vad_open_factor: Annotated[float, Meta(ge=1, le=100)] = 2.5
+    vad_hold_factor: Annotated[float, Meta(ge=1, le=100)] = 2.2
     #: Energy: RMS (0..1 full scale) above the noise floor times this factor is speech.
     vad_factor: Annotated[float, Meta(gt=1, le=100)] = 3.0
     vad_min_rms: Annotated[float, Meta(gt=0, le=1)] = 0.01
-    #: When the child has finished: "smart-turn" (a model hears it after ``pause_sec`` of quiet)
-    #: or "silence" (``end_silence_sec`` of quiet, whatever was said).
-    end_of_turn: Literal["smart-turn", "silence"] = "smart-turn"
+    #: When the child has finished: "smart-turn" (a model hears it after ``pause_sec`` of quiet),
+    #: "smart-turn+words" (and the words do not stop mid-sentence: "Is it more than...") or
+    #: "silence" (``end_silence_sec`` of quiet, whatever was said).
+    end_of_turn: Literal["smart-turn+words", "smart-turn", "silence"] = "smart-turn+words"
     turn_model: str = "smart-turn-v3.2-cpu.onnx"
     #: Quiet after which Smart Turn is asked; a finished answer is closed then.
     pause_sec: Annotated[float, Meta(ge=0.064, le=1)] = 0.2

@@ -17,6 +17,7 @@ Pure and clocked by the audio itself: a test feeds windows and reads utterances.
 from __future__ import annotations
 
 import logging
+import re
 import time
 from collections import deque
 from pathlib import Path
@@ -28,6 +29,7 @@ from .vad import SAMPLE_RATE, WINDOW, WINDOW_SEC, Detector, EnergyDetector, Sile
 
 if TYPE_CHECKING:
     from .config import SpeechInConfig
+    from .recognizers import Recognizer
 
 log = logging.getLogger(__name__)
 
@@ -37,8 +39,14 @@ class EndOfTurn(Protocol):
 
     name: str
 
-    def finished(self, audio: np.ndarray) -> float:
-        """P(the speaker has finished) for an utterance so far (float32, 16 kHz)."""
+    def finished(self, audio: np.ndarray, since: int = 0) -> float:
+        """P(the speaker has finished) for an utterance so far (float32, 16 kHz).
+
+        ``since`` is the sample from which the voice is to be judged: after an
+        "unfinished", Pipecat's analyser judges only what came after it (the
+        model, trained on single stretches of speech, hears a long pause inside
+        one as unfinished), while the words are read from the start.
+        """
 
 
 class SmartTurn:
@@ -79,11 +87,55 @@ class SmartTurn:
         x = (x - x.mean()) / np.sqrt(x.var() + 1e-7)
         return self._features(x, padding=0)[None, :, :800].astype(np.float32)
 
-    def finished(self, audio: np.ndarray) -> float:
+    def finished(self, audio: np.ndarray, since: int = 0) -> float:
         start = time.perf_counter()
-        out = self._session.run(None, {"input_features": self.features(audio)})[0]
+        out = self._session.run(None, {"input_features": self.features(audio[since:])})[0]
         self.last_sec = time.perf_counter() - start
         return float(np.asarray(out).reshape(-1)[0])
+
+
+#: Words an English sentence does not end on, and a child's "still thinking": stopping after
+#: one of them ("Is it more than...", "It's, um...", "Let me think") is a pause, not an end.
+UNFINISHED = re.compile(
+    r"\b(um+|uh+|uhm+|erm*|hmm+|mm+|the|a|an|and|or|but|so|if|because|then|is|are|was|it'?s|that'?s|than|of|to|for|by|with"
+    r"|from|times|plus|minus|divided|multiplied|add|take|equals|let me think|i think it'?s|wait|hold on|i mean)\W*$"
+)
+
+
+class SmartTurnAndWords:
+    """Smart Turn, then the words: finished only if the voice sounds finished and the words end a sentence.
+
+    Smart Turn hears the melody of a sentence; Piper's voice, and a child's,
+    can sound finished after "Is it more than". Where the model says
+    finished, the recogniser writes the utterance down and :data:`UNFINISHED`
+    reads its last words. The transcript is kept (``heard``), so an utterance
+    closed here is not transcribed twice: the words the quiz gets are the ones
+    that ended the turn.
+    """
+
+    name = "smart-turn+words"
+
+    def __init__(self, smart_turn: SmartTurn, recognizer: Recognizer) -> None:
+        self.smart_turn = smart_turn
+        self.recognizer = recognizer
+        #: (text, confidence) of the audio last judged finished by the model, else None.
+        self.heard: tuple[str, float] | None = None
+        self.last_sec = 0.0
+
+    def finished(self, audio: np.ndarray, since: int = 0) -> float:
+        from .recognizers import normalise
+
+        self.heard = None
+        p = self.smart_turn.finished(audio, since)
+        self.last_sec = self.smart_turn.last_sec
+        if p < 0.5:
+            return p
+        start = time.perf_counter()
+        text, confidence = self.recognizer.transcribe(audio)
+        self.last_sec += time.perf_counter() - start
+        self.heard = (normalise(text), confidence)
+        words = self.heard[0].lower()
+        return p if words and not UNFINISHED.search(words) else 0.0
 
 
 class Segmenter:
@@ -125,6 +177,7 @@ class Segmenter:
         self._last_voiced = 0.0
         self._voiced_sec = 0.0
         self._asked = False
+        self._judge_from = 0  # the window from which the end-of-turn model hears the utterance
 
     @property
     def speaking(self) -> bool:
@@ -149,32 +202,37 @@ class Segmenter:
                 self._start = at - len(self._pre) * WINDOW_SEC
                 self._speech = [*self._pre, window]
                 self._last_voiced, self._voiced_sec, self._asked = self.position, WINDOW_SEC * self.start_windows, False
+                self._judge_from = 0
                 self._recent.clear()
                 self._pre.clear()
             else:
                 self._pre.append(window)
             return []
         self._speech.append(window)
+        if self.position - self._start >= self.max_speech_sec:
+            return self._close("long")
         if score >= self.quiet_below:
             if score >= self.threshold:
                 self._voiced_sec += WINDOW_SEC
+            if self._asked:  # speaking again after an "unfinished": the model hears from here (and a little before)
+                self._judge_from = max(self._judge_from, len(self._speech) - 1 - self._pre.maxlen)
             self._last_voiced = self.position
             self._asked = False
             return []
         quiet = self.position - self._last_voiced
-        if self.position - self._start >= self.max_speech_sec:
-            return self._close("long")
         if self.end_of_turn is None:
             return self._close("silence") if quiet >= self.end_silence_sec else []
         if quiet >= self.max_pause_sec:
             return self._close("silence")
         if quiet >= self.pause_sec and not self._asked:
             self._asked = True
-            p = self.end_of_turn.finished(np.concatenate(self._speech))
+            since = sum(len(w) for w in self._speech[:self._judge_from])
+            p = self.end_of_turn.finished(np.concatenate(self._speech), since)
             self.verdicts.append((self.position, p))
             log.debug("end of turn: P(finished) %.2f after %.2f s of quiet", p, quiet)
             if p >= self.finished_above:
                 return self._close("finished")
+            self._judge_from = len(self._speech)
         return []
 
     def _close(self, why: str) -> list[Utterance]:
@@ -186,7 +244,8 @@ class Segmenter:
         self._recent.clear()
         if voiced < self.min_speech_sec:
             return []
-        return [Utterance(audio, start, self._last_voiced, closed=self.position, why=why)]
+        heard = getattr(self.end_of_turn, "heard", None) if why == "finished" else None
+        return [Utterance(audio, start, self._last_voiced, closed=self.position, why=why, heard=heard)]
 
     def flush(self) -> list[Utterance]:
         """End the stream: an utterance still open is complete."""
@@ -200,15 +259,25 @@ class Segmenter:
         self.detector.reset()
 
 
-def segmenter_for(config: SpeechInConfig) -> Segmenter:
-    """The detector, end-of-turn model and segmenter that ``config`` names, models loaded."""
+def segmenter_for(config: SpeechInConfig, recognizer: Recognizer | None = None) -> Segmenter:
+    """The detector, end-of-turn model and segmenter that ``config`` names, models loaded.
+
+    ``recognizer`` reads the words for ``end_of_turn = "smart-turn+words"``.
+    """
     from heedful.shared.errors import SpeechError
     from heedful.shared.models import model_path
 
     try:
-        detector: Detector = (SileroDetector(model_path(config.vad_model), level_factor=config.vad_level_factor)
+        detector: Detector = (SileroDetector(model_path(config.vad_model), threshold=config.vad_threshold,
+                                             open_factor=config.vad_open_factor, hold_factor=config.vad_hold_factor)
                               if config.detector == "silero" else EnergyDetector(config.vad_factor, config.vad_min_rms))
-        end_of_turn = SmartTurn(model_path(config.turn_model)) if config.end_of_turn == "smart-turn" else None
+        end_of_turn: EndOfTurn | None = None
+        if config.end_of_turn != "silence":
+            end_of_turn = SmartTurn(model_path(config.turn_model))
+        if config.end_of_turn == "smart-turn+words":
+            if recognizer is None:
+                raise SpeechError("end_of_turn = \"smart-turn+words\" needs the recogniser")
+            end_of_turn = SmartTurnAndWords(end_of_turn, recognizer)
     except (OSError, RuntimeError) as exc:  # onnxruntime's load errors
         raise SpeechError(f"cannot load the voice activity or end-of-turn model: {exc}") from exc
     return Segmenter(detector, end_of_turn=end_of_turn, threshold=config.vad_threshold if config.detector == "silero" else 0.5,

@@ -44,6 +44,8 @@ class Utterance:
     end: float
     closed: float = 0.0
     why: str = "silence"
+    #: (text, confidence) when the end-of-turn check already transcribed it, else None.
+    heard: tuple[str, float] | None = None
 
 
 def rms(window: np.ndarray) -> float:
@@ -107,7 +109,7 @@ class RoomLevel:
     to it. The child's words stand above the 20th percentile; the room sits on it.
     """
 
-    def __init__(self, seconds: float = 3.0, percentile: float = 20.0, initial: float = 0.003) -> None:
+    def __init__(self, seconds: float = 6.0, percentile: float = 20.0, initial: float = 0.003) -> None:
         self._levels: deque[float] = deque(maxlen=max(8, round(seconds / WINDOW_SEC)))
         self._percentile = percentile
         self.level = initial
@@ -128,9 +130,15 @@ class SileroDetector:
     Pipecat's analyser, the state is cleared every ``RESET_SEC`` of audio, but
     only inside a run of clearly quiet windows, never mid-word.
 
-    A window counts as speech only if it is also louder than ``level_factor``
-    times the room's level (:class:`RoomLevel`) and ``min_rms``: Silero hears
-    voices at any distance, and the children at the next table are voices too.
+    Silero hears voices at any distance, and the children at the next table
+    are voices too, so loudness over the room (:class:`RoomLevel`) decides
+    with it, on two bars: a window opens an utterance only if it is
+    ``open_factor`` times louder than the room (and than ``min_rms``); one
+    ``hold_factor`` times louder only keeps an open one going (its score is
+    capped just under ``threshold``); a quieter one is not speech. At 10 dB
+    SNR the babble's windows reach 2.3 times the room's level (99th
+    percentile) while a child's voiced windows are 2.1 (10th percentile) to
+    3.9 (median) times it (``./run bench listening``).
     """
 
     name = "silero"
@@ -139,7 +147,8 @@ class SileroDetector:
     RESET_BELOW = 0.1
     RESET_AFTER_LOW = 5
 
-    def __init__(self, model: Path, *, level_factor: float = 2.0, min_rms: float = 0.005) -> None:
+    def __init__(self, model: Path, *, threshold: float = 0.5, open_factor: float = 2.5, hold_factor: float = 2.2,
+                 min_rms: float = 0.005) -> None:
         import onnxruntime as ort
 
         options = ort.SessionOptions()
@@ -148,7 +157,9 @@ class SileroDetector:
         options.inter_op_num_threads = 1
         self._session = ort.InferenceSession(str(model), sess_options=options, providers=["CPUExecutionProvider"])
         self._sr = np.array(SAMPLE_RATE, dtype=np.int64)
-        self.level_factor = level_factor
+        self.threshold = threshold
+        self.open_factor = open_factor
+        self.hold_factor = min(hold_factor, open_factor)
         self.min_rms = min_rms
         self.room = RoomLevel()
         self.reset()
@@ -178,6 +189,10 @@ class SileroDetector:
             raise ValueError(f"Silero scores windows of {WINDOW} samples, not {len(window)}")
         p = self.probability(window)
         level = rms(window)
-        loud = level > max(self.min_rms, self.room.level * self.level_factor)
+        room = max(self.room.level, self.min_rms / self.open_factor)
         self.room.update(level)
-        return p if loud else 0.0
+        if level >= self.open_factor * room:
+            return p
+        if level >= self.hold_factor * room:
+            return min(p, self.threshold - 0.05)
+        return 0.0

@@ -49,7 +49,7 @@ def listen(path: Path, segmenter: Segmenter, recognizer: Recognizer) -> list[dic
     found = [u for block in wav_blocks(path, realtime=False) for u in segmenter.feed(block)] + segmenter.flush()
     lines = []
     for utterance in found:
-        text = normalise(recognizer.transcribe(utterance.audio)[0])
+        text = normalise((utterance.heard or recognizer.transcribe(utterance.audio))[0])
         if text:
             lines.append({"file": str(path), "start": round(utterance.start, 2), "end": round(utterance.end, 2), "text": text})
     return lines
@@ -72,7 +72,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--recognizer", choices=sorted(RECOGNIZERS),
                         help="auto: speech-in's rule (Vosk or tiny.en on a Pi, base on a PC); default: the config's engine")
     parser.add_argument("--detector", choices=["silero", "energy"], help="voice activity detector (default: the config's)")
-    parser.add_argument("--end-of-turn", choices=["smart-turn", "silence"], help="what ends an utterance (default: the config's)")
+    parser.add_argument("--end-of-turn", choices=["smart-turn+words", "smart-turn", "silence"], help="what ends an utterance (default: the config's)")
     parser.add_argument("--language", help="language code for a multilingual Whisper model")
     parser.add_argument("--config", type=Path, help="host config file (default: $HEEDFUL_CONFIG)")
     parser.add_argument("--log-level", default="WARNING")
@@ -82,7 +82,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         config = configure(args)
         recognizer = make_recognizer(config.engine, vosk_model=config.vosk_model, whisper_model=config.whisper_model,
                                      language=config.language, edge_whisper_model=config.edge_whisper_model)
-        segmenter = segmenter_for(config)
+        segmenter = segmenter_for(config, recognizer)
         for path in args.files:
             for line in listen(path, segmenter, recognizer):
                 print(json.dumps(line), flush=True)

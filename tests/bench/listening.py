@@ -1,0 +1,412 @@
+"""Listening benchmark (not a test): voice activity, end of turn and recognisers on a child's quiz talk in noise.
+
+    ./run bench listening [--snr 20 10 5] [--recognizers whisper-tiny.en whisper-base] [--items N]
+
+What a child says in this quiz (answers, answers with "um" pauses of 0.6 to
+2.0 s inside them, questions, requests, "I don't know", "let me think"),
+spoken by Piper at several pitches and rates, one after another in a stream
+with the room's noise under it: babble (several Piper talkers at once, as
+the tables around the child) and a fan's hum, mixed at 20, 10 and 5 dB SNR
+(speech RMS over its voiced samples against the noise's RMS). Between the
+utterances are noise-only stretches, and some utterances come in pairs 1.5 s
+apart (two turns, which must stay two).
+
+Per detector and end-of-turn choice it prints: utterances cut in two (all,
+and those with inner pauses), pairs merged, noise-only stretches opened as
+speech, utterances missed, and the delay from the end of speech to the
+close of the utterance. For the speech-in default and for the earlier
+listening (energy, 1.3 s of silence) it also runs each recogniser: end of
+speech -> final transcript p50/p95 (the audio clock's wait plus the
+measured compute of the end-of-turn model and the recogniser), and the
+quiz's intent accuracy (quiz/intent.py on the transcript of the first
+utterance heard in each said one, against its reading of the words said).
+
+Only one Piper voice (en_US-joe-medium) exists in the model store and the
+registries here: the speakers are that voice at six pitches (a child's
+higher voice by resampling) and three rates, so the figures overstate how
+alike children sound. Synthesised audio is cached in
+~/.cache/heedful/bench-listening. Measured on this machine's shared cores:
+compare the rows of one run, and read ``uptime``'s load printed beside them.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import os
+import statistics
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
+
+import numpy as np  # noqa: E402
+
+from heedful.quiz.intent import classify  # noqa: E402
+from heedful.services.speech_in.recognizers import WhisperRecognizer, normalise  # noqa: E402
+from heedful.services.speech_in.sources import to_16k  # noqa: E402
+from heedful.services.speech_in.turns import Segmenter, SmartTurn, SmartTurnAndWords  # noqa: E402
+from heedful.services.speech_in.vad import SAMPLE_RATE, EnergyDetector, SileroDetector, Utterance  # noqa: E402
+from heedful.shared.models import model_path  # noqa: E402
+
+CACHE = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "heedful" / "bench-listening"
+#: What a child says; "|" is a pause inside the utterance (the child thinking).
+SAID = [
+    # answers
+    "Fifty six.", "Twelve.", "Seven.", "It's forty two.", "I think it's nine.", "The answer is thirty.", "Eighteen!",
+    "One hundred.", "Is it twelve?", "Maybe fifteen.", "Sixty four.", "Twenty four.", "It's eleven.", "Eight.",
+    "I'm pretty sure it's sixty three.", "Seven times eight is fifty six.", "Twelve, no, thirteen.", "Zero.",
+    "Three.", "Forty five.", "It's a hundred and twenty.", "Nine!",
+    # answers with the child thinking inside them
+    "Um, | seven.", "It's, um, | forty two.", "I think it's, | twelve.", "Fifty, | fifty six.",
+    "Seven times eight is, | um, | fifty six.", "Twelve, no, | thirteen.", "Is it, | twenty four?", "Um, | um, | nine.",
+    "Let me think. | It's eight.", "Hmm, | I think, | it's sixty four.", "Wait, | um, | eighteen.", "It's, | thirty six.",
+    "The answer is, | um, | forty.", "Um, let me think, | fifteen.", "I think the answer is, | seventy two.",
+    "So, | um, | it's six.", "Twenty, | no wait, | twenty one.", "Hmm, | one hundred.", "Maybe, | um, | forty nine.",
+    "It could be, | eighty one.", "Er, | twelve?", "Um, | I think it's, | ninety.", "Six times seven is, | forty two.",
+    "It's, | it's, | fourteen.", "Let me count. | Ten, | eleven, | twelve.", "Um, | thirty two.",
+    # questions
+    "Is it more than ten?", "What does times mean?", "Is it an even number?", "How do I do nine times six?",
+    "Can I count on my fingers?", "What is half of ten?", "Do I add them?", "Is it less than twenty?",
+    "Is it more than, | ten?", "What does, | um, | divided mean?", "How do I, | do this one?", "Is the answer, | between ten and twenty?",
+    "Why is it twelve?", "Is it odd?",
+    # requests
+    "Can you say it again?", "Can I have a hint?", "Can we skip this one?", "Slower please.", "What was the question?",
+    "Can you, | um, | say it again?", "I need, | a little help.", "Can you give me, | a clue?", "Say that again please.",
+    "Next question please.", "You're talking too fast.", "Can I, | um, | have a hint?",
+    # not knowing
+    "I don't know.", "Um, | I don't know.", "I'm not sure.", "I give up.", "This is too hard.", "I'm stuck.",
+    "Hmm, | I don't know.", "I have no idea.",
+]
+#: First halves of the pairs (finished turns), each followed 1.5 s later by the next said one.
+PAIRS = 16
+PAIR_GAP_SEC = 1.5
+#: Pauses inside utterances, cycled through.
+PAUSES = [0.6, 0.9, 1.2, 1.5, 1.8, 2.0]
+#: Speakers: (pitch factor, Piper length scale, noise scale).
+VOICES = [(1.0, 1.0, 0.667), (1.15, 0.9, 0.6), (1.3, 1.05, 0.75), (1.25, 0.85, 0.667), (1.1, 1.2, 0.5), (1.4, 1.0, 0.7)]
+#: Classroom talk the babble is made of.
+BABBLE = [
+    "Can you pass me the red pencil please?", "I finished my worksheet already.", "Look at this drawing, it's a dragon.",
+    "My turn, my turn, give it back.", "We have football after lunch today.", "What page are we supposed to be on?",
+    "I think the answer to number four is wrong.", "Miss, can I go and get some water?", "That's not fair, I was first.",
+    "Do you want to sit with me at lunch?", "My dog ate my homework yesterday, really.", "Let's build a tower with the blocks.",
+]
+LEAD_SEC, TAIL_SEC, NOISE_SEC, NOISE_STRETCHES = 1.0, 4.0, 4.0, 50
+SPEECH_RMS = 0.08
+
+
+class Voices:
+    """Piper's joe at several pitches and rates, cached on disk."""
+
+    def __init__(self) -> None:
+        from piper import PiperVoice, SynthesisConfig
+
+        folder = model_path("en_US-joe-medium")
+        self._voice = PiperVoice.load(next(folder.glob("*.onnx")))
+        self._config = SynthesisConfig
+        self.rate = self._voice.config.sample_rate
+        CACHE.mkdir(parents=True, exist_ok=True)
+
+    def say(self, text: str, voice: tuple[float, float, float]) -> np.ndarray:
+        """``text`` at 16 kHz, trimmed to its voiced part."""
+        pitch, length, noise = voice
+        key = hashlib.sha256(f"{text}|{pitch}|{length}|{noise}".encode()).hexdigest()[:20]
+        cached = CACHE / f"{key}.npy"
+        if cached.exists():
+            return np.load(cached)
+        config = self._config(length_scale=length * pitch, noise_scale=noise)
+        audio = np.concatenate([c.audio_float_array for c in self._voice.synthesize(text, config)]).astype(np.float32)
+        # Played ``pitch`` times faster: higher and (with the longer length scale) as long as asked.
+        audio = to_16k(audio, int(round(self.rate * pitch / 100)) * 100)
+        level = np.abs(audio)
+        voiced = np.flatnonzero(level > 0.02 * level.max())
+        audio = audio[max(0, voiced[0] - 80): voiced[-1] + 80]
+        np.save(cached, audio)
+        return audio
+
+
+@dataclass
+class Said:
+    """One utterance in the stream: what was said and where its voice lies."""
+
+    text: str
+    start: float
+    end: float
+    paused: bool
+    pair: int = -1
+
+
+@dataclass
+class Stream:
+    audio: np.ndarray
+    said: list[Said]
+    noise_only: list[tuple[float, float]]
+
+
+def active_rms(audio: np.ndarray) -> float:
+    frames = audio[: len(audio) // 160 * 160].reshape(-1, 160)
+    levels = np.sqrt(np.mean(frames ** 2, axis=1))
+    return float(np.sqrt(np.mean(levels[levels > 0.1 * levels.max()] ** 2)))
+
+
+def build_speech(voices: Voices, items: int) -> Stream:
+    """The clean speech stream (no noise yet) and where everything lies in it."""
+    pieces: list[np.ndarray] = []
+    said: list[Said] = []
+    noise_only: list[tuple[float, float]] = []
+    at = 0.0
+    pause_i = 0
+
+    def silence(sec: float) -> None:
+        nonlocal at
+        pieces.append(np.zeros(int(round(sec * SAMPLE_RATE)), np.float32))
+        at += round(sec * SAMPLE_RATE) / SAMPLE_RATE
+
+    def utterance(text: str, voice: tuple[float, float, float], pair: int = -1) -> None:
+        nonlocal at, pause_i
+        parts = [p.strip() for p in text.split("|")]
+        start = at
+        for n, part in enumerate(parts):
+            audio = voices.say(part, voice)
+            audio = audio * (SPEECH_RMS / active_rms(audio))
+            pieces.append(audio.astype(np.float32))
+            at += len(audio) / SAMPLE_RATE
+            if n < len(parts) - 1:
+                silence(PAUSES[pause_i % len(PAUSES)])
+                pause_i += 1
+        said.append(Said(" ".join(parts), start, at, paused=len(parts) > 1, pair=pair))
+
+    chosen = SAID[:items]
+    for i, text in enumerate(chosen):
+        voice = VOICES[i % len(VOICES)]
+        silence(LEAD_SEC)
+        utterance(text, voice)
+        if i < PAIRS:
+            silence(PAIR_GAP_SEC)
+            utterance(chosen[(i * 7 + 3) % len(chosen)].replace("|", ""), VOICES[(i + 2) % len(VOICES)], pair=i)
+            said[-2].pair = i
+        silence(TAIL_SEC)
+        if i % max(1, len(chosen) // NOISE_STRETCHES) == 0 and len(noise_only) < NOISE_STRETCHES:
+            noise_only.append((at, at + NOISE_SEC))
+            silence(NOISE_SEC)
+    return Stream(np.concatenate(pieces), said, noise_only)
+
+
+def babble(voices: Voices, seconds: float, talkers: int = 5) -> np.ndarray:
+    """Several talkers at once, each a run of classroom sentences, as the room around the child."""
+    key = CACHE / f"babble-{talkers}-{seconds:.0f}.npy"
+    if key.exists():
+        return np.load(key)
+    rng = np.random.default_rng(7)
+    total = np.zeros(int(seconds * SAMPLE_RATE), np.float32)
+    for t in range(talkers):
+        track: list[np.ndarray] = [np.zeros(int(rng.uniform(0, 2) * SAMPLE_RATE), np.float32)]
+        length = len(track[0])
+        while length < len(total):
+            line = voices.say(BABBLE[int(rng.integers(len(BABBLE)))], VOICES[int(rng.integers(len(VOICES)))])
+            line = line * (SPEECH_RMS / active_rms(line)) * rng.uniform(0.6, 1.2)
+            gap = np.zeros(int(rng.uniform(0.1, 0.6) * SAMPLE_RATE), np.float32)
+            track += [line.astype(np.float32), gap]
+            length += len(line) + len(gap)
+        total += np.concatenate(track)[: len(total)]
+    np.save(key, total)
+    return total
+
+
+def fan(samples: int, seed: int = 3) -> np.ndarray:
+    """A fan: 100 Hz hum and its harmonics, a slow wobble, and low rumbling broadband noise."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(samples) / SAMPLE_RATE
+    hum = sum(np.sin(2 * np.pi * f * t + rng.uniform(0, 6)) / k for k, f in enumerate((100, 200, 300, 400), start=1))
+    wobble = 1 + 0.2 * np.sin(2 * np.pi * 0.7 * t)
+    white = rng.normal(0, 1, samples)
+    spectrum = np.fft.rfft(white)
+    freqs = np.fft.rfftfreq(samples, 1 / SAMPLE_RATE)
+    spectrum /= np.maximum(1.0, freqs / 200.0)  # falls off above 200 Hz: a fan's rumble and hiss
+    rumble = np.fft.irfft(spectrum, samples)
+    out = 0.5 * hum * wobble + rumble / rumble.std()
+    return (out / out.std()).astype(np.float32)
+
+
+def noisy(stream: Stream, room: np.ndarray, snr_db: float) -> np.ndarray:
+    """The stream with the room under it at ``snr_db`` (speech's voiced RMS against the noise's RMS)."""
+    noise = room * (SPEECH_RMS / 10 ** (snr_db / 20) / float(np.sqrt(np.mean(room ** 2))))
+    return np.clip(stream.audio + noise[: len(stream.audio)], -1, 1).astype(np.float32)
+
+
+@dataclass
+class Heard:
+    """One utterance the segmenter closed, with what it cost to close and to transcribe."""
+
+    utterance: Utterance
+    close_compute: float
+    text: str | None = None
+    asr_sec: float = 0.0
+
+
+@dataclass
+class Result:
+    name: str
+    heard: list[Heard] = field(default_factory=list)
+    seconds: float = 0.0
+
+
+def segment(audio: np.ndarray, segmenter: Segmenter, recognizer: WhisperRecognizer | None) -> Result:
+    """Run the segmenter over the stream (as speech-in does, in 30 ms blocks); transcribe if asked."""
+    result = Result("")
+    start = time.perf_counter()
+    eot = segmenter.end_of_turn
+    for i in range(0, len(audio), 480):
+        for u in segmenter.feed(audio[i:i + 480]):
+            result.heard.append(Heard(u, getattr(eot, "last_sec", 0.0) if u.why == "finished" else 0.0))
+    result.heard += [Heard(u, 0.0) for u in segmenter.flush()]
+    if recognizer is not None:
+        for h in result.heard:
+            if h.utterance.heard is not None:
+                h.text = h.utterance.heard[0]
+                continue
+            t0 = time.perf_counter()
+            h.text = normalise(recognizer.transcribe(h.utterance.audio)[0])
+            h.asr_sec = time.perf_counter() - t0
+    result.seconds = time.perf_counter() - start
+    return result
+
+
+def overlaps(u: Utterance, a: float, b: float) -> bool:
+    return u.start < b and u.end > a
+
+
+def pct(values: list[float], q: float) -> float:
+    return float(np.percentile(values, q)) if values else float("nan")
+
+
+def score(result: Result, stream: Stream) -> dict[str, object]:
+    """Cut, merged, noise opened, missed, close delay, and (with transcripts) latency and intent accuracy."""
+    heard = [h for h in result.heard]
+    cut = cut_paused = missed = 0
+    delays: list[float] = []
+    latencies: list[float] = []
+    right = 0
+    for s in stream.said:
+        mine = [h for h in heard if overlaps(h.utterance, s.start, s.end)]
+        if not mine:
+            missed += 1
+            continue
+        if len(mine) > 1:
+            cut += 1
+            cut_paused += s.paused
+        last = mine[-1]
+        if not any(overlaps(last.utterance, o.start, o.end) for o in stream.said if o is not s):  # not merged into another
+            delay = last.utterance.closed - s.end + last.close_compute
+            delays.append(delay)
+            if last.text is not None:
+                latencies.append(delay + last.asr_sec)
+        if mine[0].text is not None:
+            right += classify(mine[0].text) == classify(s.text)
+    pairs = {s.pair for s in stream.said if s.pair >= 0}
+    merged = sum(
+        any(sum(overlaps(h.utterance, s.start, s.end) for s in stream.said if s.pair == p) >= 2 for h in heard) for p in pairs
+    )
+    opened = sum(any(overlaps(h.utterance, a, b) and not any(overlaps(h.utterance, s.start, s.end) for s in stream.said)
+                     for h in heard) for a, b in stream.noise_only)
+    n = len(stream.said)
+    paused = sum(s.paused for s in stream.said)
+    return {
+        "cut": cut / n, "cut_paused": cut_paused / max(1, paused), "merged": merged / max(1, len(pairs)),
+        "opened": opened / max(1, len(stream.noise_only)), "missed": missed / n,
+        "delay50": pct(delays, 50), "delay95": pct(delays, 95),
+        "lat50": pct(latencies, 50), "lat95": pct(latencies, 95),
+        "intent": right / n if any(h.text is not None for h in heard) else float("nan"),
+    }
+
+
+def show(result: Result, stream: Stream) -> None:
+    """Each said utterance and what was heard of it."""
+    for s in stream.said:
+        mine = [h for h in result.heard if overlaps(h.utterance, s.start, s.end)]
+        print(f"    {s.start:7.2f}-{s.end:7.2f} {s.text!r:44} -> " + "; ".join(
+            f"{h.utterance.start:.2f}-{h.utterance.end:.2f} closed {h.utterance.closed:.2f} {h.utterance.why} {h.text!r}" for h in mine))
+    for h in result.heard:
+        if not any(overlaps(h.utterance, s.start, s.end) for s in stream.said):
+            print(f"    noise opened: {h.utterance.start:.2f}-{h.utterance.end:.2f} {h.utterance.why} {h.text!r}")
+
+
+def load() -> str:
+    return "load %.1f %.1f %.1f" % os.getloadavg()
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--snr", type=float, nargs="+", default=[20.0, 10.0, 5.0])
+    parser.add_argument("--recognizers", nargs="+", default=["faster-whisper-tiny.en", "faster-whisper-base"])
+    parser.add_argument("--only", nargs="+", help="only the runs whose label has one of these words")
+    parser.add_argument("--show", action="store_true", help="print what each run heard for each said utterance")
+    parser.add_argument("--items", type=int, default=len(SAID), help="said utterances (pairs add %d more)" % PAIRS)
+    args = parser.parse_args()
+
+    print(f"synthesising (cached in {CACHE}) ...", flush=True)
+    voices = Voices()
+    stream = build_speech(voices, min(args.items, len(SAID)))
+    talk = babble(voices, 120.0)
+    room = np.sqrt(0.6) * talk / float(np.sqrt(np.mean(talk ** 2))) + np.sqrt(0.4) * fan(len(talk))
+    room = np.tile(room, int(np.ceil(len(stream.audio) / len(room))))[: len(stream.audio)]
+    paused = sum(s.paused for s in stream.said)
+    print(f"{len(stream.said)} utterances ({paused} with inner pauses of {min(PAUSES)}-{max(PAUSES)} s, {PAIRS} pairs "
+          f"{PAIR_GAP_SEC} s apart), {len(stream.noise_only)} noise-only stretches of {NOISE_SEC:g} s; "
+          f"{len(stream.audio) / SAMPLE_RATE / 60:.1f} min of audio per SNR; {load()}", flush=True)
+    for s in stream.said:
+        if classify(s.text).kind == "unclear":
+            print(f"  note: the quiz reads {s.text!r} as unclear", flush=True)
+
+    smart = SmartTurn(model_path("smart-turn-v3.2-cpu.onnx"))
+    vad_model = model_path("silero_vad.onnx")
+    recognizers = {name: WhisperRecognizer(name, "en") for name in args.recognizers}
+
+    def silero() -> SileroDetector:
+        return SileroDetector(vad_model)
+
+    rows: list[tuple[str, float, dict[str, object], float, str]] = []
+    for snr in args.snr:
+        audio = noisy(stream, room, snr)
+        combos: list[tuple[str, Segmenter, WhisperRecognizer | None]] = [
+            ("energy  silence 1.3 s", Segmenter(EnergyDetector()), None),
+            ("silero  silence 1.3 s", Segmenter(silero()), None),
+        ]
+        if snr == args.snr[0] or len(args.snr) == 1 or snr == 10:
+            combos.append(("silero  smart-turn", Segmenter(silero(), end_of_turn=smart), None))
+        # Transcripts cost most: the first recogniser at every SNR, the others at 10 dB (the targets' SNR).
+        for n, (name, rec) in enumerate(recognizers.items()):
+            if n and snr != 10 and len(args.snr) > 1:
+                continue
+            short = name.removeprefix("faster-whisper-")
+            if snr == 10 or len(args.snr) == 1:
+                combos.append((f"silero  silence 1.3 s  {short}", Segmenter(silero()), rec))
+            combos.append((f"silero  smart-turn+words  {short}", Segmenter(silero(), end_of_turn=SmartTurnAndWords(smart, rec)), rec))
+        for label, segmenter, rec in combos:
+            if args.only and not any(word in label for word in args.only):
+                continue
+            result = segment(audio, segmenter, rec)
+            figures = score(result, stream)
+            rows.append((label, snr, figures, result.seconds, load()))
+            if args.show:
+                show(result, stream)
+            print(f"  {snr:4.0f} dB  {label:36} done in {result.seconds:5.1f} s ({load()})", flush=True)
+
+    print("\nper SNR, detector and end of turn (recogniser where transcripts were made):")
+    print(f"{'SNR':>4} {'detector / end of turn / recogniser':36} {'cut':>6} {'cut|pause':>9} {'merged':>6} {'noise':>6} {'missed':>6}"
+          f" {'close p50/p95 s':>15} {'transcript p50/p95 s':>20} {'intent':>6}")
+    for label, snr, f, _sec, _load in rows:
+        lat = f"{f['lat50']:.2f}/{f['lat95']:.2f}" if f["lat50"] == f["lat50"] else "-"
+        intent = f"{f['intent']:.0%}" if f["intent"] == f["intent"] else "-"
+        print(f"{snr:4.0f} {label:36} {f['cut']:6.1%} {f['cut_paused']:9.1%} {f['merged']:6.1%} {f['opened']:6.1%} {f['missed']:6.1%}"
+              f" {f['delay50']:7.2f}/{f['delay95']:.2f} {lat:>20} {intent:>6}")
+    print(f"\n{load()}")
+    print("targets: cut in two <= 5% of utterances with inner pauses up to 2 s; noise opened <= 2% of noise-only stretches at 10 dB;"
+          " end of speech -> transcript p50 <= 0.5 s (tiny.en), <= 0.4 s (base); intent accuracy >= 90% at 10 dB")
+
+
+if __name__ == "__main__":
+    main()
