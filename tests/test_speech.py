@@ -17,7 +17,8 @@ from heedful.shared import topics
 from heedful.shared.bus import Bus, Inbox, Received
 from heedful.services.speech_in.recognizers import VoskRecognizer, WhisperRecognizer, normalise
 from heedful.services.speech_in.sources import read_wav, to_16k
-from heedful.services.speech_in.vad import SAMPLE_RATE, EnergyVAD
+from heedful.services.speech_in.turns import Segmenter
+from heedful.services.speech_in.vad import SAMPLE_RATE, EnergyDetector
 from heedful.services.speech_out.synth import PiperSynth, sentences
 
 from .conftest import service_counters, wait_for
@@ -69,13 +70,13 @@ def test_piper_says_a_question_and_whisper_hears_it(piper, whisper) -> None:
 
 def test_voice_activity_finds_the_utterance(piper) -> None:
     audio = speak(piper, "Fifty six.", silence=1.0)
-    vad = EnergyVAD()
+    vad = Segmenter(EnergyDetector())
     found = []
     for i in range(0, len(audio), 480):
         found += vad.feed(audio[i:i + 480])
     found += vad.flush()
     assert len(found) == 1
-    assert 0.7 <= found[0].start <= 1.05 and found[0].end <= len(audio) / SAMPLE_RATE - 0.9
+    assert 0.7 <= found[0].start <= 1.1 and found[0].end <= len(audio) / SAMPLE_RATE - 0.9
 
 
 @pytest.mark.parametrize(("said", "value"), [("Fifty six.", 56), ("I think it's twelve.", 12), ("Five and a half.", 5.5)])
@@ -192,7 +193,7 @@ def pause_between(piper: PiperSynth, first: str, second: str, pause: float) -> n
 
 
 def utterances(audio: np.ndarray, end_silence_sec: float) -> int:
-    vad = EnergyVAD(end_silence_sec=end_silence_sec)
+    vad = Segmenter(EnergyDetector(), end_silence_sec=end_silence_sec)
     found = []
     for i in range(0, len(audio), 480):
         found += vad.feed(audio[i:i + 480])

@@ -199,7 +199,9 @@ class Segmenter:
         if not self._speech:
             self._recent.append(score >= self.threshold)
             if sum(self._recent) >= self.start_windows:
-                self._start = at - len(self._pre) * WINDOW_SEC
+                # The utterance starts at the first voiced window of the run; its audio a little before.
+                first = list(self._recent).index(True)
+                self._start = at - (len(self._recent) - 1 - first) * WINDOW_SEC
                 self._speech = [*self._pre, window]
                 self._last_voiced, self._voiced_sec, self._asked = self.position, WINDOW_SEC * self.start_windows, False
                 self._judge_from = 0
@@ -237,7 +239,7 @@ class Segmenter:
 
     def _close(self, why: str) -> list[Utterance]:
         end = min(self.position, self._last_voiced + self.tail_sec)
-        keep = max(1, round((end - self._start) / WINDOW_SEC))
+        keep = max(1, len(self._speech) - round((self.position - end) / WINDOW_SEC))
         audio = np.concatenate(self._speech[:keep])
         voiced, start = self._voiced_sec, self._start
         self._speech, self._asked = [], False

@@ -83,7 +83,8 @@ def whisper_latency(piper: PiperSynth, repeats: int) -> None:
 def end_of_utterance(piper: PiperSynth) -> None:
     """How much silence must end an utterance so that a child's pause does not cut it in two."""
     from heedful.services.speech_in.config import SpeechInConfig
-    from heedful.services.speech_in.vad import SAMPLE_RATE, EnergyVAD
+    from heedful.services.speech_in.turns import Segmenter
+from heedful.services.speech_in.vad import SAMPLE_RATE, EnergyDetector
 
     def voice(text: str) -> np.ndarray:
         return to_16k(np.concatenate(list(piper.chunks(text))), piper.sample_rate)
@@ -97,7 +98,7 @@ def end_of_utterance(piper: PiperSynth) -> None:
         counts = []
         for pause in pauses:
             audio = np.concatenate([quiet, first, np.zeros(int(pause * SAMPLE_RATE), np.float32), second, *[quiet] * 4])
-            vad = EnergyVAD(end_silence_sec=end)
+            vad = Segmenter(EnergyDetector(), end_silence_sec=end)
             found = [u for i in range(0, len(audio), 480) for u in vad.feed(audio[i:i + 480])] + vad.flush()
             counts.append(len(found))
         mark = "  <- default" if end == SpeechInConfig().end_silence_sec else ""
