@@ -27,7 +27,7 @@ from heedful.shared.errors import HeedfulError
 from heedful.shared.service import SECTIONS, setup_logging
 from heedful.services.speech_in.config import SpeechInConfig
 from heedful.services.speech_in.recognizers import Recognizer, make_recognizer, normalise
-from heedful.services.speech_in.sources import wav_blocks
+from heedful.services.speech_in.sources import read_wav, wav_blocks
 from heedful.services.speech_in.turns import Segmenter, segmenter_for
 
 log = logging.getLogger(__name__)
@@ -79,6 +79,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     setup_logging(args.log_level)
     try:
+        for path in args.files:  # a bad file is named before seconds go into loading the models
+            read_wav(path)
         config = configure(args)
         recognizer = make_recognizer(config.engine, vosk_model=config.vosk_model, whisper_model=config.whisper_model,
                                      language=config.language, edge_whisper_model=config.edge_whisper_model)

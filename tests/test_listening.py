@@ -1,0 +1,185 @@
+"""Listening with real models on real Piper speech: Silero VAD, Smart Turn, the words, and ``heedful listen``.
+
+Each test runs in seconds: short utterances, the real ONNX models, tiny.en.
+The measured figures (noise, SNR, many voices) are ``./run bench listening``'s.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import wave
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from heedful.services.speech_in.config import SpeechInConfig
+from heedful.services.speech_in.recognizers import WhisperRecognizer
+from heedful.services.speech_in.sources import to_16k
+from heedful.services.speech_in.turns import UNFINISHED, Segmenter, SmartTurn, SmartTurnAndWords, segmenter_for
+from heedful.services.speech_in.vad import SAMPLE_RATE, WINDOW, EnergyDetector, SileroDetector
+from heedful.services.speech_out.synth import PiperSynth
+from heedful.services.tools.models.catalogue import for_profile
+from heedful.shared.config import load_section
+from heedful.shared.errors import ConfigError
+from heedful.shared.models import model_path
+
+from .conftest import REPO
+
+pytestmark = pytest.mark.slow
+
+
+@pytest.fixture(scope="module")
+def piper() -> PiperSynth:
+    return PiperSynth("en_US-joe-medium")
+
+
+@pytest.fixture(scope="module")
+def smart() -> SmartTurn:
+    return SmartTurn(model_path("smart-turn-v3.2-cpu.onnx"))
+
+
+@pytest.fixture(scope="module")
+def tiny() -> WhisperRecognizer:
+    return WhisperRecognizer("faster-whisper-tiny.en", "en")
+
+
+def voice(piper: PiperSynth, text: str) -> np.ndarray:
+    return to_16k(np.concatenate(list(piper.chunks(text))), piper.sample_rate)
+
+
+def quiet(seconds: float) -> np.ndarray:
+    return np.zeros(int(seconds * SAMPLE_RATE), np.float32)
+
+
+def fan(seconds: float, level: float, seed: int = 0) -> np.ndarray:
+    """A fan's hum and rumble at ``level`` RMS."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(int(seconds * SAMPLE_RATE)) / SAMPLE_RATE
+    rumble = np.convolve(rng.normal(0, 1, len(t)), np.ones(40) / 40, "same")
+    out = np.sin(2 * np.pi * 100 * t) + 0.5 * np.sin(2 * np.pi * 200 * t) + rumble / rumble.std()
+    return (out * level / out.std()).astype(np.float32)
+
+
+def run(segmenter: Segmenter, audio: np.ndarray) -> list:
+    """Feed ``audio`` in speech-in's 30 ms blocks."""
+    return [u for i in range(0, len(audio), 480) for u in segmenter.feed(audio[i:i + 480])] + segmenter.flush()
+
+
+def silero() -> SileroDetector:
+    return SileroDetector(model_path("silero_vad.onnx"))
+
+
+def test_silero_hears_speech_and_not_a_fan(piper: PiperSynth) -> None:
+    detector = silero()
+    speech = voice(piper, "Fifty six.")
+    scores = [detector.probability(speech[i:i + WINDOW]) for i in range(0, len(speech) - WINDOW, WINDOW)]
+    assert max(scores) > 0.9, scores
+    detector.reset()
+    noise = fan(3.0, 0.05)
+    scores = [detector.probability(noise[i:i + WINDOW]) for i in range(0, len(noise) - WINDOW, WINDOW)]
+    assert max(scores) < 0.5, max(scores)
+
+
+def test_a_loud_fan_opens_the_energy_detector_but_not_silero(piper: PiperSynth) -> None:
+    """The room's noise does not open an utterance; the same fan fools loudness alone."""
+    noise = fan(6.0, 0.05)
+    assert run(Segmenter(silero()), noise) == []
+    assert run(Segmenter(EnergyDetector()), np.concatenate([quiet(1.0), noise])) != [], "the fan is not loud enough to prove anything"
+    speech = np.concatenate([quiet(1.0), voice(piper, "Fifty six."), quiet(1.0)])
+    heard = run(Segmenter(silero()), speech + fan(len(speech) / SAMPLE_RATE, 0.01))
+    assert len(heard) == 1 and 0.9 <= heard[0].start <= 1.2, heard
+
+
+def test_smart_turn_closes_a_finished_answer_within_a_third_of_a_second(piper: PiperSynth, smart: SmartTurn) -> None:
+    audio = np.concatenate([quiet(1.0), voice(piper, "Fifty six."), quiet(3.0)])
+    (heard,) = run(Segmenter(silero(), end_of_turn=smart), audio)
+    assert heard.why == "finished"
+    assert heard.closed - heard.end <= 0.3, heard
+    (by_silence,) = run(Segmenter(silero()), audio)
+    assert by_silence.closed - by_silence.end >= 1.2, "without the model the same answer waits out 1.3 s"
+
+
+def test_the_words_keep_a_child_who_stops_mid_question_in_one_utterance(piper: PiperSynth, smart: SmartTurn,
+                                                                         tiny: WhisperRecognizer) -> None:
+    audio = np.concatenate([quiet(1.0), voice(piper, "Is it more than,"), quiet(1.5), voice(piper, "ten?"), quiet(3.5)])
+    heard = run(Segmenter(silero(), end_of_turn=SmartTurnAndWords(smart, tiny)), audio)
+    assert len(heard) == 1, [(u.start, u.end, u.heard) for u in heard]
+    assert heard[0].why == "finished" and heard[0].heard is not None and "10" in heard[0].heard[0], heard[0].heard
+    # The energy detector's fixed 1.3 s cuts the same question in two.
+    assert len(run(Segmenter(EnergyDetector()), audio)) == 2
+
+
+def test_still_thinking_is_waited_for_up_to_the_bound(piper: PiperSynth, smart: SmartTurn, tiny: WhisperRecognizer) -> None:
+    thinking = np.concatenate([quiet(1.0), voice(piper, "Um, let me think."), quiet(2.0), voice(piper, "Eight."), quiet(3.5)])
+    heard = run(Segmenter(silero(), end_of_turn=SmartTurnAndWords(smart, tiny)), thinking)
+    assert len(heard) == 1 and "8" in (heard[0].heard or ("",))[0] + " ", [(u.why, u.heard) for u in heard]
+    # Nothing more comes: the utterance is closed by the bound, not held for ever.
+    stopped = np.concatenate([quiet(1.0), voice(piper, "It's, um,"), quiet(5.0)])
+    segmenter = Segmenter(silero(), end_of_turn=SmartTurnAndWords(smart, tiny), max_pause_sec=3.0)
+    (heard,) = run(segmenter, stopped)
+    assert heard.why == "silence" and 2.9 <= heard.closed - heard.end <= 3.1, heard
+
+
+def test_unfinished_words_are_read_from_the_end() -> None:
+    for said in ("Is it more than?", "It's, um.", "Seven times", "Let me think.", "I think it's"):
+        assert UNFINISHED.search(said.lower()), said
+    for said in ("56.", "Is it more than 10?", "Can I have a hint?", "I don't know.", "It's 42."):
+        assert not UNFINISHED.search(said.lower()), said
+
+
+def test_speech_in_config_bounds_the_turn_settings() -> None:
+    config = load_section({"speech_in": {"max_pause_sec": 3.0, "end_of_turn": "smart-turn+words"}}, "speech_in", SpeechInConfig)
+    assert config.max_pause_sec == 3.0
+    for bad in ({"max_pause_sec": 30}, {"pause_sec": 0}, {"end_of_turn": "guess"}, {"detector": "loud"}):
+        with pytest.raises(ConfigError) as error:
+            load_section({"speech_in": bad}, "speech_in", SpeechInConfig)
+        assert f"speech_in.{next(iter(bad))}" in str(error.value), error.value
+
+
+def test_the_segmenter_speech_in_builds_is_the_configured_one(tiny: WhisperRecognizer) -> None:
+    built = segmenter_for(SpeechInConfig(), tiny)
+    assert isinstance(built.detector, SileroDetector) and isinstance(built.end_of_turn, SmartTurnAndWords)
+    plain = segmenter_for(SpeechInConfig(detector="energy", end_of_turn="silence"))
+    assert isinstance(plain.detector, EnergyDetector) and plain.end_of_turn is None
+
+
+def test_the_pi_fetches_its_listening_models() -> None:
+    edge = {model.name for model in for_profile("edge")}
+    assert {"faster-whisper-tiny.en", "silero_vad.onnx", "smart-turn-v3.2-cpu.onnx"} <= edge
+
+
+def write_wav(path: Path, audio: np.ndarray, rate: int = SAMPLE_RATE, channels: int = 1) -> Path:
+    samples = (np.clip(audio, -1, 1) * 32767).astype("<i2")
+    with wave.open(str(path), "wb") as out:
+        out.setnchannels(channels)
+        out.setsampwidth(2)
+        out.setframerate(rate)
+        out.writeframes(np.repeat(samples, channels).tobytes())
+    return path
+
+
+def test_heedful_listen_prints_one_json_line_per_utterance(tmp_path: Path, piper: PiperSynth) -> None:
+    first = write_wav(tmp_path / "two.wav", np.concatenate([quiet(1.0), voice(piper, "Fifty six."), quiet(2.0),
+                                                            voice(piper, "Can I have a hint?"), quiet(1.0)]))
+    # Piper's own 22.05 kHz, in stereo: resampled and mixed down.
+    raw = np.concatenate([np.zeros(piper.sample_rate // 2, np.float32), *piper.chunks("Twelve."), np.zeros(piper.sample_rate, np.float32)])
+    second = write_wav(tmp_path / "stereo.wav", raw, rate=piper.sample_rate, channels=2)
+    out = subprocess.run([sys.executable, "-m", "heedful.services.cli", "listen", "--recognizer", "whisper-tiny.en", str(first), str(second)],
+                         capture_output=True, text=True, timeout=240, cwd=REPO)
+    assert out.returncode == 0, out.stderr[-2000:]
+    lines = [json.loads(line) for line in out.stdout.splitlines()]
+    assert [set(line) for line in lines] == [{"file", "start", "end", "text"}] * 3, lines
+    assert [line["file"] for line in lines] == [str(first), str(first), str(second)]
+    assert "56" in lines[0]["text"] and "hint" in lines[1]["text"].lower() and "12" in lines[2]["text"], lines
+    assert 0.9 <= lines[0]["start"] < lines[0]["end"] < lines[1]["start"] < lines[1]["end"], lines
+
+
+def test_heedful_listen_names_a_bad_file(tmp_path: Path) -> None:
+    bad = tmp_path / "not.wav"
+    bad.write_text("not a wav")
+    out = subprocess.run([sys.executable, "-m", "heedful.services.cli", "listen", "--recognizer", "whisper-tiny.en", str(bad)],
+                         capture_output=True, text=True, timeout=120, cwd=REPO)
+    assert out.returncode == 2 and "not.wav" in out.stderr, out.stderr[-2000:]
