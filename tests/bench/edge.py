@@ -5,17 +5,17 @@
 Starts the edge services as the Pi would, each its own process: sensing on a
 camera-like video (a real photograph, fidgeting, 640x480 MJPG played at 30
 frames per second and looped), engagement, the quiz, speech-in hearing a WAV
-of a child's answers through Vosk, speech-out speaking with Piper into WAV
+of a child's answers as a Pi without Vosk's English model does (Silero VAD,
+Smart Turn, and faster-whisper tiny.en from the registry), speech-out speaking with Piper into WAV
 files, Marty simulated, and the logger. The host's side is a local router
 (no gateway: the robot says its fallbacks, which costs the Pi the same).
 All are pinned to at most ``--cores`` cores (a Pi 5 has 4). After every
 service is up, it measures for ``--seconds`` and prints, per service, the
 share of one core it used and its peak resident memory, and the totals.
 
-Stand-ins where this machine has no Pi's models: the pose model is the full
-one (a Pi with internet gets the lighter lite one), and Vosk runs the small
-Korean model (the small English one has no offline source), so these are
-upper bounds. Measured on this machine, not on a Pi.
+Stand-in where this machine has no Pi's model: the pose model is the full
+one (a Pi with internet gets the lighter lite one), so this is an upper
+bound. Measured on this machine (x86), not on a Pi.
 """
 
 from __future__ import annotations
@@ -82,16 +82,19 @@ def child_answers(path: Path, seconds: float) -> Path:
     return path
 
 
-STAND_IN = "vosk-model-small-ko-0.22"
+RECOGNIZER = "faster-whisper-tiny.en"
 # VmHWM, not ru_maxrss: the latter keeps the forking parent's peak across exec.
 _MODEL_WEIGHT = """
 import sys
-from heedful.services.speech_in.recognizers import VoskRecognizer
+from heedful.services.speech_in.config import SpeechInConfig
+from heedful.services.speech_in.recognizers import WhisperRecognizer
+from heedful.services.speech_in.turns import segmenter_for
 import heedful.services.speech_in.__main__  # everything speech-in imports
 def peak():
     return next(int(l.split()[1]) for l in open("/proc/self/status") if l.startswith("VmHWM"))
 before = peak()
-VoskRecognizer(sys.argv[1])
+recognizer = WhisperRecognizer(sys.argv[1], "en")
+segmenter_for(SpeechInConfig(), recognizer)
 print(before, peak() - before)
 """
 
@@ -133,7 +136,7 @@ def main() -> None:
     print(f"preparing a {CAMERA_FPS} fps camera clip and a WAV of answers in {tmp}", flush=True)
     video = child_video(tmp / "camera.avi", 20.0)
     answers = child_answers(tmp / "child.wav", args.seconds + 120)
-    (tmp / "heedful.toml").write_text(f'[speech_in]\nengine = "vosk"\nvosk_model = "{STAND_IN}"\n')
+    (tmp / "heedful.toml").write_text(f'[speech_in]\nengine = "whisper"\nwhisper_model = "{RECOGNIZER}"\n')
     env = dict(os.environ, HEEDFUL_DATA=str(tmp / "data"), HEEDFUL_CONFIG=str(tmp / "heedful.toml"), HEEDFUL_LOG_LEVEL="WARNING")
     endpoint = f"tcp/127.0.0.1:{free_port()}"
     fleet = Fleet(endpoint, env, tmp)
@@ -177,11 +180,13 @@ def main() -> None:
     print(f"{'':12} {'':12} {max(r for r, _ in together) / 1024:7.0f} MiB  (peak of the summed RSS, sampled each second)")
     print(f"{'':12} {'':12} {max(p for _, p in together) / 1024:7.0f} MiB  (peak of the summed PSS: shared pages counted once)")
     print(f"{'router':12} {used['router']:12.2f} {peaks['router'] / 1024:7.0f} MiB  (the host's side, not counted)")
-    imports, model = model_weight(STAND_IN)
-    print(f"speech-in's own imports peak at {imports / 1024:.0f} MiB; loading the stand-in {STAND_IN} adds {model / 1024:.0f} MiB")
+    imports, model = model_weight(RECOGNIZER)
+    print(f"speech-in's own imports peak at {imports / 1024:.0f} MiB; loading {RECOGNIZER}, Silero VAD and Smart Turn adds {model / 1024:.0f} MiB")
     if rates:
         print(f"sensing looked at {statistics.median(rates):.1f} frames a second (median of its observations) of a {CAMERA_FPS} fps camera")
-    print("goals: edge total RSS <= 1024 MiB, CPU <= 2 cores at 30 fps input; measured on x86, not on a Pi")
+    pss = max(p for _, p in together) / 1024
+    print(f"goals: edge total PSS <= 1024 MiB: {pss:.0f} MiB, {'met' if pss <= 1024 else 'MISSED'}; CPU <= 2 cores at 30 fps input:"
+          f" {cpu_total:.2f}, {'met' if cpu_total <= 2 else 'MISSED'}; measured on x86, not on a Pi; load {os.getloadavg()[0]:.1f}")
 
 
 if __name__ == "__main__":
