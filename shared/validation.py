@@ -18,13 +18,12 @@ import functools
 import re
 import unicodedata
 from collections import Counter
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from fractions import Fraction
-
-from heedful.quiz.answers import IDIOMS, numbers
 
 from .messages import SENSOR_FIELDS, Observation, QuizContext
 from .normalise import count_words, fold, normalise
+from .numbers import IDIOMS, numbers
 from .unsafe import blocked_word, prepare, unsafe_phrase
 
 MIN_WORDS = 5
@@ -60,6 +59,8 @@ class Verdict:
     verdict: str
     detail: str = ""
     text: str = ""
+    #: The reply checker's scores (``shared/checker/``), where it ran: to pick the best of several.
+    scores: dict[str, float] = field(default_factory=dict, compare=False)
 
     @property
     def ok(self) -> bool:
