@@ -175,3 +175,16 @@ def test_the_new_quiz_fields_keep_the_wire_compatible_both_ways() -> None:
     old = msgspec.json.encode(OldContext(session_id="s-1f3a", state="asking", t=5.0))
     got = msgspec.json.decode(old, type=m.QuizContext)  # an old sender's context gets the defaults
     assert (got.state, got.wrong_streak, got.median_answer_sec, got.answer_time_ratio) == ("asking", 0, 0.0, 0.0)
+
+
+def test_a_child_who_leaves_while_stuck_is_face_absent_not_held_back_by_struggling() -> None:
+    manager = EngagementManager(CFG, "marty-1")
+    stuck(manager)
+    out = run(manager, 0, 9, face_now=True)
+    for k in range(20):
+        t = 9 + k * 0.5
+        out += manager.handle(observation(face_now=False, face_detected=False, gaze_on_robot=0.0, gaze_now=0.0, body_detected=False,
+                                          face_absent_sec=t - 9), t)
+    # face_absent holds from 12 s and fires as soon as struggling's reply slot ends (no response came: its fallback, at 13 s).
+    done = CFG.struggling.quiet_sec + CFG.response_timeout_sec
+    assert [(t.type, t.t) for t in fired(out)] == [("struggling", CFG.struggling.quiet_sec), ("face_absent", max(9 + CFG.face_absent_sec, done))]

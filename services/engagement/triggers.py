@@ -84,12 +84,16 @@ def _no_movement(e: EngagementManager, now: float) -> float | None:
 
 def _struggling(e: EngagementManager, now: float) -> float | None:
     # Finding it hard (wrong answers in a row, or slowing down) and showing it:
-    # a frown now, or quiet for a while after the question. Only with a question open.
+    # a frown now, or quiet for a while after the question. Only with a question
+    # open and the child there: a child who left is face_absent's, and a
+    # struggling that still held (and cooled down) would hold that back.
     quiz = e.quiz
     if quiz is None or quiz.state != "waiting" or quiz.spoken_at is None or not _finding_it_hard(e.config.struggling, quiz):
         return None
     obs = e.fresh(now)
-    if obs is not None and obs.frowning >= e.config.struggling.frowning:
+    if obs is None or not face_now(obs):
+        return None
+    if obs.frowning >= e.config.struggling.frowning:
         return 0.0
     return e.config.struggling.quiet_sec - (now - quiz.spoken_at)
 
