@@ -42,7 +42,7 @@ def run(config: EngagementConfig, bus: Bus, stop: threading.Event) -> None:
 
 SERVICE = Service(
     name="engagement",
-    summary="Detect the five engagement triggers and see that each gets spoken to.",
+    summary="Detect the engagement triggers and see that each gets spoken to.",
     config_type=EngagementConfig,
     run=run,
 )
