@@ -9,6 +9,7 @@ import pytest
 from heedful.quiz import bank as banks
 from heedful.quiz.engine import QuizEngine
 from heedful.shared import messages as m
+from heedful.shared import topics
 from heedful.shared.config import convert
 from heedful.services.engagement.config import EngagementConfig
 from heedful.services.engagement.manager import EngagementManager
@@ -188,3 +189,15 @@ def test_a_child_who_leaves_while_stuck_is_face_absent_not_held_back_by_struggli
     # face_absent holds from 12 s and fires as soon as struggling's reply slot ends (no response came: its fallback, at 13 s).
     done = CFG.struggling.quiet_sec + CFG.response_timeout_sec
     assert [(t.type, t.t) for t in fired(out)] == [("struggling", CFG.struggling.quiet_sec), ("face_absent", max(9 + CFG.face_absent_sec, done))]
+
+
+def test_the_ros2_trigger_carries_the_cues_and_the_observation_the_expression() -> None:
+    from heedful.shared import ros2
+
+    from .samples import trigger
+
+    sent = trigger("struggling", cues=["wrong_streak", "frowning"],
+                   observation=observation(frowning=0.75, eyes_closed_sec=0.0, yawning=True))
+    got = ros2.deserialize(ros2.serialize(sent), ros2.ROS2_TYPES[topics.TRIGGER])
+    assert (got.type, got.priority, list(got.cues)) == ("struggling", m.PRIORITY["struggling"], ["wrong_streak", "frowning"])
+    assert (got.observation.frowning, got.observation.yawning) == (0.75, True)
