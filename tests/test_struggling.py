@@ -201,3 +201,26 @@ def test_the_ros2_trigger_carries_the_cues_and_the_observation_the_expression() 
     got = ros2.deserialize(ros2.serialize(sent), ros2.ROS2_TYPES[topics.TRIGGER])
     assert (got.type, got.priority, list(got.cues)) == ("struggling", m.PRIORITY["struggling"], ["wrong_streak", "frowning"])
     assert (got.observation.frowning, got.observation.yawning) == (0.75, True)
+
+
+@pytest.mark.parametrize("strategy", ["chat", "fewshot_chat", "fewshot_completion"])
+def test_the_grounded_prompt_says_the_cues_in_plain_words_and_a_prepared_reply_keeps_them(strategy: str) -> None:
+    import random
+
+    from heedful.services.gateway import prompt
+    from heedful.services.gateway.config import GatewayConfig
+    from heedful.services.gateway.prepared import made_for
+    from heedful.shared.voice import builtin
+
+    from .samples import trigger
+
+    voice = builtin()
+    pending = m.PendingTrigger(id="t-0003", robot_id="marty-1", type="struggling", observation=observation(), quiz=context(wrong_streak=2),
+                               fires_at=10.0, t=8.0, cues=["wrong_streak", "quiet"])
+    for fired in (made_for(pending, "marty-1"), trigger("no_movement", cues=["tired"])):
+        made = prompt.make(strategy, fired, "grounded", [], GatewayConfig(), voice, random.Random(1))
+        text = made.text or made.messages[-1].content
+        table = voice.of(fired.type)
+        assert table.situation in text and all(table.cues[c] in text for c in fired.cues), text
+    plain = prompt.make(strategy, trigger("no_movement"), "grounded", [], GatewayConfig(), voice, random.Random(1))
+    assert voice.no_movement.cues["tired"] not in (plain.text or plain.messages[-1].content)

@@ -1,6 +1,6 @@
 """Replies prepared ahead for pending triggers (issue 15).
 
-The timed triggers (face_absent, no_movement, no_answer) are announced by the
+The timed triggers (face_absent, no_movement, no_answer, struggling) are announced by the
 engagement service seconds before they fire. The gateway makes the reply
 then, so it is ready the moment the trigger fires. A prepared reply is used
 only when the fired trigger's situation matches the one it was made for (the
@@ -149,4 +149,4 @@ def _mentions(text: str, quiz: m.QuizContext | None) -> bool:
 def made_for(pending: m.PendingTrigger, robot_id: str) -> m.Trigger:
     """The trigger a pending announcement will become, with the snapshot it was announced with."""
     return m.Trigger(id=pending.id, robot_id=robot_id, type=pending.type, priority=m.PRIORITY[pending.type],
-                     observation=pending.observation, quiz=pending.quiz, t=pending.t)
+                     observation=pending.observation, quiz=pending.quiz, t=pending.t, cues=pending.cues)
