@@ -217,10 +217,10 @@ def test_the_grounded_prompt_says_the_cues_in_plain_words_and_a_prepared_reply_k
     voice = builtin()
     pending = m.PendingTrigger(id="t-0003", robot_id="marty-1", type="struggling", observation=observation(), quiz=context(wrong_streak=2),
                                fires_at=10.0, t=8.0, cues=["wrong_streak", "quiet"])
-    for fired in (made_for(pending, "marty-1"), trigger("no_movement", cues=["tired"])):
+    for fired, cues in ((made_for(pending, "marty-1"), ["wrong_streak", "quiet"]), (trigger("no_movement", cues=["tired"]), ["tired"])):
         made = prompt.make(strategy, fired, "grounded", [], GatewayConfig(), voice, random.Random(1))
         text = made.text or made.messages[-1].content
         table = voice.of(fired.type)
-        assert table.situation in text and all(table.cues[c] in text for c in fired.cues), text
+        assert table.situation in text and all(table.cues[c] in text for c in cues), text
     plain = prompt.make(strategy, trigger("no_movement"), "grounded", [], GatewayConfig(), voice, random.Random(1))
     assert voice.no_movement.cues["tired"] not in (plain.text or plain.messages[-1].content)
