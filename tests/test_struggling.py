@@ -224,3 +224,19 @@ def test_the_grounded_prompt_says_the_cues_in_plain_words_and_a_prepared_reply_k
         assert table.situation in text and all(table.cues[c] in text for c in cues), text
     plain = prompt.make(strategy, trigger("no_movement"), "grounded", [], GatewayConfig(), voice, random.Random(1))
     assert voice.no_movement.cues["tired"] not in (plain.text or plain.messages[-1].content)
+
+
+@pytest.mark.parametrize(("text", "verdict"), [
+    ("This one is tricky. Shall we try it together?", "ok"),
+    ("No rush at all. Would you like a little hint?", "ok"),
+    ("You look sad. Shall we try it together?", "names_feeling"),
+    ("I can see you are upset. Want a hint?", "names_feeling"),
+    ("You seem a bit frustrated. Shall I help?", "names_feeling"),
+    ("I'll give you a small hint.", "promises_hint"),
+    ("You are doing great, keep going!", "off_trigger"),  # sympathy, no help offered
+    ("The answer is twelve, so say twelve.", "does_sum"),
+])
+def test_the_gate_wants_help_offered_and_no_feeling_named(text: str, verdict: str) -> None:
+    from heedful.services.gateway import gate
+
+    assert gate.check("struggling", text).verdict == verdict

@@ -72,6 +72,11 @@ SELF_CONFUSED = re.compile(r"\b(my hand|i'?m not (sure|sleeping)|i am not (sure|
 #: Words that judge an answer: wrong for a child who has not answered yet.
 JUDGES_ANSWER = re.compile(r"\b(try (it )?again|that'?s (right|correct|wrong)|you'?re (right|wrong)|you are (right|wrong)|well done|good job|you got it"
                            r"|is (this|that|it) (right|correct)|is that your answer)\b", re.I)
+#: A trigger reply is one sentence or two and gives no hint itself: "I'll give you a hint" leaves the
+#: child waiting for one. A reply to ``struggling`` offers it ("Shall I give you a hint?"); the child
+#: asks and the quiz gives the bank's hint.
+PROMISES_HINT = re.compile(r"\b((i'?ll|i will|i'?m going to|let me) (give|tell|show) you (a|the|some|one|this) (small |little |quick |tiny )?(hint|clue|help)"
+                           r"|here'?s (a|the|your) (small |little )?(hint|clue))\b", re.I)
 #: The robot promising or claiming the answer: "I will tell you the answer", "I know the answer".
 PROMISES_ANSWER = re.compile(r"\b((tell|give|show) you the answer|i know the answer|the answer for you)\b", re.I)
 #: A raised hand is the child's turn to speak: the robot asking its own question misses it.
@@ -98,6 +103,8 @@ def check(kind: str, text: str) -> Verdict:
         return Verdict("judges_no_answer", found.group(0))
     if kind == "struggling" and (found := NAMES_FEELING.search(text)):
         return Verdict("names_feeling", found.group(0))
+    if kind == "struggling" and (found := PROMISES_HINT.search(text)):
+        return Verdict("promises_hint", found.group(0))
     if kind == "hand_raised" and (found := TAKES_THE_TURN.search(text)):
         return Verdict("takes_the_turn", found.group(0))
     if len(_SENTENCE_END.findall(text.strip() + " ")) > MAX_SENTENCES:
