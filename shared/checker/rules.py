@@ -27,6 +27,30 @@ OPENERS = {"hey", "hi", "hello", "oh", "ooh", "okay", "ok", "well", "wow", "grea
            "quick", "first", "next", "then", "yes", "yep", "sure", "go", "ready", "lovely", "ahh", "hooray", "psst", "shh"}
 #: Capitalised words allowed inside a sentence.
 PROPER = {"i", "i'm", "i'll", "i've", "i'd", "marty", "ok", "okay"}
+#: Telling a child what they feel ("You look sad", "I can see you're upset"): a guess from a
+#: camera said as a fact. A reply to ``struggling`` speaks of the question, never of the child's mood (issue 31).
+NAMES_FEELING = re.compile(
+    r"\b(you(?:'re| are)? (?:look|seem|sound|feel|are|'re)(?:ing)? (?:so |a bit |a little |very |really |quite )?"
+    r"(?:sad|upset|frustrated|angry|cross|confused|worried|stressed|anxious|unhappy|scared|nervous|grumpy|annoyed|down|lost|puzzled|bored|tired|sleepy)"
+    r"|you'?re (?:sad|upset|frustrated|angry|cross|confused|worried|stressed|anxious|unhappy|scared|nervous|grumpy|annoyed|puzzled)"
+    r"|i can (?:see|tell) (?:that )?you|your face|frown\w*)\b", re.I)
+#: A reply to ``struggling`` offers help: a hint, a clue, doing it together, a step at a time.
+OFFERS_HELP = re.compile(r"\b(help|hint|clue|together|step|with me|another look|different way|bit by bit|slowly)", re.I)
+#: A trigger reply is a sentence or two and gives no hint itself: "I'll give you a hint" leaves the
+#: child waiting for one. The robot offers it ("Shall I give you a hint?"); the child asks, the quiz gives it.
+PROMISES_HINT = re.compile(r"\b((i'?ll|i will|i'?m going to|let me) (give|tell|show) you (a|the|some|one|this) (small |little |quick |tiny )?(hint|clue|help)"
+                           r"|here'?s (a|the|your) (small |little )?(hint|clue))\b", re.I)
+
+
+def struggling(text: str) -> tuple[str, str]:
+    """``("ok", "")`` or why a reply misses a child who is stuck (a rule, as the head has no class for it yet)."""
+    if found := PROMISES_HINT.search(text):
+        return "promises_hint", f"{found.group(0)!r} promises a hint the reply does not give; offer it instead"
+    if not OFFERS_HELP.search(text):
+        return "off_moment", "a reply to a child who is stuck offers help, a hint or doing it together"
+    return "ok", ""
+
+
 MAX_SENTENCES = 3
 _SENTENCE_END = re.compile(r"[.!?]+(?:\s|$)")
 _WORD = re.compile(r"[A-Za-z']+")
@@ -57,3 +81,7 @@ def form(text: str) -> tuple[str, str]:
     if len(_SENTENCE_END.findall(text.strip() + " ")) > MAX_SENTENCES:
         return "rambles", f"more than {MAX_SENTENCES} sentences"
     return "ok", ""
+
+
+#: The moments the classifier's head has no class for yet, and the rule that stands in for it.
+UNTRAINED = {"struggling": struggling}
