@@ -112,7 +112,8 @@ def test_session_exports_to_mcap_with_every_record_and_schema(tmp_path: Path, he
     obs = decoded_ros["/" + topics.OBSERVATION.key(ROBOT)][1]
     assert (obs.gaze_on_robot, obs.head_yaw_deg, obs.frames, obs.hand_raise_side) == (0.9, 3.5, 150, "none")
     trig = decoded_ros["/" + topics.TRIGGER.key(ROBOT)][1]
-    assert (trig.type, trig.priority, trig.observation.head_yaw_deg, trig.question_id) == ("head_turned", m.PRIORITY["head_turned"], -48.0, "q-add-1-01")
+    expected = ("head_turned", m.PRIORITY["head_turned"], -48.0, "q-add-1-01")
+    assert (trig.type, trig.priority, trig.observation.head_yaw_deg, trig.question_id) == expected
     assert decoded_ros["/" + topics.RESPONSE.key(ROBOT)][1].text == "Hey there, look back at me!"
     assert decoded_ros["/" + topics.ROBOT_STATUS.key(ROBOT)][1].battery == pytest.approx(0.8)
 

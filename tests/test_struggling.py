@@ -8,12 +8,12 @@ import pytest
 
 from heedful.quiz import bank as banks
 from heedful.quiz.engine import QuizEngine
-from heedful.shared import messages as m
-from heedful.shared import topics
-from heedful.shared.config import convert
 from heedful.services.engagement.config import EngagementConfig
 from heedful.services.engagement.manager import EngagementManager
 from heedful.services.quiz.flow import QuizConfig, QuizFlow
+from heedful.shared import messages as m
+from heedful.shared import topics
+from heedful.shared.config import convert
 
 from .samples import context, observation
 
@@ -188,7 +188,8 @@ def test_a_child_who_leaves_while_stuck_is_face_absent_not_held_back_by_struggli
                                           face_absent_sec=t - 9), t)
     # face_absent holds from 12 s and fires as soon as struggling's reply slot ends (no response came: its fallback, at 13 s).
     done = CFG.struggling.quiet_sec + CFG.response_timeout_sec
-    assert [(t.type, t.t) for t in fired(out)] == [("struggling", CFG.struggling.quiet_sec), ("face_absent", max(9 + CFG.face_absent_sec, done))]
+    expected = [("struggling", CFG.struggling.quiet_sec), ("face_absent", max(9 + CFG.face_absent_sec, done))]
+    assert [(t.type, t.t) for t in fired(out)] == expected
 
 
 def test_the_ros2_trigger_carries_the_cues_and_the_observation_the_expression() -> None:
