@@ -4,9 +4,9 @@ Each entry's ``fires_in`` is the whole condition, stated once: the seconds
 until the trigger fires if nothing changes, 0 or less when it holds now,
 None when it is not building at all. A timed trigger (the face gone for 3 s,
 no answer for 15 s, no movement for 10 s, a child finding it hard and quiet
-for 8 s) counts down; the others hold or do not (0 or None). The manager fires the highest-priority one that holds and
-announces a timed one ahead from the same number, so what fires and what is
-announced can never disagree.
+for 8 s) counts down; the others hold or do not (0 or None). The manager
+fires the highest-priority one that holds and announces a timed one ahead
+from the same number, so what fires and what is announced can never disagree.
 
 Priority and cooldown are per type in the config (``[engagement.priority]``,
 ``[engagement.cooldown_sec]``); their defaults are the contract's ranks
