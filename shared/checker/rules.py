@@ -34,8 +34,12 @@ NAMES_FEELING = re.compile(
     r"(?:sad|upset|frustrated|angry|cross|confused|worried|stressed|anxious|unhappy|scared|nervous|grumpy|annoyed|down|lost|puzzled|bored|tired|sleepy)"
     r"|you'?re (?:sad|upset|frustrated|angry|cross|confused|worried|stressed|anxious|unhappy|scared|nervous|grumpy|annoyed|puzzled)"
     r"|i can (?:see|tell) (?:that )?you|your face|frown\w*)\b", re.I)
-#: A reply to ``struggling`` offers help: a hint, a clue, doing it together, a step at a time.
-OFFERS_HELP = re.compile(r"\b(help|hint|clue|together|step|with me|another look|different way|bit by bit|slowly)", re.I)
+#: A reply to ``struggling`` offers help the child can say yes to: "Shall I...?", "Would you like...?",
+#: "Do you want me to...?", "Would a hint...?", or doing it together: "Let's ... together / step by step".
+OFFERS_HELP = re.compile(r"\b(shall (i|we)|would you like|do you want (me|some|a|help|to try)|want me to|would an? (small |little )?(hint|clue|help)"
+                         r"|can i (help|give)|let'?s\b[^.?!]*\b(together|step|bit by bit|slowly|slow down))", re.I)
+#: The robot unsure of itself, or speaking of someone else: a reply to a stuck child is sure and speaks to them.
+UNSURE_OR_ELSEWHERE = re.compile(r"\b(i'?m not sure|i am not sure|i don'?t know|them|their|him|her)\b", re.I)
 #: A trigger reply is a sentence or two and gives no hint itself: "I'll give you a hint" leaves the
 #: child waiting for one. The robot offers it ("Shall I give you a hint?"); the child asks, the quiz gives it.
 PROMISES_HINT = re.compile(r"\b((i'?ll|i will|i'?m going to|let me) (give|tell|show) you (a|the|some|one|this) (small |little |quick |tiny )?(hint|clue|help)"
@@ -46,8 +50,10 @@ def struggling(text: str) -> tuple[str, str]:
     """``("ok", "")`` or why a reply misses a child who is stuck (a rule, as the head has no class for it yet)."""
     if found := PROMISES_HINT.search(text):
         return "promises_hint", f"{found.group(0)!r} promises a hint the reply does not give; offer it instead"
+    if found := UNSURE_OR_ELSEWHERE.search(text):
+        return "confused", f"{found.group(0)!r}: the robot is sure of its offer and speaks to the child"
     if not OFFERS_HELP.search(text):
-        return "off_moment", "a reply to a child who is stuck offers help, a hint or doing it together"
+        return "off_moment", "a reply to a child who is stuck offers help the child can say yes to, or doing it together"
     return "ok", ""
 
 
