@@ -8,11 +8,12 @@ import pytest
 
 from heedful.quiz import bank as banks
 from heedful.quiz.engine import QuizEngine
-from heedful.shared import messages as m
-from heedful.shared.config import convert
 from heedful.services.engagement.config import EngagementConfig
 from heedful.services.engagement.manager import EngagementManager
 from heedful.services.quiz.flow import QuizConfig, QuizFlow
+from heedful.shared import messages as m
+from heedful.shared import topics
+from heedful.shared.config import convert
 
 from .samples import context, observation
 
@@ -175,3 +176,68 @@ def test_the_new_quiz_fields_keep_the_wire_compatible_both_ways() -> None:
     old = msgspec.json.encode(OldContext(session_id="s-1f3a", state="asking", t=5.0))
     got = msgspec.json.decode(old, type=m.QuizContext)  # an old sender's context gets the defaults
     assert (got.state, got.wrong_streak, got.median_answer_sec, got.answer_time_ratio) == ("asking", 0, 0.0, 0.0)
+
+
+def test_a_child_who_leaves_while_stuck_is_face_absent_not_held_back_by_struggling() -> None:
+    manager = EngagementManager(CFG, "marty-1")
+    stuck(manager)
+    out = run(manager, 0, 9, face_now=True)
+    for k in range(20):
+        t = 9 + k * 0.5
+        out += manager.handle(observation(face_now=False, face_detected=False, gaze_on_robot=0.0, gaze_now=0.0, body_detected=False,
+                                          face_absent_sec=t - 9), t)
+    # face_absent holds from 12 s and fires as soon as struggling's reply slot ends (no response came: its fallback, at 13 s).
+    done = CFG.struggling.quiet_sec + CFG.response_timeout_sec
+    expected = [("struggling", CFG.struggling.quiet_sec), ("face_absent", max(9 + CFG.face_absent_sec, done))]
+    assert [(t.type, t.t) for t in fired(out)] == expected
+
+
+def test_the_ros2_trigger_carries_the_cues_and_the_observation_the_expression() -> None:
+    from heedful.shared import ros2
+
+    from .samples import trigger
+
+    sent = trigger("struggling", cues=["wrong_streak", "frowning"],
+                   observation=observation(frowning=0.75, eyes_closed_sec=0.0, yawning=True))
+    got = ros2.deserialize(ros2.serialize(sent), ros2.ROS2_TYPES[topics.TRIGGER])
+    assert (got.type, got.priority, list(got.cues)) == ("struggling", m.PRIORITY["struggling"], ["wrong_streak", "frowning"])
+    assert (got.observation.frowning, got.observation.yawning) == (0.75, True)
+
+
+@pytest.mark.parametrize("strategy", ["chat", "fewshot_chat", "fewshot_completion"])
+def test_the_grounded_prompt_says_the_cues_in_plain_words_and_a_prepared_reply_keeps_them(strategy: str) -> None:
+    import random
+
+    from heedful.services.gateway import prompt
+    from heedful.services.gateway.config import GatewayConfig
+    from heedful.services.gateway.prepared import made_for
+    from heedful.shared.voice import builtin
+
+    from .samples import trigger
+
+    voice = builtin()
+    pending = m.PendingTrigger(id="t-0003", robot_id="marty-1", type="struggling", observation=observation(), quiz=context(wrong_streak=2),
+                               fires_at=10.0, t=8.0, cues=["wrong_streak", "quiet"])
+    for fired, cues in ((made_for(pending, "marty-1"), ["wrong_streak", "quiet"]), (trigger("no_movement", cues=["tired"]), ["tired"])):
+        made = prompt.make(strategy, fired, "grounded", [], GatewayConfig(), voice, random.Random(1))
+        text = made.text or made.messages[-1].content
+        table = voice.of(fired.type)
+        assert table.situation in text and all(table.cues[c] in text for c in cues), text
+    plain = prompt.make(strategy, trigger("no_movement"), "grounded", [], GatewayConfig(), voice, random.Random(1))
+    assert voice.no_movement.cues["tired"] not in (plain.text or plain.messages[-1].content)
+
+
+@pytest.mark.parametrize(("text", "verdict"), [
+    ("This one is tricky. Shall we try it together?", "ok"),
+    ("No rush at all. Would you like a little hint?", "ok"),
+    ("You look sad. Shall we try it together?", "names_feeling"),
+    ("I can see you are upset. Want a hint?", "names_feeling"),
+    ("You seem a bit frustrated. Shall I help?", "names_feeling"),
+    ("I'll give you a small hint.", "promises_hint"),
+    ("You are doing great, keep going!", "off_moment"),  # sympathy, no help offered
+    ("The answer is twelve, so say twelve.", "answer"),
+])
+def test_the_gate_wants_help_offered_and_no_feeling_named(text: str, verdict: str) -> None:
+    from heedful.services.gateway import gate
+
+    assert gate.check("struggling", text).verdict == verdict
