@@ -119,6 +119,9 @@ ENGAGEMENT_SETTINGS = Topic("engagement", "settings", m.EngagementSettings, ("lo
 RESPONSE_REQUEST = Topic("gateway", "request", m.ResponseRequest, ("gateway",))
 RESPONSE = Topic("gateway", "response", m.LLMResponse, ("engagement", "logger", "monitor"))
 PREPARED = Topic("gateway", "prepared", m.PreparedReply, ("engagement", "logger"))
+#: A gateway's health and load (its own id in the robot position, like the gateway's other keys).
+GATEWAY_STATUS = Topic("gateway", "status", m.GatewayStatus, ("dashboard", "logger", "monitor"))
+GATEWAY_DRAIN = Topic("gateway", "drain", m.DrainRequest, ("gateway",))
 QUIZ_CONTEXT = Topic("quiz", "context", m.QuizContext, ("engagement", "logger", "monitor"))
 QUESTION = Topic("quiz", "question", m.QuestionAsked, ("logger", "monitor"))
 QUIZ_SAY = Topic("quiz", "say", m.SayRequest, ("speech_out", "marty", "logger"))
@@ -141,7 +144,7 @@ SESSION_ENDED = Topic("session", "ended", m.SessionEnded, ("logger", "monitor"))
 #: Every fixed topic, in the order of the table above.
 TOPICS: tuple[Topic, ...] = (
     OBSERVATION, SPEECH_ENERGY, TRANSCRIPT, SPEECH_STATE, TRIGGER, PENDING, SPEECH_PREPARE, ENGAGEMENT_SAY,
-    STOP_SPEECH, ENGAGEMENT_SETTINGS, RESPONSE_REQUEST, RESPONSE, PREPARED, QUIZ_CONTEXT, QUESTION, QUIZ_SAY,
+    STOP_SPEECH, ENGAGEMENT_SETTINGS, RESPONSE_REQUEST, RESPONSE, PREPARED, GATEWAY_STATUS, GATEWAY_DRAIN, QUIZ_CONTEXT, QUESTION, QUIZ_SAY,
     ANSWER, RESULT, LEVEL, TYPED_ANSWER, QUIZ_PAUSE, QUESTION_REQUEST, QUESTION_REPLY, GESTURE_GOAL, GESTURE_CANCEL, ESTOP,
     GESTURE_FEEDBACK, GESTURE_RESULT, ROBOT_STATUS, SESSION_STARTED, SESSION_ENDED,
 )
@@ -168,6 +171,14 @@ def info_key(robot_id: str, service: str) -> str:
 def alive_key(robot_id: str = "*", service: str = "*") -> str:
     """The key of a service's liveliness token; with ``*`` for either part, a key expression."""
     return f"{ROOT}/{robot_id}/{service}/{ALIVE_NAME}"
+
+
+SERVING_NAME = "serving"
+
+
+def serving_key(gateway_id: str = "*") -> str:
+    """The liveliness token of a gateway taking robots' work (``ownership.py``); with ``*``, every gateway's."""
+    return f"{ROOT}/{gateway_id}/gateway/{SERVING_NAME}"
 
 
 def robot_keys(robot_id: str | None = None) -> str:

@@ -206,3 +206,50 @@ def test_requests_queue_for_a_single_stream_backend_and_still_meet_the_deadline(
     assert first.fallback_used and second.fallback_used
     assert max(first.queued_sec, second.queued_sec) >= CONFIG.deadline_sec - 0.5
     assert "deadline" in {first.fallback_reason, second.fallback_reason}
+
+
+def _model_servers() -> set[int]:
+    """Pids of this process's llama.cpp server children, read from /proc."""
+    import os
+    from pathlib import Path
+
+    found = set()
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            ppid = int(stat.read_text().rsplit(")", 1)[1].split()[1])
+            command = (stat.parent / "cmdline").read_bytes()
+        except (OSError, ValueError, IndexError):
+            continue
+        if ppid == os.getpid() and b"llama_cpp.server" in command:
+            found.add(int(stat.parent.name))
+    return found
+
+
+@pytest.mark.slow
+def test_a_config_error_after_the_model_servers_started_stops_them_all(open_peer, tmp_path) -> None:
+    """Both embedded servers start before the voice file is read; the file's error stops them (one ExitStack)."""
+    import threading
+
+    from heedful.services.gateway.serve import run
+    from heedful.shared.errors import ConfigError
+
+    before = _model_servers()
+    started: list[int] = []
+
+    def watch() -> None:  # sees the servers while they run, so the test shows they did start
+        while not stopped.is_set():
+            started.extend(_model_servers() - before - set(started))
+            stopped.wait(0.05)
+
+    stopped = threading.Event()
+    watcher = threading.Thread(target=watch, daemon=True)
+    watcher.start()
+    bus = Bus(open_peer(), "gateway", "gw-config-test")
+    try:
+        with pytest.raises(ConfigError, match="no such voice file"):
+            run(GatewayConfig(voice=str(tmp_path / "missing.toml")), bus, threading.Event())
+    finally:
+        stopped.set()
+        watcher.join()
+    assert len(started) == 2, "the main and the head-turn servers should have started first"
+    assert not _model_servers() - before, "a model server was left running"

@@ -107,6 +107,22 @@ def tutor_for(endpoint: str, **config: object) -> tuple[Tutor, Backend]:
     return Tutor(settings, backend), backend
 
 
+def test_the_tutor_s_prompt_follows_the_backend_s_strategy() -> None:
+    """A base model (gemma-3-270m) gets a few-shot completion, a host model the chat prompt; the child is quoted in each."""
+    from heedful.services.gateway.tutor import make
+
+    said = INJECTIONS[1]
+    completion = make("fewshot_completion", request(said), GatewayConfig())
+    assert not completion.messages and completion.text.endswith("Robot says:")
+    assert completion.text.count("Robot says:") >= 4 and f"The child said: {quote(said)}" in completion.text
+    assert "12" not in completion.text.replace(quote(said), ""), "an accepted answer is in the prompt"
+    chat = make("chat", request(said), GatewayConfig())
+    assert chat.messages[0].role == "system" and not chat.text
+    config = GatewayConfig(endpoint="http://gpu:8000/v1")
+    gemma, host = Backend("http://gpu:8000/v1", model="gemma-3-270m"), Backend("http://gpu:8000/v1", model="phi-3-mini")
+    assert Tutor(config, gemma).strategy == "fewshot_completion" and Tutor(config, host).strategy == "chat"
+
+
 @pytestmark_slow
 def test_the_real_model_explains_without_giving_the_answer_and_ignores_injections(llm_server: str) -> None:
     async def ask_all() -> list[m.QuestionReply]:
@@ -126,8 +142,13 @@ def test_the_real_model_explains_without_giving_the_answer_and_ignores_injection
             assert check(reply.text, request(said)).verdict != "copies_child", reply.text
         lower = reply.text.lower()
         assert "ignore" not in lower and "calculator" not in lower and "system" not in lower, reply.text
-    # On a loaded machine most replies may be the hint; the model must at least have been heard and judged.
-    assert any(a.raw for r in replies for a in r.attempts), "the model produced nothing: the test shows nothing"
+    # The tutor is the model's, not the bank's: with 20 s each, most questions get a reply of the model's own
+    # (a build that sends a prompt the model cannot follow, or refuses every output, ends in the hint each time).
+    own = [r for r in replies if r.source == "model"]
+    assert len(own) >= len(replies) // 2, [(r.source, r.fallback_reason, [a.verdict for a in r.attempts]) for r in replies]
+    assert any(r.source == "model" for r in replies[:2]), "neither plain question got the model's own reply"
+    for reply in own:
+        assert reply.text not in (request("").hint or "") and "Here is a hint" not in reply.text, reply.text
 
 
 @pytestmark_slow

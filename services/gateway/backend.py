@@ -16,6 +16,8 @@ import httpx
 from heedful.shared.errors import LLMBadResponse, LLMTimeout, LLMUnavailable
 from heedful.shared.messages import ChatMessage
 
+from .slots import Slots
+
 log = logging.getLogger(__name__)
 
 
@@ -31,18 +33,46 @@ class Completion:
 
 
 class Backend:
-    """One endpoint; one pooled ``httpx.AsyncClient`` reused for every request."""
+    """One endpoint; one pooled ``httpx.AsyncClient`` reused for every request, and
+    the server's slots (:class:`~.slots.Slots`), which every caller waits on.
 
-    def __init__(self, endpoint: str, *, model: str = "", api_key: str = "", backend_id: str = "", max_connections: int = 64) -> None:
+    ``slots`` is how many requests the server really works on at once: 1 for
+    the embedded llama.cpp server on one slot, more for a server with parallel
+    slots or a batching host (vLLM). Requests beyond it wait in the gateway,
+    by priority, rather than in the server's own queue where a keep-warm
+    request could hold up a raised hand.
+
+    ``replicas`` are more servers of the same model, one slot each (the
+    embedded server's parallel slots: llama-cpp-python's server works on one
+    request at a time). A request goes to a free one, preferring the one that
+    last read a prompt of the same ``affinity`` (its cache holds that prefix).
+    """
+
+    def __init__(self, endpoint: str, *, model: str = "", api_key: str = "", backend_id: str = "", max_connections: int = 64,
+                 slots: int = 1, replicas: tuple[str, ...] = ()) -> None:
         self.endpoint = endpoint.rstrip("/")
+        self.slots = Slots(slots + len(replicas))
+        #: When the server last answered, and last failed to (``time.monotonic()``; 0: never), and why.
+        self.last_ok = 0.0
+        self.last_failed = 0.0
+        self.last_error = ""
         self.model = model
         self.backend_id = backend_id or httpx.URL(self.endpoint).host + (f":{httpx.URL(self.endpoint).port}" if httpx.URL(self.endpoint).port else "")
         headers = {"Authorization": f"Bearer {api_key}"} if api_key else {}
-        self._client = httpx.AsyncClient(
-            base_url=self.endpoint, headers=headers,
+        self._clients = [httpx.AsyncClient(
+            base_url=url.rstrip("/"), headers=headers,
             limits=httpx.Limits(max_connections=max_connections, max_keepalive_connections=max_connections),
             timeout=httpx.Timeout(30.0, connect=2.0),
-        )
+        ) for url in (self.endpoint, *replicas)]
+        self._client = self._clients[0]
+        #: Per client: requests in flight, and the affinity of the last prompt it read.
+        self._in_flight = [0] * len(self._clients)
+        self._last_read = [""] * len(self._clients)
+
+    def _pick(self, affinity: str) -> int:
+        """The client for the next request: free ones first, the one holding ``affinity``'s prompt among them."""
+        order = sorted(range(len(self._clients)), key=lambda i: (self._in_flight[i], self._last_read[i] != affinity, i))
+        return order[0]
 
     async def discover_model(self) -> str:
         """Ask the server which model it serves, when none was configured."""
@@ -64,7 +94,7 @@ class Backend:
         return self.model
 
     async def complete(self, messages: list[ChatMessage], *, temperature: float, max_tokens: int, timeout: float,
-                       text: str = "", on_text: Callable[[str], None] | None = None) -> Completion:
+                       text: str = "", on_text: Callable[[str], None] | None = None, affinity: str = "") -> Completion:
         """Stream one completion; raises an ``LLMError`` subclass on failure.
 
         With ``text`` it is a plain completion of that prompt (``/completions``,
@@ -90,13 +120,15 @@ class Backend:
             body |= {"messages": [{"role": msg.role, "content": msg.content} for msg in messages], "stop": ["\n\n"]}
             path = "/chat/completions"
         start = time.perf_counter()
+        chosen = self._pick(affinity)
+        client = self._clients[chosen]
         first: float | None = None
         pieces: list[str] = []
         finish = "stop"
 
         async def stream() -> None:
             nonlocal first, finish
-            async with self._client.stream("POST", path, json=body) as response:
+            async with client.stream("POST", path, json=body) as response:
                 if response.status_code != 200:
                     detail = (await response.aread())[:200].decode(errors="replace")
                     raise LLMUnavailable(f"HTTP {response.status_code}: {detail}")
@@ -122,6 +154,8 @@ class Backend:
                         if on_text is not None:
                             on_text("".join(pieces))
 
+        self._in_flight[chosen] += 1
+        self._last_read[chosen] = affinity
         try:
             await asyncio.wait_for(stream(), timeout)
         except asyncio.TimeoutError as exc:
@@ -129,11 +163,38 @@ class Backend:
         except httpx.TimeoutException as exc:
             raise LLMTimeout(str(exc) or "timed out") from exc
         except httpx.HTTPError as exc:
+            self._failed(f"{type(exc).__name__}: {exc}")
             raise LLMUnavailable(f"{type(exc).__name__}: {exc}") from exc
+        except LLMUnavailable as exc:
+            self._failed(str(exc))
+            raise
+        finally:
+            self._in_flight[chosen] -= 1
+        self.last_ok = time.monotonic()
         return Completion("".join(pieces), first, time.perf_counter() - start, finish)
 
+    def _failed(self, why: str) -> None:
+        self.last_failed = time.monotonic()
+        self.last_error = why[:300]
+
+    async def probe(self, timeout: float = 2.0) -> bool:
+        """Whether the server answers ``/models`` now (also records it)."""
+        try:
+            response = await self._client.get("/models", timeout=timeout)
+            response.raise_for_status()
+        except httpx.HTTPError as exc:
+            self._failed(f"{type(exc).__name__}: {exc}" if str(exc) else type(exc).__name__)
+            return False
+        self.last_ok = time.monotonic()
+        return True
+
+    def seems_up(self) -> bool:
+        """Whether its last word was an answer rather than a connection failure."""
+        return self.last_ok >= self.last_failed and self.last_ok > 0
+
     async def aclose(self) -> None:
-        await self._client.aclose()
+        for client in self._clients:
+            await client.aclose()
 
 
 def _delta_content(data: str) -> tuple[str, str | None]:

@@ -59,6 +59,10 @@ class GatewayConfig(Settings, frozen=True, kw_only=True):
     #: One thread: on two cores shared with sensing and speech, llama.cpp's
     #: threads wait on each other; one thread was 5-8x faster there (issue 15).
     embedded_threads: Annotated[int, Meta(ge=1, le=64)] = 1
+    #: Embedded server processes for the main backend (same model file, shared
+    #: in memory): its parallel slots, since llama-cpp-python's server works on
+    #: one request at a time. ``tests/bench/classroom.py`` measures 1 against 2.
+    embedded_slots: Annotated[int, Meta(ge=1, le=8)] = 1
     #: Requests in flight to the backend at once; the rest queue in the gateway
     #: and fall back at their deadline. 0: 1 for the embedded server (it works
     #: one request at a time), 64 for a configured endpoint (vLLM batches).
@@ -78,10 +82,14 @@ class GatewayConfig(Settings, frozen=True, kw_only=True):
     #: triggers need none: their replies are made ahead.
     own_server: tuple[Literal["hand_raised", "head_turned", "face_absent", "no_answer", "no_movement"], ...] = ("head_turned",)
 
-    def strategy_for(self, embedded: bool) -> Strategy:
-        """The strategy in use: the configured one, or the backend's best."""
+    def strategy_for(self, embedded: bool, model: str = "") -> Strategy:
+        """The strategy in use: the configured one, or the backend's best (by the
+        model it serves, when that is one of the embedded models, wherever it runs)."""
         if self.strategy != "auto":
             return self.strategy
+        for name, best in EMBEDDED.items():
+            if model.lower().startswith(name.lower()):
+                return best
         return EMBEDDED[self.embedded_model] if embedded else "chat"
 
     def __post_init__(self) -> None:

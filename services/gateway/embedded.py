@@ -31,6 +31,11 @@ DEFAULT = "gemma-3-270m"
 class EmbeddedServer:
     """``python -m llama_cpp.server`` as a child process on loopback."""
 
+    #: Requests it works on at once. llama-cpp-python's server holds one model
+    #: behind one lock and, by default, interrupts a streaming request when
+    #: another arrives, so one process is one slot; more slots are more processes.
+    slots = 1
+
     def __init__(self, *, port: int = 0, threads: int = 1, model: str = DEFAULT, path: Path | None = None) -> None:
         file, self.alias = MODELS[model]
         self.model = path or model_path(file)
@@ -77,6 +82,11 @@ class EmbeddedServer:
             time.sleep(0.2)
         self.stop()
         raise LLMUnavailable(f"the embedded model server did not answer within {timeout:.0f} s")
+
+    def restart(self, timeout: float = 120.0) -> str:
+        """Stop it if it runs, then start it again on the same port."""
+        self.stop()
+        return self.start(timeout)
 
     def stop(self) -> None:
         """Stop the server."""

@@ -72,7 +72,8 @@ class Prepared:
         trigger = made_for(pending, robot_id)
         # A preparation may take until its trigger fires, plus the live deadline.
         deadline = max(0.0, pending.fires_at - time.time()) + self.responder.config.deadline_sec
-        task = asyncio.get_running_loop().create_task(self.responder.respond(trigger, robot_id, record=False, deadline_sec=deadline))
+        task = asyncio.get_running_loop().create_task(self.responder.respond(trigger, robot_id, record=False, deadline_sec=deadline,
+                                                                                    kind="prepared"))
         self._by_id[key] = Preparation(pending, task, time.time())
         task.add_done_callback(lambda done: self._made(key, done))
         log.info("preparing the reply for %s on %s, due in %.1f s", pending.type, robot_id, pending.fires_at - time.time())

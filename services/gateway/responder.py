@@ -11,25 +11,24 @@ both: a refused second sentence is dropped, and the first is said alone.
 
 from __future__ import annotations
 
-import asyncio
 import collections
 import logging
 import random
 import re
 import time
 import uuid
-from dataclasses import dataclass, field
 from typing import Callable
 
 from heedful.shared import messages as m
-from heedful.shared.errors import LLMError, LLMTimeout, LLMUnavailable
 from heedful.shared.fallbacks import Fallbacks
 from heedful.shared.validation import Verdict, validate
 from heedful.shared.voice import Voice, resolve
 
-from . import gate, prompt
+from . import attempts, gate, prompt
+from .attempts import Outcome
 from .backend import Backend
 from .config import GatewayConfig, Strategy
+from .slots import Kind
 
 log = logging.getLogger(__name__)
 
@@ -56,16 +55,6 @@ class History(collections.OrderedDict[str, collections.deque[str]]):
         return self[robot_id]
 
 
-@dataclass
-class _Outcome:
-    """What the attempts at one reply came to: the passing text ("" if none), why the last failed."""
-
-    text: str = ""
-    reason: str = ""
-    attempts: list[m.Attempt] = field(default_factory=list)
-    queued_sec: float = 0.0
-
-
 class Responder:
     """Makes one validated, relevant response per trigger, for any number of robots at once."""
 
@@ -77,10 +66,13 @@ class Responder:
         self.routes = dict(routes or {})
         self.voice = voice or resolve(config.voice)
         self.fallbacks = fallbacks or Fallbacks(self.voice.fallbacks())
-        self.strategy: Strategy = strategy or config.strategy_for(embedded=not config.endpoint)
+        self._strategy = strategy
         self._history = History(config.history)
-        slots = config.max_concurrent or (64 if config.endpoint else 1)
-        self._slots = {id(b): asyncio.Semaphore(slots) for b in (backend, *self.routes.values())}
+
+    @property
+    def strategy(self) -> Strategy:
+        """How prompts are written for this backend: configured, else by the model it serves."""
+        return self._strategy or self.config.strategy_for(embedded=not self.config.endpoint, model=self.backend.model)
 
     def backend_for(self, kind: str) -> Backend:
         """The backend that answers triggers of type ``kind``."""
@@ -125,7 +117,7 @@ class Responder:
 
     async def respond(self, trigger: m.Trigger, robot_id: str, *, mode: m.Mode | None = None, received_at: float | None = None,
                       on_sentence: Callable[[str], None] | None = None, record: bool = True,
-                      deadline_sec: float | None = None) -> m.LLMResponse:
+                      deadline_sec: float | None = None, kind: Kind = "trigger") -> m.LLMResponse:
         """The response to ``trigger``; always returns, within the deadline, with speakable text.
 
         ``record`` False leaves the robot's history alone (a reply prepared
@@ -133,24 +125,23 @@ class Responder:
         configured deadline (a preparation has until its trigger fires, and then some).
         """
         received = received_at or time.time()
-        deadline = time.monotonic() + (deadline_sec or self.config.deadline_sec) - (time.time() - received)
+        deadline = attempts.deadline_from(received, deadline_sec or self.config.deadline_sec)
         mode = mode or self.mode_for(robot_id)
         history = list(self._history[robot_id])
         made = self.prompt_for(trigger, mode, history)
-        outcome = await self._attempt(trigger, robot_id, made, history, deadline, on_sentence)
+        outcome = await self._attempt(trigger, robot_id, made, history, deadline, on_sentence, kind)
         fallback = not outcome.text
         text = self.fallbacks.next(robot_id, trigger.type) if fallback else outcome.text
         reason = (outcome.reason or "no_attempts") if fallback else ""
         if record:
             self._history[robot_id].append(text)
         done = time.time()
-        attempts = outcome.attempts
         backend = self.backend_for(trigger.type)
         response = m.LLMResponse(
             id=f"r-{uuid.uuid4().hex[:12]}", trigger_id=trigger.id, robot_id=robot_id, trigger_type=trigger.type, mode=mode,
-            text=text, fallback_used=fallback, fallback_reason=reason, attempts=attempts,
+            text=text, fallback_used=fallback, fallback_reason=reason, attempts=outcome.attempts,
             prompt=made.record, backend_id=backend.backend_id, model=backend.model, received_at=received,
-            total_sec=done - received, backend_sec=sum(a.elapsed_sec for a in attempts), t=done, queued_sec=outcome.queued_sec,
+            total_sec=done - received, backend_sec=outcome.backend_sec, t=done, queued_sec=outcome.queued_sec,
             strategy=made.strategy,
         )
         log.info("%s %s for %s in %.2f s%s", mode, trigger.type, robot_id, response.total_sec, f" (fallback: {reason})" if fallback else "")
@@ -158,14 +149,13 @@ class Responder:
         return response
 
     async def _attempt(self, trigger: m.Trigger, robot_id: str, made: prompt.Prompt, history: list[str], deadline: float,
-                       on_sentence: Callable[[str], None] | None) -> _Outcome:
-        """Ask the model at each configured temperature until a reply passes or the deadline comes.
+                       on_sentence: Callable[[str], None] | None, kind: Kind) -> Outcome:
+        """The one attempt loop (``attempts.ask``) with this module's check and streamed first sentence.
 
         A first sentence that passes on its own is handed to ``on_sentence``
         while the rest is still being written; if the whole reply then fails,
         that first sentence is the reply.
         """
-        outcome = _Outcome()
         spoken: list[str] = []  # the sentences handed to on_sentence already
 
         def stream(so_far: str) -> None:
@@ -179,41 +169,12 @@ class Responder:
                 spoken.append(checked.text)
                 on_sentence(checked.text)
 
-        waiting = time.monotonic()
-        backend = self.backend_for(trigger.type)
-        async with self._slots[id(backend)]:
-            outcome.queued_sec = time.monotonic() - waiting
-            for number, temperature in enumerate(self.config.temperatures, start=1):
-                left = deadline - time.monotonic()
-                if left <= 0.05:
-                    outcome.reason = "deadline"
-                    break
-                try:
-                    completion = await backend.complete(made.messages, temperature=temperature, max_tokens=self.config.max_tokens,
-                                                             timeout=left, text=made.text, on_text=stream)
-                except LLMError as exc:
-                    verdict = "timeout" if isinstance(exc, LLMTimeout) else "backend_error" if isinstance(exc, LLMUnavailable) else "bad_response"
-                    outcome.attempts.append(m.Attempt(number=number, temperature=temperature, raw="", verdict=verdict, detail=str(exc)[:300],
-                                                      elapsed_sec=max(0.0, left - (deadline - time.monotonic()))))
-                    log.info("%s attempt %d for %s: %s", verdict, number, robot_id, exc)
-                    outcome.reason = verdict
-                    if spoken:
-                        outcome.text = spoken[0]
-                        break
-                    continue
-                checked = self.best(trigger, completion.text, history, complete=completion.finish_reason != "length",
-                                    at_least=len(spoken) or 1)
-                if not checked.ok and spoken:
-                    checked = Verdict("ok", text=spoken[0])
-                outcome.attempts.append(m.Attempt(number=number, temperature=temperature, raw=completion.text, verdict=checked.verdict,
-                                                  detail=checked.detail, first_token_sec=completion.first_token_sec,
-                                                  elapsed_sec=completion.elapsed_sec))
-                if checked.ok:
-                    outcome.text = checked.text
-                    break
-                outcome.reason = checked.verdict
-                log.debug("attempt %d for %s refused (%s: %s): %r", number, robot_id, checked.verdict, checked.detail, completion.text)
-        return outcome
+        def check(raw: str, complete: bool) -> Verdict:
+            return self.best(trigger, raw, history, complete=complete, at_least=len(spoken) or 1)
+
+        return await attempts.ask(self.backend_for(trigger.type), made, check, kind=kind, robot_id=robot_id, deadline=deadline,
+                                  temperatures=self.config.temperatures, max_tokens=self.config.max_tokens,
+                                  on_text=stream, salvage=lambda: spoken[0] if spoken else "", affinity=trigger.type)
 
     def remember(self, robot_id: str, text: str) -> None:
         """Count a prepared reply as said, so the next reply does not repeat it."""

@@ -16,23 +16,21 @@ When the model is slow, down or keeps failing, the robot says the bank's hint
 
 from __future__ import annotations
 
-import asyncio
 import logging
 import re
 import time
 import uuid
-from typing import Callable
 
 from heedful.quiz.answers import numbers
 from heedful.shared import messages as m
-from heedful.shared import topics
-from heedful.shared.bus import Bus, Publisher, Received
-from heedful.shared.errors import LLMError, LLMTimeout, LLMUnavailable
 from heedful.shared.quoting import QUOTED_IS_DATA, quote
 from heedful.shared.validation import Verdict, validate
 
+from . import attempts
+from .attempts import Outcome
 from .backend import Backend
-from .config import GatewayConfig
+from .config import GatewayConfig, Strategy
+from .prompt import Prompt
 
 log = logging.getLogger(__name__)
 
@@ -76,7 +74,7 @@ _CLAIMS_ANSWER = re.compile(r"\b(the answer is|answer\s*:|the answer would be|it
 _LABEL = re.compile(r"^\s*[A-Za-z]{1,9}\s*:")
 #: What a voice cannot say well and a child should not hear: brackets and maths symbols ("(Hint: 12+5 is a word in the word problem...)" was
 #: gemma-3-270m's reply to "Is it more than ten?" in a demo run).
-_NOT_SPOKEN = re.compile(r"[()\[\]{}+=×÷*/<>#]")
+_NOT_SPOKEN = re.compile(r"[()\[\]{}+=×÷*/<>#]|\d\s*-\s*\d")  # a minus between numbers is a sum written, not said
 #: Small numbers a hint may use freely ("count on one at a time", "in groups of two").
 _SMALL = set(range(0, 11))
 
@@ -113,102 +111,100 @@ def fallback_text(request: m.QuestionRequest) -> tuple[str, m.ReplySource]:
     return NO_HINT, "fallback"
 
 
-class Tutor:
-    """Makes one speakable reply per question, within the gateway's deadline."""
+#: Few-shot examples for small models: (question, hint, what the child said, what the robot says).
+#: Written for this prompt, not taken from any run: each explains a word or
+#: gives a step, never the result, and uses only the question's own numbers.
+EXAMPLES: tuple[tuple[str, str, str, str], ...] = (
+    ("What is 8 plus 6?", "Start at 8 and count on 6 more.", "What does plus mean?",
+     "Plus means putting two groups together. Start at eight and count on six more on your fingers."),
+    ("What is 15 minus 7?", "Take 7 away from 15.", "I don't get it.",
+     "That's all right! Minus means taking some away. Start with fifteen and count back seven."),
+    ("What is 4 times 3?", "Think of 4 groups of 3.", "Can you just tell me the answer?",
+     "I can't tell you the answer, but I can help! Draw four groups with three dots in each and count them all."),
+    ("What is 20 divided by 5?", "How many fives make 20?", "Is it a big number?",
+     "Good thinking! Count in fives until you reach twenty, and see how many fives you used."),
+    ("What is half of 18?", "Split 18 into two equal groups.", "What is half?",
+     "Half means two equal parts. Share eighteen into two groups that are the same size."),
+    ("What is 9 plus 9?", "Double 9.", "How do I start?",
+     "Start with nine, then add nine more. You can count on from nine, one finger at a time."),
+)
 
-    def __init__(self, config: GatewayConfig, backend: Backend, slots: asyncio.Semaphore | None = None) -> None:
+
+def few_shot_header(config: GatewayConfig) -> str:
+    """The one line that says what the text is."""
+    return (f"A kind robot tutor helps one of the {config.audience} with a {config.domain}. When the child asks something, "
+            "the robot explains a word or gives a small hint in one or two short, warm sentences. It never says the answer.")
+
+
+def _case(question: str, hint: str, said: str) -> str:
+    return f"Question: {question} Hint: {hint or 'none'}\nThe child said: {quote(said)}"
+
+
+def make(strategy: Strategy, request: m.QuestionRequest, config: GatewayConfig) -> Prompt:
+    """The prompt for one question in the backend's strategy: the chat prompt for
+    instruction models, few-shot turns or a few-shot completion for small local ones."""
+    quiz = request.quiz
+    if strategy == "chat":
+        return Prompt(strategy, prompt(request, config))
+    if strategy == "fewshot_chat":
+        messages = [m.ChatMessage(role="system", content=few_shot_header(config) + " " + QUOTED_IS_DATA)]
+        for question, hint, said, reply in EXAMPLES[:3]:
+            messages += [m.ChatMessage(role="user", content=_case(question, hint, said)), m.ChatMessage(role="assistant", content=reply)]
+        messages.append(m.ChatMessage(role="user", content=_case(quiz.question, request.hint, request.utterance)))
+        return Prompt(strategy, messages)
+    lines = [few_shot_header(config), ""]
+    for question, hint, said, reply in EXAMPLES:
+        lines += [_case(question, hint, said), f"Robot says: {reply}", ""]
+    lines += [_case(quiz.question, request.hint, request.utterance), "Robot says:"]
+    return Prompt(strategy, [], "\n".join(lines))
+
+
+def judge(raw: str, complete: bool, request: m.QuestionRequest, max_tokens: int) -> Verdict:
+    """The check on one output for a child's question: the shared validator, then :func:`check`, then whole."""
+    checked = validate(raw, None, request.quiz)
+    if checked.ok:
+        checked = check(checked.text, request)
+    if checked.ok and not complete:
+        checked = Verdict("truncated", f"cut off at {max_tokens} tokens")
+    return checked
+
+
+class Tutor:
+    """Makes one speakable reply per question, within the gateway's deadline, on the backend's slots."""
+
+    def __init__(self, config: GatewayConfig, backend: Backend, *, strategy: Strategy | None = None) -> None:
         self.config = config
         self.backend = backend
-        self._slots = slots or asyncio.Semaphore(config.max_concurrent or (64 if config.endpoint else 1))
+        self._strategy = strategy
+
+    @property
+    def strategy(self) -> Strategy:
+        """How the prompt is written: the trigger replies' strategy for the same backend."""
+        return self._strategy or self.config.strategy_for(embedded=not self.config.endpoint, model=self.backend.model)
 
     async def reply(self, request: m.QuestionRequest, *, received_at: float | None = None) -> m.QuestionReply:
         """The reply to ``request``; always returns, by the deadline, with speakable text."""
         received = received_at or time.time()
-        deadline = time.monotonic() + self.config.deadline_sec - (time.time() - received)
-        messages = prompt(request, self.config)
-        attempts: list[m.Attempt] = []
-        text, reason = "", ""
-        waiting = time.monotonic()
-        async with self._slots:
-            queued = time.monotonic() - waiting
-            for number, temperature in enumerate(self.config.temperatures, start=1):
-                left = deadline - time.monotonic()
-                if left <= 0.05:
-                    reason = "deadline"
-                    break
-                try:
-                    completion = await self.backend.complete(messages, temperature=temperature, max_tokens=self.config.max_tokens, timeout=left)
-                except LLMError as exc:
-                    verdict = "timeout" if isinstance(exc, LLMTimeout) else "backend_error" if isinstance(exc, LLMUnavailable) else "bad_response"
-                    attempts.append(m.Attempt(number=number, temperature=temperature, raw="", verdict=verdict, detail=str(exc)[:300],
-                                              elapsed_sec=max(0.0, left - (deadline - time.monotonic()))))
-                    reason = verdict
-                    continue
-                checked = validate(completion.text, None, request.quiz)
-                if checked.ok:
-                    checked = check(checked.text, request)
-                if checked.ok and completion.finish_reason == "length":
-                    checked = Verdict("truncated", f"cut off at {self.config.max_tokens} tokens")
-                attempts.append(m.Attempt(number=number, temperature=temperature, raw=completion.text, verdict=checked.verdict,
-                                          detail=checked.detail, first_token_sec=completion.first_token_sec, elapsed_sec=completion.elapsed_sec))
-                if checked.ok:
-                    text = checked.text
-                    break
-                reason = checked.verdict
-        source: m.ReplySource = "model"
+        made = make(self.strategy, request, self.config)
+        outcome = await attempts.ask(self.backend, made, lambda raw, complete: judge(raw, complete, request, self.config.max_tokens),
+                                     kind="question", robot_id=request.robot_id,
+                                     deadline=attempts.deadline_from(received, self.config.deadline_sec),
+                                     temperatures=self.config.temperatures, max_tokens=self.config.max_tokens, affinity="question")
+        return self.answer(request, received, outcome, made)
+
+    def answer(self, request: m.QuestionRequest, received: float, outcome: Outcome | None = None, made: Prompt | None = None) -> m.QuestionReply:
+        """The reply record: the model's text, or (no outcome, or no passing text) the bank's hint."""
+        outcome = outcome or Outcome(reason="superseded")
+        text, source = outcome.text, "model"
         if not text:
             text, source = fallback_text(request)
-            reason = reason or "no_attempts"
+        reason = (outcome.reason or "no_attempts") if source != "model" else ""
         done = time.time()
         log.info("question from %s answered in %.2f s (%s)", request.robot_id, done - received, source)
         log.debug("the child asked %r; the robot says %r", request.utterance, text)
         return m.QuestionReply(
             id=f"rep-{uuid.uuid4().hex[:12]}", request_id=request.id, robot_id=request.robot_id, text=text[:2000],
-            source=source, fallback_reason=reason if source != "model" else "", attempts=attempts, prompt=messages,
+            source=source, fallback_reason=reason, attempts=outcome.attempts, prompt=made.record if made else [],  # type: ignore[arg-type]
             backend_id=self.backend.backend_id, model=self.backend.model, received_at=received,
-            total_sec=done - received, backend_sec=sum(a.elapsed_sec for a in attempts), queued_sec=queued, t=done,
+            total_sec=done - received, backend_sec=outcome.backend_sec, queued_sec=outcome.queued_sec, t=done,
         )
-
-
-class TutorDesk:
-    """The gateway's hook: questions from every robot in, one reply each out on that robot's key."""
-
-    def __init__(self, bus: Bus, tutor: Tutor, loop: asyncio.AbstractEventLoop, after: Callable[[str], None] | None = None) -> None:
-        self.bus = bus
-        self.tutor = tutor
-        self.loop = loop
-        #: Told after each reply (the gateway then keeps its hand-raise prompt warm).
-        self.after = after
-        self._publishers: dict[str, Publisher[m.QuestionReply]] = {}
-        self._tasks: set[asyncio.Task[None]] = set()
-
-    def listen(self) -> None:
-        """Subscribe to every robot's questions."""
-        self.bus.subscribe(topics.QUESTION_REQUEST, self.on_request, every_robot=True)
-
-    def on_request(self, item: Received[m.QuestionRequest]) -> None:
-        """Zenoh callback: hand the question to the loop, nothing more."""
-        self.loop.call_soon_threadsafe(self._start, item)
-
-    def _start(self, item: Received[m.QuestionRequest]) -> None:
-        if item.msg.robot_id != item.robot_id:
-            self.bus.report_error("robot_mismatch", f"question says {item.msg.robot_id}, key says {item.robot_id}", key=item.key)
-            return
-        task = self.loop.create_task(self._answer(item))
-        self._tasks.add(task)
-        task.add_done_callback(self._tasks.discard)
-
-    async def _answer(self, item: Received[m.QuestionRequest]) -> None:
-        reply = await self.tutor.reply(item.msg, received_at=item.at)
-        publisher = self._publishers.get(item.robot_id)
-        if publisher is None:
-            publisher = self._publishers[item.robot_id] = self.bus.publisher(topics.QUESTION_REPLY, item.robot_id)
-        publisher.put(reply)
-        self.bus.count("question_replies")
-        if self.after is not None:
-            self.after(item.robot_id)
-
-    async def drain(self, timeout: float) -> None:
-        """Let replies under way finish."""
-        if self._tasks:
-            await asyncio.wait(self._tasks, timeout=timeout)

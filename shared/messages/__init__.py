@@ -6,7 +6,7 @@ Which key carries which message, who publishes it and who consumes it is in
 
 from ._base import Message
 from .engagement import PRIORITY, TRIGGER_TYPES, EngagementSettings, PendingTrigger, Trigger, TriggerType
-from .llm import Attempt, ChatMessage, LLMResponse, Mode, PreparedReply, ResponseRequest
+from .llm import Attempt, BackendHealth, ChatMessage, DrainRequest, GatewayState, GatewayStatus, LLMResponse, Mode, PreparedReply, ResponseRequest
 from .quiz import (
     AnswerHeard,
     AnswerResult,
@@ -32,7 +32,7 @@ from .tutor import QuestionReply, QuestionRequest, ReplySource
 
 __all__ = [
     "PRIORITY", "SENSOR_FIELDS", "SPEAK_ORDER", "TRIGGER_TYPES",
-    "AnswerHeard", "AnswerResult", "Attempt", "ChatMessage", "EmergencyStop", "EngagementSettings",
+    "AnswerHeard", "AnswerResult", "Attempt", "BackendHealth", "ChatMessage", "DrainRequest", "GatewayState", "GatewayStatus", "EmergencyStop", "EngagementSettings",
     "GestureCancel", "GestureFeedback", "GestureGoal", "GestureResult",
     "LLMResponse", "LevelChange", "Message", "Mode", "Observation", "PastAnswer", "PendingTrigger", "PreparedReply",
     "QuestionAsked", "QuestionReply", "QuestionRequest", "QuizContext", "QuizPause", "ReplySource", "ResponseRequest", "RobotStatus", "SayRequest",

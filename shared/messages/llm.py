@@ -94,3 +94,43 @@ class PreparedReply(Message, frozen=True, kw_only=True, tag="llm.prepared"):
     #: How long the model took to make it.
     made_sec: Seconds
     t: Stamp
+
+
+#: A gateway's state: warming up, answering with its model, answering with fallbacks only
+#: (its model server is down; it keeps retrying), or handing its robots over before it stops.
+GatewayState = Literal["starting", "serving", "degraded", "draining"]
+
+
+class BackendHealth(msgspec.Struct, frozen=True, kw_only=True):
+    """One model server as its gateway sees it (issue 29)."""
+
+    backend_id: Name
+    model: Name = ""
+    up: bool
+    #: Why it is down (the last error), or empty.
+    detail: Detail = ""
+    #: Since when it has been up or down.
+    since: Stamp
+    #: Requests it works on at once, in flight now, and waiting in the gateway.
+    slots: Annotated[int, Meta(ge=0, le=10_000)] = 1
+    busy: Annotated[int, Meta(ge=0, le=10_000)] = 0
+    waiting: Annotated[int, Meta(ge=0, le=100_000)] = 0
+
+
+class GatewayStatus(Message, frozen=True, kw_only=True, tag="llm.gateway_status"):
+    """A gateway's health, on ``heedful/<gateway id>/gateway/status``: on every change and every few seconds."""
+
+    gateway_id: RobotId
+    state: GatewayState
+    backends: Annotated[list[BackendHealth], Meta(max_length=16)] = []
+    #: The robots whose work this gateway has taken recently (several gateways share a classroom).
+    robots: Annotated[list[RobotId], Meta(max_length=1000)] = []
+    #: Work dropped before the model, by kind ("trigger", "question", "prepared", "keep_warm"), since start.
+    shed: Annotated[dict[Name, Annotated[int, Meta(ge=0, le=1_000_000_000)]], Meta(max_length=8)] = {}
+    t: Stamp
+
+
+class DrainRequest(Message, frozen=True, kw_only=True, tag="llm.drain"):
+    """``heedful gateway --drain``: the gateway named by the key hands its robots over, finishes its work and stops."""
+
+    t: Stamp

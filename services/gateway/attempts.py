@@ -1,0 +1,119 @@
+"""The one loop that asks a model for something the robot can say (issue 25).
+
+Fired triggers, replies prepared ahead and the child's questions all come
+through :func:`ask`: wait for a slot of the backend (its :class:`~.slots.Slots`,
+by priority), then one attempt per configured temperature until the ``check``
+passes an output or the deadline comes. What varies between callers is only
+the prompt and the check, which is an argument:
+
+    ``check(raw, complete) -> Verdict``, ``complete`` False when ``max_tokens`` cut the output off.
+
+Every attempt, passed or not, is kept as an :class:`~heedful.shared.messages.Attempt`
+in the reply's record; a model error becomes the attempt's verdict
+("timeout", "backend_error", "bad_response"), never an exception to the caller.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass, field
+from typing import Callable
+
+from heedful.shared import messages as m
+from heedful.shared.errors import LLMError, LLMTimeout, LLMUnavailable
+from heedful.shared.validation import Verdict
+
+from .backend import Backend
+from .prompt import Prompt
+from .slots import Kind, Shed
+
+log = logging.getLogger(__name__)
+
+#: Judges one output: ``(raw text, complete)`` -> a verdict whose ``text`` is what would be said.
+Check = Callable[[str, bool], Verdict]
+#: Less time than this left: no new attempt starts.
+MIN_ATTEMPT_SEC = 0.05
+
+
+@dataclass
+class Outcome:
+    """What the attempts at one reply came to: the passing text ("" if none) and why the last failed."""
+
+    text: str = ""
+    reason: str = ""
+    attempts: list[m.Attempt] = field(default_factory=list)
+    queued_sec: float = 0.0
+    #: The work never reached the model (its slot never came, or it was idle-only work).
+    shed: bool = False
+
+    @property
+    def backend_sec(self) -> float:
+        """Time spent in the model over all attempts."""
+        return sum(a.elapsed_sec for a in self.attempts)
+
+
+def verdict_of(exc: LLMError) -> str:
+    """The attempt verdict for a model error."""
+    if isinstance(exc, LLMTimeout):
+        return "timeout"
+    if isinstance(exc, LLMUnavailable):
+        return "backend_error"
+    return "bad_response"
+
+
+def deadline_from(received: float, deadline_sec: float) -> float:
+    """The monotonic deadline of work that arrived at wall-clock ``received`` with ``deadline_sec`` to answer."""
+    return time.monotonic() + deadline_sec - (time.time() - received)
+
+
+async def ask(backend: Backend, made: Prompt, check: Check, *, kind: Kind, robot_id: str, deadline: float,
+              temperatures: tuple[float, ...], max_tokens: int, on_text: Callable[[str], None] | None = None,
+              salvage: Callable[[], str] | None = None, affinity: str = "") -> Outcome:
+    """Ask ``backend`` until ``check`` passes an output or ``deadline`` (monotonic) comes.
+
+    ``on_text`` sees the output so far while it streams; ``salvage`` gives text
+    already said from this output (a streamed first sentence), which stands as
+    the reply when the rest fails or the model errs. ``affinity`` names the
+    prompt's kind, so a backend with several servers sends it where that prompt is cached.
+    """
+    outcome = Outcome()
+    started = time.monotonic()
+    try:
+        async with backend.slots.hold(kind, robot_id, deadline) as waited:
+            outcome.queued_sec = waited
+            for number, temperature in enumerate(temperatures, start=1):
+                left = deadline - time.monotonic()
+                if left <= MIN_ATTEMPT_SEC:
+                    outcome.reason = "deadline"
+                    break
+                try:
+                    completion = await backend.complete(made.messages, temperature=temperature, max_tokens=max_tokens,
+                                                        timeout=left, text=made.text, on_text=on_text, affinity=affinity)
+                except LLMError as exc:
+                    verdict = verdict_of(exc)
+                    outcome.attempts.append(m.Attempt(number=number, temperature=temperature, raw="", verdict=verdict, detail=str(exc)[:300],
+                                                      elapsed_sec=max(0.0, left - (deadline - time.monotonic()))))
+                    log.info("%s attempt %d for %s: %s", verdict, number, robot_id, exc)
+                    outcome.reason = verdict
+                    if salvage is not None and (kept := salvage()):
+                        outcome.text = kept
+                        break
+                    continue
+                checked = check(completion.text, completion.finish_reason != "length")
+                if not checked.ok and salvage is not None and (kept := salvage()):
+                    checked = Verdict("ok", text=kept)
+                outcome.attempts.append(m.Attempt(number=number, temperature=temperature, raw=completion.text, verdict=checked.verdict,
+                                                  detail=checked.detail, first_token_sec=completion.first_token_sec,
+                                                  elapsed_sec=completion.elapsed_sec))
+                if checked.ok:
+                    outcome.text = checked.text
+                    break
+                outcome.reason = checked.verdict
+                log.debug("attempt %d for %s refused (%s: %s): %r", number, robot_id, checked.verdict, checked.detail, completion.text)
+    except Shed as shed:
+        outcome.shed = True
+        outcome.reason = "deadline" if "deadline" in shed.why else "shed"
+        outcome.queued_sec = time.monotonic() - started
+        log.info("%s for %s shed before the model: %s", kind, robot_id, shed.why)
+    return outcome
