@@ -253,3 +253,31 @@ def test_a_config_error_after_the_model_servers_started_stops_them_all(open_peer
         watcher.join()
     assert len(started) == 2, "the main and the head-turn servers should have started first"
     assert not _model_servers() - before, "a model server was left running"
+
+
+def test_a_gateway_whose_model_server_is_dead_says_so_on_the_bus_and_is_ready_once_it_answers(router, open_peer, spawn) -> None:
+    from heedful.shared.bus import free_port
+
+    port = free_port()
+    gateway = spawn("gateway", "--connect", router, "--robot-id", "gpu-host", "--endpoint", f"http://127.0.0.1:{port}/v1")
+    watcher = Bus(open_peer(), "monitor", "laptop", alive=False)
+    status: Inbox[Received] = Inbox()
+    watcher.subscribe(topics.GATEWAY_STATUS, status.put, robot_id="gpu-host")
+
+    def latest(state: str, up: bool) -> Received | None:
+        item = status.get(0.5)
+        return item if item is not None and item.msg.state == state and item.msg.backends[0].up == up else None
+
+    down = wait_for(lambda: latest("starting", False), timeout=20, what="a status saying the model server is down")
+    assert down.msg.gateway_id == "gpu-host" and down.msg.backends[0].detail
+    gateway.wait_stderr("does not answer", timeout=10)
+    assert not any("ready" in line for line in gateway.stderr), "ready with a dead model server"
+    revived = FaultServer("ok", port=port)
+    try:
+        wait_for(lambda: latest("serving", True), timeout=20, what="a status saying the model server answers")
+        gateway.wait_stderr("gateway ready", timeout=10)
+        revived.close()
+        wait_for(lambda: latest("degraded", False), timeout=20, what="a status saying the model server went away")
+    finally:
+        revived.close()
+    assert gateway.stop(timeout=10) == 0

@@ -177,11 +177,19 @@ class Backend:
         self.last_failed = time.monotonic()
         self.last_error = why[:300]
 
-    async def probe(self, timeout: float = 2.0) -> bool:
-        """Whether the server answers ``/models`` now (also records it)."""
+    async def probe(self, timeout: float = 2.0) -> bool | None:
+        """Whether the server answers ``/models`` now (also recorded): True, False, or None when
+        it was too slow to tell (a busy server is not a dead one).
+
+        Hold one of :attr:`slots` around it: llama-cpp-python's server answers
+        ``/models`` under the model's lock and interrupts a reply being
+        streamed when anything else waits for that lock.
+        """
         try:
             response = await self._client.get("/models", timeout=timeout)
             response.raise_for_status()
+        except (httpx.ReadTimeout, httpx.PoolTimeout):
+            return None
         except httpx.HTTPError as exc:
             self._failed(f"{type(exc).__name__}: {exc}" if str(exc) else type(exc).__name__)
             return False

@@ -27,13 +27,14 @@ from heedful.shared.errors import LLMUnavailable
 
 from .backend import Backend
 from .embedded import EmbeddedServer
+from .slots import Shed
 
 log = logging.getLogger(__name__)
 
 #: How often the status goes out when nothing changes.
 EVERY_SEC = 5.0
-#: A backend that has been quiet this long (and is idle) is probed.
-QUIET_SEC = 5.0
+#: An external backend with no request for this long is probed (when no work waits for it).
+IDLE_PROBE_SEC = 5.0
 
 
 class Health:
@@ -86,22 +87,21 @@ class Health:
     async def check(self) -> None:
         """Probe what needs probing, restart what died, publish on any change."""
         changed = False
-        now = time.monotonic()
         for name, backend in self.backends.items():
             for server in self.servers.get(name, []):
                 if server.process is None or server.process.poll() is not None:
                     code = server.process.returncode if server.process is not None else "never started"
                     log.warning("an embedded model server for %s is not running (%s); starting it again", name, code)
+                    backend.last_error, backend.last_failed = f"the embedded model server is not running ({code})", time.monotonic()
+                    if self._up.get(name, True):
+                        self._up[name], self._since[name] = False, time.time()
+                        self.publish()
                     try:
                         await asyncio.to_thread(server.restart)
                     except LLMUnavailable as exc:
                         backend.last_error, backend.last_failed = str(exc)[:300], time.monotonic()
             was = self._up.get(name)
-            quiet = now - max(backend.last_ok, backend.last_failed) > QUIET_SEC
-            if was is None or not was or (quiet and backend.slots.idle()) or not backend.seems_up():
-                up = await backend.probe()
-            else:
-                up = True
+            up = await self._probe_if_needed(name, backend, was)
             if up != was:
                 changed = True
                 self._up[name], self._since[name] = up, time.time()
@@ -116,6 +116,22 @@ class Health:
             self.state = state
         if changed or time.monotonic() - self._sent >= EVERY_SEC:
             self.publish()
+
+    async def _probe_if_needed(self, name: str, backend: Backend, was: bool | None) -> bool:
+        """Up or down: from the last request's outcome, probing only when that says
+        nothing (never answered, failed since, or an external server idle for a while)."""
+        embedded = name in self.servers
+        idle_for = time.monotonic() - max(backend.last_ok, backend.last_failed)
+        if was and backend.seems_up() and (embedded or idle_for < IDLE_PROBE_SEC):
+            return True  # answering; an embedded server's death shows in its process
+        try:
+            async with backend.slots.hold("keep_warm", "health", time.monotonic() + 0.1):
+                answered = await backend.probe()
+        except Shed:
+            return bool(was)  # busy with real work: no news
+        if answered is None:
+            return bool(was)  # too slow to tell: busy, not dead
+        return answered
 
     async def watch(self, stop: threading.Event, when_up: Callable[[], Awaitable[None]], every: float = 1.0) -> None:
         """Until ``stop``: check every ``every`` seconds; the first time all are up, run ``when_up`` (once)."""

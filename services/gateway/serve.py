@@ -48,6 +48,8 @@ def _start(server: EmbeddedServer) -> None:
 
 def run(config: GatewayConfig, bus: Bus, stop: threading.Event) -> None:
     """Serve every robot's triggers and questions until ``stop``."""
+    # httpx logs every request at INFO: the health probes alone would fill the journal.
+    logging.getLogger("httpx").setLevel(logging.WARNING)
     with contextlib.ExitStack() as stack:
         server: EmbeddedServer | None = None
         own: dict[str, EmbeddedServer] = {}
