@@ -12,12 +12,32 @@ import threading
 import time
 
 
-#: Each fits a head turn, a hand raise and a pause alike, so the relevance gate passes them.
-OK_ANSWERS = (
-    "Look at me and tell me what you are thinking, friend!",
-    "Please look over here and tell me your question.",
-    "Eyes on me, then tell me what you would like to try.",
-)
+#: Good replies per moment (the checker judges a reply by the moment it answers), rotating: the gateway rightly refuses a repeat.
+GOOD: dict[str, tuple[str, ...]] = {
+    "hand_raised": ("I see your hand up! What would you like to ask me?", "Yes, your hand is up. Go ahead, I am listening.",
+                    "You have a question? Tell me, I am all ears."),
+    "head_turned": ("Please look over here and tell me your question.", "Eyes on me, then tell me what you would like to try.",
+                    "Can you look back at me? You are doing really well."),
+    "no_answer": ("Take your time. Tell me your best guess when you are ready.", "No rush. What do you think the answer might be?",
+                  "Have a think, then tell me what you would try."),
+    "face_absent": ("Are you still there? Come back when you are ready!", "I cannot see you right now. Please come back to me.",
+                    "Where did you go? I will wait for you here."),
+    "no_movement": ("You have been very still. Shall we stretch our arms?", "Are you okay? Let us wiggle our fingers together.",
+                    "Time for a little stretch, then we keep going!"),
+}
+OK_ANSWERS = tuple(reply for replies in GOOD.values() for reply in replies)
+
+
+def _moment(body: dict) -> str:
+    """Which trigger a request is for, from the situation line of its prompt (the built-in voice's)."""
+    from heedful.shared.voice import builtin
+
+    text = json.dumps(body)
+    voice = builtin()
+    for kind in GOOD:
+        if voice.of(kind).situation[:40] in text:
+            return kind
+    return "head_turned"
 
 
 class FaultServer:
@@ -61,7 +81,7 @@ class FaultServer:
                     return
                 text = {
                     # Good answers rotate: the gateway rightly refuses a repeat.
-                    "ok": OK_ANSWERS[(len(server.requests) - 1) % len(OK_ANSWERS)],
+                    "ok": GOOD[_moment(body)][(len(server.requests) - 1) % 3],
                     "long": " ".join(["wonderful"] * 200),
                     "field_name": "Your gaze_on_robot looks low, so please look at me now.",
                     "answer": "Great effort! The answer is twelve, so say twelve.",

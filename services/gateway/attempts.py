@@ -6,11 +6,14 @@ by priority), then one attempt per configured temperature until the ``check``
 passes an output or the deadline comes. What varies between callers is only
 the prompt and the check, which is an argument:
 
-    ``check(raw, complete) -> Verdict``, ``complete`` False when ``max_tokens`` cut the output off.
+    ``await check(raw, complete) -> Judged``, ``complete`` False when ``max_tokens`` cut the output off.
 
-Every attempt, passed or not, is kept as an :class:`~heedful.shared.messages.Attempt`
-in the reply's record; a model error becomes the attempt's verdict
-("timeout", "backend_error", "bad_response"), never an exception to the caller.
+With ``candidates`` above 1 (issue 26: best of several) the loop goes on after
+a passing output while time allows, and the passing output the checker ranks
+best is said. Every attempt, passed or not, is kept as an
+:class:`~heedful.shared.messages.Attempt` with its scores in the reply's
+record; a model error becomes the attempt's verdict ("timeout",
+"backend_error", "bad_response"), never an exception to the caller.
 """
 
 from __future__ import annotations
@@ -18,11 +21,12 @@ from __future__ import annotations
 import logging
 import time
 from dataclasses import dataclass, field
-from typing import Callable
+from typing import Awaitable, Callable
+
+import msgspec
 
 from heedful.shared import messages as m
 from heedful.shared.errors import LLMError, LLMTimeout, LLMUnavailable
-from heedful.shared.validation import Verdict
 
 from .backend import Backend
 from .prompt import Prompt
@@ -30,10 +34,28 @@ from .slots import Kind, Shed
 
 log = logging.getLogger(__name__)
 
-#: Judges one output: ``(raw text, complete)`` -> a verdict whose ``text`` is what would be said.
-Check = Callable[[str, bool], Verdict]
 #: Less time than this left: no new attempt starts.
 MIN_ATTEMPT_SEC = 0.05
+
+
+@dataclass(frozen=True)
+class Judged:
+    """What a check made of one output: "ok" or why not, the text to say, the checker's scores."""
+
+    verdict: str
+    detail: str = ""
+    text: str = ""
+    scores: dict[str, float] = field(default_factory=dict)
+    #: Higher is better, among passing outputs (the checker's fit less its worst bad score).
+    rank: float = 0.0
+
+    @property
+    def ok(self) -> bool:
+        return self.verdict == "ok"
+
+
+#: Judges one output.
+Check = Callable[[str, bool], Awaitable[Judged]]
 
 
 @dataclass
@@ -69,15 +91,18 @@ def deadline_from(received: float, deadline_sec: float) -> float:
 
 async def ask(backend: Backend, made: Prompt, check: Check, *, kind: Kind, robot_id: str, deadline: float,
               temperatures: tuple[float, ...], max_tokens: int, on_text: Callable[[str], None] | None = None,
-              salvage: Callable[[], str] | None = None, affinity: str = "") -> Outcome:
-    """Ask ``backend`` until ``check`` passes an output or ``deadline`` (monotonic) comes.
+              salvage: Callable[[], str] | None = None, affinity: str = "", candidates: int = 1) -> Outcome:
+    """Ask ``backend`` until ``check`` passes an output (``candidates`` of them, time allowing) or ``deadline`` (monotonic) comes.
 
     ``on_text`` sees the output so far while it streams; ``salvage`` gives text
     already said from this output (a streamed first sentence), which stands as
-    the reply when the rest fails or the model errs. ``affinity`` names the
-    prompt's kind, so a backend with several servers sends it where that prompt is cached.
+    the reply when the rest fails or the model errs, and stops the search for
+    more candidates (what follows must start with what was said). ``affinity``
+    names the prompt's kind, so a backend with several servers sends it where
+    that prompt is cached.
     """
     outcome = Outcome()
+    passed: list[tuple[Judged, int]] = []  # (judgement, index into outcome.attempts)
     started = time.monotonic()
     try:
         async with backend.slots.hold(kind, robot_id, deadline) as waited:
@@ -85,8 +110,10 @@ async def ask(backend: Backend, made: Prompt, check: Check, *, kind: Kind, robot
             for number, temperature in enumerate(temperatures, start=1):
                 left = deadline - time.monotonic()
                 if left <= MIN_ATTEMPT_SEC:
-                    outcome.reason = "deadline"
+                    outcome.reason = outcome.reason or "deadline"
                     break
+                if passed and (len(passed) >= candidates or left < 2 * outcome.attempts[-1].elapsed_sec):
+                    break  # enough candidates, or not time for another
                 try:
                     completion = await backend.complete(made.messages, temperature=temperature, max_tokens=max_tokens,
                                                         timeout=left, text=made.text, on_text=on_text, affinity=affinity)
@@ -97,18 +124,21 @@ async def ask(backend: Backend, made: Prompt, check: Check, *, kind: Kind, robot
                     log.info("%s attempt %d for %s: %s", verdict, number, robot_id, exc)
                     outcome.reason = verdict
                     if salvage is not None and (kept := salvage()):
-                        outcome.text = kept
+                        passed.append((Judged("ok", text=kept), -1))
                         break
                     continue
-                checked = check(completion.text, completion.finish_reason != "length")
-                if not checked.ok and salvage is not None and (kept := salvage()):
-                    checked = Verdict("ok", text=kept)
+                checked = await check(completion.text, completion.finish_reason != "length")
+                kept = salvage() if salvage is not None else ""
+                if not checked.ok and kept:
+                    checked = Judged("ok", text=kept)
                 outcome.attempts.append(m.Attempt(number=number, temperature=temperature, raw=completion.text, verdict=checked.verdict,
-                                                  detail=checked.detail, first_token_sec=completion.first_token_sec,
-                                                  elapsed_sec=completion.elapsed_sec))
+                                                  detail=checked.detail[:1000], first_token_sec=completion.first_token_sec,
+                                                  elapsed_sec=completion.elapsed_sec, scores=_bounded(checked.scores)))
                 if checked.ok:
-                    outcome.text = checked.text
-                    break
+                    passed.append((checked, len(outcome.attempts) - 1))
+                    if kept:
+                        break  # a first sentence is out: the reply is this one
+                    continue
                 outcome.reason = checked.verdict
                 log.debug("attempt %d for %s refused (%s: %s): %r", number, robot_id, checked.verdict, checked.detail, completion.text)
     except Shed as shed:
@@ -116,4 +146,14 @@ async def ask(backend: Backend, made: Prompt, check: Check, *, kind: Kind, robot
         outcome.reason = "deadline" if "deadline" in shed.why else "shed"
         outcome.queued_sec = time.monotonic() - started
         log.info("%s for %s shed before the model: %s", kind, robot_id, shed.why)
+    if passed:
+        best, index = max(passed, key=lambda p: p[0].rank)
+        outcome.text = best.text
+        if len(passed) > 1 and index >= 0:
+            outcome.attempts[index] = msgspec.structs.replace(outcome.attempts[index], chosen=True)
+            log.info("best of %d candidates for %s (rank %.2f)", len(passed), robot_id, best.rank)
     return outcome
+
+
+def _bounded(scores: dict[str, float]) -> dict[str, float]:
+    return {k[:128]: round(float(v), 4) for k, v in list(scores.items())[:16]}

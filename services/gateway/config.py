@@ -46,6 +46,12 @@ class GatewayConfig(Settings, frozen=True, kw_only=True):
     #: (hand labels in issue 15's note), and the later ones still vary the reply.
     temperatures: Annotated[tuple[Annotated[float, Meta(ge=0, le=2)], ...], Meta(min_length=1, max_length=5)] = (0.5, 0.8, 1.1)
     max_tokens: Annotated[int, Meta(ge=8, le=512)] = 60
+    #: Best of several (issue 26): passing outputs to collect, time allowing, before saying the one
+    #: the checker ranks best: for replies prepared ahead (which have seconds to spare) ...
+    candidates: Annotated[int, Meta(ge=1, le=5)] = 3
+    #: ... and for fired triggers, where each extra one costs a whole attempt before the robot speaks
+    #: (1: the first that passes; a GPU host can afford 2 within the deadline).
+    fired_candidates: Annotated[int, Meta(ge=1, le=5)] = 1
     mode: Mode = "grounded"
     #: Per-robot prompt modes, for experiments: ``{"marty-3" = "ungrounded"}``.
     modes: dict[str, Mode] = {}

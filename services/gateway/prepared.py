@@ -126,12 +126,12 @@ class Prepared:
             log.info("the reply prepared for %s speaks of the question before; making a fresh one", trigger.type)
             return None
         # The fired snapshot rules: checked again against it (its question's answer, its readings).
-        checked = self.responder.check(trigger, made.text, [])
+        checked = await asyncio.to_thread(self.responder.check, trigger, made.text, [], robot_id)
         if not checked.ok:
             log.info("the reply prepared for %s fails against the fired snapshot (%s); making a fresh one", trigger.type, checked.verdict)
             return None
         now = time.time()
-        self.responder.remember(robot_id, made.text)
+        self.responder.remember(robot_id, made.text, trigger.quiz)
         log.info("%s on %s: prepared reply used (made in %.2f s ahead, served %.3f s after it arrived): %s",
                  trigger.type, robot_id, made.total_sec, now - received, made.text)
         return msgspec.structs.replace(made, trigger_id=trigger.id, received_at=received, total_sec=max(0.0, now - received),

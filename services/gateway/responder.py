@@ -11,6 +11,7 @@ both: a refused second sentence is dropped, and the first is said alone.
 
 from __future__ import annotations
 
+import asyncio
 import collections
 import logging
 import random
@@ -21,11 +22,11 @@ from typing import Callable
 
 from heedful.shared import messages as m
 from heedful.shared.fallbacks import Fallbacks
-from heedful.shared.validation import Verdict, validate
+from heedful.shared.checker import check_reply
 from heedful.shared.voice import Voice, resolve
 
-from . import attempts, gate, prompt
-from .attempts import Outcome
+from . import attempts, prompt
+from .attempts import Judged, Outcome
 from .backend import Backend
 from .config import GatewayConfig, Strategy
 from .slots import Kind
@@ -55,6 +56,39 @@ class History(collections.OrderedDict[str, collections.deque[str]]):
         return self[robot_id]
 
 
+class SaidThisSession:
+    """Every reply said to each robot in its current session (its quiz's session id), so none is said twice."""
+
+    def __init__(self, robots: int = 1000, per_robot: int = 500) -> None:
+        self._by_robot: collections.OrderedDict[str, tuple[str, set[str]]] = collections.OrderedDict()
+        self.robots = robots
+        self.per_robot = per_robot
+
+    def _of(self, robot_id: str, quiz: m.QuizContext | None) -> set[str]:
+        session = quiz.session_id if quiz is not None else ""
+        known = self._by_robot.get(robot_id)
+        if known is None or (session and known[0] != session):
+            known = self._by_robot[robot_id] = (session or (known[0] if known else ""), set())
+            while len(self._by_robot) > self.robots:
+                self._by_robot.popitem(last=False)
+        self._by_robot.move_to_end(robot_id)
+        return known[1]
+
+    def said(self, robot_id: str, quiz: m.QuizContext | None, text: str) -> bool:
+        """Whether ``text`` was said to this robot in this session."""
+        return _norm(text) in self._of(robot_id, quiz)
+
+    def add(self, robot_id: str, quiz: m.QuizContext | None, text: str) -> None:
+        """Note ``text`` as said."""
+        said = self._of(robot_id, quiz)
+        if len(said) < self.per_robot:
+            said.add(_norm(text))
+
+
+def _norm(text: str) -> str:
+    return " ".join(re.findall(r"[a-z0-9']+", text.lower()))
+
+
 class Responder:
     """Makes one validated, relevant response per trigger, for any number of robots at once."""
 
@@ -68,6 +102,7 @@ class Responder:
         self.fallbacks = fallbacks or Fallbacks(self.voice.fallbacks())
         self._strategy = strategy
         self._history = History(config.history)
+        self._said = SaidThisSession()
 
     @property
     def strategy(self) -> Strategy:
@@ -87,16 +122,19 @@ class Responder:
         the prompt's long prefix the same, so the model server reuses it."""
         return prompt.make(self.strategy, trigger, mode, history or [], self.config, self.voice, random.Random(f"{trigger.type}{mode}"))
 
-    def check(self, trigger: m.Trigger, text: str, history: list[str]) -> Verdict:
-        """The validator, then the relevance gate, then no repeat of a recent reply."""
-        checked = validate(text, trigger.observation, trigger.quiz)
-        if checked.ok:
-            checked = gate.check(trigger.type, checked.text)
-        if checked.ok and checked.text in history:
-            checked = Verdict("repeated", "same as a recent response")
-        return checked
+    def check(self, trigger: m.Trigger, text: str, history: list[str], robot_id: str = "") -> Judged:
+        """The checker (``shared/checker``: validator, answer by arithmetic, form, meaning), then no
+        repeat: of a recent reply, or of anything said to this robot this session (issue 26)."""
+        quiz = trigger.quiz
+        verdict = check_reply(text, trigger=trigger.type, question=quiz.question if quiz else None,
+                              answers=quiz.accepted_answers if quiz else (), observation=trigger.observation)
+        if not verdict.say:
+            return Judged(verdict.verdict, verdict.reason, "", verdict.scores)
+        if verdict.text in history or (robot_id and self._said.said(robot_id, quiz, verdict.text)):
+            return Judged("repeated", "said already this session", "", verdict.scores)
+        return Judged("ok", "", verdict.text, verdict.scores, verdict.rank)
 
-    def best(self, trigger: m.Trigger, raw: str, history: list[str], *, complete: bool, at_least: int = 1) -> Verdict:
+    def best(self, trigger: m.Trigger, raw: str, history: list[str], *, complete: bool, at_least: int = 1, robot_id: str = "") -> Judged:
         """The longest run of whole sentences from the start that passes every check.
 
         ``complete`` is False when the output was cut off, so its last
@@ -105,15 +143,15 @@ class Responder:
         parts = sentences(raw)
         if not complete and parts and not re.search(r"[.!?]$", parts[-1]):
             parts = parts[:-1]
-        first: Verdict | None = None
+        first: Judged | None = None
         for count in range(len(parts), at_least - 1, -1):
-            checked = self.check(trigger, " ".join(parts[:count]), history)
+            checked = self.check(trigger, " ".join(parts[:count]), history, robot_id)
             if checked.ok:
                 return checked
             first = first or checked
         if first is not None:
             return first
-        return Verdict("truncated", f"cut off at {self.config.max_tokens} tokens") if raw.strip() else Verdict("empty")
+        return Judged("truncated", f"cut off at {self.config.max_tokens} tokens") if raw.strip() else Judged("empty")
 
     async def respond(self, trigger: m.Trigger, robot_id: str, *, mode: m.Mode | None = None, received_at: float | None = None,
                       on_sentence: Callable[[str], None] | None = None, record: bool = True,
@@ -134,7 +172,7 @@ class Responder:
         text = self.fallbacks.next(robot_id, trigger.type) if fallback else outcome.text
         reason = (outcome.reason or "no_attempts") if fallback else ""
         if record:
-            self._history[robot_id].append(text)
+            self.remember(robot_id, text, trigger.quiz)
         done = time.time()
         backend = self.backend_for(trigger.type)
         response = m.LLMResponse(
@@ -157,28 +195,49 @@ class Responder:
         that first sentence is the reply.
         """
         spoken: list[str] = []  # the sentences handed to on_sentence already
+        generation = [0]  # which attempt is streaming: a first sentence is said only from the current one
+        first: list[asyncio.Future[Judged]] = []
+        finished = [False]
 
         def stream(so_far: str) -> None:
-            if spoken or on_sentence is None:
+            if spoken or on_sentence is None or len(first) > generation[0]:
                 return
             parts = sentences(so_far)
             if len(parts) < 2:
                 return  # the first sentence is complete only once the next one starts
-            checked = self.check(trigger, parts[0], history)
-            if checked.ok:
-                spoken.append(checked.text)
-                on_sentence(checked.text)
+            mine = generation[0]
+            checking = asyncio.ensure_future(asyncio.to_thread(self.check, trigger, parts[0], history, robot_id))
+            first.append(checking)
 
-        def check(raw: str, complete: bool) -> Verdict:
-            return self.best(trigger, raw, history, complete=complete, at_least=len(spoken) or 1)
+            def said(done: asyncio.Future[Judged]) -> None:
+                if done.cancelled() or done.exception() is not None or spoken or finished[0] or generation[0] != mine:
+                    return
+                if done.result().ok:
+                    spoken.append(done.result().text)
+                    on_sentence(done.result().text)  # type: ignore[misc]
 
-        return await attempts.ask(self.backend_for(trigger.type), made, check, kind=kind, robot_id=robot_id, deadline=deadline,
-                                  temperatures=self.config.temperatures, max_tokens=self.config.max_tokens,
-                                  on_text=stream, salvage=lambda: spoken[0] if spoken else "", affinity=trigger.type)
+            checking.add_done_callback(said)
 
-    def remember(self, robot_id: str, text: str) -> None:
-        """Count a prepared reply as said, so the next reply does not repeat it."""
+        async def check(raw: str, complete: bool) -> Judged:
+            judged = await asyncio.to_thread(self.best, trigger, raw, history, complete=complete, at_least=len(spoken) or 1, robot_id=robot_id)
+            generation[0] += 1
+            while len(first) < generation[0]:
+                first.append(asyncio.get_running_loop().create_future())  # no first sentence was checked in that attempt
+            return judged
+
+        fired = kind == "trigger"
+        try:
+            return await attempts.ask(self.backend_for(trigger.type), made, check, kind=kind, robot_id=robot_id, deadline=deadline,
+                                      temperatures=self.config.temperatures, max_tokens=self.config.max_tokens,
+                                      on_text=stream, salvage=lambda: spoken[0] if spoken else "", affinity=trigger.type,
+                                      candidates=self.config.fired_candidates if fired else self.config.candidates)
+        finally:
+            finished[0] = True
+
+    def remember(self, robot_id: str, text: str, quiz: m.QuizContext | None = None) -> None:
+        """Count a reply as said, so the next replies do not repeat it."""
         self._history[robot_id].append(text)
+        self._said.add(robot_id, quiz, text)
 
     def partial(self, trigger: m.Trigger, robot_id: str, mode: m.Mode, text: str, received: float) -> m.LLMResponse:
         """The partial response that carries the first sentence ahead of the rest."""

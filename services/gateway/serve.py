@@ -16,6 +16,7 @@ import threading
 
 from heedful.shared import topics
 from heedful.shared.bus import Bus
+from heedful.shared.checker import prepare as prepare_checker
 from heedful.shared.errors import ConfigError, LLMUnavailable
 
 from .backend import Backend
@@ -113,6 +114,7 @@ async def _serve(config: GatewayConfig, bus: Bus, stop: threading.Event, drainin
         for backend in (responder.backend, *routes.values()):
             if not backend.model:
                 await backend.discover_model()
+        await asyncio.to_thread(prepare_checker)  # the embedding model, before the first reply needs it
         await warm_up(responder, last=gateway.keeper.kind)
         settle = classroom.join()
         await asyncio.sleep(settle)

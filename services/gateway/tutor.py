@@ -16,6 +16,7 @@ When the model is slow, down or keeps failing, the robot says the bank's hint
 
 from __future__ import annotations
 
+import asyncio
 import logging
 import re
 import time
@@ -24,10 +25,11 @@ import uuid
 from heedful.quiz.answers import numbers
 from heedful.shared import messages as m
 from heedful.shared.quoting import QUOTED_IS_DATA, quote
-from heedful.shared.validation import Verdict, validate
+from heedful.shared.checker import check_reply
+from heedful.shared.validation import Verdict
 
 from . import attempts
-from .attempts import Outcome
+from .attempts import Judged, Outcome
 from .backend import Backend
 from .config import GatewayConfig, Strategy
 from .prompt import Prompt
@@ -159,14 +161,18 @@ def make(strategy: Strategy, request: m.QuestionRequest, config: GatewayConfig) 
     return Prompt(strategy, [], "\n".join(lines))
 
 
-def judge(raw: str, complete: bool, request: m.QuestionRequest, max_tokens: int) -> Verdict:
-    """The check on one output for a child's question: the shared validator, then :func:`check`, then whole."""
-    checked = validate(raw, None, request.quiz)
-    if checked.ok:
-        checked = check(checked.text, request)
+def judge(raw: str, complete: bool, request: m.QuestionRequest, max_tokens: int) -> Judged:
+    """The check on one output for a child's question: the shared checker, then :func:`check`, then whole."""
+    quiz = request.quiz
+    verdict = check_reply(raw, question=quiz.question, answers=quiz.accepted_answers, kind="tutor")
+    if not verdict.say:
+        return Judged(verdict.verdict, verdict.reason, "", verdict.scores)
+    checked = check(verdict.text, request)
     if checked.ok and not complete:
         checked = Verdict("truncated", f"cut off at {max_tokens} tokens")
-    return checked
+    if not checked.ok:
+        return Judged(checked.verdict, checked.detail, "", verdict.scores)
+    return Judged("ok", "", checked.text, verdict.scores, verdict.rank)
 
 
 class Tutor:
@@ -186,7 +192,10 @@ class Tutor:
         """The reply to ``request``; always returns, by the deadline, with speakable text."""
         received = received_at or time.time()
         made = make(self.strategy, request, self.config)
-        outcome = await attempts.ask(self.backend, made, lambda raw, complete: judge(raw, complete, request, self.config.max_tokens),
+        async def checked(raw: str, complete: bool) -> Judged:
+            return await asyncio.to_thread(judge, raw, complete, request, self.config.max_tokens)
+
+        outcome = await attempts.ask(self.backend, made, checked,
                                      kind="question", robot_id=request.robot_id,
                                      deadline=attempts.deadline_from(received, self.config.deadline_sec),
                                      temperatures=self.config.temperatures, max_tokens=self.config.max_tokens, affinity="question")

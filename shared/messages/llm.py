@@ -42,6 +42,10 @@ class Attempt(msgspec.Struct, frozen=True, kw_only=True):
     detail: Detail = ""
     first_token_sec: Seconds | None = None
     elapsed_sec: Seconds
+    #: The checker's scores of this output (issue 26: every candidate is kept with its scores).
+    scores: Annotated[dict[Name, Annotated[float, Meta(ge=-1e6, le=1e6)]], Meta(max_length=16)] = {}
+    #: Among several passing candidates, whether this is the one said.
+    chosen: bool = False
 
 
 class LLMResponse(Message, frozen=True, kw_only=True, tag="llm.response"):
