@@ -179,7 +179,8 @@ def test_gateway_process_with_no_configuration_answers_triggers(router, open_pee
     first = wait_for(answered, timeout=30, what="a response from the gateway")
     assert first.key == topics.RESPONSE.key("marty-1")
     assert first.msg.robot_id == "marty-1" and first.msg.backend_id == "llama.cpp-embedded"
-    assert first.msg.fallback_used or first.msg.attempts[-1].verdict == "ok"
+    # A model reply: the last attempt passed, or its first sentence was said before the attempt failed (marked chosen).
+    assert first.msg.fallback_used or first.msg.attempts[-1].verdict == "ok" or first.msg.attempts[-1].chosen
     assert stray.get(0.5) is None, "a response reached another robot"
     # A stop lets the answers under way finish (up to the deadline each), then exits cleanly.
     assert gateway.stop(timeout=CONFIG.deadline_sec + 10) == 0

@@ -19,17 +19,23 @@ import logging
 import sys
 import threading
 import time
-from typing import Sequence
+from collections.abc import Sequence
 
 import msgspec
 import zenoh
-
 from heedful.shared import config as cfg
 from heedful.shared import messages as m
 from heedful.shared import topics
 from heedful.shared.config import override
 from heedful.shared.errors import HeedfulError
-from heedful.shared.service import SECTIONS, Service, common_arguments, open_session, robot_id_from, setup_logging
+from heedful.shared.service import (
+    SECTIONS,
+    Service,
+    common_arguments,
+    open_session,
+    robot_id_from,
+    setup_logging,
+)
 from heedful.shared.service import main as run_service
 
 from .config import GatewayConfig

@@ -20,11 +20,10 @@ from __future__ import annotations
 
 import logging
 import time
+from collections.abc import Awaitable, Callable
 from dataclasses import dataclass, field
-from typing import Awaitable, Callable
 
 import msgspec
-
 from heedful.shared import messages as m
 from heedful.shared.errors import LLMError, LLMTimeout, LLMUnavailable
 
@@ -124,6 +123,8 @@ async def ask(backend: Backend, made: Prompt, check: Check, *, kind: Kind, robot
                     log.info("%s attempt %d for %s: %s", verdict, number, robot_id, exc)
                     outcome.reason = verdict
                     if salvage is not None and (kept := salvage()):
+                        # The first sentence of this attempt was said before the error: it is the reply.
+                        outcome.attempts[-1] = msgspec.structs.replace(outcome.attempts[-1], raw=kept, chosen=True)
                         passed.append((Judged("ok", text=kept), -1))
                         break
                     continue

@@ -93,6 +93,22 @@ class Backend:
             log.warning("%s did not say its model; requests name none", self.endpoint)
         return self.model
 
+    async def discover_slots(self) -> int | None:
+        """llama.cpp's own server says how many slots it has (``/props``, ``total_slots``): the gateway
+        then sends no more at once. None when the server does not say (vLLM, Ollama: they batch)."""
+        root = self.endpoint.removesuffix("/v1")
+        try:
+            response = await self._client.get(f"{root}/props", timeout=5.0)
+            response.raise_for_status()
+            total = int(response.json()["total_slots"])
+        except (httpx.HTTPError, KeyError, ValueError, TypeError):
+            return None
+        if total >= 1:
+            self.slots.capacity = total
+            log.info("%s has %d slot(s): at most that many requests at once", self.endpoint, total)
+            return total
+        return None
+
     async def complete(self, messages: list[ChatMessage], *, temperature: float, max_tokens: int, timeout: float,
                        text: str = "", on_text: Callable[[str], None] | None = None, affinity: str = "") -> Completion:
         """Stream one completion; raises an ``LLMError`` subclass on failure.

@@ -69,7 +69,9 @@ class GatewayConfig(Settings, frozen=True, kw_only=True):
     #: in memory): its parallel slots, since llama-cpp-python's server works on
     #: one request at a time. ``tests/bench/classroom.py`` measures 1 against 2.
     embedded_slots: Annotated[int, Meta(ge=1, le=8)] = 1
-    #: Requests in flight to the backend at once; the rest queue in the gateway
+    #: Requests in flight to the backend at once (a llama.cpp server's own ``/props``
+    #: says its slots and is followed; set 1 for a llama-cpp-python server, which
+    #: interrupts a streamed reply when another request arrives); the rest queue in the gateway
     #: and fall back at their deadline. 0: 1 for the embedded server (it works
     #: one request at a time), 64 for a configured endpoint (vLLM batches).
     max_concurrent: Annotated[int, Meta(ge=0, le=1000)] = 0

@@ -18,7 +18,7 @@ import asyncio
 import logging
 import threading
 import time
-from typing import Awaitable, Callable
+from collections.abc import Awaitable, Callable
 
 from heedful.shared import messages as m
 from heedful.shared import topics

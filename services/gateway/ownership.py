@@ -10,10 +10,13 @@ owner from the same tokens, and adding or removing a gateway moves only the
 robots it gains or had (about 1/N of them).
 
 Why not Zenoh's own routing alone: a ``get`` with ``QueryTarget.BEST_MATCHING``
-does reach exactly one complete queryable, but (measured: 100 of 100 queries
-to the same one of two, ``tests/bench/classroom.py`` notes) always the
-nearest, so a second gateway shares no load; and triggers are published, not
-queried, by the robots. The request queryable (evaluation's ``get``) uses it.
+does reach exactly one complete queryable, but always the same one
+(``tests/bench/classroom.py --routing``: 100 of 100 queries for 30 robots
+went to the first of two gateways), so a second gateway would share no load;
+and the robots publish their triggers, they do not query. The request
+queryable (evaluation's ``get``) does use it: every gateway declares it
+complete, and each query is answered once. Liveliness is Zenoh's too: the
+tokens say who serves, and go when a gateway's link closes.
 
 The edges, in the order things happen:
 
@@ -39,11 +42,11 @@ import hashlib
 import logging
 import threading
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Callable
+from typing import Any
 
 import zenoh
-
 from heedful.shared import topics
 from heedful.shared.errors import ConfigError
 
@@ -101,6 +104,12 @@ class Classroom:
     def listen(self) -> None:
         """Watch every gateway's serving and alive tokens (those already there included)."""
         live = self.session.liveliness()
+        # Gateways already serving count at once: they were there first (only newcomers settle).
+        for reply in live.get(topics.serving_key("*"), timeout=2.0):
+            parts = topics.parse_key(str(reply.ok.key_expr)) if reply.ok is not None else None
+            if parts is not None and parts.robot_id != self.gateway_id:
+                self.members.add(parts.robot_id)
+                log.info("gateway %s joined (serving already): serving gateways %s", parts.robot_id, sorted(self.members))
         self._subscribers.append(live.declare_subscriber(topics.serving_key("*"), self._on_serving, history=True))
         self._subscribers.append(live.declare_subscriber(topics.alive_key("*", "gateway"), self._on_alive, history=True))
 
@@ -161,7 +170,8 @@ class Classroom:
             return
         gateway = parts.robot_id
         if sample.kind == zenoh.SampleKind.PUT:
-            self._later(SETTLE_SEC, lambda: self._member(gateway, True))
+            if gateway not in self.members:
+                self._later(SETTLE_SEC, lambda: self._member(gateway, True))
         else:
             self._schedule(lambda: self._member(gateway, False))
 

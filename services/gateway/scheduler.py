@@ -25,11 +25,11 @@ import collections
 import logging
 import threading
 import time
-from typing import Any, Callable, Coroutine, TypeVar
+from collections.abc import Callable, Coroutine
+from typing import Any, TypeVar
 
 import msgspec
 import zenoh
-
 from heedful.shared import messages as m
 from heedful.shared import topics
 from heedful.shared.bus import Bus, Publisher, Received

@@ -114,6 +114,8 @@ async def _serve(config: GatewayConfig, bus: Bus, stop: threading.Event, drainin
         for backend in (responder.backend, *routes.values()):
             if not backend.model:
                 await backend.discover_model()
+        if config.endpoint and not config.max_concurrent:
+            await responder.backend.discover_slots()  # the host's real slots, when it says
         await asyncio.to_thread(prepare_checker)  # the embedding model, before the first reply needs it
         await warm_up(responder, last=gateway.keeper.kind)
         settle = classroom.join()

@@ -21,9 +21,10 @@ import asyncio
 import collections
 import itertools
 import time
+from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
 from dataclasses import dataclass, field
-from typing import AsyncIterator, Literal
+from typing import Literal
 
 Kind = Literal["trigger", "question", "prepared", "keep_warm"]
 #: Work kinds, most urgent first.

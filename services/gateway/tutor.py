@@ -77,6 +77,10 @@ _LABEL = re.compile(r"^\s*[A-Za-z]{1,9}\s*:")
 #: What a voice cannot say well and a child should not hear: brackets and maths symbols ("(Hint: 12+5 is a word in the word problem...)" was
 #: gemma-3-270m's reply to "Is it more than ten?" in a demo run).
 _NOT_SPOKEN = re.compile(r"[()\[\]{}+=×÷*/<>#]|\d\s*-\s*\d")  # a minus between numbers is a sum written, not said
+#: A sum with its result ("7 plus 5 equals 10", "seven and five more makes ten"): the answer, or a wrong one.
+_OPERATION = re.compile(r"\b(plus|add|added|adding|minus|take away|taken away|subtract\w*|times|multipl\w*|divided|divide|share[sd]?|"
+                        r"groups? of|more|less|fewer|half|double|twice|lots of)\b", re.I)
+_RESULT = re.compile(r"\b(equals?|equal to|makes?|gives?(?: you)?|you get|comes? to|is|are)\s+((?:\w+[\s-]){0,2}\w+)", re.I)
 #: Small numbers a hint may use freely ("count on one at a time", "in groups of two").
 _SMALL = set(range(0, 11))
 
@@ -84,7 +88,8 @@ _SMALL = set(range(0, 11))
 def check(text: str, request: m.QuestionRequest) -> Verdict:
     """This module's own checks on a reply that the shared validator passed.
 
-    No echo of the child; no claim to state the answer; no label or quotation
+    No echo of the child; no claim to state the answer, and no sum stated with
+    a result (right or wrong, it tells the child what to think); no label or quotation
     mark; and no number that the question, the hint or the child did not say
     (beyond 0-10), so a model cannot mislead with a made-up result ("The answer
     is 25 (8+10)" for "What is 12 plus 5?").
@@ -93,6 +98,11 @@ def check(text: str, request: m.QuestionRequest) -> Verdict:
         return Verdict("not_speech", "a label, bracket, quotation mark or maths symbol")  # the bank's hint has none
     if claim := _CLAIMS_ANSWER.search(text):
         return Verdict("claims_answer", claim.group(0))
+    for sentence in re.split(r"(?<=[.!?])\s+", text):
+        if _OPERATION.search(sentence):
+            for result in _RESULT.finditer(sentence):
+                if numbers(result.group(2)) and not re.match(r"(?i)(more|less|fewer|bigger|smaller|than)\b", result.group(2)):
+                    return Verdict("states_result", result.group(0))
     quiz = request.quiz
     allowed = _SMALL | {abs(v) for source in (quiz.question, request.hint, request.utterance) for v in numbers(source)}
     stray = [v for v in numbers(text) if abs(v) not in allowed]
@@ -120,7 +130,7 @@ EXAMPLES: tuple[tuple[str, str, str, str], ...] = (
     ("What is 8 plus 6?", "Start at 8 and count on 6 more.", "What does plus mean?",
      "Plus means putting two groups together. Start at eight and count on six more on your fingers."),
     ("What is 15 minus 7?", "Take 7 away from 15.", "I don't get it.",
-     "That's all right! Minus means taking some away. Start with fifteen and count back seven."),
+     "Let me help. Minus means take away, so start at fifteen and count back seven, one at a time."),
     ("What is 4 times 3?", "Think of 4 groups of 3.", "Can you just tell me the answer?",
      "I can't tell you the answer, but I can help! Draw four groups with three dots in each and count them all."),
     ("What is 20 divided by 5?", "How many fives make 20?", "Is it a big number?",

@@ -10,6 +10,7 @@ import time
 from heedful.shared import messages as m
 from heedful.shared.errors import LLMError
 
+from .backend import Backend
 from .prompt import Prompt
 from .responder import Responder
 from .slots import Shed
@@ -36,7 +37,7 @@ async def warm_up(responder: Responder, timeout: float = 120.0, last: str = "") 
         made = responder.prompt_for(trigger, responder.config.mode)
         backend = responder.backend_for(kind)
 
-        async def once(kind: str = kind, made: Prompt = made) -> None:
+        async def once(kind: str = kind, made: Prompt = made, backend: Backend = backend) -> None:
             async with backend.slots.hold("prepared", "warm-up", time.monotonic() + timeout):
                 await backend.complete(made.messages, temperature=responder.config.temperatures[0], max_tokens=8,
                                        timeout=timeout, text=made.text, affinity=kind)

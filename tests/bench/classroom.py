@@ -4,6 +4,7 @@
     .venv/bin/python tests/bench/classroom.py --robots 10 --gateways 2 --seconds 40
     .venv/bin/python tests/bench/classroom.py --robots 10 --gateways 2 --kill   # kill one gateway half-way
     .venv/bin/python tests/bench/classroom.py --robots 10 --gateways 1 --slots 2  # two embedded servers per gateway
+    .venv/bin/python tests/bench/classroom.py --routing   # what QueryTarget.BEST_MATCHING does with two gateways
 
 Each robot is the real engagement state machine (``EngagementManager``) fed
 by the student simulator's child (``services/tools/student``, the demo's
@@ -17,7 +18,9 @@ partial or whole) p50/p95, for hand raises and head turns and for all;
 fallbacks (the gateway's, and the robot's own when no response came in its
 5 s); work shed before the model, by kind; CPU per gateway (its process and
 its model servers, in cores) and per reply; the gateway's overhead beyond the
-backend (arrival at the robot minus time in the model and queued for it), p99.
+backend (arrival at the robot minus time in the model and queued for it), p50
+and p99, for hand raises and head turns (a timed trigger may first wait for
+the reply being prepared for it, which is the model's time).
 With ``--kill``: triggers answered twice, triggers without any answer or
 fallback, and how long after the kill the killed gateway's robots were first
 answered by the other. The machine is shared: the load is printed with each row.
@@ -30,11 +33,9 @@ import collections
 import os
 import random
 import signal
-import statistics
 import subprocess
 import sys
 import tempfile
-import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -43,7 +44,6 @@ REPO = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(REPO))
 
 import zenoh  # noqa: E402
-
 from heedful.services.engagement.config import EngagementConfig  # noqa: E402
 from heedful.services.engagement.manager import EngagementManager  # noqa: E402
 from heedful.services.gateway.ownership import owner_of  # noqa: E402
@@ -142,7 +142,8 @@ class Robot:
         for topic in (topics.RESPONSE, topics.PREPARED):
             self.bus.subscribe(topic, self._received)
         self.speaking: list[tuple[float, str]] = []
-        self.question_at = 0.0
+        # Each robot's quiz at its own pace: a new question every 25 s, not all at the same moment.
+        self.question_at = time.time() - random.Random(seed).uniform(0, 25.0)
 
     def _received(self, item) -> None:  # noqa: ANN001
         now = time.time()
@@ -232,8 +233,9 @@ def row(bench: Bench, fired: list[Fired], seconds: float, gateways: list[Gateway
     gateway_fallbacks = sum(f.finals[0].fallback_used for f in replies)
     robot_fallbacks = sum(f.robot_fallback and not f.finals for f in fired)
     fallback_pct = 100 * (gateway_fallbacks + robot_fallbacks) / max(1, len(fired))
+    # Hand raises and head turns only: a timed trigger may first wait for its reply being prepared (time in the model, not in the gateway).
     overhead = [1000 * (f.arrived - f.at - f.finals[0].backend_sec - f.finals[0].queued_sec)
-                for f in replies if f.arrived is not None and not f.finals[0].prepared and f.finals[0].attempts]
+                for f in replies if f.arrived is not None and f.kind in ACTIVE and f.finals[0].attempts]
     shed: collections.Counter[str] = collections.Counter()
     for name, counts in bench.shed.items():
         for kind, n in counts.items():
@@ -244,7 +246,38 @@ def row(bench: Bench, fired: list[Fired], seconds: float, gateways: list[Gateway
     print(f"{label:<16} {len(fired) / seconds:6.2f} {pct(active, 0.5):6.2f} {pct(active, 0.95):6.2f} {pct(ready, 0.5):6.2f} {pct(ready, 0.95):6.2f}"
           f" {fallback_pct:5.0f}% ({gateway_fallbacks}+{robot_fallbacks}/{len(fired)})"
           f"  {' '.join(f'{k}={v}' for k, v in sorted(shed.items()) if v) or '-':<24}"
-          f" {' '.join(f'{c:.2f}' for c in cores.values()):<10} {per_reply:6.2f} {pct(overhead, 0.99):7.1f}  {load:4.1f}", flush=True)
+          f" {' '.join(f'{c:.2f}' for c in cores.values()):<10} {per_reply:6.2f} {pct(overhead, 0.5):6.1f} {pct(overhead, 0.99):7.1f}  {load:4.1f}", flush=True)
+
+
+def routing(queries: int = 100) -> None:
+    """What Zenoh's own routing does with two gateways' complete queryables (why ownership.py hashes instead)."""
+    router = f"tcp/127.0.0.1:{free_port()}"
+    with zenoh.open(loopback("router", listen=[router])):
+        peers = [zenoh.open(loopback("peer", connect=[router], listen=["tcp/127.0.0.1:0"])) for _ in range(2)]
+        hits: collections.Counter[str] = collections.Counter()
+
+        def answer(name: str):  # noqa: ANN202
+            def on_query(query: zenoh.Query) -> None:
+                hits[name] += 1
+                query.reply(str(query.key_expr), name.encode())
+                query.drop()
+            return on_query
+
+        queryables = [peer.declare_queryable(topics.RESPONSE_REQUEST.every_robot(), answer(f"gw-{i}"), complete=True)
+                      for i, peer in enumerate(peers)]
+        time.sleep(1.0)
+        with zenoh.open(loopback("client", connect=[router])) as client:
+            for target in ("BEST_MATCHING", "ALL_COMPLETE"):
+                hits.clear()
+                replies = 0
+                for i in range(queries):
+                    replies += sum(r.ok is not None for r in client.get(topics.RESPONSE_REQUEST.key(f"table-{i % 30:02d}"),
+                                                                       target=getattr(zenoh.QueryTarget, target), timeout=2.0))
+                print(f"QueryTarget.{target}: {queries} queries for 30 robots reached {dict(hits)}; {replies} replies")
+        for queryable in queryables:
+            queryable.undeclare()
+        for peer in peers:
+            peer.close()
 
 
 def main() -> None:
@@ -254,14 +287,18 @@ def main() -> None:
     parser.add_argument("--seconds", type=float, default=45.0, help="seconds per row")
     parser.add_argument("--slots", type=int, default=1, help="embedded servers per gateway (its parallel slots)")
     parser.add_argument("--kill", action="store_true", help="kill one of the gateways half-way through each row")
+    parser.add_argument("--routing", action="store_true", help="only measure Zenoh's QueryTarget routing between two queryables")
     args = parser.parse_args()
+    if args.routing:
+        routing()
+        return
     counts = args.robots or [1, 5, 10, 20, 30]
     gateway_counts = args.gateways or [1, 2]
     router = f"tcp/127.0.0.1:{free_port()}"
     data = Path(tempfile.mkdtemp(prefix="heedful-classroom-"))
     print(f"classroom bench: {args.seconds:.0f} s per row, slots {args.slots}, embedded model, {os.cpu_count()} cores; logs in {data}")
     print(f"{'robots/gateways':<16} {'trig/s':>6} {'act50':>6} {'act95':>6} {'all50':>6} {'all95':>6} {'fallbacks':>16}  "
-          f"{'shed':<24} {'cores/gw':<10} {'cpu/r':>6} {'ovh99ms':>7}  load")
+          f"{'shed':<24} {'cores/gw':<10} {'cpu/r':>6} {'ovh50':>6} {'ovh99ms':>7}  load")
     with zenoh.open(loopback("router", listen=[router])), zenoh.open(loopback("peer", connect=[router], listen=["tcp/127.0.0.1:0"])) as session:
         bench = Bench(session)
         for n_gateways in gateway_counts:
