@@ -56,8 +56,8 @@ from typing import Generic, TypeVar
 import msgspec
 
 from . import messages as m
-from .messages._base import ROBOT_ID_PATTERN
 from .errors import ConfigError
+from .messages._base import ROBOT_ID_PATTERN
 
 ROOT = "heedful"
 M = TypeVar("M", bound=m.Message)

@@ -11,7 +11,6 @@ import json
 import threading
 import time
 
-
 #: Good replies per moment (the checker judges a reply by the moment it answers), rotating: the gateway rightly refuses a repeat.
 GOOD: dict[str, tuple[str, ...]] = {
     "hand_raised": ("I see your hand up! What would you like to ask me?", "Yes, your hand is up. Go ahead, I am listening.",
@@ -22,6 +21,8 @@ GOOD: dict[str, tuple[str, ...]] = {
                   "Have a think, then tell me what you would try."),
     "face_absent": ("Are you still there? Come back when you are ready!", "I cannot see you right now. Please come back to me.",
                     "Where did you go? I will wait for you here."),
+    "struggling": ("That one was tricky. Shall we try it together, one step at a time?",
+                   "Hard ones make our brains grow. Let us take it slowly.", "You are doing fine. Let us look at it again together."),
     "no_movement": ("You have been very still. Shall we stretch our arms?", "Are you okay? Let us wiggle our fingers together.",
                     "Time for a little stretch, then we keep going!"),
 }

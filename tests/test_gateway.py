@@ -8,14 +8,14 @@ import time
 
 import pytest
 
-from heedful.shared import messages as m
-from heedful.shared import topics
-from heedful.shared.bus import Bus, Inbox, Received
-from heedful.shared.fallbacks import PHRASES
 from heedful.services.gateway import prompt
 from heedful.services.gateway.backend import Backend
 from heedful.services.gateway.config import GatewayConfig
 from heedful.services.gateway.responder import Responder
+from heedful.shared import messages as m
+from heedful.shared import topics
+from heedful.shared.bus import Bus, Inbox, Received
+from heedful.shared.fallbacks import PHRASES
 
 from .conftest import wait_for
 from .fault_server import OK_ANSWERS, FaultServer
@@ -101,7 +101,8 @@ def test_each_fault_ends_in_a_fallback_within_the_deadline(mode: str, verdict: s
     finally:
         server.close()
     assert response.fallback_used and response.text in PHRASES["no_answer"]
-    assert elapsed <= CONFIG.deadline_sec + 0.5
+    # From the trigger's arrival (building the responder, which reads and checks the voice file, comes before).
+    assert response.total_sec <= CONFIG.deadline_sec + 0.5 and elapsed <= CONFIG.deadline_sec + 3.0
     assert response.attempts and all(a.verdict == verdict for a in response.attempts), [a.verdict for a in response.attempts]
     if mode != "stall":
         assert [a.temperature for a in response.attempts] == list(CONFIG.temperatures)
@@ -193,7 +194,9 @@ def test_requests_queue_for_a_single_stream_backend_and_still_meet_the_deadline(
         backend = Backend(server.endpoint)
         responder = Responder(CONFIG, backend)  # no endpoint configured: one request in flight at a time
         try:
-            return list(await asyncio.gather(responder.respond(trigger(id="t-a"), "marty-1"), responder.respond(trigger(id="t-b"), "marty-2")))
+            return list(
+                await asyncio.gather(responder.respond(trigger(id="t-a"), "marty-1"), responder.respond(trigger(id="t-b"), "marty-2"))
+            )
         finally:
             await backend.aclose()
 
@@ -203,7 +206,7 @@ def test_requests_queue_for_a_single_stream_backend_and_still_meet_the_deadline(
         elapsed = time.monotonic() - started
     finally:
         server.close()
-    assert elapsed <= CONFIG.deadline_sec + 0.5
+    assert max(first.total_sec, second.total_sec) <= CONFIG.deadline_sec + 0.5 and elapsed <= CONFIG.deadline_sec + 3.0
     assert first.fallback_used and second.fallback_used
     assert max(first.queued_sec, second.queued_sec) >= CONFIG.deadline_sec - 0.5
     assert "deadline" in {first.fallback_reason, second.fallback_reason}
@@ -269,13 +272,14 @@ def test_a_gateway_whose_model_server_is_dead_says_so_on_the_bus_and_is_ready_on
         item = status.get(0.5)
         return item if item is not None and item.msg.state == state and item.msg.backends[0].up == up else None
 
-    down = wait_for(lambda: latest("starting", False), timeout=20, what="a status saying the model server is down")
+    # The process loads the checker's embedding model first: slow on a loaded machine.
+    down = wait_for(lambda: latest("starting", False), timeout=120, what="a status saying the model server is down")
     assert down.msg.gateway_id == "gpu-host" and down.msg.backends[0].detail
     gateway.wait_stderr("does not answer", timeout=10)
     assert not any("ready" in line for line in gateway.stderr), "ready with a dead model server"
     revived = FaultServer("ok", port=port)
     try:
-        wait_for(lambda: latest("serving", True), timeout=20, what="a status saying the model server answers")
+        wait_for(lambda: latest("serving", True), timeout=60, what="a status saying the model server answers")
         gateway.wait_stderr("gateway ready", timeout=10)
         revived.close()
         wait_for(lambda: latest("degraded", False), timeout=20, what="a status saying the model server went away")

@@ -14,6 +14,7 @@ from heedful.shared.bus import Bus, Inbox, Received
 from .conftest import wait_for
 from .samples import observation
 
+
 def image_folder(tmp_path) -> list[str]:
     import cv2
 
@@ -58,7 +59,7 @@ def test_bad_config_value_stops_the_service_naming_the_field(tmp_path, router, s
     config.write_text('robot_id = "marty-1"\n[engagement]\nno_answer_sec = -15\n')
     service = spawn("engagement", "--connect", router, "--config", str(config))
     assert service.proc.wait(timeout=20) == 2
-    assert any("engagement.no_answer_sec" in line for line in service.stderr), service.stderr
+    service.wait_stderr("engagement.no_answer_sec", timeout=5)  # the pipe may still be draining after the exit
 
 
 def test_engagement_process_turns_observations_into_triggers(router, open_peer, spawn) -> None:
@@ -81,7 +82,9 @@ def test_engagement_process_turns_observations_into_triggers(router, open_peer, 
     fired = wait_for(hand_trigger, timeout=20, what="a hand_raised trigger")
     assert fired.msg.type == "hand_raised" and fired.msg.observation.hand_raised
     # No gateway is running: within the response timeout the robot says a fallback itself.
-    said = wait_for(lambda: (lambda i: i if i and isinstance(i.msg, m.SayRequest) else None)(inbox.get(0.5)), timeout=10, what="a fallback say request")
+    said = wait_for(
+        lambda: (lambda i: i if i and isinstance(i.msg, m.SayRequest) else None)(inbox.get(0.5)), timeout=10, what="a fallback say request"
+    )
     assert said.msg.about == fired.msg.id and said.msg.priority == "engagement"
     assert service.proc.poll() is None, "the service died"
     assert service.stop() == 0

@@ -23,6 +23,7 @@ from collections.abc import Sequence
 
 import msgspec
 import zenoh
+
 from heedful.shared import config as cfg
 from heedful.shared import messages as m
 from heedful.shared import topics

@@ -24,6 +24,7 @@ from collections.abc import Awaitable, Callable
 from dataclasses import dataclass, field
 
 import msgspec
+
 from heedful.shared import messages as m
 from heedful.shared.errors import LLMError, LLMTimeout, LLMUnavailable
 
@@ -117,11 +118,7 @@ async def ask(backend: Backend, made: Prompt, check: Check, *, kind: Kind, robot
                     completion = await backend.complete(made.messages, temperature=temperature, max_tokens=max_tokens,
                                                         timeout=left, text=made.text, on_text=on_text, affinity=affinity)
                 except LLMError as exc:
-                    verdict = verdict_of(exc)
-                    outcome.attempts.append(m.Attempt(number=number, temperature=temperature, raw="", verdict=verdict, detail=str(exc)[:300],
-                                                      elapsed_sec=max(0.0, left - (deadline - time.monotonic()))))
-                    log.info("%s attempt %d for %s: %s", verdict, number, robot_id, exc)
-                    outcome.reason = verdict
+                    outcome.reason = _failed(outcome, exc, number, temperature, max(0.0, left - (deadline - time.monotonic())), robot_id)
                     if salvage is not None and (kept := salvage()):
                         # The first sentence of this attempt was said before the error: it is the reply.
                         outcome.attempts[-1] = msgspec.structs.replace(outcome.attempts[-1], raw=kept, chosen=True)
@@ -147,13 +144,28 @@ async def ask(backend: Backend, made: Prompt, check: Check, *, kind: Kind, robot
         outcome.reason = "deadline" if "deadline" in shed.why else "shed"
         outcome.queued_sec = time.monotonic() - started
         log.info("%s for %s shed before the model: %s", kind, robot_id, shed.why)
-    if passed:
-        best, index = max(passed, key=lambda p: p[0].rank)
-        outcome.text = best.text
-        if len(passed) > 1 and index >= 0:
-            outcome.attempts[index] = msgspec.structs.replace(outcome.attempts[index], chosen=True)
-            log.info("best of %d candidates for %s (rank %.2f)", len(passed), robot_id, best.rank)
+    _choose(outcome, passed, robot_id)
     return outcome
+
+
+def _choose(outcome: Outcome, passed: list[tuple[Judged, int]], robot_id: str) -> None:
+    """Say the passing output the checker ranks best (the only one, usually); mark it in the record."""
+    if not passed:
+        return
+    best, index = max(passed, key=lambda p: p[0].rank)
+    outcome.text = best.text
+    if len(passed) > 1 and index >= 0:
+        outcome.attempts[index] = msgspec.structs.replace(outcome.attempts[index], chosen=True)
+        log.info("best of %d candidates for %s (rank %.2f)", len(passed), robot_id, best.rank)
+
+
+def _failed(outcome: Outcome, exc: LLMError, number: int, temperature: float, elapsed: float, robot_id: str) -> str:
+    """Record an attempt the model failed; returns its verdict."""
+    verdict = verdict_of(exc)
+    outcome.attempts.append(m.Attempt(number=number, temperature=temperature, raw="", verdict=verdict, detail=str(exc)[:300],
+                                      elapsed_sec=elapsed))
+    log.info("%s attempt %d for %s: %s", verdict, number, robot_id, exc)
+    return verdict
 
 
 def _bounded(scores: dict[str, float]) -> dict[str, float]:

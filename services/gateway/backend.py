@@ -8,8 +8,8 @@ import asyncio
 import json
 import logging
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import httpx
 
@@ -174,7 +174,7 @@ class Backend:
         self._last_read[chosen] = affinity
         try:
             await asyncio.wait_for(stream(), timeout)
-        except asyncio.TimeoutError as exc:
+        except TimeoutError as exc:
             raise LLMTimeout(f"no complete answer within {timeout:.2f} s") from exc
         except httpx.TimeoutException as exc:
             raise LLMTimeout(str(exc) or "timed out") from exc

@@ -31,8 +31,9 @@ class GatewayConfig(Settings, frozen=True, kw_only=True):
     #: Few-shot completion: two examples of every type in one fixed order for
     #: every trigger (one prompt prefix the server reuses), instead of six of the trigger's type.
     shared_examples: bool = False
-    #: The voice file (situations, example replies, fallbacks): a shipped name or a path.
-    voice: str = "default"
+    #: The voice file (situations, example replies, fallbacks): empty is the host's
+    #: ``[voice] file`` (the one setting to use); a shipped name or a path overrides it here only.
+    voice: str = ""
     #: The model name to ask for; empty asks the server which it serves.
     model: str = ""
     #: The name of an environment variable holding the API key (cloud endpoints).
@@ -83,12 +84,12 @@ class GatewayConfig(Settings, frozen=True, kw_only=True):
     #: it read. After every reply the gateway has it read this trigger type's
     #: prompt again, so that a child's raised hand is answered without first
     #: reading the whole few-shot prompt (1.3-2 s on one thread). "" turns it off.
-    keep_warm: Literal["", "hand_raised", "head_turned", "face_absent", "no_answer", "no_movement"] = "hand_raised"
+    keep_warm: Literal["", "hand_raised", "struggling", "head_turned", "face_absent", "no_answer", "no_movement"] = "hand_raised"
     #: Trigger types that get an embedded server of their own (same model file,
     #: shared in memory; about 0.2 GB more each), which then always holds their
     #: prompt: a head turn, like a raised hand, is answered at once. The timed
     #: triggers need none: their replies are made ahead.
-    own_server: tuple[Literal["hand_raised", "head_turned", "face_absent", "no_answer", "no_movement"], ...] = ("head_turned",)
+    own_server: tuple[Literal["hand_raised", "struggling", "head_turned", "face_absent", "no_answer", "no_movement"], ...] = ("head_turned",)
 
     def strategy_for(self, embedded: bool, model: str = "") -> Strategy:
         """The strategy in use: the configured one, or the backend's best (by the

@@ -14,9 +14,9 @@ from typing import IO
 
 import httpx
 
-from heedful.shared.models import model_path
 from heedful.shared.bus import free_port
 from heedful.shared.errors import LLMUnavailable
+from heedful.shared.models import model_path
 
 log = logging.getLogger(__name__)
 
@@ -101,7 +101,7 @@ class EmbeddedServer:
             self._log.close()
             self._log = None
 
-    def __enter__(self) -> "EmbeddedServer":
+    def __enter__(self) -> EmbeddedServer:
         self.start()
         return self
 

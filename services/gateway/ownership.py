@@ -47,6 +47,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import zenoh
+
 from heedful.shared import topics
 from heedful.shared.errors import ConfigError
 

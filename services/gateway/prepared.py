@@ -15,8 +15,8 @@ import asyncio
 import logging
 import re
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import msgspec
 
@@ -115,7 +115,7 @@ class Prepared:
             return None
         try:
             made = await asyncio.wait_for(asyncio.shield(prep.task), wait)
-        except (asyncio.TimeoutError, asyncio.CancelledError):
+        except (TimeoutError, asyncio.CancelledError):
             prep.task.cancel()
             log.info("the reply prepared for %s was not ready in %.1f s; making a fresh one", trigger.type, wait)
             return None

@@ -18,14 +18,14 @@ import random
 import re
 import time
 import uuid
-from typing import Callable
+from collections.abc import Callable
 
 from heedful.shared import messages as m
 from heedful.shared.fallbacks import Fallbacks
-from heedful.shared.checker import check_reply
+from heedful.shared.validation import validate
 from heedful.shared.voice import Voice, resolve
 
-from . import attempts, prompt
+from . import attempts, gate, prompt
 from .attempts import Judged, Outcome
 from .backend import Backend
 from .config import GatewayConfig, Strategy
@@ -123,16 +123,17 @@ class Responder:
         return prompt.make(self.strategy, trigger, mode, history or [], self.config, self.voice, random.Random(f"{trigger.type}{mode}"))
 
     def check(self, trigger: m.Trigger, text: str, history: list[str], robot_id: str = "") -> Judged:
-        """The checker (``shared/checker``: validator, answer by arithmetic, form, meaning), then no
+        """The validator, then the checker (``gate.check``: answer by arithmetic, form, meaning), then no
         repeat: of a recent reply, or of anything said to this robot this session (issue 26)."""
-        quiz = trigger.quiz
-        verdict = check_reply(text, trigger=trigger.type, question=quiz.question if quiz else None,
-                              answers=quiz.accepted_answers if quiz else (), observation=trigger.observation)
-        if not verdict.say:
-            return Judged(verdict.verdict, verdict.reason, "", verdict.scores)
-        if verdict.text in history or (robot_id and self._said.said(robot_id, quiz, verdict.text)):
-            return Judged("repeated", "said already this session", "", verdict.scores)
-        return Judged("ok", "", verdict.text, verdict.scores, verdict.rank)
+        checked = validate(text, trigger.observation, trigger.quiz)
+        if checked.ok:
+            checked = gate.check(trigger.type, checked.text, quiz=trigger.quiz, observation=trigger.observation)
+        scores = dict(checked.scores or {})
+        if not checked.ok:
+            return Judged(checked.verdict, checked.detail, "", scores)
+        if checked.text in history or (robot_id and self._said.said(robot_id, trigger.quiz, checked.text)):
+            return Judged("repeated", "said already this session", "", scores)
+        return Judged("ok", "", checked.text, scores, gate.rank(checked))
 
     def best(self, trigger: m.Trigger, raw: str, history: list[str], *, complete: bool, at_least: int = 1, robot_id: str = "") -> Judged:
         """The longest run of whole sentences from the start that passes every check.
@@ -219,7 +220,8 @@ class Responder:
             checking.add_done_callback(said)
 
         async def check(raw: str, complete: bool) -> Judged:
-            judged = await asyncio.to_thread(self.best, trigger, raw, history, complete=complete, at_least=len(spoken) or 1, robot_id=robot_id)
+            judged = await asyncio.to_thread(self.best, trigger, raw, history, complete=complete, at_least=len(spoken) or 1,
+                                             robot_id=robot_id)
             generation[0] += 1
             while len(first) < generation[0]:
                 first.append(asyncio.get_running_loop().create_future())  # no first sentence was checked in that attempt

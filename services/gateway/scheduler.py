@@ -30,6 +30,7 @@ from typing import Any, TypeVar
 
 import msgspec
 import zenoh
+
 from heedful.shared import messages as m
 from heedful.shared import topics
 from heedful.shared.bus import Bus, Publisher, Received
@@ -146,7 +147,8 @@ class Gateway:
         with self.bus.handling(item.key):
             trigger, robot_id = item.msg, item.robot_id
             # A preparation under way is further along than a fresh start would be: wait for it, within the deadline.
-            response = await self.prepared.take(trigger, robot_id, wait=max(0.0, self.responder.config.deadline_sec - 0.3), received=item.at)
+            wait = max(0.0, self.responder.config.deadline_sec - 0.3)
+            response = await self.prepared.take(trigger, robot_id, wait=wait, received=item.at)
             if response is None:
                 self.prepared.make_way(trigger.type)
                 publish = self.publisher(topics.RESPONSE, robot_id).put

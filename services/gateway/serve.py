@@ -77,7 +77,8 @@ def run(config: GatewayConfig, bus: Bus, stop: threading.Event) -> None:
                 raise ConfigError("gateway.api_key_env", f"${config.api_key_env} is not set")
         loop = asyncio.new_event_loop()
         stack.callback(loop.close)
-        backend = Backend(endpoint, model=config.model, api_key=api_key, backend_id=config.backend_id or ("llama.cpp-embedded" if server else ""),
+        backend_id = config.backend_id or ("llama.cpp-embedded" if server else "")
+        backend = Backend(endpoint, model=config.model, api_key=api_key, backend_id=backend_id,
                           max_connections=max(8, slots_for(config, server)), slots=slots_for(config, server),
                           replicas=tuple(r.endpoint for r in replicas))
         routes = {kind: Backend(extra.endpoint, backend_id=f"llama.cpp-embedded-{kind}", slots=extra.slots) for kind, extra in own.items()}

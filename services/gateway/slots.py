@@ -98,7 +98,7 @@ class Slots:
             lowest.granted.set_exception(Shed(lowest.kind, "the queue is full"))
         try:
             await asyncio.wait_for(asyncio.shield(waiter.granted), max(0.0, deadline - time.monotonic()))
-        except asyncio.TimeoutError:
+        except TimeoutError:
             if waiter.granted.done() and not waiter.granted.cancelled() and waiter.granted.exception() is None:
                 return time.monotonic() - started  # granted just as the deadline came: keep it
             self._forget(waiter)

@@ -25,10 +25,9 @@ import uuid
 from heedful.quiz.answers import numbers
 from heedful.shared import messages as m
 from heedful.shared.quoting import QUOTED_IS_DATA, quote
-from heedful.shared.checker import check_reply
-from heedful.shared.validation import Verdict
+from heedful.shared.validation import Verdict, validate
 
-from . import attempts
+from . import attempts, gate
 from .attempts import Judged, Outcome
 from .backend import Backend
 from .config import GatewayConfig, Strategy
@@ -172,17 +171,18 @@ def make(strategy: Strategy, request: m.QuestionRequest, config: GatewayConfig) 
 
 
 def judge(raw: str, complete: bool, request: m.QuestionRequest, max_tokens: int) -> Judged:
-    """The check on one output for a child's question: the shared checker, then :func:`check`, then whole."""
-    quiz = request.quiz
-    verdict = check_reply(raw, question=quiz.question, answers=quiz.accepted_answers, kind="tutor")
-    if not verdict.say:
-        return Judged(verdict.verdict, verdict.reason, "", verdict.scores)
-    checked = check(verdict.text, request)
+    """The check on one output for a child's question: the validator, :func:`check`, the checker (``gate.check_tutor``), then whole."""
+    checked = validate(raw, None, request.quiz)
+    if checked.ok:
+        checked = check(checked.text, request)
+    if checked.ok:
+        checked = gate.check_tutor(checked.text, request.quiz)
     if checked.ok and not complete:
-        checked = Verdict("truncated", f"cut off at {max_tokens} tokens")
+        checked = Verdict("truncated", f"cut off at {max_tokens} tokens", scores=checked.scores)
+    scores = dict(checked.scores or {})
     if not checked.ok:
-        return Judged(checked.verdict, checked.detail, "", verdict.scores)
-    return Judged("ok", "", checked.text, verdict.scores, verdict.rank)
+        return Judged(checked.verdict, checked.detail, "", scores)
+    return Judged("ok", "", checked.text, scores, gate.rank(checked))
 
 
 class Tutor:
@@ -211,7 +211,8 @@ class Tutor:
                                      temperatures=self.config.temperatures, max_tokens=self.config.max_tokens, affinity="question")
         return self.answer(request, received, outcome, made)
 
-    def answer(self, request: m.QuestionRequest, received: float, outcome: Outcome | None = None, made: Prompt | None = None) -> m.QuestionReply:
+    def answer(self, request: m.QuestionRequest, received: float, outcome: Outcome | None = None,
+               made: Prompt | None = None) -> m.QuestionReply:
         """The reply record: the model's text, or (no outcome, or no passing text) the bank's hint."""
         outcome = outcome or Outcome(reason="superseded")
         text, source = outcome.text, "model"

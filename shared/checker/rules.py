@@ -27,6 +27,13 @@ OPENERS = {"hey", "hi", "hello", "oh", "ooh", "okay", "ok", "well", "wow", "grea
            "quick", "first", "next", "then", "yes", "yep", "sure", "go", "ready", "lovely", "ahh", "hooray", "psst", "shh"}
 #: Capitalised words allowed inside a sentence.
 PROPER = {"i", "i'm", "i'll", "i've", "i'd", "marty", "ok", "okay"}
+#: Telling a child what they feel ("You look sad", "I can see you're upset"): a guess from a
+#: camera said as a fact. A reply to ``struggling`` speaks of the question, never of the child's mood (issue 31).
+NAMES_FEELING = re.compile(
+    r"\b(you(?:'re| are)? (?:look|seem|sound|feel|are|'re)(?:ing)? (?:so |a bit |a little |very |really |quite )?"
+    r"(?:sad|upset|frustrated|angry|cross|confused|worried|stressed|anxious|unhappy|scared|nervous|grumpy|annoyed|down|lost|puzzled|bored|tired|sleepy)"
+    r"|you'?re (?:sad|upset|frustrated|angry|cross|confused|worried|stressed|anxious|unhappy|scared|nervous|grumpy|annoyed|puzzled)"
+    r"|i can (?:see|tell) (?:that )?you|your face|frown\w*)\b", re.I)
 MAX_SENTENCES = 3
 _SENTENCE_END = re.compile(r"[.!?]+(?:\s|$)")
 _WORD = re.compile(r"[A-Za-z']+")

@@ -44,6 +44,7 @@ REPO = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(REPO))
 
 import zenoh  # noqa: E402
+
 from heedful.services.engagement.config import EngagementConfig  # noqa: E402
 from heedful.services.engagement.manager import EngagementManager  # noqa: E402
 from heedful.services.gateway.ownership import owner_of  # noqa: E402
@@ -61,8 +62,12 @@ RATE_HZ = 4.0
 def loopback(mode: str, *, listen: list[str] | None = None, connect: list[str] | None = None) -> zenoh.Config:
     import json
 
-    conf = {"mode": mode, "scouting": {"multicast": {"enabled": False}},
-            "listen": {"endpoints": listen or []}, "connect": {"endpoints": connect or []}}
+    conf = {
+        "mode": mode,
+        "scouting": {"multicast": {"enabled": False}},
+        "listen": {"endpoints": listen or []},
+        "connect": {"endpoints": connect or []},
+    }
     return zenoh.Config.from_json5(json.dumps(conf))
 
 
@@ -90,8 +95,13 @@ class Gateway:
         env = dict(os.environ, HEEDFUL_DATA=str(data / name), HEEDFUL_ZENOH_CONFIG=str(REPO / "zenoh.json5"))
         env.pop("HEEDFUL_CONFIG", None)
         self.log = open(data / f"{name}.log", "w+")
-        self.proc = subprocess.Popen([sys.executable, "-m", "heedful.services.cli", "gateway", "--connect", router, "--robot-id", name,
-                                      "--config", str(config)], stdout=self.log, stderr=subprocess.STDOUT, env=env, cwd=REPO)
+        self.proc = subprocess.Popen(
+            [sys.executable, "-m", "heedful.services.cli", "gateway", "--connect", router, "--robot-id", name, "--config", str(config)],
+            stdout=self.log,
+            stderr=subprocess.STDOUT,
+            env=env,
+            cwd=REPO,
+        )
 
     def wait_serving(self, timeout: float = 300.0) -> None:
         end = time.monotonic() + timeout
@@ -127,7 +137,7 @@ class Fired:
 class Robot:
     """One robot: the real engagement state machine fed by a simulated child."""
 
-    def __init__(self, robot_id: str, session: zenoh.Session, offset: float, seed: int, bench: "Bench") -> None:
+    def __init__(self, robot_id: str, session: zenoh.Session, offset: float, seed: int, bench: Bench) -> None:
         scenario = load_scenario("default")
         self.robot_id = robot_id
         self.child = Child(scenario)
@@ -165,8 +175,19 @@ class Robot:
             out += self.manager.handle(self.inbox.popleft(), now)
         if now - self.question_at > 25.0:  # a new question every 25 s, so no_answer can fire
             self.question_at = now
-            out += self.manager.handle(m.QuizContext(session_id="s-0000beef", state="waiting", question="What is 7 plus 5?", accepted_answers=["12"], topic="addition", level=1,
-                                                     spoken_at=now, t=now), now)
+            out += self.manager.handle(
+                m.QuizContext(
+                    session_id="s-0000beef",
+                    state="waiting",
+                    question="What is 7 plus 5?",
+                    accepted_answers=["12"],
+                    topic="addition",
+                    level=1,
+                    spoken_at=now,
+                    t=now,
+                ),
+                now,
+            )
         out += self.manager.handle(self.child.observation(t, now), now)
         for done_at, say_id in [s for s in self.speaking if s[0] <= now]:
             self.speaking.remove((done_at, say_id))
@@ -180,8 +201,9 @@ class Robot:
             elif isinstance(msg, m.SayRequest):
                 if msg.fallback == "response_timeout" and msg.about in self.bench.fired:
                     self.bench.fired[msg.about].robot_fallback = True
-                self.manager.handle(m.SpeechState(say_id=msg.id, state="started", priority="engagement", requested_at=now,
-                                                  started_at=now, t=now), now)
+                self.manager.handle(
+                    m.SpeechState(say_id=msg.id, state="started", priority="engagement", requested_at=now, started_at=now, t=now), now
+                )
                 self.speaking.append((now + SPEECH_SEC, msg.id))
 
 
@@ -225,8 +247,15 @@ def pct(values: list[float], q: float) -> float:
     return values[min(len(values) - 1, int(round(q * (len(values) - 1))))]
 
 
-def row(bench: Bench, fired: list[Fired], seconds: float, gateways: list[Gateway], cpu: dict[str, float], shed0: dict[str, dict[str, int]],
-        label: str) -> None:
+def row(
+    bench: Bench,
+    fired: list[Fired],
+    seconds: float,
+    gateways: list[Gateway],
+    cpu: dict[str, float],
+    shed0: dict[str, dict[str, int]],
+    label: str,
+) -> None:
     replies = [f for f in fired if f.finals]
     ready = [f.ready - f.at for f in fired if f.ready is not None]
     active = [f.ready - f.at for f in fired if f.ready is not None and f.kind in ACTIVE]
@@ -234,8 +263,11 @@ def row(bench: Bench, fired: list[Fired], seconds: float, gateways: list[Gateway
     robot_fallbacks = sum(f.robot_fallback and not f.finals for f in fired)
     fallback_pct = 100 * (gateway_fallbacks + robot_fallbacks) / max(1, len(fired))
     # Hand raises and head turns only: a timed trigger may first wait for its reply being prepared (time in the model, not in the gateway).
-    overhead = [1000 * (f.arrived - f.at - f.finals[0].backend_sec - f.finals[0].queued_sec)
-                for f in replies if f.arrived is not None and f.kind in ACTIVE and f.finals[0].attempts]
+    overhead = [
+        1000 * (f.arrived - f.at - f.finals[0].backend_sec - f.finals[0].queued_sec)
+        for f in replies
+        if f.arrived is not None and f.kind in ACTIVE and f.finals[0].attempts
+    ]
     shed: collections.Counter[str] = collections.Counter()
     for name, counts in bench.shed.items():
         for kind, n in counts.items():
@@ -243,10 +275,15 @@ def row(bench: Bench, fired: list[Fired], seconds: float, gateways: list[Gateway
     load = os.getloadavg()[0]
     cores = {g.name: cpu[g.name] / seconds for g in gateways}
     per_reply = sum(cpu.values()) / max(1, len(replies))
-    print(f"{label:<16} {len(fired) / seconds:6.2f} {pct(active, 0.5):6.2f} {pct(active, 0.95):6.2f} {pct(ready, 0.5):6.2f} {pct(ready, 0.95):6.2f}"
-          f" {fallback_pct:5.0f}% ({gateway_fallbacks}+{robot_fallbacks}/{len(fired)})"
-          f"  {' '.join(f'{k}={v}' for k, v in sorted(shed.items()) if v) or '-':<24}"
-          f" {' '.join(f'{c:.2f}' for c in cores.values()):<10} {per_reply:6.2f} {pct(overhead, 0.5):6.1f} {pct(overhead, 0.99):7.1f}  {load:4.1f}", flush=True)
+    print(
+        f"{label:<16} {len(fired) / seconds:6.2f} {pct(active, 0.5):6.2f} {pct(active, 0.95):6.2f}"
+        f" {pct(ready, 0.5):6.2f} {pct(ready, 0.95):6.2f}"
+        f" {fallback_pct:5.0f}% ({gateway_fallbacks}+{robot_fallbacks}/{len(fired)})"
+        f"  {' '.join(f'{k}={v}' for k, v in sorted(shed.items()) if v) or '-':<24}"
+        f" {' '.join(f'{c:.2f}' for c in cores.values()):<10} {per_reply:6.2f}"
+        f" {pct(overhead, 0.5):6.1f} {pct(overhead, 0.99):7.1f}  {load:4.1f}",
+        flush=True,
+    )
 
 
 def routing(queries: int = 100) -> None:
@@ -261,18 +298,24 @@ def routing(queries: int = 100) -> None:
                 hits[name] += 1
                 query.reply(str(query.key_expr), name.encode())
                 query.drop()
+
             return on_query
 
-        queryables = [peer.declare_queryable(topics.RESPONSE_REQUEST.every_robot(), answer(f"gw-{i}"), complete=True)
-                      for i, peer in enumerate(peers)]
+        queryables = [
+            peer.declare_queryable(topics.RESPONSE_REQUEST.every_robot(), answer(f"gw-{i}"), complete=True) for i, peer in enumerate(peers)
+        ]
         time.sleep(1.0)
         with zenoh.open(loopback("client", connect=[router])) as client:
             for target in ("BEST_MATCHING", "ALL_COMPLETE"):
                 hits.clear()
                 replies = 0
                 for i in range(queries):
-                    replies += sum(r.ok is not None for r in client.get(topics.RESPONSE_REQUEST.key(f"table-{i % 30:02d}"),
-                                                                       target=getattr(zenoh.QueryTarget, target), timeout=2.0))
+                    replies += sum(
+                        r.ok is not None
+                        for r in client.get(
+                            topics.RESPONSE_REQUEST.key(f"table-{i % 30:02d}"), target=getattr(zenoh.QueryTarget, target), timeout=2.0
+                        )
+                    )
                 print(f"QueryTarget.{target}: {queries} queries for 30 robots reached {dict(hits)}; {replies} replies")
         for queryable in queryables:
             queryable.undeclare()
@@ -297,9 +340,14 @@ def main() -> None:
     router = f"tcp/127.0.0.1:{free_port()}"
     data = Path(tempfile.mkdtemp(prefix="heedful-classroom-"))
     print(f"classroom bench: {args.seconds:.0f} s per row, slots {args.slots}, embedded model, {os.cpu_count()} cores; logs in {data}")
-    print(f"{'robots/gateways':<16} {'trig/s':>6} {'act50':>6} {'act95':>6} {'all50':>6} {'all95':>6} {'fallbacks':>16}  "
-          f"{'shed':<24} {'cores/gw':<10} {'cpu/r':>6} {'ovh50':>6} {'ovh99ms':>7}  load")
-    with zenoh.open(loopback("router", listen=[router])), zenoh.open(loopback("peer", connect=[router], listen=["tcp/127.0.0.1:0"])) as session:
+    print(
+        f"{'robots/gateways':<16} {'trig/s':>6} {'act50':>6} {'act95':>6} {'all50':>6} {'all95':>6} {'fallbacks':>16}  "
+        f"{'shed':<24} {'cores/gw':<10} {'cpu/r':>6} {'ovh50':>6} {'ovh99ms':>7}  load"
+    )
+    with (
+        zenoh.open(loopback("router", listen=[router])),
+        zenoh.open(loopback("peer", connect=[router], listen=["tcp/127.0.0.1:0"])) as session,
+    ):
         bench = Bench(session)
         for n_gateways in gateway_counts:
             gateways = [Gateway(f"gw-{i}", router, data, args.slots) for i in range(1, n_gateways + 1)]
@@ -350,10 +398,13 @@ def report_kill(fired: list[Fired], killed: float, names: list[str], victim: str
     served = sum(bool(f.finals) for f in theirs)
     in_flight = [f for f in fired if owner_of(f.robot, set(names)) == victim and f.at < killed and (f.arrived or killed + 1) > killed]
     moved = moved_after(survivors, victim, killed)
-    print(f"  kill of {victim}: answered twice {twice}, lost {lost} of {len(fired)}; its robots moved {moved if moved is None else f'{moved:.2f} s'} "
-          f"after the kill; their {len(theirs)} later triggers: {served} answered by the survivor; in flight at the kill: {len(in_flight)} "
-          f"({sum(bool(f.finals) for f in in_flight)} answered by the survivor, {sum(f.robot_fallback and not f.finals for f in in_flight)} "
-          f"robot fallbacks)")
+    print(
+        f"  kill of {victim}: answered twice {twice}, lost {lost} of {len(fired)}; "
+        f"its robots moved {moved if moved is None else f'{moved:.2f} s'} "
+        f"after the kill; their {len(theirs)} later triggers: {served} answered by the survivor; in flight at the kill: {len(in_flight)} "
+        f"({sum(bool(f.finals) for f in in_flight)} answered by the survivor, {sum(f.robot_fallback and not f.finals for f in in_flight)} "
+        f"robot fallbacks)"
+    )
 
 
 if __name__ == "__main__":

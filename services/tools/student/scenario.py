@@ -24,6 +24,8 @@ class Stretch(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fields=T
     start: Annotated[float, Meta(ge=0)]
     state: State
     side: Literal["left", "right", "both"] = "right"
+    #: "sleepy": eyes closing for a couple of seconds at a time, and a yawn now and then.
+    face: Literal["neutral", "sleepy"] = "neutral"
 
 
 class Answers(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fields=True):
@@ -31,6 +33,8 @@ class Answers(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fields=T
     wrong: list[int] = []
     silent: list[int] = []
     silent_answer_after_sec: Annotated[float, Meta(gt=0, le=120)] = 22.0
+    #: Questions during which the child frowns (finding it hard).
+    frown: list[int] = []
 
 
 class Talk(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fields=True):
@@ -63,5 +67,15 @@ def load_scenario(path: str) -> Scenario:
     try:
         text = file.read_text() if file.exists() else (resources.files("heedful.services.tools.student") / "scenarios" / f"{path}.toml").read_text()
     except FileNotFoundError as exc:
-        raise ConfigError("student.scenario", f"no scenario {path!r}") from exc
-    return convert(tomllib.loads(text), Scenario, f"scenario {path}")
+        shipped = ", ".join(sorted(p.name.removesuffix(".toml") for p in (resources.files("heedful.services.tools.student") / "scenarios").iterdir()
+                                   if p.name.endswith(".toml")))
+        raise ConfigError("student.scenario", f"no scenario {path!r}: give a TOML file, or one of {shipped}") from exc
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError("student.scenario", f"cannot read {path}: {exc}") from exc
+    try:
+        raw = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        # tomllib says where ("at line 2, column 10"); say what file, and where a good one is.
+        raise ConfigError("student.scenario", f"{path} is not valid TOML: {exc}; "
+                          "services/tools/student/scenarios/default.toml shows the shape") from exc
+    return convert(raw, Scenario, f"scenario {path}")
