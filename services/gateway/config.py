@@ -68,7 +68,9 @@ class GatewayConfig(Settings, frozen=True, kw_only=True):
     embedded_threads: Annotated[int, Meta(ge=1, le=64)] = 1
     #: Embedded server processes for the main backend (same model file, shared
     #: in memory): its parallel slots, since llama-cpp-python's server works on
-    #: one request at a time. ``tests/bench/classroom.py`` measures 1 against 2.
+    #: one request at a time. ``tests/bench/classroom.py --slots 2`` measured no gain over
+    #: 1 on this 2-core machine (10 robots: 76% against 75% fallbacks, under load 20-25),
+    #: so 1 stays the default; a host with free cores sets one per core.
     embedded_slots: Annotated[int, Meta(ge=1, le=8)] = 1
     #: Requests in flight to the backend at once (a llama.cpp server's own ``/props``
     #: says its slots and is followed; set 1 for a llama-cpp-python server, which

@@ -135,9 +135,10 @@ class Classroom:
         """Stop taking work: undeclare the serving token (the others take the robots at once)."""
         self.joined = False
         self.members.discard(self.gateway_id)
-        if self._token is not None:
-            self._token.undeclare()
-            self._token = None
+        if self._token is None:
+            return
+        self._token.undeclare()
+        self._token = None
         log.info("gateway %s no longer takes new work; its robots go to %s", self.gateway_id, sorted(self.members) or "nobody")
 
     def close(self) -> None:
