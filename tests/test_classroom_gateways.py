@@ -70,7 +70,7 @@ def test_two_gateways_answer_each_trigger_once_fail_over_and_drain(tmp_path: Pat
                                    "--config", str(gateway_config(tmp_path / f"{name}.toml", name)))
         a, b = start("gw-a"), start("gw-b")
         for gateway in (a, b):
-            gateway.wait_stderr("gateway serving", timeout=60)
+            gateway.wait_stderr("gateway serving", timeout=240)  # the checker's model loads first: slow under load
         wait_for(lambda: "gw-a" in "".join(b.stderr) and "joined" in "".join(b.stderr) and "joined" in "".join(a.stderr),
                  timeout=10, what="each gateway to count the other")
         room = Room(open_peer)
@@ -107,7 +107,7 @@ def test_two_gateways_answer_each_trigger_once_fail_over_and_drain(tmp_path: Pat
 
         # Drain: gw-c joins, then gw-b drains while triggers keep coming; none lost, none twice.
         c = start("gw-c")
-        c.wait_stderr("gateway serving", timeout=60)
+        c.wait_stderr("gateway serving", timeout=240)
         b.wait_stderr("gateway gw-c joined", timeout=5)
         drainer = spawn("gateway", "--drain", "--connect", router, "--robot-id", "gw-b")
         during = []

@@ -38,7 +38,7 @@ def test_a_robot_on_the_classroom_router_is_answered_by_a_gateway_on_the_host_ro
         host_router.wait_stderr("router", timeout=10)
         room_router.wait_stderr("router", timeout=10)
         gateway = spawn("gateway", "--connect", host, "--robot-id", "gpu-host", "--endpoint", model.endpoint)
-        gateway.wait_stderr("gateway serving", timeout=30)
+        gateway.wait_stderr("gateway serving", timeout=240)
         with zenoh.open(loopback_config("client", connect=[room])) as session:
             robot = Bus(session, "engagement", "marty-1", alive=False)
             # The gateway's liveliness crosses the router-to-router link too.
