@@ -101,7 +101,8 @@ def test_each_fault_ends_in_a_fallback_within_the_deadline(mode: str, verdict: s
     finally:
         server.close()
     assert response.fallback_used and response.text in PHRASES["no_answer"]
-    assert elapsed <= CONFIG.deadline_sec + 0.5
+    # From the trigger's arrival (building the responder, which reads and checks the voice file, comes before).
+    assert response.total_sec <= CONFIG.deadline_sec + 0.5 and elapsed <= CONFIG.deadline_sec + 3.0
     assert response.attempts and all(a.verdict == verdict for a in response.attempts), [a.verdict for a in response.attempts]
     if mode != "stall":
         assert [a.temperature for a in response.attempts] == list(CONFIG.temperatures)
@@ -179,7 +180,8 @@ def test_gateway_process_with_no_configuration_answers_triggers(router, open_pee
     first = wait_for(answered, timeout=30, what="a response from the gateway")
     assert first.key == topics.RESPONSE.key("marty-1")
     assert first.msg.robot_id == "marty-1" and first.msg.backend_id == "llama.cpp-embedded"
-    assert first.msg.fallback_used or first.msg.attempts[-1].verdict == "ok"
+    # A model reply: the last attempt passed, or its first sentence was said before the attempt failed (marked chosen).
+    assert first.msg.fallback_used or first.msg.attempts[-1].verdict == "ok" or first.msg.attempts[-1].chosen
     assert stray.get(0.5) is None, "a response reached another robot"
     # A stop lets the answers under way finish (up to the deadline each), then exits cleanly.
     assert gateway.stop(timeout=CONFIG.deadline_sec + 10) == 0
@@ -204,7 +206,83 @@ def test_requests_queue_for_a_single_stream_backend_and_still_meet_the_deadline(
         elapsed = time.monotonic() - started
     finally:
         server.close()
-    assert elapsed <= CONFIG.deadline_sec + 0.5
+    assert max(first.total_sec, second.total_sec) <= CONFIG.deadline_sec + 0.5 and elapsed <= CONFIG.deadline_sec + 3.0
     assert first.fallback_used and second.fallback_used
     assert max(first.queued_sec, second.queued_sec) >= CONFIG.deadline_sec - 0.5
     assert "deadline" in {first.fallback_reason, second.fallback_reason}
+
+
+def _model_servers() -> set[int]:
+    """Pids of this process's llama.cpp server children, read from /proc."""
+    import os
+    from pathlib import Path
+
+    found = set()
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            ppid = int(stat.read_text().rsplit(")", 1)[1].split()[1])
+            command = (stat.parent / "cmdline").read_bytes()
+        except (OSError, ValueError, IndexError):
+            continue
+        if ppid == os.getpid() and b"llama_cpp.server" in command:
+            found.add(int(stat.parent.name))
+    return found
+
+
+@pytest.mark.slow
+def test_a_config_error_after_the_model_servers_started_stops_them_all(open_peer, tmp_path) -> None:
+    """Both embedded servers start before the voice file is read; the file's error stops them (one ExitStack)."""
+    import threading
+
+    from heedful.services.gateway.serve import run
+    from heedful.shared.errors import ConfigError
+
+    before = _model_servers()
+    started: list[int] = []
+
+    def watch() -> None:  # sees the servers while they run, so the test shows they did start
+        while not stopped.is_set():
+            started.extend(_model_servers() - before - set(started))
+            stopped.wait(0.05)
+
+    stopped = threading.Event()
+    watcher = threading.Thread(target=watch, daemon=True)
+    watcher.start()
+    bus = Bus(open_peer(), "gateway", "gw-config-test")
+    try:
+        with pytest.raises(ConfigError, match="no such voice file"):
+            run(GatewayConfig(voice=str(tmp_path / "missing.toml")), bus, threading.Event())
+    finally:
+        stopped.set()
+        watcher.join()
+    assert len(started) == 2, "the main and the head-turn servers should have started first"
+    assert not _model_servers() - before, "a model server was left running"
+
+
+def test_a_gateway_whose_model_server_is_dead_says_so_on_the_bus_and_is_ready_once_it_answers(router, open_peer, spawn) -> None:
+    from heedful.shared.bus import free_port
+
+    port = free_port()
+    gateway = spawn("gateway", "--connect", router, "--robot-id", "gpu-host", "--endpoint", f"http://127.0.0.1:{port}/v1")
+    watcher = Bus(open_peer(), "monitor", "laptop", alive=False)
+    status: Inbox[Received] = Inbox()
+    watcher.subscribe(topics.GATEWAY_STATUS, status.put, robot_id="gpu-host")
+
+    def latest(state: str, up: bool) -> Received | None:
+        item = status.get(0.5)
+        return item if item is not None and item.msg.state == state and item.msg.backends[0].up == up else None
+
+    # The process loads the checker's embedding model first: slow on a loaded machine.
+    down = wait_for(lambda: latest("starting", False), timeout=120, what="a status saying the model server is down")
+    assert down.msg.gateway_id == "gpu-host" and down.msg.backends[0].detail
+    gateway.wait_stderr("does not answer", timeout=10)
+    assert not any("ready" in line for line in gateway.stderr), "ready with a dead model server"
+    revived = FaultServer("ok", port=port)
+    try:
+        wait_for(lambda: latest("serving", True), timeout=60, what="a status saying the model server answers")
+        gateway.wait_stderr("gateway ready", timeout=10)
+        revived.close()
+        wait_for(lambda: latest("degraded", False), timeout=20, what="a status saying the model server went away")
+    finally:
+        revived.close()
+    assert gateway.stop(timeout=10) == 0
