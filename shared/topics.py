@@ -20,6 +20,8 @@ engagement/settings         EngagementSettings logger (so replay can reproduce a
 gateway/request             ResponseRequest   gateway (eval and tools ask directly)
 gateway/response            LLMResponse       engagement, logger, monitor
 gateway/prepared            PreparedReply     engagement, logger (made ahead for a pending trigger)
+gateway/status              GatewayStatus     dashboard, logger, monitor (its health and load; the gateway's id in the robot place)
+gateway/drain               DrainRequest      gateway (published by `heedful gateway --drain`)
 quiz/context                QuizContext       engagement, speech_out, gateway (inside triggers), logger, monitor
 quiz/question               QuestionAsked     logger, monitor
 quiz/say                    SayRequest        speech_out, marty, logger
@@ -30,6 +32,8 @@ quiz/typed_answer           TypedAnswer       quiz (published by a keyboard, the
 quiz/ask                    QuestionRequest   gateway, logger, monitor (the child's own question)
 gateway/reply               QuestionReply     quiz, logger, monitor
 quiz/pause                  QuizPause         quiz (published by the teacher's dashboard)
+quiz/alert                  SafeguardingAlert dashboard, logger, monitor (a child in distress: stays until cleared)
+quiz/alert_clear            AlertClear        quiz, logger (published by the teacher's dashboard)
 marty/goal                  GestureGoal       marty (published by tools; marty also acts on its own)
 marty/cancel                GestureCancel     marty
 marty/estop                 EmergencyStop     marty, speech_out, logger (published by tools, the teacher's dashboard)
@@ -61,8 +65,8 @@ from typing import Generic, TypeVar
 import msgspec
 
 from . import messages as m
-from .messages._base import ROBOT_ID_PATTERN
 from .errors import ConfigError
+from .messages._base import ROBOT_ID_PATTERN
 
 ROOT = "heedful"
 M = TypeVar("M", bound=m.Message)
@@ -134,6 +138,9 @@ ENGAGEMENT_SETTINGS = Topic("engagement", "settings", m.EngagementSettings, ("lo
 RESPONSE_REQUEST = Topic("gateway", "request", m.ResponseRequest, ("gateway",), published_by=("tools",), queried=True)
 RESPONSE = Topic("gateway", "response", m.LLMResponse, ("engagement", "logger", "monitor"))
 PREPARED = Topic("gateway", "prepared", m.PreparedReply, ("engagement", "logger"))
+#: A gateway's health and load (its own id in the robot position, like the gateway's other keys).
+GATEWAY_STATUS = Topic("gateway", "status", m.GatewayStatus, ("dashboard", "logger", "monitor"))
+GATEWAY_DRAIN = Topic("gateway", "drain", m.DrainRequest, ("gateway",))
 QUIZ_CONTEXT = Topic("quiz", "context", m.QuizContext, ("engagement", "speech_out", "logger", "monitor"))
 QUESTION = Topic("quiz", "question", m.QuestionAsked, ("logger", "monitor"))
 QUIZ_SAY = Topic("quiz", "say", m.SayRequest, ("speech_out", "marty", "logger"))
@@ -144,6 +151,8 @@ TYPED_ANSWER = Topic("quiz", "typed_answer", m.TypedAnswer, ("quiz",), published
 QUESTION_REQUEST = Topic("quiz", "ask", m.QuestionRequest, ("gateway", "logger", "monitor"))
 QUESTION_REPLY = Topic("gateway", "reply", m.QuestionReply, ("quiz", "logger", "monitor"))
 QUIZ_PAUSE = Topic("quiz", "pause", m.QuizPause, ("quiz",), published_by=("dashboard", "tools"))
+SAFEGUARDING_ALERT = Topic("quiz", "alert", m.SafeguardingAlert, ("dashboard", "logger", "monitor"))
+ALERT_CLEAR = Topic("quiz", "alert_clear", m.AlertClear, ("quiz", "logger"), published_by=("dashboard", "tools"))
 GESTURE_GOAL = Topic("marty", "goal", m.GestureGoal, ("marty",), published_by=("tools", "marty"))
 GESTURE_CANCEL = Topic("marty", "cancel", m.GestureCancel, ("marty",), published_by=("tools", "marty"))
 ESTOP = Topic("marty", "estop", m.EmergencyStop, ("marty", "speech_out", "logger"), published_by=("tools", "dashboard"))
@@ -156,9 +165,9 @@ SESSION_ENDED = Topic("session", "ended", m.SessionEnded, ("logger", "monitor"),
 #: Every fixed topic, in the order of the table above.
 TOPICS: tuple[Topic, ...] = (
     OBSERVATION, SPEECH_ENERGY, TRANSCRIPT, SPEECH_STATE, TRIGGER, PENDING, SPEECH_PREPARE, ENGAGEMENT_SAY,
-    STOP_SPEECH, ENGAGEMENT_SETTINGS, RESPONSE_REQUEST, RESPONSE, PREPARED, QUIZ_CONTEXT, QUESTION, QUIZ_SAY,
+    STOP_SPEECH, ENGAGEMENT_SETTINGS, RESPONSE_REQUEST, RESPONSE, PREPARED, GATEWAY_STATUS, GATEWAY_DRAIN, QUIZ_CONTEXT, QUESTION, QUIZ_SAY,
     ANSWER, RESULT, LEVEL, TYPED_ANSWER, QUIZ_PAUSE, QUESTION_REQUEST, QUESTION_REPLY, GESTURE_GOAL, GESTURE_CANCEL, ESTOP,
-    GESTURE_FEEDBACK, GESTURE_RESULT, ROBOT_STATUS, SESSION_STARTED, SESSION_ENDED,
+    GESTURE_FEEDBACK, GESTURE_RESULT, ROBOT_STATUS, SESSION_STARTED, SESSION_ENDED, SAFEGUARDING_ALERT, ALERT_CLEAR,
 )
 #: Where each service (a key's service segment, a consumer, a publisher) runs:
 #: ``robot`` is a robot's Pi, which uses only keys under its own id; ``gateway`` the
@@ -201,6 +210,14 @@ def info_key(robot_id: str, service: str) -> str:
 def alive_key(robot_id: str = "*", service: str = "*") -> str:
     """The key of a service's liveliness token; with ``*`` for either part, a key expression."""
     return f"{ROOT}/{robot_id}/{service}/{ALIVE_NAME}"
+
+
+SERVING_NAME = "serving"
+
+
+def serving_key(gateway_id: str = "*") -> str:
+    """The liveliness token of a gateway taking robots' work (``ownership.py``); with ``*``, every gateway's."""
+    return f"{ROOT}/{gateway_id}/gateway/{SERVING_NAME}"
 
 
 def robot_keys(robot_id: str | None = None) -> str:

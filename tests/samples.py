@@ -78,6 +78,15 @@ def one_of_each() -> dict[topics.Topic, m.Message]:
             made_sec=0.8,
             t=T0,
         ),
+        topics.GATEWAY_STATUS: m.GatewayStatus(
+            gateway_id="gpu-host",
+            state="degraded",
+            robots=["marty-1"],
+            shed={"keep_warm": 2},
+            t=T0,
+            backends=[m.BackendHealth(backend_id="llama.cpp-embedded", up=False, detail="ConnectError", since=T0, slots=1)],
+        ),
+        topics.GATEWAY_DRAIN: m.DrainRequest(t=T0),
         topics.ENGAGEMENT_SAY: m.SayRequest(
             id="say-2", text="I see your hand! What would you like to ask?", priority="engagement", about="t-0001", t=T0
         ),
@@ -137,6 +146,9 @@ def one_of_each() -> dict[topics.Topic, m.Message]:
             t=T0 + 0.6,
         ),
         topics.QUIZ_PAUSE: m.QuizPause(paused=True, reason="teacher", t=T0),
+        topics.SAFEGUARDING_ALERT: m.SafeguardingAlert(id="al-1", session_id="s-1234abcd", question_id="add-1-01", concern="distress",
+                                                       recognised_by="meaning", score=0.71, raised_at=T0, t=T0),
+        topics.ALERT_CLEAR: m.AlertClear(alert_id="al-1", t=T0),
         topics.GESTURE_GOAL: m.GestureGoal(id="g-1", gesture="celebrate", reason="quiz.result", t=T0),
         topics.GESTURE_CANCEL: m.GestureCancel(goal_id="g-1", t=T0),
         topics.ESTOP: m.EmergencyStop(reason="teacher pressed stop", t=T0),

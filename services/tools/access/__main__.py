@@ -31,7 +31,8 @@ Access control denies by default. Its rules are derived from the topic table
 - the laptop may watch (subscribe to what the laptop's services consume, ask
   each service's ``info``) and put only the teacher's controls (rule
   ``laptop-teacher-controls``): pause/resume a robot's quiz (``quiz/pause``)
-  and its motors' emergency stop (``marty/estop``); nothing else.
+  its motors' emergency stop (``marty/estop``) and clear a safeguarding
+  alert (``quiz/alert_clear``); nothing else.
 
 Each machine also has its services' own keys: ``<service>/error``, the
 ``info`` queryable and the liveliness token, under its own id.
