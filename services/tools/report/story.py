@@ -200,8 +200,8 @@ def _show(value: float) -> str:
 def _saw(trigger: dict[str, Any]) -> str:
     """What the robot saw, in a sentence, from the trigger's observation and quiz."""
     kind = str(trigger.get("type"))
-    obs = trigger.get("observation") or {}
-    quiz = trigger.get("quiz") or {}
+    obs = trigger.get("observation") if isinstance(trigger.get("observation"), dict) else {}
+    quiz = trigger.get("quiz") if isinstance(trigger.get("quiz"), dict) else {}
     head = SAW.get(kind, kind.replace("_", " ").capitalize())
     detail = ""
     if kind == "hand_raised" and obs.get("hand_raise_side") in ("left", "right", "both"):
