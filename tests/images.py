@@ -12,6 +12,23 @@ def astronaut() -> np.ndarray:
     return np.ascontiguousarray(skimage.data.astronaut())
 
 
+def grace_hopper() -> np.ndarray:
+    """A real portrait with a resting face (Matplotlib's sample data), its top 512x512 (RGB)."""
+    from pathlib import Path
+
+    import matplotlib
+
+    path = Path(matplotlib.get_data_path()) / "sample_data" / "grace_hopper.jpg"
+    return np.ascontiguousarray(cv2.cvtColor(cv2.imread(str(path)), cv2.COLOR_BGR2RGB)[:512, :512])
+
+
+def lfw_face(index: int, size: int = 512) -> np.ndarray:
+    """One of the hundred faces of scikit-image's LFW subset (25x25 grey crops), enlarged to ``size``."""
+    grey = (skimage.data.lfw_subset()[index] * 255).astype(np.uint8)
+    grey = cv2.resize(grey, (size, size), interpolation=cv2.INTER_CUBIC)
+    return np.ascontiguousarray(np.stack([grey] * 3, axis=-1))
+
+
 def blank(shape: tuple[int, int, int] = (512, 512, 3)) -> np.ndarray:
     return np.full(shape, 127, np.uint8)
 
@@ -46,15 +63,16 @@ def turned(degrees: float = -50.0) -> np.ndarray:
     """
     if degrees in _TURNED:
         return _TURNED[degrees]
-    from skimage.transform import PiecewiseAffineTransform, warp
-
     import mediapipe as mp
     from mediapipe.tasks.python import BaseOptions, vision
+    from skimage.transform import PiecewiseAffineTransform, warp
 
     from heedful.shared.models import ModelStore
 
     face = astronaut()
-    options = vision.FaceLandmarkerOptions(base_options=BaseOptions(model_asset_path=str(ModelStore().path("face_landmarker.task"))), num_faces=1)
+    options = vision.FaceLandmarkerOptions(
+        base_options=BaseOptions(model_asset_path=str(ModelStore().path("face_landmarker.task"))), num_faces=1
+    )
     with vision.FaceLandmarker.create_from_options(options) as landmarker:
         found = landmarker.detect(mp.Image(image_format=mp.ImageFormat.SRGB, data=face))
     h, w = face.shape[:2]

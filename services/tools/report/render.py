@@ -21,10 +21,11 @@ from heedful.shared.voice import Voice, chosen
 from .figures import Facts, facts
 from .story import SAW, Row, Story, plain, tell
 
-COLOURS = {"hand_raised": "#d62728", "face_absent": "#7f7f7f", "no_answer": "#ff7f0e", "head_turned": "#1f77b4", "no_movement": "#2ca02c"}
+COLOURS = {"hand_raised": "#d62728", "face_absent": "#7f7f7f", "no_answer": "#ff7f0e", "head_turned": "#1f77b4", "no_movement": "#2ca02c",
+           "struggling": "#9467bd"}
 #: Trigger types as short plot labels (no field names on a teacher's page).
 SHORT = {"hand_raised": "hand raised", "face_absent": "face out of view", "no_answer": "no answer",
-         "head_turned": "looked away", "no_movement": "sat still"}
+         "head_turned": "looked away", "no_movement": "sat still", "struggling": "stuck"}
 
 
 def _label(text: str) -> str:

@@ -33,6 +33,7 @@ SAW = {
     "no_answer": "No answer came",
     "head_turned": "The child looked away",
     "no_movement": "The child sat very still",
+    "struggling": "The child seemed stuck (wrong or slow answers)",
 }
 
 #: How the quiz took what the child said (quiz/intent.py's kinds on the wire).
