@@ -23,7 +23,7 @@ import zenoh
 
 from . import config as cfg
 from . import connection
-from . import systemd, voice
+from . import systemd
 from .bus import Bus, zenoh_config
 from .errors import ConfigError, HeedfulError
 
@@ -120,8 +120,11 @@ def main(service: Service[C], argv: Sequence[str] | None = None) -> int:
         host = cfg.read_host_file(args.config, SECTIONS)
         config = service.apply(cfg.load_section(host, service.section or service.name, service.config_type), args)
         robot_id = robot_id_from(args, host)
-        # The host's one voice file, for the gateway's prompts and fallbacks and the robot's own fallbacks.
-        voice.choose(cfg.load_section(host, "voice", voice.VoiceSettings).file)
+        if "voice" in host:  # imported only then: the voice file's checker costs every process a second to import
+            from . import voice
+
+            # The host's one voice file, for the gateway's prompts and fallbacks and the robot's own fallbacks.
+            voice.choose(cfg.load_section(host, "voice", voice.VoiceSettings).file)
     except HeedfulError as exc:
         log.error("%s", exc)
         return exc.exit_code

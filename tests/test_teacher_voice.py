@@ -21,16 +21,16 @@ from .samples import observation, trigger
 
 #: A teacher's own fallbacks for a child who looks away (ten, as the file asks).
 TEACHER_LINES = [
-    "Class star, eyes back on the robot please.",
-    "Come back to our quiz, my friend, the robot is waiting.",
-    "Turn around and look at the robot, please.",
+    "Eyes back on me please, class star.",
+    "Hey there, look back at me and we carry on.",
+    "Turn around and look at me, please.",
     "Back to our quiz now, please look this way.",
-    "The robot wants your eyes on this one.",
-    "Look at the robot again and let's keep going.",
-    "Turn to the robot, we are not done yet.",
-    "Please look at the robot while it talks.",
+    "I would love your eyes on this one.",
+    "Look at me again and let us keep going.",
+    "Turn back to me, we are not done yet.",
+    "Please look at me while I talk.",
     "Our quiz is over here, look back this way.",
-    "Look at the robot and listen to the next bit.",
+    "Look at me and listen to the next bit.",
 ]
 
 
