@@ -11,13 +11,27 @@ time) use them, so the robot is never silent when a child needs an answer.
 
 from __future__ import annotations
 
+import functools
 import random
 import threading
+from typing import Any
 
 from .voice import builtin
 
-#: The shipped phrases per trigger type.
-PHRASES: dict[str, tuple[str, ...]] = builtin().fallbacks()
+
+@functools.cache
+def shipped() -> dict[str, tuple[str, ...]]:
+    """The shipped phrases per trigger type (loaded, and checked line by line, on first use)."""
+    return builtin().fallbacks()
+
+
+def __getattr__(name: str) -> Any:
+    # ``PHRASES``: the shipped phrases, loaded when first asked for, not when a
+    # service imports this module; checking every line costs seconds on a Pi,
+    # which would delay the service saying whether it can reach its router.
+    if name == "PHRASES":
+        return shipped()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 #: (robot, trigger type) rotations remembered; the least recently used go first.
@@ -28,7 +42,7 @@ class Fallbacks:
     """Hands out fallback phrases per robot and trigger type, no repeat until all were used."""
 
     def __init__(self, phrases: dict[str, tuple[str, ...]] | None = None, *, seed: int | None = None) -> None:
-        self._phrases = phrases or PHRASES
+        self._phrases = phrases or shipped()
         self._all = {phrase for options in self._phrases.values() for phrase in options}
         self._bags: dict[tuple[str, str], list[str]] = {}
         self._last: dict[tuple[str, str], str] = {}

@@ -19,6 +19,9 @@ from .manager import EngagementManager
 
 def run(config: EngagementConfig, bus: Bus, stop: threading.Event) -> None:
     """Move messages between the bus and the state machine until ``stop``."""
+    # The robot's own fallbacks (the gateway down or slow) come from the host's [voice] file too;
+    # loading it checks every line (seconds on a Pi), so it is done before the service says it is ready.
+    manager = EngagementManager(config, bus.robot_id, fallbacks=Fallbacks(voice.chosen().fallbacks()))
     inbox: Inbox[Received] = Inbox()
     for topic in (topics.OBSERVATION, topics.QUIZ_CONTEXT, topics.SPEECH_STATE, topics.RESPONSE, topics.PREPARED):
         bus.subscribe(topic, inbox.put)
@@ -27,8 +30,7 @@ def run(config: EngagementConfig, bus: Bus, stop: threading.Event) -> None:
     # The session log keeps the settings, so a replay can reproduce what fired.
     publishers.put(m.EngagementSettings(config=to_builtins(config), t=time.time()))
     bus.watch("speech_out", inbox.put)
-    # The robot's own fallbacks (the gateway down or slow) come from the host's [voice] file too.
-    manager = EngagementManager(config, bus.robot_id, fallbacks=Fallbacks(voice.chosen().fallbacks()))
+    bus.ready()
     while not stop.is_set():
         item = inbox.get(timeout=config.tick_sec)
         now = time.time()
@@ -47,6 +49,7 @@ SERVICE = Service(
     summary="Detect the five engagement triggers and see that each gets spoken to.",
     config_type=EngagementConfig,
     run=run,
+    announces_ready=True,
 )
 
 
