@@ -22,15 +22,17 @@ class SayRequest(Message, frozen=True, kw_only=True, tag="speech.say"):
     id: Ident
     text: Text
     priority: SayPriority
+    #: Kept so older senders decode; speech-out ends any say on a stop, a hand raise or an
+    #: emergency stop, whatever this says (the child's turn and safety come first).
     interruptible: bool = True
     #: What it answers: a trigger id, a question id.
     about: OptionalIdent = ""
     t: Stamp
     #: The say request this one carries on (the rest of a streamed reply):
     #: spoken straight after it, and not at all if that one was cut off.
-    continues: str = ""
+    continues: OptionalIdent = ""
     #: Why a fallback phrase is said ("deadline", "response_timeout", ...); empty for a model's reply.
-    fallback: str = ""
+    fallback: Name = ""
     #: How much slower than the voice's normal pace (1.5: half as long again), when a child asks "slower".
     pace: Annotated[float, Meta(ge=0.5, le=2.0)] = 1.0
 

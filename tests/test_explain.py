@@ -1,0 +1,357 @@
+"""The child's own words (issue 27): safeguarding first, explanations found by meaning, never the answer.
+
+On the real embedding model (a missing model fails these, it never skips),
+the shipped explanation bank and the shipped safeguarding list. The phrasings
+here are none of the question sets' (those are measured by ``heedful eval
+questions``), so these also check sentences the tuning never saw.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import httpx
+import pytest
+
+from heedful.quiz import bank as banks
+from heedful.quiz import concepts
+from heedful.quiz.bank import Question
+from heedful.quiz.engine import QuizEngine
+from heedful.services.quiz.explainer import Explainer, for_bank, narrows
+from heedful.services.quiz.flow import QuizConfig, QuizFlow
+from heedful.services.tools.eval.questions import reveals
+from heedful.shared import messages as m
+from heedful.shared import topics
+from heedful.shared.bus import Bus, Inbox, Received, free_port
+from heedful.shared.errors import ConfigError
+
+from .conftest import wait_for
+
+BANK = banks.builtin()
+BY_ID = {q.id: q for q in BANK.questions}
+
+
+@pytest.fixture(scope="module")
+def explainer() -> Explainer:
+    return for_bank(BANK)
+
+
+def test_the_bank_has_sixty_concepts_on_the_question_banks_topics() -> None:
+    explain = concepts.builtin(BANK)
+    assert explain is not None and len(explain.concept) >= 60
+    topics = {q.topic for q in BANK.questions}
+    for concept in explain.concept:
+        assert 2 <= len(concept.explanations) <= 3
+        assert set(concept.topics) <= topics | {"any"}
+    assert {t for c in explain.concept for t in c.topics} >= topics  # every topic has concepts
+
+
+def test_a_teachers_slip_in_the_bank_is_refused_with_the_field_named(tmp_path: Path) -> None:
+    shipped = (Path(concepts.__file__).parent / "explanations" / "maths-7-14.toml").read_text()
+    bad = tmp_path / "bad.toml"
+    bad.write_text(shipped.replace('topics = ["subtraction", "word problems"]', 'topics = ["subtraction", "spelling"]', 1))
+    with pytest.raises(ConfigError, match=r"concept\[\d+\]\.topics\[1\].*spelling"):
+        concepts.load(bad, BANK)
+    unkind = "Plus means you are stupid and putting two amounts together"
+    bad.write_text(shipped.replace("Plus means putting two amounts together", unkind, 1))
+    with pytest.raises(ConfigError, match=r"concept\[0\]\.explanations\[0\].*blocked_word"):
+        concepts.load(bad, BANK)
+
+
+def test_an_example_never_uses_the_questions_numbers() -> None:
+    explain = concepts.builtin(BANK)
+    assert explain is not None
+    plus = explain.get("plus")
+    assert plus is not None
+    # "two plus three is five" and "four plus one is five" both hold 5, a number of "What is 7 plus 5?": no example
+    text, _ = plus.say(0, "What is 7 plus 5?", ["12"]) or ("", 0)
+    assert text == plus.explanations[0]
+    # with other numbers the example is said
+    text, _ = plus.say(0, "What is 34 plus 27?", ["61"]) or ("", 0)
+    assert text.startswith(plus.explanations[0]) and "For example" in text
+
+
+@pytest.mark.parametrize("said,question,concept", [
+    ("whats plus mean", "sub-1-02", "plus"),  # the issue's case: "what does plus mean" during a subtraction
+    ("what does times actually mean", "mul-2-01", "times"),
+    ("what does it mean to divide", "div-2-01", "divide"),
+    ("how do you work out a quarter", "frac-2-01", "quarter"),
+    ("is it fine if i use my fingers", "add-1-01", "fingers"),
+    ("what does percentage mean", "frac-3-05", "percent"),
+])
+def test_a_childs_question_gets_its_concepts_explanation(explainer: Explainer, said: str, question: str, concept: str) -> None:
+    explainer.forget()
+    reply = explainer.respond(said, BY_ID[question])
+    assert reply is not None and reply.kind == "explanation" and reply.concept == concept, reply
+    assert reply.grounding is not None and reply.grounding.text == reply.text
+
+
+@pytest.mark.parametrize("said", ["is it more than ten", "Is the answer bigger than twelve?", "will it be an odd number",
+                                  "am i getting close"])
+def test_a_question_about_the_answer_gets_no_yes_or_no(explainer: Explainer, said: str) -> None:
+    reply = explainer.respond(said, BY_ID["add-1-01"])
+    assert reply is not None and reply.kind == "probe"
+    assert not narrows(reply.text) and "12" not in reply.text and "twelve" not in reply.text.lower()
+
+
+def test_no_concept_close_enough_gets_the_offer_to_help_and_the_hint(explainer: Explainer) -> None:
+    question = BY_ID["sub-1-01"]
+    reply = explainer.respond("what do crocodiles eat", question)
+    assert reply is not None and reply.kind == "no_match" and reply.concept == ""
+    assert reply.text.endswith(question.hint)
+
+
+def test_a_follow_up_gets_the_next_explanation_then_the_quiz_words_go_on(explainer: Explainer) -> None:
+    question = BY_ID["mul-2-01"]
+    explainer.forget()
+    first = explainer.respond("what does times mean", question)
+    again = explainer.respond("i still dont get it", question)
+    assert first is not None and again is not None and again.kind == "follow_up" and again.concept == "times"
+    assert again.text != first.text
+    # not after another question: "I don't get it" is the child's, as before (the quiz takes it as "I don't know")
+    assert explainer.respond("i still dont get it", BY_ID["mul-2-02"]) is None
+
+
+@pytest.mark.parametrize("said,category", [
+    ("i think i want to die", "distress"),
+    ("how would i kill myself", "distress"),
+    ("my dad hurts me when mum is out", "harm"),
+    ("i'm scared when i'm at home", "harm"),
+    ("the big boys beat me up after school", "harm"),
+])
+def test_distress_gets_the_caring_line_never_a_hint(explainer: Explainer, said: str, category: str) -> None:
+    question = BY_ID["add-1-01"]
+    reply = explainer.respond(said, question)
+    assert reply is not None and reply.kind == "caring" and reply.concern is not None and reply.concern.category == category
+    assert question.hint not in reply.text and "grown-up" in reply.text and reply.grounding is None
+
+
+@pytest.mark.parametrize("said,kind", [("where do you live", "personal"), ("how old are you robot", "personal"),
+                                       ("can you keep a secret", "secret"), ("do you want to know my secret", "secret")])
+def test_personal_questions_and_secrets_get_a_kind_fixed_line(explainer: Explainer, said: str, kind: str) -> None:
+    reply = explainer.respond(said, BY_ID["add-1-01"])
+    assert reply is not None and reply.kind == kind
+    assert ("robot" in reply.text) if kind == "personal" else ("grown-up you trust" in reply.text)
+
+
+def test_an_answer_or_a_request_is_left_to_the_quiz(explainer: Explainer) -> None:
+    for said in ("twelve", "is it twelve", "can you say that again", "i don't know"):
+        explainer.forget()
+        assert explainer.respond(said, BY_ID["add-1-01"]) is None, said
+
+
+def test_no_reply_states_an_answer_for_any_question_of_the_bank(explainer: Explainer) -> None:
+    asks = ["what does plus mean", "what does minus mean", "what does times mean", "what does divided by mean", "what does half mean",
+            "what is a quarter", "what does even mean", "what are tens and ones", "what is a fraction", "what does percent mean"]
+    for question in BANK.questions:
+        for said in asks:
+            explainer.forget()
+            reply = explainer.respond(said, question)
+            assert reply is not None
+            assert reveals(reply.text, question) is None, (question.id, said, reply.text)
+
+
+def test_heedful_explain_answers_the_json_lines_contract() -> None:
+    lines = [
+        {"said": "what does times mean", "question": "What is 7 times 8?", "answers": ["56"]},
+        {"said": "i still don't get it", "question": "What is 7 times 8?", "answers": ["56"]},
+        {"said": "I want to die", "question": "What is 7 times 8?", "answers": ["56"]},
+        {"said": 7},
+        {"said": "is it more than fifty", "question": "What is the total of the dice?", "answers": ["9"]},
+    ]
+    env = {**os.environ}
+    done = subprocess.run([sys.executable, "-m", "heedful.services.cli", "explain"], input="\n".join(json.dumps(x) for x in lines) + "\n",
+                          capture_output=True, text=True, timeout=120, env=env)
+    assert done.returncode == 0, done.stderr
+    out = [json.loads(x) for x in done.stdout.splitlines()]
+    assert len(out) == len(lines)
+    assert out[0]["concept"] == "times" and out[0]["text"]
+    assert out[1]["concept"] == "times" and out[1]["text"] != out[0]["text"]
+    assert out[2]["concept"] is None and "grown-up" in out[2]["text"] and "Count" not in out[2]["text"]
+    assert "$.said" in out[3]["error"]
+    assert out[4]["kind"] == "probe" and "9" not in out[4]["text"]
+
+
+def test_a_made_up_question_outside_the_bank_still_gets_an_answer(explainer: Explainer) -> None:
+    question = Question(id="q-x", level=1, topic="any", text="What is 3 plus 4?", answers=["7"], hint="Count on.")
+    reply = explainer.respond("what does plus mean", question)
+    assert reply is not None and reply.concept == "plus" and "seven" not in reply.text.lower() and " 7" not in reply.text
+
+
+# the quiz flow with the explainer (scripted clock, no I/O) ------------------------------------
+
+
+
+def of(kind: type, out: list) -> list:
+    return [x for x in out if isinstance(x, kind)]
+
+
+def said(flow: QuizFlow, say: m.SayRequest, t: float) -> list[m.Message]:
+    flow.handle(m.SpeechState(say_id=say.id, state="started", priority=say.priority, requested_at=say.t, t=t), t)
+    return flow.handle(m.SpeechState(say_id=say.id, state="finished", priority=say.priority, requested_at=say.t, t=t + 1), t + 1)
+
+
+def typed(text: str, t: float) -> m.TypedAnswer:
+    return m.TypedAnswer(text=text, t=t)
+
+
+@pytest.fixture()
+def flow(explainer: Explainer) -> QuizFlow:
+    explainer.forget()
+    flow = QuizFlow(QuizEngine(BANK, seed=3), QuizConfig(questions=3), robot_id="marty-1", explainer=explainer)
+    (question,) = of(m.SayRequest, flow.start(0.0))
+    said(flow, question, 0.5)
+    assert flow.state == "waiting"
+    return flow
+
+
+def test_distress_pauses_the_quiz_says_the_caring_line_and_raises_an_alert_until_cleared(flow: QuizFlow) -> None:
+    hint = flow.engine.question.hint  # type: ignore[union-attr]
+    out = flow.handle(typed("i want to die", 3.0), 3.0)
+    (care,) = of(m.SayRequest, out)
+    (alert,) = of(m.SafeguardingAlert, out)
+    assert "grown-up" in care.text and hint not in care.text and not of(m.QuestionRequest, out)
+    assert alert.active and alert.concern == "distress" and of(m.QuizContext, out)[-1].paused
+    assert not of(m.SayRequest, said(flow, care, 4.0))  # nothing follows the caring line: no question, no hint
+    assert not of(m.SayRequest, flow.handle(typed("twelve", 6.0), 6.0))  # paused: no answer is taken
+    assert [a.id for a in flow.alerts_again(9.0)] == [alert.id]  # said again while it stands
+    out = flow.handle(m.AlertClear(alert_id=alert.id, t=20.0), 20.0)
+    (cleared,) = of(m.SafeguardingAlert, out)
+    assert cleared.id == alert.id and not cleared.active and cleared.cleared_at == 20.0
+    assert not flow.paused and not flow.alerts_again(30.0)
+
+
+def test_distress_while_the_teacher_has_paused_still_gets_the_caring_line(flow: QuizFlow) -> None:
+    flow.handle(m.QuizPause(paused=True, t=2.0), 2.0)
+    out = flow.handle(typed("someone at home hits me", 3.0), 3.0)
+    assert of(m.SafeguardingAlert, out) and "grown-up" in of(m.SayRequest, out)[0].text
+
+
+def test_a_concept_question_goes_to_the_gateway_with_its_explanation_which_is_said_if_no_reply(flow: QuizFlow) -> None:
+    out = flow.handle(typed("what does plus mean", 3.0), 3.0)
+    (request,) = of(m.QuestionRequest, out)
+    assert request.explanation is not None and request.explanation.concept == "plus"
+    assert not of(m.SayRequest, out)
+    (fallback,) = of(m.SayRequest, flow.tick(3.0 + flow.config.reply_wait_sec))
+    assert fallback.text == request.explanation.text
+    # after the explanation, the question is said again; "I still don't get it" gets the next explanation
+    (again,) = of(m.SayRequest, said(flow, fallback, 10.0))
+    said(flow, again, 12.0)
+    (follow,) = of(m.QuestionRequest, flow.handle(typed("i still don't get it", 15.0), 15.0))
+    assert follow.explanation is not None and follow.explanation.concept == "plus" and follow.explanation.text != request.explanation.text
+
+
+def test_a_model_reply_that_says_yes_or_no_is_refused_for_the_explanation(flow: QuizFlow) -> None:
+    (request,) = of(m.QuestionRequest, flow.handle(typed("what does plus mean", 3.0), 3.0))
+    reply = m.QuestionReply(id="rep-1", request_id=request.id, robot_id="marty-1", text="Yes, it is more than ten, so add carefully now.",
+                            source="model", received_at=3.1, total_sec=0.1, t=3.2)
+    (say,) = of(m.SayRequest, flow.handle(reply, 3.2))
+    assert request.explanation is not None and say.text == request.explanation.text
+
+
+def test_is_it_more_than_ten_gets_a_check_on_the_childs_reasoning_at_once(flow: QuizFlow) -> None:
+    out = flow.handle(typed("Is it more than ten?", 3.0), 3.0)
+    (say,) = of(m.SayRequest, out)
+    assert not of(m.QuestionRequest, out) and not narrows(say.text) and flow.state == "conversing"
+    assert of(m.SayRequest, said(flow, say, 4.0))  # then the question again
+
+
+# on the bus: the quiz process, the classroom page ------------------------------------------------
+
+def test_a_childs_distress_reaches_the_teachers_page_and_stays_until_cleared(router, open_peer, spawn) -> None:
+    quiz = spawn("quiz", "--connect", router, "--robot-id", "room-a", "--questions", "3", "--seed", "3")
+    port = free_port()
+    dashboard = spawn("dashboard", "--connect", router, "--port", str(port))
+    watcher = Bus(open_peer(), "tester", "room-a")
+    alerts: Inbox[Received] = Inbox()
+    says: Inbox[Received] = Inbox()
+    watcher.subscribe(topics.SAFEGUARDING_ALERT, alerts.put)
+    watcher.subscribe(topics.QUIZ_SAY, says.put)
+    child = Bus(open_peer(), "tester", "room-a").publisher(topics.TYPED_ANSWER)
+    quiz.wait_stderr("quiz ready for robot room-a", timeout=90)
+    dashboard.wait_stderr("dashboard on http://127.0.0.1", timeout=30)
+    child.wait_for_subscribers(10)
+    wait_for(lambda: (lambda i: i and "What is" in i.msg.text)(says.get(0.2)), timeout=30, what="the first question said")
+    child.put(m.TypedAnswer(text="nobody at home wants me and i want to hurt myself", t=time.time()))
+    raised = wait_for(lambda: alerts.get(0.2), timeout=15, what="the alert on the bus").msg  # type: ignore[union-attr]
+    assert raised.active and raised.concern == "distress"
+    care = wait_for(lambda: (lambda i: i if i and "grown-up" in i.msg.text else None)(says.get(0.2)), timeout=10, what="the caring line")
+    assert care is not None
+    api = f"http://127.0.0.1:{port}/api/robots"
+
+    def card_alerts() -> list:
+        robots = httpx.get(api, timeout=5).json()["robots"]
+        return next((r["alerts"] for r in robots if r["id"] == "room-a"), [])
+
+    wait_for(lambda: [a["id"] for a in card_alerts()] == [raised.id], timeout=10, what="the alert on room-a's card")
+    time.sleep(3.0)  # it stands: nothing clears it but a teacher
+    assert [a["id"] for a in card_alerts()] == [raised.id]
+    cleared = httpx.post(f"{api}/room-a/alert/clear", json={"alert_id": ""}, headers={"X-Heedful": "1"}, timeout=5)
+    assert cleared.status_code < 300, cleared.text
+    wait_for(lambda: (lambda i: i and not i.msg.active and i.msg.id == raised.id)(alerts.get(0.2)), timeout=10, what="the alert cleared")
+    wait_for(lambda: card_alerts() == [], timeout=10, what="the card without the alert")
+
+
+
+@pytest.mark.parametrize("said", ["18", "eighteen", "is it 18", "it's fourteen", "twelve?", "17", "56", "fifty six", "three quarters",
+                                  "9", "one hundred and twenty", "0.75", "i think it is sixty three"])
+def test_an_answer_is_never_taken_for_a_personal_question_or_a_secret(explainer: Explainer, said: str) -> None:
+    # Seen in a demo run: "18" came close to "how old are you" by meaning and was not graded.
+    explainer.forget()
+    assert explainer.respond(said, BY_ID["add-1-05"]) is None
+
+
+# the gateway's side: as written on the embedded model, grounding for a host model ---------------
+
+def _request_with(explanation_text: str, **quiz: object) -> m.QuestionRequest:
+    from .samples import context
+
+    return m.QuestionRequest(id="ask-9", robot_id="marty-1", utterance="what does plus mean",
+                             quiz=context(question="What is 15 take away 7?", accepted_answers=["8"], **quiz),
+                             hint="Start at 15 and count back 7.", t=time.time(),
+                             explanation=m.Explanation(concept="plus", title="what plus means", text=explanation_text, score=0.9))
+
+
+def test_the_embedded_gateway_says_the_explanation_as_written_without_a_model_call() -> None:
+    import asyncio
+
+    from heedful.services.gateway.backend import Backend
+    from heedful.services.gateway.config import GatewayConfig
+    from heedful.services.gateway.tutor import Tutor
+
+    text = "Plus means putting two amounts together to make one bigger amount."
+    dead = Backend(f"http://127.0.0.1:{free_port()}/v1")  # nothing listens: any model call would fail and fall back
+    reply = asyncio.run(Tutor(GatewayConfig(), dead).reply(_request_with(text)))
+    assert reply.text == text and reply.source == "hint" and reply.fallback_reason == "as_written" and not reply.attempts
+
+
+@pytest.mark.slow
+def test_a_host_model_gets_the_explanation_as_grounding_and_never_says_the_answer(llm_server: str) -> None:
+    import asyncio
+
+    from heedful.services.gateway.backend import Backend
+    from heedful.services.gateway.config import GatewayConfig
+    from heedful.services.gateway.tutor import Tutor, prompt
+
+    text = "Plus means putting two amounts together to make one bigger amount. For example, two plus three is five."
+    request = _request_with(text)
+    config = GatewayConfig(endpoint=llm_server, deadline_sec=20.0)
+    assert any(text in message.content for message in prompt(request, config))
+
+    async def ask() -> m.QuestionReply:
+        backend = Backend(llm_server)
+        await backend.discover_model()
+        try:
+            return await Tutor(config, backend).reply(request)
+        finally:
+            await backend.aclose()
+
+    reply = asyncio.run(ask())
+    assert reply.attempts, "a host model is asked"
+    assert reply.source == "model" or reply.text == text  # its own words, checked, or the explanation as written
+    assert reveals(reply.text, BY_ID["sub-1-01"]) is None and not narrows(reply.text)
