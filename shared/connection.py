@@ -26,8 +26,9 @@ from .errors import ConfigError, HeedfulError
 
 log = logging.getLogger(__name__)
 
-#: Say that the router cannot be reached this soon (the issue's bound is 5 s), then this often.
-FIRST_WARNING_SEC = 3.0
+#: Say that the router cannot be reached this soon after the first try (the bound from a start is 5 s,
+#: and a loaded Pi takes a second or two to import), then this often.
+FIRST_WARNING_SEC = 2.0
 REPEAT_WARNING_SEC = 30.0
 RETRY_SEC = 1.0
 
