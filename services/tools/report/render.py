@@ -8,7 +8,6 @@ from __future__ import annotations
 import base64
 import html
 import io
-import os
 import platform
 import time
 import urllib.parse
@@ -243,10 +242,9 @@ def render(session_id: str, store: SessionStore | None = None, voice: Voice | No
         raise FileNotFoundError(f"session {session_id} has no records")
     body, story = page(session_id, store.meta(session_id), records, voice or chosen())
     folder = store.folder(session_id)
-    # Both hold the child's words: the owner's only, also when an older report was readable by others.
+    # Both hold the child's words: the owner's only (private_write), also when an older report was readable by others.
     for name, text in (("report.csv", story.csv()), ("report.html", body)):
         with private_write(folder / name) as out:
-            os.fchmod(out.fileno(), 0o600)
             out.write(text.encode("utf-8"))
     return folder / "report.html"
 
