@@ -1,0 +1,292 @@
+"""Utterances out of scored windows, and when the child has finished: the end of a turn.
+
+:class:`Segmenter` opens an utterance on speech and closes it after a pause.
+How long a pause is enough is the end-of-turn question:
+
+- without a model, a fixed ``end_silence_sec`` of quiet (1.3 s), which keeps a
+  child who stops to think in one piece but makes one who has finished wait;
+- with :class:`SmartTurn`, after ``pause_sec`` of quiet (0.2 s) the model hears
+  the utterance so far and says whether it is finished. Finished ("Fifty
+  six."): closed at once. Unfinished ("Is it more than... um"): waited for, up
+  to ``max_pause_sec`` of quiet; when the child speaks again the model is
+  asked again at the next pause;
+- with :class:`SmartTurnAndWords` (speech-in's default), the recogniser also
+  reads the words where the model says finished, and words that cannot end a
+  sentence ("than", "it's", "um", "let me think") make it wait; the
+  transcript made there is the one the quiz gets.
+
+Pure and clocked by the audio itself: a test feeds windows and reads utterances.
+"""
+
+from __future__ import annotations
+
+import logging
+import re
+import time
+from collections import deque
+from pathlib import Path
+from typing import TYPE_CHECKING, Protocol
+
+import numpy as np
+
+from .vad import SAMPLE_RATE, WINDOW, WINDOW_SEC, Detector, EnergyDetector, SileroDetector, Utterance
+
+if TYPE_CHECKING:
+    from .config import SpeechInConfig
+    from .recognizers import Recognizer
+
+log = logging.getLogger(__name__)
+
+
+class EndOfTurn(Protocol):
+    """Hears whether an utterance is finished."""
+
+    name: str
+
+    def finished(self, audio: np.ndarray, since: int = 0) -> float:
+        """P(the speaker has finished) for an utterance so far (float32, 16 kHz).
+
+        ``since`` is the sample from which the voice is to be judged: after an
+        "unfinished", Pipecat's analyser judges only what came after it (the
+        model, trained on single stretches of speech, hears a long pause inside
+        one as unfinished), while the words are read from the start.
+        """
+
+
+class SmartTurn:
+    """Pipecat's Smart Turn v3 on onnxruntime: the last 8 s of an utterance in, P(finished) out.
+
+    The model's contract (pipecat ``local_smart_turn_v3.py``): 16 kHz audio,
+    the last 8 s kept, zero-padded at the front to 8 s; zero-mean,
+    unit-variance normalised; Whisper's 80-bin log-mel features, 800 frames,
+    as ``input_features`` of shape (1, 80, 800); one sigmoid output.
+    The features are faster-whisper's own numpy extractor (the same as
+    transformers' and Pipecat's numpy copy, to float32 rounding).
+    """
+
+    name = "smart-turn"
+    SECONDS = 8
+
+    def __init__(self, model: Path, threads: int = 1) -> None:
+        import onnxruntime as ort
+        from faster_whisper.feature_extractor import FeatureExtractor
+
+        options = ort.SessionOptions()
+        options.execution_mode = ort.ExecutionMode.ORT_SEQUENTIAL
+        options.intra_op_num_threads = threads
+        options.inter_op_num_threads = 1
+        options.graph_optimization_level = ort.GraphOptimizationLevel.ORT_ENABLE_ALL
+        self._session = ort.InferenceSession(str(model), sess_options=options, providers=["CPUExecutionProvider"])
+        self._features = FeatureExtractor(feature_size=80, chunk_length=self.SECONDS)
+        #: Seconds the last call took (features and model), for the log and the benchmark.
+        self.last_sec = 0.0
+        self.finished(np.zeros(SAMPLE_RATE, np.float32))  # first-run allocations at start-up, not on the child's words
+
+    def features(self, audio: np.ndarray) -> np.ndarray:
+        """The (1, 80, 800) input for ``audio``."""
+        n = self.SECONDS * SAMPLE_RATE
+        audio = audio[-n:].astype(np.float32)
+        x = np.zeros(n, np.float32)
+        x[n - len(audio):] = audio
+        x = (x - x.mean()) / np.sqrt(x.var() + 1e-7)
+        return self._features(x, padding=0)[None, :, :800].astype(np.float32)
+
+    def finished(self, audio: np.ndarray, since: int = 0) -> float:
+        start = time.perf_counter()
+        out = self._session.run(None, {"input_features": self.features(audio[since:])})[0]
+        self.last_sec = time.perf_counter() - start
+        return float(np.asarray(out).reshape(-1)[0])
+
+
+#: Words an English sentence does not end on, and a child's "still thinking": stopping after
+#: one of them ("Is it more than...", "It's, um...", "Let me think") is a pause, not an end.
+UNFINISHED = re.compile(
+    r"\b(um+|uh+|uhm+|erm*|hmm+|mm+|the|a|an|and|or|but|so|if|because|then|is|are|was|it'?s|that'?s|than|of|to|for|by|with"
+    r"|from|times|plus|minus|divided|multiplied|add|take|equals|let me think|i think it'?s|wait|hold on|i mean)\W*$"
+)
+
+
+class SmartTurnAndWords:
+    """Smart Turn, then the words: finished only if the voice sounds finished and the words end a sentence.
+
+    Smart Turn hears the melody of a sentence; Piper's voice, and a child's,
+    can sound finished after "Is it more than". Where the model says
+    finished, the recogniser writes the utterance down and :data:`UNFINISHED`
+    reads its last words. The transcript is kept (``heard``), so an utterance
+    closed here is not transcribed twice: the words the quiz gets are the ones
+    that ended the turn.
+    """
+
+    name = "smart-turn+words"
+
+    def __init__(self, smart_turn: SmartTurn, recognizer: Recognizer) -> None:
+        self.smart_turn = smart_turn
+        self.recognizer = recognizer
+        #: (text, confidence) of the audio last judged finished by the model, else None.
+        self.heard: tuple[str, float] | None = None
+        self.last_sec = 0.0
+
+    def finished(self, audio: np.ndarray, since: int = 0) -> float:
+        from .recognizers import normalise
+
+        self.heard = None
+        p = self.smart_turn.finished(audio, since)
+        self.last_sec = self.smart_turn.last_sec
+        if p < 0.5:
+            return p
+        start = time.perf_counter()
+        text, confidence = self.recognizer.transcribe(audio)
+        self.last_sec += time.perf_counter() - start
+        self.heard = (normalise(text), confidence)
+        words = self.heard[0].lower()
+        return p if words and not UNFINISHED.search(words) else 0.0
+
+
+class Segmenter:
+    """Finds utterances in a stream of blocks (any length), scoring 512-sample windows.
+
+    A window scoring ``threshold`` or more is voiced; an utterance opens when
+    ``start_windows`` of the last ``start_windows + 1`` windows are voiced,
+    keeping ``pre_roll_sec`` of audio from before (the first consonant is
+    quiet, and Smart Turn hears a finished sentence better with quiet before it). Inside one, a window counts as quiet below ``threshold - 0.15``
+    (Silero's own hysteresis; the energy detector scores 0 or 1). An utterance
+    with less than ``min_speech_sec`` of voiced windows is dropped: a cough, a
+    door.
+    """
+
+    def __init__(self, detector: Detector, *, end_of_turn: EndOfTurn | None = None, threshold: float = 0.5,
+                 end_silence_sec: float = 1.3, pause_sec: float = 0.2, max_pause_sec: float = 3.0,
+                 finished_above: float = 0.5, start_windows: int = 3, pre_roll_sec: float = 0.5,
+                 min_speech_sec: float = 0.2, max_speech_sec: float = 15.0, tail_sec: float = 0.15) -> None:
+        self.detector = detector
+        self.end_of_turn = end_of_turn
+        self.threshold = threshold
+        self.end_silence_sec = end_silence_sec
+        self.pause_sec = pause_sec
+        self.max_pause_sec = max_pause_sec
+        self.finished_above = finished_above
+        self.start_windows = start_windows
+        self.min_speech_sec = min_speech_sec
+        self.max_speech_sec = max_speech_sec
+        self.tail_sec = tail_sec
+        self.quiet_below = max(0.05, threshold - 0.15)
+        self.position = 0.0  # seconds of stream scored so far
+        #: The end-of-turn model's answers in this stream: (position, P(finished)), for the benchmark.
+        self.verdicts: list[tuple[float, float]] = []
+        self._pending = np.zeros(0, np.float32)
+        self._pre: deque[np.ndarray] = deque(maxlen=max(1, round(pre_roll_sec / WINDOW_SEC)))
+        self._recent: deque[bool] = deque(maxlen=start_windows + 1)
+        self._speech: list[np.ndarray] = []
+        self._start = 0.0
+        self._last_voiced = 0.0
+        self._voiced_sec = 0.0
+        self._asked = False
+        self._judge_from = 0  # the window from which the end-of-turn model hears the utterance
+
+    @property
+    def speaking(self) -> bool:
+        """Whether an utterance is open."""
+        return bool(self._speech)
+
+    def feed(self, block: np.ndarray) -> list[Utterance]:
+        """Add audio (float32, -1..1, 16 kHz); returns the utterances it completed."""
+        self._pending = np.concatenate([self._pending, block.astype(np.float32, copy=False)])
+        out: list[Utterance] = []
+        while len(self._pending) >= WINDOW:
+            window, self._pending = self._pending[:WINDOW], self._pending[WINDOW:]
+            out += self._window(window)
+        return out
+
+    def _window(self, window: np.ndarray) -> list[Utterance]:
+        score = self.detector.score(window)
+        at, self.position = self.position, self.position + WINDOW_SEC
+        if not self._speech:
+            self._recent.append(score >= self.threshold)
+            if sum(self._recent) >= self.start_windows:
+                # The utterance starts at the first voiced window of the run; its audio a little before.
+                first = list(self._recent).index(True)
+                self._start = at - (len(self._recent) - 1 - first) * WINDOW_SEC
+                self._speech = [*self._pre, window]
+                self._last_voiced, self._voiced_sec, self._asked = self.position, WINDOW_SEC * self.start_windows, False
+                self._judge_from = 0
+                self._recent.clear()
+                self._pre.clear()
+            else:
+                self._pre.append(window)
+            return []
+        self._speech.append(window)
+        if self.position - self._start >= self.max_speech_sec:
+            return self._close("long")
+        if score >= self.quiet_below:
+            if score >= self.threshold:
+                self._voiced_sec += WINDOW_SEC
+            if self._asked:  # speaking again after an "unfinished": the model hears from here (and a little before)
+                self._judge_from = max(self._judge_from, len(self._speech) - 1 - self._pre.maxlen)
+            self._last_voiced = self.position
+            self._asked = False
+            return []
+        quiet = self.position - self._last_voiced
+        if self.end_of_turn is None:
+            return self._close("silence") if quiet >= self.end_silence_sec else []
+        if quiet >= self.max_pause_sec:
+            return self._close("silence")
+        if quiet >= self.pause_sec and not self._asked:
+            self._asked = True
+            since = sum(len(w) for w in self._speech[:self._judge_from])
+            p = self.end_of_turn.finished(np.concatenate(self._speech), since)
+            self.verdicts.append((self.position, p))
+            log.debug("end of turn: P(finished) %.2f after %.2f s of quiet", p, quiet)
+            if p >= self.finished_above:
+                return self._close("finished")
+            self._judge_from = len(self._speech)
+        return []
+
+    def _close(self, why: str) -> list[Utterance]:
+        end = min(self.position, self._last_voiced + self.tail_sec)
+        keep = max(1, len(self._speech) - round((self.position - end) / WINDOW_SEC))
+        audio = np.concatenate(self._speech[:keep])
+        voiced, start = self._voiced_sec, self._start
+        self._speech, self._asked = [], False
+        self._recent.clear()
+        if voiced < self.min_speech_sec:
+            return []
+        heard = getattr(self.end_of_turn, "heard", None) if why == "finished" else None
+        return [Utterance(audio, start, self._last_voiced, closed=self.position, why=why, heard=heard)]
+
+    def flush(self) -> list[Utterance]:
+        """End the stream: an utterance still open is complete."""
+        return self._close("end") if self._speech else []
+
+    def reset(self) -> None:
+        """Forget audio in progress (the robot started talking)."""
+        self._speech, self._asked, self._pending = [], False, np.zeros(0, np.float32)
+        self._pre.clear()
+        self._recent.clear()
+        self.detector.reset()
+
+
+def segmenter_for(config: SpeechInConfig, recognizer: Recognizer | None = None) -> Segmenter:
+    """The detector, end-of-turn model and segmenter that ``config`` names, models loaded.
+
+    ``recognizer`` reads the words for ``end_of_turn = "smart-turn+words"``.
+    """
+    from heedful.shared.errors import SpeechError
+    from heedful.shared.models import model_path
+
+    try:
+        detector: Detector = (SileroDetector(model_path(config.vad_model), threshold=config.vad_threshold,
+                                             open_factor=config.vad_open_factor, hold_factor=config.vad_hold_factor)
+                              if config.detector == "silero" else EnergyDetector(config.vad_factor, config.vad_min_rms))
+        end_of_turn: EndOfTurn | None = None
+        if config.end_of_turn != "silence":
+            end_of_turn = SmartTurn(model_path(config.turn_model))
+        if config.end_of_turn == "smart-turn+words":
+            if recognizer is None:
+                raise SpeechError("end_of_turn = \"smart-turn+words\" needs the recogniser")
+            end_of_turn = SmartTurnAndWords(end_of_turn, recognizer)
+    except (OSError, RuntimeError) as exc:  # onnxruntime's load errors
+        raise SpeechError(f"cannot load the voice activity or end-of-turn model: {exc}") from exc
+    return Segmenter(detector, end_of_turn=end_of_turn, threshold=config.vad_threshold if config.detector == "silero" else 0.5,
+                     end_silence_sec=config.end_silence_sec, pause_sec=config.pause_sec, max_pause_sec=config.max_pause_sec,
+                     finished_above=config.finished_above, min_speech_sec=config.min_speech_sec,
+                     max_speech_sec=config.max_speech_sec)
