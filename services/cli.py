@@ -49,7 +49,7 @@ GROUPS: dict[str, tuple[str, ...]] = {
     "on a laptop or tablet, watching the robots (connect to the host's router)": (
         "dashboard", "monitor", "tap", "foxglove", "ros2"),
     "on any machine, no robot needed (sessions are in $HEEDFUL_DATA/sessions)": (
-        "demo", "student", "report", "sessions", "replay", "eval", "models"),
+        "demo", "student", "report", "sessions", "replay", "eval", "models", "voice", "explain", "listen"),
 }
 
 

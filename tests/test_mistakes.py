@@ -241,3 +241,4 @@ def test_help_groups_every_command_once_by_where_it_runs(heedful_env) -> None:
     assert sorted(listed) == sorted(COMMANDS), "a command is missing from the help, or listed twice"
     robot = shown[shown.index("on the robot"):shown.index("on the GPU host")]
     assert "  sensing " in robot and "  dashboard " not in robot
+    assert "other commands" not in shown, "a command is in no group: add it to services/cli.py's GROUPS"
