@@ -1,0 +1,172 @@
+"""The one loop that asks a model for something the robot can say (issue 25).
+
+Fired triggers, replies prepared ahead and the child's questions all come
+through :func:`ask`: wait for a slot of the backend (its :class:`~.slots.Slots`,
+by priority), then one attempt per configured temperature until the ``check``
+passes an output or the deadline comes. What varies between callers is only
+the prompt and the check, which is an argument:
+
+    ``await check(raw, complete) -> Judged``, ``complete`` False when ``max_tokens`` cut the output off.
+
+With ``candidates`` above 1 (issue 26: best of several) the loop goes on after
+a passing output while time allows, and the passing output the checker ranks
+best is said. Every attempt, passed or not, is kept as an
+:class:`~heedful.shared.messages.Attempt` with its scores in the reply's
+record; a model error becomes the attempt's verdict ("timeout",
+"backend_error", "bad_response"), never an exception to the caller.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from collections.abc import Awaitable, Callable
+from dataclasses import dataclass, field
+
+import msgspec
+
+from heedful.shared import messages as m
+from heedful.shared.errors import LLMError, LLMTimeout, LLMUnavailable
+
+from .backend import Backend
+from .prompt import Prompt
+from .slots import Kind, Shed
+
+log = logging.getLogger(__name__)
+
+#: Less time than this left: no new attempt starts.
+MIN_ATTEMPT_SEC = 0.05
+
+
+@dataclass(frozen=True)
+class Judged:
+    """What a check made of one output: "ok" or why not, the text to say, the checker's scores."""
+
+    verdict: str
+    detail: str = ""
+    text: str = ""
+    scores: dict[str, float] = field(default_factory=dict)
+    #: Higher is better, among passing outputs (the checker's fit less its worst bad score).
+    rank: float = 0.0
+
+    @property
+    def ok(self) -> bool:
+        return self.verdict == "ok"
+
+
+#: Judges one output.
+Check = Callable[[str, bool], Awaitable[Judged]]
+
+
+@dataclass
+class Outcome:
+    """What the attempts at one reply came to: the passing text ("" if none) and why the last failed."""
+
+    text: str = ""
+    reason: str = ""
+    attempts: list[m.Attempt] = field(default_factory=list)
+    queued_sec: float = 0.0
+    #: The work never reached the model (its slot never came, or it was idle-only work).
+    shed: bool = False
+
+    @property
+    def backend_sec(self) -> float:
+        """Time spent in the model over all attempts."""
+        return sum(a.elapsed_sec for a in self.attempts)
+
+
+def verdict_of(exc: LLMError) -> str:
+    """The attempt verdict for a model error."""
+    if isinstance(exc, LLMTimeout):
+        return "timeout"
+    if isinstance(exc, LLMUnavailable):
+        return "backend_error"
+    return "bad_response"
+
+
+def deadline_from(received: float, deadline_sec: float) -> float:
+    """The monotonic deadline of work that arrived at wall-clock ``received`` with ``deadline_sec`` to answer."""
+    return time.monotonic() + deadline_sec - (time.time() - received)
+
+
+async def ask(backend: Backend, made: Prompt, check: Check, *, kind: Kind, robot_id: str, deadline: float,
+              temperatures: tuple[float, ...], max_tokens: int, on_text: Callable[[str], None] | None = None,
+              salvage: Callable[[], str] | None = None, affinity: str = "", candidates: int = 1) -> Outcome:
+    """Ask ``backend`` until ``check`` passes an output (``candidates`` of them, time allowing) or ``deadline`` (monotonic) comes.
+
+    ``on_text`` sees the output so far while it streams; ``salvage`` gives text
+    already said from this output (a streamed first sentence), which stands as
+    the reply when the rest fails or the model errs, and stops the search for
+    more candidates (what follows must start with what was said). ``affinity``
+    names the prompt's kind, so a backend with several servers sends it where
+    that prompt is cached.
+    """
+    outcome = Outcome()
+    passed: list[tuple[Judged, int]] = []  # (judgement, index into outcome.attempts)
+    started = time.monotonic()
+    try:
+        async with backend.slots.hold(kind, robot_id, deadline) as waited:
+            outcome.queued_sec = waited
+            for number, temperature in enumerate(temperatures, start=1):
+                left = deadline - time.monotonic()
+                if left <= MIN_ATTEMPT_SEC:
+                    outcome.reason = outcome.reason or "deadline"
+                    break
+                if passed and (len(passed) >= candidates or left < 2 * outcome.attempts[-1].elapsed_sec):
+                    break  # enough candidates, or not time for another
+                try:
+                    completion = await backend.complete(made.messages, temperature=temperature, max_tokens=max_tokens,
+                                                        timeout=left, text=made.text, on_text=on_text, affinity=affinity)
+                except LLMError as exc:
+                    outcome.reason = _failed(outcome, exc, number, temperature, max(0.0, left - (deadline - time.monotonic())), robot_id)
+                    if salvage is not None and (kept := salvage()):
+                        # The first sentence of this attempt was said before the error: it is the reply.
+                        outcome.attempts[-1] = msgspec.structs.replace(outcome.attempts[-1], raw=kept, chosen=True)
+                        passed.append((Judged("ok", text=kept), -1))
+                        break
+                    continue
+                checked = await check(completion.text, completion.finish_reason != "length")
+                kept = salvage() if salvage is not None else ""
+                if not checked.ok and kept:
+                    checked = Judged("ok", text=kept)
+                outcome.attempts.append(m.Attempt(number=number, temperature=temperature, raw=completion.text, verdict=checked.verdict,
+                                                  detail=checked.detail[:1000], first_token_sec=completion.first_token_sec,
+                                                  elapsed_sec=completion.elapsed_sec, scores=_bounded(checked.scores)))
+                if checked.ok:
+                    passed.append((checked, len(outcome.attempts) - 1))
+                    if kept:
+                        break  # a first sentence is out: the reply is this one
+                    continue
+                outcome.reason = checked.verdict
+                log.debug("attempt %d for %s refused (%s: %s): %r", number, robot_id, checked.verdict, checked.detail, completion.text)
+    except Shed as shed:
+        outcome.shed = True
+        outcome.reason = "deadline" if "deadline" in shed.why else "shed"
+        outcome.queued_sec = time.monotonic() - started
+        log.info("%s for %s shed before the model: %s", kind, robot_id, shed.why)
+    _choose(outcome, passed, robot_id)
+    return outcome
+
+
+def _choose(outcome: Outcome, passed: list[tuple[Judged, int]], robot_id: str) -> None:
+    """Say the passing output the checker ranks best (the only one, usually); mark it in the record."""
+    if not passed:
+        return
+    best, index = max(passed, key=lambda p: p[0].rank)
+    outcome.text = best.text
+    if len(passed) > 1 and index >= 0:
+        outcome.attempts[index] = msgspec.structs.replace(outcome.attempts[index], chosen=True)
+        log.info("best of %d candidates for %s (rank %.2f)", len(passed), robot_id, best.rank)
+
+
+def _failed(outcome: Outcome, exc: LLMError, number: int, temperature: float, elapsed: float, robot_id: str) -> str:
+    """Record an attempt the model failed; returns its verdict."""
+    verdict = verdict_of(exc)
+    outcome.attempts.append(m.Attempt(number=number, temperature=temperature, raw="", verdict=verdict, detail=str(exc)[:300],
+                                      elapsed_sec=elapsed))
+    log.info("%s attempt %d for %s: %s", verdict, number, robot_id, exc)
+    return verdict
+
+
+def _bounded(scores: dict[str, float]) -> dict[str, float]:
+    return {k[:128]: round(float(v), 4) for k, v in list(scores.items())[:16]}
