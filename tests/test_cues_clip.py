@@ -44,7 +44,9 @@ def test_a_frown_after_two_wrong_answers_fires_struggling(fps, tmp_path, router,
     fired: Inbox[m.Trigger] = Inbox()
     seen: Inbox[m.Observation] = Inbox()
     watcher.declare_subscriber(topics.TRIGGER.key("marty-1"), lambda s: fired.put(topics.TRIGGER.decoder.decode(s.payload.to_bytes())))
-    watcher.declare_subscriber(topics.OBSERVATION.key("marty-1"), lambda s: seen.put(topics.OBSERVATION.decoder.decode(s.payload.to_bytes())))
+    watcher.declare_subscriber(
+        topics.OBSERVATION.key("marty-1"), lambda s: seen.put(topics.OBSERVATION.decoder.decode(s.payload.to_bytes()))
+    )
     alive: Inbox[zenoh.Sample] = Inbox()
     watcher.liveliness().declare_subscriber(topics.alive_key("marty-1", "engagement"), alive.put, history=True)
     spawn("engagement", "--connect", router, "--robot-id", "marty-1", env=env)

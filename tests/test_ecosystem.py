@@ -112,7 +112,12 @@ def test_session_exports_to_mcap_with_every_record_and_schema(tmp_path: Path, he
     obs = decoded_ros["/" + topics.OBSERVATION.key(ROBOT)][1]
     assert (obs.gaze_on_robot, obs.head_yaw_deg, obs.frames, obs.hand_raise_side) == (0.9, 3.5, 150, "none")
     trig = decoded_ros["/" + topics.TRIGGER.key(ROBOT)][1]
-    assert (trig.type, trig.priority, trig.observation.head_yaw_deg, trig.question_id) == ("head_turned", m.PRIORITY["head_turned"], -48.0, "q-add-1-01")
+    assert (trig.type, trig.priority, trig.observation.head_yaw_deg, trig.question_id) == (
+        "head_turned",
+        m.PRIORITY["head_turned"],
+        -48.0,
+        "q-add-1-01",
+    )
     assert decoded_ros["/" + topics.RESPONSE.key(ROBOT)][1].text == "Hey there, look back at me!"
     assert decoded_ros["/" + topics.ROBOT_STATUS.key(ROBOT)][1].battery == pytest.approx(0.8)
 
@@ -275,7 +280,12 @@ def test_ros2_messages_round_trip_through_rosbags_and_mcaps_cdr_decoder() -> Non
                         )
                         assert decoded.stamp.sec == int(msg.window_end) and decoded.window_start.sec == int(msg.window_start)
                     case m.Trigger():
-                        assert (decoded.id, decoded.type, decoded.priority, decoded.quiz_state) == (msg.id, "head_turned", m.PRIORITY["head_turned"], "waiting")
+                        assert (decoded.id, decoded.type, decoded.priority, decoded.quiz_state) == (
+                            msg.id,
+                            "head_turned",
+                            m.PRIORITY["head_turned"],
+                            "waiting",
+                        )
                         assert decoded.observation.head_yaw_deg == -48.0 and decoded.observation.face_detected is True
                     case m.LLMResponse():
                         assert (decoded.text, decoded.trigger_id, decoded.fallback_used, decoded.total_sec) == (

@@ -104,7 +104,9 @@ def test_real_resting_faces_score_no_frown_open_eyes_and_a_closed_jaw(name: str,
     # Video mode tracks the last face: after a cut the first frame or two find none, and the scores settle.
     frames = [detector.process(RESTING[name](), 100 + k / FPS) for k in range(8)][3:]
     assert all(f.face for f in frames)
-    assert max(f.frown for f in frames) < 0.2 and max(f.eyes_closed for f in frames) < 0.2 and max(f.jaw_open for f in frames) < 0.1, frames[-1]
+    assert max(f.frown for f in frames) < 0.2 and max(f.eyes_closed for f in frames) < 0.2 and max(f.jaw_open for f in frames) < 0.1, (
+        frames[-1]
+    )
 
 
 def test_a_real_resting_face_held_gives_no_cue_and_a_face_scored_brows_down_then_frowns(detector) -> None:

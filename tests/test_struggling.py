@@ -8,11 +8,11 @@ import pytest
 
 from heedful.quiz import bank as banks
 from heedful.quiz.engine import QuizEngine
-from heedful.shared import messages as m
-from heedful.shared.config import convert
 from heedful.services.engagement.config import EngagementConfig
 from heedful.services.engagement.manager import EngagementManager
 from heedful.services.quiz.flow import QuizConfig, QuizFlow
+from heedful.shared import messages as m
+from heedful.shared.config import convert
 
 from .samples import context, observation
 
