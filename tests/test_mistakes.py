@@ -61,7 +61,7 @@ def test_tap_as_a_client_with_no_router_says_so_in_5_s_then_connects_when_it_com
     line = tap.wait_stderr("cannot reach the router", timeout=5)
     assert time.monotonic() - started < 5.0 and endpoint in line and "heedful router" in line and "still trying" in line
     assert tap.proc.poll() is None, "tap gave up instead of trying again"
-    assert not any("Traceback" in l for l in tap.stderr)
+    assert not any("Traceback" in line for line in tap.stderr)
     router = start_router(endpoint, heedful_env)
     try:
         tap.wait_stderr("reached the router", timeout=20)
@@ -88,12 +88,12 @@ def test_a_service_is_ready_only_once_it_reaches_its_router(spawn, heedful_env) 
     service = spawn("engagement", "--connect", endpoint, "--robot-id", "marty-1")
     line = service.wait_stderr("cannot reach the router", timeout=5)
     assert endpoint in line
-    assert not any("ready" in l for l in service.stderr), service.stderr
+    assert not any("ready" in line for line in service.stderr), service.stderr
     router = start_router(endpoint, heedful_env)
     try:
         service.wait_stderr("engagement ready for robot marty-1", timeout=20)
-        ready = next(i for i, l in enumerate(service.stderr) if "ready for robot" in l)
-        reached = next(i for i, l in enumerate(service.stderr) if "reached the router" in l)
+        ready = next(i for i, line in enumerate(service.stderr) if "ready for robot" in line)
+        reached = next(i for i, line in enumerate(service.stderr) if "reached the router" in line)
         assert reached < ready, service.stderr
         # The router goes: the service says so and keeps running; it comes back: said too.
         stop(router)

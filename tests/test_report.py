@@ -159,7 +159,7 @@ def test_the_report_reads_as_a_story_in_headless_chromium(tmp_path: Path) -> Non
     assert [r[0] for r in rows] == ["0:00", "0:08", "0:10", "0:15", "0:22", "0:30", "0:42", "0:50", "0:53"]
     assert not empty, f"empty sections: {empty}"
     assert len(images) >= 3 and all(width > 0 for *_, width in images), "a plot did not load"
-    for (top_a, bottom_a, *_), (top_b, *_rest) in zip(images, images[1:]):
+    for (_top_a, bottom_a, *_), (top_b, *_rest) in zip(images, images[1:], strict=False):
         assert bottom_a <= top_b, "two plots overlap on the page"
     assert linked == (page.parent / "report.csv").read_bytes().decode(), "the page's CSV link is not the report's CSV"
     with (page.parent / "report.csv").open(newline="") as f:
