@@ -346,9 +346,12 @@ def test_two_robots_live_in_chromium_trigger_within_two_seconds_and_pause_only_o
     store = SessionStore(Path(heedful_env["HEEDFUL_DATA"]) / "sessions")
     record_session(store, "s-00cc0003", "room-a", time.time() - 7200, right=4, wrong=1)
     procs = {}
+    # No no-answer trigger while the page is checked: on a slow machine it would come first and keep the robot busy.
+    (tmp_path / "host.toml").write_text("[engagement]\nno_answer_sec = 600.0\n")
     for robot in ROBOTS:
         for service in ("quiz", "engagement", "marty"):
-            extra = ("--questions", "5", "--seed", "3") if service == "quiz" else ("--sim",) if service == "marty" else ()
+            extra = ("--questions", "5", "--seed", "3") if service == "quiz" else ("--sim",) if service == "marty" else (
+                "--config", str(tmp_path / "host.toml"))
             procs[robot, service] = spawn(service, "--connect", router, "--robot-id", robot, *extra)
     port = free_port()
     dashboard = spawn("dashboard", "--connect", router, "--port", str(port))
