@@ -83,11 +83,16 @@ def typed_round(i: int) -> list[tuple[topics.Topic, m.Message]]:
 
 
 def bad_payloads() -> dict[topics.Topic, list[bytes]]:
-    """For every key: bytes that are not msgpack, and its message with a number out of range (``t`` infinite)."""
+    """For every key: bytes that are not msgpack, and its message with a time out of range (infinite)."""
     samples = one_of_each()
     assert set(samples) == set(topics.TOPICS), "samples.one_of_each() misses a topic"
-    return {topic: [b"\xc1 not msgpack", msgspec.msgpack.encode(msgspec.to_builtins(msg) | {"t": float("inf")})]
-            for topic, msg in samples.items()}
+    for topic, msg in samples.items():
+        assert "t" in msg.__struct_fields__ or topic is topics.OBSERVATION, f"{topic.name}: which field is its time?"
+    out = {}
+    for topic, msg in samples.items():
+        stamp = "t" if "t" in msg.__struct_fields__ else "window_end"  # an observation's time is its window's end
+        out[topic] = [b"\xc1 not msgpack", msgspec.msgpack.encode(msgspec.to_builtins(msg) | {stamp: float("inf")})]
+    return out
 
 
 def expected_counts(service: str, rounds: int) -> tuple[dict[str, int], int]:
@@ -132,8 +137,10 @@ def test_every_service_is_alive_with_bounded_memory_after_a_flood(tmp_path, rout
 
         for name in services:
             wait_for(lambda name=name: info(name), timeout=120, what=f"{name} to answer its info query")
-        # Subscribed and loaded (speech-in answers its info query before its recogniser is loaded).
+        # Subscribed and loaded (speech-in answers its info query before its recogniser is loaded, the logger
+        # before it subscribes).
         services["speech_in"].wait_stderr("listening", timeout=120)
+        services["logger"].wait_stderr("recording", timeout=120)
         time.sleep(2)
         before = {name: rss_mb(proc.proc.pid) for name, proc in services.items()}
         bus = Bus(open_peer(), "flood", ROBOT)
