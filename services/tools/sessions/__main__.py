@@ -21,7 +21,7 @@ import msgspec
 
 from heedful.shared.errors import HeedfulError
 from heedful.shared.paths import data_dir
-from heedful.shared.sessions import SessionStore, SessionSummary
+from heedful.shared.sessions import SessionStore, SessionSummary, write_private_file
 
 
 def days(text: str) -> float:
@@ -96,7 +96,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         elif args.command == "export":
             data = msgspec.json.format(msgspec.json.encode(store.document(args.session_id)), indent=1)
             if args.out:
-                args.out.write_bytes(data)
+                write_private_file(args.out, data)  # the child's words: the owner's only
                 print(f"wrote {args.session_id} to {args.out}", file=sys.stderr)
             else:
                 sys.stdout.buffer.write(data + b"\n")
