@@ -10,8 +10,8 @@ from __future__ import annotations
 import os
 import shutil
 import time
+from collections.abc import Callable
 from pathlib import Path
-from typing import Callable
 
 import pytest
 import zenoh
@@ -114,14 +114,15 @@ def test_the_profiles_deliver_every_needed_path_and_block_every_forbidden_one(de
         at_gateway = received(gateway, asked.every_robot())
         # The robot's publisher learns that the gateway listens (the quiz waits for its first listener so).
         publisher = robot1.declare_publisher(asked.key("marty-1"))
-        wait_for(lambda: publisher.matching_status.matching, timeout=10, what=f"{asked.name}'s publisher to match the gateway")
-        delivered(lambda: robot1.put(asked.key("marty-1"), payload), at_gateway, f"{asked.name} at the gateway")
+        wait_for(lambda publisher=publisher: publisher.matching_status.matching, timeout=10,
+                 what=f"{asked.name}'s publisher to match the gateway")
+        delivered(lambda asked=asked: robot1.put(asked.key("marty-1"), payload), at_gateway, f"{asked.name} at the gateway")
         at_robot = received(robot1, answered.key("marty-1"))
-        delivered(lambda: gateway.put(answered.key("marty-1"), payload), at_robot, f"{answered.name} at the robot")
+        delivered(lambda answered=answered: gateway.put(answered.key("marty-1"), payload), at_robot, f"{answered.name} at the robot")
     # the laptop's pause and estop
     controls = received(robot1, "heedful/marty-1/**")
     for key in (topics.QUIZ_PAUSE.key("marty-1"), topics.ESTOP.key("marty-1")):
-        wait_for(lambda: laptop.put(key, payload) or controls.get(0.2) == key, timeout=10, what=f"{key} from the laptop")
+        wait_for(lambda key=key: laptop.put(key, payload) or controls.get(0.2) == key, timeout=10, what=f"{key} from the laptop")
     # the laptop asks a robot's service how it is
     robot1.declare_queryable(topics.info_key("marty-1", "quiz"), lambda query: query.reply(topics.info_key("marty-1", "quiz"), payload))
     wait_for(lambda: any(r.ok is not None for r in laptop.get(topics.info_key("marty-1", "quiz"), timeout=1.0)), timeout=10,

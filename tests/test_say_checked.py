@@ -178,7 +178,8 @@ def test_a_stop_a_hand_raise_or_an_estop_ends_a_long_uninterruptible_say_within_
         else:
             speaker.stop(m.StopSpeech(reason=how, say_id="" if how == "stop" else request.id, t=asked))
         ended = heard_states.next(request.id, "interrupted", "finished", "failed", timeout=10)
-        assert ended.detail.startswith("cut to ") and ended.detail.endswith(" of 1990 characters"), ended.detail  # the long say itself was played, not refused
+        # The long say itself was played, not refused.
+        assert ended.detail.startswith("cut to ") and ended.detail.endswith(" of 1990 characters"), ended.detail
         took = ended.ended_at - asked
         print(f"say stopped in {took:.3f} s ({how})")
         assert ended.state == "interrupted" and took <= 0.5, f"stopped {took:.2f} s after the {how}"
