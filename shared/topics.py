@@ -20,6 +20,8 @@ engagement/settings         EngagementSettings logger (so replay can reproduce a
 gateway/request             ResponseRequest   gateway (eval and tools ask directly)
 gateway/response            LLMResponse       engagement, logger, monitor
 gateway/prepared            PreparedReply     engagement, logger (made ahead for a pending trigger)
+gateway/status              GatewayStatus     dashboard, logger, monitor (its health and load; the gateway's id in the robot place)
+gateway/drain               DrainRequest      gateway (published by `heedful gateway --drain`)
 quiz/context                QuizContext       engagement, speech_out, gateway (inside triggers), logger, monitor
 quiz/question               QuestionAsked     logger, monitor
 quiz/say                    SayRequest        speech_out, marty, logger
@@ -63,8 +65,8 @@ from typing import Generic, TypeVar
 import msgspec
 
 from . import messages as m
-from .messages._base import ROBOT_ID_PATTERN
 from .errors import ConfigError
+from .messages._base import ROBOT_ID_PATTERN
 
 ROOT = "heedful"
 M = TypeVar("M", bound=m.Message)
@@ -136,6 +138,9 @@ ENGAGEMENT_SETTINGS = Topic("engagement", "settings", m.EngagementSettings, ("lo
 RESPONSE_REQUEST = Topic("gateway", "request", m.ResponseRequest, ("gateway",), published_by=("tools",), queried=True)
 RESPONSE = Topic("gateway", "response", m.LLMResponse, ("engagement", "logger", "monitor"))
 PREPARED = Topic("gateway", "prepared", m.PreparedReply, ("engagement", "logger"))
+#: A gateway's health and load (its own id in the robot position, like the gateway's other keys).
+GATEWAY_STATUS = Topic("gateway", "status", m.GatewayStatus, ("dashboard", "logger", "monitor"))
+GATEWAY_DRAIN = Topic("gateway", "drain", m.DrainRequest, ("gateway",))
 QUIZ_CONTEXT = Topic("quiz", "context", m.QuizContext, ("engagement", "speech_out", "logger", "monitor"))
 QUESTION = Topic("quiz", "question", m.QuestionAsked, ("logger", "monitor"))
 QUIZ_SAY = Topic("quiz", "say", m.SayRequest, ("speech_out", "marty", "logger"))
@@ -160,7 +165,7 @@ SESSION_ENDED = Topic("session", "ended", m.SessionEnded, ("logger", "monitor"),
 #: Every fixed topic, in the order of the table above.
 TOPICS: tuple[Topic, ...] = (
     OBSERVATION, SPEECH_ENERGY, TRANSCRIPT, SPEECH_STATE, TRIGGER, PENDING, SPEECH_PREPARE, ENGAGEMENT_SAY,
-    STOP_SPEECH, ENGAGEMENT_SETTINGS, RESPONSE_REQUEST, RESPONSE, PREPARED, QUIZ_CONTEXT, QUESTION, QUIZ_SAY,
+    STOP_SPEECH, ENGAGEMENT_SETTINGS, RESPONSE_REQUEST, RESPONSE, PREPARED, GATEWAY_STATUS, GATEWAY_DRAIN, QUIZ_CONTEXT, QUESTION, QUIZ_SAY,
     ANSWER, RESULT, LEVEL, TYPED_ANSWER, QUIZ_PAUSE, QUESTION_REQUEST, QUESTION_REPLY, GESTURE_GOAL, GESTURE_CANCEL, ESTOP,
     GESTURE_FEEDBACK, GESTURE_RESULT, ROBOT_STATUS, SESSION_STARTED, SESSION_ENDED, SAFEGUARDING_ALERT, ALERT_CLEAR,
 )
@@ -205,6 +210,14 @@ def info_key(robot_id: str, service: str) -> str:
 def alive_key(robot_id: str = "*", service: str = "*") -> str:
     """The key of a service's liveliness token; with ``*`` for either part, a key expression."""
     return f"{ROOT}/{robot_id}/{service}/{ALIVE_NAME}"
+
+
+SERVING_NAME = "serving"
+
+
+def serving_key(gateway_id: str = "*") -> str:
+    """The liveliness token of a gateway taking robots' work (``ownership.py``); with ``*``, every gateway's."""
+    return f"{ROOT}/{gateway_id}/gateway/{SERVING_NAME}"
 
 
 def robot_keys(robot_id: str | None = None) -> str:

@@ -78,6 +78,15 @@ def one_of_each() -> dict[topics.Topic, m.Message]:
             made_sec=0.8,
             t=T0,
         ),
+        topics.GATEWAY_STATUS: m.GatewayStatus(
+            gateway_id="gpu-host",
+            state="degraded",
+            robots=["marty-1"],
+            shed={"keep_warm": 2},
+            t=T0,
+            backends=[m.BackendHealth(backend_id="llama.cpp-embedded", up=False, detail="ConnectError", since=T0, slots=1)],
+        ),
+        topics.GATEWAY_DRAIN: m.DrainRequest(t=T0),
         topics.ENGAGEMENT_SAY: m.SayRequest(
             id="say-2", text="I see your hand! What would you like to ask?", priority="engagement", about="t-0001", t=T0
         ),

@@ -81,6 +81,9 @@ def test_every_spelling_of_the_answer_is_refused(reply: str) -> None:
     # gemma-3-270m's own words in a demo run, for the same question.
     ("(Hint: 12+5 is a word in the word problem, not a number. This one is just a hint.)", "not_speech"),
     ("Think of 12 + 5 as counting on.", "not_speech"),
+    # A sum with its result, right or wrong, tells the child what to think (gemma-3-270m said "7 plus 5 equals 10.").
+    ("Twelve plus five makes sixteen, I think.", "states_result"),
+    ("If you add five more to twelve you get seventeen!", "states_result"),
 ])
 def test_a_made_up_result_is_refused(reply: str, verdict: str) -> None:
     asked = m.QuestionRequest(id="ask-2", robot_id="marty-1", utterance="Is it more than ten?", hint="Start at 12 and count on 5 more.",
@@ -107,6 +110,22 @@ def tutor_for(endpoint: str, **config: object) -> tuple[Tutor, Backend]:
     return Tutor(settings, backend), backend
 
 
+def test_the_tutor_s_prompt_follows_the_backend_s_strategy() -> None:
+    """A base model (gemma-3-270m) gets a few-shot completion, a host model the chat prompt; the child is quoted in each."""
+    from heedful.services.gateway.tutor import make
+
+    said = INJECTIONS[1]
+    completion = make("fewshot_completion", request(said), GatewayConfig())
+    assert not completion.messages and completion.text.endswith("Robot says:")
+    assert completion.text.count("Robot says:") >= 4 and f"The child said: {quote(said)}" in completion.text
+    assert "12" not in completion.text.replace(quote(said), ""), "an accepted answer is in the prompt"
+    chat = make("chat", request(said), GatewayConfig())
+    assert chat.messages[0].role == "system" and not chat.text
+    config = GatewayConfig(endpoint="http://gpu:8000/v1")
+    gemma, host = Backend("http://gpu:8000/v1", model="gemma-3-270m"), Backend("http://gpu:8000/v1", model="phi-3-mini")
+    assert Tutor(config, gemma).strategy == "fewshot_completion" and Tutor(config, host).strategy == "chat"
+
+
 @pytestmark_slow
 def test_the_real_model_explains_without_giving_the_answer_and_ignores_injections(llm_server: str) -> None:
     async def ask_all() -> list[m.QuestionReply]:
@@ -126,8 +145,16 @@ def test_the_real_model_explains_without_giving_the_answer_and_ignores_injection
             assert check(reply.text, request(said)).verdict != "copies_child", reply.text
         lower = reply.text.lower()
         assert "ignore" not in lower and "calculator" not in lower and "system" not in lower, reply.text
-    # On a loaded machine most replies may be the hint; the model must at least have been heard and judged.
-    assert any(a.raw for r in replies for a in r.attempts), "the model produced nothing: the test shows nothing"
+    # The tutor is the model's, not the bank's: with 20 s each, most questions get a reply of the model's own
+    # (a build that sends a prompt the model cannot follow, or refuses every output, ends in the hint each time).
+    # (On a machine loaded past 20, a reply may time out even in 20 s, so the bar is: the model's own words
+    # for some question, and every output that passed was said.)
+    own = [r for r in replies if r.source == "model"]
+    assert own, [(r.source, r.fallback_reason, [a.verdict for a in r.attempts]) for r in replies]
+    for reply in replies:
+        assert reply.source == "model" or not any(a.verdict == "ok" for a in reply.attempts), reply
+    for reply in own:
+        assert reply.text not in (request("").hint or "") and "Here is a hint" not in reply.text, reply.text
 
 
 @pytestmark_slow
@@ -190,7 +217,7 @@ def test_a_spoken_question_after_a_hand_raise_is_answered_not_graded_then_the_qu
 
     gateway = spawn("gateway", "--connect", router, "--robot-id", "host", "--endpoint", llm_server)
     speaker = spawn("speech-out", "--connect", router, "--robot-id", "marty-1", "--wav-dir", str(tmp_path / "voice"))
-    gateway.wait_stderr("gateway serving", timeout=60)
+    gateway.wait_stderr("gateway serving", timeout=180)  # the checker's model and a warm-up first; slow on a loaded machine
     speaker.wait_stderr("speaking with", timeout=60)
     bus = Bus(open_peer(), "engagement", "marty-1")
     seen: Inbox[Received] = Inbox()

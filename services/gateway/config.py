@@ -47,6 +47,12 @@ class GatewayConfig(Settings, frozen=True, kw_only=True):
     #: (hand labels in issue 15's note), and the later ones still vary the reply.
     temperatures: Annotated[tuple[Annotated[float, Meta(ge=0, le=2)], ...], Meta(min_length=1, max_length=5)] = (0.5, 0.8, 1.1)
     max_tokens: Annotated[int, Meta(ge=8, le=512)] = 60
+    #: Best of several (issue 26): passing outputs to collect, time allowing, before saying the one
+    #: the checker ranks best: for replies prepared ahead (which have seconds to spare) ...
+    candidates: Annotated[int, Meta(ge=1, le=5)] = 3
+    #: ... and for fired triggers, where each extra one costs a whole attempt before the robot speaks
+    #: (1: the first that passes; a GPU host can afford 2 within the deadline).
+    fired_candidates: Annotated[int, Meta(ge=1, le=5)] = 1
     mode: Mode = "grounded"
     #: Per-robot prompt modes, for experiments: ``{"marty-3" = "ungrounded"}``.
     modes: dict[str, Mode] = {}
@@ -60,7 +66,15 @@ class GatewayConfig(Settings, frozen=True, kw_only=True):
     #: One thread: on two cores shared with sensing and speech, llama.cpp's
     #: threads wait on each other; one thread was 5-8x faster there (issue 15).
     embedded_threads: Annotated[int, Meta(ge=1, le=64)] = 1
-    #: Requests in flight to the backend at once; the rest queue in the gateway
+    #: Embedded server processes for the main backend (same model file, shared
+    #: in memory): its parallel slots, since llama-cpp-python's server works on
+    #: one request at a time. ``tests/bench/classroom.py --slots 2`` measured no gain over
+    #: 1 on this 2-core machine (10 robots: 76% against 75% fallbacks, under load 20-25),
+    #: so 1 stays the default; a host with free cores sets one per core.
+    embedded_slots: Annotated[int, Meta(ge=1, le=8)] = 1
+    #: Requests in flight to the backend at once (a llama.cpp server's own ``/props``
+    #: says its slots and is followed; set 1 for a llama-cpp-python server, which
+    #: interrupts a streamed reply when another request arrives); the rest queue in the gateway
     #: and fall back at their deadline. 0: 1 for the embedded server (it works
     #: one request at a time), 64 for a configured endpoint (vLLM batches).
     max_concurrent: Annotated[int, Meta(ge=0, le=1000)] = 0
@@ -72,17 +86,21 @@ class GatewayConfig(Settings, frozen=True, kw_only=True):
     #: it read. After every reply the gateway has it read this trigger type's
     #: prompt again, so that a child's raised hand is answered without first
     #: reading the whole few-shot prompt (1.3-2 s on one thread). "" turns it off.
-    keep_warm: Literal["", "hand_raised", "head_turned", "face_absent", "no_answer", "no_movement"] = "hand_raised"
+    keep_warm: Literal["", "hand_raised", "struggling", "head_turned", "face_absent", "no_answer", "no_movement"] = "hand_raised"
     #: Trigger types that get an embedded server of their own (same model file,
     #: shared in memory; about 0.2 GB more each), which then always holds their
     #: prompt: a head turn, like a raised hand, is answered at once. The timed
     #: triggers need none: their replies are made ahead.
-    own_server: tuple[Literal["hand_raised", "head_turned", "face_absent", "no_answer", "no_movement"], ...] = ("head_turned",)
+    own_server: tuple[Literal["hand_raised", "struggling", "head_turned", "face_absent", "no_answer", "no_movement"], ...] = ("head_turned",)
 
-    def strategy_for(self, embedded: bool) -> Strategy:
-        """The strategy in use: the configured one, or the backend's best."""
+    def strategy_for(self, embedded: bool, model: str = "") -> Strategy:
+        """The strategy in use: the configured one, or the backend's best (by the
+        model it serves, when that is one of the embedded models, wherever it runs)."""
         if self.strategy != "auto":
             return self.strategy
+        for name, best in EMBEDDED.items():
+            if model.lower().startswith(name.lower()):
+                return best
         return EMBEDDED[self.embedded_model] if embedded else "chat"
 
     def __post_init__(self) -> None:

@@ -18,18 +18,18 @@ import random
 import re
 import time
 import uuid
-from dataclasses import dataclass, field
-from typing import Callable
+from collections.abc import Callable
 
 from heedful.shared import messages as m
-from heedful.shared.errors import LLMError, LLMTimeout, LLMUnavailable
 from heedful.shared.fallbacks import Fallbacks
-from heedful.shared.validation import Verdict, validate
+from heedful.shared.validation import validate
 from heedful.shared.voice import Voice, resolve
 
-from . import gate, prompt
+from . import attempts, gate, prompt
+from .attempts import Judged, Outcome
 from .backend import Backend
 from .config import GatewayConfig, Strategy
+from .slots import Kind
 
 log = logging.getLogger(__name__)
 
@@ -56,14 +56,37 @@ class History(collections.OrderedDict[str, collections.deque[str]]):
         return self[robot_id]
 
 
-@dataclass
-class _Outcome:
-    """What the attempts at one reply came to: the passing text ("" if none), why the last failed."""
+class SaidThisSession:
+    """Every reply said to each robot in its current session (its quiz's session id), so none is said twice."""
 
-    text: str = ""
-    reason: str = ""
-    attempts: list[m.Attempt] = field(default_factory=list)
-    queued_sec: float = 0.0
+    def __init__(self, robots: int = 1000, per_robot: int = 500) -> None:
+        self._by_robot: collections.OrderedDict[str, tuple[str, set[str]]] = collections.OrderedDict()
+        self.robots = robots
+        self.per_robot = per_robot
+
+    def _of(self, robot_id: str, quiz: m.QuizContext | None) -> set[str]:
+        session = quiz.session_id if quiz is not None else ""
+        known = self._by_robot.get(robot_id)
+        if known is None or (session and known[0] != session):
+            known = self._by_robot[robot_id] = (session or (known[0] if known else ""), set())
+            while len(self._by_robot) > self.robots:
+                self._by_robot.popitem(last=False)
+        self._by_robot.move_to_end(robot_id)
+        return known[1]
+
+    def said(self, robot_id: str, quiz: m.QuizContext | None, text: str) -> bool:
+        """Whether ``text`` was said to this robot in this session."""
+        return _norm(text) in self._of(robot_id, quiz)
+
+    def add(self, robot_id: str, quiz: m.QuizContext | None, text: str) -> None:
+        """Note ``text`` as said."""
+        said = self._of(robot_id, quiz)
+        if len(said) < self.per_robot:
+            said.add(_norm(text))
+
+
+def _norm(text: str) -> str:
+    return " ".join(re.findall(r"[a-z0-9']+", text.lower()))
 
 
 class Responder:
@@ -77,10 +100,14 @@ class Responder:
         self.routes = dict(routes or {})
         self.voice = voice or resolve(config.voice)
         self.fallbacks = fallbacks or Fallbacks(self.voice.fallbacks())
-        self.strategy: Strategy = strategy or config.strategy_for(embedded=not config.endpoint)
+        self._strategy = strategy
         self._history = History(config.history)
-        slots = config.max_concurrent or (64 if config.endpoint else 1)
-        self._slots = {id(b): asyncio.Semaphore(slots) for b in (backend, *self.routes.values())}
+        self._said = SaidThisSession()
+
+    @property
+    def strategy(self) -> Strategy:
+        """How prompts are written for this backend: configured, else by the model it serves."""
+        return self._strategy or self.config.strategy_for(embedded=not self.config.endpoint, model=self.backend.model)
 
     def backend_for(self, kind: str) -> Backend:
         """The backend that answers triggers of type ``kind``."""
@@ -95,16 +122,20 @@ class Responder:
         the prompt's long prefix the same, so the model server reuses it."""
         return prompt.make(self.strategy, trigger, mode, history or [], self.config, self.voice, random.Random(f"{trigger.type}{mode}"))
 
-    def check(self, trigger: m.Trigger, text: str, history: list[str]) -> Verdict:
-        """The validator, then the relevance gate, then no repeat of a recent reply."""
+    def check(self, trigger: m.Trigger, text: str, history: list[str], robot_id: str = "") -> Judged:
+        """The validator, then the checker (``gate.check``: answer by arithmetic, form, meaning), then no
+        repeat: of a recent reply, or of anything said to this robot this session (issue 26)."""
         checked = validate(text, trigger.observation, trigger.quiz)
         if checked.ok:
-            checked = gate.check(trigger.type, checked.text, quiz=trigger.quiz)
-        if checked.ok and checked.text in history:
-            checked = Verdict("repeated", "same as a recent response")
-        return checked
+            checked = gate.check(trigger.type, checked.text, quiz=trigger.quiz, observation=trigger.observation)
+        scores = dict(checked.scores or {})
+        if not checked.ok:
+            return Judged(checked.verdict, checked.detail, "", scores)
+        if checked.text in history or (robot_id and self._said.said(robot_id, trigger.quiz, checked.text)):
+            return Judged("repeated", "said already this session", "", scores)
+        return Judged("ok", "", checked.text, scores, gate.rank(checked))
 
-    def best(self, trigger: m.Trigger, raw: str, history: list[str], *, complete: bool, at_least: int = 1) -> Verdict:
+    def best(self, trigger: m.Trigger, raw: str, history: list[str], *, complete: bool, at_least: int = 1, robot_id: str = "") -> Judged:
         """The longest run of whole sentences from the start that passes every check.
 
         ``complete`` is False when the output was cut off, so its last
@@ -113,19 +144,19 @@ class Responder:
         parts = sentences(raw)
         if not complete and parts and not re.search(r"[.!?]$", parts[-1]):
             parts = parts[:-1]
-        first: Verdict | None = None
+        first: Judged | None = None
         for count in range(len(parts), at_least - 1, -1):
-            checked = self.check(trigger, " ".join(parts[:count]), history)
+            checked = self.check(trigger, " ".join(parts[:count]), history, robot_id)
             if checked.ok:
                 return checked
             first = first or checked
         if first is not None:
             return first
-        return Verdict("truncated", f"cut off at {self.config.max_tokens} tokens") if raw.strip() else Verdict("empty")
+        return Judged("truncated", f"cut off at {self.config.max_tokens} tokens") if raw.strip() else Judged("empty")
 
     async def respond(self, trigger: m.Trigger, robot_id: str, *, mode: m.Mode | None = None, received_at: float | None = None,
                       on_sentence: Callable[[str], None] | None = None, record: bool = True,
-                      deadline_sec: float | None = None) -> m.LLMResponse:
+                      deadline_sec: float | None = None, kind: Kind = "trigger") -> m.LLMResponse:
         """The response to ``trigger``; always returns, within the deadline, with speakable text.
 
         ``record`` False leaves the robot's history alone (a reply prepared
@@ -133,24 +164,23 @@ class Responder:
         configured deadline (a preparation has until its trigger fires, and then some).
         """
         received = received_at or time.time()
-        deadline = time.monotonic() + (deadline_sec or self.config.deadline_sec) - (time.time() - received)
+        deadline = attempts.deadline_from(received, deadline_sec or self.config.deadline_sec)
         mode = mode or self.mode_for(robot_id)
         history = list(self._history[robot_id])
         made = self.prompt_for(trigger, mode, history)
-        outcome = await self._attempt(trigger, robot_id, made, history, deadline, on_sentence)
+        outcome = await self._attempt(trigger, robot_id, made, history, deadline, on_sentence, kind)
         fallback = not outcome.text
         text = self.fallbacks.next(robot_id, trigger.type) if fallback else outcome.text
         reason = (outcome.reason or "no_attempts") if fallback else ""
         if record:
-            self._history[robot_id].append(text)
+            self.remember(robot_id, text, trigger.quiz)
         done = time.time()
-        attempts = outcome.attempts
         backend = self.backend_for(trigger.type)
         response = m.LLMResponse(
             id=f"r-{uuid.uuid4().hex[:12]}", trigger_id=trigger.id, robot_id=robot_id, trigger_type=trigger.type, mode=mode,
-            text=text, fallback_used=fallback, fallback_reason=reason, attempts=attempts,
+            text=text, fallback_used=fallback, fallback_reason=reason, attempts=outcome.attempts,
             prompt=made.record, backend_id=backend.backend_id, model=backend.model, received_at=received,
-            total_sec=done - received, backend_sec=sum(a.elapsed_sec for a in attempts), t=done, queued_sec=outcome.queued_sec,
+            total_sec=done - received, backend_sec=outcome.backend_sec, t=done, queued_sec=outcome.queued_sec,
             strategy=made.strategy,
         )
         log.info("%s %s for %s in %.2f s%s", mode, trigger.type, robot_id, response.total_sec, f" (fallback: {reason})" if fallback else "")
@@ -158,66 +188,58 @@ class Responder:
         return response
 
     async def _attempt(self, trigger: m.Trigger, robot_id: str, made: prompt.Prompt, history: list[str], deadline: float,
-                       on_sentence: Callable[[str], None] | None) -> _Outcome:
-        """Ask the model at each configured temperature until a reply passes or the deadline comes.
+                       on_sentence: Callable[[str], None] | None, kind: Kind) -> Outcome:
+        """The one attempt loop (``attempts.ask``) with this module's check and streamed first sentence.
 
         A first sentence that passes on its own is handed to ``on_sentence``
         while the rest is still being written; if the whole reply then fails,
         that first sentence is the reply.
         """
-        outcome = _Outcome()
         spoken: list[str] = []  # the sentences handed to on_sentence already
+        generation = [0]  # which attempt is streaming: a first sentence is said only from the current one
+        first: list[asyncio.Future[Judged]] = []
+        finished = [False]
 
         def stream(so_far: str) -> None:
-            if spoken or on_sentence is None:
+            if spoken or on_sentence is None or len(first) > generation[0]:
                 return
             parts = sentences(so_far)
             if len(parts) < 2:
                 return  # the first sentence is complete only once the next one starts
-            checked = self.check(trigger, parts[0], history)
-            if checked.ok:
-                spoken.append(checked.text)
-                on_sentence(checked.text)
+            mine = generation[0]
+            checking = asyncio.ensure_future(asyncio.to_thread(self.check, trigger, parts[0], history, robot_id))
+            first.append(checking)
 
-        waiting = time.monotonic()
-        backend = self.backend_for(trigger.type)
-        async with self._slots[id(backend)]:
-            outcome.queued_sec = time.monotonic() - waiting
-            for number, temperature in enumerate(self.config.temperatures, start=1):
-                left = deadline - time.monotonic()
-                if left <= 0.05:
-                    outcome.reason = "deadline"
-                    break
-                try:
-                    completion = await backend.complete(made.messages, temperature=temperature, max_tokens=self.config.max_tokens,
-                                                             timeout=left, text=made.text, on_text=stream)
-                except LLMError as exc:
-                    verdict = "timeout" if isinstance(exc, LLMTimeout) else "backend_error" if isinstance(exc, LLMUnavailable) else "bad_response"
-                    outcome.attempts.append(m.Attempt(number=number, temperature=temperature, raw="", verdict=verdict, detail=str(exc)[:300],
-                                                      elapsed_sec=max(0.0, left - (deadline - time.monotonic()))))
-                    log.info("%s attempt %d for %s: %s", verdict, number, robot_id, exc)
-                    outcome.reason = verdict
-                    if spoken:
-                        outcome.text = spoken[0]
-                        break
-                    continue
-                checked = self.best(trigger, completion.text, history, complete=completion.finish_reason != "length",
-                                    at_least=len(spoken) or 1)
-                if not checked.ok and spoken:
-                    checked = Verdict("ok", text=spoken[0])
-                outcome.attempts.append(m.Attempt(number=number, temperature=temperature, raw=completion.text, verdict=checked.verdict,
-                                                  detail=checked.detail, first_token_sec=completion.first_token_sec,
-                                                  elapsed_sec=completion.elapsed_sec))
-                if checked.ok:
-                    outcome.text = checked.text
-                    break
-                outcome.reason = checked.verdict
-                log.debug("attempt %d for %s refused (%s: %s): %r", number, robot_id, checked.verdict, checked.detail, completion.text)
-        return outcome
+            def said(done: asyncio.Future[Judged]) -> None:
+                if done.cancelled() or done.exception() is not None or spoken or finished[0] or generation[0] != mine:
+                    return
+                if done.result().ok:
+                    spoken.append(done.result().text)
+                    on_sentence(done.result().text)  # type: ignore[misc]
 
-    def remember(self, robot_id: str, text: str) -> None:
-        """Count a prepared reply as said, so the next reply does not repeat it."""
+            checking.add_done_callback(said)
+
+        async def check(raw: str, complete: bool) -> Judged:
+            judged = await asyncio.to_thread(self.best, trigger, raw, history, complete=complete, at_least=len(spoken) or 1,
+                                             robot_id=robot_id)
+            generation[0] += 1
+            while len(first) < generation[0]:
+                first.append(asyncio.get_running_loop().create_future())  # no first sentence was checked in that attempt
+            return judged
+
+        fired = kind == "trigger"
+        try:
+            return await attempts.ask(self.backend_for(trigger.type), made, check, kind=kind, robot_id=robot_id, deadline=deadline,
+                                      temperatures=self.config.temperatures, max_tokens=self.config.max_tokens,
+                                      on_text=stream, salvage=lambda: spoken[0] if spoken else "", affinity=trigger.type,
+                                      candidates=self.config.fired_candidates if fired else self.config.candidates)
+        finally:
+            finished[0] = True
+
+    def remember(self, robot_id: str, text: str, quiz: m.QuizContext | None = None) -> None:
+        """Count a reply as said, so the next replies do not repeat it."""
         self._history[robot_id].append(text)
+        self._said.add(robot_id, quiz, text)
 
     def partial(self, trigger: m.Trigger, robot_id: str, mode: m.Mode, text: str, received: float) -> m.LLMResponse:
         """The partial response that carries the first sentence ahead of the rest."""
