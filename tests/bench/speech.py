@@ -84,7 +84,7 @@ def end_of_utterance(piper: PiperSynth) -> None:
     """How much silence must end an utterance so that a child's pause does not cut it in two."""
     from heedful.services.speech_in.config import SpeechInConfig
     from heedful.services.speech_in.turns import Segmenter
-from heedful.services.speech_in.vad import SAMPLE_RATE, EnergyDetector
+    from heedful.services.speech_in.vad import SAMPLE_RATE, EnergyDetector
 
     def voice(text: str) -> np.ndarray:
         return to_16k(np.concatenate(list(piper.chunks(text))), piper.sample_rate)
