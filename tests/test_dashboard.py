@@ -21,7 +21,7 @@ from heedful.services.tools.classroom import Alive, Classroom, Seen
 from heedful.services.tools.dashboard import app as web_app
 from heedful.services.tools.dashboard.__main__ import DashboardConfig, password_for
 from heedful.services.tools.dashboard.guard import LoginLimiter, Logins
-from heedful.services.tools.dashboard.views import Words, card
+from heedful.services.tools.dashboard.views import Words, card, changes
 from heedful.shared import messages as m
 from heedful.shared import topics
 from heedful.shared.bus import Bus, Inbox, Received, free_port
@@ -102,6 +102,26 @@ def test_a_card_flags_expected_services_that_never_started_and_shows_the_childs_
     other = Words(text="nine", kind="question", session_id="s-00bb0002", t=6.0)
     view = card("room-a", robot, expected=("sensing", "engagement", "quiz"), words=other)
     assert view["missing"] == [] and view["words"] is None
+
+
+def degraded(gateway_id: str = "gpu-host", t: float = 1_760_000_000.0) -> m.GatewayStatus:
+    """A gateway whose model server is down."""
+    return m.GatewayStatus(gateway_id=gateway_id, state="degraded", t=t, backends=[
+        m.BackendHealth(backend_id="llama.cpp@127.0.0.1", model="gemma-3-270m", up=False, detail="connection refused", since=t)])
+
+
+def test_a_gateways_health_is_shown_while_it_is_up_and_makes_no_card_of_its_own() -> None:
+    room = Classroom()
+    room.apply(Alive("gpu-host", "gateway", True))
+    room.apply(Seen("gpu-host", degraded()))
+    view = changes(room, -1, now=0.0)
+    assert view["robots"] == [], "a gateway's status made a robot card"
+    (status,) = view["gateway_status"]
+    assert status["id"] == "gpu-host" and status["state"] == "degraded"
+    assert status["backends"] == [{"id": "llama.cpp@127.0.0.1", "model": "gemma-3-270m", "up": False, "detail": "connection refused",
+                                   "since": 1_760_000_000.0, "busy": 0, "waiting": 0}]
+    room.apply(Alive("gpu-host", "gateway", False))
+    assert changes(room, -1, now=0.0)["gateway_status"] == [], "a gone gateway's last status is still shown"
 
 
 def test_the_services_a_robot_is_expected_to_run_are_its_deploy_profiles() -> None:
@@ -390,6 +410,15 @@ def test_two_robots_live_in_chromium_trigger_within_two_seconds_and_pause_only_o
                                            "c.querySelector('.question').textContent).length") == 2,
                  timeout=30, what="both robots' cards, connected, with a question")
         assert page.js("[...document.querySelectorAll('[data-robot]')].map(c => c.dataset.robot)") == list(ROBOTS)
+        # A gateway whose model server is down says so on the page (and makes no card); gone, the page says that.
+        gateway = Bus(open_peer(), "gateway", "gpu-host")
+        gateway.publisher(topics.GATEWAY_STATUS).put(degraded(t=time.time()))
+        wait_for(lambda: page.js("document.getElementById('gateway').textContent").startswith(
+            "The model server behind gateway gpu-host is down (connection refused)"), timeout=10, what="the gateway's health on the page")
+        assert page.js("document.querySelectorAll('[data-robot]').length") == 2
+        gateway.close()
+        wait_for(lambda: page.js("document.getElementById('gateway').textContent").startswith("The model server (gateway) is not running"),
+                 timeout=10, what="the page saying the gateway is gone")
         assert page.js(card_js("room-a", "c.querySelector('.quiz-where').textContent")).startswith("Question 1 · level 1")
 
         # 2. A trigger on room-a shows on room-a's card within 2 s of reaching the bus.

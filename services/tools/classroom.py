@@ -10,8 +10,9 @@ thread). The drawing side drains the queue into a :class:`Classroom`.
 from __future__ import annotations
 
 import collections
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any
 
 import zenoh
 
@@ -96,6 +97,8 @@ class Classroom:
 
     robots: dict[str, Robot] = field(default_factory=dict)
     gateways: set[str] = field(default_factory=set)
+    #: Each gateway's last health report (``gateway/status``, under the gateway's own id), by gateway id.
+    gateway_status: dict[str, m.GatewayStatus] = field(default_factory=dict)
     #: Counts every change, so a viewer can ask for what changed since it last looked.
     version: int = 0
 
@@ -137,6 +140,10 @@ class Classroom:
 
     def update(self, robot_id: str, msg: m.Message) -> None:
         """A message published under ``robot_id``."""
+        if isinstance(msg, m.GatewayStatus):  # a gateway's, not a robot's: no card for it
+            self.gateway_status[robot_id] = msg
+            self._changed()
+            return
         robot = self.robot(robot_id)
         match msg:
             case m.Observation():

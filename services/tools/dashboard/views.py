@@ -86,6 +86,15 @@ def card(robot_id: str, robot: Robot, *, stopped: bool | None = None, expected: 
     }
 
 
+def _gateway(gateway_id: str, status: Any) -> dict[str, Any]:
+    """One gateway's health as the page shows it."""
+    return {
+        "id": gateway_id, "state": status.state, "t": status.t,
+        "backends": [{"id": b.backend_id, "model": b.model, "up": b.up, "detail": b.detail, "since": b.since,
+                      "busy": b.busy, "waiting": b.waiting} for b in status.backends],
+    }
+
+
 def changes(room: Classroom, since: int, *, now: float, stopped: dict[str, bool] | None = None,
             first_seen: dict[str, float] | None = None, words: dict[str, Words] | None = None,
             expected: Sequence[str] = SERVICES, expected_by_robot: dict[str, Sequence[str]] | None = None) -> dict[str, Any]:
@@ -95,6 +104,8 @@ def changes(room: Classroom, since: int, *, now: float, stopped: dict[str, bool]
         "version": room.version,
         "now": now,
         "gateways": sorted(room.gateways),
+        # The health of each gateway that is up: "serving", "starting", "degraded" (its model server is down) or "draining".
+        "gateway_status": [_gateway(gid, room.gateway_status[gid]) for gid in sorted(room.gateways) if gid in room.gateway_status],
         "robots": [card(rid, robot, stopped=stopped.get(rid), expected=by_robot.get(rid, expected), first_seen=first_seen.get(rid),
                         words=words.get(rid))
                    for rid, robot in sorted(room.robots.items()) if since < 0 or robot.version > since],

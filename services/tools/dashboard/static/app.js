@@ -204,8 +204,20 @@ function update(view) {
   }
   show(document.getElementById("no-robots"), robots.size === 0);
   const gateway = document.getElementById("gateway");
-  gateway.textContent = "The model server (gateway) is not running: robots answer with their pre-written phrases.";
-  show(gateway, robots.size > 0 && view.gateways.length === 0);
+  const unwell = (view.gateway_status || []).filter((g) => g.state === "degraded" || g.state === "starting");
+  if (view.gateways.length === 0) {
+    gateway.textContent = "The model server (gateway) is not running: robots answer with their pre-written phrases.";
+  } else if (unwell.length && unwell.length === view.gateways.length) {
+    const g = unwell[0];
+    const down = g.backends.find((b) => !b.up);
+    gateway.textContent = g.state === "starting" ? `The gateway ${g.id} is still starting: robots answer with their pre-written phrases for now.`
+      : `The model server behind gateway ${g.id} is down${down && down.detail ? ` (${down.detail})` : ""}: `
+        + "robots answer with their pre-written phrases while it keeps retrying.";
+  } else {
+    gateway.textContent = "";
+  }
+  gateway.dataset.state = unwell.length ? unwell[0].state : (view.gateways.length ? "serving" : "absent");
+  show(gateway, robots.size > 0 && gateway.textContent !== "");
 }
 
 async function togglePause(id) {
