@@ -276,7 +276,12 @@ def test_ros2_messages_round_trip_through_rosbags_and_mcaps_cdr_decoder() -> Non
                         )
                         assert decoded.stamp.sec == int(msg.window_end) and decoded.window_start.sec == int(msg.window_start)
                     case m.Trigger():
-                        assert (decoded.id, decoded.type, decoded.priority, decoded.quiz_state) == (msg.id, "head_turned", m.PRIORITY["head_turned"], "waiting")
+                        assert (decoded.id, decoded.type, decoded.priority, decoded.quiz_state) == (
+                            msg.id,
+                            "head_turned",
+                            m.PRIORITY["head_turned"],
+                            "waiting",
+                        )
                         assert decoded.observation.head_yaw_deg == -48.0 and decoded.observation.face_detected is True
                     case m.LLMResponse():
                         assert (decoded.text, decoded.trigger_id, decoded.fallback_used, decoded.total_sec) == (
