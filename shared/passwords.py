@@ -19,8 +19,12 @@ from .errors import ConfigError
 
 MIN_PASSWORD = 12
 #: The first guesses of anyone trying (templates' placeholders are ``bus.PLACEHOLDERS``).
-WEAK_PASSWORDS = frozenset({"123456789012", "1234567890123", "qwertyuiopas", "letmeinletmein", "iloveyouiloveyou",
-                            "administrator", "heedfulheedful", "passw0rdpassw0rd"})
+WEAK_PASSWORDS = frozenset({
+    "changeme", "change-me", "change me", "password", "passw0rd", "password1", "password123", "placeholder", "secret",
+    "letmein", "qwerty", "qwertyuiop", "123456789012", "1234567890", "admin", "administrator", "heedful", "marty",
+    "teacher", "classroom", "dashboard", "welcome", "1234567890123", "qwertyuiopas", "letmeinletmein",
+    "iloveyouiloveyou", "heedfulheedful", "passw0rdpassw0rd",
+})
 
 
 def weak_password(password: str) -> str:

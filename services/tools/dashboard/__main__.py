@@ -16,7 +16,6 @@ import errno
 import logging
 import os
 import socket
-import stat
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Annotated, Literal
@@ -29,6 +28,7 @@ from heedful.shared import config as cfg
 from heedful.shared import topics
 from heedful.shared.config import Settings, override
 from heedful.shared.errors import ConfigError
+from heedful.shared.passwords import read_password_file as shared_password_file
 from heedful.shared.paths import data_dir
 from heedful.shared.service import SECTIONS, common_arguments, open_session, setup_logging, stop_on_signals
 
@@ -71,19 +71,8 @@ def beyond_loopback(config: DashboardConfig) -> bool:
 
 
 def read_password_file(path: str, *, strict: bool) -> str:
-    """The password in ``path``; ``strict`` (beyond loopback): only its owner may read the file."""
-    file = Path(path)
-    try:
-        mode = file.stat().st_mode
-        password = file.read_text(encoding="utf-8").strip()
-    except OSError as exc:
-        raise ConfigError("dashboard.password_file", f"cannot read {path}: {exc}") from exc
-    if not password:
-        raise ConfigError("dashboard.password_file", f"{path} is empty")
-    if strict and mode & (stat.S_IRWXG | stat.S_IRWXO):
-        raise ConfigError("dashboard.password_file",
-                          f"{path} is mode {stat.S_IMODE(mode):04o}: others can read it; `chmod 600 {path}`")
-    return password
+    """The password in ``path``; ``strict`` (beyond loopback): the shared rule (0600 file, 12 characters, no placeholder)."""
+    return shared_password_file(path, "dashboard.password_file", strict=strict)
 
 
 def password_for(config: DashboardConfig) -> str | None:

@@ -27,6 +27,9 @@ from typing import Any
 
 from starlette.types import ASGIApp, Receive, Scope, Send
 
+# Beyond loopback: one password rule for the dashboard and the Foxglove bridge.
+from heedful.shared.passwords import MIN_PASSWORD, WEAK_PASSWORDS, weak_password  # noqa: F401 - used by __main__ and the tests
+
 COOKIE = "heedful_login"
 #: The header a changing request must carry.
 CHANGE_HEADER = b"x-heedful"
@@ -38,14 +41,6 @@ PAGE_POLICY = "default-src 'self'; img-src 'self' data:; style-src 'self'; frame
 REPORT_POLICY = "default-src 'none'; style-src 'unsafe-inline'; img-src data:; frame-ancestors 'none'"
 #: The largest request body read: every body the page sends (a password, a flag, an id) is a few dozen bytes.
 MAX_BODY = 16 * 1024
-#: Beyond loopback a password is at least this long.
-MIN_PASSWORD = 12
-#: Passwords that are a template's or everybody's first guess, never a classroom's secret.
-WEAK_PASSWORDS = frozenset({
-    "changeme", "change-me", "change me", "password", "passw0rd", "password1", "password123", "placeholder", "secret",
-    "letmein", "qwerty", "qwertyuiop", "123456789012", "1234567890", "admin", "administrator", "heedful", "marty",
-    "teacher", "classroom", "dashboard", "welcome",
-})
 
 
 def is_loopback(host: str) -> bool:
@@ -95,17 +90,6 @@ class Logins:
     def close(self, token: str | None) -> None:
         """Log out."""
         self._tokens.pop(token or "", None)
-
-
-def weak_password(password: str) -> str:
-    """Why ``password`` is not good enough beyond loopback, or ``""`` when it is."""
-    if len(password) < MIN_PASSWORD:
-        return f"is {len(password)} characters: beyond loopback it needs {MIN_PASSWORD} or more"
-    lowered = password.strip().lower()
-    placeholder = ("set-on-", "changeme", "change-me", "password", "placeholder", "secret", "xxx")
-    if lowered in WEAK_PASSWORDS or lowered.startswith(placeholder) or len(set(lowered)) <= 2:
-        return "is a placeholder or a first guess, not a secret"
-    return ""
 
 
 @dataclass
