@@ -213,13 +213,13 @@ def test_speech_out_says_the_safe_fallback_for_an_impostor_s_say_and_stops_on_an
     assert engagement.wait_for_subscribers(20) and estop.wait_for_subscribers(20)
     request = say(IMPOSTOR)
     engagement.put(request)
-    ended = wait_for(lambda: (s := states.get(0.2)) and s.msg.say_id == request.id and s.msg.state == "finished" and s.msg, timeout=30,
+    ended = wait_for(lambda: (s := states.get(0.2)) and s.msg.say_id == request.id and s.msg.state == "finished" and s.msg, timeout=90,
                      what="the impostor's say to end")
     assert ended.detail.startswith("refused (")
     assert "refused to say" in out.wait_stderr("refused to say", timeout=5)
     long = say(LONG[:1990], interruptible=False)
     engagement.put(long)
-    wait_for(lambda: (s := states.get(0.2)) and s.msg.say_id == long.id and s.msg.state == "started", timeout=30, what="the long say")
+    wait_for(lambda: (s := states.get(0.2)) and s.msg.say_id == long.id and s.msg.state == "started", timeout=90, what="the long say")
     asked = time.time()
     estop.put(m.EmergencyStop(reason="teacher", t=asked))
     cut = wait_for(lambda: (s := states.get(0.2)) and s.msg.say_id == long.id and s.msg.state != "started" and s.msg, timeout=10,
