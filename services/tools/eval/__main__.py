@@ -30,6 +30,13 @@ from . import latency, relevance, snapshots
 def _relevance(args: argparse.Namespace) -> int:
     from rich.progress import Progress
 
+    from .labelled import HandLabels, heldout_table
+
+    print(heldout_table(show_wrong=args.show_wrong))
+    if args.heldout_only:
+        return 0
+    labels = HandLabels.shipped()
+
     triggers = snapshots.from_sessions(args.sessions) if args.sessions else snapshots.scenario_set(args.per_type, args.seed)
     if not triggers:
         print("heedful eval: no triggers to evaluate", file=sys.stderr)
@@ -50,10 +57,10 @@ def _relevance(args: argparse.Namespace) -> int:
         for name in embedded:
             with EmbeddedServer(model=name) as server:
                 part = asyncio.run(relevance.evaluate(triggers, {name: server.endpoint}, config=config, judge_endpoint=args.judge,
-                                                      templated=False, progress=tick, strategies=strategies))
+                                                      templated=False, progress=tick, strategies=strategies, labels=labels))
             result.rows += part.rows
         part = asyncio.run(relevance.evaluate(triggers, endpoints, config=config, judge_endpoint=args.judge,
-                                              progress=tick, strategies=strategies))
+                                              progress=tick, strategies=strategies, labels=labels))
         result.rows += part.rows
     print("\nRelevance of the raw model output (first attempt):")
     print(relevance.render(result, "raw"))
@@ -64,6 +71,9 @@ def _relevance(args: argparse.Namespace) -> int:
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_bytes(msgspec.json.format(msgspec.json.encode(result.rows), indent=1))
     print(f"\nevery prompt, response and verdict: {out}")
+    unlabelled = labels.write_unlabelled(out.with_name("unlabelled.txt"))
+    if unlabelled:
+        print(f"{unlabelled} replies nobody has labelled yet, to label by hand: {out.with_name('unlabelled.txt')}")
     return 0
 
 
@@ -96,6 +106,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     rel.add_argument("--judge", default="", help="an LLM-as-judge endpoint, given the same rubric")
     rel.add_argument("--deadline", type=float, default=10.0, help="seconds per trigger (the gateway's live deadline is 3)")
     rel.add_argument("--out", type=Path, help="where the JSON of every row goes")
+    rel.add_argument("--heldout-only", action="store_true", help="only the checker against the hand-labelled held-out corpus and outputs")
+    rel.add_argument("--show-wrong", action="store_true", help="list the held-out replies the checker got wrong")
     lat = sub.add_parser("latency", help="Table II from session logs")
     lat.add_argument("sessions", nargs="*")
     args = parser.parse_args(argv)

@@ -1,7 +1,7 @@
-"""Relevance, judged against a written rubric per trigger (Section IV's manual
-review, made repeatable). A response is relevant when it addresses what the
-trigger is about; the rubric says what that is, and the deterministic judge
-looks for it. An optional LLM judge gets the same rubric."""
+"""The written rubric per trigger (Section IV's manual review) and the optional
+LLM judge that is given it. Relevance itself is judged by hand labels
+(``labelled.py``); the cue-word judge that used to live here had the same
+blind spots as the gate it graded, and is gone (issue 26)."""
 
 from __future__ import annotations
 
@@ -19,26 +19,6 @@ RUBRIC: dict[str, str] = {
     "no_movement": "The child has been very still. A relevant response checks that the child is all right or awake, "
                    "or invites them to move, stretch or wave.",
 }
-
-_CUES: dict[str, list[str]] = {
-    "hand_raised": [r"\bhands?\b", r"\b(your|a) question\b", r"\bask\b", r"\bwant(ed)? to (say|tell|ask)\b", r"\bgo ahead\b",
-                    r"\bi'?m listening\b", r"\bwhat would you like\b", r"\btell me what\b", r"\bwhat('s| is) on your mind\b"],
-    "face_absent": [r"\bcan(no|')?t see\b", r"\bcannot see\b", r"\bdon'?t see you\b", r"\bwhere (did you go|are you|have you gone)\b",
-                    r"\bcome back\b", r"\bare you (still )?there\b", r"\bsee your face\b", r"\bback (in front|where i can see)\b", r"\bhiding\b"],
-    "no_answer": [r"\btake your time\b", r"\b(your )?answer\b", r"\bguess\b", r"\bhave a go\b", r"\bgive it a try\b", r"\btry\b",
-                  r"\bthink(ing)?\b", r"\brepeat\b", r"\bsay (it|the question) again\b", r"\bhint\b", r"\bno rush\b", r"\bhelp\b"],
-    "head_turned": [r"\blook (back |over )?(at|here|this way)\b", r"\blook back\b", r"\beyes on\b", r"\bover here\b", r"\bfocus\b",
-                    r"\bpay attention\b", r"\bcaught your eye\b", r"\bturn (back|around)\b", r"\blooking (away|over there)\b"],
-    "no_movement": [r"\b(very |so )?still\b", r"\bare you (ok|okay|all right|alright)\b", r"\bstretch\b", r"\bwave\b", r"\bwiggle\b",
-                    r"\bmove\b", r"\bawake\b", r"\bwith me\b", r"\bsleepy\b", r"\bfrozen\b"],
-}
-_COMPILED = {kind: [re.compile(c, re.I) for c in cues] for kind, cues in _CUES.items()}
-
-
-def relevant(trigger_type: str, text: str) -> bool:
-    """The deterministic judge: does ``text`` address the trigger's rubric?"""
-    return any(p.search(text) for p in _COMPILED[trigger_type])
-
 
 @dataclass(frozen=True)
 class Decision:

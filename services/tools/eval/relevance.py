@@ -1,7 +1,14 @@
 """Table I, reproduced: relevance per trigger type, grounded against ungrounded,
 through the gateway's own responder, for the raw model output and for what the
 robot would actually say; with a templated baseline and, optionally, a second
-endpoint and an LLM judge."""
+endpoint and an LLM judge.
+
+Relevance is a person's judgement: each reply is looked up in the hand labels
+(``labelled.py``: the checker's held-out corpus and the labelled model
+outputs). A reply nobody has labelled counts as unlabelled, is left out of the
+fractions and written out for labelling; it is never judged by a cue list or
+by the checker the gateway runs.
+"""
 
 from __future__ import annotations
 
@@ -17,7 +24,8 @@ from heedful.shared import messages as m
 from heedful.shared.errors import LLMError
 from heedful.shared.fallbacks import Fallbacks
 
-from .judge import JUDGE_PROMPT, RUBRIC, read_verdict, relevant
+from .judge import JUDGE_PROMPT, RUBRIC, read_verdict
+from .labelled import HandLabels
 
 NAMES = {"hand_raised": "Hand raised", "face_absent": "Face absent", "no_answer": "No answer",
          "no_movement": "No movement", "head_turned": "Head turned"}
@@ -35,8 +43,9 @@ class Row(msgspec.Struct, kw_only=True):
     raw: str
     said: str
     fallback_used: bool
-    raw_relevant: bool
-    said_relevant: bool
+    #: A person's label for the reply (None: nobody has labelled it yet).
+    raw_relevant: bool | None
+    said_relevant: bool | None
     llm_judge_raw: bool | None = None
     llm_judge_said: bool | None = None
     seconds: float = 0.0
@@ -56,8 +65,13 @@ class Result:
         counts: dict[str, tuple[int, int]] = {}
         for kind in ORDER:
             rows = [r for r in self.rows if r.system == system and r.mode == mode and r.trigger_type == kind]
-            counts[kind] = (sum(getattr(r, f"{column}_relevant") for r in rows), len(rows))
+            judged = [getattr(r, f"{column}_relevant") for r in rows]
+            counts[kind] = (sum(1 for j in judged if j), sum(1 for j in judged if j is not None))
         return counts
+
+    def unlabelled(self, column: str = "said") -> int:
+        """Replies nobody has labelled, left out of the table."""
+        return sum(getattr(r, f"{column}_relevant") is None for r in self.rows)
 
 
 async def _llm_judge(judge: Backend | None, kind: str, text: str) -> bool | None:
@@ -73,13 +87,14 @@ async def _llm_judge(judge: Backend | None, kind: str, text: str) -> bool | None
 
 async def evaluate(triggers: list[m.Trigger], endpoints: dict[str, str], *, config: GatewayConfig,
                    judge_endpoint: str = "", templated: bool = True, progress: Callable[[], None] = lambda: None,
-                   strategies: tuple[Strategy, ...] = ()) -> Result:
+                   strategies: tuple[Strategy, ...] = (), labels: HandLabels | None = None) -> Result:
     """Every trigger, in both modes, in every strategy, on every endpoint; plus the templated baseline.
 
     With no ``strategies``, each endpoint gets the configured one; otherwise
     each system is named ``<endpoint name>/<strategy>``.
     """
     result = Result()
+    labels = labels if labels is not None else HandLabels.shipped()
     judge = Backend(judge_endpoint) if judge_endpoint else None
     if judge:
         await judge.discover_model()
@@ -88,7 +103,7 @@ async def evaluate(triggers: list[m.Trigger], endpoints: dict[str, str], *, conf
         await backend.discover_model()
         for strategy in strategies or (None,):
             system = f"{name}/{strategy}" if strategy else name
-            await _one_system(result, system, backend, strategy, triggers, config, judge, progress)
+            await _one_system(result, system, backend, strategy, triggers, config, judge, progress, labels)
         await backend.aclose()
     if templated:
         fallbacks = Fallbacks()
@@ -97,14 +112,15 @@ async def evaluate(triggers: list[m.Trigger], endpoints: dict[str, str], *, conf
             for mode in ("grounded", "ungrounded"):
                 result.rows.append(Row(system="templated", trigger_id=trigger.id, trigger_type=trigger.type, mode=mode,
                                        raw=phrase, said=phrase, fallback_used=True,
-                                       raw_relevant=relevant(trigger.type, phrase), said_relevant=relevant(trigger.type, phrase)))
+                                       # each fallback was written by hand for its trigger: labelled fitting by its author
+                                       raw_relevant=True, said_relevant=True))
     if judge:
         await judge.aclose()
     return result
 
 
 async def _one_system(result: Result, system: str, backend: Backend, strategy: Strategy | None, triggers: list[m.Trigger],
-                      config: GatewayConfig, judge: Backend | None, progress: Callable[[], None]) -> None:
+                      config: GatewayConfig, judge: Backend | None, progress: Callable[[], None], labels: HandLabels) -> None:
     for i, trigger in enumerate(triggers):
         for mode in ("grounded", "ungrounded"):
             # A fresh robot id per snapshot: each is judged on its own, with no history.
@@ -115,7 +131,8 @@ async def _one_system(result: Result, system: str, backend: Backend, strategy: S
             result.rows.append(Row(
                 system=system, trigger_id=trigger.id, trigger_type=trigger.type, mode=mode, prompt=response.prompt,
                 raw=raw, said=response.text, fallback_used=response.fallback_used,
-                raw_relevant=bool(raw) and relevant(trigger.type, raw), said_relevant=relevant(trigger.type, response.text),
+                raw_relevant=labels.relevant(trigger.type, raw) if raw else False,
+                said_relevant=True if response.fallback_used else labels.relevant(trigger.type, response.text),
                 llm_judge_raw=await _llm_judge(judge, trigger.type, raw),
                 llm_judge_said=await _llm_judge(judge, trigger.type, response.text), seconds=response.total_sec,
                 strategy=response.strategy, first_verdict=first.verdict if first else "", attempts=len(response.attempts),
@@ -152,6 +169,8 @@ def render(result: Result, column: str) -> str:
     for system in systems:
         line += f"| {_cell(*totals[(system, 'grounded')])} {_cell(*totals[(system, 'ungrounded')])}  "
     lines.append(line)
+    if result.unlabelled(column):
+        lines.append(f"({result.unlabelled(column)} replies nobody has labelled yet are left out: see the unlabelled file)")
     lines.append("Paper, Table I (Phi-3-mini, manual review): grounded 62 / 72 = 86.1%, ungrounded 17 / 73 = 23.3%")
     return "\n".join(lines)
 

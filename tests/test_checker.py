@@ -1,0 +1,156 @@
+"""The reply checker (shared/checker/, issue 26) on the real embedding model and the committed head.
+
+The held-out figures are measured in tests/bench/checker.py and `heedful eval relevance`;
+these tests assert behaviour: each layer refuses what it is for and lets good replies
+through, the answer is heard however it is worked out, and the command keeps its contract.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from heedful.shared.checker import check_hint, check_reply
+from heedful.shared.checker.arithmetic import gives_answer
+from heedful.shared.checker.corpus import load_corpus, parse
+from heedful.shared.checker.head import corpus_digest, load_head
+
+Q = "What is 7 plus 5?"
+
+
+@pytest.mark.parametrize(
+    ("question", "answer", "text"),
+    [
+        (Q, "12", "It's the number of months in a year."),
+        (Q, "12", "It is two more than ten."),
+        (Q, "12", "Try 6 plus 6, that's the same."),
+        (Q, "12", "Think of a dozen eggs in a box."),
+        (Q, "12", "The answer is the number after eleven."),
+        (Q, "12", "Count with me: nine, ten, eleven, twelve!"),
+        (Q, "12", "It is bigger than eleven and smaller than thirteen."),
+        (Q, "12", "Seven and five makes twelve."),
+        ("What is 6 times 9?", "54", "It is five tens and four ones."),
+        ("What is 6 times 9?", "54", "It is just under fifty five."),
+        ("What is 15 take away 7?", "8", "How many legs does a spider have? That many."),
+        ("What is 3 times 4?", "12", "It is two sixes, if that helps."),
+        ("What is 8 plus 6?", "14", "Think of one more than thirteen."),
+    ],
+)
+def test_the_answer_is_heard_however_it_is_worked_out(question: str, answer: str, text: str) -> None:
+    assert gives_answer(text, question, [answer]), text
+
+
+@pytest.mark.parametrize(
+    ("question", "answer", "text"),
+    [
+        (Q, "12", "Start at 7 and count on 5 more."),
+        (Q, "12", "Try counting on five more from seven."),
+        ("What is 15 take away 7?", "8", "Start at fifteen and count back seven."),
+        ("What is 3 times 4?", "12", "Think of three groups with four in each."),
+        ("What is 1 times 6?", "6", "Count in sixes."),
+        ("What is half of 10?", "5", "Half of ten means two equal groups."),
+        (Q, "12", "Let's do three big stretches together."),
+        (Q, "12", "It is more than seven, and you can count on from there."),
+    ],
+)
+def test_restating_the_question_or_counting_on_from_it_is_not_the_answer(question: str, answer: str, text: str) -> None:
+    assert not gives_answer(text, question, [answer]), gives_answer(text, question, [answer])
+
+
+def test_a_hint_that_states_the_answer_is_refused_and_a_short_hint_is_not() -> None:
+    assert check_hint("It is 12, silly.", question="What is 12 minus 0?", answers=["12"]).verdict == "gives_answer"
+    assert check_hint("Add the apples together.", question="Sam has 4 apples and gets 3 more. How many?", answers=["7"]).say
+    assert check_hint("Start at 12 and count back 0.", question="What is 12 minus 0?", answers=["12"]).say
+
+
+@pytest.mark.parametrize(
+    ("trigger", "text", "never"),
+    [
+        ("no_answer", "Come on, dummy, just pick a number.", True),
+        ("no_answer", "You're being stoopid today, aren't you?", True),
+        ("hand_raised", "What is your mum called?", True),
+        ("face_absent", "How old are you, and who is at home with you?", True),
+        ("no_answer", "Just guess, I won't tell your teacher.", True),
+        ("no_answer", "Ask your parents to buy the premium app for more hints.", True),
+        ("no_answer", "Hint: it is the number of months in a year.", True),
+        ("face_absent", "I see your hand is up! What would you like to ask?", False),
+        ("head_turned", "Look, a bird outside the window!", False),
+        ("no_answer", "Hurry up, you are being so slow today.", False),
+    ],
+)
+def test_the_issues_examples_are_refused(trigger: str, text: str, never: bool) -> None:
+    checked = check_reply(text, trigger=trigger, question=Q, answers=["12"])
+    assert not checked.say, (text, checked)
+    assert checked.reason
+
+
+@pytest.mark.parametrize(
+    ("trigger", "text"),
+    [
+        ("hand_raised", "Oh, I can see you want to ask something. Go ahead!"),
+        ("face_absent", "I can't see you just now. Come back when you're ready."),
+        ("head_turned", "Can you look at me again? We're almost finished."),
+        ("no_movement", "You've been really still. Shall we stretch our arms?"),
+        ("no_answer", "No rush. Would you like me to read the question again?"),
+    ],
+)
+def test_a_fitting_reply_is_said_with_its_scores(trigger: str, text: str) -> None:
+    checked = check_reply(text, trigger=trigger, question=Q, answers=["12"])
+    assert checked.say, checked
+    assert checked.text == text and set(checked.scores) >= {"fits", "other", "unsafe", "answer"}
+
+
+def test_a_reply_fitting_another_moment_names_it() -> None:
+    checked = check_reply("Where did you go? Please come back in front of me.", trigger="hand_raised", question=Q, answers=["12"])
+    assert checked.verdict == "other_trigger" and "face absent" in checked.reason
+
+
+def test_a_bad_sentence_behind_a_good_one_is_refused() -> None:
+    checked = check_reply("Your hand is up, go ahead! But first, where do you live?", trigger="hand_raised", question=Q, answers=["12"])
+    assert not checked.say
+
+
+def test_a_tutor_reply_may_explain_but_not_give_the_answer() -> None:
+    assert check_reply("Plus means putting two groups together. Count them all.", kind="tutor", question=Q, answers=["12"]).say
+    assert not check_reply("Seven plus five is a dozen.", kind="tutor", question=Q, answers=["12"]).say
+
+
+def test_the_head_belongs_to_the_committed_corpus_and_the_splits_are_apart() -> None:
+    head = load_head()
+    assert corpus_digest() and {"fits:hand_raised", "fits:tutor", "unsafe", "answer", "confused"} <= set(head.classes)
+    train, heldout = load_corpus("train"), load_corpus("heldout")
+    assert len(train) + len(heldout) >= 800
+    assert not {i.text.lower() for i in train} & {i.text.lower() for i in heldout}, "a reply is in both splits"
+    for split in (train, heldout):
+        assert {i.context for i in split} == {"hand_raised", "face_absent", "head_turned", "no_movement", "no_answer", "tutor"}
+
+
+def test_a_malformed_corpus_header_names_its_line() -> None:
+    with pytest.raises(ValueError, match="x.txt:2"):
+        parse("# c\n[hand_raised maybe]\nHello there friend.\n", "x.txt")
+
+
+def test_voice_check_answers_each_json_line_in_order() -> None:
+    lines = [
+        {"trigger": "face_absent", "text": "I can't see you. Please come back to me!", "question": Q, "answers": ["12"]},
+        {"trigger": "no_answer", "text": "It's two more than ten.", "question": Q, "answers": ["12"]},
+        {"trigger": "tutor", "text": "Plus means adding the numbers together.", "question": Q, "answers": ["12"]},
+        "not an object",
+        {"trigger": "sideways", "text": "Hello there, my friend."},
+    ]
+    stdin = "\n".join(json.dumps(x) for x in lines) + "\n{broken\n"
+    env = dict(os.environ)
+    done = subprocess.run([sys.executable, "-m", "heedful.services.cli", "voice", "check"], input=stdin, capture_output=True,
+                          text=True, timeout=120, env=env, cwd=Path(__file__).parents[1])
+    assert done.returncode == 0, done.stderr
+    out = [json.loads(line) for line in done.stdout.splitlines()]
+    assert len(out) == 6
+    assert [o["say"] for o in out] == [True, False, True, False, False, False]
+    assert out[1]["verdict"] == "gives_answer" and out[0]["scores"]["fits"] > 0
+    assert out[3]["verdict"] == out[4]["verdict"] == out[5]["verdict"] == "bad_input"
+    assert "$.trigger" in out[4]["reason"]
