@@ -12,12 +12,35 @@ import threading
 import time
 
 
-#: Each fits a head turn, a hand raise and a pause alike, so the relevance gate passes them.
-OK_ANSWERS = (
-    "Look at me and tell me what you are thinking, friend!",
-    "Please look over here and tell me your question.",
-    "Eyes on me, then tell me what you would like to try.",
-)
+#: Good answers per trigger, rotating (the gateway rightly refuses a repeat): the
+#: reply checker judges meaning, so a good answer must fit the moment it is for.
+ANSWERS: dict[str, tuple[str, ...]] = {
+    "hand_raised": ("Your hand is up! Go ahead, tell me what you are thinking.",
+                    "I can see your hand. What is your question, friend?",
+                    "Oh, you want to say something? I am listening."),
+    "face_absent": ("I cannot see you any more. Please come back to me!",
+                    "Where have you gone? Come back so we can carry on.",
+                    "Hello? Are you there? I would love to see you again."),
+    "no_answer": ("Take your time. Would you like me to read it again?",
+                  "No hurry at all. Have a guess when you are ready.",
+                  "It is fine to guess. What do you think it might be?"),
+    "head_turned": ("Look over here at me, please! We are nearly done.",
+                    "Can you turn back to me? Let's look at the question.",
+                    "Eyes on me for a moment, please, friend."),
+    "no_movement": ("You have been very still. Shall we stretch our arms?",
+                    "Are you okay? Give me a little wave!",
+                    "Let's wiggle our fingers together. How are you feeling?"),
+}
+#: Every good answer (what a test may find the gateway said).
+OK_ANSWERS = tuple(answer for answers in ANSWERS.values() for answer in answers)
+#: Words of each trigger's situation in the gateway's prompt, to answer in kind (head turn otherwise).
+_SITUATIONS = {"raised a hand": "hand_raised", "cannot be seen": "face_absent", "has not answered": "no_answer",
+               "looking away": "head_turned", "very still": "no_movement"}
+
+
+def _moment(body: dict) -> str:
+    text = json.dumps(body)
+    return next((kind for words, kind in _SITUATIONS.items() if words in text), "head_turned")
 
 
 class FaultServer:
@@ -61,7 +84,7 @@ class FaultServer:
                     return
                 text = {
                     # Good answers rotate: the gateway rightly refuses a repeat.
-                    "ok": OK_ANSWERS[(len(server.requests) - 1) % len(OK_ANSWERS)],
+                    "ok": ANSWERS[_moment(body)][(len(server.requests) - 1) % len(ANSWERS[_moment(body)])],
                     "long": " ".join(["wonderful"] * 200),
                     "field_name": "Your gaze_on_robot looks low, so please look at me now.",
                     "answer": "Great effort! The answer is twelve, so say twelve.",
