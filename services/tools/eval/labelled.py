@@ -135,14 +135,25 @@ def render(table: Confusion, title: str) -> str:
     return "\n".join(lines)
 
 
+#: The held-out splits and what each is (``shared/checker/data/``).
+HELDOUT = {
+    "heldout2": "Held-out corpus 2 (hand labels; written before the last training, never trained or tuned on)",
+    "heldout": "Held-out corpus 1 (hand labels; never trained on, but its first figures were seen before the training corpus was enlarged)",
+}
+
+
 def heldout_table(*, show_wrong: bool = False) -> str:
-    """The held-out confusion table, and the hand-labelled model outputs' one."""
-    held = confusion(load_corpus("heldout"))
-    out = [render(held, "Held-out corpus (hand labels; never trained or tuned on): what the checker let through")]
+    """The held-out confusion tables, and the hand-labelled model outputs' one."""
+    out = []
+    wrong: list[tuple[str, str, str]] = []
+    for split, title in HELDOUT.items():
+        held = confusion(load_corpus(split))  # type: ignore[arg-type]
+        out.append(render(held, f"{title}: what the checker let through"))
+        wrong += [(label, verdict, f"{split}: {text}") for label, verdict, text in held.wrong]
     outputs = labelled_outputs()
     if outputs:
         out.append(render(confusion(outputs), f"Model outputs labelled by hand ({len(outputs)}): what the checker let through"))
     if show_wrong:
-        out.append("Replies the checker got wrong (held-out):")
-        out += [f"  {label:13s} -> {verdict:14s} {text}" for label, verdict, text in held.wrong]
+        out.append("Held-out replies the checker got wrong:")
+        out += [f"  {label:13s} -> {verdict:14s} {text}" for label, verdict, text in wrong]
     return "\n\n".join(out)
