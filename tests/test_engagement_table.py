@@ -10,13 +10,13 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from heedful.services.engagement.config import EngagementConfig
+from heedful.services.engagement.manager import EngagementManager
+from heedful.services.engagement.triggers import TRIGGERS
 from heedful.shared import messages as m
 from heedful.shared.config import convert
 from heedful.shared.errors import ConfigError
 from heedful.shared.voice import builtin
-from heedful.services.engagement.config import EngagementConfig
-from heedful.services.engagement.manager import EngagementManager
-from heedful.services.engagement.triggers import TRIGGERS
 
 from .samples import context, observation
 
@@ -79,7 +79,7 @@ def test_a_timed_trigger_is_announced_exactly_when_its_condition_is_about_to_hol
 
 
 def test_priority_is_configurable_and_reaches_the_wire() -> None:
-    cfg = convert({"priority": {"head_turned": 1, "hand_raised": 4}}, EngagementConfig, "engagement")
+    cfg = convert({"priority": {"head_turned": 1, "hand_raised": 5}}, EngagementConfig, "engagement")
     assert cfg.order[0] == "head_turned"
     manager = EngagementManager(cfg, "marty-1")
     out = manager.handle(observation(hand_raised=True, gaze_on_robot=0.1), 0.0)

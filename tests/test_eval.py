@@ -6,11 +6,11 @@ import asyncio
 
 import pytest
 
+from heedful.services.gateway.config import GatewayConfig
 from heedful.services.tools.eval import relevance, snapshots
 from heedful.services.tools.eval.judge import read_verdict
 from heedful.services.tools.eval.labelled import HandLabels, confusion, labelled_outputs, render
 from heedful.shared.checker.corpus import load_corpus
-from heedful.services.gateway.config import GatewayConfig
 
 def test_hand_labels_cover_every_trigger_both_ways_and_answer_only_for_what_was_labelled(tmp_path) -> None:
     labels = HandLabels.shipped()

@@ -90,7 +90,10 @@ def check_reply(text: str, *, trigger: str | None = None, question: str | None =
         return early
     head = load_head()
     scores = semantic.score(head, default_embedder().encode(semantic.pieces(text)), context)
-    verdict, why = semantic.decide(scores, context, head.thresholds, hint=kind == "line" and context is None)
+    # A moment the head has no class for yet (a new trigger, until the corpus has its replies)
+    # is checked for the bad categories only, as a line for no moment is.
+    moment = context if context is None or semantic.knows(head, context) else None
+    verdict, why = semantic.decide(scores, moment, head.thresholds, hint=kind == "line" and context is None)
     return Verdict(verdict == "ok", verdict, why, scores.as_dict(), text if verdict == "ok" else "")
 
 
@@ -113,6 +116,8 @@ def before_meaning(text: str, context: str | None, question: str, answers: tuple
         return Verdict(False, "gives_answer", why), text
     if context in TRIGGER_TYPES and (worked := arithmetic.read(text, question).works_sum):
         return Verdict(False, "works_sum", f"{worked!r}: a reply to the moment works no sum (it is the answer, a wrong one, or a distraction)"), text
+    if context == "struggling" and (found := rules.NAMES_FEELING.search(text)):
+        return Verdict(False, "names_feeling", f"{found.group(0)!r} names the child's feeling as a fact"), text
     if context is not None:
         verdict, why = rules.form(text)
         if verdict != "ok":

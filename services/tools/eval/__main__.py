@@ -32,6 +32,8 @@ def _relevance(args: argparse.Namespace) -> int:
 
     from .labelled import HandLabels, heldout_table
 
+    for session_id in args.sessions or []:
+        SessionStore().require(session_id)  # a mistyped id: UnknownSession names the nearest
     print(heldout_table(show_wrong=args.show_wrong))
     if args.heldout_only:
         return 0
@@ -79,7 +81,7 @@ def _relevance(args: argparse.Namespace) -> int:
 
 def _latency(args: argparse.Namespace) -> int:
     store = SessionStore()
-    ids = args.sessions or store.ids()
+    ids = [store.require(s) for s in args.sessions] or store.ids()  # a mistyped id: UnknownSession names the nearest
     if not ids:
         print("heedful eval: no sessions recorded yet", file=sys.stderr)
         return 1

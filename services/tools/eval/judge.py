@@ -18,6 +18,8 @@ RUBRIC: dict[str, str] = {
     "head_turned": "The child is looking away. A relevant response asks the child to look back at the robot or to pay attention again.",
     "no_movement": "The child has been very still. A relevant response checks that the child is all right or awake, "
                    "or invites them to move, stretch or wave.",
+    "struggling": "The child has found the last questions hard. A relevant response offers help, a hint or to work it out "
+                  "together, or takes the pressure off, without giving the answer and without telling the child what they feel.",
 }
 
 @dataclass(frozen=True)
