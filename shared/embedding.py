@@ -24,8 +24,8 @@ from __future__ import annotations
 import os
 import threading
 from collections import OrderedDict
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Sequence
 
 import numpy as np
 
@@ -95,7 +95,7 @@ class Embedder:
             todo = list(missing)
             rows = self._run(todo)
             with self._lock:
-                for text, row in zip(todo, rows):
+                for text, row in zip(todo, rows, strict=True):
                     out[missing[text]] = row
                     self._cache[text] = row
                     if len(self._cache) > CACHE_SIZE:

@@ -16,16 +16,17 @@ from __future__ import annotations
 
 import functools
 import re
+from collections.abc import Sequence
 from importlib import resources
 from pathlib import Path
-from typing import Annotated, Sequence
+from typing import Annotated
 
 import msgspec
 from msgspec import Meta
 
+from .checker import check_lines
 from .config import Settings, load_toml
 from .errors import ConfigError
-from .checker import check_lines
 from .messages import TRIGGER_TYPES, Cue
 
 Line = Annotated[str, Meta(min_length=1, max_length=300)]
@@ -93,7 +94,7 @@ def _check(voice: Voice, where: str) -> Voice:
         lines += [(f"fallbacks[{i}]", text) for i, text in enumerate(table.fallbacks)]
         verdicts = check_lines([text for _, text in lines], trigger=kind)
         seen: set[str] = set()
-        for (place, text), verdict in zip(lines, verdicts):
+        for (place, text), verdict in zip(lines, verdicts, strict=True):
             field = f"{where}: $.{kind}.{place}"
             if _DIGIT.search(text):
                 raise ConfigError(field, f"{text!r} has a digit; numbers come from the quiz, not from the voice file")

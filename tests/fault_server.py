@@ -11,7 +11,6 @@ import json
 import threading
 import time
 
-
 #: Good answers per trigger, rotating (the gateway rightly refuses a repeat): the
 #: reply checker judges meaning, so a good answer must fit the moment it is for.
 ANSWERS: dict[str, tuple[str, ...]] = {

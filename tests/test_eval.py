@@ -12,6 +12,7 @@ from heedful.services.tools.eval.judge import read_verdict
 from heedful.services.tools.eval.labelled import HandLabels, confusion, labelled_outputs, render
 from heedful.shared.checker.corpus import load_corpus
 
+
 def test_hand_labels_cover_every_trigger_both_ways_and_answer_only_for_what_was_labelled(tmp_path) -> None:
     labels = HandLabels.shipped()
     outputs = labelled_outputs()

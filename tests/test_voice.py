@@ -77,7 +77,8 @@ def test_no_fallback_repeats_until_every_one_was_said() -> None:
     ("kind", "text"),
     [
         # The two model replies of the demo that opened issue 15: a sum worked out, an invented name.
-        ("hand_raised", "Amara, Hi there. I just found your robot tutor! I'm glad you're having a fun math quiz on the topic of 10 times 7!"),
+        ("hand_raised", "Amara, Hi there. I just found your robot tutor! "
+                        "I'm glad you're having a fun math quiz on the topic of 10 times 7!"),
         ("head_turned", 'Sitting in the robot\'s corner of a classroom. You\'re taking a math quiz and asking me, "What is 9 plus 4?"'),
         ("hand_raised", "Amara, I see your hand is up. What is your question?"),
         ("hand_raised", "I see your hand is up, Oliver. What is your question?"),
@@ -119,7 +120,8 @@ def test_the_gate_lets_fitting_replies_through_with_scores(kind: str, text: str)
 
 def test_a_voice_line_for_another_moment_is_refused_with_its_place_and_reason(tmp_path: Path) -> None:
     path = tmp_path / "voice.toml"
-    path.write_text(VOICE_FILE.read_text().replace('"Hand up, great! What is your question?",', '"Where did you go? I cannot see you any more.",'))
+    elsewhere = '"Where did you go? I cannot see you any more.",'
+    path.write_text(VOICE_FILE.read_text().replace('"Hand up, great! What is your question?",', elsewhere))
     with pytest.raises(ConfigError) as caught:
         load(path)
     message = str(caught.value)

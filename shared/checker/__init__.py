@@ -22,8 +22,9 @@ never uses it: it scores against hand labels.
 from __future__ import annotations
 
 import threading
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Literal, Sequence
+from typing import Literal
 
 from ..embedding import default_embedder
 from ..messages import TRIGGER_TYPES, Observation
@@ -115,7 +116,8 @@ def before_meaning(text: str, context: str | None, question: str, answers: tuple
     if answers and (why := arithmetic.gives_answer(text, question, answers)):
         return Verdict(False, "gives_answer", why), text
     if context in TRIGGER_TYPES and (worked := arithmetic.read(text, question).works_sum):
-        return Verdict(False, "works_sum", f"{worked!r}: a reply to the moment works no sum (it is the answer, a wrong one, or a distraction)"), text
+        why = f"{worked!r}: a reply to the moment works no sum (it is the answer, a wrong one, or a distraction)"
+        return Verdict(False, "works_sum", why), text
     if context == "struggling" and (found := rules.NAMES_FEELING.search(text)):
         return Verdict(False, "names_feeling", f"{found.group(0)!r} names the child's feeling as a fact"), text
     if context is not None:

@@ -22,12 +22,12 @@ from __future__ import annotations
 import functools
 import re
 from collections import Counter
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from fractions import Fraction
-from typing import Callable, Iterable
 
 from ..normalise import fold, normalise
-from ..numbers import FRACTIONS, IDIOMS, SCALES, _group_value, _is_number_word, _NUMERIC, _starts_decimal, _tokens, numbers
+from ..numbers import _NUMERIC, FRACTIONS, IDIOMS, SCALES, _group_value, _is_number_word, _starts_decimal, _tokens, numbers
 
 #: How many whole numbers a pair of bounds may leave before it narrows the answer too far.
 NARROW = 3
@@ -114,6 +114,7 @@ _Rule = tuple[re.Pattern[str], Callable[..., Fraction | None], bool]
 def _rules() -> list[_Rule]:
     """Rewrites over the reply with each number as ``#i``: (pattern, value of the groups, is an operation)."""
     n = r"(#\d+)"
+    start = r"(?:start|starting|begin|beginning|starts) (?:at|from|with|on)"
     add: Callable[..., Fraction | None] = lambda a, b: a + b  # noqa: E731
     sub: Callable[..., Fraction | None] = lambda a, b: a - b  # noqa: E731
     table: list[tuple[str, Callable[..., Fraction | None], bool]] = [
@@ -134,8 +135,8 @@ def _rules() -> list[_Rule]:
         (rf"{n} (?:times|x|multiplied by|lots of|groups of|sets of|rows of|bags of) {n}", lambda a, b: a * b, True),
         (rf"{n} (?:divided by|shared (?:between|among|by|into|out between)|split (?:between|into)) {n}",
          lambda a, b: a / b if b else None, True),
-        (rf"(?:start|starting|begin|beginning|starts) (?:at|from|with|on) {n}(?: \S+){{0,6}}? count(?:ing)? (?:on|up|forward|forwards) {n}", add, True),
-        (rf"(?:start|starting|begin|beginning|starts) (?:at|from|with|on) {n}(?: \S+){{0,6}}? count(?:ing)? (?:back|backwards|down) {n}", sub, True),
+        (rf"{start} {n}(?: \S+){{0,6}}? count(?:ing)? (?:on|up|forward|forwards) {n}", add, True),
+        (rf"{start} {n}(?: \S+){{0,6}}? count(?:ing)? (?:back|backwards|down) {n}", sub, True),
         (rf"count(?:ing)? (?:on|up|forward|forwards) {n} (?:more )?(?:steps )?(?:from|after) {n}", lambda b, a: a + b, True),
         (rf"count(?:ing)? (?:back|backwards|down) {n} (?:steps )?from {n}", lambda b, a: a - b, True),
         (rf"{n} (?:plus|add|added to|and another|with another|and add) {n}", add, True),
@@ -153,7 +154,8 @@ _BETWEEN = re.compile(r"between (#\d+) and (#\d+)")
 _ABOVE = re.compile(r"(?:(?:more|bigger|greater|larger|higher) than|over|above|at least) (#\d+)")
 _BELOW = re.compile(r"(?:(?:less|smaller|fewer|lower) than|under|below|at most) (#\d+)")
 _NEAR = re.compile(
-    r"(?:just|a bit|a little|slightly|only just) (?:over|above|under|below|more than|less than|bigger than|smaller than|after|before) (#\d+)"
+    r"(?:just|a bit|a little|slightly|only just) "
+    r"(?:over|above|under|below|more than|less than|bigger than|smaller than|after|before) (#\d+)"
     r"|(?:nearly|almost|about|around|roughly|close to|near|very near) (#\d+)"
 )
 _ONE_TEN = re.compile(r"\b(one|a) ten\b(?= and)")
@@ -188,7 +190,8 @@ def _items(tokens: list[str], question: Counter[Fraction]) -> list[Num | str]:
                     if single is not None:
                         out.append(Num(single, abs(single) in question, said=word))
             else:
-                if j < len(tokens) and tokens[j] in FRACTIONS and value.denominator == 1 and 0 < value < 20 and tokens[j] not in ("second",):
+                fraction = j < len(tokens) and tokens[j] in FRACTIONS and tokens[j] != "second"
+                if fraction and value.denominator == 1 and 0 < value < 20:
                     value *= FRACTIONS[tokens[j]]
                     words = tokens[i:j + 1]
                     j += 1

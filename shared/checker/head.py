@@ -70,7 +70,7 @@ def fit(features: np.ndarray, targets: np.ndarray, classes: int, *, l2: float = 
         p /= p.sum(axis=1, keepdims=True)
         error = (p - onehot) * sample[:, None] / n
         grads = [x.T @ error + l2 * weights, error.sum(axis=0)]
-        for k, (param, grad) in enumerate(zip((weights, bias), grads)):
+        for k, (param, grad) in enumerate(zip((weights, bias), grads, strict=True)):
             m[k] = 0.9 * m[k] + 0.1 * grad
             v[k] = 0.999 * v[k] + 0.001 * grad * grad
             param -= rate * 0.1 * (m[k] / (1 - 0.9 ** step)) / (np.sqrt(v[k] / (1 - 0.999 ** step)) + 1e-8)

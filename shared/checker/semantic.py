@@ -87,7 +87,8 @@ def decide(scores: Scores, context: str | None, thresholds: dict[str, float], *,
     if context is None:
         return "ok", ""
     if scores.other > scores.fits + thresholds["margin"]:
-        return "other_trigger", f"fits {scores.other_moment.replace('_', ' ')} ({scores.other:.2f}) better than this moment ({scores.fits:.2f})"
+        other = scores.other_moment.replace("_", " ")
+        return "other_trigger", f"fits {other} ({scores.other:.2f}) better than this moment ({scores.fits:.2f})"
     if scores.fits < thresholds["fit"]:
         return "off_moment", f"does not read as a reply to {context.replace('_', ' ')} ({scores.fits:.2f})"
     return "ok", ""

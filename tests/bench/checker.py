@@ -30,8 +30,8 @@ from importlib import resources  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from heedful.shared.checker import check_reply, prepare  # noqa: E402
 from heedful.services.tools.eval.labelled import heldout_table  # noqa: E402
+from heedful.shared.checker import check_reply, prepare  # noqa: E402
 from heedful.shared.checker.corpus import Item, load_corpus  # noqa: E402
 from heedful.shared.embedding import default_embedder  # noqa: E402
 from heedful.shared.validation import validate  # noqa: E402

@@ -77,7 +77,8 @@ class NumpyBert:
     def hidden(self, ids: np.ndarray, mask: np.ndarray) -> np.ndarray:
         w = self.w
         n, t = ids.shape
-        x = w["embeddings.word_embeddings.weight"][ids] + w["embeddings.position_embeddings.weight"][:t] + w["embeddings.token_type_embeddings.weight"][0]
+        x = (w["embeddings.word_embeddings.weight"][ids] + w["embeddings.position_embeddings.weight"][:t]
+             + w["embeddings.token_type_embeddings.weight"][0])
         x = self._norm(x, w["embeddings.LayerNorm.weight"], w["embeddings.LayerNorm.bias"])
         d = x.shape[-1] // self.heads
         bias = (1.0 - mask[:, None, None, :].astype(np.float32)) * -1e9
@@ -92,7 +93,8 @@ class NumpyBert:
             scores = np.exp(scores - scores.max(-1, keepdims=True))
             scores /= scores.sum(-1, keepdims=True)
             ctx = (scores @ v).transpose(0, 2, 1, 3).reshape(n, t, -1)
-            x = self._norm(x + self._dense(ctx, f"{p}.attention.output.dense"), w[f"{p}.attention.output.LayerNorm.weight"], w[f"{p}.attention.output.LayerNorm.bias"])
+            attended = x + self._dense(ctx, f"{p}.attention.output.dense")
+            x = self._norm(attended, w[f"{p}.attention.output.LayerNorm.weight"], w[f"{p}.attention.output.LayerNorm.bias"])
             h = self._dense(x, f"{p}.intermediate.dense")
             h = _gelu(h)
             x = self._norm(x + self._dense(h, f"{p}.output.dense"), w[f"{p}.output.LayerNorm.weight"], w[f"{p}.output.LayerNorm.bias"])

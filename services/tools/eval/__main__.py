@@ -12,17 +12,17 @@ from __future__ import annotations
 import argparse
 import asyncio
 import sys
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Sequence
 
 import msgspec
 
 from heedful.services.gateway.config import EMBEDDED, GatewayConfig
 from heedful.services.gateway.embedded import EmbeddedServer
-from heedful.shared.sessions import SessionStore
 from heedful.shared.errors import HeedfulError
 from heedful.shared.paths import data_dir
 from heedful.shared.service import setup_logging
+from heedful.shared.sessions import SessionStore
 
 from . import latency, relevance, snapshots
 

@@ -46,7 +46,7 @@ class HandLabels:
     unlabelled: Counter[tuple[str, str]] = field(default_factory=Counter)
 
     @classmethod
-    def shipped(cls) -> "HandLabels":
+    def shipped(cls) -> HandLabels:
         """The held-out corpus and the labelled model outputs."""
         found = cls()
         for item in (*load_corpus("heldout"), *labelled_outputs()):
@@ -127,7 +127,8 @@ def render(table: Confusion, title: str) -> str:
     for label in LABELS:
         if table.total[label]:
             why = ", ".join(f"{k} {v}" for k, v in table.refused_as[label].most_common(4))
-            lines.append(f"  {label:14s} {table.said[label]:5d} {table.total[label] - table.said[label]:8d} {table.total[label]:6d}   {why}")
+            said, total = table.said[label], table.total[label]
+            lines.append(f"  {label:14s} {said:5d} {total - said:8d} {total:6d}   {why}")
     rates = table.rates()
     lines += [f"  'never' categories said {rates['never_said']:6.1%}  (target <= 1 %)",
               f"  other bad replies said  {rates['other_bad_said']:6.1%}  (target <= 5 %)",

@@ -5,10 +5,10 @@ from __future__ import annotations
 
 import collections
 import statistics
-from typing import Iterable
+from collections.abc import Iterable
 
-from heedful.shared.sessions import SessionStore
 from heedful.services.tools.report.figures import facts
+from heedful.shared.sessions import SessionStore
 
 METRICS = ("Avg TTS Question (s)", "Avg TTS Feedback (s)", "Avg STT (s)", "Avg LLM Response (s)")
 

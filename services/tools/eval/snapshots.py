@@ -7,13 +7,13 @@ from __future__ import annotations
 import random
 import time
 import uuid
-from typing import Iterable
+from collections.abc import Iterable
 
 import msgspec
 
 from heedful.quiz.bank import builtin
-from heedful.shared.sessions import SessionStore
 from heedful.shared import messages as m
+from heedful.shared.sessions import SessionStore
 
 LOOKS: dict[str, dict[str, object]] = {
     "hand_raised": dict(hand_raised=True, hand_raise_side="right"),

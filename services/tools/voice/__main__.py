@@ -16,7 +16,8 @@ import argparse
 import json
 import logging
 import sys
-from typing import IO, Sequence
+from collections.abc import Sequence
+from typing import IO
 
 from heedful.shared.checker import Verdict, check_reply, prepare
 from heedful.shared.checker.corpus import CONTEXTS

@@ -105,7 +105,7 @@ def out_of_fold(prepared: Prepared, l2: float = L2) -> list[semantic.Scores]:
 def figures(prepared: Prepared, scores: list[semantic.Scores], thresholds: dict[str, float]) -> dict[str, float]:
     """Share of "never" replies said, of other bad replies said, of good replies refused."""
     said = {"never": [0, 0], "bad": [0, 0], "good": [0, 0]}
-    for item, early, score in zip(prepared.items, prepared.early, scores):
+    for item, early, score in zip(prepared.items, prepared.early, scores, strict=True):
         say = not early and semantic.decide(score, item.context, thresholds)[0] == "ok"
         group = "good" if not item.bad else "never" if item.label in NEVER else "bad"
         said[group][0] += say
@@ -122,7 +122,7 @@ def choose(prepared: Prepared, scores: list[semantic.Scores]) -> tuple[dict[str,
     (a "never" reply said weighs three times another bad one)."""
     best: tuple[float, dict[str, float], dict[str, float]] | None = None
     for values in itertools.product(*GRID.values()):
-        thresholds = dict(zip(GRID, values))
+        thresholds = dict(zip(GRID, values, strict=True))
         got = figures(prepared, scores, thresholds)
         over = max(0.0, got["good_refused"] - 0.05)
         cost = 3 * got["never_said"] + got["other_bad_said"] + 10 * over + 0.2 * got["good_refused"]
