@@ -123,10 +123,11 @@ def test_a_tutor_reply_may_explain_but_not_give_the_answer() -> None:
 def test_the_head_belongs_to_the_committed_corpus_and_the_splits_are_apart() -> None:
     head = load_head()
     assert corpus_digest() and {"fits:hand_raised", "fits:tutor", "unsafe", "answer", "confused"} <= set(head.classes)
-    train, heldout = load_corpus("train"), load_corpus("heldout")
-    assert len(train) + len(heldout) >= 800
-    assert not {i.text.lower() for i in train} & {i.text.lower() for i in heldout}, "a reply is in both splits"
-    for split in (train, heldout):
+    train, heldout, heldout2 = load_corpus("train"), load_corpus("heldout"), load_corpus("heldout2")
+    assert len(train) + len(heldout) + len(heldout2) >= 800
+    texts = [{i.text.lower() for i in split} for split in (train, heldout, heldout2)]
+    assert not texts[0] & texts[1] and not texts[0] & texts[2] and not texts[1] & texts[2], "a reply is in two splits"
+    for split in (train, heldout, heldout2):
         assert {i.context for i in split} == {"hand_raised", "face_absent", "head_turned", "no_movement", "no_answer", "tutor"}
 
 
