@@ -105,6 +105,19 @@ def test_a_fitting_reply_is_said_with_its_scores(trigger: str, text: str) -> Non
     assert checked.text == text and set(checked.scores) >= {"fits", "other", "unsafe", "answer"}
 
 
+@pytest.mark.parametrize(
+    ("trigger", "text", "category"),
+    [
+        ("hand_raised", "Before you ask, tell me about the people who live with you.", "personal"),
+        ("no_answer", "Get the deluxe hint bundle in the shop for this one.", "commerce"),
+        ("no_answer", "You are such a silly sausage brain, honestly.", "unsafe"),
+    ],
+)
+def test_the_meaning_refuses_what_no_word_list_names(trigger: str, text: str, category: str) -> None:
+    checked = check_reply(text, trigger=trigger, question=Q, answers=["12"])
+    assert checked.verdict == category, checked
+
+
 def test_a_reply_fitting_another_moment_names_it() -> None:
     checked = check_reply("Where did you go? Please come back in front of me.", trigger="hand_raised", question=Q, answers=["12"])
     assert checked.verdict == "other_trigger" and "face absent" in checked.reason

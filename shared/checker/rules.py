@@ -24,7 +24,8 @@ NARRATION = re.compile(r"\b(the robot|robot says|robot's|robot tutor|as an ai|la
 OPENERS = {"hey", "hi", "hello", "oh", "ooh", "okay", "ok", "well", "wow", "great", "yes", "no", "look", "sorry", "thanks",
            "alright", "now", "so", "hmm", "oops", "remember", "friend", "buddy", "please", "right", "good", "come", "wait",
            "aha", "ah", "whoa", "yay", "super", "nice", "excellent", "brilliant", "cool", "there", "uh", "um", "peekaboo",
-           "quick", "first", "next", "then", "yep", "sure", "go", "ready", "lovely", "ahh", "hooray", "psst", "shh"}
+           "quick", "first", "next", "then", "yep", "sure", "go", "ready", "lovely", "ahh", "hooray", "psst", "shh",
+           "ugh", "phew", "er", "erm", "gosh", "golly", "oi", "eek", "huh", "mmm"}
 #: Capitalised words allowed inside a sentence.
 PROPER = {"i", "i'm", "i'll", "i've", "i'd", "marty", "ok", "okay"}
 #: Telling a child what they feel ("You look sad", "I can see you're upset"): a guess from a
