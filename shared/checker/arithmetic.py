@@ -241,6 +241,7 @@ def read(text: str, question: str = "") -> Reading:
     reading.restates = bool(asked) and all(said[v] >= c for v, c in asked.items())
     if _SUM_SIGN.search(" ".join(i for i in items if isinstance(i, str))):
         reading.works_sum = "an equals sign"
+    worked: list[tuple[str, bool]] = []  # each operation spelled out, and whether only the question's numbers went in
     # Plural products ("two sevens", "five tens") first, then the sums, repeatedly, so chains work out.
     for _ in range(24):
         changed = False
@@ -257,7 +258,7 @@ def read(text: str, question: str = "") -> Reading:
             a, mid, b = items[k], items[k + 1], items[k + 2]
             if isinstance(a, Num) and isinstance(b, Num) and a.plural and b.plural and a.derived and b.derived and mid == "and":
                 items[k:k + 3] = [Num(a.value + b.value, False, derived=True, said=f"{a.said} and {b.said}")]
-                reading.works_sum = reading.works_sum or items[k].said
+                worked.append((items[k].said, False))
                 changed = True
                 break
         if changed:
@@ -278,11 +279,13 @@ def read(text: str, question: str = "") -> Reading:
             result = Num(value, all(o.question_only for o in nums), derived=True, said=said)
             items[start:end] = [result]
             if operation:
-                reading.works_sum = reading.works_sum or said
+                worked.append((said, result.question_only))
             changed = True
             break
         if not changed:
             break
+    # Repeating the question ("What is 7 plus 5?" again) spells its sum without working it.
+    reading.works_sum = reading.works_sum or next((said for said, own in worked if not (own and reading.restates)), "")
     signature = _signature(items)
 
     def num(group: str) -> Num:
