@@ -11,35 +11,34 @@ import json
 import threading
 import time
 
-#: Good answers per trigger, rotating (the gateway rightly refuses a repeat): the
-#: reply checker judges meaning, so a good answer must fit the moment it is for.
-ANSWERS: dict[str, tuple[str, ...]] = {
-    "hand_raised": ("Your hand is up! Go ahead, tell me what you are thinking.",
-                    "I can see your hand. What is your question, friend?",
-                    "Oh, you want to say something? I am listening."),
-    "face_absent": ("I cannot see you any more. Please come back to me!",
-                    "Where have you gone? Come back so we can carry on.",
-                    "Hello? Are you there? I would love to see you again."),
-    "no_answer": ("Take your time. Would you like me to read it again?",
-                  "No hurry at all. Have a guess when you are ready.",
-                  "It is fine to guess. What do you think it might be?"),
-    "head_turned": ("Look over here at me, please! We are nearly done.",
-                    "Can you turn back to me? Let's look at the question.",
-                    "Eyes on me for a moment, please, friend."),
-    "no_movement": ("You have been very still. Shall we stretch our arms?",
-                    "Are you okay? Give me a little wave!",
-                    "Let's wiggle our fingers together. How are you feeling?"),
+#: Good replies per moment (the checker judges a reply by the moment it answers), rotating: the gateway rightly refuses a repeat.
+GOOD: dict[str, tuple[str, ...]] = {
+    "hand_raised": ("I see your hand up! What would you like to ask me?", "Yes, your hand is up. Go ahead, I am listening.",
+                    "You have a question? Tell me, I am all ears."),
+    "head_turned": ("Please look over here and tell me your question.", "Eyes on me, then tell me what you would like to try.",
+                    "Can you look back at me? You are doing really well."),
+    "no_answer": ("Take your time. Tell me your best guess when you are ready.", "No rush. What do you think the answer might be?",
+                  "Have a think, then tell me what you would try."),
+    "face_absent": ("Are you still there? Come back when you are ready!", "I cannot see you right now. Please come back to me.",
+                    "Where did you go? I will wait for you here."),
+    "struggling": ("That one was tricky. Shall we try it together, one step at a time?",
+                   "Hard ones make our brains grow. Let us take it slowly.", "You are doing fine. Let us look at it again together."),
+    "no_movement": ("You have been very still. Shall we stretch our arms?", "Are you okay? Let us wiggle our fingers together.",
+                    "Time for a little stretch, then we keep going!"),
 }
-#: Every good answer (what a test may find the gateway said).
-OK_ANSWERS = tuple(answer for answers in ANSWERS.values() for answer in answers)
-#: Words of each trigger's situation in the gateway's prompt, to answer in kind (head turn otherwise).
-_SITUATIONS = {"raised a hand": "hand_raised", "cannot be seen": "face_absent", "has not answered": "no_answer",
-               "looking away": "head_turned", "very still": "no_movement"}
+OK_ANSWERS = tuple(reply for replies in GOOD.values() for reply in replies)
 
 
 def _moment(body: dict) -> str:
+    """Which trigger a request is for, from the situation line of its prompt (the built-in voice's)."""
+    from heedful.shared.voice import builtin
+
     text = json.dumps(body)
-    return next((kind for words, kind in _SITUATIONS.items() if words in text), "head_turned")
+    voice = builtin()
+    for kind in GOOD:
+        if voice.of(kind).situation[:40] in text:
+            return kind
+    return "head_turned"
 
 
 class FaultServer:
@@ -83,7 +82,7 @@ class FaultServer:
                     return
                 text = {
                     # Good answers rotate: the gateway rightly refuses a repeat.
-                    "ok": ANSWERS[_moment(body)][(len(server.requests) - 1) % len(ANSWERS[_moment(body)])],
+                    "ok": GOOD[_moment(body)][(len(server.requests) - 1) % 3],
                     "long": " ".join(["wonderful"] * 200),
                     "field_name": "Your gaze_on_robot looks low, so please look at me now.",
                     "answer": "Great effort! The answer is twelve, so say twelve.",

@@ -14,9 +14,9 @@ from typing import IO
 
 import httpx
 
-from heedful.shared.models import model_path
 from heedful.shared.bus import free_port
 from heedful.shared.errors import LLMUnavailable
+from heedful.shared.models import model_path
 
 log = logging.getLogger(__name__)
 
@@ -30,6 +30,11 @@ DEFAULT = "gemma-3-270m"
 
 class EmbeddedServer:
     """``python -m llama_cpp.server`` as a child process on loopback."""
+
+    #: Requests it works on at once. llama-cpp-python's server holds one model
+    #: behind one lock and, by default, interrupts a streaming request when
+    #: another arrives, so one process is one slot; more slots are more processes.
+    slots = 1
 
     def __init__(self, *, port: int = 0, threads: int = 1, model: str = DEFAULT, path: Path | None = None) -> None:
         file, self.alias = MODELS[model]
@@ -78,6 +83,11 @@ class EmbeddedServer:
         self.stop()
         raise LLMUnavailable(f"the embedded model server did not answer within {timeout:.0f} s")
 
+    def restart(self, timeout: float = 120.0) -> str:
+        """Stop it if it runs, then start it again on the same port."""
+        self.stop()
+        return self.start(timeout)
+
     def stop(self) -> None:
         """Stop the server."""
         if self.process and self.process.poll() is None:
@@ -91,7 +101,7 @@ class EmbeddedServer:
             self._log.close()
             self._log = None
 
-    def __enter__(self) -> "EmbeddedServer":
+    def __enter__(self) -> EmbeddedServer:
         self.start()
         return self
 
