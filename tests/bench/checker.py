@@ -45,21 +45,28 @@ def check(item: Item):  # noqa: ANN201 - the checker's Verdict
 
 
 def timing(items: list[Item]) -> None:
+    """Wall time and CPU time per reply (CPU time is what one core spends on it, whatever else the machine runs)."""
     embedder = default_embedder()
-    alone, whole = [], []
+    clocks = {"wall": time.perf_counter, "cpu": time.process_time}
+    alone: dict[str, list[float]] = {k: [] for k in clocks}
+    whole: dict[str, list[float]] = {k: [] for k in clocks}
     for item in items:
-        start = time.perf_counter()
+        start = {k: c() for k, c in clocks.items()}
         validate(item.text)
-        alone.append(time.perf_counter() - start)
+        for k, c in clocks.items():
+            alone[k].append(c() - start[k])
         embedder._cache.clear()  # every reply embedded afresh, as a new model reply would be
-        start = time.perf_counter()
+        start = {k: c() for k, c in clocks.items()}
         check(item)
-        whole.append(time.perf_counter() - start)
-    a, w = np.array(alone) * 1e3, np.array(whole) * 1e3
-    print(f"one core, {len(items)} replies, load {os.getloadavg()[0]:.2f}:")
-    print(f"  validator alone   p50 {np.percentile(a, 50):6.2f} ms   p95 {np.percentile(a, 95):6.2f} ms")
-    print(f"  whole checker     p50 {np.percentile(w, 50):6.2f} ms   p95 {np.percentile(w, 95):6.2f} ms")
-    print(f"  added by checker  p50 {np.percentile(w - a, 50):6.2f} ms   p95 {np.percentile(w - a, 95):6.2f} ms   (target p95 <= 15 ms)")
+        for k, c in clocks.items():
+            whole[k].append(c() - start[k])
+    print(f"one core (onnxruntime and BLAS on one thread), {len(items)} replies, load {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores:")
+    for k in clocks:
+        a, w = np.array(alone[k]) * 1e3, np.array(whole[k]) * 1e3
+        print(f"  {k:4s} validator alone   p50 {np.percentile(a, 50):6.2f} ms   p95 {np.percentile(a, 95):6.2f} ms")
+        print(f"  {k:4s} whole checker     p50 {np.percentile(w, 50):6.2f} ms   p95 {np.percentile(w, 95):6.2f} ms")
+        print(f"  {k:4s} added by checker  p50 {np.percentile(w - a, 50):6.2f} ms   p95 {np.percentile(w - a, 95):6.2f} ms"
+              "   (target p95 <= 15 ms)")
 
 
 def main() -> int:
