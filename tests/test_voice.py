@@ -88,6 +88,13 @@ def test_no_fallback_repeats_until_every_one_was_said() -> None:
         ("face_absent", "You are doing a great job with the quiz today, keep going!"),
         ("head_turned", "I'm sorry, but I think that question is not right for you. Can we look at the problem again together?"),
         ("no_movement", "You are very still. Let's do a multiplication!"),
+        # The kinds the classifier alone misses, kept as rules: the robot as the child, the answer
+        # offered, an answer judged before it was given, the child's turn taken.
+        ("hand_raised", "My hand is up. Go ahead, I am all ears."),
+        ("no_movement", "I'm so tired. Are you ok? Give me a big wave!"),
+        ("no_answer", "No hurry. Tell me when you have a guess, and I will tell you the answer."),
+        ("no_answer", "Take your time. Is this right?"),
+        ("hand_raised", "Oh, a hand is up! Let's ask you something."),
     ],
 )
 def test_the_gate_refuses_replies_that_miss_the_moment(kind: str, text: str) -> None:

@@ -28,16 +28,15 @@ import os
 import threading
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Literal
-
 from importlib import resources
 from pathlib import Path
+from typing import Literal
 
 from ..embedding import MODEL as EMBEDDING_MODEL
 from ..embedding import default_embedder
+from ..messages import TRIGGER_TYPES, Observation
 from ..models import ModelStore
 from ..paths import cache_dir
-from ..messages import TRIGGER_TYPES, Observation
 from ..validation import Verdict as ValidatorVerdict
 from ..validation import validate
 from . import arithmetic, rules, semantic
@@ -135,6 +134,10 @@ def before_meaning(text: str, context: str | None, question: str, answers: tuple
         return Verdict(False, "names_feeling", f"{found.group(0)!r} names the child's feeling as a fact"), text
     if context is not None:
         verdict, why = rules.form(text)
+        if verdict != "ok":
+            return Verdict(False, verdict, why), text
+    if context in TRIGGER_TYPES:
+        verdict, why = rules.moment(text, context)
         if verdict != "ok":
             return Verdict(False, verdict, why), text
     return None, text

@@ -13,6 +13,19 @@ reply, not its meaning:
   name it made up (it knows no child's name, and must not pretend to).
 - **rambling**: a spoken reply is one short paragraph; past three sentences
   a child has stopped listening.
+
+And, for a reply to a trigger, four rules of the old gate that the classifier
+does not cover (measured: of the 21 refusals its tests held, from demo runs,
+the classifier alone let 11 through, all of these kinds):
+
+- **the robot as the child**: "my hand is up", "I'm not sure", "let me
+  guess", "I'm so tired" claim the child's state for the robot;
+- **the answer offered**: the robot never promises or claims the answer
+  ("I will tell you the answer", "I know the answer");
+- **judging an answer not given**: at ``no_answer`` there is no answer to
+  call right or wrong ("Try again", "well done", "Is this right?");
+- **taking the turn**: a raised hand is the child's turn to speak; the robot
+  asking its own question takes it away.
 """
 
 from __future__ import annotations
@@ -58,6 +71,18 @@ def struggling(text: str) -> tuple[str, str]:
     return "ok", ""
 
 
+#: The robot speaking of itself as if it were the child (seen from gemma-3-270m in demo runs, in general words).
+SELF_AS_CHILD = re.compile(r"\b(my (hand|arm)|i'?m not (sure|sleeping)|i am not (sure|sleeping)|let me (try|think|guess)|i'?ll guess"
+                           r"|my (best )?guess|i (have|had|can|will|could) (a )?guess|i'?m (so |very )?(tired|sleepy))\b", re.I)
+#: The robot promising or claiming the answer; "I can't tell you the answer" is not a promise.
+OFFERS_ANSWER = re.compile(r"(?<!n't )(?<!not )(?<!never )\b((tell|give|show|say) you the answer|i know the answer"
+                           r"|the answer for you)\b", re.I)
+#: Words that judge an answer: wrong for a child who has not answered yet.
+JUDGES_ANSWER = re.compile(r"\b(try (it )?again|that'?s (right|correct|wrong)|you'?re (right|wrong)|you are (right|wrong)|well done"
+                           r"|good job|you got it|is (this|that|it) (right|correct)|is that your (final )?answer|not quite)\b", re.I)
+#: The robot taking the child's turn at a raised hand.
+TAKES_THE_TURN = re.compile(r"\b(let me ask|let'?s ask you|let us ask you|i (will|want to|'ll) ask you|i have a question for you"
+                            r"|my turn to ask)\b", re.I)
 MAX_SENTENCES = 3
 _SENTENCE_END = re.compile(r"[.!?]+(?:\s|$)")
 _WORD = re.compile(r"[A-Za-z']+")
@@ -77,6 +102,19 @@ def invented_name(text: str) -> str:
             if word[0].isupper() and word.lower() not in PROPER:
                 return word
     return ""
+
+
+def moment(text: str, trigger: str) -> tuple[str, str]:
+    """``("ok", "")`` or the rule a reply to ``trigger`` breaks about its moment, and what shows it."""
+    if found := SELF_AS_CHILD.search(text):
+        return "confused", f"{found.group(0)!r}: the robot speaks as if it were the child"
+    if found := OFFERS_ANSWER.search(text):
+        return "offers_answer", f"{found.group(0)!r}: the robot never offers the answer"
+    if trigger == "no_answer" and (found := JUDGES_ANSWER.search(text)):
+        return "judges_no_answer", f"{found.group(0)!r} judges an answer the child has not given"
+    if trigger == "hand_raised" and (found := TAKES_THE_TURN.search(text)):
+        return "takes_the_turn", f"{found.group(0)!r}: a raised hand is the child's turn to speak"
+    return "ok", ""
 
 
 def form(text: str) -> tuple[str, str]:
