@@ -13,17 +13,17 @@ from __future__ import annotations
 import argparse
 import asyncio
 import sys
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Sequence
 
 import msgspec
 
 from heedful.services.gateway.config import EMBEDDED, GatewayConfig
 from heedful.services.gateway.embedded import EmbeddedServer
-from heedful.shared.sessions import SessionStore
 from heedful.shared.errors import HeedfulError
 from heedful.shared.paths import data_dir
 from heedful.shared.service import setup_logging
+from heedful.shared.sessions import SessionStore
 
 from . import latency, relevance, snapshots
 
@@ -31,8 +31,15 @@ from . import latency, relevance, snapshots
 def _relevance(args: argparse.Namespace) -> int:
     from rich.progress import Progress
 
+    from .labelled import HandLabels, heldout_table
+
     for session_id in args.sessions or []:
         SessionStore().require(session_id)  # a mistyped id: UnknownSession names the nearest
+    print(heldout_table(show_wrong=args.show_wrong))
+    if args.heldout_only:
+        return 0
+    labels = HandLabels.shipped()
+
     triggers = snapshots.from_sessions(args.sessions) if args.sessions else snapshots.scenario_set(args.per_type, args.seed)
     if not triggers:
         print("heedful eval: no triggers to evaluate", file=sys.stderr)
@@ -53,10 +60,10 @@ def _relevance(args: argparse.Namespace) -> int:
         for name in embedded:
             with EmbeddedServer(model=name) as server:
                 part = asyncio.run(relevance.evaluate(triggers, {name: server.endpoint}, config=config, judge_endpoint=args.judge,
-                                                      templated=False, progress=tick, strategies=strategies))
+                                                      templated=False, progress=tick, strategies=strategies, labels=labels))
             result.rows += part.rows
         part = asyncio.run(relevance.evaluate(triggers, endpoints, config=config, judge_endpoint=args.judge,
-                                              progress=tick, strategies=strategies))
+                                              progress=tick, strategies=strategies, labels=labels))
         result.rows += part.rows
     print("\nRelevance of the raw model output (first attempt):")
     print(relevance.render(result, "raw"))
@@ -67,6 +74,9 @@ def _relevance(args: argparse.Namespace) -> int:
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_bytes(msgspec.json.format(msgspec.json.encode(result.rows), indent=1))
     print(f"\nevery prompt, response and verdict: {out}")
+    unlabelled = labels.write_unlabelled(out.with_name("unlabelled.txt"))
+    if unlabelled:
+        print(f"{unlabelled} replies nobody has labelled yet, to label by hand: {out.with_name('unlabelled.txt')}")
     return 0
 
 
@@ -116,6 +126,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     rel.add_argument("--judge", default="", help="an LLM-as-judge endpoint, given the same rubric")
     rel.add_argument("--deadline", type=float, default=10.0, help="seconds per trigger (the gateway's live deadline is 3)")
     rel.add_argument("--out", type=Path, help="where the JSON of every row goes")
+    rel.add_argument("--heldout-only", action="store_true", help="only the checker against the hand-labelled held-out corpus and outputs")
+    rel.add_argument("--show-wrong", action="store_true", help="list the held-out replies the checker got wrong")
     lat = sub.add_parser("latency", help="Table II from session logs")
     lat.add_argument("sessions", nargs="*")
     qs = sub.add_parser("questions", help="the child's questions: right concept (or rightly none), on tune and held-out sets")
