@@ -172,6 +172,9 @@ LONG_FUNCTIONS: dict[str, str] = {
     "mapping of each httpx failure to an LLMError read best in one place (a third of it is its docstring)",
     "heedful.shared.checker.arithmetic:read": "one fixed-point loop of token rewrites (products, place value, sums) that "
     "must run in a set order until nothing changes; each rewrite could become a function of its own (left to its owner)",
+    "heedful.services.tools.report.story:tell": "one pass over a session's records in log order, whose branches share the "
+    "state that joins them (the question a result marks, the turn a reply answers, the trigger a say speaks to); split, "
+    "that state would travel through every piece (a class with a method per kind is the next step)",
     "heedful.services.tools.report.figures:_gather": "one flat branch per message kind of a session record, no nesting: split "
     "up it would be a dispatch table of one-line functions",
 }

@@ -52,10 +52,16 @@ def figures(f: Facts) -> list[tuple[str, Any]]:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from matplotlib.ticker import FuncFormatter, MaxNLocator, MultipleLocator
+
+    plots = (_seen_plot(f, plt), _timing_plot(f, plt), _replies_plot(f, plt), _quiz_plot(f, plt))
+    return [plot for plot in plots if plot is not None]
+
+
+def _seen_plot(f: Facts, plt: Any) -> tuple[str, Any] | None:
+    """Gaze, face and hand over time, with a lane per trigger type."""
+    from matplotlib.ticker import FuncFormatter, MultipleLocator
 
     clock = FuncFormatter(lambda seconds, _pos: _clock(max(0.0, seconds)))
-    out: list[tuple[str, Any]] = []
     if f.gaze or f.triggers:
         fig, (gaze_ax, lanes) = plt.subplots(2, 1, figsize=(10, 4.2), sharex=True, gridspec_kw={"height_ratios": [3, 2]})
         if f.gaze:
@@ -82,7 +88,13 @@ def figures(f: Facts) -> list[tuple[str, Any]]:
         span = max([t for t, _ in f.gaze] + [t for t, _ in f.triggers] + [1.0])
         lanes.xaxis.set_major_locator(MultipleLocator(30 if span <= 300 else 60 if span <= 900 else 300))
         fig.align_ylabels()
-        out.append(("What the robot saw, and when it stepped in", fig))
+        return (("What the robot saw, and when it stepped in", fig))
+    return None
+
+
+def _timing_plot(f: Facts, plt: Any) -> tuple[str, Any] | None:
+    """How long the robot took: trigger to first sound, and the model end to end."""
+    from matplotlib.ticker import MaxNLocator
 
     timed = [(data, title, colour) for data, title, colour in (
         (f.trigger_to_speech, "trigger to the robot's first sound (s)", "#9467bd"),
@@ -90,13 +102,19 @@ def figures(f: Facts) -> list[tuple[str, Any]]:
     ) if data]
     if timed:
         fig, axes = plt.subplots(1, len(timed), figsize=(5 * len(timed), 2.8), squeeze=False)
-        for ax, (data, title, colour) in zip(axes[0], timed):
+        for ax, (data, title, colour) in zip(axes[0], timed, strict=True):
             ax.hist(data, bins=12, color=colour)
             ax.set_title(title, fontsize=9)
             ax.set_ylabel("replies", fontsize=8)
             ax.yaxis.set_major_locator(MaxNLocator(integer=True))
         fig.tight_layout()
-        out.append(("How long the robot took", fig))
+        return (("How long the robot took", fig))
+    return None
+
+
+def _replies_plot(f: Facts, plt: Any) -> tuple[str, Any] | None:
+    """The checks' verdicts on the model's replies, and model or fallback per trigger."""
+    from matplotlib.ticker import MaxNLocator
 
     if f.verdicts or f.outcome_by_trigger:
         fig, axes = plt.subplots(1, 2, figsize=(11, 3.2), gridspec_kw={"width_ratios": [3, 2]})
@@ -119,8 +137,12 @@ def figures(f: Facts) -> list[tuple[str, Any]]:
         axes[1].legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2, frameon=False)
         axes[1].set_title("what the robot said, by trigger", fontsize=9)
         fig.tight_layout()
-        out.append(("The model's replies and the fallbacks", fig))
+        return (("The model's replies and the fallbacks", fig))
+    return None
 
+
+def _quiz_plot(f: Facts, plt: Any) -> tuple[str, Any] | None:
+    """The level over the questions, each answer right or wrong."""
     if f.levels:
         fig, ax = plt.subplots(figsize=(10, 2.6))
         ax.step([n for n, _ in f.levels], [lv for _, lv in f.levels], where="post", color="black", label="level")
@@ -130,8 +152,8 @@ def figures(f: Facts) -> list[tuple[str, Any]]:
         ax.set_yticks([1, 2, 3])
         ax.set_ylabel("level")
         ax.set_xlabel("question (o right, x wrong)")
-        out.append(("The quiz: level and answers", fig))
-    return out
+        return (("The quiz: level and answers", fig))
+    return None
 
 
 def _clock(seconds: float) -> str:
