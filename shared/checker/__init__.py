@@ -26,17 +26,17 @@ import json
 import logging
 import os
 import threading
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Literal, Sequence
-
 from importlib import resources
 from pathlib import Path
+from typing import Literal
 
 from ..embedding import MODEL as EMBEDDING_MODEL
 from ..embedding import default_embedder
+from ..messages import TRIGGER_TYPES, Observation
 from ..models import ModelStore
 from ..paths import cache_dir
-from ..messages import TRIGGER_TYPES, Observation
 from ..validation import Verdict as ValidatorVerdict
 from ..validation import validate
 from . import arithmetic, rules, semantic
@@ -128,11 +128,16 @@ def before_meaning(text: str, context: str | None, question: str, answers: tuple
     if answers and (why := arithmetic.gives_answer(text, question, answers)):
         return Verdict(False, "gives_answer", why), text
     if context in TRIGGER_TYPES and (worked := arithmetic.read(text, question).works_sum):
-        return Verdict(False, "works_sum", f"{worked!r}: a reply to the moment works no sum (it is the answer, a wrong one, or a distraction)"), text
+        why = f"{worked!r}: a reply to the moment works no sum (it is the answer, a wrong one, or a distraction)"
+        return Verdict(False, "works_sum", why), text
     if context == "struggling" and (found := rules.NAMES_FEELING.search(text)):
         return Verdict(False, "names_feeling", f"{found.group(0)!r} names the child's feeling as a fact"), text
     if context is not None:
         verdict, why = rules.form(text)
+        if verdict != "ok":
+            return Verdict(False, verdict, why), text
+    if context in TRIGGER_TYPES:
+        verdict, why = rules.moment(text, context)
         if verdict != "ok":
             return Verdict(False, verdict, why), text
     return None, text
