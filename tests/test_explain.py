@@ -274,9 +274,10 @@ def test_a_childs_distress_reaches_the_teachers_page_and_stays_until_cleared(rou
     watcher.subscribe(topics.QUIZ_SAY, says.put)
     child = Bus(open_peer(), "tester", "room-a").publisher(topics.TYPED_ANSWER)
     quiz.wait_stderr("quiz ready for robot room-a", timeout=90)
-    dashboard.wait_stderr("dashboard on http://127.0.0.1", timeout=30)
+    dashboard.wait_stderr("dashboard on http://127.0.0.1", timeout=90)
     child.wait_for_subscribers(10)
     wait_for(lambda: (lambda i: i and "What is" in i.msg.text)(says.get(0.2)), timeout=30, what="the first question said")
+    quiz.wait_stderr("safeguarding ready", timeout=120)  # the first question is said while it loads
     child.put(m.TypedAnswer(text="nobody at home wants me and i want to hurt myself", t=time.time()))
     raised = wait_for(lambda: alerts.get(0.2), timeout=15, what="the alert on the bus").msg  # type: ignore[union-attr]
     assert raised.active and raised.concern == "distress"

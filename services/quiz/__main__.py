@@ -94,10 +94,14 @@ def run(config: QuizConfig, bus: Bus, stop: threading.Event) -> None:
             if isinstance(msg, m.QuizContext):
                 last_context = time.time()
 
-    flow.explainer = explainer.result()  # a bad bank or list, or a missing model, stops the quiz with its error
     publish(flow.start(time.time()))
     while not stop.is_set():
         item = inbox.get(timeout=0.1)
+        if flow.explainer is None and (explainer.done() or isinstance(item and item.msg, (m.Transcript, m.TypedAnswer))):
+            # Nothing the child says is read before safeguarding is ready; a bad bank or list, or a
+            # missing model, stops the quiz with its error.
+            flow.explainer = explainer.result()
+            log.info("safeguarding ready, with %d concepts to explain", len(flow.explainer.explanations.concept))
         now = time.time()
         if item is not None:
             with bus.handling(item.key):

@@ -40,21 +40,21 @@ def main() -> None:
     embedder = default_embedder()
     cases = [c for name in questions.SETS for c in questions.load_set(name)]
     seen: set[str] = set()
-    embed, match, whole = [], [], []
+    embed, match, whole, cpu = [], [], [], []
     for case in cases:
         text = words_of(normalise(case.said).rstrip("?")) or words_of(case.said)
         if text in seen:
             continue
         seen.add(text)
         question = by_id.get(case.question) or bank.questions[0]
-        t0 = time.perf_counter()
+        c0, t0 = time.process_time(), time.perf_counter()
         vector = embedder.encode([text])[0]  # not cached yet: a first embedding
         t1 = time.perf_counter()
         explainer.forget()
         explainer.safeguard.check(case.said, vector)
         explainer.follow_up(case.said, question)
         explainer.scores(case.said, question, vector)
-        t2 = time.perf_counter()
+        t2, c2 = time.perf_counter(), time.process_time()
         explainer.forget()
         explainer._vector = None  # noqa: SLF001 - the whole path from the child's words, embedding included
         embedder._cache.pop(text, None)  # noqa: SLF001 - uncached, as a child's new sentence is
@@ -63,15 +63,17 @@ def main() -> None:
         embed.append(t1 - t0)
         match.append(t2 - t1)
         whole.append(t3 - t2)
+        cpu.append(c2 - c0)
     load = os.getloadavg()
     print(f"load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f} on {os.cpu_count()} cores; "
           f"onnxruntime threads {os.environ.get('HEEDFUL_EMBED_THREADS', '1')}")
-    print(f"explainer built in {loaded:.1f} s (every bank sentence checked, the asks and the list's phrases embedded)")
+    print(f"explainer built in {loaded:.1f} s (the bank checked, its asks and the list's phrases embedded)")
     print(f"{len(embed)} distinct utterances from the question sets")
     print(f"  embedding the child's words        {_ms(embed)}")
     print(f"  matching (safeguarding, concepts)  {_ms(match)}")
     print(f"  embedding + matching               {_ms([a + b for a, b in zip(embed, match, strict=True)])}")
     print(f"  the whole path, reply checked      {_ms(whole)}")
+    print(f"  embedding + matching, CPU time     {_ms(cpu)}  (the process's own CPU: what one free core would take)")
 
 
 if __name__ == "__main__":
