@@ -212,7 +212,10 @@ class Explainer:
         scores = self.scores(text, question, vector)
         best = int(np.argmax(scores))
         if PROBE.search(said) or (probe >= PROBE_THRESHOLD and probe >= scores[best]):
-            return Reply("probe", self._line("probe", self.explanations.answer_probe.replies), score=probe)
+            replies = self.explanations.answer_probe.replies
+            for _ in replies:  # the next line the checker passes for this question
+                if speakable(line := self._line("probe", replies), question):
+                    return Reply("probe", line, score=probe)
         concept = self.explanations.concept[best]
         if scores[best] >= CONCEPT_THRESHOLD and (found := self._explain(concept, 0, question)) is not None:
             explanation, turn = found
@@ -222,7 +225,9 @@ class Explainer:
                 explanation = opened
             return Reply("explanation", explanation, concept=concept.id, title=concept.title, score=float(scores[best]))
         lead = self._line("no_match", self.explanations.no_match.replies)
-        return Reply("no_match", f"{lead} {HINT_LEAD} {question.hint}", score=float(scores[best]))
+        offer = f"{lead} {HINT_LEAD} {question.hint}"
+        # The hint alone (checked with its question when the bank loaded) if the offer with it is refused.
+        return Reply("no_match", offer if speakable(offer, question) else f"{HINT_LEAD} {question.hint}", score=float(scores[best]))
 
     def forget(self) -> None:
         """A new conversation: no follow-up to an earlier explanation (the next question, or a new case)."""
