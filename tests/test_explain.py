@@ -29,6 +29,7 @@ from heedful.shared import messages as m
 from heedful.shared import topics
 from heedful.shared.bus import Bus, Inbox, Received, free_port
 from heedful.shared.errors import ConfigError
+from heedful.shared.sessions import SessionStore
 
 from .conftest import wait_for
 
@@ -263,7 +264,9 @@ def test_is_it_more_than_ten_gets_a_check_on_the_childs_reasoning_at_once(flow: 
 
 # on the bus: the quiz process, the classroom page ------------------------------------------------
 
-def test_a_childs_distress_reaches_the_teachers_page_and_stays_until_cleared(router, open_peer, spawn) -> None:
+def test_a_childs_distress_reaches_the_teachers_page_and_stays_until_cleared(router, open_peer, spawn, tmp_path: Path) -> None:
+    logger = spawn("logger", "--connect", router, "--robot-id", "room-a")
+    logger.wait_stderr("recording", timeout=60)
     quiz = spawn("quiz", "--connect", router, "--robot-id", "room-a", "--questions", "3", "--seed", "3")
     port = free_port()
     dashboard = spawn("dashboard", "--connect", router, "--port", str(port))
@@ -296,6 +299,16 @@ def test_a_childs_distress_reaches_the_teachers_page_and_stays_until_cleared(rou
     assert cleared.status_code < 300, cleared.text
     wait_for(lambda: (lambda i: i and not i.msg.active and i.msg.id == raised.id)(alerts.get(0.2)), timeout=10, what="the alert cleared")
     wait_for(lambda: card_alerts() == [], timeout=10, what="the card without the alert")
+    # The session record holds the alert, raised and cleared, and the child's words (only there).
+    store = SessionStore(tmp_path / "data" / "sessions")
+    (session,) = store.ids()
+
+    def recorded() -> list[dict]:
+        lines = (store.folder(session) / "log.jsonl").read_text().splitlines()
+        return [json.loads(line)["msg"] for line in lines if "safeguarding.alert" in line]
+
+    wait_for(lambda: [a["active"] for a in recorded()][-1:] == [False], timeout=10, what="the cleared alert in the session record")
+    assert recorded()[0]["active"] and "hurt myself" not in json.dumps(recorded())
 
 
 
