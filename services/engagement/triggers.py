@@ -4,9 +4,9 @@ Each entry's ``fires_in`` is the whole condition, stated once: the seconds
 until the trigger fires if nothing changes, 0 or less when it holds now,
 None when it is not building at all. A timed trigger (the face gone for 3 s,
 no answer for 15 s, no movement for 10 s, a child finding it hard and quiet
-for 8 s) counts down; the others hold or do not (0 or None). The manager fires the highest-priority one that holds and
-announces a timed one ahead from the same number, so what fires and what is
-announced can never disagree.
+for 8 s) counts down; the others hold or do not (0 or None). The manager
+fires the highest-priority one that holds and announces a timed one ahead
+from the same number, so what fires and what is announced can never disagree.
 
 Priority and cooldown are per type in the config (``[engagement.priority]``,
 ``[engagement.cooldown_sec]``); their defaults are the contract's ranks
@@ -84,12 +84,16 @@ def _no_movement(e: EngagementManager, now: float) -> float | None:
 
 def _struggling(e: EngagementManager, now: float) -> float | None:
     # Finding it hard (wrong answers in a row, or slowing down) and showing it:
-    # a frown now, or quiet for a while after the question. Only with a question open.
+    # a frown now, or quiet for a while after the question. Only with a question
+    # open and the child there: a child who left is face_absent's, and a
+    # struggling that still held (and cooled down) would hold that back.
     quiz = e.quiz
     if quiz is None or quiz.state != "waiting" or quiz.spoken_at is None or not _finding_it_hard(e.config.struggling, quiz):
         return None
     obs = e.fresh(now)
-    if obs is not None and obs.frowning >= e.config.struggling.frowning:
+    if obs is None or not face_now(obs):
+        return None
+    if obs.frowning >= e.config.struggling.frowning:
         return 0.0
     return e.config.struggling.quiet_sec - (now - quiz.spoken_at)
 

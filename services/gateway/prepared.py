@@ -1,6 +1,6 @@
 """Replies prepared ahead for pending triggers (issue 15).
 
-The timed triggers (face_absent, no_movement, no_answer) are announced by the
+The timed triggers (face_absent, no_movement, no_answer, struggling) are announced by the
 engagement service seconds before they fire. The gateway makes the reply
 then, so it is ready the moment the trigger fires. A prepared reply is used
 only when the fired trigger's situation matches the one it was made for (the
@@ -15,8 +15,8 @@ import asyncio
 import logging
 import re
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import msgspec
 
@@ -72,7 +72,8 @@ class Prepared:
         trigger = made_for(pending, robot_id)
         # A preparation may take until its trigger fires, plus the live deadline.
         deadline = max(0.0, pending.fires_at - time.time()) + self.responder.config.deadline_sec
-        task = asyncio.get_running_loop().create_task(self.responder.respond(trigger, robot_id, record=False, deadline_sec=deadline))
+        task = asyncio.get_running_loop().create_task(self.responder.respond(trigger, robot_id, record=False, deadline_sec=deadline,
+                                                                                    kind="prepared"))
         self._by_id[key] = Preparation(pending, task, time.time())
         task.add_done_callback(lambda done: self._made(key, done))
         log.info("preparing the reply for %s on %s, due in %.1f s", pending.type, robot_id, pending.fires_at - time.time())
@@ -114,7 +115,7 @@ class Prepared:
             return None
         try:
             made = await asyncio.wait_for(asyncio.shield(prep.task), wait)
-        except (asyncio.TimeoutError, asyncio.CancelledError):
+        except (TimeoutError, asyncio.CancelledError):
             prep.task.cancel()
             log.info("the reply prepared for %s was not ready in %.1f s; making a fresh one", trigger.type, wait)
             return None
@@ -125,12 +126,12 @@ class Prepared:
             log.info("the reply prepared for %s speaks of the question before; making a fresh one", trigger.type)
             return None
         # The fired snapshot rules: checked again against it (its question's answer, its readings).
-        checked = self.responder.check(trigger, made.text, [])
+        checked = await asyncio.to_thread(self.responder.check, trigger, made.text, [], robot_id)
         if not checked.ok:
             log.info("the reply prepared for %s fails against the fired snapshot (%s); making a fresh one", trigger.type, checked.verdict)
             return None
         now = time.time()
-        self.responder.remember(robot_id, made.text)
+        self.responder.remember(robot_id, made.text, trigger.quiz)
         log.info("%s on %s: prepared reply used (made in %.2f s ahead, served %.3f s after it arrived): %s",
                  trigger.type, robot_id, made.total_sec, now - received, made.text)
         return msgspec.structs.replace(made, trigger_id=trigger.id, received_at=received, total_sec=max(0.0, now - received),
@@ -149,4 +150,4 @@ def _mentions(text: str, quiz: m.QuizContext | None) -> bool:
 def made_for(pending: m.PendingTrigger, robot_id: str) -> m.Trigger:
     """The trigger a pending announcement will become, with the snapshot it was announced with."""
     return m.Trigger(id=pending.id, robot_id=robot_id, type=pending.type, priority=m.PRIORITY[pending.type],
-                     observation=pending.observation, quiz=pending.quiz, t=pending.t)
+                     observation=pending.observation, quiz=pending.quiz, t=pending.t, cues=pending.cues)
