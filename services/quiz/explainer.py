@@ -181,14 +181,10 @@ class Explainer:
             return None
         concept = self.explanations.get(last.concept)
         assert concept is not None
-        said = self._explain(concept, last.turn + 1, question)
+        said = self._explain(concept, last.turn + 1, question, self._line("lead", self.explanations.follow_up.leads))
         if said is None:
             return None
-        text_, turn = said
-        lead = self._line("lead", self.explanations.follow_up.leads)
-        reply = f"{lead} {text_}"
-        if not speakable(reply, question):
-            reply = text_
+        reply, turn = said
         self._last = _Explained(question.id, concept.id, turn)
         return Reply("follow_up", reply, concept=concept.id, title=concept.title)
 
@@ -217,12 +213,10 @@ class Explainer:
                 if speakable(line := self._line("probe", replies), question):
                     return Reply("probe", line, score=probe)
         concept = self.explanations.concept[best]
-        if scores[best] >= CONCEPT_THRESHOLD and (found := self._explain(concept, 0, question)) is not None:
+        opening = self._line("opening", self.explanations.openings)
+        if scores[best] >= CONCEPT_THRESHOLD and (found := self._explain(concept, 0, question, opening)) is not None:
             explanation, turn = found
             self._last = _Explained(question.id, concept.id, turn)
-            opened = f"{self._line('opening', self.explanations.openings)} {explanation}"
-            if speakable(opened, question):
-                explanation = opened
             return Reply("explanation", explanation, concept=concept.id, title=concept.title, score=float(scores[best]))
         lead = self._line("no_match", self.explanations.no_match.replies)
         offer = f"{lead} {HINT_LEAD} {question.hint}"
@@ -262,18 +256,18 @@ class Explainer:
             self._vector = (said, self.encode([said])[0])
         return self._vector[1]
 
-    def _explain(self, concept: Concept, turn: int, question: Question) -> tuple[str, int] | None:
-        """The concept's explanation for this turn, with an example that fits, checked; ``None`` if none can be said."""
+    def _explain(self, concept: Concept, turn: int, question: Question, opening: str) -> tuple[str, int] | None:
+        """The concept's explanation for this turn after ``opening``, with an example that fits, checked
+        (one check when it passes, as it does for every sentence of the shipped bank); without the
+        opening, then without the example, if refused; ``None`` if none can be said."""
         for step in range(len(concept.explanations)):
             found = concept.say(turn + step, question.text, question.answers)
             if found is None:
                 return None
             text, index = found
-            if speakable(text, question):
-                return text, index
-            bare = concept.explanations[index]
-            if speakable(bare, question):
-                return bare, index
+            for candidate in (f"{opening} {text}", text, concept.explanations[index]):
+                if speakable(candidate, question):
+                    return candidate, index
         return None
 
     def _line(self, key: str, lines: list[str]) -> str:
