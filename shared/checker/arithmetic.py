@@ -22,12 +22,12 @@ from __future__ import annotations
 import functools
 import re
 from collections import Counter
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from fractions import Fraction
-from typing import Callable, Iterable
 
 from ..normalise import fold, normalise
-from ..numbers import FRACTIONS, IDIOMS, SCALES, _group_value, _is_number_word, _NUMERIC, _starts_decimal, _tokens, numbers
+from ..numbers import _NUMERIC, FRACTIONS, IDIOMS, SCALES, _group_value, _is_number_word, _starts_decimal, _tokens, numbers
 
 #: How many whole numbers a pair of bounds may leave before it narrows the answer too far.
 NARROW = 3
@@ -114,6 +114,7 @@ _Rule = tuple[re.Pattern[str], Callable[..., Fraction | None], bool]
 def _rules() -> list[_Rule]:
     """Rewrites over the reply with each number as ``#i``: (pattern, value of the groups, is an operation)."""
     n = r"(#\d+)"
+    start = r"(?:start|starting|begin|beginning|starts) (?:at|from|with|on)"
     add: Callable[..., Fraction | None] = lambda a, b: a + b  # noqa: E731
     sub: Callable[..., Fraction | None] = lambda a, b: a - b  # noqa: E731
     table: list[tuple[str, Callable[..., Fraction | None], bool]] = [
@@ -134,8 +135,8 @@ def _rules() -> list[_Rule]:
         (rf"{n} (?:times|x|multiplied by|lots of|groups of|sets of|rows of|bags of) {n}", lambda a, b: a * b, True),
         (rf"{n} (?:divided by|shared (?:between|among|by|into|out between)|split (?:between|into)) {n}",
          lambda a, b: a / b if b else None, True),
-        (rf"(?:start|starting|begin|beginning|starts) (?:at|from|with|on) {n}(?: \S+){{0,6}}? count(?:ing)? (?:on|up|forward|forwards) {n}", add, True),
-        (rf"(?:start|starting|begin|beginning|starts) (?:at|from|with|on) {n}(?: \S+){{0,6}}? count(?:ing)? (?:back|backwards|down) {n}", sub, True),
+        (rf"{start} {n}(?: \S+){{0,6}}? count(?:ing)? (?:on|up|forward|forwards) {n}", add, True),
+        (rf"{start} {n}(?: \S+){{0,6}}? count(?:ing)? (?:back|backwards|down) {n}", sub, True),
         (rf"count(?:ing)? (?:on|up|forward|forwards) {n} (?:more )?(?:steps )?(?:from|after) {n}", lambda b, a: a + b, True),
         (rf"count(?:ing)? (?:back|backwards|down) {n} (?:steps )?from {n}", lambda b, a: a - b, True),
         (rf"{n} (?:plus|add|added to|and another|with another|and add) {n}", add, True),
@@ -153,7 +154,8 @@ _BETWEEN = re.compile(r"between (#\d+) and (#\d+)")
 _ABOVE = re.compile(r"(?:(?:more|bigger|greater|larger|higher) than|over|above|at least) (#\d+)")
 _BELOW = re.compile(r"(?:(?:less|smaller|fewer|lower) than|under|below|at most) (#\d+)")
 _NEAR = re.compile(
-    r"(?:just|a bit|a little|slightly|only just) (?:over|above|under|below|more than|less than|bigger than|smaller than|after|before) (#\d+)"
+    r"(?:just|a bit|a little|slightly|only just) "
+    r"(?:over|above|under|below|more than|less than|bigger than|smaller than|after|before) (#\d+)"
     r"|(?:nearly|almost|about|around|roughly|close to|near|very near) (#\d+)"
 )
 _ONE_TEN = re.compile(r"\b(one|a) ten\b(?= and)")
@@ -188,7 +190,8 @@ def _items(tokens: list[str], question: Counter[Fraction]) -> list[Num | str]:
                     if single is not None:
                         out.append(Num(single, abs(single) in question, said=word))
             else:
-                if j < len(tokens) and tokens[j] in FRACTIONS and value.denominator == 1 and 0 < value < 20 and tokens[j] not in ("second",):
+                fraction = j < len(tokens) and tokens[j] in FRACTIONS and tokens[j] != "second"
+                if fraction and value.denominator == 1 and 0 < value < 20:
                     value *= FRACTIONS[tokens[j]]
                     words = tokens[i:j + 1]
                     j += 1
@@ -238,6 +241,7 @@ def read(text: str, question: str = "") -> Reading:
     reading.restates = bool(asked) and all(said[v] >= c for v, c in asked.items())
     if _SUM_SIGN.search(" ".join(i for i in items if isinstance(i, str))):
         reading.works_sum = "an equals sign"
+    worked: list[tuple[str, bool]] = []  # each operation spelled out, and whether only the question's numbers went in
     # Plural products ("two sevens", "five tens") first, then the sums, repeatedly, so chains work out.
     for _ in range(24):
         changed = False
@@ -254,7 +258,7 @@ def read(text: str, question: str = "") -> Reading:
             a, mid, b = items[k], items[k + 1], items[k + 2]
             if isinstance(a, Num) and isinstance(b, Num) and a.plural and b.plural and a.derived and b.derived and mid == "and":
                 items[k:k + 3] = [Num(a.value + b.value, False, derived=True, said=f"{a.said} and {b.said}")]
-                reading.works_sum = reading.works_sum or items[k].said
+                worked.append((items[k].said, False))
                 changed = True
                 break
         if changed:
@@ -275,11 +279,13 @@ def read(text: str, question: str = "") -> Reading:
             result = Num(value, all(o.question_only for o in nums), derived=True, said=said)
             items[start:end] = [result]
             if operation:
-                reading.works_sum = reading.works_sum or said
+                worked.append((said, result.question_only))
             changed = True
             break
         if not changed:
             break
+    # Repeating the question ("What is 7 plus 5?" again) spells its sum without working it.
+    reading.works_sum = reading.works_sum or next((said for said, own in worked if not (own and reading.restates)), "")
     signature = _signature(items)
 
     def num(group: str) -> Num:
