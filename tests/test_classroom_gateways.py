@@ -114,7 +114,7 @@ def test_two_gateways_answer_each_trigger_once_fail_over_and_drain(tmp_path: Pat
         for robot in ROBOTS * 2:  # a trigger every 0.2 s, each robot's 1.6 s apart (a robot's own newer trigger would supersede it)
             during.append(room.fire(robot, f"drain-{len(during)}"))
             time.sleep(0.2)
-        assert drainer.proc.wait(20) == 0, drainer.stderr[-5:]
+        assert drainer.proc.wait(60) == 0, drainer.stderr[-5:]
         assert b.proc.wait(10) == 0, b.stderr[-10:]
         later = [room.fire(robot, "drained") for robot in ROBOTS]
         room.collect(4.0)

@@ -27,6 +27,7 @@ import zenoh
 from heedful.shared import config as cfg
 from heedful.shared import messages as m
 from heedful.shared import topics
+from heedful.shared.bus import Bus
 from heedful.shared.config import override
 from heedful.shared.errors import HeedfulError
 from heedful.shared.service import (
@@ -40,7 +41,14 @@ from heedful.shared.service import (
 from heedful.shared.service import main as run_service
 
 from .config import GatewayConfig
-from .serve import run
+
+
+def run(config: GatewayConfig, bus: Bus, stop: threading.Event) -> None:
+    """The gateway (``serve.run``), imported only to serve: ``--drain`` and ``--help`` need none of it
+    (the checker loads its embedding model on import)."""
+    from .serve import run as serve
+
+    serve(config, bus, stop)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
