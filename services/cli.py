@@ -19,8 +19,10 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "demo": ("heedful.services.tools.demo.__main__", "a whole tutoring session on this machine, nothing else needed"),
     "engagement": ("heedful.services.engagement.__main__", "detect engagement triggers (Pi)"),
     "eval": ("heedful.services.tools.eval.__main__", "reproduce the paper's Table I (relevance) and Table II (latency)"),
+    "explain": ("heedful.services.tools.explain.__main__", "what the robot says to a child's question: JSON lines in and out, no bus"),
     "foxglove": ("heedful.services.tools.foxglove.__main__", "a live Foxglove view of the bus over WebSocket (laptop)"),
     "gateway": ("heedful.services.gateway.__main__", "answer triggers with validated LLM responses (GPU host)"),
+    "listen": ("heedful.services.tools.listen.__main__", "what speech-in hears in WAV files, one JSON line per utterance"),
     "logger": ("heedful.services.logger.__main__", "record sessions, crash-safe (Pi, or a laptop with --all-robots)"),
     "marty": ("heedful.services.marty.__main__", "gestures in step with speech; --sim without a robot (Pi)"),
     "models": ("heedful.services.tools.models.__main__", "fetch, list and verify model files"),
@@ -47,7 +49,7 @@ GROUPS: dict[str, tuple[str, ...]] = {
     "on a laptop or tablet, watching the robots (connect to the host's router)": (
         "dashboard", "monitor", "tap", "foxglove", "ros2"),
     "on any machine, no robot needed (sessions are in $HEEDFUL_DATA/sessions)": (
-        "demo", "student", "report", "sessions", "replay", "eval", "models"),
+        "demo", "student", "report", "sessions", "replay", "eval", "models", "voice", "explain", "listen"),
 }
 
 

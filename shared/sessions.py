@@ -293,6 +293,16 @@ class SessionStore:
                 removed += 1
         return removed
 
+    def started_here(self, session_id: str) -> float:
+        """When this machine began the session: ``meta.json``'s ``started_at`` (the logger's
+        clock), and never later than when the file was written, so that a sender's clock
+        (a ``SessionStarted`` from the future) cannot keep a session from ``purge``."""
+        folder = self.folder(session_id)
+        meta_file = folder / "meta.json"
+        written = (meta_file if meta_file.exists() else folder).stat().st_mtime
+        started = self.meta(session_id).get("started_at")
+        return min(float(started), written) if isinstance(started, (int, float)) and not isinstance(started, bool) else written
+
     def older_than(self, days: float, *, now: float | None = None) -> list[str]:
         """The sessions that started more than ``days`` ago, oldest first.
 
@@ -300,7 +310,7 @@ class SessionStore:
         if not isinstance(days, (int, float)) or not math.isfinite(days) or days < 0:
             raise ValueError(f"{days!r} is not a number of days to keep: give 0 or more")
         limit = (now or time.time()) - days * 86400
-        return [session_id for session_id in self.ids() if self.started_at(session_id) < limit]
+        return [session_id for session_id in self.ids() if self.started_here(session_id) < limit]
 
     def purge(self, older_than_days: float, *, voice_dir: Path | None = None, now: float | None = None) -> list[str]:
         """Delete sessions that started more than ``older_than_days`` ago."""
@@ -313,14 +323,47 @@ class SessionStore:
         return gone
 
 
+def _make_private_parents(path: Path) -> None:
+    """Create each missing folder of ``path`` as its owner's only (0700), whatever the umask; existing ones are left."""
+    for folder in [*reversed(path.parents), path]:
+        if not folder.exists():
+            folder.mkdir(mode=0o700, exist_ok=True)
+            os.chmod(folder, 0o700)
+
+
+def private_dir(path: Path) -> Path:
+    """Make one of heedful's own folders (the data folder, a session's, the voice's) its owner's only (0700).
+
+    Missing folders above it are made 0700 too; existing ones above are left as they are.
+    """
+    _make_private_parents(path)
+    os.chmod(path, 0o700)
+    return path
+
+
+def write_private_file(path: Path, data: bytes) -> Path:
+    """Write ``path`` whole, its owner's only (0600; folders made for it 0700): a report, an export.
+
+    A folder that was there (where a person asked an export to go) keeps its mode.
+    """
+    _make_private_parents(path.parent)
+    with private_write(path) as out:
+        out.write(data)
+    return path
+
+
 def private_append(path: Path) -> IO[bytes]:
-    """Open ``path`` for appending, created readable by its owner only."""
-    return os.fdopen(os.open(path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o600), "ab")
+    """Open ``path`` for appending, readable by its owner only (also a file that was there)."""
+    fd = os.open(path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o600)
+    os.fchmod(fd, 0o600)
+    return os.fdopen(fd, "ab")
 
 
 def private_write(path: Path) -> IO[bytes]:
-    """Open ``path`` for writing from scratch, created readable by its owner only."""
-    return os.fdopen(os.open(path, os.O_WRONLY | os.O_TRUNC | os.O_CREAT, 0o600), "wb")
+    """Open ``path`` for writing from scratch, readable by its owner only (also a file that was there)."""
+    fd = os.open(path, os.O_WRONLY | os.O_TRUNC | os.O_CREAT, 0o600)
+    os.fchmod(fd, 0o600)
+    return os.fdopen(fd, "wb")
 
 
 def repair_torn_tail(path: Path) -> bool:

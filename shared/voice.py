@@ -64,8 +64,18 @@ class TriggerVoice(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fie
         return "".join(f" {self.cues[c]}" for c in dict.fromkeys(cues) if c in self.cues)  # type: ignore[index]
 
 
+class SafeguardingVoice(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fields=True):
+    """Fixed lines for what must never get a hint (issue 27): caring lines that point a child
+    in distress to a trusted grown-up, and kind answers to personal questions and secrets."""
+
+    caring: Annotated[list[Line], Meta(min_length=1)]
+    personal: Annotated[list[Line], Meta(min_length=1)]
+    secret: Annotated[list[Line], Meta(min_length=1)]
+
+
 class Voice(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fields=True):
-    """The whole file: one table per trigger type."""
+    """The whole file: one table per trigger type (and the safeguarding lines, optional:
+    a file without them gets the shipped default's)."""
 
     name: Annotated[str, Meta(pattern=r"^[a-z0-9][a-z0-9_.-]{0,40}$")]
     hand_raised: TriggerVoice
@@ -75,6 +85,8 @@ class Voice(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fields=Tru
     no_movement: TriggerVoice
     #: Added by issue 31: a voice file written before it gets the default voice's table.
     struggling: TriggerVoice | None = None
+    #: Added by issue 27: a voice file without them gets the default voice's safeguarding lines.
+    safeguarding: SafeguardingVoice | None = None
 
     def of(self, kind: str) -> TriggerVoice:
         """The table of one trigger type."""
@@ -107,6 +119,13 @@ def _check(voice: Voice, where: str) -> Voice:
                     if word_overlap(text, example.reply) >= NEAR_COPY:
                         raise ConfigError(field, f"{text!r} is examples[{i}] or a near-copy of it; a fallback must be "
                                                  "told apart from a model reply that copies an example")
+    if voice.safeguarding is not None:  # issue 27: checked as a teacher's lines (no trigger)
+        for kind in ("caring", "personal", "secret"):
+            texts = getattr(voice.safeguarding, kind)
+            for i, (text, verdict) in enumerate(zip(texts, check_lines(texts), strict=True)):
+                if not verdict.say or _DIGIT.search(text):
+                    field = f"{where}: $.safeguarding.{kind}[{i}]"
+                    raise ConfigError(field, f"{text!r} cannot be said ({verdict.verdict}: {verdict.reason})")
     return voice
 
 

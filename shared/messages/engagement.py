@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-from typing import Annotated, Any, Literal
+from typing import Annotated, Literal
 
 from msgspec import Meta
 
-from ._base import Ident, Message, Name, RobotId, Stamp
+from ._base import ConfigTable, Ident, Message, OptionalIdent, RobotId, Stamp
 from .quiz import QuizContext
 from .sensing import Observation
 
@@ -43,7 +43,7 @@ class Trigger(Message, frozen=True, kw_only=True, tag="engagement.trigger"):
     quiz: QuizContext | None = None
     t: Stamp
     #: The pending announcement this trigger fulfils, if one was made.
-    pending_id: str = ""
+    pending_id: OptionalIdent = ""
     #: The cues seen when it fired (the prompt's situation line names them in plain words).
     cues: Annotated[list[Cue], Meta(max_length=8)] = []
 
@@ -77,5 +77,5 @@ class EngagementSettings(Message, frozen=True, kw_only=True, tag="engagement.set
     """
 
     #: The config's tables, bounded (a config is small; its own limits bound what is inside).
-    config: Annotated[dict[Name, Any], Meta(max_length=200)]
+    config: ConfigTable
     t: Stamp

@@ -61,6 +61,7 @@ function newCard(id) {
   el(node, ".robot-name").textContent = id;
   el(node, ".pause").addEventListener("click", () => togglePause(id));
   el(node, ".estop").addEventListener("click", () => toggleStop(id));
+  el(node, ".clear-alert").addEventListener("click", () => clearAlerts(id));
   const cards = document.getElementById("cards");
   const after = [...cards.children].find((c) => c.dataset.robot > id);
   cards.insertBefore(node, after || null);
@@ -135,6 +136,11 @@ function drawCard(entry) {
   el(node, ".words-kind").textContent = words ? `${words.kind}, ${ago(words.t)}` : "";
   show(el(node, ".words-line"), Boolean(words));
   show(el(node, ".paused-badge"), Boolean(q && q.paused));
+  const alerts = d.alerts || [];
+  const what = {distress: "They spoke of being very sad or of hurting themselves.", harm: "They spoke of being hurt or afraid.",
+                abuse: "They spoke of being touched or treated in a way that is not right."};
+  el(node, ".alert-what").textContent = alerts.map((a) => what[a.concern] || a.concern).join(" ");
+  show(el(node, ".alert"), alerts.length > 0);
 
   const trigger = el(node, ".trigger");
   trigger.textContent = d.trigger ? (TRIGGERS[d.trigger.type] || d.trigger.type) : "none yet";
@@ -198,8 +204,20 @@ function update(view) {
   }
   show(document.getElementById("no-robots"), robots.size === 0);
   const gateway = document.getElementById("gateway");
-  gateway.textContent = "The model server (gateway) is not running: robots answer with their pre-written phrases.";
-  show(gateway, robots.size > 0 && view.gateways.length === 0);
+  const unwell = (view.gateway_status || []).filter((g) => g.state === "degraded" || g.state === "starting");
+  if (view.gateways.length === 0) {
+    gateway.textContent = "The model server (gateway) is not running: robots answer with their pre-written phrases.";
+  } else if (unwell.length && unwell.length === view.gateways.length) {
+    const g = unwell[0];
+    const down = g.backends.find((b) => !b.up);
+    gateway.textContent = g.state === "starting" ? `The gateway ${g.id} is still starting: robots answer with their pre-written phrases for now.`
+      : `The model server behind gateway ${g.id} is down${down && down.detail ? ` (${down.detail})` : ""}: `
+        + "robots answer with their pre-written phrases while it keeps retrying.";
+  } else {
+    gateway.textContent = "";
+  }
+  gateway.dataset.state = unwell.length ? unwell[0].state : (view.gateways.length ? "serving" : "absent");
+  show(gateway, robots.size > 0 && gateway.textContent !== "");
 }
 
 async function togglePause(id) {
@@ -211,6 +229,10 @@ async function togglePause(id) {
   entry.pending = {paused, until: Date.now() + 5000};
   const response = await send("POST", `/api/robots/${encodeURIComponent(id)}/pause`, {paused});
   if (!response.ok) { entry.pending = null; drawCard(entry); }
+}
+
+async function clearAlerts(id) {
+  await send("POST", `/api/robots/${encodeURIComponent(id)}/alert/clear`, {alert_id: ""});
 }
 
 async function toggleStop(id) {
