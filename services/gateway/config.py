@@ -91,7 +91,9 @@ class GatewayConfig(Settings, frozen=True, kw_only=True):
     #: shared in memory; about 0.2 GB more each), which then always holds their
     #: prompt: a head turn, like a raised hand, is answered at once. The timed
     #: triggers need none: their replies are made ahead.
-    own_server: tuple[Literal["hand_raised", "struggling", "head_turned", "face_absent", "no_answer", "no_movement"], ...] = ("head_turned",)
+    own_server: tuple[Literal["hand_raised", "struggling", "head_turned", "face_absent", "no_answer", "no_movement"], ...] = (
+        "head_turned",
+    )
 
     def strategy_for(self, embedded: bool, model: str = "") -> Strategy:
         """The strategy in use: the configured one, or the backend's best (by the
