@@ -28,6 +28,17 @@ MODELS: dict[str, tuple[str, str]] = {
 DEFAULT = "gemma-3-270m"
 
 
+def _die_with_parent() -> None:
+    """In the child before it runs: the kernel stops it when the gateway dies, even by SIGKILL,
+    where no ``ExitStack`` runs (a killed gateway left its servers running: the classroom bench's kill row)."""
+    if sys.platform.startswith("linux"):
+        import ctypes
+        import signal
+
+        PR_SET_PDEATHSIG = 1
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
+
+
 class EmbeddedServer:
     """``python -m llama_cpp.server`` as a child process on loopback."""
 
@@ -66,7 +77,7 @@ class EmbeddedServer:
         log.info("starting the embedded model server on %s", self.endpoint)
         # Its output goes to a file: a pipe nobody reads fills up and stalls the server.
         self._log = tempfile.TemporaryFile()
-        self.process = subprocess.Popen(command, stdout=self._log, stderr=subprocess.STDOUT)
+        self.process = subprocess.Popen(command, stdout=self._log, stderr=subprocess.STDOUT, preexec_fn=_die_with_parent)
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
             if self.process.poll() is not None:
