@@ -14,12 +14,15 @@ apart (two turns, which must stay two).
 Per detector and end-of-turn choice it prints: utterances cut in two (all,
 and those with inner pauses), pairs merged, noise-only stretches opened as
 speech, utterances missed, and the delay from the end of speech to the
-close of the utterance. For the speech-in default and for the earlier
-listening (energy, 1.3 s of silence) it also runs each recogniser: end of
-speech -> final transcript p50/p95 (the audio clock's wait plus the
-measured compute of the end-of-turn model and the recogniser), and the
-quiz's intent accuracy (quiz/intent.py on the transcript of the first
-utterance heard in each said one, against its reading of the words said).
+close of the utterance. Transcripts cost most, so the recognisers run on
+speech-in's default (Silero, Smart Turn and the words) at every SNR for the
+first recogniser and at 10 dB (the targets' SNR) for the others, and on
+Silero with 1.3 s of silence at 10 dB: end of speech -> final transcript
+p50/p95 (the audio clock's wait plus the measured compute of the
+end-of-turn model and the recogniser), and the quiz's intent accuracy
+(quiz/intent.py on the transcript of the first utterance heard in each said
+one, against its reading of the words said). The energy detector runs
+without a recogniser: it is the earlier listening's segmentation figure.
 
 Only one Piper voice (en_US-joe-medium) exists in the model store and the
 registries here: the speakers are that voice at six pitches (a child's
