@@ -182,6 +182,7 @@ class Segmenter:
         self._voiced_sec = 0.0
         self._asked = False
         self._judge_from = 0  # the window from which the end-of-turn model hears the utterance
+        self._run = 0  # voiced windows in a row
 
     @property
     def speaking(self) -> bool:
@@ -208,7 +209,7 @@ class Segmenter:
                 self._start = at - (len(self._recent) - 1 - first) * WINDOW_SEC
                 self._speech = [*self._pre, window]
                 self._last_voiced, self._voiced_sec, self._asked = self.position, WINDOW_SEC * self.start_windows, False
-                self._judge_from = 0
+                self._judge_from, self._run = 0, self.start_windows
                 self._recent.clear()
                 self._pre.clear()
             else:
@@ -220,11 +221,17 @@ class Segmenter:
         if score >= self.quiet_below:
             if score >= self.threshold:
                 self._voiced_sec += WINDOW_SEC
-            if self._asked:  # speaking again after an "unfinished": the model hears from here (and a little before)
-                self._judge_from = max(self._judge_from, len(self._speech) - 1 - self._pre.maxlen)
-            self._last_voiced = self.position
-            self._asked = False
-            return []
+            self._run += 1
+            # One 32 ms window of voice inside a pause is a blip of the room, not the child
+            # going on: only two in a row end the pause (a syllable is longer than that).
+            if self._run >= 2 or self.position - self._last_voiced <= 2 * WINDOW_SEC:
+                if self._asked:  # speaking again after an "unfinished": the model hears from here (and a little before)
+                    self._judge_from = max(self._judge_from, len(self._speech) - 1 - self._pre.maxlen)
+                self._last_voiced = self.position
+                self._asked = False
+                return []
+        else:
+            self._run = 0
         quiet = self.position - self._last_voiced
         if self.end_of_turn is None:
             return self._close("silence") if quiet >= self.end_silence_sec else []
