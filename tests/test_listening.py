@@ -93,6 +93,32 @@ def test_a_loud_fan_opens_the_energy_detector_but_not_silero(piper: PiperSynth) 
     assert len(heard) == 1 and 0.9 <= heard[0].start <= 1.2, heard
 
 
+def babble(piper: PiperSynth, level: float) -> np.ndarray:
+    """Five other children talking at once (Piper at five pitches) and a fan, at ``level`` RMS, as the bench's room."""
+    lines = ["Can you pass me the red pencil please?", "We have football after lunch today.", "My turn, my turn, give it back.",
+             "What page are we supposed to be on?", "Let's build a tower with the blocks."]
+    talkers = []
+    for n, line in enumerate(lines):
+        raw = np.concatenate([*piper.chunks(line), *piper.chunks(line)])
+        talkers.append(to_16k(raw, int(piper.sample_rate * (1.0 + 0.1 * n) / 100) * 100))
+    length = min(len(t) for t in talkers)
+    talk = sum(np.roll(t[:length], 4000 * n) for n, t in enumerate(talkers))
+    room = np.sqrt(0.6) * talk / talk.std() + np.sqrt(0.4) * fan(length / SAMPLE_RATE, 1.0)
+    return (room * level / room.std()).astype(np.float32)
+
+
+def test_the_next_table_s_talk_does_not_open_an_utterance(piper: PiperSynth) -> None:
+    room = babble(piper, 0.02)
+    assert run(Segmenter(silero()), room) == []
+    ungated = SileroDetector(model_path("silero_vad.onnx"), open_factor=1.0, hold_factor=1.0)
+    assert run(Segmenter(ungated), room) != [], "Silero alone hears the babble: the test proves nothing"
+    # The child close to the microphone, 10 dB above the room, is heard over it.
+    child = np.concatenate([quiet(1.5), voice(piper, "Fifty six."), quiet(1.0)])
+    child = np.pad(child * (0.02 * np.sqrt(10) / np.sqrt(np.mean(child[child != 0] ** 2))), (0, max(0, len(room) - len(child))))
+    heard = run(Segmenter(silero()), child[: len(room)] + room[: len(child)])
+    assert len(heard) == 1 and 1.4 <= heard[0].start <= 1.8, [(u.start, u.end) for u in heard]
+
+
 def test_smart_turn_closes_a_finished_answer_within_a_third_of_a_second(piper: PiperSynth, smart: SmartTurn) -> None:
     audio = np.concatenate([quiet(1.0), voice(piper, "Fifty six."), quiet(3.0)])
     (heard,) = run(Segmenter(silero(), end_of_turn=smart), audio)

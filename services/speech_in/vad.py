@@ -114,6 +114,11 @@ class RoomLevel:
         self._percentile = percentile
         self.level = initial
 
+    @property
+    def known(self) -> bool:
+        """Whether half a second of the room has been heard (before that, nothing opens)."""
+        return len(self._levels) >= 16
+
     def update(self, level: float) -> None:
         self._levels.append(level)
         if len(self._levels) >= 8:
@@ -191,7 +196,7 @@ class SileroDetector:
         level = rms(window)
         room = max(self.room.level, self.min_rms / self.open_factor)
         self.room.update(level)
-        if level >= self.open_factor * room:
+        if level >= self.open_factor * room and self.room.known:
             return p
         if level >= self.hold_factor * room:
             return min(p, self.threshold - 0.05)
