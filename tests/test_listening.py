@@ -193,7 +193,8 @@ def test_heedful_listen_prints_one_json_line_per_utterance(tmp_path: Path, piper
     # Piper's own 22.05 kHz, in stereo: resampled and mixed down.
     raw = np.concatenate([np.zeros(piper.sample_rate // 2, np.float32), *piper.chunks("Twelve."), np.zeros(piper.sample_rate, np.float32)])
     second = write_wav(tmp_path / "stereo.wav", raw, rate=piper.sample_rate, channels=2)
-    out = subprocess.run([sys.executable, "-m", "heedful.services.cli", "listen", "--recognizer", "whisper-tiny.en", str(first), str(second)],
+    command = [sys.executable, "-m", "heedful.services.cli", "listen", "--recognizer", "whisper-tiny.en", str(first), str(second)]
+    out = subprocess.run(command,
                          capture_output=True, text=True, timeout=240, cwd=REPO)
     assert out.returncode == 0, out.stderr[-2000:]
     lines = [json.loads(line) for line in out.stdout.splitlines()]

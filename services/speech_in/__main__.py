@@ -11,16 +11,16 @@ import argparse
 import logging
 import threading
 import time
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Sequence
-
 
 from heedful.shared import messages as m
 from heedful.shared import topics
 from heedful.shared.bus import Bus, Inbox, Presence, Received
 from heedful.shared.config import override
 from heedful.shared.errors import SpeechError
-from heedful.shared.service import Service, main as run_service
+from heedful.shared.service import Service
+from heedful.shared.service import main as run_service
 
 from .config import SpeechInConfig
 from .recognizers import Recognizer, make_recognizer, normalise
@@ -153,7 +153,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--language", help="language code for Whisper")
     parser.add_argument("--whisper-model", help="a faster-whisper model in the models directory (faster-whisper-tiny.en on a Pi)")
     parser.add_argument("--detector", choices=["silero", "energy"], help="voice activity detector")
-    parser.add_argument("--end-of-turn", choices=["smart-turn+words", "smart-turn", "silence"], help="what decides that the child has finished")
+    parser.add_argument("--end-of-turn", choices=["smart-turn+words", "smart-turn", "silence"],
+                        help="what decides that the child has finished")
 
 
 def apply(config: SpeechInConfig, args: argparse.Namespace) -> SpeechInConfig:

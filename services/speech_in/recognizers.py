@@ -12,8 +12,8 @@ from typing import Protocol
 
 import numpy as np
 
-from heedful.shared.models import model_path
 from heedful.shared.errors import SpeechError
+from heedful.shared.models import model_path
 
 from .vad import SAMPLE_RATE
 

@@ -8,8 +8,8 @@ from __future__ import annotations
 import queue
 import time
 import wave
+from collections.abc import Iterator
 from pathlib import Path
-from typing import Iterator
 
 import numpy as np
 from scipy.signal import resample_poly

@@ -148,7 +148,8 @@ class Segmenter:
     A window scoring ``threshold`` or more is voiced; an utterance opens when
     ``start_windows`` of the last ``start_windows + 1`` windows are voiced,
     keeping ``pre_roll_sec`` of audio from before (the first consonant is
-    quiet, and Smart Turn hears a finished sentence better with quiet before it). Inside one, a window counts as quiet below ``threshold - 0.15``
+    quiet, and Smart Turn hears a finished sentence better with quiet before it).
+    Inside one, a window counts as quiet below ``threshold - 0.15``
     (Silero's own hysteresis; the energy detector scores 0 or 1). An utterance
     with less than ``min_speech_sec`` of voiced windows is dropped: a cough, a
     door.

@@ -181,7 +181,8 @@ def main() -> None:
     print(f"{'':12} {'':12} {max(p for _, p in together) / 1024:7.0f} MiB  (peak of the summed PSS: shared pages counted once)")
     print(f"{'router':12} {used['router']:12.2f} {peaks['router'] / 1024:7.0f} MiB  (the host's side, not counted)")
     imports, model = model_weight(RECOGNIZER)
-    print(f"speech-in's own imports peak at {imports / 1024:.0f} MiB; loading {RECOGNIZER}, Silero VAD and Smart Turn adds {model / 1024:.0f} MiB")
+    print(f"speech-in's own imports peak at {imports / 1024:.0f} MiB;"
+          f" loading {RECOGNIZER}, Silero VAD and Smart Turn adds {model / 1024:.0f} MiB")
     if rates:
         print(f"sensing looked at {statistics.median(rates):.1f} frames a second (median of its observations) of a {CAMERA_FPS} fps camera")
     pss = max(p for _, p in together) / 1024

@@ -37,7 +37,6 @@ from __future__ import annotations
 import argparse
 import hashlib
 import os
-import statistics
 import sys
 import time
 from dataclasses import dataclass, field
@@ -205,7 +204,7 @@ def babble(voices: Voices, seconds: float, talkers: int = 5) -> np.ndarray:
         return np.load(key)
     rng = np.random.default_rng(7)
     total = np.zeros(int(seconds * SAMPLE_RATE), np.float32)
-    for t in range(talkers):
+    for _ in range(talkers):
         track: list[np.ndarray] = [np.zeros(int(rng.uniform(0, 2) * SAMPLE_RATE), np.float32)]
         length = len(track[0])
         while length < len(total):
@@ -338,7 +337,7 @@ def show(result: Result, stream: Stream) -> None:
 
 
 def load() -> str:
-    return "load %.1f %.1f %.1f" % os.getloadavg()
+    return "load {:.1f} {:.1f} {:.1f}".format(*os.getloadavg())
 
 
 def main() -> None:
@@ -347,7 +346,7 @@ def main() -> None:
     parser.add_argument("--recognizers", nargs="+", default=["faster-whisper-tiny.en", "faster-whisper-base"])
     parser.add_argument("--only", nargs="+", help="only the runs whose label has one of these words")
     parser.add_argument("--show", action="store_true", help="print what each run heard for each said utterance")
-    parser.add_argument("--items", type=int, default=len(SAID), help="said utterances (pairs add %d more)" % PAIRS)
+    parser.add_argument("--items", type=int, default=len(SAID), help=f"said utterances (pairs add {PAIRS} more)")
     args = parser.parse_args()
 
     print(f"synthesising (cached in {CACHE}) ...", flush=True)

@@ -18,17 +18,17 @@ import argparse
 import json
 import logging
 import sys
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Sequence
 
-from heedful.shared import config as cfg
-from heedful.shared.config import override
-from heedful.shared.errors import HeedfulError
-from heedful.shared.service import SECTIONS, setup_logging
 from heedful.services.speech_in.config import SpeechInConfig
 from heedful.services.speech_in.recognizers import Recognizer, make_recognizer, normalise
 from heedful.services.speech_in.sources import read_wav, wav_blocks
 from heedful.services.speech_in.turns import Segmenter, segmenter_for
+from heedful.shared import config as cfg
+from heedful.shared.config import override
+from heedful.shared.errors import HeedfulError
+from heedful.shared.service import SECTIONS, setup_logging
 
 log = logging.getLogger(__name__)
 
@@ -72,7 +72,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--recognizer", choices=sorted(RECOGNIZERS),
                         help="auto: speech-in's rule (Vosk or tiny.en on a Pi, base on a PC); default: the config's engine")
     parser.add_argument("--detector", choices=["silero", "energy"], help="voice activity detector (default: the config's)")
-    parser.add_argument("--end-of-turn", choices=["smart-turn+words", "smart-turn", "silence"], help="what ends an utterance (default: the config's)")
+    parser.add_argument("--end-of-turn", choices=["smart-turn+words", "smart-turn", "silence"],
+                        help="what ends an utterance (default: the config's)")
     parser.add_argument("--language", help="language code for a multilingual Whisper model")
     parser.add_argument("--config", type=Path, help="host config file (default: $HEEDFUL_CONFIG)")
     parser.add_argument("--log-level", default="WARNING")
