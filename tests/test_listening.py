@@ -166,8 +166,9 @@ def test_speech_in_config_bounds_the_turn_settings() -> None:
 
 
 def test_the_segmenter_speech_in_builds_is_the_configured_one(tiny: WhisperRecognizer) -> None:
-    built = segmenter_for(SpeechInConfig(), tiny)
+    built = segmenter_for(SpeechInConfig(end_of_turn="smart-turn+words"), tiny)
     assert isinstance(built.detector, SileroDetector) and isinstance(built.end_of_turn, SmartTurnAndWords)
+    assert isinstance(segmenter_for(SpeechInConfig()).detector, SileroDetector)
     plain = segmenter_for(SpeechInConfig(detector="energy", end_of_turn="silence"))
     assert isinstance(plain.detector, EnergyDetector) and plain.end_of_turn is None
 

@@ -39,8 +39,13 @@ class SpeechInConfig(Settings, frozen=True, kw_only=True):
     vad_min_rms: Annotated[float, Meta(gt=0, le=1)] = 0.01
     #: When the child has finished: "smart-turn" (a model hears it after ``pause_sec`` of quiet),
     #: "smart-turn+words" (and the words do not stop mid-sentence: "Is it more than...") or
-    #: "silence" (``end_silence_sec`` of quiet, whatever was said).
-    end_of_turn: Literal["smart-turn+words", "smart-turn", "silence"] = "smart-turn+words"
+    #: "silence" (``end_silence_sec`` of quiet, whatever was said). Measured on Piper's voice in
+    #: babble (``./run bench listening``, 98 utterances), Smart Turn often hears a finished answer
+    #: as unfinished and an unfinished one as finished: at 10 dB "smart-turn+words" cut 17% of the
+    #: utterances with pauses (silence 22%) but merged 56% of the pairs of turns 1.5 s apart
+    #: (silence 19%), with the same intent accuracy (48% against 50%), so silence stays the default
+    #: until the models are measured on children's own voices.
+    end_of_turn: Literal["smart-turn+words", "smart-turn", "silence"] = "silence"
     turn_model: str = "smart-turn-v3.2-cpu.onnx"
     #: Quiet after which Smart Turn is asked; a finished answer is closed then.
     pause_sec: Annotated[float, Meta(ge=0.064, le=1)] = 0.2

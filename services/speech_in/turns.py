@@ -10,7 +10,7 @@ How long a pause is enough is the end-of-turn question:
   six."): closed at once. Unfinished ("Is it more than... um"): waited for, up
   to ``max_pause_sec`` of quiet; when the child speaks again the model is
   asked again at the next pause;
-- with :class:`SmartTurnAndWords` (speech-in's default), the recogniser also
+- with :class:`SmartTurnAndWords`, the recogniser also
   reads the words where the model says finished, and words that cannot end a
   sentence ("than", "it's", "um", "let me think") make it wait; the
   transcript made there is the one the quiz gets.
