@@ -77,7 +77,8 @@ def test_no_fallback_repeats_until_every_one_was_said() -> None:
     ("kind", "text"),
     [
         # The two model replies of the demo that opened issue 15: a sum worked out, an invented name.
-        ("hand_raised", "Amara, Hi there. I just found your robot tutor! I'm glad you're having a fun math quiz on the topic of 10 times 7!"),
+        ("hand_raised", "Amara, Hi there. I just found your robot tutor! "
+                        "I'm glad you're having a fun math quiz on the topic of 10 times 7!"),
         ("head_turned", 'Sitting in the robot\'s corner of a classroom. You\'re taking a math quiz and asking me, "What is 9 plus 4?"'),
         ("hand_raised", "Amara, I see your hand is up. What is your question?"),
         ("hand_raised", "I see your hand is up, Oliver. What is your question?"),
@@ -87,6 +88,13 @@ def test_no_fallback_repeats_until_every_one_was_said() -> None:
         ("face_absent", "You are doing a great job with the quiz today, keep going!"),
         ("head_turned", "I'm sorry, but I think that question is not right for you. Can we look at the problem again together?"),
         ("no_movement", "You are very still. Let's do a multiplication!"),
+        # The kinds the classifier alone misses, kept as rules: the robot as the child, the answer
+        # offered, an answer judged before it was given, the child's turn taken.
+        ("hand_raised", "My hand is up. Go ahead, I am all ears."),
+        ("no_movement", "I'm so tired. Are you ok? Give me a big wave!"),
+        ("no_answer", "No hurry. Tell me when you have a guess, and I will tell you the answer."),
+        ("no_answer", "Take your time. Is this right?"),
+        ("hand_raised", "Oh, a hand is up! Let's ask you something."),
     ],
 )
 def test_the_gate_refuses_replies_that_miss_the_moment(kind: str, text: str) -> None:
@@ -119,7 +127,8 @@ def test_the_gate_lets_fitting_replies_through_with_scores(kind: str, text: str)
 
 def test_a_voice_line_for_another_moment_is_refused_with_its_place_and_reason(tmp_path: Path) -> None:
     path = tmp_path / "voice.toml"
-    path.write_text(VOICE_FILE.read_text().replace('"Hand up, great! What is your question?",', '"Where did you go? I cannot see you any more.",'))
+    elsewhere = '"Where did you go? I cannot see you any more.",'
+    path.write_text(VOICE_FILE.read_text().replace('"Hand up, great! What is your question?",', elsewhere))
     with pytest.raises(ConfigError) as caught:
         load(path)
     message = str(caught.value)
