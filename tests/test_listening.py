@@ -141,7 +141,9 @@ def test_the_words_keep_a_child_who_stops_mid_question_in_one_utterance(piper: P
 def test_still_thinking_is_waited_for_up_to_the_bound(piper: PiperSynth, smart: SmartTurn, tiny: WhisperRecognizer) -> None:
     thinking = np.concatenate([quiet(1.0), voice(piper, "Um, let me think."), quiet(2.0), voice(piper, "Eight."), quiet(3.5)])
     heard = run(Segmenter(silero(), end_of_turn=SmartTurnAndWords(smart, tiny)), thinking)
-    assert len(heard) == 1 and "8" in (heard[0].heard or ("",))[0] + " ", [(u.why, u.heard) for u in heard]
+    assert len(heard) == 1, [(u.why, u.heard) for u in heard]
+    # Closed by the model (its transcript kept) or, if it heard "Eight." as unfinished, by the 3 s bound.
+    assert "8" in (heard[0].heard or tiny.transcribe(heard[0].audio))[0], heard[0]
     # Nothing more comes: the utterance is closed by the bound, not held for ever.
     stopped = np.concatenate([quiet(1.0), voice(piper, "It's, um,"), quiet(5.0)])
     segmenter = Segmenter(silero(), end_of_turn=SmartTurnAndWords(smart, tiny), max_pause_sec=3.0)
