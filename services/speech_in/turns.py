@@ -10,7 +10,7 @@ How long a pause is enough is the end-of-turn question:
   six."): closed at once. Unfinished ("Is it more than... um"): waited for, up
   to ``max_pause_sec`` of quiet; when the child speaks again the model is
   asked again at the next pause;
-- with :class:`SmartTurnAndWords` (speech-in's default), the recogniser also
+- with :class:`SmartTurnAndWords`, the recogniser also
   reads the words where the model says finished, and words that cannot end a
   sentence ("than", "it's", "um", "let me think") make it wait; the
   transcript made there is the one the quiz gets.
@@ -148,7 +148,8 @@ class Segmenter:
     A window scoring ``threshold`` or more is voiced; an utterance opens when
     ``start_windows`` of the last ``start_windows + 1`` windows are voiced,
     keeping ``pre_roll_sec`` of audio from before (the first consonant is
-    quiet, and Smart Turn hears a finished sentence better with quiet before it). Inside one, a window counts as quiet below ``threshold - 0.15``
+    quiet, and Smart Turn hears a finished sentence better with quiet before it).
+    Inside one, a window counts as quiet below ``threshold - 0.15``
     (Silero's own hysteresis; the energy detector scores 0 or 1). An utterance
     with less than ``min_speech_sec`` of voiced windows is dropped: a cough, a
     door.
@@ -182,6 +183,7 @@ class Segmenter:
         self._voiced_sec = 0.0
         self._asked = False
         self._judge_from = 0  # the window from which the end-of-turn model hears the utterance
+        self._run = 0  # voiced windows in a row
 
     @property
     def speaking(self) -> bool:
@@ -208,7 +210,7 @@ class Segmenter:
                 self._start = at - (len(self._recent) - 1 - first) * WINDOW_SEC
                 self._speech = [*self._pre, window]
                 self._last_voiced, self._voiced_sec, self._asked = self.position, WINDOW_SEC * self.start_windows, False
-                self._judge_from = 0
+                self._judge_from, self._run = 0, self.start_windows
                 self._recent.clear()
                 self._pre.clear()
             else:
@@ -220,11 +222,17 @@ class Segmenter:
         if score >= self.quiet_below:
             if score >= self.threshold:
                 self._voiced_sec += WINDOW_SEC
-            if self._asked:  # speaking again after an "unfinished": the model hears from here (and a little before)
-                self._judge_from = max(self._judge_from, len(self._speech) - 1 - self._pre.maxlen)
-            self._last_voiced = self.position
-            self._asked = False
-            return []
+            self._run += 1
+            # One 32 ms window of voice inside a pause is a blip of the room, not the child
+            # going on: only two in a row end the pause (a syllable is longer than that).
+            if self._run >= 2 or self.position - self._last_voiced <= 2 * WINDOW_SEC:
+                if self._asked:  # speaking again after an "unfinished": the model hears from here (and a little before)
+                    self._judge_from = max(self._judge_from, len(self._speech) - 1 - self._pre.maxlen)
+                self._last_voiced = self.position
+                self._asked = False
+                return []
+        else:
+            self._run = 0
         quiet = self.position - self._last_voiced
         if self.end_of_turn is None:
             return self._close("silence") if quiet >= self.end_silence_sec else []

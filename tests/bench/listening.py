@@ -14,12 +14,15 @@ apart (two turns, which must stay two).
 Per detector and end-of-turn choice it prints: utterances cut in two (all,
 and those with inner pauses), pairs merged, noise-only stretches opened as
 speech, utterances missed, and the delay from the end of speech to the
-close of the utterance. For the speech-in default and for the earlier
-listening (energy, 1.3 s of silence) it also runs each recogniser: end of
-speech -> final transcript p50/p95 (the audio clock's wait plus the
-measured compute of the end-of-turn model and the recogniser), and the
-quiz's intent accuracy (quiz/intent.py on the transcript of the first
-utterance heard in each said one, against its reading of the words said).
+close of the utterance. Transcripts cost most, so the recognisers run on
+speech-in's default (Silero, Smart Turn and the words) at every SNR for the
+first recogniser and at 10 dB (the targets' SNR) for the others, and on
+Silero with 1.3 s of silence at 10 dB: end of speech -> final transcript
+p50/p95 (the audio clock's wait plus the measured compute of the
+end-of-turn model and the recogniser), and the quiz's intent accuracy
+(quiz/intent.py on the transcript of the first utterance heard in each said
+one, against its reading of the words said). The energy detector runs
+without a recogniser: it is the earlier listening's segmentation figure.
 
 Only one Piper voice (en_US-joe-medium) exists in the model store and the
 registries here: the speakers are that voice at six pitches (a child's
@@ -201,7 +204,7 @@ def babble(voices: Voices, seconds: float, talkers: int = 5) -> np.ndarray:
         return np.load(key)
     rng = np.random.default_rng(7)
     total = np.zeros(int(seconds * SAMPLE_RATE), np.float32)
-    for _talker in range(talkers):
+    for _ in range(talkers):
         track: list[np.ndarray] = [np.zeros(int(rng.uniform(0, 2) * SAMPLE_RATE), np.float32)]
         length = len(track[0])
         while length < len(total):
@@ -334,8 +337,7 @@ def show(result: Result, stream: Stream) -> None:
 
 
 def load() -> str:
-    one, five, fifteen = os.getloadavg()
-    return f"load {one:.1f} {five:.1f} {fifteen:.1f}"
+    return "load {:.1f} {:.1f} {:.1f}".format(*os.getloadavg())
 
 
 def main() -> None:
