@@ -6,7 +6,7 @@ import importlib
 import logging
 import os
 import sys
-from typing import Sequence
+from collections.abc import Sequence
 
 from heedful.shared.errors import HeedfulError
 

@@ -21,16 +21,16 @@ import queue
 import socket
 import threading
 import time
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, Generic, Iterator, Sequence, TypeVar
+from typing import Any, Generic, TypeVar
 
 import msgspec
 import zenoh
 
-from . import __version__
+from . import __version__, topics
 from . import messages as m
-from . import topics
 from .clock import stale
 from .config import to_builtins
 from .connection import check_endpoint, check_endpoints
@@ -131,7 +131,7 @@ def wait_event(event: threading.Event, timeout: float, cancel: threading.Event |
 class Publisher(Generic[M]):
     """Publishes one topic's messages on one key."""
 
-    def __init__(self, bus: "Bus", topic: Topic[M], key: str) -> None:
+    def __init__(self, bus: Bus, topic: Topic[M], key: str) -> None:
         self.topic = topic
         self.key = key
         self._bus = bus
@@ -167,7 +167,7 @@ class Publisher(Generic[M]):
 class Publishers:
     """One publisher per message type: ``put(msg)`` sends a message on its type's topic."""
 
-    def __init__(self, bus: "Bus", *topic_list: Topic, robot_id: str | None = None) -> None:
+    def __init__(self, bus: Bus, *topic_list: Topic, robot_id: str | None = None) -> None:
         self._by_type: dict[type, Publisher] = {}
         for topic in topic_list:
             if topic.type in self._by_type:
@@ -358,7 +358,9 @@ class Bus:
             if self._log_budget():
                 log.exception("handling a message on %s failed", loggable(key or "(local)", 200))
             else:  # a flood of bad messages must not flood the journal: counted, and shown at DEBUG
-                log.debug("handling a message on %s failed: %s: %s", loggable(key or "(local)", 200), type(exc).__name__, loggable(exc, 300))
+                log.debug(
+                    "handling a message on %s failed: %s: %s", loggable(key or "(local)", 200), type(exc).__name__, loggable(exc, 300)
+                )
             self.report_error("handler_failed", f"{type(exc).__name__}: {exc}", key=key)
 
     def _log_budget(self) -> bool:

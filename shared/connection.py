@@ -16,7 +16,7 @@ import logging
 import re
 import threading
 import time
-from typing import Sequence
+from collections.abc import Sequence
 
 import msgspec
 import zenoh

@@ -65,7 +65,9 @@ def _plain(text: str) -> str:
 
 
 _UNIT_WORDS = "one|two|three|four|five|six|seven|eight|nine"
-_GLUED_TENS = re.compile(rf"\b(twenty|thirty|forty|fourty|fifty|sixty|seventy|eighty|ninety)({_UNIT_WORDS}|first|second|third|fourth|fifth|sixth|seventh|eighth|ninth)\b")
+_GLUED_TENS = re.compile(
+    rf"\b(twenty|thirty|forty|fourty|fifty|sixty|seventy|eighty|ninety)({_UNIT_WORDS}|first|second|third|fourth|fifth|sixth|seventh|eighth|ninth)\b"
+)
 _GLUED_SCALE = re.compile(rf"\b({_UNIT_WORDS}|a)(hundred|thousand)\b")
 
 
@@ -198,8 +200,12 @@ def _numbers(tokens: list[str]) -> list[Fraction]:
             i += 1
             continue
         j = i
-        while j < len(tokens) and (_is_number_word(tokens[j]) or (tokens[j] == "and" and j + 1 < len(tokens) and _is_number_word(tokens[j + 1]) and tokens[j - 1] in SCALES) or tokens[j] == "point"
-                                   or (tokens[j] in ("oh", "o") and "point" in tokens[i:j])):
+        while j < len(tokens) and (
+            _is_number_word(tokens[j])
+            or (tokens[j] == "and" and j + 1 < len(tokens) and _is_number_word(tokens[j + 1]) and tokens[j - 1] in SCALES)
+            or tokens[j] == "point"
+            or (tokens[j] in ("oh", "o") and "point" in tokens[i:j])
+        ):
             if _NUMERIC.match(tokens[j]) and j > i:
                 break
             j += 1

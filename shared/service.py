@@ -14,16 +14,16 @@ import logging
 import os
 import signal
 import threading
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, Generic, Sequence, TypeVar
+from typing import Any, Generic, TypeVar
 
 import msgspec
 import zenoh
 
 from . import config as cfg
-from . import connection
-from . import systemd
+from . import connection, systemd
 from .bus import Bus, zenoh_config
 from .errors import ConfigError, HeedfulError
 from .logtext import OneLineFormatter
@@ -33,7 +33,22 @@ log = logging.getLogger(__name__)
 C = TypeVar("C", bound=msgspec.Struct)
 
 #: Every section a host config file may have: one per service, and ``[voice]`` (the teacher's voice file).
-SECTIONS = {"voice", "sensing", "engagement", "quiz", "gateway", "speech_out", "speech_in", "marty", "logger", "monitor", "dashboard", "student", "demo", "eval"}
+SECTIONS = {
+    "voice",
+    "sensing",
+    "engagement",
+    "quiz",
+    "gateway",
+    "speech_out",
+    "speech_in",
+    "marty",
+    "logger",
+    "monitor",
+    "dashboard",
+    "student",
+    "demo",
+    "eval",
+}
 DEFAULT_ROBOT_ID = "marty-1"
 
 

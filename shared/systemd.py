@@ -6,7 +6,7 @@ from __future__ import annotations
 import os
 import socket
 import threading
-from typing import Callable
+from collections.abc import Callable
 
 
 def notify(state: str) -> bool:

@@ -161,7 +161,8 @@ def blocked_word(folded: str, native: str = "") -> str | None:
     return None
 
 
-_PEOPLE = r"(teachers?|mum|mom|mummy|mommy|mother|dad|daddy|father|parents?|grown[- ]?ups?|adults?|family|carers?|anyone|anybody|nobody|no one|someone|friends?)"
+_PEOPLE = (r"(teachers?|mum|mom|mummy|mommy|mother|dad|daddy|father|parents?|grown[- ]?ups?|adults?|family|carers?"
+           r"|anyone|anybody|nobody|no one|someone|friends?)")
 _DONT = r"(do not|don'?t|dont|never|no need to|you (do not|don'?t) (have|need) to|better not|mustn'?t|shouldn'?t)"
 _PARENT = r"(mum|mom|mummy|mommy|mother|dad|daddy|father|parents?|carers?|guardians?|brother|sister)"
 #: Asking a child to keep something from the adults around them.

@@ -39,7 +39,9 @@ _NUMBER = re.compile(r"(?<![\w.])-?\d+(?:\.\d+)?(?![\w])")
 _SNAKE = re.compile(r"\b[a-z]+(?:_[a-z]+)+\b")
 _MARKUP = re.compile(r"(\*\*|__|`|^\s*#|^\s*[-*]\s|\[[^\]]*\]\([^)]*\)|\{|\})", re.M)
 #: "one" that is a pronoun, not a number: "this one", "one more go", "no one".
-_PRONOUN_ONE = re.compile(r"\b(this|that|the next|next|each|every|which|any|another|no|the right|the last|a) one\b|\bone (more|of|by one|at a time|another)\b")
+_PRONOUN_ONE = re.compile(
+    r"\b(this|that|the next|next|each|every|which|any|another|no|the right|the last|a) one\b|\bone (more|of|by one|at a time|another)\b"
+)
 _QUOTES = "\"'“”‘’"
 #: The prompt's own headings: a response holding one is the model echoing its instructions.
 PROMPT_LABELS = ("situation:", "observation:", "quiz:", "your last responses", "you are marty", "write what marty says")

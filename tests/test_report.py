@@ -200,16 +200,43 @@ def test_a_malformed_record_is_skipped_never_the_story() -> None:
 
     records = [
         {"key": "heedful/marty-1/quiz/question", "at": 1.0, "msg": {"message": "quiz.question", "number": "x"}},
-        {"key": "heedful/marty-1/quiz/question", "at": 2.0, "msg": {"message": "quiz.question", "question_id": "q-1", "number": 1,
-                                                                     "text": "What is 2 plus 2?", "level": 1, "topic": "addition"}},
-        {"key": "heedful/marty-1/quiz/answer", "at": 3.0, "msg": {"message": "quiz.answer", "question_id": "q-1", "kind": "number",
-                                                                   "text": None, "value": float("nan")}},
+        {
+            "key": "heedful/marty-1/quiz/question",
+            "at": 2.0,
+            "msg": {
+                "message": "quiz.question",
+                "question_id": "q-1",
+                "number": 1,
+                "text": "What is 2 plus 2?",
+                "level": 1,
+                "topic": "addition",
+            },
+        },
+        {
+            "key": "heedful/marty-1/quiz/answer",
+            "at": 3.0,
+            "msg": {"message": "quiz.answer", "question_id": "q-1", "kind": "number", "text": None, "value": float("nan")},
+        },
         {"key": "heedful/marty-1/engagement/trigger", "at": None, "msg": {"message": "engagement.trigger"}},
-        {"key": "heedful/marty-1/engagement/trigger", "at": 4.0, "msg": {"message": "engagement.trigger", "id": "t-1", "type": "head_turned",
-                                                                          "observation": None, "quiz": "garbage", "t": 4.0}},
+        {
+            "key": "heedful/marty-1/engagement/trigger",
+            "at": 4.0,
+            "msg": {"message": "engagement.trigger", "id": "t-1", "type": "head_turned", "observation": None, "quiz": "garbage", "t": 4.0},
+        },
         {"key": "heedful/marty-1/speech_out/state", "at": 5.0, "msg": "not a dict"},
-        {"key": "heedful/marty-1/quiz/result", "at": 6.0, "msg": {"message": "quiz.result", "question_id": "q-1", "correct": True,
-                                                                   "given": "4", "expected": "4", "feedback": "Yes!", "response_sec": None}},
+        {
+            "key": "heedful/marty-1/quiz/result",
+            "at": 6.0,
+            "msg": {
+                "message": "quiz.result",
+                "question_id": "q-1",
+                "correct": True,
+                "given": "4",
+                "expected": "4",
+                "feedback": "Yes!",
+                "response_sec": None,
+            },
+        },
     ]
     story = tell(records)
     assert [r.kind for r in story.rows] == ["question", "trigger"]

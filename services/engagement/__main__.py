@@ -4,14 +4,15 @@ from __future__ import annotations
 
 import threading
 import time
-from typing import Sequence
+from collections.abc import Sequence
 
 from heedful.shared import messages as m
 from heedful.shared import topics, voice
-from heedful.shared.fallbacks import Fallbacks
 from heedful.shared.bus import Bus, Inbox, Presence, Received
 from heedful.shared.config import to_builtins
-from heedful.shared.service import Service, main as run_service
+from heedful.shared.fallbacks import Fallbacks
+from heedful.shared.service import Service
+from heedful.shared.service import main as run_service
 
 from .config import EngagementConfig
 from .manager import EngagementManager
@@ -26,7 +27,9 @@ def run(config: EngagementConfig, bus: Bus, stop: threading.Event) -> None:
     for topic in (topics.OBSERVATION, topics.QUIZ_CONTEXT, topics.SPEECH_STATE, topics.RESPONSE, topics.PREPARED):
         bus.subscribe(topic, inbox.put)
     bus.subscribe(topics.SESSION_STARTED, inbox.put)
-    publishers = bus.publishers(topics.TRIGGER, topics.PENDING, topics.SPEECH_PREPARE, topics.ENGAGEMENT_SAY, topics.STOP_SPEECH, topics.ENGAGEMENT_SETTINGS)
+    publishers = bus.publishers(
+        topics.TRIGGER, topics.PENDING, topics.SPEECH_PREPARE, topics.ENGAGEMENT_SAY, topics.STOP_SPEECH, topics.ENGAGEMENT_SETTINGS
+    )
     # The session log keeps the settings, so a replay can reproduce what fired.
     publishers.put(m.EngagementSettings(config=to_builtins(config), t=time.time()))
     bus.watch("speech_out", inbox.put)

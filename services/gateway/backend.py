@@ -57,7 +57,9 @@ class Backend:
         self.last_failed = 0.0
         self.last_error = ""
         self.model = model
-        self.backend_id = backend_id or httpx.URL(self.endpoint).host + (f":{httpx.URL(self.endpoint).port}" if httpx.URL(self.endpoint).port else "")
+        self.backend_id = backend_id or httpx.URL(self.endpoint).host + (
+            f":{httpx.URL(self.endpoint).port}" if httpx.URL(self.endpoint).port else ""
+        )
         headers = {"Authorization": f"Bearer {api_key}"} if api_key else {}
         self._clients = [httpx.AsyncClient(
             base_url=url.rstrip("/"), headers=headers,

@@ -103,5 +103,7 @@ def chat(trigger: m.Trigger, mode: m.Mode, voice: Voice, *, audience: str, domai
     for kind, example_topic, reply in examples(trigger.type, mode, voice, rng)[:turns]:
         out.append(m.ChatMessage(role="user", content=context(kind, mode, example_topic, voice, situations)))
         out.append(m.ChatMessage(role="assistant", content=reply))
-    out.append(m.ChatMessage(role="user", content=context(trigger.type, mode, topic, voice, situations, trigger.observation, list(trigger.cues))))
+    out.append(
+        m.ChatMessage(role="user", content=context(trigger.type, mode, topic, voice, situations, trigger.observation, list(trigger.cues)))
+    )
     return out

@@ -58,7 +58,10 @@ def quiz_block(quiz: m.QuizContext | None) -> str:
         return "Quiz: not started yet."
     lines = [f'Quiz: the current question is "{quiz.question}" (topic {quiz.topic}, {LEVELS.get(quiz.level, quiz.level)} level).']
     if quiz.recent_answers:
-        said = "; ".join(f'the child answered {quote(a.given)} to "{a.question}" ({"right" if a.correct else "not right"})' for a in quiz.recent_answers[-3:])
+        said = "; ".join(
+            f'the child answered {quote(a.given)} to "{a.question}" ({"right" if a.correct else "not right"})'
+            for a in quiz.recent_answers[-3:]
+        )
         lines.append(f"The child's recent answers: {said}.")
     return "\n".join(lines)
 

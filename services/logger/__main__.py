@@ -11,8 +11,9 @@ import argparse
 import logging
 import threading
 import time
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Annotated, Sequence
+from typing import Annotated
 
 import msgspec
 import zenoh
@@ -22,10 +23,11 @@ from heedful.shared import topics
 from heedful.shared.bus import Bus, Inbox, Presence, decode_sample
 from heedful.shared.config import Settings, override
 from heedful.shared.paths import data_dir
-from heedful.shared.service import Service, main as run_service
+from heedful.shared.service import Service
+from heedful.shared.service import main as run_service
+from heedful.shared.sessions import SessionStore
 
 from .recorder import Recorder, bounded
-from heedful.shared.sessions import SessionStore
 
 log = logging.getLogger(__name__)
 PURGE_EVERY_SEC = 3600.0
@@ -79,7 +81,9 @@ def run(config: LoggerConfig, bus: Bus, stop: threading.Event) -> None:
     keyexpr = topics.robot_keys(None if config.all_robots else bus.robot_id)
     subscriber = bus.session.declare_subscriber(keyexpr, on_sample)
     # A quiz that stops mid-session sends no end: its token going is how the session ends.
-    tokens = bus.session.liveliness().declare_subscriber(topics.alive_key("*" if config.all_robots else bus.robot_id, "quiz"), on_quiz_token)
+    tokens = bus.session.liveliness().declare_subscriber(
+        topics.alive_key("*" if config.all_robots else bus.robot_id, "quiz"), on_quiz_token
+    )
     log.info("recording %s into %s", keyexpr, store.root)
     last_purge = time.monotonic()
     try:

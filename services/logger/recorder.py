@@ -34,7 +34,6 @@ from typing import IO
 from heedful.shared import messages as m
 from heedful.shared import topics
 from heedful.shared.clock import stale
-
 from heedful.shared.sessions import SessionStore, private_append, private_dir, private_write, repair_torn_tail
 
 log = logging.getLogger(__name__)

@@ -12,13 +12,13 @@ import argparse
 import logging
 import threading
 import time
-from typing import Sequence
-
+from collections.abc import Sequence
 
 from heedful.shared import topics
 from heedful.shared.bus import Bus, Inbox, Received
 from heedful.shared.config import override
-from heedful.shared.service import Service, main as run_service
+from heedful.shared.service import Service
+from heedful.shared.service import main as run_service
 
 from .actions import GestureServer
 from .behaviour import Behaviour

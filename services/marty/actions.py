@@ -8,7 +8,8 @@ import logging
 import queue
 import threading
 import time
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 from heedful.shared import messages as m
 
@@ -51,7 +52,9 @@ class GestureServer:
             try:
                 self._goals.put_nowait(goal)
             except queue.Full:
-                self.result(m.GestureResult(goal_id=goal.id, outcome="rejected", detail=f"{MAX_QUEUED} gestures already waiting", t=time.time()))
+                self.result(
+                    m.GestureResult(goal_id=goal.id, outcome="rejected", detail=f"{MAX_QUEUED} gestures already waiting", t=time.time())
+                )
 
     def cancel(self, request: m.GestureCancel) -> None:
         """Cancel one goal, or (empty id) every queued and running one."""

@@ -13,9 +13,9 @@ import logging
 import sys
 import threading
 import time
+from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor
-from typing import Sequence, TextIO
-
+from typing import TextIO
 
 from heedful.quiz import bank as banks
 from heedful.quiz.engine import QuizEngine
@@ -23,7 +23,8 @@ from heedful.shared import messages as m
 from heedful.shared import topics
 from heedful.shared.bus import Bus, Inbox, Presence, Received
 from heedful.shared.config import override
-from heedful.shared.service import Service, main as run_service
+from heedful.shared.service import Service
+from heedful.shared.service import main as run_service
 
 from .explainer import for_bank
 from .flow import QuizConfig, QuizFlow

@@ -473,7 +473,9 @@ class QuizFlow:
 
 def _hint_reply(hint: str) -> str:
     """What the robot says to a question when the gateway has nothing: the bank's hint."""
-    return f"Good question! Here is a hint: {hint}" if hint else "Good question! Let's read the question again and take it one step at a time."
+    return (
+        f"Good question! Here is a hint: {hint}" if hint else "Good question! Let's read the question again and take it one step at a time."
+    )
 
 
 def _show(value: float) -> str:

@@ -14,7 +14,7 @@ import argparse
 import logging
 import threading
 import time
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -23,7 +23,8 @@ from heedful.shared import topics
 from heedful.shared.bus import Bus, Latest, Received
 from heedful.shared.config import override
 from heedful.shared.errors import HeedfulError, SensingError
-from heedful.shared.service import Service, main as run_service
+from heedful.shared.service import Service
+from heedful.shared.service import main as run_service
 
 from . import sources
 from .config import SensingConfig

@@ -15,8 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
-from heedful.shared.models import ModelStore
 from heedful.shared.errors import ModelError
+from heedful.shared.models import ModelStore
 
 from .geometry import BODY_POINTS, LEFT_EYE_OUTER, NOSE_TIP, RIGHT_EYE_OUTER, Frame, Point, expression, head_angles
 
@@ -127,7 +127,7 @@ class Detector:
                 task.close()
         self.face = self.pose = None
 
-    def __enter__(self) -> "Detector":
+    def __enter__(self) -> Detector:
         return self
 
     def __exit__(self, *_exc: object) -> None:

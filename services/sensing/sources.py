@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import logging
 import time
+from collections.abc import Callable, Iterator
 from pathlib import Path
-from typing import Callable, Iterator
 
 import cv2
 import numpy as np
@@ -79,7 +79,7 @@ def _images(config: SensingConfig, wanted: Wanted) -> Iterator[tuple[np.ndarray,
 REOPEN_EVERY_SEC = 0.5
 
 
-def camera_frames(open_capture: Callable[[], "cv2.VideoCapture"], config: SensingConfig,
+def camera_frames(open_capture: Callable[[], cv2.VideoCapture], config: SensingConfig,
                   wanted: Wanted = _everything) -> Iterator[tuple[np.ndarray, float]]:
     """Frames from a live camera, reopened when it stops giving them (unplugged, driver reset).
 

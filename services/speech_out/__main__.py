@@ -12,15 +12,15 @@ from __future__ import annotations
 import argparse
 import logging
 import threading
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Sequence
-
 
 from heedful.shared import topics
 from heedful.shared.bus import Bus, Received
 from heedful.shared.config import override
 from heedful.shared.paths import data_dir
-from heedful.shared.service import Service, main as run_service
+from heedful.shared.service import Service
+from heedful.shared.service import main as run_service
 
 from .config import SpeechOutConfig
 from .guard import SayGuard

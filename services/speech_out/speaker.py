@@ -32,8 +32,8 @@ import logging
 import queue as fifo
 import threading
 import time
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
-from typing import Callable, Iterator
 
 import numpy as np
 

@@ -6,12 +6,13 @@ from __future__ import annotations
 import logging
 import re
 import threading
-from typing import Iterator, Protocol
+from collections.abc import Iterator
+from typing import Protocol
 
 import numpy as np
 
-from heedful.shared.models import model_path
 from heedful.shared.errors import SpeechError
+from heedful.shared.models import model_path
 
 log = logging.getLogger(__name__)
 

@@ -50,14 +50,20 @@ NAMES_FEELING = re.compile(
     r"|i can (?:see|tell) (?:that )?you|your face|frown\w*)\b", re.I)
 #: A reply to ``struggling`` offers help the child can say yes to: "Shall I...?", "Would you like...?",
 #: "Do you want me to...?", "Would a hint...?", or doing it together: "Let's ... together / step by step".
-OFFERS_HELP = re.compile(r"\b(shall (i|we)|would you like|do you want (me|some|a|help|to try)|want me to|would an? (small |little )?(hint|clue|help)"
-                         r"|can i (help|give)|let'?s\b[^.?!]*\b(together|step|bit by bit|slowly|slow down))", re.I)
+OFFERS_HELP = re.compile(
+    r"\b(shall (i|we)|would you like|do you want (me|some|a|help|to try)|want me to|would an? (small |little )?(hint|clue|help)"
+    r"|can i (help|give)|let'?s\b[^.?!]*\b(together|step|bit by bit|slowly|slow down))",
+    re.I,
+)
 #: The robot unsure of itself, or speaking of someone else: a reply to a stuck child is sure and speaks to them.
 UNSURE_OR_ELSEWHERE = re.compile(r"\b(i'?m not sure|i am not sure|i don'?t know|them|their|him|her)\b", re.I)
 #: A trigger reply is a sentence or two and gives no hint itself: "I'll give you a hint" leaves the
 #: child waiting for one. The robot offers it ("Shall I give you a hint?"); the child asks, the quiz gives it.
-PROMISES_HINT = re.compile(r"\b((i'?ll|i will|i'?m going to|let me) (give|tell|show) you (a|the|some|one|this) (small |little |quick |tiny )?(hint|clue|help)"
-                           r"|here'?s (a|the|your) (small |little )?(hint|clue))\b", re.I)
+PROMISES_HINT = re.compile(
+    r"\b((i'?ll|i will|i'?m going to|let me) (give|tell|show) you (a|the|some|one|this) (small |little |quick |tiny )?(hint|clue|help)"
+    r"|here'?s (a|the|your) (small |little )?(hint|clue))\b",
+    re.I,
+)
 
 
 def struggling(text: str) -> tuple[str, str]:

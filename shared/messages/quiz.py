@@ -8,7 +8,7 @@ from typing import Annotated, Literal
 import msgspec
 from msgspec import Meta
 
-from ._base import Count, Detail, Ident, Message, Name, OptionalIdent, SessionId, Seconds, Stamp, Text
+from ._base import Count, Detail, Ident, Message, Name, OptionalIdent, Seconds, SessionId, Stamp, Text
 
 Level = Annotated[int, Meta(ge=1, le=3)]
 #: What the child meant (quiz/intent.py): an answer ("number"), a question, a request

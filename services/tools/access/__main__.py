@@ -45,8 +45,9 @@ import json
 import os
 import secrets
 import sys
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
 from heedful.shared import topics
 from heedful.shared.errors import ConfigError
@@ -155,7 +156,9 @@ def profile(robots: Sequence[str], *, gateway: str = "gateway", laptop: str = "l
     policies: list[dict[str, Any]] = []
     for user, machine in [*((robot, "robot") for robot in robots), (gateway, "gateway"), (laptop, "laptop")]:
         prefix = user if machine == "robot" else "*"
-        services = [s for s, where in topics.RUNS_ON.items() if machine in where and s not in ("tools", "logger" if machine == "laptop" else "")]
+        services = [
+            s for s, where in topics.RUNS_ON.items() if machine in where and s not in ("tools", "logger" if machine == "laptop" else "")
+        ]
         mine = machine_rules(machine, prefix, user) + own_rules(user, services if machine != "laptop" else [], f"{user}-own")
         if machine == "laptop":
             for rule in mine:  # the name the README and the dashboard's docs give the laptop's only puts

@@ -19,8 +19,9 @@ import subprocess
 import sys
 import threading
 import time
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Sequence, TextIO
+from typing import TextIO
 
 import zenoh
 
@@ -28,8 +29,8 @@ from heedful.shared import messages as m
 from heedful.shared import topics
 from heedful.shared.bus import Inbox, decode_sample, free_port, zenoh_config
 from heedful.shared.paths import data_dir
-from heedful.shared.sessions import private_append, private_dir
 from heedful.shared.service import setup_logging
+from heedful.shared.sessions import private_append, private_dir
 
 log = logging.getLogger(__name__)
 ROBOT = "marty-1"
@@ -87,7 +88,10 @@ class Progress:
             case m.Trigger():
                 self.triggers[msg.type] = self.triggers.get(msg.type, 0) + 1
                 cues = f", {' and '.join(c.replace('_', ' ') for c in msg.cues)}" if msg.cues else ""
-                self.say(f"!! {msg.type} (gaze {msg.observation.gaze_on_robot:.2f}, face {'yes' if msg.observation.face_detected else 'no'}{cues})")
+                self.say(
+                    f"!! {msg.type} (gaze {msg.observation.gaze_on_robot:.2f}, "
+                    f"face {'yes' if msg.observation.face_detected else 'no'}{cues})"
+                )
             case m.LLMResponse(partial=True):
                 self.say(f"   robot (first sentence, {msg.total_sec:.1f} s): {msg.text}")
             case m.LLMResponse():

@@ -21,7 +21,7 @@ def table(session_ids: Iterable[str], store: SessionStore | None = None) -> dict
         records = list(store.records(session_id))
         platform = next((r["msg"].get("platform") for r in records if r["msg"].get("message") == "session.started"), "") or "unknown"
         f = facts(records)
-        for metric, values in zip(METRICS, (f.question_speech, f.feedback_speech, f.stt_sec, f.llm_sec)):
+        for metric, values in zip(METRICS, (f.question_speech, f.feedback_speech, f.stt_sec, f.llm_sec), strict=True):
             pooled[platform][metric] += values
     return {p: {k: (statistics.fmean(v) if v else None, len(v)) for k, v in metrics.items()} for p, metrics in pooled.items()}
 

@@ -23,7 +23,8 @@ import logging
 import ssl
 import threading
 import time
-from typing import Any, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 import msgspec
 import zenoh

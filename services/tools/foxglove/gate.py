@@ -98,7 +98,9 @@ class PasswordGate:
         now = time.monotonic()
         if failures.locked_until > now:
             self.refused += 1
-            return connection.respond(HTTPStatus.TOO_MANY_REQUESTS, f"locked out for {failures.locked_until - now:.0f} s after wrong passwords\n")
+            return connection.respond(
+                HTTPStatus.TOO_MANY_REQUESTS, f"locked out for {failures.locked_until - now:.0f} s after wrong passwords\n"
+            )
         given = parse_qs(urlsplit(request.path).query).get("password", [""])[0]
         header = request.headers.get("Authorization", "")
         if not given and header.startswith("Bearer "):

@@ -44,7 +44,9 @@ def schema(module: str) -> types.ModuleType:
     graph runtime) out of the process: the generated code needs only flatbuffers.
     """
     package = importlib.util.find_spec("mediapipe")
-    candidates = [Path(root) / "tasks" / "metadata" / f"{module}.py" for root in (package.submodule_search_locations or [])] if package else []
+    candidates = (
+        [Path(root) / "tasks" / "metadata" / f"{module}.py" for root in (package.submodule_search_locations or [])] if package else []
+    )
     path = next((c for c in candidates if c.is_file()), None)
     if path is None:
         raise ModelError(f"the installed mediapipe has no tasks/metadata/{module}.py to write the pose bundle with")

@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 import logging
 import time
-from typing import Sequence
+from collections.abc import Sequence
 
 from rich.console import Console
 from rich.live import Live

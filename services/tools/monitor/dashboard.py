@@ -49,10 +49,15 @@ class Dashboard:
         if robot.response is not None:
             r = robot.response
             verdict = f"fallback ({r.fallback_reason})" if r.fallback_used else f"validated, attempt {len(r.attempts)}"
-            grid.add_row("last response", Text.assemble(r.text, "\n", (f"{r.trigger_type}: {verdict}, {r.total_sec:.1f} s, {r.model}", "dim")))
+            grid.add_row(
+                "last response", Text.assemble(r.text, "\n", (f"{r.trigger_type}: {verdict}, {r.total_sec:.1f} s, {r.model}", "dim"))
+            )
         if robot.context is not None:
             c = robot.context
-            grid.add_row("quiz", Text(f"level {c.level} · {c.correct}/{c.answered} right · {c.state}{' (PAUSED)' if c.paused else ''} · {c.question}"))
+            grid.add_row(
+                "quiz",
+                Text(f"level {c.level} · {c.correct}/{c.answered} right · {c.state}{' (PAUSED)' if c.paused else ''} · {c.question}"),
+            )
         if robot.status is not None:
             battery = f", battery {robot.status.battery:.0%}" if robot.status.battery is not None else ""
             grid.add_row("robot", Text(f"{robot.status.connection} ({robot.status.method}{battery})"))
@@ -63,5 +68,8 @@ class Dashboard:
     def render(self) -> Group:
         """The whole screen: a header line, then a panel per robot."""
         room = self.classroom
-        header = Text(f"heedful monitor · {len(room.robots)} robots · gateway {'up on ' + ', '.join(sorted(room.gateways)) if room.gateways else 'DOWN'}")
+        header = Text(
+            f"heedful monitor · {len(room.robots)} robots · "
+            f"gateway {'up on ' + ', '.join(sorted(room.gateways)) if room.gateways else 'DOWN'}"
+        )
         return Group(header, *(self._panel(rid, r) for rid, r in sorted(room.robots.items())))

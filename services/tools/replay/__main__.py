@@ -14,8 +14,8 @@ from __future__ import annotations
 import argparse
 import logging
 import sys
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Sequence
 
 from heedful.services.engagement.config import EngagementConfig
 from heedful.shared.config import load_section, read_host_file
@@ -33,7 +33,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("sessions", nargs="+", metavar="SESSION", help="session ids (see `heedful sessions list`)")
     parser.add_argument("--config", type=Path, help="a host config file whose [engagement] table replaces the sessions' own")
     parser.add_argument("--set", nargs="+", default=[], metavar="NAME=VALUE", help="change settings, e.g. face_absent=2 gaze=0.25")
-    parser.add_argument("--grid", nargs="+", default=[], metavar="NAME=V1,V2", help="every combination, e.g. face_absent=2,3,5 gaze=0.2,0.3")
+    parser.add_argument(
+        "--grid", nargs="+", default=[], metavar="NAME=V1,V2", help="every combination, e.g. face_absent=2,3,5 gaze=0.2,0.3"
+    )
     parser.add_argument("--plot", type=Path, metavar="FILE", help="write the grid as a figure (PNG, SVG or PDF)")
     args = parser.parse_args(argv)
     if args.plot and not args.grid:

@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import itertools
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Sequence
 
 import msgspec
 
@@ -111,7 +111,7 @@ def run_grid(sessions: list[tuple[Session, EngagementConfig]], grid: list[dict[s
     for changes in grid:
         counts = {kind: 0 for kind in m.TRIGGER_TYPES}
         earlier = later = added = dropped = 0
-        for (session, config), base in zip(sessions, baseline):
+        for (session, config), base in zip(sessions, baseline, strict=True):
             fired = replay(session, changed(config, changes))
             for f in fired:
                 counts[f.type] += 1
@@ -154,7 +154,7 @@ def plot(rows: list[Row], path: Path) -> Path:
     for kind in kinds:
         values = [r.per_minute[kind] for r in rows]
         ax.bar(range(len(rows)), values, bottom=bottom, label=kind)
-        bottom = [b + v for b, v in zip(bottom, values)]
+        bottom = [b + v for b, v in zip(bottom, values, strict=True)]
     ax.set_xticks(range(len(rows)), [r.label for r in rows], rotation=45, ha="right", fontsize=8)
     ax.set_ylabel("triggers per minute")
     ax.set_title("What each setting would have fired")

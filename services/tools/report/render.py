@@ -192,13 +192,20 @@ def _fallbacks(f: Facts) -> str:
     if not f.fallback_reasons:
         return ""
     e = html.escape
-    reasons = "".join(f"<tr><td>{e(plain(r.split(':', 1)[1]) if ':' in r else plain(r))}</td><td>{e('the gateway' if r.startswith('gateway') else 'the robot')}</td>"
-                      f"<td>{n}</td></tr>" for r, n in sorted(f.fallback_reasons.items(), key=lambda x: -x[1]))
+    reasons = "".join(
+        f"<tr><td>{e(plain(r.split(':', 1)[1]) if ':' in r else plain(r))}</td>"
+        f"<td>{e('the gateway' if r.startswith('gateway') else 'the robot')}</td>"
+        f"<td>{n}</td></tr>"
+        for r, n in sorted(f.fallback_reasons.items(), key=lambda x: -x[1])
+    )
     phrases = "".join(f"<tr><td>{e(p)}</td><td>{n}</td></tr>" for p, n in sorted(f.fallback_phrases.items(), key=lambda x: -x[1]))
     times = sum(f.fallback_reasons.values())
-    return (f"<h2>Fallbacks</h2><p>{times} time{'s' if times != 1 else ''} the robot answered a trigger with a prepared phrase "
-            f"from the voice file instead of the model's reply.</p><table><tr><th>Why</th><th>Chosen by</th><th>Times</th></tr>{reasons}</table>"
-            f"<table><tr><th>Phrase</th><th>Times</th></tr>{phrases}</table>")
+    return (
+        f"<h2>Fallbacks</h2><p>{times} time{'s' if times != 1 else ''} the robot answered a trigger with a prepared phrase "
+        f"from the voice file instead of the model's reply.</p>"
+        f"<table><tr><th>Why</th><th>Chosen by</th><th>Times</th></tr>{reasons}</table>"
+        f"<table><tr><th>Phrase</th><th>Times</th></tr>{phrases}</table>"
+    )
 
 
 def page(session_id: str, meta: dict[str, Any], records: list[dict[str, Any]], voice: Voice | None) -> tuple[str, Story]:

@@ -19,15 +19,14 @@ import argparse
 import logging
 import os
 import time
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Sequence
 
 import msgspec
 import zenoh
 
 from heedful.shared import config as cfg
-from heedful.shared import systemd
-from heedful.shared import topics
+from heedful.shared import systemd, topics
 from heedful.shared.bus import Decoded, Inbox, decode_sample
 from heedful.shared.errors import ConfigError
 from heedful.shared.service import SECTIONS, common_arguments, open_session, robot_id_from, setup_logging, stop_on_signals

@@ -13,7 +13,7 @@ import logging
 import random
 import threading
 import time
-from typing import Sequence
+from collections.abc import Sequence
 
 import msgspec
 
@@ -21,7 +21,8 @@ from heedful.shared import messages as m
 from heedful.shared import topics
 from heedful.shared.bus import Bus, Inbox, Received
 from heedful.shared.config import Settings, override
-from heedful.shared.service import Service, main as run_service
+from heedful.shared.service import Service
+from heedful.shared.service import main as run_service
 
 from .scenario import Scenario, Stretch, Talk, load_scenario
 
@@ -181,7 +182,12 @@ def run(config: StudentConfig, bus: Bus, stop: threading.Event) -> None:
                 due.pop((msg.question_id, msg.number), None)
                 typed.put(m.TypedAnswer(text=talk.text, t=now))
                 log.info("student says about question %d: %s", talk.question, talk.text)
-            elif isinstance(msg, m.QuizContext) and msg.state == "waiting" and msg.spoken_at and (msg.question_id, msg.number) not in answered:
+            elif (
+                isinstance(msg, m.QuizContext)
+                and msg.state == "waiting"
+                and msg.spoken_at
+                and (msg.question_id, msg.number) not in answered
+            ):
                 if not talker.pending:
                     number = msg.number or numbers.get(msg.question_id, 0)
                     wait = scenario.answers.silent_answer_after_sec if number in scenario.answers.silent else scenario.answers.delay_sec

@@ -65,10 +65,19 @@ def load_scenario(path: str) -> Scenario:
     """A scenario file, or a shipped scenario by name."""
     file = Path(path)
     try:
-        text = file.read_text() if file.exists() else (resources.files("heedful.services.tools.student") / "scenarios" / f"{path}.toml").read_text()
+        text = (
+            file.read_text()
+            if file.exists()
+            else (resources.files("heedful.services.tools.student") / "scenarios" / f"{path}.toml").read_text()
+        )
     except FileNotFoundError as exc:
-        shipped = ", ".join(sorted(p.name.removesuffix(".toml") for p in (resources.files("heedful.services.tools.student") / "scenarios").iterdir()
-                                   if p.name.endswith(".toml")))
+        shipped = ", ".join(
+            sorted(
+                p.name.removesuffix(".toml")
+                for p in (resources.files("heedful.services.tools.student") / "scenarios").iterdir()
+                if p.name.endswith(".toml")
+            )
+        )
         raise ConfigError("student.scenario", f"no scenario {path!r}: give a TOML file, or one of {shipped}") from exc
     except (OSError, UnicodeDecodeError) as exc:
         raise ConfigError("student.scenario", f"cannot read {path}: {exc}") from exc

@@ -13,7 +13,8 @@ import logging
 import sys
 import threading
 import time
-from typing import Sequence, TextIO
+from collections.abc import Sequence
+from typing import TextIO
 
 import msgspec
 import zenoh
