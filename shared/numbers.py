@@ -184,6 +184,17 @@ def _group_value(words: list[str]) -> Fraction | None:
     return Fraction(total + current)
 
 
+def _continues(tokens: list[str], i: int, j: int) -> bool:
+    """Whether ``tokens[j]`` goes on the number that starts at ``tokens[i]`` ("two hundred and five point oh")."""
+    if j >= len(tokens) or (_NUMERIC.match(tokens[j]) and j > i):
+        return False
+    token = tokens[j]
+    return (_is_number_word(token)
+            or (token == "and" and j + 1 < len(tokens) and _is_number_word(tokens[j + 1]) and tokens[j - 1] in SCALES)
+            or token == "point"
+            or (token in ("oh", "o") and "point" in tokens[i:j]))
+
+
 def _numbers(tokens: list[str]) -> list[Fraction]:
     """Every number mentioned, in order, with fractions such as "and a half" attached."""
     found: list[Fraction] = []
@@ -200,14 +211,7 @@ def _numbers(tokens: list[str]) -> list[Fraction]:
             i += 1
             continue
         j = i
-        while j < len(tokens) and (
-            _is_number_word(tokens[j])
-            or (tokens[j] == "and" and j + 1 < len(tokens) and _is_number_word(tokens[j + 1]) and tokens[j - 1] in SCALES)
-            or tokens[j] == "point"
-            or (tokens[j] in ("oh", "o") and "point" in tokens[i:j])
-        ):
-            if _NUMERIC.match(tokens[j]) and j > i:
-                break
+        while _continues(tokens, i, j):
             j += 1
         words = tokens[i:j]
         value = _group_value(words)
