@@ -1,15 +1,16 @@
 """Expression cues benchmark (not a test): blendshape scores on every real face
 image available offline, through sensing's own Detector and Window (issue 31).
 
-    .venv/bin/python tests/bench/expressions.py [--lfw N]
+    .venv/bin/python tests/bench/expressions.py [--lfw N] [--hold SEC]
 
 The faces: scikit-image's astronaut (and mirrored, and turned 50 degrees by
 tests/images.py), Matplotlib's Grace Hopper portrait, scikit-image's
 cameraman (a small face in profile), and the hundred 25x25 grey face crops of
 scikit-image's LFW subset, enlarged to 512x512 (none is a child; none is
 labelled with its expression; the LFW crops cut the forehead off at the
-brows). Each is held for 15 s at 10 fps in video mode, as a camera sees a
-child sitting still.
+brows). Each is held for ``--hold`` seconds (15) at 10 fps in video mode, as
+a camera sees a child sitting still; shorter than the resting score's minimum
+(10 s), only the per-frame figures are measured.
 
 Printed: per face set the ranges (min, median, 95th percentile, max) of each
 frame's frown, eyes-closed and jaw-open scores; the share of faces with a
@@ -63,6 +64,7 @@ def spread(values: list[float]) -> str:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--lfw", type=int, default=100, help="how many LFW faces (of 100)")
+    parser.add_argument("--hold", type=float, default=HOLD_SEC, help="seconds each face is held")
     args = parser.parse_args()
     cfg, engagement = SensingConfig(), EngagementConfig()
     t = 0.0
@@ -73,13 +75,13 @@ def main() -> None:
             for image in named.values():
                 window, start = Window(cfg), t
                 frames = []
-                for _ in range(int(HOLD_SEC * FPS)):
+                for _ in range(int(args.hold * FPS)):
                     t += 1 / FPS
                     frame = detector.process(image, t)
                     window.add(frame)
                     if frame.face:
                         frames.append(frame)
-                if len(frames) < HOLD_SEC * FPS / 2:
+                if len(frames) < args.hold * FPS / 2:
                     continue
                 found += 1
                 settled = frames[5:]  # video mode: the first frames after a cut find no face or settle
@@ -96,7 +98,10 @@ def main() -> None:
             for name, values in scores.items():
                 print(f"  {name:12s} per frame: {spread(values)}")
             print(f"  faces with a frame at frown score >= {cfg.frown_at} (the absolute rule): {absolute}/{found}")
-            print(f"  faces frowning at the end (own resting score, share >= {engagement.struggling.frowning}): {in_use}/{found}")
+            if args.hold >= cfg.frown_baseline_min_sec:
+                print(f"  faces frowning at the end (own resting score, share >= {engagement.struggling.frowning}): {in_use}/{found}")
+            else:
+                print(f"  the rule in use is not measured: each face is held {args.hold:g} s, less than the resting score needs")
             print(f"  faces with eyes closed >= {engagement.tired_eyes_closed_sec} s: {closed}/{found}; yawning: {yawned}/{found}")
 
 
