@@ -57,19 +57,27 @@ def test_low_heavy_brows_that_always_score_high_are_a_resting_face_not_a_frown()
     assert window.observation(t).frowning == pytest.approx(1.0)
 
 
+def test_narrow_eyes_that_always_score_half_closed_are_open_and_closing_them_counts() -> None:
+    window = Window(CFG)
+    t = play(window, 0, 20, eyes_closed=0.62)
+    assert window.observation(t).eyes_closed_sec == 0.0
+    t = play(window, t, 22, eyes_closed=0.95)
+    assert window.observation(t).eyes_closed_sec == pytest.approx(1.9, abs=0.11)
+
+
 def test_no_frame_frowns_before_the_resting_face_is_known() -> None:
     window = Window(CFG)
-    t = play(window, 0, CFG.frown_baseline_min_sec - 1, frown=0.9)
+    t = play(window, 0, CFG.resting_min_sec - 1, frown=0.9)
     assert window.observation(t).frowning == 0.0
 
 
 def test_eyes_closed_counts_from_when_they_closed_and_a_blink_stays_short() -> None:
     window = Window(CFG)
-    t = play(window, 0, 5, eyes_closed=0.1)
-    t = play(window, t, 5.2, eyes_closed=0.9)  # a blink
-    t = play(window, t, 6, eyes_closed=0.1)
+    t = play(window, 0, 12, eyes_closed=0.1)
+    t = play(window, t, 12.2, eyes_closed=0.9)  # a blink
+    t = play(window, t, 13, eyes_closed=0.1)
     assert window.observation(t).eyes_closed_sec == 0.0
-    t = play(window, t, 8.5, eyes_closed=0.85)
+    t = play(window, t, 15.5, eyes_closed=0.85)
     assert window.observation(t).eyes_closed_sec == pytest.approx(2.4, abs=0.11)
     window.add(Frame(t=t, face=False))  # no face: nothing can be said about the eyes
     assert window.observation(t).eyes_closed_sec == 0.0

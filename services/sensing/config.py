@@ -77,16 +77,19 @@ class SensingConfig(Settings, frozen=True, kw_only=True):
     #: Read the blendshapes at all (off: frowning, eyes_closed_sec and yawning stay 0).
     expressions: bool = True
     #: A frame frowns when its brows-down or mouth-frown score (both sides) reaches
-    #: ``frown_at`` and stands ``frown_rise`` above the child's own resting score (the
-    #: lowest quarter of their scores over ``frown_baseline_sec``): low, heavy brows
-    #: score high on a resting face (0.5 to 0.86 on a quarter of scikit-image's LFW faces).
+    #: ``frown_at`` and stands ``frown_rise`` above the child's own resting score: low,
+    #: heavy brows score high on a resting face (0.5 to 0.86 on a fifth of scikit-image's LFW faces).
     frown_at: Fraction = 0.5
     frown_rise: Fraction = 0.25
-    frown_baseline_sec: Annotated[float, Meta(ge=10, le=3600)] = 120.0
-    #: No frame frowns until the face has been seen this long (the resting score is not known yet).
-    frown_baseline_min_sec: Annotated[float, Meta(ge=0, le=600)] = 10.0
-    #: The eyes count as closed when both eyes' blink scores reach this.
+    #: The eyes count as closed when both eyes' blink scores reach ``eyes_closed_at``
+    #: and stand ``eyes_closed_rise`` above the child's resting score (narrow eyes
+    #: score 0.5 to 0.69 open, on a tenth of the LFW faces).
     eyes_closed_at: Fraction = 0.5
+    eyes_closed_rise: Fraction = 0.25
+    #: A child's resting score is the lowest quarter of their face frames' scores over
+    #: ``resting_sec``; until the face has been seen ``resting_min_sec`` no frame frowns or closes its eyes.
+    resting_sec: Annotated[float, Meta(ge=10, le=3600)] = 120.0
+    resting_min_sec: Annotated[float, Meta(ge=0, le=600)] = 10.0
     #: A yawn: the jaw-open score at least this, held for ``yawn_sec`` (speech opens it for a moment only).
     yawn_jaw_open: Fraction = 0.5
     yawn_sec: Annotated[float, Meta(gt=0, le=10)] = 1.5

@@ -71,6 +71,28 @@ class Presence:
 
 
 @dataclass
+class Resting:
+    """One face score's resting level for this child: the lowest quarter of their
+    face frames' scores over ``span`` seconds, known once the face has been seen ``min_sec``."""
+
+    span: float
+    min_sec: float
+    scores: collections.deque[tuple[float, float]] = field(default_factory=collections.deque)
+
+    def add(self, t: float, score: float) -> None:
+        self.scores.append((t, score))
+        while self.scores[0][0] < t - self.span:
+            self.scores.popleft()
+
+    def stands_out(self, score: float, at: float, rise: float) -> bool:
+        """Whether ``score`` (of the latest frame) reaches ``at`` and stands ``rise`` above the resting level."""
+        if score < at or not self.scores or self.scores[-1][0] - self.scores[0][0] < self.min_sec - 1e-6:
+            return False
+        resting = sorted(s for _, s in self.scores)[len(self.scores) // 4]
+        return score - resting >= rise
+
+
+@dataclass
 class Window:
     """The last ``window_sec`` seconds of frames and the state derived from them."""
 
@@ -85,14 +107,18 @@ class Window:
     energy_at: float = 0.0
     #: The first frame of the current run of face frames with the eyes closed.
     eyes_closed_from: float | None = None
-    #: (time, frown score) of the face frames over the resting-score span, and when the face was first seen in it.
-    frown_scores: collections.deque[tuple[float, float]] = field(default_factory=collections.deque)
     #: Times of the face frames that frowned, over the window.
     frowned: collections.deque[float] = field(default_factory=collections.deque)
     presence: Presence = field(init=False)
+    #: The child's own resting frown and eyes-closed scores.
+    resting_frown: Resting = field(init=False)
+    resting_eyes: Resting = field(init=False)
 
     def __post_init__(self) -> None:
-        self.presence = Presence(self.config.current_sec)
+        cfg = self.config
+        self.presence = Presence(cfg.current_sec)
+        self.resting_frown = Resting(cfg.resting_sec, cfg.resting_min_sec)
+        self.resting_eyes = Resting(cfg.resting_sec, cfg.resting_min_sec)
 
     def add(self, frame: Frame) -> None:
         """Take one frame's features."""
@@ -106,7 +132,8 @@ class Window:
         self.presence.add(frame.t, frame.face)
         if frame.face:
             self._frown(frame)
-        if frame.face and frame.eyes_closed >= cfg.eyes_closed_at:
+            self.resting_eyes.add(frame.t, frame.eyes_closed)
+        if frame.face and self.resting_eyes.stands_out(frame.eyes_closed, cfg.eyes_closed_at, cfg.eyes_closed_rise):
             self.eyes_closed_from = frame.t if self.eyes_closed_from is None else self.eyes_closed_from
         else:
             self.eyes_closed_from = None
@@ -127,16 +154,10 @@ class Window:
     def _frown(self, frame: Frame) -> None:
         """Whether this face frame frowns, against the child's resting score."""
         cfg = self.config
-        scores = self.frown_scores
-        scores.append((frame.t, frame.frown))
-        while scores[0][0] < frame.t - cfg.frown_baseline_sec:
-            scores.popleft()
+        self.resting_frown.add(frame.t, frame.frown)
         while self.frowned and self.frowned[0] < frame.t - cfg.window_sec:
             self.frowned.popleft()
-        if frame.frown < cfg.frown_at or frame.t - scores[0][0] < cfg.frown_baseline_min_sec - 1e-6:
-            return
-        resting = sorted(s for _, s in scores)[len(scores) // 4]
-        if frame.frown - resting >= cfg.frown_rise:
+        if self.resting_frown.stands_out(frame.frown, cfg.frown_at, cfg.frown_rise):
             self.frowned.append(frame.t)
 
     def _spans(self, t: float, span: float) -> tuple[list[Frame], list[Frame]] | None:

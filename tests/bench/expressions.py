@@ -91,14 +91,16 @@ def main() -> None:
                 absolute += any(f.frown >= cfg.frown_at for f in settled)
                 obs = window.observation(t)
                 in_use += obs.frowning >= engagement.struggling.frowning
-                closed += obs.eyes_closed_sec >= engagement.tired_eyes_closed_sec
+                # Frame-level before the resting score is known, the rule in use once it is.
+                closed += (obs.eyes_closed_sec >= engagement.tired_eyes_closed_sec if args.hold >= cfg.resting_min_sec
+                           else any(f.eyes_closed >= cfg.eyes_closed_at for f in settled[-10:]))
                 yawned += obs.yawning
                 del start
             print(f"\n{label}: a face in {found} of {len(named)}")
             for name, values in scores.items():
                 print(f"  {name:12s} per frame: {spread(values)}")
             print(f"  faces with a frame at frown score >= {cfg.frown_at} (the absolute rule): {absolute}/{found}")
-            if args.hold >= cfg.frown_baseline_min_sec:
+            if args.hold >= cfg.resting_min_sec:
                 print(f"  faces frowning at the end (own resting score, share >= {engagement.struggling.frowning}): {in_use}/{found}")
             else:
                 print(f"  the rule in use is not measured: each face is held {args.hold:g} s, less than the resting score needs")
