@@ -96,7 +96,11 @@ def drain(argv: Sequence[str] | None = None, timeout: float = 30.0) -> int:
         return 1
     with session:
         alive = topics.alive_key(robot_id, "gateway")
-        if not [r for r in session.liveliness().get(alive, timeout=2.0) if r.ok is not None]:
+        # A session just opened may not have heard the router's tokens yet: ask again for a few seconds.
+        until = time.monotonic() + 6.0
+        while not (found := [r for r in session.liveliness().get(alive, timeout=1.0) if r.ok is not None]) and time.monotonic() < until:
+            time.sleep(0.2)
+        if not found:
             log.error("no gateway %r is running on this router (give the gateway's own --robot-id)", robot_id)
             return 1
         gone = threading.Event()
