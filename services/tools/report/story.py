@@ -279,6 +279,9 @@ def tell(records: Iterable[dict[str, Any]], voice: Voice | None = None) -> Story
                 if msg.get("source") == "model":
                     row.how = f"answered by the model ({msg.get('model') or 'unknown'})"
                     row.made_by = "copy" if near_copy(str(msg.get("text", "")), voice) else "model"
+                elif msg.get("fallback_reason") == "as_written":  # issue 27: the embedded model says the explanation as written
+                    row.how = "an explanation from the teacher's explanation bank, said as written"
+                    row.made_by = "quiz"
                 else:
                     why = plain(str(msg.get("fallback_reason") or ""))
                     row.how = f"the question's hint from the bank, because {why}"
