@@ -45,7 +45,7 @@ def test_harness_runs_on_the_real_local_model(llm_server: str) -> None:
                                             strategies=("fewshot_completion", "chat")))
     for system, strategy in (("gemma/fewshot_completion", "fewshot_completion"), ("gemma/chat", "chat")):
         rows = [r for r in result.rows if r.system == system]
-        assert len(rows) == 10 and {r.mode for r in rows} == {"grounded", "ungrounded"}
+        assert len(rows) == 2 * len(triggers) and {r.mode for r in rows} == {"grounded", "ungrounded"}
         for row in rows:
             assert row.said and row.prompt and row.strategy == strategy and row.first_verdict, row
             assert ("Situation:" in "".join(p.content for p in row.prompt)) == (row.mode == "grounded")
