@@ -412,6 +412,7 @@ def test_two_robots_live_in_chromium_trigger_within_two_seconds_and_pause_only_o
         assert page.js("[...document.querySelectorAll('[data-robot]')].map(c => c.dataset.robot)") == list(ROBOTS)
         # A gateway whose model server is down says so on the page (and makes no card); gone, the page says that.
         gateway = Bus(open_peer(), "gateway", "gpu-host")
+        gateway.ready()  # a gateway holds its liveliness token; the page counts gateways by their tokens
         gateway.publisher(topics.GATEWAY_STATUS).put(degraded(t=time.time()))
         wait_for(lambda: page.js("document.getElementById('gateway').textContent").startswith(
             "The model server behind gateway gpu-host is down (connection refused)"), timeout=10, what="the gateway's health on the page")
