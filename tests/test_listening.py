@@ -110,8 +110,12 @@ def babble(piper: PiperSynth, level: float) -> np.ndarray:
 def test_the_next_table_s_talk_does_not_open_an_utterance(piper: PiperSynth) -> None:
     room = babble(piper, 0.02)
     assert run(Segmenter(silero()), room) == []
-    ungated = SileroDetector(model_path("silero_vad.onnx"), open_factor=1.0, hold_factor=1.0)
-    assert run(Segmenter(ungated), room) != [], "Silero alone hears the babble: the test proves nothing"
+    # Silero's own scores call the babble speech: the level gate is what keeps it out. (Piper samples its
+    # voices' noise, so the babble differs from run to run: the model's scores, not an ungated segmenter's
+    # run-length rule, are the check that the test proves something.)
+    model = silero()
+    scores = [model.probability(room[i:i + WINDOW]) for i in range(0, len(room) - WINDOW, WINDOW)]
+    assert sum(p > model.threshold for p in scores) >= 10, "Silero alone does not hear the babble: the test proves nothing"
     # The child close to the microphone, 10 dB above the room, is heard over it.
     child = np.concatenate([quiet(1.5), voice(piper, "Fifty six."), quiet(1.0)])
     child = np.pad(child * (0.02 * np.sqrt(10) / np.sqrt(np.mean(child[child != 0] ** 2))), (0, max(0, len(room) - len(child))))
