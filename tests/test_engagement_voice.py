@@ -12,7 +12,8 @@ from heedful.shared import messages as m
 from .samples import observation
 from .test_engagement import feed
 
-CFG = EngagementConfig()
+#: The lead these tests count in (the default's is longer than face_absent_sec, so a face gone is announced at once).
+CFG = EngagementConfig(pending_lead_sec=2.5)
 AWAY = dict(face_detected=False, gaze_on_robot=0.0, body_detected=False)
 
 
@@ -47,6 +48,17 @@ def test_face_absent_is_announced_ahead_and_the_fired_trigger_names_the_announce
     announced = next(msg for msg in out if isinstance(msg, m.PendingTrigger))
     fired = next(msg for msg in out if isinstance(msg, m.Trigger))
     assert fired.type == "face_absent" and fired.pending_id == announced.id and announced.fires_at == fired.t == 5.0
+
+
+def test_with_the_default_lead_a_face_gone_is_announced_as_it_goes() -> None:
+    """The default lead is longer than face_absent_sec: the reply is made from the moment the face goes."""
+    manager = EngagementManager(EngagementConfig(), "marty-1")
+    assert manager.config.pending_lead_sec > manager.config.face_absent_sec
+    feed(manager, 0, 2)
+    out = feed(manager, 2, 6, **AWAY)
+    assert pendings(out) == [("face_absent", "pending", 2.0)]
+    fired = next(msg for msg in out if isinstance(msg, m.Trigger))
+    assert fired.t == 5.0 and fired.pending_id == next(msg for msg in out if isinstance(msg, m.PendingTrigger)).id
 
 
 def test_an_announcement_is_cancelled_when_the_face_comes_back_and_nothing_fires() -> None:

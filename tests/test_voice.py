@@ -8,6 +8,7 @@ from __future__ import annotations
 import random
 from pathlib import Path
 
+import msgspec
 import pytest
 
 from heedful.services.gateway import gate, prompt
@@ -247,3 +248,22 @@ def test_a_prepared_reply_fits_only_a_fired_trigger_with_the_same_prompt() -> No
     # The child came back meanwhile: the prompt shows another situation.
     back = trigger("face_absent", observation=observation(), quiz=context())
     assert prepared.fits(back, made_for(pending, "marty-1"), "marty-1") in ("same", "no")
+
+
+def test_a_prepared_reply_fits_a_child_who_also_yawned_but_not_another_struggle() -> None:
+    """``tired`` seen as the trigger fires only colours the moment; a struggling child's own cues are the moment."""
+    from heedful.services.gateway.prepared import Prepared, made_for
+
+    from .samples import T0, observation
+
+    prepared = Prepared(Responder(GatewayConfig(), Backend("http://127.0.0.1:9/v1")))
+    still = observation(no_movement_sec=9.0)
+    pending = m.PendingTrigger(id="t-p", robot_id="marty-1", type="no_movement", observation=still, quiz=context(), fires_at=T0 + 2, t=T0)
+    yawned = msgspec.structs.replace(trigger("no_movement", observation=still, quiz=context()), cues=["tired"])
+    assert prepared.fits(yawned, made_for(pending, "marty-1"), "marty-1") == "same"
+    hard = m.PendingTrigger(id="t-s", robot_id="marty-1", type="struggling", observation=still, quiz=context(), fires_at=T0 + 2, t=T0,
+                            cues=["wrong_streak", "quiet"])
+    frowned = msgspec.structs.replace(trigger("struggling", observation=still, quiz=context()), cues=["wrong_streak", "frowning"])
+    assert prepared.fits(frowned, made_for(hard, "marty-1"), "marty-1") == "no"
+    both = msgspec.structs.replace(frowned, cues=["wrong_streak", "quiet", "tired"])
+    assert prepared.fits(both, made_for(hard, "marty-1"), "marty-1") == "same"

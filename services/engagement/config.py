@@ -61,8 +61,11 @@ class EngagementConfig(Settings, frozen=True, kw_only=True):
     #: Speech that started longer ago than this without finishing is taken as over.
     max_speech_sec: Positive = 60.0
     #: Timed triggers are announced this long before they fire, so the reply is
-    #: ready in time (0: never announced).
-    pending_lead_sec: NonNegative = 2.5
+    #: ready in time (0: never announced). The embedded gemma-3-270m on one thread
+    #: took 2.7-3.0 s to make a reply ahead while the whole demo ran (its prompt
+    #: read afresh), so 2.5 s left it late; a face gone is announced as soon as it
+    #: goes (``face_absent_sec`` ahead) whatever the lead above that.
+    pending_lead_sec: NonNegative = 4.0
     #: How often the conditions are evaluated.
     tick_sec: Annotated[float, Meta(gt=0, le=1)] = 0.1
     #: Each type's rank (distinct, 1 highest).

@@ -91,8 +91,14 @@ def deadline_from(received: float, deadline_sec: float) -> float:
 
 async def ask(backend: Backend, made: Prompt, check: Check, *, kind: Kind, robot_id: str, deadline: float,
               temperatures: tuple[float, ...], max_tokens: int, on_text: Callable[[str], None] | None = None,
-              salvage: Callable[[], str] | None = None, affinity: str = "", candidates: int = 1) -> Outcome:
+              salvage: Callable[[], str] | None = None, affinity: str = "", candidates: int = 1,
+              more_until: float | None = None) -> Outcome:
     """Ask ``backend`` until ``check`` passes an output (``candidates`` of them, time allowing) or ``deadline`` (monotonic) comes.
+
+    ``more_until`` (monotonic) bounds the search for more candidates once one
+    has passed: another is asked for only if, as long as the last one took, it
+    would end by then (a reply made ahead must be ready, and its sound made,
+    before its trigger fires; ``deadline`` still bounds the first).
 
     ``on_text`` sees the output so far while it streams; ``salvage`` gives text
     already said from this output (a streamed first sentence), which stands as
@@ -112,7 +118,8 @@ async def ask(backend: Backend, made: Prompt, check: Check, *, kind: Kind, robot
                 if left <= MIN_ATTEMPT_SEC:
                     outcome.reason = outcome.reason or "deadline"
                     break
-                if passed and (len(passed) >= candidates or left < 2 * outcome.attempts[-1].elapsed_sec):
+                if passed and (len(passed) >= candidates or left < 2 * outcome.attempts[-1].elapsed_sec
+                               or (more_until is not None and time.monotonic() + outcome.attempts[-1].elapsed_sec > more_until)):
                     break  # enough candidates, or not time for another
                 try:
                     completion = await backend.complete(made.messages, temperature=temperature, max_tokens=max_tokens,

@@ -88,11 +88,13 @@ class GatewayConfig(Settings, frozen=True, kw_only=True):
     #: reading the whole few-shot prompt (1.3-2 s on one thread). "" turns it off.
     keep_warm: Literal["", "hand_raised", "struggling", "head_turned", "face_absent", "no_answer", "no_movement"] = "hand_raised"
     #: Trigger types that get an embedded server of their own (same model file,
-    #: shared in memory; about 0.2 GB more each), which then always holds their
-    #: prompt: a head turn, like a raised hand, is answered at once. The timed
+    #: shared in memory; about 0.13 GB more each), which then always holds their
+    #: prompt: a head turn, like a raised hand, is answered at once. A frown fires
+    #: ``struggling`` at once too, and its prompt (the longest) took 3.2 s to read
+    #: afresh on one thread: past the deadline, so it gets its own. The other timed
     #: triggers need none: their replies are made ahead.
     own_server: tuple[Literal["hand_raised", "struggling", "head_turned", "face_absent", "no_answer", "no_movement"], ...] = (
-        "head_turned",
+        "head_turned", "struggling",
     )
 
     def strategy_for(self, embedded: bool, model: str = "") -> Strategy:

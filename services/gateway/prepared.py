@@ -26,6 +26,14 @@ from .responder import Responder
 
 log = logging.getLogger(__name__)
 
+#: Cues a prepared reply may lack: they colour the moment (the child also looks tired) but a
+#: reply made without them still fits it. The others (a struggling child's wrong streak or
+#: frown) are the moment itself.
+COLOURING: frozenset[str] = frozenset({"tired"})
+#: Time kept before a trigger fires for its prepared reply's sound to be made (Piper took
+#: 0.5-0.8 s for a two-sentence reply while the demo ran).
+SOUND_SEC = 1.0
+
 
 @dataclass
 class Preparation:
@@ -55,6 +63,12 @@ class Prepared:
         asked = self.responder.prompt_for(fired, mode).record
         if asked == self.responder.prompt_for(made_for, mode).record:
             return "same"
+        # A cue that colours the moment without changing it (``tired``: a yawn seen as the
+        # trigger fired) does not make the reply prepared without it unfit.
+        if set(fired.cues) ^ set(made_for.cues) <= COLOURING:
+            made_for = msgspec.structs.replace(made_for, cues=fired.cues)
+            if asked == self.responder.prompt_for(made_for, mode).record:
+                return "same"
         moved_on = msgspec.structs.replace(made_for, quiz=fired.quiz)
         return "quiz" if asked == self.responder.prompt_for(moved_on, mode).record else "no"
 
@@ -71,9 +85,11 @@ class Prepared:
             return
         trigger = made_for(pending, robot_id)
         # A preparation may take until its trigger fires, plus the live deadline.
-        deadline = max(0.0, pending.fires_at - time.time()) + self.responder.config.deadline_sec
+        # More candidates only while they leave time to make the reply's sound before it fires.
+        until_fire = max(0.0, pending.fires_at - time.time())
+        deadline = until_fire + self.responder.config.deadline_sec
         task = asyncio.get_running_loop().create_task(self.responder.respond(trigger, robot_id, record=False, deadline_sec=deadline,
-                                                                                    kind="prepared"))
+                                                                                    kind="prepared", ready_by_sec=until_fire - SOUND_SEC))
         self._by_id[key] = Preparation(pending, task, time.time())
         task.add_done_callback(lambda done: self._made(key, done))
         log.info("preparing the reply for %s on %s, due in %.1f s", pending.type, robot_id, pending.fires_at - time.time())
