@@ -173,3 +173,27 @@ def test_a_question_that_starts_just_after_a_hand_went_up_is_stopped() -> None:
     manager.handle(response(fired, "I see your hand is up! What would you like to ask me?", 2.5), 2.5)
     later = m.SpeechState(say_id="say-q2", state="started", priority="question", requested_at=9.0, started_at=9.0, t=9.0)
     assert not [msg for msg in manager.handle(later, 9.0) if isinstance(msg, m.StopSpeech)]
+
+
+def test_no_answer_counts_from_the_robot_s_own_reply_not_only_from_the_question() -> None:
+    """A child just asked to look back gets the whole time to answer: no nudge the moment the robot stops."""
+    from .samples import context
+
+    manager = EngagementManager(CFG, "marty-1")
+    manager.handle(context(state="waiting", spoken_at=100.0), 100)
+    started = m.SpeechState(say_id="say-e", state="started", priority="engagement", requested_at=110.0, started_at=110.0, t=110.0)
+    manager.handle(started, 110.0)
+    manager.handle(m.SpeechState(say_id="say-e", state="finished", priority="engagement", requested_at=110.0, t=113.0), 113.0)
+    out = []
+    t = 113.0
+    while t < 130.0:
+        out += manager.handle(observation(), t)
+        t = round(t + 0.5, 6)
+    fired = [msg for msg in out if isinstance(msg, m.Trigger)]
+    assert [(f.type, f.t) for f in fired] == [("no_answer", 128.0)], "15 s from the reply's end, not from the question"
+    # The quiz's own speech (its feedback, the question read again) does not restart the count.
+    manager = EngagementManager(CFG, "marty-1")
+    manager.handle(context(state="waiting", spoken_at=100.0), 100)
+    manager.handle(m.SpeechState(say_id="say-f", state="finished", priority="feedback", requested_at=110.0, t=113.0), 113.0)
+    out = [msg for t in range(113, 120) for msg in manager.handle(observation(), float(t))]
+    assert [(f.type, f.t) for f in out if isinstance(f, m.Trigger)] == [("no_answer", 115.0)]

@@ -53,7 +53,8 @@ def test_two_wrong_in_a_row_and_quiet_fires_after_quiet_sec_announced_ahead() ->
     (trigger,) = fired(out)
     assert trigger.type == "struggling" and trigger.t == CFG.struggling.quiet_sec
     assert trigger.cues == ["wrong_streak", "quiet"]
-    announced = [msg for msg in out if isinstance(msg, m.PendingTrigger)]
+    # (no_answer, at 15 s, is announced too, within the 12 s run: it is not this test's)
+    announced = [msg for msg in out if isinstance(msg, m.PendingTrigger) and msg.type == "struggling"]
     assert [(a.type, a.fires_at) for a in announced] == [("struggling", CFG.struggling.quiet_sec)]
     assert trigger.pending_id == announced[0].id and announced[0].cues == ["wrong_streak", "quiet"]
 

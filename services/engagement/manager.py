@@ -76,6 +76,8 @@ class EngagementManager:
     pending: dict[str, Pending] = field(default_factory=dict)
     #: Timed triggers announced ahead and not yet fired, by type.
     announced: dict[str, m.PendingTrigger] = field(default_factory=dict)
+    #: When the robot last finished saying something of its own to the child (an engagement reply).
+    spoke_at: float | None = None
 
     # inputs -----------------------------------------------------------------
 
@@ -95,6 +97,8 @@ class EngagementManager:
                     return [m.StopSpeech(reason="hand_raised", say_id=msg.say_id, t=now), *self.tick(now)]
             case m.SpeechState():
                 self.speaking.pop(msg.say_id, None)
+                if msg.priority == "engagement" and msg.state == "finished":
+                    self.spoke_at = now
             case m.LLMResponse():
                 return self._respond(msg)
             case m.PreparedReply():

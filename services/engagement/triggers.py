@@ -62,10 +62,13 @@ def _face_absent(e: EngagementManager, now: float) -> float | None:
 
 
 def _no_answer(e: EngagementManager, now: float) -> float | None:
+    # Counted from when the robot last finished speaking: the question, or a reply of its own
+    # since (a child just asked to look back gets the whole time to answer, not a nudge at once).
     quiz = e.quiz
     if quiz is None or quiz.state != "waiting" or quiz.spoken_at is None:
         return None
-    return e.config.no_answer_sec - (now - quiz.spoken_at)
+    since = max(quiz.spoken_at, e.spoke_at) if e.spoke_at is not None else quiz.spoken_at
+    return e.config.no_answer_sec - (now - since)
 
 
 def _head_turned(e: EngagementManager, now: float) -> float | None:
