@@ -33,7 +33,11 @@ def test_demo_runs_a_whole_session_with_every_trigger(tmp_path: Path, heedful_en
     for trigger_id, kind in fired.items():
         response = answered.get(trigger_id)
         assert response is not None, f"{kind} got no response"
-        assert response["fallback_used"] or response["attempts"][-1]["verdict"] == "ok"
+        # A model reply passed the checks: its last attempt, or the first sentence said from an attempt
+        # whose rest then failed (kept as the reply, marked chosen).
+        attempts = response["attempts"]
+        assert response["fallback_used"] or attempts[-1]["verdict"] == "ok" or any(
+            a["chosen"] and a["raw"] == response["text"] for a in attempts), attempts
     said = [r.msg for r in document.speech if r.msg["message"] == "speech.say" and r.msg["priority"] == "engagement"]
     assert said, "the robot said nothing about the triggers"
     results = [r for r in document.quiz if r.msg["message"] == "quiz.result"]

@@ -248,7 +248,8 @@ def _model_servers() -> set[int]:
 
 @pytest.mark.slow
 def test_a_config_error_after_the_model_servers_started_stops_them_all(open_peer, tmp_path) -> None:
-    """Both embedded servers start before the voice file is read; the file's error stops them (one ExitStack)."""
+    """The embedded servers (the main one, one per ``own_server`` type) start before the voice file is read;
+    the file's error stops them all (one ExitStack)."""
     import threading
 
     from heedful.services.gateway.serve import run
@@ -272,7 +273,8 @@ def test_a_config_error_after_the_model_servers_started_stops_them_all(open_peer
     finally:
         stopped.set()
         watcher.join()
-    assert len(started) == 2, "the main and the head-turn servers should have started first"
+    want = 1 + len(dict.fromkeys(GatewayConfig().own_server))
+    assert len(started) == want, f"the main server and those of {GatewayConfig().own_server} should have started first"
     assert not _model_servers() - before, "a model server was left running"
 
 

@@ -95,17 +95,12 @@ async def ask(backend: Backend, made: Prompt, check: Check, *, kind: Kind, robot
               more_until: float | None = None) -> Outcome:
     """Ask ``backend`` until ``check`` passes an output (``candidates`` of them, time allowing) or ``deadline`` (monotonic) comes.
 
-    ``more_until`` (monotonic) bounds the search for more candidates once one
-    has passed: another is asked for only if, as long as the last one took, it
-    would end by then (a reply made ahead must be ready, and its sound made,
-    before its trigger fires; ``deadline`` still bounds the first).
-
-    ``on_text`` sees the output so far while it streams; ``salvage`` gives text
-    already said from this output (a streamed first sentence), which stands as
-    the reply when the rest fails or the model errs, and stops the search for
-    more candidates (what follows must start with what was said). ``affinity``
-    names the prompt's kind, so a backend with several servers sends it where
-    that prompt is cached.
+    ``more_until`` (monotonic): another candidate only if it would end by then (a reply made ahead,
+    and its sound, must be ready before its trigger fires). ``on_text`` sees the output so far while
+    it streams; ``salvage`` gives text already said from this output (a streamed first sentence),
+    which stands as the reply when the rest fails or the model errs, and stops the search for more
+    candidates (what follows must start with what was said). ``affinity`` names the prompt's kind,
+    so a backend with several servers sends it where that prompt is cached.
     """
     outcome = Outcome()
     passed: list[tuple[Judged, int]] = []  # (judgement, index into outcome.attempts)
@@ -118,9 +113,8 @@ async def ask(backend: Backend, made: Prompt, check: Check, *, kind: Kind, robot
                 if left <= MIN_ATTEMPT_SEC:
                     outcome.reason = outcome.reason or "deadline"
                     break
-                if passed and (len(passed) >= candidates or left < 2 * outcome.attempts[-1].elapsed_sec
-                               or (more_until is not None and time.monotonic() + outcome.attempts[-1].elapsed_sec > more_until)):
-                    break  # enough candidates, or not time for another
+                if passed and _enough(len(passed), candidates, outcome.attempts[-1].elapsed_sec, left, more_until):
+                    break
                 try:
                     completion = await backend.complete(made.messages, temperature=temperature, max_tokens=max_tokens,
                                                         timeout=left, text=made.text, on_text=on_text, affinity=affinity)
@@ -153,6 +147,12 @@ async def ask(backend: Backend, made: Prompt, check: Check, *, kind: Kind, robot
         log.info("%s for %s shed before the model: %s", kind, robot_id, shed.why)
     _choose(outcome, passed, robot_id)
     return outcome
+
+
+def _enough(passed: int, candidates: int, last_sec: float, left: float, more_until: float | None) -> bool:
+    """Whether to stop looking for candidates: enough of them, or no time for another (as long as the last one took)."""
+    return (passed >= candidates or left < 2 * last_sec
+            or (more_until is not None and time.monotonic() + last_sec > more_until))
 
 
 def _choose(outcome: Outcome, passed: list[tuple[Judged, int]], robot_id: str) -> None:
