@@ -88,13 +88,14 @@ def test_retries_climb_the_three_temperatures_on_the_real_model(llm_server: str)
 @pytest.mark.slow
 def test_a_reply_made_ahead_looks_for_more_candidates_only_while_it_would_be_ready_in_time(llm_server: str) -> None:
     """Best of three for a prepared reply, but no candidate that would end after ``ready_by_sec``."""
-    config = GatewayConfig(candidates=3, deadline_sec=20)
+    config = GatewayConfig(candidates=3, deadline_sec=60)
 
     def first_ok(response: m.LLMResponse) -> int:
         return next(i for i, a in enumerate(response.attempts) if a.verdict == "ok")
 
-    roomy = respond(llm_server, trigger("no_answer"), config, kind="prepared", record=False, deadline_sec=20, ready_by_sec=20)
-    pressed = respond(llm_server, trigger("no_answer"), config, kind="prepared", record=False, deadline_sec=20, ready_by_sec=0.0)
+    # (a roomy deadline: on a loaded machine one attempt took 8 s, and a second needs twice the last one's time left)
+    roomy = respond(llm_server, trigger("no_answer"), config, kind="prepared", record=False, deadline_sec=60, ready_by_sec=60)
+    pressed = respond(llm_server, trigger("no_answer"), config, kind="prepared", record=False, deadline_sec=60, ready_by_sec=0.0)
     assert not (roomy.fallback_used and pressed.fallback_used), "the model passed nothing: the test proves nothing"
     if not roomy.fallback_used and first_ok(roomy) < len(config.temperatures) - 1:
         assert len(roomy.attempts) > first_ok(roomy) + 1, "time to spare, but no second candidate"
