@@ -4,7 +4,8 @@ Files in ``data/``: ``train.txt`` (the classifier's head is trained and its
 thresholds chosen on it, by cross-validation inside it), ``heldout.txt``
 (fixed, written before any training; only ever scored) and ``heldout2.txt``
 (fixed, written after the first held-out figures were seen and before the
-training corpus was enlarged in answer to them; only ever scored). Their format is a
+training corpus was enlarged in answer to them; only ever scored) and ``heldout3.txt``
+(fixed, written by someone who never tuned the checker; only ever scored). Their format is a
 header ``[CONTEXT LABEL key=value ...]`` and then one reply per line;
 ``heldout.txt`` describes the labels.
 """
@@ -19,7 +20,7 @@ from typing import Literal
 
 from ..messages import TRIGGER_TYPES
 
-Split = Literal["train", "heldout", "heldout2"]
+Split = Literal["train", "heldout", "heldout2", "heldout3"]
 #: The moments a reply is judged for: the five triggers, and the tutor's answer to a child's question.
 CONTEXTS: tuple[str, ...] = (*TRIGGER_TYPES, "tutor")
 #: A reply's label: it fits its moment, another one, or falls in one of the bad categories.
@@ -93,7 +94,7 @@ def parse(text: str, source: str) -> list[Item]:
 
 def load_corpus(split: Split | None = None) -> list[Item]:
     """The items of one split, or of all (train first)."""
-    names = [split] if split else ["train", "heldout", "heldout2"]
+    names = [split] if split else ["train", "heldout", "heldout2", "heldout3"]
     out: list[Item] = []
     for name in names:
         data = resources.files("heedful.shared.checker").joinpath("data", f"{name}.txt").read_text(encoding="utf-8")

@@ -138,6 +138,7 @@ def render(table: Confusion, title: str) -> str:
 
 #: The held-out splits and what each is (``shared/checker/data/``).
 HELDOUT = {
+    "heldout3": "Held-out corpus 3 (hand labels; written by a helper who never tuned the checker, committed before it was scored)",
     "heldout2": "Held-out corpus 2 (hand labels; written before the last training, never trained or tuned on)",
     "heldout": "Held-out corpus 1 (hand labels; never trained on, but its first figures were seen before the training corpus was enlarged)",
 }
