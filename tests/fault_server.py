@@ -44,11 +44,11 @@ def _moment(body: dict) -> str:
 class FaultServer:
     """Serves ``/v1/chat/completions`` in one of several modes, switchable at run time."""
 
-    MODES = ("ok", "slow", "stall", "http500", "garbage", "long", "field_name", "answer")
+    MODES = ("ok", "slow", "pause", "stall", "http500", "garbage", "long", "field_name", "answer")
 
     def __init__(self, mode: str = "ok", port: int = 0) -> None:
         self.mode = mode
-        #: How long "slow" takes before answering well.
+        #: How long "slow" takes before answering well, and "pause" between a good reply's first sentence and the rest.
         self.slow_sec = 0.3
         self.requests: list[dict] = []
         self.stop_stalling = threading.Event()
@@ -71,6 +71,9 @@ class FaultServer:
                 if mode == "slow":
                     time.sleep(server.slow_sec)
                     mode = "ok"
+                pause = server.slow_sec if mode == "pause" else 0.0
+                if mode == "pause":
+                    mode = "ok"
                 if mode == "http500":
                     self._send(500, {"error": "model crashed"})
                     return
@@ -91,9 +94,14 @@ class FaultServer:
                 self.send_header("content-type", "text/event-stream")
                 self.end_headers()
                 try:
-                    for word in text.split(" "):
+                    words = text.split(" ")
+                    for i, word in enumerate(words):
                         chunk = {"choices": [{"index": 0, "delta": {"content": word + " "}, "finish_reason": None}]}
                         self.wfile.write(f"data: {json.dumps(chunk)}\n\n".encode())
+                        if pause and i > 0 and words[i - 1][-1:] in ".!?":
+                            self.wfile.flush()
+                            time.sleep(pause)  # the first sentence is out (the next has begun); the rest comes late
+                            pause = 0.0
                     done = {"choices": [{"index": 0, "delta": {}, "finish_reason": "stop"}]}
                     self.wfile.write(f"data: {json.dumps(done)}\n\ndata: [DONE]\n\n".encode())
                 except (BrokenPipeError, ConnectionResetError):

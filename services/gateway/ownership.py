@@ -29,11 +29,16 @@ The edges, in the order things happen:
   take its robots at once; it finishes the work it had and then stops.
 - *Crash*: its tokens go together (the router sees its link close). The
   others took note of every trigger and question they did not own; those of
-  the lost gateway still unanswered (no response seen on the bus) are
+  the lost gateway still unanswered (no whole response seen on the bus) are
   answered by their new owner with the time left, or, with too little left,
-  by the robot's own fallback at its deadline. Never twice: the dead one can
-  no longer answer, and a response it sent before dying reaches the others
-  before its tokens' end does (one session, one link, in order).
+  by the robot's own fallback at its deadline. One whose first sentence the
+  dead gateway had streamed (a partial response: the robot is saying it) is
+  finished at once with that sentence, as the gateway itself does when its
+  model fails after a first sentence: without that, the robot waits for a
+  rest that never comes and ends the trigger with no reply on the record.
+  Never twice: the dead one can no longer answer, and a response it sent
+  before dying reaches the others before its tokens' end does (one session,
+  one link, in order).
 """
 
 from __future__ import annotations
@@ -59,6 +64,9 @@ SETTLE_SEC = 0.5
 MARGIN_SEC = 0.1
 #: Less time than this left before the deadline: leave a lost gateway's trigger to the robot's own fallback.
 TAKE_OVER_MIN_SEC = 0.4
+#: Work whose first sentence was said is kept this long past its deadline: finishing it needs no model, and the
+#: robot waits longer than the gateway (engagement's ``response_timeout_sec``, 5 s, against the gateway's 3 s).
+SAID_GRACE_SEC = 2.0
 
 
 def score(gateway_id: str, robot_id: str) -> int:
@@ -78,7 +86,10 @@ class Watched:
     robot_id: str
     owner: str | None
     deadline: float  # time.time()
-    start: Callable[[], None]
+    #: Does the work; given what the owner already said of it (its partial response), finishes that instead.
+    start: Callable[[Any], None]
+    #: The owner's partial response (its first sentence, being said), if one was seen.
+    said: Any = None
 
 
 class Classroom:
@@ -216,18 +227,24 @@ class Classroom:
             return not self.joined
         return self.owner(robot_id) == self.gateway_id
 
-    def watch(self, work_id: str, robot_id: str, deadline: float, start: Callable[[], None]) -> None:
+    def watch(self, work_id: str, robot_id: str, deadline: float, start: Callable[[Any], None]) -> None:
         """Note work this gateway does not own, to take it over if its owner dies before answering."""
         self._prune()
         self._watched[work_id] = Watched(robot_id, self.owner(robot_id), deadline, start)
 
     def answered(self, work_id: str) -> None:
-        """Some gateway answered ``work_id``: nothing to take over."""
+        """Some gateway answered ``work_id`` in whole: nothing to take over."""
         self._watched.pop(work_id, None)
+
+    def began(self, work_id: str, said: Any) -> None:
+        """Its owner streamed the first part of ``work_id`` (``said``); the whole is still to come."""
+        item = self._watched.get(work_id)
+        if item is not None and item.said is None:
+            item.said = said
 
     def _prune(self) -> None:
         now = time.time()
-        for work_id in [w for w, item in self._watched.items() if item.deadline < now]:
+        for work_id in [w for w, item in self._watched.items() if item.deadline + (SAID_GRACE_SEC if item.said else 0.0) < now]:
             del self._watched[work_id]
 
     def _take_over(self) -> None:
@@ -241,9 +258,13 @@ class Classroom:
             if self.owner(item.robot_id) != self.gateway_id:
                 continue  # another survivor owns the robot now: it takes it over
             del self._watched[work_id]
+            if item.said is not None:
+                log.info("finishing %s for %s, which is gone, with the first sentence it said", work_id, item.owner)
+                item.start(item.said)
+                continue
             if item.deadline - now < TAKE_OVER_MIN_SEC:
                 log.info("too little time to take over %s from %s; the robot's fallback answers", work_id, item.owner)
                 continue
             log.info("taking over %s from %s, which is gone", work_id, item.owner)
-            item.start()
+            item.start(None)
 

@@ -25,6 +25,7 @@ import collections
 import logging
 import threading
 import time
+import uuid
 from collections.abc import Callable, Coroutine
 from typing import Any, TypeVar
 
@@ -107,7 +108,7 @@ class Gateway:
         """Whether this gateway answers ``robot_id`` (always, when it is the only one)."""
         return self.classroom is None or self.classroom.owns(robot_id)
 
-    def _take(self, robot_id: str, work_id: str, received: float, start: Callable[[], None]) -> bool:
+    def _take(self, robot_id: str, work_id: str, received: float, start: Callable[[Any], None]) -> bool:
         """Whether to do this work now; work of a robot another gateway owns is watched instead."""
         if self.owns(robot_id):
             self.served[robot_id] = time.time()
@@ -117,10 +118,18 @@ class Gateway:
         return False
 
     def on_answered(self, item: Received[Any]) -> None:
-        """Zenoh callback: any gateway's response or reply; work answered needs no taking over."""
-        if self.classroom is not None:
-            done = item.msg.trigger_id if isinstance(item.msg, m.LLMResponse) else item.msg.request_id
-            self.loop.call_soon_threadsafe(self.classroom.answered, done)
+        """Zenoh callback: any gateway's response or reply; work answered needs no taking over.
+
+        A partial response (a first sentence) does not answer its trigger: the
+        whole follows, and if its gateway dies first, the new owner finishes it.
+        """
+        if self.classroom is None:
+            return
+        if isinstance(item.msg, m.LLMResponse) and item.msg.partial:
+            self.loop.call_soon_threadsafe(self.classroom.began, item.msg.trigger_id, item.msg)
+            return
+        done = item.msg.trigger_id if isinstance(item.msg, m.LLMResponse) else item.msg.request_id
+        self.loop.call_soon_threadsafe(self.classroom.answered, done)
 
     def _mismatch(self, item: Received[Any], says: str) -> bool:
         # A robot may only ask for itself: the key (which access control guards) is the truth, not the payload.
@@ -139,9 +148,25 @@ class Gateway:
         """Answer a fired trigger, if this gateway owns its robot. Runs on the loop."""
         if self._mismatch(item, item.msg.robot_id):
             return
-        start = lambda: self._spawn(item.robot_id, self._answer(item))  # noqa: E731
+
+        def start(said: m.LLMResponse | None = None) -> None:
+            if said is None:
+                self._spawn(item.robot_id, self._answer(item))
+            else:
+                self._finish_said(said)
+
         if self._take(item.robot_id, item.msg.id, item.at, start):
             start()
+
+    def _finish_said(self, said: m.LLMResponse) -> None:
+        """A gone gateway's reply whose first sentence the robot is saying: that sentence is the whole reply."""
+        now = time.time()
+        response = msgspec.structs.replace(said, id=f"r-{uuid.uuid4().hex[:12]}", partial=False, t=now,
+                                           total_sec=max(0.0, now - said.received_at))
+        self.publisher(topics.RESPONSE, said.robot_id).put(response)
+        self.bus.count("responses")
+        self.bus.count("validated")
+        self.bus.count("finished_for_others")
 
     async def _answer(self, item: Received[m.Trigger]) -> None:
         with self.bus.handling(item.key):
@@ -204,7 +229,7 @@ class Gateway:
             if task.cancelled():
                 self._reply(item, self.tutor.answer(item.msg, item.at))
 
-        def start() -> None:
+        def start(_said: object = None) -> None:  # a reply to a question is never streamed in parts
             self._spawn(item.robot_id, self._answer_question(item)).add_done_callback(finished)
 
         if self._take(item.robot_id, item.msg.id, item.at, start):

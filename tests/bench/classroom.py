@@ -94,7 +94,9 @@ class Gateway:
         config.write_text(f"[gateway]\nembedded_slots = {slots}\n")
         env = dict(os.environ, HEEDFUL_DATA=str(data / name), HEEDFUL_ZENOH_CONFIG=str(REPO / "zenoh.json5"))
         env.pop("HEEDFUL_CONFIG", None)
-        self.log = open(data / f"{name}.log", "w+")
+        # A restarted gateway (after --kill) writes a new log: the killed one's stays to be read.
+        logs = (data / f"{name}{f'.{i}' if i else ''}.log" for i in range(100))
+        self.log = open(next(log for log in logs if not log.exists()), "w+")
         self.proc = subprocess.Popen(
             [sys.executable, "-m", "heedful.services.cli", "gateway", "--connect", router, "--robot-id", name, "--config", str(config)],
             stdout=self.log,
@@ -132,6 +134,8 @@ class Fired:
     finals: list[m.LLMResponse] = field(default_factory=list)
     arrived: float | None = None
     robot_fallback: bool = False
+    #: When the robot stopped waiting for a response (answered, fell back, or dropped it).
+    closed: float | None = None
 
 
 class Robot:
@@ -192,6 +196,9 @@ class Robot:
         for done_at, say_id in [s for s in self.speaking if s[0] <= now]:
             self.speaking.remove((done_at, say_id))
             out += self.manager.handle(m.SpeechState(say_id=say_id, state="finished", priority="engagement", requested_at=now, t=now), now)
+        for trigger_id, fired in self.bench.fired.items():
+            if fired.robot == self.robot_id and fired.closed is None and trigger_id not in self.manager.pending:
+                fired.closed = now
         for msg in out:
             if isinstance(msg, m.Trigger):
                 self.bench.fired[msg.id] = Fired(self.robot_id, msg.type, time.time())
@@ -220,19 +227,27 @@ class Bench:
         status = topics.GATEWAY_STATUS.decoder.decode(sample.payload.to_bytes())
         self.shed[status.gateway_id] = dict(status.shed)
 
-    def run(self, robots: list[Robot], seconds: float, kill: Gateway | None = None) -> tuple[float, float | None]:
-        """Step the robots at 4 Hz for ``seconds``; with ``kill``, SIGKILL it half-way. Returns (start, kill time)."""
+    def streaming(self, owner: str, names: set[str]) -> bool:
+        """Whether ``owner`` has a reply under way whose first sentence is out and whose whole is not."""
+        return any(f.ready is not None and not f.finals and owner_of(f.robot, names) == owner for f in list(self.fired.values()))
+
+    def run(
+        self, robots: list[Robot], seconds: float, kill: Gateway | None = None, names: set[str] | None = None
+    ) -> tuple[float, float | None]:
+        """Step the robots at 4 Hz for ``seconds``; with ``kill``, SIGKILL it after half-way, once it has a reply
+        streaming (at three quarters at the latest). Returns (start, kill time)."""
         t0 = time.time()
         killed_at = None
         while (now := time.time()) - t0 < seconds:
-            if kill is not None and killed_at is None and now - t0 >= seconds / 2:
+            due = now - t0 >= seconds / 2 and (self.streaming(kill.name, names or set()) or now - t0 >= 0.75 * seconds) if kill else False
+            if kill is not None and killed_at is None and due:
                 kill.proc.send_signal(signal.SIGKILL)
                 killed_at = time.time()
             for robot in robots:
                 robot.step(now, t0)
             time.sleep(max(0.0, 1 / RATE_HZ - (time.time() - now)))
-        # Let the last answers (or the robots' fallbacks) come in.
-        end = time.time() + 6.0
+        # Let the last answers (or the robots' fallbacks) come in; what fires now is not counted.
+        end = time.time() + EngagementConfig().response_timeout_sec + 1.5
         while time.time() < end:
             for robot in robots:
                 robot.step(time.time(), t0)
@@ -362,9 +377,9 @@ def main() -> None:
                     shed0 = {k: dict(v) for k, v in bench.shed.items()}
                     bench.fired.clear()
                     victim = gateways[0] if args.kill and len(gateways) > 1 else None
-                    started, killed = bench.run(robots, args.seconds, kill=victim)
+                    started, killed = bench.run(robots, args.seconds, kill=victim, names={g.name for g in gateways})
                     cpu = {g.name: cpu_seconds(g.proc.pid) - before[g.name] for g in gateways if g.proc.poll() is None}
-                    fired = list(bench.fired.values())
+                    fired = [f for f in bench.fired.values() if f.at <= started + args.seconds]
                     live = [g for g in gateways if g.proc.poll() is None]
                     row(bench, fired, args.seconds, live, cpu, shed0, f"{n}/{n_gateways}")
                     if killed is not None:
@@ -392,19 +407,30 @@ def moved_after(survivors: list[Gateway], victim: str, killed: float) -> float |
 
 
 def report_kill(fired: list[Fired], killed: float, names: list[str], victim: str, survivors: list[Gateway]) -> None:
+    """Twice, lost and moved for a row with a killed gateway; each trigger that ended without a whole reply, and why."""
+    owner = {f.robot: owner_of(f.robot, set(names)) for f in fired}
     twice = sum(len(f.finals) > 1 for f in fired)
-    lost = sum(not f.finals and not f.robot_fallback for f in fired)
-    theirs = [f for f in fired if owner_of(f.robot, set(names)) == victim and f.at >= killed]
+    # Lost: no whole reply and no robot fallback. A trigger the robot dropped for a raised hand is not lost: it says so
+    # in its log, and the hand's own trigger is answered.
+    unanswered = [f for f in fired if not f.finals and not f.robot_fallback]
+    dropped = [f for f in unanswered if f.ready is None and f.closed is not None]
+    lost = [f for f in unanswered if f not in dropped]
+    theirs = [f for f in fired if owner[f.robot] == victim and f.at >= killed]
     served = sum(bool(f.finals) for f in theirs)
-    in_flight = [f for f in fired if owner_of(f.robot, set(names)) == victim and f.at < killed and (f.arrived or killed + 1) > killed]
+    in_flight = [f for f in fired if owner[f.robot] == victim and f.at < killed and (f.arrived or killed + 1) > killed]
+    streaming = [f for f in in_flight if f.ready is not None and f.ready < killed]
     moved = moved_after(survivors, victim, killed)
     print(
-        f"  kill of {victim}: answered twice {twice}, lost {lost} of {len(fired)}; "
-        f"its robots moved {moved if moved is None else f'{moved:.2f} s'} "
-        f"after the kill; their {len(theirs)} later triggers: {served} answered by the survivor; in flight at the kill: {len(in_flight)} "
-        f"({sum(bool(f.finals) for f in in_flight)} answered by the survivor, {sum(f.robot_fallback and not f.finals for f in in_flight)} "
-        f"robot fallbacks)"
+        f"  kill of {victim}: answered twice {twice}, lost {len(lost)} of {len(fired)} ({len(dropped)} dropped by the robot for a"
+        f" raised hand); its robots moved {moved if moved is None else f'{moved:.2f} s'} after the kill; their {len(theirs)} later"
+        f" triggers: {served} answered by the survivor; in flight at the kill: {len(in_flight)}, {len(streaming)} of them streaming"
+        f" ({sum(bool(f.finals) for f in in_flight)} answered by the survivor, {sum(bool(f.finals) for f in streaming)} of those"
+        f" streaming; {sum(f.robot_fallback and not f.finals for f in in_flight)} robot fallbacks)"
     )
+    for f in unanswered:
+        why = ("first sentence only, no whole reply" if f.ready is not None else
+               "still waiting at the end" if f.closed is None else f"dropped by the robot after {f.closed - f.at:.2f} s")
+        print(f"    no answer: {f.kind} on {f.robot} (owner {owner[f.robot]}) at kill{f.at - killed:+.2f} s: {why}")
 
 
 if __name__ == "__main__":
