@@ -136,7 +136,8 @@ ENGAGEMENT_SAY = Topic("engagement", "say", m.SayRequest, ("speech_out", "marty"
 STOP_SPEECH = Topic("engagement", "stop", m.StopSpeech, ("speech_out", "logger"))
 ENGAGEMENT_SETTINGS = Topic("engagement", "settings", m.EngagementSettings, ("logger",))
 RESPONSE_REQUEST = Topic("gateway", "request", m.ResponseRequest, ("gateway",), published_by=("tools",), queried=True)
-RESPONSE = Topic("gateway", "response", m.LLMResponse, ("engagement", "logger", "monitor"))
+#: Every gateway hears the others' responses and replies too: work answered is not taken over when its gateway dies.
+RESPONSE = Topic("gateway", "response", m.LLMResponse, ("engagement", "gateway", "logger", "monitor"))
 PREPARED = Topic("gateway", "prepared", m.PreparedReply, ("engagement", "logger"))
 #: A gateway's health and load (its own id in the robot position, like the gateway's other keys).
 GATEWAY_STATUS = Topic("gateway", "status", m.GatewayStatus, ("dashboard", "logger", "monitor"))
@@ -149,7 +150,7 @@ RESULT = Topic("quiz", "result", m.AnswerResult, ("marty", "logger", "monitor"))
 LEVEL = Topic("quiz", "level", m.LevelChange, ("marty", "logger", "monitor"))
 TYPED_ANSWER = Topic("quiz", "typed_answer", m.TypedAnswer, ("quiz",), published_by=("tools",))
 QUESTION_REQUEST = Topic("quiz", "ask", m.QuestionRequest, ("gateway", "logger", "monitor"))
-QUESTION_REPLY = Topic("gateway", "reply", m.QuestionReply, ("quiz", "logger", "monitor"))
+QUESTION_REPLY = Topic("gateway", "reply", m.QuestionReply, ("quiz", "gateway", "logger", "monitor"))
 QUIZ_PAUSE = Topic("quiz", "pause", m.QuizPause, ("quiz",), published_by=("dashboard", "tools"))
 SAFEGUARDING_ALERT = Topic("quiz", "alert", m.SafeguardingAlert, ("dashboard", "logger", "monitor"))
 ALERT_CLEAR = Topic("quiz", "alert_clear", m.AlertClear, ("quiz", "logger"), published_by=("dashboard", "tools"))

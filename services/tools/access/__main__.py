@@ -36,6 +36,11 @@ Access control denies by default. Its rules are derived from the topic table
 
 Each machine also has its services' own keys: ``<service>/error``, the
 ``info`` queryable and the liveliness token, under its own id.
+
+A classroom may have several gateways (``--gateway gpu-a gpu-b``), each with
+its own login. Each may declare only its own ``heedful/<gateway>/gateway/serving``
+token (``services/gateway/ownership.py``), which says it takes robots' work;
+robots may watch every gateway's serving token, and no one else may declare one.
 """
 
 from __future__ import annotations
@@ -138,28 +143,36 @@ def own_rules(user: str, services: Sequence[str], rule_id: str) -> list[dict[str
     ] if services else []
 
 
-def profile(robots: Sequence[str], *, gateway: str = "gateway", laptop: str = "laptop", listen: Sequence[str] = (f"tls/0.0.0.0:{PORT}",),
-            credentials: str = "/etc/heedful/credentials.txt", router_password: str, tls_dir: str = "") -> dict[str, Any]:
+def profile(robots: Sequence[str], *, gateway: str | Sequence[str] = "gateway", laptop: str = "laptop",
+            listen: Sequence[str] = (f"tls/0.0.0.0:{PORT}",), credentials: str = "/etc/heedful/credentials.txt", router_password: str,
+            tls_dir: str = "") -> dict[str, Any]:
     """The router's Zenoh config as a dict (written out as JSON, which is valid json5).
 
     The rules come from the topic table (:func:`machine_rules`): one set per
-    robot under its own id, one for the gateway and one for the laptop.
+    robot under its own id, one per gateway and one for the laptop.
     """
-    for user in (*robots, gateway, laptop):
+    gateways = [gateway] if isinstance(gateway, str) else list(gateway)
+    for user in (*robots, *gateways, laptop):
         topics.check_robot_id(user)
-    if len({*robots, gateway, laptop}) != len(robots) + 2:
-        raise ConfigError("robots", "every robot, the gateway and the laptop need user names of their own")
+    if not gateways or len({*robots, *gateways, laptop}) != len(robots) + len(gateways) + 1:
+        raise ConfigError("robots", "every robot, each gateway and the laptop need user names of their own")
     if not router_password:
         raise ConfigError("router_password", "the router needs a password of its own")
     rules: list[dict[str, Any]] = []
     subjects: list[dict[str, Any]] = []
     policies: list[dict[str, Any]] = []
-    for user, machine in [*((robot, "robot") for robot in robots), (gateway, "gateway"), (laptop, "laptop")]:
+    for user, machine in [*((robot, "robot") for robot in robots), *((g, "gateway") for g in gateways), (laptop, "laptop")]:
         prefix = user if machine == "robot" else "*"
         services = [
             s for s, where in topics.RUNS_ON.items() if machine in where and s not in ("tools", "logger" if machine == "laptop" else "")
         ]
         mine = machine_rules(machine, prefix, user) + own_rules(user, services if machine != "laptop" else [], f"{user}-own")
+        if machine == "gateway":  # its own serving token only: it alone says it takes robots' work
+            mine.append(_rule(f"{user}-own-serving", "ingress", ["liveliness_token"], [topics.serving_key(user)]))
+        if machine == "robot":  # which gateways serve (a robot's reach is its own id's keys otherwise)
+            mine += [_rule(f"{user}-gateways-serving", "ingress", ["declare_liveliness_subscriber", "liveliness_query"],
+                           [topics.serving_key("*")]),
+                     _rule(f"{user}-gateways-serving-seen", "egress", ["liveliness_token"], [topics.serving_key("*")])]
         if machine == "laptop":
             for rule in mine:  # the name the README and the dashboard's docs give the laptop's only puts
                 if rule["id"] == f"{user}-put":
@@ -202,11 +215,11 @@ def write_private(path: Path, text: str) -> None:
         f.write(text)
 
 
-def write_all(out: Path, robots: Sequence[str], *, gateway: str, laptop: str, host: str, tls_dir: str,
+def write_all(out: Path, robots: Sequence[str], *, gateway: str | Sequence[str], laptop: str, host: str, tls_dir: str,
               credentials: str, router_password: str = "") -> dict[str, str]:
     """Write the router's profile, the credentials and every client's profile into ``out``; returns the logins."""
     scheme = "tls" if tls_dir else "tcp"
-    logins = {user: password() for user in [*robots, gateway, laptop]}
+    logins = {user: password() for user in [*robots, *([gateway] if isinstance(gateway, str) else gateway), laptop]}
     router = profile(robots, gateway=gateway, laptop=laptop, listen=[f"{scheme}/0.0.0.0:{PORT}"], credentials=credentials,
                      router_password=router_password or password(), tls_dir=tls_dir)
     out.mkdir(mode=0o700, parents=True, exist_ok=True)
@@ -224,7 +237,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="heedful access", description=__doc__.splitlines()[0])
     parser.add_argument("--robots", nargs="+", required=True, metavar="ID")
     parser.add_argument("--out", required=True, type=Path, metavar="DIR", help="where the profiles and credentials go (made 0700)")
-    parser.add_argument("--gateway", default="gateway", help="the gateway's user name (and robot id)")
+    parser.add_argument("--gateway", nargs="+", default=["gateway"], metavar="ID",
+                        help="the gateways' user names (each its --robot-id): one login each")
     parser.add_argument("--laptop", default="laptop", help="the watching laptop's user name")
     parser.add_argument("--host", default="heedful-host.local", help="the router's host name, as clients reach it")
     parser.add_argument("--credentials", default="/etc/heedful/credentials.txt", help="where credentials.txt is installed on the host")
@@ -244,5 +258,5 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (ConfigError, OSError) as exc:  # a bad robot id or password file, named
         print(f"heedful access: {exc}", file=sys.stderr)
         return 2
-    print(f"wrote router.json5, credentials.txt and {len(args.robots) + 2} client profiles to {args.out} (each 0600)")
+    print(f"wrote router.json5, credentials.txt and {len(args.robots) + len(args.gateway) + 1} client profiles to {args.out} (each 0600)")
     return 0
