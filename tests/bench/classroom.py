@@ -20,7 +20,9 @@ fallbacks (the gateway's, and the robot's own when no response came in its
 its model servers, in cores) and per reply; the gateway's overhead beyond the
 backend (arrival at the robot minus time in the model and queued for it), p50
 and p99, for hand raises and head turns (a timed trigger may first wait for
-the reply being prepared for it, which is the model's time).
+the reply being prepared for it, which is the model's time), and the same
+in its parts: the bus to the gateway, the gateway's own time beyond the
+model (its checks of each reply, by far the most of it), the bus back.
 With ``--kill``: triggers answered twice, triggers without any answer or
 fallback, and how long after the kill the killed gateway's robots were first
 answered by the other. The machine is shared: the load is printed with each row.
@@ -283,6 +285,14 @@ def row(
         for f in replies
         if f.arrived is not None and f.kind in ACTIVE and f.finals[0].attempts
     ]
+    # The same overhead in its three parts, each from one clock (one machine): robot -> gateway on the bus, the gateway's
+    # own time beyond the model (prompt, checks, its loop), gateway -> robot on the bus.
+    timed = [(f, f.finals[0]) for f in replies if f.arrived is not None and f.kind in ACTIVE and f.finals[0].attempts]
+    parts = {
+        "bus to the gateway": [1000 * (r.received_at - f.at) for f, r in timed],
+        "in the gateway beyond the model": [1000 * (r.total_sec - r.backend_sec - r.queued_sec) for f, r in timed],
+        "bus back": [1000 * (f.arrived - r.t) for f, r in timed],  # type: ignore[operator]
+    }
     shed: collections.Counter[str] = collections.Counter()
     for name, counts in bench.shed.items():
         for kind, n in counts.items():
@@ -299,6 +309,8 @@ def row(
         f" {pct(overhead, 0.5):6.1f} {pct(overhead, 0.99):7.1f}  {load:4.1f}",
         flush=True,
     )
+    shown = ", ".join(f"{k} {pct(v, 0.5):.1f}/{pct(v, 0.99):.1f}" for k, v in parts.items())
+    print(f"  overhead parts, ms p50/p99 (n={len(timed)}): {shown}")
 
 
 def routing(queries: int = 100) -> None:
