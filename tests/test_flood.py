@@ -36,6 +36,8 @@ PER_KIND = 1500
 BAD_ROUNDS = 150
 #: Keys answered by a queryable, not a subscriber: a put there reaches nobody.
 QUERIED = (topics.RESPONSE_REQUEST,)
+#: Keys a service hears under its own id only, never the robot's the flood puts on: the gateway's drain request.
+OWN_ID_ONLY = {"gateway": (topics.GATEWAY_DRAIN,)}
 BLOCK = zenoh.CongestionControl.BLOCK
 
 
@@ -97,7 +99,8 @@ def bad_payloads() -> dict[topics.Topic, list[bytes]]:
 
 def expected_counts(service: str, rounds: int) -> tuple[dict[str, int], int]:
     """What ``service``'s counters must show at least: well-typed messages by topic name, and bad ones refused."""
-    consumed = [t for t in topics.TOPICS if t not in QUERIED and (service in t.consumers or service == "logger")]
+    consumed = [t for t in topics.TOPICS if t not in QUERIED and t not in OWN_ID_ONLY.get(service, ())
+                and (service in t.consumers or service == "logger")]
     received: dict[str, int] = {}
     for topic, _ in typed_round(0):
         if topic in consumed and service != "logger":
