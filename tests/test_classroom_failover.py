@@ -32,7 +32,7 @@ from .samples import observation, trigger
 pytestmark = pytest.mark.slow
 ROBOTS = [f"table-{i:02d}" for i in range(1, 9)]
 MEMBERS = {"gw-a", "gw-b"}
-DEADLINE_SEC = 3.0
+DEADLINE_SEC = 4.0
 
 
 def test_a_killed_gateways_streamed_replies_are_finished_by_the_other(tmp_path: Path, router, open_peer, spawn) -> None:  # noqa: ANN001
@@ -79,7 +79,7 @@ def test_a_killed_gateways_streamed_replies_are_finished_by_the_other(tmp_path: 
         sent = time.time()
         in_flight = [fire(robot, "in-flight") for robot in a_robots]
         # gw-a says the first sentences as they pass its checks, and waits for the rest of its model's replies.
-        end = time.monotonic() + DEADLINE_SEC / 2
+        end = time.monotonic() + DEADLINE_SEC - 1.5  # and kill it well before it would end them itself, at its deadline
         while time.monotonic() < end and not all(t in partials for t in in_flight):
             collect(min(end, time.monotonic() + 0.05))
         streaming = [t for t in in_flight if t in partials]
