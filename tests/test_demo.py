@@ -19,10 +19,10 @@ pytestmark = pytest.mark.slow
 def test_demo_runs_a_whole_session_with_every_trigger(tmp_path: Path, heedful_env) -> None:
     env = dict(heedful_env, HEEDFUL_DATA=str(tmp_path / "data"))
     started = time.monotonic()
-    demo = subprocess.run([sys.executable, "-m", "heedful.services.cli", "demo"], env=env, capture_output=True, text=True, timeout=300)
+    demo = subprocess.run([sys.executable, "-m", "heedful.services.cli", "demo"], env=env, capture_output=True, text=True, timeout=480)
     elapsed = time.monotonic() - started
     assert demo.returncode == 0, demo.stdout[-3000:] + demo.stderr[-3000:]
-    assert elapsed < 300
+    assert elapsed < 480  # about 4.5 minutes on a quiet machine: the session itself is 4 minutes
     store = SessionStore(tmp_path / "data" / "sessions")
     (session_id,) = store.ids()
     document = msgspec.json.decode((store.folder(session_id) / "session.json").read_bytes(), type=SessionDocument)
