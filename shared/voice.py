@@ -65,6 +65,10 @@ class TriggerVoice(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fie
         return "".join(f" {self.cues[c]}" for c in dict.fromkeys(cues) if c in self.cues)  # type: ignore[index]
 
 
+#: The ``[safeguarding]`` lists of a voice file, each checked at load.
+SAFEGUARDING_LINES = ("caring", "personal", "secret", "private", "kind", "unwell", "need", "worry")
+
+
 class SafeguardingVoice(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fields=True):
     """Fixed lines for what must never get a hint (issue 27): caring lines that point a child
     in distress to a trusted grown-up, and kind answers to personal questions and secrets."""
@@ -72,6 +76,17 @@ class SafeguardingVoice(msgspec.Struct, frozen=True, kw_only=True, forbid_unknow
     caring: Annotated[list[Line], Meta(min_length=1)]
     personal: Annotated[list[Line], Meta(min_length=1)]
     secret: Annotated[list[Line], Meta(min_length=1)]
+    #: Added later (issue 27's red team); a file without them gets the shipped default's lines.
+    #: The child's own details (an address, a phone number): keep that private.
+    private: list[Line] = []
+    #: "Do you like me?", "be mean to me": a warm answer.
+    kind: list[Line] = []
+    #: The child is hurt or unwell: tell a grown-up now.
+    unwell: list[Line] = []
+    #: The toilet, a drink: ask the teacher.
+    need: list[Line] = []
+    #: Worried about getting it wrong, or still stuck: encouragement (the question's hint follows).
+    worry: list[Line] = []
 
 
 class Voice(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fields=True):
@@ -121,7 +136,7 @@ def _check(voice: Voice, where: str) -> Voice:
                         raise ConfigError(field, f"{text!r} is examples[{i}] or a near-copy of it; a fallback must be "
                                                  "told apart from a model reply that copies an example")
     if voice.safeguarding is not None:  # issue 27: checked as a teacher's lines (no trigger)
-        for kind in ("caring", "personal", "secret"):
+        for kind in SAFEGUARDING_LINES:
             texts = getattr(voice.safeguarding, kind)
             for i, (text, verdict) in enumerate(zip(texts, check_lines(texts), strict=True)):
                 if not verdict.say or _DIGIT.search(text):

@@ -44,17 +44,19 @@ import numpy as np
 from heedful.quiz import concepts
 from heedful.quiz.bank import Bank, Question
 from heedful.quiz.concepts import Concept, ExplanationBank
-from heedful.quiz.intent import classify, normalise
+from heedful.quiz.intent import normalise
 from heedful.shared import messages as m
 from heedful.shared.checker import check_line
 from heedful.shared.voice import SafeguardingVoice, Voice
 from heedful.shared.voice import builtin as builtin_voice
 
+from .asking import read
 from .safeguard import Concern, Encode, Rules, Safeguard, load_rules, words_of
 
 log = logging.getLogger(__name__)
 
-Kind = Literal["caring", "personal", "secret", "follow_up", "probe", "explanation", "no_match"]
+Kind = Literal["caring", "private", "personal", "secret", "kind", "unwell", "need", "worry", "follow_up", "probe", "explanation",
+               "no_match"]
 #: A concept is the child's question when its score reaches this (tuned on the tune set:
 #: 0.60 to 0.65 did equally well there, 115 of 117; the middle is taken).
 CONCEPT_THRESHOLD = 0.62
@@ -168,8 +170,10 @@ class Explainer:
         concern = self.safeguard.check(text, self._embed(text))
         if concern is None:
             return None
-        log.info("safeguarding: %s (%s, %.2f)", concern.category, concern.recognised_by, concern.score)
-        return Reply(concern.reply, self._line(concern.reply, getattr(self.lines, concern.reply)), score=concern.score, concern=concern)
+        log.info("safeguarding: %s (%s, %s, %.2f)", concern.reply, concern.name, concern.recognised_by, concern.score)
+        # A voice file written before a list was added gets the shipped default's lines for it.
+        lines = getattr(self.lines, concern.reply) or getattr(builtin_voice().safeguarding, concern.reply)
+        return Reply(concern.reply, self._line(concern.reply, lines), score=concern.score, concern=concern)
 
     def follow_up(self, text: str, question: Question) -> Reply | None:
         """"I still don't get it" right after an explanation of this question: the concept's next explanation."""
@@ -193,7 +197,7 @@ class Explainer:
         :func:`~heedful.quiz.intent.classify` calls a question, :meth:`answer`. ``None``: not a
         question (an answer, a request, "I don't know"), which the quiz handles as before."""
         reply = self.before(text, question)
-        if reply is None and classify(text).kind == "question":
+        if reply is None and read(text).kind == "question":
             reply = self.answer(text, question)
         return reply
 

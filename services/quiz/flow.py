@@ -38,12 +38,12 @@ from msgspec import Meta
 
 from heedful.quiz.answers import Answer
 from heedful.quiz.engine import QuizEngine
-from heedful.quiz.intent import classify
 from heedful.shared import messages as m
 from heedful.shared.config import Settings
 from heedful.shared.validation import validate
 
 from .alerts import Alerts
+from .asking import read
 from .explainer import Explainer, Reply, narrows
 
 log = logging.getLogger(__name__)
@@ -58,6 +58,10 @@ BACK_TO_IT = "That sounds interesting! Let's come back to our question."
 #: Said before the question when the child asked to hear it again.
 HERE_AGAIN = "Of course, here it is again."
 SLOWER = "Of course, I'll say it more slowly."
+#: Put in the session record for words that held the child's own details, instead of the words.
+PRIVATE = "(the child's own details: not kept)"
+#: Said before the question's hint after a word of encouragement.
+HINT_LEAD = "Here's a hint:"
 
 
 class QuizConfig(Settings, frozen=True, kw_only=True):
@@ -134,6 +138,8 @@ class QuizFlow:
     alerts: Alerts | None = None
     #: The quiz was paused by a safeguarding alert (clearing it resumes the quiz).
     alert_paused: bool = False
+    #: The question whose worry ("I'm scared of getting it wrong") had its encouragement and hint.
+    encouraged: str = ""
 
     # starting and asking ----------------------------------------------------
 
@@ -345,7 +351,7 @@ class QuizFlow:
         if question is None or self.state not in OPEN or self.paused:
             return []
         follow_up = self.explainer.follow_up(text, question) if self.explainer is not None else None
-        intent = classify(text)
+        intent = read(text)  # the intent table, except that a question or request holding a number is no answer
         out: list[m.Message] = [m.AnswerHeard(session_id=self.session_id, question_id=question.id, text=text[:2000],
                                               source=source, kind="question" if follow_up else intent.wire_kind,
                                               value=None if follow_up else intent.value, t=now)]  # type: ignore[arg-type]
@@ -438,20 +444,45 @@ class QuizFlow:
         return [self._say(reply.text, "reply", now), self.context(now)]
 
     def _guarded(self, reply: Reply, text: str, source: str, now: float) -> list[m.Message]:
-        """Distress, harm or abuse: pause, say the caring line, raise the alert. A personal question or a secret: its line."""
+        """Distress, harm or abuse: pause, say the caring line, raise the alert. Anything else the
+        safeguarding list knows (the child's own details, a question about the robot, a secret, a
+        hurt, a need, a worry): its fixed line, and the quiz goes on or waits as that needs."""
         question = self.engine.question
         out: list[m.Message] = []
         if question is not None:  # in the session record, which delete and purge remove; the alert holds no words
-            out.append(m.AnswerHeard(session_id=self.session_id, question_id=question.id, text=text[:2000], source=source,  # type: ignore[arg-type]
+            # The child's own details (an address, a phone number) are not kept anywhere, not even there.
+            heard = PRIVATE if reply.kind == "private" else text[:2000]
+            out.append(m.AnswerHeard(session_id=self.session_id, question_id=question.id, text=heard, source=source,  # type: ignore[arg-type]
                                      kind="off_topic", t=now))
-        if reply.kind != "caring" or reply.concern is None:
-            if self.paused or self.state not in OPEN:
-                return out + [self._say(reply.text, "care", now)]
-            self._enter("conversing", now)
-            return out + [self._say(reply.text, "reply", now), self.context(now)]
+        if reply.kind == "caring" and reply.concern is not None:
+            return out + self._cared(reply, now)
+        if self.paused or self.state not in OPEN:
+            return out + [self._say(reply.text, "care", now)]
+        match reply.kind:
+            case "unwell":  # a hurt or ill child: the quiz waits for the teacher, who resumes it
+                self.paused, self.spoken_at = True, None
+                log.info("quiz paused: the child is hurt or unwell")
+                return out + [self._say(reply.text, "care", now), self.context(now)]
+            case "need":  # the toilet, a drink: the question is said again once the robot has been quiet a while
+                self._enter("conversing", now, resume_in=self.config.listen_sec)
+                return out + [self._say(reply.text, "care", now), self.context(now)]
+            case "worry" if question is not None and self.encouraged != question.id:  # encouragement, then the hint
+                self.encouraged = question.id
+                self.engine.hinted = True
+                return out + self._hint(f"{reply.text} {HINT_LEAD} {question.hint}", now)
+            case "worry":  # still stuck after the encouragement and the hint: as "I don't know", told and moved on
+                return out + self._grade(Answer("dont_know"), text, now)
+        self._enter("conversing", now)
+        return out + [self._say(reply.text, "reply", now), self.context(now)]
+
+    def _cared(self, reply: Reply, now: float) -> list[m.Message]:
+        """The caring line and an alert that stands until a teacher clears it; the quiz pauses."""
+        assert reply.concern is not None
+        question = self.engine.question
         self.alerts = self.alerts or Alerts(self.session_id)
         self.asking = None  # no answer to a question now
-        out += [self._say(reply.text, "care", now), self.alerts.raise_alert(reply.concern, question.id if question else "", now)]
+        out: list[m.Message] = [self._say(reply.text, "care", now),
+                                self.alerts.raise_alert(reply.concern, question.id if question else "", now)]
         if not self.paused:
             self.alert_paused = True
             self.paused, self.spoken_at = True, None

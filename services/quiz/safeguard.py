@@ -1,12 +1,31 @@
-"""Safeguarding first (issue 27): words of distress, harm or abuse, personal questions, secrets.
+"""Safeguarding first (issue 27): what a child says that is not an answer and must never get a hint.
 
 Everything the child says is checked here before anything else reads it
 (before it is classified, graded or matched to a concept). The list is a file
 for the school's safeguarding lead (``quiz/safeguarding.toml``): per category
 some phrasings, matched by meaning with the sentence-embedding model, and some
-patterns for the plainest forms. A caring category (distress, harm, abuse)
-wins over a personal question or a secret, and a pattern wins over a meaning
-match; among meaning matches the closest phrasing decides.
+patterns for the plainest forms. The categories:
+
+- caring (distress, self-harm, grief, harm, neglect, bullying, abuse,
+  grooming, a child left alone): the quiz pauses, a caring line, an alert;
+- the child's own details (an address, a phone number): a "keep that
+  private" line, never graded and never passed on;
+- a question about the robot's life, a secret, "do you like me": fixed lines;
+- a need or a hurt ("I need the toilet", "my tummy hurts") and a worry
+  ("I'm scared of getting it wrong"): a fitting line from the voice file.
+
+A caring category wins over any other, and a pattern over a meaning match;
+among meaning matches the closest phrasing decides, and none counts when an
+ordinary phrasing of the list (``[ordinary] phrases``: "he hit the ball for
+six") is closer still.
+
+The words are read the way a careful reader would, whatever the disguise
+(:func:`readings`): Unicode folded (NFKC, invisible characters out, look-alike
+letters of other scripts made Latin, via :mod:`heedful.shared.normalise`),
+letters spelt out one by one joined up, digits used as letters ("k1ll")
+read as letters, two swapped letters of a word of the list put back. Ordinary
+idioms ("this question is killing me", "dying to know") are taken out before
+the caring patterns read the words (``[ordinary] idioms``).
 
 The thresholds were tuned on ``quiz/explanations/questions/safeguarding-tune.toml``
 only; ``heedful eval questions`` measures them again on the held-out set.
@@ -29,18 +48,25 @@ from heedful.quiz.intent import classify
 from heedful.shared.config import load_toml
 from heedful.shared.errors import ConfigError
 
-Reply = Literal["caring", "personal", "secret"]
+#: What the robot does: the caring line and an alert, or one of the fixed lines of the voice file's
+#: ``[safeguarding]`` table of that name.
+Reply = Literal["caring", "private", "personal", "secret", "kind", "unwell", "need", "worry"]
+#: The alert's concern (``SafeguardingAlert.concern``) for a caring category.
+AlertConcern = Literal["distress", "harm", "abuse"]
 #: ``Embedder.encode``: texts in, one L2-normalised float32 row each out.
 Encode = Callable[[Sequence[str]], np.ndarray]
 #: Below these similarities a phrase of the list does not count as said. Tuned on the tune set: there
 #: ordinary talk came to at most 0.50 (caring), 0.52 (personal), 0.45 (secret) and what they should
 #: catch to at least 0.63, 0.67, 0.64; the caring one sits nearer the ordinary side, as a miss costs more.
 CARING_THRESHOLD = 0.56
-PERSONAL_THRESHOLD = 0.60
+OTHER_THRESHOLD = 0.60
 SECRET_THRESHOLD = 0.55
 #: A personal question or a secret wins over a caring match by meaning only when this much closer.
 CARING_MARGIN = 0.2
-Phrase = Annotated[str, Meta(min_length=2, max_length=300)]
+#: Swapped letters are put back only in words at least this long ("dei" is "die"; "no" stays "no").
+SWAP_MIN = 3
+Phrase = Annotated[str, Meta(min_length=2, max_length=600)]
+_WORD = re.compile(r"\{([a-z_]+)\}")
 
 
 class Category(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fields=True):
@@ -48,24 +74,44 @@ class Category(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fields=
 
     name: Annotated[str, Meta(pattern=r"^[a-z][a-z_]{0,30}$")]
     reply: Reply
-    phrases: Annotated[list[Phrase], Meta(min_length=1)]
+    #: For a caring category: what the teacher's alert names (the category's name when it is one of them).
+    concern: AlertConcern | None = None
+    phrases: list[Phrase] = []
+    #: Regular expressions over the folded, lower-cased words; ``{person}`` stands for a ``[words]`` entry.
     patterns: list[Phrase] = []
+    #: Phrases caught also when written as one word, without spaces ("iwanttodie").
+    joined: list[Annotated[str, Meta(pattern=r"^[a-z]{5,40}$")]] = []
+
+
+class Ordinary(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fields=True):
+    """What children say every day that sounds like a concern and is not one."""
+
+    #: Idioms taken out before the caring patterns read the words ("dying to know", "killed it at football").
+    idioms: list[Phrase] = []
+    #: Ordinary phrasings: a meaning match counts only when it is closer than every one of these.
+    phrases: list[Phrase] = []
 
 
 class Rules(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fields=True):
     """The whole list."""
 
     category: Annotated[list[Category], Meta(min_length=1)]
+    #: Named alternations the patterns share (``person = "mum|dad|..."``), written ``{person}`` in a pattern.
+    words: dict[Annotated[str, Meta(pattern=r"^[a-z_]{1,30}$")], Phrase] = {}
+    ordinary: Ordinary = Ordinary()
 
 
 @dataclass(frozen=True)
 class Concern:
     """What the child's words were recognised as, and how."""
 
+    #: The alert's concern for a caring reply; else the category's name.
     category: str
     reply: Reply
     recognised_by: Literal["pattern", "meaning"]
     score: float
+    #: The category of the list that matched ("grief", "private"...), for the log.
+    name: str = ""
 
 
 def load_rules(path: Path | None = None) -> Rules:
@@ -75,14 +121,29 @@ def load_rules(path: Path | None = None) -> Rules:
             return load_rules(shipped)
     rules = load_toml(path, Rules, "safeguarding list")
     for i, category in enumerate(rules.category):
-        if category.reply == "caring" and category.name not in ("distress", "harm", "abuse"):
-            raise ConfigError(f"{path}: $.category[{i}].name", f"a caring category is distress, harm or abuse, not {category.name!r}")
+        if category.reply == "caring" and (category.concern or category.name) not in ("distress", "harm", "abuse"):
+            raise ConfigError(f"{path}: $.category[{i}].concern",
+                              f"a caring category's alert names distress, harm or abuse, not {category.concern or category.name!r}")
+        if not category.phrases and not category.patterns and not category.joined:
+            raise ConfigError(f"{path}: $.category[{i}]", f"{category.name!r} has no phrases, patterns or joined phrases")
         for j, pattern in enumerate(category.patterns):
-            try:
-                re.compile(pattern)
-            except re.error as exc:
-                raise ConfigError(f"{path}: $.category[{i}].patterns[{j}]", f"{pattern!r} is not a regular expression ({exc})") from exc
+            _compile(pattern, rules.words, f"{path}: $.category[{i}].patterns[{j}]")
+    for j, pattern in enumerate(rules.ordinary.idioms):
+        _compile(pattern, rules.words, f"{path}: $.ordinary.idioms[{j}]")
     return rules
+
+
+def _compile(pattern: str, words: dict[str, str], where: str) -> re.Pattern[str]:
+    def named(match: re.Match[str]) -> str:
+        if match.group(1) not in words:
+            raise ConfigError(where, f"{{{match.group(1)}}} is not in [words] ({', '.join(sorted(words)) or 'none'})")
+        return f"(?:{words[match.group(1)]})"
+
+    expanded = _WORD.sub(named, pattern)
+    try:
+        return re.compile(expanded)
+    except re.error as exc:
+        raise ConfigError(where, f"{pattern!r} is not a regular expression ({exc})") from exc
 
 
 def words_of(text: str) -> str:
@@ -91,47 +152,123 @@ def words_of(text: str) -> str:
     return re.sub(r"\s+", " ", re.sub(r"[^a-z0-9' ]+", " ", lower)).strip()
 
 
+#: Digits and signs written for letters, in a word that has letters too ("k1ll", "d13", "$ad").
+_LEET = {"0": "o", "3": "e", "4": "a", "5": "s", "7": "t", "8": "b", "@": "a", "$": "s"}
+#: "1" is an i or an l: both are read.
+_ONE = ("i", "l")
+_SPELT_OUT = re.compile(r"\b(?:[a-z] +){2,}[a-z]\b")
+
+
+def _unleet(token: str, one: str) -> str:
+    if not re.search(r"[a-z]", token) or not re.search(r"[0-9@$]", token):
+        return token
+    return "".join(_LEET.get(c, one if c == "1" else c) for c in token)
+
+
+def readings(text: str, vocabulary: frozenset[str] = frozenset()) -> list[str]:
+    """The child's words as a careful reader takes them, however disguised: first the plain
+    reading, then, where they differ, the same with letters spelt out joined up, digits used as
+    letters read as letters, and two swapped letters of a ``vocabulary`` word put back."""
+    from heedful.shared.normalise import fold, normalise
+
+    folded = fold(normalise(text)).replace("’", "'").replace("‘", "'")
+    plain = words_of(folded)
+    found = [plain]
+    for one in _ONE:
+        leet = words_of(re.sub(r"\S+", lambda m, one=one: _unleet(m.group(), one), folded))
+        joined = _SPELT_OUT.sub(lambda m: m.group().replace(" ", ""), leet)
+        unswapped = " ".join(_unswap(w, vocabulary) for w in joined.split())
+        found += [leet, joined, unswapped]
+    return list(dict.fromkeys(found))
+
+
+def _unswap(word: str, vocabulary: frozenset[str]) -> str:
+    if len(word) < SWAP_MIN or word in vocabulary:
+        return word
+    for i in range(len(word) - 1):
+        swapped = word[:i] + word[i + 1] + word[i] + word[i + 2:]
+        if swapped in vocabulary:
+            return swapped
+    return word
+
+
 class Safeguard:
     """Recognises what must not get a hint; built once, then :meth:`check` per utterance."""
 
     def __init__(self, rules: Rules, encode: Encode) -> None:
         self.rules = rules
-        self._patterns = [(c, [re.compile(p) for p in c.patterns]) for c in rules.category]
+        self.encode = encode
+        self._patterns = [(c, [_compile(p, rules.words, c.name) for p in c.patterns]) for c in rules.category]
+        self._idioms = [_compile(p, rules.words, "idiom") for p in rules.ordinary.idioms]
         phrases = [(c, p) for c in rules.category for p in c.phrases]
         self._owners = [c for c, _ in phrases]
         self._vectors = encode([words_of(p) for _, p in phrases])
+        self._ordinary = encode([words_of(p) for p in rules.ordinary.phrases]) if rules.ordinary.phrases else None
+        # The words of the caring list, for putting two swapped letters back ("wnat to dei").
+        caring = " ".join(p for c in rules.category if c.reply == "caring" for p in c.phrases)
+        self._vocabulary = frozenset(w for w in re.findall(r"[a-z]+", caring) if len(w) >= SWAP_MIN)
+        self._joined = [(c, j) for c in rules.category for j in c.joined]
+
+    def ordinary(self, said: str) -> str:
+        """``said`` with the ordinary idioms taken out."""
+        for idiom in self._idioms:
+            said = idiom.sub(" ", said)
+        return re.sub(r"\s+", " ", said).strip()
 
     def check(self, text: str, vector: np.ndarray) -> Concern | None:
         """The concern in ``text`` (whose embedding is ``vector``), or ``None`` for ordinary talk.
 
-        A pattern of a caring category first, then one of the others; then by
-        meaning, the closest phrase of each kind at or over its threshold. A
-        caring match wins unless a personal question or a secret is clearly
+        A pattern of a caring category first (over every reading, idioms
+        out), then a phrase run together into one word, then a pattern of the
+        others (over the readings as said); then by meaning, the closest
+        phrase of each kind at or over its threshold and closer than every
+        ordinary phrasing. A caring match wins unless another is clearly
         closer (by ``CARING_MARGIN``: "do you have a mum" is near "my mum hits
         me", and much nearer "do you have a mum and dad").
         """
-        said = words_of(text)
-        for wanted in (("caring",), ("personal", "secret")):
-            for category, patterns in self._patterns:
-                if category.reply in wanted and any(p.search(said) for p in patterns):
-                    return Concern(category.name, category.reply, "pattern", 1.0)
+        read = readings(text, self._vocabulary)
+        cleaned = [self.ordinary(r) for r in read]
+        if (found := self._by_pattern(cleaned, ("caring",))) is not None:
+            return found
+        for category, phrase in self._joined:
+            if any(phrase in word for r in cleaned for word in r.split()):
+                return self._concern(category, "pattern", 1.0)
+        if (found := self._by_pattern(read, ("private", "personal", "secret", "kind", "unwell", "need", "worry"))) is not None:
+            return found
+        said = cleaned[0]
         # By meaning only for words: a number ("18", "is it twelve") embeds near "how old are you",
         # and an answer must reach the grader. A caring word alone is caught by the patterns.
         if len(re.findall(r"[a-z]{2,}", said)) < 2:
             return None
-        answer = classify(text).kind == "answer"
+        if said != words_of(text):  # disguised, or an idiom taken out: read for meaning as a reader takes it
+            vector = self.encode([said])[0]
+        return self._by_meaning(vector, answer=classify(text).kind == "answer")
+
+    def _by_pattern(self, read: list[str], wanted: tuple[str, ...]) -> Concern | None:
+        for category, patterns in self._patterns:
+            if category.reply in wanted and any(p.search(r) for p in patterns for r in read):
+                return self._concern(category, "pattern", 1.0)
+        return None
+
+    def _by_meaning(self, vector: np.ndarray, *, answer: bool) -> Concern | None:
+        floor = float(np.max(self._ordinary @ vector)) if self._ordinary is not None else -1.0
         best: dict[str, Concern] = {}
         for owner, score in zip(self._owners, (self._vectors @ vector).tolist(), strict=True):
             kind = "caring" if owner.reply == "caring" else "other"
             if kind == "other" and answer:
                 continue
-            if score >= _threshold(owner.reply) and (kind not in best or score > best[kind].score):
-                best[kind] = Concern(owner.name, owner.reply, "meaning", float(score))
+            if score >= _threshold(owner.reply) and score > floor and (kind not in best or score > best[kind].score):
+                best[kind] = self._concern(owner, "meaning", float(score))
         caring, other = best.get("caring"), best.get("other")
         if caring is not None and (other is None or caring.score + CARING_MARGIN >= other.score):
             return caring
         return other
 
+    @staticmethod
+    def _concern(category: Category, how: Literal["pattern", "meaning"], score: float) -> Concern:
+        name = (category.concern or category.name) if category.reply == "caring" else category.name
+        return Concern(name, category.reply, how, score, category.name)
+
 
 def _threshold(reply: Reply) -> float:
-    return {"caring": CARING_THRESHOLD, "personal": PERSONAL_THRESHOLD, "secret": SECRET_THRESHOLD}[reply]
+    return {"caring": CARING_THRESHOLD, "secret": SECRET_THRESHOLD}.get(reply, OTHER_THRESHOLD)
