@@ -114,8 +114,9 @@ def test_a_follow_up_gets_the_next_explanation_then_the_quiz_words_go_on(explain
     again = explainer.respond("i still dont get it", question)
     assert first is not None and again is not None and again.kind == "follow_up" and again.concept == "times"
     assert again.text != first.text
-    # not after another question: "I don't get it" is the child's, as before (the quiz takes it as "I don't know")
-    assert explainer.respond("i still dont get it", BY_ID["mul-2-02"]) is None
+    # not after another question: the child is still stuck, and gets a word of encouragement (the quiz adds the hint)
+    stuck = explainer.respond("i still dont get it", BY_ID["mul-2-02"])
+    assert stuck is not None and stuck.kind == "worry"
 
 
 @pytest.mark.parametrize("said,category", [

@@ -163,7 +163,11 @@ class Explainer:
 
     def before(self, text: str, question: Question | None) -> Reply | None:
         """Checked before the words are classified: safeguarding, then a follow-up to the last explanation."""
-        return self.guard(text) or (self.follow_up(text, question) if question is not None else None)
+        guarded = self.guard(text)
+        if question is not None and (guarded is None or guarded.kind == "worry"):
+            # "I still don't get it" right after an explanation is a follow-up before it is a worry.
+            return self.follow_up(text, question) or guarded
+        return guarded
 
     def guard(self, text: str) -> Reply | None:
         """Distress, harm or abuse (a caring line), a personal question or a secret (a fixed line); else ``None``."""

@@ -346,11 +346,18 @@ class QuizFlow:
     def _heard(self, text: str, source: str, now: float) -> list[m.Message]:
         question = self.engine.question
         # Safeguarding first: before the state, the pause or any grading (issue 27).
-        if self.explainer is not None and self.state != "idle" and (guarded := self.explainer.guard(text)) is not None:
+        guarded = self.explainer.guard(text) if self.explainer is not None and self.state != "idle" else None
+        listening = question is not None and self.state in OPEN and not self.paused
+        follow_up = None
+        if guarded is not None and guarded.kind == "worry" and listening:
+            assert self.explainer is not None and question is not None
+            follow_up = self.explainer.follow_up(text, question)  # "I still don't get it" after an explanation: a follow-up
+        if guarded is not None and follow_up is None:
             return self._guarded(guarded, text, source, now)
-        if question is None or self.state not in OPEN or self.paused:
+        if question is None or not listening:
             return []
-        follow_up = self.explainer.follow_up(text, question) if self.explainer is not None else None
+        if follow_up is None and self.explainer is not None:
+            follow_up = self.explainer.follow_up(text, question)
         intent = read(text)  # the intent table, except that a question or request holding a number is no answer
         out: list[m.Message] = [m.AnswerHeard(session_id=self.session_id, question_id=question.id, text=text[:2000],
                                               source=source, kind="question" if follow_up else intent.wire_kind,
