@@ -6,6 +6,8 @@ state machine beside it where the no-answer clock matters.
 
 from __future__ import annotations
 
+import re
+
 import pytest
 
 from heedful.quiz import bank as banks
@@ -208,3 +210,43 @@ def test_a_saying_queued_behind_other_speech_is_not_taken_as_said() -> None:
     flow.handle(m.SpeechState(say_id="say-other", state="finished", priority="engagement", requested_at=0.0, t=10.5), 10.5)
     context = of(m.QuizContext, speak_whole(flow, question, 11.0))[0]
     assert context.state == "waiting" and context.spoken_at == 12.0
+
+
+def _model_reply(flow: QuizFlow, text: str, t: float) -> tuple[m.QuestionRequest, m.SayRequest]:
+    (request,) = of(m.QuestionRequest, flow.handle(heard("how do i do this one?", t), t))
+    reply = m.QuestionReply(id=f"rep-{t}", request_id=request.id, robot_id="marty-1", source="model", text=text,
+                            received_at=t, total_sec=0.5, t=t + 0.5)
+    (said,) = says(flow.handle(reply, t + 0.5))
+    return request, said
+
+
+@pytest.mark.parametrize("wrong", [
+    "{b} is the answer, you can do it!",  # claims to be the answer
+    "The answer to the question of what {a} and {b} make.",
+    "{b} equals three. Start at {a} and count on.",  # false maths
+    "{b} is a lot more than {a}, so start with {b}.",
+    "Draw four groups with six dots in each and count them all.",  # another problem's method, copied from an example
+    "Yes, it is. Start at {a} and count back.",  # yes or no about the answer, even without an explanation bank
+    "Start at {a} and count back {b}, like",  # stops mid-sentence
+    "Start at {a} and count on {b} more.",  # counting on, for a take-away
+])
+def test_a_host_models_reply_that_misleads_is_refused_for_the_hint(wrong: str) -> None:
+    flow, question = started_flow()  # no explanation bank: the hint is what is said instead
+    speak_whole(flow, question, 0.5)
+    asked = flow.engine.question
+    assert asked is not None and asked.topic == "subtraction", asked  # seed 3: "What is 18 take away 9?"
+    a, b = (int(n) for n in re.findall(r"\d+", asked.text)[:2])
+    text = wrong.format(a=a, b=b)
+    _, said = _model_reply(flow, text, 2.0)
+    assert said.text != text and asked.hint in said.text, text
+
+
+def test_a_host_models_fitting_reply_is_said() -> None:
+    flow, question = started_flow()
+    speak_whole(flow, question, 0.5)
+    asked = flow.engine.question
+    assert asked is not None
+    a = re.findall(r"\d+", asked.text)[0]
+    text = f"Good thinking! Start with {a} in your head and count back, one finger at a time."
+    _, said = _model_reply(flow, text, 2.0)
+    assert said.text == text

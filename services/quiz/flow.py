@@ -45,6 +45,7 @@ from heedful.shared.validation import validate
 from .alerts import Alerts
 from .asking import read
 from .explainer import Explainer, Reply, narrows
+from .replies import misleads
 
 log = logging.getLogger(__name__)
 
@@ -409,9 +410,14 @@ class QuizFlow:
         self.asking = None
         # The gateway validated it already; a broken or impostor gateway still cannot make the robot say anything unchecked.
         checked = validate(reply.text, None, request.quiz)
-        if reply.source == "model" and (not checked.ok or (request.explanation is not None and narrows(reply.text))):
+        # A model's yes or no about the answer narrows it, with an explanation or without; a claimed answer, a false
+        # sum or another problem's method misleads the child (issue 27's red team).
+        why = (None if checked.ok else checked.verdict) or ("narrows the answer" if narrows(reply.text) else None) or misleads(
+            reply.text, question=request.quiz.question, topic=request.quiz.topic,
+            explanation=request.explanation.text if request.explanation else request.hint)
+        if reply.source == "model" and why:
             instead = "explanation" if request.explanation else "hint"
-            log.warning("refused the gateway's reply (%s); saying the %s", checked.verdict, instead)
+            log.warning("refused the gateway's reply (%s); saying the %s", why, instead)
             text = request.explanation.text if request.explanation else _hint_reply(request.hint)
         else:
             text = checked.text if checked.ok else _hint_reply(request.hint)  # whatever its source claims, it is said only checked
