@@ -221,10 +221,10 @@ def _model_reply(flow: QuizFlow, text: str, t: float) -> tuple[m.QuestionRequest
 
 
 @pytest.mark.parametrize("wrong", [
-    "{b} is the answer, you can do it!",  # claims to be the answer
+    "{a} is the answer, you can do it!",  # claims to be the answer (a number of the question, not its answer)
     "The answer to the question of what {a} and {b} make.",
     "{b} equals three. Start at {a} and count on.",  # false maths
-    "{b} is a lot more than {a}, so start with {b}.",
+    "{a} is a lot less than {b}, so start with {a}.",
     "Draw four groups with six dots in each and count them all.",  # another problem's method, copied from an example
     "Yes, it is. Start at {a} and count back.",  # yes or no about the answer, even without an explanation bank
     "Start at {a} and count back {b}, like",  # stops mid-sentence
