@@ -509,3 +509,13 @@ def test_a_worried_child_gets_encouragement_and_the_hint_then_the_answer(flow: Q
     out = flow.handle(typed("i still don't know", 8.0), 8.0)
     (result,) = of(m.AnswerResult, out)  # still stuck after the hint: told, kindly, and the quiz moves on
     assert not result.correct and question.answers[0] in result.feedback
+
+
+@pytest.mark.parametrize("said", ["we smashed it at netball today", "my brother nearly died laughing at my joke"])
+def test_an_idiom_in_the_quiz_gets_a_friendly_word_and_the_question_no_alert(flow: QuizFlow, said: str) -> None:
+    question = flow.engine.question
+    assert question is not None
+    out = flow.handle(typed(said, 3.0), 3.0)
+    (say,) = of(m.SayRequest, out)
+    assert not of(m.SafeguardingAlert, out) and not flow.paused and not of(m.AnswerResult, out)
+    assert say.text.endswith(question.text) and "catch a number" not in say.text

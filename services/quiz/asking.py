@@ -43,6 +43,21 @@ def asks(text: str) -> bool:
     return False
 
 
+#: How an answer starts, so that "i think it might be" is a child about to answer, not a remark.
+ANSWER_LEAD = re.compile(r"^(i think|i reckon|it'?s|it is|is it|maybe|perhaps|the answer|um|er|hmm|wait|so|it might|could it)\b")
+#: A remark is a sentence of at least this many words.
+REMARK_WORDS = 4
+
+
+def remark(text: str) -> bool:
+    """Whether words the intent table could not read are a sentence of the child's own ("i killed it at
+    football today"), which gets a friendly word and the question again, not "I didn't catch a number"."""
+    said = _words(text)
+    words = said.split()
+    return (len(words) >= REMARK_WORDS and not ANSWER_LEAD.match(said) and parse_number(said) is None
+            and not any(parse_number(w) is not None for w in words))
+
+
 def read(text: str) -> Intent:
     """:func:`~heedful.quiz.intent.classify`, except that a question or request holding a number is a question."""
     intent = classify(text)

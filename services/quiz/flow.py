@@ -43,7 +43,7 @@ from heedful.shared.config import Settings
 from heedful.shared.validation import validate
 
 from .alerts import Alerts
-from .asking import read
+from .asking import read, remark
 from .explainer import Explainer, Reply, narrows
 from .replies import misleads
 
@@ -387,6 +387,8 @@ class QuizFlow:
                 return out + self._grade(Answer("number", intent.value), text, now)
             case "dont_know":
                 return out + self._grade(Answer("dont_know"), text, now)
+        if remark(text):  # "i killed it at football today": a sentence of the child's own, not a misheard number
+            return out + self._ask_again(now, BACK_TO_IT)
         return out + self._grade(Answer("unclear"), text, now)
 
     def _hint(self, text: str, now: float) -> list[m.Message]:
