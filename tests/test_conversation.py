@@ -228,7 +228,7 @@ def _model_reply(flow: QuizFlow, text: str, t: float) -> tuple[m.QuestionRequest
     "Draw four groups with six dots in each and count them all.",  # another problem's method, copied from an example
     "Yes, it is. Start at {a} and count back.",  # yes or no about the answer, even without an explanation bank
     "Start at {a} and count back {b}, like",  # stops mid-sentence
-    "Start at {a} and count on {b} more.",  # counting on, for a take-away
+    "Start at {a} and add {b} more.",  # adding, for a take-away
 ])
 def test_a_host_models_reply_that_misleads_is_refused_for_the_hint(wrong: str) -> None:
     flow, question = started_flow()  # no explanation bank: the hint is what is said instead

@@ -52,6 +52,9 @@ METHODS: dict[str, re.Pattern[str]] = {
 }
 #: Groups belong to division as much as to multiplication.
 _KIN = {"multiplication": {"division"}, "division": {"multiplication"}}
+#: Counting on from the smaller number is a way to take away (finding the difference), so in a
+#: subtraction only addition's own words ("plus", "add") name another operation.
+_IN_SUBTRACTION = re.compile(r"\b(plus|add|adding|altogether|in total|sum)\b", re.IGNORECASE)
 
 
 def _value(words: str) -> Fraction | None:
@@ -103,6 +106,7 @@ def misleads(text: str, *, question: str, topic: str = "", explanation: str = ""
     if topic in METHODS:
         grounded = f"{question} {explanation}"
         for other, words in METHODS.items():
+            words = _IN_SUBTRACTION if (topic, other) == ("subtraction", "addition") else words
             if other != topic and other not in _KIN.get(topic, set()) and (used := words.search(text)) and not words.search(grounded):
                 return f"another operation's method ({other}: {used.group(0)!r})"
     if not re.search(r"[.!?][\"')\]]*\s*$", text.strip()):
