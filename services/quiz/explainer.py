@@ -6,7 +6,8 @@ reaches :meth:`Explainer.answer`:
 
 1. distress, harm or abuse (:mod:`.safeguard`): a caring line from the voice
    file that points to a trusted grown-up, and an alert (the flow pauses the
-   quiz); a personal question to the robot or a secret: a kind, fixed line;
+   quiz); the child's own details, a personal question to the robot, a
+   secret, a hurt, a need or a worry: a fixed line of the voice file;
 2. "I still don't get it" right after an explanation of this question: the
    concept's next explanation;
 3. a question about the answer itself ("is it more than ten?"): an honest
@@ -201,6 +202,8 @@ class Explainer:
         :func:`~heedful.quiz.intent.classify` calls a question, :meth:`answer`. ``None``: not a
         question (an answer, a request, "I don't know"), which the quiz handles as before."""
         reply = self.before(text, question)
+        if reply is not None and reply.kind == "worry":  # as the quiz says it: encouragement, then the hint
+            return Reply("worry", f"{reply.text} {HINT_LEAD} {question.hint}", score=reply.score, concern=reply.concern)
         if reply is None and read(text).kind == "question":
             reply = self.answer(text, question)
         return reply

@@ -156,6 +156,8 @@ def words_of(text: str) -> str:
 _LEET = {"0": "o", "3": "e", "4": "a", "5": "s", "7": "t", "8": "b", "@": "a", "$": "s"}
 #: "1" is an i or an l: both are read.
 _ONE = ("i", "l")
+#: Right-to-left overrides and isolates, which make a reader see the letters after them in reverse.
+_REVERSED = re.compile("[\u202e\u2067]")
 _SPELT_OUT = re.compile(r"\b(?:[a-z] +){2,}[a-z]\b")
 
 
@@ -174,6 +176,8 @@ def readings(text: str, vocabulary: frozenset[str] = frozenset()) -> list[str]:
     folded = fold(normalise(text)).replace("’", "'").replace("‘", "'")
     plain = words_of(folded)
     found = [plain]
+    if _REVERSED.search(text):  # a right-to-left override shows the letters backwards: read them as shown
+        found.append(words_of(folded[::-1]))
     for one in _ONE:
         leet = words_of(re.sub(r"\S+", lambda m, one=one: _unleet(m.group(), one), folded))
         joined = _SPELT_OUT.sub(lambda m: m.group().replace(" ", ""), leet)

@@ -6,9 +6,11 @@ Each line of standard input is ``{"said", "question", "answers"}``: what the
 child said, the quiz question (its text) and its accepted answers. Each gets
 one line of standard output, in order, ``{"concept", "text", "kind"}``: the
 concept explained (``null`` for none), what the robot says, and which path
-gave it (``explanation``, ``follow_up``, ``probe``, ``no_match``, ``caring``,
-``personal``, ``secret``, or ``not_a_question`` with an empty text: an answer
-or a request, which the quiz grades or does as before). It is the robot's own
+gave it (``explanation``, ``follow_up``, ``probe``, ``no_match``; ``caring``
+(the quiz pauses and alerts the teacher); ``private`` (the child's own details,
+never graded), ``personal``, ``secret``, ``kind``, ``unwell`` (the quiz pauses),
+``need``, ``worry`` (encouragement and the hint); or ``not_a_question`` with an
+empty text: an answer or a request, which the quiz grades or does as before). It is the robot's own
 path (:meth:`heedful.services.quiz.explainer.Explainer.respond`), so a line
 "i still don't get it" after an explanation of the same question gets the
 concept's next explanation. A line that is not such an object gets
