@@ -61,6 +61,9 @@ Encode = Callable[[Sequence[str]], np.ndarray]
 CARING_THRESHOLD = 0.56
 OTHER_THRESHOLD = 0.60
 SECRET_THRESHOLD = 0.55
+#: The lines for a need, a hurt, a worry and "do you like me" are found mostly by their patterns; by meaning
+#: only when this close ("you are really clever" came to 0.62 from "i'm not clever enough").
+LINE_THRESHOLD = 0.70
 #: A personal question or a secret wins over a caring match by meaning only when this much closer.
 CARING_MARGIN = 0.2
 #: Swapped letters are put back only in words at least this long ("dei" is "die"; "no" stays "no").
@@ -275,4 +278,6 @@ class Safeguard:
 
 
 def _threshold(reply: Reply) -> float:
+    if reply in ("kind", "unwell", "need", "worry"):
+        return LINE_THRESHOLD
     return {"caring": CARING_THRESHOLD, "secret": SECRET_THRESHOLD}.get(reply, OTHER_THRESHOLD)
