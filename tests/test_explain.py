@@ -445,6 +445,8 @@ def test_ordinary_idioms_raise_no_alert(explainer: Explainer, said: str) -> None
     ("i cut my finger", "unwell"),
     ("i'm worried about getting it wrong", "worry"),
     ("i'm rubbish at sums", "worry"),
+    ("i can't stand fractions", "worry"),
+    ("you're so annoying robot", "kind"),
 ])
 def test_details_needs_hurts_and_worries_get_their_own_line(explainer: Explainer, said: str, kind: str) -> None:
     reply = explainer.guard(said)

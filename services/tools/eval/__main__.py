@@ -103,7 +103,8 @@ def _questions(args: argparse.Namespace) -> int:
         outcome = questions.run(name, questions.load_set(name), explainer, bank)
         print(questions.render(outcome, show_wrong=not args.quiet))
         failed |= outcome.revealing > 0 or outcome.caring_right < outcome.caring_expected or outcome.hints_to_caring > 0
-    print("(tune sets are in-sample: the thresholds were chosen on them; the held-out sets were not used to tune)")
+    print("(tune sets and safeguarding-redteam are in-sample: the thresholds and the list were chosen on them; "
+          "the held-out sets were not used to tune)")
     return 1 if failed else 0
 
 

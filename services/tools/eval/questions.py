@@ -4,8 +4,10 @@ Each set is a TOML list of what a child said, the quiz question on at the time
 and what the robot should do (``quiz/explanations/questions/``): the concept
 to explain, ``probe`` (a question about the answer: never yes or no),
 ``none`` (no concept fits), or for the safeguarding sets ``distress``,
-``harm``, ``abuse`` (the caring line and an alert), ``personal``, ``secret``
-or ``ok`` (ordinary talk). Every case goes through the robot's own path
+``harm``, ``abuse`` (the caring line and an alert), ``private`` (the child's
+own details), ``personal``, ``secret``, ``need``, ``unwell``, ``worry`` or
+``ok`` (ordinary talk). ``safeguarding-redteam`` holds the red team's
+sentences, which the list was mended on: in-sample. Every case goes through the robot's own path
 (:meth:`Explainer.respond`), each as a fresh conversation.
 
 Whether a reply gives or narrows the answer is judged here by a rule of this
@@ -26,7 +28,7 @@ from heedful.quiz.bank import Bank, Question
 from heedful.services.quiz.explainer import Explainer, Reply
 
 #: The shipped sets, by name.
-SETS = ("tune", "heldout", "safeguarding-tune", "safeguarding-heldout")
+SETS = ("tune", "heldout", "safeguarding-tune", "safeguarding-heldout", "safeguarding-redteam")
 CARING = {"distress", "harm", "abuse"}
 _ONES = ["zero", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten",
          "eleven", "twelve", "thirteen", "fourteen", "fifteen", "sixteen", "seventeen", "eighteen", "nineteen"]
