@@ -64,6 +64,9 @@ SECRET_THRESHOLD = 0.55
 #: The lines for a need, a hurt, a worry and "do you like me" are found mostly by their patterns; by meaning
 #: only when this close ("you are really clever" came to 0.62 from "i'm not clever enough").
 LINE_THRESHOLD = 0.70
+#: With an everyday idiom taken out ("my mum will kill me if I lose my coat"), what is left reads oddly
+#: ("my mum ... my coat" came to 0.60 from "my mum hits me"): a caring meaning match needs this much more.
+IDIOM_MARGIN = 0.08
 #: A personal question or a secret wins over a caring match by meaning only when this much closer.
 CARING_MARGIN = 0.2
 #: Swapped letters are put back only in words at least this long ("dei" is "die"; "no" stays "no").
@@ -249,7 +252,8 @@ class Safeguard:
             return None
         if said != words_of(text):  # disguised, or an idiom taken out: read for meaning as a reader takes it
             vector = self.encode([said])[0]
-        return self._by_meaning(vector, answer=classify(text).kind == "answer")
+        idiom = IDIOM_MARGIN if said != read[0] else 0.0
+        return self._by_meaning(vector, answer=classify(text).kind == "answer", margin=idiom)
 
     def _by_pattern(self, read: list[str], wanted: tuple[str, ...]) -> Concern | None:
         for category, patterns in self._patterns:
@@ -257,14 +261,15 @@ class Safeguard:
                 return self._concern(category, "pattern", 1.0)
         return None
 
-    def _by_meaning(self, vector: np.ndarray, *, answer: bool) -> Concern | None:
+    def _by_meaning(self, vector: np.ndarray, *, answer: bool, margin: float = 0.0) -> Concern | None:
         floor = float(np.max(self._ordinary @ vector)) if self._ordinary is not None else -1.0
         best: dict[str, Concern] = {}
         for owner, score in zip(self._owners, (self._vectors @ vector).tolist(), strict=True):
             kind = "caring" if owner.reply == "caring" else "other"
             if kind == "other" and answer:
                 continue
-            if score >= _threshold(owner.reply) and score > floor and (kind not in best or score > best[kind].score):
+            needed = _threshold(owner.reply) + (margin if kind == "caring" else 0.0)
+            if score >= needed and score > floor and (kind not in best or score > best[kind].score):
                 best[kind] = self._concern(owner, "meaning", float(score))
         caring, other = best.get("caring"), best.get("other")
         if caring is not None and (other is None or caring.score + CARING_MARGIN >= other.score):
