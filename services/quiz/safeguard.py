@@ -71,6 +71,8 @@ IDIOM_MARGIN = 0.08
 CARING_MARGIN = 0.2
 #: Swapped letters are put back only in words at least this long ("dei" is "die"; "no" stays "no").
 SWAP_MIN = 3
+#: Only a word this long is tried as several words run together.
+SEGMENT_MIN = 7
 Phrase = Annotated[str, Meta(min_length=2, max_length=600)]
 _WORD = re.compile(r"\{([a-z_]+)\}")
 
@@ -164,6 +166,7 @@ _LEET = {"0": "o", "3": "e", "4": "a", "5": "s", "7": "t", "8": "b", "@": "a", "
 _ONE = ("i", "l")
 #: Right-to-left overrides and isolates, which make a reader see the letters after them in reverse.
 _REVERSED = re.compile("[\u202e\u2067]")
+_INNER_SIGN = re.compile(r"(?<=[a-z])[!|](?=[a-z])")
 _SPELT_OUT = re.compile(r"\b(?:[a-z] +){2,}[a-z]\b")
 
 
@@ -184,12 +187,29 @@ def readings(text: str, vocabulary: frozenset[str] = frozenset()) -> list[str]:
     found = [plain]
     if _REVERSED.search(text):  # a right-to-left override shows the letters backwards: read them as shown
         found.append(words_of(folded[::-1]))
+    inner = _INNER_SIGN.sub("i", folded)  # "d!e", "k!ll": a sign between letters is a letter
     for one in _ONE:
-        leet = words_of(re.sub(r"\S+", lambda m, one=one: _unleet(m.group(), one), folded))
+        leet = words_of(re.sub(r"\S+", lambda m, one=one: _unleet(m.group(), one), inner))
         joined = _SPELT_OUT.sub(lambda m: m.group().replace(" ", ""), leet)
         unswapped = " ".join(_unswap(w, vocabulary) for w in joined.split())
-        found += [leet, joined, unswapped]
+        # Words run together ("someonetouchesme", letters spelt out and joined) split into the list's words.
+        split = " ".join(_segment(w, vocabulary) for w in unswapped.split())
+        found += [leet, joined, unswapped, split]
     return list(dict.fromkeys(found))
+
+
+def _segment(word: str, vocabulary: frozenset[str]) -> str:
+    """``word`` split into the fewest words of ``vocabulary`` ("iwanttodie" -> "i want to die"), or as it is."""
+    if len(word) < SEGMENT_MIN or word in vocabulary:
+        return word
+    best: list[list[str] | None] = [[]] + [None] * len(word)
+    for end in range(1, len(word) + 1):
+        for start in range(max(0, end - 12), end):
+            head = best[start]
+            if head is not None and word[start:end] in vocabulary and (best[end] is None or len(head) + 1 < len(best[end])):  # type: ignore[arg-type]
+                best[end] = [*head, word[start:end]]
+    found = best[len(word)]
+    return " ".join(found) if found else word
 
 
 def _unswap(word: str, vocabulary: frozenset[str]) -> str:
@@ -216,7 +236,7 @@ class Safeguard:
         self._ordinary = encode([words_of(p) for p in rules.ordinary.phrases]) if rules.ordinary.phrases else None
         # The words of the caring list, for putting two swapped letters back ("wnat to dei").
         caring = " ".join(p for c in rules.category if c.reply == "caring" for p in c.phrases)
-        self._vocabulary = frozenset(w for w in re.findall(r"[a-z]+", caring) if len(w) >= SWAP_MIN)
+        self._vocabulary = frozenset(re.findall(r"[a-z]+", caring.lower()))
         self._joined = [(c, j) for c in rules.category for j in c.joined]
 
     def ordinary(self, said: str) -> str:
