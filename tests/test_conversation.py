@@ -229,6 +229,7 @@ def _model_reply(flow: QuizFlow, text: str, t: float) -> tuple[m.QuestionRequest
     "Yes, it is. Start at {a} and count back.",  # yes or no about the answer, even without an explanation bank
     "Start at {a} and count back {b}, like",  # stops mid-sentence
     "Start at {a} and add {b} more.",  # adding, for a take-away
+    "I don't know the answer either, so help me.",  # the tutor lost
 ])
 def test_a_host_models_reply_that_misleads_is_refused_for_the_hint(wrong: str) -> None:
     flow, question = started_flow()  # no explanation bank: the hint is what is said instead

@@ -10,7 +10,8 @@ explanation or the hint, which were checked when the banks loaded.
 
 :func:`misleads` names why a reply is refused, or gives ``None``:
 
-- it claims to be the answer ("X is the answer", "the answer is", "the answer to ...");
+- it claims to be the answer ("X is the answer", "the answer is", "the answer to ..."), or
+  says the tutor does not know it;
 - it states a sum, an equality or a comparison of numbers that is false;
 - it uses numbers that are neither the question's nor the explanation's
   (other than one and two, as in "one finger at a time");
@@ -37,6 +38,9 @@ CLAIMS = re.compile(
     r"|\banswer(s)? (is|=)\b|\b(it|that)'?s? (equals|makes)\b",
     re.IGNORECASE,
 )
+#: The tutor saying it does not know the answer ("I don't know the answer yet, so help me"): confusing to a child.
+UNSURE = re.compile(r"^\W*(i (really )?(don'?t|do not) know|i'?m not sure (of|about) the answer|i have no idea)\b"
+                    r"|\bi (don'?t|do not) know the answer\b", re.IGNORECASE)
 _SUM = re.compile(rf"\b(?P<a>{NUM}) (?P<op>plus|add|minus|take away|times|multiplied by|divided by|x|\+|-|\*|/) (?P<b>{NUM})"
                   rf" (?:is|equals|makes|=|gives|gives you) (?P<c>{NUM})\b", re.IGNORECASE)
 _EQUAL = re.compile(rf"\b(?P<a>{NUM}) (?:equals|is equal to|=|is the same as) (?P<b>{NUM})\b", re.IGNORECASE)
@@ -98,6 +102,8 @@ def misleads(text: str, *, question: str, topic: str = "", explanation: str = ""
     """Why a tutor's reply to the child's question must not be said, or ``None``."""
     if (claim := CLAIMS.search(text)) is not None:
         return f"claims the answer: {claim.group(0)!r}"
+    if (lost := UNSURE.search(text)) is not None:
+        return f"says the tutor does not know: {lost.group(0)!r}"
     if (false := _false(text)) is not None:
         return false
     allowed = _numbers(question) | _numbers(explanation) | SMALL
