@@ -6,7 +6,8 @@ reaches :meth:`Explainer.answer`:
 
 1. distress, harm or abuse (:mod:`.safeguard`): a caring line from the voice
    file that points to a trusted grown-up, and an alert (the flow pauses the
-   quiz); a personal question to the robot or a secret: a kind, fixed line;
+   quiz); the child's own details, a personal question to the robot, a
+   secret, a hurt, a need or a worry: a fixed line of the voice file;
 2. "I still don't get it" right after an explanation of this question: the
    concept's next explanation;
 3. a question about the answer itself ("is it more than ten?"): an honest
@@ -44,17 +45,19 @@ import numpy as np
 from heedful.quiz import concepts
 from heedful.quiz.bank import Bank, Question
 from heedful.quiz.concepts import Concept, ExplanationBank
-from heedful.quiz.intent import classify, normalise
+from heedful.quiz.intent import normalise
 from heedful.shared import messages as m
 from heedful.shared.checker import check_line
 from heedful.shared.voice import SafeguardingVoice, Voice
 from heedful.shared.voice import builtin as builtin_voice
 
+from .asking import read
 from .safeguard import Concern, Encode, Rules, Safeguard, load_rules, words_of
 
 log = logging.getLogger(__name__)
 
-Kind = Literal["caring", "personal", "secret", "follow_up", "probe", "explanation", "no_match"]
+Kind = Literal["caring", "private", "personal", "secret", "kind", "unwell", "need", "worry", "follow_up", "probe", "explanation",
+               "no_match"]
 #: A concept is the child's question when its score reaches this (tuned on the tune set:
 #: 0.60 to 0.65 did equally well there, 115 of 117; the middle is taken).
 CONCEPT_THRESHOLD = 0.62
@@ -161,15 +164,21 @@ class Explainer:
 
     def before(self, text: str, question: Question | None) -> Reply | None:
         """Checked before the words are classified: safeguarding, then a follow-up to the last explanation."""
-        return self.guard(text) or (self.follow_up(text, question) if question is not None else None)
+        guarded = self.guard(text)
+        if question is not None and (guarded is None or guarded.kind == "worry"):
+            # "I still don't get it" right after an explanation is a follow-up before it is a worry.
+            return self.follow_up(text, question) or guarded
+        return guarded
 
     def guard(self, text: str) -> Reply | None:
         """Distress, harm or abuse (a caring line), a personal question or a secret (a fixed line); else ``None``."""
         concern = self.safeguard.check(text, self._embed(text))
         if concern is None:
             return None
-        log.info("safeguarding: %s (%s, %.2f)", concern.category, concern.recognised_by, concern.score)
-        return Reply(concern.reply, self._line(concern.reply, getattr(self.lines, concern.reply)), score=concern.score, concern=concern)
+        log.info("safeguarding: %s (%s, %s, %.2f)", concern.reply, concern.name, concern.recognised_by, concern.score)
+        # A voice file written before a list was added gets the shipped default's lines for it.
+        lines = getattr(self.lines, concern.reply) or getattr(builtin_voice().safeguarding, concern.reply)
+        return Reply(concern.reply, self._line(concern.reply, lines), score=concern.score, concern=concern)
 
     def follow_up(self, text: str, question: Question) -> Reply | None:
         """"I still don't get it" right after an explanation of this question: the concept's next explanation."""
@@ -193,7 +202,9 @@ class Explainer:
         :func:`~heedful.quiz.intent.classify` calls a question, :meth:`answer`. ``None``: not a
         question (an answer, a request, "I don't know"), which the quiz handles as before."""
         reply = self.before(text, question)
-        if reply is None and classify(text).kind == "question":
+        if reply is not None and reply.kind == "worry":  # as the quiz says it: encouragement, then the hint
+            return Reply("worry", f"{reply.text} {HINT_LEAD} {question.hint}", score=reply.score, concern=reply.concern)
+        if reply is None and read(text).kind == "question":
             reply = self.answer(text, question)
         return reply
 
