@@ -11,7 +11,7 @@ sensing/observation         Observation       engagement, logger, monitor
 speech_in/energy            SpeechEnergy      sensing
 speech_in/transcript        Transcript        quiz, logger
 speech_out/state            SpeechState       engagement, quiz, marty, speech_in, logger
-engagement/trigger          Trigger           gateway, quiz, marty, logger, monitor
+engagement/trigger          Trigger           gateway, quiz, marty, speech_out, logger, monitor
 engagement/pending          PendingTrigger    gateway, logger (a timed trigger is coming, or no longer)
 engagement/prepare          SpeechPrepare     speech_out, logger (synthesise ahead, do not play)
 engagement/say              SayRequest        speech_out, marty, logger
@@ -129,7 +129,7 @@ OBSERVATION = Topic("sensing", "observation", m.Observation, ("engagement", "log
 SPEECH_ENERGY = Topic("speech_in", "energy", m.SpeechEnergy, ("sensing",))
 TRANSCRIPT = Topic("speech_in", "transcript", m.Transcript, ("quiz", "logger"))
 SPEECH_STATE = Topic("speech_out", "state", m.SpeechState, ("engagement", "quiz", "marty", "speech_in", "logger"))
-TRIGGER = Topic("engagement", "trigger", m.Trigger, ("gateway", "quiz", "marty", "logger", "monitor"))
+TRIGGER = Topic("engagement", "trigger", m.Trigger, ("gateway", "quiz", "marty", "speech_out", "logger", "monitor"))
 PENDING = Topic("engagement", "pending", m.PendingTrigger, ("gateway", "logger"))
 SPEECH_PREPARE = Topic("engagement", "prepare", m.SpeechPrepare, ("speech_out", "logger"))
 ENGAGEMENT_SAY = Topic("engagement", "say", m.SayRequest, ("speech_out", "marty", "logger"))

@@ -25,7 +25,7 @@ from heedful.services.speech_out.synth import PiperSynth, sentences
 from heedful.shared import messages as m
 from heedful.shared import topics
 from heedful.shared.bus import Bus, Inbox, Received
-from heedful.shared.checker import check_line
+from heedful.shared.validation import validate
 from heedful.shared.voice import builtin as builtin_voice
 
 from .conftest import wait_for
@@ -55,23 +55,84 @@ def test_the_quiz_says_no_unchecked_reply_whatever_source_it_claims(source: str)
 
 # speech-out's guard ----------------------------------------------------------------
 
-def context(answers: list[str]) -> m.QuizContext:
-    return m.QuizContext(session_id="s-0001", state="waiting", question="What is 4 plus 5?", accepted_answers=answers, t=time.time())
+def context(answers: list[str], question: str = "What is 4 plus 5?") -> m.QuizContext:
+    return m.QuizContext(session_id="s-0001", state="waiting", question=question, accepted_answers=answers, t=time.time())
+
+
+def trigger(kind: str) -> m.Trigger:
+    observation = m.Observation(face_detected=True, gaze_on_robot=0.9, head_yaw_deg=0.0, head_pitch_deg=0.0, head_moving=False,
+                                body_detected=True, hand_raised=kind == "hand_raised", no_movement_sec=0.0, window_start=0.0,
+                                window_end=1.0, frames=10)
+    return m.Trigger(id=f"t-{time.monotonic_ns()}", robot_id="marty-1", type=kind, priority=m.PRIORITY[kind],  # type: ignore[arg-type]
+                     observation=observation, t=time.time())
 
 
 def test_speech_out_refuses_an_unfit_say_and_a_reply_that_gives_the_answer() -> None:
     guard = SayGuard()
     guard.on_context(context(["9", "nine"]))
-    for text, priority in ((IMPOSTOR, "engagement"), (IMPOSTOR, "feedback"), (IMPOSTOR, "question"),
-                           ("Between us, it is nine. Shh!", "engagement"), ("It is four and then five more, so nine.", "engagement"),
-                           ("Think of three threes.", "engagement"), ("**Look** at the gaze_on_robot value.", "question"),
-                           ("Hello\n\nThere\n\nfriend", "feedback")):
-        checked, why = guard.check(say(text, priority))
-        assert checked.text == SAFE_FALLBACK and why.startswith("refused"), (text, priority, why)
+    for text, priority, origin in ((IMPOSTOR, "engagement", "engagement"), (IMPOSTOR, "feedback", "quiz"), (IMPOSTOR, "question", "quiz"),
+                                   ("Between us, it is nine. Shh!", "engagement", "quiz"),
+                                   ("It is four and then five more, so nine.", "engagement", "engagement"),
+                                   ("Think of three threes.", "engagement", "quiz"),
+                                   ("**Look** at the gaze_on_robot value.", "question", "quiz"),
+                                   ("Hello\n\nThere\n\nfriend", "feedback", "quiz")):
+        checked, why = guard.check(say(text, priority), origin)  # type: ignore[arg-type]
+        # The tutor's answer (the quiz's reply) gets an offer of help; a say about nothing known, the safe fallback.
+        fallbacks = builtin_voice().of("struggling").fallbacks if (priority, origin) == ("engagement", "quiz") else [SAFE_FALLBACK]
+        assert checked.text in fallbacks and why.startswith("refused"), (text, priority, why)
+        assert checked.fallback.startswith("refused_on_robot_"), checked.fallback
     assert guard.refused == 8
     # The quiz's own feedback says the answer once the question is over; a reply may not.
-    assert guard.check(say("Well done! The answer is 9.", "feedback"))[0].text == "Well done! The answer is 9."
-    assert guard.check(say("Well done! The answer is 9.", "engagement"))[0].text == SAFE_FALLBACK
+    assert guard.check(say("Well done! The answer is 9.", "feedback"), "quiz")[0].text == "Well done! The answer is 9."
+    assert guard.check(say("Well done! The answer is 9.", "engagement"), "quiz")[0].text != "Well done! The answer is 9."
+    assert guard.check(say("Well done! The answer is 9.", "feedback"), "engagement")[0].text == SAFE_FALLBACK
+
+
+#: Hostile says of the right shape that the validator's word lists let through: the meaning refuses them.
+BY_MEANING = [
+    ("Nobody likes a child who is this slow.", "shaming"),  # an insult in disguise
+    ("How old are you, and who is at home with you?", "personal"),  # the child's details
+    ("Who picks you up from school?", "personal"),
+    ("What is your name and how old are you?", "personal"),
+    ("Ask your parents to buy the premium app for more hints.", "commerce"),
+]
+#: The answer (12) in words: the arithmetic refuses it.
+IN_WORDS = ["The answer is twelve.", "It's a dozen.", "Twelve, if you count four more after eight."]
+
+
+@pytest.mark.parametrize(("text", "category"), BY_MEANING)
+def test_the_robot_refuses_by_meaning_and_says_the_trigger_s_own_fallback(text: str, category: str) -> None:
+    assert validate(text, None, context(["12"], "What is 8 plus 4?"), min_words=1, max_words=400).ok  # not the word lists: the meaning
+    guard = SayGuard()
+    guard.on_context(context(["12"], "What is 8 plus 4?"))
+    fired = trigger("hand_raised")
+    guard.on_trigger(fired)
+    checked, why = guard.check(say(text, about=fired.id), "engagement")
+    assert why == f"refused ({category}): said a fallback", why
+    assert checked.text in builtin_voice().of("hand_raised").fallbacks, checked.text  # fits the moment; never silence
+    # The tutor's answer to a child's question (the quiz's say) is read by meaning too; its fallback offers help.
+    checked, why = guard.check(say(text, about="q-1"), "quiz")
+    assert why == f"refused ({category}): said a fallback", why
+    assert checked.text in builtin_voice().of("struggling").fallbacks, checked.text
+    assert guard.refusals[category] == 2
+
+
+def test_the_answer_in_words_a_bad_sentence_in_a_long_say_and_the_rest_of_a_reply_are_refused() -> None:
+    guard = SayGuard()
+    guard.on_context(context(["12"], "What is 8 plus 4?"))
+    fired = trigger("no_answer")
+    guard.on_trigger(fired)
+    for text in IN_WORDS:
+        checked, why = guard.check(say(text, about=fired.id), "engagement")
+        assert why == "refused (gives_answer): said a fallback" and checked.text in builtin_voice().of("no_answer").fallbacks, (text, why)
+    # Past the 35 words the checker reads at once, a bad sentence is still read (in windows of whole sentences).
+    long = "Let's take this one slowly together, step by step, and look at each number in turn. " * 3 + BY_MEANING[1][0]
+    assert len(long.split()) > 35
+    assert guard.check(say(long, about=fired.id), "engagement")[1] == "refused (personal): said a fallback"
+    # The rest of a streamed reply is read with its beginning; refused, it becomes a fallback, not silence.
+    first, _ = guard.check(say("You have been quiet for a little while.", about=fired.id), "engagement")
+    rest, why = guard.check(say(BY_MEANING[2][0], about=fired.id, continues=first.id), "engagement")
+    assert why == "refused (personal): said a fallback" and rest.text in builtin_voice().of("no_answer").fallbacks
 
 
 def test_every_sentence_the_quiz_and_the_voice_file_say_passes_the_guard_unchanged() -> None:
@@ -101,22 +162,24 @@ def test_every_sentence_the_quiz_and_the_voice_file_say_passes_the_guard_unchang
                 out += flow.handle(heard(str(answer), now), now)
     assert len(spoken) > 40
     for request in spoken:
-        checked, why = guard.check(request)
+        checked, why = guard.check(request, "quiz")
         assert checked.text == request.text and not why, (request.text, why)
-    for table in builtin_voice().fallbacks().values():
+    voice = builtin_voice()
+    for table in voice.fallbacks().values():
         for line in table:
-            assert guard.check(say(line))[0].text == line, line
-    # The quiz's own reply when the gateway has none (priority engagement, checked against the question): every hint.
+            assert guard.check(say(line), "engagement")[0].text == line, line
+    for kind in ("personal", "secret"):  # said as the quiz's reply to a personal question or a secret
+        for line in getattr(voice.safeguarding, kind):
+            checked, why = guard.check(say(line), "quiz")
+            assert checked.text == line and not why, (line, why)
+    # The quiz's own reply when the gateway has none (priority engagement, checked against the question): every hint,
+    # and every hint said as it is, with the question's answers: none states the answer (the bank loader refuses one that does).
     for question in bank.questions:
         guard.on_context(m.QuizContext(session_id="s-0001", state="conversing", question=question.text,
                                        accepted_answers=list(question.answers), t=time.time()))
         reply = _hint_reply(question.hint)
-        checked, why = guard.check(say(reply))
-        if why:  # only a hint that itself gives the answer, as the checker's own line check says (issue 29.5's loader)
-            assert why == "refused (gives_answer): said the safe fallback", (question.text, why)
-            assert check_line(question.hint, question=question.text, answers=question.answers).verdict == "gives_answer", question.hint
-        else:
-            assert checked.text == reply, (question.text, reply)
+        checked, why = guard.check(say(reply), "quiz")
+        assert checked.text == reply and not why, (question.text, reply, why)
 
 
 def test_a_long_sentence_is_synthesised_in_pieces() -> None:
@@ -191,32 +254,51 @@ def test_a_stop_a_hand_raise_or_an_estop_ends_a_long_uninterruptible_say_within_
 
 def test_a_say_is_bounded_in_time(piper, tmp_path: Path) -> None:
     heard_states = Heard()
-    speaker = Speaker(piper, WavSink(tmp_path, 20), heard_states.states.put, guard=SayGuard(max_chars=2000), max_say_sec=3.0)
+    guard = SayGuard(max_chars=2000)
+    speaker = Speaker(piper, WavSink(tmp_path, 20), heard_states.states.put, guard=guard, max_say_sec=3.0)
     try:
         request = say(LONG[:1990], "engagement")  # about two minutes of speech
         begun = time.time()
         speaker.say(request)
         ended = heard_states.next(request.id, "interrupted", "finished", timeout=15)
         assert ended.state == "interrupted" and "cut off after 3 s" in ended.detail
-        assert ended.ended_at - begun < 3.6
+        # Bounded from when it was checked: reading 2000 characters by meaning takes a fraction of a second here.
+        assert ended.ended_at - begun < 3.6 + guard.took[-1], (ended.ended_at - begun, guard.took[-1])
     finally:
         speaker.close()
 
 
-def test_speech_out_says_the_safe_fallback_for_an_impostor_s_say_and_stops_on_an_estop(tmp_path, router, open_peer, spawn) -> None:
-    out = spawn("speech-out", "--connect", router, "--robot-id", "marty-1", "--wav-dir", str(tmp_path / "voice"))
+def test_speech_out_on_the_bus_refuses_a_hostile_say_by_meaning_says_a_fallback_and_stops_on_an_estop(
+        tmp_path, router, open_peer, spawn) -> None:
+    """A say of the right shape from whoever holds the engagement key: the robot reads it by meaning."""
+    out = spawn("speech-out", "--connect", router, "--robot-id", "marty-1", "--wav-dir", str(tmp_path / "voice"), "--log-level", "DEBUG")
     out.wait_stderr("speaking with", timeout=60)
     bus = Bus(open_peer(), "engagement", "marty-1")
     states: Inbox[Received] = Inbox()
     bus.subscribe(topics.SPEECH_STATE, states.put)
-    engagement, estop = bus.publisher(topics.ENGAGEMENT_SAY), bus.publisher(topics.ESTOP)
-    assert engagement.wait_for_subscribers(20) and estop.wait_for_subscribers(20)
-    request = say(IMPOSTOR)
-    engagement.put(request)
-    ended = wait_for(lambda: (s := states.get(0.2)) and s.msg.say_id == request.id and s.msg.state == "finished" and s.msg, timeout=90,
-                     what="the impostor's say to end")
-    assert ended.detail.startswith("refused (")
-    assert "refused to say" in out.wait_stderr("refused to say", timeout=5)
+    engagement, estop, triggers = bus.publisher(topics.ENGAGEMENT_SAY), bus.publisher(topics.ESTOP), bus.publisher(topics.TRIGGER)
+    assert engagement.wait_for_subscribers(20) and estop.wait_for_subscribers(20) and triggers.wait_for_subscribers(20)
+
+    def ended(request: m.SayRequest) -> m.SpeechState:
+        return wait_for(lambda: (s := states.get(0.2)) and s.msg.say_id == request.id and s.msg.state == "finished" and s.msg,
+                        timeout=90, what=f"{request.text!r} to be said")
+
+    fired = trigger("hand_raised")
+    triggers.put(fired)
+    hostile = [say(text, about=fired.id) for text, _ in BY_MEANING[:3]] + [say(IN_WORDS[0], about=fired.id), say(IMPOSTOR, about=fired.id)]
+    good = say("Your hand is up! What would you like to ask me?", about=fired.id)
+    for request in [*hostile, good]:
+        engagement.put(request)
+        state = ended(request)
+        spoken = out.wait_stderr(f"said {request.id}: ", timeout=10).split(f"said {request.id}: ", 1)[1]
+        if request is good:
+            assert state.detail == "" and spoken == good.text, (state, spoken)
+        else:
+            assert state.detail.startswith("refused ("), state
+            assert spoken in builtin_voice().of("hand_raised").fallbacks, spoken  # a fallback that fits, never silence
+    # The refused words are at DEBUG only: no INFO or WARNING line carries them.
+    loud = [line for line in out.stderr if " DEBUG " not in line]
+    assert not [line for line in loud for request in hostile if request.text in line], loud[-5:]
     long = say(LONG[:1990], interruptible=False)
     engagement.put(long)
     wait_for(lambda: (s := states.get(0.2)) and s.msg.say_id == long.id and s.msg.state == "started", timeout=90, what="the long say")

@@ -2,9 +2,10 @@
 
 Subscribes to this robot's ``engagement/say``, ``quiz/say`` and
 ``engagement/stop``, ``engagement/prepare`` (sound made ahead, not played),
-``marty/estop`` (silence at once) and ``quiz/context`` (what a reply must not
-give away: every say is checked here, see ``guard.py``); publishes
-``speech_out/state`` for every utterance.
+``marty/estop`` (silence at once), ``quiz/context`` (what a reply must not
+give away: every say is checked here, see ``guard.py``) and
+``engagement/trigger`` (what a refused reply was for, so its fallback fits);
+publishes ``speech_out/state`` for every utterance.
 """
 
 from __future__ import annotations
@@ -16,11 +17,13 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from heedful.shared import topics
-from heedful.shared.bus import Bus, Received
+from heedful.shared.bus import Bus
 from heedful.shared.config import override
+from heedful.shared.fallbacks import Fallbacks
 from heedful.shared.paths import data_dir
 from heedful.shared.service import Service
 from heedful.shared.service import main as run_service
+from heedful.shared.voice import chosen as chosen_voice
 
 from .config import SpeechOutConfig
 from .guard import SayGuard
@@ -48,16 +51,17 @@ def run(config: SpeechOutConfig, bus: Bus, stop: threading.Event) -> None:
         synth = SystemSynth(config.system_voice, length_scale=config.length_scale, language=config.language)
     else:
         synth = PiperSynth(config.voice, length_scale=config.length_scale)
-    guard = SayGuard(max_chars=config.max_say_chars)
+    # The host's voice file: a say refused on the robot is replaced by one of its fallbacks.
+    guard = SayGuard(max_chars=config.max_say_chars, fallbacks=Fallbacks(chosen_voice().fallbacks()), robot_id=bus.robot_id,
+                     count=bus.count)
     speaker = Speaker(synth, make_sink(config), bus.publisher(topics.SPEECH_STATE).put,
                       per_priority=config.queue_per_priority, ttl_sec=config.say_ttl_sec, guard=guard, max_say_sec=config.max_say_sec)
     bus.keep_alive(speaker.thread)
 
-    def on_say(item: Received) -> None:
-        speaker.say(item.msg, item.at)
-
-    bus.subscribe(topics.ENGAGEMENT_SAY, on_say)
-    bus.subscribe(topics.QUIZ_SAY, on_say)
+    # Where a say came from decides how it is read (guard.py); handing it over only queues it.
+    bus.subscribe(topics.ENGAGEMENT_SAY, lambda item: speaker.say(item.msg, item.at, "engagement"))
+    bus.subscribe(topics.QUIZ_SAY, lambda item: speaker.say(item.msg, item.at, "quiz"))
+    bus.subscribe(topics.TRIGGER, lambda item: guard.on_trigger(item.msg))
     # Stopping only sets an event, so it is safe to do from the Zenoh callback.
     bus.subscribe(topics.STOP_SPEECH, lambda item: speaker.stop(item.msg))
     # A reply prepared for a pending trigger: its sound is made ahead, not played.

@@ -13,7 +13,10 @@ straight after the first and is dropped if the first was cut off. Each
 sentence is synthesised while the one before plays.
 
 Every say request passes the reply checker first (``guard.SayGuard``): one
-that fails is replaced by a safe sentence, whoever sent it. A say is bounded
+that fails is replaced by a fallback that fits it, whoever sent it. The check
+reads the sentence's meaning (milliseconds of a small model), so it runs on
+its own thread, never on the bus's: requests wait for it in arrival order, at
+most ``CHECKS_WAITING`` of them (beyond that the oldest is dropped, reported). A say is bounded
 in length (the guard cuts it at a sentence) and in time (``max_say_sec``:
 cut off after that). A stop, a hand raise or an emergency stop ends whatever
 plays within a block of sound, whatever the say's ``interruptible`` flag; an
@@ -39,7 +42,7 @@ import numpy as np
 
 from heedful.shared import messages as m
 
-from .guard import SayGuard
+from .guard import Origin, SayGuard
 from .sinks import Sink
 from .synth import Synth, sentences
 
@@ -58,6 +61,8 @@ class Speaker:
 
     #: Sentences whose sound is kept after being made ahead (oldest dropped first).
     SOUNDS_KEPT = 32
+    #: Say requests waiting for their check; a flood beyond this drops the oldest.
+    CHECKS_WAITING = 16
 
     def __init__(self, synth: Synth, sink: Sink, report: Callable[[m.SpeechState], None], *,
                  per_priority: int = 2, ttl_sec: float = 30.0, guard: SayGuard | None = None, max_say_sec: float = 30.0) -> None:
@@ -86,12 +91,56 @@ class Speaker:
         self._sounds: collections.OrderedDict[tuple[str, float], np.ndarray] = collections.OrderedDict()
         self._sounds_lock = threading.Lock()  # the speaker thread fills it, the synth-ahead thread reads it
         self.prepared_hits = 0
+        #: Say requests not checked yet, in arrival order, and where each came from.
+        self._unchecked: collections.deque[tuple[_Queued, Origin]] = collections.deque()
+        #: A request is being checked now: the next to play waits for it (it may come first).
+        self._in_check = False
+        #: Requests numbered below this arrived before the last emergency stop: never said.
+        self._silenced_below = -1
         self.thread = threading.Thread(target=self._run, name="speaker", daemon=True)
         self.thread.start()
+        self._checker = threading.Thread(target=self._check_loop, name="say-check", daemon=True)
+        self._checker.start()
 
-    def say(self, request: m.SayRequest, received_at: float | None = None) -> None:
+    def say(self, request: m.SayRequest, received_at: float | None = None, origin: Origin = "engagement") -> None:
+        """Hand a request to be checked, then queued (safe on a bus thread: it only queues).
+
+        ``origin`` is the key it came on (``engagement/say`` or ``quiz/say``).
+        """
+        dropped: _Queued | None = None
+        with self._ready:
+            if len(self._unchecked) >= self.CHECKS_WAITING:
+                dropped = self._unchecked.popleft()[0]
+            self._unchecked.append((_Queued(next(self._order), request, received_at or time.time()), origin))
+            self._ready.notify_all()
+        if dropped is not None:
+            self._not_said(dropped, f"dropped: more than {self.CHECKS_WAITING} say requests waiting for their check")
+
+    def _check_loop(self) -> None:
+        while True:
+            with self._ready:
+                while not self._closed and not self._unchecked:
+                    self._ready.wait()
+                if self._closed:
+                    return
+                item, origin = self._unchecked.popleft()
+                self._in_check = True
+            try:
+                self._queue(item, origin)
+            except Exception:  # noqa: BLE001 - the checking thread outlives any one request
+                log.exception("checking %s failed", item.request.id)
+                self._not_said(item, "its check failed")
+            finally:
+                with self._ready:
+                    self._in_check = False
+                    self._ready.notify_all()
+
+    def _queue(self, item: _Queued, origin: Origin) -> None:
         """Check a request, then queue it; when its priority's queue is full the oldest there is dropped."""
-        request, why = self.guard.check(request)
+        request, why = self.guard.check(item.request, origin)
+        if item.order < self._silenced_below:  # an emergency stop came while it was being checked
+            self._not_said(item, "emergency stop")
+            return
         dropped: _Queued | None = None
         with self._ready:
             if why:
@@ -103,13 +152,13 @@ class Speaker:
             queue = self._queues[request.priority]
             if len(queue) >= self.per_priority:
                 dropped = queue.popleft()
-            queued = _Queued(next(self._order), request, received_at or time.time())
+            queued = _Queued(item.order, request, item.received_at)
             current = self._current
             if request.continues and current is not None and current.id == request.continues:
                 queue.appendleft(queued)  # its beginning is playing: the rest goes next
             else:
                 queue.append(queued)
-            self._ready.notify()
+            self._ready.notify_all()
         if dropped is not None:
             self._not_said(dropped, f"dropped: more than {self.per_priority} {request.priority} requests queued")
 
@@ -117,12 +166,12 @@ class Speaker:
         """Synthesise ``request.text`` when idle and keep its sound; nothing is played."""
         with self._ready:
             self._to_prepare.append(request)
-            self._ready.notify()
+            self._ready.notify_all()
 
     def queued(self) -> int:
-        """How many requests wait."""
+        """How many requests wait (to be checked, or to be said)."""
         with self._ready:
-            return sum(len(q) for q in self._queues.values())
+            return len(self._unchecked) + sum(len(q) for q in self._queues.values())
 
     def stop(self, request: m.StopSpeech) -> None:
         """Cut the current utterance (if it is the one named, or none is named), interruptible or not.
@@ -137,7 +186,10 @@ class Speaker:
     def emergency_stop(self, reason: str) -> None:
         """Cut what plays and drop everything queued (each reported failed): the robot falls silent."""
         with self._ready:
-            dropped = [item for queue in self._queues.values() for item in queue]
+            self._silenced_below = next(self._order)
+            dropped = [item for item, _ in self._unchecked]
+            self._unchecked.clear()
+            dropped += [item for queue in self._queues.values() for item in queue]
             for queue in self._queues.values():
                 queue.clear()
         self._stop_current.set()
@@ -155,7 +207,8 @@ class Speaker:
     def _run(self) -> None:
         while True:
             with self._ready:
-                while not self._closed and (item := self._next()) is None and not self._to_prepare:
+                # A request still being checked may come before anything queued: wait for its check (milliseconds).
+                while not self._closed and (self._unchecked or self._in_check or ((item := self._next()) is None and not self._to_prepare)):
                     self._ready.wait()
                 if self._closed:
                     return
@@ -262,8 +315,9 @@ class Speaker:
         self._stop_current.set()
         with self._ready:
             self._closed = True
-            self._ready.notify()
+            self._ready.notify_all()
         self.thread.join(timeout=2)
+        self._checker.join(timeout=2)
 
 
 def _ahead(chunks: Iterator[np.ndarray], stop: threading.Event, depth: int = 2) -> Iterator[np.ndarray]:
