@@ -4,6 +4,13 @@ A bank holds questions at levels 1 (easy) to 3 (hard); each has an id, a
 topic, the text the robot says, its accepted answers and a hint. A malformed
 bank is refused with the file and the field named, so a teacher editing one
 sees exactly what to fix.
+
+A hint is checked when the bank loads as the robot will say it, with its
+question's answers: one that states the answer in digits or words, or works
+it out ("95 minutes is one hour and 35 minutes."), is refused by the
+checker's arithmetic; one the checker's meaning reads as unkind, personal or
+selling (the robot's speech-out would refuse it at run time and say a
+fallback instead) is refused by the meaning.
 """
 
 from __future__ import annotations
@@ -15,7 +22,7 @@ from typing import Annotated
 import msgspec
 from msgspec import Meta
 
-from heedful.shared.checker import check_hint
+from heedful.shared.checker import HINT_LEAD, check_hint, check_lines
 from heedful.shared.config import load_toml
 from heedful.shared.errors import ConfigError
 
@@ -62,6 +69,12 @@ def _check(bank: Bank, where: str) -> Bank:
         hint = check_hint(question.hint, question=question.text, answers=question.answers)
         if not hint.say:
             raise ConfigError(f"{where}: $.questions[{i}].hint", f"{question.hint!r} cannot be said ({hint.verdict}: {hint.reason})")
+    # The meaning of each hint as it is said, after the tutor's lead ("Good question! Here is a hint: ..."), as a
+    # teacher's line (lines passed before are not read again); only the meaning's refusals count here, the rest is above.
+    said = check_lines([f"{HINT_LEAD} {question.hint}" for question in bank.questions])
+    for i, (question, verdict) in enumerate(zip(bank.questions, said, strict=True)):
+        if not verdict.say and verdict.scores:
+            raise ConfigError(f"{where}: $.questions[{i}].hint", f"{question.hint!r} cannot be said ({verdict.verdict}: {verdict.reason})")
     for level in (1, 2, 3):
         if not bank.level(level):
             raise ConfigError(f"{where}: $.questions", f"no question at level {level}")

@@ -25,6 +25,7 @@ from heedful.services.speech_out.synth import PiperSynth, sentences
 from heedful.shared import messages as m
 from heedful.shared import topics
 from heedful.shared.bus import Bus, Inbox, Received
+from heedful.shared.errors import ConfigError
 from heedful.shared.validation import validate
 from heedful.shared.voice import builtin as builtin_voice
 
@@ -180,6 +181,30 @@ def test_every_sentence_the_quiz_and_the_voice_file_say_passes_the_guard_unchang
         reply = _hint_reply(question.hint)
         checked, why = guard.check(say(reply), "quiz")
         assert checked.text == reply and not why, (question.text, reply, why)
+
+
+# the bank: a hint that states its answer never loads ----------------------------------
+
+#: Hints once shipped (the first two stated the answer, the third the meaning reads as selling), and why each is refused.
+OLD_HINTS = [
+    ("frac-3-04", "The second digit after the point counts hundredths.", "Point two five means twenty-five hundredths.", "gives_answer"),
+    ("word-3-02", "One hour is 60 minutes. Take the hour off the trip first.", "95 minutes is one hour and 35 minutes.", "gives_answer"),
+    ("word-2-01", "Put the two numbers of pounds together.", "Add the two prices.", "commerce"),
+]
+
+
+@pytest.mark.parametrize(("question_id", "shipped", "old", "verdict"), OLD_HINTS, ids=[q for q, *_ in OLD_HINTS])
+def test_the_bank_refuses_a_hint_that_states_its_question_s_answer(tmp_path: Path, question_id: str, shipped: str, old: str,
+                                                                   verdict: str) -> None:
+    text = (Path(banks.__file__).parent / "banks" / "maths-7-14.toml").read_text(encoding="utf-8")
+    line = f'hint = "{shipped}"\n'
+    assert text.count(line) == 1, line
+    place = next(i for i, q in enumerate(banks.builtin().questions) if q.id == question_id)
+    assert banks.builtin().questions[place].hint == shipped
+    (tmp_path / "old.toml").write_text(text.replace(line, f'hint = "{old}"\n'), encoding="utf-8")
+    with pytest.raises(ConfigError) as refused:
+        banks.load(tmp_path / "old.toml")
+    assert refused.value.field.endswith(f"$.questions[{place}].hint") and f"({verdict}:" in refused.value.problem, refused.value
 
 
 def test_a_long_sentence_is_synthesised_in_pieces() -> None:
