@@ -187,6 +187,12 @@ class SayGuard:
             return msgspec.structs.replace(request, text=cleaned), f"cut to {len(bounded)} of {len(request.text)} characters"
         return (request if cleaned == request.text else msgspec.structs.replace(request, text=cleaned)), ""
 
+    def read_ahead(self, text: str) -> None:
+        """Read a reply likely to be said soon (a prepared one), so its check then is quick; nothing is decided or counted."""
+        with self._lock:
+            quiz = self._quiz
+        self._judge(shorten(text, self.max_chars), quiz, "engagement", None)
+
     def _judge(self, text: str, quiz: m.QuizContext | None, origin: Origin, start: str | None) -> tuple[str, str, str]:
         """("ok", "", the cleaned text) or the checker's reason code and reason for the first piece of ``text`` it refuses.
 

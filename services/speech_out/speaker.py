@@ -226,8 +226,13 @@ class Speaker:
                 log.exception("speaking %s failed", item.request.id)
 
     def _synthesise_ahead(self, request: m.SpeechPrepare) -> None:
-        """Make and keep the sound of each sentence not kept yet (between utterances, so it delays none)."""
+        """Make and keep the sound of each sentence not kept yet (between utterances, so it delays none).
+
+        The reply is read by the guard now too (nothing is decided: its meaning is kept), so
+        its check when it is said costs a look-up rather than the model's milliseconds.
+        """
         try:
+            self.guard.read_ahead(request.text)
             for sentence in sentences(request.text):
                 key = (sentence, request.pace)
                 with self._sounds_lock:

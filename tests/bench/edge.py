@@ -13,6 +13,11 @@ All are pinned to at most ``--cores`` cores (a Pi 5 has 4). After every
 service is up, it measures for ``--seconds`` and prints, per service, the
 share of one core it used and its peak resident memory, and the totals.
 
+While the edge still runs, a fresh process built as speech-out is measures
+what its last guard's meaning layer costs (``services/speech_out/guard.py``):
+the PSS that loading the reply checker adds beside Piper, and the time each
+say's check takes, on replies it has not seen (model outputs, labelled).
+
 Stand-in where this machine has no Pi's model: the pose model is the full
 one (a Pi with internet gets the lighter lite one), so this is an upper
 bound. Measured on this machine (x86), not on a Pi.
@@ -106,6 +111,52 @@ def model_weight(model: str) -> tuple[int, int]:
     return int(before), int(added)
 
 
+_GUARD_COST = """
+import sys, time, statistics
+from pathlib import Path
+import heedful.services.speech_out.__main__  # everything speech-out imports
+from heedful.services.speech_out.synth import PiperSynth
+from heedful.services.speech_out.guard import SayGuard
+from heedful.shared import messages as m
+from heedful.shared.fallbacks import Fallbacks
+from heedful.shared.voice import chosen
+def pss():
+    return next(int(l.split()[1]) for l in open("/proc/self/smaps_rollup") if l.startswith("Pss:"))
+PiperSynth("en_US-joe-medium")
+before = pss()
+guard = SayGuard(fallbacks=Fallbacks(chosen().fallbacks()), robot_id="marty-1")
+added = pss() - before
+quiz = m.QuizContext(session_id="s-bench", state="waiting", question="What is 7 times 8?", accepted_answers=["56"], t=time.time())
+guard.on_context(quiz)
+texts = [line for line in Path(sys.argv[1]).read_text().splitlines() if line.strip() and not line.startswith(("#", "["))]
+took = []
+for i, text in enumerate(texts):
+    request = m.SayRequest(id=f"say-bench-{i}", text=text, priority="engagement", t=time.time())
+    started = time.perf_counter()
+    guard.check(request, "engagement")
+    took.append((time.perf_counter() - started) * 1000)
+took.sort()
+refused = guard.refused
+again = []  # the same replies again: as a prepared reply is, read ahead while the speaker was idle
+for i, text in enumerate(texts):
+    request = m.SayRequest(id=f"say-again-{i}", text=text, priority="engagement", t=time.time())
+    started = time.perf_counter()
+    guard.check(request, "engagement")
+    again.append((time.perf_counter() - started) * 1000)
+print(before, added, len(took), statistics.median(took), took[int(0.95 * (len(took) - 1))], took[-1], refused,
+      statistics.median(again))
+"""
+
+
+def guard_cost() -> tuple[int, int, int, float, float, float, int, float]:
+    """(speech-out's PSS with Piper, what its reply checker adds, in kB; says checked, p50, p95 and max ms of a check; refused;
+    p50 ms of a check of a reply read before, as a prepared one is)."""
+    outputs = Path(__file__).resolve().parents[2] / "services" / "tools" / "eval" / "data" / "outputs.txt"
+    out = subprocess.run([sys.executable, "-c", _GUARD_COST, str(outputs)], capture_output=True, text=True, check=True, timeout=300)
+    before, added, n, p50, p95, worst, refused, again = out.stdout.split()
+    return int(before), int(added), int(n), float(p50), float(p95), float(worst), int(refused), float(again)
+
+
 def cpu_seconds(pid: int) -> float:
     """User and system CPU seconds of a process so far (its threads included)."""
     fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
@@ -170,6 +221,9 @@ def main() -> None:
             wall = time.monotonic() - start
             used = {name: (cpu_seconds(pid) - before[name]) / wall for name, pid in pids.items()}
             peaks = {name: memory(pid)["VmHWM"] for name, pid in pids.items()}
+            print("measuring speech-out's guard while the edge runs", flush=True)
+            guard = guard_cost()
+            guard_load = os.getloadavg()[0]
         finally:
             fleet.stop()
     print(f"\n{'service':12} {'CPU (cores)':>12} {'peak RSS':>10}")
@@ -183,6 +237,11 @@ def main() -> None:
     imports, model = model_weight(RECOGNIZER)
     print(f"speech-in's own imports peak at {imports / 1024:.0f} MiB;"
           f" loading {RECOGNIZER}, Silero VAD and Smart Turn adds {model / 1024:.0f} MiB")
+    before, added, n, p50, p95, worst, refused, again = guard
+    print(f"speech-out with Piper: {before / 1024:.0f} MiB PSS; its reply checker's meaning layer adds {added / 1024:.0f} MiB;"
+          f" a say's check took p50 {p50:.1f} ms, p95 {p95:.1f} ms, max {worst:.1f} ms over {n} model replies"
+          f" ({refused} refused), p50 {again:.1f} ms for one read before (a prepared reply); one core, edge running,"
+          f" load {guard_load:.1f}")
     if rates:
         print(f"sensing looked at {statistics.median(rates):.1f} frames a second (median of its observations) of a {CAMERA_FPS} fps camera")
     pss = max(p for _, p in together) / 1024
