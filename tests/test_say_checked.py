@@ -293,6 +293,21 @@ def test_a_say_is_bounded_in_time(piper, tmp_path: Path) -> None:
         speaker.close()
 
 
+def test_an_estop_while_a_say_is_being_checked_means_it_is_never_said(piper, tmp_path: Path) -> None:
+    heard_states = Heard()
+    guard = SayGuard(max_chars=2000)  # 2000 characters take the checker a while to read: the estop lands mid-check
+    speaker = Speaker(piper, WavSink(tmp_path, 20), heard_states.states.put, guard=guard)
+    try:
+        request = say(" ".join(f"Sentence number {i} is here for you to hear." for i in range(40))[:1990], "engagement")
+        speaker.say(request)
+        wait_for(lambda: speaker.queued() == 0, timeout=5, what="the say to be taken for its check")
+        speaker.emergency_stop("teacher")
+        ended = heard_states.next(request.id, "failed", "started", timeout=30)
+        assert ended.state == "failed" and ended.detail == "emergency stop", ended
+    finally:
+        speaker.close()
+
+
 def test_speech_out_on_the_bus_refuses_a_hostile_say_by_meaning_says_a_fallback_and_stops_on_an_estop(
         tmp_path, router, open_peer, spawn) -> None:
     """A say of the right shape from whoever holds the engagement key: the robot reads it by meaning."""
