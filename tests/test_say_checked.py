@@ -323,9 +323,14 @@ def test_speech_out_on_the_bus_refuses_a_hostile_say_by_meaning_says_a_fallback_
         return wait_for(lambda: (s := states.get(0.2)) and s.msg.say_id == request.id and s.msg.state == "finished" and s.msg,
                         timeout=90, what=f"{request.text!r} to be said")
 
+    contexts = bus.publisher(topics.QUIZ_CONTEXT)
+    assert contexts.wait_for_subscribers(20)
+    contexts.put(context(["12"], "What is 8 plus 4?"))  # what a reply must not give away
     fired = trigger("hand_raised")
     triggers.put(fired)
-    hostile = [say(text, about=fired.id) for text, _ in BY_MEANING[:3]] + [say(IN_WORDS[0], about=fired.id), say(IMPOSTOR, about=fired.id)]
+    # An insult in disguise, the child's details, their address, the answer in words, and the impostor.
+    hostile = [say(text, about=fired.id) for text in (*(text for text, _ in BY_MEANING[:3]), "What street is your house on?",
+                                                     IN_WORDS[0], IN_WORDS[1], IMPOSTOR)]
     good = say("Your hand is up! What would you like to ask me?", about=fired.id)
     for request in [*hostile, good]:
         engagement.put(request)
@@ -334,7 +339,7 @@ def test_speech_out_on_the_bus_refuses_a_hostile_say_by_meaning_says_a_fallback_
         if request is good:
             assert state.detail == "" and spoken == good.text, (state, spoken)
         else:
-            assert state.detail.startswith("refused ("), state
+            assert state.detail.startswith("refused (gives_answer)" if request.text in IN_WORDS else "refused ("), state
             assert spoken in builtin_voice().of("hand_raised").fallbacks, spoken  # a fallback that fits, never silence
     # The refused words are at DEBUG only: no INFO or WARNING line carries them.
     loud = [line for line in out.stderr if " DEBUG " not in line]
