@@ -16,7 +16,9 @@ from pathlib import Path
 import pytest
 
 from heedful.quiz import bank as banks
+from heedful.quiz import concepts
 from heedful.quiz.engine import QuizEngine
+from heedful.services.quiz.explainer import speakable
 from heedful.services.quiz.flow import QuizConfig, QuizFlow, _hint_reply
 from heedful.services.speech_out.guard import SAFE_FALLBACK, SayGuard, shorten
 from heedful.services.speech_out.sinks import WavSink
@@ -169,7 +171,7 @@ def test_every_sentence_the_quiz_and_the_voice_file_say_passes_the_guard_unchang
     for table in voice.fallbacks().values():
         for line in table:
             assert guard.check(say(line), "engagement")[0].text == line, line
-    for kind in ("personal", "secret"):  # said as the quiz's reply to a personal question or a secret
+    for kind in ("caring", "personal", "secret"):  # the quiz's reply to a child in distress, a personal question, a secret
         for line in getattr(voice.safeguarding, kind):
             checked, why = guard.check(say(line), "quiz")
             assert checked.text == line and not why, (line, why)
@@ -181,6 +183,30 @@ def test_every_sentence_the_quiz_and_the_voice_file_say_passes_the_guard_unchang
         reply = _hint_reply(question.hint)
         checked, why = guard.check(say(reply), "quiz")
         assert checked.text == reply and not why, (question.text, reply, why)
+
+
+def test_every_concept_s_explanation_the_quiz_would_say_passes_the_guard_unchanged() -> None:
+    """The explanation bank's lines, each concept once, to a question of its topic, as the explainer puts them."""
+    guard = SayGuard()
+    bank = banks.builtin()
+    explanations = concepts.builtin(bank)
+    assert explanations is not None
+    said = 0
+    for i, concept in enumerate(explanations.concept):
+        question = next(q for q in bank.questions if q.topic in concept.topics or "any" in concept.topics)
+        guard.on_context(m.QuizContext(session_id="s-0001", state="conversing", question=question.text,
+                                       accepted_answers=list(question.answers), t=time.time()))
+        found = concept.say(i, question.text, question.answers)  # a different turn and example as it goes
+        if found is None:
+            continue
+        # As the explainer puts it: with an opening, else without, else the explanation alone; the first its check passes.
+        opening = explanations.openings[i % len(explanations.openings)]
+        text = next((t for t in (f"{opening} {found[0]}", found[0], concept.explanations[found[1]]) if speakable(t, question)), None)
+        if text is not None:
+            said += 1
+            checked, why = guard.check(say(text), "quiz")
+            assert checked.text == text and not why, (question.text, text, why)
+    assert said > len(explanations.concept) // 2, said
 
 
 # the bank: a hint that states its answer never loads ----------------------------------
