@@ -88,13 +88,14 @@ def test_retries_climb_the_three_temperatures_on_the_real_model(llm_server: str)
 @pytest.mark.slow
 def test_a_reply_made_ahead_looks_for_more_candidates_only_while_it_would_be_ready_in_time(llm_server: str) -> None:
     """Best of three for a prepared reply, but no candidate that would end after ``ready_by_sec``."""
-    config = GatewayConfig(candidates=3, deadline_sec=20)
+    config = GatewayConfig(candidates=3, deadline_sec=60)
 
     def first_ok(response: m.LLMResponse) -> int:
         return next(i for i, a in enumerate(response.attempts) if a.verdict == "ok")
 
-    roomy = respond(llm_server, trigger("no_answer"), config, kind="prepared", record=False, deadline_sec=20, ready_by_sec=20)
-    pressed = respond(llm_server, trigger("no_answer"), config, kind="prepared", record=False, deadline_sec=20, ready_by_sec=0.0)
+    # (a roomy deadline: on a loaded machine one attempt took 8 s, and a second needs twice the last one's time left)
+    roomy = respond(llm_server, trigger("no_answer"), config, kind="prepared", record=False, deadline_sec=60, ready_by_sec=60)
+    pressed = respond(llm_server, trigger("no_answer"), config, kind="prepared", record=False, deadline_sec=60, ready_by_sec=0.0)
     assert not (roomy.fallback_used and pressed.fallback_used), "the model passed nothing: the test proves nothing"
     if not roomy.fallback_used and first_ok(roomy) < len(config.temperatures) - 1:
         assert len(roomy.attempts) > first_ok(roomy) + 1, "time to spare, but no second candidate"
@@ -248,7 +249,8 @@ def _model_servers() -> set[int]:
 
 @pytest.mark.slow
 def test_a_config_error_after_the_model_servers_started_stops_them_all(open_peer, tmp_path) -> None:
-    """Both embedded servers start before the voice file is read; the file's error stops them (one ExitStack)."""
+    """The embedded servers (the main one, one per ``own_server`` type) start before the voice file is read;
+    the file's error stops them all (one ExitStack)."""
     import threading
 
     from heedful.services.gateway.serve import run
@@ -272,7 +274,8 @@ def test_a_config_error_after_the_model_servers_started_stops_them_all(open_peer
     finally:
         stopped.set()
         watcher.join()
-    assert len(started) == 2, "the main and the head-turn servers should have started first"
+    want = 1 + len(dict.fromkeys(GatewayConfig().own_server))
+    assert len(started) == want, f"the main server and those of {GatewayConfig().own_server} should have started first"
     assert not _model_servers() - before, "a model server was left running"
 
 
