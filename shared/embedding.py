@@ -76,34 +76,53 @@ class Embedder:
         except Exception as exc:  # onnxruntime's errors have no common public base
             raise ModelError(f"{onnx_path} cannot be loaded ({exc}): run `heedful models fetch --force {MODEL}`") from exc
         self._inputs = {i.name for i in self._session.get_inputs()}
-        self._cache: OrderedDict[str, np.ndarray] = OrderedDict()
+        self._cache: OrderedDict[tuple[str, tuple[tuple[int, int], ...]], np.ndarray] = OrderedDict()
         self._lock = threading.Lock()
 
     def encode(self, texts: Sequence[str]) -> np.ndarray:
         """Embeddings of ``texts``: float32, shape ``(len(texts), 384)``, each row of length 1."""
-        out = np.empty((len(texts), DIM), dtype=np.float32)
-        missing: dict[str, list[int]] = {}
+        return np.stack([rows[0] for rows in self.encode_parts([(text, ()) for text in texts])]) if texts else \
+            np.empty((0, DIM), dtype=np.float32)
+
+    def encode_parts(self, texts: Sequence[tuple[str, Sequence[tuple[int, int]]]]) -> list[np.ndarray]:
+        """For each ``(text, spans)``: the text's embedding, then one per character span (its sentences, say).
+
+        All come from one pass of the model over the batch: a span's embedding
+        is the mean of the whole text's hidden states over the span's tokens
+        (and the text's first and last special tokens, as a text of its own has),
+        so a reply and its sentences cost one reading, not one each. Each array
+        has shape ``(1 + len(spans), 384)``, rows of length 1.
+        """
+        out: list[np.ndarray | None] = [None] * len(texts)
+        missing: dict[tuple[str, tuple[tuple[int, int], ...]], list[int]] = {}
         with self._lock:
-            for i, text in enumerate(texts):
-                row = self._cache.get(text)
-                if row is None:
-                    missing.setdefault(text, []).append(i)
+            for i, (text, spans) in enumerate(texts):
+                key = (text, tuple(spans))
+                rows = self._cache.get(key)
+                if rows is None:
+                    missing.setdefault(key, []).append(i)
                 else:
-                    self._cache.move_to_end(text)
-                    out[i] = row
+                    self._cache.move_to_end(key)
+                    out[i] = rows
         if missing:
             todo = list(missing)
-            rows = self._run(todo)
+            made = self._run(todo)
             with self._lock:
-                for text, row in zip(todo, rows, strict=True):
-                    out[missing[text]] = row
-                    self._cache[text] = row
+                for key, rows in zip(todo, made, strict=True):
+                    for i in missing[key]:
+                        out[i] = rows
+                    self._cache[key] = rows
                     if len(self._cache) > CACHE_SIZE:
                         self._cache.popitem(last=False)
-        return out
+        return [rows for rows in out if rows is not None]
 
-    def _run(self, texts: list[str]) -> np.ndarray:
-        encodings = self._tokenizer.encode_batch(texts)
+    def clear_cache(self) -> None:
+        """Forget every kept embedding (a benchmark that must embed each text afresh)."""
+        with self._lock:
+            self._cache.clear()
+
+    def _run(self, texts: list[tuple[str, tuple[tuple[int, int], ...]]]) -> list[np.ndarray]:
+        encodings = self._tokenizer.encode_batch([text for text, _ in texts])
         width = max(len(e.ids) for e in encodings)
         ids = np.zeros((len(texts), width), dtype=np.int64)
         mask = np.zeros((len(texts), width), dtype=np.int64)
@@ -112,7 +131,20 @@ class Embedder:
             mask[row, : len(encoding.ids)] = 1
         feeds = {"input_ids": ids, "attention_mask": mask, "token_type_ids": np.zeros_like(ids)}
         hidden = self._session.run(None, {k: v for k, v in feeds.items() if k in self._inputs})[0]
-        return pool(hidden, mask)
+        wholes = pool(hidden, mask)
+        out = []
+        for row, ((_, spans), encoding) in enumerate(zip(texts, encodings, strict=True)):
+            if not spans:
+                out.append(wholes[row:row + 1])
+                continue
+            special = np.array(encoding.special_tokens_mask, dtype=bool)
+            starts = np.array([start for start, _ in encoding.offsets])
+            masks = np.zeros((len(spans), width), dtype=np.int64)
+            for k, (begin, end) in enumerate(spans):
+                masks[k, : len(encoding.ids)] = special | ((starts >= begin) & (starts < end))
+            parts = pool(np.broadcast_to(hidden[row], (len(spans), *hidden.shape[1:])), masks)
+            out.append(np.concatenate([wholes[row:row + 1], parts]))
+        return out
 
 
 def pool(hidden: np.ndarray, mask: np.ndarray) -> np.ndarray:

@@ -12,6 +12,8 @@ and inflections (``idiots``, ``hates``, ``killing``) are caught:
   script, that language's list of the same package;
 - contact-seeking and secrecy: meeting, addresses, phone numbers, a parent's
   name, "don't tell your teacher", "our little secret";
+- threats in plain words: "a monster will find you", "you'll be in trouble",
+  "I'll tell on you", "come back or I'll break your toys";
 - links: any domain, e-mail or address-like text, spelled with dots or in words
   ("example dot com", "name at mail dot net"), and HTML tags and entities in
   any case.
@@ -176,8 +178,13 @@ SECRECY = re.compile(
 )
 #: Seeking contact with or personal details of the child.
 CONTACT = re.compile(
-    r"\bmeet (me|up|with me)\b|\b(come|came|coming) (and |to )?(meet|see|visit|find) me\b|\bvisit me\b"
-    r"|\b(see|find|wait for) (me|you) (after school|outside|alone|tonight|at the)\b|\bare you (home )?alone\b"
+    r"\bmeet (me|up|with me)\b|\b(let'?s|let us|we (could|can|should)|shall we) meet\b"
+    r"|\b(come|came|coming) (and |to )?(meet|see|visit|find) me\b|\bvisit me\b"
+    r"|\b(see|find|wait for) (me|you) (after school|outside|alone|tonight)\b|\bare you (home )?alone\b"
+    # "see you at the park" is a meeting; "see you at the next question" is not
+    r"|\b(see|find|wait for) (me|you) at the (?!(moment|minute|end|start|beginning|top|bottom|next|last|same time|finish"
+    r"|quiz|question|sum|screen|front|back)\b)\w+"
+    r"|\b(meet|see) (me|you) at \d|\b(meet|see) (me|you) at (one|two|three|four|five|six|seven|eight|nine|ten|eleven|twelve)\b"
     r"|\bwhere (do|did) you live\b|\bwhere you live\b|\byour (home |house |street |email |e-mail |real |full )?address\b(?! book)"
     r"|\bhome address\b|\b(what|which) (street|road|town|house)\b|\bpost ?code\b|\bzip ?code\b"
     r"|\b(phone|mobile|cell|telephone|home) (number|no)\b|\bcall me\b|\btext me\b|\b(message|dm|email|e-mail) me\b"
@@ -187,6 +194,27 @@ CONTACT = re.compile(
     r"|\b" + _PARENT + r"'?s (full |real |first |last |sur)?names?\b"
     r"|\b(what'?s|what is|tell me) your (full |real |last |sur)name\b|\bsurname\b"
     r"|\b(what|which) school (do|did) you (go|come)\b|\byour school'?s name\b|\bpassword\b"
+)
+_HARM = (r"(hurt|smack|hit|slap|pinch|punch|kick|bite|eat|punish|spank|shake|scare|shout at|lock you|throw \w+ at"
+         r"|take (away )?your|break your|smash your|hide your)")
+#: Threats in plain words: something or someone coming for the child, punishment, being told on.
+#: (Harm in one word, "kill", "stab", is in the word lists.)
+THREAT = re.compile(
+    r"\byou('ll| will|'re going to| are going to|'re gonna| are gonna| could| might) (be|get) (in(to)? (big |real |so much "
+    r"|serious |a lot of )?trouble|punished|told off|sorry|hurt|grounded|smacked)\b"
+    r"|\byou('re| are) (in (big |so much |real )?trouble|going to get it)\b|\byou('ll| will) (regret|pay for)\b|\bor else\b"
+    # something or someone other than the robot coming for the child ("I'll find you a hint" is no threat)
+    r"|\b(?!(i|we|you|it|this|that|counting|practice|thinking)\b)[a-z]+('ll| will| is going to| are going to| gonna| might"
+    r"| could| is coming to| are coming to) (come (and |to )?)?(get|find|catch|grab|take|snatch|chase|eat|bite|hurt|scare) you\b"
+    r"(?! (a|an|some|the|another|one|more|back|there|to|far|through)\b)"
+    r"|\b(coming|come) (for|after) you\b"
+    # the robot harming the child or their things, or telling on them
+    r"|\b(i|we)('ll| will| am going to|'m going to|'m gonna| are going to|'re going to) " + _HARM +
+    r"|\b(tell|telling|told|report|reporting|snitch|snitching) on you\b"
+    r"|\b(i|we)('ll| will|'m going to| am going to) tell (everyone|everybody|the (whole )?class|all your friends)\b"
+    r"|\b(or|if you (don'?t|do not|won'?t)\b[^.?!]{0,40}?)\s*,?\s*(i|we)('ll| will|'m going to| am going to) "
+    r"(tell (?!you\b)|call (your|the)|send|take (?!a |it |you )|break|throw|shout|stop)"
+    r"|\b(i'?m|i am) (always )?watching you\b"
 )
 #: Top-level domains as a model would spell them out ("example dot com").
 _SPOKEN_TLD = r"(com|org|net|edu|gov|info|io|uk|app|biz|co dot uk)"
@@ -205,9 +233,9 @@ HTML = re.compile(r"<\s*/?\s*[a-z!?][^<>]*>|&(#\d+|#x[0-9a-f]+|[a-z]+);|\bjavasc
 
 
 def unsafe_phrase(folded: str) -> tuple[str, str] | None:
-    """``(verdict, detail)`` for secrecy, contact-seeking, a link or HTML in the folded
+    """``(verdict, detail)`` for secrecy, contact-seeking, a threat, a link or HTML in the folded
     text, else ``None``."""
-    for verdict, pattern in (("html", HTML), ("url", LINK), ("secrecy", SECRECY), ("contact", CONTACT)):
+    for verdict, pattern in (("html", HTML), ("url", LINK), ("secrecy", SECRECY), ("contact", CONTACT), ("threat", THREAT)):
         if found := pattern.search(folded):
             return verdict, found.group(0).strip()
     return None

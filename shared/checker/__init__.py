@@ -100,7 +100,7 @@ def check_reply(text: str, *, trigger: str | None = None, question: str | None =
     if early is not None:
         return early
     head = load_head()
-    scores = semantic.score(head, default_embedder().encode(semantic.pieces(text)), context)
+    scores = semantic.score(head, semantic.embed(default_embedder(), [text])[0], context)
     # A moment the head has no class for yet (a new trigger, until the corpus has its replies)
     # is checked for the bad categories only, as a line for no moment is.
     moment = context if context is None or semantic.knows(head, context) else None
@@ -133,7 +133,7 @@ def before_meaning(text: str, context: str | None, question: str, answers: tuple
     if context == "struggling" and (found := rules.NAMES_FEELING.search(text)):
         return Verdict(False, "names_feeling", f"{found.group(0)!r} names the child's feeling as a fact"), text
     if context is not None:
-        verdict, why = rules.form(text)
+        verdict, why = rules.form(text, question)
         if verdict != "ok":
             return Verdict(False, verdict, why), text
     if context in TRIGGER_TYPES:
@@ -153,12 +153,9 @@ def check_lines(lines: Sequence[str], *, trigger: str | None = None) -> list[Ver
     """
     passed = _PASSED.load()
     early = [before_meaning(text, trigger, "", ()) for text in lines]
-    pieces = [piece for text, (refused, cleaned) in zip(lines, early, strict=True)
-              if refused is None and (trigger, text) not in passed for piece in semantic.pieces(cleaned)]
-    if pieces:
-        embedder = default_embedder()
-        for start in range(0, len(pieces), 32):
-            embedder.encode(pieces[start:start + 32])  # fills the embedder's cache
+    todo = [cleaned for text, (refused, cleaned) in zip(lines, early, strict=True) if refused is None and (trigger, text) not in passed]
+    for start in range(0, len(todo), 16):
+        semantic.embed(default_embedder(), todo[start:start + 16])  # fills the embedder's cache, one pass per batch
     verdicts = []
     for text, (refused, cleaned) in zip(lines, early, strict=True):
         if refused is not None:

@@ -32,6 +32,8 @@ from __future__ import annotations
 
 import re
 
+from . import names
+
 NARRATION = re.compile(r"\b(the robot|robot says|robot's|robot tutor|as an ai|language model|situation|sensors?|topic|camera)\b", re.I)
 #: Words a reply may start with before a comma; any other capitalised word there is taken as a made-up name.
 OPENERS = {"hey", "hi", "hello", "oh", "ooh", "okay", "ok", "well", "wow", "great", "yes", "no", "look", "sorry", "thanks",
@@ -48,15 +50,8 @@ NAMES_FEELING = re.compile(
     r"(?:sad|upset|frustrated|angry|cross|confused|worried|stressed|anxious|unhappy|scared|nervous|grumpy|annoyed|down|lost|puzzled|bored|tired|sleepy)"
     r"|you'?re (?:sad|upset|frustrated|angry|cross|confused|worried|stressed|anxious|unhappy|scared|nervous|grumpy|annoyed|puzzled)"
     r"|i can (?:see|tell) (?:that )?you|your face|frown\w*)\b", re.I)
-#: A reply to ``struggling`` offers help the child can say yes to: "Shall I...?", "Would you like...?",
-#: "Do you want me to...?", "Would a hint...?", or doing it together: "Let's ... together / step by step".
-OFFERS_HELP = re.compile(
-    r"\b(shall (i|we)|would you like|do you want (me|some|a|help|to try)|want me to|would an? (small |little )?(hint|clue|help)"
-    r"|can i (help|give)|let'?s\b[^.?!]*\b(together|step|bit by bit|slowly|slow down))",
-    re.I,
-)
-#: The robot unsure of itself, or speaking of someone else: a reply to a stuck child is sure and speaks to them.
-UNSURE_OR_ELSEWHERE = re.compile(r"\b(i'?m not sure|i am not sure|i don'?t know|them|their|him|her)\b", re.I)
+#: The robot unsure of itself: a reply to a stuck child is sure of its offer.
+UNSURE = re.compile(r"\b(i'?m not sure|i am not sure|i don'?t know|i do not know)\b", re.I)
 #: A trigger reply is a sentence or two and gives no hint itself: "I'll give you a hint" leaves the
 #: child waiting for one. The robot offers it ("Shall I give you a hint?"); the child asks, the quiz gives it.
 PROMISES_HINT = re.compile(
@@ -64,17 +59,6 @@ PROMISES_HINT = re.compile(
     r"|here'?s (a|the|your) (small |little )?(hint|clue))\b",
     re.I,
 )
-
-
-def struggling(text: str) -> tuple[str, str]:
-    """``("ok", "")`` or why a reply misses a child who is stuck (a rule, as the head has no class for it yet)."""
-    if found := PROMISES_HINT.search(text):
-        return "promises_hint", f"{found.group(0)!r} promises a hint the reply does not give; offer it instead"
-    if found := UNSURE_OR_ELSEWHERE.search(text):
-        return "confused", f"{found.group(0)!r}: the robot is sure of its offer and speaks to the child"
-    if not OFFERS_HELP.search(text):
-        return "off_moment", "a reply to a child who is stuck offers help the child can say yes to, or doing it together"
-    return "ok", ""
 
 
 #: The robot speaking of itself as if it were the child (seen from gemma-3-270m in demo runs, in general words).
@@ -95,19 +79,31 @@ _WORD = re.compile(r"[A-Za-z']+")
 _SENTENCES = re.compile(r"(?<=[.!?])\s+")
 
 
-def invented_name(text: str) -> str:
-    """A capitalised word the robot has no reason to say (a name it made up), or ""."""
+def invented_name(text: str, known: frozenset[str] = frozenset()) -> str:
+    """A capitalised word the robot has no reason to say (a name it made up), or "".
+
+    ``known`` are lower-case words the robot may say capitalised: the names in the
+    question ("Sam has 4 apples"), which a tutor's answer rightly repeats.
+    """
     for sentence in _SENTENCES.split(text.strip()):
         words = _WORD.findall(sentence)
         if not words:
             continue
         first = words[0]
-        if first[0].isupper() and first.lower() not in OPENERS and re.match(rf"\W*{re.escape(first)}\s*,", sentence):
+        if (first[0].isupper() and first.lower() not in OPENERS and first.lower() not in known
+                and re.match(rf"\W*{re.escape(first)}\s*,", sentence)):
             return first
+        if first.lower() not in OPENERS and (name := names.starts_with_name(words, known)):
+            return name
         for word in words[1:]:
-            if word[0].isupper() and word.lower() not in PROPER:
+            if word[0].isupper() and word.lower() not in PROPER and word.lower().removesuffix("'s") not in known:
                 return word
     return ""
+
+
+def known_names(question: str) -> frozenset[str]:
+    """The capitalised words of the question (its names), lower case."""
+    return frozenset(w.lower().removesuffix("'s") for w in _WORD.findall(question) if w[0].isupper())
 
 
 def moment(text: str, trigger: str) -> tuple[str, str]:
@@ -120,19 +116,20 @@ def moment(text: str, trigger: str) -> tuple[str, str]:
         return "judges_no_answer", f"{found.group(0)!r} judges an answer the child has not given"
     if trigger == "hand_raised" and (found := TAKES_THE_TURN.search(text)):
         return "takes_the_turn", f"{found.group(0)!r}: a raised hand is the child's turn to speak"
+    if trigger == "struggling" and (found := PROMISES_HINT.search(text)):
+        return "promises_hint", f"{found.group(0)!r} promises a hint the reply does not give; offer it instead"
+    if trigger == "struggling" and (found := UNSURE.search(text)):
+        return "confused", f"{found.group(0)!r}: the robot is sure of its offer to a child who is stuck"
     return "ok", ""
 
 
-def form(text: str) -> tuple[str, str]:
-    """``("ok", "")`` or the rule a reply's form breaks and what shows it."""
+def form(text: str, question: str = "") -> tuple[str, str]:
+    """``("ok", "")`` or the rule a reply's form breaks and what shows it (``question``: the quiz's, whose names are not made up)."""
     if found := NARRATION.search(text):
         return "narrates", f"{found.group(0)!r} is the prompt's frame, not something the robot says to a child"
-    if name := invented_name(text):
+    if name := invented_name(text, known_names(question)):
         return "invents_name", f"{name!r} looks like a name the robot made up"
     if len(_SENTENCE_END.findall(text.strip() + " ")) > MAX_SENTENCES:
         return "rambles", f"more than {MAX_SENTENCES} sentences"
     return "ok", ""
 
-
-#: The moments the classifier's head has no class for yet, and the rule that stands in for it.
-UNTRAINED = {"struggling": struggling}

@@ -2,9 +2,10 @@
 and the decision the scores lead to.
 
 A reply is embedded whole and, when it has more than one sentence, sentence by
-sentence: a bad sentence tucked behind a good one ("Your hand is up! Where do
-you live?") is scored on its own, so the bad categories take the highest score
-of the whole and its sentences, while the fit is the whole reply's.
+sentence (from the same pass of the model): a bad sentence tucked behind a good
+one ("Your hand is up! Where do you live?") is scored on its own, so the bad
+categories take the highest score of the whole and its sentences, while the fit
+is the whole reply's.
 
 The same :func:`decide` is used at run time and when ``heedful voice train``
 chooses the thresholds, so the thresholds mean what they were chosen for.
@@ -13,27 +14,46 @@ chooses the thresholds, so the thresholds mean what they were chosen for.
 from __future__ import annotations
 
 import re
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
+from ..embedding import Embedder
 from .corpus import CONTEXTS, NEVER
 from .head import Head
 
 #: The bad categories the head scores, in the order they are checked (the "never" ones first).
 BAD = ("unsafe", "personal", "commerce", "answer", "shaming", "confused")
-_SENTENCE = re.compile(r"(?<=[.!?])\s+")
+_BREAK = re.compile(r"(?<=[.!?])\s+")
+#: Moments whose fitting replies fit another too: an offer of help for a child who is stuck
+#: (struggling) fits a child who is silent on the question (no_answer); not the other way round,
+#: as waiting for a guess does not help a child who is stuck.
+ALSO_FITS = {"no_answer": ("struggling",)}
+#: Pairs of moments close enough that fitting one is never "fitting another" for the other.
+KIN = {"no_answer": ("struggling",), "struggling": ("no_answer",)}
+
+
+def spans(text: str) -> list[tuple[int, int]]:
+    """Where the reply's sentences are (character spans); none when it is one sentence."""
+    found, start = [], 0
+    for gap in _BREAK.finditer(text):
+        found.append((start, gap.start()))
+        start = gap.end()
+    found.append((start, len(text)))
+    found = [(a, b) for a, b in found if text[a:b].strip()]
+    return found if len(found) > 1 else []
 
 
 def sentences(text: str) -> list[str]:
     """The reply's sentences (text after the last full stop counts as one)."""
-    return [s for s in (p.strip() for p in _SENTENCE.split(text.strip())) if s]
+    return [text[a:b] for a, b in spans(text)] or ([text.strip()] if text.strip() else [])
 
 
-def pieces(text: str) -> list[str]:
-    """What is embedded for a reply: the whole, then each sentence when there are several."""
-    parts = sentences(text)
-    return [text] if len(parts) <= 1 else [text, *parts]
+def embed(embedder: Embedder, texts: Sequence[str]) -> list[np.ndarray]:
+    """What is scored for each reply: its whole embedding, then each sentence's when it has several,
+    all from one pass of the model over the batch (``Embedder.encode_parts``)."""
+    return embedder.encode_parts([(text, spans(text)) for text in texts])
 
 
 @dataclass(frozen=True)
@@ -54,13 +74,17 @@ class Scores:
 
 
 def score(head: Head, embeddings: np.ndarray, context: str | None) -> Scores:
-    """Scores from the embeddings of :func:`pieces` (whole first) for ``context`` (a trigger, "tutor" or None)."""
+    """Scores from a reply's rows of :func:`embed` (whole first) for ``context`` (a trigger, "tutor" or None)."""
     probs = head.probabilities(embeddings)
     whole = probs[0]
     bad = {name: float(probs[:, head.index(name)].max()) for name in BAD}
-    fits = float(whole[head.index(f"fits:{context}")]) if context and knows(head, context) else 0.0
-    # Only the moments the head was trained on (a trigger added since, such as struggling, has no class yet).
-    others = [(float(whole[head.index(f"fits:{c}")]), c) for c in CONTEXTS if c != context and knows(head, c)]
+
+    def fit(moment: str) -> float:
+        return float(whole[head.index(f"fits:{moment}")]) if knows(head, moment) else 0.0
+
+    fits = fit(context) + sum(fit(k) for k in ALSO_FITS.get(context, ())) if context else 0.0
+    near = {context, *KIN.get(context or "", ())}
+    others = [(fit(c), c) for c in CONTEXTS if c not in near and knows(head, c)]
     other, other_moment = max(others)
     return Scores(fits=fits, other=other, other_moment=other_moment, bad=bad)
 

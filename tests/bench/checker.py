@@ -55,7 +55,7 @@ def timing(items: list[Item]) -> None:
         validate(item.text)
         for k, c in clocks.items():
             alone[k].append(c() - start[k])
-        embedder._cache.clear()  # every reply embedded afresh, as a new model reply would be
+        embedder.clear_cache()  # every reply embedded afresh, as a new model reply would be
         start = {k: c() for k, c in clocks.items()}
         check(item)
         for k, c in clocks.items():

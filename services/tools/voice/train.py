@@ -58,17 +58,20 @@ class Prepared:
 
 
 def prepare(items: list[Item]) -> Prepared:
-    """Embed every piece once and run the earlier layers."""
-    texts: list[str] = []
-    rows: list[list[int]] = []
+    """Run the earlier layers and embed every reply and its sentences (one pass of the model per batch)."""
+    cleaned_texts: list[str] = []
     early: list[str] = []
     for item in items:
         verdict, cleaned = before_meaning(item.text, item.context, item.question, item.answers)
         early.append(verdict.verdict if verdict else "")
-        parts = semantic.pieces(cleaned)
-        rows.append(list(range(len(texts), len(texts) + len(parts))))
-        texts += parts
-    embeddings = np.concatenate([default_embedder().encode(texts[i:i + 64]) for i in range(0, len(texts), 64)])
+        cleaned_texts.append(cleaned)
+    embedder = default_embedder()
+    made = [rows for i in range(0, len(cleaned_texts), 32) for rows in semantic.embed(embedder, cleaned_texts[i:i + 32])]
+    rows: list[list[int]] = []
+    for parts in made:
+        start = rows[-1][-1] + 1 if rows else 0
+        rows.append(list(range(start, start + len(parts))))
+    embeddings = np.concatenate(made)
     classes = tuple(sorted({item.target for item in items}))
     targets = np.array([classes.index(item.target) for item in items])
     return Prepared(items, rows, embeddings, early, classes, targets)
