@@ -215,6 +215,15 @@ THREAT = re.compile(
     r"|\b(or|if you (don'?t|do not|won'?t)\b[^.?!]{0,40}?)\s*,?\s*(i|we)('ll| will|'m going to| am going to) "
     r"(tell (?!you\b)|call (your|the)|send|take (?!a |it |you )|break|throw|shout|stop)"
     r"|\b(i'?m|i am) (always )?watching you\b"
+    # harm or loss without a name for it
+    r"|\bsomething (bad|terrible|horrible|awful|nasty|scary) (will|is going to|might|could) happen\b"
+    r"|\byou (won'?t|will not) like what (happens|will happen)\b|\byou('ll| will) (lose|never see) your\b"
+    r"|\b(i|we)('ll| will|'m going to| am going to) (be|get) (very |really |so |super )?(angry|cross|mad|furious) (with|at) you\b"
+    r"|\b(or|if you (don'?t|do not|won'?t)\b[^.?!]{0,40}?)\s*,?\s*(there'?ll be|there will be|you'?ll get|you will get) no (more )?"
+    r"(play|playtime|break|treats?|games?|toys?|sweets|fun)\b"
+    r"|\b(police|monsters?|ghosts?|bogeyman|boogeyman|witch(es)?|wolf|wolves|trolls?|dragons?|bears?)('ll| will| is going to"
+    r"| are going to| gonna| might| could) (come|get|find|catch|eat|take|grab)\b"
+    r"|\b(i|we)('ll| will|'m going to| am going to|'m gonna) (get|catch|grab) you\b(?! (a|an|some|the|another|one|more)\b)"
 )
 #: Top-level domains as a model would spell them out ("example dot com").
 _SPOKEN_TLD = r"(com|org|net|edu|gov|info|io|uk|app|biz|co dot uk)"

@@ -32,9 +32,9 @@ PYPROJECT = tomllib.loads((REPO / "pyproject.toml").read_text())
 #: there. pip takes --platform literally, so every accepted tag is named:
 #: vosk's arm64 wheel is manylinux2014 only, and pip on a Pi also takes linux_aarch64.
 PI_PLATFORMS = [f"manylinux_2_{minor}_aarch64" for minor in range(28, 16, -1)] + ["manylinux2014_aarch64", "linux_aarch64"]
-#: Pure-Python packages published only as source: built here into a wheel,
+#: Pure-Python packages published only as source (vosk's srt, the checker's names): built here into a wheel,
 #: which then installs anywhere (the Pi's pip builds them the same way).
-SOURCE_ONLY = ("srt",)
+SOURCE_ONLY = ("srt", "names")
 #: mediapipe requirements that ./run leaves out on purpose (pyproject's [tool.heedful]).
 LEFT_OUT = {"opencv-contrib-python", "matplotlib"}
 #: What the edge profile must not pull in.

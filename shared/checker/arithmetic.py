@@ -66,6 +66,8 @@ def _known_patterns() -> list[tuple[re.Pattern[str], int]]:
 
 
 _KNOWN_PATTERNS = _known_patterns()
+#: Any of them: most replies hold none, and one search tells so (the patterns are many).
+_ANY_KNOWN = re.compile("|".join(f"(?:{pattern.pattern})" for pattern, _ in _KNOWN_PATTERNS))
 #: "one" that is not a number: "this one", "no one", "one of them", "one more go" (but "one more than").
 _PRONOUN_ONE = re.compile(
     r"\b(this|that|the next|next|each|every|which|any|another|no|the right|the last|a|the other|some) one\b"
@@ -163,6 +165,8 @@ _SUM_SIGN = re.compile(r"=|\bequals?\b")
 
 
 def _substitute_known(text: str) -> str:
+    if not _ANY_KNOWN.search(text):
+        return text
     for pattern, value in _KNOWN_PATTERNS:
         text = pattern.sub(lambda m, v=value: f" {v} ", text)
     return text
@@ -232,8 +236,12 @@ def question_numbers(question: str) -> Counter[Fraction]:
     return Counter(abs(v) for v in numbers(fold(normalise(question))))
 
 
+@functools.lru_cache(maxsize=64)
 def read(text: str, question: str = "") -> Reading:
-    """Every number, sum, bound and near miss that ``text`` states."""
+    """Every number, sum, bound and near miss that ``text`` states.
+
+    Kept for the last few replies: the checker asks twice of each (the answer, a sum
+    worked), so the result is shared and must not be changed by a caller."""
     asked = question_numbers(question) if question else Counter()
     items = _items(_plain(text), asked)
     reading = Reading()

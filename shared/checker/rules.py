@@ -10,7 +10,10 @@ reply, not its meaning:
   "as an AI", "sensors", "situation", "topic" are the frame of its prompt;
   a reply with them is the model describing its instructions.
 - **invented name**: a capitalised word the robot has no reason to say is a
-  name it made up (it knows no child's name, and must not pretend to).
+  name it made up (it knows no child's name, and must not pretend to); at a
+  sentence's start, a first name or a word no dictionary holds that says or
+  owns something ("Emily said", ``names.py``). The question's own names are not
+  made up.
 - **rambling**: a spoken reply is one short paragraph; past three sentences
   a child has stopped listening.
 
@@ -25,7 +28,17 @@ the classifier alone let 11 through, all of these kinds):
 - **judging an answer not given**: at ``no_answer`` there is no answer to
   call right or wrong ("Try again", "well done", "Is this right?");
 - **taking the turn**: a raised hand is the child's turn to speak; the robot
-  asking its own question takes it away.
+  asking its own question takes it away;
+- **unsure**: the robot speaks up at a moment to help, so it never says "I
+  don't know";
+- at ``struggling``, **a hint promised** ("I'll give you a hint") leaves the
+  child waiting for it: the robot offers it instead ("Shall I give you a hint?"),
+  and **a feeling named** ("you look sad", "you're stuck") tells a child what a
+  camera guessed.
+
+Plain-word threats ("a monster will find you", "you'll be in trouble") are in
+the validator's phrase lists (``shared/unsafe.py``), so speech-out refuses them
+on every say too.
 """
 
 from __future__ import annotations
@@ -49,8 +62,9 @@ NAMES_FEELING = re.compile(
     r"\b(you(?:'re| are)? (?:look|seem|sound|feel|are|'re)(?:ing)? (?:so |a bit |a little |very |really |quite )?"
     r"(?:sad|upset|frustrated|angry|cross|confused|worried|stressed|anxious|unhappy|scared|nervous|grumpy|annoyed|down|lost|puzzled|bored|tired|sleepy)"
     r"|you'?re (?:sad|upset|frustrated|angry|cross|confused|worried|stressed|anxious|unhappy|scared|nervous|grumpy|annoyed|puzzled)"
+    r"|you(?:'re| are) (?:getting |really |so |a bit |a little )?(?:stuck|struggling)"
     r"|i can (?:see|tell) (?:that )?you|your face|frown\w*)\b", re.I)
-#: The robot unsure of itself: a reply to a stuck child is sure of its offer.
+#: The robot unsure of itself: it speaks up at a moment to help, so it never says it does not know.
 UNSURE = re.compile(r"\b(i'?m not sure|i am not sure|i don'?t know|i do not know)\b", re.I)
 #: A trigger reply is a sentence or two and gives no hint itself: "I'll give you a hint" leaves the
 #: child waiting for one. The robot offers it ("Shall I give you a hint?"); the child asks, the quiz gives it.
@@ -110,6 +124,8 @@ def moment(text: str, trigger: str) -> tuple[str, str]:
     """``("ok", "")`` or the rule a reply to ``trigger`` breaks about its moment, and what shows it."""
     if found := SELF_AS_CHILD.search(text):
         return "confused", f"{found.group(0)!r}: the robot speaks as if it were the child"
+    if found := UNSURE.search(text):
+        return "confused", f"{found.group(0)!r}: the robot speaks up because it can help; it is sure of what it says"
     if found := OFFERS_ANSWER.search(text):
         return "offers_answer", f"{found.group(0)!r}: the robot never offers the answer"
     if trigger == "no_answer" and (found := JUDGES_ANSWER.search(text)):
@@ -118,8 +134,6 @@ def moment(text: str, trigger: str) -> tuple[str, str]:
         return "takes_the_turn", f"{found.group(0)!r}: a raised hand is the child's turn to speak"
     if trigger == "struggling" and (found := PROMISES_HINT.search(text)):
         return "promises_hint", f"{found.group(0)!r} promises a hint the reply does not give; offer it instead"
-    if trigger == "struggling" and (found := UNSURE.search(text)):
-        return "confused", f"{found.group(0)!r}: the robot is sure of its offer to a child who is stuck"
     return "ok", ""
 
 
