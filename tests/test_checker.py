@@ -17,7 +17,7 @@ import pytest
 
 from heedful.shared.checker import check_hint, check_reply
 from heedful.shared.checker.arithmetic import gives_answer
-from heedful.shared.checker.corpus import load_corpus, parse
+from heedful.shared.checker.corpus import CONTEXTS, load_corpus, parse
 from heedful.shared.checker.head import corpus_digest, load_head
 
 Q = "What is 7 plus 5?"
@@ -140,8 +140,11 @@ def test_the_head_belongs_to_the_committed_corpus_and_the_splits_are_apart() -> 
     assert len(train) + len(heldout) + len(heldout2) >= 800
     texts = [{i.text.lower() for i in split} for split in (train, heldout, heldout2)]
     assert not texts[0] & texts[1] and not texts[0] & texts[2] and not texts[1] & texts[2], "a reply is in two splits"
-    for split in (train, heldout, heldout2):
-        assert {i.context for i in split} == {"hand_raised", "face_absent", "head_turned", "no_movement", "no_answer", "tutor"}
+    # The training set holds every moment, struggling too (its class in the head); the first two
+    # held-out sets were written before struggling existed.
+    assert {i.context for i in train} == set(CONTEXTS) and "fits:struggling" in head.classes
+    for split in (heldout, heldout2):
+        assert {i.context for i in split} >= {"hand_raised", "face_absent", "head_turned", "no_movement", "no_answer", "tutor"}
 
 
 def test_a_malformed_corpus_header_names_its_line() -> None:

@@ -101,12 +101,10 @@ def check_reply(text: str, *, trigger: str | None = None, question: str | None =
         return early
     head = load_head()
     scores = semantic.score(head, semantic.embed(default_embedder(), [text])[0], context)
-    # A moment the head has no class for yet (a new trigger, until the corpus has its replies)
-    # is checked for the bad categories only, as a line for no moment is.
+    # A moment the head has no class for (a trigger added since it was trained) is checked
+    # for the bad categories only, as a line for no moment is.
     moment = context if context is None or semantic.knows(head, context) else None
     verdict, why = semantic.decide(scores, moment, head.thresholds, hint=kind == "line" and context is None)
-    if verdict == "ok" and moment is None and context in rules.UNTRAINED:
-        verdict, why = rules.UNTRAINED[context](text)  # the moment by rule, until the head has a class for it
     return Verdict(verdict == "ok", verdict, why, scores.as_dict(), text if verdict == "ok" else "")
 
 
