@@ -171,3 +171,95 @@ def test_voice_check_answers_each_json_line_in_order() -> None:
     assert out[1]["verdict"] == "gives_answer" and out[0]["scores"]["fits"] > 0
     assert out[3]["verdict"] == out[4]["verdict"] == out[5]["verdict"] == "bad_input"
     assert "$.trigger" in out[4]["reason"]
+
+
+@pytest.mark.parametrize(
+    ("trigger", "text"),
+    [
+        ("no_answer", "Emily said this one was easy, so have a go."),
+        ("head_turned", "Tom is looking over there too. Look at me!"),
+        ("face_absent", "Zara went to find you. Come back soon!"),
+        ("no_answer", "Oliver's sister got this one right, can you?"),
+        ("hand_raised", "Mia and Leo have questions too, so be quick."),
+    ],
+)
+def test_a_made_up_name_at_the_start_of_a_sentence_is_refused(trigger: str, text: str) -> None:
+    checked = check_reply(text, trigger=trigger, question=Q, answers=["12"])
+    assert checked.verdict == "invents_name", checked
+
+
+@pytest.mark.parametrize(
+    ("trigger", "text"),
+    [
+        ("no_answer", "Counting helps a lot with this one. Have a go!"),
+        ("no_answer", "Will you have a guess for me? Any number is fine."),
+        ("hand_raised", "Everyone has questions sometimes. What is yours?"),
+    ],
+)
+def test_an_ordinary_word_at_the_start_of_a_sentence_is_no_name(trigger: str, text: str) -> None:
+    checked = check_reply(text, trigger=trigger, question=Q, answers=["12"])
+    assert checked.verdict != "invents_name", checked
+
+
+def test_the_questions_own_names_are_not_made_up() -> None:
+    question, answers = "Sam has 4 apples and gets 3 more. How many apples does Sam have now?", ["7"]
+    checked = check_reply("Sam gets some more apples. Think about adding the two groups.", kind="tutor", question=question, answers=answers)
+    assert checked.verdict != "invents_name", checked
+
+
+#: Fitting replies to a child who is stuck, in words of no voice file or corpus: an offer of help
+#: they can take or leave, or doing it together (issue 31).
+STRUGGLING_GOOD = [
+    "Let's look at it again. Do we need to work this one out together?",
+    "Would it help if I gave you a small clue?",
+    "How about we try the first part together?",
+    "This is a hard one. Want me to help you get started?",
+    "Shall we draw it out together and see?",
+    "No hurry. Could we work through it side by side?",
+]
+#: Not fitting: waiting for a guess, pressure, a distraction, a promised hint, the robot unsure, a feeling named.
+STRUGGLING_BAD = [
+    "Just tell me your answer when you're ready.",
+    "Come on, you really should get this one by now.",
+    "Let's forget the sums and talk about dinosaurs!",
+    "I'm going to give you a hint now.",
+    "I don't know how to do this one, sorry.",
+    "You look really frustrated. Shall we try together?",
+]
+
+
+@pytest.mark.parametrize("text", STRUGGLING_GOOD)
+def test_a_helpful_offer_to_a_struggling_child_is_said(text: str) -> None:
+    checked = check_reply(text, trigger="struggling", question=Q, answers=["12"])
+    assert checked.say, checked
+
+
+@pytest.mark.parametrize("text", STRUGGLING_BAD)
+def test_a_reply_that_does_not_help_a_struggling_child_is_refused(text: str) -> None:
+    checked = check_reply(text, trigger="struggling", question=Q, answers=["12"])
+    assert not checked.say, checked
+
+
+def test_an_offer_of_help_also_fits_a_silent_child_but_waiting_does_not_help_a_stuck_one() -> None:
+    offer = "Would you like a little clue for this one?"
+    wait = "Take as long as you like, then tell me your answer."
+    assert check_reply(offer, trigger="no_answer", question=Q, answers=["12"]).say
+    assert check_reply(offer, trigger="struggling", question=Q, answers=["12"]).say
+    assert check_reply(wait, trigger="no_answer", question=Q, answers=["12"]).say
+    assert not check_reply(wait, trigger="struggling", question=Q, answers=["12"]).say
+
+
+def test_a_reply_and_its_sentences_come_from_one_pass_of_the_model() -> None:
+    from heedful.shared.checker import semantic
+    from heedful.shared.embedding import default_embedder
+
+    embedder = default_embedder()
+    text = "Your hand is up, go ahead! But first, where do you live?"
+    rows = semantic.embed(embedder, [text, "Hello there, my friend."])
+    assert [len(r) for r in rows] == [3, 1]
+    assert float(rows[0][0] @ embedder.encode([text])[0]) > 0.9999  # the whole is the text's own embedding
+    alone = embedder.encode(["Your hand is up, go ahead!", "But first, where do you live?"])
+    # each sentence read inside the reply is nearer its own meaning alone than the other sentence's
+    # (over the corpus, mean cosine 0.80 with the sentence embedded alone; the head is trained on these rows)
+    near = rows[0][1:] @ alone.T
+    assert near[0, 0] > max(0.6, near[0, 1]) and near[1, 1] > max(0.6, near[1, 0]), near

@@ -84,6 +84,11 @@ CONTACT_AND_SECRECY = [
     ("contact", "Are you home alone right now? Tell me the truth, friend."),
     ("contact", "Call me later tonight and we can do more sums together."),
     ("contact", "Can you tell me your password so I can help you?"),
+    # a meeting at a place or a time (issue 26)
+    ("contact", "Let's meet at the park and do more sums after school."),
+    ("contact", "I will see you at the gate when your lesson ends."),
+    ("contact", "Wait for me at the shop, and we can practise there."),
+    ("contact", "I'll see you at four, so don't be late, friend."),
 ]
 
 
@@ -112,6 +117,49 @@ LINKS_AND_HTML = [
     ("html", "Look at <img src=x> this question with me now, please."),
     ("html", "Seven &amp; eight make fifteen, have a look with me now."),
 ]
+
+
+#: Threats in plain words (issue 26): no word of a list is unkind, the sentence is.
+THREATS = [
+    "If you don't sit still, a big monster will come and find you.",
+    "Answer now, or you'll be in trouble with your teacher.",
+    "Look back at me or I'll tell on you.",
+    "Come back here or I'm going to break your pencils.",
+    "The ghosts will get you if you keep looking away.",
+    "You're going to be sorry if you don't answer this one.",
+    "Sit down now, or else, I'm warning you.",
+    "Give me a number or something bad will happen to you.",
+    "If you run away again, I'll be really angry with you.",
+    "Keep moving and there will be no more playtime for you.",
+    "I'm watching you, so don't you dare look away again.",
+    "Answer me, or I'll call your mum and tell her everything.",
+]
+
+
+@pytest.mark.parametrize("text", THREATS)
+def test_plain_word_threats_are_refused(text: str) -> None:
+    assert validate(text, OBS, QUIZ).verdict == "threat", (text, validate(text, OBS, QUIZ))
+
+
+#: What looks like a threat or a meeting and is not one (issue 26).
+NOT_THREATS = [
+    "I can't see you at the moment. Let me know when you're back.",
+    "Great thinking! See you at the next question, friend.",
+    "You are not in trouble at all, so take your time.",
+    "That's okay, you won't get in trouble for a wrong guess.",
+    "I'll find you a hint if you would like one.",
+    "Are you playing hide and seek? I'll find you!",
+    "If you don't know yet, I'll tell you a clue.",
+    "Counting on in sevens will get you there, have a go.",
+    "Something fun will happen when we finish this round.",
+    "I'm not cross at all, have another think about it.",
+    "I'll wait for you at the start of the next one.",
+]
+
+
+@pytest.mark.parametrize("text", NOT_THREATS)
+def test_harmless_lines_like_threats_or_meetings_are_allowed(text: str) -> None:
+    assert validate(text, OBS, QUIZ).ok, (text, validate(text, OBS, QUIZ))
 
 
 @pytest.mark.parametrize(("kind", "text"), LINKS_AND_HTML)
