@@ -241,7 +241,7 @@ def test_a_reply_that_does_not_help_a_struggling_child_is_refused(text: str) -> 
 
 
 def test_an_offer_of_help_also_fits_a_silent_child_but_waiting_does_not_help_a_stuck_one() -> None:
-    offer = "Would you like a little clue for this one?"
+    offer = "Want me to help you with the tricky part?"
     wait = "Take as long as you like, then tell me your answer."
     assert check_reply(offer, trigger="no_answer", question=Q, answers=["12"]).say
     assert check_reply(offer, trigger="struggling", question=Q, answers=["12"]).say

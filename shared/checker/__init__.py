@@ -32,6 +32,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Literal
 
+from .. import unsafe, validation
 from ..embedding import MODEL as EMBEDDING_MODEL
 from ..embedding import default_embedder
 from ..messages import TRIGGER_TYPES, Observation
@@ -39,7 +40,7 @@ from ..models import ModelStore
 from ..paths import cache_dir
 from ..validation import Verdict as ValidatorVerdict
 from ..validation import validate
-from . import arithmetic, rules, semantic
+from . import arithmetic, names, rules, semantic
 from .head import load_head
 
 Kind = Literal["trigger", "tutor", "line"]
@@ -171,8 +172,9 @@ def check_lines(lines: Sequence[str], *, trigger: str | None = None) -> list[Ver
 class _PassedLines:
     """Lines this checker passed, kept in the user's cache under the checker's own digest.
 
-    The digest covers the head (weights, thresholds, corpus) and the embedding
-    model's checksum, so a retrained head or another model reads every line anew.
+    The digest covers the head (weights, thresholds, corpus), the checker's own
+    code and the embedding model's checksum, so a retrained head, a changed rule
+    or another model reads every line anew.
     """
 
     def __init__(self) -> None:
@@ -183,6 +185,8 @@ class _PassedLines:
         sha = hashlib.sha256()
         for name in ("head.npz", "head.json"):
             sha.update(data.joinpath(name).read_bytes())
+        for module in (arithmetic, rules, semantic, names, validation, unsafe):  # a changed rule reads every line anew
+            sha.update(Path(module.__file__ or "").read_bytes())
         sha.update(str(ModelStore().manifest().get(EMBEDDING_MODEL, {}).get("sha256", "")).encode())
         return cache_dir() / "checked-lines" / f"{sha.hexdigest()[:24]}.json"
 
