@@ -70,6 +70,50 @@ class Counting:
 
 
 @pytest.mark.slow
+def test_a_reply_prepared_while_the_robot_speaks_is_made_meanwhile_not_after(tmp_path: Path) -> None:
+    """A trigger announced during a question: its sound is made while the question plays (its own thread),
+    so when it fires as the question ends it is ready."""
+    states: queue.Queue[m.SpeechState] = queue.Queue()
+    voice = Counting(PiperSynth("en_US-joe-medium"))
+    made_at: dict[str, float] = {}
+    plain = voice.chunks
+
+    def timed(text: str, pace: float = 1.0):
+        yield from plain(text, pace)
+        made_at[text] = time.monotonic()
+
+    voice.chunks = timed  # type: ignore[method-assign]
+    speaker = Speaker(voice, RealTimeWav(tmp_path / "rt"), states.put)
+    try:
+        question = say("Leo reads nine pages a day. How many pages does he read in a whole week, do you think?", "question")
+        speaker.say(question)
+        while not voice.made:
+            time.sleep(0.01)
+        speaker.prepare(m.SpeechPrepare(text="You have been very still. Shall we stretch?", about="t-0002", t=time.time()))
+        (done,) = ended(states, 1)
+        finished = time.monotonic()
+        assert done.state == "finished"
+        assert "You have been very still." in made_at and made_at["You have been very still."] < finished, \
+            "the prepared sound was made only after the question ended"
+    finally:
+        speaker.close()
+
+
+class RealTimeWav(WavSink):
+    """A WAV sink that takes as long as the sound lasts, as a loudspeaker does."""
+
+    def __init__(self, folder: Path) -> None:
+        super().__init__(folder, 20)
+
+    def play(self, chunks, sample_rate, stop, on_first_audio, name):  # type: ignore[no-untyped-def]
+        def paced():
+            for chunk in chunks:
+                time.sleep(len(chunk) / sample_rate)
+                yield chunk
+        return super().play(paced(), sample_rate, stop, on_first_audio, name)
+
+
+@pytest.mark.slow
 def test_a_reply_prepared_ahead_is_synthesised_once_when_idle_and_played_from_its_kept_sound(tmp_path: Path) -> None:
     states: queue.Queue[m.SpeechState] = queue.Queue()
     voice = Counting(PiperSynth("en_US-joe-medium"))

@@ -23,8 +23,9 @@ plays within a block of sound, whatever the say's ``interruptible`` flag; an
 emergency stop also drops everything queued.
 
 A reply prepared for a pending trigger comes first as a ``SpeechPrepare``:
-its sentences are synthesised while the speaker is idle and kept (a few
-dozen sentences at most), so that when it is said its sound starts at once.
+its sentences are synthesised on their own thread, while the robot goes on
+speaking, and kept (a few dozen sentences at most), so that when it is said
+its sound starts at once (a say that needs a sentence being made waits for it).
 """
 
 from __future__ import annotations
@@ -61,6 +62,8 @@ class Speaker:
 
     #: Sentences whose sound is kept after being made ahead (oldest dropped first).
     SOUNDS_KEPT = 32
+    #: How long a say waits for a sentence the prepare thread is making before making it itself.
+    WAIT_FOR_MAKING_SEC = 3.0
     #: Say requests waiting for their check; a flood beyond this drops the oldest.
     CHECKS_WAITING = 16
 
@@ -89,7 +92,10 @@ class Speaker:
         #: Sentences to synthesise ahead, and their sound once made, newest last.
         self._to_prepare: collections.deque[m.SpeechPrepare] = collections.deque(maxlen=4)
         self._sounds: collections.OrderedDict[tuple[str, float], np.ndarray] = collections.OrderedDict()
-        self._sounds_lock = threading.Lock()  # the speaker thread fills it, the synth-ahead thread reads it
+        self._sounds_lock = threading.Lock()  # the prepare thread fills it, the speaker thread reads it
+        #: Sentences the prepare thread is making now: a say that needs one waits for it rather than make it twice.
+        self._making: dict[tuple[str, float], threading.Event] = {}
+        self._prepare_ready = threading.Condition()
         self.prepared_hits = 0
         #: Say requests not checked yet, in arrival order, and where each came from.
         self._unchecked: collections.deque[tuple[_Queued, Origin]] = collections.deque()
@@ -101,6 +107,9 @@ class Speaker:
         self.thread.start()
         self._checker = threading.Thread(target=self._check_loop, name="say-check", daemon=True)
         self._checker.start()
+        # Sound made ahead while the robot speaks: a trigger that fires as a question ends finds it made.
+        self._preparer = threading.Thread(target=self._prepare_loop, name="prepare-ahead", daemon=True)
+        self._preparer.start()
 
     def say(self, request: m.SayRequest, received_at: float | None = None, origin: Origin = "engagement") -> None:
         """Hand a request to be checked, then queued (safe on a bus thread: it only queues).
@@ -163,10 +172,20 @@ class Speaker:
             self._not_said(dropped, f"dropped: more than {self.per_priority} {request.priority} requests queued")
 
     def prepare(self, request: m.SpeechPrepare) -> None:
-        """Synthesise ``request.text`` when idle and keep its sound; nothing is played."""
-        with self._ready:
+        """Synthesise ``request.text`` now, beside what plays, and keep its sound; nothing is played."""
+        with self._prepare_ready:
             self._to_prepare.append(request)
-            self._ready.notify_all()
+            self._prepare_ready.notify_all()
+
+    def _prepare_loop(self) -> None:
+        while True:
+            with self._prepare_ready:
+                while not self._closed and not self._to_prepare:
+                    self._prepare_ready.wait()
+                if self._closed:
+                    return
+                ahead = self._to_prepare.popleft()
+            self._synthesise_ahead(ahead)
 
     def queued(self) -> int:
         """How many requests wait (to be checked, or to be said)."""
@@ -208,15 +227,10 @@ class Speaker:
         while True:
             with self._ready:
                 # A request still being checked may come before anything queued: wait for its check (milliseconds).
-                while not self._closed and (self._unchecked or self._in_check or ((item := self._next()) is None and not self._to_prepare)):
+                while not self._closed and (self._unchecked or self._in_check or (item := self._next()) is None):
                     self._ready.wait()
                 if self._closed:
                     return
-                if item is None:
-                    ahead = self._to_prepare.popleft()
-            if item is None:
-                self._synthesise_ahead(ahead)
-                continue
             try:
                 if time.time() - item.received_at > self.ttl_sec:
                     self._not_said(item, f"expired: waited more than {self.ttl_sec:g} s")
@@ -226,7 +240,7 @@ class Speaker:
                 log.exception("speaking %s failed", item.request.id)
 
     def _synthesise_ahead(self, request: m.SpeechPrepare) -> None:
-        """Make and keep the sound of each sentence not kept yet (between utterances, so it delays none).
+        """Make and keep the sound of each sentence not kept yet (on its own thread, beside what plays).
 
         The reply is read by the guard now too (nothing is decided: its meaning is kept), so
         its check when it is said costs a look-up rather than the model's milliseconds.
@@ -236,14 +250,20 @@ class Speaker:
             for sentence in sentences(request.text):
                 key = (sentence, request.pace)
                 with self._sounds_lock:
-                    if key in self._sounds:
+                    if key in self._sounds or key in self._making:
                         continue
-                pieces = list(self.synth.chunks(sentence, request.pace))
-                if pieces:
+                    made = self._making[key] = threading.Event()
+                try:
+                    pieces = list(self.synth.chunks(sentence, request.pace))
+                    if pieces:
+                        with self._sounds_lock:
+                            self._sounds[key] = np.concatenate(pieces)
+                            while len(self._sounds) > self.SOUNDS_KEPT:
+                                self._sounds.popitem(last=False)
+                finally:
                     with self._sounds_lock:
-                        self._sounds[key] = np.concatenate(pieces)
-                        while len(self._sounds) > self.SOUNDS_KEPT:
-                            self._sounds.popitem(last=False)
+                        del self._making[key]
+                    made.set()
             log.debug("made the sound of %s ahead", request.about or "a reply")
         except Exception:  # noqa: BLE001 - a failure here only costs the head start
             log.exception("could not synthesise ahead for %s", request.about)
@@ -251,6 +271,10 @@ class Speaker:
     def _chunks(self, text: str, pace: float) -> Iterator[np.ndarray]:
         """The sound of ``text``, sentence by sentence: kept ones at once, the rest synthesised."""
         for sentence in sentences(text):
+            with self._sounds_lock:
+                making = self._making.get((sentence, pace))
+            if making is not None:
+                making.wait(self.WAIT_FOR_MAKING_SEC)  # being made ahead right now: sooner than starting again
             with self._sounds_lock:
                 kept = self._sounds.get((sentence, pace))
             if kept is not None:
@@ -321,8 +345,11 @@ class Speaker:
         with self._ready:
             self._closed = True
             self._ready.notify_all()
+        with self._prepare_ready:
+            self._prepare_ready.notify_all()
         self.thread.join(timeout=2)
         self._checker.join(timeout=2)
+        self._preparer.join(timeout=2)
 
 
 def _ahead(chunks: Iterator[np.ndarray], stop: threading.Event, depth: int = 2) -> Iterator[np.ndarray]:
