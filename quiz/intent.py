@@ -74,8 +74,8 @@ DONT_KNOW = re.compile(
 )
 #: A guess worded as a question: the lead-in, then nothing but a number.
 TENTATIVE = re.compile(
-    r"^(is it|is that|is the answer|it'?s|it is|the answer is|could it be|can it be|would it be|maybe|perhaps|i think( it'?s)?)?\s*"
-    r"(?P<rest>.+?)\s*\??$"
+    r"^(is it|is that|is the answer|it'?s|it is|the answer is|could it be|can it be|would it be|maybe|perhaps|i think( it'?s)?)?"
+    r"[\s,.]*(?P<rest>.+?)\s*\??$"  # "is it, twenty four?": a pause after the lead-in
 )
 #: Words that make a question out of what follows.
 QUESTION_START = re.compile(

@@ -7,6 +7,7 @@ The measured figures (noise, SNR, many voices) are ``./run bench listening``'s.
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
 import wave
@@ -15,6 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from heedful.quiz.intent import Intent, classify
 from heedful.services.speech_in.config import SpeechInConfig
 from heedful.services.speech_in.recognizers import WhisperRecognizer
 from heedful.services.speech_in.sources import to_16k
@@ -137,7 +139,7 @@ def test_the_words_keep_a_child_who_stops_mid_question_in_one_utterance(piper: P
     audio = np.concatenate([quiet(1.0), voice(piper, "Is it more than,"), quiet(1.5), voice(piper, "ten?"), quiet(3.5)])
     heard = run(Segmenter(silero(), end_of_turn=SmartTurnAndWords(smart, tiny)), audio)
     assert len(heard) == 1, [(u.start, u.end, u.heard) for u in heard]
-    assert "10" in (heard[0].heard or tiny.transcribe(heard[0].audio))[0], heard[0]
+    assert re.search(r"\b(10|ten)\b", (heard[0].heard or tiny.transcribe(heard[0].audio))[0].lower()), heard[0]
     # The energy detector's fixed 1.3 s cuts the same question in two.
     assert len(run(Segmenter(EnergyDetector()), audio)) == 2
 
@@ -147,7 +149,7 @@ def test_still_thinking_is_waited_for_up_to_the_bound(piper: PiperSynth, smart: 
     heard = run(Segmenter(silero(), end_of_turn=SmartTurnAndWords(smart, tiny)), thinking)
     assert len(heard) == 1, [(u.why, u.heard) for u in heard]
     # Closed by the model (its transcript kept) or, if it heard "Eight." as unfinished, by the 3 s bound.
-    assert "8" in (heard[0].heard or tiny.transcribe(heard[0].audio))[0], heard[0]
+    assert classify((heard[0].heard or tiny.transcribe(heard[0].audio))[0]) == Intent("answer", 8.0), heard[0]
     # Nothing more comes: the utterance is closed by the bound, not held for ever.
     stopped = np.concatenate([quiet(1.0), voice(piper, "It's, um,"), quiet(5.0)])
     segmenter = Segmenter(silero(), end_of_turn=SmartTurnAndWords(smart, tiny), max_pause_sec=3.0)

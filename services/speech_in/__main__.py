@@ -153,7 +153,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--language", help="language code for Whisper")
     parser.add_argument("--whisper-model", help="a faster-whisper model in the models directory (faster-whisper-tiny.en on a Pi)")
     parser.add_argument("--detector", choices=["silero", "energy"], help="voice activity detector")
-    parser.add_argument("--end-of-turn", choices=["smart-turn+words", "smart-turn", "silence"],
+    parser.add_argument("--end-of-turn", choices=["smart-turn+words", "smart-turn", "words", "silence"],
                         help="what decides that the child has finished")
 
 

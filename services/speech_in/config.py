@@ -45,12 +45,15 @@ class SpeechInConfig(Settings, frozen=True, kw_only=True):
     #: utterances with pauses (silence 22%) but merged 56% of the pairs of turns 1.5 s apart
     #: (silence 19%), with the same intent accuracy (48% against 50%), so silence stays the default
     #: until the models are measured on children's own voices.
-    end_of_turn: Literal["smart-turn+words", "smart-turn", "silence"] = "silence"
+    end_of_turn: Literal["smart-turn+words", "smart-turn", "words", "silence"] = "silence"
     turn_model: str = "smart-turn-v3.2-cpu.onnx"
     #: Quiet after which Smart Turn is asked; a finished answer is closed then.
     pause_sec: Annotated[float, Meta(ge=0.064, le=1)] = 0.2
     #: The longest quiet an unfinished utterance is waited for ("Is it more than... um... ten?").
     max_pause_sec: Annotated[float, Meta(gt=0.2, le=10)] = 3.0
+    #: The words check: a pause after a number that can go on ("Fifty...", "A hundred...") is
+    #: judged again after this much quiet, not closed at once.
+    again_after_sec: Annotated[float, Meta(ge=0.2, le=5)] = 1.0
     #: Smart Turn's P(finished) from which an utterance is closed (Pipecat's 0.5).
     finished_above: Annotated[float, Meta(gt=0, lt=1)] = 0.5
     #: Silence that ends an utterance without the model. Children pause mid-sentence: measured on

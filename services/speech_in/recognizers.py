@@ -88,6 +88,8 @@ class WhisperRecognizer:
 
     #: The encoder's window for short utterances (Whisper's own is 30 s).
     SHORT_WINDOW_SEC = 10.0
+    #: faster-whisper's ``no_speech_threshold``.
+    NO_SPEECH = 0.6
 
     def __init__(self, model: str, language: str) -> None:
         from faster_whisper import WhisperModel
@@ -127,14 +129,18 @@ class WhisperRecognizer:
         window = np.zeros((features.shape[0], frames), np.float32)  # faster-whisper pads features with zeros too
         window[:, : min(frames, features.shape[1])] = features[:, :frames]
         encoded = self._model.model.encode(ctranslate2.StorageView.from_array(window[None]), to_cpu=False)
-        result = self._model.model.generate(encoded, [self._prompt], beam_size=1, max_length=int(self.SHORT_WINDOW_SEC * 10),
+        # A child says at most a few words a second: a decode running longer than that is Whisper
+        # repeating itself ("49 49 49 ..."), which also costs a tenth of a second per ten tokens.
+        max_length = len(self._prompt) + min(int(self.SHORT_WINDOW_SEC * 10), 12 + int(8 * len(audio) / SAMPLE_RATE))
+        result = self._model.model.generate(encoded, [self._prompt], beam_size=1, max_length=max_length,
                                             return_scores=True, return_no_speech_prob=True, suppress_blank=True)[0]
         tokens = [t for t in result.sequences_ids[0] if t < self._tokenizer.eot]
         avg_logprob = result.scores[0] if result.scores else -10.0
-        # faster-whisper's rule (likely silence and a poor decode: nothing was said), made
-        # stricter: on the short window noise scored no-speech 0.58-0.75 at -1.8 to -3.5
-        # and came out as words, while speech, also with noise, scored -0.08 to -0.84.
-        if (result.no_speech_prob > 0.3 and avg_logprob < -1.0) or avg_logprob < -1.5:
+        # faster-whisper's own rule (likely silence and a poor decode: nothing was said). A
+        # stricter one (no-speech > 0.3 at -1.0, or any decode under -1.5) dropped a child's
+        # one-word answers ("Eighteen!" at -2.3, "Three." at -2.2, clean), and the voice
+        # activity detector already keeps the room's noise out (``./run bench listening``).
+        if result.no_speech_prob > self.NO_SPEECH and avg_logprob < -1.0:
             return "", 0.0
         text = self._tokenizer.decode(tokens).strip()
         if not text:

@@ -43,13 +43,15 @@ class EndOfTurn(Protocol):
 
     name: str
 
-    def finished(self, audio: np.ndarray, since: int = 0) -> float:
+    def finished(self, audio: np.ndarray, since: int = 0, words: np.ndarray | None = None) -> float:
         """P(the speaker has finished) for an utterance so far (float32, 16 kHz).
 
         ``since`` is the sample from which the voice is to be judged: after an
         "unfinished", Pipecat's analyser judges only what came after it (the
         model, trained on single stretches of speech, hears a long pause inside
         one as unfinished), while the words are read from the start.
+        ``words`` is the same utterance with its long pauses shortened (see
+        :meth:`Segmenter.audio`), for a check that reads the words.
         """
 
 
@@ -91,7 +93,7 @@ class SmartTurn:
         x = (x - x.mean()) / np.sqrt(x.var() + 1e-7)
         return self._features(x, padding=0)[None, :, :800].astype(np.float32)
 
-    def finished(self, audio: np.ndarray, since: int = 0) -> float:
+    def finished(self, audio: np.ndarray, since: int = 0, words: np.ndarray | None = None) -> float:
         start = time.perf_counter()
         out = self._session.run(None, {"input_features": self.features(audio[since:])})[0]
         self.last_sec = time.perf_counter() - start
@@ -100,46 +102,66 @@ class SmartTurn:
 
 #: Words an English sentence does not end on, and a child's "still thinking": stopping after
 #: one of them ("Is it more than...", "It's, um...", "Let me think") is a pause, not an end.
+#: "no" and "actually" start a correction ("Twelve, no... thirteen").
 UNFINISHED = re.compile(
     r"\b(um+|uh+|uhm+|erm*|hmm+|mm+|the|a|an|and|or|but|so|if|because|then|is|are|was|it'?s|that'?s|than|of|to|for|by|with"
-    r"|from|times|plus|minus|divided|multiplied|add|take|equals|let me think|i think it'?s|wait|hold on|i mean)\W*$"
+    r"|from|times|plus|minus|divided|multiplied|add|take|equals|let me think|i think it'?s|wait|hold on|i mean|no|actually"
+    r")\W*$"
+    # Whisper writes a voice that trails off with a comma, a dash or dots ("Fifty,", "I think it's...").
+    r"|(,|-|\.\.\.|…)\s*$"
 )
+#: Number words a number can go on from ("Fifty... six", "A hundred... and twenty"): an utterance
+#: ending on one is asked again after ``again_after_sec`` of quiet rather than closed at once.
+GOES_ON = re.compile(r"\b(twenty|thirty|forty|fifty|sixty|seventy|eighty|ninety|hundred|thousand|[2-9]0|[1-9]00)\W*$")
 
 
 class SmartTurnAndWords:
-    """Smart Turn, then the words: finished only if the voice sounds finished and the words end a sentence.
+    """Smart Turn and the words: finished only if the voice sounds finished and the words end a sentence.
 
     Smart Turn hears the melody of a sentence; Piper's voice, and a child's,
-    can sound finished after "Is it more than". Where the model says
-    finished, the recogniser writes the utterance down and :data:`UNFINISHED`
-    reads its last words. The transcript is kept (``heard``), so an utterance
-    closed here is not transcribed twice: the words the quiz gets are the ones
-    that ended the turn.
+    can sound finished after "Is it more than". While the model listens, the
+    recogniser writes the utterance down (on a second thread: both libraries
+    let go of the GIL, so on two cores the transcript costs no extra wait) and
+    :data:`UNFINISHED` reads its last words. The transcript is kept
+    (``heard``), so an utterance closed here is not transcribed twice: the
+    words the quiz gets are the ones that ended the turn. Without a model
+    (``smart_turn=None``, "words") the words alone decide.
     """
 
-    name = "smart-turn+words"
+    def __init__(self, smart_turn: SmartTurn | None, recognizer: Recognizer, again_after_sec: float = 1.0) -> None:
+        from concurrent.futures import ThreadPoolExecutor
 
-    def __init__(self, smart_turn: SmartTurn, recognizer: Recognizer) -> None:
         self.smart_turn = smart_turn
         self.recognizer = recognizer
-        #: (text, confidence) of the audio last judged finished by the model, else None.
+        self.name = "words" if smart_turn is None else "smart-turn+words"
+        #: Quiet after which a pause that ended on a number that can go on ("fifty") is judged again.
+        self.again_after_sec = again_after_sec
+        #: (text, confidence) of the audio last judged finished, else None.
         self.heard: tuple[str, float] | None = None
+        #: When the last verdict was "unfinished" for now: ask again after this much quiet (else 0).
+        self.ask_again_after = 0.0
         self.last_sec = 0.0
+        self._writer = ThreadPoolExecutor(1, thread_name_prefix="speech-in-words")
 
-    def finished(self, audio: np.ndarray, since: int = 0) -> float:
+    def finished(self, audio: np.ndarray, since: int = 0, words: np.ndarray | None = None) -> float:
         from .recognizers import normalise
 
-        self.heard = None
-        p = self.smart_turn.finished(audio, since)
-        self.last_sec = self.smart_turn.last_sec
+        self.heard, self.ask_again_after = None, 0.0
+        start = time.perf_counter()
+        written = self._writer.submit(self.recognizer.transcribe, audio if words is None else words)
+        p = 1.0 if self.smart_turn is None else self.smart_turn.finished(audio, since)
+        text, confidence = written.result()
+        self.last_sec = time.perf_counter() - start
         if p < 0.5:
             return p
-        start = time.perf_counter()
-        text, confidence = self.recognizer.transcribe(audio)
-        self.last_sec += time.perf_counter() - start
         self.heard = (normalise(text), confidence)
-        words = self.heard[0].lower()
-        return p if words and not UNFINISHED.search(words) else 0.0
+        said = self.heard[0].lower()
+        if not said or UNFINISHED.search(said):
+            return 0.0
+        if GOES_ON.search(said):
+            self.ask_again_after = self.again_after_sec
+            return 0.0
+        return p
 
 
 class Segmenter:
@@ -153,12 +175,19 @@ class Segmenter:
     (Silero's own hysteresis; the energy detector scores 0 or 1). An utterance
     with less than ``min_speech_sec`` of voiced windows is dropped: a cough, a
     door.
+
+    The audio handed on (:meth:`audio`, ``Utterance.audio``) has each quiet
+    stretch inside it longer than ``squeeze_above_sec`` shortened to
+    ``squeeze_to_sec``: Whisper, on a child's "Let me think. ... It's eight.",
+    wrote the first sentence and stopped at the pause, and in a noisy room it
+    wrote the talk behind the child heard in the pause as the child's words.
     """
 
     def __init__(self, detector: Detector, *, end_of_turn: EndOfTurn | None = None, threshold: float = 0.5,
                  end_silence_sec: float = 1.3, pause_sec: float = 0.2, max_pause_sec: float = 3.0,
                  finished_above: float = 0.5, start_windows: int = 3, pre_roll_sec: float = 0.5,
-                 min_speech_sec: float = 0.2, max_speech_sec: float = 15.0, tail_sec: float = 0.15) -> None:
+                 min_speech_sec: float = 0.2, max_speech_sec: float = 15.0, tail_sec: float = 0.15,
+                 squeeze_above_sec: float = 0.5, squeeze_to_sec: float = 0.3) -> None:
         self.detector = detector
         self.end_of_turn = end_of_turn
         self.threshold = threshold
@@ -170,6 +199,8 @@ class Segmenter:
         self.min_speech_sec = min_speech_sec
         self.max_speech_sec = max_speech_sec
         self.tail_sec = tail_sec
+        self.squeeze_above = max(1, round(squeeze_above_sec / WINDOW_SEC))
+        self.squeeze_to = max(2, round(squeeze_to_sec / WINDOW_SEC))
         self.quiet_below = max(0.05, threshold - 0.15)
         self.position = 0.0  # seconds of stream scored so far
         #: The end-of-turn model's answers in this stream: (position, P(finished)), for the benchmark.
@@ -178,10 +209,13 @@ class Segmenter:
         self._pre: deque[np.ndarray] = deque(maxlen=max(1, round(pre_roll_sec / WINDOW_SEC)))
         self._recent: deque[bool] = deque(maxlen=start_windows + 1)
         self._speech: list[np.ndarray] = []
+        self._quiet: list[bool] = []  # per window of ``_speech``: scored as quiet
         self._start = 0.0
         self._last_voiced = 0.0
         self._voiced_sec = 0.0
         self._asked = False
+        self._again_at = 0.0  # quiet at which to ask the end of turn again in this pause (0: not again)
+        self._pause_since = 0
         self._judge_from = 0  # the window from which the end-of-turn model hears the utterance
         self._run = 0  # voiced windows in a row
 
@@ -209,7 +243,9 @@ class Segmenter:
                 first = list(self._recent).index(True)
                 self._start = at - (len(self._recent) - 1 - first) * WINDOW_SEC
                 self._speech = [*self._pre, window]
+                self._quiet = [True] * len(self._pre) + [False]
                 self._last_voiced, self._voiced_sec, self._asked = self.position, WINDOW_SEC * self.start_windows, False
+                self._again_at = 0.0
                 self._judge_from, self._run = 0, self.start_windows
                 self._recent.clear()
                 self._pre.clear()
@@ -217,6 +253,7 @@ class Segmenter:
                 self._pre.append(window)
             return []
         self._speech.append(window)
+        self._quiet.append(score < self.quiet_below)
         if self.position - self._start >= self.max_speech_sec:
             return self._close("long")
         if score >= self.quiet_below:
@@ -229,7 +266,7 @@ class Segmenter:
                 if self._asked:  # speaking again after an "unfinished": the model hears from here (and a little before)
                     self._judge_from = max(self._judge_from, len(self._speech) - 1 - self._pre.maxlen)
                 self._last_voiced = self.position
-                self._asked = False
+                self._asked, self._again_at = False, 0.0
                 return []
         else:
             self._run = 0
@@ -238,28 +275,56 @@ class Segmenter:
             return self._close("silence") if quiet >= self.end_silence_sec else []
         if quiet >= self.max_pause_sec:
             return self._close("silence")
-        if quiet >= self.pause_sec and not self._asked:
+        again = self._asked and 0 < self._again_at <= quiet
+        if (quiet >= self.pause_sec and not self._asked) or again:
+            if not again:  # the first question in this pause: the voice is judged from here
+                self._pause_since = sum(len(w) for w in self._speech[:self._judge_from])
             self._asked = True
-            since = sum(len(w) for w in self._speech[:self._judge_from])
-            p = self.end_of_turn.finished(np.concatenate(self._speech), since)
+            p = self.end_of_turn.finished(np.concatenate(self._speech), self._pause_since, words=self.audio())
             self.verdicts.append((self.position, p))
             log.debug("end of turn: P(finished) %.2f after %.2f s of quiet", p, quiet)
             if p >= self.finished_above:
                 return self._close("finished")
+            # "Fifty..." may go on: the end of turn asks to hear the pause out a little longer.
+            wait = getattr(self.end_of_turn, "ask_again_after", 0.0)
+            self._again_at = wait if wait > quiet else 0.0
             self._judge_from = len(self._speech)
         return []
 
     def _close(self, why: str) -> list[Utterance]:
         end = min(self.position, self._last_voiced + self.tail_sec)
         keep = max(1, len(self._speech) - round((self.position - end) / WINDOW_SEC))
-        audio = np.concatenate(self._speech[:keep])
+        audio = self.audio(keep)
         voiced, start = self._voiced_sec, self._start
-        self._speech, self._asked = [], False
+        self._speech, self._quiet, self._asked = [], [], False
         self._recent.clear()
         if voiced < self.min_speech_sec:
             return []
         heard = getattr(self.end_of_turn, "heard", None) if why == "finished" else None
         return [Utterance(audio, start, self._last_voiced, closed=self.position, why=why, heard=heard)]
+
+    def audio(self, keep: int | None = None) -> np.ndarray:
+        """The open utterance's first ``keep`` windows (all by default), its long inner pauses shortened.
+
+        A pause keeps its first and last ``squeeze_to / 2`` windows; the quiet
+        before the first voiced window and after the last is left as it is.
+        """
+        windows, quiet = self._speech[:keep], self._quiet[:keep]
+        # One window of the room's noise inside a pause (as in ``_window``) does not end it.
+        voiced = [n for n, q in enumerate(quiet)
+                  if not q and ((n > 0 and not quiet[n - 1]) or (n + 1 < len(quiet) and not quiet[n + 1]))]
+        if not voiced:
+            return np.concatenate(windows)
+        out: list[np.ndarray] = windows[:voiced[0]]
+        half = self.squeeze_to // 2
+        for a, b in zip(voiced, [*voiced[1:], None], strict=True):
+            out.append(windows[a])
+            end = len(windows) if b is None else b
+            gap = windows[a + 1:end]
+            if b is not None and len(gap) > self.squeeze_above:
+                gap = gap[:half] + gap[-half:]
+            out += gap
+        return np.concatenate(out)
 
     def flush(self) -> list[Utterance]:
         """End the stream: an utterance still open is complete."""
@@ -267,7 +332,7 @@ class Segmenter:
 
     def reset(self) -> None:
         """Forget audio in progress (the robot started talking)."""
-        self._speech, self._asked, self._pending = [], False, np.zeros(0, np.float32)
+        self._speech, self._quiet, self._asked, self._pending = [], [], False, np.zeros(0, np.float32)
         self._pre.clear()
         self._recent.clear()
         self.detector.reset()
@@ -286,12 +351,12 @@ def segmenter_for(config: SpeechInConfig, recognizer: Recognizer | None = None) 
                                              open_factor=config.vad_open_factor, hold_factor=config.vad_hold_factor)
                               if config.detector == "silero" else EnergyDetector(config.vad_factor, config.vad_min_rms))
         end_of_turn: EndOfTurn | None = None
-        if config.end_of_turn != "silence":
+        if config.end_of_turn in ("smart-turn", "smart-turn+words"):
             end_of_turn = SmartTurn(model_path(config.turn_model))
-        if config.end_of_turn == "smart-turn+words":
+        if config.end_of_turn in ("smart-turn+words", "words"):
             if recognizer is None:
-                raise SpeechError("end_of_turn = \"smart-turn+words\" needs the recogniser")
-            end_of_turn = SmartTurnAndWords(end_of_turn, recognizer)
+                raise SpeechError(f"end_of_turn = \"{config.end_of_turn}\" needs the recogniser")
+            end_of_turn = SmartTurnAndWords(end_of_turn, recognizer, again_after_sec=config.again_after_sec)
     except (OSError, RuntimeError) as exc:  # onnxruntime's load errors
         raise SpeechError(f"cannot load the voice activity or end-of-turn model: {exc}") from exc
     return Segmenter(detector, end_of_turn=end_of_turn, threshold=config.vad_threshold if config.detector == "silero" else 0.5,

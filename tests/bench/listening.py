@@ -1,6 +1,6 @@
 """Listening benchmark (not a test): voice activity, end of turn and recognisers on a child's quiz talk in noise.
 
-    ./run bench listening [--snr 20 10 5] [--recognizers whisper-tiny.en whisper-base] [--items N]
+    ./run bench listening [--snr 20 10 5] [--recognizers whisper-tiny.en whisper-base] [--items N] [--part tune|held-out]
 
 What a child says in this quiz (answers, answers with "um" pauses of 0.6 to
 2.0 s inside them, questions, requests, "I don't know", "let me think"),
@@ -154,7 +154,19 @@ def active_rms(audio: np.ndarray) -> float:
     return float(np.sqrt(np.mean(levels[levels > 0.1 * levels.max()] ** 2)))
 
 
-def build_speech(voices: Voices, items: int) -> Stream:
+def pick(part: str, items: int) -> list[str]:
+    """The said utterances of ``part``, ``items`` of them spread over the whole list (every kind of talk).
+
+    "tune" is every other utterance from the first, "held-out" the others: rules and thresholds are
+    tuned on the first and measured again on the second, which they were not written from.
+    """
+    chosen = {"all": SAID, "tune": SAID[0::2], "held-out": SAID[1::2]}[part]
+    if items >= len(chosen):
+        return list(chosen)
+    return [chosen[int(i * len(chosen) / items)] for i in range(items)]
+
+
+def build_speech(voices: Voices, chosen: list[str]) -> Stream:
     """The clean speech stream (no noise yet) and where everything lies in it."""
     pieces: list[np.ndarray] = []
     said: list[Said] = []
@@ -181,12 +193,11 @@ def build_speech(voices: Voices, items: int) -> Stream:
                 pause_i += 1
         said.append(Said(" ".join(parts), start, at, paused=len(parts) > 1, pair=pair))
 
-    chosen = SAID[:items]
     for i, text in enumerate(chosen):
         voice = VOICES[i % len(VOICES)]
         silence(LEAD_SEC)
         utterance(text, voice)
-        if i < PAIRS:
+        if i < round(len(chosen) * PAIRS / len(SAID)):
             silence(PAIR_GAP_SEC)
             utterance(chosen[(i * 7 + 3) % len(chosen)].replace("|", ""), VOICES[(i + 2) % len(VOICES)], pair=i)
             said[-2].pair = i
@@ -346,17 +357,21 @@ def main() -> None:
     parser.add_argument("--recognizers", nargs="+", default=["faster-whisper-tiny.en", "faster-whisper-base"])
     parser.add_argument("--only", nargs="+", help="only the runs whose label has one of these words")
     parser.add_argument("--show", action="store_true", help="print what each run heard for each said utterance")
-    parser.add_argument("--items", type=int, default=len(SAID), help=f"said utterances (pairs add {PAIRS} more)")
+    parser.add_argument("--items", type=int, default=len(SAID),
+                        help=f"said utterances, spread over the list (pairs add up to {PAIRS} more)")
+    parser.add_argument("--part", choices=["all", "tune", "held-out"], default="all",
+                        help="every other utterance: the half rules were tuned on, or the half held out")
     args = parser.parse_args()
 
     print(f"synthesising (cached in {CACHE}) ...", flush=True)
     voices = Voices()
-    stream = build_speech(voices, min(args.items, len(SAID)))
+    stream = build_speech(voices, pick(args.part, args.items))
     talk = babble(voices, 120.0)
     room = np.sqrt(0.6) * talk / float(np.sqrt(np.mean(talk ** 2))) + np.sqrt(0.4) * fan(len(talk))
     room = np.tile(room, int(np.ceil(len(stream.audio) / len(room))))[: len(stream.audio)]
     paused = sum(s.paused for s in stream.said)
-    print(f"{len(stream.said)} utterances ({paused} with inner pauses of {min(PAUSES)}-{max(PAUSES)} s, {PAIRS} pairs "
+    pairs = len({s.pair for s in stream.said if s.pair >= 0})
+    print(f"{len(stream.said)} utterances ({paused} with inner pauses of {min(PAUSES)}-{max(PAUSES)} s, {pairs} pairs "
           f"{PAIR_GAP_SEC} s apart), {len(stream.noise_only)} noise-only stretches of {NOISE_SEC:g} s; "
           f"{len(stream.audio) / SAMPLE_RATE / 60:.1f} min of audio per SNR; {load()}", flush=True)
     for s in stream.said:
@@ -387,6 +402,7 @@ def main() -> None:
             if snr == 10 or len(args.snr) == 1:
                 combos.append((f"silero  silence 1.3 s  {short}", Segmenter(silero()), rec))
             combos.append((f"silero  smart-turn+words  {short}", Segmenter(silero(), end_of_turn=SmartTurnAndWords(smart, rec)), rec))
+            combos.append((f"silero  words  {short}", Segmenter(silero(), end_of_turn=SmartTurnAndWords(None, rec)), rec))
         for label, segmenter, rec in combos:
             if args.only and not any(word in label for word in args.only):
                 continue

@@ -72,7 +72,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--recognizer", choices=sorted(RECOGNIZERS),
                         help="auto: speech-in's rule (Vosk or tiny.en on a Pi, base on a PC); default: the config's engine")
     parser.add_argument("--detector", choices=["silero", "energy"], help="voice activity detector (default: the config's)")
-    parser.add_argument("--end-of-turn", choices=["smart-turn+words", "smart-turn", "silence"],
+    parser.add_argument("--end-of-turn", choices=["smart-turn+words", "smart-turn", "words", "silence"],
                         help="what ends an utterance (default: the config's)")
     parser.add_argument("--language", help="language code for a multilingual Whisper model")
     parser.add_argument("--config", type=Path, help="host config file (default: $HEEDFUL_CONFIG)")
