@@ -48,7 +48,7 @@ class SpeechInConfig(Settings, frozen=True, kw_only=True):
     end_of_turn: Literal["smart-turn+words", "smart-turn", "words", "silence"] = "silence"
     turn_model: str = "smart-turn-v3.2-cpu.onnx"
     #: Quiet after which Smart Turn is asked; a finished answer is closed then.
-    pause_sec: Annotated[float, Meta(ge=0.064, le=1)] = 0.2
+    pause_sec: Annotated[float, Meta(ge=0.064, le=1)] = 0.3
     #: The longest quiet an unfinished utterance is waited for ("Is it more than... um... ten?").
     max_pause_sec: Annotated[float, Meta(gt=0.2, le=10)] = 3.0
     #: The words check: a pause after a number that can go on ("Fifty...", "A hundred...") is
@@ -60,7 +60,9 @@ class SpeechInConfig(Settings, frozen=True, kw_only=True):
     #: Piper speech ("Is it more than ... ten?"), 1.2 s keeps a 1.0 s pause in one utterance,
     #: 1.0 s does not (``./run bench speech``); 1.3 s leaves a margin.
     end_silence_sec: Annotated[float, Meta(gt=0, le=5)] = 1.3
-    min_speech_sec: Annotated[float, Meta(gt=0, le=5)] = 0.2
+    #: Less voice than this (windows over the room's level) is a cough or a door, not words. At 10 dB
+    #: a child's "Eighteen." had 0.19 s of such windows (`./run bench listening`).
+    min_speech_sec: Annotated[float, Meta(gt=0, le=5)] = 0.15
     max_speech_sec: Annotated[float, Meta(gt=1, le=60)] = 15.0
     #: Speech energy is published this often.
     energy_hz: Annotated[float, Meta(gt=0, le=50)] = 10.0

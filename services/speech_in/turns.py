@@ -24,6 +24,7 @@ import logging
 import re
 import time
 from collections import deque
+from concurrent.futures import Future, ThreadPoolExecutor
 from pathlib import Path
 from typing import TYPE_CHECKING, Protocol
 
@@ -43,7 +44,7 @@ class EndOfTurn(Protocol):
 
     name: str
 
-    def finished(self, audio: np.ndarray, since: int = 0, words: np.ndarray | None = None) -> float:
+    def finished(self, audio: np.ndarray, since: int = 0, words: np.ndarray | None = None, quiet: float = 0.0) -> float:
         """P(the speaker has finished) for an utterance so far (float32, 16 kHz).
 
         ``since`` is the sample from which the voice is to be judged: after an
@@ -51,7 +52,8 @@ class EndOfTurn(Protocol):
         model, trained on single stretches of speech, hears a long pause inside
         one as unfinished), while the words are read from the start.
         ``words`` is the same utterance with its long pauses shortened (see
-        :meth:`Segmenter.audio`), for a check that reads the words.
+        :meth:`Segmenter.audio`), for a check that reads the words; ``quiet``
+        the seconds of quiet after it so far.
         """
 
 
@@ -93,7 +95,7 @@ class SmartTurn:
         x = (x - x.mean()) / np.sqrt(x.var() + 1e-7)
         return self._features(x, padding=0)[None, :, :800].astype(np.float32)
 
-    def finished(self, audio: np.ndarray, since: int = 0, words: np.ndarray | None = None) -> float:
+    def finished(self, audio: np.ndarray, since: int = 0, words: np.ndarray | None = None, quiet: float = 0.0) -> float:
         start = time.perf_counter()
         out = self._session.run(None, {"input_features": self.features(audio[since:])})[0]
         self.last_sec = time.perf_counter() - start
@@ -129,36 +131,63 @@ class SmartTurnAndWords:
     """
 
     def __init__(self, smart_turn: SmartTurn | None, recognizer: Recognizer, again_after_sec: float = 1.0) -> None:
-        from concurrent.futures import ThreadPoolExecutor
-
         self.smart_turn = smart_turn
         self.recognizer = recognizer
         self.name = "words" if smart_turn is None else "smart-turn+words"
-        #: Quiet after which a pause that ended on a number that can go on ("fifty") is judged again.
+        #: Quiet after which a pause is judged again when its words may go on ("fifty...").
         self.again_after_sec = again_after_sec
         #: (text, confidence) of the audio last judged finished, else None.
         self.heard: tuple[str, float] | None = None
         #: When the last verdict was "unfinished" for now: ask again after this much quiet (else 0).
         self.ask_again_after = 0.0
+        #: The wait the last verdict added after the pause had lasted long enough to ask, were the
+        #: audio coming in real time: the recogniser's time less the head start :meth:`prepare`
+        #: gave it, or Smart Turn's, whichever is longer (for the log and the benchmark).
         self.last_sec = 0.0
         self._writer = ThreadPoolExecutor(1, thread_name_prefix="speech-in-words")
+        self._prepared: tuple[Future[tuple[str, float, float]], float] | None = None
+        self._written: tuple[str, float] | None = None  # this pause's words, once read
 
-    def finished(self, audio: np.ndarray, since: int = 0, words: np.ndarray | None = None) -> float:
+    def _write(self, audio: np.ndarray) -> tuple[str, float, float]:
+        start = time.perf_counter()
+        text, confidence = self.recognizer.transcribe(audio)
+        return text, confidence, time.perf_counter() - start
+
+    def prepare(self, words: np.ndarray, quiet: float) -> None:
+        """The child has been quiet ``quiet`` s: start writing ``words`` down, to be ready when asked."""
+        self._prepared = (self._writer.submit(self._write, words), quiet)
+
+    def forget(self) -> None:
+        """The child spoke again: the words prepared or read for this pause are stale."""
+        self._prepared, self._written = None, None
+
+    def finished(self, audio: np.ndarray, since: int = 0, words: np.ndarray | None = None, quiet: float = 0.0) -> float:
+        from heedful.quiz.intent import classify
+
         from .recognizers import normalise
 
         self.heard, self.ask_again_after = None, 0.0
         start = time.perf_counter()
-        written = self._writer.submit(self.recognizer.transcribe, audio if words is None else words)
+        if self._written is None:  # asked again in the same pause: the words are the same
+            written, head = self._prepared or (self._writer.submit(self._write, audio if words is None else words), quiet)
+            self._prepared = None
         p = 1.0 if self.smart_turn is None else self.smart_turn.finished(audio, since)
-        text, confidence = written.result()
-        self.last_sec = time.perf_counter() - start
+        model_sec = time.perf_counter() - start
+        if self._written is None:
+            text, confidence, took = written.result()
+            self._written = (normalise(text), confidence)
+            self.last_sec = max(model_sec, took - (quiet - head))
+        else:
+            self.last_sec = model_sec
         if p < 0.5:
             return p
-        self.heard = (normalise(text), confidence)
+        self.heard = self._written
         said = self.heard[0].lower()
-        if not said or UNFINISHED.search(said):
+        # Words that mean nothing yet to the quiz ("Maybe", "I need", "Wait") are not a turn: a
+        # child who has finished has said an answer, a question or a request.
+        if not said or UNFINISHED.search(said) or classify(said).kind == "unclear":
             return 0.0
-        if GOES_ON.search(said):
+        if quiet < self.again_after_sec and GOES_ON.search(said):
             self.ask_again_after = self.again_after_sec
             return 0.0
         return p
@@ -184,15 +213,16 @@ class Segmenter:
     """
 
     def __init__(self, detector: Detector, *, end_of_turn: EndOfTurn | None = None, threshold: float = 0.5,
-                 end_silence_sec: float = 1.3, pause_sec: float = 0.2, max_pause_sec: float = 3.0,
+                 end_silence_sec: float = 1.3, pause_sec: float = 0.3, max_pause_sec: float = 3.0,
                  finished_above: float = 0.5, start_windows: int = 3, pre_roll_sec: float = 0.5,
-                 min_speech_sec: float = 0.2, max_speech_sec: float = 15.0, tail_sec: float = 0.15,
-                 squeeze_above_sec: float = 0.5, squeeze_to_sec: float = 0.3) -> None:
+                 min_speech_sec: float = 0.15, max_speech_sec: float = 15.0, tail_sec: float = 0.15,
+                 squeeze_above_sec: float = 0.5, squeeze_to_sec: float = 0.3, prepare_sec: float = 0.1) -> None:
         self.detector = detector
         self.end_of_turn = end_of_turn
         self.threshold = threshold
         self.end_silence_sec = end_silence_sec
         self.pause_sec = pause_sec
+        self.prepare_sec = min(prepare_sec, pause_sec)
         self.max_pause_sec = max_pause_sec
         self.finished_above = finished_above
         self.start_windows = start_windows
@@ -215,6 +245,7 @@ class Segmenter:
         self._voiced_sec = 0.0
         self._asked = False
         self._again_at = 0.0  # quiet at which to ask the end of turn again in this pause (0: not again)
+        self._prepared = False  # the end of turn was told to prepare for this pause
         self._pause_since = 0
         self._judge_from = 0  # the window from which the end-of-turn model hears the utterance
         self._run = 0  # voiced windows in a row
@@ -266,6 +297,8 @@ class Segmenter:
                 if self._asked:  # speaking again after an "unfinished": the model hears from here (and a little before)
                     self._judge_from = max(self._judge_from, len(self._speech) - 1 - self._pre.maxlen)
                 self._last_voiced = self.position
+                if self._asked or self._prepared:
+                    self._forget()
                 self._asked, self._again_at = False, 0.0
                 return []
         else:
@@ -275,12 +308,24 @@ class Segmenter:
             return self._close("silence") if quiet >= self.end_silence_sec else []
         if quiet >= self.max_pause_sec:
             return self._close("silence")
+        if self._voiced_sec < self.min_speech_sec:
+            # Too little voice to judge yet: at 10 dB a child's "Wait," or the "Why" of "Why is it
+            # twelve?" had 0.16-0.19 s of windows over the room's level, and closing it after
+            # 0.2 s of quiet dropped it. It ends as the silence rule ends it, or goes on.
+            return self._close("silence") if quiet >= self.end_silence_sec else []
+        if not self._prepared and not self._asked and quiet >= self.prepare_sec:
+            # Start writing the words down while the pause goes on: the transcript is ready, or
+            # nearly, when the pause is long enough to judge.
+            self._prepared = True
+            prepare = getattr(self.end_of_turn, "prepare", None)
+            if prepare is not None:
+                prepare(self.audio(), quiet)
         again = self._asked and 0 < self._again_at <= quiet
         if (quiet >= self.pause_sec and not self._asked) or again:
             if not again:  # the first question in this pause: the voice is judged from here
                 self._pause_since = sum(len(w) for w in self._speech[:self._judge_from])
             self._asked = True
-            p = self.end_of_turn.finished(np.concatenate(self._speech), self._pause_since, words=self.audio())
+            p = self.end_of_turn.finished(np.concatenate(self._speech), self._pause_since, words=self.audio(), quiet=quiet)
             self.verdicts.append((self.position, p))
             log.debug("end of turn: P(finished) %.2f after %.2f s of quiet", p, quiet)
             if p >= self.finished_above:
@@ -291,12 +336,20 @@ class Segmenter:
             self._judge_from = len(self._speech)
         return []
 
+    def _forget(self) -> None:
+        """The child spoke again (or the utterance ended): what the end of turn prepared for the pause is stale."""
+        self._prepared = False
+        forget = getattr(self.end_of_turn, "forget", None)
+        if forget is not None:
+            forget()
+
     def _close(self, why: str) -> list[Utterance]:
         end = min(self.position, self._last_voiced + self.tail_sec)
         keep = max(1, len(self._speech) - round((self.position - end) / WINDOW_SEC))
         audio = self.audio(keep)
         voiced, start = self._voiced_sec, self._start
         self._speech, self._quiet, self._asked = [], [], False
+        self._forget()
         self._recent.clear()
         if voiced < self.min_speech_sec:
             return []
@@ -333,6 +386,7 @@ class Segmenter:
     def reset(self) -> None:
         """Forget audio in progress (the robot started talking)."""
         self._speech, self._quiet, self._asked, self._pending = [], [], False, np.zeros(0, np.float32)
+        self._forget()
         self._pre.clear()
         self._recent.clear()
         self.detector.reset()

@@ -47,6 +47,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 import numpy as np  # noqa: E402
 
 from heedful.quiz.intent import classify  # noqa: E402
+from heedful.services.speech_in.config import SpeechInConfig  # noqa: E402
 from heedful.services.speech_in.recognizers import WhisperRecognizer, normalise  # noqa: E402
 from heedful.services.speech_in.sources import to_16k  # noqa: E402
 from heedful.services.speech_in.turns import Segmenter, SmartTurn, SmartTurnAndWords  # noqa: E402
@@ -352,6 +353,7 @@ def load() -> str:
 
 
 def main() -> None:
+    defaults = SpeechInConfig()
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--snr", type=float, nargs="+", default=[20.0, 10.0, 5.0])
     parser.add_argument("--recognizers", nargs="+", default=["faster-whisper-tiny.en", "faster-whisper-base"])
@@ -361,6 +363,8 @@ def main() -> None:
                         help=f"said utterances, spread over the list (pairs add up to {PAIRS} more)")
     parser.add_argument("--part", choices=["all", "tune", "held-out"], default="all",
                         help="every other utterance: the half rules were tuned on, or the half held out")
+    parser.add_argument("--pause-sec", type=float, default=defaults.pause_sec,
+                        help="quiet after which the end of turn is asked (speech-in's pause_sec)")
     args = parser.parse_args()
 
     print(f"synthesising (cached in {CACHE}) ...", flush=True)
@@ -373,7 +377,8 @@ def main() -> None:
     pairs = len({s.pair for s in stream.said if s.pair >= 0})
     print(f"{len(stream.said)} utterances ({paused} with inner pauses of {min(PAUSES)}-{max(PAUSES)} s, {pairs} pairs "
           f"{PAIR_GAP_SEC} s apart), {len(stream.noise_only)} noise-only stretches of {NOISE_SEC:g} s; "
-          f"{len(stream.audio) / SAMPLE_RATE / 60:.1f} min of audio per SNR; {load()}", flush=True)
+          f"{len(stream.audio) / SAMPLE_RATE / 60:.1f} min of audio per SNR; end of turn asked after {args.pause_sec:g} s;"
+          f" {load()}", flush=True)
     for s in stream.said:
         if classify(s.text).kind == "unclear":
             print(f"  note: the quiz reads {s.text!r} as unclear", flush=True)
@@ -385,6 +390,11 @@ def main() -> None:
     def silero() -> SileroDetector:
         return SileroDetector(vad_model)
 
+    def turn(detector: SileroDetector, end_of_turn: SmartTurn | SmartTurnAndWords) -> Segmenter:
+        """A segmenter that ends turns by ``end_of_turn``, with speech-in's settings (``--pause-sec`` aside)."""
+        return Segmenter(detector, end_of_turn=end_of_turn, pause_sec=args.pause_sec, max_pause_sec=defaults.max_pause_sec,
+                         finished_above=defaults.finished_above, min_speech_sec=defaults.min_speech_sec)
+
     rows: list[tuple[str, float, dict[str, object], float, str]] = []
     for snr in args.snr:
         audio = noisy(stream, room, snr)
@@ -393,7 +403,7 @@ def main() -> None:
             ("silero  silence 1.3 s", Segmenter(silero()), None),
         ]
         if snr == args.snr[0] or len(args.snr) == 1 or snr == 10:
-            combos.append(("silero  smart-turn", Segmenter(silero(), end_of_turn=smart), None))
+            combos.append(("silero  smart-turn", turn(silero(), smart), None))
         # Transcripts cost most: the first recogniser at every SNR, the others at 10 dB (the targets' SNR).
         for n, (name, rec) in enumerate(recognizers.items()):
             if n and snr != 10 and len(args.snr) > 1:
@@ -401,8 +411,8 @@ def main() -> None:
             short = name.removeprefix("faster-whisper-")
             if snr == 10 or len(args.snr) == 1:
                 combos.append((f"silero  silence 1.3 s  {short}", Segmenter(silero()), rec))
-            combos.append((f"silero  smart-turn+words  {short}", Segmenter(silero(), end_of_turn=SmartTurnAndWords(smart, rec)), rec))
-            combos.append((f"silero  words  {short}", Segmenter(silero(), end_of_turn=SmartTurnAndWords(None, rec)), rec))
+            combos.append((f"silero  smart-turn+words  {short}", turn(silero(), SmartTurnAndWords(smart, rec)), rec))
+            combos.append((f"silero  words  {short}", turn(silero(), SmartTurnAndWords(None, rec)), rec))
         for label, segmenter, rec in combos:
             if args.only and not any(word in label for word in args.only):
                 continue
