@@ -51,8 +51,9 @@ class SpeechInConfig(Settings, frozen=True, kw_only=True):
     pause_sec: Annotated[float, Meta(ge=0.064, le=1)] = 0.3
     #: The longest quiet an unfinished utterance is waited for ("Is it more than... um... ten?").
     max_pause_sec: Annotated[float, Meta(gt=0.2, le=10)] = 3.0
-    #: The words check: a pause after a number that can go on ("Fifty...", "A hundred...") is
-    #: judged again after this much quiet, not closed at once.
+    #: The words check: a pause after a number that can go on ("Fifty...", "A hundred...") or
+    #: after words that mean nothing yet to the quiz ("Maybe", "I need") is judged again after
+    #: this much quiet, not closed at once.
     again_after_sec: Annotated[float, Meta(ge=0.2, le=5)] = 1.0
     #: Smart Turn's P(finished) from which an utterance is closed (Pipecat's 0.5).
     finished_above: Annotated[float, Meta(gt=0, lt=1)] = 0.5
