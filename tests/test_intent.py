@@ -38,3 +38,12 @@ def test_the_wire_kind_keeps_the_answer_parser_s_names() -> None:
     assert classify("56").wire_kind == "number"
     assert classify("say it again").wire_kind == "repeat"
     assert classify("is it more than ten?").wire_kind == "question"
+
+
+def test_a_pause_after_the_lead_in_keeps_a_guess_a_guess() -> None:
+    """A child pauses after "is it," as Whisper writes it with a comma: still a guess, not a question."""
+    for said, value in (("Is it, twenty four?", 24), ("Is it,  24?", 24), ("Maybe, um, forty nine.", 49),
+                        ("It could be, eighty one.", 81), ("I think it's... twelve.", 12)):
+        assert classify(said) == Intent("answer", float(value)), said
+    for said in ("Is it, um, more than ten?", "Is the answer, between ten and twenty?"):
+        assert classify(said) == Intent("question"), said

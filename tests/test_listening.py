@@ -11,6 +11,7 @@ import re
 import subprocess
 import sys
 import wave
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -20,8 +21,8 @@ from heedful.quiz.intent import Intent, classify
 from heedful.services.speech_in.config import SpeechInConfig
 from heedful.services.speech_in.recognizers import WhisperRecognizer
 from heedful.services.speech_in.sources import to_16k
-from heedful.services.speech_in.turns import UNFINISHED, Segmenter, SmartTurn, SmartTurnAndWords, segmenter_for
-from heedful.services.speech_in.vad import SAMPLE_RATE, WINDOW, EnergyDetector, SileroDetector
+from heedful.services.speech_in.turns import GOES_ON, UNFINISHED, Segmenter, SmartTurn, SmartTurnAndWords, segmenter_for
+from heedful.services.speech_in.vad import SAMPLE_RATE, WINDOW, WINDOW_SEC, EnergyDetector, SileroDetector
 from heedful.services.speech_out.synth import PiperSynth
 from heedful.services.tools.models.catalogue import for_profile
 from heedful.shared.config import load_section
@@ -129,7 +130,7 @@ def test_smart_turn_closes_a_finished_answer_within_a_third_of_a_second(piper: P
     audio = np.concatenate([quiet(1.0), voice(piper, "Fifty six."), quiet(3.0)])
     (heard,) = run(Segmenter(silero(), end_of_turn=smart), audio)
     assert heard.why == "finished"
-    assert heard.closed - heard.end <= 0.3, heard
+    assert heard.closed - heard.end <= 0.3 + WINDOW_SEC, heard  # 0.3 s of quiet, to the next 32 ms window
     (by_silence,) = run(Segmenter(silero()), audio)
     assert by_silence.closed - by_silence.end >= 1.2, "without the model the same answer waits out 1.3 s"
 
@@ -154,14 +155,66 @@ def test_still_thinking_is_waited_for_up_to_the_bound(piper: PiperSynth, smart: 
     stopped = np.concatenate([quiet(1.0), voice(piper, "It's, um,"), quiet(5.0)])
     segmenter = Segmenter(silero(), end_of_turn=SmartTurnAndWords(smart, tiny), max_pause_sec=3.0)
     (heard,) = run(segmenter, stopped)
-    assert heard.why == "silence" and 2.9 <= heard.closed - heard.end <= 3.1, heard
+    # By the bound, or after ``again_after_sec`` where Whisper wrote words the quiz reads as nothing
+    # ("It's done."): never at the first short pause.
+    assert segmenter.end_of_turn.again_after_sec - 0.05 <= heard.closed - heard.end <= 3.1, heard
 
 
 def test_unfinished_words_are_read_from_the_end() -> None:
-    for said in ("Is it more than?", "It's, um.", "Seven times", "Let me think.", "I think it's"):
+    # Whisper marks a voice trailing off with a comma or dots; "no" starts a correction.
+    for said in ("Is it more than?", "It's, um.", "Seven times", "Let me think.", "I think it's", "50,", "I think it's...",
+                 "Twelve, no.", "Seven, actually"):
         assert UNFINISHED.search(said.lower()), said
-    for said in ("56.", "Is it more than 10?", "Can I have a hint?", "I don't know.", "It's 42."):
+    for said in ("56.", "Is it more than 10?", "Can I have a hint?", "I don't know.", "It's 42.", "No idea."):
         assert not UNFINISHED.search(said.lower()), said
+    # A number that can go on ("fifty... six") is heard out longer; one that cannot is not.
+    for said in ("Fifty.", "It's 40", "A hundred", "300."):
+        assert GOES_ON.search(said.lower()), said
+    for said in ("56.", "Twelve.", "It's 15", "Nineteen."):
+        assert not GOES_ON.search(said.lower()), said
+
+
+@pytest.fixture(scope="module")
+def steady() -> Callable[[str], np.ndarray]:
+    """Piper's joe without its sampled noise: the same sound every run, so a recogniser's slip is not luck."""
+    from piper import PiperVoice, SynthesisConfig
+
+    joe = PiperVoice.load(next(model_path("en_US-joe-medium").glob("*.onnx")))
+    config = SynthesisConfig(noise_scale=0.0, noise_w_scale=0.0)
+
+    def say(text: str) -> np.ndarray:
+        return to_16k(np.concatenate([c.audio_float_array for c in joe.synthesize(text, config)]), joe.config.sample_rate)
+
+    return say
+
+
+def test_a_child_s_one_word_answers_are_not_dropped_as_noise(steady: Callable[[str], np.ndarray], tiny: WhisperRecognizer) -> None:
+    """Whisper scores a lone word poorly: a no-speech rule stricter than faster-whisper's dropped "Nine!" and "Six."."""
+    for said, value in (("Nine!", 9), ("Six.", 6), ("Three.", 3), ("Seven.", 7), ("Twelve.", 12)):
+        text, _ = tiny.transcribe(np.concatenate([quiet(0.5), steady(said), quiet(0.2)]))  # as the segmenter cuts it
+        assert classify(text) == Intent("answer", float(value)), (said, text)
+
+
+def test_the_words_alone_close_a_finished_answer_at_once_and_hear_fifty_out(steady: Callable[[str], np.ndarray],
+                                                                           tiny: WhisperRecognizer) -> None:
+    answer = np.concatenate([quiet(1.0), steady("Fifty six."), quiet(2.0)])
+    (heard,) = run(Segmenter(silero(), end_of_turn=SmartTurnAndWords(None, tiny)), answer)
+    assert heard.why == "finished" and heard.closed - heard.end <= 0.3 + WINDOW_SEC, heard
+    assert heard.heard is not None and classify(heard.heard[0]) == Intent("answer", 56.0), heard.heard  # the check's own words
+    # "Fifty." is a whole answer to the words, but a number that can go on: the pause is heard out.
+    thinking = np.concatenate([quiet(1.0), steady("Fifty."), quiet(0.7), steady("six."), quiet(2.0)])
+    heard = run(Segmenter(silero(), end_of_turn=SmartTurnAndWords(None, tiny)), thinking)
+    assert len(heard) == 1, [(u.why, u.heard) for u in heard]
+
+
+def test_whisper_hears_the_words_either_side_of_a_long_pause(steady: Callable[[str], np.ndarray], tiny: WhisperRecognizer) -> None:
+    """The pause inside an utterance is shortened before Whisper hears it (it stopped at "Let me think.")."""
+    said = [steady("Let me think."), steady("It's eight.")]
+    audio = np.concatenate([quiet(1.0), said[0], quiet(2.0), said[1], quiet(3.5)])
+    (heard,) = run(Segmenter(silero(), end_of_turn=SmartTurnAndWords(None, tiny), max_pause_sec=3.0), audio)
+    spoken = sum(len(part) for part in said) / SAMPLE_RATE
+    assert len(heard.audio) / SAMPLE_RATE <= spoken + 1.2, "the 2 s pause reached the recogniser whole"
+    assert classify((heard.heard or tiny.transcribe(heard.audio))[0]) == Intent("answer", 8.0), heard.heard
 
 
 def test_speech_in_config_bounds_the_turn_settings() -> None:
@@ -176,7 +229,9 @@ def test_speech_in_config_bounds_the_turn_settings() -> None:
 def test_the_segmenter_speech_in_builds_is_the_configured_one(tiny: WhisperRecognizer) -> None:
     built = segmenter_for(SpeechInConfig(end_of_turn="smart-turn+words"), tiny)
     assert isinstance(built.detector, SileroDetector) and isinstance(built.end_of_turn, SmartTurnAndWords)
-    assert isinstance(segmenter_for(SpeechInConfig()).detector, SileroDetector)
+    default = segmenter_for(SpeechInConfig(), tiny)  # the measured best: the words alone
+    assert isinstance(default.detector, SileroDetector) and isinstance(default.end_of_turn, SmartTurnAndWords)
+    assert default.end_of_turn.smart_turn is None and default.pause_sec == 0.3
     plain = segmenter_for(SpeechInConfig(detector="energy", end_of_turn="silence"))
     assert isinstance(plain.detector, EnergyDetector) and plain.end_of_turn is None
 

@@ -37,17 +37,19 @@ class SpeechInConfig(Settings, frozen=True, kw_only=True):
     #: Energy: RMS (0..1 full scale) above the noise floor times this factor is speech.
     vad_factor: Annotated[float, Meta(gt=1, le=100)] = 3.0
     vad_min_rms: Annotated[float, Meta(gt=0, le=1)] = 0.01
-    #: When the child has finished: "smart-turn" (a model hears it after ``pause_sec`` of quiet),
-    #: "smart-turn+words" (and the words do not stop mid-sentence: "Is it more than...") or
+    #: When the child has finished: "words" (after ``pause_sec`` of quiet the recogniser writes the
+    #: utterance down, started 0.1 s into the pause, and it is finished unless its last words
+    #: cannot end a sentence: "Is it more than...", "um", "let me think"), "smart-turn+words"
+    #: (and Pipecat's Smart Turn model hears a finished voice), "smart-turn" (the model alone) or
     #: "silence" (``end_silence_sec`` of quiet, whatever was said). Measured on Piper's voice in
-    #: babble (``./run bench listening``, 98 utterances), Smart Turn often hears a finished answer
-    #: as unfinished and an unfinished one as finished: at 10 dB "smart-turn+words" cut 17% of the
-    #: utterances with pauses (silence 22%) but merged 56% of the pairs of turns 1.5 s apart
-    #: (silence 19%), with the same intent accuracy (48% against 50%), so silence stays the default
-    #: until the models are measured on children's own voices.
-    end_of_turn: Literal["smart-turn+words", "smart-turn", "words", "silence"] = "silence"
+    #: babble at 10 dB (``./run bench listening``, 98 utterances, tiny.en, load 10): end of speech
+    #: -> transcript p50 0.58 s with "words", 1.24 s with "smart-turn+words", 1.68 s with
+    #: "silence"; pairs of turns 1.5 s apart merged 12.5% / 18.8% / 18.8%; intent 57% / 58% / 62%;
+    #: but utterances with a pause inside cut in two 44% / 39% / 36%.
+    end_of_turn: Literal["smart-turn+words", "smart-turn", "words", "silence"] = "words"
     turn_model: str = "smart-turn-v3.2-cpu.onnx"
-    #: Quiet after which Smart Turn is asked; a finished answer is closed then.
+    #: Quiet after which the end of turn is asked; a finished answer is closed then. 0.2 s cut
+    #: Piper's comma pauses in two at 10 dB (the voice dips under the room's level).
     pause_sec: Annotated[float, Meta(ge=0.064, le=1)] = 0.3
     #: The longest quiet an unfinished utterance is waited for ("Is it more than... um... ten?").
     max_pause_sec: Annotated[float, Meta(gt=0.2, le=10)] = 3.0
