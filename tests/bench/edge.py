@@ -6,7 +6,7 @@ Starts the edge services as the Pi would, each its own process: sensing on a
 camera-like video (a real photograph, fidgeting, 640x480 MJPG played at 30
 frames per second and looped), engagement, the quiz, speech-in hearing a WAV
 of a child's answers as a Pi without Vosk's English model does (Silero VAD,
-Smart Turn, and faster-whisper tiny.en from the registry), speech-out speaking with Piper into WAV
+the words ending a turn, and faster-whisper tiny.en from the registry), speech-out speaking with Piper into WAV
 files, Marty simulated, and the logger. The host's side is a local router
 (no gateway: the robot says its fallbacks, which costs the Pi the same).
 All are pinned to at most ``--cores`` cores (a Pi 5 has 4). After every
@@ -182,7 +182,7 @@ def main() -> None:
     print(f"{'router':12} {used['router']:12.2f} {peaks['router'] / 1024:7.0f} MiB  (the host's side, not counted)")
     imports, model = model_weight(RECOGNIZER)
     print(f"speech-in's own imports peak at {imports / 1024:.0f} MiB;"
-          f" loading {RECOGNIZER}, Silero VAD and Smart Turn adds {model / 1024:.0f} MiB")
+          f" loading {RECOGNIZER}, Silero VAD and the default end of turn adds {model / 1024:.0f} MiB")
     if rates:
         print(f"sensing looked at {statistics.median(rates):.1f} frames a second (median of its observations) of a {CAMERA_FPS} fps camera")
     pss = max(p for _, p in together) / 1024

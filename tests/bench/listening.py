@@ -15,11 +15,13 @@ Per detector and end-of-turn choice it prints: utterances cut in two (all,
 and those with inner pauses), pairs merged, noise-only stretches opened as
 speech, utterances missed, and the delay from the end of speech to the
 close of the utterance. Transcripts cost most, so the recognisers run on
-speech-in's default (Silero, Smart Turn and the words) at every SNR for the
+Silero with the words (speech-in's default) and with Smart Turn and the words at every SNR for the
 first recogniser and at 10 dB (the targets' SNR) for the others, and on
 Silero with 1.3 s of silence at 10 dB: end of speech -> final transcript
 p50/p95 (the audio clock's wait plus the measured compute of the
-end-of-turn model and the recogniser), and the quiz's intent accuracy
+end-of-turn model and the recogniser, less the head start the words check
+gets by writing the words down 0.1 s into the pause, as it does when the
+audio comes in real time), and the quiz's intent accuracy
 (quiz/intent.py on the transcript of the first utterance heard in each said
 one, against its reading of the words said). The energy detector runs
 without a recogniser: it is the earlier listening's segmentation figure.
