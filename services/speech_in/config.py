@@ -44,7 +44,7 @@ class SpeechInConfig(Settings, frozen=True, kw_only=True):
     #: "silence" (``end_silence_sec`` of quiet, whatever was said). Measured on Piper's voice in
     #: babble at 10 dB (``./run bench listening``, 98 utterances, tiny.en, load 10): end of speech
     #: -> transcript p50 0.58 s with "words", 1.24 s with "smart-turn+words", 1.68 s with
-    #: "silence"; pairs of turns 1.5 s apart merged 12.5% / 18.8% / 18.8%; intent 57% / 58% / 62%;
+    #: "silence" (at load 5: 0.44 / 0.82 / 1.55 s); pairs of turns 1.5 s apart merged 12.5% / 18.8% / 18.8%; intent 57% / 58% / 62%;
     #: but utterances with a pause inside cut in two 44% / 39% / 36%.
     end_of_turn: Literal["smart-turn+words", "smart-turn", "words", "silence"] = "words"
     turn_model: str = "smart-turn-v3.2-cpu.onnx"
