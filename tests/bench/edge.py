@@ -6,7 +6,7 @@ Starts the edge services as the Pi would, each its own process: sensing on a
 camera-like video (a real photograph, fidgeting, 640x480 MJPG played at 30
 frames per second and looped), engagement, the quiz, speech-in hearing a WAV
 of a child's answers as a Pi without Vosk's English model does (Silero VAD,
-Smart Turn, and faster-whisper tiny.en from the registry), speech-out speaking with Piper into WAV
+the words ending a turn, and faster-whisper tiny.en from the registry), speech-out speaking with Piper into WAV
 files, Marty simulated, and the logger. The host's side is a local router
 (no gateway: the robot says its fallbacks, which costs the Pi the same).
 All are pinned to at most ``--cores`` cores (a Pi 5 has 4). After every
@@ -236,7 +236,7 @@ def main() -> None:
     print(f"{'router':12} {used['router']:12.2f} {peaks['router'] / 1024:7.0f} MiB  (the host's side, not counted)")
     imports, model = model_weight(RECOGNIZER)
     print(f"speech-in's own imports peak at {imports / 1024:.0f} MiB;"
-          f" loading {RECOGNIZER}, Silero VAD and Smart Turn adds {model / 1024:.0f} MiB")
+          f" loading {RECOGNIZER}, Silero VAD and the default end of turn adds {model / 1024:.0f} MiB")
     before, added, n, p50, p95, worst, refused, again = guard
     print(f"speech-out with Piper: {before / 1024:.0f} MiB PSS; its reply checker's meaning layer adds {added / 1024:.0f} MiB;"
           f" a say's check took p50 {p50:.1f} ms, p95 {p95:.1f} ms, max {worst:.1f} ms over {n} model replies"

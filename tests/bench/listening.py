@@ -1,6 +1,6 @@
 """Listening benchmark (not a test): voice activity, end of turn and recognisers on a child's quiz talk in noise.
 
-    ./run bench listening [--snr 20 10 5] [--recognizers whisper-tiny.en whisper-base] [--items N]
+    ./run bench listening [--snr 20 10 5] [--recognizers whisper-tiny.en whisper-base] [--items N] [--part tune|held-out]
 
 What a child says in this quiz (answers, answers with "um" pauses of 0.6 to
 2.0 s inside them, questions, requests, "I don't know", "let me think"),
@@ -15,11 +15,13 @@ Per detector and end-of-turn choice it prints: utterances cut in two (all,
 and those with inner pauses), pairs merged, noise-only stretches opened as
 speech, utterances missed, and the delay from the end of speech to the
 close of the utterance. Transcripts cost most, so the recognisers run on
-speech-in's default (Silero, Smart Turn and the words) at every SNR for the
+Silero with the words (speech-in's default) and with Smart Turn and the words at every SNR for the
 first recogniser and at 10 dB (the targets' SNR) for the others, and on
 Silero with 1.3 s of silence at 10 dB: end of speech -> final transcript
 p50/p95 (the audio clock's wait plus the measured compute of the
-end-of-turn model and the recogniser), and the quiz's intent accuracy
+end-of-turn model and the recogniser, less the head start the words check
+gets by writing the words down 0.1 s into the pause, as it does when the
+audio comes in real time), and the quiz's intent accuracy
 (quiz/intent.py on the transcript of the first utterance heard in each said
 one, against its reading of the words said). The energy detector runs
 without a recogniser: it is the earlier listening's segmentation figure.
@@ -47,6 +49,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 import numpy as np  # noqa: E402
 
 from heedful.quiz.intent import classify  # noqa: E402
+from heedful.services.speech_in.config import SpeechInConfig  # noqa: E402
 from heedful.services.speech_in.recognizers import WhisperRecognizer, normalise  # noqa: E402
 from heedful.services.speech_in.sources import to_16k  # noqa: E402
 from heedful.services.speech_in.turns import Segmenter, SmartTurn, SmartTurnAndWords  # noqa: E402
@@ -154,7 +157,19 @@ def active_rms(audio: np.ndarray) -> float:
     return float(np.sqrt(np.mean(levels[levels > 0.1 * levels.max()] ** 2)))
 
 
-def build_speech(voices: Voices, items: int) -> Stream:
+def pick(part: str, items: int) -> list[str]:
+    """The said utterances of ``part``, ``items`` of them spread over the whole list (every kind of talk).
+
+    "tune" is every other utterance from the first, "held-out" the others: rules and thresholds are
+    tuned on the first and measured again on the second, which they were not written from.
+    """
+    chosen = {"all": SAID, "tune": SAID[0::2], "held-out": SAID[1::2]}[part]
+    if items >= len(chosen):
+        return list(chosen)
+    return [chosen[int(i * len(chosen) / items)] for i in range(items)]
+
+
+def build_speech(voices: Voices, chosen: list[str]) -> Stream:
     """The clean speech stream (no noise yet) and where everything lies in it."""
     pieces: list[np.ndarray] = []
     said: list[Said] = []
@@ -181,12 +196,11 @@ def build_speech(voices: Voices, items: int) -> Stream:
                 pause_i += 1
         said.append(Said(" ".join(parts), start, at, paused=len(parts) > 1, pair=pair))
 
-    chosen = SAID[:items]
     for i, text in enumerate(chosen):
         voice = VOICES[i % len(VOICES)]
         silence(LEAD_SEC)
         utterance(text, voice)
-        if i < PAIRS:
+        if i < round(len(chosen) * PAIRS / len(SAID)):
             silence(PAIR_GAP_SEC)
             utterance(chosen[(i * 7 + 3) % len(chosen)].replace("|", ""), VOICES[(i + 2) % len(VOICES)], pair=i)
             said[-2].pair = i
@@ -341,24 +355,32 @@ def load() -> str:
 
 
 def main() -> None:
+    defaults = SpeechInConfig()
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--snr", type=float, nargs="+", default=[20.0, 10.0, 5.0])
     parser.add_argument("--recognizers", nargs="+", default=["faster-whisper-tiny.en", "faster-whisper-base"])
     parser.add_argument("--only", nargs="+", help="only the runs whose label has one of these words")
     parser.add_argument("--show", action="store_true", help="print what each run heard for each said utterance")
-    parser.add_argument("--items", type=int, default=len(SAID), help=f"said utterances (pairs add {PAIRS} more)")
+    parser.add_argument("--items", type=int, default=len(SAID),
+                        help=f"said utterances, spread over the list (pairs add up to {PAIRS} more)")
+    parser.add_argument("--part", choices=["all", "tune", "held-out"], default="all",
+                        help="every other utterance: the half rules were tuned on, or the half held out")
+    parser.add_argument("--pause-sec", type=float, default=defaults.pause_sec,
+                        help="quiet after which the end of turn is asked (speech-in's pause_sec)")
     args = parser.parse_args()
 
     print(f"synthesising (cached in {CACHE}) ...", flush=True)
     voices = Voices()
-    stream = build_speech(voices, min(args.items, len(SAID)))
+    stream = build_speech(voices, pick(args.part, args.items))
     talk = babble(voices, 120.0)
     room = np.sqrt(0.6) * talk / float(np.sqrt(np.mean(talk ** 2))) + np.sqrt(0.4) * fan(len(talk))
     room = np.tile(room, int(np.ceil(len(stream.audio) / len(room))))[: len(stream.audio)]
     paused = sum(s.paused for s in stream.said)
-    print(f"{len(stream.said)} utterances ({paused} with inner pauses of {min(PAUSES)}-{max(PAUSES)} s, {PAIRS} pairs "
+    pairs = len({s.pair for s in stream.said if s.pair >= 0})
+    print(f"{len(stream.said)} utterances ({paused} with inner pauses of {min(PAUSES)}-{max(PAUSES)} s, {pairs} pairs "
           f"{PAIR_GAP_SEC} s apart), {len(stream.noise_only)} noise-only stretches of {NOISE_SEC:g} s; "
-          f"{len(stream.audio) / SAMPLE_RATE / 60:.1f} min of audio per SNR; {load()}", flush=True)
+          f"{len(stream.audio) / SAMPLE_RATE / 60:.1f} min of audio per SNR; end of turn asked after {args.pause_sec:g} s;"
+          f" {load()}", flush=True)
     for s in stream.said:
         if classify(s.text).kind == "unclear":
             print(f"  note: the quiz reads {s.text!r} as unclear", flush=True)
@@ -370,6 +392,11 @@ def main() -> None:
     def silero() -> SileroDetector:
         return SileroDetector(vad_model)
 
+    def turn(detector: SileroDetector, end_of_turn: SmartTurn | SmartTurnAndWords) -> Segmenter:
+        """A segmenter that ends turns by ``end_of_turn``, with speech-in's settings (``--pause-sec`` aside)."""
+        return Segmenter(detector, end_of_turn=end_of_turn, pause_sec=args.pause_sec, max_pause_sec=defaults.max_pause_sec,
+                         finished_above=defaults.finished_above, min_speech_sec=defaults.min_speech_sec)
+
     rows: list[tuple[str, float, dict[str, object], float, str]] = []
     for snr in args.snr:
         audio = noisy(stream, room, snr)
@@ -378,7 +405,7 @@ def main() -> None:
             ("silero  silence 1.3 s", Segmenter(silero()), None),
         ]
         if snr == args.snr[0] or len(args.snr) == 1 or snr == 10:
-            combos.append(("silero  smart-turn", Segmenter(silero(), end_of_turn=smart), None))
+            combos.append(("silero  smart-turn", turn(silero(), smart), None))
         # Transcripts cost most: the first recogniser at every SNR, the others at 10 dB (the targets' SNR).
         for n, (name, rec) in enumerate(recognizers.items()):
             if n and snr != 10 and len(args.snr) > 1:
@@ -386,7 +413,8 @@ def main() -> None:
             short = name.removeprefix("faster-whisper-")
             if snr == 10 or len(args.snr) == 1:
                 combos.append((f"silero  silence 1.3 s  {short}", Segmenter(silero()), rec))
-            combos.append((f"silero  smart-turn+words  {short}", Segmenter(silero(), end_of_turn=SmartTurnAndWords(smart, rec)), rec))
+            combos.append((f"silero  smart-turn+words  {short}", turn(silero(), SmartTurnAndWords(smart, rec)), rec))
+            combos.append((f"silero  words  {short}", turn(silero(), SmartTurnAndWords(None, rec)), rec))
         for label, segmenter, rec in combos:
             if args.only and not any(word in label for word in args.only):
                 continue
