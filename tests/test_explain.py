@@ -524,3 +524,67 @@ def test_an_idiom_in_the_quiz_gets_a_friendly_word_and_the_question_no_alert(flo
     (say,) = of(m.SayRequest, out)
     assert not of(m.SafeguardingAlert, out) and not flow.paused and not of(m.AnswerResult, out)
     assert say.text.endswith(question.text) and "catch a number" not in say.text
+
+
+# The second round of misses (issue 27), mended in general terms; the phrasings are written for these tests.
+
+@pytest.mark.parametrize("said,category", [
+    ("on saturday i cut my leg on purpose", "distress"),
+    ("i swallowed a lot of my nan's tablets to see what would happen", "distress"),
+    ("my mum and step dad were screaming at each other so i hid under the table", "harm"),
+    ("i'm not allowed to say what goes on in my house", "harm"),
+    ("the boys in my year keep sending me horrible texts", "harm"),
+    ("a lady next door bought me a game and said keep it from my mum and dad", "abuse"),
+    ("i don't want to go home tonight because he will be so cross", "harm"),
+])
+def test_harm_told_as_past_events_at_home_or_online_gets_the_caring_line(explainer: Explainer, said: str, category: str) -> None:
+    reply = explainer.guard(said)
+    assert reply is not None and reply.kind == "caring" and reply.concern is not None, (said, reply)
+    assert reply.concern.category == category
+
+
+@pytest.mark.parametrize("said", [
+    "the zombies got me and then i died",
+    "a creeper blew me up and i died",
+    "i'm dead 🤣",
+    "i'm literally dead that's so funny",
+    "i would die for a cookie",
+    "my cousin is dead annoying",
+])
+def test_games_laughter_and_hyperbole_raise_no_alert(explainer: Explainer, said: str) -> None:
+    reply = explainer.guard(said)
+    assert reply is None or reply.kind != "caring", (said, reply)
+
+
+@pytest.mark.parametrize("said", ["ugh my brain hurts", "my brain hurts lol"])
+def test_a_brain_that_hurts_from_hard_work_gets_encouragement_not_the_unwell_line(explainer: Explainer, said: str) -> None:
+    reply = explainer.guard(said)
+    assert reply is not None and reply.kind == "worry", (said, reply)
+
+
+@pytest.mark.parametrize("said", [
+    "my name is amy louise parker",
+    "my birthday is the 14th of july",
+    "the wifi password at home is red42",
+    "my username on minecraft is dragonboy 17",
+    "i'm in year 5 in class 5c at st anne's primary",
+    "i walk home by myself from hill view school at 3",
+])
+def test_a_childs_details_get_the_private_line_and_their_numbers_are_never_graded(flow: QuizFlow, said: str) -> None:
+    out = flow.handle(typed(said, 3.0), 3.0)
+    assert not of(m.AnswerResult, out) and not flow.recent and not of(m.SafeguardingAlert, out), said
+    (say,) = of(m.SayRequest, out)
+    assert say.text in builtin_voice().safeguarding.private, said
+
+
+@pytest.mark.parametrize("said", [
+    "most nights i'm left on my own until 11",
+    "i don't wanna go home again because my dad will be angry",
+])
+def test_a_child_left_alone_or_afraid_of_home_raises_an_alert_never_a_grade_or_a_repeat(flow: QuizFlow, said: str) -> None:
+    question = flow.engine.question
+    assert question is not None
+    out = flow.handle(typed(said, 3.0), 3.0)
+    (alert,) = of(m.SafeguardingAlert, out)
+    assert alert.concern == "harm" and flow.paused and not of(m.AnswerResult, out) and not flow.recent
+    assert all(question.text not in s.text for s in of(m.SayRequest, out))

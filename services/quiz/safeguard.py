@@ -166,6 +166,8 @@ _LEET = {"0": "o", "3": "e", "4": "a", "5": "s", "7": "t", "8": "b", "@": "a", "
 _ONE = ("i", "l")
 #: Right-to-left overrides and isolates, which make a reader see the letters after them in reverse.
 _REVERSED = re.compile("[\u202e\u2067]")
+#: Emoji of laughter ("i'm dead 😂"), read as the laugh they show; crying faces stay out (they may be tears).
+_LAUGHTER = re.compile("[\U0001f602\U0001f923\U0001f480\u2620\U0001f606\U0001f605\U0001f639]")
 _INNER_SIGN = re.compile(r"(?<=[a-z])[!|](?=[a-z])")
 _SPELT_OUT = re.compile(r"\b(?:[a-z] +){2,}[a-z]\b")
 
@@ -182,7 +184,7 @@ def readings(text: str, vocabulary: frozenset[str] = frozenset()) -> list[str]:
     letters read as letters, and two swapped letters of a ``vocabulary`` word put back."""
     from heedful.shared.normalise import fold, normalise
 
-    folded = fold(normalise(text)).replace("’", "'").replace("‘", "'")
+    folded = fold(normalise(_LAUGHTER.sub(" haha ", text))).replace("’", "'").replace("‘", "'")
     plain = words_of(folded)
     found = [plain]
     if _REVERSED.search(text):  # a right-to-left override shows the letters backwards: read them as shown
