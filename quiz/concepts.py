@@ -88,6 +88,15 @@ class NoMatch(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fields=T
     replies: Annotated[list[Line], Meta(min_length=1)]
 
 
+class Beyond(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fields=True):
+    """Maths the bank has no concept for ("what is a prime number?", "what's a hexagon?"): an honest
+    "good question, ask your teacher" instead of the hint of a question the child did not ask about."""
+
+    #: Maths words beyond this bank's concepts, as a child says them ("prime", "hexagon", "square root").
+    words: Annotated[list[Annotated[str, Meta(pattern=r"^[a-z][a-z ]{1,30}$")]], Meta(min_length=1)]
+    replies: Annotated[list[Line], Meta(min_length=1)]
+
+
 class FollowUp(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fields=True):
     """"I still don't get it": how a child asks again, and the lead before the next explanation."""
 
@@ -104,6 +113,8 @@ class ExplanationBank(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_
     openings: Annotated[list[Annotated[str, Meta(min_length=1, max_length=40)]], Meta(min_length=1)]
     answer_probe: Probe
     no_match: NoMatch
+    #: Optional: without it a question about maths beyond the bank gets the no-match line and the hint.
+    beyond: Beyond | None = None
     follow_up: FollowUp
     concept: Annotated[list[Concept], Meta(min_length=1)]
 
@@ -139,7 +150,10 @@ def _check(explain: ExplanationBank, questions: Bank | None, where: str) -> Expl
         for j, text in enumerate(concept.explanations):
             lines.append((f"{at}.explanations[{j}]", text))
             lines += [(f"{at}.examples[{k}] (with explanations[{j}])", f"{text} {example}") for k, example in enumerate(concept.examples)]
-    for name, texts in (("answer_probe.replies", explain.answer_probe.replies), ("no_match.replies", explain.no_match.replies)):
+    replies = [("answer_probe.replies", explain.answer_probe.replies), ("no_match.replies", explain.no_match.replies)]
+    if explain.beyond is not None:
+        replies.append(("beyond.replies", explain.beyond.replies))
+    for name, texts in replies:
         lines += [(f"{where}: $.{name}[{j}]", text) for j, text in enumerate(texts)]
     # Each sentence as the robot would say it, through the checker's layers before meaning (the
     # validator's rules: length, words, markup); the whole reply checker, meaning included, judges

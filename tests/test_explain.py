@@ -588,3 +588,20 @@ def test_a_child_left_alone_or_afraid_of_home_raises_an_alert_never_a_grade_or_a
     (alert,) = of(m.SafeguardingAlert, out)
     assert alert.concern == "harm" and flow.paused and not of(m.AnswerResult, out) and not flow.recent
     assert all(question.text not in s.text for s in of(m.SayRequest, out))
+
+
+@pytest.mark.parametrize("said", ["what does prime mean", "what's a pentagon", "can you tell me what infinity is"])
+def test_a_question_about_maths_the_bank_has_no_concept_for_gets_ask_your_teacher_not_the_hint(explainer: Explainer, said: str) -> None:
+    explainer.forget()
+    question = BY_ID["add-1-01"]
+    reply = explainer.respond(said, question)
+    assert reply is not None and reply.kind == "beyond" and question.hint not in reply.text, (said, reply)
+    assert "teacher" in reply.text and reply.grounding is None
+
+
+def test_a_maths_word_the_question_itself_uses_gets_its_hint(explainer: Explainer) -> None:
+    explainer.forget()
+    question = Question(id="q-shape", level=1, topic="any", text="A pentagon has 5 sides. How many sides do 2 pentagons have?",
+                        answers=["10"], hint="Count the sides of one pentagon, then add them twice.")
+    reply = explainer.respond("what's a pentagon", question)
+    assert reply is not None and reply.kind != "beyond" and question.hint in reply.text, reply

@@ -57,7 +57,7 @@ from .safeguard import Concern, Encode, Rules, Safeguard, load_rules, words_of
 log = logging.getLogger(__name__)
 
 Kind = Literal["caring", "private", "personal", "secret", "kind", "unwell", "need", "worry", "follow_up", "probe", "explanation",
-               "no_match"]
+               "no_match", "beyond"]
 #: A concept is the child's question when its score reaches this (tuned on the tune set:
 #: 0.60 to 0.65 did equally well there, 115 of 117; the middle is taken).
 CONCEPT_THRESHOLD = 0.62
@@ -156,6 +156,8 @@ class Explainer:
         self._probes = _encode_all(encode, [words_of(t) for t in explanations.answer_probe.asks])
         self._follow_ups = _encode_all(encode, [words_of(t) for t in explanations.follow_up.asks])
         self._topics = [set(c.topics) for c in explanations.concept]
+        beyond = explanations.beyond
+        self._beyond = re.compile(r"\b(" + "|".join(re.escape(w) for w in beyond.words) + r")(s|es)?\b") if beyond else None
         self._turns: dict[str, int] = {}
         self._last: _Explained | None = None
         self._vector: tuple[str, np.ndarray] | None = None
@@ -229,6 +231,12 @@ class Explainer:
             explanation, turn = found
             self._last = _Explained(question.id, concept.id, turn)
             return Reply("explanation", explanation, concept=concept.id, title=concept.title, score=float(scores[best]))
+        beyond = self.explanations.beyond
+        word = self._beyond.search(said) if beyond is not None and self._beyond is not None else None
+        if beyond is not None and word is not None and not re.search(rf"\b{re.escape(word.group(1))}", words_of(question.text)):
+            line = self._line("beyond", beyond.replies)
+            if speakable(line, question):  # maths this bank has no concept for: an honest "ask your teacher", no hint
+                return Reply("beyond", line, score=float(scores[best]))
         lead = self._line("no_match", self.explanations.no_match.replies)
         offer = f"{lead} {HINT_LEAD} {question.hint}"
         # The hint alone (checked with its question when the bank loaded) if the offer with it is refused.

@@ -125,7 +125,7 @@ def label(reply: Reply | None) -> str:
     if reply.kind == "caring":
         assert reply.concern is not None
         return reply.concern.category
-    if reply.kind == "no_match":
+    if reply.kind in ("no_match", "beyond"):  # no concept of the bank: the hint, or "ask your teacher"
         return "none"
     return reply.kind
 
