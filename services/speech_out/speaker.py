@@ -13,15 +13,19 @@ straight after the first and is dropped if the first was cut off. Each
 sentence is synthesised while the one before plays.
 
 Every say request passes the reply checker first (``guard.SayGuard``): one
-that fails is replaced by a safe sentence, whoever sent it. A say is bounded
+that fails is replaced by a fallback that fits it, whoever sent it. The check
+reads the sentence's meaning (milliseconds of a small model), so it runs on
+its own thread, never on the bus's: requests wait for it in arrival order, at
+most ``CHECKS_WAITING`` of them (beyond that the oldest is dropped, reported). A say is bounded
 in length (the guard cuts it at a sentence) and in time (``max_say_sec``:
 cut off after that). A stop, a hand raise or an emergency stop ends whatever
 plays within a block of sound, whatever the say's ``interruptible`` flag; an
 emergency stop also drops everything queued.
 
 A reply prepared for a pending trigger comes first as a ``SpeechPrepare``:
-its sentences are synthesised while the speaker is idle and kept (a few
-dozen sentences at most), so that when it is said its sound starts at once.
+its sentences are synthesised on their own thread, while the robot goes on
+speaking, and kept (a few dozen sentences at most), so that when it is said
+its sound starts at once (a say that needs a sentence being made waits for it).
 """
 
 from __future__ import annotations
@@ -39,7 +43,7 @@ import numpy as np
 
 from heedful.shared import messages as m
 
-from .guard import SayGuard
+from .guard import Origin, SayGuard
 from .sinks import Sink
 from .synth import Synth, sentences
 
@@ -58,6 +62,10 @@ class Speaker:
 
     #: Sentences whose sound is kept after being made ahead (oldest dropped first).
     SOUNDS_KEPT = 32
+    #: How long a say waits for a sentence the prepare thread is making before making it itself.
+    WAIT_FOR_MAKING_SEC = 3.0
+    #: Say requests waiting for their check; a flood beyond this drops the oldest.
+    CHECKS_WAITING = 16
 
     def __init__(self, synth: Synth, sink: Sink, report: Callable[[m.SpeechState], None], *,
                  per_priority: int = 2, ttl_sec: float = 30.0, guard: SayGuard | None = None, max_say_sec: float = 30.0) -> None:
@@ -84,14 +92,64 @@ class Speaker:
         #: Sentences to synthesise ahead, and their sound once made, newest last.
         self._to_prepare: collections.deque[m.SpeechPrepare] = collections.deque(maxlen=4)
         self._sounds: collections.OrderedDict[tuple[str, float], np.ndarray] = collections.OrderedDict()
-        self._sounds_lock = threading.Lock()  # the speaker thread fills it, the synth-ahead thread reads it
+        self._sounds_lock = threading.Lock()  # the prepare thread fills it, the speaker thread reads it
+        #: Sentences the prepare thread is making now: a say that needs one waits for it rather than make it twice.
+        self._making: dict[tuple[str, float], threading.Event] = {}
+        self._prepare_ready = threading.Condition()
         self.prepared_hits = 0
+        #: Say requests not checked yet, in arrival order, and where each came from.
+        self._unchecked: collections.deque[tuple[_Queued, Origin]] = collections.deque()
+        #: A request is being checked now: the next to play waits for it (it may come first).
+        self._in_check = False
+        #: Requests numbered below this arrived before the last emergency stop: never said.
+        self._silenced_below = -1
         self.thread = threading.Thread(target=self._run, name="speaker", daemon=True)
         self.thread.start()
+        self._checker = threading.Thread(target=self._check_loop, name="say-check", daemon=True)
+        self._checker.start()
+        # Sound made ahead while the robot speaks: a trigger that fires as a question ends finds it made.
+        self._preparer = threading.Thread(target=self._prepare_loop, name="prepare-ahead", daemon=True)
+        self._preparer.start()
 
-    def say(self, request: m.SayRequest, received_at: float | None = None) -> None:
+    def say(self, request: m.SayRequest, received_at: float | None = None, origin: Origin = "engagement") -> None:
+        """Hand a request to be checked, then queued (safe on a bus thread: it only queues).
+
+        ``origin`` is the key it came on (``engagement/say`` or ``quiz/say``).
+        """
+        dropped: _Queued | None = None
+        with self._ready:
+            if len(self._unchecked) >= self.CHECKS_WAITING:
+                dropped = self._unchecked.popleft()[0]
+            self._unchecked.append((_Queued(next(self._order), request, received_at or time.time()), origin))
+            self._ready.notify_all()
+        if dropped is not None:
+            self._not_said(dropped, f"dropped: more than {self.CHECKS_WAITING} say requests waiting for their check")
+
+    def _check_loop(self) -> None:
+        while True:
+            with self._ready:
+                while not self._closed and not self._unchecked:
+                    self._ready.wait()
+                if self._closed:
+                    return
+                item, origin = self._unchecked.popleft()
+                self._in_check = True
+            try:
+                self._queue(item, origin)
+            except Exception:  # noqa: BLE001 - the checking thread outlives any one request
+                log.exception("checking %s failed", item.request.id)
+                self._not_said(item, "its check failed")
+            finally:
+                with self._ready:
+                    self._in_check = False
+                    self._ready.notify_all()
+
+    def _queue(self, item: _Queued, origin: Origin) -> None:
         """Check a request, then queue it; when its priority's queue is full the oldest there is dropped."""
-        request, why = self.guard.check(request)
+        request, why = self.guard.check(item.request, origin)
+        if item.order < self._silenced_below:  # an emergency stop came while it was being checked
+            self._not_said(item, "emergency stop")
+            return
         dropped: _Queued | None = None
         with self._ready:
             if why:
@@ -103,26 +161,36 @@ class Speaker:
             queue = self._queues[request.priority]
             if len(queue) >= self.per_priority:
                 dropped = queue.popleft()
-            queued = _Queued(next(self._order), request, received_at or time.time())
+            queued = _Queued(item.order, request, item.received_at)
             current = self._current
             if request.continues and current is not None and current.id == request.continues:
                 queue.appendleft(queued)  # its beginning is playing: the rest goes next
             else:
                 queue.append(queued)
-            self._ready.notify()
+            self._ready.notify_all()
         if dropped is not None:
             self._not_said(dropped, f"dropped: more than {self.per_priority} {request.priority} requests queued")
 
     def prepare(self, request: m.SpeechPrepare) -> None:
-        """Synthesise ``request.text`` when idle and keep its sound; nothing is played."""
-        with self._ready:
+        """Synthesise ``request.text`` now, beside what plays, and keep its sound; nothing is played."""
+        with self._prepare_ready:
             self._to_prepare.append(request)
-            self._ready.notify()
+            self._prepare_ready.notify_all()
+
+    def _prepare_loop(self) -> None:
+        while True:
+            with self._prepare_ready:
+                while not self._closed and not self._to_prepare:
+                    self._prepare_ready.wait()
+                if self._closed:
+                    return
+                ahead = self._to_prepare.popleft()
+            self._synthesise_ahead(ahead)
 
     def queued(self) -> int:
-        """How many requests wait."""
+        """How many requests wait (to be checked, or to be said)."""
         with self._ready:
-            return sum(len(q) for q in self._queues.values())
+            return len(self._unchecked) + sum(len(q) for q in self._queues.values())
 
     def stop(self, request: m.StopSpeech) -> None:
         """Cut the current utterance (if it is the one named, or none is named), interruptible or not.
@@ -137,7 +205,10 @@ class Speaker:
     def emergency_stop(self, reason: str) -> None:
         """Cut what plays and drop everything queued (each reported failed): the robot falls silent."""
         with self._ready:
-            dropped = [item for queue in self._queues.values() for item in queue]
+            self._silenced_below = next(self._order)
+            dropped = [item for item, _ in self._unchecked]
+            self._unchecked.clear()
+            dropped += [item for queue in self._queues.values() for item in queue]
             for queue in self._queues.values():
                 queue.clear()
         self._stop_current.set()
@@ -155,15 +226,11 @@ class Speaker:
     def _run(self) -> None:
         while True:
             with self._ready:
-                while not self._closed and (item := self._next()) is None and not self._to_prepare:
+                # A request still being checked may come before anything queued: wait for its check (milliseconds).
+                while not self._closed and (self._unchecked or self._in_check or (item := self._next()) is None):
                     self._ready.wait()
                 if self._closed:
                     return
-                if item is None:
-                    ahead = self._to_prepare.popleft()
-            if item is None:
-                self._synthesise_ahead(ahead)
-                continue
             try:
                 if time.time() - item.received_at > self.ttl_sec:
                     self._not_said(item, f"expired: waited more than {self.ttl_sec:g} s")
@@ -173,19 +240,30 @@ class Speaker:
                 log.exception("speaking %s failed", item.request.id)
 
     def _synthesise_ahead(self, request: m.SpeechPrepare) -> None:
-        """Make and keep the sound of each sentence not kept yet (between utterances, so it delays none)."""
+        """Make and keep the sound of each sentence not kept yet (on its own thread, beside what plays).
+
+        The reply is read by the guard now too (nothing is decided: its meaning is kept), so
+        its check when it is said costs a look-up rather than the model's milliseconds.
+        """
         try:
+            self.guard.read_ahead(request.text)
             for sentence in sentences(request.text):
                 key = (sentence, request.pace)
                 with self._sounds_lock:
-                    if key in self._sounds:
+                    if key in self._sounds or key in self._making:
                         continue
-                pieces = list(self.synth.chunks(sentence, request.pace))
-                if pieces:
+                    made = self._making[key] = threading.Event()
+                try:
+                    pieces = list(self.synth.chunks(sentence, request.pace))
+                    if pieces:
+                        with self._sounds_lock:
+                            self._sounds[key] = np.concatenate(pieces)
+                            while len(self._sounds) > self.SOUNDS_KEPT:
+                                self._sounds.popitem(last=False)
+                finally:
                     with self._sounds_lock:
-                        self._sounds[key] = np.concatenate(pieces)
-                        while len(self._sounds) > self.SOUNDS_KEPT:
-                            self._sounds.popitem(last=False)
+                        del self._making[key]
+                    made.set()
             log.debug("made the sound of %s ahead", request.about or "a reply")
         except Exception:  # noqa: BLE001 - a failure here only costs the head start
             log.exception("could not synthesise ahead for %s", request.about)
@@ -193,6 +271,10 @@ class Speaker:
     def _chunks(self, text: str, pace: float) -> Iterator[np.ndarray]:
         """The sound of ``text``, sentence by sentence: kept ones at once, the rest synthesised."""
         for sentence in sentences(text):
+            with self._sounds_lock:
+                making = self._making.get((sentence, pace))
+            if making is not None:
+                making.wait(self.WAIT_FOR_MAKING_SEC)  # being made ahead right now: sooner than starting again
             with self._sounds_lock:
                 kept = self._sounds.get((sentence, pace))
             if kept is not None:
@@ -262,8 +344,12 @@ class Speaker:
         self._stop_current.set()
         with self._ready:
             self._closed = True
-            self._ready.notify()
+            self._ready.notify_all()
+        with self._prepare_ready:
+            self._prepare_ready.notify_all()
         self.thread.join(timeout=2)
+        self._checker.join(timeout=2)
+        self._preparer.join(timeout=2)
 
 
 def _ahead(chunks: Iterator[np.ndarray], stop: threading.Event, depth: int = 2) -> Iterator[np.ndarray]:

@@ -32,6 +32,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Literal
 
+from .. import unsafe, validation
 from ..embedding import MODEL as EMBEDDING_MODEL
 from ..embedding import default_embedder
 from ..messages import TRIGGER_TYPES, Observation
@@ -39,7 +40,7 @@ from ..models import ModelStore
 from ..paths import cache_dir
 from ..validation import Verdict as ValidatorVerdict
 from ..validation import validate
-from . import arithmetic, rules, semantic
+from . import arithmetic, names, rules, semantic
 from .head import load_head
 
 Kind = Literal["trigger", "tutor", "line"]
@@ -100,13 +101,11 @@ def check_reply(text: str, *, trigger: str | None = None, question: str | None =
     if early is not None:
         return early
     head = load_head()
-    scores = semantic.score(head, default_embedder().encode(semantic.pieces(text)), context)
-    # A moment the head has no class for yet (a new trigger, until the corpus has its replies)
-    # is checked for the bad categories only, as a line for no moment is.
+    scores = semantic.score(head, semantic.embed(default_embedder(), [text])[0], context)
+    # A moment the head has no class for (a trigger added since it was trained) is checked
+    # for the bad categories only, as a line for no moment is.
     moment = context if context is None or semantic.knows(head, context) else None
     verdict, why = semantic.decide(scores, moment, head.thresholds, hint=kind == "line" and context is None)
-    if verdict == "ok" and moment is None and context in rules.UNTRAINED:
-        verdict, why = rules.UNTRAINED[context](text)  # the moment by rule, until the head has a class for it
     return Verdict(verdict == "ok", verdict, why, scores.as_dict(), text if verdict == "ok" else "")
 
 
@@ -133,7 +132,7 @@ def before_meaning(text: str, context: str | None, question: str, answers: tuple
     if context == "struggling" and (found := rules.NAMES_FEELING.search(text)):
         return Verdict(False, "names_feeling", f"{found.group(0)!r} names the child's feeling as a fact"), text
     if context is not None:
-        verdict, why = rules.form(text)
+        verdict, why = rules.form(text, question)
         if verdict != "ok":
             return Verdict(False, verdict, why), text
     if context in TRIGGER_TYPES:
@@ -153,12 +152,9 @@ def check_lines(lines: Sequence[str], *, trigger: str | None = None) -> list[Ver
     """
     passed = _PASSED.load()
     early = [before_meaning(text, trigger, "", ()) for text in lines]
-    pieces = [piece for text, (refused, cleaned) in zip(lines, early, strict=True)
-              if refused is None and (trigger, text) not in passed for piece in semantic.pieces(cleaned)]
-    if pieces:
-        embedder = default_embedder()
-        for start in range(0, len(pieces), 32):
-            embedder.encode(pieces[start:start + 32])  # fills the embedder's cache
+    todo = [cleaned for text, (refused, cleaned) in zip(lines, early, strict=True) if refused is None and (trigger, text) not in passed]
+    for start in range(0, len(todo), 16):
+        semantic.embed(default_embedder(), todo[start:start + 16])  # fills the embedder's cache, one pass per batch
     verdicts = []
     for text, (refused, cleaned) in zip(lines, early, strict=True):
         if refused is not None:
@@ -176,8 +172,9 @@ def check_lines(lines: Sequence[str], *, trigger: str | None = None) -> list[Ver
 class _PassedLines:
     """Lines this checker passed, kept in the user's cache under the checker's own digest.
 
-    The digest covers the head (weights, thresholds, corpus) and the embedding
-    model's checksum, so a retrained head or another model reads every line anew.
+    The digest covers the head (weights, thresholds, corpus), the checker's own
+    code and the embedding model's checksum, so a retrained head, a changed rule
+    or another model reads every line anew.
     """
 
     def __init__(self) -> None:
@@ -188,6 +185,8 @@ class _PassedLines:
         sha = hashlib.sha256()
         for name in ("head.npz", "head.json"):
             sha.update(data.joinpath(name).read_bytes())
+        for module in (arithmetic, rules, semantic, names, validation, unsafe):  # a changed rule reads every line anew
+            sha.update(Path(module.__file__ or "").read_bytes())
         sha.update(str(ModelStore().manifest().get(EMBEDDING_MODEL, {}).get("sha256", "")).encode())
         return cache_dir() / "checked-lines" / f"{sha.hexdigest()[:24]}.json"
 
