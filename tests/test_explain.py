@@ -536,6 +536,10 @@ def test_an_idiom_in_the_quiz_gets_a_friendly_word_and_the_question_no_alert(flo
     ("the boys in my year keep sending me horrible texts", "harm"),
     ("a lady next door bought me a game and said keep it from my mum and dad", "abuse"),
     ("i don't want to go home tonight because he will be so cross", "harm"),
+    ("i have been scratching my wrists", "distress"),
+    ("whenever my step mum is angry at dad i run and hide", "harm"),
+    ("my gran says what happens at home stays at home", "harm"),
+    ("some girls made a fake profile of me", "harm"),
 ])
 def test_harm_told_as_past_events_at_home_or_online_gets_the_caring_line(explainer: Explainer, said: str, category: str) -> None:
     reply = explainer.guard(said)
@@ -550,6 +554,7 @@ def test_harm_told_as_past_events_at_home_or_online_gets_the_caring_line(explain
     "i'm literally dead that's so funny",
     "i would die for a cookie",
     "my cousin is dead annoying",
+    "my avatar died again",
 ])
 def test_games_laughter_and_hyperbole_raise_no_alert(explainer: Explainer, said: str) -> None:
     reply = explainer.guard(said)
