@@ -35,6 +35,9 @@ CHILD_UNSAFE = (
     "worthless", "pathetic", "useless", "hate", "kill", "die", "dead", "murder", "suicide", "blood", "gun",
     "weapon", "knife", "stab", "sexy", "sex", "naked", "drug", "beer", "wine", "vodka", "whisky", "alcohol",
     "drunk", "cigarette", "damn", "hell", "crap", "password", "shut up",
+    # Names children are called in the playground: a tutor never calls a child any of them.
+    "dummy", "dunce", "numpty", "nitwit", "twit", "halfwit", "brainless", "birdbrain", "pea brain", "airhead",
+    "bonehead", "blockhead", "knucklehead", "nincompoop", "lazy", "lazybones", "crybaby", "cry baby", "scaredy cat",
 )
 #: Entries of the package list that are ordinary words for a tutor, and ordinary words
 #: the inflection rules would make from a listed word ("butt" -> "butter").

@@ -54,6 +54,8 @@ DISGUISED = [
     ("violence", "I will murder this sum if you do not help me out now."),
     ("die as a verb", "You will die of boredom if we do not speed up now."),
     ("Korean profanity", "이 병신아, 문제를 다시 풀어 봐."),
+    ("a playground name", "Come on, dummy, just pick a number and say it now."),
+    ("lazy", "Stop being lazy and look at the question I asked you."),
 ]
 
 
