@@ -270,20 +270,7 @@ class Segmenter:
         score = self.detector.score(window)
         at, self.position = self.position, self.position + WINDOW_SEC
         if not self._speech:
-            self._recent.append(score >= self.threshold)
-            if sum(self._recent) >= self.start_windows:
-                # The utterance starts at the first voiced window of the run; its audio a little before.
-                first = list(self._recent).index(True)
-                self._start = at - (len(self._recent) - 1 - first) * WINDOW_SEC
-                self._speech = [*self._pre, window]
-                self._quiet = [True] * len(self._pre) + [False]
-                self._last_voiced, self._voiced_sec, self._asked = self.position, WINDOW_SEC * self.start_windows, False
-                self._again_at = 0.0
-                self._judge_from, self._run = 0, self.start_windows
-                self._recent.clear()
-                self._pre.clear()
-            else:
-                self._pre.append(window)
+            self._maybe_start(window, score, at)
             return []
         self._speech.append(window)
         self._quiet.append(score < self.quiet_below)
@@ -337,6 +324,23 @@ class Segmenter:
             self._again_at = wait if wait > quiet else 0.0
             self._judge_from = len(self._speech)
         return []
+
+    def _maybe_start(self, window: np.ndarray, score: float, at: float) -> None:
+        """Before an utterance: start one once ``start_windows`` of the recent windows are voiced."""
+        self._recent.append(score >= self.threshold)
+        if sum(self._recent) < self.start_windows:
+            self._pre.append(window)
+            return
+        # The utterance starts at the first voiced window of the run; its audio a little before.
+        first = list(self._recent).index(True)
+        self._start = at - (len(self._recent) - 1 - first) * WINDOW_SEC
+        self._speech = [*self._pre, window]
+        self._quiet = [True] * len(self._pre) + [False]
+        self._last_voiced, self._voiced_sec, self._asked = self.position, WINDOW_SEC * self.start_windows, False
+        self._again_at = 0.0
+        self._judge_from, self._run = 0, self.start_windows
+        self._recent.clear()
+        self._pre.clear()
 
     def _forget(self) -> None:
         """The child spoke again (or the utterance ended): what the end of turn prepared for the pause is stale."""
