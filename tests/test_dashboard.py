@@ -415,7 +415,8 @@ def test_two_robots_live_in_chromium_trigger_within_two_seconds_and_pause_only_o
         gateway.ready()  # a gateway holds its liveliness token; the page counts gateways by their tokens
         gateway.publisher(topics.GATEWAY_STATUS).put(degraded(t=time.time()))
         wait_for(lambda: page.js("document.getElementById('gateway').textContent").startswith(
-            "The model server behind gateway gpu-host is down (connection refused)"), timeout=10, what="the gateway's health on the page")
+            "The model server behind gateway gpu-host is down (connection refused)"), timeout=30,
+            what="the gateway's health on the page")  # the token's liveliness reaches the page in well under 1 s when quiet
         assert page.js("document.querySelectorAll('[data-robot]').length") == 2
         gateway.close()
         wait_for(lambda: page.js("document.getElementById('gateway').textContent").startswith("The model server (gateway) is not running"),

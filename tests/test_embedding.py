@@ -40,11 +40,16 @@ def test_a_paraphrase_is_closer_than_an_unrelated_sentence(sentence: str, paraph
     assert float(a @ p) > float(a @ u) + 0.1
 
 
+def uncached(embedder: Embedder, texts: list[str]) -> np.ndarray:
+    """The model's rows for ``texts`` (each whole, no sentence spans), past the cache."""
+    return np.stack([rows[0] for rows in embedder._run([(t, ()) for t in texts])])
+
+
 def test_a_batch_gives_what_one_at_a_time_gives_and_the_cache_changes_nothing() -> None:
     embedder = default_embedder()
     texts = [t for triple in TRIPLES for t in triple]
-    batch = embedder._run(texts)  # uncached, padded to the longest
-    singles = np.stack([embedder._run([t])[0] for t in texts])
+    batch = uncached(embedder, texts)  # padded to the longest
+    singles = np.stack([uncached(embedder, [t])[0] for t in texts])
     assert np.allclose(batch, singles, atol=1e-4)
     assert np.allclose(embedder.encode(texts), embedder.encode(texts))
     assert np.allclose(embedder.encode(texts), batch, atol=1e-4)
@@ -54,7 +59,7 @@ def test_one_embedder_per_process_safe_from_several_threads() -> None:
     assert default_embedder() is default_embedder()
     embedder = default_embedder()
     texts = [f"Question number {n} is about sharing sweets between friends." for n in range(40)]
-    expected = embedder._run(texts)
+    expected = uncached(embedder, texts)
     results: dict[int, np.ndarray] = {}
 
     def work(k: int) -> None:
