@@ -413,10 +413,12 @@ def test_two_robots_live_in_chromium_trigger_within_two_seconds_and_pause_only_o
         # A gateway whose model server is down says so on the page (and makes no card); gone, the page says that.
         gateway = Bus(open_peer(), "gateway", "gpu-host")
         gateway.ready()  # a gateway holds its liveliness token; the page counts gateways by their tokens
-        gateway.publisher(topics.GATEWAY_STATUS).put(degraded(t=time.time()))
-        wait_for(lambda: page.js("document.getElementById('gateway').textContent").startswith(
-            "The model server behind gateway gpu-host is down (connection refused)"), timeout=30,
-            what="the gateway's health on the page")  # the token's liveliness reaches the page in well under 1 s when quiet
+        status = gateway.publisher(topics.GATEWAY_STATUS)
+        # Put again while waiting, as a gateway repeats its status: the first put of a session just
+        # opened can go before the router has its route to the dashboard (lost in 2 of 4 runs under load).
+        wait_for(lambda: status.put(degraded(t=time.time())) or page.js("document.getElementById('gateway').textContent").startswith(
+            "The model server behind gateway gpu-host is down (connection refused)"), timeout=15,
+            what="the gateway's health on the page")
         assert page.js("document.querySelectorAll('[data-robot]').length") == 2
         gateway.close()
         wait_for(lambda: page.js("document.getElementById('gateway').textContent").startswith("The model server (gateway) is not running"),
