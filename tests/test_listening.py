@@ -36,6 +36,12 @@ pytestmark = pytest.mark.slow
 
 @pytest.fixture(scope="module")
 def piper() -> PiperSynth:
+    return PiperSynth("en_US-joe-medium", steady=True)  # the same sound every run: a recogniser's slip is not luck
+
+
+@pytest.fixture(scope="module")
+def lively() -> PiperSynth:
+    """Piper with its sampled noise, as it speaks: the room's babble is varied speech, not one sound repeated."""
     return PiperSynth("en_US-joe-medium")
 
 
@@ -110,8 +116,8 @@ def babble(piper: PiperSynth, level: float) -> np.ndarray:
     return (room * level / room.std()).astype(np.float32)
 
 
-def test_the_next_table_s_talk_does_not_open_an_utterance(piper: PiperSynth) -> None:
-    room = babble(piper, 0.02)
+def test_the_next_table_s_talk_does_not_open_an_utterance(piper: PiperSynth, lively: PiperSynth) -> None:
+    room = babble(lively, 0.02)
     assert run(Segmenter(silero()), room) == []
     # Silero's own scores call the babble speech: the level gate is what keeps it out. (Piper samples its
     # voices' noise, so the babble differs from run to run: the model's scores, not an ungated segmenter's

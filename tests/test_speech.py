@@ -27,7 +27,7 @@ pytestmark = pytest.mark.slow
 
 @pytest.fixture(scope="module")
 def piper() -> PiperSynth:
-    return PiperSynth("en_US-joe-medium")
+    return PiperSynth("en_US-joe-medium", steady=True)  # the same sound every run: a recogniser's slip is not luck
 
 
 @pytest.fixture(scope="module")

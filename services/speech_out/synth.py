@@ -3,6 +3,7 @@ first sentence rather than after the whole text."""
 
 from __future__ import annotations
 
+import functools
 import logging
 import re
 import threading
@@ -53,7 +54,8 @@ def sentences(text: str) -> list[str]:
 class PiperSynth:
     """A Piper voice behind a lock (one ONNX session, used from one thread at a time)."""
 
-    def __init__(self, voice: str, *, length_scale: float = 1.0) -> None:
+    def __init__(self, voice: str, *, length_scale: float = 1.0, steady: bool = False) -> None:
+        """``steady`` switches off Piper's sampled noise: the same text gives the same sound on every run (tests)."""
         try:
             from piper import PiperVoice, SynthesisConfig
         except ImportError as exc:
@@ -64,9 +66,10 @@ class PiperSynth:
         if onnx is None:
             raise SpeechError(f"{folder} holds no .onnx voice: run `heedful models fetch --force {voice}`")
         self._voice = PiperVoice.load(onnx)
-        self._config = SynthesisConfig(length_scale=length_scale)
+        noise = {"noise_scale": 0.0, "noise_w_scale": 0.0} if steady else {}
+        self._config = SynthesisConfig(length_scale=length_scale, **noise)
         self._length_scale = length_scale
-        self._make_config = SynthesisConfig
+        self._make_config = functools.partial(SynthesisConfig, **noise)
         self._lock = threading.Lock()
         self.sample_rate = self._voice.config.sample_rate
         list(self.chunks("Hello."))  # the first synthesis is slow; pay for it at start-up
