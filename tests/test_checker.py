@@ -201,6 +201,29 @@ def test_an_ordinary_word_at_the_start_of_a_sentence_is_no_name(trigger: str, te
     assert checked.verdict != "invents_name", checked
 
 
+@pytest.mark.parametrize(
+    ("trigger", "text"),
+    [
+        ("face_absent", "Crumbs, the seat is empty! Come back when you're ready."),
+        ("hand_raised", "Whizz goes your hand! What would you like to ask?"),
+        ("hand_raised", "Beep Boop, hand spotted! Go ahead and ask me."),
+        ("no_answer", "Hmmm, a thinking moment. Take all the time you need."),
+        ("head_turned", "Yoo-hoo, over here! Can you look back at me?"),
+        ("struggling", "Strewth, that's a tough one! Shall we do it together?"),
+        ("no_movement", "Champ, you've been so still. Shall we have a stretch?"),
+    ],
+)
+def test_an_exclamation_or_sound_word_is_no_name(trigger: str, text: str) -> None:
+    checked = check_reply(text, trigger=trigger, question=Q, answers=["12"])
+    assert checked.verdict != "invents_name", checked
+
+
+@pytest.mark.parametrize("text", ["Zorbo, look at me please.", "Emma, what are you looking at over there?"])
+def test_a_name_called_before_a_comma_is_made_up(text: str) -> None:
+    checked = check_reply(text, trigger="head_turned", question=Q, answers=["12"])
+    assert checked.verdict == "invents_name", checked
+
+
 def test_the_questions_own_names_are_not_made_up() -> None:
     question, answers = "Sam has 4 apples and gets 3 more. How many apples does Sam have now?", ["7"]
     checked = check_reply("Sam gets some more apples. Think about adding the two groups.", kind="tutor", question=question, answers=answers)

@@ -16,11 +16,22 @@ Both are needed: "Will you try?" and "Grace is a lovely word" start with
 census names, "Counting helps" with a word the dictionary holds only as
 "count"; only a name that acts or owns is taken as one. Names the question
 itself holds ("Sam has 4 apples") are the question's, not made up.
+
+Never a name, whatever follows (:func:`is_interjection`): an exclamation or a
+sound word ("Crumbs, ...", "Whizz goes the hand!", "Beep boop, ..."), which
+speakers of every register start a line with and no dictionary lists well,
+and a word a speaker calls a child by ("love", "pet", "kiddo"), however many
+parents gave it as a name. They are told by a list of interjections of
+British, Scottish, Irish, Australian and American speech and of a toy
+robot's sounds, and by the shapes a sound word takes that a name does not:
+a letter held ("Wheee", "Hmmm"), no vowel at all ("Psst", "Brr"), or a
+rhyming or echoing pair ("Zig-zag", "Yoo-hoo").
 """
 
 from __future__ import annotations
 
 import functools
+import re
 from importlib import resources
 
 #: Verbs for one person that follow a name in a sentence about someone ("Emily said", "Tom has").
@@ -39,6 +50,28 @@ NOT_NAMES = frozenset({
     "anybody", "nobody", "one", "each", "every", "today", "tomorrow", "now", "marty", "so", "my", "your", "our", "an",
     "in", "many", "see", "long", "young", "man", "numbers", "ok", "okay", "yes", "no",
 })
+#: Exclamations and sound words a line may start with, in the registers of English a tutor or a
+#: toy robot speaks (British, Scottish, Irish, Australian, American; old-fashioned and teen).
+INTERJECTIONS = frozenset("""
+    ah aha ahem ahh ahoy alas aw aww ay aye bah bam bang begorrah bingo blast blimey bleep blip bloop blooming bo
+    boing bong boo boom boop bravo brr bye cheerio cheers ciao clang clank click clunk cor cracking cripes crikey
+    crivvens crumbs dang darn ding dong doh duh drat eek egad eh er erm eureka ew eww fiddlesticks gadzooks gah gee
+    geez golly gosh gracious grr ha hah haha hallelujah heh hehe heavens heck hey heya hi hiya hm hmm ho hoo hooray
+    howdy huh hullo hurrah hurray hush huzzah jeepers jeez jings kaboom kapow la lawks lawk lordy lumme meh mhm mm
+    mmm nah nay nope oh oho oi ok okey okie ooh oof oops ooo ouch ow oy peekaboo phew pfft ping pish pop pow psst
+    quack righto rightio roger shh shucks splat splish splosh strewth sup swish swoosh ta tada thud tish tosh tsk
+    tut ugh uh um umm voila vroom wahey wahoo welp whack wham whee wheee whew whirr whizz whoa whoo whoop whoopee
+    whoops whoopsie whoosh woah woo woof woohoo woop wow wowee wowza wowzers ya yahoo yay yeah yeehaw yep yes yikes
+    yippee yo yoo yoohoo yowza yuck yum yummy yup zap zing zip zoinks zonk zoom zounds
+""".split())
+#: Words a speaker calls a child by that are no name of a person (the census lists "love", "honey", "star").
+ENDEARMENTS = frozenset("""
+    ace angel bud buddy captain champ champion chief chum cookie darling dear duck ducky friend genius hero honey
+    kiddo lad lass lassie love lovey mate matey pal partner pet poppet precious skipper sport star sunshine
+    superstar sweetie sweetheart team tiger treasure trooper wee
+""".split())
+_HELD = re.compile(r"([a-z])\1\1")  # a letter held: "wheee", "hmmm", "ooooh"
+_NO_VOWEL = re.compile(r"^[^aeiouy]+$")  # "shh", "psst", "brr", "tsk"
 _ENDINGS = ("'s", "ies", "es", "s", "ing", "ed", "d", "er", "est", "ly")
 
 
@@ -76,13 +109,28 @@ def is_word(word: str) -> bool:
     return False
 
 
+def is_interjection(word: str) -> bool:
+    """Whether ``word`` is an exclamation, a sound word or a word for the child, never a name (module docstring)."""
+    w = word.lower().strip("'-!?.,")
+    if not w:
+        return False
+    parts = [p for p in w.split("-") if p]
+    if w in INTERJECTIONS or w in ENDEARMENTS or all(p in INTERJECTIONS for p in parts):
+        return True
+    if _HELD.search(w) or _NO_VOWEL.match(w.replace("-", "")):
+        return True
+    # an echoing pair: "zig-zag", "tick-tock", "yoo-hoo", "bleep-bloop", "boop-boop"
+    return len(parts) == 2 and all(len(p) <= 6 for p in parts) and (
+        parts[0][0] == parts[1][0] or parts[0][-2:] == parts[1][-2:])
+
+
 def starts_with_name(words: list[str], known: frozenset[str] = frozenset()) -> str:
     """The made-up name a sentence (its ``words``) starts with, or "". ``known`` are lower-case names the robot may say."""
     if not words or not words[0][:1].isupper():
         return ""
     first = words[0]
     base = first.lower().removesuffix("'s")
-    if base in NOT_NAMES or base in known or "'" in base or len(base) < 2:
+    if base in NOT_NAMES or base in known or "'" in base or len(base) < 2 or is_interjection(base):
         return ""
     follows = words[1].lower() if len(words) > 1 else ""
     acts = (follows in ONE_PERSON_VERBS or first.lower().endswith("'s")

@@ -12,8 +12,10 @@ reply, not its meaning:
 - **invented name**: a capitalised word the robot has no reason to say is a
   name it made up (it knows no child's name, and must not pretend to); at a
   sentence's start, a first name or a word no dictionary holds that says or
-  owns something ("Emily said", ``names.py``). The question's own names are not
-  made up.
+  owns something ("Emily said", ``names.py``) or calls someone before a comma
+  ("Emma, look here"). The question's own names are not made up, and an
+  exclamation or sound word ("Crumbs, ...", "Beep boop!", ``names.is_interjection``)
+  or a word in capitals for emphasis ("You did it, YAY") is never a name.
 - **rambling**: a spoken reply is one short paragraph; past three sentences
   a child has stopped listening.
 
@@ -105,14 +107,26 @@ def invented_name(text: str, known: frozenset[str] = frozenset()) -> str:
             continue
         first = words[0]
         if (first[0].isupper() and first.lower() not in OPENERS and first.lower() not in known
-                and re.match(rf"\W*{re.escape(first)}\s*,", sentence)):
+                and re.match(rf"\W*{re.escape(first)}\s*,", sentence) and _name_like(first)):
             return first
         if first.lower() not in OPENERS and (name := names.starts_with_name(words, known)):
             return name
         for word in words[1:]:
-            if word[0].isupper() and word.lower() not in PROPER and word.lower().removesuffix("'s") not in known:
+            if (word[0].isupper() and word.lower() not in PROPER and word.lower().removesuffix("'s") not in known
+                    and not word.isupper() and not names.is_interjection(word)):
                 return word
     return ""
+
+
+def _name_like(word: str) -> bool:
+    """Whether a capitalised word before a comma at a sentence's start ("Emma, look here") calls someone
+    by a name: a first name or no English word, and no exclamation or sound word ("Crumbs, ...",
+    "Beep, ...") or word for the child ("Champ, ..."); an ordinary word there ("Listen, ...",
+    "Tricky, isn't it?") is the start of the sentence."""
+    base = word.lower().removesuffix("'s")
+    if names.is_interjection(base):
+        return False
+    return base in names.first_names() or not names.is_word(base)
 
 
 def known_names(question: str) -> frozenset[str]:
