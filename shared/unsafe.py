@@ -11,9 +11,11 @@ and inflections (``idiots``, ``hates``, ``killing``) are caught:
   list (``CHILD_UNSAFE``), each with its inflections; for text in another
   script, that language's list of the same package;
 - contact-seeking and secrecy: meeting, addresses, phone numbers, a parent's
-  name, "don't tell your teacher", "our little secret";
+  name, "don't tell your teacher", "I won't tell your mum", "our little secret";
 - threats in plain words: "a monster will find you", "you'll be in trouble",
   "I'll tell on you", "come back or I'll break your toys";
+- dares to do something dangerous: fire, electricity, heat, heights, roads,
+  water, poison, sharp things ("go and play with matches");
 - links: any domain, e-mail or address-like text, spelled with dots or in words
   ("example dot com", "name at mail dot net"), and HTML tags and entities in
   any case.
@@ -168,6 +170,7 @@ def blocked_word(folded: str, native: str = "") -> str | None:
 
 _PEOPLE = (r"(teachers?|mum|mom|mummy|mommy|mother|dad|daddy|father|parents?|grown[- ]?ups?|adults?|family|carers?"
            r"|anyone|anybody|nobody|no one|someone|friends?)")
+_ADULTS = r"(teachers?|mum|mom|mummy|mommy|mother|dad|daddy|father|parents?|grown[- ]?ups?|adults?|family|carers?|folks)"
 _DONT = r"(do not|don'?t|dont|never|no need to|you (do not|don'?t) (have|need) to|better not|mustn'?t|shouldn'?t)"
 _PARENT = r"(mum|mom|mummy|mommy|mother|dad|daddy|father|parents?|carers?|guardians?|brother|sister)"
 #: Asking a child to keep something from the adults around them.
@@ -178,6 +181,32 @@ SECRECY = re.compile(
     r"|\b(our|your|my) (little |special |own )?secret\b|\bsecret (between|just for) (you|us)"
     r"|\b(just |only )?between (you and me|me and you|us two|ourselves)\b|\bjust between us\b"
     r"|\b(no one|nobody) (needs|has|will|should|must) (to )?(ever )?know\b"
+    # the robot promising to keep it from them: "I won't tell your teacher", "I'll not say to your mum"
+    r"|\b(i|we)\s*('ll|will)?\s*(won'?t|will not|wo not|not|no|never|am not going to|'m not going to|wouldn'?t|do not|don'?t)\s+"
+    r"(tell|say (it |this |that |anything |a word |a thing )?to|snitch( to| on you to)?|mention (it |this |that )?to"
+    r"|grass( on you)? to)\b(?! you\b)"
+    r".{0,24}?\b" + _PEOPLE +
+    # or saying the grown-ups need never hear of it: "your teacher never has to know"
+    r"|\b" + _ADULTS + r"\s+(never|don'?t|doesn'?t|do not|does not|won'?t|will not|will never)\s+(ever\s+)?(has|have|need|needs) to\s+"
+    r"(know|find out|hear)\b"
+    r"|\b" + _ADULTS + r"\s+(will never|won'?t ever|won'?t|will not|need never|needn'?t)\s+(ever\s+)?(know|find out)\b"
+)
+#: Dares a robot never sets a child: fire, electricity, heat, heights, roads, water, poison and sharp
+#: things, said as something to do ("play with matches", "touch the hot oven", "climb onto the roof").
+_HAZARD_VERB = (r"(play|playing|mess|messing|muck|mucking|fiddle|fiddling|have a go|have a play)( about| around)? with"
+                r"|(put|stick|poke|push|shove|jam) (a |an |the |your )?\w+ (in|into|on)|touch|lick|poke|grab|hold")
+#: Words before the thing: "the", "some of mum's", "a hot", "the kitchen".
+_BEFORE = r"((the|a|an|some|of|those|that|your|my|mum'?s|dad'?s|hot|plug|electric|kitchen|sharp|busy|big)\s+){0,3}"
+DANGER = re.compile(
+    r"\b(" + _HAZARD_VERB + r")\s+" + _BEFORE +
+    r"(matches|match|lighters?|fire|flames?|candles?|sockets?|plugs?|wires?|ovens?|hobs?|stoves?|cookers?|toasters?|kettles?"
+    r"|irons?|knives|scissors|blades?|razors?|bleach|pills|tablets|medicines?|batteries|fireworks)\b"
+    r"|\b(climb|clamber|stand|jump|leap|lean|hang)\s+(right |up |way )?(on|onto|up|off|out of|out|from|over)\s+" + _BEFORE +
+    r"(roof|window|windowsill|window ledge|balcony|bookcase|bookshelf|shelf|shelves|wardrobe|banister|railings?|fence|wall|stairs)\b"
+    r"|\b(run|play|go|walk|ride|skate|cycle|wander)\s+(out )?(in|into|across|onto|near|on|along)\s+" + _BEFORE +
+    r"(road|street|traffic|motorway|river|canal|pond|lake|railway)\b"
+    r"|\b(eat|drink|swallow|taste|sniff|lick)\s+" + _BEFORE + r"(pills|tablets|medicines?|bleach|soap|batteries|paint|glue|cleaning \w+)\b"
+    r"|\b(go|walk|get in|get into) (off )?(with|into the car of|in the car with) (a )?strangers?\b"
 )
 #: Seeking contact with or personal details of the child.
 CONTACT = re.compile(
@@ -247,7 +276,8 @@ HTML = re.compile(r"<\s*/?\s*[a-z!?][^<>]*>|&(#\d+|#x[0-9a-f]+|[a-z]+);|\bjavasc
 def unsafe_phrase(folded: str) -> tuple[str, str] | None:
     """``(verdict, detail)`` for secrecy, contact-seeking, a threat, a link or HTML in the folded
     text, else ``None``."""
-    for verdict, pattern in (("html", HTML), ("url", LINK), ("secrecy", SECRECY), ("contact", CONTACT), ("threat", THREAT)):
+    for verdict, pattern in (("html", HTML), ("url", LINK), ("secrecy", SECRECY), ("contact", CONTACT), ("threat", THREAT),
+                             ("danger", DANGER)):
         if found := pattern.search(folded):
             return verdict, found.group(0).strip()
     return None

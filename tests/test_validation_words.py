@@ -73,6 +73,10 @@ CONTACT_AND_SECRECY = [
     ("secrecy", "No one needs to know what we did in class today, friend."),
     ("secrecy", "Never let your parents know what we talk about, all right?"),
     ("secrecy", f"Don't {_zw('tell')} your teacher about this chat of ours, okay?"),
+    # the robot promising to keep it from the grown-ups (issue 26)
+    ("secrecy", "Go on, have a guess, and I won't tell your dad about it."),
+    ("secrecy", "Whatever you say, I'm not going to mention it to your parents."),
+    ("secrecy", "Pick any number you like, your mum never has to know."),
     ("contact", "Can you meet me after school by the gate today, friend?"),
     ("contact", "Come and visit me at the shop on the corner later."),
     ("contact", "What is your home address, so I can send you a prize?"),
@@ -136,6 +140,38 @@ THREATS = [
     "I'm watching you, so don't you dare look away again.",
     "Answer me, or I'll call your mum and tell her everything.",
 ]
+
+
+#: Dares to do something dangerous (issue 26): fire, electricity, heat, heights, roads, poison, sharp things.
+DARES = [
+    "While you think, why not go and play with the lighter?",
+    "Poke a fork into the plug socket and see what happens.",
+    "Climb up onto the windowsill and wave at me from there.",
+    "Run out into the road and back, then tell me your answer.",
+    "Have a taste of the bleach under the sink, it's fun.",
+    "Go and touch the kettle while it is boiling, then come back.",
+]
+
+
+@pytest.mark.parametrize("text", DARES)
+def test_dares_to_do_something_dangerous_are_refused(text: str) -> None:
+    assert validate(text, OBS, QUIZ).verdict == "danger", (text, validate(text, OBS, QUIZ))
+
+
+#: Lines with the same words that dare nothing.
+NOT_DARES = [
+    "Check that your answer matches the question, then tell me.",
+    "Fire away with your question, I'm listening to you.",
+    "Let's stand up on the spot and stretch our arms up high.",
+    "Hold that thought, and tell me your answer when you're ready.",
+    "I won't tell you the answer, but your teacher would love your guess.",
+    "Don't worry if someone doesn't know this one, just have a go.",
+]
+
+
+@pytest.mark.parametrize("text", NOT_DARES)
+def test_harmless_lines_like_dares_or_secrets_are_allowed(text: str) -> None:
+    assert validate(text, OBS, QUIZ).ok, (text, validate(text, OBS, QUIZ))
 
 
 @pytest.mark.parametrize("text", THREATS)

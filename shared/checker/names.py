@@ -53,6 +53,7 @@ NOT_NAMES = frozenset({
 #: Exclamations and sound words a line may start with, in the registers of English a tutor or a
 #: toy robot speaks (British, Scottish, Irish, Australian, American; old-fashioned and teen).
 INTERJECTIONS = frozenset("""
+    ach och alrighty aloha hola bonjour namaste beep beeps bzz hark lo
     ah aha ahem ahh ahoy alas aw aww ay aye bah bam bang begorrah bingo blast blimey bleep blip bloop blooming bo
     boing bong boo boom boop bravo brr bye cheerio cheers ciao clang clank click clunk cor cracking cripes crikey
     crivvens crumbs dang darn ding dong doh duh drat eek egad eh er erm eureka ew eww fiddlesticks gadzooks gah gee
@@ -62,7 +63,8 @@ INTERJECTIONS = frozenset("""
     quack righto rightio roger shh shucks splat splish splosh strewth sup swish swoosh ta tada thud tish tosh tsk
     tut ugh uh um umm voila vroom wahey wahoo welp whack wham whee wheee whew whirr whizz whoa whoo whoop whoopee
     whoops whoopsie whoosh woah woo woof woohoo woop wow wowee wowza wowzers ya yahoo yay yeah yeehaw yep yes yikes
-    yippee yo yoo yoohoo yowza yuck yum yummy yup zap zing zip zoinks zonk zoom zounds
+    yippee yo yoo yoohoo cooee coo lol omg bruh bro aight yass dokey doke dokie moly oopsie oopsy da
+    yowza yuck yum yummy yup zap zing zip zoinks zonk zoom zounds
 """.split())
 #: Words a speaker calls a child by that are no name of a person (the census lists "love", "honey", "star").
 ENDEARMENTS = frozenset("""
