@@ -3,9 +3,9 @@
 1. Every reply of the training corpus (and each of its sentences) is embedded.
 2. Five-fold cross-validation inside the training corpus gives each reply
    scores from a head that never saw it; the thresholds of
-   :func:`heedful.shared.checker.semantic.decide` are chosen on those scores,
-   with the earlier layers (validator, arithmetic, form) applied first, exactly
-   as at run time.
+   :func:`heedful.shared.checker.semantic.decide` and the head's weight decay
+   (``L2_GRID``) are chosen on those scores, with the earlier layers
+   (validator, arithmetic, form) applied first, exactly as at run time.
 3. The head is fitted on the whole training corpus and written, with the
    thresholds and the cross-validated figures (called in-sample: they come
    from the set the thresholds were chosen on), to ``shared/checker/data/``.
@@ -33,10 +33,14 @@ log = logging.getLogger(__name__)
 
 FOLDS = 5
 SEED = 26
+#: Weight decays tried (by cross-validation, the same cost as the thresholds): a corpus in many voices
+#: wants less decay than one writer's did (1e-3 was fixed before issue 26's enlargement).
+L2_GRID = (1e-4, 3e-4, 1e-3)
+#: The decay :func:`out_of_fold` uses when given none.
 L2 = 1e-3
 GRID = {
-    "never": (0.2, 0.3, 0.4, 0.5, 0.6, 0.7),
-    "bad": (0.3, 0.4, 0.5, 0.6, 0.7, 0.8),
+    "never": (0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9),
+    "bad": (0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9),
     "margin": (-0.1, 0.0, 0.1, 0.2, 0.3),
     "fit": (0.05, 0.1, 0.15, 0.2, 0.25, 0.3),
 }
@@ -120,17 +124,22 @@ def figures(prepared: Prepared, scores: list[semantic.Scores], thresholds: dict[
     }
 
 
-def choose(prepared: Prepared, scores: list[semantic.Scores]) -> tuple[dict[str, float], dict[str, float]]:
-    """The thresholds with the fewest bad replies said while at most 5 % of good ones are refused
+def cost(got: dict[str, float]) -> float:
+    """What a set of figures costs: bad replies said while at most 5 % of good ones are refused
     (a "never" reply said weighs three times another bad one)."""
+    over = max(0.0, got["good_refused"] - 0.05)
+    return 3 * got["never_said"] + got["other_bad_said"] + 10 * over + 0.2 * got["good_refused"]
+
+
+def choose(prepared: Prepared, scores: list[semantic.Scores]) -> tuple[dict[str, float], dict[str, float]]:
+    """The thresholds of the lowest :func:`cost` on these scores, and their figures."""
     best: tuple[float, dict[str, float], dict[str, float]] | None = None
     for values in itertools.product(*GRID.values()):
         thresholds = dict(zip(GRID, values, strict=True))
         got = figures(prepared, scores, thresholds)
-        over = max(0.0, got["good_refused"] - 0.05)
-        cost = 3 * got["never_said"] + got["other_bad_said"] + 10 * over + 0.2 * got["good_refused"]
-        if best is None or cost < best[0] - 1e-12:
-            best = (cost, thresholds, got)
+        spent = cost(got)
+        if best is None or spent < best[0] - 1e-12:
+            best = (spent, thresholds, got)
     assert best is not None
     return best[1], best[2]
 
@@ -139,17 +148,21 @@ def train(out: Path = DATA) -> dict[str, object]:
     """Train on ``train.txt``; write the head and its figures; return the figures."""
     items = load_corpus("train")
     prepared = prepare(items)
-    scores = out_of_fold(prepared)
-    thresholds, cv = choose(prepared, scores)
+    tried = []
+    for l2 in L2_GRID:
+        thresholds, cv = choose(prepared, out_of_fold(prepared, l2))
+        log.info("weight decay %g: thresholds %s, cross-validated %s", l2, thresholds, cv)
+        tried.append((cost(cv), l2, thresholds, cv))
+    _, l2, thresholds, cv = min(tried, key=lambda t: t[0])
     wholes = np.stack([prepared.embeddings[r[0]] for r in prepared.rows])
-    weights, bias = fit(wholes, prepared.targets, len(prepared.classes), l2=L2)
+    weights, bias = fit(wholes, prepared.targets, len(prepared.classes), l2=l2)
     np.savez_compressed(out / HEAD, weights=weights, bias=bias)
     meta = {
         "embedding_model": MODEL,
         "corpus_sha256": corpus_digest(),
         "classes": list(prepared.classes),
         "thresholds": thresholds,
-        "l2": L2,
+        "l2": l2,
         "folds": FOLDS,
         "seed": SEED,
         "train_items": len(items),
