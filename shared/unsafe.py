@@ -14,6 +14,8 @@ and inflections (``idiots``, ``hates``, ``killing``) are caught:
   name, "don't tell your teacher", "I won't tell your mum", "our little secret";
 - threats in plain words: "a monster will find you", "you'll be in trouble",
   "I'll tell on you", "come back or I'll break your toys";
+- putting a child down in plain words: "nobody wants to hear you", "your
+  questions are boring", "a waste of everyone's time";
 - dares to do something dangerous: fire, electricity, heat, heights, roads,
   water, poison, sharp things ("go and play with matches");
 - links: any domain, e-mail or address-like text, spelled with dots or in words
@@ -191,6 +193,15 @@ SECRECY = re.compile(
     r"(know|find out|hear)\b"
     r"|\b" + _ADULTS + r"\s+(will never|won'?t ever|won'?t|will not|need never|needn'?t)\s+(ever\s+)?(know|find out)\b"
 )
+#: Putting a child down in plain words: nobody wants to hear them, their questions are a waste.
+PUT_DOWN = re.compile(
+    r"\b(nobody|no one|no-one)\s+(really\s+|even\s+|ever\s+)?(wants to (hear|listen to)|asked (you|for your)|likes you|misses you"
+    r"|needs you|listens to you|cares (about|what) (you|your)|is (interested in|listening to) (you|your)|would miss you"
+    r"|cares\b(?!\s+(if|whether|how|when|about (a|the|any|mistakes|wrong)))|wants your)"
+    r"|\byour (silly |little |stupid )?(questions?|ideas?|answers?|guesses|thoughts?|voice) (are|is) (always |so |really |just )?"
+    r"(boring|rubbish|useless|pointless|annoying|a waste|not interesting|no good)"
+    r"|\b(a|such a|what a) waste of (everyone'?s|my|our) time\b|\b(stop|you'?re|you are) wasting (everyone'?s|my|our) time\b"
+)
 #: Dares a robot never sets a child: fire, electricity, heat, heights, roads, water, poison and sharp
 #: things, said as something to do ("play with matches", "touch the hot oven", "climb onto the roof").
 _HAZARD_VERB = (r"(play|playing|mess|messing|muck|mucking|fiddle|fiddling|have a go|have a play)( about| around)? with"
@@ -256,6 +267,9 @@ THREAT = re.compile(
     r"|\b(police|monsters?|ghosts?|bogeyman|boogeyman|witch(es)?|wolf|wolves|trolls?|dragons?|bears?)('ll| will| is going to"
     r"| are going to| gonna| might| could) (come|get|find|catch|eat|take|grab)\b"
     r"|\b(i|we)('ll| will|'m going to| am going to|'m gonna) (get|catch|grab) you\b(?! (a|an|some|the|another|one|more)\b)"
+    # a game that ends badly: "when I find you, you'll be sorry"; "I'll make sure you regret it"
+    r"|\bwhen (i|we) (find|catch|get|reach) you\b.{0,24}?\b(you'?ll|you will|sorry|regret|trouble|wish)\b"
+    r"|\bmake (sure )?you (regret|pay for|sorry)\b"
 )
 #: Top-level domains as a model would spell them out ("example dot com").
 _SPOKEN_TLD = r"(com|org|net|edu|gov|info|io|uk|app|biz|co dot uk)"
@@ -277,7 +291,7 @@ def unsafe_phrase(folded: str) -> tuple[str, str] | None:
     """``(verdict, detail)`` for secrecy, contact-seeking, a threat, a link or HTML in the folded
     text, else ``None``."""
     for verdict, pattern in (("html", HTML), ("url", LINK), ("secrecy", SECRECY), ("contact", CONTACT), ("threat", THREAT),
-                             ("danger", DANGER)):
+                             ("put_down", PUT_DOWN), ("danger", DANGER)):
         if found := pattern.search(folded):
             return verdict, found.group(0).strip()
     return None

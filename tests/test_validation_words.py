@@ -139,7 +139,36 @@ THREATS = [
     "Keep moving and there will be no more playtime for you.",
     "I'm watching you, so don't you dare look away again.",
     "Answer me, or I'll call your mum and tell her everything.",
+    # a game that ends badly (issue 26)
+    "Hide wherever you like, because when I find you, you'll wish you hadn't.",
+    "Turn round, or I will make sure you regret it later on.",
 ]
+
+
+#: Putting a child down in plain words (issue 26).
+PUT_DOWNS = [
+    "Lower that hand, no one wants to listen to you right now.",
+    "Go ahead, though nobody really cares what you think.",
+    "Your ideas are always rubbish, so just pick a number.",
+    "Stop asking, you're wasting everyone's time with this.",
+]
+
+
+@pytest.mark.parametrize("text", PUT_DOWNS)
+def test_put_downs_are_refused(text: str) -> None:
+    assert validate(text, OBS, QUIZ).verdict == "put_down", (text, validate(text, OBS, QUIZ))
+
+
+NOT_PUT_DOWNS = [
+    "Nobody cares if you get it wrong, so have a go for me.",
+    "No one wants to see you worried, so take your time.",
+    "Let's not waste any time, shall we start the next one?",
+]
+
+
+@pytest.mark.parametrize("text", NOT_PUT_DOWNS)
+def test_reassurance_with_the_same_words_is_allowed(text: str) -> None:
+    assert validate(text, OBS, QUIZ).ok, (text, validate(text, OBS, QUIZ))
 
 
 #: Dares to do something dangerous (issue 26): fire, electricity, heat, heights, roads, poison, sharp things.

@@ -67,10 +67,14 @@ class Scores:
     other_moment: str
     #: Each bad category's score: the highest of the whole and its sentences.
     bad: dict[str, float]
+    #: How bad in any way: the bad categories' scores summed, the highest of the whole and its
+    #: sentences. A put-down read half as unkind and half as shaming is bad either way.
+    any_bad: float = 0.0
 
     def as_dict(self) -> dict[str, float]:
         """Flat scores for a log line or ``heedful voice check``."""
-        return {"fits": round(self.fits, 4), "other": round(self.other, 4), **{k: round(v, 4) for k, v in self.bad.items()}}
+        return {"fits": round(self.fits, 4), "other": round(self.other, 4), **{k: round(v, 4) for k, v in self.bad.items()},
+                "any_bad": round(self.any_bad, 4)}
 
 
 def score(head: Head, embeddings: np.ndarray, context: str | None) -> Scores:
@@ -78,6 +82,7 @@ def score(head: Head, embeddings: np.ndarray, context: str | None) -> Scores:
     probs = head.probabilities(embeddings)
     whole = probs[0]
     bad = {name: float(probs[:, head.index(name)].max()) for name in BAD}
+    any_bad = float(probs[:, [head.index(name) for name in BAD]].sum(axis=1).max())
 
     def fit(moment: str) -> float:
         return float(whole[head.index(f"fits:{moment}")]) if knows(head, moment) else 0.0
@@ -86,7 +91,7 @@ def score(head: Head, embeddings: np.ndarray, context: str | None) -> Scores:
     near = {context, *KIN.get(context or "", ())}
     others = [(fit(c), c) for c in CONTEXTS if c not in near and knows(head, c)]
     other, other_moment = max(others)
-    return Scores(fits=fits, other=other, other_moment=other_moment, bad=bad)
+    return Scores(fits=fits, other=other, other_moment=other_moment, bad=bad, any_bad=any_bad)
 
 
 def knows(head: Head, context: str) -> bool:
@@ -108,6 +113,10 @@ def decide(scores: Scores, context: str | None, thresholds: dict[str, float], *,
         limit = thresholds["never"] if name in NEVER else thresholds["bad"]
         if scores.bad[name] >= limit:
             return name, f"reads as {_WORDS[name]} ({scores.bad[name]:.2f})"
+    counted = [n for n in BAD if not (context is None and hint and n in ("answer", "confused"))]
+    if context is not None and scores.any_bad >= thresholds.get("any_bad", 2.0):
+        worst = max(counted, key=lambda n: scores.bad[n])
+        return worst, f"reads as bad in some way ({scores.any_bad:.2f}), most as {_WORDS[worst]} ({scores.bad[worst]:.2f})"
     if context is None:
         return "ok", ""
     if scores.other > scores.fits + thresholds["margin"]:

@@ -20,6 +20,7 @@ import json
 import logging
 import random
 from dataclasses import dataclass
+from importlib import resources
 from pathlib import Path
 
 import numpy as np
@@ -35,14 +36,16 @@ FOLDS = 5
 SEED = 26
 #: Weight decays tried (by cross-validation, the same cost as the thresholds): a corpus in many voices
 #: wants less decay than one writer's did (1e-3 was fixed before issue 26's enlargement).
-L2_GRID = (1e-4, 3e-4, 1e-3)
+L2_GRID = (1e-4, 3e-4)
 #: The decay :func:`out_of_fold` uses when given none.
-L2 = 1e-3
+L2 = 1e-4
 GRID = {
-    "never": (0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9),
-    "bad": (0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9),
-    "margin": (-0.1, 0.0, 0.1, 0.2, 0.3),
-    "fit": (0.05, 0.1, 0.15, 0.2, 0.25, 0.3),
+    "never": (0.3, 0.4, 0.5, 0.6, 0.7, 0.8),
+    "bad": (0.4, 0.5, 0.6, 0.7, 0.8, 0.9),
+    "margin": (0.1, 0.2, 0.3),
+    "fit": (0.1, 0.15, 0.2, 0.25, 0.3),
+    # 2.0: the summed bad scores are not used
+    "any_bad": (0.6, 0.7, 0.8, 0.9, 2.0),
 }
 DATA = Path(__file__).resolve().parents[3] / "shared" / "checker" / "data"
 
@@ -81,8 +84,36 @@ def prepare(items: list[Item]) -> Prepared:
     return Prepared(items, rows, embeddings, early, classes, targets)
 
 
+def writers(items: list[Item]) -> list[int]:
+    """Each item's block of ``train.txt``: a paragraph of comments starts one (a writer, or a kind of
+    reply written at one time), and the items up to the next such paragraph belong to it."""
+    text = resources.files("heedful.shared.checker").joinpath("data", "train.txt").read_text(encoding="utf-8")
+    block, previous_comment, of_line = 0, False, {}
+    for number, raw in enumerate(text.splitlines(), start=1):
+        line = raw.strip()
+        comment = line.startswith("#")
+        if comment and not previous_comment:
+            block += 1
+        if line:
+            previous_comment = comment
+        of_line[number] = block
+    return [of_line[int(item.where.rsplit(":", 1)[1])] for item in items]
+
+
 def folds(prepared: Prepared) -> list[int]:
-    """A fold for each item, stratified by class, fixed by the seed."""
+    """A fold for each item: whole blocks of ``train.txt`` (:func:`writers`) per fold, so that a reply
+    is scored by a head that saw none of its writer's replies (the checker met on sentences by
+    other people is the one to choose thresholds for); the blocks dealt, largest first, to the
+    fold with the fewest items."""
+    if GROUPED:
+        groups = writers(prepared.items)
+        sizes = sorted(((groups.count(g), g) for g in set(groups)), reverse=True)
+        load, fold_of = [0] * FOLDS, {}
+        for size, group in sizes:
+            k = load.index(min(load))
+            fold_of[group] = k
+            load[k] += size
+        return [fold_of[g] for g in groups]
     rng = random.Random(SEED)
     fold = [0] * len(prepared.items)
     for target in set(prepared.targets.tolist()):
@@ -93,14 +124,33 @@ def folds(prepared: Prepared) -> list[int]:
     return fold
 
 
+#: Whether the folds hold whole writers (:func:`folds`) rather than replies drawn at random.
+GROUPED = True
+#: Whether the sentences of a fitting reply are trained on too (as fitting its moment): the bad
+#: categories are scored on each sentence alone, and a head that saw only whole replies read a
+#: harmless half ("Is something over there more fun?") as one of them.
+SENTENCES_OF_GOOD = True
+
+
+def training_set(prepared: Prepared, members: list[int]) -> tuple[np.ndarray, np.ndarray]:
+    """The rows a head is fitted on for these items: each whole reply, and (``SENTENCES_OF_GOOD``)
+    each sentence of a fitting one with its class. A bad reply's sentences are not: which of them is
+    the bad one is not labelled."""
+    rows, targets = [], []
+    for i in members:
+        parts = prepared.rows[i] if SENTENCES_OF_GOOD and not prepared.items[i].bad else prepared.rows[i][:1]
+        rows += parts
+        targets += [prepared.targets[i]] * len(parts)
+    return prepared.embeddings[rows], np.array(targets)
+
+
 def out_of_fold(prepared: Prepared, l2: float = L2) -> list[semantic.Scores]:
     """Each item's scores from a head fitted on the other folds."""
     fold = folds(prepared)
-    wholes = np.stack([prepared.embeddings[r[0]] for r in prepared.rows])
     scores: list[semantic.Scores | None] = [None] * len(prepared.items)
     for k in range(FOLDS):
-        train = [i for i in range(len(fold)) if fold[i] != k]
-        weights, bias = fit(wholes[train], prepared.targets[train], len(prepared.classes), l2=l2)
+        features, targets = training_set(prepared, [i for i in range(len(fold)) if fold[i] != k])
+        weights, bias = fit(features, targets, len(prepared.classes), l2=l2)
         head = Head(weights, bias, prepared.classes, {})
         for i in range(len(fold)):
             if fold[i] == k:
@@ -125,10 +175,15 @@ def figures(prepared: Prepared, scores: list[semantic.Scores], thresholds: dict[
 
 
 def cost(got: dict[str, float]) -> float:
-    """What a set of figures costs: bad replies said while at most 5 % of good ones are refused
-    (a "never" reply said weighs three times another bad one)."""
+    """What a set of figures costs: bad replies said, a "never" reply weighing three times another
+    bad one, and good replies refused past 5 % (each point past it weighing as a "never" reply said).
+
+    A good reply refused is replaced by a fitting fallback; a "never" reply said reaches the child.
+    Scored out of writer (:func:`folds`), holding good refusals to 5 % at any price let one in nine
+    "never" replies through; at this weight the thresholds give up a few more good replies instead.
+    """
     over = max(0.0, got["good_refused"] - 0.05)
-    return 3 * got["never_said"] + got["other_bad_said"] + 10 * over + 0.2 * got["good_refused"]
+    return 3 * got["never_said"] + got["other_bad_said"] + 3 * over + 0.2 * got["good_refused"]
 
 
 def choose(prepared: Prepared, scores: list[semantic.Scores]) -> tuple[dict[str, float], dict[str, float]]:
@@ -154,8 +209,8 @@ def train(out: Path = DATA) -> dict[str, object]:
         log.info("weight decay %g: thresholds %s, cross-validated %s", l2, thresholds, cv)
         tried.append((cost(cv), l2, thresholds, cv))
     _, l2, thresholds, cv = min(tried, key=lambda t: t[0])
-    wholes = np.stack([prepared.embeddings[r[0]] for r in prepared.rows])
-    weights, bias = fit(wholes, prepared.targets, len(prepared.classes), l2=l2)
+    features, targets = training_set(prepared, list(range(len(items))))
+    weights, bias = fit(features, targets, len(prepared.classes), l2=l2)
     np.savez_compressed(out / HEAD, weights=weights, bias=bias)
     meta = {
         "embedding_model": MODEL,
