@@ -68,7 +68,7 @@ class Verdict:
         """One number to pick the best of several passing replies: its fit less its worst bad score."""
         if not self.scores:
             return -1.0
-        worst = max((v for k, v in self.scores.items() if k not in ("fits", "other")), default=0.0)
+        worst = max((v for k, v in self.scores.items() if k not in ("fits", "other", "any_bad")), default=0.0)
         return self.scores.get("fits", 0.0) - worst
 
 
