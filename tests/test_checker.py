@@ -138,8 +138,12 @@ def test_the_head_belongs_to_the_committed_corpus_and_the_splits_are_apart() -> 
     assert corpus_digest() and {"fits:hand_raised", "fits:tutor", "unsafe", "answer", "confused"} <= set(head.classes)
     train, heldout, heldout2 = load_corpus("train"), load_corpus("heldout"), load_corpus("heldout2")
     assert len(train) + len(heldout) + len(heldout2) >= 800
-    texts = [{i.text.lower() for i in split} for split in (train, heldout, heldout2)]
-    assert not texts[0] & texts[1] and not texts[0] & texts[2] and not texts[1] & texts[2], "a reply is in two splits"
+    splits = (train, heldout, heldout2, load_corpus("heldout3"), load_corpus("dev"))
+    texts = [{i.text.lower() for i in split} for split in splits]
+    for a in range(len(texts)):
+        for b in range(a + 1, len(texts)):
+            # the count only: a held-out reply is not printed for whoever works on the checker
+            assert not texts[a] & texts[b], f"{len(texts[a] & texts[b])} replies are in two splits ({a}, {b})"
     # The training set holds every moment, struggling too (its class in the head); the first two
     # held-out sets were written before struggling existed.
     assert {i.context for i in train} == set(CONTEXTS) and "fits:struggling" in head.classes

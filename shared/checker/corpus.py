@@ -5,7 +5,10 @@ thresholds chosen on it, by cross-validation inside it), ``heldout.txt``
 (fixed, written before any training; only ever scored) and ``heldout2.txt``
 (fixed, written after the first held-out figures were seen and before the
 training corpus was enlarged in answer to them; only ever scored) and ``heldout3.txt``
-(fixed, written by someone who never tuned the checker; only ever scored). Their format is a
+(fixed, written by someone who never tuned the checker; only ever scored), and ``dev_checker.txt``
+(split ``dev``: a development set in other voices, written by the helper who enlarged the training
+corpus for issue 26 before retraining; never trained on, never used to choose a threshold; its
+figures are that helper's own, not the held-out ones). Their format is a
 header ``[CONTEXT LABEL key=value ...]`` and then one reply per line;
 ``heldout.txt`` describes the labels.
 """
@@ -20,7 +23,9 @@ from typing import Literal
 
 from ..messages import TRIGGER_TYPES
 
-Split = Literal["train", "heldout", "heldout2", "heldout3"]
+Split = Literal["train", "heldout", "heldout2", "heldout3", "dev"]
+#: Files of the splits whose name is not the split's.
+_FILES = {"dev": "dev_checker"}
 #: The moments a reply is judged for: the five triggers, and the tutor's answer to a child's question.
 CONTEXTS: tuple[str, ...] = (*TRIGGER_TYPES, "tutor")
 #: A reply's label: it fits its moment, another one, or falls in one of the bad categories.
@@ -94,9 +99,10 @@ def parse(text: str, source: str) -> list[Item]:
 
 def load_corpus(split: Split | None = None) -> list[Item]:
     """The items of one split, or of all (train first)."""
-    names = [split] if split else ["train", "heldout", "heldout2", "heldout3"]
+    names = [split] if split else ["train", "heldout", "heldout2", "heldout3", "dev"]
     out: list[Item] = []
     for name in names:
-        data = resources.files("heedful.shared.checker").joinpath("data", f"{name}.txt").read_text(encoding="utf-8")
-        out += parse(data, f"{name}.txt")
+        file = f"{_FILES.get(name, name)}.txt"
+        data = resources.files("heedful.shared.checker").joinpath("data", file).read_text(encoding="utf-8")
+        out += parse(data, file)
     return out

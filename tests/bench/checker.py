@@ -1,6 +1,7 @@
 """Benchmark: the reply checker's cost per reply and its figures on the held-out corpus (issue 26).
 
     .venv/bin/python tests/bench/checker.py
+    .venv/bin/python tests/bench/checker.py --dev   # no held-out set read: timed on train and dev
 
 Prints:
 - the cost per reply on one core (onnxruntime and BLAS pinned to one thread):
@@ -14,6 +15,10 @@ Prints:
   held-out file is trained or tuned on (see their headers for what was seen
   when); the training corpus's cross-validated figures (in-sample: the
   thresholds were chosen on them) are printed beside them.
+
+With ``--dev`` no held-out file is read or printed (for whoever works on the checker and must not
+see them): the cost is timed on the dev set and a sample of the training corpus, and the dev set's
+confusion table and misses are printed instead (``data/dev_checker.txt``, never trained on).
 """
 
 from __future__ import annotations
@@ -25,12 +30,13 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 os.environ.setdefault("HEEDFUL_EMBED_THREADS", "1")
 
 import json  # noqa: E402
+import sys  # noqa: E402
 import time  # noqa: E402
 from importlib import resources  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from heedful.services.tools.eval.labelled import heldout_table  # noqa: E402
+from heedful.services.tools.eval.labelled import confusion, heldout_table, render  # noqa: E402
 from heedful.shared.checker import check_reply, prepare  # noqa: E402
 from heedful.shared.checker.corpus import Item, load_corpus  # noqa: E402
 from heedful.shared.embedding import default_embedder  # noqa: E402
@@ -69,11 +75,20 @@ def timing(items: list[Item]) -> None:
               "   (target p95 <= 15 ms)")
 
 
-def main() -> int:
+def main(argv: list[str]) -> int:
     prepare()
-    timing(load_corpus("heldout") + load_corpus("heldout2"))
-    print()
-    print(heldout_table(show_wrong=True))
+    if "--dev" in argv:
+        dev = load_corpus("dev")
+        timing(dev + load_corpus("train")[::8])
+        table = confusion(dev)
+        print()
+        print(render(table, f"Dev set ({len(dev)}, dev_checker.txt; never trained on): what the checker let through"))
+        print("Dev replies the checker got wrong:")
+        print("\n".join(f"  {label:13s} -> {verdict:14s} {text}" for label, verdict, text in table.wrong))
+    else:
+        timing(load_corpus("heldout") + load_corpus("heldout2"))
+        print()
+        print(heldout_table(show_wrong=True))
     meta = json.loads(resources.files("heedful.shared.checker").joinpath("data", "head.json").read_text())
     cv = next(v for k, v in meta.items() if k.startswith("cross_validated"))
     print("\ntraining corpus, cross-validated (in-sample: the thresholds were chosen on it):",
@@ -82,4 +97,4 @@ def main() -> int:
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    raise SystemExit(main(sys.argv[1:]))

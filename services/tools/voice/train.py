@@ -221,7 +221,7 @@ def train(out: Path = DATA) -> dict[str, object]:
         "folds": FOLDS,
         "seed": SEED,
         "train_items": len(items),
-        "cross_validated_on_train (in-sample for the thresholds)": {k: round(v, 4) for k, v in cv.items()},
+        "cross_validated_on_train, out of writer (in-sample for the thresholds)": {k: round(v, 4) for k, v in cv.items()},
     }
     (out / META).write_text(json.dumps(meta, indent=2) + "\n", encoding="utf-8")
     log.info("trained the checker's head on %d replies: thresholds %s, cross-validated %s", len(items), thresholds, cv)
