@@ -91,10 +91,14 @@ class GatewayConfig(Settings, frozen=True, kw_only=True):
     #: shared in memory; about 0.13 GB more each), which then always holds their
     #: prompt: a head turn, like a raised hand, is answered at once. A frown fires
     #: ``struggling`` at once too, and its prompt (the longest) took 3.2 s to read
-    #: afresh on one thread: past the deadline, so it gets its own. The other timed
-    #: triggers need none: their replies are made ahead.
+    #: afresh on one thread: past the deadline, so it gets its own. The timed
+    #: triggers' replies are made ahead, but on a shared server each read its prompt
+    #: afresh: 3.2-3.5 s in the demo, so a face gone (announced only
+    #: ``face_absent_sec`` ahead) was still being made when it fired. With a server
+    #: each, every type but the raised hand (kept warm on the main one, which also
+    #: answers the child's questions) holds its own prompt.
     own_server: tuple[Literal["hand_raised", "struggling", "head_turned", "face_absent", "no_answer", "no_movement"], ...] = (
-        "head_turned", "struggling",
+        "head_turned", "struggling", "face_absent", "no_movement", "no_answer",
     )
 
     def strategy_for(self, embedded: bool, model: str = "") -> Strategy:

@@ -242,12 +242,17 @@ class Speaker:
     def _synthesise_ahead(self, request: m.SpeechPrepare) -> None:
         """Make and keep the sound of each sentence not kept yet (on its own thread, beside what plays).
 
-        The reply is read by the guard now too (nothing is decided: its meaning is kept), so
+        The reply is read by the guard too (nothing is decided: its meaning is kept), so
         its check when it is said costs a look-up rather than the model's milliseconds.
+        That reading comes after the first sentence's sound: a reply announced late
+        (made just before its trigger fires) needs that sound most, and the check
+        costs a say a tenth of what a sentence's synthesis does.
         """
         try:
-            self.guard.read_ahead(request.text)
-            for sentence in sentences(request.text):
+            parts = sentences(request.text)
+            for n, sentence in enumerate(parts):
+                if n == 1:
+                    self.guard.read_ahead(request.text)
                 key = (sentence, request.pace)
                 with self._sounds_lock:
                     if key in self._sounds or key in self._making:
@@ -264,6 +269,8 @@ class Speaker:
                     with self._sounds_lock:
                         del self._making[key]
                     made.set()
+            if len(parts) <= 1:
+                self.guard.read_ahead(request.text)
             log.debug("made the sound of %s ahead", request.about or "a reply")
         except Exception:  # noqa: BLE001 - a failure here only costs the head start
             log.exception("could not synthesise ahead for %s", request.about)
