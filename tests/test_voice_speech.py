@@ -146,3 +146,34 @@ def test_a_reply_prepared_ahead_is_synthesised_once_when_idle_and_played_from_it
         assert abs(lengths[0] - lengths[1]) < 0.15 * lengths[1], lengths  # Piper's noise varies durations a little
     finally:
         speaker.close()
+
+
+@pytest.mark.slow
+def test_an_engagement_say_s_first_sentence_is_made_while_it_is_checked(tmp_path: Path) -> None:
+    """The check reads a say's meaning (tens of milliseconds, more while a model server writes); an
+    engagement say's first sound is made meanwhile, on the prepare thread, not after the check."""
+    import threading
+
+    states: queue.Queue[m.SpeechState] = queue.Queue()
+    voice = Counting(PiperSynth("en_US-joe-medium"))
+    makers: dict[str, str] = {}
+    plain = voice.chunks
+
+    def named(text: str, pace: float = 1.0):
+        makers[text] = threading.current_thread().name
+        return plain(text, pace)
+
+    voice.chunks = named  # type: ignore[method-assign]
+    speaker = Speaker(voice, WavSink(tmp_path / "first", 20), states.put)
+    try:
+        speaker.say(say("Can you look back at me, please? Let's finish this one together."))
+        assert ended(states, 1)[0].state == "finished"
+        assert makers["Can you look back at me, please?"] == "prepare-ahead", makers
+        assert makers["Let's finish this one together."] != "prepare-ahead", "only the first sentence is made ahead"
+        assert voice.made.count("Can you look back at me, please?") == 1, "made once, and played from what was kept"
+        # A question is not an engagement reply: it is made as it plays.
+        speaker.say(say("What is seven times eight?", "question"), origin="quiz")
+        assert ended(states, 1)[0].state == "finished"
+        assert makers["What is seven times eight?"] != "prepare-ahead", makers
+    finally:
+        speaker.close()

@@ -61,6 +61,11 @@ class EmbeddedServer:
 
     def start(self, timeout: float = 120.0) -> str:
         """Start the server and wait until it answers; returns its endpoint."""
+        self.launch()
+        return self.wait_ready(timeout)
+
+    def launch(self) -> None:
+        """Start the server's process, not waiting for it: several load their model side by side."""
         try:
             import llama_cpp.server  # noqa: F401
         except ImportError as exc:
@@ -78,6 +83,10 @@ class EmbeddedServer:
         # Its output goes to a file: a pipe nobody reads fills up and stalls the server.
         self._log = tempfile.TemporaryFile()
         self.process = subprocess.Popen(command, stdout=self._log, stderr=subprocess.STDOUT, preexec_fn=_die_with_parent)
+
+    def wait_ready(self, timeout: float = 120.0) -> str:
+        """Wait until the launched server answers; returns its endpoint (a failed one is stopped and raises)."""
+        assert self.process is not None and self._log is not None, "launch() first"
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
             if self.process.poll() is not None:

@@ -39,12 +39,21 @@ def slots_for(config: GatewayConfig, embedded: EmbeddedServer | None) -> int:
     return embedded.slots if embedded is not None else 64
 
 
-def _start(server: EmbeddedServer) -> None:
-    """Start an embedded server; one that fails is retried by the health watch, not fatal."""
-    try:
-        server.start()
-    except LLMUnavailable as exc:
-        log.warning("the embedded model server did not start: %s; retrying", exc)
+def _start(servers: list[EmbeddedServer]) -> None:
+    """Start the embedded servers side by side (each loads the model for 3-4 s: one after another, six took
+    22 s); one that fails is retried by the health watch, not fatal."""
+    launched = []
+    for server in servers:
+        try:
+            server.launch()
+            launched.append(server)
+        except LLMUnavailable as exc:
+            log.warning("the embedded model server did not start: %s; retrying", exc)
+    for server in launched:
+        try:
+            server.wait_ready()
+        except LLMUnavailable as exc:
+            log.warning("the embedded model server did not start: %s; retrying", exc)
 
 
 def run(config: GatewayConfig, bus: Bus, stop: threading.Event) -> None:
@@ -58,18 +67,14 @@ def run(config: GatewayConfig, bus: Bus, stop: threading.Event) -> None:
         endpoint = config.endpoint
         if not endpoint:
             server = EmbeddedServer(port=config.embedded_port, threads=config.embedded_threads, model=config.embedded_model)
-            stack.callback(server.stop)
-            _start(server)
             endpoint = server.endpoint
-            for _ in range(config.embedded_slots - 1):
-                replica = EmbeddedServer(threads=config.embedded_threads, model=config.embedded_model)
-                stack.callback(replica.stop)
-                _start(replica)
-                replicas.append(replica)
-            for kind in dict.fromkeys(config.own_server):
-                own[kind] = EmbeddedServer(threads=config.embedded_threads, model=config.embedded_model)
-                stack.callback(own[kind].stop)
-                _start(own[kind])
+            replicas = [EmbeddedServer(threads=config.embedded_threads, model=config.embedded_model)
+                        for _ in range(config.embedded_slots - 1)]
+            own = {kind: EmbeddedServer(threads=config.embedded_threads, model=config.embedded_model)
+                   for kind in dict.fromkeys(config.own_server)}
+            for each in (server, *replicas, *own.values()):
+                stack.callback(each.stop)
+            _start([server, *replicas, *own.values()])
         api_key = ""
         if config.api_key_env:
             api_key = os.environ.get(config.api_key_env, "")

@@ -43,7 +43,7 @@ import numpy as np
 
 from heedful.shared import messages as m
 
-from .guard import Origin, SayGuard
+from .guard import Origin, SayGuard, shorten
 from .sinks import Sink
 from .synth import Synth, sentences
 
@@ -91,6 +91,8 @@ class Speaker:
         self._cut: collections.deque[str] = collections.deque(maxlen=64)
         #: Sentences to synthesise ahead, and their sound once made, newest last.
         self._to_prepare: collections.deque[m.SpeechPrepare] = collections.deque(maxlen=4)
+        #: The first sentences of engagement says being checked now: made before anything prepared.
+        self._first_sounds: collections.deque[tuple[str, float]] = collections.deque(maxlen=4)
         self._sounds: collections.OrderedDict[tuple[str, float], np.ndarray] = collections.OrderedDict()
         self._sounds_lock = threading.Lock()  # the prepare thread fills it, the speaker thread reads it
         #: Sentences the prepare thread is making now: a say that needs one waits for it rather than make it twice.
@@ -122,6 +124,13 @@ class Speaker:
                 dropped = self._unchecked.popleft()[0]
             self._unchecked.append((_Queued(next(self._order), request, received_at or time.time()), origin))
             self._ready.notify_all()
+        if request.priority == "engagement":
+            # Its first sentence's sound is made while it is checked (tens of milliseconds of the meaning
+            # model, more while the model server writes): a refused one's sound is only never played.
+            first = sentences(shorten(request.text, self.guard.max_chars))[:1]
+            with self._prepare_ready:
+                self._first_sounds.extend((sentence, request.pace) for sentence in first)
+                self._prepare_ready.notify_all()
         if dropped is not None:
             self._not_said(dropped, f"dropped: more than {self.CHECKS_WAITING} say requests waiting for their check")
 
@@ -180,12 +189,20 @@ class Speaker:
     def _prepare_loop(self) -> None:
         while True:
             with self._prepare_ready:
-                while not self._closed and not self._to_prepare:
+                while not self._closed and not self._to_prepare and not self._first_sounds:
                     self._prepare_ready.wait()
                 if self._closed:
                     return
-                ahead = self._to_prepare.popleft()
-            self._synthesise_ahead(ahead)
+                # A say waiting for its check needs its sound first: a prepared reply only may be said.
+                first = self._first_sounds.popleft() if self._first_sounds else None
+                ahead = self._to_prepare.popleft() if first is None else None
+            try:
+                if first is not None:
+                    self._make(*first)
+                else:
+                    self._synthesise_ahead(ahead)
+            except Exception:  # noqa: BLE001 - a failure here only costs the head start
+                log.exception("could not make a sound ahead")
 
     def queued(self) -> int:
         """How many requests wait (to be checked, or to be said)."""
@@ -253,27 +270,31 @@ class Speaker:
             for n, sentence in enumerate(parts):
                 if n == 1:
                     self.guard.read_ahead(request.text)
-                key = (sentence, request.pace)
-                with self._sounds_lock:
-                    if key in self._sounds or key in self._making:
-                        continue
-                    made = self._making[key] = threading.Event()
-                try:
-                    pieces = list(self.synth.chunks(sentence, request.pace))
-                    if pieces:
-                        with self._sounds_lock:
-                            self._sounds[key] = np.concatenate(pieces)
-                            while len(self._sounds) > self.SOUNDS_KEPT:
-                                self._sounds.popitem(last=False)
-                finally:
-                    with self._sounds_lock:
-                        del self._making[key]
-                    made.set()
+                self._make(sentence, request.pace)
             if len(parts) <= 1:
                 self.guard.read_ahead(request.text)
             log.debug("made the sound of %s ahead", request.about or "a reply")
         except Exception:  # noqa: BLE001 - a failure here only costs the head start
             log.exception("could not synthesise ahead for %s", request.about)
+
+    def _make(self, sentence: str, pace: float) -> None:
+        """Make and keep one sentence's sound, unless it is kept or being made already."""
+        key = (sentence, pace)
+        with self._sounds_lock:
+            if key in self._sounds or key in self._making:
+                return
+            made = self._making[key] = threading.Event()
+        try:
+            pieces = list(self.synth.chunks(sentence, pace))
+            if pieces:
+                with self._sounds_lock:
+                    self._sounds[key] = np.concatenate(pieces)
+                    while len(self._sounds) > self.SOUNDS_KEPT:
+                        self._sounds.popitem(last=False)
+        finally:
+            with self._sounds_lock:
+                del self._making[key]
+            made.set()
 
     def _chunks(self, text: str, pace: float) -> Iterator[np.ndarray]:
         """The sound of ``text``, sentence by sentence: kept ones at once, the rest synthesised."""
