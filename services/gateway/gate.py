@@ -19,11 +19,9 @@ from __future__ import annotations
 
 from heedful.shared import messages as m
 from heedful.shared.checker import Verdict as Checked
-from heedful.shared.checker import check_reply, prepare
+from heedful.shared.checker import check_reply
+from heedful.shared.checker import prepare as prepare
 from heedful.shared.validation import Verdict
-
-# The embedding model and the head are loaded with the gateway, not on its first reply.
-prepare()
 
 
 def _verdict(checked: Checked) -> Verdict:

@@ -103,6 +103,7 @@ class Responder:
         self._strategy = strategy
         self._history = History(config.history)
         self._said = SaidThisSession()
+        gate.prepare()  # the checker's embedding model and head load with the gateway, not on its first reply
 
     @property
     def strategy(self) -> Strategy:

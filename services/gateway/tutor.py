@@ -197,6 +197,7 @@ class Tutor:
         self.config = config
         self.backend = backend
         self._strategy = strategy
+        gate.prepare()  # loaded once (cached): its first question does not wait for the checker
 
     @property
     def strategy(self) -> Strategy:
