@@ -84,7 +84,8 @@ class Speaker:
         self._ready = threading.Condition()
         self._stop_current = threading.Event()
         self._current: m.SayRequest | None = None
-        self._closed = False
+        #: Set once by close(); every thread's wait loop reads it (each under its own condition, notified).
+        self._closing = threading.Event()
         self.not_said = 0
         self._warned_at = 0.0
         #: Say requests cut off or failed lately: what continues them is not said.
@@ -137,9 +138,9 @@ class Speaker:
     def _check_loop(self) -> None:
         while True:
             with self._ready:
-                while not self._closed and not self._unchecked:
+                while not self._closing.is_set() and not self._unchecked:
                     self._ready.wait()
-                if self._closed:
+                if self._closing.is_set():
                     return
                 item, origin = self._unchecked.popleft()
                 self._in_check = True
@@ -189,9 +190,9 @@ class Speaker:
     def _prepare_loop(self) -> None:
         while True:
             with self._prepare_ready:
-                while not self._closed and not self._to_prepare and not self._first_sounds:
+                while not self._closing.is_set() and not self._to_prepare and not self._first_sounds:
                     self._prepare_ready.wait()
-                if self._closed:
+                if self._closing.is_set():
                     return
                 # A say waiting for its check needs its sound first: a prepared reply only may be said.
                 first = self._first_sounds.popleft() if self._first_sounds else None
@@ -244,9 +245,9 @@ class Speaker:
         while True:
             with self._ready:
                 # A request still being checked may come before anything queued: wait for its check (milliseconds).
-                while not self._closed and (self._unchecked or self._in_check or (item := self._next()) is None):
+                while not self._closing.is_set() and (self._unchecked or self._in_check or (item := self._next()) is None):
                     self._ready.wait()
-                if self._closed:
+                if self._closing.is_set():
                     return
             try:
                 if time.time() - item.received_at > self.ttl_sec:
@@ -371,7 +372,7 @@ class Speaker:
         """Cut what is playing and stop the thread."""
         self._stop_current.set()
         with self._ready:
-            self._closed = True
+            self._closing.set()
             self._ready.notify_all()
         with self._prepare_ready:
             self._prepare_ready.notify_all()
