@@ -45,10 +45,14 @@ def word_overlap(a: str, b: str) -> float:
 
 
 class Example(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fields=True):
-    """One reply the robot might give, and the quiz topic it was said during."""
+    """One reply the robot might give, the quiz topic it was said during, and the cues of its moment."""
 
     topic: Line
     reply: Line
+    #: The cues the moment carried (``cues = ["wrong_streak", "frowning"]``): a few-shot prompt shows
+    #: their lines in the example's situation, as it does for the real trigger, so the model sees
+    #: replies to moments shaped like the one it answers. Each must have a line in the table's ``cues``.
+    cues: list[Cue] = []
 
 
 class TriggerVoice(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fields=True):
@@ -118,6 +122,9 @@ def _check(voice: Voice, where: str) -> Voice:
     for kind in TRIGGER_TYPES:
         table = voice.of(kind)
         lines = [(f"examples[{i}].reply", e.reply) for i, e in enumerate(table.examples)]
+        for i, example in enumerate(table.examples):
+            if unknown := [c for c in example.cues if c not in table.cues]:
+                raise ConfigError(f"{where}: $.{kind}.examples[{i}].cues", f"{unknown} have no line in [{kind}.cues]")
         lines += [(f"fallbacks[{i}]", text) for i, text in enumerate(table.fallbacks)]
         verdicts = check_lines([text for _, text in lines], trigger=kind)
         seen: set[str] = set()

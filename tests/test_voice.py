@@ -49,6 +49,11 @@ def test_the_shipped_voice_has_ten_fallbacks_per_type_that_pass_the_validator_an
         ),
         (lambda t: t.replace("[no_movement]", "[no_movment]"), "$"),
         (lambda t: t.replace('situation = "The child has just raised', 'situaton = "The child has just raised'), "$.hand_raised"),
+        # an example's cue must be one the table has a line for (tired is no_movement's), and a known cue
+        (lambda t: t.replace('["wrong_streak", "frowning"], reply = "This one', '["wrong_streak", "tired"], reply = "This one'),
+         "$.struggling.examples[0].cues"),
+        (lambda t: t.replace('["wrong_streak", "frowning"], reply = "This one', '["wrong_streak", "sad"], reply = "This one'),
+         "$.struggling.examples[0].cues[1]"),
     ],
 )
 def test_a_bad_voice_file_names_the_field(tmp_path: Path, edit, field: str) -> None:
@@ -160,6 +165,21 @@ def test_fewshot_completion_prompt_shows_examples_of_the_type_and_never_the_ques
     assert "Situation:" not in ungrounded.text and ungrounded.text.count("Sensors:") == len(m.TRIGGER_TYPES) + 1
     for made in (grounded, ungrounded):
         assert "7 + 5" not in made.text and "12" not in made.text
+
+
+def test_fewshot_examples_show_the_lines_of_their_cues_as_the_trigger_does() -> None:
+    """An example's situation carries its cues' lines, so the examples look like the moment answered (issue 31)."""
+    voice = builtin()
+    hard = msgspec.structs.replace(trigger("struggling", quiz=context()), cues=["wrong_streak", "frowning"])
+    made = prompt.make("fewshot_completion", hard, "grounded", [], GatewayConfig(), voice, random.Random(1))
+    lines = made.text.splitlines()
+    shown = [e for e in voice.struggling.examples if f"Robot says: {e.reply}" in lines]
+    assert len(shown) == 6 and any(e.cues for e in shown)
+    for example in shown:
+        before = lines[lines.index(f"Robot says: {example.reply}") - 1]
+        assert before == f"Situation: {voice.struggling.situation}{voice.struggling.cue_lines(example.cues)} Topic: {example.topic}."
+    assert lines[-2].startswith(f"Situation: {voice.struggling.situation} {voice.struggling.cues['wrong_streak']} "
+                                f"{voice.struggling.cues['frowning']} Topic:")
 
 
 def test_fewshot_chat_prompt_gives_three_example_turns() -> None:

@@ -59,8 +59,9 @@ def context(kind: str, mode: m.Mode, topic: str, voice: Voice, situations: dict[
     return f"{seen} Topic: {topic}."
 
 
-def examples(kind: str, mode: m.Mode, voice: Voice, rng: random.Random, shared: bool = False) -> list[tuple[str, str, str]]:
-    """(kind, topic, reply) examples: the trigger's own type (grounded) or one of each type (ungrounded).
+def examples(kind: str, mode: m.Mode, voice: Voice, rng: random.Random,
+             shared: bool = False) -> list[tuple[str, str, str, list[str]]]:
+    """(kind, topic, reply, cues) examples: the trigger's own type (grounded) or one of each type (ungrounded).
 
     ``shared``: the same examples whatever the trigger, two of every type in a
     fixed order, so every prompt starts with the same long prefix and the
@@ -68,20 +69,20 @@ def examples(kind: str, mode: m.Mode, voice: Voice, rng: random.Random, shared: 
     """
     if shared:
         fixed = random.Random(f"shared{mode}")
-        picked = [(k, e.topic, e.reply) for k in TRIGGER_TYPES for e in fixed.sample(voice.of(k).examples, 2)]
+        picked = [(k, e.topic, e.reply, list(e.cues)) for k in TRIGGER_TYPES for e in fixed.sample(voice.of(k).examples, 2)]
         fixed.shuffle(picked)
         return picked
     if mode == "grounded":
         chosen = rng.sample(voice.of(kind).examples, min(EXAMPLES, len(voice.of(kind).examples)))
-        return [(kind, e.topic, e.reply) for e in chosen]
+        return [(kind, e.topic, e.reply, list(e.cues)) for e in chosen]
     picked = [(k, *_one(voice, k, rng)) for k in TRIGGER_TYPES]
     rng.shuffle(picked)
     return picked
 
 
-def _one(voice: Voice, kind: str, rng: random.Random) -> tuple[str, str]:
+def _one(voice: Voice, kind: str, rng: random.Random) -> tuple[str, str, list[str]]:
     example = rng.choice(voice.of(kind).examples)
-    return example.topic, example.reply
+    return example.topic, example.reply, list(example.cues)
 
 
 def completion(trigger: m.Trigger, mode: m.Mode, voice: Voice, *, audience: str, domain: str,
@@ -89,8 +90,8 @@ def completion(trigger: m.Trigger, mode: m.Mode, voice: Voice, *, audience: str,
     """A plain-text few-shot prompt ending in ``Robot says:``; the model writes one line."""
     topic = trigger.quiz.topic if trigger.quiz and trigger.quiz.topic else "getting started"
     lines = [header(audience, domain), ""]
-    for kind, example_topic, reply in examples(trigger.type, mode, voice, rng, shared):
-        lines += [context(kind, mode, example_topic, voice, situations), f"Robot says: {reply}", ""]
+    for kind, example_topic, reply, cues in examples(trigger.type, mode, voice, rng, shared):
+        lines += [context(kind, mode, example_topic, voice, situations, cues=cues), f"Robot says: {reply}", ""]
     lines += [context(trigger.type, mode, topic, voice, situations, trigger.observation, list(trigger.cues)), "Robot says:"]
     return "\n".join(lines)
 
@@ -100,8 +101,8 @@ def chat(trigger: m.Trigger, mode: m.Mode, voice: Voice, *, audience: str, domai
     """A short system line and three example exchanges as earlier chat turns."""
     topic = trigger.quiz.topic if trigger.quiz and trigger.quiz.topic else "getting started"
     out = [m.ChatMessage(role="system", content=header(audience, domain) + " Reply with only what the robot says.")]
-    for kind, example_topic, reply in examples(trigger.type, mode, voice, rng)[:turns]:
-        out.append(m.ChatMessage(role="user", content=context(kind, mode, example_topic, voice, situations)))
+    for kind, example_topic, reply, cues in examples(trigger.type, mode, voice, rng)[:turns]:
+        out.append(m.ChatMessage(role="user", content=context(kind, mode, example_topic, voice, situations, cues=cues)))
         out.append(m.ChatMessage(role="assistant", content=reply))
     out.append(
         m.ChatMessage(role="user", content=context(trigger.type, mode, topic, voice, situations, trigger.observation, list(trigger.cues)))
