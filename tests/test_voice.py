@@ -197,6 +197,19 @@ def test_the_strategy_follows_the_backend_unless_configured() -> None:
 
 # what is said, sentence by sentence -----------------------------------------
 
+def test_a_reply_said_this_session_is_not_said_again_whole_or_in_part() -> None:
+    responder = Responder(GatewayConfig(), Backend("http://127.0.0.1:9/v1"))
+    stuck = trigger("struggling", quiz=context())
+    responder.remember("marty-1", "Let's look at it bit by bit. Would you like some help?", stuck.quiz)
+    for again in ("Let's look at it bit by bit. Would you like some help?", "Let's look at it bit by bit.", "would you like some help"):
+        assert responder.check(stuck, again, [], "marty-1").verdict == "repeated", again
+    assert responder.check(stuck, "Let's look at it bit by bit. Shall I give you a hint?", [], "marty-1").ok
+    assert responder.check(stuck, "Let's look at it bit by bit.", [], "marty-2").ok, "another robot's child never heard it"
+    # A best-of-sentences choice drops to the first sentence only when that was not said before.
+    assert responder.best(stuck, "Let's look at it bit by bit. Would you like some help?", [], complete=True,
+                          robot_id="marty-1").verdict == "repeated"
+
+
 def test_a_refused_second_sentence_is_dropped_and_the_first_said_alone() -> None:
     responder = Responder(GatewayConfig(), Backend("http://127.0.0.1:9/v1"))
     trig = trigger("head_turned")

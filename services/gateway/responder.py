@@ -75,8 +75,11 @@ class SaidThisSession:
         return known[1]
 
     def said(self, robot_id: str, quiz: m.QuizContext | None, text: str) -> bool:
-        """Whether ``text`` was said to this robot in this session."""
-        return _norm(text) in self._of(robot_id, quiz)
+        """Whether ``text`` was said to this robot in this session, alone or as part of a longer reply:
+        the first sentence of a reply said before is no new reply (with the whole refused as said,
+        its first sentence alone passed, and a child heard the same start again and again)."""
+        said, words = self._of(robot_id, quiz), _norm(text)
+        return words in said or any(f" {words} " in f" {before} " for before in said)
 
     def add(self, robot_id: str, quiz: m.QuizContext | None, text: str) -> None:
         """Note ``text`` as said."""

@@ -10,7 +10,10 @@ struggling's own server when ``own_server`` names it, warmed up by the
 gateway's own ``warm_up``), and has the gateway's ``Responder`` answer each one
 as a fired trigger: the one attempt loop, the validator and the checker, the
 streamed first sentence, the deadline and the fallback. Each snapshot gets a
-robot of its own (no history), as in ``heedful eval relevance``.
+robot of its own (no history), as in ``heedful eval relevance``; with
+``--same-robot K``, K snapshots in a row go to one robot, as when one child
+struggles K times in a session: what was said is not said again to it, so later
+replies come from later attempts or the fallbacks.
 
 Prints, per snapshot: the cues, the first attempt and the checker's verdict on
 it, and what the robot says (marked when it is a fallback); then the counts.
@@ -64,8 +67,8 @@ def load() -> str:
     return " ".join(f"{v:.1f}" for v in os.getloadavg())
 
 
-async def answer(triggers: list[m.Trigger], config: GatewayConfig, endpoint: str) -> list[Row]:
-    """Each trigger answered by the gateway's responder as a fired trigger, on a fresh robot."""
+async def answer(triggers: list[m.Trigger], config: GatewayConfig, endpoint: str, same_robot: int = 1) -> list[Row]:
+    """Each trigger answered by the gateway's responder as a fired trigger, ``same_robot`` in a row on one robot."""
     main = Backend(endpoint, backend_id="llama.cpp-embedded", slots=EmbeddedServer.slots)
     # The gateway gives struggling a server of its own (config.own_server): here it is the same one
     # server, which then holds struggling's prompt as that server would.
@@ -77,7 +80,7 @@ async def answer(triggers: list[m.Trigger], config: GatewayConfig, endpoint: str
     rows = []
     for number, trigger in enumerate(triggers):
         spoken: list[str] = []
-        response = await responder.respond(trigger, f"bench-{number}", received_at=time.time(), on_sentence=spoken.append)
+        response = await responder.respond(trigger, f"bench-{number // same_robot}", received_at=time.time(), on_sentence=spoken.append)
         first = response.attempts[0] if response.attempts else None
         rows.append(Row(number=number, cues=list(trigger.cues), topic=trigger.quiz.topic if trigger.quiz else "",
                         first=first.raw.strip() if first else "", first_verdict=first.verdict if first else "none",
@@ -131,15 +134,16 @@ def main() -> None:
     parser.add_argument("--count", type=int, default=45, help="struggling snapshots")
     parser.add_argument("--seed", type=int, default=4171, help="the scenario set's seed")
     parser.add_argument("--deadline", type=float, default=None, help="seconds per trigger (default: the gateway's)")
+    parser.add_argument("--same-robot", type=int, default=1, metavar="K", help="K snapshots in a row to one robot (one session)")
     parser.add_argument("--markdown", action="store_true", help="the table in Markdown, with label columns")
     parser.add_argument("--out", type=Path, help="write every row as JSON here")
     args = parser.parse_args()
     config = GatewayConfig() if args.deadline is None else GatewayConfig(deadline_sec=args.deadline)
     triggers = [t for t in snapshots.scenario_set(args.count, args.seed) if t.type == "struggling"]
     print(f"{len(triggers)} struggling snapshots, seed {args.seed}, model {config.embedded_model}, "
-          f"deadline {config.deadline_sec:.1f} s; load {load()}")
+          f"deadline {config.deadline_sec:.1f} s, {args.same_robot} in a row per robot; load {load()}")
     with EmbeddedServer(threads=config.embedded_threads, model=config.embedded_model) as server:
-        rows = asyncio.run(answer(triggers, config, server.endpoint))
+        rows = asyncio.run(answer(triggers, config, server.endpoint, max(1, args.same_robot)))
     print(table(rows, args.markdown))
     print()
     print(counts(rows))
