@@ -177,3 +177,36 @@ def test_an_engagement_say_s_first_sentence_is_made_while_it_is_checked(tmp_path
         assert makers["What is seven times eight?"] != "prepare-ahead", makers
     finally:
         speaker.close()
+
+
+@pytest.mark.slow
+def test_an_engagement_reply_cuts_a_question_only_as_it_begins(tmp_path: Path) -> None:
+    """A trigger and the quiz's next question cross on the bus: the reply is said first, the question is
+    cut (the quiz asks it again); a question heard for longer, or feedback, is not cut."""
+    states: queue.Queue[m.SpeechState] = queue.Queue()
+    speaker = Speaker(PiperSynth("en_US-joe-medium"), RealTimeWav(tmp_path / "cut"), states.put)
+
+    def when_started(timeout: float = 30.0) -> m.SpeechState:
+        deadline = time.monotonic() + timeout
+        while True:
+            state = states.get(timeout=max(0.01, deadline - time.monotonic()))
+            if state.state == "started":
+                return state
+
+    try:
+        for priority, wait, cut in (("question", 0.1, True), ("question", 1.5, False), ("feedback", 0.1, False)):
+            first = say("Leo reads nine pages a day. How many pages does he read in a whole week?", priority)
+            speaker.say(first, origin="quiz")
+            assert when_started().say_id == first.id
+            time.sleep(wait)
+            reply = say("I can't see you right now. Please come back so we can carry on.")
+            speaker.say(reply)
+            done = {s.say_id: s for s in ended(states, 2)}
+            assert done[reply.id].state == "finished"
+            if cut:
+                assert done[first.id].state == "interrupted" and "engagement reply" in done[first.id].detail, done[first.id]
+            else:
+                assert done[first.id].state == "finished", (priority, wait, done[first.id])
+                assert done[first.id].ended_at <= done[reply.id].started_at, "the reply waited for what was being said"
+    finally:
+        speaker.close()

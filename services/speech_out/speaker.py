@@ -66,6 +66,8 @@ class Speaker:
     WAIT_FOR_MAKING_SEC = 3.0
     #: Say requests waiting for their check; a flood beyond this drops the oldest.
     CHECKS_WAITING = 16
+    #: A question heard for less than this is cut by an engagement reply (``_preempt``).
+    PREEMPT_SEC = 0.5
 
     def __init__(self, synth: Synth, sink: Sink, report: Callable[[m.SpeechState], None], *,
                  per_priority: int = 2, ttl_sec: float = 30.0, guard: SayGuard | None = None, max_say_sec: float = 30.0) -> None:
@@ -84,6 +86,10 @@ class Speaker:
         self._ready = threading.Condition()
         self._stop_current = threading.Event()
         self._current: m.SayRequest | None = None
+        #: When the current say's sound began (None while its first sound is being made).
+        self._current_started: float | None = None
+        #: Why the current say was cut, if speech-out cut it itself (its state's detail).
+        self._cut_why = ""
         #: Set once by close(); every thread's wait loop reads it (each under its own condition, notified).
         self._closing = threading.Event()
         self.not_said = 0
@@ -177,9 +183,28 @@ class Speaker:
                 queue.appendleft(queued)  # its beginning is playing: the rest goes next
             else:
                 queue.append(queued)
+            self._preempt(request, current)
             self._ready.notify_all()
         if dropped is not None:
             self._not_said(dropped, f"dropped: more than {self.per_priority} {request.priority} requests queued")
+
+    def _preempt(self, request: m.SayRequest, current: m.SayRequest | None) -> None:
+        """An engagement reply that comes as a question is only beginning cuts it (under ``_ready``).
+
+        A trigger and the quiz's next question can cross on the bus: the question
+        is taken first and the reply waits for all of it, though the robot saw the
+        child go before it began. Cut within ``PREEMPT_SEC`` of its first sound, the
+        reply is said first, and the quiz asks the question again (as after a raised
+        hand: an interrupted question is not asked yet). Feedback is never cut this
+        way (the child would not hear whether they were right), nor a question heard
+        for longer.
+        """
+        if request.priority != "engagement" or current is None or current.priority != "question":
+            return
+        started = self._current_started
+        if started is None or time.time() - started < self.PREEMPT_SEC:
+            self._cut_why = "cut for an engagement reply as it began"
+            self._stop_current.set()
 
     def prepare(self, request: m.SpeechPrepare) -> None:
         """Synthesise ``request.text`` now, beside what plays, and keep its sound; nothing is played."""
@@ -327,8 +352,9 @@ class Speaker:
             self._cut.append(request.id)
             self.report(self._state(request, item, "interrupted", ended_at=time.time(), detail="the sentence before it was cut off"))
             return
-        self._current = request
-        self._stop_current.clear()
+        with self._ready:
+            self._current, self._current_started, self._cut_why = request, None, ""
+            self._stop_current.clear()
         started: list[float] = []
         # A say is bounded in time too: whatever its length, it ends after max_say_sec.
         too_long = threading.Timer(self.max_say_sec, self._stop_current.set)
@@ -337,6 +363,7 @@ class Speaker:
 
         def first_audio() -> None:
             started.append(time.time())
+            self._current_started = started[0]
             self.report(self._state(request, item, "started", started_at=started[0]))
 
         try:
@@ -346,12 +373,15 @@ class Speaker:
             detail = self._changed.pop(request.id, "")
             if not finished and not too_long.is_alive():
                 detail = f"cut off after {self.max_say_sec:g} s"
+            elif not finished and self._cut_why:
+                detail = self._cut_why
         except Exception as exc:  # noqa: BLE001 - any failure (Piper's, PortAudio's) reports the saying as failed
             log.error("could not say %s: %s: %s", request.id, type(exc).__name__, exc)
             state, detail = "failed", f"{type(exc).__name__}: {exc}"[:300]
         finally:
             too_long.cancel()
-            self._current = None
+            with self._ready:
+                self._current = None
         if state != "finished":
             self._cut.append(request.id)
         ended = time.time()
