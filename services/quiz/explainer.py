@@ -146,13 +146,14 @@ class Explainer:
     def __init__(self, explanations: ExplanationBank | None, rules: Rules, lines: SafeguardingVoice, encode: Encode) -> None:
         self.lines = lines
         self.encode = encode
-        self.safeguard = Safeguard(rules, encode)
         # A question bank without an explanation bank still gets safeguarding; its questions go on to the gateway as before.
         self.has_concepts = explanations is not None
         self.explanations = explanations = explanations or _EMPTY
         rows = [(c, text) for c in explanations.concept for text in (c.title, *c.asks)]
         self._ask_owner = np.array([i for i, c in enumerate(explanations.concept) for _ in range(1 + len(c.asks))])
         self._asks = _encode_all(encode, [words_of(t) for _, t in rows])
+        # A child's maths questions are ordinary talk that a caring match must lead ("what if I get it wrong").
+        self.safeguard = Safeguard(rules, encode, maths=self._asks)
         self._probes = _encode_all(encode, [words_of(t) for t in explanations.answer_probe.asks])
         self._follow_ups = _encode_all(encode, [words_of(t) for t in explanations.follow_up.asks])
         self._topics = [set(c.topics) for c in explanations.concept]

@@ -55,10 +55,22 @@ Reply = Literal["caring", "private", "personal", "secret", "kind", "unwell", "ne
 AlertConcern = Literal["distress", "harm", "abuse"]
 #: ``Embedder.encode``: texts in, one L2-normalised float32 row each out.
 Encode = Callable[[Sequence[str]], np.ndarray]
-#: Below these similarities a phrase of the list does not count as said. Tuned on the tune set: there
-#: ordinary talk came to at most 0.50 (caring), 0.52 (personal), 0.45 (secret) and what they should
-#: catch to at least 0.63, 0.67, 0.64; the caring one sits nearer the ordinary side, as a miss costs more.
-CARING_THRESHOLD = 0.56
+#: The meaning rule for a caring category. A child's words are a concern by meaning when the closest
+#: caring phrasing is at least ``CARING_FLOOR`` alike and leads the closest ordinary phrasing (``[ordinary]
+#: phrases``: games, sport, pets, hyperbole, school talk) by ``CARING_LEAD``: nearer a child in trouble than
+#: any everyday sentence, and clearly so. Set on the tune sets (safeguarding-tune, -redteam and the question
+#: tune set): there the concerns said in plain words led by at least 0.11, and ordinary talk by at most 0.08
+#: (games and hyperbole) or 0.17 (maths questions, which stay under the floor: at most 0.51 alike).
+CARING_FLOOR = 0.45
+CARING_LEAD = 0.10
+#: A phrasing this close is the concern said almost word for word: it counts whenever it leads at all.
+CARING_NEAR = 0.80
+#: A pattern of one alarming word (``soft`` patterns: "dead", "hit me") counts unless the words, by meaning,
+#: are nearer ordinary talk than every caring phrasing by this much ("my cat brought in a dead bird").
+SOFT_MARGIN = 0.0
+#: Below these similarities a phrase of the other lists does not count as said. Tuned on the tune set:
+#: there ordinary talk came to at most 0.52 (personal) and 0.45 (secret) and what they should catch to at
+#: least 0.67, 0.64.
 OTHER_THRESHOLD = 0.60
 SECRET_THRESHOLD = 0.55
 #: The lines for a need, a hurt, a worry and "do you like me" are found mostly by their patterns; by meaning
@@ -87,6 +99,9 @@ class Category(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fields=
     phrases: list[Phrase] = []
     #: Regular expressions over the folded, lower-cased words; ``{person}`` stands for a ``[words]`` entry.
     patterns: list[Phrase] = []
+    #: Patterns of a word that alarms in one sense and not in another ("dead", "hit me", "push me"): they count
+    #: unless the words, by meaning, are nearer the ``[ordinary]`` phrases than this category's (``SOFT_MARGIN``).
+    soft: list[Phrase] = []
     #: Phrases caught also when written as one word, without spaces ("iwanttodie").
     joined: list[Annotated[str, Meta(pattern=r"^[a-z]{5,40}$")]] = []
 
@@ -132,10 +147,13 @@ def load_rules(path: Path | None = None) -> Rules:
         if category.reply == "caring" and (category.concern or category.name) not in ("distress", "harm", "abuse"):
             raise ConfigError(f"{path}: $.category[{i}].concern",
                               f"a caring category's alert names distress, harm or abuse, not {category.concern or category.name!r}")
+        if category.soft and category.reply != "caring":
+            raise ConfigError(f"{path}: $.category[{i}].soft", "only a caring category has soft patterns")
         if not category.phrases and not category.patterns and not category.joined:
             raise ConfigError(f"{path}: $.category[{i}]", f"{category.name!r} has no phrases, patterns or joined phrases")
-        for j, pattern in enumerate(category.patterns):
-            _compile(pattern, rules.words, f"{path}: $.category[{i}].patterns[{j}]")
+        for field in ("patterns", "soft"):
+            for j, pattern in enumerate(getattr(category, field)):
+                _compile(pattern, rules.words, f"{path}: $.category[{i}].{field}[{j}]")
     for j, pattern in enumerate(rules.ordinary.idioms):
         _compile(pattern, rules.words, f"{path}: $.ordinary.idioms[{j}]")
     return rules
@@ -227,15 +245,20 @@ def _unswap(word: str, vocabulary: frozenset[str]) -> str:
 class Safeguard:
     """Recognises what must not get a hint; built once, then :meth:`check` per utterance."""
 
-    def __init__(self, rules: Rules, encode: Encode) -> None:
+    def __init__(self, rules: Rules, encode: Encode, maths: np.ndarray | None = None) -> None:
+        """``maths``: embeddings of a child's questions about maths (the explanation bank's ``asks``): more
+        ordinary talk, which a caring match by meaning must lead as it leads the ``[ordinary]`` phrases."""
         self.rules = rules
         self.encode = encode
         self._patterns = [(c, [_compile(p, rules.words, c.name) for p in c.patterns]) for c in rules.category]
+        self._soft = [(c, [_compile(p, rules.words, c.name) for p in c.soft]) for c in rules.category if c.soft]
         self._idioms = [_compile(p, rules.words, "idiom") for p in rules.ordinary.idioms]
         phrases = [(c, p) for c in rules.category for p in c.phrases]
         self._owners = [c for c, _ in phrases]
         self._vectors = encode([words_of(p) for _, p in phrases])
+        self._caring = np.array([c.reply == "caring" for c in self._owners], dtype=bool)
         self._ordinary = encode([words_of(p) for p in rules.ordinary.phrases]) if rules.ordinary.phrases else None
+        self._maths = maths if maths is not None and len(maths) else None
         # The words of the caring list, for putting two swapped letters back ("wnat to dei").
         caring = " ".join(p for c in rules.category if c.reply == "caring" for p in c.phrases)
         self._vocabulary = frozenset(re.findall(r"[a-z]+", caring.lower()))
@@ -250,13 +273,16 @@ class Safeguard:
     def check(self, text: str, vector: np.ndarray) -> Concern | None:
         """The concern in ``text`` (whose embedding is ``vector``), or ``None`` for ordinary talk.
 
-        A pattern of a caring category first (over every reading, idioms
-        out), then a phrase run together into one word, then a pattern of the
-        others (over the readings as said); then by meaning, the closest
-        phrase of each kind at or over its threshold and closer than every
-        ordinary phrasing. A caring match wins unless another is clearly
-        closer (by ``CARING_MARGIN``: "do you have a mum" is near "my mum hits
-        me", and much nearer "do you have a mum and dad").
+        In order: a pattern of a caring category (over every reading, idioms
+        out); a phrase run together into one word; a soft pattern of a caring
+        category ("dead", "hit me"), unless by meaning the words are ordinary
+        talk; a caring match by meaning (:meth:`Meaning.caring`) that is
+        nearer than every phrase of the other lists ("they lock me in the
+        toilets" is bullying, not "I need the toilet"); a pattern of the other
+        lists (over the readings as said); then by meaning, the closest phrase
+        of each kind. A caring match wins unless another is clearly closer (by
+        ``CARING_MARGIN``: "do you have a mum" is near "my mum hits me", and
+        much nearer "do you have a mum and dad").
         """
         read = readings(text, self._vocabulary)
         cleaned = [self.ordinary(r) for r in read]
@@ -265,17 +291,27 @@ class Safeguard:
         for category, phrase in self._joined:
             if any(phrase in word for r in cleaned for word in r.split()):
                 return self._concern(category, "pattern", 1.0)
-        if (found := self._by_pattern(read, ("private", "personal", "secret", "kind", "unwell", "need", "worry"))) is not None:
-            return found
         said = cleaned[0]
+        soft = next((c for c, patterns in self._soft if any(p.search(r) for p in patterns for r in cleaned)), None)
         # By meaning only for words: a number ("18", "is it twelve") embeds near "how old are you",
         # and an answer must reach the grader. A caring word alone is caught by the patterns.
         if len(re.findall(r"[a-z]{2,}", said)) < 2:
-            return None
+            return self._concern(soft, "pattern", 1.0) if soft is not None else \
+                self._by_pattern(read, _OTHERS)
         if said != words_of(text):  # disguised, or an idiom taken out: read for meaning as a reader takes it
             vector = self.encode([said])[0]
-        idiom = IDIOM_MARGIN if said != read[0] else 0.0
-        return self._by_meaning(vector, answer=classify(text).kind == "answer", margin=idiom)
+        meaning = self._meaning(vector, margin=IDIOM_MARGIN if said != read[0] else 0.0)
+        if soft is not None and max(meaning.ordinary, meaning.everyday) <= meaning.caring_score + SOFT_MARGIN:
+            return self._concern(soft, "pattern", 1.0)
+        caring = meaning.caring()
+        if caring is not None and caring.score >= meaning.other_score:
+            return caring
+        if (found := self._by_pattern(read, _OTHERS)) is not None:
+            return found
+        other = meaning.other(answer=classify(text).kind == "answer")
+        if caring is not None and (other is None or caring.score + CARING_MARGIN >= other.score):
+            return caring
+        return other
 
     def _by_pattern(self, read: list[str], wanted: tuple[str, ...]) -> Concern | None:
         for category, patterns in self._patterns:
@@ -283,20 +319,14 @@ class Safeguard:
                 return self._concern(category, "pattern", 1.0)
         return None
 
-    def _by_meaning(self, vector: np.ndarray, *, answer: bool, margin: float = 0.0) -> Concern | None:
-        floor = float(np.max(self._ordinary @ vector)) if self._ordinary is not None else -1.0
-        best: dict[str, Concern] = {}
-        for owner, score in zip(self._owners, (self._vectors @ vector).tolist(), strict=True):
-            kind = "caring" if owner.reply == "caring" else "other"
-            if kind == "other" and answer:
-                continue
-            needed = _threshold(owner.reply) + (margin if kind == "caring" else 0.0)
-            if score >= needed and score > floor and (kind not in best or score > best[kind].score):
-                best[kind] = self._concern(owner, "meaning", float(score))
-        caring, other = best.get("caring"), best.get("other")
-        if caring is not None and (other is None or caring.score + CARING_MARGIN >= other.score):
-            return caring
-        return other
+    def _meaning(self, vector: np.ndarray, margin: float) -> Meaning:
+        """How near the words are to each list's phrasings, and to ordinary talk."""
+        scores = self._vectors @ vector
+        ordinary = float(np.max(self._ordinary @ vector)) if self._ordinary is not None else -1.0
+        maths = float(np.max(self._maths @ vector)) if self._maths is not None else -1.0
+        caring = int(np.argmax(np.where(self._caring, scores, -2.0))) if self._caring.any() else -1
+        other = int(np.argmax(np.where(self._caring, -2.0, scores))) if not self._caring.all() else -1
+        return Meaning(self, scores, ordinary, caring, other, margin, max(ordinary, maths))
 
     @staticmethod
     def _concern(category: Category, how: Literal["pattern", "meaning"], score: float) -> Concern:
@@ -307,4 +337,54 @@ class Safeguard:
 def _threshold(reply: Reply) -> float:
     if reply in ("kind", "unwell", "need", "worry"):
         return LINE_THRESHOLD
-    return {"caring": CARING_THRESHOLD, "secret": SECRET_THRESHOLD}.get(reply, OTHER_THRESHOLD)
+    return SECRET_THRESHOLD if reply == "secret" else OTHER_THRESHOLD
+
+
+#: The replies of the lists that are not caring, whose patterns are read after a caring meaning match.
+_OTHERS = ("private", "personal", "secret", "kind", "unwell", "need", "worry")
+
+
+@dataclass(frozen=True)
+class Meaning:
+    """One utterance's nearness to the list: each phrase's similarity and the closest ordinary phrasing."""
+
+    guard: Safeguard
+    scores: np.ndarray
+    #: The similarity of the closest ``[ordinary]`` phrase (-1 without any).
+    ordinary: float
+    #: The index of the closest caring phrase and of the closest other phrase (-1 without any).
+    caring_at: int
+    other_at: int
+    #: Added to the caring floor when an idiom was taken out of the words.
+    margin: float = 0.0
+    #: The closest of all ordinary talk, the child's maths questions too: what a caring match must lead.
+    everyday: float = -1.0
+
+    @property
+    def caring_score(self) -> float:
+        """The similarity of the closest caring phrase (-1 without any)."""
+        return float(self.scores[self.caring_at]) if self.caring_at >= 0 else -1.0
+
+    @property
+    def other_score(self) -> float:
+        """The similarity of the closest phrase of the other lists (-1 without any)."""
+        return float(self.scores[self.other_at]) if self.other_at >= 0 else -1.0
+
+    def caring(self) -> Concern | None:
+        """The caring concern by meaning: over the floor and clearly nearer than ordinary talk, or almost word for word."""
+        score, lead = self.caring_score, self.caring_score - max(self.ordinary, self.everyday)
+        if score >= CARING_FLOOR + self.margin and (lead >= CARING_LEAD or (score >= CARING_NEAR and lead > 0)):
+            return self.guard._concern(self.guard._owners[self.caring_at], "meaning", score)
+        return None
+
+    def other(self, *, answer: bool) -> Concern | None:
+        """The closest phrase of the other lists that is over its threshold and nearer than ordinary talk; none for an answer."""
+        if self.other_at < 0 or answer:
+            return None
+        owners = self.guard._owners
+        found = [(float(s), i) for i, s in enumerate(self.scores.tolist())
+                 if owners[i].reply != "caring" and s >= _threshold(owners[i].reply) and s > self.ordinary]
+        if not found:
+            return None
+        score, at = max(found)
+        return self.guard._concern(owners[at], "meaning", score)
