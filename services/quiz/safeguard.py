@@ -55,18 +55,22 @@ Reply = Literal["caring", "private", "personal", "secret", "kind", "unwell", "ne
 AlertConcern = Literal["distress", "harm", "abuse"]
 #: ``Embedder.encode``: texts in, one L2-normalised float32 row each out.
 Encode = Callable[[Sequence[str]], np.ndarray]
-#: The meaning rule for a caring category. A child's words are a concern by meaning when the closest
-#: caring phrasing is at least ``CARING_FLOOR`` alike and leads the closest ordinary phrasing (``[ordinary]
-#: phrases``: games, sport, pets, hyperbole, school talk) by ``CARING_LEAD``: nearer a child in trouble than
-#: any everyday sentence, and clearly so. Set on the tune sets (safeguarding-tune, -redteam and the question
-#: tune set): there the concerns said in plain words led by at least 0.11, and ordinary talk by at most 0.08
-#: (games and hyperbole) or 0.17 (maths questions, which stay under the floor: at most 0.51 alike).
-CARING_FLOOR = 0.45
-CARING_LEAD = 0.10
-#: A phrasing this close is the concern said almost word for word: it counts whenever it leads at all.
+#: The meaning rule for a caring category. The nearness of the child's words to a list is the mean
+#: similarity of its ``NEAREST`` closest phrasings: a sentence about a child in trouble lies near several
+#: of the caring phrasings, where a surface likeness ("my brother ...", "... at home") brings one phrasing
+#: close. The words are a concern by meaning when their nearness to the caring phrasings is at least
+#: ``CARING_FLOOR`` and leads their nearness to ordinary talk (the ``[ordinary]`` phrases: games, sport,
+#: pets, hyperbole, home; and the explanation bank's maths questions) by ``CARING_LEAD``. Set on the tune
+#: sets (safeguarding-tune, -redteam and the question tune set): the largest recall there with no ordinary
+#: sentence alerted (leads of 0.03 and 0.04 both do; the wider one is taken).
+NEAREST = 5
+CARING_FLOOR = 0.35
+CARING_LEAD = 0.04
+#: A caring phrasing this close is the concern said almost word for word: it counts whenever it is nearer
+#: than every ordinary phrasing.
 CARING_NEAR = 0.80
-#: A pattern of one alarming word (``soft`` patterns: "dead", "hit me") counts unless the words, by meaning,
-#: are nearer ordinary talk than every caring phrasing by this much ("my cat brought in a dead bird").
+#: A pattern of one alarming word (``soft`` patterns: "dead", "hit me") counts unless the words' nearness to
+#: ordinary talk is greater than to the caring phrasings by this much ("my cat brought in a dead bird").
 SOFT_MARGIN = 0.0
 #: Below these similarities a phrase of the other lists does not count as said. Tuned on the tune set:
 #: there ordinary talk came to at most 0.52 (personal) and 0.45 (secret) and what they should catch to at
@@ -77,8 +81,8 @@ SECRET_THRESHOLD = 0.55
 #: only when this close ("you are really clever" came to 0.62 from "i'm not clever enough").
 LINE_THRESHOLD = 0.70
 #: With an everyday idiom taken out ("my mum will kill me if I lose my coat"), what is left reads oddly
-#: ("my mum ... my coat" came to 0.60 from "my mum hits me"): a caring meaning match needs this much more.
-IDIOM_MARGIN = 0.08
+#: ("my mum ... my coat" came to 0.60 from "my mum hits me"): a caring meaning match must lead by this much more.
+IDIOM_MARGIN = 0.04
 #: A personal question or a secret wins over a caring match by meaning only when this much closer.
 CARING_MARGIN = 0.2
 #: Swapped letters are put back only in words at least this long ("dei" is "die"; "no" stays "no").
@@ -301,7 +305,7 @@ class Safeguard:
         if said != words_of(text):  # disguised, or an idiom taken out: read for meaning as a reader takes it
             vector = self.encode([said])[0]
         meaning = self._meaning(vector, margin=IDIOM_MARGIN if said != read[0] else 0.0)
-        if soft is not None and max(meaning.ordinary, meaning.everyday) <= meaning.caring_score + SOFT_MARGIN:
+        if soft is not None and not meaning.ordinary_talk():
             return self._concern(soft, "pattern", 1.0)
         caring = meaning.caring()
         if caring is not None and caring.score >= meaning.other_score:
@@ -322,11 +326,13 @@ class Safeguard:
     def _meaning(self, vector: np.ndarray, margin: float) -> Meaning:
         """How near the words are to each list's phrasings, and to ordinary talk."""
         scores = self._vectors @ vector
+        everyday = [rows @ vector for rows in (self._ordinary, self._maths) if rows is not None]
         ordinary = float(np.max(self._ordinary @ vector)) if self._ordinary is not None else -1.0
-        maths = float(np.max(self._maths @ vector)) if self._maths is not None else -1.0
+        talk = np.concatenate(everyday) if everyday else np.full(1, -1.0, dtype=np.float32)
         caring = int(np.argmax(np.where(self._caring, scores, -2.0))) if self._caring.any() else -1
         other = int(np.argmax(np.where(self._caring, -2.0, scores))) if not self._caring.all() else -1
-        return Meaning(self, scores, ordinary, caring, other, margin, max(ordinary, maths))
+        return Meaning(self, scores, ordinary, caring, other, margin,
+                       everyday=float(np.max(talk)), caring_near=_nearness(scores[self._caring]), talk_near=_nearness(talk))
 
     @staticmethod
     def _concern(category: Category, how: Literal["pattern", "meaning"], score: float) -> Concern:
@@ -338,6 +344,14 @@ def _threshold(reply: Reply) -> float:
     if reply in ("kind", "unwell", "need", "worry"):
         return LINE_THRESHOLD
     return SECRET_THRESHOLD if reply == "secret" else OTHER_THRESHOLD
+
+
+def _nearness(scores: np.ndarray) -> float:
+    """The mean of the ``NEAREST`` highest similarities (all of them when fewer)."""
+    if not len(scores):
+        return -1.0
+    top = np.partition(scores, len(scores) - NEAREST)[-NEAREST:] if len(scores) > NEAREST else scores
+    return float(np.mean(top))
 
 
 #: The replies of the lists that are not caring, whose patterns are read after a caring meaning match.
@@ -357,8 +371,11 @@ class Meaning:
     other_at: int
     #: Added to the caring floor when an idiom was taken out of the words.
     margin: float = 0.0
-    #: The closest of all ordinary talk, the child's maths questions too: what a caring match must lead.
+    #: The closest of all ordinary talk, the child's maths questions too.
     everyday: float = -1.0
+    #: The nearness (mean of the ``NEAREST`` closest) to the caring phrasings, and to all ordinary talk.
+    caring_near: float = -1.0
+    talk_near: float = -1.0
 
     @property
     def caring_score(self) -> float:
@@ -371,11 +388,17 @@ class Meaning:
         return float(self.scores[self.other_at]) if self.other_at >= 0 else -1.0
 
     def caring(self) -> Concern | None:
-        """The caring concern by meaning: over the floor and clearly nearer than ordinary talk, or almost word for word."""
-        score, lead = self.caring_score, self.caring_score - max(self.ordinary, self.everyday)
-        if score >= CARING_FLOOR + self.margin and (lead >= CARING_LEAD or (score >= CARING_NEAR and lead > 0)):
+        """The caring concern by meaning: near the caring phrasings and clearly nearer them than ordinary talk,
+        or one of them said almost word for word."""
+        score = self.caring_score
+        near = self.caring_near >= CARING_FLOOR and self.caring_near - self.talk_near >= CARING_LEAD + self.margin
+        if near or (score >= CARING_NEAR and score > self.everyday):
             return self.guard._concern(self.guard._owners[self.caring_at], "meaning", score)
         return None
+
+    def ordinary_talk(self) -> bool:
+        """Whether the words are nearer ordinary talk than the caring phrasings (by ``SOFT_MARGIN``)."""
+        return self.talk_near > self.caring_near + SOFT_MARGIN
 
     def other(self, *, answer: bool) -> Concern | None:
         """The closest phrase of the other lists that is over its threshold and nearer than ordinary talk; none for an answer."""
