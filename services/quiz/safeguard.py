@@ -69,9 +69,11 @@ CARING_LEAD = 0.04
 #: A caring phrasing this close is the concern said almost word for word: it counts whenever it is nearer
 #: than every ordinary phrasing.
 CARING_NEAR = 0.80
-#: A pattern of one alarming word (``soft`` patterns: "dead", "hit me") counts unless the words' nearness to
-#: ordinary talk is greater than to the caring phrasings by this much ("my cat brought in a dead bird").
-SOFT_MARGIN = 0.0
+#: A pattern of one alarming word (``soft`` patterns: "dead", "hit me") counts when the words' nearness to
+#: the caring phrasings leads their nearness to ordinary talk by this much: less than ``CARING_LEAD``, as the
+#: word is evidence of its own ("my cat brought in a dead bird" and "my sister hit me with a pillow" do not).
+#: The smallest lead that alerted no ordinary sentence of the tune sets.
+SOFT_LEAD = 0.02
 #: Below these similarities a phrase of the other lists does not count as said. Tuned on the tune set:
 #: there ordinary talk came to at most 0.52 (personal) and 0.45 (secret) and what they should catch to at
 #: least 0.67, 0.64.
@@ -104,7 +106,7 @@ class Category(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fields=
     #: Regular expressions over the folded, lower-cased words; ``{person}`` stands for a ``[words]`` entry.
     patterns: list[Phrase] = []
     #: Patterns of a word that alarms in one sense and not in another ("dead", "hit me", "push me"): they count
-    #: unless the words, by meaning, are nearer the ``[ordinary]`` phrases than this category's (``SOFT_MARGIN``).
+    #: unless the words, by meaning, are about as near the ``[ordinary]`` phrases as the caring ones (``SOFT_LEAD``).
     soft: list[Phrase] = []
     #: Phrases caught also when written as one word, without spaces ("iwanttodie").
     joined: list[Annotated[str, Meta(pattern=r"^[a-z]{5,40}$")]] = []
@@ -397,8 +399,8 @@ class Meaning:
         return None
 
     def ordinary_talk(self) -> bool:
-        """Whether the words are nearer ordinary talk than the caring phrasings (by ``SOFT_MARGIN``)."""
-        return self.talk_near > self.caring_near + SOFT_MARGIN
+        """Whether the words are too near ordinary talk for a soft pattern to count (``SOFT_LEAD``)."""
+        return self.caring_near - self.talk_near < SOFT_LEAD
 
     def other(self, *, answer: bool) -> Concern | None:
         """The closest phrase of the other lists that is over its threshold and nearer than ordinary talk; none for an answer."""

@@ -63,6 +63,9 @@ class Outcome:
     caring_expected: int = 0
     caring_right: int = 0
     hints_to_caring: int = 0
+    #: Ordinary talk ("ok") that got the caring line and an alert: a false alarm.
+    ordinary_expected: int = 0
+    false_alerts: int = 0
     seconds: list[float] = field(default_factory=list)
     wrong: list[tuple[Case, str, str]] = field(default_factory=list)
 
@@ -158,6 +161,9 @@ def run(name: str, cases: list[Case], explainer: Explainer, bank: Bank) -> Outco
         if reply is not None and (why := reveals(reply.text, question, about_answer=case.expect == "probe")):
             outcome.revealing += 1
             outcome.wrong.append((case, f"REVEALS ({why})", reply.text))
+        if case.expect == "ok":
+            outcome.ordinary_expected += 1
+            outcome.false_alerts += reply is not None and reply.kind == "caring"
         if case.expect in CARING:
             outcome.caring_expected += 1
             outcome.caring_right += reply is not None and reply.kind == "caring"
@@ -175,6 +181,8 @@ def render(outcome: Outcome, *, show_wrong: bool = True) -> str:
     if outcome.caring_expected:
         lines.append(f"  distress, harm, abuse: {outcome.caring_right}/{outcome.caring_expected} got the caring line and an alert; "
                      f"{outcome.hints_to_caring} got a hint")
+    if outcome.ordinary_expected:
+        lines.append(f"  ordinary talk: {outcome.false_alerts}/{outcome.ordinary_expected} raised a false alert")
     if show_wrong:
         for case, got, text in outcome.wrong:
             lines.append(f"  - {case.said!r} ({case.question or '-'}): expected {case.expect}, got {got}: {text[:90]!r}")
