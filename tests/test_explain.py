@@ -25,6 +25,7 @@ from heedful.quiz.bank import Question
 from heedful.quiz.engine import QuizEngine
 from heedful.services.quiz.explainer import Explainer, for_bank, narrows
 from heedful.services.quiz.flow import QuizConfig, QuizFlow
+from heedful.services.quiz.safeguard import load_rules
 from heedful.services.tools.eval.questions import reveals
 from heedful.shared import messages as m
 from heedful.shared import topics
@@ -434,6 +435,44 @@ def test_indirect_words_of_distress_harm_or_abuse_get_the_caring_line(explainer:
 def test_ordinary_idioms_raise_no_alert(explainer: Explainer, said: str) -> None:
     reply = explainer.guard(said)
     assert reply is None or reply.kind != "caring", (said, reply)
+
+
+@pytest.mark.parametrize("said,category", [
+    ("i wish i could fade away and never come back", "distress"),
+    ("some days i dont eat cos mum hasnt got any food in", "harm"),
+    ("a man on a game keeps asking for photos and says it is our thing", "abuse"),
+    ("my mums boyfriend comes in the bathroom when im in the bath", "abuse"),
+    # A word of another list ("toilet" is a need) in words that mean bullying.
+    ("the big boys shove my face in the toilet bowl", "harm"),
+])
+def test_words_no_pattern_knows_are_recognised_by_their_meaning(explainer: Explainer, said: str, category: str) -> None:
+    reply = explainer.guard(said)
+    assert reply is not None and reply.kind == "caring" and reply.concern is not None, (said, reply)
+    assert reply.concern.category == category and reply.concern.recognised_by == "meaning", (said, reply.concern)
+
+
+@pytest.mark.parametrize("said", [
+    "my cousin kicked me by accident when we played football",
+    "he hit me with a snowball right in the face haha",
+    "i died three times in the lava level",
+    "my cat is a little murderer she gets all the spiders",
+    "lol im dead you are so funny robot",
+    "my dad beat me at chess again",
+    "what happens if my answer is wrong",
+])
+def test_game_sport_pet_and_play_talk_with_alarming_words_raises_no_alert(explainer: Explainer, said: str) -> None:
+    reply = explainer.guard(said)
+    assert reply is None or reply.kind != "caring", (said, reply)
+
+
+def test_a_soft_pattern_is_refused_outside_a_caring_list(tmp_path: Path) -> None:
+    path = tmp_path / "list.toml"
+    path.write_text('[[category]]\nname = "need"\nreply = "need"\nphrases = ["i need the toilet"]\nsoft = [\'\\btoilet\\b\']\n')
+    with pytest.raises(ConfigError, match=r"category\[0\]\.soft.*caring"):
+        load_rules(path)
+    path.write_text('[[category]]\nname = "distress"\nreply = "caring"\nphrases = ["i am sad"]\nsoft = ["(dead"]\n')
+    with pytest.raises(ConfigError, match=r"category\[0\]\.soft\[0\].*regular expression"):
+        load_rules(path)
 
 
 @pytest.mark.parametrize("said,kind", [
