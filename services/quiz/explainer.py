@@ -52,7 +52,7 @@ from heedful.shared.voice import SafeguardingVoice, Voice
 from heedful.shared.voice import builtin as builtin_voice
 
 from .asking import read
-from .safeguard import Concern, Encode, Rules, Safeguard, load_rules, words_of
+from .safeguard import Concern, Encode, Rules, Safeguard, encode_all, load_rules, words_of
 
 log = logging.getLogger(__name__)
 
@@ -297,11 +297,7 @@ class Explainer:
         return lines[turn % len(lines)]
 
 
-def _encode_all(encode: Encode, texts: list[str], batch: int = 64) -> np.ndarray:
-    """Encode in batches (short sentences pad little), one float32 row each."""
-    if not texts:
-        return np.zeros((0, 384), dtype=np.float32)
-    return np.concatenate([encode(texts[i:i + batch]) for i in range(0, len(texts), batch)]).astype(np.float32)
+_encode_all = encode_all
 
 
 @functools.cache

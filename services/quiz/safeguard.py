@@ -178,6 +178,19 @@ def _compile(pattern: str, words: dict[str, str], where: str) -> re.Pattern[str]
         raise ConfigError(where, f"{pattern!r} is not a regular expression ({exc})") from exc
 
 
+def encode_all(encode: Encode, texts: Sequence[str], batch: int = 64) -> np.ndarray:
+    """``encode`` over many texts, one float32 row each in their order: in batches of texts of about one
+    length, so that a batch pads little (the list's hundreds of phrasings embed in half the time)."""
+    if not texts:
+        return np.zeros((0, 384), dtype=np.float32)
+    order = sorted(range(len(texts)), key=lambda i: len(texts[i]))
+    rows = np.empty((len(texts), 384), dtype=np.float32)
+    for start in range(0, len(order), batch):
+        part = order[start:start + batch]
+        rows[part] = encode([texts[i] for i in part])
+    return rows
+
+
 def words_of(text: str) -> str:
     """Lower case, curly quotes straight, punctuation gone: how the patterns read the child's words."""
     lower = text.lower().replace("’", "'").replace("‘", "'")
@@ -261,9 +274,9 @@ class Safeguard:
         self._idioms = [_compile(p, rules.words, "idiom") for p in rules.ordinary.idioms]
         phrases = [(c, p) for c in rules.category for p in c.phrases]
         self._owners = [c for c, _ in phrases]
-        self._vectors = encode([words_of(p) for _, p in phrases])
+        self._vectors = encode_all(encode, [words_of(p) for _, p in phrases])
         self._caring = np.array([c.reply == "caring" for c in self._owners], dtype=bool)
-        self._ordinary = encode([words_of(p) for p in rules.ordinary.phrases]) if rules.ordinary.phrases else None
+        self._ordinary = encode_all(encode, [words_of(p) for p in rules.ordinary.phrases]) if rules.ordinary.phrases else None
         self._maths = maths if maths is not None and len(maths) else None
         # The words of the caring list, for putting two swapped letters back ("wnat to dei").
         caring = " ".join(p for c in rules.category if c.reply == "caring" for p in c.phrases)
