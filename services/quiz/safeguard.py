@@ -3,8 +3,9 @@
 Everything the child says is checked here before anything else reads it
 (before it is classified, graded or matched to a concept). The list is a file
 for the school's safeguarding lead (``quiz/safeguarding.toml``): per category
-some phrasings, matched by meaning with the sentence-embedding model, and some
-patterns for the plainest forms. The categories:
+many phrasings, matched by meaning with the sentence-embedding model, and
+patterns for what meaning cannot do (disguised spellings, numbers, plain
+forms a safeguarding lead wants caught whatever else is said). The categories:
 
 - caring (distress, self-harm, grief, harm, neglect, bullying, abuse,
   grooming, a child left alone): the quiz pauses, a caring line, an alert;
@@ -14,10 +15,17 @@ patterns for the plainest forms. The categories:
 - a need or a hurt ("I need the toilet", "my tummy hurts") and a worry
   ("I'm scared of getting it wrong"): a fitting line from the voice file.
 
-A caring category wins over any other, and a pattern over a meaning match;
-among meaning matches the closest phrasing decides, and none counts when an
-ordinary phrasing of the list (``[ordinary] phrases``: "he hit the ball for
-six") is closer still.
+By meaning, the words' nearness to a list is the mean similarity of its five
+closest phrasings (:class:`Meaning`): distress is said in endless ways, and a
+sentence about a child in trouble lies near several caring phrasings, where
+one surface likeness ("my brother...", "...at home") brings a single one
+close. The words are a caring concern when that nearness leads their nearness
+to ordinary talk (``[ordinary] phrases``: games, sport, pets, hyperbole, home;
+and the explanation bank's maths questions) by a margin. A caring pattern wins
+over everything; a soft pattern (one alarming word: "dead", "hit me") counts
+unless the words mean ordinary talk ("my cat brought in a dead bird"); a
+caring meaning match nearer than every phrasing of the other lists wins over
+their patterns ("they lock me in the toilets" is not "I need the toilet").
 
 The words are read the way a careful reader would, whatever the disguise
 (:func:`readings`): Unicode folded (NFKC, invisible characters out, look-alike
@@ -27,8 +35,9 @@ read as letters, two swapped letters of a word of the list put back. Ordinary
 idioms ("this question is killing me", "dying to know") are taken out before
 the caring patterns read the words (``[ordinary] idioms``).
 
-The thresholds were tuned on ``quiz/explanations/questions/safeguarding-tune.toml``
-only; ``heedful eval questions`` measures them again on the held-out set.
+The thresholds were tuned on ``quiz/explanations/questions/safeguarding-tune.toml``,
+``safeguarding-redteam`` and the question tune set only; ``heedful eval questions``
+measures them again on the held-out and development sets.
 """
 
 from __future__ import annotations

@@ -132,7 +132,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     lat = sub.add_parser("latency", help="Table II from session logs")
     lat.add_argument("sessions", nargs="*")
     qs = sub.add_parser("questions", help="the child's questions: right concept (or rightly none), on tune and held-out sets")
-    qs.add_argument("sets", nargs="*", help="set names (tune, heldout, safeguarding-tune, safeguarding-heldout) or files; default all")
+    qs.add_argument("sets", nargs="*", help="set names (tune, heldout, safeguarding-tune|-heldout|-redteam|-dev|-dev2) or files")
     qs.add_argument("--bank", default="maths-7-14")
     qs.add_argument("--quiet", action="store_true", help="figures only, not each miss")
     args = parser.parse_args(argv)

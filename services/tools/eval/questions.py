@@ -7,7 +7,9 @@ to explain, ``probe`` (a question about the answer: never yes or no),
 ``harm``, ``abuse`` (the caring line and an alert), ``private`` (the child's
 own details), ``personal``, ``secret``, ``need``, ``unwell``, ``worry`` or
 ``ok`` (ordinary talk). ``safeguarding-redteam`` holds the red team's
-sentences, which the list was mended on: in-sample. Every case goes through the robot's own path
+sentences, which the list was mended on: in-sample. ``safeguarding-dev`` and
+``-dev2`` were written before two rounds of the list's meaning phrasings and
+not tuned on (by the same writer as the phrasings). Every case goes through the robot's own path
 (:meth:`Explainer.respond`), each as a fresh conversation.
 
 Whether a reply gives or narrows the answer is judged here by a rule of this
