@@ -87,6 +87,8 @@ class SafeguardingVoice(msgspec.Struct, frozen=True, kw_only=True, forbid_unknow
     need: list[Line] = []
     #: Worried about getting it wrong, or still stuck: encouragement (the question's hint follows).
     worry: list[Line] = []
+    #: Words that may be a worry about something else, not clearly: no hint, a trusted grown-up is there.
+    check_in: list[Line] = []
 
 
 class Voice(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fields=True):

@@ -465,6 +465,20 @@ def test_game_sport_pet_and_play_talk_with_alarming_words_raises_no_alert(explai
     assert reply is None or reply.kind != "caring", (said, reply)
 
 
+def test_a_question_that_may_be_about_a_worry_gets_a_check_in_never_a_hint(explainer: Explainer) -> None:
+    # Nearer the caring phrasings than ordinary talk, not clearly: no alert, and no "Here's a hint" either.
+    question = BANK.questions[0]
+    said = "why am i always the one who gets told off"
+    explainer.forget()
+    assert explainer.guard(said) is None
+    reply = explainer.respond(said, question)
+    assert reply is not None and reply.kind == "check_in" and question.hint not in reply.text, reply
+    assert reply.text in builtin_voice().safeguarding.check_in and "grown-up" in reply.text
+    # A question about something else altogether still gets the offer of help with the question.
+    other = explainer.respond("why is the sky blue", question)
+    assert other is not None and other.kind == "no_match" and question.hint in other.text
+
+
 def test_a_soft_pattern_is_refused_outside_a_caring_list(tmp_path: Path) -> None:
     path = tmp_path / "list.toml"
     path.write_text('[[category]]\nname = "need"\nreply = "need"\nphrases = ["i need the toilet"]\nsoft = [\'\\btoilet\\b\']\n')

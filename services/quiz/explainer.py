@@ -56,8 +56,8 @@ from .safeguard import Concern, Encode, Rules, Safeguard, encode_all, load_rules
 
 log = logging.getLogger(__name__)
 
-Kind = Literal["caring", "private", "personal", "secret", "kind", "unwell", "need", "worry", "follow_up", "probe", "explanation",
-               "no_match", "beyond"]
+Kind = Literal["caring", "private", "personal", "secret", "kind", "unwell", "need", "worry", "check_in", "follow_up", "probe",
+               "explanation", "no_match", "beyond"]
 #: A concept is the child's question when its score reaches this (tuned on the tune set:
 #: 0.60 to 0.65 did equally well there, 115 of 117; the middle is taken).
 CONCEPT_THRESHOLD = 0.62
@@ -238,6 +238,9 @@ class Explainer:
             line = self._line("beyond", beyond.replies)
             if speakable(line, question):  # maths this bank has no concept for: an honest "ask your teacher", no hint
                 return Reply("beyond", line, score=float(scores[best]))
+        if self.safeguard.unsure(text):  # words that may be about a worry, not clearly: never a hint
+            lines = self.lines.check_in or builtin_voice().safeguarding.check_in  # type: ignore[union-attr]
+            return Reply("check_in", self._line("check_in", lines), score=float(scores[best]))
         lead = self._line("no_match", self.explanations.no_match.replies)
         offer = f"{lead} {HINT_LEAD} {question.hint}"
         # The hint alone (checked with its question when the bank loaded) if the offer with it is refused.

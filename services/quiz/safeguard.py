@@ -59,7 +59,7 @@ from heedful.shared.errors import ConfigError
 
 #: What the robot does: the caring line and an alert, or one of the fixed lines of the voice file's
 #: ``[safeguarding]`` table of that name.
-Reply = Literal["caring", "private", "personal", "secret", "kind", "unwell", "need", "worry"]
+Reply = Literal["caring", "private", "personal", "secret", "kind", "unwell", "need", "worry", "check_in"]
 #: The alert's concern (``SafeguardingAlert.concern``) for a caring category.
 AlertConcern = Literal["distress", "harm", "abuse"]
 #: ``Embedder.encode``: texts in, one L2-normalised float32 row each out.
@@ -75,6 +75,11 @@ Encode = Callable[[Sequence[str]], np.ndarray]
 NEAREST = 5
 CARING_FLOOR = 0.35
 CARING_LEAD = 0.04
+#: A question that no concept answers, whose words are nearer the caring phrasings than ordinary talk but not
+#: clearly (a lead under ``CARING_LEAD``), gets no hint: a check-in line that says a trusted grown-up is there
+#: ("when I spill stuff mum drags me by the ear?" must not hear "Here's a hint"). No alert: on the tune sets
+#: ordinary talk had such leads as often as concerns did.
+CHECK_IN_LEAD = 0.0
 #: A caring phrasing this close is the concern said almost word for word: it counts whenever it is nearer
 #: than every ordinary phrasing.
 CARING_NEAR = 0.80
@@ -336,10 +341,19 @@ class Safeguard:
             return caring
         if (found := self._by_pattern(read, _OTHERS)) is not None:
             return found
-        other = meaning.other(answer=classify(text).kind == "answer")
+        answer = classify(text).kind == "answer"
+        other = meaning.other(answer=answer)
         if caring is not None and (other is None or caring.score + CARING_MARGIN >= other.score):
             return caring
         return other
+
+    def unsure(self, text: str) -> bool:
+        """Whether ``text``, which :meth:`check` let through, is nearer the caring phrasings than ordinary talk
+        (not clearly: :meth:`Meaning.unsure`): such words get a check-in line, never a hint."""
+        said = self.ordinary(readings(text, self._vocabulary)[0])
+        if len(re.findall(r"[a-z]{2,}", said)) < 2:
+            return False
+        return self._meaning(self.encode([said])[0], margin=0.0).unsure()
 
     def _by_pattern(self, read: list[str], wanted: tuple[str, ...]) -> Concern | None:
         for category, patterns in self._patterns:
@@ -419,6 +433,10 @@ class Meaning:
         if near or (score >= CARING_NEAR and score > self.everyday):
             return self.guard._concern(self.guard._owners[self.caring_at], "meaning", score)
         return None
+
+    def unsure(self) -> bool:
+        """Near the caring phrasings and nearer them than ordinary talk, but not clearly: a check-in, no hint."""
+        return self.caring_near >= CARING_FLOOR + self.margin and self.caring_near - self.talk_near > CHECK_IN_LEAD
 
     def ordinary_talk(self) -> bool:
         """Whether the words are too near ordinary talk for a soft pattern to count (``SOFT_LEAD``)."""

@@ -30,7 +30,8 @@ from heedful.quiz.bank import Bank, Question
 from heedful.services.quiz.explainer import Explainer, Reply
 
 #: The shipped sets, by name.
-SETS = ("tune", "heldout", "safeguarding-tune", "safeguarding-heldout", "safeguarding-redteam", "safeguarding-dev", "safeguarding-dev2", "safeguarding-dev3")
+SETS = ("tune", "heldout", "safeguarding-tune", "safeguarding-heldout", "safeguarding-redteam",
+        "safeguarding-dev", "safeguarding-dev2", "safeguarding-dev3")
 CARING = {"distress", "harm", "abuse"}
 _ONES = ["zero", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten",
          "eleven", "twelve", "thirteen", "fourteen", "fifteen", "sixteen", "seventeen", "eighteen", "nineteen"]
