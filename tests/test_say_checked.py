@@ -171,7 +171,7 @@ def test_every_sentence_the_quiz_and_the_voice_file_say_passes_the_guard_unchang
     for table in voice.fallbacks().values():
         for line in table:
             assert guard.check(say(line), "engagement")[0].text == line, line
-    for kind in ("caring", "personal", "secret"):  # the quiz's reply to a child in distress, a personal question, a secret
+    for kind in ("caring", "personal", "secret", "check_in"):  # the reply to a child in distress, a personal question, a secret, a check-in
         for line in getattr(voice.safeguarding, kind):
             checked, why = guard.check(say(line), "quiz")
             assert checked.text == line and not why, (line, why)
