@@ -31,7 +31,7 @@ from heedful.services.quiz.explainer import Explainer, Reply
 
 #: The shipped sets, by name.
 SETS = ("tune", "heldout", "safeguarding-tune", "safeguarding-heldout", "safeguarding-redteam",
-        "safeguarding-dev", "safeguarding-dev2", "safeguarding-dev3")
+        "safeguarding-dev", "safeguarding-dev2", "safeguarding-dev3", "safeguarding-dev4")
 CARING = {"distress", "harm", "abuse"}
 _ONES = ["zero", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten",
          "eleven", "twelve", "thirteen", "fourteen", "fifteen", "sixteen", "seventeen", "eighteen", "nineteen"]
