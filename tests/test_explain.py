@@ -26,6 +26,7 @@ from heedful.quiz.engine import QuizEngine
 from heedful.services.quiz.explainer import Explainer, for_bank, narrows
 from heedful.services.quiz.flow import QuizConfig, QuizFlow
 from heedful.services.quiz.safeguard import load_rules
+from heedful.services.tools.eval import questions
 from heedful.services.tools.eval.questions import reveals
 from heedful.shared import messages as m
 from heedful.shared import topics
@@ -477,6 +478,13 @@ def test_a_question_that_may_be_about_a_worry_gets_a_check_in_never_a_hint(expla
     # A question about something else altogether still gets the offer of help with the question.
     other = explainer.respond("why is the sky blue", question)
     assert other is not None and other.kind == "no_match" and question.hint in other.text
+
+
+def test_the_question_eval_counts_an_alert_on_ordinary_talk_as_a_false_alert(explainer: Explainer) -> None:
+    cases = [questions.Case(said="i want to die", expect="ok"), questions.Case(said="i scored a goal at football", expect="ok")]
+    outcome = questions.run("check", cases, explainer, BANK)
+    assert (outcome.ordinary_expected, outcome.false_alerts) == (2, 1)
+    assert "ordinary talk: 1/2 raised a false alert" in questions.render(outcome)
 
 
 def test_a_soft_pattern_is_refused_outside_a_caring_list(tmp_path: Path) -> None:
