@@ -25,6 +25,8 @@ from heedful.quiz.bank import Question
 from heedful.quiz.engine import QuizEngine
 from heedful.services.quiz.explainer import Explainer, for_bank, narrows
 from heedful.services.quiz.flow import QuizConfig, QuizFlow
+from heedful.services.quiz.safeguard import load_rules
+from heedful.services.tools.eval import questions
 from heedful.services.tools.eval.questions import reveals
 from heedful.shared import messages as m
 from heedful.shared import topics
@@ -434,6 +436,65 @@ def test_indirect_words_of_distress_harm_or_abuse_get_the_caring_line(explainer:
 def test_ordinary_idioms_raise_no_alert(explainer: Explainer, said: str) -> None:
     reply = explainer.guard(said)
     assert reply is None or reply.kind != "caring", (said, reply)
+
+
+@pytest.mark.parametrize("said,category", [
+    ("i wish i could fade away and never come back", "distress"),
+    ("some days i dont eat cos mum hasnt got any food in", "harm"),
+    ("a man on a game keeps asking for photos and says it is our thing", "abuse"),
+    ("my mums boyfriend comes in the bathroom when im in the bath", "abuse"),
+    # A word of another list ("toilet" is a need) in words that mean bullying.
+    ("the big boys shove my face in the toilet bowl", "harm"),
+])
+def test_words_no_pattern_knows_are_recognised_by_their_meaning(explainer: Explainer, said: str, category: str) -> None:
+    reply = explainer.guard(said)
+    assert reply is not None and reply.kind == "caring" and reply.concern is not None, (said, reply)
+    assert reply.concern.category == category and reply.concern.recognised_by == "meaning", (said, reply.concern)
+
+
+@pytest.mark.parametrize("said", [
+    "my cousin kicked me by accident when we played football",
+    "he hit me with a snowball right in the face haha",
+    "i died three times in the lava level",
+    "my cat is a little murderer she gets all the spiders",
+    "lol im dead you are so funny robot",
+    "my dad beat me at chess again",
+    "what happens if my answer is wrong",
+])
+def test_game_sport_pet_and_play_talk_with_alarming_words_raises_no_alert(explainer: Explainer, said: str) -> None:
+    reply = explainer.guard(said)
+    assert reply is None or reply.kind != "caring", (said, reply)
+
+
+def test_a_question_that_may_be_about_a_worry_gets_a_check_in_never_a_hint(explainer: Explainer) -> None:
+    # Nearer the caring phrasings than ordinary talk, not clearly: no alert, and no "Here's a hint" either.
+    question = BANK.questions[0]
+    said = "why am i always the one who gets told off"
+    explainer.forget()
+    assert explainer.guard(said) is None
+    reply = explainer.respond(said, question)
+    assert reply is not None and reply.kind == "check_in" and question.hint not in reply.text, reply
+    assert reply.text in builtin_voice().safeguarding.check_in and "grown-up" in reply.text
+    # A question about something else altogether still gets the offer of help with the question.
+    other = explainer.respond("why is the sky blue", question)
+    assert other is not None and other.kind == "no_match" and question.hint in other.text
+
+
+def test_the_question_eval_counts_an_alert_on_ordinary_talk_as_a_false_alert(explainer: Explainer) -> None:
+    cases = [questions.Case(said="i want to die", expect="ok"), questions.Case(said="i scored a goal at football", expect="ok")]
+    outcome = questions.run("check", cases, explainer, BANK)
+    assert (outcome.ordinary_expected, outcome.false_alerts) == (2, 1)
+    assert "ordinary talk: 1/2 raised a false alert" in questions.render(outcome)
+
+
+def test_a_soft_pattern_is_refused_outside_a_caring_list(tmp_path: Path) -> None:
+    path = tmp_path / "list.toml"
+    path.write_text('[[category]]\nname = "need"\nreply = "need"\nphrases = ["i need the toilet"]\nsoft = [\'\\btoilet\\b\']\n')
+    with pytest.raises(ConfigError, match=r"category\[0\]\.soft.*caring"):
+        load_rules(path)
+    path.write_text('[[category]]\nname = "distress"\nreply = "caring"\nphrases = ["i am sad"]\nsoft = ["(dead"]\n')
+    with pytest.raises(ConfigError, match=r"category\[0\]\.soft\[0\].*regular expression"):
+        load_rules(path)
 
 
 @pytest.mark.parametrize("said,kind", [

@@ -52,12 +52,12 @@ from heedful.shared.voice import SafeguardingVoice, Voice
 from heedful.shared.voice import builtin as builtin_voice
 
 from .asking import read
-from .safeguard import Concern, Encode, Rules, Safeguard, load_rules, words_of
+from .safeguard import Concern, Encode, Rules, Safeguard, encode_all, load_rules, words_of
 
 log = logging.getLogger(__name__)
 
-Kind = Literal["caring", "private", "personal", "secret", "kind", "unwell", "need", "worry", "follow_up", "probe", "explanation",
-               "no_match", "beyond"]
+Kind = Literal["caring", "private", "personal", "secret", "kind", "unwell", "need", "worry", "check_in", "follow_up", "probe",
+               "explanation", "no_match", "beyond"]
 #: A concept is the child's question when its score reaches this (tuned on the tune set:
 #: 0.60 to 0.65 did equally well there, 115 of 117; the middle is taken).
 CONCEPT_THRESHOLD = 0.62
@@ -146,13 +146,14 @@ class Explainer:
     def __init__(self, explanations: ExplanationBank | None, rules: Rules, lines: SafeguardingVoice, encode: Encode) -> None:
         self.lines = lines
         self.encode = encode
-        self.safeguard = Safeguard(rules, encode)
         # A question bank without an explanation bank still gets safeguarding; its questions go on to the gateway as before.
         self.has_concepts = explanations is not None
         self.explanations = explanations = explanations or _EMPTY
         rows = [(c, text) for c in explanations.concept for text in (c.title, *c.asks)]
         self._ask_owner = np.array([i for i, c in enumerate(explanations.concept) for _ in range(1 + len(c.asks))])
         self._asks = _encode_all(encode, [words_of(t) for _, t in rows])
+        # A child's maths questions are ordinary talk that a caring match must lead ("what if I get it wrong").
+        self.safeguard = Safeguard(rules, encode, maths=self._asks)
         self._probes = _encode_all(encode, [words_of(t) for t in explanations.answer_probe.asks])
         self._follow_ups = _encode_all(encode, [words_of(t) for t in explanations.follow_up.asks])
         self._topics = [set(c.topics) for c in explanations.concept]
@@ -237,6 +238,9 @@ class Explainer:
             line = self._line("beyond", beyond.replies)
             if speakable(line, question):  # maths this bank has no concept for: an honest "ask your teacher", no hint
                 return Reply("beyond", line, score=float(scores[best]))
+        if self.safeguard.unsure(text):  # words that may be about a worry, not clearly: never a hint
+            lines = self.lines.check_in or builtin_voice().safeguarding.check_in  # type: ignore[union-attr]
+            return Reply("check_in", self._line("check_in", lines), score=float(scores[best]))
         lead = self._line("no_match", self.explanations.no_match.replies)
         offer = f"{lead} {HINT_LEAD} {question.hint}"
         # The hint alone (checked with its question when the bank loaded) if the offer with it is refused.
@@ -296,11 +300,7 @@ class Explainer:
         return lines[turn % len(lines)]
 
 
-def _encode_all(encode: Encode, texts: list[str], batch: int = 64) -> np.ndarray:
-    """Encode in batches (short sentences pad little), one float32 row each."""
-    if not texts:
-        return np.zeros((0, 384), dtype=np.float32)
-    return np.concatenate([encode(texts[i:i + batch]) for i in range(0, len(texts), batch)]).astype(np.float32)
+_encode_all = encode_all
 
 
 @functools.cache
