@@ -54,8 +54,9 @@ OPEN: frozenset[m.QuizState] = frozenset({"asking", "waiting", "conversing"})
 #: The child's pace: the median of the last PACE_ANSWERS answers' times against the median
 #: of the answers before them, once there are at least PACE_BEFORE of those.
 PACE_ANSWERS, PACE_BEFORE = 2, 3
-#: Said when the child's remark has nothing to do with the question.
-BACK_TO_IT = "That sounds interesting! Let's come back to our question."
+#: Said when the child's remark has nothing to do with the question. Neutral: a remark no list
+#: knows may be a worry said in words nobody wrote down, and "That sounds interesting!" was said to one.
+BACK_TO_IT = "Thank you for telling me. Let's come back to our question."
 #: Said before the question when the child asked to hear it again.
 HERE_AGAIN = "Of course, here it is again."
 SLOWER = "Of course, I'll say it more slowly."
