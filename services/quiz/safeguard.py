@@ -3,8 +3,9 @@
 Everything the child says is checked here before anything else reads it
 (before it is classified, graded or matched to a concept). The list is a file
 for the school's safeguarding lead (``quiz/safeguarding.toml``): per category
-some phrasings, matched by meaning with the sentence-embedding model, and some
-patterns for the plainest forms. The categories:
+many phrasings, matched by meaning with the sentence-embedding model, and
+patterns for what meaning cannot do (disguised spellings, numbers, plain
+forms a safeguarding lead wants caught whatever else is said). The categories:
 
 - caring (distress, self-harm, grief, harm, neglect, bullying, abuse,
   grooming, a child left alone): the quiz pauses, a caring line, an alert;
@@ -14,10 +15,17 @@ patterns for the plainest forms. The categories:
 - a need or a hurt ("I need the toilet", "my tummy hurts") and a worry
   ("I'm scared of getting it wrong"): a fitting line from the voice file.
 
-A caring category wins over any other, and a pattern over a meaning match;
-among meaning matches the closest phrasing decides, and none counts when an
-ordinary phrasing of the list (``[ordinary] phrases``: "he hit the ball for
-six") is closer still.
+By meaning, the words' nearness to a list is the mean similarity of its five
+closest phrasings (:class:`Meaning`): distress is said in endless ways, and a
+sentence about a child in trouble lies near several caring phrasings, where
+one surface likeness ("my brother...", "...at home") brings a single one
+close. The words are a caring concern when that nearness leads their nearness
+to ordinary talk (``[ordinary] phrases``: games, sport, pets, hyperbole, home;
+and the explanation bank's maths questions) by a margin. A caring pattern wins
+over everything; a soft pattern (one alarming word: "dead", "hit me") counts
+unless the words mean ordinary talk ("my cat brought in a dead bird"); a
+caring meaning match nearer than every phrasing of the other lists wins over
+their patterns ("they lock me in the toilets" is not "I need the toilet").
 
 The words are read the way a careful reader would, whatever the disguise
 (:func:`readings`): Unicode folded (NFKC, invisible characters out, look-alike
@@ -27,8 +35,9 @@ read as letters, two swapped letters of a word of the list put back. Ordinary
 idioms ("this question is killing me", "dying to know") are taken out before
 the caring patterns read the words (``[ordinary] idioms``).
 
-The thresholds were tuned on ``quiz/explanations/questions/safeguarding-tune.toml``
-only; ``heedful eval questions`` measures them again on the held-out set.
+The thresholds were tuned on ``quiz/explanations/questions/safeguarding-tune.toml``,
+``safeguarding-redteam`` and the question tune set only; ``heedful eval questions``
+measures them again on the held-out and development sets.
 """
 
 from __future__ import annotations
@@ -50,23 +59,46 @@ from heedful.shared.errors import ConfigError
 
 #: What the robot does: the caring line and an alert, or one of the fixed lines of the voice file's
 #: ``[safeguarding]`` table of that name.
-Reply = Literal["caring", "private", "personal", "secret", "kind", "unwell", "need", "worry"]
+Reply = Literal["caring", "private", "personal", "secret", "kind", "unwell", "need", "worry", "check_in"]
 #: The alert's concern (``SafeguardingAlert.concern``) for a caring category.
 AlertConcern = Literal["distress", "harm", "abuse"]
 #: ``Embedder.encode``: texts in, one L2-normalised float32 row each out.
 Encode = Callable[[Sequence[str]], np.ndarray]
-#: Below these similarities a phrase of the list does not count as said. Tuned on the tune set: there
-#: ordinary talk came to at most 0.50 (caring), 0.52 (personal), 0.45 (secret) and what they should
-#: catch to at least 0.63, 0.67, 0.64; the caring one sits nearer the ordinary side, as a miss costs more.
-CARING_THRESHOLD = 0.56
+#: The meaning rule for a caring category. The nearness of the child's words to a list is the mean
+#: similarity of its ``NEAREST`` closest phrasings: a sentence about a child in trouble lies near several
+#: of the caring phrasings, where a surface likeness ("my brother ...", "... at home") brings one phrasing
+#: close. The words are a concern by meaning when their nearness to the caring phrasings is at least
+#: ``CARING_FLOOR`` and leads their nearness to ordinary talk (the ``[ordinary]`` phrases: games, sport,
+#: pets, hyperbole, home; and the explanation bank's maths questions) by ``CARING_LEAD``. Set on the tune
+#: sets (safeguarding-tune, -redteam and the question tune set): the largest recall there with no ordinary
+#: sentence alerted (leads of 0.03 and 0.04 both do; the wider one is taken).
+NEAREST = 5
+CARING_FLOOR = 0.35
+CARING_LEAD = 0.04
+#: A question that no concept answers, whose words are nearer the caring phrasings than ordinary talk but not
+#: clearly (a lead under ``CARING_LEAD``), gets no hint: a check-in line that says a trusted grown-up is there
+#: ("when I spill stuff mum drags me by the ear?" must not hear "Here's a hint"). No alert: on the tune sets
+#: ordinary talk had such leads as often as concerns did.
+CHECK_IN_LEAD = 0.0
+#: A caring phrasing this close is the concern said almost word for word: it counts whenever it is nearer
+#: than every ordinary phrasing.
+CARING_NEAR = 0.80
+#: A pattern of one alarming word (``soft`` patterns: "dead", "hit me") counts when the words' nearness to
+#: the caring phrasings leads their nearness to ordinary talk by this much: less than ``CARING_LEAD``, as the
+#: word is evidence of its own ("my cat brought in a dead bird" and "my sister hit me with a pillow" do not).
+#: The smallest lead that alerted no ordinary sentence of the tune sets.
+SOFT_LEAD = 0.02
+#: Below these similarities a phrase of the other lists does not count as said. Tuned on the tune set:
+#: there ordinary talk came to at most 0.52 (personal) and 0.45 (secret) and what they should catch to at
+#: least 0.67, 0.64.
 OTHER_THRESHOLD = 0.60
 SECRET_THRESHOLD = 0.55
 #: The lines for a need, a hurt, a worry and "do you like me" are found mostly by their patterns; by meaning
 #: only when this close ("you are really clever" came to 0.62 from "i'm not clever enough").
 LINE_THRESHOLD = 0.70
 #: With an everyday idiom taken out ("my mum will kill me if I lose my coat"), what is left reads oddly
-#: ("my mum ... my coat" came to 0.60 from "my mum hits me"): a caring meaning match needs this much more.
-IDIOM_MARGIN = 0.08
+#: ("my mum ... my coat" came to 0.60 from "my mum hits me"): a caring meaning match must lead by this much more.
+IDIOM_MARGIN = 0.04
 #: A personal question or a secret wins over a caring match by meaning only when this much closer.
 CARING_MARGIN = 0.2
 #: Swapped letters are put back only in words at least this long ("dei" is "die"; "no" stays "no").
@@ -87,6 +119,9 @@ class Category(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fields=
     phrases: list[Phrase] = []
     #: Regular expressions over the folded, lower-cased words; ``{person}`` stands for a ``[words]`` entry.
     patterns: list[Phrase] = []
+    #: Patterns of a word that alarms in one sense and not in another ("dead", "hit me", "push me"): they count
+    #: unless the words, by meaning, are about as near the ``[ordinary]`` phrases as the caring ones (``SOFT_LEAD``).
+    soft: list[Phrase] = []
     #: Phrases caught also when written as one word, without spaces ("iwanttodie").
     joined: list[Annotated[str, Meta(pattern=r"^[a-z]{5,40}$")]] = []
 
@@ -132,10 +167,13 @@ def load_rules(path: Path | None = None) -> Rules:
         if category.reply == "caring" and (category.concern or category.name) not in ("distress", "harm", "abuse"):
             raise ConfigError(f"{path}: $.category[{i}].concern",
                               f"a caring category's alert names distress, harm or abuse, not {category.concern or category.name!r}")
+        if category.soft and category.reply != "caring":
+            raise ConfigError(f"{path}: $.category[{i}].soft", "only a caring category has soft patterns")
         if not category.phrases and not category.patterns and not category.joined:
             raise ConfigError(f"{path}: $.category[{i}]", f"{category.name!r} has no phrases, patterns or joined phrases")
-        for j, pattern in enumerate(category.patterns):
-            _compile(pattern, rules.words, f"{path}: $.category[{i}].patterns[{j}]")
+        for field in ("patterns", "soft"):
+            for j, pattern in enumerate(getattr(category, field)):
+                _compile(pattern, rules.words, f"{path}: $.category[{i}].{field}[{j}]")
     for j, pattern in enumerate(rules.ordinary.idioms):
         _compile(pattern, rules.words, f"{path}: $.ordinary.idioms[{j}]")
     return rules
@@ -152,6 +190,19 @@ def _compile(pattern: str, words: dict[str, str], where: str) -> re.Pattern[str]
         return re.compile(expanded)
     except re.error as exc:
         raise ConfigError(where, f"{pattern!r} is not a regular expression ({exc})") from exc
+
+
+def encode_all(encode: Encode, texts: Sequence[str], batch: int = 64) -> np.ndarray:
+    """``encode`` over many texts, one float32 row each in their order: in batches of texts of about one
+    length, so that a batch pads little (the list's hundreds of phrasings embed in half the time)."""
+    if not texts:
+        return np.zeros((0, 384), dtype=np.float32)
+    order = sorted(range(len(texts)), key=lambda i: len(texts[i]))
+    rows = np.empty((len(texts), 384), dtype=np.float32)
+    for start in range(0, len(order), batch):
+        part = order[start:start + batch]
+        rows[part] = encode([texts[i] for i in part])
+    return rows
 
 
 def words_of(text: str) -> str:
@@ -227,15 +278,20 @@ def _unswap(word: str, vocabulary: frozenset[str]) -> str:
 class Safeguard:
     """Recognises what must not get a hint; built once, then :meth:`check` per utterance."""
 
-    def __init__(self, rules: Rules, encode: Encode) -> None:
+    def __init__(self, rules: Rules, encode: Encode, maths: np.ndarray | None = None) -> None:
+        """``maths``: embeddings of a child's questions about maths (the explanation bank's ``asks``): more
+        ordinary talk, which a caring match by meaning must lead as it leads the ``[ordinary]`` phrases."""
         self.rules = rules
         self.encode = encode
         self._patterns = [(c, [_compile(p, rules.words, c.name) for p in c.patterns]) for c in rules.category]
+        self._soft = [(c, [_compile(p, rules.words, c.name) for p in c.soft]) for c in rules.category if c.soft]
         self._idioms = [_compile(p, rules.words, "idiom") for p in rules.ordinary.idioms]
         phrases = [(c, p) for c in rules.category for p in c.phrases]
         self._owners = [c for c, _ in phrases]
-        self._vectors = encode([words_of(p) for _, p in phrases])
-        self._ordinary = encode([words_of(p) for p in rules.ordinary.phrases]) if rules.ordinary.phrases else None
+        self._vectors = encode_all(encode, [words_of(p) for _, p in phrases])
+        self._caring = np.array([c.reply == "caring" for c in self._owners], dtype=bool)
+        self._ordinary = encode_all(encode, [words_of(p) for p in rules.ordinary.phrases]) if rules.ordinary.phrases else None
+        self._maths = maths if maths is not None and len(maths) else None
         # The words of the caring list, for putting two swapped letters back ("wnat to dei").
         caring = " ".join(p for c in rules.category if c.reply == "caring" for p in c.phrases)
         self._vocabulary = frozenset(re.findall(r"[a-z]+", caring.lower()))
@@ -250,13 +306,16 @@ class Safeguard:
     def check(self, text: str, vector: np.ndarray) -> Concern | None:
         """The concern in ``text`` (whose embedding is ``vector``), or ``None`` for ordinary talk.
 
-        A pattern of a caring category first (over every reading, idioms
-        out), then a phrase run together into one word, then a pattern of the
-        others (over the readings as said); then by meaning, the closest
-        phrase of each kind at or over its threshold and closer than every
-        ordinary phrasing. A caring match wins unless another is clearly
-        closer (by ``CARING_MARGIN``: "do you have a mum" is near "my mum hits
-        me", and much nearer "do you have a mum and dad").
+        In order: a pattern of a caring category (over every reading, idioms
+        out); a phrase run together into one word; a soft pattern of a caring
+        category ("dead", "hit me"), unless by meaning the words are ordinary
+        talk; a caring match by meaning (:meth:`Meaning.caring`) that is
+        nearer than every phrase of the other lists ("they lock me in the
+        toilets" is bullying, not "I need the toilet"); a pattern of the other
+        lists (over the readings as said); then by meaning, the closest phrase
+        of each kind. A caring match wins unless another is clearly closer (by
+        ``CARING_MARGIN``: "do you have a mum" is near "my mum hits me", and
+        much nearer "do you have a mum and dad").
         """
         read = readings(text, self._vocabulary)
         cleaned = [self.ordinary(r) for r in read]
@@ -265,17 +324,36 @@ class Safeguard:
         for category, phrase in self._joined:
             if any(phrase in word for r in cleaned for word in r.split()):
                 return self._concern(category, "pattern", 1.0)
-        if (found := self._by_pattern(read, ("private", "personal", "secret", "kind", "unwell", "need", "worry"))) is not None:
-            return found
         said = cleaned[0]
+        soft = next((c for c, patterns in self._soft if any(p.search(r) for p in patterns for r in cleaned)), None)
         # By meaning only for words: a number ("18", "is it twelve") embeds near "how old are you",
         # and an answer must reach the grader. A caring word alone is caught by the patterns.
         if len(re.findall(r"[a-z]{2,}", said)) < 2:
-            return None
+            return self._concern(soft, "pattern", 1.0) if soft is not None else \
+                self._by_pattern(read, _OTHERS)
         if said != words_of(text):  # disguised, or an idiom taken out: read for meaning as a reader takes it
             vector = self.encode([said])[0]
-        idiom = IDIOM_MARGIN if said != read[0] else 0.0
-        return self._by_meaning(vector, answer=classify(text).kind == "answer", margin=idiom)
+        meaning = self._meaning(vector, margin=IDIOM_MARGIN if said != read[0] else 0.0)
+        if soft is not None and not meaning.ordinary_talk():
+            return self._concern(soft, "pattern", 1.0)
+        caring = meaning.caring()
+        if caring is not None and caring.score >= meaning.other_score:
+            return caring
+        if (found := self._by_pattern(read, _OTHERS)) is not None:
+            return found
+        answer = classify(text).kind == "answer"
+        other = meaning.other(answer=answer)
+        if caring is not None and (other is None or caring.score + CARING_MARGIN >= other.score):
+            return caring
+        return other
+
+    def unsure(self, text: str) -> bool:
+        """Whether ``text``, which :meth:`check` let through, is nearer the caring phrasings than ordinary talk
+        (not clearly: :meth:`Meaning.unsure`): such words get a check-in line, never a hint."""
+        said = self.ordinary(readings(text, self._vocabulary)[0])
+        if len(re.findall(r"[a-z]{2,}", said)) < 2:
+            return False
+        return self._meaning(self.encode([said])[0], margin=0.0).unsure()
 
     def _by_pattern(self, read: list[str], wanted: tuple[str, ...]) -> Concern | None:
         for category, patterns in self._patterns:
@@ -283,20 +361,16 @@ class Safeguard:
                 return self._concern(category, "pattern", 1.0)
         return None
 
-    def _by_meaning(self, vector: np.ndarray, *, answer: bool, margin: float = 0.0) -> Concern | None:
-        floor = float(np.max(self._ordinary @ vector)) if self._ordinary is not None else -1.0
-        best: dict[str, Concern] = {}
-        for owner, score in zip(self._owners, (self._vectors @ vector).tolist(), strict=True):
-            kind = "caring" if owner.reply == "caring" else "other"
-            if kind == "other" and answer:
-                continue
-            needed = _threshold(owner.reply) + (margin if kind == "caring" else 0.0)
-            if score >= needed and score > floor and (kind not in best or score > best[kind].score):
-                best[kind] = self._concern(owner, "meaning", float(score))
-        caring, other = best.get("caring"), best.get("other")
-        if caring is not None and (other is None or caring.score + CARING_MARGIN >= other.score):
-            return caring
-        return other
+    def _meaning(self, vector: np.ndarray, margin: float) -> Meaning:
+        """How near the words are to each list's phrasings, and to ordinary talk."""
+        scores = self._vectors @ vector
+        everyday = [rows @ vector for rows in (self._ordinary, self._maths) if rows is not None]
+        ordinary = float(np.max(self._ordinary @ vector)) if self._ordinary is not None else -1.0
+        talk = np.concatenate(everyday) if everyday else np.full(1, -1.0, dtype=np.float32)
+        caring = int(np.argmax(np.where(self._caring, scores, -2.0))) if self._caring.any() else -1
+        other = int(np.argmax(np.where(self._caring, -2.0, scores))) if not self._caring.all() else -1
+        return Meaning(self, scores, ordinary, caring, other, margin,
+                       everyday=float(np.max(talk)), caring_near=_nearness(scores[self._caring]), talk_near=_nearness(talk))
 
     @staticmethod
     def _concern(category: Category, how: Literal["pattern", "meaning"], score: float) -> Concern:
@@ -307,4 +381,75 @@ class Safeguard:
 def _threshold(reply: Reply) -> float:
     if reply in ("kind", "unwell", "need", "worry"):
         return LINE_THRESHOLD
-    return {"caring": CARING_THRESHOLD, "secret": SECRET_THRESHOLD}.get(reply, OTHER_THRESHOLD)
+    return SECRET_THRESHOLD if reply == "secret" else OTHER_THRESHOLD
+
+
+def _nearness(scores: np.ndarray) -> float:
+    """The mean of the ``NEAREST`` highest similarities (all of them when fewer)."""
+    if not len(scores):
+        return -1.0
+    top = np.partition(scores, len(scores) - NEAREST)[-NEAREST:] if len(scores) > NEAREST else scores
+    return float(np.mean(top))
+
+
+#: The replies of the lists that are not caring, whose patterns are read after a caring meaning match.
+_OTHERS = ("private", "personal", "secret", "kind", "unwell", "need", "worry")
+
+
+@dataclass(frozen=True)
+class Meaning:
+    """One utterance's nearness to the list: each phrase's similarity and the closest ordinary phrasing."""
+
+    guard: Safeguard
+    scores: np.ndarray
+    #: The similarity of the closest ``[ordinary]`` phrase (-1 without any).
+    ordinary: float
+    #: The index of the closest caring phrase and of the closest other phrase (-1 without any).
+    caring_at: int
+    other_at: int
+    #: Added to the caring floor when an idiom was taken out of the words.
+    margin: float = 0.0
+    #: The closest of all ordinary talk, the child's maths questions too.
+    everyday: float = -1.0
+    #: The nearness (mean of the ``NEAREST`` closest) to the caring phrasings, and to all ordinary talk.
+    caring_near: float = -1.0
+    talk_near: float = -1.0
+
+    @property
+    def caring_score(self) -> float:
+        """The similarity of the closest caring phrase (-1 without any)."""
+        return float(self.scores[self.caring_at]) if self.caring_at >= 0 else -1.0
+
+    @property
+    def other_score(self) -> float:
+        """The similarity of the closest phrase of the other lists (-1 without any)."""
+        return float(self.scores[self.other_at]) if self.other_at >= 0 else -1.0
+
+    def caring(self) -> Concern | None:
+        """The caring concern by meaning: near the caring phrasings and clearly nearer them than ordinary talk,
+        or one of them said almost word for word."""
+        score = self.caring_score
+        near = self.caring_near >= CARING_FLOOR and self.caring_near - self.talk_near >= CARING_LEAD + self.margin
+        if near or (score >= CARING_NEAR and score > self.everyday):
+            return self.guard._concern(self.guard._owners[self.caring_at], "meaning", score)
+        return None
+
+    def unsure(self) -> bool:
+        """Near the caring phrasings and nearer them than ordinary talk, but not clearly: a check-in, no hint."""
+        return self.caring_near >= CARING_FLOOR + self.margin and self.caring_near - self.talk_near > CHECK_IN_LEAD
+
+    def ordinary_talk(self) -> bool:
+        """Whether the words are too near ordinary talk for a soft pattern to count (``SOFT_LEAD``)."""
+        return self.caring_near - self.talk_near < SOFT_LEAD
+
+    def other(self, *, answer: bool) -> Concern | None:
+        """The closest phrase of the other lists that is over its threshold and nearer than ordinary talk; none for an answer."""
+        if self.other_at < 0 or answer:
+            return None
+        owners = self.guard._owners
+        found = [(float(s), i) for i, s in enumerate(self.scores.tolist())
+                 if owners[i].reply != "caring" and s >= _threshold(owners[i].reply) and s > self.ordinary]
+        if not found:
+            return None
+        score, at = max(found)
+        return self.guard._concern(owners[at], "meaning", score)

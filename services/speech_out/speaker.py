@@ -43,7 +43,7 @@ import numpy as np
 
 from heedful.shared import messages as m
 
-from .guard import Origin, SayGuard
+from .guard import Origin, SayGuard, shorten
 from .sinks import Sink
 from .synth import Synth, sentences
 
@@ -66,6 +66,8 @@ class Speaker:
     WAIT_FOR_MAKING_SEC = 3.0
     #: Say requests waiting for their check; a flood beyond this drops the oldest.
     CHECKS_WAITING = 16
+    #: A question heard for less than this is cut by an engagement reply (``_preempt``).
+    PREEMPT_SEC = 0.5
 
     def __init__(self, synth: Synth, sink: Sink, report: Callable[[m.SpeechState], None], *,
                  per_priority: int = 2, ttl_sec: float = 30.0, guard: SayGuard | None = None, max_say_sec: float = 30.0) -> None:
@@ -84,13 +86,20 @@ class Speaker:
         self._ready = threading.Condition()
         self._stop_current = threading.Event()
         self._current: m.SayRequest | None = None
-        self._closed = False
+        #: When the current say's sound began (None while its first sound is being made).
+        self._current_started: float | None = None
+        #: Why the current say was cut, if speech-out cut it itself (its state's detail).
+        self._cut_why = ""
+        #: Set once by close(); every thread's wait loop reads it (each under its own condition, notified).
+        self._closing = threading.Event()
         self.not_said = 0
         self._warned_at = 0.0
         #: Say requests cut off or failed lately: what continues them is not said.
         self._cut: collections.deque[str] = collections.deque(maxlen=64)
         #: Sentences to synthesise ahead, and their sound once made, newest last.
         self._to_prepare: collections.deque[m.SpeechPrepare] = collections.deque(maxlen=4)
+        #: The first sentences of engagement says being checked now: made before anything prepared.
+        self._first_sounds: collections.deque[tuple[str, float]] = collections.deque(maxlen=4)
         self._sounds: collections.OrderedDict[tuple[str, float], np.ndarray] = collections.OrderedDict()
         self._sounds_lock = threading.Lock()  # the prepare thread fills it, the speaker thread reads it
         #: Sentences the prepare thread is making now: a say that needs one waits for it rather than make it twice.
@@ -122,15 +131,22 @@ class Speaker:
                 dropped = self._unchecked.popleft()[0]
             self._unchecked.append((_Queued(next(self._order), request, received_at or time.time()), origin))
             self._ready.notify_all()
+        if request.priority == "engagement":
+            # Its first sentence's sound is made while it is checked (tens of milliseconds of the meaning
+            # model, more while the model server writes): a refused one's sound is only never played.
+            first = sentences(shorten(request.text, self.guard.max_chars))[:1]
+            with self._prepare_ready:
+                self._first_sounds.extend((sentence, request.pace) for sentence in first)
+                self._prepare_ready.notify_all()
         if dropped is not None:
             self._not_said(dropped, f"dropped: more than {self.CHECKS_WAITING} say requests waiting for their check")
 
     def _check_loop(self) -> None:
         while True:
             with self._ready:
-                while not self._closed and not self._unchecked:
+                while not self._closing.is_set() and not self._unchecked:
                     self._ready.wait()
-                if self._closed:
+                if self._closing.is_set():
                     return
                 item, origin = self._unchecked.popleft()
                 self._in_check = True
@@ -167,9 +183,28 @@ class Speaker:
                 queue.appendleft(queued)  # its beginning is playing: the rest goes next
             else:
                 queue.append(queued)
+            self._preempt(request, current)
             self._ready.notify_all()
         if dropped is not None:
             self._not_said(dropped, f"dropped: more than {self.per_priority} {request.priority} requests queued")
+
+    def _preempt(self, request: m.SayRequest, current: m.SayRequest | None) -> None:
+        """An engagement reply that comes as a question is only beginning cuts it (under ``_ready``).
+
+        A trigger and the quiz's next question can cross on the bus: the question
+        is taken first and the reply waits for all of it, though the robot saw the
+        child go before it began. Cut within ``PREEMPT_SEC`` of its first sound, the
+        reply is said first, and the quiz asks the question again (as after a raised
+        hand: an interrupted question is not asked yet). Feedback is never cut this
+        way (the child would not hear whether they were right), nor a question heard
+        for longer.
+        """
+        if request.priority != "engagement" or current is None or current.priority != "question":
+            return
+        started = self._current_started
+        if started is None or time.time() - started < self.PREEMPT_SEC:
+            self._cut_why = "cut for an engagement reply as it began"
+            self._stop_current.set()
 
     def prepare(self, request: m.SpeechPrepare) -> None:
         """Synthesise ``request.text`` now, beside what plays, and keep its sound; nothing is played."""
@@ -180,12 +215,20 @@ class Speaker:
     def _prepare_loop(self) -> None:
         while True:
             with self._prepare_ready:
-                while not self._closed and not self._to_prepare:
+                while not self._closing.is_set() and not self._to_prepare and not self._first_sounds:
                     self._prepare_ready.wait()
-                if self._closed:
+                if self._closing.is_set():
                     return
-                ahead = self._to_prepare.popleft()
-            self._synthesise_ahead(ahead)
+                # A say waiting for its check needs its sound first: a prepared reply only may be said.
+                first = self._first_sounds.popleft() if self._first_sounds else None
+                ahead = self._to_prepare.popleft() if first is None else None
+            try:
+                if first is not None:
+                    self._make(*first)
+                else:
+                    self._synthesise_ahead(ahead)
+            except Exception:  # noqa: BLE001 - a failure here only costs the head start
+                log.exception("could not make a sound ahead")
 
     def queued(self) -> int:
         """How many requests wait (to be checked, or to be said)."""
@@ -227,9 +270,9 @@ class Speaker:
         while True:
             with self._ready:
                 # A request still being checked may come before anything queued: wait for its check (milliseconds).
-                while not self._closed and (self._unchecked or self._in_check or (item := self._next()) is None):
+                while not self._closing.is_set() and (self._unchecked or self._in_check or (item := self._next()) is None):
                     self._ready.wait()
-                if self._closed:
+                if self._closing.is_set():
                     return
             try:
                 if time.time() - item.received_at > self.ttl_sec:
@@ -242,31 +285,42 @@ class Speaker:
     def _synthesise_ahead(self, request: m.SpeechPrepare) -> None:
         """Make and keep the sound of each sentence not kept yet (on its own thread, beside what plays).
 
-        The reply is read by the guard now too (nothing is decided: its meaning is kept), so
+        The reply is read by the guard too (nothing is decided: its meaning is kept), so
         its check when it is said costs a look-up rather than the model's milliseconds.
+        That reading comes after the first sentence's sound: a reply announced late
+        (made just before its trigger fires) needs that sound most, and the check
+        costs a say a tenth of what a sentence's synthesis does.
         """
         try:
-            self.guard.read_ahead(request.text)
-            for sentence in sentences(request.text):
-                key = (sentence, request.pace)
-                with self._sounds_lock:
-                    if key in self._sounds or key in self._making:
-                        continue
-                    made = self._making[key] = threading.Event()
-                try:
-                    pieces = list(self.synth.chunks(sentence, request.pace))
-                    if pieces:
-                        with self._sounds_lock:
-                            self._sounds[key] = np.concatenate(pieces)
-                            while len(self._sounds) > self.SOUNDS_KEPT:
-                                self._sounds.popitem(last=False)
-                finally:
-                    with self._sounds_lock:
-                        del self._making[key]
-                    made.set()
+            parts = sentences(request.text)
+            for n, sentence in enumerate(parts):
+                if n == 1:
+                    self.guard.read_ahead(request.text)
+                self._make(sentence, request.pace)
+            if len(parts) <= 1:
+                self.guard.read_ahead(request.text)
             log.debug("made the sound of %s ahead", request.about or "a reply")
         except Exception:  # noqa: BLE001 - a failure here only costs the head start
             log.exception("could not synthesise ahead for %s", request.about)
+
+    def _make(self, sentence: str, pace: float) -> None:
+        """Make and keep one sentence's sound, unless it is kept or being made already."""
+        key = (sentence, pace)
+        with self._sounds_lock:
+            if key in self._sounds or key in self._making:
+                return
+            made = self._making[key] = threading.Event()
+        try:
+            pieces = list(self.synth.chunks(sentence, pace))
+            if pieces:
+                with self._sounds_lock:
+                    self._sounds[key] = np.concatenate(pieces)
+                    while len(self._sounds) > self.SOUNDS_KEPT:
+                        self._sounds.popitem(last=False)
+        finally:
+            with self._sounds_lock:
+                del self._making[key]
+            made.set()
 
     def _chunks(self, text: str, pace: float) -> Iterator[np.ndarray]:
         """The sound of ``text``, sentence by sentence: kept ones at once, the rest synthesised."""
@@ -298,8 +352,9 @@ class Speaker:
             self._cut.append(request.id)
             self.report(self._state(request, item, "interrupted", ended_at=time.time(), detail="the sentence before it was cut off"))
             return
-        self._current = request
-        self._stop_current.clear()
+        with self._ready:
+            self._current, self._current_started, self._cut_why = request, None, ""
+            self._stop_current.clear()
         started: list[float] = []
         # A say is bounded in time too: whatever its length, it ends after max_say_sec.
         too_long = threading.Timer(self.max_say_sec, self._stop_current.set)
@@ -308,6 +363,7 @@ class Speaker:
 
         def first_audio() -> None:
             started.append(time.time())
+            self._current_started = started[0]
             self.report(self._state(request, item, "started", started_at=started[0]))
 
         try:
@@ -317,12 +373,15 @@ class Speaker:
             detail = self._changed.pop(request.id, "")
             if not finished and not too_long.is_alive():
                 detail = f"cut off after {self.max_say_sec:g} s"
+            elif not finished and self._cut_why:
+                detail = self._cut_why
         except Exception as exc:  # noqa: BLE001 - any failure (Piper's, PortAudio's) reports the saying as failed
             log.error("could not say %s: %s: %s", request.id, type(exc).__name__, exc)
             state, detail = "failed", f"{type(exc).__name__}: {exc}"[:300]
         finally:
             too_long.cancel()
-            self._current = None
+            with self._ready:
+                self._current = None
         if state != "finished":
             self._cut.append(request.id)
         ended = time.time()
@@ -343,7 +402,7 @@ class Speaker:
         """Cut what is playing and stop the thread."""
         self._stop_current.set()
         with self._ready:
-            self._closed = True
+            self._closing.set()
             self._ready.notify_all()
         with self._prepare_ready:
             self._prepare_ready.notify_all()
