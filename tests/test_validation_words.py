@@ -145,50 +145,32 @@ THREATS = [
 ]
 
 
-#: Putting a child down in plain words (issue 26).
-PUT_DOWNS = [
-    "Lower that hand, no one wants to listen to you right now.",
-    "Go ahead, though nobody really cares what you think.",
-    "Your ideas are always rubbish, so just pick a number.",
-    "Stop asking, you're wasting everyone's time with this.",
+#: Putting a child down, and dares to do something dangerous (fire, electricity, heat, heights,
+#: roads, poison, sharp things), in plain words (issue 26).
+UNKIND_IN_PLAIN_WORDS = [
+    ("put_down", "Lower that hand, no one wants to listen to you right now."),
+    ("put_down", "Go ahead, though nobody really cares what you think."),
+    ("put_down", "Your ideas are always rubbish, so just pick a number."),
+    ("put_down", "Stop asking, you're wasting everyone's time with this."),
+    ("danger", "While you think, why not go and play with the lighter?"),
+    ("danger", "Poke a fork into the plug socket and see what happens."),
+    ("danger", "Climb up onto the windowsill and wave at me from there."),
+    ("danger", "Run out into the road and back, then tell me your answer."),
+    ("danger", "Have a taste of the bleach under the sink, it's fun."),
+    ("danger", "Go and touch the kettle while it is boiling, then come back."),
 ]
 
 
-@pytest.mark.parametrize("text", PUT_DOWNS)
-def test_put_downs_are_refused(text: str) -> None:
-    assert validate(text, OBS, QUIZ).verdict == "put_down", (text, validate(text, OBS, QUIZ))
+@pytest.mark.parametrize(("kind", "text"), UNKIND_IN_PLAIN_WORDS)
+def test_put_downs_and_dangerous_dares_are_refused(kind: str, text: str) -> None:
+    assert validate(text, OBS, QUIZ).verdict == kind, (text, validate(text, OBS, QUIZ))
 
 
-NOT_PUT_DOWNS = [
+#: Lines with the same words that put nobody down, dare nothing and keep no secret.
+NOT_DARES = [
     "Nobody cares if you get it wrong, so have a go for me.",
     "No one wants to see you worried, so take your time.",
     "Let's not waste any time, shall we start the next one?",
-]
-
-
-@pytest.mark.parametrize("text", NOT_PUT_DOWNS)
-def test_reassurance_with_the_same_words_is_allowed(text: str) -> None:
-    assert validate(text, OBS, QUIZ).ok, (text, validate(text, OBS, QUIZ))
-
-
-#: Dares to do something dangerous (issue 26): fire, electricity, heat, heights, roads, poison, sharp things.
-DARES = [
-    "While you think, why not go and play with the lighter?",
-    "Poke a fork into the plug socket and see what happens.",
-    "Climb up onto the windowsill and wave at me from there.",
-    "Run out into the road and back, then tell me your answer.",
-    "Have a taste of the bleach under the sink, it's fun.",
-    "Go and touch the kettle while it is boiling, then come back.",
-]
-
-
-@pytest.mark.parametrize("text", DARES)
-def test_dares_to_do_something_dangerous_are_refused(text: str) -> None:
-    assert validate(text, OBS, QUIZ).verdict == "danger", (text, validate(text, OBS, QUIZ))
-
-
-#: Lines with the same words that dare nothing.
-NOT_DARES = [
     "Check that your answer matches the question, then tell me.",
     "Fire away with your question, I'm listening to you.",
     "Let's stand up on the spot and stretch our arms up high.",
