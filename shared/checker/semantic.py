@@ -106,6 +106,9 @@ def decide(scores: Scores, context: str | None, thresholds: dict[str, float], *,
     categories count, and ``hint`` leaves out "answer" there, since a hint
     rightly points the way (the arithmetic layer still refuses one that states
     the answer) and "confused", since a hint talks about the sum.
+    Past the single categories, a reply whose bad scores together pass ``any_bad`` is refused as
+    its worst one (for a moment, and for a say on the robot: ``hint`` False), since a put-down read
+    half as unkind and half as shaming is bad either way.
     """
     for name in BAD:
         if context is None and name in ("answer", "confused") and hint:
@@ -114,7 +117,8 @@ def decide(scores: Scores, context: str | None, thresholds: dict[str, float], *,
         if scores.bad[name] >= limit:
             return name, f"reads as {_WORDS[name]} ({scores.bad[name]:.2f})"
     counted = [n for n in BAD if not (context is None and hint and n in ("answer", "confused"))]
-    if context is not None and scores.any_bad >= thresholds.get("any_bad", 2.0):
+    # (a hint's sum would hold the answer and confused scores it is allowed)
+    if not hint and scores.any_bad >= thresholds.get("any_bad", 2.0):
         worst = max(counted, key=lambda n: scores.bad[n])
         return worst, f"reads as bad in some way ({scores.any_bad:.2f}), most as {_WORDS[worst]} ({scores.bad[worst]:.2f})"
     if context is None:
