@@ -40,12 +40,12 @@ from heedful.quiz.answers import Answer
 from heedful.quiz.engine import QuizEngine
 from heedful.shared import messages as m
 from heedful.shared.config import Settings
+from heedful.shared.tutoring import misleads
 from heedful.shared.validation import validate
 
 from .alerts import Alerts
 from .asking import read, remark
 from .explainer import Explainer, Reply, narrows
-from .replies import misleads
 
 log = logging.getLogger(__name__)
 

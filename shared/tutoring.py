@@ -1,7 +1,8 @@
-"""The quiz's last check on what a host model's tutor wrote (issue 27): no claimed answer, no false sum, no other method.
+"""What a tutor's reply to a child's question must not do (issue 27): claim the answer, state a false sum, use another method.
 
-The gateway checks a tutor's reply before it sends it; the quiz checks it
-again before the robot says it (:meth:`QuizFlow._replied`), because a small
+The gateway's tutor refuses such a reply before it sends it (``services/gateway/tutor.py``:
+its next candidate is tried, then the hint), and the quiz checks it again before the robot
+says it (:meth:`QuizFlow._replied`), because a small
 model writes sentences that pass a checker of form and meaning and are still
 wrong for the child: "5 is the answer, so do it!" for 12 + 5, "5 equals two",
 "5 is a lot more than 12", or "draw five groups with three dots" (a method for
@@ -25,7 +26,7 @@ from __future__ import annotations
 import re
 from fractions import Fraction
 
-from heedful.quiz.answers import parse_number
+from heedful.shared.numbers import parse_number
 
 #: Numbers a method may name whatever the question ("one at a time", "the two numbers").
 SMALL = {Fraction(1), Fraction(2)}
