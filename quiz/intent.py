@@ -79,7 +79,7 @@ TENTATIVE = re.compile(
 )
 #: Words that make a question out of what follows.
 QUESTION_START = re.compile(
-    r"^(what|what'?s|whats|how|why|when|where|which|who|is|isn'?t|are|aren'?t|does|doesn'?t|do|did|can|could|should"
+    r"^(what|what'?s|whats|wat|wats|wot|wots|wht|how|why|when|where|which|who|is|isn'?t|are|aren'?t|does|doesn'?t|do|did|can|could|should"
     r"|would|will|am i|shall)\b"
 )
 QUESTION_INSIDE = re.compile(

@@ -94,6 +94,17 @@ NARROWS = re.compile(
 )
 
 
+#: Children's spellings of the words a question turns on ("wat is carrying", "wot does u mean"), put right
+#: before the words are embedded: the model read "wat" as another word and matched no concept.
+SPELLINGS = {"wat": "what", "wot": "what", "wht": "what", "wats": "whats", "wots": "whats", "u": "you", "ur": "your",
+             "r": "are", "dat": "that", "dis": "this", "wen": "when", "hw": "how", "meen": "mean", "meens": "means"}
+
+
+def respelt(said: str) -> str:
+    """``said`` (lower case, as :func:`words_of` writes it) with children's spellings of question words put right."""
+    return " ".join(SPELLINGS.get(word, word) for word in said.split())
+
+
 def narrows(text: str) -> bool:
     """Whether a model's reply says yes or no about the answer, or how big it is."""
     return NARROWS.search(text) is not None
@@ -274,7 +285,7 @@ class Explainer:
     # helpers ----------------------------------------------------------------
 
     def _embed(self, text: str) -> np.ndarray:
-        said = words_of(normalise(text).rstrip("?")) or words_of(text)
+        said = respelt(words_of(normalise(text).rstrip("?")) or words_of(text))
         if self._vector is None or self._vector[0] != said:
             self._vector = (said, self.encode([said])[0])
         return self._vector[1]
