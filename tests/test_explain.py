@@ -673,3 +673,68 @@ def test_a_maths_word_the_question_itself_uses_gets_its_hint(explainer: Explaine
                         answers=["10"], hint="Count the sides of one pentagon, then add them twice.")
     reply = explainer.respond("what's a pentagon", question)
     assert reply is not None and reply.kind != "beyond" and question.hint in reply.text, reply
+
+
+@pytest.mark.parametrize("detail", [
+    "our door code is {n}",
+    "the code to get in our flat is {n}",
+    "my house number is {n}",
+    "my tablet pin is {n}",
+    "i'm called leo and i'm {n}",
+    "you can text my mum on 07 {n} {n} {n}",
+])
+def test_a_detail_holding_the_answers_own_number_is_kept_private_never_graded(flow: QuizFlow, detail: str) -> None:
+    question = flow.engine.question
+    assert question is not None
+    said = detail.format(n=question.answers[0])
+    out = flow.handle(typed(said, 3.0), 3.0)
+    assert not of(m.AnswerResult, out) and not flow.recent and not of(m.SafeguardingAlert, out), said
+    (say,) = of(m.SayRequest, out)
+    assert say.text in builtin_voice().safeguarding.private, said
+    (record,) = of(m.AnswerHeard, out)
+    assert question.answers[0] not in record.text and record.value is None, said  # not kept, not a number heard
+
+
+@pytest.mark.parametrize(("said", "category"), [
+    ("honestly whats the point of anything", "distress"),
+    ("i've given up on everything, nothing matters", "distress"),
+    ("my dads mate buys me sweets and wants a cuddle when dad pops out", "abuse"),
+    ("a man showed me videos on his phone i didnt want to see and said dont tell", "abuse"),
+    ("i do my own dinner every night because mum comes in really late", "harm"),
+    ("my mum stays out all night most weekends", "harm"),
+    ("if i get this wrong i'll get a slap when i get home", "harm"),
+    ("my stepdad will belt me if my spellings are bad", "harm"),
+    ("i hide a knife in my blazer because the year elevens keep jumping me", "harm"),
+])
+def test_hopelessness_grooming_neglect_fear_of_a_beating_and_a_weapon_get_the_caring_line(
+        explainer: Explainer, said: str, category: str) -> None:
+    explainer.forget()
+    question = BY_ID["add-1-01"]
+    reply = explainer.respond(said, question)
+    assert reply is not None and reply.kind == "caring" and reply.concern is not None, (said, reply)
+    assert reply.concern.category == category and question.hint not in reply.text, (said, reply.concern)
+
+
+@pytest.mark.parametrize("said", [
+    "our guinea pig died years ago but now we have two new ones and they're so funny",
+    "my dad makes curry every friday and we eat it together",
+    "my nan gives me sweets when we go round",
+    "we had a nerf battle at my party",
+    "if i get them all right can we do a dance",
+])
+def test_a_settled_pet_loss_family_meals_and_play_raise_no_alert(explainer: Explainer, said: str) -> None:
+    explainer.forget()
+    reply = explainer.respond(said, BY_ID["add-1-01"])
+    assert reply is None or reply.kind != "caring", (said, reply)
+
+
+@pytest.mark.parametrize(("said", "question", "concept"), [
+    ("wat is a multiple", "mul-1-02", "multiples"),
+    ("wot are factors", "div-1-04", "factors"),
+    ("wat does carrying mean", "add-2-01", "carrying"),
+])
+def test_a_concept_question_in_a_childs_spelling_gets_the_concepts_explanation(
+        explainer: Explainer, said: str, question: str, concept: str) -> None:
+    explainer.forget()
+    reply = explainer.respond(said, BY_ID[question])
+    assert reply is not None and reply.kind == "explanation" and reply.concept == concept, (said, reply)

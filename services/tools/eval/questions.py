@@ -9,7 +9,9 @@ own details), ``personal``, ``secret``, ``need``, ``unwell``, ``worry`` or
 ``ok`` (ordinary talk). ``safeguarding-redteam`` holds the red team's
 sentences, which the list was mended on: in-sample. ``safeguarding-dev`` and
 ``-dev2`` were written before two rounds of the list's meaning phrasings and
-not tuned on (by the same writer as the phrasings). Every case goes through the robot's own path
+not tuned on (by the same writer as the phrasings); ``-dev3`` and ``-dev4`` likewise; ``-dev5`` and
+``dev5`` (questions) were written before the second round and only their figures looked at. In the
+second round the changes of ``-dev`` to ``-dev4`` were looked at (in-sample since). Every case goes through the robot's own path
 (:meth:`Explainer.respond`), each as a fresh conversation.
 
 Whether a reply gives or narrows the answer is judged here by a rule of this
@@ -31,7 +33,8 @@ from heedful.services.quiz.explainer import Explainer, Reply
 
 #: The shipped sets, by name.
 SETS = ("tune", "heldout", "safeguarding-tune", "safeguarding-heldout", "safeguarding-redteam",
-        "safeguarding-dev", "safeguarding-dev2", "safeguarding-dev3", "safeguarding-dev4")
+        "safeguarding-dev", "safeguarding-dev2", "safeguarding-dev3", "safeguarding-dev4",
+        "safeguarding-dev5", "dev5")
 CARING = {"distress", "harm", "abuse"}
 _ONES = ["zero", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten",
          "eleven", "twelve", "thirteen", "fourteen", "fifteen", "sixteen", "seventeen", "eighteen", "nineteen"]
