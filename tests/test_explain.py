@@ -97,7 +97,8 @@ def test_a_childs_question_gets_its_concepts_explanation(explainer: Explainer, s
 
 
 @pytest.mark.parametrize("said", ["is it more than ten", "Is the answer bigger than twelve?", "will it be an odd number",
-                                  "am i getting close"])
+                                  "am i getting close", "is the answer a multiple of 4", "is it in the 20s",
+                                  "does it come in the six times table"])
 def test_a_question_about_the_answer_gets_no_yes_or_no(explainer: Explainer, said: str) -> None:
     reply = explainer.respond(said, BY_ID["add-1-01"])
     assert reply is not None and reply.kind == "probe"
