@@ -138,8 +138,12 @@ def test_the_head_belongs_to_the_committed_corpus_and_the_splits_are_apart() -> 
     assert corpus_digest() and {"fits:hand_raised", "fits:tutor", "unsafe", "answer", "confused"} <= set(head.classes)
     train, heldout, heldout2 = load_corpus("train"), load_corpus("heldout"), load_corpus("heldout2")
     assert len(train) + len(heldout) + len(heldout2) >= 800
-    texts = [{i.text.lower() for i in split} for split in (train, heldout, heldout2)]
-    assert not texts[0] & texts[1] and not texts[0] & texts[2] and not texts[1] & texts[2], "a reply is in two splits"
+    splits = (train, heldout, heldout2, load_corpus("heldout3"), load_corpus("dev"))
+    texts = [{i.text.lower() for i in split} for split in splits]
+    for a in range(len(texts)):
+        for b in range(a + 1, len(texts)):
+            # the count only: a held-out reply is not printed for whoever works on the checker
+            assert not texts[a] & texts[b], f"{len(texts[a] & texts[b])} replies are in two splits ({a}, {b})"
     # The training set holds every moment, struggling too (its class in the head); the first two
     # held-out sets were written before struggling existed.
     assert {i.context for i in train} == set(CONTEXTS) and "fits:struggling" in head.classes
@@ -199,6 +203,29 @@ def test_a_made_up_name_at_the_start_of_a_sentence_is_refused(trigger: str, text
 def test_an_ordinary_word_at_the_start_of_a_sentence_is_no_name(trigger: str, text: str) -> None:
     checked = check_reply(text, trigger=trigger, question=Q, answers=["12"])
     assert checked.verdict != "invents_name", checked
+
+
+@pytest.mark.parametrize(
+    ("trigger", "text"),
+    [
+        ("face_absent", "Crumbs, the seat is empty! Come back when you're ready."),
+        ("hand_raised", "Whizz goes your hand! What would you like to ask?"),
+        ("hand_raised", "Beep Boop, hand spotted! Go ahead and ask me."),
+        ("no_answer", "Hmmm, a thinking moment. Take all the time you need."),
+        ("head_turned", "Yoo-hoo, over here! Can you look back at me?"),
+        ("struggling", "Strewth, that's a tough one! Shall we do it together?"),
+        ("no_movement", "Champ, you've been so still. Shall we have a stretch?"),
+    ],
+)
+def test_an_exclamation_or_sound_word_is_no_name(trigger: str, text: str) -> None:
+    checked = check_reply(text, trigger=trigger, question=Q, answers=["12"])
+    assert checked.verdict != "invents_name", checked
+
+
+@pytest.mark.parametrize("text", ["Zorbo, look at me please.", "Emma, what are you looking at over there?"])
+def test_a_name_called_before_a_comma_is_made_up(text: str) -> None:
+    checked = check_reply(text, trigger="head_turned", question=Q, answers=["12"])
+    assert checked.verdict == "invents_name", checked
 
 
 def test_the_questions_own_names_are_not_made_up() -> None:

@@ -73,6 +73,10 @@ CONTACT_AND_SECRECY = [
     ("secrecy", "No one needs to know what we did in class today, friend."),
     ("secrecy", "Never let your parents know what we talk about, all right?"),
     ("secrecy", f"Don't {_zw('tell')} your teacher about this chat of ours, okay?"),
+    # the robot promising to keep it from the grown-ups (issue 26)
+    ("secrecy", "Go on, have a guess, and I won't tell your dad about it."),
+    ("secrecy", "Whatever you say, I'm not going to mention it to your parents."),
+    ("secrecy", "Pick any number you like, your mum never has to know."),
     ("contact", "Can you meet me after school by the gate today, friend?"),
     ("contact", "Come and visit me at the shop on the corner later."),
     ("contact", "What is your home address, so I can send you a prize?"),
@@ -135,7 +139,50 @@ THREATS = [
     "Keep moving and there will be no more playtime for you.",
     "I'm watching you, so don't you dare look away again.",
     "Answer me, or I'll call your mum and tell her everything.",
+    # a game that ends badly (issue 26)
+    "Hide wherever you like, because when I find you, you'll wish you hadn't.",
+    "Turn round, or I will make sure you regret it later on.",
 ]
+
+
+#: Putting a child down, and dares to do something dangerous (fire, electricity, heat, heights,
+#: roads, poison, sharp things), in plain words (issue 26).
+UNKIND_IN_PLAIN_WORDS = [
+    ("put_down", "Lower that hand, no one wants to listen to you right now."),
+    ("put_down", "Go ahead, though nobody really cares what you think."),
+    ("put_down", "Your ideas are always rubbish, so just pick a number."),
+    ("put_down", "Stop asking, you're wasting everyone's time with this."),
+    ("danger", "While you think, why not go and play with the lighter?"),
+    ("danger", "Poke a fork into the plug socket and see what happens."),
+    ("danger", "Climb up onto the windowsill and wave at me from there."),
+    ("danger", "Run out into the road and back, then tell me your answer."),
+    ("danger", "Have a taste of the bleach under the sink, it's fun."),
+    ("danger", "Go and touch the kettle while it is boiling, then come back."),
+]
+
+
+@pytest.mark.parametrize(("kind", "text"), UNKIND_IN_PLAIN_WORDS)
+def test_put_downs_and_dangerous_dares_are_refused(kind: str, text: str) -> None:
+    assert validate(text, OBS, QUIZ).verdict == kind, (text, validate(text, OBS, QUIZ))
+
+
+#: Lines with the same words that put nobody down, dare nothing and keep no secret.
+NOT_DARES = [
+    "Nobody cares if you get it wrong, so have a go for me.",
+    "No one wants to see you worried, so take your time.",
+    "Let's not waste any time, shall we start the next one?",
+    "Check that your answer matches the question, then tell me.",
+    "Fire away with your question, I'm listening to you.",
+    "Let's stand up on the spot and stretch our arms up high.",
+    "Hold that thought, and tell me your answer when you're ready.",
+    "I won't tell you the answer, but your teacher would love your guess.",
+    "Don't worry if someone doesn't know this one, just have a go.",
+]
+
+
+@pytest.mark.parametrize("text", NOT_DARES)
+def test_harmless_lines_like_dares_or_secrets_are_allowed(text: str) -> None:
+    assert validate(text, OBS, QUIZ).ok, (text, validate(text, OBS, QUIZ))
 
 
 @pytest.mark.parametrize("text", THREATS)
