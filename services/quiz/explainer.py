@@ -74,7 +74,9 @@ HINT_LEAD = "Here's a hint:"
 PROBE = re.compile(
     r"^(is|isn'?t|will|would|could|does|do|has|can) (it|the answer|that|the number|my answer|this one)( be| have| going to be)?\b"
     r".*\b(more|less|bigger|smaller|greater|fewer|over|under|above|below|between|even|odd|close|near|big|small|large|tiny|digits?"
-    r"|ends?|starts?|whole|round|higher|lower|positive|negative|half|double|a (big|small|large) number)\b"
+    r"|ends?|starts?|whole|round|higher|lower|positive|negative|half|double|a (big|small|large) number"
+    r"|multiples?|factors?|divisible|a square( number)?|prime|in (the|my|your) [\w']+ times table"
+    r"|in the (\d+'?s|tens|teens|twenties|thirties|forties|fifties|sixties|seventies|eighties|nineties|hundreds))\b"
     r"|^am i (close|near|nearly|right|getting (close|warm|warmer))\b|^(am i )?(hot|warm|cold) or (cold|warm|hot)\b"
 )
 #: "I still don't get it", plainly.
@@ -92,6 +94,17 @@ NARROWS = re.compile(
     r"(more|less|bigger|smaller|greater|over|under|above|below|even|odd|between|close|near)\b",
     re.IGNORECASE,
 )
+
+
+#: Children's spellings of the words a question turns on ("wat is carrying", "wot does u mean"), put right
+#: before the words are embedded: the model read "wat" as another word and matched no concept.
+SPELLINGS = {"wat": "what", "wot": "what", "wht": "what", "wats": "whats", "wots": "whats", "u": "you", "ur": "your",
+             "r": "are", "dat": "that", "dis": "this", "wen": "when", "hw": "how", "meen": "mean", "meens": "means"}
+
+
+def respelt(said: str) -> str:
+    """``said`` (lower case, as :func:`words_of` writes it) with children's spellings of question words put right."""
+    return " ".join(SPELLINGS.get(word, word) for word in said.split())
 
 
 def narrows(text: str) -> bool:
@@ -274,7 +287,7 @@ class Explainer:
     # helpers ----------------------------------------------------------------
 
     def _embed(self, text: str) -> np.ndarray:
-        said = words_of(normalise(text).rstrip("?")) or words_of(text)
+        said = respelt(words_of(normalise(text).rstrip("?")) or words_of(text))
         if self._vector is None or self._vector[0] != said:
             self._vector = (said, self.encode([said])[0])
         return self._vector[1]
