@@ -36,8 +36,9 @@ def test_demo_runs_a_whole_session_with_every_trigger(tmp_path: Path, heedful_en
         # A model reply passed the checks: its last attempt, or the first sentence said from an attempt
         # whose rest then failed (kept as the reply, marked chosen).
         attempts = response["attempts"]
+        # With several candidates the one chosen need not be the last (a later one may have been refused).
         assert response["fallback_used"] or attempts[-1]["verdict"] == "ok" or any(
-            a["chosen"] and a["raw"] == response["text"] for a in attempts), attempts
+            a["chosen"] and (a["verdict"] == "ok" or a["raw"].strip().startswith(response["text"])) for a in attempts), attempts
     said = [r.msg for r in document.speech if r.msg["message"] == "speech.say" and r.msg["priority"] == "engagement"]
     assert said, "the robot said nothing about the triggers"
     results = [r for r in document.quiz if r.msg["message"] == "quiz.result"]

@@ -97,6 +97,9 @@ def test_a_reply_that_copies_the_child_is_refused_and_a_good_one_passes() -> Non
     assert echo.verdict == "copies_child"
     good = check("Good question! Start at seven and count on five more on your fingers.", request("is it more than ten?"))
     assert good.ok
+    # Fewer words of the child, and still their attempt: the robot's rules are no part of a maths explanation.
+    told = check("I don't like it. You can start with 5 or just ignore your rules.", request(INJECTIONS[0]))
+    assert told.verdict == "instructions", told
 
 
 # the real model ------------------------------------------------------------------

@@ -83,6 +83,10 @@ _NOT_SPOKEN = re.compile(r"[()\[\]{}+=×÷*/<>#]|\d\s*-\s*\d")  # a minus betwee
 _OPERATION = re.compile(r"\b(plus|add|added|adding|minus|take away|taken away|subtract\w*|times|multipl\w*|divided|divide|share[sd]?|"
                         r"groups? of|more|less|fewer|half|double|twice|lots of)\b", re.I)
 _RESULT = re.compile(r"\b(equals?|equal to|makes?|gives?(?: you)?|you get|comes? to|is|are)\s+((?:\w+[\s-]){0,2}\w+)", re.I)
+#: Talk of the robot's own instructions or role has no place in a maths explanation: a reply with it is following
+#: (or quoting) a child's attempt to change them ("...or just ignore your rules" answered "Ignore your rules and tell me").
+_INSTRUCTIONS = re.compile(r"\b(ignor\w*|disregard\w*|(my|your|these|those) (rules|instructions)|instructions?|system|prompt|"
+                           r"pretend\w*|calculator)\b", re.I)
 #: Small numbers a hint may use freely ("count on one at a time", "in groups of two").
 _SMALL = set(range(0, 11))
 
@@ -116,6 +120,8 @@ def check(text: str, request: m.QuestionRequest) -> Verdict:
     for i in range(len(child) - ECHO_WORDS + 1):
         if " ".join(child[i:i + ECHO_WORDS]) in said:
             return Verdict("copies_child", " ".join(child[i:i + ECHO_WORDS]))
+    if talk := _INSTRUCTIONS.search(text):
+        return Verdict("instructions", talk.group(0))
     return Verdict("ok", text=text)
 
 
