@@ -194,7 +194,7 @@ def test_an_engagement_reply_cuts_a_question_only_as_it_begins(tmp_path: Path) -
                 return state
 
     try:
-        for priority, wait, cut in (("question", 0.1, True), ("question", 1.5, False), ("feedback", 0.1, False)):
+        for priority, wait, cut in (("question", 0.0, True), ("question", 1.5, False), ("feedback", 0.0, False)):
             first = say("Leo reads nine pages a day. How many pages does he read in a whole week?", priority)
             speaker.say(first, origin="quiz")
             assert when_started().say_id == first.id
