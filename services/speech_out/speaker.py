@@ -293,12 +293,11 @@ class Speaker:
         """
         try:
             parts = sentences(request.text)
-            for n, sentence in enumerate(parts):
-                if n == 1:
-                    self.guard.read_ahead(request.text)
+            for sentence in parts[:1]:
                 self._make(sentence, request.pace)
-            if len(parts) <= 1:
-                self.guard.read_ahead(request.text)
+            self.guard.read_ahead(request.text)
+            for sentence in parts[1:]:
+                self._make(sentence, request.pace)
             log.debug("made the sound of %s ahead", request.about or "a reply")
         except Exception:  # noqa: BLE001 - a failure here only costs the head start
             log.exception("could not synthesise ahead for %s", request.about)
