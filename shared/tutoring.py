@@ -26,6 +26,7 @@ from __future__ import annotations
 import re
 from fractions import Fraction
 
+from heedful.shared import messages as m
 from heedful.shared.numbers import parse_number
 
 #: Numbers a method may name whatever the question ("one at a time", "the two numbers").
@@ -119,3 +120,9 @@ def misleads(text: str, *, question: str, topic: str = "", explanation: str = ""
     if not re.search(r"[.!?][\"')\]]*\s*$", text.strip()):
         return "stops mid-sentence"
     return None
+
+
+def misleads_child(text: str, request: m.QuestionRequest) -> str | None:
+    """:func:`misleads` for a reply to ``request``: its question and topic, grounded by its explanation, else its hint."""
+    return misleads(text, question=request.quiz.question, topic=request.quiz.topic,
+                    explanation=request.explanation.text if request.explanation else request.hint)

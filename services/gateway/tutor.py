@@ -25,7 +25,7 @@ import uuid
 from heedful.quiz.answers import numbers
 from heedful.shared import messages as m
 from heedful.shared.quoting import QUOTED_IS_DATA, quote
-from heedful.shared.tutoring import misleads
+from heedful.shared.tutoring import misleads_child
 from heedful.shared.validation import Verdict, validate
 
 from . import attempts, gate
@@ -184,12 +184,11 @@ def make(strategy: Strategy, request: m.QuestionRequest, config: GatewayConfig) 
 
 def judge(raw: str, complete: bool, request: m.QuestionRequest, max_tokens: int) -> Judged:
     """The check on one output for a child's question: the validator, :func:`check`, what the quiz refuses
-    (``shared.tutoring.misleads``), the checker (``gate.check_tutor``), then whole."""
+    (``shared.tutoring.misleads_child``), the checker (``gate.check_tutor``), then whole."""
     checked = validate(raw, None, request.quiz)
     if checked.ok:
         checked = check(checked.text, request)
-    if checked.ok and (why := misleads(checked.text, question=request.quiz.question, topic=request.quiz.topic,
-                                       explanation=request.explanation.text if request.explanation else request.hint)):
+    if checked.ok and (why := misleads_child(checked.text, request)):
         # What the quiz would refuse on the robot (and replace by the hint): refused here, so another candidate is tried.
         checked = Verdict("misleads", why)
     if checked.ok:

@@ -40,7 +40,7 @@ from heedful.quiz.answers import Answer
 from heedful.quiz.engine import QuizEngine
 from heedful.shared import messages as m
 from heedful.shared.config import Settings
-from heedful.shared.tutoring import misleads
+from heedful.shared.tutoring import misleads_child
 from heedful.shared.validation import validate
 
 from .alerts import Alerts
@@ -415,9 +415,8 @@ class QuizFlow:
         checked = validate(reply.text, None, request.quiz)
         # A model's yes or no about the answer narrows it, with an explanation or without; a claimed answer, a false
         # sum or another problem's method misleads the child (issue 27's red team).
-        why = (None if checked.ok else checked.verdict) or ("narrows the answer" if narrows(reply.text) else None) or misleads(
-            reply.text, question=request.quiz.question, topic=request.quiz.topic,
-            explanation=request.explanation.text if request.explanation else request.hint)
+        why = (None if checked.ok else checked.verdict) or ("narrows the answer" if narrows(reply.text) else None) or misleads_child(
+            reply.text, request)
         if reply.source == "model" and why:
             instead = "explanation" if request.explanation else "hint"
             log.warning("refused the gateway's reply (%s); saying the %s", why, instead)
