@@ -181,17 +181,9 @@ def test_unfinished_words_are_read_from_the_end() -> None:
 
 
 @pytest.fixture(scope="module")
-def steady() -> Callable[[str], np.ndarray]:
-    """Piper's joe without its sampled noise: the same sound every run, so a recogniser's slip is not luck."""
-    from piper import PiperVoice, SynthesisConfig
-
-    joe = PiperVoice.load(next(model_path("en_US-joe-medium").glob("*.onnx")))
-    config = SynthesisConfig(noise_scale=0.0, noise_w_scale=0.0)
-
-    def say(text: str) -> np.ndarray:
-        return to_16k(np.concatenate([c.audio_float_array for c in joe.synthesize(text, config)]), joe.config.sample_rate)
-
-    return say
+def steady(piper: PiperSynth) -> Callable[[str], np.ndarray]:
+    """Piper's joe without its sampled noise (the module's ``piper``): the same sound every run."""
+    return lambda text: voice(piper, text)
 
 
 def test_a_child_s_one_word_answers_are_not_dropped_as_noise(steady: Callable[[str], np.ndarray], tiny: WhisperRecognizer) -> None:
