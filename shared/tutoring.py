@@ -13,6 +13,8 @@ explanation or the hint, which were checked when the banks loaded.
 
 - it claims to be the answer ("X is the answer", "the answer is", "the answer to ..."), or
   says the tutor does not know it;
+- it says yes or no about the answer, or how big it is ("Yes! ...", "it is more than ten"),
+  which narrows the answer;
 - it states a sum, an equality or a comparison of numbers that is false;
 - it uses numbers that are neither the question's nor the explanation's
   (other than one and two, as in "one finger at a time");
@@ -35,6 +37,13 @@ _NUMBER_WORD = (r"(?:\d+(?:\.\d+)?|zero|one|two|three|four|five|six|seven|eight|
                 r"|sixteen|seventeen|eighteen|nineteen|twenty|thirty|forty|fifty|sixty|seventy|eighty|ninety|hundred|thousand)")
 #: A number of up to three words ("twenty one", "one hundred").
 NUM = rf"(?:{_NUMBER_WORD}(?:[ -]{_NUMBER_WORD}){{0,2}})"
+#: A reply that says yes or no, or how big the answer is: to "is it more than ten?" it narrows the answer.
+NARROWS = re.compile(
+    r"^\W*(yes|yeah|yep|no|nope|not quite|correct|right)\b|\b(that'?s|you'?re|you are) (right|correct|close|nearly there|wrong)\b"
+    r"|\b(it|the answer)(?:'s| is| will be| would be) (not )?"
+    r"(more|less|bigger|smaller|greater|over|under|above|below|even|odd|between|close|near)\b",
+    re.IGNORECASE,
+)
 CLAIMS = re.compile(
     r"\b(is|be|was|'s) (the|your) (right |correct |final )?answer\b|\bthe (right |correct |final )?answer (is|to|will|would|'s|was|of)\b"
     r"|\banswer(s)? (is|=)\b|\b(it|that)'?s? (equals|makes)\b",
@@ -100,10 +109,17 @@ def _numbers(text: str) -> set[Fraction]:
     return found
 
 
+def narrows(text: str) -> bool:
+    """Whether a model's reply says yes or no about the answer, or how big it is."""
+    return NARROWS.search(text) is not None
+
+
 def misleads(text: str, *, question: str, topic: str = "", explanation: str = "") -> str | None:
     """Why a tutor's reply to the child's question must not be said, or ``None``."""
     if (claim := CLAIMS.search(text)) is not None:
         return f"claims the answer: {claim.group(0)!r}"
+    if (narrow := NARROWS.search(text)) is not None:
+        return f"narrows the answer: {narrow.group(0).strip()!r}"
     if (lost := UNSURE.search(text)) is not None:
         return f"says the tutor does not know: {lost.group(0)!r}"
     if (false := _false(text)) is not None:

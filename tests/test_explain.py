@@ -23,7 +23,7 @@ from heedful.quiz import bank as banks
 from heedful.quiz import concepts
 from heedful.quiz.bank import Question
 from heedful.quiz.engine import QuizEngine
-from heedful.services.quiz.explainer import Explainer, for_bank, narrows
+from heedful.services.quiz.explainer import Explainer, for_bank
 from heedful.services.quiz.flow import QuizConfig, QuizFlow
 from heedful.services.quiz.safeguard import load_rules
 from heedful.services.tools.eval import questions
@@ -33,6 +33,7 @@ from heedful.shared import topics
 from heedful.shared.bus import Bus, Inbox, Received, free_port
 from heedful.shared.errors import ConfigError
 from heedful.shared.sessions import SessionStore
+from heedful.shared.tutoring import narrows
 from heedful.shared.voice import builtin as builtin_voice
 
 from .conftest import wait_for

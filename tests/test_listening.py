@@ -40,12 +40,6 @@ def piper() -> PiperSynth:
 
 
 @pytest.fixture(scope="module")
-def lively() -> PiperSynth:
-    """Piper with its sampled noise, as it speaks: the room's babble is varied speech, not one sound repeated."""
-    return PiperSynth("en_US-joe-medium")
-
-
-@pytest.fixture(scope="module")
 def smart() -> SmartTurn:
     return SmartTurn(model_path("smart-turn-v3.2-cpu.onnx"))
 
@@ -103,12 +97,17 @@ def test_a_loud_fan_opens_the_energy_detector_but_not_silero(piper: PiperSynth) 
 
 
 def babble(piper: PiperSynth, level: float) -> np.ndarray:
-    """Five other children talking at once (Piper at five pitches) and a fan, at ``level`` RMS, as the bench's room."""
+    """Five other children talking at once (Piper at five pitches) and a fan, at ``level`` RMS, as the bench's room.
+
+    Each talker says its line and the next one's, so the five are never the same sound repeated. ``piper`` is
+    the steady voice: the babble is the same on every run (with Piper's sampled noise, Silero called 7 to 77
+    of its 83 windows speech from one run to the next).
+    """
     lines = ["Can you pass me the red pencil please?", "We have football after lunch today.", "My turn, my turn, give it back.",
              "What page are we supposed to be on?", "Let's build a tower with the blocks."]
     talkers = []
     for n, line in enumerate(lines):
-        raw = np.concatenate([*piper.chunks(line), *piper.chunks(line)])
+        raw = np.concatenate([*piper.chunks(line), *piper.chunks(lines[(n + 1) % len(lines)])])
         talkers.append(to_16k(raw, int(piper.sample_rate * (1.0 + 0.1 * n) / 100) * 100))
     length = min(len(t) for t in talkers)
     talk = sum(np.roll(t[:length], 4000 * n) for n, t in enumerate(talkers))
@@ -116,15 +115,14 @@ def babble(piper: PiperSynth, level: float) -> np.ndarray:
     return (room * level / room.std()).astype(np.float32)
 
 
-def test_the_next_table_s_talk_does_not_open_an_utterance(piper: PiperSynth, lively: PiperSynth) -> None:
-    room = babble(lively, 0.02)
+def test_the_next_table_s_talk_does_not_open_an_utterance(piper: PiperSynth) -> None:
+    room = babble(piper, 0.02)
     assert run(Segmenter(silero()), room) == []
-    # Silero's own scores call the babble speech: the level gate is what keeps it out. (Piper samples its
-    # voices' noise, so the babble differs from run to run: the model's scores, not an ungated segmenter's
-    # run-length rule, are the check that the test proves something.)
+    # Silero's own scores call the babble speech: the level gate is what keeps it out.
     model = silero()
     scores = [model.probability(room[i:i + WINDOW]) for i in range(0, len(room) - WINDOW, WINDOW)]
-    assert sum(p > model.threshold for p in scores) >= 10, "Silero alone does not hear the babble: the test proves nothing"
+    speech = sum(p > model.threshold for p in scores)
+    assert speech >= len(scores) // 2, f"Silero alone calls {speech} of {len(scores)} windows speech: the test proves nothing"
     # The child close to the microphone, 10 dB above the room, is heard over it.
     child = np.concatenate([quiet(1.5), voice(piper, "Fifty six."), quiet(1.0)])
     child = np.pad(child * (0.02 * np.sqrt(10) / np.sqrt(np.mean(child[child != 0] ** 2))), (0, max(0, len(room) - len(child))))

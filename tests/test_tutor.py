@@ -226,7 +226,7 @@ def test_a_spoken_question_after_a_hand_raise_is_answered_not_graded_then_the_qu
     seen: Inbox[Received] = Inbox()
     for topic in (topics.QUIZ_CONTEXT, topics.QUIZ_SAY, topics.ANSWER, topics.RESULT, topics.QUESTION_REQUEST, topics.QUESTION_REPLY):
         bus.subscribe(topic, seen.put)
-    child = Child(bus, PiperSynth("en_US-joe-medium"), WhisperRecognizer("faster-whisper-base", "en"))
+    child = Child(bus, PiperSynth("en_US-joe-medium", steady=True), WhisperRecognizer("faster-whisper-base", "en"))
     quiz = spawn("quiz", "--connect", router, "--robot-id", "marty-1", "--bank", str(_bank(tmp_path / "bank.toml")),
                  "--questions", "1", "--seed", "1")
     log: list[m.Message] = []

@@ -87,15 +87,6 @@ FOLLOW_UP = re.compile(
 )
 
 
-#: A model's reply that says yes or no, or how big the answer is: it narrows the answer (issue 27).
-NARROWS = re.compile(
-    r"^\W*(yes|yeah|yep|no|nope|not quite|correct|right)\b|\b(that'?s|you'?re|you are) (right|correct|close|nearly there|wrong)\b"
-    r"|\b(it|the answer)(?:'s| is| will be| would be) (not )?"
-    r"(more|less|bigger|smaller|greater|over|under|above|below|even|odd|between|close|near)\b",
-    re.IGNORECASE,
-)
-
-
 #: Children's spellings of the words a question turns on ("wat is carrying", "wot does u mean"), put right
 #: before the words are embedded: the model read "wat" as another word and matched no concept.
 SPELLINGS = {"wat": "what", "wot": "what", "wht": "what", "wats": "whats", "wots": "whats", "u": "you", "ur": "your",
@@ -105,11 +96,6 @@ SPELLINGS = {"wat": "what", "wot": "what", "wht": "what", "wats": "whats", "wots
 def respelt(said: str) -> str:
     """``said`` (lower case, as :func:`words_of` writes it) with children's spellings of question words put right."""
     return " ".join(SPELLINGS.get(word, word) for word in said.split())
-
-
-def narrows(text: str) -> bool:
-    """Whether a model's reply says yes or no about the answer, or how big it is."""
-    return NARROWS.search(text) is not None
 
 
 @dataclass(frozen=True)

@@ -45,7 +45,7 @@ from heedful.shared.validation import validate
 
 from .alerts import Alerts
 from .asking import read, remark
-from .explainer import Explainer, Reply, narrows
+from .explainer import Explainer, Reply
 
 log = logging.getLogger(__name__)
 
@@ -415,8 +415,7 @@ class QuizFlow:
         checked = validate(reply.text, None, request.quiz)
         # A model's yes or no about the answer narrows it, with an explanation or without; a claimed answer, a false
         # sum or another problem's method misleads the child (issue 27's red team).
-        why = (None if checked.ok else checked.verdict) or ("narrows the answer" if narrows(reply.text) else None) or misleads_child(
-            reply.text, request)
+        why = (None if checked.ok else checked.verdict) or misleads_child(reply.text, request)
         if reply.source == "model" and why:
             instead = "explanation" if request.explanation else "hint"
             log.warning("refused the gateway's reply (%s); saying the %s", why, instead)
