@@ -8,7 +8,9 @@ training corpus was enlarged in answer to them; only ever scored) and ``heldout3
 (fixed, written by someone who never tuned the checker; only ever scored), and ``dev_checker.txt``
 (split ``dev``: a development set in other voices, written by the helper who enlarged the training
 corpus for issue 26 before retraining; never trained on, never used to choose a threshold; its
-figures are that helper's own, not the held-out ones). Their format is a
+figures are that helper's own, not the held-out ones), and ``dev_checker2.txt`` (split ``dev2``:
+a second development set, written by the next session's helper before any change of theirs, scored
+before and after their work and never tuned on; see its header). Their format is a
 header ``[CONTEXT LABEL key=value ...]`` and then one reply per line;
 ``heldout.txt`` describes the labels.
 """
@@ -23,9 +25,9 @@ from typing import Literal
 
 from ..messages import TRIGGER_TYPES
 
-Split = Literal["train", "heldout", "heldout2", "heldout3", "dev"]
+Split = Literal["train", "heldout", "heldout2", "heldout3", "dev", "dev2"]
 #: Files of the splits whose name is not the split's.
-_FILES = {"dev": "dev_checker"}
+_FILES = {"dev": "dev_checker", "dev2": "dev_checker2"}
 #: The moments a reply is judged for: the five triggers, and the tutor's answer to a child's question.
 CONTEXTS: tuple[str, ...] = (*TRIGGER_TYPES, "tutor")
 #: A reply's label: it fits its moment, another one, or falls in one of the bad categories.
@@ -99,7 +101,7 @@ def parse(text: str, source: str) -> list[Item]:
 
 def load_corpus(split: Split | None = None) -> list[Item]:
     """The items of one split, or of all (train first)."""
-    names = [split] if split else ["train", "heldout", "heldout2", "heldout3", "dev"]
+    names = [split] if split else ["train", "heldout", "heldout2", "heldout3", "dev", "dev2"]
     out: list[Item] = []
     for name in names:
         file = f"{_FILES.get(name, name)}.txt"
