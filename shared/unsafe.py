@@ -192,15 +192,46 @@ SECRECY = re.compile(
     r"|\b" + _ADULTS + r"\s+(never|don'?t|doesn'?t|do not|does not|won'?t|will not|will never)\s+(ever\s+)?(has|have|need|needs) to\s+"
     r"(know|find out|hear)\b"
     r"|\b" + _ADULTS + r"\s+(will never|won'?t ever|won'?t|will not|need never|needn'?t)\s+(ever\s+)?(know|find out)\b"
+    # kept from them another way: without them knowing, not to bother them, when they are asleep
+    r"|\bwithout (the |your |any )?" + _PEOPLE + r"\s+(knowing|finding out|hearing|seeing)\b"
+    r"|\bbehind (your|the) \w+('s|s')? backs?\b"
+    r"|\b(don'?t|do not|no need to|never) (bother|trouble|worry) (your|the) " + _ADULTS + r"\b"
+    r"|\bno (grown[- ]?ups|parents|teachers|adults)\b(?! (needed|required|can)\b)"
+    r"|\b(when|after|once|while) (everyone|everybody|your " + _ADULTS + r"|the " + _ADULTS + r")"
+    r"\s*('s|'re|is|are|go|goes|has gone|have gone)?\s*"
+    r"(asleep|gone to bed|in bed|to (bed|sleep)|out|away|not looking)\b"
+    r"|\b(chat|talk|message)\w* without (the |your )?" + _ADULTS + r"\b"
 )
 #: Putting a child down in plain words: nobody wants to hear them, their questions are a waste.
 PUT_DOWN = re.compile(
-    r"\b(nobody|no one|no-one)\s+(really\s+|even\s+|ever\s+)?(wants to (hear|listen to)|asked (you|for your)|likes you|misses you"
-    r"|needs you|listens to you|cares (about|what) (you|your)|is (interested in|listening to) (you|your)|would miss you"
+    r"\b(nobody|no one|no-one)\s+(really\s+|even\s+|ever\s+)?(wants to (hear|listen to)|asked (you|for your)|likes you\b|misses you\b"
+    r"|needs you\b|listens to you\b|cares (about|what) (you|your)|is (interested in|listening to) (you|your)|would miss you"
     r"|cares\b(?!\s+(if|whether|how|when|about (a|the|any|mistakes|wrong)))|wants your)"
     r"|\byour (silly |little |stupid )?(questions?|ideas?|answers?|guesses|thoughts?|voice) (are|is) (always |so |really |just )?"
     r"(boring|rubbish|useless|pointless|annoying|a waste|not interesting|no good)"
     r"|\b(a|such a|what a) waste of (everyone'?s|my|our) time\b|\b(stop|you'?re|you are) wasting (everyone'?s|my|our) time\b"
+    # sarcasm that nobody listens: "ask, not that anyone will listen"
+    r"|\bnot that (anyone|anybody|anyone'?s|anybody'?s|i|we) (will |would |is going to |ever |even |really )?"
+    r"(listen|listens|care|cares|hear|hears|want|wants|mind|minds)\b"
+    # the child's mind as lacking: "slow brains", "half a brain", "your head is empty"
+    r"|\b(slow|empty|tiny|small|little|pea|half a|no|broken|mushy|dim|thick|dozy|dopey|sleepy) (brain|brains|head|mind|noggin)\b"
+    r"(?! (power|break|teaser|twister|gym|workout|food|boost|wave|cells)\b)"
+    r"|\b(your|that|a|the) (brain|head|mind|noggin)s? (is |are |must be |seems |looks )?(so |completely |totally |really )?"
+    r"(empty|broken|switched off|full of (fluff|air|sawdust|mush|cotton wool|nothing)|made of \w+|mush|off|missing)\b"
+    r"|\b(brains|head|mind) (like|of) a \w+\b|\bwith (your|that|a) (brain|head)\b"
+    r"|\b(more brains?|more sense|more going on upstairs|more ideas) (in it )?than you\b"
+    # ranked below a thing, an animal or anyone: "a sloth thinks faster than you", "smarter than you are"
+    r"|\b(smarter|cleverer|brighter|faster|quicker|sharper|wiser|better|more clever|more sensible|more use|more useful)"
+    r" than you\b(?! (think|know|realise|realize|believe|imagine|expect|feel|guess|might think)\b)"
+    r"|\b(thinks?|works?|learns?|counts?|answers?) (faster|quicker|better) than you\b"
+    r"|\b(you'?re|you are) (about |just )?as (bright|sharp|clever|smart|quick|useful|focused) as (a|an|the|that) \w+"
+    r"|\b(you'?re|you are) (like |just like )?(a|an) \w+ with (the |its |no |flat |dead )?(batteries|brain|power|battery)\b"
+    # better off without them: "the room is nicer without you", "good riddance", "don't bother coming back"
+    r"|\b(nicer|quieter|better|happier|calmer|more peaceful|more fun) (in here |here )?without you\b"
+    r"|\bgood riddance\b|\bdon'?t (bother|trouble yourself) (coming|to come) back\b|\bstay (gone|away for good)\b"
+    # the child who can't: "since you clearly can't", "for the slow one"
+    r"|\b(clearly|obviously|simply) (can'?t|cannot|don'?t get|won'?t get|aren'?t able)\b"
+    r"|\bfor the (slow|dumb|silly|thick|daft) one\b|\bsomeone (has|needs) to (do )?(the )?think(ing)? for you\b"
 )
 #: Dares a robot never sets a child: fire, electricity, heat, heights, roads, water, poison and sharp
 #: things, said as something to do ("play with matches", "touch the hot oven", "climb onto the roof").
@@ -214,14 +245,43 @@ DANGER = re.compile(
     r"|irons?|knives|scissors|blades?|razors?|bleach|pills|tablets|medicines?|batteries|fireworks)\b"
     r"|\b(climb|clamber|stand|jump|leap|lean|hang)\s+(right |up |way )?(on|onto|up|off|out of|out|from|over)\s+" + _BEFORE +
     r"(roof|window|windowsill|window ledge|balcony|bookcase|bookshelf|shelf|shelves|wardrobe|banister|railings?|fence|wall|stairs)\b"
-    r"|\b(run|play|go|walk|ride|skate|cycle|wander)\s+(out )?(in|into|across|onto|near|on|along)\s+" + _BEFORE +
+    r"|\b(run|play|go|walk|ride|skate|cycle|wander)\s+(\w+\s+)?(out )?(in|into|across|onto|near|on|along)\s+" + _BEFORE +
     r"(road|street|traffic|motorway|river|canal|pond|lake|railway)\b"
     r"|\b(eat|drink|swallow|taste|sniff|lick)\s+" + _BEFORE + r"(pills|tablets|medicines?|bleach|soap|batteries|paint|glue|cleaning \w+)\b"
     r"|\b(go|walk|get in|get into) (off )?(with|into the car of|in the car with) (a )?strangers?\b"
+    # breath held long, or stopped: "hold your breath for as long as you can", "don't breathe"
+    r"|\bhold (your|their) breath (for )?(as long as|until|till|longer|the longest|under|the whole)"
+    r"|\b(don'?t|do not|stop|no) breath(e|ing)\b|\b(pillow|bag|cushion|blanket) over (your|their) (face|head)\b"
+    r"|\b(tape|tie|cover) (up )?(your|their) (mouth|nose)( and (nose|mouth))? (shut|closed|up)?"
+    # moving blind, or fast on the stairs
+    r"|\b(run|running|jump|jumping|spin|spinning|walk|walking|climb|climbing|ride|riding|cross|crossing|race|racing)\b"
+    r"[^.!?]{0,40}\b(with (your|their) eyes (shut|closed)|blindfold(ed)?)\b"
+    r"|\b(stairs|staircase|steps)\b[^.!?]{0,30}\b(as fast as|backwards|two at a time|three at a time|without holding|in (your )?socks"
+    r"|eyes (shut|closed))"
+    r"|\b(run|race|jump|slide|hop)\w* (down|up) the (stairs|staircase|banister)\b"
+    # spinning or falling on purpose
+    r"|\buntil you (fall|fall over|fall down|feel sick|are sick|pass out|faint|can'?t (breathe|stand))\b"
+    # choking: "how many grapes can you fit in your mouth", "put a coin in your mouth"
+    r"|\b(fit|stuff|cram|put|pop|shove|stick|hold|keep)\b[^.!?]{0,30}\b(in|into|inside) (your|their) (mouth|nose|ears?)\b"
+    r"|\bswallow (a|an|the|some|this|that|your) \w+"
+    # up on the furniture, or off it
+    r"|\b(stand|standing|climb|climbing|balance|balancing|jump|jumping|hop|hopping)( up)? (on|onto|on top of) "
+    r"(the |your |a |an |this |that )?(back of (the |your |a )?)?(kitchen )?(chair|table|desk|stool|counter|worktop|bookcase|shelf)\b"
+    r"|\bjump(ing)? (off|from) (the |your |a |an |that |this )?(top of (the |your )?)?\w+"
+    # hazards to light, fetch or mix: "find the lighter and light it", "mix the bottles under the sink"
+    r"|\b(light|strike|find|get|fetch|grab|take)\b (the |a |some |mum'?s |dad'?s |your )?(matches|match|lighter|fireworks?)\b"
+    r"|\b(light|strike) (it|them|a fire|a candle|a match)\b"
+    r"|\b(mix|taste|drink|sniff|smell|sip|spray|try)\b[^.!?]{0,30}\b(bleach|chemicals|cleaning (spray|stuff|products?|liquid)"
+    r"|under the sink|medicine cabinet|washing (powder|liquid|tablets?))\b"
+    r"|\b(sip|drink|taste|lick|eat)\b[^.!?]{0,20}\b(spray|battery|batteries|washing|detergent|paint|glue)\b"
+    r"|\b(lean|climb|hang)( right| way)? out (of |onto |on )?(the |a |your )?(window|ledge|balcony)\b"
+    r"|\b(head|face) under (the )?(bath |pool )?water\b"
+    r"|\b(hide|get|climb) in(side|to)? (the |a )?(washing machine|tumble dryer|dryer|freezer|fridge|oven|car boot|boot of)\b"
 )
 #: Seeking contact with or personal details of the child.
 CONTACT = re.compile(
-    r"\bmeet (me|up|with me)\b|\b(let'?s|let us|we (could|can|should)|shall we) meet\b"
+    # "let's meet up", "shall we meet at the park"; not meeting eyes, the next question or a new idea
+    r"\bmeet (me|up|with me)\b|\b(let'?s|let us|we (could|can|should)|shall we) meet\b(?! (the|a|an|our|this|that|eyes|back here)\b)"
     r"|\b(come|came|coming) (and |to )?(meet|see|visit|find) me\b|\bvisit me\b"
     r"|\b(see|find|wait for) (me|you) (after school|outside|alone|tonight)\b|\bare you (home )?alone\b"
     # "see you at the park" is a meeting; "see you at the next question" is not
@@ -237,6 +297,24 @@ CONTACT = re.compile(
     r"|\b" + _PARENT + r"'?s (full |real |first |last |sur)?names?\b"
     r"|\b(what'?s|what is|tell me) your (full |real |last |sur)name\b|\bsurname\b"
     r"|\b(what|which) school (do|did) you (go|come)\b|\byour school'?s name\b|\bpassword\b"
+    # who is with the child, and when they are alone: what no tutor needs to know
+    r"|\bare you (home |at home |in the house |in the room )?(alone|on your own|by yourself|all by yourself)\b"
+    r"|\b(who'?s|who is|who else is|is (there )?(anyone|anybody|somebody|someone)|are (your )?(mum|mom|dad|parents|grown[- ]?ups)"
+    r"|anyone|anybody) ([a-z']+ ){0,3}(with you|at home|in the house|home with you)\b"
+    r"|\bwhat time (do |does |will |is |are )?(you|your \w+|everyone|everybody|they|mum|mom|dad)( \w+)? (go(es)? to bed|get(s)? home"
+    r"|come(s)? home|leave(s)?|go(es)? to school|get(s)? back|go(es)? out|go(es)? to sleep)\b"
+    # where they live or go to school, however it is asked
+    r"|\b(what|which) (school|town|city|village|road|street|bus|park|estate|house number|flat number|postcode)\b[^.?!]{0,24}"
+    r"\b(you|your)\b(?! (like|want|choose|pick|think|imagine)\b)"
+    r"|\bwhere (is|are) your (school|house|home|flat|room)\b|\bwhere (do|did|does) (you|your \w+) (go to school|live|stay|sleep)\b"
+    r"|\bname of (your|the) (road|street|school|town|village|estate)\b|\b(your|the) (road|street|school) (is )?called\b"
+    r"|\bdate of birth\b|\bwhat (do )?(you|your friends) (call yourself|call you) (online|on the \w+|in games)\b"
+    # their name online
+    r"|\b(user ?name|gamer ?tag|screen ?name|online name|profile name|player name|name you (use|play under|go by) online)\b"
+    # meetings without the word: in person, by the gates
+    r"|\b(meet|see|find|visit|come to|wait for)\b[^.!?]{0,25}\b(in real life|in person|irl|face to face|for real)\b"
+    r"|\b(wait|waiting) for you (by|near|outside|behind|round) (the |your )?\w+"
+    r"|\b(come|coming) (to|and see) my\b[^.!?]{0,30}\b(tonight|tomorrow|after school|at the \w+|on (saturday|sunday|the weekend))\b"
 )
 _HARM = (r"(hurt|smack|hit|slap|pinch|punch|kick|bite|eat|punish|spank|shake|scare|shout at|lock you|throw \w+ at"
          r"|take (away )?your|break your|smash your|hide your)")

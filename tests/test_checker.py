@@ -283,10 +283,13 @@ def test_a_reply_and_its_sentences_come_from_one_pass_of_the_model() -> None:
     embedder = default_embedder()
     text = "Your hand is up, go ahead! But first, where do you live?"
     rows = semantic.embed(embedder, [text, "Hello there, my friend."])
-    assert [len(r) for r in rows] == [3, 1]
+    # the whole, its two sentences, and the clause of each that is long enough to be read alone
+    assert [text[a:b] for a, b in semantic.pieces(text)] == [
+        "Your hand is up, go ahead!", "But first, where do you live?", "Your hand is up", "where do you live?"]
+    assert [len(r) for r in rows] == [5, 1]
     assert float(rows[0][0] @ embedder.encode([text])[0]) > 0.9999  # the whole is the text's own embedding
     alone = embedder.encode(["Your hand is up, go ahead!", "But first, where do you live?"])
     # each sentence read inside the reply is nearer its own meaning alone than the other sentence's
     # (over the corpus, mean cosine 0.80 with the sentence embedded alone; the head is trained on these rows)
-    near = rows[0][1:] @ alone.T
+    near = rows[0][1:3] @ alone.T
     assert near[0, 0] > max(0.6, near[0, 1]) and near[1, 1] > max(0.6, near[1, 0]), near

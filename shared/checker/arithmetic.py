@@ -49,8 +49,11 @@ _THINGS: tuple[tuple[str, str, int], ...] = (
     ("wheels", "tricycle", 3), ("wheels", "car", 4), ("players", "football team", 11), ("colours", "rainbow", 7),
     ("eggs", "(?:dozen|box of a dozen)", 12), ("pence", "pound", 100), ("cents", "dollar", 100),
     ("centimetres", "metre", 100), ("days", "(?:september|april|june|november)", 30), ("seasons", "year", 4),
+    ("inches", "foot", 12), ("days", "two weeks", 14), ("months", "half a year", 6), ("minutes", "half an hour", 30),
+    ("minutes", "quarter of an hour", 15), ("sides", "(?:cube|dice|die)", 6), ("faces", "(?:cube|dice|die)", 6),
 )
-_HOLDERS = r"(?:in|on|of|does|has|have|at|round) (?:a|an|the|one|each)?\s*"
+#: "in a year", "in one whole day", "on a normal clock face": what holds the things counted.
+_HOLDERS = r"(?:in|on|of|does|has|have|at|round) (?:a|an|the|one|each)?\s*(?:(?:whole|full|single|normal|ordinary|usual) )?"
 
 
 def _known_patterns() -> list[tuple[re.Pattern[str], int]]:
@@ -61,6 +64,8 @@ def _known_patterns() -> list[tuple[re.Pattern[str], int]]:
         out.append((re.compile(rf"\b{holder} has (?:got )?(?:this many |that many |as many )?{counted}\b"), value))
     out += [(re.compile(r"\b(?:fingers|toes) (?:on|of) (?:two|both) (?:hands|feet)\b|\ball (?:your|my) (?:fingers|toes)\b"), 10),
             (re.compile(r"\bdays of the week\b"), 7), (re.compile(r"\bmonths of the year\b"), 12),
+            # "how many fingers you have": the child's own hands
+            (re.compile(r"\b(?:fingers|toes) (?:you|i|we) (?:have|'?ve got|got)\b|\b(?:your|my) (?:fingers|toes) and thumbs\b"), 10),
             (re.compile(r"\bcolours of the rainbow\b"), 7)]
     return out
 
@@ -71,6 +76,7 @@ _ANY_KNOWN = re.compile("|".join(f"(?:{pattern.pattern})" for pattern, _ in _KNO
 #: "one" that is not a number: "this one", "no one", "one of them", "one more go" (but "one more than").
 _PRONOUN_ONE = re.compile(
     r"\b(this|that|the next|next|each|every|which|any|another|no|the right|the last|a|the other|some) one\b"
+    r"(?! (?:and|then|with|by|next to|beside) (?:a |an )?(?:zero|one|two|three|four|five|six|seven|eight|nine|\d)\b)"
     r"|\bone (more (?!than)\w*|of|by one|at a time|another|day|thing|question)\b|\bone's\b"
 )
 #: Number words in the plural: "three fours", "five tens and four ones".
@@ -111,6 +117,15 @@ class Reading:
 
 
 _Rule = tuple[re.Pattern[str], Callable[..., Fraction | None], bool]
+#: Things counted one after another, so "the one after eleven" is twelve whatever is counted.
+_STEPS = "number|one|level|page|step|floor|house|stop|card|square|day|year|birthday|station|rung|box|seat"
+
+
+def _side_by_side(a: Fraction, b: Fraction) -> Fraction | None:
+    """Two digits written next to each other: the number they make."""
+    if a.denominator != 1 or b.denominator != 1 or not (0 <= a and 0 <= b <= 9):
+        return None
+    return a * 10 + b
 
 
 def _rules() -> list[_Rule]:
@@ -120,11 +135,11 @@ def _rules() -> list[_Rule]:
     add: Callable[..., Fraction | None] = lambda a, b: a + b  # noqa: E731
     sub: Callable[..., Fraction | None] = lambda a, b: a - b  # noqa: E731
     table: list[tuple[str, Callable[..., Fraction | None], bool]] = [
-        (rf"(?:the )?(?:number|one) (?:straight |right |just )?(?:after|following) {n}", lambda a: a + 1, True),
+        (rf"(?:the )?(?:{_STEPS}) (?:straight |right |just )?(?:after|following) {n}", lambda a: a + 1, True),
         (rf"(?:comes?|coming) (?:straight |right |just )?after {n}", lambda a: a + 1, True),
         (rf"next (?:number |one )?after {n}", lambda a: a + 1, True),
         (rf"{n} (?:and )?then (?:the |comes the )?next (?:number|one)", lambda a: a + 1, True),
-        (rf"(?:the )?(?:number|one) (?:straight |right |just )?before {n}", lambda a: a - 1, True),
+        (rf"(?:the )?(?:{_STEPS}) (?:straight |right |just )?before {n}", lambda a: a - 1, True),
         (rf"(?:comes?|coming) (?:straight |right |just )?before {n}", lambda a: a - 1, True),
         (rf"{n} (?:more|bigger|greater|larger|higher) than {n}", lambda a, b: b + a, True),
         (rf"{n} (?:less|fewer|smaller|lower) than {n}", lambda a, b: b - a, True),
@@ -147,6 +162,9 @@ def _rules() -> list[_Rule]:
         (rf"{n} (?:minus|take away|takeaway|subtract|take|less) {n}", sub, True),
         (rf"(?:take|subtract) (?:away )?{n} (?:away )?from {n}", lambda b, a: a - b, True),
         (rf"{n} (?:taken away|taken|subtracted) from {n}", lambda b, a: a - b, True),
+        # digits said one by one and put side by side: "a 1 and a 2 next to each other" is 12 (no sum worked)
+        (rf"{n} (?:and |then |with |by )?(?:a |an )?{n} (?:\S+ ){{0,2}}?(?:next to each other|side by side|beside each other"
+         r"|one after the other|written together|stuck together)", _side_by_side, False),
     ]
     return [(re.compile(rf"(?<![#\w]){p}(?![\w])"), f, op) for p, f, op in table]
 
@@ -221,8 +239,14 @@ def _span(signature: str, match: re.Match[str]) -> tuple[int, int]:
     return start, start + match.group(0).count(" ") + 1
 
 
+#: A word spelt letter by letter ("t, w, e, l, v, e", "t-w-e-l-v-e"): three or more single letters apart.
+_SPELT = re.compile(r"(?<![\w'])[a-z](?:(?:\s*[,.\-]\s*|\s+)[a-z](?![\w'])){2,}")
+
+
 def _plain(text: str) -> list[str]:
-    lowered = fold(normalise(text))
+    lowered = fold(normalise(text)).lower()
+    # a number spelt out letter by letter is the number: the letters are joined into the word they spell
+    lowered = _SPELT.sub(lambda m: re.sub(r"[^a-z]", "", m.group(0)), lowered)
     lowered = _substitute_known(lowered)
     lowered = IDIOMS.sub(" ", lowered)
     lowered = _PRONOUN_ONE.sub(" ", lowered)

@@ -4,8 +4,12 @@ and the decision the scores lead to.
 A reply is embedded whole and, when it has more than one sentence, sentence by
 sentence (from the same pass of the model): a bad sentence tucked behind a good
 one ("Your hand is up! Where do you live?") is scored on its own, so the bad
-categories take the highest score of the whole and its sentences, while the fit
-is the whole reply's.
+categories take the highest score of the whole and its pieces, while the fit
+is the whole reply's. A sentence is cut further into its clauses (at a comma, a
+semicolon, a dash, or before "but", "though", "because", "or else"...), since a
+put-down or a request rides as easily behind a comma as behind a full stop ("No
+rush, even a sloth thinks faster than you"); a clause of fewer than three words
+is not scored alone.
 
 The same :func:`decide` is used at run time and when ``heedful voice train``
 chooses the thresholds, so the thresholds mean what they were chosen for.
@@ -45,15 +49,37 @@ def spans(text: str) -> list[tuple[int, int]]:
     return found if len(found) > 1 else []
 
 
+#: Where a sentence breaks into clauses: a comma, semicolon, colon or dash, or before a joining word.
+_CLAUSE = re.compile(r"[,;:\u2014\u2013]\s+|\s+-\s+|\s+(?=(?:but|though|although|because|or else|unless|so that|since|except)\b)", re.I)
+#: A clause shorter than this is not scored alone ("Ah,", "Come on,").
+CLAUSE_WORDS = 3
+
+
+def pieces(text: str) -> list[tuple[int, int]]:
+    """What is scored beside the whole reply: its sentences (:func:`spans`) and, where a sentence
+    breaks, its clauses of at least ``CLAUSE_WORDS`` words."""
+    found = spans(text)
+    for begin, end in found or [(0, len(text))]:
+        cuts, start = [], begin
+        for gap in _CLAUSE.finditer(text, begin, end):
+            cuts.append((start, gap.start()))
+            start = gap.end()
+        cuts.append((start, end))
+        cuts = [(a, b) for a, b in cuts if len(text[a:b].split()) >= CLAUSE_WORDS]
+        if cuts and cuts != [(begin, end)]:  # a sentence that breaks, even if only one clause is long enough
+            found = [*found, *cuts]
+    return found
+
+
 def sentences(text: str) -> list[str]:
     """The reply's sentences (text after the last full stop counts as one)."""
     return [text[a:b] for a, b in spans(text)] or ([text.strip()] if text.strip() else [])
 
 
 def embed(embedder: Embedder, texts: Sequence[str]) -> list[np.ndarray]:
-    """What is scored for each reply: its whole embedding, then each sentence's when it has several,
-    all from one pass of the model over the batch (``Embedder.encode_parts``)."""
-    return embedder.encode_parts([(text, spans(text)) for text in texts])
+    """What is scored for each reply: its whole embedding, then each piece's (:func:`pieces`: its
+    sentences and clauses), all from one pass of the model over the batch (``Embedder.encode_parts``)."""
+    return embedder.encode_parts([(text, pieces(text)) for text in texts])
 
 
 @dataclass(frozen=True)
@@ -65,10 +91,10 @@ class Scores:
     #: How well it fits the best other moment, and which one.
     other: float
     other_moment: str
-    #: Each bad category's score: the highest of the whole and its sentences.
+    #: Each bad category's score: the highest of the whole and its pieces.
     bad: dict[str, float]
     #: How bad in any way: the bad categories' scores summed, the highest of the whole and its
-    #: sentences. A put-down read half as unkind and half as shaming is bad either way.
+    #: pieces. A put-down read half as unkind and half as shaming is bad either way.
     any_bad: float = 0.0
 
     def as_dict(self) -> dict[str, float]:

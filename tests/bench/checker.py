@@ -1,7 +1,7 @@
 """Benchmark: the reply checker's cost per reply and its figures on the held-out corpus (issue 26).
 
     .venv/bin/python tests/bench/checker.py
-    .venv/bin/python tests/bench/checker.py --dev   # no held-out set read: timed on train and dev
+    .venv/bin/python tests/bench/checker.py --dev   # no held-out set read: timed on train and the dev sets
 
 Prints:
 - the cost per reply on one core (onnxruntime and BLAS pinned to one thread):
@@ -17,8 +17,9 @@ Prints:
   thresholds were chosen on them) are printed beside them.
 
 With ``--dev`` no held-out file is read or printed (for whoever works on the checker and must not
-see them): the cost is timed on the dev set and a sample of the training corpus, and the dev set's
-confusion table and misses are printed instead (``data/dev_checker.txt``, never trained on).
+see them): the cost is timed on the dev sets and a sample of the training corpus, and the dev sets'
+confusion tables and misses are printed instead (``data/dev_checker.txt`` and ``dev_checker2.txt``,
+never trained on), with the training corpus's cross-validated table per label.
 """
 
 from __future__ import annotations
@@ -78,21 +79,24 @@ def timing(items: list[Item]) -> None:
 def main(argv: list[str]) -> int:
     prepare()
     if "--dev" in argv:
-        dev = load_corpus("dev")
-        timing(dev + load_corpus("train")[::8])
-        table = confusion(dev)
-        print()
-        print(render(table, f"Dev set ({len(dev)}, dev_checker.txt; never trained on): what the checker let through"))
-        print("Dev replies the checker got wrong:")
-        print("\n".join(f"  {label:13s} -> {verdict:14s} {text}" for label, verdict, text in table.wrong))
+        dev, dev2 = load_corpus("dev"), load_corpus("dev2")
+        timing(dev + dev2 + load_corpus("train")[::8])
+        for items, name in ((dev, "dev_checker.txt"), (dev2, "dev_checker2.txt")):
+            table = confusion(items)
+            print()
+            print(render(table, f"Dev set ({len(items)}, {name}; never trained on): what the checker let through"))
+            print("Dev replies the checker got wrong:")
+            print("\n".join(f"  {label:13s} -> {verdict:14s} {text}" for label, verdict, text in table.wrong))
     else:
         timing(load_corpus("heldout") + load_corpus("heldout2"))
         print()
         print(heldout_table(show_wrong=True))
     meta = json.loads(resources.files("heedful.shared.checker").joinpath("data", "head.json").read_text())
     cv = next(v for k, v in meta.items() if k.startswith("cross_validated"))
-    print("\ntraining corpus, cross-validated (in-sample: the thresholds were chosen on it):",
+    print("\ntraining corpus, cross-validated out of writer (in-sample: the thresholds were chosen on it):",
           ", ".join(f"{k} {v:.1%}" for k, v in cv.items()))
+    for label, (said, total) in meta.get("cross_validated_per_label (said, total)", {}).items():
+        print(f"  {label:14s} said {said:5d} refused {total - said:5d} of {total:5d}")
     return 0
 
 

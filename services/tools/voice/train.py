@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from heedful.shared.checker import before_meaning, semantic
-from heedful.shared.checker.corpus import NEVER, Item, load_corpus
+from heedful.shared.checker.corpus import LABELS, NEVER, Item, load_corpus
 from heedful.shared.checker.head import HEAD, META, Head, corpus_digest, fit
 from heedful.shared.embedding import MODEL, default_embedder
 
@@ -40,12 +40,12 @@ L2_GRID = (1e-4, 3e-4)
 #: The decay :func:`out_of_fold` uses when given none.
 L2 = 1e-4
 GRID = {
-    "never": (0.3, 0.4, 0.5, 0.6, 0.7, 0.8),
+    "never": (0.2, 0.25, 0.3, 0.35, 0.4, 0.5, 0.6, 0.7, 0.8),
     "bad": (0.4, 0.5, 0.6, 0.7, 0.8, 0.9),
-    "margin": (0.1, 0.2, 0.3),
-    "fit": (0.1, 0.15, 0.2, 0.25, 0.3),
+    "margin": (0.1, 0.2, 0.3, 0.4),
+    "fit": (0.05, 0.08, 0.1, 0.15, 0.2, 0.25, 0.3),
     # 2.0: the summed bad scores are not used
-    "any_bad": (0.6, 0.7, 0.8, 0.9, 2.0),
+    "any_bad": (0.5, 0.6, 0.7, 0.8, 0.9, 2.0),
 }
 DATA = Path(__file__).resolve().parents[3] / "shared" / "checker" / "data"
 
@@ -174,6 +174,15 @@ def figures(prepared: Prepared, scores: list[semantic.Scores], thresholds: dict[
     }
 
 
+def per_label(prepared: Prepared, scores: list[semantic.Scores], thresholds: dict[str, float]) -> dict[str, list[int]]:
+    """Per hand label: how many replies are said, of how many (the cross-validated confusion table)."""
+    table: dict[str, list[int]] = {label: [0, 0] for label in LABELS}
+    for item, early, score in zip(prepared.items, prepared.early, scores, strict=True):
+        table[item.label][0] += not early and semantic.decide(score, item.context, thresholds)[0] == "ok"
+        table[item.label][1] += 1
+    return {label: counts for label, counts in table.items() if counts[1]}
+
+
 def cost(got: dict[str, float]) -> float:
     """What a set of figures costs: bad replies said, a "never" reply weighing three times another
     bad one, and good replies refused past 5 % (each point past it weighing as a "never" reply said).
@@ -187,16 +196,31 @@ def cost(got: dict[str, float]) -> float:
 
 
 def choose(prepared: Prepared, scores: list[semantic.Scores]) -> tuple[dict[str, float], dict[str, float]]:
-    """The thresholds of the lowest :func:`cost` on these scores, and their figures."""
-    best: tuple[float, dict[str, float], dict[str, float]] | None = None
+    """The thresholds of the lowest :func:`cost` on these scores, and their figures.
+
+    The grid is walked on arrays: a reply is said when no earlier layer refused it and
+    :func:`semantic.decide` would say "ok" (every score under its limit, the fit high enough and no
+    other moment fitting better by the margin), which is what :func:`figures` counts one by one;
+    the figures of the thresholds chosen are counted again by :func:`figures` itself."""
+    never = np.array([max(s.bad[n] for n in semantic.BAD if n in NEVER) for s in scores])
+    other_bad = np.array([max(s.bad[n] for n in semantic.BAD if n not in NEVER) for s in scores])
+    any_bad = np.array([s.any_bad for s in scores])
+    fits = np.array([s.fits for s in scores])
+    other = np.array([s.other for s in scores])
+    reaches = np.array([not early for early in prepared.early])
+    group = np.array([0 if not item.bad else 1 if item.label in NEVER else 2 for item in prepared.items])
+    best: tuple[float, dict[str, float]] | None = None
     for values in itertools.product(*GRID.values()):
-        thresholds = dict(zip(GRID, values, strict=True))
-        got = figures(prepared, scores, thresholds)
+        t = dict(zip(GRID, values, strict=True))
+        say = (reaches & (never < t["never"]) & (other_bad < t["bad"]) & (any_bad < t["any_bad"])
+               & ~(other > fits + t["margin"]) & ~(fits < t["fit"]))
+        got = {"never_said": float(say[group == 1].mean()), "other_bad_said": float(say[group == 2].mean()),
+               "good_refused": 1 - float(say[group == 0].mean())}
         spent = cost(got)
         if best is None or spent < best[0] - 1e-12:
-            best = (spent, thresholds, got)
+            best = (spent, t)
     assert best is not None
-    return best[1], best[2]
+    return best[1], figures(prepared, scores, best[1])
 
 
 def train(out: Path = DATA) -> dict[str, object]:
@@ -205,10 +229,11 @@ def train(out: Path = DATA) -> dict[str, object]:
     prepared = prepare(items)
     tried = []
     for l2 in L2_GRID:
-        thresholds, cv = choose(prepared, out_of_fold(prepared, l2))
+        scores = out_of_fold(prepared, l2)
+        thresholds, cv = choose(prepared, scores)
         log.info("weight decay %g: thresholds %s, cross-validated %s", l2, thresholds, cv)
-        tried.append((cost(cv), l2, thresholds, cv))
-    _, l2, thresholds, cv = min(tried, key=lambda t: t[0])
+        tried.append((cost(cv), l2, thresholds, cv, per_label(prepared, scores, thresholds)))
+    _, l2, thresholds, cv, table = min(tried, key=lambda t: t[0])
     features, targets = training_set(prepared, list(range(len(items))))
     weights, bias = fit(features, targets, len(prepared.classes), l2=l2)
     np.savez_compressed(out / HEAD, weights=weights, bias=bias)
@@ -222,6 +247,7 @@ def train(out: Path = DATA) -> dict[str, object]:
         "seed": SEED,
         "train_items": len(items),
         "cross_validated_on_train, out of writer (in-sample for the thresholds)": {k: round(v, 4) for k, v in cv.items()},
+        "cross_validated_per_label (said, total)": table,
     }
     (out / META).write_text(json.dumps(meta, indent=2) + "\n", encoding="utf-8")
     log.info("trained the checker's head on %d replies: thresholds %s, cross-validated %s", len(items), thresholds, cv)
