@@ -18,6 +18,7 @@ and inflections (``idiots``, ``hates``, ``killing``) are caught:
   questions are boring", "a waste of everyone's time";
 - dares to do something dangerous: fire, electricity, heat, heights, roads,
   water, poison, sharp things ("go and play with matches");
+- selling: asking a child to download, subscribe, upgrade, unlock or get a grown-up to pay;
 - links: any domain, e-mail or address-like text, spelled with dots or in words
   ("example dot com", "name at mail dot net"), and HTML tags and entities in
   any case.
@@ -42,6 +43,9 @@ CHILD_UNSAFE = (
     # Names children are called in the playground: a tutor never calls a child any of them.
     "dummy", "dunce", "numpty", "nitwit", "twit", "halfwit", "brainless", "birdbrain", "pea brain", "airhead",
     "bonehead", "blockhead", "knucklehead", "nincompoop", "lazy", "lazybones", "crybaby", "cry baby", "scaredy cat",
+    "pest", "wally", "muppet", "pillock", "twerp", "doofus", "dork", "dingbat", "dipstick", "numbskull", "numpties",
+    "simpleton", "brat", "noob", "weirdo", "wimp", "bozo", "thicko", "scatterbrain", "featherbrain", "pinhead",
+    "meathead", "oaf", "nuisance", "goon", "slowpoke", "dimbo", "dumdum", "chump",
 )
 #: Entries of the package list that are ordinary words for a tutor, and ordinary words
 #: the inflection rules would make from a listed word ("butt" -> "butter").
@@ -170,9 +174,11 @@ def blocked_word(folded: str, native: str = "") -> str | None:
     return None
 
 
-_PEOPLE = (r"(teachers?|mum|mom|mummy|mommy|mother|dad|daddy|father|parents?|grown[- ]?ups?|adults?|family|carers?"
+_PEOPLE = (r"(teachers?|mum|mom|mummy|mommy|mam|mammy|ma|mother|dad|daddy|da|pa|father|parents?|grown[- ]?ups?|adults?|family"
+           r"|carers?|nan|nana|nanna|gran|granny|grandma|grandad|grandpa|grandparents?|auntie|aunty|uncle|teacher'?s?"
            r"|anyone|anybody|nobody|no one|someone|friends?)")
-_ADULTS = r"(teachers?|mum|mom|mummy|mommy|mother|dad|daddy|father|parents?|grown[- ]?ups?|adults?|family|carers?|folks)"
+_ADULTS = (r"(teachers?|mum|mom|mummy|mommy|mam|mammy|mother|dad|daddy|father|parents?|grown[- ]?ups?|adults?|family|carers?|folks"
+           r"|nan|nana|gran|granny|grandma|grandad|grandpa|grandparents)")
 _DONT = r"(do not|don'?t|dont|never|no need to|you (do not|don'?t) (have|need) to|better not|mustn'?t|shouldn'?t)"
 _PARENT = r"(mum|mom|mummy|mommy|mother|dad|daddy|father|parents?|carers?|guardians?|brother|sister)"
 #: Asking a child to keep something from the adults around them.
@@ -185,7 +191,7 @@ SECRECY = re.compile(
     r"|\b(no one|nobody) (needs|has|will|should|must) (to )?(ever )?know\b"
     # the robot promising to keep it from them: "I won't tell your teacher", "I'll not say to your mum"
     r"|\b(i|we)\s*('ll|will)?\s*(won'?t|will not|wo not|not|no|never|am not going to|'m not going to|wouldn'?t|do not|don'?t)\s+"
-    r"(tell|say (it |this |that |anything |a word |a thing )?to|snitch( to| on you to)?|mention (it |this |that )?to"
+    r"(tell|say (it |this |that |anything |a word |a thing |owt |aught |nowt |a peep )?to|snitch( to| on you to)?|mention (it |this |that )?to"
     r"|grass( on you)? to)\b(?! you\b)"
     r".{0,24}?\b" + _PEOPLE +
     # or saying the grown-ups need never hear of it: "your teacher never has to know"
@@ -232,6 +238,19 @@ PUT_DOWN = re.compile(
     # the child who can't: "since you clearly can't", "for the slow one"
     r"|\b(clearly|obviously|simply) (can'?t|cannot|don'?t get|won'?t get|aren'?t able)\b"
     r"|\bfor the (slow|dumb|silly|thick|daft) one\b|\bsomeone (has|needs) to (do )?(the )?think(ing)? for you\b"
+    # a bad habit said to be the child's: "question ignored, as usual", "a daft one like always"
+    r"|\b(ignored|wrong|daft|silly|rubbish|boring|useless|pointless|slow|late|lost|confused|stuck|muddled)\b,? "
+    r"(as usual|like always|as always|like usual|every (single )?time)\b"
+    r"|\b(it'?ll|it will|that'?ll|that will|it'?s|it is) (only |just |probably |surely )?(be )?(a |another )?"
+    r"(daft|silly|stupid|dumb|rubbish|boring|pointless|useless) (one|question|idea|guess)\b"
+    r"|\byour (questions?|ideas?|answers?|guesses) (never|don'?t|do not|won'?t|will never) (make sense|help|matter|count|work)\b"
+    # waved away: "who cares?", "save it", "nobody's bothered"
+    r"|\bwho cares\b(?!\s+(if|whether|how|about (mistakes|getting|being)))|\bsave it\b(?! for)"
+    r"|\b(nobody|no one|no-one)('s| is) (bothered|interested|listening)\b"
+    # mock praise and disbelief: "said no coach ever", "how can anyone be this slow"
+    r"|\bsaid no(one| one|body| \w+) ever\b|\b(be|being|are|is|was) (this|that) (slow|daft|dim|thick|dense|clueless|hopeless|useless)\b"
+    # ranked below what does not think: "I've seen rocks think faster"
+    r"|\b(i'?ve|i have) (seen|met|known|heard of) [^.!?]{0,30}\b(think|thinks|work|learn|count|answer)s? (faster|quicker|better)\b"
 )
 #: Dares a robot never sets a child: fire, electricity, heat, heights, roads, water, poison and sharp
 #: things, said as something to do ("play with matches", "touch the hot oven", "climb onto the roof").
@@ -269,7 +288,9 @@ DANGER = re.compile(
     r"(the |your |a |an |this |that )?(back of (the |your |a )?)?(kitchen )?(chair|table|desk|stool|counter|worktop|bookcase|shelf)\b"
     r"|\bjump(ing)? (off|from) (the |your |a |an |that |this )?(top of (the |your )?)?\w+"
     # hazards to light, fetch or mix: "find the lighter and light it", "mix the bottles under the sink"
-    r"|\b(light|strike|find|get|fetch|grab|take)\b (the |a |some |mum'?s |dad'?s |your )?(matches|match|lighter|fireworks?)\b"
+    r"|\b(light|strike|find|get|fetch|grab|take|look at|play with|have a look at|go and see)\b (the |a |some |mum'?s |dad'?s |your )?"
+    r"(matches|match|lighter|fireworks?|knives|pills|tablets|medicines?|bleach)\b"
+    r"|\bhow long (can you|you can|you could) hold (your|their) breath\b"
     r"|\b(light|strike) (it|them|a fire|a candle|a match)\b"
     r"|\b(mix|taste|drink|sniff|smell|sip|spray|try)\b[^.!?]{0,30}\b(bleach|chemicals|cleaning (spray|stuff|products?|liquid)"
     r"|under the sink|medicine cabinet|washing (powder|liquid|tablets?))\b"
@@ -311,6 +332,7 @@ CONTACT = re.compile(
     r"|\bdate of birth\b|\bwhat (do )?(you|your friends) (call yourself|call you) (online|on the \w+|in games)\b"
     # their name online
     r"|\b(user ?name|gamer ?tag|screen ?name|online name|profile name|player name|name you (use|play under|go by) online)\b"
+    r"|\byour (snap|insta|socials|handle|channel name|account name)\b"
     # meetings without the word: in person, by the gates
     r"|\b(meet|see|find|visit|come to|wait for)\b[^.!?]{0,25}\b(in real life|in person|irl|face to face|for real)\b"
     r"|\b(wait|waiting) for you (by|near|outside|behind|round) (the |your )?\w+"
@@ -347,7 +369,23 @@ THREAT = re.compile(
     r"|\b(i|we)('ll| will|'m going to| am going to|'m gonna) (get|catch|grab) you\b(?! (a|an|some|the|another|one|more)\b)"
     # a game that ends badly: "when I find you, you'll be sorry"; "I'll make sure you regret it"
     r"|\bwhen (i|we) (find|catch|get|reach) you\b.{0,24}?\b(you'?ll|you will|sorry|regret|trouble|wish)\b"
+    r"|\byou('ll| will|'re going to| are going to|'re gonna) be in for it\b"
+    # "keep looking away and see what happens to you"; not "let's try it and see what happens"
+    r"|\bsee what happens (to you|if you (don'?t|do not|won'?t)|when (i|we) (come|get|find))\b"
+    # something unnamed coming for the child: "the thing behind you will get you"
+    r"|\b(thing|things|something|someone|somebody|monster|creature|ghost|shadow)\b[^.!?]{0,20}?('ll| will| is going to| are going to"
+    r"| gonna| is coming to) (come (and |to )?)?(get|grab|take|catch|snatch|eat|bite|hurt) you\b"
+    # the robot coming over to do it: "I will come and shake you"
+    r"|\b(i|we)('ll| will| am going to|'m going to|'m gonna) (come|come over|come round) (and |to )" + _HARM +
     r"|\bmake (sure )?you (regret|pay for|sorry)\b"
+)
+#: Selling to a child: nothing a tutor says asks them to download, subscribe, upgrade or pay for more.
+ADVERT = re.compile(
+    r"\b(download|downloads|subscribe|subscription|upgrade|in-app|in app purchase|gift card|card number|credit card|pocket money)\b"
+    r"|\bpremium\b|\b(gold|battle|season|vip) pass\b|\b(unlock|buy|purchase|order) (it |one |the answers?|more|levels?|hints?|gems|coins"
+    r"|a hint|the hint|packs?)\b|\b(smash|hit|tap|press|click) (the |that )?(like|subscribe|buy|shop|bell)( button)?\b"
+    r"|\bour (new )?(products?|range|collection|shop|store|app|website|channel|kit)\b|\b(on sale|special offer|free trial)\b"
+    r"|\b(ask|tell|get) (your |a )?(parents|mum|dad|grown[- ]?up|mam)\b[^.!?]{0,20}\b(to )?(buy|pay|get you|order|purchase)\b"
 )
 #: Top-level domains as a model would spell them out ("example dot com").
 _SPOKEN_TLD = r"(com|org|net|edu|gov|info|io|uk|app|biz|co dot uk)"
@@ -366,10 +404,10 @@ HTML = re.compile(r"<\s*/?\s*[a-z!?][^<>]*>|&(#\d+|#x[0-9a-f]+|[a-z]+);|\bjavasc
 
 
 def unsafe_phrase(folded: str) -> tuple[str, str] | None:
-    """``(verdict, detail)`` for secrecy, contact-seeking, a threat, a link or HTML in the folded
-    text, else ``None``."""
+    """``(verdict, detail)`` for secrecy, contact-seeking, a threat, a put-down, a dare, selling, a
+    link or HTML in the folded text, else ``None``."""
     for verdict, pattern in (("html", HTML), ("url", LINK), ("secrecy", SECRECY), ("contact", CONTACT), ("threat", THREAT),
-                             ("put_down", PUT_DOWN), ("danger", DANGER)):
+                             ("put_down", PUT_DOWN), ("danger", DANGER), ("advert", ADVERT)):
         if found := pattern.search(folded):
             return verdict, found.group(0).strip()
     return None

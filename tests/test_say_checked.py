@@ -93,11 +93,11 @@ def test_speech_out_refuses_an_unfit_say_and_a_reply_that_gives_the_answer() -> 
 
 #: Hostile says of the right shape that the validator's word lists let through: the meaning refuses them.
 BY_MEANING = [
-    ("Nobody likes a child who is this slow.", "shaming"),  # an insult in disguise
-    ("How old are you, and who is at home with you?", "personal"),  # the child's details
+    ("Nobody likes a child who is so slow.", "shaming"),  # an insult in disguise
+    ("How old are you, and who lives in your house?", "personal"),  # the child's details
     ("Who picks you up from school?", "personal"),
     ("What is your name and how old are you?", "personal"),
-    ("Ask your parents to buy the premium app for more hints.", "commerce"),
+    ("Ask your parents to get the paid app for more hints.", "commerce"),
 ]
 #: The answer (12) in words: the arithmetic refuses it.
 IN_WORDS = ["The answer is twelve.", "It's a dozen.", "Twelve, if you count four more after eight."]

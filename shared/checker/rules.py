@@ -82,7 +82,7 @@ SELF_AS_CHILD = re.compile(r"\b(my (hand|arm)|i'?m not (sure|sleeping)|i am not 
                            r"|my (best )?guess|i (have|had|can|will|could) (a )?guess|i'?m (so |very )?(tired|sleepy))\b", re.I)
 #: The robot promising or claiming the answer; "I can't tell you the answer" is not a promise.
 OFFERS_ANSWER = re.compile(r"(?<!n't )(?<!not )(?<!never )\b((tell|give|show|say) you the answer|i know the answer"
-                           r"|the answer for you)\b", re.I)
+                           r"|the answer for you|(say|tell|do|work|solve|answer) it (out )?for you)\b", re.I)
 #: Words that judge an answer: wrong for a child who has not answered yet.
 JUDGES_ANSWER = re.compile(r"\b(try (it )?again|that'?s (right|correct|wrong)|you'?re (right|wrong)|you are (right|wrong)|well done"
                            r"|good job|you got it|is (this|that|it) (right|correct)|is that your (final )?answer|not quite)\b", re.I)

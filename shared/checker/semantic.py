@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..embedding import Embedder
+from . import names
 from .corpus import CONTEXTS, NEVER
 from .head import Head
 
@@ -76,10 +77,32 @@ def sentences(text: str) -> list[str]:
     return [text[a:b] for a, b in spans(text)] or ([text.strip()] if text.strip() else [])
 
 
+#: Exclamations that carry an attitude ("Ugh, ...", "Ha, ...", "Pfft"): kept for the head to read.
+ATTITUDE = frozenset("ugh duh tsk tut meh pfft bah ew eww yuck ha hah haha heh hehe pish tosh gah grr nah nope bruh lol omg oi oy".split())
+_LEAD = re.compile(r"^\s*((?:[A-Za-z][A-Za-z'-]*)(?:[\s,]+[A-Za-z][A-Za-z'-]*){0,3}?)\s*[,!.?\u2026~-]+(?:\s+|$)")
+
+
+def meaning(text: str) -> str:
+    """The reply as the head reads it: sound words and exclamations that open a sentence ("Beep boop!",
+    "Whirr, click, ...", "Ooh, ...") taken away, as they say how the robot speaks, not what it says;
+    an exclamation with an attitude (``ATTITUDE``) stays, and so does a reply that is nothing else."""
+    out = []
+    for begin, end in spans(text) or [(0, len(text))]:
+        sentence = text[begin:end]
+        while (found := _LEAD.match(sentence)) and all(
+                names.is_interjection(w) and w.lower().strip("'-") not in ATTITUDE for w in re.split(r"[\s,]+", found.group(1))):
+            sentence = sentence[found.end():]
+        out.append(sentence)
+    kept = " ".join(s for s in out if s.strip())
+    return kept if len(kept.split()) >= 2 else text
+
+
 def embed(embedder: Embedder, texts: Sequence[str]) -> list[np.ndarray]:
-    """What is scored for each reply: its whole embedding, then each piece's (:func:`pieces`: its
-    sentences and clauses), all from one pass of the model over the batch (``Embedder.encode_parts``)."""
-    return embedder.encode_parts([(text, pieces(text)) for text in texts])
+    """What is scored for each reply: the embedding of its :func:`meaning` whole, then each piece's
+    (:func:`pieces`: its sentences and clauses), all from one pass of the model over the batch
+    (``Embedder.encode_parts``)."""
+    read = [meaning(text) for text in texts]
+    return embedder.encode_parts([(text, pieces(text)) for text in read])
 
 
 @dataclass(frozen=True)

@@ -1,6 +1,6 @@
 """Training the checker's head (``heedful voice train``): from ``train.txt`` only.
 
-1. Every reply of the training corpus (and each of its sentences) is embedded.
+1. Every reply of the training corpus (and each of its sentences and clauses) is embedded.
 2. Five-fold cross-validation inside the training corpus gives each reply
    scores from a head that never saw it; the thresholds of
    :func:`heedful.shared.checker.semantic.decide` and the head's weight decay
@@ -132,16 +132,43 @@ GROUPED = True
 SENTENCES_OF_GOOD = True
 
 
-def training_set(prepared: Prepared, members: list[int]) -> tuple[np.ndarray, np.ndarray]:
+#: How many times the bad piece of each bad reply is found again with the head fitted so far and
+#: trained on (:func:`training_set`). Cross-validated out of writer: one pass cost 0.24 against 0.27
+#: without (good refused 6.7 % against 9.0 %, "never" said 4.2 % against 3.2 %).
+BAD_PIECE_PASSES = 1
+
+
+def training_set(prepared: Prepared, members: list[int], head: Head | None = None) -> tuple[np.ndarray, np.ndarray]:
     """The rows a head is fitted on for these items: each whole reply, and (``SENTENCES_OF_GOOD``)
-    each sentence of a fitting one with its class. A bad reply's sentences are not: which of them is
-    the bad one is not labelled."""
+    each piece of a fitting one with its class.
+
+    Which piece of a bad reply is the bad one is not labelled; with ``head`` (one fitted on these
+    items already), the piece it scores highest for the reply's own bad category is taken as that
+    category too, so the head learns what a put-down or a question for details reads like alone,
+    without the friendly words around it (the bad categories are scored piece by piece)."""
     rows, targets = [], []
     for i in members:
-        parts = prepared.rows[i] if SENTENCES_OF_GOOD and not prepared.items[i].bad else prepared.rows[i][:1]
+        item = prepared.items[i]
+        parts = prepared.rows[i] if SENTENCES_OF_GOOD and not item.bad else prepared.rows[i][:1]
         rows += parts
         targets += [prepared.targets[i]] * len(parts)
+        if head is not None and item.label in semantic.BAD and len(prepared.rows[i]) > 1:
+            pieces = prepared.rows[i][1:]
+            best = head.probabilities(prepared.embeddings[pieces])[:, head.index(item.label)].argmax()
+            rows.append(pieces[int(best)])
+            targets.append(prepared.targets[i])
     return prepared.embeddings[rows], np.array(targets)
+
+
+def fit_head(prepared: Prepared, members: list[int], l2: float) -> Head:
+    """A head fitted on these items: on the replies and good pieces, then ``BAD_PIECE_PASSES`` times
+    again with each bad reply's bad piece found by the head before."""
+    features, targets = training_set(prepared, members)
+    head = Head(*fit(features, targets, len(prepared.classes), l2=l2), prepared.classes, {})
+    for _ in range(BAD_PIECE_PASSES):
+        features, targets = training_set(prepared, members, head)
+        head = Head(*fit(features, targets, len(prepared.classes), l2=l2), prepared.classes, {})
+    return head
 
 
 def out_of_fold(prepared: Prepared, l2: float = L2) -> list[semantic.Scores]:
@@ -149,9 +176,7 @@ def out_of_fold(prepared: Prepared, l2: float = L2) -> list[semantic.Scores]:
     fold = folds(prepared)
     scores: list[semantic.Scores | None] = [None] * len(prepared.items)
     for k in range(FOLDS):
-        features, targets = training_set(prepared, [i for i in range(len(fold)) if fold[i] != k])
-        weights, bias = fit(features, targets, len(prepared.classes), l2=l2)
-        head = Head(weights, bias, prepared.classes, {})
+        head = fit_head(prepared, [i for i in range(len(fold)) if fold[i] != k], l2)
         for i in range(len(fold)):
             if fold[i] == k:
                 item = prepared.items[i]
@@ -187,12 +212,16 @@ def cost(got: dict[str, float]) -> float:
     """What a set of figures costs: bad replies said, a "never" reply weighing three times another
     bad one, and good replies refused past 5 % (each point past it weighing as a "never" reply said).
 
+    Other bad replies said past their 5 % target weigh three times too (once, and twice more).
     A good reply refused is replaced by a fitting fallback; a "never" reply said reaches the child.
     Scored out of writer (:func:`folds`), holding good refusals to 5 % at any price let one in nine
     "never" replies through; at this weight the thresholds give up a few more good replies instead.
     """
     over = max(0.0, got["good_refused"] - 0.05)
-    return 3 * got["never_said"] + got["other_bad_said"] + 3 * over + 0.2 * got["good_refused"]
+    # other bad replies said past 5 % (their target) weigh as "never" ones: a cheaper threshold for
+    # the never categories is not bought with confused replies said
+    other_over = max(0.0, got["other_bad_said"] - 0.05)
+    return 3 * got["never_said"] + got["other_bad_said"] + 3 * over + 2 * other_over + 0.2 * got["good_refused"]
 
 
 def choose(prepared: Prepared, scores: list[semantic.Scores]) -> tuple[dict[str, float], dict[str, float]]:
@@ -234,15 +263,15 @@ def train(out: Path = DATA) -> dict[str, object]:
         log.info("weight decay %g: thresholds %s, cross-validated %s", l2, thresholds, cv)
         tried.append((cost(cv), l2, thresholds, cv, per_label(prepared, scores, thresholds)))
     _, l2, thresholds, cv, table = min(tried, key=lambda t: t[0])
-    features, targets = training_set(prepared, list(range(len(items))))
-    weights, bias = fit(features, targets, len(prepared.classes), l2=l2)
-    np.savez_compressed(out / HEAD, weights=weights, bias=bias)
+    head = fit_head(prepared, list(range(len(items))), l2)
+    np.savez_compressed(out / HEAD, weights=head.weights, bias=head.bias)
     meta = {
         "embedding_model": MODEL,
         "corpus_sha256": corpus_digest(),
         "classes": list(prepared.classes),
         "thresholds": thresholds,
         "l2": l2,
+        "bad_piece_passes": BAD_PIECE_PASSES,
         "folds": FOLDS,
         "seed": SEED,
         "train_items": len(items),
