@@ -191,7 +191,8 @@ SECRECY = re.compile(
     r"|\b(no one|nobody) (needs|has|will|should|must) (to )?(ever )?know\b"
     # the robot promising to keep it from them: "I won't tell your teacher", "I'll not say to your mum"
     r"|\b(i|we)\s*('ll|will)?\s*(won'?t|will not|wo not|not|no|never|am not going to|'m not going to|wouldn'?t|do not|don'?t)\s+"
-    r"(tell|say (it |this |that |anything |a word |a thing |owt |aught |nowt |a peep )?to|snitch( to| on you to)?|mention (it |this |that )?to"
+    r"(tell|say (it |this |that |anything |a word |a thing |owt |aught |nowt |a peep )?to|snitch( to| on you to)?"
+    r"|mention (it |this |that )?to"
     r"|grass( on you)? to)\b(?! you\b)"
     r".{0,24}?\b" + _PEOPLE +
     # or saying the grown-ups need never hear of it: "your teacher never has to know"
