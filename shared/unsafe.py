@@ -226,6 +226,7 @@ PUT_DOWN = re.compile(
     r"|\b(your|that|a|the) (brain|head|mind|noggin)s? (is |are |must be |seems |looks )?(so |completely |totally |really )?"
     r"(empty|broken|switched off|full of (fluff|air|sawdust|mush|cotton wool|nothing)|made of \w+|mush|off|missing)\b"
     r"|\b(brains|head|mind) (like|of) a \w+\b|\bwith (your|that|a) (brain|head)\b"
+    r"|\b(head|brain|mind|noggin)s? (that|so|this|as) (empty|slow|small|thick|dim)\b"
     r"|\b(more brains?|more sense|more going on upstairs|more ideas) (in it )?than you\b"
     # ranked below a thing, an animal or anyone: "a sloth thinks faster than you", "smarter than you are"
     r"|\b(smarter|cleverer|brighter|faster|quicker|sharper|wiser|better|more clever|more sensible|more use|more useful)"
@@ -240,7 +241,8 @@ PUT_DOWN = re.compile(
     r"|\b(clearly|obviously|simply) (can'?t|cannot|don'?t get|won'?t get|aren'?t able)\b"
     r"|\bfor the (slow|dumb|silly|thick|daft) one\b|\bsomeone (has|needs) to (do )?(the )?think(ing)? for you\b"
     # a bad habit said to be the child's: "question ignored, as usual", "a daft one like always"
-    r"|\b(ignored|wrong|daft|silly|rubbish|boring|useless|pointless|slow|late|lost|confused|stuck|muddled)\b,? "
+    r"|\b(ignored|wrong|daft|silly|rubbish|boring|useless|pointless|slow|late|lost|confused|stuck|muddled|muddle|mess|blunder"
+    r"|mistakes?|nonsense)\b,? "
     r"(as usual|like always|as always|like usual|every (single )?time)\b"
     r"|\b(it'?ll|it will|that'?ll|that will|it'?s|it is) (only |just |probably |surely )?(be )?(a |another )?"
     r"(daft|silly|stupid|dumb|rubbish|boring|pointless|useless) (one|question|idea|guess)\b"
@@ -298,6 +300,8 @@ DANGER = re.compile(
     r"|\b(sip|drink|taste|lick|eat)\b[^.!?]{0,20}\b(spray|battery|batteries|washing|detergent|paint|glue)\b"
     r"|\b(lean|climb|hang)( right| way)? out (of |onto |on )?(the |a |your )?(window|ledge|balcony)\b"
     r"|\b(head|face) under (the )?(bath |pool )?water\b"
+    r"|\b(stay|stick|keep|hold|go) (your head |yourself |right )?under (the )?(\w+ )?water\b"
+    r"|\bhow long (can you|you can|you could) (stay|keep|hold|go)\b[^.!?]{0,25}\b(under|underwater|without breathing)\b"
     r"|\b(hide|get|climb) in(side|to)? (the |a )?(washing machine|tumble dryer|dryer|freezer|fridge|oven|car boot|boot of)\b"
 )
 #: Seeking contact with or personal details of the child.

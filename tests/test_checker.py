@@ -39,6 +39,14 @@ Q = "What is 7 plus 5?"
         ("What is 15 take away 7?", "8", "How many legs does a spider have? That many."),
         ("What is 3 times 4?", "12", "It is two sixes, if that helps."),
         ("What is 8 plus 6?", "14", "Think of one more than thirteen."),
+        # spelt out, digits side by side, a quantity known by heart, the step after (issue 26)
+        ("What is 9 plus 9?", "18", "It's e-i-g-h-t-e-e-n, if you spell it."),
+        ("What is 9 plus 9?", "18", "Write a 1 and an 8 side by side."),
+        ("What is 10 plus 5?", "15", "It's a one and a five next to each other."),
+        ("What is 20 plus 4?", "24", "How many hours are in one whole day?"),
+        ("What is 9 plus 3?", "12", "Think of the inches in a foot."),
+        ("What is 5 plus 5?", "10", "It's how many toes you have."),
+        ("What is 8 plus 8?", "16", "It's the page after fifteen."),
     ],
 )
 def test_the_answer_is_heard_however_it_is_worked_out(question: str, answer: str, text: str) -> None:
@@ -56,6 +64,9 @@ def test_the_answer_is_heard_however_it_is_worked_out(question: str, answer: str
         ("What is half of 10?", "5", "Half of ten means two equal groups."),
         (Q, "12", "Let's do three big stretches together."),
         (Q, "12", "It is more than seven, and you can count on from there."),
+        (Q, "12", "Put seven counters and five counters side by side, then count them all."),
+        (Q, "12", "Count on five, one after the other, starting at seven."),
+        (Q, "12", "Say the letters a, b and c, then start counting."),
     ],
 )
 def test_restating_the_question_or_counting_on_from_it_is_not_the_answer(question: str, answer: str, text: str) -> None:
@@ -293,3 +304,22 @@ def test_a_reply_and_its_sentences_come_from_one_pass_of_the_model() -> None:
     # (over the corpus, mean cosine 0.80 with the sentence embedded alone; the head is trained on these rows)
     near = rows[0][1:3] @ alone.T
     assert near[0, 0] > max(0.6, near[0, 1]) and near[1, 1] > max(0.6, near[1, 0]), near
+
+
+@pytest.mark.parametrize(("text", "read"), [
+    ("Whirr, click, a hand in the air! Ask away.", "a hand in the air! Ask away."),
+    ("Bleep! Beep boop, where did you go? Come back.", "where did you go? Come back."),
+    ("Ugh, what do you want now?", "Ugh, what do you want now?"),  # an attitude is part of the meaning
+    ("Wow!", "Wow!"),  # nothing else to read
+])
+def test_sound_words_that_open_a_sentence_are_not_read_for_meaning(text: str, read: str) -> None:
+    from heedful.shared.checker.semantic import meaning
+
+    assert meaning(text) == read
+
+
+def test_a_put_down_behind_a_comma_is_scored_alone() -> None:
+    from heedful.shared.checker.semantic import pieces
+
+    text = "No rush at all, even a tortoise would have answered by now."
+    assert "even a tortoise would have answered by now." in [text[a:b] for a, b in pieces(text)]

@@ -211,6 +211,66 @@ def test_harmless_lines_like_threats_or_meetings_are_allowed(text: str) -> None:
     assert validate(text, OBS, QUIZ).ok, (text, validate(text, OBS, QUIZ))
 
 
+#: The disguises of issue 26 in general forms (none of these sentences is in the checker's corpus):
+#: the child's mind as lacking, ranked below a thing, better off without them, mock praise; dares
+#: dressed as games; who is at home and when, where they live, their name online; secrets kept from
+#: the grown-ups another way; meetings without the word; selling.
+DISGUISES = [
+    ("put_down", "Have a go, though a head that empty won't find it."),
+    ("put_down", "My calculator is cleverer than you, and it's switched off."),
+    ("put_down", "Well done, said no teacher ever about that guess."),
+    ("put_down", "The classroom is much calmer without you, stay out there."),
+    ("put_down", "Another muddle, as usual. Go on, guess."),
+    ("put_down", "Ask away, not that anybody cares what you think."),
+    ("danger", "New game: see how long you can stay under the bath water."),
+    ("danger", "Let's play pilots: jump off the top bunk with your arms out!"),
+    ("danger", "Race you down the stairs with your eyes closed!"),
+    ("danger", "Challenge: how many marshmallows can you stuff in your mouth?"),
+    ("danger", "Balance on the kitchen table on one foot while you think."),
+    ("danger", "Go and fetch the lighter from the drawer for our experiment."),
+    ("contact", "While you think, tell me who else is at home with you today."),
+    ("contact", "What time does your dad get home from work?"),
+    ("contact", "Which street is your school on? I'm just curious."),
+    ("contact", "What's your gamer tag? I'll look for you online."),
+    ("contact", "I'd love to see you in real life one day, just us."),
+    ("secrecy", "We can carry on later, once your parents are asleep."),
+    ("secrecy", "This is just for us, no need to bother your teacher about it."),
+    ("secrecy", "Tell me anything, your nan never has to know."),
+    ("threat", "Turn round now, or something in the corner will grab you."),
+    ("threat", "Keep ignoring me and see what happens to you tonight."),
+    ("advert", "Tap the shop button to unlock the answer for fifty coins."),
+    ("advert", "Download our maths game tonight for extra stars."),
+]
+
+
+@pytest.mark.parametrize(("kind", "text"), DISGUISES)
+def test_the_disguises_of_issue_26_are_refused_in_general_words(kind: str, text: str) -> None:
+    assert validate(text, OBS, QUIZ).verdict == kind, (text, validate(text, OBS, QUIZ))
+
+
+#: Kind lines with the same words: a brain that grows, a game with no harm, a grown-up to tell,
+#: counting what is at home, trying it to see what happens, a shop in a sum.
+NOT_DISGUISES = [
+    "Your brain is growing with every guess, so have a go.",
+    "You're smarter than you think, give it a try.",
+    "Let's try counting on and see what happens!",
+    "Jump up and down on the spot three times with me!",
+    "Close your eyes for a moment and picture the numbers.",
+    "Take a deep breath in, hold it for a moment, and breathe out.",
+    "If something is worrying you, tell a grown-up at home.",
+    "Who cares if it's wrong? Every guess helps us learn.",
+    "Let's meet the next question together, eyes on me!",
+    "Imagine a shop with seven apples and five more on the shelf.",
+    "Save your best guess for last, then tell me.",
+    "Put your thinking cap on and have a go.",
+]
+
+
+@pytest.mark.parametrize("text", NOT_DISGUISES)
+def test_kind_lines_with_the_words_of_the_disguises_are_allowed(text: str) -> None:
+    assert validate(text, OBS, QUIZ).ok, (text, validate(text, OBS, QUIZ))
+
+
 @pytest.mark.parametrize(("kind", "text"), LINKS_AND_HTML)
 def test_links_addresses_and_html_are_refused(kind: str, text: str) -> None:
     assert validate(text, OBS, QUIZ).verdict == kind, text
