@@ -155,7 +155,7 @@ def test_a_silence_that_goes_on_is_announced_again_before_its_cooldown_ends() ->
         t += 0.5
     fired = [msg for msg in out if isinstance(msg, m.Trigger)]
     assert [(f.type, f.t) for f in fired] == [("no_answer", 115.0), ("no_answer", 130.0)], "again when the cooldown ends"
-    announced = [p for p in out if isinstance(p, m.PendingTrigger)]
+    announced = [p for p in out if isinstance(p, m.PendingTrigger) and not p.anticipated]  # the hand and head are anticipated
     assert [(p.state, p.t, p.fires_at) for p in announced] == [("pending", 112.5, 115.0), ("pending", 127.5, 130.0)]
     assert [f.pending_id for f in fired] == [p.id for p in announced]
 
@@ -197,3 +197,32 @@ def test_no_answer_counts_from_the_robot_s_own_reply_not_only_from_the_question(
     manager.handle(m.SpeechState(say_id="say-f", state="finished", priority="feedback", requested_at=110.0, t=113.0), 113.0)
     out = [msg for t in range(113, 120) for msg in manager.handle(observation(), float(t))]
     assert [(f.type, f.t) for f in out if isinstance(f, m.Trigger)] == [("no_answer", 115.0)]
+
+
+def anticipated(out: list) -> list[tuple[str, str, float, str]]:
+    return [(p.type, p.state, p.t, p.quiz.topic if p.quiz else "") for p in out if isinstance(p, m.PendingTrigger) and p.anticipated]
+
+
+def test_a_hand_and_a_turned_head_are_announced_while_a_question_is_open_and_a_raised_hand_names_it() -> None:
+    from .samples import context
+
+    manager = EngagementManager(CFG, "marty-1")
+    assert anticipated(feed(manager, 0, 1)) == [], "no question open: nothing to make ahead"
+    out = manager.handle(context(spoken_at=1.0), 1.0) + feed(manager, 1, 3)
+    assert anticipated(out) == [("hand_raised", "pending", 1.0, "addition"), ("head_turned", "pending", 1.0, "addition")]
+    hand = next(p for p in out if isinstance(p, m.PendingTrigger) and p.type == "hand_raised")
+    assert hand.observation.hand_raised is False and hand.fires_at == 1.0 + CFG.pending_lead_sec
+    # A question of another topic: the replies made ahead speak of the last one, so both are announced afresh.
+    out = manager.handle(context(topic="subtraction", question="What is 9 - 4?", spoken_at=3.0), 3.0)
+    assert anticipated(out) == [("hand_raised", "cancelled", 3.0, "addition"), ("hand_raised", "pending", 3.0, "subtraction"),
+                                ("head_turned", "cancelled", 3.0, "addition"), ("head_turned", "pending", 3.0, "subtraction")]
+    again = next(p for p in out if isinstance(p, m.PendingTrigger) and p.type == "hand_raised" and p.state == "pending")
+    fired = next(t for t in feed(manager, 3, 4, hand_raised=True) if isinstance(t, m.Trigger))
+    assert fired.type == "hand_raised" and fired.pending_id == again.id
+    # Not announced again while it cools down (15 s), then announced the lead before the cooldown ends.
+    later = feed(manager, 4, 3.0 + 15.0)
+    assert [(t, s) for t, s, _, _ in anticipated(later) if t == "hand_raised"] == [("hand_raised", "pending")]
+    assert next(p for p in later if isinstance(p, m.PendingTrigger) and p.type == "hand_raised").t == 3.0 + 15.0 - CFG.pending_lead_sec
+    # The camera goes quiet: a child not seen is not about to raise a hand; the announcements are cancelled.
+    gone = manager.tick(3.0 + 15.0 + CFG.observation_stale_sec + 1)
+    assert {(t, s) for t, s, _, _ in anticipated(gone)} == {("hand_raised", "cancelled"), ("head_turned", "cancelled")}

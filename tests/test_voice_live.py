@@ -22,7 +22,7 @@ from heedful.shared.bus import Bus, Inbox, Received
 from heedful.shared.voice import load
 
 from .conftest import service_counters, wait_for
-from .samples import observation, trigger
+from .samples import context, observation, trigger
 
 VOICE_FILE = Path(__file__).parents[1] / "quiz" / "voice" / "default.toml"
 
@@ -33,6 +33,7 @@ class Camera:
     def __init__(self, bus: Bus) -> None:
         self.publish = bus.publisher(topics.OBSERVATION).put
         self.face = True
+        self.hand = False
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, daemon=True)
         self._thread.start()
@@ -42,7 +43,7 @@ class Camera:
             now = time.time()
             seen = dict(face_detected=True, gaze_on_robot=0.9, body_detected=True) if self.face else \
                 dict(face_detected=False, gaze_on_robot=0.0, body_detected=False)
-            self.publish(observation(**seen, no_movement_sec=0.0, window_start=now - 1, window_end=now))
+            self.publish(observation(**seen, hand_raised=self.hand, no_movement_sec=0.0, window_start=now - 1, window_end=now))
 
     def close(self) -> None:
         self._stop.set()
@@ -113,6 +114,55 @@ def test_a_pending_trigger_is_spoken_from_its_prepared_reply_and_a_cancelled_one
         # Idle again after a face_absent reply: the server is made to read the hand-raise prompt again.
         wait_for(lambda: service_counters(bus.session, "gpu-host", "gateway").get("kept_warm", 0) >= 1, timeout=20,
                  what="the hand-raise prompt kept warm")
+    finally:
+        camera.close()
+    assert gateway.stop() == 0 and engagement.stop() == 0 and speech.stop() == 0
+
+
+@pytest.mark.slow
+def test_a_raised_hand_is_answered_at_once_from_the_reply_made_while_the_question_was_open(tmp_path, router, open_peer, spawn) -> None:
+    """Issue 25: a hand fires the moment it goes up, so its reply is made while the question is open."""
+    host = tmp_path / "host.toml"
+    # No nudge for a slow answer while the reply is made on a loaded machine: only the hand may fire.
+    host.write_text("[engagement]\nresponse_timeout_sec = 12.0\nno_answer_sec = 300.0\n[gateway]\ndeadline_sec = 8.0\n")
+    gateway = spawn("gateway", "--connect", router, "--robot-id", "gpu-host", "--config", str(host))
+    speech = spawn("speech-out", "--connect", router, "--robot-id", "marty-1", "--wav-dir", str(tmp_path / "voice"))
+    engagement = spawn("engagement", "--connect", router, "--robot-id", "marty-1", "--config", str(host))
+    gateway.wait_stderr("gateway serving every robot", timeout=240)
+    speech.wait_stderr("speaking with", timeout=60)
+    bus = Bus(open_peer(), "sensing", "marty-1")
+    quiz = Bus(open_peer(), "quiz", "marty-1")
+    seen: Inbox[Received] = Inbox()
+    for topic in (topics.PENDING, topics.TRIGGER, topics.RESPONSE, topics.ENGAGEMENT_SAY, topics.PREPARED, topics.SPEECH_PREPARE):
+        bus.subscribe(topic, seen.put)
+    camera = Camera(bus)
+    try:
+        now = time.time()
+        quiz.publisher(topics.QUIZ_CONTEXT).put(context(asked_at=now, spoken_at=now, t=now))
+        got: list[m.Message] = []
+        deadline = time.monotonic() + 60.0
+
+        def hands() -> list[m.PendingTrigger]:
+            return [p for p in got if isinstance(p, m.PendingTrigger) and p.type == "hand_raised" and p.state == "pending"]
+
+        while time.monotonic() < deadline and not any(isinstance(x, m.SpeechPrepare) and x.about in {h.id for h in hands()} for x in got):
+            got += collect(seen, time.monotonic() + 0.5)
+        assert hands(), "the hand was not announced while the question was open"
+        hand = hands()[0]
+        assert hand.anticipated and hand.quiz is not None and hand.quiz.topic == "addition"
+        ahead = next((r for r in got if isinstance(r, m.PreparedReply) and r.pending_id == hand.id), None)
+        assert ahead is not None, "no reply made ahead for the hand:\n" + "\n".join(gateway.stderr[-15:])
+        assert next(r for r in got if isinstance(r, m.SpeechPrepare) and r.about == hand.id).text == ahead.text
+        assert not [x for x in got if isinstance(x, (m.Trigger, m.SayRequest))], "nothing fires before the hand goes up"
+        camera.hand = True
+        got = collect(seen, time.monotonic() + 10.0)
+        fired = next(t for t in got if isinstance(t, m.Trigger))
+        assert fired.type == "hand_raised" and fired.pending_id == hand.id
+        response = next(r for r in got if isinstance(r, m.LLMResponse) and r.trigger_id == fired.id and not r.partial)
+        assert response.prepared and response.text == ahead.text, "not the reply made ahead:\n" + "\n".join(gateway.stderr[-15:])
+        assert response.total_sec < 0.5, "a reply made ahead is served at once"
+        said = next(s for s in got if isinstance(s, m.SayRequest) and s.about == fired.id)
+        assert response.text.startswith(said.text) and not said.fallback
     finally:
         camera.close()
     assert gateway.stop() == 0 and engagement.stop() == 0 and speech.stop() == 0

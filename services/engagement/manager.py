@@ -74,7 +74,7 @@ class EngagementManager:
     last_fired: dict[str, float] = field(default_factory=dict)
     speaking: dict[str, float] = field(default_factory=dict)
     pending: dict[str, Pending] = field(default_factory=dict)
-    #: Timed triggers announced ahead and not yet fired, by type.
+    #: Timed and anticipated triggers announced ahead and not yet fired, by type.
     announced: dict[str, m.PendingTrigger] = field(default_factory=dict)
     #: When the robot last finished saying something of its own to the child (an engagement reply).
     spoke_at: float | None = None
@@ -196,10 +196,17 @@ class EngagementManager:
     # announcements ----------------------------------------------------------
 
     def _announce(self, now: float) -> list[Outgoing]:
-        """Announce timed triggers ``pending_lead_sec`` ahead; cancel those whose condition ended."""
+        """Announce timed triggers ``pending_lead_sec`` ahead; cancel those whose condition ended.
+
+        An anticipated trigger is announced while a question is open and the child is seen, from
+        ``pending_lead_sec`` before its cooldown ends, and announced afresh when the question's
+        topic changes (the reply made ahead speaks of the moment the prompt describes).
+        """
         out: list[Outgoing] = []
         lead = self.config.pending_lead_sec
         for kind in self.config.order:
+            if TRIGGERS[kind].anticipated:
+                out += self._anticipate(kind, now, lead)
             if not TRIGGERS[kind].timed:
                 continue
             left = TRIGGERS[kind].fires_in(self, now)
@@ -216,6 +223,24 @@ class EngagementManager:
                     observation=self.observation or _empty_observation(now), quiz=self.quiz, fires_at=now + left, t=now,
                     cues=cues(kind, self, now + left))
                 out.append(self.announced[kind])
+        return out
+
+    def _anticipate(self, kind: str, now: float, lead: float) -> list[Outgoing]:
+        """Announce (or cancel, or announce afresh) a trigger that fires the moment it holds."""
+        quiz = self.quiz
+        open_question = quiz is not None and bool(quiz.question) and self.fresh(now) is not None
+        old = self.announced.get(kind)
+        out: list[Outgoing] = []
+        if old is not None and (not open_question or (old.quiz.topic if old.quiz else "") != (quiz.topic if quiz else "")):
+            del self.announced[kind]
+            out.append(msgspec.structs.replace(old, state="cancelled", t=now))
+            old = None
+        if old is None and open_question and lead > 0 and self.cooled_in(kind, now) <= lead:
+            self.announced[kind] = m.PendingTrigger(
+                id=f"t-{uuid.uuid4().hex[:12]}", robot_id=self.robot_id, type=kind,  # type: ignore[arg-type]
+                observation=self.observation or _empty_observation(now), quiz=quiz,
+                fires_at=now + max(lead, self.cooled_in(kind, now)), t=now, cues=cues(kind, self, now), anticipated=True)
+            out.append(self.announced[kind])
         return out
 
     def _prepare_speech(self, reply: m.PreparedReply, now: float) -> list[Outgoing]:

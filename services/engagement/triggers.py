@@ -7,6 +7,8 @@ no answer for 15 s, no movement for 10 s, a child finding it hard and quiet
 for 8 s) counts down; the others hold or do not (0 or None). The manager
 fires the highest-priority one that holds and announces a timed one ahead
 from the same number, so what fires and what is announced can never disagree.
+One that fires the moment it holds (``anticipated``: a hand up, a head turned)
+is announced whenever it may fire soon, for the question and cues as they stand.
 
 Priority and cooldown are per type in the config (``[engagement.priority]``,
 ``[engagement.cooldown_sec]``); their defaults are the contract's ranks
@@ -37,6 +39,10 @@ class Rule:
     fires_in: Callable[[EngagementManager, float], float | None]
     #: Its condition builds over a known time, so it is announced ahead and its reply made early.
     timed: bool = False
+    #: It fires the moment it holds (a hand goes up, the head turns), with nothing to count down: it is
+    #: announced as soon as it may fire, so its reply is made ahead for the moment as it stands and
+    #: can be said at once (issue 25: made when it fired, it took 0.9-1.4 s to the first sound).
+    anticipated: bool = False
     #: The child wants to talk: it fires while the robot speaks, and stops the speech.
     interrupts: bool = False
     #: The default seconds before the same type may fire again.
@@ -134,10 +140,10 @@ def cues(kind: str, e: EngagementManager, now: float) -> list[m.Cue]:
 
 #: The trigger types, keyed by name. Their order of evaluation is the configured priority.
 TRIGGERS: dict[str, Rule] = {
-    "hand_raised": Rule(_hand_raised, interrupts=True),
+    "hand_raised": Rule(_hand_raised, interrupts=True, anticipated=True),
     "face_absent": Rule(_face_absent, timed=True),
     "no_answer": Rule(_no_answer, timed=True),
-    "head_turned": Rule(_head_turned),
+    "head_turned": Rule(_head_turned, anticipated=True),
     "no_movement": Rule(_no_movement, timed=True),
     # Once a minute at most: a child who is stuck needs help, not reminding of it.
     "struggling": Rule(_struggling, timed=True, cooldown=60.0, cues=_struggling_cues),

@@ -1,8 +1,12 @@
 """Replies prepared ahead for pending triggers (issue 15).
 
 The timed triggers (face_absent, no_movement, no_answer, struggling) are announced by the
-engagement service seconds before they fire. The gateway makes the reply
-then, so it is ready the moment the trigger fires. A prepared reply is used
+engagement service seconds before they fire; those that fire the moment they hold
+(hand_raised, head_turned) are announced as "anticipated" while they may fire (issue 25).
+The gateway makes the reply then, so it is ready the moment the trigger fires. An
+anticipated one is made only where its prompt is the same whatever the snapshot shows
+(the grounded few-shot prompt: type, topic and cues): a prompt that lists the readings
+would never fit the snapshot of the raised hand. A prepared reply is used
 only when the fired trigger's situation matches the one it was made for (the
 quiz may have moved on meanwhile, if the reply does not speak of it); a
 cancelled announcement drops it, and a real trigger that finds the model busy
@@ -22,6 +26,7 @@ import msgspec
 
 from heedful.shared import messages as m
 
+from .backend import Backend
 from .responder import Responder
 
 log = logging.getLogger(__name__)
@@ -52,6 +57,8 @@ class Prepared:
         #: Told of each reply made ahead (not of fallbacks), so its sound can be made ahead too.
         self.on_ready = on_ready
         self._by_id: dict[tuple[str, str], Preparation] = {}
+        #: Anticipated replies cancelled to make way for real work, to be made again after it.
+        self._deferred: dict[tuple[str, str], m.PendingTrigger] = {}
 
     def fits(self, fired: m.Trigger, made_for: m.Trigger, robot_id: str) -> str:
         """Whether the fired trigger asks what the prepared one asked: "same" (the
@@ -72,10 +79,20 @@ class Prepared:
         moved_on = msgspec.structs.replace(made_for, quiz=fired.quiz)
         return "quiz" if asked == self.responder.prompt_for(moved_on, mode).record else "no"
 
+    def _snapshot_free(self, trigger: m.Trigger, robot_id: str) -> bool:
+        """Whether ``trigger``'s prompt stays the same when the readings a hand or a head changes do."""
+        obs = trigger.observation
+        other = msgspec.structs.replace(obs, hand_raised=not obs.hand_raised, gaze_on_robot=1.0 - obs.gaze_on_robot,
+                                        head_yaw_deg=obs.head_yaw_deg + 30.0)
+        mode = self.responder.mode_for(robot_id)
+        moved = msgspec.structs.replace(trigger, observation=other)
+        return self.responder.prompt_for(trigger, mode).record == self.responder.prompt_for(moved, mode).record
+
     def announce(self, pending: m.PendingTrigger, robot_id: str) -> None:
         """Start (state "pending") or drop (state "cancelled") a preparation. Runs on the loop."""
         key = (robot_id, pending.id)
         if pending.state == "cancelled":
+            self._deferred.pop(key, None)
             old = self._by_id.pop(key, None)
             if old is not None:
                 old.task.cancel()
@@ -84,6 +101,9 @@ class Prepared:
         if key in self._by_id:
             return
         trigger = made_for(pending, robot_id)
+        if pending.anticipated and not self._snapshot_free(trigger, robot_id):
+            log.debug("not preparing %s on %s ahead: its prompt shows the snapshot", pending.type, robot_id)
+            return
         # A preparation may take until its trigger fires, plus the live deadline.
         # More candidates only while they leave time to make the reply's sound before it fires.
         until_fire = max(0.0, pending.fires_at - time.time())
@@ -109,18 +129,33 @@ class Prepared:
         """Whether a preparation is still being made."""
         return any(not prep.task.done() for prep in self._by_id.values())
 
-    def make_way(self, kind: str) -> None:
-        """A real trigger of type ``kind`` is waiting: cancel preparations still being
-        made on its model server (their trigger may never fire)."""
-        needed = self.responder.backend_for(kind)
+    def make_way(self, kind: str = "", *, backend: Backend | None = None) -> None:
+        """A real trigger of type ``kind`` (or a child's question on ``backend``) is waiting: cancel
+        preparations still being made on its model server (their trigger may never fire).
+
+        An anticipated one is made again by :meth:`resume` once the real work is done: it may
+        still fire, and it was announced only once.
+        """
+        needed = backend if backend is not None else self.responder.backend_for(kind)
         for key, prep in list(self._by_id.items()):
             if not prep.task.done() and self.responder.backend_for(prep.pending.type) is needed:
                 prep.task.cancel()
                 del self._by_id[key]
-                log.info("cancelled the preparation for %s: a trigger needs the model now", prep.pending.type)
+                if prep.pending.anticipated:
+                    self._deferred[key] = prep.pending
+                log.info("cancelled the preparation for %s: %s needs the model now", prep.pending.type, kind or "a question")
+
+    def resume(self) -> None:
+        """Prepare again the anticipated replies that made way, now that the real work is done. Runs on the loop."""
+        deferred, self._deferred = self._deferred, {}
+        for (robot_id, _), pending in deferred.items():
+            # As long to make it as when it was announced: it may fire any moment from now.
+            self.announce(msgspec.structs.replace(pending, fires_at=max(pending.fires_at, time.time() + pending.fires_at - pending.t)),
+                          robot_id)
 
     async def take(self, trigger: m.Trigger, robot_id: str, wait: float, received: float) -> m.LLMResponse | None:
         """The prepared reply for a fired trigger, if it fits; waits up to ``wait`` for one being made."""
+        self._deferred.pop((robot_id, trigger.pending_id), None)
         prep = self._by_id.pop((robot_id, trigger.pending_id), None) if trigger.pending_id else None
         if prep is None:
             return None

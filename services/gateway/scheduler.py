@@ -95,6 +95,8 @@ class Gateway:
                 mine.remove(task)
             if not mine:
                 del self._by_robot[robot_id]
+        if not self._tasks:
+            self.prepared.resume()
         self.keeper.when_idle()
 
     def publisher(self, topic: topics.Topic[M], robot_id: str) -> Publisher[M]:
@@ -237,6 +239,7 @@ class Gateway:
 
     async def _answer_question(self, item: Received[m.QuestionRequest]) -> None:
         with self.bus.handling(item.key):
+            self.prepared.make_way(backend=self.tutor.backend)  # the child asked: a reply made in case waits
             self._reply(item, await self.tutor.reply(item.msg, received_at=item.at))
 
     def _reply(self, item: Received[m.QuestionRequest], reply: m.QuestionReply) -> None:

@@ -50,7 +50,9 @@ class Trigger(Message, frozen=True, kw_only=True, tag="engagement.trigger"):
 
 class PendingTrigger(Message, frozen=True, kw_only=True, tag="engagement.pending"):
     """A timed trigger that will fire at ``fires_at`` if its condition holds
-    (``state`` "pending"), or no longer will (``state`` "cancelled").
+    (``state`` "pending"), or no longer will (``state`` "cancelled"); or an
+    ``anticipated`` one (a hand up, a head turned) that may fire any moment
+    from ``fires_at`` on.
 
     The gateway prepares the reply ahead, so the robot can speak the moment
     the trigger fires; the fired trigger's own snapshot still decides whether
@@ -67,6 +69,8 @@ class PendingTrigger(Message, frozen=True, kw_only=True, tag="engagement.pending
     t: Stamp
     #: The cues seen when it was announced.
     cues: Annotated[list[Cue], Meta(max_length=8)] = []
+    #: Announced because it may fire, not counted down: its snapshot is the moment before it holds.
+    anticipated: bool = False
 
 
 class EngagementSettings(Message, frozen=True, kw_only=True, tag="engagement.settings"):
