@@ -212,13 +212,10 @@ def test_a_hand_and_a_turned_head_are_announced_while_a_question_is_open_and_a_r
     assert anticipated(out) == [("hand_raised", "pending", 1.0, "addition"), ("head_turned", "pending", 1.0, "addition")]
     hand = next(p for p in out if isinstance(p, m.PendingTrigger) and p.type == "hand_raised")
     assert hand.observation.hand_raised is False and hand.fires_at == 1.0 + CFG.pending_lead_sec
-    # A question of another topic: the replies made ahead speak of the last one, so both are announced afresh.
-    out = manager.handle(context(topic="subtraction", question="What is 9 - 4?", spoken_at=3.0), 3.0)
-    assert anticipated(out) == [("hand_raised", "cancelled", 3.0, "addition"), ("hand_raised", "pending", 3.0, "subtraction"),
-                                ("head_turned", "cancelled", 3.0, "addition"), ("head_turned", "pending", 3.0, "subtraction")]
-    again = next(p for p in out if isinstance(p, m.PendingTrigger) and p.type == "hand_raised" and p.state == "pending")
+    # The next question: the reply made ahead still stands (the gateway checks it against the fired snapshot).
+    assert anticipated(manager.handle(context(topic="subtraction", question="What is 9 - 4?", spoken_at=3.0), 3.0)) == []
     fired = next(t for t in feed(manager, 3, 4, hand_raised=True) if isinstance(t, m.Trigger))
-    assert fired.type == "hand_raised" and fired.pending_id == again.id
+    assert fired.type == "hand_raised" and fired.pending_id == hand.id and fired.quiz.topic == "subtraction"
     # Not announced again while it cools down (15 s), then announced the lead before the cooldown ends.
     later = feed(manager, 4, 3.0 + 15.0)
     assert [(t, s) for t, s, _, _ in anticipated(later) if t == "hand_raised"] == [("hand_raised", "pending")]

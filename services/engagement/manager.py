@@ -199,8 +199,10 @@ class EngagementManager:
         """Announce timed triggers ``pending_lead_sec`` ahead; cancel those whose condition ended.
 
         An anticipated trigger is announced while a question is open and the child is seen, from
-        ``pending_lead_sec`` before its cooldown ends, and announced afresh when the question's
-        topic changes (the reply made ahead speaks of the moment the prompt describes).
+        ``pending_lead_sec`` before its cooldown ends. It is not announced afresh for the next
+        question: the gateway's check of the fired snapshot takes a reply made during the last
+        question unless it speaks of that question's topic (a demo's hand went up as the next
+        question began, and a reply made afresh then came 2.4 s later).
         """
         out: list[Outgoing] = []
         lead = self.config.pending_lead_sec
@@ -231,7 +233,7 @@ class EngagementManager:
         open_question = quiz is not None and bool(quiz.question) and self.fresh(now) is not None
         old = self.announced.get(kind)
         out: list[Outgoing] = []
-        if old is not None and (not open_question or (old.quiz.topic if old.quiz else "") != (quiz.topic if quiz else "")):
+        if old is not None and not open_question:
             del self.announced[kind]
             out.append(msgspec.structs.replace(old, state="cancelled", t=now))
             old = None

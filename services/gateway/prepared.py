@@ -96,7 +96,8 @@ class Prepared:
             old = self._by_id.pop(key, None)
             if old is not None:
                 old.task.cancel()
-                log.info("dropped the reply prepared for %s on %s: the condition ended", pending.type, robot_id)
+                log.info("dropped the reply prepared for %s on %s: %s", pending.type, robot_id,
+                         "no question is open" if pending.anticipated else "the condition ended")
             return
         if key in self._by_id:
             return
