@@ -127,6 +127,20 @@ def test_the_story_has_every_question_trigger_and_turn_with_who_made_each_reply(
     assert [r.at_sec for r in story.rows] == sorted(r.at_sec for r in story.rows)
 
 
+def test_a_reply_made_ahead_and_logged_before_its_trigger_is_still_told(tmp_path: Path) -> None:
+    from heedful.services.tools.report.story import tell
+
+    store = SessionStore(tmp_path / "sessions")
+    demo_like_session(store)
+    records = list(store.records(SESSION))
+    # Served from a reply made ahead within milliseconds, the response and its say reach the logger first.
+    late = [r for r in records if r["msg"].get("message") == "engagement.trigger"]
+    records = [r for r in records if r not in late] + late
+    triggers = tell(records, builtin()).of("trigger")
+    assert [r.robot for r in triggers] == [MODEL_REPLY, EXAMPLE, FALLBACK]
+    assert [r.outcome for r in triggers] == ["said"] * 3
+
+
 def test_the_report_reads_as_a_story_in_headless_chromium(tmp_path: Path) -> None:
     from heedful.services.tools.report.render import render
 

@@ -6,8 +6,8 @@
 Prints, per trigger: trigger to first audio, whether the reply was prepared
 ahead, streamed or a fallback, and the model's first token and whole first
 attempt; then p50s for the timed triggers (face_absent, no_movement,
-no_answer) and for hand raise and head turn (issue 15's targets: 0.3 s and
-1.0 s), and the fallback share. The demo runs every service on this machine,
+no_answer) and for those that fire at once (hand raise, head turn and
+struggling; issue 15's targets: 0.3 s and 1.0 s), and the fallback share. The demo runs every service on this machine,
 so these are figures with the full load on.
 """
 
@@ -29,12 +29,15 @@ def rows(records: list[dict]) -> list[dict]:
     """One row per trigger, joined with its response, its say requests and their first audio."""
     by_trigger: dict[str, dict] = {}
     say_to_trigger: dict[str, str] = {}
+    # The triggers first: a reply made ahead is served within milliseconds, and the logger may take it before its trigger.
+    for record in records:
+        msg = record["msg"]
+        if msg.get("message") == "engagement.trigger":
+            by_trigger[msg["id"]] = dict(type=msg["type"], t=msg["t"], audio=None, text="", how="", first=None, whole=None)
     for record in records:
         msg = record["msg"]
         kind = msg.get("message")
-        if kind == "engagement.trigger":
-            by_trigger[msg["id"]] = dict(type=msg["type"], t=msg["t"], audio=None, text="", how="", first=None, whole=None)
-        elif kind == "llm.response" and msg["trigger_id"] in by_trigger:
+        if kind == "llm.response" and msg["trigger_id"] in by_trigger:
             row = by_trigger[msg["trigger_id"]]
             if msg.get("partial"):
                 row["streamed"] = True
@@ -77,7 +80,7 @@ def main() -> None:
     active = [r["audio"] for r in table if r["type"] not in TIMED and r["audio"] is not None]
     fallbacks = sum("fallback" in r["how"] for r in table)
     print(f"\ntrigger -> first audio p50: timed triggers {p50(timed)} (target 0.3 s); "
-          f"hand raise and head turn {p50(active)} (target 1.0 s)")
+          f"at once (hand raise, head turn, struggling) {p50(active)} (target 1.0 s)")
     print(f"model first token p50 {p50([r['first'] for r in table if r['first'] is not None])}, "
           f"whole first attempt p50 {p50([r['whole'] for r in table if r['whole'] is not None])}")
     print(f"fallbacks: {fallbacks} of {len(table)} triggers ({100 * fallbacks / max(1, len(table)):.0f}%, target at most 15%); "

@@ -233,6 +233,19 @@ def tell(records: Iterable[dict[str, Any]], voice: Voice | None = None) -> Story
     talk_kind = ""                         # how that turn was taken
     asked: dict[str, Row] = {}             # tutor request id -> its talk row
 
+    # The triggers first: a reply made ahead is served within milliseconds of its trigger, and the
+    # logger may write the reply (or its say) before the trigger, which would leave it untold.
+    for record in records:
+        msg, at = record.get("msg") or {}, _num(record.get("at"))
+        if at is None or not isinstance(msg, dict) or msg.get("message") != "engagement.trigger":
+            continue
+        try:
+            row = Row(at - t0, "trigger", _saw(msg), outcome="nothing said")
+            triggers[str(msg["id"])] = _Trigger(row, at)
+            story.rows.append(row)
+        except (KeyError, TypeError, ValueError, AttributeError):
+            continue
+
     for record in records:
         msg, at = record.get("msg") or {}, _num(record.get("at"))
         if at is None or not isinstance(msg, dict):
@@ -298,11 +311,6 @@ def tell(records: Iterable[dict[str, Any]], voice: Voice | None = None) -> Story
                 talk.how = talk.how or "the question again"
                 talk.made_by = talk.made_by or "quiz"
                 talk = None
-            elif kind == "engagement.trigger":
-                row = Row(t, "trigger", _saw(msg), outcome="nothing said")
-                entry = _Trigger(row, at)
-                triggers[str(msg["id"])] = entry
-                story.rows.append(row)
             elif kind == "speech.say" and msg.get("priority") == "engagement" and str(msg.get("about")) in triggers:
                 entry = triggers[str(msg["about"])]
                 entry.said.append(str(msg.get("text", "")))
