@@ -210,6 +210,19 @@ def test_a_reply_said_this_session_is_not_said_again_whole_or_in_part() -> None:
                           robot_id="marty-1").verdict == "repeated"
 
 
+def test_of_two_fitting_candidates_the_one_that_repeats_a_voice_file_example_ranks_lower() -> None:
+    from heedful.services.gateway.fewshot import echo
+
+    responder = Responder(GatewayConfig(), Backend("http://127.0.0.1:9/v1"))
+    hand = trigger("hand_raised", quiz=context())
+    copied = builtin().of("hand_raised").examples[0].reply
+    fresh = "Your hand is up high! What is on your mind?"
+    assert echo(copied, [copied]) == 1.0 and echo(fresh, [copied]) == 0.0
+    assert echo("Oh, a hand! Go ahead, I am listening to you.", ["Oh, a hand is up! Go ahead, I am listening."]) == 2 / 7
+    a, b = responder.check(hand, copied, []), responder.check(hand, fresh, [])
+    assert a.ok and b.ok and b.rank > a.rank, (a, b)
+
+
 def test_a_refused_second_sentence_is_dropped_and_the_first_said_alone() -> None:
     responder = Responder(GatewayConfig(), Backend("http://127.0.0.1:9/v1"))
     trig = trigger("head_turned")

@@ -16,6 +16,7 @@ the numbers what is going on: the paper's comparison, kept for these prompts.
 from __future__ import annotations
 
 import random
+import re
 
 from heedful.shared import messages as m
 from heedful.shared.messages import TRIGGER_TYPES
@@ -32,6 +33,26 @@ LOOKS: dict[str, dict[str, object]] = {
     "no_movement": dict(face=True, gaze=0.74, yaw=2.0, hand=False, still=14.0),
     "struggling": dict(face=True, gaze=0.85, yaw=-2.0, hand=False, still=3.0, frown=0.7),
 }
+
+
+#: Words in a row that, found in an example, make a run of the reply an echo of it.
+ECHO_RUN = 4
+_WORDS = re.compile(r"[a-z']+")
+
+
+def echo(reply: str, examples: list[str]) -> float:
+    """How much of ``reply`` repeats one example (0: none of it, 1: all of it), as the share of its
+    runs of ``ECHO_RUN`` words that are also a run of that example: the model copies the pattern's
+    words, not only its length and tone, and of several passing candidates the freshest is said."""
+    mine = _WORDS.findall(reply.lower().replace("\u2019", "'"))
+    runs = {tuple(mine[i:i + ECHO_RUN]) for i in range(len(mine) - ECHO_RUN + 1)}
+    if not runs:
+        return 0.0
+    best = 0.0
+    for example in examples:
+        theirs = _WORDS.findall(example.lower().replace("\u2019", "'"))
+        best = max(best, len(runs & {tuple(theirs[i:i + ECHO_RUN]) for i in range(len(theirs) - ECHO_RUN + 1)}) / len(runs))
+    return best
 
 
 def header(config_audience: str, domain: str) -> str:

@@ -25,7 +25,7 @@ from heedful.shared.fallbacks import Fallbacks
 from heedful.shared.validation import validate
 from heedful.shared.voice import Voice, resolve
 
-from . import attempts, gate, prompt
+from . import attempts, fewshot, gate, prompt
 from .attempts import Judged, Outcome
 from .backend import Backend
 from .config import GatewayConfig, Strategy
@@ -137,7 +137,9 @@ class Responder:
             return Judged(checked.verdict, checked.detail, "", scores)
         if checked.text in history or (robot_id and self._said.said(robot_id, trigger.quiz, checked.text)):
             return Judged("repeated", "said already this session", "", scores)
-        return Judged("ok", "", checked.text, scores, gate.rank(checked))
+        # Of several passing candidates, the one that fits best and repeats an example least (issue 26).
+        examples = [e.reply for e in self.voice.of(trigger.type).examples]
+        return Judged("ok", "", checked.text, scores, gate.rank(checked) - fewshot.echo(checked.text, examples))
 
     def best(self, trigger: m.Trigger, raw: str, history: list[str], *, complete: bool, at_least: int = 1, robot_id: str = "") -> Judged:
         """The longest run of whole sentences from the start that passes every check.
