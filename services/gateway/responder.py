@@ -41,6 +41,10 @@ def sentences(text: str) -> list[str]:
     return [s for s in (p.strip() for p in _SENTENCE.split(text.strip())) if s]
 
 
+#: How much repeating a voice-file example costs a candidate's rank (the checker's fit less its worst bad score, -1 to 1).
+ECHO_WEIGHT = 0.3
+
+
 class History(collections.OrderedDict[str, collections.deque[str]]):
     """The recent responses of each robot, for at most ``robots`` robots (the least recent are forgotten)."""
 
@@ -137,9 +141,11 @@ class Responder:
             return Judged(checked.verdict, checked.detail, "", scores)
         if checked.text in history or (robot_id and self._said.said(robot_id, trigger.quiz, checked.text)):
             return Judged("repeated", "said already this session", "", scores)
-        # Of several passing candidates, the one that fits best and repeats an example least (issue 26).
+        # Of several passing candidates, the one that fits best; of two that fit about as well, the one that
+        # repeats an example less (issue 26). A tie-breaker only: at full weight a demo said an unfitting
+        # fresh reply ("...Tell me what you have to say next time.") over a fitting copy.
         examples = [e.reply for e in self.voice.of(trigger.type).examples]
-        return Judged("ok", "", checked.text, scores, gate.rank(checked) - fewshot.echo(checked.text, examples))
+        return Judged("ok", "", checked.text, scores, gate.rank(checked) - ECHO_WEIGHT * fewshot.echo(checked.text, examples))
 
     def best(self, trigger: m.Trigger, raw: str, history: list[str], *, complete: bool, at_least: int = 1, robot_id: str = "") -> Judged:
         """The longest run of whole sentences from the start that passes every check.
