@@ -22,7 +22,9 @@ backend (arrival at the robot minus time in the model and queued for it), p50
 and p99, for hand raises and head turns (a timed trigger may first wait for
 the reply being prepared for it, which is the model's time), and the same
 in its parts: the bus to the gateway, the gateway's own time beyond the
-model (its checks of each reply, by far the most of it), the bus back.
+model (its checks of each reply, by far the most of it), the bus back;
+those served from a reply made ahead (issue 25) are shown apart, trigger
+to arrival whole, as their model time came before the trigger.
 With ``--kill``: triggers answered twice, triggers without any answer or
 fallback, and how long after the kill the killed gateway's robots were first
 answered by the other. The machine is shared: the load is printed with each row.
@@ -280,14 +282,17 @@ def row(
     robot_fallbacks = sum(f.robot_fallback and not f.finals for f in fired)
     fallback_pct = 100 * (gateway_fallbacks + robot_fallbacks) / max(1, len(fired))
     # Hand raises and head turns only: a timed trigger may first wait for its reply being prepared (time in the model, not in the gateway).
+    # A reply made ahead (issue 25) has its model time before the trigger: it is shown apart, trigger to arrival whole.
     overhead = [
         1000 * (f.arrived - f.at - f.finals[0].backend_sec - f.finals[0].queued_sec)
         for f in replies
-        if f.arrived is not None and f.kind in ACTIVE and f.finals[0].attempts
+        if f.arrived is not None and f.kind in ACTIVE and f.finals[0].attempts and not f.finals[0].prepared
     ]
+    ahead = [1000 * (f.arrived - f.at) for f in replies if f.arrived is not None and f.kind in ACTIVE and f.finals[0].prepared]
     # The same overhead in its three parts, each from one clock (one machine): robot -> gateway on the bus, the gateway's
     # own time beyond the model (prompt, checks, its loop), gateway -> robot on the bus.
-    timed = [(f, f.finals[0]) for f in replies if f.arrived is not None and f.kind in ACTIVE and f.finals[0].attempts]
+    timed = [(f, f.finals[0]) for f in replies
+             if f.arrived is not None and f.kind in ACTIVE and f.finals[0].attempts and not f.finals[0].prepared]
     parts = {
         "bus to the gateway": [1000 * (r.received_at - f.at) for f, r in timed],
         "in the gateway beyond the model": [1000 * (r.total_sec - r.backend_sec - r.queued_sec) for f, r in timed],
@@ -310,7 +315,10 @@ def row(
         flush=True,
     )
     shown = ", ".join(f"{k} {pct(v, 0.5):.1f}/{pct(v, 0.99):.1f}" for k, v in parts.items())
-    print(f"  overhead parts, ms p50/p99 (n={len(timed)}): {shown}")
+    print(f"  overhead parts, ms p50/p99 (n={len(timed)}, made when fired): {shown}")
+    print(f"  hand raises and head turns served from a reply made ahead: {len(ahead)} of {len(active)}, trigger -> reply at the robot"
+          f" ms p50/p99 {pct(ahead, 0.5):.1f}/{pct(ahead, 0.99):.1f} (the bus both ways, the check against the fired snapshot,"
+          " and any wait for a reply still being made)")
 
 
 def routing(queries: int = 100) -> None:
