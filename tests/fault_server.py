@@ -51,6 +51,8 @@ class FaultServer:
         #: How long "slow" takes before answering well, and "pause" between a good reply's first sentence and the rest.
         self.slow_sec = 0.3
         self.requests: list[dict] = []
+        #: When set, requests after this many are answered well whatever the mode (a fault that passes).
+        self.ok_after: int | None = None
         self.stop_stalling = threading.Event()
         server = self
 
@@ -64,7 +66,7 @@ class FaultServer:
             def do_POST(self) -> None:
                 body = json.loads(self.rfile.read(int(self.headers.get("content-length", 0))))
                 server.requests.append(body)
-                mode = server.mode
+                mode = server.mode if server.ok_after is None or len(server.requests) <= server.ok_after else "ok"
                 if mode == "stall":
                     server.stop_stalling.wait(30)
                     return

@@ -306,3 +306,37 @@ def test_a_gateway_whose_model_server_is_dead_says_so_on_the_bus_and_is_ready_on
     finally:
         revived.close()
     assert gateway.stop(timeout=10) == 0
+
+
+def test_an_anticipated_reply_that_came_out_a_fallback_is_made_again_and_a_fired_hand_takes_it() -> None:
+    """Issue 25: a hand is announced while the question is open, maybe long before it goes up; a reply made
+    ahead that came out a fallback is made again rather than afresh when the hand goes up."""
+    from heedful.services.gateway.prepared import Prepared
+
+    server = FaultServer("field_name")  # every output names a sensor field: refused, then a fallback
+    server.ok_after = len(CONFIG.temperatures)  # the first making's attempts, one per temperature; then good replies
+
+    async def go() -> tuple[list[m.PreparedReply], m.LLMResponse | None]:
+        backend = Backend(server.endpoint)
+        await backend.discover_model()
+        ready: list[m.PreparedReply] = []
+        prepared = Prepared(Responder(GatewayConfig(strategy="fewshot_chat"), backend), on_ready=lambda _robot, reply: ready.append(reply))
+        now = time.time()
+        hand = m.PendingTrigger(id="t-hand", robot_id="marty-1", type="hand_raised", observation=trigger().observation, quiz=context(),
+                                fires_at=now + 1.0, t=now, anticipated=True)
+        try:
+            prepared.announce(hand, "marty-1")
+            deadline = time.monotonic() + 20
+            while not ready and time.monotonic() < deadline:
+                await asyncio.sleep(0.05)
+            fired = trigger("hand_raised", id="t-fired", observation=trigger().observation, quiz=context(), pending_id="t-hand")
+            return ready, await prepared.take(fired, "marty-1", wait=1.0, received=time.time())
+        finally:
+            await backend.aclose()
+
+    try:
+        ready, taken = asyncio.run(go())
+    finally:
+        server.close()
+    assert [r.pending_id for r in ready] == ["t-hand"] and ready[0].text in OK_ANSWERS
+    assert taken is not None and taken.prepared and taken.text == ready[0].text

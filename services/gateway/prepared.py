@@ -38,6 +38,8 @@ COLOURING: frozenset[str] = frozenset({"tired"})
 #: Time kept before a trigger fires for its prepared reply's sound to be made (Piper took
 #: 0.5-0.8 s for a two-sentence reply while the demo ran).
 SOUND_SEC = 1.0
+#: Times an anticipated reply that came out a fallback is made again before its trigger fires.
+RETRIES = 2
 
 
 @dataclass
@@ -57,6 +59,8 @@ class Prepared:
         #: Told of each reply made ahead (not of fallbacks), so its sound can be made ahead too.
         self.on_ready = on_ready
         self._by_id: dict[tuple[str, str], Preparation] = {}
+        #: How often an anticipated reply that came out a fallback was made again, by robot and announcement.
+        self._retries: dict[tuple[str, str], int] = {}
         #: Anticipated replies cancelled to make way for real work, to be made again after it.
         self._deferred: dict[tuple[str, str], m.PendingTrigger] = {}
 
@@ -93,6 +97,7 @@ class Prepared:
         key = (robot_id, pending.id)
         if pending.state == "cancelled":
             self._deferred.pop(key, None)
+            self._retries.pop(key, None)
             old = self._by_id.pop(key, None)
             if old is not None:
                 old.task.cancel()
@@ -117,12 +122,22 @@ class Prepared:
 
     def _made(self, key: tuple[str, str], task: asyncio.Task[m.LLMResponse]) -> None:
         prep = self._by_id.get(key)
-        if prep is None or prep.task is not task or task.cancelled() or task.exception() is not None or self.on_ready is None:
+        if prep is None or prep.task is not task or task.cancelled() or task.exception() is not None:
             return
         made = task.result()
-        if made.fallback_used:
-            return
         robot_id, pending = key[0], prep.pending
+        if made.fallback_used:
+            # An anticipated trigger may not fire for a while: try again (a few times), rather than make it
+            # afresh when it fires (a classroom's fresh hand reply then missed its deadline).
+            if pending.anticipated and self._retries.get(key, 0) < RETRIES:
+                self._retries[key] = self._retries.get(key, 0) + 1
+                del self._by_id[key]
+                log.info("the reply made ahead for %s on %s was a fallback (%s); making it again", pending.type, robot_id,
+                         made.fallback_reason)
+                self.announce(msgspec.structs.replace(pending, fires_at=time.time() + max(0.0, pending.fires_at - pending.t)), robot_id)
+            return
+        if self.on_ready is None:
+            return
         self.on_ready(robot_id, m.PreparedReply(pending_id=pending.id, robot_id=robot_id, type=pending.type, text=made.text,
                                                 made_sec=made.total_sec, t=time.time()))
 
@@ -157,6 +172,7 @@ class Prepared:
     async def take(self, trigger: m.Trigger, robot_id: str, wait: float, received: float) -> m.LLMResponse | None:
         """The prepared reply for a fired trigger, if it fits; waits up to ``wait`` for one being made."""
         self._deferred.pop((robot_id, trigger.pending_id), None)
+        self._retries.pop((robot_id, trigger.pending_id), None)
         prep = self._by_id.pop((robot_id, trigger.pending_id), None) if trigger.pending_id else None
         if prep is None:
             return None
