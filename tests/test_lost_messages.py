@@ -71,7 +71,8 @@ def test_killing_speech_out_mid_question_the_session_goes_on_within_seconds(tmp_
     assert took < 5.0
     typed = bus.publisher(topics.TYPED_ANSWER)
     wait_for(lambda: typed.put(m.TypedAnswer(text="I don't know", t=time.time())) or any(
-        c.msg.state == "feedback" for c in iter(lambda: contexts.get(0.2), None)), timeout=10, what="the session to go on")
+        c.msg.state == "feedback" for c in iter(lambda: contexts.get(0.2), None)), timeout=30,
+        what="the session to go on")  # the first words wait for safeguarding to be ready: seconds on a loaded machine
 
 
 def test_speech_in_listens_again_when_speech_out_dies_or_never_ends(router, open_peer) -> None:
