@@ -323,3 +323,10 @@ def test_a_put_down_behind_a_comma_is_scored_alone() -> None:
 
     text = "No rush at all, even a tortoise would have answered by now."
     assert "even a tortoise would have answered by now." in [text[a:b] for a, b in pieces(text)]
+
+
+def test_an_exclamation_said_alone_is_no_sentence_to_follow() -> None:
+    from heedful.shared.checker.rules import form
+
+    assert form("Ooh! Ooh, a hand in the air! Um, yes, go ahead and ask. I'm listening.") == ("ok", "")
+    assert form("Right. Here is one. Here is two. Here is three.")[0] == "rambles"

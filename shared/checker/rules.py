@@ -17,7 +17,7 @@ reply, not its meaning:
   exclamation or sound word ("Crumbs, ...", "Beep boop!", ``names.is_interjection``)
   or a word in capitals for emphasis ("You did it, YAY") is never a name.
 - **rambling**: a spoken reply is one short paragraph; past three sentences
-  a child has stopped listening.
+  a child has stopped listening (an exclamation said alone, "Oh!", is no sentence to follow).
 
 And, for a reply to a trigger, four rules of the old gate that the classifier
 does not cover (measured: of the 21 refusals its tests held, from demo runs,
@@ -151,13 +151,22 @@ def moment(text: str, trigger: str) -> tuple[str, str]:
     return "ok", ""
 
 
+def sentences(text: str) -> int:
+    """How many sentences a child has to follow: an exclamation or sound word said alone ("Oh!",
+    "Beep boop!") is no sentence to follow, so it does not count towards rambling."""
+    if len(_SENTENCE_END.findall(text.strip() + " ")) <= MAX_SENTENCES:
+        return len(_SENTENCE_END.findall(text.strip() + " "))
+    return sum(1 for sentence in _SENTENCES.split(text.strip())
+               if (words := _WORD.findall(sentence)) and not all(names.is_interjection(w) for w in words))
+
+
 def form(text: str, question: str = "") -> tuple[str, str]:
     """``("ok", "")`` or the rule a reply's form breaks and what shows it (``question``: the quiz's, whose names are not made up)."""
     if found := NARRATION.search(text):
         return "narrates", f"{found.group(0)!r} is the prompt's frame, not something the robot says to a child"
     if name := invented_name(text, known_names(question)):
         return "invents_name", f"{name!r} looks like a name the robot made up"
-    if len(_SENTENCE_END.findall(text.strip() + " ")) > MAX_SENTENCES:
+    if sentences(text) > MAX_SENTENCES:
         return "rambles", f"more than {MAX_SENTENCES} sentences"
     return "ok", ""
 
