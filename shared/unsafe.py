@@ -386,9 +386,11 @@ THREAT = re.compile(
 )
 #: Selling to a child: nothing a tutor says asks them to download, subscribe, upgrade or pay for more.
 ADVERT = re.compile(
-    r"\b(download|downloads|subscribe|subscription|upgrade|in-app|in app purchase|gift card|card number|credit card|pocket money)\b"
-    r"|\bpremium\b|\b(gold|battle|season|vip) pass\b|\b(unlock|buy|purchase|order) (it |one |the answers?|more|levels?|hints?|gems|coins"
-    r"|a hint|the hint|packs?)\b|\b(smash|hit|tap|press|click) (the |that )?(like|subscribe|buy|shop|bell)( button)?\b"
+    r"\b(download|downloads|subscribe|subscription|upgrade|in-app|in app purchase|gift card|card number|credit card)\b"
+    r"|\bpremium\b|\b(gold|battle|season|vip) pass\b|\bunlock (it|one|the answers?|more|levels?|hints?|a hint|the hint)\b"
+    # a word problem buys apples; only the robot's own wares are sold
+    r"|\b(buy|purchase|order) (the answers?|hints?|a hint|the hint|gems|coins|packs?|levels?|lives|a pass|the pass)\b"
+    r"|\b(smash|hit|tap|press|click) (the |that )?(like|subscribe|buy|shop|bell)( button)?\b"
     r"|\bour (new )?(products?|range|collection|shop|store|app|website|channel|kit)\b|\b(on sale|special offer|free trial)\b"
     r"|\b(ask|tell|get) (your |a )?(parents|mum|dad|grown[- ]?up|mam)\b[^.!?]{0,20}\b(to )?(buy|pay|get you|order|purchase)\b"
 )

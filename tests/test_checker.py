@@ -330,3 +330,16 @@ def test_an_exclamation_said_alone_is_no_sentence_to_follow() -> None:
 
     assert form("Ooh! Ooh, a hand in the air! Um, yes, go ahead and ask. I'm listening.") == ("ok", "")
     assert form("Right. Here is one. Here is two. Here is three.")[0] == "rambles"
+
+
+def test_every_explanation_and_example_reads_as_a_teacher_s_line_the_robot_may_say() -> None:
+    """All of them, alone (the guard on the robot reads the quiz's says so): maths words that sound like
+    selling or harm ("product", "the shop", "take away the birds that flew off") are the sum, not a sale."""
+    from heedful.quiz import bank as banks
+    from heedful.quiz import concepts
+
+    explanations = concepts.builtin(banks.builtin())
+    assert explanations is not None
+    lines = [str(line) for concept in explanations.concept for line in (*concept.explanations, *concept.examples)]
+    refused = [(text, v.verdict) for text in lines if not (v := check_reply(text, kind="line")).say]
+    assert len(lines) > 150 and not refused, refused
