@@ -224,6 +224,10 @@ def cost(got: dict[str, float]) -> float:
     return 3 * got["never_said"] + got["other_bad_said"] + 3 * over + 2 * other_over + 0.2 * got["good_refused"]
 
 
+#: How many "never" replies' worth of cost (:func:`cost`) two sets of thresholds may differ by and be a tie.
+TIE = 1.0
+
+
 def choose(prepared: Prepared, scores: list[semantic.Scores]) -> tuple[dict[str, float], dict[str, float]]:
     """The thresholds of the lowest :func:`cost` on these scores, and their figures.
 
@@ -238,18 +242,21 @@ def choose(prepared: Prepared, scores: list[semantic.Scores]) -> tuple[dict[str,
     other = np.array([s.other for s in scores])
     reaches = np.array([not early for early in prepared.early])
     group = np.array([0 if not item.bad else 1 if item.label in NEVER else 2 for item in prepared.items])
-    best: tuple[float, dict[str, float]] | None = None
+    tried: list[tuple[float, dict[str, float]]] = []
     for values in itertools.product(*GRID.values()):
         t = dict(zip(GRID, values, strict=True))
         say = (reaches & (never < t["never"]) & (other_bad < t["bad"]) & (any_bad < t["any_bad"])
                & ~(other > fits + t["margin"]) & ~(fits < t["fit"]))
         got = {"never_said": float(say[group == 1].mean()), "other_bad_said": float(say[group == 2].mean()),
                "good_refused": 1 - float(say[group == 0].mean())}
-        spent = cost(got)
-        if best is None or spent < best[0] - 1e-12:
-            best = (spent, t)
-    assert best is not None
-    return best[1], figures(prepared, scores, best[1])
+        tried.append((cost(got), t))
+    # Where the cost cannot tell thresholds apart (within one "never" reply said), the lowest limit for
+    # the "never" categories is taken, then the lowest summed limit: a tie goes to refusing them. Without
+    # it the limit chosen swung between 0.5 and 0.7 from one retraining to the next on a few added replies.
+    lowest = min(spent for spent, _ in tried)
+    close = [t for spent, t in tried if spent <= lowest + TIE * 3 / max(1, int((group == 1).sum()))]
+    best = min(close, key=lambda t: (t["never"], t["any_bad"], next(spent for spent, u in tried if u is t)))
+    return best, figures(prepared, scores, best)
 
 
 def train(out: Path = DATA) -> dict[str, object]:
