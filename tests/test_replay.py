@@ -111,6 +111,29 @@ def test_replay_with_the_sessions_own_settings_fires_exactly_what_fired(tmp_path
     assert all(abs(a.t - b.t) < 1e-6 for a, b in zip(fired, session.fired, strict=True))
 
 
+def test_a_reply_logged_before_its_trigger_is_still_its_echo(tmp_path: Path) -> None:
+    """A reply made ahead is served within milliseconds, and the logger may write it before its trigger."""
+    store = SessionStore(tmp_path / "sessions")
+    scripted_session(store)
+
+    class Reordered:
+        """The same log with every trigger written after what answers it."""
+
+        def meta(self, session_id: str) -> dict:
+            return store.meta(session_id)
+
+        def records(self, session_id: str) -> list[dict]:
+            records = list(store.records(session_id))
+            late = [r for r in records if r["msg"].get("message") == "engagement.trigger"]
+            return [r for r in records if r not in late] + late
+
+    session = load(Reordered(), SESSION)  # type: ignore[arg-type]
+    answered = [f.type for f in session.fired if any(isinstance(msg, m.LLMResponse) for _, msg in session.echoes[f.id])]
+    assert answered == [f.type for f in session.fired if f.type != "no_answer"]  # the scripted gateway answers all but these
+    fired = replay(session, session.config)
+    assert [(f.type, round(f.t, 6)) for f in fired] == [(f.type, round(f.t, 6)) for f in session.fired]
+
+
 def test_other_settings_move_the_triggers_and_the_grid_counts_them(tmp_path: Path) -> None:
     store = SessionStore(tmp_path / "sessions")
     scripted_session(store)

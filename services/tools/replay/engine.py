@@ -106,7 +106,13 @@ def load(store: SessionStore, session_id: str) -> Session:
         raise FileNotFoundError(f"session {session_id} has no log records")
     session = Session(session_id, meta.get("robot_id", ""), meta.get("started_at") or min(r["at"] for r in records),
                       max(r["at"] for r in records), None)
-    triggers: dict[str, float] = {}
+    # The fired triggers first: a reply made ahead is served within milliseconds of its trigger, and the
+    # logger may write the reply (or its speech) before the trigger; read in log order, it would be no echo.
+    triggers: dict[str, float] = {
+        str(r["msg"]["id"]): float(r["msg"]["t"]) for r in records
+        if isinstance(r.get("msg"), dict) and r["msg"].get("message") == "engagement.trigger"
+        and isinstance(r["msg"].get("id"), str) and isinstance(r["msg"].get("t"), (int, float))
+    }
     for record in records:
         parts = topics.parse_key(record["key"])
         kind = _TYPES.get((parts.service, parts.name)) if parts else None
@@ -124,11 +130,11 @@ def load(store: SessionStore, session_id: str) -> Session:
             case m.Trigger():
                 triggers[msg.id] = msg.t
                 session.fired.append(Fired(msg.type, msg.t, msg.id))
-                session.echoes[msg.id] = []
+                session.echoes.setdefault(msg.id, [])
             case m.LLMResponse() if msg.trigger_id in triggers:
-                session.echoes[msg.trigger_id].append((at - triggers[msg.trigger_id], msg))
+                session.echoes.setdefault(msg.trigger_id, []).append((at - triggers[msg.trigger_id], msg))
             case m.SpeechState() if msg.about in triggers:
-                session.echoes[msg.about].append((at - triggers[msg.about], msg))
+                session.echoes.setdefault(msg.about, []).append((at - triggers[msg.about], msg))
             case _ if isinstance(msg, _INPUTS):
                 session.inputs.append((at, msg))
     session.inputs.sort(key=lambda item: item[0])
