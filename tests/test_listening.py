@@ -21,7 +21,7 @@ from heedful.quiz.intent import Intent, classify
 from heedful.services.speech_in.config import SpeechInConfig
 from heedful.services.speech_in.recognizers import WhisperRecognizer
 from heedful.services.speech_in.sources import to_16k
-from heedful.services.speech_in.turns import GOES_ON, UNFINISHED, Segmenter, SmartTurn, SmartTurnAndWords, segmenter_for
+from heedful.services.speech_in.turns import GOES_ON, UNFINISHED, Segmenter, SmartTurn, SmartTurnAndWords, counting_on, segmenter_for
 from heedful.services.speech_in.vad import SAMPLE_RATE, WINDOW, WINDOW_SEC, EnergyDetector, SileroDetector
 from heedful.services.speech_out.synth import PiperSynth
 from heedful.services.tools.models.catalogue import for_profile
@@ -176,6 +176,35 @@ def test_unfinished_words_are_read_from_the_end() -> None:
         assert GOES_ON.search(said.lower()), said
     for said in ("56.", "Twelve.", "It's 15", "Nineteen."):
         assert not GOES_ON.search(said.lower()), said
+
+
+def test_a_sentence_broken_off_before_its_verb_or_object_is_unfinished() -> None:
+    """A thinking child stops after a subject, a helper or a verb that needs what follows; Whisper still writes a full stop."""
+    for said in ("Can we?", "I want.", "Tell me.", "What does?", "How do I?", "It might be...", "I think that.", "Does it?",
+                 "Could you?", "We really need", "Show me"):
+        assert UNFINISHED.search(said.lower()), said
+    for said in ("Can you help me?", "It could be twelve.", "What do I do?", "Thank you.", "I need a hint.", "Why is it?",
+                 "Tell me again.", "Is it odd?"):
+        assert not UNFINISHED.search(said.lower()), said
+    # Counting aloud is working the answer out; a correction or a sum is not counting.
+    for said in ("10. 11.", "Let me count. 7, 8,", "twenty one, twenty two"):
+        assert counting_on(said), said
+    for said in ("12, no, 13.", "Seven times eight is 56.", "10, 12.", "1.5, 2.5", "Eleven."):
+        assert not counting_on(said), said
+
+
+def test_a_child_who_stops_after_i_need_or_counting_is_waited_for(piper: PiperSynth, tiny: WhisperRecognizer) -> None:
+    """tiny.en writes "I need." and "10. 11." at the pause: read as a whole sentence, each was closed there.
+
+    A finished request after them still closes after 0.3 s of quiet.
+    """
+    for first, then in (("I need,", "a hint."), ("Ten, eleven,", "twelve.")):
+        audio = np.concatenate([quiet(1.0), voice(piper, first), quiet(1.5), voice(piper, then), quiet(3.5)])
+        heard = run(Segmenter(silero(), end_of_turn=SmartTurnAndWords(None, tiny)), audio)
+        assert len(heard) == 1, [(u.end, u.why, u.heard) for u in heard]
+    (heard,) = run(Segmenter(silero(), end_of_turn=SmartTurnAndWords(None, tiny)),
+                   np.concatenate([quiet(1.0), voice(piper, "I need a hint."), quiet(2.0)]))
+    assert heard.why == "finished" and heard.closed - heard.end <= 0.3 + WINDOW_SEC, (heard.closed - heard.end, heard.heard)
 
 
 @pytest.fixture(scope="module")

@@ -30,6 +30,8 @@ from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
+from heedful.shared.numbers import SCALES, TENS, UNITS, numbers
+
 from .vad import SAMPLE_RATE, WINDOW, WINDOW_SEC, Detector, EnergyDetector, SileroDetector, Utterance
 
 if TYPE_CHECKING:
@@ -108,13 +110,46 @@ class SmartTurn:
 UNFINISHED = re.compile(
     r"\b(um+|uh+|uhm+|erm*|hmm+|mm+|the|a|an|and|or|but|so|if|because|then|is|are|was|it'?s|that'?s|than|of|to|for|by|with"
     r"|from|times|plus|minus|divided|multiplied|add|take|equals|let me think|i think it'?s|wait|hold on|i mean|no|actually"
+    # A sentence broken off before its verb or its object: a subject with no verb yet ("How do I...",
+    # "Can we..."), a question word with only its helper ("What does..."), a modal with no verb ("It
+    # could be..."), a verb with nothing after it ("I need...", "Give me...", "I think it...").
+    r"|i|we|they|he|she|(could|might|would|should|must|may|will|can) be|let'?s|(can|could|will|would) you"
+    r"|(what|how|why|where|when|who|which) (do|does|did|can|could|would|should|will)"
+    r"|(i|we)( really| just| still)? (need|want|think|guess|reckon|have|got|'?d say|would say|will say)"
+    r"|let me|(?<!you )(give|tell|show) me|i think (it|that|the answer)"
     r")\W*$"
+    # A question's opening and nothing else: "Is it...", "Do we...".
+    r"|^(is|are|was|can|could|do|does|did|will|would|should) (it|this|that|the answer)\W*$"
     # Whisper writes a voice that trails off with a comma, a dash or dots ("Fifty,", "I think it's...").
     r"|(,|-|\.\.\.|…)\s*$"
 )
 #: Number words a number can go on from ("Fifty... six", "A hundred... and twenty"): an utterance
 #: ending on one is asked again after ``again_after_sec`` of quiet rather than closed at once.
 GOES_ON = re.compile(r"\b(twenty|thirty|forty|fifty|sixty|seventy|eighty|ninety|hundred|thousand|[2-9]0|[1-9]00)\W*$")
+#: The numbers at the end of what was said, with the pause marks between them ("... 10, 11.", "ten eleven").
+_NUMBERS_AT_END = re.compile(
+    rf"(?:\b(?:\d+|{'|'.join(sorted({*UNITS, *TENS, *SCALES, 'and', 'a'}, key=len, reverse=True))})\b|[\s,;.-])+$"
+)
+
+
+def counting_on(said: str) -> bool:
+    """Whether ``said`` ends counting up ("Ten, eleven...", "Let me count. 10, 11."): the child may count on.
+
+    Its last two numbers are whole and the second is one more than the first, with nothing but
+    pauses between them; the quiz would read the last as the answer.
+    """
+    tail = _NUMBERS_AT_END.search(said.lower())
+    if tail is None:
+        return False
+    stretches = [part for part in re.split(r"[,;]|\.(?!\d)", tail.group()) if part.strip()]
+    if len(stretches) >= 2:  # "21, 22": each stretch one number
+        values = [numbers(part) for part in stretches[-2:]]
+        if any(len(v) != 1 for v in values):
+            return False
+        last = [v[0] for v in values]
+    else:  # "10 11", written without marks
+        last = numbers(tail.group())[-2:]
+    return len(last) == 2 and all(v.denominator == 1 for v in last) and last[1] - last[0] == 1
 
 
 class SmartTurnAndWords:
@@ -183,10 +218,11 @@ class SmartTurnAndWords:
             return p
         self.heard = self._written
         said = self.heard[0].lower()
-        if not said or UNFINISHED.search(said):
+        if not said or UNFINISHED.search(said) or counting_on(said):
+            # A child counting aloud ("Ten, eleven...") is working the answer out: heard out to the bound.
             return 0.0
-        # Words that may go on ("Fifty..."), or that mean nothing yet to the quiz ("Maybe", "I
-        # need", "Wait": a child who has finished has said an answer, a question or a request),
+        # Words that may go on ("Fifty..."), or that mean nothing yet to the quiz
+        # ("Maybe", "Wait": a child who has finished has said an answer, a question or a request),
         # are heard out a little longer. Not to the bound: on the benchmark's held-out half most
         # of what tiny.en wrote as nothing the quiz reads was a finished answer misheard.
         if quiet < self.again_after_sec and (GOES_ON.search(said) or classify(said).kind == "unclear"):
