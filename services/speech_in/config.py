@@ -45,7 +45,10 @@ class SpeechInConfig(Settings, frozen=True, kw_only=True):
     #: babble at 10 dB (``./run bench listening``, 98 utterances, tiny.en, load 10): end of speech
     #: -> transcript p50 0.58 s with "words", 1.24 s with "smart-turn+words", 1.68 s with
     #: "silence" (at load 5: 0.44 / 0.82 / 1.55 s); pairs of turns 1.5 s apart merged 12.5% / 18.8% / 18.8%; intent 57% / 58% / 62%;
-    #: but utterances with a pause inside cut in two 44% / 39% / 36%.
+    #: but utterances with a pause inside cut in two 44% / 39% / 36%. Since the words check waits on a
+    #: sentence broken off before its verb or object ("I need.", "How do I?") and on counting aloud,
+    #: "words" cuts 11.8% of them on the bench's tune half (35.3% before) and 10.5% on its held-out
+    #: half (26.3% before), close p50 unchanged (tiny.en, 10 dB, load 4-6).
     end_of_turn: Literal["smart-turn+words", "smart-turn", "words", "silence"] = "words"
     turn_model: str = "smart-turn-v3.2-cpu.onnx"
     #: Quiet after which the end of turn is asked; a finished answer is closed then. 0.2 s cut

@@ -12,8 +12,9 @@ How long a pause is enough is the end-of-turn question:
   asked again at the next pause;
 - with :class:`SmartTurnAndWords`, the recogniser also
   reads the words where the model says finished, and words that cannot end a
-  sentence ("than", "it's", "um", "let me think") make it wait; the
-  transcript made there is the one the quiz gets.
+  sentence ("than", "it's", "um", "let me think", "I need", "How do I") or a
+  child counting aloud ("Ten, eleven") make it wait; the transcript made
+  there is the one the quiz gets.
 
 Pure and clocked by the audio itself: a test feeds windows and reads utterances.
 """
