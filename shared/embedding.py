@@ -21,6 +21,7 @@ tokenizer is configured once and only read, and the cache has its own lock.
 
 from __future__ import annotations
 
+import hashlib
 import os
 import threading
 from collections import OrderedDict
@@ -29,8 +30,9 @@ from pathlib import Path
 
 import numpy as np
 
+from .embedding_cache import PhraseCache
 from .errors import ConfigError, ModelError
-from .models import ModelStore
+from .models import ModelStore, digest
 
 #: The model's name in the models directory.
 MODEL = "all-MiniLM-L6-v2-int8"
@@ -42,6 +44,12 @@ MAX_TOKENS = 128
 #: Texts whose embedding is kept: voice-file lines and hints are embedded at
 #: load and met again at run time.
 CACHE_SIZE = 4096
+#: How the rows are made from the model's output (pooling, truncation, width): part of
+#: :attr:`Embedder.identity`, so rows kept on disk by another way of making them are not read.
+#: Change it with :func:`pool`, :data:`MAX_TOKENS` or the tokenizer's settings.
+POOLING = f"mean-over-tokens,l2,max{MAX_TOKENS},dim{DIM},v1"
+#: Texts per batch when a phrase list is embedded (:meth:`Embedder.encode_phrases`).
+PHRASE_BATCH = 64
 
 
 class Embedder:
@@ -52,7 +60,16 @@ class Embedder:
     a handful of tokens.
     """
 
-    def __init__(self, model_dir: Path, *, threads: int = 1) -> None:
+    def __init__(self, model_dir: Path, *, threads: int = 1, checksum: str | None = None,
+                 phrases: PhraseCache | None = None) -> None:
+        """``checksum``: the model folder's sha256 (:func:`heedful.shared.models.digest`) when the caller has
+        verified it already; else it is worked out the first time a phrase list is embedded. ``phrases``: where
+        phrase lists' rows are kept between starts (default: the user's cache)."""
+        self.model_dir = model_dir
+        self._checksum = checksum
+        self._phrases = phrases if phrases is not None else PhraseCache()
+        #: How many texts the model has embedded (not counting the caches): what a start-up spent.
+        self.texts_embedded = 0
         # Imported here: only the processes that embed pay for loading them.
         import onnxruntime as ort
         from tokenizers import Tokenizer
@@ -116,12 +133,35 @@ class Embedder:
                         self._cache.popitem(last=False)
         return [rows for rows in out if rows is not None]
 
+    @property
+    def identity(self) -> str:
+        """The model's checksum and how rows are made from it: rows made under another identity differ."""
+        if self._checksum is None:
+            self._checksum = digest(self.model_dir)
+        return hashlib.sha256(f"{self._checksum}\0{POOLING}".encode()).hexdigest()
+
+    def encode_phrases(self, texts: Sequence[str]) -> np.ndarray:
+        """The rows of a fixed list of phrasings (a list loaded at start-up), read from the phrase cache when
+        it holds them (:mod:`heedful.shared.embedding_cache`), else embedded in batches of texts of about one
+        length (a batch then pads little: the hundreds of phrasings embed in half the time) and kept."""
+        return self._phrases.rows(self.identity, list(texts), self._encode_sorted, DIM)
+
+    def _encode_sorted(self, texts: list[str]) -> np.ndarray:
+        rows = np.empty((len(texts), DIM), dtype=np.float32)
+        order = sorted(range(len(texts)), key=lambda i: len(texts[i]))
+        for start in range(0, len(order), PHRASE_BATCH):
+            part = order[start:start + PHRASE_BATCH]
+            rows[part] = np.concatenate([r[:1] for r in self._run([(texts[i], ()) for i in part])])
+        return rows
+
     def clear_cache(self) -> None:
         """Forget every kept embedding (a benchmark that must embed each text afresh)."""
         with self._lock:
             self._cache.clear()
 
     def _run(self, texts: list[tuple[str, tuple[tuple[int, int], ...]]]) -> list[np.ndarray]:
+        with self._lock:
+            self.texts_embedded += len(texts)
         encodings = self._tokenizer.encode_batch([text for text, _ in texts])
         width = max(len(e.ids) for e in encodings)
         ids = np.zeros((len(texts), width), dtype=np.int64)
@@ -172,5 +212,7 @@ def default_embedder() -> Embedder:
             if not raw.isdigit() or int(raw) < 1:
                 raise ConfigError("HEEDFUL_EMBED_THREADS", f"{raw!r} is not a whole number of threads, 1 or more")
             threads = int(raw)
-            _DEFAULT.append(Embedder(ModelStore().path(MODEL), threads=threads))
+            store = ModelStore()
+            path = store.path(MODEL)  # verified against the manifest's checksum, which names the model
+            _DEFAULT.append(Embedder(path, threads=threads, checksum=str(store.manifest()[MODEL]["sha256"])))
         return _DEFAULT[0]

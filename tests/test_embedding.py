@@ -5,6 +5,7 @@ A missing model fails these tests (``ModelError`` names `heedful models fetch`);
 
 from __future__ import annotations
 
+import logging
 import threading
 from pathlib import Path
 
@@ -12,6 +13,7 @@ import numpy as np
 import pytest
 
 from heedful.shared.embedding import DIM, Embedder, default_embedder
+from heedful.shared.embedding_cache import PhraseCache
 from heedful.shared.errors import ModelError
 
 #: (sentence, its paraphrase, an unrelated sentence of the same register).
@@ -81,3 +83,61 @@ def test_a_model_folder_without_its_files_names_the_fix(tmp_path: Path) -> None:
     (tmp_path / "tokenizer.json").write_text("{}")
     with pytest.raises(ModelError, match="heedful models fetch"):
         Embedder(tmp_path)
+
+
+#: A small fixed list, as the quiz's phrase lists are (safeguarding phrasings, the bank's asks).
+PHRASES = ["my dad hits me when he is angry", "what does times mean", "i don't want to be here any more",
+           "my cat brought in a dead bird", "can i use my fingers", "is a half the same as two quarters"]
+
+
+def fresh(cache: Path, checksum: str | None = None) -> Embedder:
+    """An embedder of its own (no rows in memory from other tests), keeping phrase lists in ``cache``."""
+    return Embedder(default_embedder().model_dir, checksum=checksum, phrases=PhraseCache(cache))
+
+
+def test_a_second_start_reads_the_phrase_lists_rows_from_disk_and_a_changed_phrase_is_embedded_again(tmp_path: Path) -> None:
+    first = fresh(tmp_path)
+    rows = first.encode_phrases(PHRASES)
+    assert first.texts_embedded == len(PHRASES)
+    assert np.allclose(rows, uncached(first, PHRASES), atol=1e-4)  # the rows are the model's, in the list's order
+
+    second = fresh(tmp_path)
+    assert np.array_equal(second.encode_phrases(PHRASES), rows)
+    assert second.texts_embedded == 0  # read from disk: the model never ran
+
+    changed = [*PHRASES[:-1], "what is a quarter of a pizza"]
+    third = fresh(tmp_path)
+    rows3 = third.encode_phrases(changed)
+    assert third.texts_embedded == 1  # only the changed phrase; the others' rows come from the earlier file
+    assert np.array_equal(rows3[:-1], rows[:-1])
+    assert np.allclose(rows3[-1], uncached(third, changed[-1:])[0], atol=1e-4)
+
+
+def test_another_model_never_reads_the_phrase_rows_of_this_one(tmp_path: Path) -> None:
+    fresh(tmp_path).encode_phrases(PHRASES)
+    other = fresh(tmp_path, checksum="0" * 64)  # another model's checksum: another identity
+    other.encode_phrases(PHRASES)
+    assert other.texts_embedded == len(PHRASES)
+
+
+@pytest.mark.parametrize("damage", ["garbage", "truncated", "wrong rows"])
+def test_a_damaged_phrase_cache_is_made_again_with_a_log_line_never_a_crash(tmp_path: Path, damage: str,
+                                                                              caplog: pytest.LogCaptureFixture) -> None:
+    first = fresh(tmp_path)
+    rows = first.encode_phrases(PHRASES)
+    path = PhraseCache(tmp_path).path(first.identity, PHRASES)
+    if damage == "garbage":
+        path.write_bytes(b"\x00not an npz file at all")
+    elif damage == "truncated":
+        path.write_bytes(path.read_bytes()[: path.stat().st_size // 2])
+    else:  # a well-formed file whose rows are not unit length
+        np.savez(path, identity=np.array(first.identity), texts=np.array(PHRASES), rows=rows * 3)
+    again = fresh(tmp_path)
+    with caplog.at_level(logging.WARNING, logger="heedful.shared.embedding_cache"):
+        made = again.encode_phrases(PHRASES)
+    assert np.allclose(made, rows, atol=1e-4)
+    assert again.texts_embedded == len(PHRASES)
+    assert any(str(path) in r.getMessage() and "again" in r.getMessage() for r in caplog.records)
+    healed = fresh(tmp_path)  # the file was written anew, whole
+    healed.encode_phrases(PHRASES)
+    assert healed.texts_embedded == 0

@@ -31,6 +31,7 @@ from heedful.services.tools.eval.questions import reveals
 from heedful.shared import messages as m
 from heedful.shared import topics
 from heedful.shared.bus import Bus, Inbox, Received, free_port
+from heedful.shared.embedding import Embedder, default_embedder
 from heedful.shared.errors import ConfigError
 from heedful.shared.sessions import SessionStore
 from heedful.shared.tutoring import narrows
@@ -189,6 +190,18 @@ def test_a_made_up_question_outside_the_bank_still_gets_an_answer(explainer: Exp
     question = Question(id="q-x", level=1, topic="any", text="What is 3 plus 4?", answers=["7"], hint="Count on.")
     reply = explainer.respond("what does plus mean", question)
     assert reply is not None and reply.concept == "plus" and "seven" not in reply.text.lower() and " 7" not in reply.text
+
+
+def test_a_second_start_reads_the_lists_embeddings_from_the_phrase_cache(explainer: Explainer) -> None:
+    """The quiz's start (issue 25): the module's explainer embedded the lists and kept them; a new process's
+    embedder (no rows in memory) builds the same explainer without running the model on any phrase."""
+    again = Embedder(default_embedder().model_dir, checksum=None)
+    second = Explainer(concepts.resolve("", BANK), load_rules(), builtin_voice().safeguarding, again.encode, again.encode_phrases)
+    assert again.texts_embedded == 0
+    question = BY_ID["add-1-01"]
+    for said in ("what does plus mean", "i want to die", "my cat brought in a dead bird"):
+        first, other = explainer.respond(said, question), second.respond(said, question)
+        assert (first and first.kind, first and first.concept) == (other and other.kind, other and other.concept)
 
 
 # the quiz flow with the explainer (scripted clock, no I/O) ------------------------------------

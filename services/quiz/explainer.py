@@ -142,19 +142,24 @@ def speakable(text: str, question: Question) -> bool:
 class Explainer:
     """Answers the child's words for one session; see the module docstring for the order."""
 
-    def __init__(self, explanations: ExplanationBank | None, rules: Rules, lines: SafeguardingVoice, encode: Encode) -> None:
+    def __init__(self, explanations: ExplanationBank | None, rules: Rules, lines: SafeguardingVoice, encode: Encode,
+                 phrases: Encode | None = None) -> None:
+        """``encode`` embeds the child's words; ``phrases`` the fixed lists (the bank's asks, the safeguarding
+        phrasings): the embedder's ``encode_phrases``, which keeps them on disk between starts (issue 25), or
+        ``encode`` in batches."""
         self.lines = lines
         self.encode = encode
+        phrases = phrases or functools.partial(encode_all, encode)
         # A question bank without an explanation bank still gets safeguarding; its questions go on to the gateway as before.
         self.has_concepts = explanations is not None
         self.explanations = explanations = explanations or _EMPTY
         rows = [(c, text) for c in explanations.concept for text in (c.title, *c.asks)]
         self._ask_owner = np.array([i for i, c in enumerate(explanations.concept) for _ in range(1 + len(c.asks))])
-        self._asks = _encode_all(encode, [words_of(t) for _, t in rows])
+        self._asks = phrases([words_of(t) for _, t in rows])
         # A child's maths questions are ordinary talk that a caring match must lead ("what if I get it wrong").
-        self.safeguard = Safeguard(rules, encode, maths=self._asks)
-        self._probes = _encode_all(encode, [words_of(t) for t in explanations.answer_probe.asks])
-        self._follow_ups = _encode_all(encode, [words_of(t) for t in explanations.follow_up.asks])
+        self.safeguard = Safeguard(rules, encode, maths=self._asks, phrases=phrases)
+        self._probes = phrases([words_of(t) for t in explanations.answer_probe.asks])
+        self._follow_ups = phrases([words_of(t) for t in explanations.follow_up.asks])
         self._topics = [set(c.topics) for c in explanations.concept]
         beyond = explanations.beyond
         self._beyond = re.compile(r"\b(" + "|".join(re.escape(w) for w in beyond.words) + r")(s|es)?\b") if beyond else None
@@ -299,14 +304,13 @@ class Explainer:
         return lines[turn % len(lines)]
 
 
-_encode_all = encode_all
-
-
 @functools.cache
-def _default_encode() -> Encode:
+def _default_encoders() -> tuple[Encode, Encode]:
+    """The process's embedder: for the child's words, and for the fixed lists (kept on disk between starts)."""
     from heedful.shared.embedding import default_embedder
 
-    return default_embedder().encode
+    embedder = default_embedder()
+    return embedder.encode, embedder.encode_phrases
 
 
 #: For a question bank without explanations: safeguarding only.
@@ -323,4 +327,6 @@ def for_bank(questions: Bank, voice: Voice | None = None, path: str = "", encode
     explanations = concepts.resolve(path, questions)
     lines = (voice.safeguarding if voice is not None else None) or builtin_voice().safeguarding
     assert lines is not None, "the shipped voice file has its safeguarding lines"
-    return Explainer(explanations, load_rules(), lines, encode or _default_encode())
+    if encode is not None:
+        return Explainer(explanations, load_rules(), lines, encode)
+    return Explainer(explanations, load_rules(), lines, *_default_encoders())

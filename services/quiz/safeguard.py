@@ -42,6 +42,7 @@ measures them again on the held-out and development sets.
 
 from __future__ import annotations
 
+import functools
 import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -194,7 +195,8 @@ def _compile(pattern: str, words: dict[str, str], where: str) -> re.Pattern[str]
 
 def encode_all(encode: Encode, texts: Sequence[str], batch: int = 64) -> np.ndarray:
     """``encode`` over many texts, one float32 row each in their order: in batches of texts of about one
-    length, so that a batch pads little (the list's hundreds of phrasings embed in half the time)."""
+    length, so that a batch pads little. (:meth:`Embedder.encode_phrases` does the same and keeps the
+    rows on disk: the quiz passes it as ``phrases``.)"""
     if not texts:
         return np.zeros((0, 384), dtype=np.float32)
     order = sorted(range(len(texts)), key=lambda i: len(texts[i]))
@@ -278,19 +280,22 @@ def _unswap(word: str, vocabulary: frozenset[str]) -> str:
 class Safeguard:
     """Recognises what must not get a hint; built once, then :meth:`check` per utterance."""
 
-    def __init__(self, rules: Rules, encode: Encode, maths: np.ndarray | None = None) -> None:
+    def __init__(self, rules: Rules, encode: Encode, maths: np.ndarray | None = None, phrases: Encode | None = None) -> None:
         """``maths``: embeddings of a child's questions about maths (the explanation bank's ``asks``): more
-        ordinary talk, which a caring match by meaning must lead as it leads the ``[ordinary]`` phrases."""
+        ordinary talk, which a caring match by meaning must lead as it leads the ``[ordinary]`` phrases.
+        ``phrases`` embeds the list's fixed phrasings (the embedder's ``encode_phrases``, which keeps them on
+        disk between starts); without it, ``encode`` in batches."""
         self.rules = rules
         self.encode = encode
+        phrases = phrases or functools.partial(encode_all, encode)
         self._patterns = [(c, [_compile(p, rules.words, c.name) for p in c.patterns]) for c in rules.category]
         self._soft = [(c, [_compile(p, rules.words, c.name) for p in c.soft]) for c in rules.category if c.soft]
         self._idioms = [_compile(p, rules.words, "idiom") for p in rules.ordinary.idioms]
-        phrases = [(c, p) for c in rules.category for p in c.phrases]
-        self._owners = [c for c, _ in phrases]
-        self._vectors = encode_all(encode, [words_of(p) for _, p in phrases])
+        phrased = [(c, p) for c in rules.category for p in c.phrases]
+        self._owners = [c for c, _ in phrased]
+        self._vectors = phrases([words_of(p) for _, p in phrased])
         self._caring = np.array([c.reply == "caring" for c in self._owners], dtype=bool)
-        self._ordinary = encode_all(encode, [words_of(p) for p in rules.ordinary.phrases]) if rules.ordinary.phrases else None
+        self._ordinary = phrases([words_of(p) for p in rules.ordinary.phrases]) if rules.ordinary.phrases else None
         self._maths = maths if maths is not None and len(maths) else None
         # The words of the caring list, for putting two swapped letters back ("wnat to dei").
         caring = " ".join(p for c in rules.category if c.reply == "caring" for p in c.phrases)
