@@ -134,6 +134,11 @@ class Embedder:
         return [rows for rows in out if rows is not None]
 
     @property
+    def words(self) -> frozenset[str]:
+        """The whole words the model's tokenizer knows (lower case, letters only): words spelt right."""
+        return frozenset(w for w in self._tokenizer.get_vocab() if w.isalpha() and w.isascii())
+
+    @property
     def identity(self) -> str:
         """The model's checksum and how rows are made from it: rows made under another identity differ."""
         if self._checksum is None:

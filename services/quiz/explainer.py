@@ -143,10 +143,11 @@ class Explainer:
     """Answers the child's words for one session; see the module docstring for the order."""
 
     def __init__(self, explanations: ExplanationBank | None, rules: Rules, lines: SafeguardingVoice, encode: Encode,
-                 phrases: Encode | None = None) -> None:
+                 phrases: Encode | None = None, known: frozenset[str] = frozenset()) -> None:
         """``encode`` embeds the child's words; ``phrases`` the fixed lists (the bank's asks, the safeguarding
         phrasings): the embedder's ``encode_phrases``, which keeps them on disk between starts (issue 25), or
-        ``encode`` in batches."""
+        ``encode`` in batches; ``known``: words spelt right (the embedding model's whole words), which
+        safeguarding does not respell."""
         self.lines = lines
         self.encode = encode
         phrases = phrases or functools.partial(encode_all, encode)
@@ -157,7 +158,9 @@ class Explainer:
         self._ask_owner = np.array([i for i, c in enumerate(explanations.concept) for _ in range(1 + len(c.asks))])
         self._asks = phrases([words_of(t) for _, t in rows])
         # A child's maths questions are ordinary talk that a caring match must lead ("what if I get it wrong").
-        self.safeguard = Safeguard(rules, encode, maths=self._asks, phrases=phrases)
+        # The bank's own words are spelt right too ("twos" is not "toes").
+        maths_words = frozenset(re.findall(r"[a-z']+", words_of(" ".join(t for _, t in rows))))
+        self.safeguard = Safeguard(rules, encode, maths=self._asks, phrases=phrases, known=known | maths_words)
         self._probes = phrases([words_of(t) for t in explanations.answer_probe.asks])
         self._follow_ups = phrases([words_of(t) for t in explanations.follow_up.asks])
         self._topics = [set(c.topics) for c in explanations.concept]
@@ -305,12 +308,13 @@ class Explainer:
 
 
 @functools.cache
-def _default_encoders() -> tuple[Encode, Encode]:
-    """The process's embedder: for the child's words, and for the fixed lists (kept on disk between starts)."""
+def _default_encoders() -> tuple[Encode, Encode, frozenset[str]]:
+    """The process's embedder: for the child's words, for the fixed lists (kept on disk between starts), and
+    the words its tokenizer knows."""
     from heedful.shared.embedding import default_embedder
 
     embedder = default_embedder()
-    return embedder.encode, embedder.encode_phrases
+    return embedder.encode, embedder.encode_phrases, embedder.words
 
 
 #: For a question bank without explanations: safeguarding only.

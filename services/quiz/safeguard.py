@@ -58,6 +58,8 @@ from heedful.quiz.intent import classify
 from heedful.shared.config import load_toml
 from heedful.shared.errors import ConfigError
 
+from .spelling import Speller
+
 #: What the robot does: the caring line and an alert, or one of the fixed lines of the voice file's
 #: ``[safeguarding]`` table of that name.
 Reply = Literal["caring", "private", "personal", "secret", "kind", "unwell", "need", "worry", "check_in"]
@@ -143,6 +145,8 @@ class Rules(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fields=Tru
     #: Named alternations the patterns share (``person = "mum|dad|..."``), written ``{person}`` in a pattern.
     words: dict[Annotated[str, Meta(pattern=r"^[a-z_]{1,30}$")], Phrase] = {}
     ordinary: Ordinary = Ordinary()
+    #: Children's spellings and what they stand for ("luv" = "love"), read before the patterns and the meaning.
+    spellings: dict[Annotated[str, Meta(pattern=r"^[a-z0-9']{1,30}$")], Annotated[str, Meta(pattern=r"^[a-z' ]{1,40}$")]] = {}
 
 
 @dataclass(frozen=True)
@@ -231,10 +235,11 @@ def _unleet(token: str, one: str) -> str:
     return "".join(_LEET.get(c, one if c == "1" else c) for c in token)
 
 
-def readings(text: str, vocabulary: frozenset[str] = frozenset()) -> list[str]:
+def readings(text: str, vocabulary: frozenset[str] = frozenset(), speller: Speller | None = None) -> list[str]:
     """The child's words as a careful reader takes them, however disguised: first the plain
     reading, then, where they differ, the same with letters spelt out joined up, digits used as
-    letters read as letters, and two swapped letters of a ``vocabulary`` word put back."""
+    letters read as letters, two swapped letters of a ``vocabulary`` word put back, words run
+    together split, and children's spellings respelt (``speller``: "luvs" is "loves")."""
     from heedful.shared.normalise import fold, normalise
 
     folded = fold(normalise(_LAUGHTER.sub(" haha ", text))).replace("’", "'").replace("‘", "'")
@@ -250,6 +255,8 @@ def readings(text: str, vocabulary: frozenset[str] = frozenset()) -> list[str]:
         # Words run together ("someonetouchesme", letters spelt out and joined) split into the list's words.
         split = " ".join(_segment(w, vocabulary) for w in unswapped.split())
         found += [leet, joined, unswapped, split]
+        if speller is not None:
+            found.append(speller.respell(split))
     return list(dict.fromkeys(found))
 
 
@@ -280,11 +287,13 @@ def _unswap(word: str, vocabulary: frozenset[str]) -> str:
 class Safeguard:
     """Recognises what must not get a hint; built once, then :meth:`check` per utterance."""
 
-    def __init__(self, rules: Rules, encode: Encode, maths: np.ndarray | None = None, phrases: Encode | None = None) -> None:
+    def __init__(self, rules: Rules, encode: Encode, maths: np.ndarray | None = None, phrases: Encode | None = None,
+                 known: frozenset[str] = frozenset()) -> None:
         """``maths``: embeddings of a child's questions about maths (the explanation bank's ``asks``): more
         ordinary talk, which a caring match by meaning must lead as it leads the ``[ordinary]`` phrases.
         ``phrases`` embeds the list's fixed phrasings (the embedder's ``encode_phrases``, which keeps them on
-        disk between starts); without it, ``encode`` in batches."""
+        disk between starts); without it, ``encode`` in batches. ``known``: words spelt right beyond the list's
+        own (the embedding model's whole words), which children's spellings are not respelt from."""
         self.rules = rules
         self.encode = encode
         phrases = phrases or functools.partial(encode_all, encode)
@@ -300,6 +309,8 @@ class Safeguard:
         # The words of the caring list, for putting two swapped letters back ("wnat to dei").
         caring = " ".join(p for c in rules.category if c.reply == "caring" for p in c.phrases)
         self._vocabulary = frozenset(re.findall(r"[a-z]+", caring.lower()))
+        everything = " ".join([*(p for c in rules.category for p in c.phrases), *rules.ordinary.phrases])
+        self.speller = Speller(rules.spellings, re.findall(r"[a-z']+", words_of(everything)), known)
         self._joined = [(c, j) for c in rules.category for j in c.joined]
 
     def ordinary(self, said: str) -> str:
@@ -322,14 +333,16 @@ class Safeguard:
         ``CARING_MARGIN``: "do you have a mum" is near "my mum hits me", and
         much nearer "do you have a mum and dad").
         """
-        read = readings(text, self._vocabulary)
+        read = readings(text, self._vocabulary, self.speller)
         cleaned = [self.ordinary(r) for r in read]
         if (found := self._by_pattern(cleaned, ("caring",))) is not None:
             return found
         for category, phrase in self._joined:
             if any(phrase in word for r in cleaned for word in r.split()):
                 return self._concern(category, "pattern", 1.0)
-        said = cleaned[0]
+        # Read for meaning as a careful reader takes the words: idioms out, children's spellings respelt.
+        idiom_out = cleaned[0] != read[0]
+        said = self.ordinary(self.speller.respell(read[0]))
         soft = next((c for c, patterns in self._soft if any(p.search(r) for p in patterns for r in cleaned)), None)
         # By meaning only for words: a number ("18", "is it twelve") embeds near "how old are you",
         # and an answer must reach the grader. A caring word alone is caught by the patterns.
@@ -338,7 +351,7 @@ class Safeguard:
                 self._by_pattern(read, _OTHERS)
         if said != words_of(text):  # disguised, or an idiom taken out: read for meaning as a reader takes it
             vector = self.encode([said])[0]
-        meaning = self._meaning(vector, margin=IDIOM_MARGIN if said != read[0] else 0.0)
+        meaning = self._meaning(vector, margin=IDIOM_MARGIN if idiom_out else 0.0)
         if soft is not None and not meaning.ordinary_talk():
             return self._concern(soft, "pattern", 1.0)
         caring = meaning.caring()
@@ -355,7 +368,7 @@ class Safeguard:
     def unsure(self, text: str) -> bool:
         """Whether ``text``, which :meth:`check` let through, is nearer the caring phrasings than ordinary talk
         (not clearly: :meth:`Meaning.unsure`): such words get a check-in line, never a hint."""
-        said = self.ordinary(readings(text, self._vocabulary)[0])
+        said = self.ordinary(self.speller.respell(readings(text, self._vocabulary)[0]))
         if len(re.findall(r"[a-z]{2,}", said)) < 2:
             return False
         return self._meaning(self.encode([said])[0], margin=0.0).unsure()

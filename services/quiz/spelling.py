@@ -1,0 +1,121 @@
+"""Children's spellings read as the words they stand for (issue 27), before safeguarding reads them.
+
+A child of seven writes what they hear: "i fel lik killin myslf", "no one luvs
+me", "sumone tuchd me". The sentence-embedding model reads such a word as
+another word or as pieces of one, and a pattern does not match it, so the
+safeguarding list sees ordinary talk. :class:`Speller` writes the words back
+the way a careful reader takes them:
+
+1. the list's own table of spellings (``[spellings]`` in
+   ``quiz/safeguarding.toml``: "luv" is "love", "cos" is "because", "kms" is
+   "kill myself"), which the school's safeguarding lead can add to;
+2. for a word that is no word the model or the list knows, the regular slips
+   of a child who spells by ear, tried in turn and kept only when they make a
+   known word: a dropped final g ("killin"), a z for an s ("hitz"), an -ed
+   written -d ("tuchd" is not, "killd" is), a doubled or single consonant
+   ("hiting", "slapt"), three letters for two;
+3. else the word of the list's vocabulary that sounds the same: the same first
+   letter and the same consonants in order (vowels, y and w left out: "myslf"
+   and "myself", "evrybody" and "everybody", "tuchd" and "touched"), no
+   shorter (a child spelling by ear leaves letters out), the one fewest letters
+   away and at most two away; two as near and the word stays.
+
+A word that only lacks its apostrophe ("dont", "whats") stays as it is: the
+patterns read both, and the meaning is the same.
+
+Known words are never changed ("were" stays "were"), nor numbers, nor words of
+one or two letters outside the table.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Iterable, Mapping
+
+#: Words this short are respelt only from the table: too many words are one letter from them.
+SOUND_MIN = 4
+#: A word is respelt to a word of the list at most this many letters away.
+MAX_EDITS = 2
+_VOWELS = frozenset("aeiouyw")
+_DOUBLE = re.compile(r"(.)\1+")
+
+
+def skeleton(word: str) -> str:
+    """How a word sounds, roughly: its first letter, then its consonants in order, doubles as one
+    ("myself" and "myslf" are both ``mslf``); "ph" is "f", "ck", "c" and "q" are "k", "z" is "s"."""
+    word = word.replace("'", "").replace("ph", "f").replace("ck", "k").replace("q", "k")
+    if not word:
+        return ""
+    rest = "".join("k" if c == "c" else "s" if c == "z" else c for c in word[1:] if c not in _VOWELS)
+    return word[0] + _DOUBLE.sub(r"\1", rest)
+
+
+def edits(a: str, b: str) -> int:
+    """Levenshtein distance: letters put in, taken out or changed to make ``a`` into ``b``."""
+    row = list(range(len(b) + 1))
+    for i, ca in enumerate(a, 1):
+        previous, row[0] = row[0], i
+        for j, cb in enumerate(b, 1):
+            previous, row[j] = row[j], min(row[j] + 1, row[j - 1] + 1, previous + (ca != cb))
+    return row[-1]
+
+
+class Speller:
+    """Respells a child's words: the table, the regular slips, then the list's word that sounds the same."""
+
+    def __init__(self, table: Mapping[str, str], vocabulary: Iterable[str], known: Iterable[str] = ()) -> None:
+        """``table``: word -> what it stands for; ``vocabulary``: the list's own words (the words a respelt word
+        may become); ``known``: more words that are spelt right (the embedding model's whole words)."""
+        self.table = dict(table)
+        self.vocabulary = frozenset(w for w in vocabulary if w.isalpha() or "'" in w)
+        self.known = self.vocabulary | frozenset(known)
+        self._sounds: dict[str, list[str]] = {}
+        for word in sorted(self.vocabulary):
+            if len(word) >= 3:
+                self._sounds.setdefault(skeleton(word), []).append(word)
+        self._memo: dict[str, str] = {}
+
+    def respell(self, words: str) -> str:
+        """``words`` (lower case, as the patterns read them) with each word respelt."""
+        return " ".join(self.word(w) for w in words.split())
+
+    def word(self, word: str) -> str:
+        """One word respelt, or as it is."""
+        if word in self.table:
+            return self.table[word]
+        if word in self._memo:
+            return self._memo[word]
+        found = word
+        if len(word) >= SOUND_MIN and word.isalpha() and word not in self.known:
+            found = self._slip(word) or self._sounding(word) or word
+            if found.replace("'", "") == word:  # "dont", "whats": the patterns read them as they are
+                found = word
+        if len(self._memo) < 4096:
+            self._memo[word] = found
+        return found
+
+    def _slip(self, word: str) -> str | None:
+        """The regular slips of spelling by ear, kept when they make a known word."""
+        candidates = []
+        if word.endswith("in"):
+            candidates.append(word + "g")  # "killin", "shoutin"
+        if word.endswith("z"):
+            candidates.append(word[:-1] + "s")  # "hitz", "hatez"
+        if word.endswith(("d", "t")) and not word.endswith("ed"):
+            candidates += [word[:-1] + "ed", word[:-1] + "ped", word + "ed"]  # "killd", "slapt"
+        single = _DOUBLE.sub(r"\1", word)
+        candidates.append(single)  # "alll", "killled"
+        for i in range(1, len(word) - 1):  # a consonant doubled: "hiting", "slaped"
+            if word[i] not in _VOWELS and word[i - 1] in "aeiou":
+                candidates.append(word[:i] + word[i] + word[i:])
+        return next((c for c in candidates if c != word and c in self.known), None)
+
+
+    def _sounding(self, word: str) -> str | None:
+        """The list's word that sounds the same and is fewest letters away (at most ``MAX_EDITS``), if one only."""
+        # A child spelling by ear leaves letters out rather than adding them ("goalie" is not "goal").
+        scored = sorted((edits(word, w), w) for w in self._sounds.get(skeleton(word), ())
+                        if len(w.replace("'", "")) >= len(word))
+        if not scored or scored[0][0] > MAX_EDITS or (len(scored) > 1 and scored[1][0] == scored[0][0]):
+            return None
+        return scored[0][1]
