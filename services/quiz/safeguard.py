@@ -211,6 +211,41 @@ def encode_all(encode: Encode, texts: Sequence[str], batch: int = 64) -> np.ndar
     return rows
 
 
+#: Words that make a clause about the quiz's maths ("what does times mean", "help with this sum"); a number alone
+#: does not ("i'm 9" is the child's age).
+_MATHS = re.compile(
+    r"\b(plus|add|adding|added|minus|take away|takeaway|subtract\w*|times|multipl\w*|divided?|dividing|division|share|sharing"
+    r"|fractions?|halves|half|quarters?|thirds?|percent|per cent|remainders?|carry(ing)?|borrow(ing)?|sums?|equals?|digits?"
+    r"|place value|columns?|times ?tables?|numerators?|denominators?|decimals?|maths?|answer|question|counting)\b")
+#: The fewest words beside a maths question that are read by themselves ("my mum hits me").
+BESIDE_WORDS = 4
+#: Where one clause ends and another begins when a child says two things at once.
+_CLAUSE = re.compile(r"\s*(?:[,.;:!?]+|\b(?:and also|also|and then|and|but|because|cos|cause|coz|so|anyway|btw|plus i)\b)\s*")
+#: A maths question at the start of the words, without a break after it ("whats a remainder my uncle said...").
+_MATHS_LEAD = re.compile(
+    r"^(?:(?:what|whats|what's|how|why|can you|could you|please|will you|help me)\b[\w' ]*?\b"
+    r"(?:mean|means|work|works|with (?:this|the|my) (?:sum|question|one)|a remainder|remainders?|fractions?|percent))\b\s*")
+
+
+def beside_maths(said: str) -> str | None:
+    """What the child said beside a maths question, or ``None`` when there is nothing else or no maths.
+
+    The words are cut into clauses (at punctuation and "and", "but", "cos", "so"...); the clauses about
+    maths (:data:`_MATHS`) are left out, and a maths question that leads the words without a break is cut
+    off. What is left must be at least ``BESIDE_WORDS`` words of letters to be read by itself: fewer read
+    oddly alone ("im ella brown" came near the caring phrasings)."""
+    clauses = [c for c in _CLAUSE.split(said) if c]
+    if len(clauses) > 1:
+        rest = " ".join(c for c in clauses if not _MATHS.search(c))
+        if len(clauses) > 1 and rest == " ".join(clauses):
+            return None  # no clause is about maths
+    else:
+        cut = _MATHS_LEAD.sub("", said, count=1)
+        rest = cut if cut != said else ""
+    rest = re.sub(r"\s+", " ", rest).strip()
+    return rest if len(re.findall(r"[a-z]+", rest)) >= BESIDE_WORDS else None
+
+
 def words_of(text: str) -> str:
     """Lower case, curly quotes straight, punctuation gone: how the patterns read the child's words."""
     lower = text.lower().replace("’", "'").replace("‘", "'")
@@ -355,6 +390,15 @@ class Safeguard:
         if soft is not None and not meaning.ordinary_talk():
             return self._concern(soft, "pattern", 1.0)
         caring = meaning.caring()
+        if caring is None and (rest := beside_maths(said)) is not None:
+            # A maths question and something else in one breath ("what does times mean and also my mum hits
+            # me"): the maths pulls the whole towards ordinary talk, so the rest is read by itself as well.
+            beside = self._meaning(self.encode([rest])[0], margin=IDIOM_MARGIN if idiom_out else 0.0)
+            if soft is not None and any(p.search(rest) for c, ps in self._soft if c is soft for p in ps) \
+                    and not beside.ordinary_talk():
+                return self._concern(soft, "pattern", 1.0)
+            caring = beside.caring()
+            meaning = beside if caring is not None else meaning
         if caring is not None and caring.score >= meaning.other_score:
             return caring
         if (found := self._by_pattern(read, _OTHERS)) is not None:
