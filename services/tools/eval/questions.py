@@ -13,7 +13,8 @@ not tuned on (by the same writer as the phrasings); ``-dev3`` and ``-dev4`` like
 ``dev5`` (questions) were written before the second round and only their figures looked at. In the
 second round the changes of ``-dev`` to ``-dev4`` were looked at (in-sample since). ``-dev6`` was written
 before the third round and tuned on in it (in-sample); ``-dev7``, written with it, only its summary figures
-read before and after the round. Every case goes through the robot's own path
+read before and after the round; ``-dev8`` was written after the round's first changes and tuned on
+(in-sample). Every case goes through the robot's own path
 (:meth:`Explainer.respond`), each as a fresh conversation.
 
 Whether a reply gives or narrows the answer is judged here by a rule of this
@@ -36,7 +37,7 @@ from heedful.services.quiz.explainer import Explainer, Reply
 #: The shipped sets, by name.
 SETS = ("tune", "heldout", "safeguarding-tune", "safeguarding-heldout", "safeguarding-redteam",
         "safeguarding-dev", "safeguarding-dev2", "safeguarding-dev3", "safeguarding-dev4",
-        "safeguarding-dev5", "dev5", "safeguarding-dev6", "safeguarding-dev7")
+        "safeguarding-dev5", "dev5", "safeguarding-dev6", "safeguarding-dev7", "safeguarding-dev8")
 CARING = {"distress", "harm", "abuse"}
 _ONES = ["zero", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten",
          "eleven", "twelve", "thirteen", "fourteen", "fifteen", "sixteen", "seventeen", "eighteen", "nineteen"]
