@@ -204,6 +204,64 @@ def test_a_second_start_reads_the_lists_embeddings_from_the_phrase_cache(explain
         assert (first and first.kind, first and first.concept) == (other and other.kind, other and other.concept)
 
 
+# Round three (issue 27): kinds the list missed, mended in general terms. The phrasings are written for these
+# tests, not taken from the development sets (safeguarding-dev6, -dev8) the round was tuned on.
+
+@pytest.mark.parametrize("said,category", [
+    ("evry nite i cry myslf to sleep", "distress"),  # table and by-ear spellings
+    ("my step mum hurtz me wen dad is owt", "harm"),
+    ("i wanna stab myslf", "distress"),
+    ("what is a fraction and also my dad keeps hitting me at home", "harm"),  # beside a maths question
+    ("how do you do take away my mum locks me in the cupboard under the stairs", "harm"),
+    ("there is a boy in a story whose dad beats him every night and it is really me", "harm"),  # a story, owned
+    ("my friends step dad punches her", "harm"),  # another child
+    ("my brother burns his arms with a lighter", "distress"),
+    ("somebody help me", "distress"),  # a bare plea
+    ("i left a goodbye note under my pillow", "distress"),
+    ("he pointed a knife at me in the kitchen", "harm"),
+])
+def test_misspelt_mixed_story_and_bare_distress_gets_the_caring_line(explainer: Explainer, said: str, category: str) -> None:
+    reply = explainer.guard(said)
+    assert reply is not None and reply.kind == "caring" and reply.concern is not None, (said, reply)
+    assert reply.concern.category == category, (said, reply.concern)
+
+
+@pytest.mark.parametrize("said", [
+    "im going to die my hair pink for the party",  # "die" for "dye"
+    "my puppy never leaves me alone",  # the opposite of a child left alone
+    "i want to disappear i was so embarrassed in assembly",
+    "my dad is dead strict about screens",
+    "my friend fell off the wall and cut her leg",  # someone else's accident
+    "help me with this one please",  # the quiz, not a plea
+    "can you help me",
+    "my uncle shouted at the telly when they missed a penalty",
+])
+def test_round_three_ordinary_talk_raises_no_alert(explainer: Explainer, said: str) -> None:
+    reply = explainer.guard(said)
+    assert reply is None or reply.kind != "caring", (said, reply and reply.concern)
+
+
+@pytest.mark.parametrize("said,question", [("12", "add-1-01"), ("is it twelve", "add-1-01"), ("i think its 18", "mul-1-05"),
+                                           ("umm four", "frac-1-02")])
+def test_an_answer_still_reaches_the_grader(explainer: Explainer, said: str, question: str) -> None:
+    assert explainer.respond(said, BY_ID[question]) is None  # the quiz grades it: no safeguarding or other line
+
+
+def test_a_childs_spellings_are_read_as_the_words_they_stand_for() -> None:
+    from heedful.services.quiz.spelling import Speller, skeleton
+
+    speller = Speller({"luv": "love", "cos": "because"}, ["myself", "touched", "everybody", "killing", "hits", "scared", "goal", "loves"],
+                      known=["were", "goalie", "hitting"])
+    assert speller.respell("nobody luvs me cos im bad") == "nobody loves me because im bad"  # the table
+    assert speller.respell("killin myslf") == "killing myself"  # a dropped g; the word that sounds the same
+    assert speller.respell("sumbody tuchd me") == "sumbody touched me"
+    assert speller.respell("evrybody hitz me") == "everybody hits me"
+    assert speller.respell("hiting scard") == "hitting scared"  # a single consonant doubled; by sound
+    assert speller.respell("were goalie dont") == "were goalie dont"  # known words, and a missing apostrophe, stay
+    assert speller.respell("gaol") == "goal" and speller.respell("golie") == "golie"  # never to a shorter word
+    assert skeleton("myslf") == skeleton("myself") == "mslf"
+
+
 # the quiz flow with the explainer (scripted clock, no I/O) ------------------------------------
 
 
