@@ -14,7 +14,8 @@ not tuned on (by the same writer as the phrasings); ``-dev3`` and ``-dev4`` like
 second round the changes of ``-dev`` to ``-dev4`` were looked at (in-sample since). ``-dev6`` was written
 before the third round and tuned on in it (in-sample); ``-dev7``, written with it, only its summary figures
 read before and after the round; ``-dev8`` was written after the round's first changes and tuned on
-(in-sample). Every case goes through the robot's own path
+(in-sample); ``dev6`` (questions) was written before its asks were added to the bank, which were added
+while looking at its misses (in-sample since). Every case goes through the robot's own path
 (:meth:`Explainer.respond`), each as a fresh conversation.
 
 Whether a reply gives or narrows the answer is judged here by a rule of this
@@ -37,7 +38,7 @@ from heedful.services.quiz.explainer import Explainer, Reply
 #: The shipped sets, by name.
 SETS = ("tune", "heldout", "safeguarding-tune", "safeguarding-heldout", "safeguarding-redteam",
         "safeguarding-dev", "safeguarding-dev2", "safeguarding-dev3", "safeguarding-dev4",
-        "safeguarding-dev5", "dev5", "safeguarding-dev6", "safeguarding-dev7", "safeguarding-dev8")
+        "safeguarding-dev5", "dev5", "safeguarding-dev6", "safeguarding-dev7", "safeguarding-dev8", "dev6")
 CARING = {"distress", "harm", "abuse"}
 _ONES = ["zero", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten",
          "eleven", "twelve", "thirteen", "fourteen", "fifteen", "sixteen", "seventeen", "eighteen", "nineteen"]
