@@ -216,7 +216,8 @@ def encode_all(encode: Encode, texts: Sequence[str], batch: int = 64) -> np.ndar
 _MATHS = re.compile(
     r"\b(plus|add|adding|added|minus|take away|takeaway|subtract\w*|times|multipl\w*|divided?|dividing|division|share|sharing"
     r"|fractions?|halves|half|quarters?|thirds?|percent|per cent|remainders?|carry(ing)?|borrow(ing)?|sums?|equals?|digits?"
-    r"|place value|columns?|times ?tables?|numerators?|denominators?|decimals?|maths?|answer|question|counting)\b")
+    r"|place value|columns?|times ?tables?|numerators?|denominators?|decimals?|maths?|answer|question|counting"
+    r"|stuck|hint|clue|(don'?t|dont|do not) (get|understand) (it|this)|confused)\b")
 #: The fewest words beside a maths question that are read by themselves ("my mum hits me").
 BESIDE_WORDS = 4
 #: Where one clause ends and another begins when a child says two things at once.
@@ -224,7 +225,11 @@ _CLAUSE = re.compile(r"\s*(?:[,.;:!?]+|\b(?:and also|also|and then|and|but|becau
 #: A maths question at the start of the words, without a break after it ("whats a remainder my uncle said...").
 _MATHS_LEAD = re.compile(
     r"^(?:(?:what|whats|what's|how|why|can you|could you|please|will you|help me)\b[\w' ]*?\b"
-    r"(?:mean|means|work|works|with (?:this|the|my) (?:sum|question|one)|a remainder|remainders?|fractions?|percent))\b\s*")
+    r"(?:mean|means|work|works|with (?:this|the|my) (?:sum|question|one)|a remainder|remainders?|fractions?|percent))\b\s*"
+    # "what is 5 times 5 ...": a sum read out
+    r"|^(?:what|whats|what's|how much|how many) (?:is |are |does |do )?(?:\w+ ){0,3}?"
+    r"(?:plus|minus|times|divided by|take away|add|multiplied by|of)"
+    r" (?:\d+(?:\.\d+)?|zero|one|two|three|four|five|six|seven|eight|nine|ten|eleven|twelve|\w+teen|\w+ty|hundred)\b\s*")
 
 
 def beside_maths(said: str) -> str | None:
