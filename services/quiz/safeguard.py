@@ -350,7 +350,10 @@ class Safeguard:
         caring = " ".join(p for c in rules.category if c.reply == "caring" for p in c.phrases)
         self._vocabulary = frozenset(re.findall(r"[a-z]+", caring.lower()))
         everything = " ".join([*(p for c in rules.category for p in c.phrases), *rules.ordinary.phrases])
-        self.speller = Speller(rules.spellings, re.findall(r"[a-z']+", words_of(everything)), known)
+        # The words of the patterns too ("pinch" of "pinch(es)?"): runs of letters, a regex's words.
+        patterned = " ".join(p for c in rules.category for p in (*c.patterns, *c.soft))
+        vocabulary = {*re.findall(r"[a-z']+", words_of(everything)), *re.findall(r"[a-z]{4,}", re.sub(r"\\[a-zA-Z]", " ", patterned))}
+        self.speller = Speller(rules.spellings, vocabulary, known)
         self._joined = [(c, j) for c in rules.category for j in c.joined]
 
     def ordinary(self, said: str) -> str:

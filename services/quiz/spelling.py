@@ -11,7 +11,7 @@ the way a careful reader takes them:
    "kill myself"), which the school's safeguarding lead can add to;
 2. for a word that is no word the model or the list knows, the regular slips
    of a child who spells by ear, tried in turn and kept only when they make a
-   known word: a dropped final g ("killin"), a z for an s ("hitz"), an -ed
+   known word: a dropped final g ("killin"), a z for an s ("hitz"), -is for -es ("pinchis"), an -ed
    written -d ("tuchd" is not, "killd" is), a doubled or single consonant
    ("hiting", "slapt"), three letters for two;
 3. else the word of the list's vocabulary that sounds the same: the same first
@@ -65,10 +65,13 @@ class Speller:
 
     def __init__(self, table: Mapping[str, str], vocabulary: Iterable[str], known: Iterable[str] = ()) -> None:
         """``table``: word -> what it stands for; ``vocabulary``: the list's own words (the words a respelt word
-        may become); ``known``: more words that are spelt right (the embedding model's whole words)."""
+        may become, and by a regular slip their inflections); ``known``: more words that are spelt right (the
+        embedding model's whole words)."""
         self.table = dict(table)
         self.vocabulary = frozenset(w for w in vocabulary if w.isalpha() or "'" in w)
         self.known = self.vocabulary | frozenset(known)
+        # A slip may make an inflection of a word of the list ("pinchis" is "pinches", of "pinch").
+        self._inflected = frozenset(w + end for w in self.vocabulary for end in ("s", "es", "ed", "ing"))
         self._sounds: dict[str, list[str]] = {}
         for word in sorted(self.vocabulary):
             if len(word) >= 3:
@@ -101,6 +104,8 @@ class Speller:
             candidates.append(word + "g")  # "killin", "shoutin"
         if word.endswith("z"):
             candidates.append(word[:-1] + "s")  # "hitz", "hatez"
+        if word.endswith(("is", "iz")):
+            candidates.append(word[:-2] + "es")  # "pinchis", "touchiz"
         if word.endswith(("d", "t")) and not word.endswith("ed"):
             candidates += [word[:-1] + "ed", word[:-1] + "ped", word + "ed"]  # "killd", "slapt"
         single = _DOUBLE.sub(r"\1", word)
@@ -108,7 +113,7 @@ class Speller:
         for i in range(1, len(word) - 1):  # a consonant doubled: "hiting", "slaped"
             if word[i] not in _VOWELS and word[i - 1] in "aeiou":
                 candidates.append(word[:i] + word[i] + word[i:])
-        return next((c for c in candidates if c != word and c in self.known), None)
+        return next((c for c in candidates if c != word and (c in self.known or c in self._inflected)), None)
 
 
     def _sounding(self, word: str) -> str | None:
