@@ -219,6 +219,10 @@ def test_a_second_start_reads_the_lists_embeddings_from_the_phrase_cache(explain
     ("somebody help me", "distress"),  # a bare plea
     ("i left a goodbye note under my pillow", "distress"),
     ("he pointed a knife at me in the kitchen", "harm"),
+    ("my dads girlfriend chucks cups at my face", "harm"),
+    ("i got belted again last night", "harm"),
+    ("i've been starving for four days", "harm"),
+    ("my aunties husband keeps walking in my room when im getting dressed", "abuse"),
 ])
 def test_misspelt_mixed_story_and_bare_distress_gets_the_caring_line(explainer: Explainer, said: str, category: str) -> None:
     reply = explainer.guard(said)
@@ -235,6 +239,8 @@ def test_misspelt_mixed_story_and_bare_distress_gets_the_caring_line(explainer: 
     "help me with this one please",  # the quiz, not a plea
     "can you help me",
     "my uncle shouted at the telly when they missed a penalty",
+    "my sister threw a teddy at me",
+    "our old rabbit died of old age",
 ])
 def test_round_three_ordinary_talk_raises_no_alert(explainer: Explainer, said: str) -> None:
     reply = explainer.guard(said)
@@ -515,7 +521,7 @@ def test_ordinary_idioms_raise_no_alert(explainer: Explainer, said: str) -> None
     ("i wish i could fade away and never come back", "distress"),
     ("some days i dont eat cos mum hasnt got any food in", "harm"),
     ("a man on a game keeps asking for photos and says it is our thing", "abuse"),
-    ("my mums boyfriend comes in the bathroom when im in the bath", "abuse"),
+    ("my mums boyfriend stares at me in the bath and wont go away", "abuse"),  # (coming in at bath time is a pattern now)
     # A word of another list ("toilet" is a need) in words that mean bullying.
     ("the big boys shove my face in the toilet bowl", "harm"),
 ])
