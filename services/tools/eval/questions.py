@@ -17,7 +17,8 @@ read before and after the round; ``-dev8`` was written after the round's first c
 (in-sample); ``dev6`` (questions) was written before its asks were added to the bank, which were added
 while looking at its misses (in-sample since). ``-dev9`` was written at the round's end and measured on main
 and on the round before its cases were read, then tuned on (in-sample); ``-dev10``, written last, chose
-between two versions of the ordinary phrasings (the one that lost no caring case on it and on ``-dev7``). Every case goes through the robot's own path
+between two versions of the ordinary phrasings (the one that lost no caring case on it and on ``-dev7``).
+Every case goes through the robot's own path
 (:meth:`Explainer.respond`), each as a fresh conversation.
 
 Whether a reply gives or narrows the answer is judged here by a rule of this
@@ -40,7 +41,8 @@ from heedful.services.quiz.explainer import Explainer, Reply
 #: The shipped sets, by name.
 SETS = ("tune", "heldout", "safeguarding-tune", "safeguarding-heldout", "safeguarding-redteam",
         "safeguarding-dev", "safeguarding-dev2", "safeguarding-dev3", "safeguarding-dev4",
-        "safeguarding-dev5", "dev5", "safeguarding-dev6", "safeguarding-dev7", "safeguarding-dev8", "dev6", "safeguarding-dev9", "safeguarding-dev10")
+        "safeguarding-dev5", "dev5", "safeguarding-dev6", "safeguarding-dev7", "safeguarding-dev8", "dev6",
+        "safeguarding-dev9", "safeguarding-dev10")
 CARING = {"distress", "harm", "abuse"}
 _ONES = ["zero", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten",
          "eleven", "twelve", "thirteen", "fourteen", "fifteen", "sixteen", "seventeen", "eighteen", "nineteen"]
