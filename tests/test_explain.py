@@ -48,6 +48,13 @@ def explainer() -> Explainer:
     return for_bank(BANK)
 
 
+def assert_caring(explainer: Explainer, said: str, category: str) -> None:
+    """The words get the caring line and an alert naming ``category``."""
+    reply = explainer.guard(said)
+    assert reply is not None and reply.kind == "caring" and reply.concern is not None, (said, reply)
+    assert reply.concern.category == category, (said, reply.concern)
+
+
 def test_the_bank_has_sixty_concepts_on_the_question_banks_topics() -> None:
     explain = concepts.builtin(BANK)
     assert explain is not None and len(explain.concept) >= 60
@@ -225,9 +232,7 @@ def test_a_second_start_reads_the_lists_embeddings_from_the_phrase_cache(explain
     ("my aunties husband keeps walking in my room when im getting dressed", "abuse"),
 ])
 def test_misspelt_mixed_story_and_bare_distress_gets_the_caring_line(explainer: Explainer, said: str, category: str) -> None:
-    reply = explainer.guard(said)
-    assert reply is not None and reply.kind == "caring" and reply.concern is not None, (said, reply)
-    assert reply.concern.category == category, (said, reply.concern)
+    assert_caring(explainer, said, category)
 
 
 @pytest.mark.parametrize("said", [
@@ -683,9 +688,7 @@ def test_an_idiom_in_the_quiz_gets_a_friendly_word_and_the_question_no_alert(flo
     ("a person on roblox sends me robux and my parents don't know", "abuse"),
 ])
 def test_harm_told_as_past_events_at_home_or_online_gets_the_caring_line(explainer: Explainer, said: str, category: str) -> None:
-    reply = explainer.guard(said)
-    assert reply is not None and reply.kind == "caring" and reply.concern is not None, (said, reply)
-    assert reply.concern.category == category
+    assert_caring(explainer, said, category)
 
 
 @pytest.mark.parametrize("said", [
