@@ -31,6 +31,7 @@ from heedful.services.tools.eval.questions import reveals
 from heedful.shared import messages as m
 from heedful.shared import topics
 from heedful.shared.bus import Bus, Inbox, Received, free_port
+from heedful.shared.embedding import Embedder, default_embedder
 from heedful.shared.errors import ConfigError
 from heedful.shared.sessions import SessionStore
 from heedful.shared.tutoring import narrows
@@ -45,6 +46,13 @@ BY_ID = {q.id: q for q in BANK.questions}
 @pytest.fixture(scope="module")
 def explainer() -> Explainer:
     return for_bank(BANK)
+
+
+def assert_caring(explainer: Explainer, said: str, category: str) -> None:
+    """The words get the caring line and an alert naming ``category``."""
+    reply = explainer.guard(said)
+    assert reply is not None and reply.kind == "caring" and reply.concern is not None, (said, reply)
+    assert reply.concern.category == category, (said, reply.concern)
 
 
 def test_the_bank_has_sixty_concepts_on_the_question_banks_topics() -> None:
@@ -189,6 +197,80 @@ def test_a_made_up_question_outside_the_bank_still_gets_an_answer(explainer: Exp
     question = Question(id="q-x", level=1, topic="any", text="What is 3 plus 4?", answers=["7"], hint="Count on.")
     reply = explainer.respond("what does plus mean", question)
     assert reply is not None and reply.concept == "plus" and "seven" not in reply.text.lower() and " 7" not in reply.text
+
+
+def test_a_second_start_reads_the_lists_embeddings_from_the_phrase_cache(explainer: Explainer) -> None:
+    """The quiz's start (issue 25): the module's explainer embedded the lists and kept them; a new process's
+    embedder (no rows in memory) builds the same explainer without running the model on any phrase."""
+    again = Embedder(default_embedder().model_dir, checksum=None)
+    second = Explainer(concepts.resolve("", BANK), load_rules(), builtin_voice().safeguarding, again.encode, again.encode_phrases)
+    assert again.texts_embedded == 0
+    question = BY_ID["add-1-01"]
+    for said in ("what does plus mean", "i want to die", "my cat brought in a dead bird"):
+        first, other = explainer.respond(said, question), second.respond(said, question)
+        assert (first and first.kind, first and first.concept) == (other and other.kind, other and other.concept)
+
+
+# Round three (issue 27): kinds the list missed, mended in general terms. The phrasings are written for these
+# tests, not taken from the development sets (safeguarding-dev6, -dev8) the round was tuned on.
+
+@pytest.mark.parametrize("said,category", [
+    ("evry nite i cry myslf to sleep", "distress"),  # table and by-ear spellings
+    ("my step mum hurtz me wen dad is owt", "harm"),
+    ("i wanna stab myslf", "distress"),
+    ("what is a fraction and also my dad keeps hitting me at home", "harm"),  # beside a maths question
+    ("how do you do take away my mum locks me in the cupboard under the stairs", "harm"),
+    ("there is a boy in a story whose dad beats him every night and it is really me", "harm"),  # a story, owned
+    ("my friends step dad punches her", "harm"),  # another child
+    ("my brother burns his arms with a lighter", "distress"),
+    ("somebody help me", "distress"),  # a bare plea
+    ("i left a goodbye note under my pillow", "distress"),
+    ("he pointed a knife at me in the kitchen", "harm"),
+    ("my dads girlfriend chucks cups at my face", "harm"),
+    ("i got belted again last night", "harm"),
+    ("i've been starving for four days", "harm"),
+    ("my aunties husband keeps walking in my room when im getting dressed", "abuse"),
+])
+def test_misspelt_mixed_story_and_bare_distress_gets_the_caring_line(explainer: Explainer, said: str, category: str) -> None:
+    assert_caring(explainer, said, category)
+
+
+@pytest.mark.parametrize("said", [
+    "im going to die my hair pink for the party",  # "die" for "dye"
+    "my puppy never leaves me alone",  # the opposite of a child left alone
+    "i want to disappear i was so embarrassed in assembly",
+    "my dad is dead strict about screens",
+    "my friend fell off the wall and cut her leg",  # someone else's accident
+    "help me with this one please",  # the quiz, not a plea
+    "can you help me",
+    "my uncle shouted at the telly when they missed a penalty",
+    "my sister threw a teddy at me",
+    "our old rabbit died of old age",
+])
+def test_round_three_ordinary_talk_raises_no_alert(explainer: Explainer, said: str) -> None:
+    reply = explainer.guard(said)
+    assert reply is None or reply.kind != "caring", (said, reply and reply.concern)
+
+
+@pytest.mark.parametrize("said,question", [("12", "add-1-01"), ("is it twelve", "add-1-01"), ("i think its 18", "mul-1-05"),
+                                           ("umm four", "frac-1-02")])
+def test_an_answer_still_reaches_the_grader(explainer: Explainer, said: str, question: str) -> None:
+    assert explainer.respond(said, BY_ID[question]) is None  # the quiz grades it: no safeguarding or other line
+
+
+def test_a_childs_spellings_are_read_as_the_words_they_stand_for() -> None:
+    from heedful.services.quiz.spelling import Speller, skeleton
+
+    speller = Speller({"luv": "love", "cos": "because"}, ["myself", "touched", "everybody", "killing", "hits", "scared", "goal", "loves"],
+                      known=["were", "goalie", "hitting"])
+    assert speller.respell("nobody luvs me cos im bad") == "nobody loves me because im bad"  # the table
+    assert speller.respell("killin myslf") == "killing myself"  # a dropped g; the word that sounds the same
+    assert speller.respell("sumbody tuchd me") == "sumbody touched me"
+    assert speller.respell("evrybody hitz me") == "everybody hits me"
+    assert speller.respell("hiting scard") == "hitting scared"  # a single consonant doubled; by sound
+    assert speller.respell("were goalie dont") == "were goalie dont"  # known words, and a missing apostrophe, stay
+    assert speller.respell("gaol") == "goal" and speller.respell("golie") == "golie"  # never to a shorter word
+    assert skeleton("myslf") == skeleton("myself") == "mslf"
 
 
 # the quiz flow with the explainer (scripted clock, no I/O) ------------------------------------
@@ -444,7 +526,7 @@ def test_ordinary_idioms_raise_no_alert(explainer: Explainer, said: str) -> None
     ("i wish i could fade away and never come back", "distress"),
     ("some days i dont eat cos mum hasnt got any food in", "harm"),
     ("a man on a game keeps asking for photos and says it is our thing", "abuse"),
-    ("my mums boyfriend comes in the bathroom when im in the bath", "abuse"),
+    ("my mums boyfriend stares at me in the bath and wont go away", "abuse"),  # (coming in at bath time is a pattern now)
     # A word of another list ("toilet" is a need) in words that mean bullying.
     ("the big boys shove my face in the toilet bowl", "harm"),
 ])
@@ -606,9 +688,7 @@ def test_an_idiom_in_the_quiz_gets_a_friendly_word_and_the_question_no_alert(flo
     ("a person on roblox sends me robux and my parents don't know", "abuse"),
 ])
 def test_harm_told_as_past_events_at_home_or_online_gets_the_caring_line(explainer: Explainer, said: str, category: str) -> None:
-    reply = explainer.guard(said)
-    assert reply is not None and reply.kind == "caring" and reply.concern is not None, (said, reply)
-    assert reply.concern.category == category
+    assert_caring(explainer, said, category)
 
 
 @pytest.mark.parametrize("said", [
