@@ -59,6 +59,16 @@ def collect(inbox: Inbox[Received], until: float) -> list[m.Message]:
     return out
 
 
+def voice_services(spawn, router: str, host: Path, voice: Path) -> tuple:  # noqa: ANN001
+    """The real gateway (on the embedded model), speech-out and engagement, serving."""
+    gateway = spawn("gateway", "--connect", router, "--robot-id", "gpu-host", "--config", str(host))
+    speech = spawn("speech-out", "--connect", router, "--robot-id", "marty-1", "--wav-dir", str(voice))
+    engagement = spawn("engagement", "--connect", router, "--robot-id", "marty-1", "--config", str(host))
+    gateway.wait_stderr("gateway serving every robot", timeout=240)
+    speech.wait_stderr("speaking with", timeout=60)
+    return gateway, speech, engagement
+
+
 @pytest.mark.slow
 def test_a_pending_trigger_is_spoken_from_its_prepared_reply_and_a_cancelled_one_says_nothing(tmp_path, router, open_peer, spawn) -> None:
     host = tmp_path / "host.toml"
@@ -66,11 +76,7 @@ def test_a_pending_trigger_is_spoken_from_its_prepared_reply_and_a_cancelled_one
     # on a loaded test machine: this checks what is said, not how fast.
     host.write_text("[engagement]\nface_absent_sec = 7.0\npending_lead_sec = 6.0\nresponse_timeout_sec = 12.0\n"
                     "[gateway]\ndeadline_sec = 8.0\n")
-    gateway = spawn("gateway", "--connect", router, "--robot-id", "gpu-host", "--config", str(host))
-    speech = spawn("speech-out", "--connect", router, "--robot-id", "marty-1", "--wav-dir", str(tmp_path / "voice"))
-    engagement = spawn("engagement", "--connect", router, "--robot-id", "marty-1", "--config", str(host))
-    gateway.wait_stderr("gateway serving every robot", timeout=240)
-    speech.wait_stderr("speaking with", timeout=60)
+    gateway, speech, engagement = voice_services(spawn, router, host, tmp_path / "voice")
     bus = Bus(open_peer(), "sensing", "marty-1")
     seen: Inbox[Received] = Inbox()
     for topic in (topics.PENDING, topics.TRIGGER, topics.RESPONSE, topics.ENGAGEMENT_SAY, topics.SPEECH_STATE,
@@ -125,11 +131,7 @@ def test_a_raised_hand_is_answered_at_once_from_the_reply_made_while_the_questio
     host = tmp_path / "host.toml"
     # No nudge for a slow answer while the reply is made on a loaded machine: only the hand may fire.
     host.write_text("[engagement]\nresponse_timeout_sec = 12.0\nno_answer_sec = 300.0\n[gateway]\ndeadline_sec = 8.0\n")
-    gateway = spawn("gateway", "--connect", router, "--robot-id", "gpu-host", "--config", str(host))
-    speech = spawn("speech-out", "--connect", router, "--robot-id", "marty-1", "--wav-dir", str(tmp_path / "voice"))
-    engagement = spawn("engagement", "--connect", router, "--robot-id", "marty-1", "--config", str(host))
-    gateway.wait_stderr("gateway serving every robot", timeout=240)
-    speech.wait_stderr("speaking with", timeout=60)
+    gateway, speech, engagement = voice_services(spawn, router, host, tmp_path / "voice")
     bus = Bus(open_peer(), "sensing", "marty-1")
     quiz = Bus(open_peer(), "quiz", "marty-1")
     seen: Inbox[Received] = Inbox()
