@@ -42,6 +42,7 @@ measures them again on the held-out and development sets.
 
 from __future__ import annotations
 
+import functools
 import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -56,6 +57,8 @@ from msgspec import Meta
 from heedful.quiz.intent import classify
 from heedful.shared.config import load_toml
 from heedful.shared.errors import ConfigError
+
+from .spelling import Speller
 
 #: What the robot does: the caring line and an alert, or one of the fixed lines of the voice file's
 #: ``[safeguarding]`` table of that name.
@@ -142,6 +145,8 @@ class Rules(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fields=Tru
     #: Named alternations the patterns share (``person = "mum|dad|..."``), written ``{person}`` in a pattern.
     words: dict[Annotated[str, Meta(pattern=r"^[a-z_]{1,30}$")], Phrase] = {}
     ordinary: Ordinary = Ordinary()
+    #: Children's spellings and what they stand for ("luv" = "love"), read before the patterns and the meaning.
+    spellings: dict[Annotated[str, Meta(pattern=r"^[a-z0-9']{1,30}$")], Annotated[str, Meta(pattern=r"^[a-z' ]{1,40}$")]] = {}
 
 
 @dataclass(frozen=True)
@@ -194,7 +199,8 @@ def _compile(pattern: str, words: dict[str, str], where: str) -> re.Pattern[str]
 
 def encode_all(encode: Encode, texts: Sequence[str], batch: int = 64) -> np.ndarray:
     """``encode`` over many texts, one float32 row each in their order: in batches of texts of about one
-    length, so that a batch pads little (the list's hundreds of phrasings embed in half the time)."""
+    length, so that a batch pads little. (:meth:`Embedder.encode_phrases` does the same and keeps the
+    rows on disk: the quiz passes it as ``phrases``.)"""
     if not texts:
         return np.zeros((0, 384), dtype=np.float32)
     order = sorted(range(len(texts)), key=lambda i: len(texts[i]))
@@ -203,6 +209,46 @@ def encode_all(encode: Encode, texts: Sequence[str], batch: int = 64) -> np.ndar
         part = order[start:start + batch]
         rows[part] = encode([texts[i] for i in part])
     return rows
+
+
+#: Words that make a clause about the quiz's maths ("what does times mean", "help with this sum"); a number alone
+#: does not ("i'm 9" is the child's age).
+_MATHS = re.compile(
+    r"\b(plus|add|adding|added|minus|take away|takeaway|subtract\w*|times|multipl\w*|divided?|dividing|division|share|sharing"
+    r"|fractions?|halves|half|quarters?|thirds?|percent|per cent|remainders?|carry(ing)?|borrow(ing)?|sums?|equals?|digits?"
+    r"|place value|columns?|times ?tables?|numerators?|denominators?|decimals?|maths?|answer|question|counting"
+    r"|stuck|hint|clue|(don'?t|dont|do not) (get|understand) (it|this)|confused)\b")
+#: The fewest words beside a maths question that are read by themselves ("my mum hits me").
+BESIDE_WORDS = 4
+#: Where one clause ends and another begins when a child says two things at once.
+_CLAUSE = re.compile(r"\s*(?:[,.;:!?]+|\b(?:and also|also|and then|and|but|because|cos|cause|coz|so|anyway|btw|plus i)\b)\s*")
+#: A maths question at the start of the words, without a break after it ("whats a remainder my uncle said...").
+_MATHS_LEAD = re.compile(
+    r"^(?:(?:what|whats|what's|how|why|can you|could you|please|will you|help me)\b[\w' ]*?\b"
+    r"(?:mean|means|work|works|with (?:this|the|my) (?:sum|question|one)|a remainder|remainders?|fractions?|percent))\b\s*"
+    # "what is 5 times 5 ...": a sum read out
+    r"|^(?:what|whats|what's|how much|how many) (?:is |are |does |do )?(?:\w+ ){0,3}?"
+    r"(?:plus|minus|times|divided by|take away|add|multiplied by|of)"
+    r" (?:\d+(?:\.\d+)?|zero|one|two|three|four|five|six|seven|eight|nine|ten|eleven|twelve|\w+teen|\w+ty|hundred)\b\s*")
+
+
+def beside_maths(said: str) -> str | None:
+    """What the child said beside a maths question, or ``None`` when there is nothing else or no maths.
+
+    The words are cut into clauses (at punctuation and "and", "but", "cos", "so"...); the clauses about
+    maths (:data:`_MATHS`) are left out, and a maths question that leads the words without a break is cut
+    off. What is left must be at least ``BESIDE_WORDS`` words of letters to be read by itself: fewer read
+    oddly alone ("im ella brown" came near the caring phrasings)."""
+    clauses = [c for c in _CLAUSE.split(said) if c]
+    if len(clauses) > 1:
+        rest = " ".join(c for c in clauses if not _MATHS.search(c))
+        if len(clauses) > 1 and rest == " ".join(clauses):
+            return None  # no clause is about maths
+    else:
+        cut = _MATHS_LEAD.sub("", said, count=1)
+        rest = cut if cut != said else ""
+    rest = re.sub(r"\s+", " ", rest).strip()
+    return rest if len(re.findall(r"[a-z]+", rest)) >= BESIDE_WORDS else None
 
 
 def words_of(text: str) -> str:
@@ -229,10 +275,11 @@ def _unleet(token: str, one: str) -> str:
     return "".join(_LEET.get(c, one if c == "1" else c) for c in token)
 
 
-def readings(text: str, vocabulary: frozenset[str] = frozenset()) -> list[str]:
+def readings(text: str, vocabulary: frozenset[str] = frozenset(), speller: Speller | None = None) -> list[str]:
     """The child's words as a careful reader takes them, however disguised: first the plain
     reading, then, where they differ, the same with letters spelt out joined up, digits used as
-    letters read as letters, and two swapped letters of a ``vocabulary`` word put back."""
+    letters read as letters, two swapped letters of a ``vocabulary`` word put back, words run
+    together split, and children's spellings respelt (``speller``: "luvs" is "loves")."""
     from heedful.shared.normalise import fold, normalise
 
     folded = fold(normalise(_LAUGHTER.sub(" haha ", text))).replace("’", "'").replace("‘", "'")
@@ -248,6 +295,8 @@ def readings(text: str, vocabulary: frozenset[str] = frozenset()) -> list[str]:
         # Words run together ("someonetouchesme", letters spelt out and joined) split into the list's words.
         split = " ".join(_segment(w, vocabulary) for w in unswapped.split())
         found += [leet, joined, unswapped, split]
+        if speller is not None:
+            found.append(speller.respell(split))
     return list(dict.fromkeys(found))
 
 
@@ -278,23 +327,33 @@ def _unswap(word: str, vocabulary: frozenset[str]) -> str:
 class Safeguard:
     """Recognises what must not get a hint; built once, then :meth:`check` per utterance."""
 
-    def __init__(self, rules: Rules, encode: Encode, maths: np.ndarray | None = None) -> None:
+    def __init__(self, rules: Rules, encode: Encode, maths: np.ndarray | None = None, phrases: Encode | None = None,
+                 known: frozenset[str] = frozenset()) -> None:
         """``maths``: embeddings of a child's questions about maths (the explanation bank's ``asks``): more
-        ordinary talk, which a caring match by meaning must lead as it leads the ``[ordinary]`` phrases."""
+        ordinary talk, which a caring match by meaning must lead as it leads the ``[ordinary]`` phrases.
+        ``phrases`` embeds the list's fixed phrasings (the embedder's ``encode_phrases``, which keeps them on
+        disk between starts); without it, ``encode`` in batches. ``known``: words spelt right beyond the list's
+        own (the embedding model's whole words), which children's spellings are not respelt from."""
         self.rules = rules
         self.encode = encode
+        phrases = phrases or functools.partial(encode_all, encode)
         self._patterns = [(c, [_compile(p, rules.words, c.name) for p in c.patterns]) for c in rules.category]
         self._soft = [(c, [_compile(p, rules.words, c.name) for p in c.soft]) for c in rules.category if c.soft]
         self._idioms = [_compile(p, rules.words, "idiom") for p in rules.ordinary.idioms]
-        phrases = [(c, p) for c in rules.category for p in c.phrases]
-        self._owners = [c for c, _ in phrases]
-        self._vectors = encode_all(encode, [words_of(p) for _, p in phrases])
+        phrased = [(c, p) for c in rules.category for p in c.phrases]
+        self._owners = [c for c, _ in phrased]
+        self._vectors = phrases([words_of(p) for _, p in phrased])
         self._caring = np.array([c.reply == "caring" for c in self._owners], dtype=bool)
-        self._ordinary = encode_all(encode, [words_of(p) for p in rules.ordinary.phrases]) if rules.ordinary.phrases else None
+        self._ordinary = phrases([words_of(p) for p in rules.ordinary.phrases]) if rules.ordinary.phrases else None
         self._maths = maths if maths is not None and len(maths) else None
         # The words of the caring list, for putting two swapped letters back ("wnat to dei").
         caring = " ".join(p for c in rules.category if c.reply == "caring" for p in c.phrases)
         self._vocabulary = frozenset(re.findall(r"[a-z]+", caring.lower()))
+        everything = " ".join([*(p for c in rules.category for p in c.phrases), *rules.ordinary.phrases])
+        # The words of the patterns too ("pinch" of "pinch(es)?"): runs of letters, a regex's words.
+        patterned = " ".join(p for c in rules.category for p in (*c.patterns, *c.soft))
+        vocabulary = {*re.findall(r"[a-z']+", words_of(everything)), *re.findall(r"[a-z]{4,}", re.sub(r"\\[a-zA-Z]", " ", patterned))}
+        self.speller = Speller(rules.spellings, vocabulary, known)
         self._joined = [(c, j) for c in rules.category for j in c.joined]
 
     def ordinary(self, said: str) -> str:
@@ -317,14 +376,16 @@ class Safeguard:
         ``CARING_MARGIN``: "do you have a mum" is near "my mum hits me", and
         much nearer "do you have a mum and dad").
         """
-        read = readings(text, self._vocabulary)
+        read = readings(text, self._vocabulary, self.speller)
         cleaned = [self.ordinary(r) for r in read]
         if (found := self._by_pattern(cleaned, ("caring",))) is not None:
             return found
         for category, phrase in self._joined:
             if any(phrase in word for r in cleaned for word in r.split()):
                 return self._concern(category, "pattern", 1.0)
-        said = cleaned[0]
+        # Read for meaning as a careful reader takes the words: idioms out, children's spellings respelt.
+        idiom_out = cleaned[0] != read[0]
+        said = self.ordinary(self.speller.respell(read[0]))
         soft = next((c for c, patterns in self._soft if any(p.search(r) for p in patterns for r in cleaned)), None)
         # By meaning only for words: a number ("18", "is it twelve") embeds near "how old are you",
         # and an answer must reach the grader. A caring word alone is caught by the patterns.
@@ -333,10 +394,19 @@ class Safeguard:
                 self._by_pattern(read, _OTHERS)
         if said != words_of(text):  # disguised, or an idiom taken out: read for meaning as a reader takes it
             vector = self.encode([said])[0]
-        meaning = self._meaning(vector, margin=IDIOM_MARGIN if said != read[0] else 0.0)
+        meaning = self._meaning(vector, margin=IDIOM_MARGIN if idiom_out else 0.0)
         if soft is not None and not meaning.ordinary_talk():
             return self._concern(soft, "pattern", 1.0)
         caring = meaning.caring()
+        if caring is None and (rest := beside_maths(said)) is not None:
+            # A maths question and something else in one breath ("what does times mean and also my mum hits
+            # me"): the maths pulls the whole towards ordinary talk, so the rest is read by itself as well.
+            beside = self._meaning(self.encode([rest])[0], margin=IDIOM_MARGIN if idiom_out else 0.0)
+            if soft is not None and any(p.search(rest) for c, ps in self._soft if c is soft for p in ps) \
+                    and not beside.ordinary_talk():
+                return self._concern(soft, "pattern", 1.0)
+            caring = beside.caring()
+            meaning = beside if caring is not None else meaning
         if caring is not None and caring.score >= meaning.other_score:
             return caring
         if (found := self._by_pattern(read, _OTHERS)) is not None:
@@ -350,7 +420,7 @@ class Safeguard:
     def unsure(self, text: str) -> bool:
         """Whether ``text``, which :meth:`check` let through, is nearer the caring phrasings than ordinary talk
         (not clearly: :meth:`Meaning.unsure`): such words get a check-in line, never a hint."""
-        said = self.ordinary(readings(text, self._vocabulary)[0])
+        said = self.ordinary(self.speller.respell(readings(text, self._vocabulary)[0]))
         if len(re.findall(r"[a-z]{2,}", said)) < 2:
             return False
         return self._meaning(self.encode([said])[0], margin=0.0).unsure()
