@@ -228,7 +228,7 @@ class EngagementManager:
         return out
 
     def _anticipate(self, kind: str, now: float, lead: float) -> list[Outgoing]:
-        """Announce (or cancel, or announce afresh) a trigger that fires the moment it holds."""
+        """Announce a trigger that fires the moment it holds, or cancel its announcement when no question is open."""
         quiz = self.quiz
         open_question = quiz is not None and bool(quiz.question) and self.fresh(now) is not None
         old = self.announced.get(kind)
