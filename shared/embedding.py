@@ -25,7 +25,7 @@ import hashlib
 import os
 import threading
 from collections import OrderedDict
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -50,6 +50,17 @@ CACHE_SIZE = 4096
 POOLING = f"mean-over-tokens,l2,max{MAX_TOKENS},dim{DIM},v1"
 #: Texts per batch when a phrase list is embedded (:meth:`Embedder.encode_phrases`).
 PHRASE_BATCH = 64
+
+
+def encode_all(encode: Callable[[Sequence[str]], np.ndarray], texts: Sequence[str], batch: int = PHRASE_BATCH) -> np.ndarray:
+    """``encode`` over many texts, one float32 row each in their order: in batches of texts of about one
+    length, so that a batch pads little (the hundreds of phrasings of a list embed in half the time)."""
+    rows = np.empty((len(texts), DIM), dtype=np.float32)
+    order = sorted(range(len(texts)), key=lambda i: len(texts[i]))
+    for start in range(0, len(order), batch):
+        part = order[start:start + batch]
+        rows[part] = encode([texts[i] for i in part])
+    return rows
 
 
 class Embedder:
@@ -152,12 +163,8 @@ class Embedder:
         return self._phrases.rows(self.identity, list(texts), self._encode_sorted, DIM)
 
     def _encode_sorted(self, texts: list[str]) -> np.ndarray:
-        rows = np.empty((len(texts), DIM), dtype=np.float32)
-        order = sorted(range(len(texts)), key=lambda i: len(texts[i]))
-        for start in range(0, len(order), PHRASE_BATCH):
-            part = order[start:start + PHRASE_BATCH]
-            rows[part] = np.concatenate([r[:1] for r in self._run([(texts[i], ()) for i in part])])
-        return rows
+        # The model itself, past the in-memory cache: the phrase cache keeps these rows.
+        return encode_all(lambda part: np.concatenate([r[:1] for r in self._run([(t, ()) for t in part])]), texts, PHRASE_BATCH)
 
     def clear_cache(self) -> None:
         """Forget every kept embedding (a benchmark that must embed each text afresh)."""

@@ -48,11 +48,12 @@ from heedful.quiz.concepts import Concept, ExplanationBank
 from heedful.quiz.intent import normalise
 from heedful.shared import messages as m
 from heedful.shared.checker import check_line
+from heedful.shared.embedding import encode_all
 from heedful.shared.voice import SafeguardingVoice, Voice
 from heedful.shared.voice import builtin as builtin_voice
 
 from .asking import read
-from .safeguard import Concern, Encode, Rules, Safeguard, encode_all, load_rules, words_of
+from .safeguard import Concern, Encode, Rules, Safeguard, load_rules, words_of
 
 log = logging.getLogger(__name__)
 

@@ -56,6 +56,7 @@ from msgspec import Meta
 
 from heedful.quiz.intent import classify
 from heedful.shared.config import load_toml
+from heedful.shared.embedding import encode_all
 from heedful.shared.errors import ConfigError
 
 from .spelling import Speller
@@ -195,20 +196,6 @@ def _compile(pattern: str, words: dict[str, str], where: str) -> re.Pattern[str]
         return re.compile(expanded)
     except re.error as exc:
         raise ConfigError(where, f"{pattern!r} is not a regular expression ({exc})") from exc
-
-
-def encode_all(encode: Encode, texts: Sequence[str], batch: int = 64) -> np.ndarray:
-    """``encode`` over many texts, one float32 row each in their order: in batches of texts of about one
-    length, so that a batch pads little. (:meth:`Embedder.encode_phrases` does the same and keeps the
-    rows on disk: the quiz passes it as ``phrases``.)"""
-    if not texts:
-        return np.zeros((0, 384), dtype=np.float32)
-    order = sorted(range(len(texts)), key=lambda i: len(texts[i]))
-    rows = np.empty((len(texts), 384), dtype=np.float32)
-    for start in range(0, len(order), batch):
-        part = order[start:start + batch]
-        rows[part] = encode([texts[i] for i in part])
-    return rows
 
 
 #: Words that make a clause about the quiz's maths ("what does times mean", "help with this sum"); a number alone
