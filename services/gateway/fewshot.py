@@ -44,15 +44,14 @@ def echo(reply: str, examples: list[str]) -> float:
     """How much of ``reply`` repeats one example (0: none of it, 1: all of it), as the share of its
     runs of ``ECHO_RUN`` words that are also a run of that example: the model copies the pattern's
     words, not only its length and tone, and of several passing candidates the freshest is said."""
-    mine = _WORDS.findall(reply.lower().replace("\u2019", "'"))
-    runs = {tuple(mine[i:i + ECHO_RUN]) for i in range(len(mine) - ECHO_RUN + 1)}
-    if not runs:
-        return 0.0
-    best = 0.0
-    for example in examples:
-        theirs = _WORDS.findall(example.lower().replace("\u2019", "'"))
-        best = max(best, len(runs & {tuple(theirs[i:i + ECHO_RUN]) for i in range(len(theirs) - ECHO_RUN + 1)}) / len(runs))
-    return best
+    runs = _runs(reply)
+    return max((len(runs & _runs(example)) / len(runs) for example in examples), default=0.0) if runs else 0.0
+
+
+def _runs(text: str) -> set[tuple[str, ...]]:
+    """The runs of ``ECHO_RUN`` words in ``text``, lower case."""
+    words = _WORDS.findall(text.lower().replace("\u2019", "'"))
+    return {tuple(words[i:i + ECHO_RUN]) for i in range(len(words) - ECHO_RUN + 1)}
 
 
 def header(config_audience: str, domain: str) -> str:

@@ -134,7 +134,7 @@ class Prepared:
                 del self._by_id[key]
                 log.info("the reply made ahead for %s on %s was a fallback (%s); making it again", pending.type, robot_id,
                          made.fallback_reason)
-                self.announce(msgspec.structs.replace(pending, fires_at=time.time() + max(0.0, pending.fires_at - pending.t)), robot_id)
+                self.announce(_again(pending), robot_id)
             return
         if self.on_ready is None:
             return
@@ -165,9 +165,7 @@ class Prepared:
         """Prepare again the anticipated replies that made way, now that the real work is done. Runs on the loop."""
         deferred, self._deferred = self._deferred, {}
         for (robot_id, _), pending in deferred.items():
-            # As long to make it as when it was announced: it may fire any moment from now.
-            self.announce(msgspec.structs.replace(pending, fires_at=max(pending.fires_at, time.time() + pending.fires_at - pending.t)),
-                          robot_id)
+            self.announce(_again(pending), robot_id)
 
     async def take(self, trigger: m.Trigger, robot_id: str, wait: float, received: float) -> m.LLMResponse | None:
         """The prepared reply for a fired trigger, if it fits; waits up to ``wait`` for one being made."""
@@ -213,6 +211,11 @@ def _mentions(text: str, quiz: m.QuizContext | None) -> bool:
     words = {w for w in re.findall(r"[a-z]+", quiz.topic.lower()) if len(w) > 3}
     stems = {w[:5] for w in words}  # "multiplication" and "multiply", "fractions" and "fraction"
     return any(w[:5] in stems for w in re.findall(r"[a-z]+", text.lower()) if len(w) > 3)
+
+
+def _again(pending: m.PendingTrigger) -> m.PendingTrigger:
+    """An anticipated announcement to be made again from now, with as long to make it as when it was announced."""
+    return msgspec.structs.replace(pending, fires_at=time.time() + max(0.0, pending.fires_at - pending.t))
 
 
 def made_for(pending: m.PendingTrigger, robot_id: str) -> m.Trigger:
