@@ -283,16 +283,12 @@ def row(
     fallback_pct = 100 * (gateway_fallbacks + robot_fallbacks) / max(1, len(fired))
     # Hand raises and head turns only: a timed trigger may first wait for its reply being prepared (time in the model, not in the gateway).
     # A reply made ahead (issue 25) has its model time before the trigger: it is shown apart, trigger to arrival whole.
-    overhead = [
-        1000 * (f.arrived - f.at - f.finals[0].backend_sec - f.finals[0].queued_sec)
-        for f in replies
-        if f.arrived is not None and f.kind in ACTIVE and f.finals[0].attempts and not f.finals[0].prepared
-    ]
     ahead = [1000 * (f.arrived - f.at) for f in replies if f.arrived is not None and f.kind in ACTIVE and f.finals[0].prepared]
-    # The same overhead in its three parts, each from one clock (one machine): robot -> gateway on the bus, the gateway's
-    # own time beyond the model (prompt, checks, its loop), gateway -> robot on the bus.
     timed = [(f, f.finals[0]) for f in replies
              if f.arrived is not None and f.kind in ACTIVE and f.finals[0].attempts and not f.finals[0].prepared]
+    overhead = [1000 * (f.arrived - f.at - r.backend_sec - r.queued_sec) for f, r in timed]  # type: ignore[operator]
+    # The same overhead in its three parts, each from one clock (one machine): robot -> gateway on the bus, the gateway's
+    # own time beyond the model (prompt, checks, its loop), gateway -> robot on the bus.
     parts = {
         "bus to the gateway": [1000 * (r.received_at - f.at) for f, r in timed],
         "in the gateway beyond the model": [1000 * (r.total_sec - r.backend_sec - r.queued_sec) for f, r in timed],

@@ -128,7 +128,6 @@ def load(store: SessionStore, session_id: str) -> Session:
             case m.EngagementSettings():
                 session.config = convert(msg.config, EngagementConfig, "engagement")
             case m.Trigger():
-                triggers[msg.id] = msg.t
                 session.fired.append(Fired(msg.type, msg.t, msg.id))
                 session.echoes.setdefault(msg.id, [])
             case m.LLMResponse() if msg.trigger_id in triggers:
