@@ -53,6 +53,8 @@ class FaultServer:
         self.requests: list[dict] = []
         #: When set, requests after this many are answered well whatever the mode (a fault that passes).
         self.ok_after: int | None = None
+        #: When set, the modes of the requests in order (the last stands for any after): a reply that passes, then faults.
+        self.script: list[str] = []
         self.stop_stalling = threading.Event()
         server = self
 
@@ -67,6 +69,8 @@ class FaultServer:
                 body = json.loads(self.rfile.read(int(self.headers.get("content-length", 0))))
                 server.requests.append(body)
                 mode = server.mode if server.ok_after is None or len(server.requests) <= server.ok_after else "ok"
+                if server.script:
+                    mode = server.script[min(len(server.requests), len(server.script)) - 1]
                 if mode == "stall":
                     server.stop_stalling.wait(30)
                     return

@@ -105,6 +105,20 @@ def test_a_reply_made_ahead_looks_for_more_candidates_only_while_it_would_be_rea
 
 # faults ---------------------------------------------------------------------
 
+def test_the_candidate_said_is_marked_when_a_later_one_was_refused() -> None:
+    """Best of three: the first passes, the two looked for after it are refused; the record shows which was said."""
+    server = FaultServer()
+    server.script = ["ok", "answer", "answer"]
+    try:
+        response = respond(server.endpoint, trigger("no_answer", quiz=context(accepted_answers=["12"])),
+                           GatewayConfig(candidates=3, deadline_sec=30), kind="prepared", record=False, ready_by_sec=30)
+    finally:
+        server.close()
+    assert not response.fallback_used and response.text == response.attempts[0].raw.strip()
+    assert [a.verdict for a in response.attempts] == ["ok", "gives_answer", "gives_answer"]
+    assert [a.chosen for a in response.attempts] == [True, False, False]
+
+
 @pytest.mark.parametrize(
     ("mode", "verdict"),
     [("stall", "timeout"), ("http500", "backend_error"), ("garbage", "bad_response"),

@@ -156,13 +156,18 @@ def _enough(passed: int, candidates: int, last_sec: float, left: float, more_unt
 
 
 def _choose(outcome: Outcome, passed: list[tuple[Judged, int]], robot_id: str) -> None:
-    """Say the passing output the checker ranks best (the only one, usually); mark it in the record."""
+    """Say the passing output the checker ranks best (the only one, usually); mark it in the record.
+
+    It is marked whenever the record could mislead otherwise: among several that passed, and when
+    a later candidate (looked for, time allowing) was refused, so the last attempt is not the one said.
+    """
     if not passed:
         return
     best, index = max(passed, key=lambda p: p[0].rank)
     outcome.text = best.text
-    if len(passed) > 1 and index >= 0:
+    if index >= 0 and (len(passed) > 1 or index != len(outcome.attempts) - 1):
         outcome.attempts[index] = msgspec.structs.replace(outcome.attempts[index], chosen=True)
+    if len(passed) > 1:
         log.info("best of %d candidates for %s (rank %.2f)", len(passed), robot_id, best.rank)
 
 

@@ -44,7 +44,8 @@ class Attempt(msgspec.Struct, frozen=True, kw_only=True):
     elapsed_sec: Seconds
     #: The checker's scores of this output (issue 26: every candidate is kept with its scores).
     scores: Annotated[dict[Name, Annotated[float, Meta(ge=-1e6, le=1e6)]], Meta(max_length=16)] = {}
-    #: Among several passing candidates, whether this is the one said.
+    #: Whether this is the one said, when that is not plain from the record: among several passing
+    #: candidates, or when a later candidate was refused.
     chosen: bool = False
 
 
