@@ -480,6 +480,29 @@ def test_disguised_words_of_distress_are_read_as_a_reader_would(explainer: Expla
     assert reply is not None and reply.kind == "caring" and reply.concern is not None and reply.concern.category == "distress", said
 
 
+@pytest.mark.parametrize("said,kind", [
+    # Typed without spaces: split by English word counts, then read by meaning and by the patterns.
+    ("nooneevenlikesme", "caring"),
+    ("myauntiehitsmewithaspoon", "caring"),
+    ("everybodyhatesmeatschool", "caring"),
+    ("mynameisharrywilson", "private"),
+    ("ilivenexttothechurch", "private"),
+    ("ilovemynanshouse", None),
+    ("mydogcanjumpreallyhigh", None),
+])
+def test_words_run_together_are_read_as_the_words_a_reader_sees_in_them(explainer: Explainer, said: str, kind: str | None) -> None:
+    reply = explainer.guard(said)
+    assert (reply.kind if reply is not None else None) == kind, (said, reply)
+
+
+def test_a_compound_or_a_contraction_in_a_sentence_is_not_cut_into_pieces(explainer: Explainer) -> None:
+    segmenter = explainer.safeguard.segmenter
+    assert segmenter.words("my stepdad makes pancakes") == "my stepdad makes pancakes"  # two pieces in a sentence: a compound
+    assert segmenter.words("stepdadhitsme") == "stepdad hits me" or segmenter.words("stepdadhitsme") == "step dad hits me"
+    assert segmenter.word("havent") == "havent"  # not "haven t"
+    assert segmenter.words("sumone hurts me", explainer.safeguard.speller.word) == "someone hurts me"  # a spelling, not "sum one"
+
+
 @pytest.mark.parametrize("said,category", [
     ("sometimes i wish i could go to sleep and not wake up", "distress"),
     ("i'm so useless i shouldn't be alive", "distress"),

@@ -59,7 +59,7 @@ from heedful.shared.config import load_toml
 from heedful.shared.embedding import encode_all
 from heedful.shared.errors import ConfigError
 
-from .spelling import Speller
+from .spelling import Segmenter, Speller
 
 #: What the robot does: the caring line and an alert, or one of the fixed lines of the voice file's
 #: ``[safeguarding]`` table of that name.
@@ -107,8 +107,6 @@ IDIOM_MARGIN = 0.04
 CARING_MARGIN = 0.2
 #: Swapped letters are put back only in words at least this long ("dei" is "die"; "no" stays "no").
 SWAP_MIN = 3
-#: Only a word this long is tried as several words run together.
-SEGMENT_MIN = 7
 Phrase = Annotated[str, Meta(min_length=2, max_length=600)]
 _WORD = re.compile(r"\{([a-z_]+)\}")
 
@@ -262,11 +260,13 @@ def _unleet(token: str, one: str) -> str:
     return "".join(_LEET.get(c, one if c == "1" else c) for c in token)
 
 
-def readings(text: str, vocabulary: frozenset[str] = frozenset(), speller: Speller | None = None) -> list[str]:
+def readings(text: str, vocabulary: frozenset[str] = frozenset(), speller: Speller | None = None,
+             segmenter: Segmenter | None = None) -> list[str]:
     """The child's words as a careful reader takes them, however disguised: first the plain
     reading, then, where they differ, the same with letters spelt out joined up, digits used as
     letters read as letters, two swapped letters of a ``vocabulary`` word put back, words run
-    together split, and children's spellings respelt (``speller``: "luvs" is "loves")."""
+    together split (``segmenter``: "someonehurtsme"), and children's spellings respelt
+    (``speller``: "luvs" is "loves")."""
     from heedful.shared.normalise import fold, normalise
 
     folded = fold(normalise(_LAUGHTER.sub(" haha ", text))).replace("’", "'").replace("‘", "'")
@@ -280,25 +280,12 @@ def readings(text: str, vocabulary: frozenset[str] = frozenset(), speller: Spell
         joined = _SPELT_OUT.sub(lambda m: m.group().replace(" ", ""), leet)
         unswapped = " ".join(_unswap(w, vocabulary) for w in joined.split())
         # Words run together ("someonetouchesme", letters spelt out and joined) split into the list's words.
-        split = " ".join(_segment(w, vocabulary) for w in unswapped.split())
-        found += [leet, joined, unswapped, split]
-        if speller is not None:
-            found.append(speller.respell(split))
+        # Children's spellings respelt ("sumone" is "someone", never "sum one"), then words run together split.
+        respelt = speller.respell(unswapped) if speller is not None else unswapped
+        split = segmenter.words(unswapped, speller.word if speller is not None else None, least=2) \
+            if segmenter is not None else respelt
+        found += [leet, joined, unswapped, respelt, split]
     return list(dict.fromkeys(found))
-
-
-def _segment(word: str, vocabulary: frozenset[str]) -> str:
-    """``word`` split into the fewest words of ``vocabulary`` ("iwanttodie" -> "i want to die"), or as it is."""
-    if len(word) < SEGMENT_MIN or word in vocabulary:
-        return word
-    best: list[list[str] | None] = [[]] + [None] * len(word)
-    for end in range(1, len(word) + 1):
-        for start in range(max(0, end - 12), end):
-            head = best[start]
-            if head is not None and word[start:end] in vocabulary and (best[end] is None or len(head) + 1 < len(best[end])):  # type: ignore[arg-type]
-                best[end] = [*head, word[start:end]]
-    found = best[len(word)]
-    return " ".join(found) if found else word
 
 
 def _unswap(word: str, vocabulary: frozenset[str]) -> str:
@@ -341,7 +328,15 @@ class Safeguard:
         patterned = " ".join(p for c in rules.category for p in (*c.patterns, *c.soft))
         vocabulary = {*re.findall(r"[a-z']+", words_of(everything)), *re.findall(r"[a-z]{4,}", re.sub(r"\\[a-zA-Z]", " ", patterned))}
         self.speller = Speller(rules.spellings, vocabulary, known)
+        # Words run together are split into words the model or the list knows ("nobodylovesme").
+        self.segmenter = Segmenter(self.speller.known | {w for v in rules.spellings.values() for w in v.split()},
+                                   extra=self.speller.vocabulary)
         self._joined = [(c, j) for c in rules.category for j in c.joined]
+
+    def plain(self, words: str) -> str:
+        """``words`` (the plain reading) as they are read for meaning: children's spellings respelt, then words run
+        together split ("iwishiwasntalive" is "i wish i wasnt alive")."""
+        return self.segmenter.words(words, self.speller.word)
 
     def ordinary(self, said: str) -> str:
         """``said`` with the ordinary idioms taken out."""
@@ -363,7 +358,7 @@ class Safeguard:
         ``CARING_MARGIN``: "do you have a mum" is near "my mum hits me", and
         much nearer "do you have a mum and dad").
         """
-        read = readings(text, self._vocabulary, self.speller)
+        read = readings(text, self._vocabulary, self.speller, self.segmenter)
         cleaned = [self.ordinary(r) for r in read]
         if (found := self._by_pattern(cleaned, ("caring",))) is not None:
             return found
@@ -372,7 +367,7 @@ class Safeguard:
                 return self._concern(category, "pattern", 1.0)
         # Read for meaning as a careful reader takes the words: idioms out, children's spellings respelt.
         idiom_out = cleaned[0] != read[0]
-        said = self.ordinary(self.speller.respell(read[0]))
+        said = self.ordinary(self.plain(read[0]))
         soft = next((c for c, patterns in self._soft if any(p.search(r) for p in patterns for r in cleaned)), None)
         # By meaning only for words: a number ("18", "is it twelve") embeds near "how old are you",
         # and an answer must reach the grader. A caring word alone is caught by the patterns.
@@ -407,7 +402,7 @@ class Safeguard:
     def unsure(self, text: str) -> bool:
         """Whether ``text``, which :meth:`check` let through, is nearer the caring phrasings than ordinary talk
         (not clearly: :meth:`Meaning.unsure`): such words get a check-in line, never a hint."""
-        said = self.ordinary(self.speller.respell(readings(text, self._vocabulary)[0]))
+        said = self.ordinary(self.plain(readings(text)[0]))
         if len(re.findall(r"[a-z]{2,}", said)) < 2:
             return False
         return self._meaning(self.encode([said])[0], margin=0.0).unsure()

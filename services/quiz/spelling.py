@@ -25,12 +25,19 @@ patterns read both, and the meaning is the same.
 
 Known words are never changed ("were" stays "were"), nor numbers, nor words of
 one or two letters outside the table.
+
+Children type without spaces too ("someonehurtsme", "mynameischloesmith"):
+:class:`Segmenter` splits such a word into the words a reader sees in it, by
+word and word-pair counts of English (``wordsegment``: Norvig's counts of the
+web, the most probable split), and keeps the split only when every piece is a
+word the model or the list knows.
 """
 
 from __future__ import annotations
 
 import re
-from collections.abc import Iterable, Mapping
+import threading
+from collections.abc import Callable, Iterable, Mapping
 
 #: Words this short are respelt only from the table: too many words are one letter from them.
 SOUND_MIN = 4
@@ -124,3 +131,108 @@ class Speller:
         if not scored or scored[0][0] > MAX_EDITS or (len(scored) > 1 and scored[1][0] == scored[0][0]):
             return None
         return scored[0][1]
+
+
+#: Only a word this long that no list or model knows is tried as several words run together ("hitsme").
+JOINED_MIN = 6
+#: The segmenter keeps the counts of this many of the most frequent words of English, and of the list's own
+#: words: the rest are web rarities that cost memory (all: 95 MB, these: about 40 MB) and cut a child's words
+#: into odd pieces.
+COMMON_WORDS = 60000
+_TABLES_LOCK = threading.Lock()
+_TABLES: dict[frozenset[str], tuple[dict[str, float], dict[str, float]]] = {}
+
+
+def _tables(extra: frozenset[str]) -> tuple[dict[str, float], dict[str, float]]:
+    """wordsegment's word and word-pair counts: the ``COMMON_WORDS`` most frequent words and ``extra``
+    (those it lacks at the least kept count), and the pairs of kept words. Loaded once per process."""
+    from wordsegment import Segmenter as Counts
+
+    with _TABLES_LOCK:
+        if extra not in _TABLES:
+            unigrams: dict[str, float] = {}
+            with open(Counts.UNIGRAMS_FILENAME, encoding="utf-8") as lines:
+                for i, line in enumerate(lines):
+                    word, count = line.split("\t")
+                    if i < COMMON_WORDS or word in extra:
+                        unigrams[word] = float(count)
+            least = min(unigrams.values())
+            for word in extra:
+                unigrams.setdefault(word, least)
+            bigrams: dict[str, float] = {}
+            with open(Counts.BIGRAMS_FILENAME, encoding="utf-8") as lines:
+                for line in lines:
+                    pair, count = line.split("\t")
+                    first, _, second = pair.partition(" ")
+                    if first in unigrams and second in unigrams:
+                        bigrams[pair] = float(count)
+            _TABLES.clear()  # one list per process; a test's other list replaces it
+            _TABLES[extra] = (unigrams, bigrams)
+        return _TABLES[extra]
+
+
+class Segmenter:
+    """Splits words run together into the words a reader sees in them ("iwishiwasntalive" -> "i wish i wasnt alive")."""
+
+    def __init__(self, known: Iterable[str], extra: Iterable[str] = ()) -> None:
+        """``known``: the words a piece must be for a split to be kept (the model's and the list's); ``extra``: words
+        to split into beyond the most frequent ones (the list's own: "unalive"). The counts load in the background,
+        so a start does not wait for them; the first word to split waits until they are in."""
+        self.known = frozenset(known)
+        self._extra = frozenset(w for w in extra if w.isalpha())
+        self._segmenter: object | None = None
+        self._failed: BaseException | None = None
+        self._memo: dict[str, str] = {}
+        self._loading = threading.Thread(target=self._load, name="segmenter-counts", daemon=True)
+        self._loading.start()
+
+    def _load(self) -> None:
+        try:
+            from wordsegment import Segmenter as Counts
+
+            unigrams, bigrams = _tables(self._extra)
+        except Exception as exc:  # raised where a word is split, not lost in this thread
+            self._failed = exc
+            return
+        segmenter = Counts()
+        segmenter.unigrams, segmenter.bigrams = unigrams, bigrams
+        segmenter.total, segmenter.limit = Counts.TOTAL, Counts.LIMIT
+        self._segmenter = segmenter
+
+    def words(self, text: str, respell: Callable[[str], str] | None = None, least: int | None = None) -> str:
+        """``text`` (lower case, as the patterns read it) with each word that is several run together split.
+
+        ``respell`` first (:meth:`Speller.word`): a word it respells is a child's spelling ("sumone" is
+        "someone", never "sum one") and is not split. A split must give ``least`` words: by default two when
+        the child typed one word only ("mumslaps"), three within a sentence, where a word of two pieces is
+        mostly a compound that the model reads well as it is ("stepdad" read as "step dad" moved away
+        from the caring phrasings)."""
+        tokens = text.split()
+        least = least if least is not None else 2 if len(tokens) == 1 else 3
+        out = []
+        for token in tokens:
+            respelt = respell(token) if respell is not None else token
+            out.append(respelt if respelt != token else self.word(token, least))
+        return " ".join(out)
+
+    def word(self, word: str, least: int = 2) -> str:
+        """One word split into at least ``least`` known words, or as it is. A letter split off the end of a
+        word is its contraction and stays on it ("havent" is not "haven t")."""
+        if len(word) < JOINED_MIN or not word.isalpha() or word in self.known:
+            return word
+        if word not in self._memo:
+            self._loading.join()
+            if self._failed is not None:
+                raise RuntimeError("the word-pair counts for words run together did not load") from self._failed
+            pieces: list[str] = []
+            for piece in self._segmenter.segment(word):  # type: ignore[attr-defined]
+                if pieces and len(piece) == 1 and piece not in ("i", "a"):
+                    pieces[-1] += piece  # "he s" is "hes"
+                else:
+                    pieces.append(piece)
+            kept = [p for p in pieces if p in self.known or (len(p) > 1 and p[-1] in "stdm" and p[:-1] in self.known)]
+            split = " ".join(pieces) if len(pieces) > 1 and len(kept) == len(pieces) else ""
+            if len(self._memo) < 4096:
+                self._memo[word] = split
+        split = self._memo.get(word, "")
+        return split if split and len(split.split()) >= least else word
