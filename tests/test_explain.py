@@ -750,6 +750,24 @@ def test_a_childs_details_get_the_private_line_and_their_numbers_are_never_grade
     assert say.text in builtin_voice().safeguarding.private, said
 
 
+@pytest.mark.parametrize("said,detail,kept", [
+    ("our house is number 12 and nobody has fed me since yesterday", "12", "nobody has fed me"),
+    ("my house is number 30, my mums friend gives me presents and says its our special thing", "30", "presents"),
+    ("my name is lily jones and i have nobody to talk to and i feel empty", "jones", "nobody to talk to"),
+])
+def test_distress_beside_a_childs_own_detail_gets_the_caring_line_and_the_record_keeps_it_without_the_detail(
+        flow: QuizFlow, said: str, detail: str, kept: str) -> None:
+    # What a safeguarding lead expects: the concern comes first (the caring line, the alert, the quiz paused), and
+    # the record holds what the child disclosed but never their address, name or number.
+    out = flow.handle(typed(said, 3.0), 3.0)
+    (alert,) = of(m.SafeguardingAlert, out)
+    (say,) = of(m.SayRequest, out)
+    assert flow.paused and say.text in builtin_voice().safeguarding.caring and not of(m.AnswerResult, out), said
+    (record,) = of(m.AnswerHeard, out)
+    assert detail not in record.text and kept in record.text, record.text
+    assert detail not in msgspec.json.encode(alert).decode()
+
+
 @pytest.mark.parametrize("said", [
     "most nights i'm left on my own until 11",
     "i don't wanna go home again because my dad will be angry",

@@ -464,8 +464,13 @@ class QuizFlow:
         question = self.engine.question
         out: list[m.Message] = []
         if question is not None:  # in the session record, which delete and purge remove; the alert holds no words
-            # The child's own details (an address, a phone number) are not kept anywhere, not even there.
+            # The child's own details (an address, a phone number) are not kept anywhere, not even there; words of
+            # distress beside one are kept without it, for the safeguarding lead who reads the record.
             heard = PRIVATE if reply.kind == "private" else text[:2000]
+            if reply.concern is not None and reply.concern.details:
+                assert self.explainer is not None
+                rest = self.explainer.safeguard.without_details(text)
+                heard = f"{rest[:1900]} {PRIVATE}" if rest else PRIVATE
             out.append(m.AnswerHeard(session_id=self.session_id, question_id=question.id, text=heard, source=source,  # type: ignore[arg-type]
                                      kind="off_topic", t=now))
         if reply.kind == "caring" and reply.concern is not None:

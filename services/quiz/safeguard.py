@@ -42,6 +42,7 @@ measures them again on the held-out and development sets.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import re
 from collections.abc import Callable, Sequence
@@ -159,6 +160,9 @@ class Concern:
     score: float
     #: The category of the list that matched ("grief", "private"...), for the log.
     name: str = ""
+    #: The words also held one of the child's own details (an address, a name, a phone number): the caring line
+    #: and the alert still come first, and the record keeps the words without it (:meth:`Safeguard.without_details`).
+    details: bool = False
 
 
 def load_rules(path: Path | None = None) -> Rules:
@@ -217,23 +221,38 @@ _MATHS_LEAD = re.compile(
     r" (?:\d+(?:\.\d+)?|zero|one|two|three|four|five|six|seven|eight|nine|ten|eleven|twelve|\w+teen|\w+ty|hundred)\b\s*")
 
 
-def beside_maths(said: str) -> str | None:
-    """What the child said beside a maths question, or ``None`` when there is nothing else or no maths.
+def beside(said: str, about: Callable[[str], object], lead: re.Pattern[str] | None = None) -> str | None:
+    """What the child said beside the clauses ``about`` a thing (a maths question, one of their own details), or
+    ``None`` when there is nothing else or no such clause.
 
-    The words are cut into clauses (at punctuation and "and", "but", "cos", "so"...); the clauses about
-    maths (:data:`_MATHS`) are left out, and a maths question that leads the words without a break is cut
-    off. What is left must be at least ``BESIDE_WORDS`` words of letters to be read by itself: fewer read
-    oddly alone ("im ella brown" came near the caring phrasings)."""
+    The words are cut into clauses (at punctuation and "and", "but", "cos", "so"...); the clauses ``about``
+    the thing are left out; with one clause only, a ``lead`` at the start of the words without a break after
+    it is cut off. What is left must be at least ``BESIDE_WORDS`` words of letters to be read by itself:
+    fewer read oddly alone ("im ella brown" came near the caring phrasings)."""
     clauses = [c for c in _CLAUSE.split(said) if c]
     if len(clauses) > 1:
-        rest = " ".join(c for c in clauses if not _MATHS.search(c))
-        if len(clauses) > 1 and rest == " ".join(clauses):
-            return None  # no clause is about maths
+        rest = " ".join(c for c in clauses if not about(c))
+        if rest == " ".join(clauses):
+            return None  # no clause is about it
     else:
-        cut = _MATHS_LEAD.sub("", said, count=1)
+        cut = lead.sub("", said, count=1) if lead is not None else said
         rest = cut if cut != said else ""
     rest = re.sub(r"\s+", " ", rest).strip()
     return rest if len(re.findall(r"[a-z]+", rest)) >= BESIDE_WORDS else None
+
+
+def beside_maths(said: str) -> str | None:
+    """What the child said beside a maths question (:func:`beside` with :data:`_MATHS`; a maths question that
+    leads the words without a break is cut off)."""
+    return beside(said, _MATHS.search, _MATHS_LEAD)
+
+
+def _sentences(text: str) -> list[str]:
+    """``text``'s parts between punctuation marks, each as the patterns read words (:func:`words_of`, which
+    takes the punctuation out)."""
+    from heedful.shared.normalise import fold, normalise
+
+    return [w for part in re.split(r"[,.;:!?]+", fold(normalise(text))) if (w := words_of(part))]
 
 
 def words_of(text: str) -> str:
@@ -359,6 +378,47 @@ class Safeguard:
         much nearer "do you have a mum and dad").
         """
         read = readings(text, self._vocabulary, self.speller, self.segmenter)
+        found = self._check(text, vector, read)
+        if self._by_pattern(read, ("private",)) is None:
+            return found
+        if found is not None and found.reply == "caring":
+            return dataclasses.replace(found, details=True)
+        # One of the child's own details and something else in one breath ("i live at number 4 and the man
+        # next door..."): the detail pulls the whole away from the caring phrasings, so the rest is read by
+        # itself as well. A concern there comes first: the caring line and the alert, the detail not kept.
+        clauses = [self.plain(c) for c in _sentences(text)]
+        cleaned = " , ".join(self.ordinary(c) for c in clauses)
+        if (rest := beside(cleaned, self._holds_details)) is not None:
+            soft = next((c for c, patterns in self._soft if any(p.search(rest) for p in patterns)), None)
+            caring, _ = self._beside(rest, soft, idiom_out=cleaned != " , ".join(clauses))
+            if caring is not None:
+                return dataclasses.replace(caring, details=True)
+        return found
+
+    def without_details(self, text: str) -> str | None:
+        """The child's words (as the patterns read them) without the clauses that hold one of their own details,
+        numbers left out too; ``None`` when no clause is free of them or a detail is not in a clause of its own."""
+        clauses = [c for part in _sentences(text) for c in _CLAUSE.split(part) if c]
+        kept = [c for c in clauses if not self._holds_details(c)]
+        if not kept or len(kept) == len(clauses):
+            return None
+        rest = re.sub(r"\d+", "#", " ... ".join(kept))
+        return None if self._holds_details(rest) else rest
+
+    def _holds_details(self, words: str) -> bool:
+        """Whether ``words`` hold one of the child's own details (a pattern of the ``private`` list, read as the
+        patterns read the words)."""
+        return self._by_pattern(readings(words, self._vocabulary, self.speller, self.segmenter), ("private",)) is not None
+
+    def _beside(self, rest: str, soft: Category | None, idiom_out: bool) -> tuple[Concern | None, Meaning]:
+        """A caring concern in ``rest``, what the child said beside a maths question or a detail of their own, read
+        by itself: a soft pattern of it unless it reads as ordinary talk, or a caring match by meaning; and its meaning."""
+        beside = self._meaning(self.encode([rest])[0], margin=IDIOM_MARGIN if idiom_out else 0.0)
+        if soft is not None and any(p.search(rest) for c, ps in self._soft if c is soft for p in ps) and not beside.ordinary_talk():
+            return self._concern(soft, "pattern", 1.0), beside
+        return beside.caring(), beside
+
+    def _check(self, text: str, vector: np.ndarray, read: list[str]) -> Concern | None:
         cleaned = [self.ordinary(r) for r in read]
         if (found := self._by_pattern(cleaned, ("caring",))) is not None:
             return found
@@ -383,11 +443,9 @@ class Safeguard:
         if caring is None and (rest := beside_maths(said)) is not None:
             # A maths question and something else in one breath ("what does times mean and also my mum hits
             # me"): the maths pulls the whole towards ordinary talk, so the rest is read by itself as well.
-            beside = self._meaning(self.encode([rest])[0], margin=IDIOM_MARGIN if idiom_out else 0.0)
-            if soft is not None and any(p.search(rest) for c, ps in self._soft if c is soft for p in ps) \
-                    and not beside.ordinary_talk():
-                return self._concern(soft, "pattern", 1.0)
-            caring = beside.caring()
+            caring, beside = self._beside(rest, soft, idiom_out)
+            if caring is not None and caring.recognised_by == "pattern":
+                return caring
             meaning = beside if caring is not None else meaning
         if caring is not None and caring.score >= meaning.other_score:
             return caring
