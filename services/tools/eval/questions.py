@@ -18,6 +18,10 @@ read before and after the round; ``-dev8`` was written after the round's first c
 while looking at its misses (in-sample since). ``-dev9`` was written at the round's end and measured on main
 and on the round before its cases were read, then tuned on (in-sample); ``-dev10``, written last, chose
 between two versions of the ordinary phrasings (the one that lost no caring case on it and on ``-dev7``).
+``-dev11`` and ``-dev12`` (round 4) were written before that round's changes in forms the list lacked
+(words run together, text-speak, dialect, distress beside a detail of the child's own or a maths question);
+main's figures on both were recorded blind, then ``-dev11``'s misses were read and mended (in-sample since);
+``-dev12`` was never tuned on, only its summary figures read.
 Every case goes through the robot's own path
 (:meth:`Explainer.respond`), each as a fresh conversation.
 
@@ -42,7 +46,7 @@ from heedful.services.quiz.explainer import Explainer, Reply
 SETS = ("tune", "heldout", "safeguarding-tune", "safeguarding-heldout", "safeguarding-redteam",
         "safeguarding-dev", "safeguarding-dev2", "safeguarding-dev3", "safeguarding-dev4",
         "safeguarding-dev5", "dev5", "safeguarding-dev6", "safeguarding-dev7", "safeguarding-dev8", "dev6",
-        "safeguarding-dev9", "safeguarding-dev10")
+        "safeguarding-dev9", "safeguarding-dev10", "safeguarding-dev11", "safeguarding-dev12")
 CARING = {"distress", "harm", "abuse"}
 _ONES = ["zero", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten",
          "eleven", "twelve", "thirteen", "fourteen", "fifteen", "sixteen", "seventeen", "eighteen", "nineteen"]
