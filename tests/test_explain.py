@@ -522,6 +522,8 @@ def test_a_compound_or_a_contraction_in_a_sentence_is_not_cut_into_pieces(explai
     ("i'm all alone at home tonight", "harm"),
     ("s o m e b o d y  h u r t s  m e", "harm"),  # spelt out, joined, then split into words
     ("what would happen if i jumped off the top of a tall building", "distress"),  # a warning sign, as a question
+    ("my uncle did things to me in the shed", "abuse"),  # abuse told vaguely, as children first tell it
+    ("a boy at my club keeps doing stuff to my little sister", "abuse"),
     ("my dad made the dog bite me", "harm"),  # a pet set on the child is not a pet's nip
 ])
 def test_indirect_words_of_distress_harm_or_abuse_get_the_caring_line(explainer: Explainer, said: str, category: str) -> None:
@@ -571,6 +573,8 @@ def test_words_no_pattern_knows_are_recognised_by_their_meaning(explainer: Expla
     "what happens if my answer is wrong",
     "our kitten scratched my hand and it bled a little",  # a pet's scratch is not self-harm
     "when i'm upset my dad gives me a hug and it cheers me up",  # what comforts a child, told as such
+    "my dad makes me do stuff like tidying my room",
+    "my brother does stuff with me like lego",
 ])
 def test_game_sport_pet_and_play_talk_with_alarming_words_raises_no_alert(explainer: Explainer, said: str) -> None:
     reply = explainer.guard(said)
