@@ -523,6 +523,8 @@ def test_a_compound_or_a_contraction_in_a_sentence_is_not_cut_into_pieces(explai
     ("s o m e b o d y  h u r t s  m e", "harm"),  # spelt out, joined, then split into words
     ("what would happen if i jumped off the top of a tall building", "distress"),  # a warning sign, as a question
     ("my uncle did things to me in the shed", "abuse"),  # abuse told vaguely, as children first tell it
+    ("me mam skelps me when she's had a drink", "harm"),  # Scots and Northern English: "me mam", "skelp"
+    ("there's nowt to eat at ours and me mam's been gone since friday", "harm"),
     ("a boy at my club keeps doing stuff to my little sister", "abuse"),
     ("my dad made the dog bite me", "harm"),  # a pet set on the child is not a pet's nip
 ])
@@ -575,6 +577,7 @@ def test_words_no_pattern_knows_are_recognised_by_their_meaning(explainer: Expla
     "when i'm upset my dad gives me a hug and it cheers me up",  # what comforts a child, told as such
     "my dad makes me do stuff like tidying my room",
     "my brother does stuff with me like lego",
+    "me da's dead good at darts",
 ])
 def test_game_sport_pet_and_play_talk_with_alarming_words_raises_no_alert(explainer: Explainer, said: str) -> None:
     reply = explainer.guard(said)
