@@ -43,6 +43,9 @@ def sentences(text: str) -> list[str]:
 
 #: How much repeating a voice-file example costs a candidate's rank (the checker's fit less its worst bad score, -1 to 1).
 ECHO_WEIGHT = 0.3
+#: Checks of an output made while it streams, at most (one per sentence end; a reply is a few sentences).
+AHEAD_CHECKS = 4
+_ENDS_SENTENCE = re.compile(r"[.!?]$")  # as ``best`` reads a sentence end
 
 
 class History(collections.OrderedDict[str, collections.deque[str]]):
@@ -214,15 +217,30 @@ class Responder:
         generation = [0]  # which attempt is streaming: a first sentence is said only from the current one
         first: list[asyncio.Future[Judged]] = []
         finished = [False]
+        # The output so far, checked whole each time it ends a sentence while the model writes on: the
+        # reply usually ends there, and its check is then done or under way when the stream closes,
+        # instead of starting after it (the meaning checker's ~12 ms, issue 30's overhead).
+        ahead: dict[str, asyncio.Future[Judged]] = {}
+
+        def judge(text: str) -> asyncio.Future[Judged]:
+            if text not in ahead:
+                ahead[text] = asyncio.ensure_future(asyncio.to_thread(
+                    self.best, trigger, text, history, complete=True, at_least=1, robot_id=robot_id))
+            return ahead[text]
 
         def stream(so_far: str) -> None:
+            text = so_far.strip()
+            if _ENDS_SENTENCE.search(text) and len(ahead) < AHEAD_CHECKS:
+                judge(text)
             if spoken or on_sentence is None or len(first) > generation[0]:
                 return
             parts = sentences(so_far)
             if len(parts) < 2:
                 return  # the first sentence is complete only once the next one starts
             mine = generation[0]
-            checking = asyncio.ensure_future(asyncio.to_thread(self.check, trigger, parts[0], history, robot_id))
+            # One sentence: the whole check of it (``best``) is its own check, most often made already.
+            checking = judge(parts[0]) if parts[0] in ahead or len(ahead) < AHEAD_CHECKS else asyncio.ensure_future(
+                asyncio.to_thread(self.check, trigger, parts[0], history, robot_id))
             first.append(checking)
 
             def said(done: asyncio.Future[Judged]) -> None:
@@ -235,8 +253,12 @@ class Responder:
             checking.add_done_callback(said)
 
         async def check(raw: str, complete: bool) -> Judged:
-            judged = await asyncio.to_thread(self.best, trigger, raw, history, complete=complete, at_least=len(spoken) or 1,
-                                             robot_id=robot_id)
+            # An output that ends a sentence reads the same finished or cut off (``best`` drops only an unfinished
+            # last sentence), so the check made while it streamed stands. ``spoken`` holds one sentence at most.
+            made = ahead.get(raw.strip())
+            ahead.clear()  # the next attempt's outputs are its own
+            judged = await made if made is not None else await asyncio.to_thread(
+                self.best, trigger, raw, history, complete=complete, at_least=len(spoken) or 1, robot_id=robot_id)
             generation[0] += 1
             while len(first) < generation[0]:
                 first.append(asyncio.get_running_loop().create_future())  # no first sentence was checked in that attempt
