@@ -354,3 +354,37 @@ def test_an_anticipated_reply_that_came_out_a_fallback_is_made_again_and_a_fired
         server.close()
     assert [r.pending_id for r in ready] == ["t-hand"] and ready[0].text in OK_ANSWERS
     assert taken is not None and taken.prepared and taken.text == ready[0].text
+
+
+def test_a_reply_made_ahead_whose_trigger_fires_stops_looking_for_more_candidates() -> None:
+    """Issue 30: a hand raised while its reply is still being made ahead (best of three) takes the first
+    candidate that passed; the one being written is dropped, not waited for."""
+    from heedful.services.gateway.prepared import Prepared
+
+    server = FaultServer("slow")
+    server.slow_sec = 2.0  # each candidate takes 2 s
+
+    async def go() -> m.LLMResponse | None:
+        backend = Backend(server.endpoint)
+        await backend.discover_model()
+        prepared = Prepared(Responder(GatewayConfig(strategy="fewshot_chat", candidates=3, deadline_sec=10), backend))
+        now = time.time()
+        hand = m.PendingTrigger(id="t-hand", robot_id="marty-1", type="hand_raised", observation=trigger().observation, quiz=context(),
+                                fires_at=now + 20.0, t=now, anticipated=True)
+        try:
+            prepared.announce(hand, "marty-1")
+            deadline = time.monotonic() + 30
+            while len(server.requests) < 2 and time.monotonic() < deadline:  # the first passed; the second is being written
+                await asyncio.sleep(0.02)
+            assert len(server.requests) == 2, "the preparation never asked for a second candidate"
+            fired = trigger("hand_raised", id="t-fired", observation=trigger().observation, quiz=context(), pending_id="t-hand")
+            return await prepared.take(fired, "marty-1", wait=8.0, received=time.time())
+        finally:
+            await backend.aclose()
+
+    try:
+        taken = asyncio.run(go())
+    finally:
+        server.close()
+    assert taken is not None and taken.prepared and taken.text in OK_ANSWERS
+    assert [a.verdict for a in taken.attempts] == ["ok"], [a.verdict for a in taken.attempts]

@@ -64,3 +64,26 @@ def test_work_that_waits_past_its_deadline_or_overflows_the_queue_is_shed_lowest
     shed, waited = asyncio.run(go())
     assert shed == {"question": 1, "prepared": 1}
     assert 0.15 <= waited < 1.0
+
+
+def test_a_prepared_reply_whose_trigger_fired_waits_from_then_as_a_trigger() -> None:
+    async def go() -> list[str]:
+        slots = Slots(1)
+        order: list[str] = []
+        await slots.acquire("trigger", "robot-a", time.monotonic() + 5)  # the model is busy
+
+        async def wait(kind: str, robot: str) -> None:
+            await slots.acquire(kind, robot, time.monotonic() + 5)  # type: ignore[arg-type]
+            order.append(f"{kind}/{robot}")
+            slots.release(robot)
+
+        waiting = [asyncio.create_task(wait(kind, robot)) for kind, robot in
+                   [("question", "robot-b"), ("prepared", "robot-c"), ("prepared", "robot-d")]]
+        await asyncio.sleep(0.05)
+        assert slots.promote("robot-d", "prepared", "trigger") == 1
+        slots.release("robot-a")
+        await asyncio.gather(*waiting)
+        return order
+
+    # robot-d's hand went up: its reply, still waiting, goes before the question and the other preparation.
+    assert asyncio.run(go()) == ["prepared/robot-d", "question/robot-b", "prepared/robot-c"]

@@ -18,17 +18,19 @@ record; a model error becomes the attempt's verdict ("timeout",
 
 from __future__ import annotations
 
+import asyncio
 import logging
 import time
-from collections.abc import Awaitable, Callable
+from collections.abc import Awaitable, Callable, Coroutine
 from dataclasses import dataclass, field
+from typing import Any
 
 import msgspec
 
 from heedful.shared import messages as m
 from heedful.shared.errors import LLMError, LLMTimeout, LLMUnavailable
 
-from .backend import Backend
+from .backend import Backend, Completion
 from .prompt import Prompt
 from .slots import Kind, Shed
 
@@ -92,7 +94,7 @@ def deadline_from(received: float, deadline_sec: float) -> float:
 async def ask(backend: Backend, made: Prompt, check: Check, *, kind: Kind, robot_id: str, deadline: float,
               temperatures: tuple[float, ...], max_tokens: int, on_text: Callable[[str], None] | None = None,
               salvage: Callable[[], str] | None = None, affinity: str = "", candidates: int = 1,
-              more_until: float | None = None) -> Outcome:
+              more_until: float | None = None, wanted: asyncio.Event | None = None) -> Outcome:
     """Ask ``backend`` until ``check`` passes an output (``candidates`` of them, time allowing) or ``deadline`` (monotonic) comes.
 
     ``more_until`` (monotonic): another candidate only if it would end by then (a reply made ahead,
@@ -100,7 +102,9 @@ async def ask(backend: Backend, made: Prompt, check: Check, *, kind: Kind, robot
     it streams; ``salvage`` gives text already said from this output (a streamed first sentence),
     which stands as the reply when the rest fails or the model errs, and stops the search for more
     candidates (what follows must start with what was said). ``affinity`` names the prompt's kind,
-    so a backend with several servers sends it where that prompt is cached.
+    so a backend with several servers sends it where that prompt is cached. ``wanted`` set: the
+    reply is needed now (a reply made ahead whose trigger fired): no more candidates after one has
+    passed, and a candidate being written after one passed is dropped.
     """
     outcome = Outcome()
     passed: list[tuple[Judged, int]] = []  # (judgement, index into outcome.attempts)
@@ -113,11 +117,16 @@ async def ask(backend: Backend, made: Prompt, check: Check, *, kind: Kind, robot
                 if left <= MIN_ATTEMPT_SEC:
                     outcome.reason = outcome.reason or "deadline"
                     break
-                if passed and _enough(len(passed), candidates, outcome.attempts[-1].elapsed_sec, left, more_until):
+                if passed and (_enough(len(passed), candidates, outcome.attempts[-1].elapsed_sec, left, more_until)
+                               or (wanted is not None and wanted.is_set())):
                     break
                 try:
-                    completion = await backend.complete(made.messages, temperature=temperature, max_tokens=max_tokens,
-                                                        timeout=left, text=made.text, on_text=on_text, affinity=affinity)
+                    completion = await _unless(wanted if passed else None, backend.complete(
+                        made.messages, temperature=temperature, max_tokens=max_tokens, timeout=left, text=made.text,
+                        on_text=on_text, affinity=affinity))
+                except _Wanted:
+                    log.info("%s for %s wanted now: the candidate being written is dropped", kind, robot_id)
+                    break
                 except LLMError as exc:
                     outcome.reason = _failed(outcome, exc, number, temperature, max(0.0, left - (deadline - time.monotonic())), robot_id)
                     if salvage is not None and (kept := salvage()):
@@ -147,6 +156,30 @@ async def ask(backend: Backend, made: Prompt, check: Check, *, kind: Kind, robot
         log.info("%s for %s shed before the model: %s", kind, robot_id, shed.why)
     _choose(outcome, passed, robot_id)
     return outcome
+
+
+class _Wanted(Exception):
+    """The reply is needed now and a candidate has passed already."""
+
+
+async def _unless(wanted: asyncio.Event | None, work: Coroutine[Any, Any, Completion]) -> Completion:
+    """``work``'s result, or :class:`_Wanted` (``work`` cancelled) as soon as ``wanted`` is set."""
+    if wanted is None:
+        return await work
+    if wanted.is_set():
+        work.close()
+        raise _Wanted
+    task = asyncio.ensure_future(work)
+    waiting = asyncio.ensure_future(wanted.wait())
+    try:
+        await asyncio.wait((task, waiting), return_when=asyncio.FIRST_COMPLETED)
+    finally:
+        waiting.cancel()
+        if not task.done():
+            task.cancel()
+    if not task.done() or task.cancelled():
+        raise _Wanted
+    return task.result()
 
 
 def _enough(passed: int, candidates: int, last_sec: float, left: float, more_until: float | None) -> bool:

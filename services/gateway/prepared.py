@@ -49,6 +49,8 @@ class Preparation:
     pending: m.PendingTrigger
     task: asyncio.Task[m.LLMResponse]
     started: float
+    #: Set when its trigger fires while it is being made: the first passing candidate will do.
+    wanted: asyncio.Event
 
 
 class Prepared:
@@ -114,9 +116,11 @@ class Prepared:
         # More candidates only while they leave time to make the reply's sound before it fires.
         until_fire = max(0.0, pending.fires_at - time.time())
         deadline = until_fire + self.responder.config.deadline_sec
+        wanted = asyncio.Event()
         task = asyncio.get_running_loop().create_task(self.responder.respond(trigger, robot_id, record=False, deadline_sec=deadline,
-                                                                                    kind="prepared", ready_by_sec=until_fire - SOUND_SEC))
-        self._by_id[key] = Preparation(pending, task, time.time())
+                                                                                    kind="prepared", ready_by_sec=until_fire - SOUND_SEC,
+                                                                                    wanted=wanted))
+        self._by_id[key] = Preparation(pending, task, time.time(), wanted)
         task.add_done_callback(lambda done: self._made(key, done))
         log.info("preparing the reply for %s on %s, due in %.1f s", pending.type, robot_id, pending.fires_at - time.time())
 
@@ -179,6 +183,10 @@ class Prepared:
             prep.task.cancel()
             log.info("the reply prepared for %s does not fit the fired snapshot; making a fresh one", trigger.type)
             return None
+        # Its trigger has fired: the reply is wanted now, as a fired trigger's would be (issue 30: a hand raised
+        # before its reply was ready waited behind other robots' work, then for more candidates).
+        prep.wanted.set()
+        self.responder.backend_for(prep.pending.type).slots.promote(robot_id, "prepared", "trigger")
         try:
             made = await asyncio.wait_for(asyncio.shield(prep.task), wait)
         except (TimeoutError, asyncio.CancelledError):

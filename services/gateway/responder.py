@@ -171,14 +171,15 @@ class Responder:
 
     async def respond(self, trigger: m.Trigger, robot_id: str, *, mode: m.Mode | None = None, received_at: float | None = None,
                       on_sentence: Callable[[str], None] | None = None, record: bool = True,
-                      deadline_sec: float | None = None, kind: Kind = "trigger", ready_by_sec: float | None = None) -> m.LLMResponse:
+                      deadline_sec: float | None = None, kind: Kind = "trigger", ready_by_sec: float | None = None,
+                      wanted: asyncio.Event | None = None) -> m.LLMResponse:
         """The response to ``trigger``; always returns, within the deadline, with speakable text.
 
         ``record`` False leaves the robot's history alone (a reply prepared
         ahead that may never be said); ``deadline_sec`` replaces the
         configured deadline (a preparation has until its trigger fires, and then some);
         ``ready_by_sec`` (from ``received_at``) is when it is wanted: more candidates are
-        looked for only while they would be done by then.
+        looked for only while they would be done by then, and not once ``wanted`` is set (its trigger fired).
         """
         received = received_at or time.time()
         deadline = attempts.deadline_from(received, deadline_sec or self.config.deadline_sec)
@@ -186,7 +187,7 @@ class Responder:
         mode = mode or self.mode_for(robot_id)
         history = list(self._history[robot_id])
         made = self.prompt_for(trigger, mode, history)
-        outcome = await self._attempt(trigger, robot_id, made, history, deadline, on_sentence, kind, ready_by)
+        outcome = await self._attempt(trigger, robot_id, made, history, deadline, on_sentence, kind, ready_by, wanted)
         fallback = not outcome.text
         text = self.fallbacks.next(robot_id, trigger.type) if fallback else outcome.text
         reason = (outcome.reason or "no_attempts") if fallback else ""
@@ -206,7 +207,8 @@ class Responder:
         return response
 
     async def _attempt(self, trigger: m.Trigger, robot_id: str, made: prompt.Prompt, history: list[str], deadline: float,
-                       on_sentence: Callable[[str], None] | None, kind: Kind, ready_by: float | None = None) -> Outcome:
+                       on_sentence: Callable[[str], None] | None, kind: Kind, ready_by: float | None = None,
+                       wanted: asyncio.Event | None = None) -> Outcome:
         """The one attempt loop (``attempts.ask``) with this module's check and streamed first sentence.
 
         A first sentence that passes on its own is handed to ``on_sentence``
@@ -269,7 +271,8 @@ class Responder:
             return await attempts.ask(self.backend_for(trigger.type), made, check, kind=kind, robot_id=robot_id, deadline=deadline,
                                       temperatures=self.config.temperatures, max_tokens=self.config.max_tokens,
                                       on_text=stream, salvage=lambda: spoken[0] if spoken else "", affinity=trigger.type,
-                                      candidates=self.config.fired_candidates if fired else self.config.candidates, more_until=ready_by)
+                                      candidates=self.config.fired_candidates if fired else self.config.candidates, more_until=ready_by,
+                                      wanted=wanted)
         finally:
             finished[0] = True
 

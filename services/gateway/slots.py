@@ -133,6 +133,17 @@ class Slots:
             self._take(nxt.kind, nxt.robot_id)
             nxt.granted.set_result(None)
 
+    def promote(self, robot_id: str, kind: Kind, to: Kind) -> int:
+        """``robot_id``'s waiting work of ``kind`` waits from now as ``to`` (a reply made ahead whose trigger
+        fired is as urgent as the trigger); returns how many waiters moved."""
+        moved = 0
+        for waiter in self._waiting:
+            if waiter.robot_id == robot_id and waiter.kind == kind:
+                waiter.kind = to
+                waiter.order = (_RANK[to], *waiter.order[1:])
+                moved += 1
+        return moved
+
     def _order(self, kind: Kind, robot_id: str) -> tuple[int, int, float, int]:
         return (_RANK[kind], self._holding[robot_id], self._last_served.get(robot_id, 0.0), next(self._seq))
 
