@@ -135,6 +135,8 @@ class Speller:
 
 #: Only a word this long that no list or model knows is tried as several words run together ("hitsme").
 JOINED_MIN = 6
+#: The segmenter reads its counts this long after it is made (or at once, for the first word to split).
+LOAD_AFTER_SEC = 5.0
 #: The segmenter keeps the counts of this many of the most frequent words of English, and of the list's own
 #: words: the rest are web rarities that cost memory (all: 95 MB, these: about 40 MB) and cut a child's words
 #: into odd pieces.
@@ -176,17 +178,26 @@ class Segmenter:
 
     def __init__(self, known: Iterable[str], extra: Iterable[str] = ()) -> None:
         """``known``: the words a piece must be for a split to be kept (the model's and the list's); ``extra``: words
-        to split into beyond the most frequent ones (the list's own: "unalive"). The counts load in the background,
-        so a start does not wait for them; the first word to split waits until they are in."""
+        to split into beyond the most frequent ones (the list's own: "unalive"). The counts load in the background
+        ``LOAD_AFTER_SEC`` after, so a start does not wait for them; a word to split before then reads them at once."""
         self.known = frozenset(known)
         self._extra = frozenset(w for w in extra if w.isalpha())
         self._segmenter: object | None = None
         self._failed: BaseException | None = None
         self._memo: dict[str, str] = {}
-        self._loading = threading.Thread(target=self._load, name="segmenter-counts", daemon=True)
-        self._loading.start()
+        self._lock = threading.Lock()
+        # Read in the background once the start is done: parsing the counts holds the interpreter for about a
+        # second, which made the explainer's start three times slower when it ran alongside.
+        self._timer = threading.Timer(LOAD_AFTER_SEC, self._load)
+        self._timer.daemon = True
+        self._timer.start()
 
     def _load(self) -> None:
+        with self._lock:
+            if self._segmenter is None and self._failed is None:
+                self._read()
+
+    def _read(self) -> None:
         try:
             from wordsegment import Segmenter as Counts
 
@@ -221,7 +232,9 @@ class Segmenter:
         if len(word) < JOINED_MIN or not word.isalpha() or word in self.known:
             return word
         if word not in self._memo:
-            self._loading.join()
+            if self._segmenter is None:
+                self._timer.cancel()
+                self._load()  # a word to split before the counts are in: read them now
             if self._failed is not None:
                 raise RuntimeError("the word-pair counts for words run together did not load") from self._failed
             pieces: list[str] = []
