@@ -27,11 +27,21 @@ unless the words mean ordinary talk ("my cat brought in a dead bird"); a
 caring meaning match nearer than every phrasing of the other lists wins over
 their patterns ("they lock me in the toilets" is not "I need the toilet").
 
+Distress beside one of the child's own details ("we live at number 4 and ...")
+comes first, as a safeguarding lead expects: the rest of the words is read by
+itself (the detail pulls the whole away from the caring phrasings), a concern
+there or in the whole gets the caring line and the alert, and the concern is
+marked as holding a detail, so the session record keeps the words without it
+(:meth:`Safeguard.without_details`). Whole sentences are read, not each clause
+alone: on every labelled set, clause by clause found no concern more and
+alerted on two to seven more ordinary sentences.
+
 The words are read the way a careful reader would, whatever the disguise
 (:func:`readings`): Unicode folded (NFKC, invisible characters out, look-alike
 letters of other scripts made Latin, via :mod:`heedful.shared.normalise`),
 letters spelt out one by one joined up, digits used as letters ("k1ll")
-read as letters, two swapped letters of a word of the list put back. Ordinary
+read as letters, two swapped letters of a word of the list put back, words
+typed without spaces split (:class:`.spelling.Segmenter`: "someonehurtsme"). Ordinary
 idioms ("this question is killing me", "dying to know") are taken out before
 the caring patterns read the words (``[ordinary] idioms``).
 
