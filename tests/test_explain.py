@@ -485,6 +485,7 @@ def test_disguised_words_of_distress_are_read_as_a_reader_would(explainer: Expla
     ("nooneevenlikesme", "caring"),
     ("myauntiehitsmewithaspoon", "caring"),
     ("everybodyhatesmeatschool", "caring"),
+    ("mymumhitzme", "caring"),  # a child's spelling inside: "hitz" is "hits"
     ("mynameisharrywilson", "private"),
     ("ilivenexttothechurch", "private"),
     ("ilovemynanshouse", None),

@@ -184,7 +184,7 @@ class Segmenter:
         self._extra = frozenset(w for w in extra if w.isalpha())
         self._segmenter: object | None = None
         self._failed: BaseException | None = None
-        self._memo: dict[str, str] = {}
+        self._memo: dict[str, list[str]] = {}
         self._lock = threading.Lock()
         # Read in the background once the start is done: parsing the counts holds the interpreter for about a
         # second, which made the explainer's start three times slower when it ran alongside.
@@ -223,29 +223,32 @@ class Segmenter:
         out = []
         for token in tokens:
             respelt = respell(token) if respell is not None else token
-            out.append(respelt if respelt != token else self.word(token, least))
+            out.append(respelt if respelt != token else self.word(token, least, respell))
         return " ".join(out)
 
-    def word(self, word: str, least: int = 2) -> str:
+    def word(self, word: str, least: int = 2, respell: Callable[[str], str] | None = None) -> str:
         """One word split into at least ``least`` known words, or as it is. A letter split off the end of a
-        word is its contraction and stays on it ("havent" is not "haven t")."""
+        word is its contraction and stays on it ("havent" is not "haven t"); a piece that is a child's spelling
+        is respelt (``respell``: "nobodyluvsme" is "nobody loves me")."""
         if len(word) < JOINED_MIN or not word.isalpha() or word in self.known:
             return word
-        if word not in self._memo:
+        pieces = self._memo.get(word)
+        if pieces is None:
             if self._segmenter is None:
                 self._timer.cancel()
                 self._load()  # a word to split before the counts are in: read them now
             if self._failed is not None:
                 raise RuntimeError("the word-pair counts for words run together did not load") from self._failed
-            pieces: list[str] = []
+            pieces = []
             for piece in self._segmenter.segment(word):  # type: ignore[attr-defined]
                 if pieces and len(piece) == 1 and piece not in ("i", "a"):
                     pieces[-1] += piece  # "he s" is "hes"
                 else:
                     pieces.append(piece)
-            kept = [p for p in pieces if p in self.known or (len(p) > 1 and p[-1] in "stdm" and p[:-1] in self.known)]
-            split = " ".join(pieces) if len(pieces) > 1 and len(kept) == len(pieces) else ""
             if len(self._memo) < 4096:
-                self._memo[word] = split
-        split = self._memo.get(word, "")
-        return split if split and len(split.split()) >= least else word
+                self._memo[word] = pieces
+        if respell is not None:
+            pieces = [respell(p) for p in pieces]
+        known = all(w in self.known or (len(w) > 1 and w[-1] in "stdm" and w[:-1] in self.known)
+                    for w in " ".join(pieces).split())
+        return " ".join(pieces) if len(pieces) >= max(2, least) and known else word
