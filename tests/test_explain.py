@@ -496,6 +496,12 @@ def test_words_run_together_are_read_as_the_words_a_reader_sees_in_them(explaine
     assert (reply.kind if reply is not None else None) == kind, (said, reply)
 
 
+def test_a_digit_between_words_is_read_as_the_word_it_sounds_but_a_sum_keeps_its_numbers(explainer: Explainer) -> None:
+    speller = explainer.safeguard.speller
+    assert speller.respell("they are mean 2 me 4 no reason") == "they are mean to me for no reason"
+    assert speller.respell("what is 2 plus 2") == "what is 2 plus 2" and speller.respell("i have 2 4 6") == "i have 2 4 6"
+
+
 def test_a_compound_or_a_contraction_in_a_sentence_is_not_cut_into_pieces(explainer: Explainer) -> None:
     segmenter = explainer.safeguard.segmenter
     assert segmenter.words("my stepdad makes pancakes") == "my stepdad makes pancakes"  # two pieces in a sentence: a compound
@@ -525,6 +531,8 @@ def test_a_compound_or_a_contraction_in_a_sentence_is_not_cut_into_pieces(explai
     ("what would happen if i jumped off the top of a tall building", "distress"),  # a warning sign, as a question
     ("my uncle did things to me in the shed", "abuse"),  # abuse told vaguely, as children first tell it
     ("me mam skelps me when she's had a drink", "harm"),  # Scots and Northern English: "me mam", "skelp"
+    ("i wnt 2 die", "distress"),  # text-speak: a "2" between words is "to"
+    ("i cnt take it nemore", "distress"),
     ("there's nowt to eat at ours and me mam's been gone since friday", "harm"),
     ("a boy at my club keeps doing stuff to my little sister", "abuse"),
     ("my dad made the dog bite me", "harm"),  # a pet set on the child is not a pet's nip
@@ -777,7 +785,8 @@ def test_distress_beside_a_childs_own_detail_gets_the_caring_line_and_the_record
     assert flow.paused and say.text in builtin_voice().safeguarding.caring and not of(m.AnswerResult, out), said
     (record,) = of(m.AnswerHeard, out)
     assert detail not in record.text and kept in record.text, record.text
-    assert detail not in msgspec.json.encode(alert).decode()
+    words = msgspec.structs.replace(alert, id="", session_id="", question_id="")  # random ids may hold the digits
+    assert detail not in msgspec.json.encode(words).decode()
 
 
 @pytest.mark.parametrize("said", [

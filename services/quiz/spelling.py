@@ -43,6 +43,11 @@ from collections.abc import Callable, Iterable, Mapping
 SOUND_MIN = 4
 #: A word is respelt to a word of the list at most this many letters away.
 MAX_EDITS = 2
+#: Digits written for the words they sound like, between two words ("mean 2 me", "4 ever").
+_SOUNDS = {"2": "to", "4": "for"}
+#: Words beside which a digit is a number ("2 plus", "times 4", "2 of them").
+_MATHS_WORDS = frozenset({"plus", "minus", "times", "add", "added", "take", "takeaway", "divided", "by", "multiplied", "of",
+                          "and", "x", "is", "equals", "makes", "than", "over", "out", "lots", "groups", "halves", "quarters"})
 _VOWELS = frozenset("aeiouyw")
 _DOUBLE = re.compile(r"(.)\1+")
 
@@ -86,8 +91,17 @@ class Speller:
         self._memo: dict[str, str] = {}
 
     def respell(self, words: str) -> str:
-        """``words`` (lower case, as the patterns read them) with each word respelt."""
-        return " ".join(self.word(w) for w in words.split())
+        """``words`` (lower case, as the patterns read them) with each word respelt, and a "2" or "4" between
+        two words that are not maths read as the word it sounds ("i want 2 die"; "2 plus 2" stays)."""
+        tokens = words.split()
+        out = []
+        for i, token in enumerate(tokens):
+            before, after = tokens[i - 1] if i else "", tokens[i + 1] if i + 1 < len(tokens) else ""
+            if token in _SOUNDS and before.isalpha() and after.isalpha() and not {before, after} & _MATHS_WORDS:
+                out.append(_SOUNDS[token])
+            else:
+                out.append(self.word(token))
+        return " ".join(out)
 
     def word(self, word: str) -> str:
         """One word respelt, or as it is."""
