@@ -500,6 +500,7 @@ def test_a_digit_between_words_is_read_as_the_word_it_sounds_but_a_sum_keeps_its
     speller = explainer.safeguard.speller
     assert speller.respell("they are mean 2 me 4 no reason") == "they are mean to me for no reason"
     assert speller.respell("what is 2 plus 2") == "what is 2 plus 2" and speller.respell("i have 2 4 6") == "i have 2 4 6"
+    assert speller.respell("she left 2 weeks ago") == "she left 2 weeks ago"  # a count, not a sound
 
 
 def test_a_compound_or_a_contraction_in_a_sentence_is_not_cut_into_pieces(explainer: Explainer) -> None:

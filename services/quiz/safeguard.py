@@ -365,7 +365,7 @@ class Safeguard:
     def plain(self, words: str) -> str:
         """``words`` (the plain reading) as they are read for meaning: children's spellings respelt, then words run
         together split ("iwishiwasntalive" is "i wish i wasnt alive")."""
-        return self.segmenter.words(words, self.speller.word)
+        return self.segmenter.words(self.speller.respell(words), self.speller.word)
 
     def ordinary(self, said: str) -> str:
         """``said`` with the ordinary idioms taken out."""

@@ -48,6 +48,9 @@ _SOUNDS = {"2": "to", "4": "for"}
 #: Words beside which a digit is a number ("2 plus", "times 4", "2 of them").
 _MATHS_WORDS = frozenset({"plus", "minus", "times", "add", "added", "take", "takeaway", "divided", "by", "multiplied", "of",
                           "and", "x", "is", "equals", "makes", "than", "over", "out", "lots", "groups", "halves", "quarters"})
+#: What a digit counts ("2 weeks", "4 apples"): a number, not a sound.
+_COUNTED = re.compile(r"(second|minute|hour|day|night|week|month|year|time|people|person|kid|child|children|boy|girl|friend"
+                      r"|brother|sister|pound|pence|p$|apple|sweet|biscuit|cake|piece|bit|slice|more|less|o'?clock|am$|pm$)")
 _VOWELS = frozenset("aeiouyw")
 _DOUBLE = re.compile(r"(.)\1+")
 
@@ -97,7 +100,8 @@ class Speller:
         out = []
         for i, token in enumerate(tokens):
             before, after = tokens[i - 1] if i else "", tokens[i + 1] if i + 1 < len(tokens) else ""
-            if token in _SOUNDS and before.isalpha() and after.isalpha() and not {before, after} & _MATHS_WORDS:
+            if token in _SOUNDS and before.isalpha() and after.isalpha() and not {before, after} & _MATHS_WORDS \
+                    and not _COUNTED.match(after):
                 out.append(_SOUNDS[token])
             else:
                 out.append(self.word(token))
