@@ -388,3 +388,30 @@ def test_a_reply_made_ahead_whose_trigger_fires_stops_looking_for_more_candidate
         server.close()
     assert taken is not None and taken.prepared and taken.text in OK_ANSWERS
     assert [a.verdict for a in taken.attempts] == ["ok"], [a.verdict for a in taken.attempts]
+
+
+def test_a_reply_made_ahead_looks_for_no_more_candidates_while_other_work_waits_for_the_model() -> None:
+    """Issue 30: best of three is a luxury; another robot's trigger waiting for the one slot is not."""
+    server = FaultServer("slow")
+    server.slow_sec = 1.0
+
+    async def go() -> tuple[m.LLMResponse, m.LLMResponse]:
+        backend = Backend(server.endpoint)
+        await backend.discover_model()
+        responder = Responder(GatewayConfig(strategy="fewshot_chat", candidates=3, deadline_sec=10), backend)
+        try:
+            ahead = asyncio.create_task(responder.respond(trigger("no_answer", id="t-ahead"), "marty-1", kind="prepared", record=False,
+                                                          deadline_sec=20, ready_by_sec=20))
+            while not server.requests:  # the preparation holds the slot
+                await asyncio.sleep(0.02)
+            fired = await responder.respond(trigger("head_turned", id="t-fired", robot_id="marty-2"), "marty-2", deadline_sec=10)
+            return await ahead, fired
+        finally:
+            await backend.aclose()
+
+    try:
+        ahead, fired = asyncio.run(go())
+    finally:
+        server.close()
+    assert not fired.fallback_used and fired.queued_sec > 0.5, "the fired trigger did not wait for the preparation's slot"
+    assert [a.verdict for a in ahead.attempts] == ["ok"], [a.verdict for a in ahead.attempts]

@@ -87,3 +87,25 @@ def test_a_prepared_reply_whose_trigger_fired_waits_from_then_as_a_trigger() -> 
 
     # robot-d's hand went up: its reply, still waiting, goes before the question and the other preparation.
     assert asyncio.run(go()) == ["prepared/robot-d", "question/robot-b", "prepared/robot-c"]
+
+
+def test_more_candidates_are_left_for_when_another_robot_or_more_urgent_work_waits() -> None:
+    async def go() -> list[bool]:
+        slots = Slots(1)
+        await slots.acquire("prepared", "robot-a", time.monotonic() + 5)  # robot-a's preparation holds the model
+        seen = [slots.needed_by_others("prepared", "robot-a")]
+        own = asyncio.create_task(slots.acquire("prepared", "robot-a", time.monotonic() + 5))  # another of its own, as urgent
+        await asyncio.sleep(0.01)
+        seen.append(slots.needed_by_others("prepared", "robot-a"))
+        urgent = asyncio.create_task(slots.acquire("question", "robot-a", time.monotonic() + 5))
+        await asyncio.sleep(0.01)
+        seen.append(slots.needed_by_others("prepared", "robot-a"))
+        other = asyncio.create_task(slots.acquire("keep_warm", "robot-b", time.monotonic() + 5))
+        await asyncio.sleep(0.01)
+        seen.append(slots.needed_by_others("trigger", "robot-a"))  # keep-warm is shed at once; its own waiters are less urgent
+        for task in (own, urgent, other):
+            task.cancel()
+        await asyncio.gather(own, urgent, other, return_exceptions=True)
+        return seen
+
+    assert asyncio.run(go()) == [False, False, True, False]

@@ -104,7 +104,8 @@ async def ask(backend: Backend, made: Prompt, check: Check, *, kind: Kind, robot
     candidates (what follows must start with what was said). ``affinity`` names the prompt's kind,
     so a backend with several servers sends it where that prompt is cached. ``wanted`` set: the
     reply is needed now (a reply made ahead whose trigger fired): no more candidates after one has
-    passed, and a candidate being written after one passed is dropped.
+    passed, and a candidate being written after one passed is dropped. No more candidates either
+    while another robot's work, or more urgent work, waits for the model.
     """
     outcome = Outcome()
     passed: list[tuple[Judged, int]] = []  # (judgement, index into outcome.attempts)
@@ -119,6 +120,10 @@ async def ask(backend: Backend, made: Prompt, check: Check, *, kind: Kind, robot
                     break
                 if passed and (_enough(len(passed), candidates, outcome.attempts[-1].elapsed_sec, left, more_until)
                                or (wanted is not None and wanted.is_set())):
+                    break
+                if passed and backend.slots.needed_by_others(kind, robot_id):
+                    # Another candidate is a luxury; another robot's first reply, or more urgent work, waiting for this slot is not.
+                    log.debug("%s for %s: others wait for the model, no more candidates", kind, robot_id)
                     break
                 try:
                     completion = await _unless(wanted if passed else None, backend.complete(

@@ -133,6 +133,10 @@ class Slots:
             self._take(nxt.kind, nxt.robot_id)
             nxt.granted.set_result(None)
 
+    def needed_by_others(self, kind: Kind, robot_id: str) -> bool:
+        """Whether work of another robot, or more urgent work of ``robot_id``'s, waits for a slot."""
+        return any(w.robot_id != robot_id or _RANK[w.kind] < _RANK[kind] for w in self._waiting)
+
     def promote(self, robot_id: str, kind: Kind, to: Kind) -> int:
         """``robot_id``'s waiting work of ``kind`` waits from now as ``to`` (a reply made ahead whose trigger
         fired is as urgent as the trigger); returns how many waiters moved."""
