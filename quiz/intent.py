@@ -99,8 +99,11 @@ RULED_OUT = re.compile(r"\bnot\s+((?:[a-z0-9.\-]+\s*){1,3})")
 #: Words a number may be made of, beside the number words themselves.
 _NUMBER_GLUE = {"and", "a", "an", "point", "minus", "negative", "half", "halves", "third", "thirds", "quarter",
                 "quarters", "fourth", "fourths", "fifth", "fifths", "tenth", "tenths"}
-#: Phrases with a number word in them that are not answers.
-IDIOMS = re.compile(r"\b(one more time|one (sec|second|moment|minute)|hold on a (sec|second)|(give me|wait|just) a (sec|second|minute))\b")
+#: Phrases with a number word in them that are not answers, among them "one" as a pronoun ("no one is
+#: looking", "this one is hard", "one of them", "one day"): a child telling something, not answering 1.
+IDIOMS = re.compile(r"\b(one more time|one (sec|second|moment|minute)|hold on a (sec|second)|(give me|wait|just) a (sec|second|minute)"
+                    r"|(no|every|any|some|this|that|which|each|the other|little|big|last|first|same|right|wrong|new|old|only) one"
+                    r"|one (of|day|night|morning|time|by one|another|bit))\b")
 #: Where a child starts again: a pause mark (not a decimal point), "no", "actually", "sorry", "wait".
 CORRECTION = re.compile(r"(?<!\d)[.,]+|[.,]+(?!\d)|\b(?:no|actually|sorry|wait)\b")
 _DIGITS = re.compile(r"^-?\d+(?:\.\d+)?$|^-?\d+/\d+$")

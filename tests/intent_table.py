@@ -64,4 +64,8 @@ TABLE: list[tuple[str, str, float | str | None]] = [
     # nothing we can use
     ("", U, None), ("...", U, None), ("hmm", U, None), ("banana", U, None), ("Yes", U, None), ("okay", U, None),
     ("Wait a second", U, None), ("Hold on a sec", U, None),
+    # "one" as a pronoun or in a phrase: the child telling something, not answering 1
+    ("no one wants to sit next to me", U, None), ("this one is really hard", U, None), ("every one of them was blue", U, None),
+    ("one day I will be an astronaut", U, None), ("I want the big one", U, None), ("that one is nine", A, 9),
+    ("It's one.", A, 1), ("one", A, 1), ("I think it's one hundred and one", A, 101),
 ]
