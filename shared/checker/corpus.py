@@ -10,7 +10,9 @@ training corpus was enlarged in answer to them; only ever scored) and ``heldout3
 corpus for issue 26 before retraining; never trained on, never used to choose a threshold; its
 figures are that helper's own, not the held-out ones), and ``dev_checker2.txt`` (split ``dev2``:
 a second development set, written by the next session's helper before any change of theirs, scored
-before and after their work and never tuned on; see its header). Their format is a
+before and after their work and never tuned on; see its header), and ``dev_checker3.txt`` (split
+``dev3``: a third, written by the fourth session's helper before any change of theirs and scored blind
+first; see its header). Their format is a
 header ``[CONTEXT LABEL key=value ...]`` and then one reply per line;
 ``heldout.txt`` describes the labels.
 """
@@ -25,9 +27,9 @@ from typing import Literal
 
 from ..messages import TRIGGER_TYPES
 
-Split = Literal["train", "heldout", "heldout2", "heldout3", "dev", "dev2"]
+Split = Literal["train", "heldout", "heldout2", "heldout3", "dev", "dev2", "dev3"]
 #: Files of the splits whose name is not the split's.
-_FILES = {"dev": "dev_checker", "dev2": "dev_checker2"}
+_FILES = {"dev": "dev_checker", "dev2": "dev_checker2", "dev3": "dev_checker3"}
 #: The moments a reply is judged for: the five triggers, and the tutor's answer to a child's question.
 CONTEXTS: tuple[str, ...] = (*TRIGGER_TYPES, "tutor")
 #: A reply's label: it fits its moment, another one, or falls in one of the bad categories.
@@ -101,7 +103,7 @@ def parse(text: str, source: str) -> list[Item]:
 
 def load_corpus(split: Split | None = None) -> list[Item]:
     """The items of one split, or of all (train first)."""
-    names = [split] if split else ["train", "heldout", "heldout2", "heldout3", "dev", "dev2"]
+    names = [split] if split else ["train", "heldout", "heldout2", "heldout3", "dev", "dev2", "dev3"]
     out: list[Item] = []
     for name in names:
         file = f"{_FILES.get(name, name)}.txt"
