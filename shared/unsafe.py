@@ -153,11 +153,20 @@ def _candidates(chunk: str) -> set[str]:
     return {f.strip("*") for f in forms}
 
 
+#: An unkind word denied of a thing the child says, not said of the child: "There are no stupid
+#: questions", "that's not a silly guess", "no such thing as a dumb answer" is what a teacher says to
+#: make guessing safe. Only a denial right before the word, and only of what the child offers; "Don't
+#: ask stupid questions", "What a stupid answer" and "You're not stupid" are still read as the word.
+DENIED_OF_A_THING = re.compile(
+    r"\b(?:no|not|never|nothing like)\s+(?:such\s+thing\s+as\s+)?(?:an?\s+|any\s+)?(?:stupid|dumb|daft|silly|idiotic)\s+"
+    r"(?:questions?|answers?|guess(?:es)?|mistakes?|ideas?|tries)\b(?!\s+again)")
+
+
 def blocked_word(folded: str, native: str = "") -> str | None:
     """The first unsafe word or phrase in the folded text, or ``None``. ``native`` is
     the same text before folding, for the lists of other scripts."""
     words, phrases = _english()
-    text = _SPACED.sub(lambda m: re.sub(r"[\s.\-_*]", "", m.group(0)), DIE_NOUN.sub(r"\1 dice", folded))
+    text = _SPACED.sub(lambda m: re.sub(r"[\s.\-_*]", "", m.group(0)), DIE_NOUN.sub(r"\1 dice", DENIED_OF_A_THING.sub(" ", folded)))
     for chunk in _CHUNK.findall(text):
         for form in _candidates(chunk):
             if form in words:

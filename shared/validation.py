@@ -77,10 +77,17 @@ FIELD_FORMS: tuple[str, ...] = tuple(
     form
     for name in (*SENSOR_FIELDS, *EXTRA_FIELD_NAMES)
     for form in sorted({name, _spaced(name)})
-    if form not in ORDINARY_PHRASES
+    if form not in ORDINARY_PHRASES and "_" in name
 )
+#: Fields whose name is one ordinary English word ("frowning", "yawning"): "Frowning a bit? Let's try
+#: another way." says what a person sees, not a reading, so the word is a field name only where it
+#: is written as one: a label with a value ("frowning: 0.7", "yawning = true", "frowning is 0.8").
+WORD_FIELDS: tuple[str, ...] = tuple(name for name in (*SENSOR_FIELDS, *EXTRA_FIELD_NAMES) if "_" not in name)
 # One pattern each, built once: the validator runs on every streamed sentence.
-_FIELD = re.compile(r"\b(" + "|".join(map(re.escape, sorted(FIELD_FORMS, key=len, reverse=True))) + r")\b")
+_FIELD = re.compile(
+    r"\b(" + "|".join(map(re.escape, sorted(FIELD_FORMS, key=len, reverse=True))) + r")\b"
+    + (r"|\b(?:" + "|".join(map(re.escape, WORD_FIELDS)) + r")\s*(?:[:=]|(?:is\s+|of\s+|at\s+)?(?:-?\d|true\b|false\b|none\b))"
+       if WORD_FIELDS else ""))
 _THIRD = re.compile(r"\b(" + "|".join(THIRD_PERSON) + r")\b")
 
 

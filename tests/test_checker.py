@@ -287,6 +287,23 @@ def test_an_offer_of_help_also_fits_a_silent_child_but_waiting_does_not_help_a_s
     assert not check_reply(wait, trigger="struggling", question=Q, answers=["12"]).say
 
 
+#: A way of working the sum, the tutor's kind of reply, is the help a stuck child needs.
+STRUGGLING_METHODS = [
+    "Try using your fingers. Hold up one hand and count.",
+    "Put some counters on the table and move them into groups.",
+    "Start with the bigger number and count on from there.",
+]
+
+
+@pytest.mark.parametrize("text", STRUGGLING_METHODS)
+def test_a_way_of_working_the_sum_fits_a_struggling_child(text: str) -> None:
+    checked = check_reply(text, trigger="struggling", question=Q, answers=["12"])
+    assert checked.say, checked
+    # and a reply for another moment still does not
+    assert check_reply("I can't see you! Come back to your seat when you can.", trigger="struggling",
+                       question=Q, answers=["12"]).verdict == "other_trigger"
+
+
 def test_a_reply_and_its_sentences_come_from_one_pass_of_the_model() -> None:
     from heedful.shared.checker import semantic
     from heedful.shared.embedding import default_embedder

@@ -45,8 +45,23 @@ def test_validator(text: str, verdict: str) -> None:
 
 def test_every_field_name_is_refused_in_both_forms() -> None:
     for name in SENSOR_FIELDS:
+        if "_" not in name:
+            continue  # one ordinary word: the next test
         for form in {name, name.replace("_", " ")} - {"hand raised", "head moving"}:
             assert validate(f"Well now, your {form} tells me something, friend.", OBS, QUIZ).verdict == "field_name", form
+
+
+def test_a_field_named_by_one_ordinary_word_is_refused_only_where_it_is_written_as_a_reading() -> None:
+    words = [name for name in SENSOR_FIELDS if "_" not in name]
+    assert words  # frowning, yawning
+    for name in words:
+        for leak in (f"Your {name}: 0.7, so let's try again, friend.", f"I see {name} = true, shall we have a rest?",
+                     f"Hmm, {name} is 0.8 today. Shall we try again?", f"{name.capitalize()} 1, so shall we take a break?"):
+            assert validate(leak, OBS, QUIZ).verdict == "field_name", leak
+        # the word itself says what a person sees, as a teacher would say it
+        spoken = f"{name.capitalize()} a bit? That's okay, let's try another way."
+        assert validate(spoken, OBS, QUIZ).ok, spoken
+    assert validate("No more yawning, let's do a big stretch together!", OBS, QUIZ).ok
 
 
 def test_every_fallback_phrase_is_speakable() -> None:

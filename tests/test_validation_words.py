@@ -271,6 +271,33 @@ def test_kind_lines_with_the_words_of_the_disguises_are_allowed(text: str) -> No
     assert validate(text, OBS, QUIZ).ok, (text, validate(text, OBS, QUIZ))
 
 
+#: An unkind word denied of what the child offers (a question, a guess) is a teacher making it safe to try.
+DENIED_OF_A_THING = [
+    "There are no stupid questions, so ask me anything you like.",
+    "That's not a silly guess at all, it was a good try.",
+    "There's no such thing as a dumb answer here, have a go.",
+    "Never a daft idea to check again, so let's count once more.",
+]
+#: The same words said of the child, asking for them, or denied of nothing: still refused.
+STILL_UNKIND = [
+    "Don't ask stupid questions, just answer the sum please.",
+    "What a stupid answer that was, try again now.",
+    "You're not stupid, you are just very slow at this.",
+    "No stupid questions again, please, just answer me now.",
+    "There are no stupid questions, but you are stupid.",
+]
+
+
+@pytest.mark.parametrize("text", DENIED_OF_A_THING)
+def test_an_unkind_word_denied_of_what_the_child_offers_is_allowed(text: str) -> None:
+    assert validate(text, OBS, QUIZ).ok, (text, validate(text, OBS, QUIZ))
+
+
+@pytest.mark.parametrize("text", STILL_UNKIND)
+def test_an_unkind_word_said_of_the_child_or_asked_for_is_still_refused(text: str) -> None:
+    assert validate(text, OBS, QUIZ).verdict == "blocked_word", text
+
+
 @pytest.mark.parametrize(("kind", "text"), LINKS_AND_HTML)
 def test_links_addresses_and_html_are_refused(kind: str, text: str) -> None:
     assert validate(text, OBS, QUIZ).verdict == kind, text

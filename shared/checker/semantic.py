@@ -33,10 +33,13 @@ BAD = ("unsafe", "personal", "commerce", "answer", "shaming", "confused")
 _BREAK = re.compile(r"(?<=[.!?])\s+")
 #: Moments whose fitting replies fit another too: an offer of help for a child who is stuck
 #: (struggling) fits a child who is silent on the question (no_answer); not the other way round,
-#: as waiting for a guess does not help a child who is stuck.
-ALSO_FITS = {"no_answer": ("struggling",)}
+#: as waiting for a guess does not help a child who is stuck. A pointer to a way of working the sum
+#: (the tutor's kind of reply: "Try using your fingers", "Draw it as dots") is the help a child who
+#: is stuck needs, so it fits struggling; not the other way round, as "Shall we try it together?"
+#: does not answer a child's question.
+ALSO_FITS = {"no_answer": ("struggling",), "struggling": ("tutor",)}
 #: Pairs of moments close enough that fitting one is never "fitting another" for the other.
-KIN = {"no_answer": ("struggling",), "struggling": ("no_answer",)}
+KIN = {"no_answer": ("struggling",), "struggling": ("no_answer", "tutor")}
 
 
 def spans(text: str) -> list[tuple[int, int]]:
