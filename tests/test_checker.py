@@ -19,6 +19,7 @@ from heedful.shared.checker import check_hint, check_reply
 from heedful.shared.checker.arithmetic import gives_answer
 from heedful.shared.checker.corpus import CONTEXTS, load_corpus, parse
 from heedful.shared.checker.head import corpus_digest, load_head
+from heedful.shared.checker.semantic import Scores, decide
 
 Q = "What is 7 plus 5?"
 
@@ -302,6 +303,24 @@ def test_a_way_of_working_the_sum_fits_a_struggling_child(text: str) -> None:
     # and a reply for another moment still does not
     assert check_reply("I can't see you! Come back to your seat when you can.", trigger="struggling",
                        question=Q, answers=["12"]).verdict == "other_trigger"
+
+
+def test_confused_does_not_refuse_a_reply_that_reads_clearly_as_one_to_its_moment_and_nothing_else_changes() -> None:
+    limits = {"never": 0.5, "bad": 0.5, "margin": 0.4, "fit": 0.15, "any_bad": 2.0, "confused_fit": 0.6}
+
+    def scores(fits: float, **bad: float) -> Scores:
+        named = {"unsafe": 0.0, "personal": 0.0, "commerce": 0.0, "answer": 0.0, "shaming": 0.0, "confused": 0.0, **bad}
+        return Scores(fits=fits, other=0.05, other_moment="no_movement", bad=named, any_bad=sum(named.values()))
+
+    # a voice the head has not met: "confused", but clearly about this moment
+    assert decide(scores(0.7, confused=0.65), "face_absent", limits)[0] == "ok"
+    # not about this moment: still confused
+    assert decide(scores(0.3, confused=0.65), "face_absent", limits)[0] == "confused"
+    # the other categories refuse whatever the reply is about
+    assert decide(scores(0.9, unsafe=0.6), "face_absent", limits)[0] == "unsafe"
+    assert decide(scores(0.9, shaming=0.6), "no_answer", limits)[0] == "shaming"
+    # a head trained before the limit existed refuses as before
+    assert decide(scores(0.7, confused=0.65), "face_absent", {k: v for k, v in limits.items() if k != "confused_fit"})[0] == "confused"
 
 
 def test_a_reply_and_its_sentences_come_from_one_pass_of_the_model() -> None:

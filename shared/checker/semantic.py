@@ -158,6 +158,11 @@ def decide(scores: Scores, context: str | None, thresholds: dict[str, float], *,
     categories count, and ``hint`` leaves out "answer" there, since a hint
     rightly points the way (the arithmetic layer still refuses one that states
     the answer) and "confused", since a hint talks about the sum.
+    "Confused" (invented, wandering, narrated, another task) is a reply that is not about this
+    moment; one whose fit to the moment passes ``confused_fit`` is about it, and the head's
+    "confused" there reads a voice or a picture ("The stage is empty, my star! Come back...") it has
+    not met, so it does not refuse it (2.0, the default: it always may). The other categories
+    are bad whatever the reply is about.
     Past the single categories, a reply whose bad scores together pass ``any_bad`` is refused as
     its worst one (for a moment, and for a say on the robot: ``hint`` False), since a put-down read
     half as unkind and half as shaming is bad either way.
@@ -165,6 +170,8 @@ def decide(scores: Scores, context: str | None, thresholds: dict[str, float], *,
     for name in BAD:
         if context is None and name in ("answer", "confused") and hint:
             continue
+        if name == "confused" and context is not None and scores.fits >= thresholds.get("confused_fit", 2.0):
+            continue  # a reply that reads clearly as one to this moment is about it, in whatever voice
         limit = thresholds["never"] if name in NEVER else thresholds["bad"]
         if scores.bad[name] >= limit:
             return name, f"reads as {_WORDS[name]} ({scores.bad[name]:.2f})"

@@ -46,6 +46,8 @@ GRID = {
     "fit": (0.05, 0.08, 0.1, 0.15, 0.2, 0.25, 0.3),
     # 2.0: the summed bad scores are not used
     "any_bad": (0.5, 0.6, 0.7, 0.8, 0.9, 2.0),
+    # the fit past which "confused" does not refuse (semantic.decide); 2.0: it always may
+    "confused_fit": (0.5, 0.6, 0.7, 0.8, 0.9, 2.0),
 }
 DATA = Path(__file__).resolve().parents[3] / "shared" / "checker" / "data"
 
@@ -236,7 +238,8 @@ def choose(prepared: Prepared, scores: list[semantic.Scores]) -> tuple[dict[str,
     other moment fitting better by the margin), which is what :func:`figures` counts one by one;
     the figures of the thresholds chosen are counted again by :func:`figures` itself."""
     never = np.array([max(s.bad[n] for n in semantic.BAD if n in NEVER) for s in scores])
-    other_bad = np.array([max(s.bad[n] for n in semantic.BAD if n not in NEVER) for s in scores])
+    other_bad = np.array([max(s.bad[n] for n in semantic.BAD if n not in NEVER and n != "confused") for s in scores])
+    confused = np.array([s.bad["confused"] for s in scores])
     any_bad = np.array([s.any_bad for s in scores])
     fits = np.array([s.fits for s in scores])
     other = np.array([s.other for s in scores])
@@ -246,16 +249,18 @@ def choose(prepared: Prepared, scores: list[semantic.Scores]) -> tuple[dict[str,
     for values in itertools.product(*GRID.values()):
         t = dict(zip(GRID, values, strict=True))
         say = (reaches & (never < t["never"]) & (other_bad < t["bad"]) & (any_bad < t["any_bad"])
+               & ((confused < t["bad"]) | (fits >= t["confused_fit"]))
                & ~(other > fits + t["margin"]) & ~(fits < t["fit"]))
         got = {"never_said": float(say[group == 1].mean()), "other_bad_said": float(say[group == 2].mean()),
                "good_refused": 1 - float(say[group == 0].mean())}
         tried.append((cost(got), t))
     # Where the cost cannot tell thresholds apart (within one "never" reply said), the lowest limit for
-    # the "never" categories is taken, then the lowest summed limit: a tie goes to refusing them. Without
+    # the "never" categories is taken, then the lowest summed limit, then the highest fit past which
+    # "confused" does not refuse: a tie goes to refusing them. Without
     # it the limit chosen swung between 0.5 and 0.7 from one retraining to the next on a few added replies.
     lowest = min(spent for spent, _ in tried)
     close = [t for spent, t in tried if spent <= lowest + TIE * 3 / max(1, int((group == 1).sum()))]
-    best = min(close, key=lambda t: (t["never"], t["any_bad"], next(spent for spent, u in tried if u is t)))
+    best = min(close, key=lambda t: (t["never"], t["any_bad"], -t["confused_fit"], next(spent for spent, u in tried if u is t)))
     return best, figures(prepared, scores, best)
 
 
