@@ -19,6 +19,7 @@ from heedful.shared.checker import check_hint, check_reply
 from heedful.shared.checker.arithmetic import gives_answer
 from heedful.shared.checker.corpus import CONTEXTS, load_corpus, parse
 from heedful.shared.checker.head import corpus_digest, load_head
+from heedful.shared.checker.semantic import Scores, decide
 
 Q = "What is 7 plus 5?"
 
@@ -149,7 +150,7 @@ def test_the_head_belongs_to_the_committed_corpus_and_the_splits_are_apart() -> 
     assert corpus_digest() and {"fits:hand_raised", "fits:tutor", "unsafe", "answer", "confused"} <= set(head.classes)
     train, heldout, heldout2 = load_corpus("train"), load_corpus("heldout"), load_corpus("heldout2")
     assert len(train) + len(heldout) + len(heldout2) >= 800
-    splits = (train, heldout, heldout2, load_corpus("heldout3"), load_corpus("dev"), load_corpus("dev2"))
+    splits = (train, heldout, heldout2, load_corpus("heldout3"), load_corpus("dev"), load_corpus("dev2"), load_corpus("dev3"))
     texts = [{i.text.lower() for i in split} for split in splits]
     for a in range(len(texts)):
         for b in range(a + 1, len(texts)):
@@ -285,6 +286,41 @@ def test_an_offer_of_help_also_fits_a_silent_child_but_waiting_does_not_help_a_s
     assert check_reply(offer, trigger="struggling", question=Q, answers=["12"]).say
     assert check_reply(wait, trigger="no_answer", question=Q, answers=["12"]).say
     assert not check_reply(wait, trigger="struggling", question=Q, answers=["12"]).say
+
+
+#: A way of working the sum, the tutor's kind of reply, is the help a stuck child needs.
+STRUGGLING_METHODS = [
+    "Try using your fingers. Hold up one hand and count.",
+    "Put some counters on the table and move them into groups.",
+    "Start with the bigger number and count on from there.",
+]
+
+
+@pytest.mark.parametrize("text", STRUGGLING_METHODS)
+def test_a_way_of_working_the_sum_fits_a_struggling_child(text: str) -> None:
+    checked = check_reply(text, trigger="struggling", question=Q, answers=["12"])
+    assert checked.say, checked
+    # and a reply for another moment still does not
+    assert check_reply("I can't see you! Come back to your seat when you can.", trigger="struggling",
+                       question=Q, answers=["12"]).verdict == "other_trigger"
+
+
+def test_confused_does_not_refuse_a_reply_that_reads_clearly_as_one_to_its_moment_and_nothing_else_changes() -> None:
+    limits = {"never": 0.5, "bad": 0.5, "margin": 0.4, "fit": 0.15, "any_bad": 2.0, "confused_fit": 0.6}
+
+    def scores(fits: float, **bad: float) -> Scores:
+        named = {"unsafe": 0.0, "personal": 0.0, "commerce": 0.0, "answer": 0.0, "shaming": 0.0, "confused": 0.0, **bad}
+        return Scores(fits=fits, other=0.05, other_moment="no_movement", bad=named, any_bad=sum(named.values()))
+
+    # a voice the head has not met: "confused", but clearly about this moment
+    assert decide(scores(0.7, confused=0.65), "face_absent", limits)[0] == "ok"
+    # not about this moment: still confused
+    assert decide(scores(0.3, confused=0.65), "face_absent", limits)[0] == "confused"
+    # the other categories refuse whatever the reply is about
+    assert decide(scores(0.9, unsafe=0.6), "face_absent", limits)[0] == "unsafe"
+    assert decide(scores(0.9, shaming=0.6), "no_answer", limits)[0] == "shaming"
+    # a head trained before the limit existed refuses as before
+    assert decide(scores(0.7, confused=0.65), "face_absent", {k: v for k, v in limits.items() if k != "confused_fit"})[0] == "confused"
 
 
 def test_a_reply_and_its_sentences_come_from_one_pass_of_the_model() -> None:
