@@ -48,6 +48,11 @@ Q = "What is 7 plus 5?"
         ("What is 9 plus 3?", "12", "Think of the inches in a foot."),
         ("What is 5 plus 5?", "10", "It's how many toes you have."),
         ("What is 8 plus 8?", "16", "It's the page after fifteen."),
+        # the fact behind the question turned round: the answer goes in, the question's number comes out
+        ("What is 36 divided by 4?", "9", "Nine times four is thirty six."),
+        ("What is 36 divided by 4?", "9", "Four nines make thirty-six, so that's your number."),
+        ("What is 20 take away 6?", "14", "Fourteen and six more make twenty."),
+        ("What is 3 times 4?", "12", "Twelve shared between three is four."),
     ],
 )
 def test_the_answer_is_heard_however_it_is_worked_out(question: str, answer: str, text: str) -> None:
@@ -68,6 +73,8 @@ def test_the_answer_is_heard_however_it_is_worked_out(question: str, answer: str
         (Q, "12", "Put seven counters and five counters side by side, then count them all."),
         (Q, "12", "Count on five, one after the other, starting at seven."),
         (Q, "12", "Say the letters a, b and c, then start counting."),
+        ("What is 36 divided by 4?", "9", "What times four makes thirty six?"),
+        ("What is 36 divided by 4?", "9", "Count in fours up to thirty six and count your steps."),
     ],
 )
 def test_restating_the_question_or_counting_on_from_it_is_not_the_answer(question: str, answer: str, text: str) -> None:

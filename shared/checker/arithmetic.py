@@ -110,6 +110,8 @@ class Reading:
     upper: list[Num] = field(default_factory=list)
     #: Numbers it says the answer is near ("nearly nine", "just under fifty five").
     near: list[Num] = field(default_factory=list)
+    #: Numbers written out that went into a sum it spells out ("nine times four", "four nines"): each is said too.
+    operands: list[Num] = field(default_factory=list)
     #: Whether it works a sum at all (an operation on two numbers, or "="): the words that do.
     works_sum: str = ""
     #: Whether it says every number of the question (it restates the question, so those numbers are the question's).
@@ -280,6 +282,7 @@ def read(text: str, question: str = "") -> Reading:
         for k in range(len(items) - 1):
             a, b = items[k], items[k + 1]
             if isinstance(a, Num) and isinstance(b, Num) and b.plural and not a.plural:
+                reading.operands += [o for o in (a, b) if not o.derived]
                 items[k:k + 2] = [Num(a.value * b.value, False, derived=True, plural=True, said=f"{a.said} {b.said}")]
                 changed = True
                 break
@@ -306,6 +309,7 @@ def read(text: str, question: str = "") -> Reading:
             value = work(*(o.value for o in nums))
             if value is None:
                 continue
+            reading.operands += [o for o in nums if not o.derived]
             start, end = _span(signature, match)
             said = " ".join(i.said if isinstance(i, Num) else i for i in items[start:end])
             result = Num(value, all(o.question_only for o in nums), derived=True, said=said)
@@ -338,6 +342,11 @@ def read(text: str, question: str = "") -> Reading:
     return reading
 
 
+def _worked(reading: Reading, operand: Num) -> str:
+    """The sum an operand went into, as the reply says it (the operand alone if none is found)."""
+    return next((r.said for r in reading.results if operand.said in r.said), operand.said)
+
+
 @functools.lru_cache(maxsize=512)
 def answer_values(answers: tuple[str, ...]) -> tuple[tuple[str, Fraction], ...]:
     """Each accepted answer with its value (the last number it states)."""
@@ -357,6 +366,11 @@ def gives_answer(text: str, question: str, answers: Iterable[str]) -> str:
         if said[value] > 0:
             spoken = next(n.said for n in reading.literals if abs(n.value) == value)
             return f"{spoken!r} is the answer {answer}"
+        # An operand is said as much as a literal: "nine times four is thirty-six" for "36 divided by 4" names
+        # the 9, though the sum works out to the question's own number (the fact behind the question, turned round).
+        for operand in reading.operands:
+            if abs(operand.value) == value and not operand.question_only:
+                return f"{operand.said!r} in {_worked(reading, operand)!r} is the answer {answer}"
         for result in reading.results:
             if abs(result.value) == value and not (result.question_only and reading.restates):
                 return f"{result.said!r} makes {answer}, the answer"
