@@ -1,6 +1,11 @@
 """Listening benchmark (not a test): voice activity, end of turn and recognisers on a child's quiz talk in noise.
 
     ./run bench listening [--snr 20 10 5] [--recognizers whisper-tiny.en whisper-base] [--items N] [--part tune|held-out]
+                          [--said FILE]
+
+``--said FILE`` reads the utterances from a file instead of ``SAID`` (one a
+line, "|" a pause inside one, blank lines and lines starting with "#"
+skipped), so that a held-out set kept outside the repository can be run.
 
 What a child says in this quiz (answers, answers with "um" pauses of 0.6 to
 2.0 s inside them, questions, requests, "I don't know", "let me think"),
@@ -157,20 +162,32 @@ def active_rms(audio: np.ndarray) -> float:
     return float(np.sqrt(np.mean(levels[levels > 0.1 * levels.max()] ** 2)))
 
 
-def pick(part: str, items: int) -> list[str]:
-    """The said utterances of ``part``, ``items`` of them spread over the whole list (every kind of talk).
+def read_said(path: Path) -> list[str]:
+    """Utterances from a file, as ``SAID`` holds them: one a line, "|" a pause; blank and "#" lines skipped."""
+    lines = [line.strip() for line in path.read_text(encoding="utf-8").splitlines()]
+    said = [line for line in lines if line and not line.startswith("#")]
+    bad = [line for line in said if not all(part.strip() for part in line.split("|"))]
+    if bad:
+        raise SystemExit(f"{path}: an empty stretch between pauses in {bad[0]!r}")
+    if not said:
+        raise SystemExit(f"{path}: no utterances in it")
+    return said
+
+
+def pick(said: list[str], part: str, items: int | None = None) -> list[str]:
+    """The utterances of ``said`` in ``part``: all, or ``items`` of them spread over the whole list (every kind of talk).
 
     "tune" is every other utterance from the first, "held-out" the others: rules and thresholds are
     tuned on the first and measured again on the second, which they were not written from.
     """
-    chosen = {"all": SAID, "tune": SAID[0::2], "held-out": SAID[1::2]}[part]
-    if items >= len(chosen):
+    chosen = {"all": said, "tune": said[0::2], "held-out": said[1::2]}[part]
+    if items is None or items >= len(chosen):
         return list(chosen)
     return [chosen[int(i * len(chosen) / items)] for i in range(items)]
 
 
 def build_speech(voices: Voices, chosen: list[str]) -> Stream:
-    """The clean speech stream (no noise yet) and where everything lies in it."""
+    """The clean speech stream (no noise yet) and where everything lies in it: ``PAIRS`` pairs per ``len(SAID)`` utterances."""
     pieces: list[np.ndarray] = []
     said: list[Said] = []
     noise_only: list[tuple[float, float]] = []
@@ -361,8 +378,9 @@ def main() -> None:
     parser.add_argument("--recognizers", nargs="+", default=["faster-whisper-tiny.en", "faster-whisper-base"])
     parser.add_argument("--only", nargs="+", help="only the runs whose label has one of these words")
     parser.add_argument("--show", action="store_true", help="print what each run heard for each said utterance")
-    parser.add_argument("--items", type=int, default=len(SAID),
-                        help=f"said utterances, spread over the list (pairs add up to {PAIRS} more)")
+    parser.add_argument("--said", type=Path, help='utterances from this file, one a line ("|" a pause inside one), not SAID')
+    parser.add_argument("--items", type=int,
+                        help=f"said utterances, spread over the list (all by default; pairs add up to {PAIRS} per {len(SAID)} more)")
     parser.add_argument("--part", choices=["all", "tune", "held-out"], default="all",
                         help="every other utterance: the half rules were tuned on, or the half held out")
     parser.add_argument("--pause-sec", type=float, default=defaults.pause_sec,
@@ -371,7 +389,8 @@ def main() -> None:
 
     print(f"synthesising (cached in {CACHE}) ...", flush=True)
     voices = Voices()
-    stream = build_speech(voices, pick(args.part, args.items))
+    said = read_said(args.said) if args.said else SAID
+    stream = build_speech(voices, pick(said, args.part, args.items))
     talk = babble(voices, 120.0)
     room = np.sqrt(0.6) * talk / float(np.sqrt(np.mean(talk ** 2))) + np.sqrt(0.4) * fan(len(talk))
     room = np.tile(room, int(np.ceil(len(stream.audio) / len(room))))[: len(stream.audio)]
