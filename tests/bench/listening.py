@@ -44,9 +44,11 @@ from __future__ import annotations
 import argparse
 import hashlib
 import os
+import re
 import sys
 import time
 from dataclasses import dataclass, field
+from fractions import Fraction
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
@@ -54,12 +56,14 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 import numpy as np  # noqa: E402
 
 from heedful.quiz.intent import classify  # noqa: E402
+from heedful.quiz.intent import normalise as intent_words  # noqa: E402
 from heedful.services.speech_in.config import SpeechInConfig  # noqa: E402
 from heedful.services.speech_in.recognizers import WhisperRecognizer, normalise  # noqa: E402
 from heedful.services.speech_in.sources import to_16k  # noqa: E402
 from heedful.services.speech_in.turns import Segmenter, SmartTurn, SmartTurnAndWords  # noqa: E402
 from heedful.services.speech_in.vad import SAMPLE_RATE, EnergyDetector, SileroDetector, Utterance  # noqa: E402
 from heedful.shared.models import model_path  # noqa: E402
+from heedful.shared.numbers import SCALES, TENS, UNITS, numbers  # noqa: E402
 
 CACHE = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "heedful" / "bench-listening"
 #: What a child says; "|" is a pause inside the utterance (the child thinking).
@@ -147,6 +151,8 @@ class Said:
     end: float
     paused: bool
     pair: int = -1
+    #: (start, end) of each stretch of voice, the pauses between them.
+    parts: list[tuple[float, float]] = field(default_factory=list)
 
 
 @dataclass
@@ -203,15 +209,17 @@ def build_speech(voices: Voices, chosen: list[str]) -> Stream:
         nonlocal at, pause_i
         parts = [p.strip() for p in text.split("|")]
         start = at
+        spans: list[tuple[float, float]] = []
         for n, part in enumerate(parts):
             audio = voices.say(part, voice)
             audio = audio * (SPEECH_RMS / active_rms(audio))
             pieces.append(audio.astype(np.float32))
+            spans.append((at, at + len(audio) / SAMPLE_RATE))
             at += len(audio) / SAMPLE_RATE
             if n < len(parts) - 1:
                 silence(PAUSES[pause_i % len(PAUSES)])
                 pause_i += 1
-        said.append(Said(" ".join(parts), start, at, paused=len(parts) > 1, pair=pair))
+        said.append(Said(" ".join(parts), start, at, paused=len(parts) > 1, pair=pair, parts=spans))
 
     for i, text in enumerate(chosen):
         voice = VOICES[i % len(VOICES)]
@@ -356,6 +364,92 @@ def score(result: Result, stream: Stream) -> dict[str, object]:
     }
 
 
+#: Where a said utterance's intent was lost, checked in this order: not heard at all, heard in two
+#: pieces, heard together with the next one, heard without the start or end of its voice (the
+#: voice activity or the end of turn), the recogniser writing other words than were said, or the
+#: quiz reading the words as said differently when they are written as the recogniser writes them.
+LOSSES = ("missed", "cut", "merged", "clipped", "recogniser", "classifier")
+#: Voice lost at an edge of the utterance that counts as clipped: more than a syllable's start.
+CLIP_SEC = 0.1
+#: The Segmenter's defaults (the bench's segmenters use them): audio kept before the first voiced
+#: window and after the last.
+PRE_ROLL_SEC, TAIL_SEC_KEPT = 0.5, 0.15
+_NUMBER_WORDS = {*UNITS, *TENS, *SCALES, "and", "a", "point", "half"}
+
+
+def words_of(text: str) -> tuple[tuple[str, ...], tuple[Fraction, ...]]:
+    """What a reader compares in two writings of one utterance: its words (fillers and punctuation aside) and its numbers.
+
+    "Fifty, fifty six." and "50, 56." are the same; "Twelve." and "Well." are not.
+    """
+    tokens = re.findall(r"[a-z']+", intent_words(text).replace("-", " "))
+    return tuple(t for t in tokens if t not in _NUMBER_WORDS), tuple(numbers(text))
+
+
+def oracle(s: Said, audio: np.ndarray) -> np.ndarray:
+    """The said utterance cut from ``audio`` as a perfect segmenter would: each stretch of voice with 0.15 s either side."""
+    edge = int(0.15 * SAMPLE_RATE)
+    return np.concatenate([audio[max(0, int(a * SAMPLE_RATE) - edge): int(b * SAMPLE_RATE) + edge] for a, b in s.parts])
+
+
+@dataclass
+class Loss:
+    """A said utterance whose intent was lost, where it was lost, and the transcript the quiz read (None: nothing heard)."""
+
+    said: Said
+    why: str
+    text: str | None
+
+
+def losses(result: Result, stream: Stream) -> list[Loss]:
+    """Each said utterance whose intent the transcript of its first heard piece lost (as ``score`` counts it), and where."""
+    out: list[Loss] = []
+    for s in stream.said:
+        mine = [h for h in result.heard if overlaps(h.utterance, s.start, s.end)]
+        text = mine[0].text if mine else None
+        if mine and text is not None and classify(text) == classify(s.text):
+            continue
+        if not mine:
+            why = "missed"
+        elif len(mine) > 1:
+            why = "cut"
+        elif any(overlaps(mine[0].utterance, o.start, o.end) for o in stream.said if o is not s):
+            why = "merged"
+        elif (mine[0].utterance.start - PRE_ROLL_SEC > s.parts[0][0] + CLIP_SEC
+              or mine[0].utterance.end + TAIL_SEC_KEPT < s.parts[-1][1] - CLIP_SEC):
+            why = "clipped"
+        elif words_of(text or "") != words_of(s.text):
+            why = "recogniser"
+        else:
+            why = "classifier"
+        out.append(Loss(s, why, text))
+    return out
+
+
+class Oracle:
+    """Intent on perfectly cut utterances, noisy and clean: what the recogniser alone gets right."""
+
+    def __init__(self, stream: Stream) -> None:
+        self._stream = stream
+        self._cache: dict[tuple[str, str], float] = {}
+
+    def intent(self, recognizer: WhisperRecognizer, audio: np.ndarray, key: str) -> float:
+        """Intent accuracy of ``recognizer`` on every said utterance cut perfectly from ``audio`` (cached by ``key``)."""
+        if (recognizer.name, key) not in self._cache:
+            texts = [normalise(recognizer.transcribe(oracle(s, audio))[0]) for s in self._stream.said]
+            right = sum(classify(t) == classify(s.text) for t, s in zip(texts, self._stream.said, strict=True))
+            self._cache[(recognizer.name, key)] = right / len(self._stream.said)
+        return self._cache[(recognizer.name, key)]
+
+
+def show_losses(found: list[Loss]) -> None:
+    """Each utterance whose intent was lost, why, and what the quiz read."""
+    for loss in found:
+        heard = "-" if loss.text is None else repr(loss.text)
+        print(f"    lost ({loss.why:10}) {loss.said.text!r:44} -> {heard:36} {classify(loss.said.text)} -> "
+              f"{'-' if loss.text is None else classify(loss.text)}")
+
+
 def show(result: Result, stream: Stream) -> None:
     """Each said utterance and what was heard of it."""
     for s in stream.said:
@@ -383,8 +477,14 @@ def main() -> None:
                         help=f"said utterances, spread over the list (all by default; pairs add up to {PAIRS} per {len(SAID)} more)")
     parser.add_argument("--part", choices=["all", "tune", "held-out"], default="all",
                         help="every other utterance: the half rules were tuned on, or the half held out")
+    parser.add_argument("--noise", nargs="+", choices=["both", "babble", "fan"], default=["both"],
+                        help="the room under the speech: babble and the fan together (the default), or either alone; several run in turn")
     parser.add_argument("--pause-sec", type=float, default=defaults.pause_sec,
                         help="quiet after which the end of turn is asked (speech-in's pause_sec)")
+    parser.add_argument("--open-factor", type=float, default=defaults.vad_open_factor,
+                        help="Silero's level gate: louder than the room by this to open an utterance (speech-in's vad_open_factor)")
+    parser.add_argument("--hold-factor", type=float, default=defaults.vad_hold_factor,
+                        help="and by this to keep one open (speech-in's vad_hold_factor)")
     args = parser.parse_args()
 
     print(f"synthesising (cached in {CACHE}) ...", flush=True)
@@ -392,8 +492,10 @@ def main() -> None:
     said = read_said(args.said) if args.said else SAID
     stream = build_speech(voices, pick(said, args.part, args.items))
     talk = babble(voices, 120.0)
-    room = np.sqrt(0.6) * talk / float(np.sqrt(np.mean(talk ** 2))) + np.sqrt(0.4) * fan(len(talk))
-    room = np.tile(room, int(np.ceil(len(stream.audio) / len(room))))[: len(stream.audio)]
+    talk = talk / float(np.sqrt(np.mean(talk ** 2)))
+    hum = fan(len(talk))
+    kinds = {"both": np.sqrt(0.6) * talk + np.sqrt(0.4) * hum, "babble": talk, "fan": hum}
+    rooms = {kind: np.tile(kinds[kind], int(np.ceil(len(stream.audio) / len(talk))))[: len(stream.audio)] for kind in args.noise}
     paused = sum(s.paused for s in stream.said)
     pairs = len({s.pair for s in stream.said if s.pair >= 0})
     print(f"{len(stream.said)} utterances ({paused} with inner pauses of {min(PAUSES)}-{max(PAUSES)} s, {pairs} pairs "
@@ -409,49 +511,67 @@ def main() -> None:
     recognizers = {name: WhisperRecognizer(name, "en") for name in args.recognizers}
 
     def silero() -> SileroDetector:
-        return SileroDetector(vad_model)
+        return SileroDetector(vad_model, threshold=defaults.vad_threshold, open_factor=args.open_factor, hold_factor=args.hold_factor)
 
     def turn(detector: SileroDetector, end_of_turn: SmartTurn | SmartTurnAndWords) -> Segmenter:
         """A segmenter that ends turns by ``end_of_turn``, with speech-in's settings (``--pause-sec`` aside)."""
         return Segmenter(detector, end_of_turn=end_of_turn, pause_sec=args.pause_sec, max_pause_sec=defaults.max_pause_sec,
                          finished_above=defaults.finished_above, min_speech_sec=defaults.min_speech_sec)
 
-    rows: list[tuple[str, float, dict[str, object], float, str]] = []
-    for snr in args.snr:
-        audio = noisy(stream, room, snr)
-        combos: list[tuple[str, Segmenter, WhisperRecognizer | None]] = [
-            ("energy  silence 1.3 s", Segmenter(EnergyDetector()), None),
-            ("silero  silence 1.3 s", Segmenter(silero()), None),
-        ]
-        if snr == args.snr[0] or len(args.snr) == 1 or snr == 10:
-            combos.append(("silero  smart-turn", turn(silero(), smart), None))
-        # Transcripts cost most: the first recogniser at every SNR, the others at 10 dB (the targets' SNR).
-        for n, (name, rec) in enumerate(recognizers.items()):
-            if n and snr != 10 and len(args.snr) > 1:
-                continue
-            short = name.removeprefix("faster-whisper-")
-            if snr == 10 or len(args.snr) == 1:
-                combos.append((f"silero  silence 1.3 s  {short}", Segmenter(silero()), rec))
-            combos.append((f"silero  smart-turn+words  {short}", turn(silero(), SmartTurnAndWords(smart, rec)), rec))
-            combos.append((f"silero  words  {short}", turn(silero(), SmartTurnAndWords(None, rec)), rec))
-        for label, segmenter, rec in combos:
-            if args.only and not any(word in label for word in args.only):
-                continue
-            result = segment(audio, segmenter, rec)
-            figures = score(result, stream)
-            rows.append((label, snr, figures, result.seconds, load()))
-            if args.show:
-                show(result, stream)
-            print(f"  {snr:4.0f} dB  {label:36} done in {result.seconds:5.1f} s ({load()})", flush=True)
+    rows: list[tuple[str, str, float, dict[str, object], float, str]] = []
+    breakdown: list[tuple[str, str, float, list[Loss], float, float]] = []
+    perfect = Oracle(stream)
+    for kind, room in rooms.items():
+        for snr in args.snr:
+            audio = noisy(stream, room, snr)
+            combos: list[tuple[str, Segmenter, WhisperRecognizer | None]] = [
+                ("energy  silence 1.3 s", Segmenter(EnergyDetector()), None),
+                ("silero  silence 1.3 s", Segmenter(silero()), None),
+            ]
+            if snr == args.snr[0] or len(args.snr) == 1 or snr == 10:
+                combos.append(("silero  smart-turn", turn(silero(), smart), None))
+            # Transcripts cost most: the first recogniser at every SNR, the others at 10 dB (the targets' SNR).
+            for n, (name, rec) in enumerate(recognizers.items()):
+                if n and snr != 10 and len(args.snr) > 1:
+                    continue
+                short = name.removeprefix("faster-whisper-")
+                if snr == 10 or len(args.snr) == 1:
+                    combos.append((f"silero  silence 1.3 s  {short}", Segmenter(silero()), rec))
+                combos.append((f"silero  smart-turn+words  {short}", turn(silero(), SmartTurnAndWords(smart, rec)), rec))
+                combos.append((f"silero  words  {short}", turn(silero(), SmartTurnAndWords(None, rec)), rec))
+            for label, segmenter, rec in combos:
+                if args.only and not any(word in label for word in args.only):
+                    continue
+                result = segment(audio, segmenter, rec)
+                figures = score(result, stream)
+                rows.append((kind, label, snr, figures, result.seconds, load()))
+                if args.show:
+                    show(result, stream)
+                print(f"  {kind:6} {snr:4.0f} dB  {label:36} done in {result.seconds:5.1f} s ({load()})", flush=True)
+                if rec is not None:
+                    found = losses(result, stream)
+                    if args.show:
+                        show_losses(found)
+                    breakdown.append((kind, label, snr, found, perfect.intent(rec, audio, f"{kind} {snr}"),
+                                      perfect.intent(rec, stream.audio, "clean")))
 
-    print("\nper SNR, detector and end of turn (recogniser where transcripts were made):")
-    print(f"{'SNR':>4} {'detector / end of turn / recogniser':36} {'cut':>6} {'cut|pause':>9} {'merged':>6} {'noise':>6} {'missed':>6}"
-          f" {'close p50/p95 s':>15} {'transcript p50/p95 s':>20} {'intent':>6}")
-    for label, snr, f, _sec, _load in rows:
+    print("\nper noise, SNR, detector and end of turn (recogniser where transcripts were made):")
+    print(f"{'noise':6} {'SNR':>4} {'detector / end of turn / recogniser':36} {'cut':>6} {'cut|pause':>9} {'merged':>6} {'noise':>6}"
+          f" {'missed':>6} {'close p50/p95 s':>15} {'transcript p50/p95 s':>20} {'intent':>6}")
+    for kind, label, snr, f, _sec, _load in rows:
         lat = f"{f['lat50']:.2f}/{f['lat95']:.2f}" if f["lat50"] == f["lat50"] else "-"
         intent = f"{f['intent']:.0%}" if f["intent"] == f["intent"] else "-"
-        print(f"{snr:4.0f} {label:36} {f['cut']:6.1%} {f['cut_paused']:9.1%} {f['merged']:6.1%} {f['opened']:6.1%} {f['missed']:6.1%}"
-              f" {f['delay50']:7.2f}/{f['delay95']:.2f} {lat:>20} {intent:>6}")
+        print(f"{kind:6} {snr:4.0f} {label:36} {f['cut']:6.1%} {f['cut_paused']:9.1%} {f['merged']:6.1%} {f['opened']:6.1%}"
+              f" {f['missed']:6.1%} {f['delay50']:7.2f}/{f['delay95']:.2f} {lat:>20} {intent:>6}")
+    if breakdown:
+        n = len(stream.said)
+        print(f"\nwhere intent was lost, of {n} said (the first of {len(LOSSES)} that applies; 'classifier': the words as said,"
+              " written otherwise), and intent on utterances cut perfectly from the noisy and from the clean audio:")
+        print(f"{'noise':6} {'SNR':>4} {'detector / end of turn / recogniser':36} {'lost':>5} "
+              + " ".join(f"{why:>10}" for why in LOSSES) + f" {'cut perfectly':>13} {'clean':>6}")
+        for kind, label, snr, found, noisy_cut, clean_cut in breakdown:
+            counts = " ".join(f"{sum(loss.why == why for loss in found):10d}" for why in LOSSES)
+            print(f"{kind:6} {snr:4.0f} {label:36} {len(found):5d} {counts} {noisy_cut:13.0%} {clean_cut:6.0%}")
     print(f"\n{load()}")
     print("targets: cut in two <= 5% of utterances with inner pauses up to 2 s; noise opened <= 2% of noise-only stretches at 10 dB;"
           " end of speech -> transcript p50 <= 0.5 s (tiny.en), <= 0.4 s (base); intent accuracy >= 90% at 10 dB")
