@@ -22,7 +22,7 @@ from heedful.services.speech_in.config import SpeechInConfig
 from heedful.services.speech_in.recognizers import WhisperRecognizer
 from heedful.services.speech_in.sources import to_16k
 from heedful.services.speech_in.turns import GOES_ON, UNFINISHED, Segmenter, SmartTurn, SmartTurnAndWords, counting_on, segmenter_for
-from heedful.services.speech_in.vad import SAMPLE_RATE, WINDOW, WINDOW_SEC, EnergyDetector, SileroDetector
+from heedful.services.speech_in.vad import SAMPLE_RATE, WINDOW, WINDOW_SEC, EnergyDetector, RoomLevel, SileroDetector
 from heedful.services.speech_out.synth import PiperSynth
 from heedful.services.tools.models.catalogue import for_profile
 from heedful.shared.config import load_section
@@ -128,6 +128,39 @@ def test_the_next_table_s_talk_does_not_open_an_utterance(piper: PiperSynth) -> 
     child = np.pad(child * (0.02 * np.sqrt(10) / np.sqrt(np.mean(child[child != 0] ** 2))), (0, max(0, len(room) - len(child))))
     heard = run(Segmenter(silero()), child[: len(room)] + room[: len(child)])
     assert len(heard) == 1 and 1.4 <= heard[0].start <= 1.8, [(u.start, u.end) for u in heard]
+
+
+def test_a_child_is_heard_over_a_steady_fan_at_5_db(piper: PiperSynth) -> None:
+    """A fan's level hardly moves, so a child a little louder than it is heard; a fixed bar over the room missed them."""
+    level = 0.02
+    said = ["Fifty six.", "Can I have a hint?", "It's forty two."]
+    parts = [quiet(2.0)]
+    for text in said:
+        speech = voice(piper, text)
+        parts += [speech * (level * 10 ** (5 / 20) / float(np.sqrt(np.mean(speech[np.abs(speech) > 0.01] ** 2)))), quiet(2.0)]
+    child = np.concatenate(parts)
+    heard = run(Segmenter(silero()), child + fan(len(child) / SAMPLE_RATE, level, seed=1))
+    assert len(heard) == len(said), [(round(u.start, 2), round(u.end, 2)) for u in heard]
+    # The fan alone, as loud, still opens nothing.
+    assert run(Segmenter(silero()), fan(8.0, level, seed=2)) == []
+
+
+def test_the_room_s_loud_moments_follow_how_uneven_it_is() -> None:
+    """A steady room's loud moments are close to its floor; talk that rises and falls reaches far above it, to a bound."""
+    rng = np.random.default_rng(0)
+    steady, uneven = RoomLevel(), RoomLevel()
+    for _ in range(200):
+        steady.update(0.01 * rng.uniform(0.95, 1.05))
+        uneven.update(0.01 * float(np.exp(rng.normal(0, 0.5))))
+    assert steady.loud < 1.2 * steady.level, (steady.loud, steady.level)
+    # Log-normal levels with sigma 0.5: the 99th percentile is exp(0.5 * (2.33 + 0.84)) = 4.9 times the 20th.
+    assert 3.5 * uneven.level < uneven.loud < 7 * uneven.level, (uneven.loud, uneven.level)
+    # Silero's bars stand on the loud moments, but never higher than the fixed bars that kept a classroom out.
+    detector = silero()
+    detector.room = uneven
+    assert detector.bars()[1] < detector.bars()[0] < 2.6 * uneven.level < uneven.loud, "the uneven room's bar was not capped"
+    detector.room = steady
+    assert detector.bars()[0] < 1.5 * steady.level, "a steady room's bar is not lower than the fixed 2.5 times it"
 
 
 def test_smart_turn_closes_a_finished_answer_within_a_third_of_a_second(piper: PiperSynth, smart: SmartTurn) -> None:

@@ -30,10 +30,11 @@ class SpeechInConfig(Settings, frozen=True, kw_only=True):
     vad_model: str = "silero_vad.onnx"
     #: Silero's speech probability at which a window is speech (its authors' default).
     vad_threshold: Annotated[float, Meta(gt=0.15, lt=1)] = 0.5
-    #: Silero: a window opens an utterance only this many times louder than the room (the babble
-    #: behind the child), and keeps one open from ``vad_hold_factor`` times.
-    vad_open_factor: Annotated[float, Meta(ge=1, le=100)] = 2.5
-    vad_hold_factor: Annotated[float, Meta(ge=1, le=100)] = 2.2
+    #: Silero: a window opens an utterance only this many times louder than the room's loud moments
+    #: (the 99th percentile of its levels, read from how uneven the room is: the babble behind the
+    #: child, a fan), and keeps one open from ``vad_hold_factor`` times.
+    vad_open_factor: Annotated[float, Meta(ge=0.5, le=100)] = 1.15
+    vad_hold_factor: Annotated[float, Meta(ge=0.5, le=100)] = 1.0
     #: Energy: RMS (0..1 full scale) above the noise floor times this factor is speech.
     vad_factor: Annotated[float, Meta(gt=1, le=100)] = 3.0
     vad_min_rms: Annotated[float, Meta(gt=0, le=1)] = 0.01

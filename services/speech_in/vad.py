@@ -19,6 +19,7 @@ from __future__ import annotations
 from collections import deque
 from dataclasses import dataclass
 from pathlib import Path
+from statistics import NormalDist
 from typing import Protocol
 
 import numpy as np
@@ -107,22 +108,42 @@ class RoomLevel:
     room full of voices the floor is the babble, which Silero also calls
     speech, so a floor taken only from windows without speech would never rise
     to it. The child's words stand above the 20th percentile; the room sits on it.
+
+    How loud the room gets (:attr:`loud`) is read from the same low half: a
+    fan's level hardly moves, so its median is close to its 20th percentile,
+    while the talk of a classroom rises and falls, and its median stands well
+    above. Taking window levels as log-normal (as a room's are, roughly), the
+    99th percentile lies ``TAIL`` times as far above the 20th as the median
+    does, in log terms. The child's words, a minority of the last seconds,
+    raise the top of the distribution, not its lower half.
     """
+
+    #: (z of 99% - z of 20%) / (z of 50% - z of 20%) for a normal distribution of log levels.
+    TAIL = (NormalDist().inv_cdf(0.99) - NormalDist().inv_cdf(0.20)) / (0 - NormalDist().inv_cdf(0.20))
 
     def __init__(self, seconds: float = 6.0, percentile: float = 20.0, initial: float = 0.003) -> None:
         self._levels: deque[float] = deque(maxlen=max(8, round(seconds / WINDOW_SEC)))
         self._percentile = percentile
         self.level = initial
+        #: The room's median level over its ``percentile``-th (1: steady).
+        self.spread = 1.0
 
     @property
     def known(self) -> bool:
         """Whether half a second of the room has been heard (before that, nothing opens)."""
         return len(self._levels) >= 16
 
+    @property
+    def loud(self) -> float:
+        """The room's loud moments: the 99th percentile of its window levels, as the spread of its lower half puts it."""
+        return self.level * self.spread ** self.TAIL
+
     def update(self, level: float) -> None:
         self._levels.append(level)
         if len(self._levels) >= 8:
-            self.level = float(np.percentile(self._levels, self._percentile))
+            low, middle = np.percentile(self._levels, (self._percentile, 50))
+            self.level = float(low)
+            self.spread = float(middle / low) if low > 0 else 1.0
 
 
 class SileroDetector:
@@ -138,12 +159,19 @@ class SileroDetector:
     Silero hears voices at any distance, and the children at the next table
     are voices too, so loudness over the room (:class:`RoomLevel`) decides
     with it, on two bars: a window opens an utterance only if it is
-    ``open_factor`` times louder than the room (and than ``min_rms``); one
-    ``hold_factor`` times louder only keeps an open one going (its score is
-    capped just under ``threshold``); a quieter one is not speech. At 10 dB
-    SNR the babble's windows reach 2.3 times the room's level (99th
-    percentile) while a child's voiced windows are 2.1 (10th percentile) to
-    3.9 (median) times it (``./run bench listening``).
+    ``open_factor`` times louder than the room's loud moments
+    (:attr:`RoomLevel.loud`, and than ``min_rms``); one ``hold_factor`` times
+    louder only keeps an open one going (its score is capped just under
+    ``threshold``); a quieter one is not speech. The bars follow how uneven
+    the room is: a fixed 2.5 times the room's 20th percentile kept the
+    classroom's talk out (its windows reach 2.3 times it at the 99th
+    percentile), but a fan, whose windows reach only 1.4 times it, then hid
+    a third of a child's voiced windows at 10 dB and two thirds at 5 dB,
+    where 61% of the answers were not heard at all (``./run bench listening
+    --noise fan``). The room's loud moments are taken at most ``loudest``
+    times its 20th percentile, where the bars are the fixed ones that kept
+    the classroom out: in talk alone (no fan under it), the estimate rose to
+    6 times and a child at 10 dB was missed half the time.
     """
 
     name = "silero"
@@ -152,8 +180,8 @@ class SileroDetector:
     RESET_BELOW = 0.1
     RESET_AFTER_LOW = 5
 
-    def __init__(self, model: Path, *, threshold: float = 0.5, open_factor: float = 2.5, hold_factor: float = 2.2,
-                 min_rms: float = 0.005) -> None:
+    def __init__(self, model: Path, *, threshold: float = 0.5, open_factor: float = 1.15, hold_factor: float = 1.0,
+                 loudest: float = 2.2, min_rms: float = 0.005) -> None:
         import onnxruntime as ort
 
         options = ort.SessionOptions()
@@ -165,6 +193,7 @@ class SileroDetector:
         self.threshold = threshold
         self.open_factor = open_factor
         self.hold_factor = min(hold_factor, open_factor)
+        self.loudest = loudest
         self.min_rms = min_rms
         self.room = RoomLevel()
         self.reset()
@@ -194,10 +223,15 @@ class SileroDetector:
             raise ValueError(f"Silero scores windows of {WINDOW} samples, not {len(window)}")
         p = self.probability(window)
         level = rms(window)
-        room = max(self.room.level, self.min_rms / self.open_factor)
+        opens, holds = self.bars()
         self.room.update(level)
-        if level >= self.open_factor * room and self.room.known:
+        if level >= opens and self.room.known:
             return p
-        if level >= self.hold_factor * room:
+        if level >= holds:
             return min(p, self.threshold - 0.05)
         return 0.0
+
+    def bars(self) -> tuple[float, float]:
+        """The levels (RMS) from which a window opens an utterance and keeps one open, as the room is now."""
+        loud = max(min(self.room.loud, self.loudest * self.room.level), self.min_rms / self.open_factor)
+        return self.open_factor * loud, self.hold_factor * loud

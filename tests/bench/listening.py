@@ -469,7 +469,7 @@ def main() -> None:
     defaults = SpeechInConfig()
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--snr", type=float, nargs="+", default=[20.0, 10.0, 5.0])
-    parser.add_argument("--recognizers", nargs="+", default=["faster-whisper-tiny.en", "faster-whisper-base"])
+    parser.add_argument("--recognizers", nargs="*", default=["faster-whisper-tiny.en", "faster-whisper-base"])
     parser.add_argument("--only", nargs="+", help="only the runs whose label has one of these words")
     parser.add_argument("--show", action="store_true", help="print what each run heard for each said utterance")
     parser.add_argument("--said", type=Path, help='utterances from this file, one a line ("|" a pause inside one), not SAID')
