@@ -1,11 +1,13 @@
 """Listening benchmark (not a test): voice activity, end of turn and recognisers on a child's quiz talk in noise.
 
     ./run bench listening [--snr 20 10 5] [--recognizers whisper-tiny.en whisper-base] [--items N] [--part tune|held-out]
-                          [--said FILE]
+                          [--said FILE] [--noise both|babble|fan ...] [--open-factor F --hold-factor F] [--show]
 
 ``--said FILE`` reads the utterances from a file instead of ``SAID`` (one a
 line, "|" a pause inside one, blank lines and lines starting with "#"
 skipped), so that a held-out set kept outside the repository can be run.
+``--noise`` picks the room: babble and the fan together (the default), or
+either alone, in turn.
 
 What a child says in this quiz (answers, answers with "um" pauses of 0.6 to
 2.0 s inside them, questions, requests, "I don't know", "let me think"),
@@ -30,6 +32,14 @@ audio comes in real time), and the quiz's intent accuracy
 (quiz/intent.py on the transcript of the first utterance heard in each said
 one, against its reading of the words said). The energy detector runs
 without a recogniser: it is the earlier listening's segmentation figure.
+
+For each run with transcripts a second table says where intent was lost:
+the said utterance was not heard, was cut in two, merged with the next,
+heard without the start or end of its voice, written as other words by the
+recogniser, or written as the same words (numbers as digits, fillers and
+punctuation aside) that the quiz then read otherwise. Beside it, the intent
+accuracy of the same recogniser on each said utterance cut perfectly from
+the noisy and from the clean audio: what the recogniser alone loses.
 
 Only one Piper voice (en_US-joe-medium) exists in the model store and the
 registries here: the speakers are that voice at six pitches (a child's
