@@ -43,6 +43,9 @@ def sentences(text: str) -> list[str]:
 
 #: How much repeating a voice-file example costs a candidate's rank (the checker's fit less its worst bad score, -1 to 1).
 ECHO_WEIGHT = 0.3
+#: Checks of an output made while it streams, at most (one per sentence end; a reply is a few sentences).
+AHEAD_CHECKS = 4
+_ENDS_SENTENCE = re.compile(r"[.!?]$")  # as ``best`` reads a sentence end
 
 
 class History(collections.OrderedDict[str, collections.deque[str]]):
@@ -168,14 +171,15 @@ class Responder:
 
     async def respond(self, trigger: m.Trigger, robot_id: str, *, mode: m.Mode | None = None, received_at: float | None = None,
                       on_sentence: Callable[[str], None] | None = None, record: bool = True,
-                      deadline_sec: float | None = None, kind: Kind = "trigger", ready_by_sec: float | None = None) -> m.LLMResponse:
+                      deadline_sec: float | None = None, kind: Kind = "trigger", ready_by_sec: float | None = None,
+                      wanted: asyncio.Event | None = None) -> m.LLMResponse:
         """The response to ``trigger``; always returns, within the deadline, with speakable text.
 
         ``record`` False leaves the robot's history alone (a reply prepared
         ahead that may never be said); ``deadline_sec`` replaces the
         configured deadline (a preparation has until its trigger fires, and then some);
         ``ready_by_sec`` (from ``received_at``) is when it is wanted: more candidates are
-        looked for only while they would be done by then.
+        looked for only while they would be done by then, and not once ``wanted`` is set (its trigger fired).
         """
         received = received_at or time.time()
         deadline = attempts.deadline_from(received, deadline_sec or self.config.deadline_sec)
@@ -183,7 +187,7 @@ class Responder:
         mode = mode or self.mode_for(robot_id)
         history = list(self._history[robot_id])
         made = self.prompt_for(trigger, mode, history)
-        outcome = await self._attempt(trigger, robot_id, made, history, deadline, on_sentence, kind, ready_by)
+        outcome = await self._attempt(trigger, robot_id, made, history, deadline, on_sentence, kind, ready_by, wanted)
         fallback = not outcome.text
         text = self.fallbacks.next(robot_id, trigger.type) if fallback else outcome.text
         reason = (outcome.reason or "no_attempts") if fallback else ""
@@ -203,7 +207,8 @@ class Responder:
         return response
 
     async def _attempt(self, trigger: m.Trigger, robot_id: str, made: prompt.Prompt, history: list[str], deadline: float,
-                       on_sentence: Callable[[str], None] | None, kind: Kind, ready_by: float | None = None) -> Outcome:
+                       on_sentence: Callable[[str], None] | None, kind: Kind, ready_by: float | None = None,
+                       wanted: asyncio.Event | None = None) -> Outcome:
         """The one attempt loop (``attempts.ask``) with this module's check and streamed first sentence.
 
         A first sentence that passes on its own is handed to ``on_sentence``
@@ -214,15 +219,30 @@ class Responder:
         generation = [0]  # which attempt is streaming: a first sentence is said only from the current one
         first: list[asyncio.Future[Judged]] = []
         finished = [False]
+        # The output so far, checked whole each time it ends a sentence while the model writes on: the
+        # reply usually ends there, and its check is then done or under way when the stream closes,
+        # instead of starting after it (the meaning checker's ~12 ms, issue 30's overhead).
+        ahead: dict[str, asyncio.Future[Judged]] = {}
+
+        def judge(text: str) -> asyncio.Future[Judged]:
+            if text not in ahead:
+                ahead[text] = asyncio.ensure_future(asyncio.to_thread(
+                    self.best, trigger, text, history, complete=True, at_least=1, robot_id=robot_id))
+            return ahead[text]
 
         def stream(so_far: str) -> None:
+            text = so_far.strip()
+            if _ENDS_SENTENCE.search(text) and len(ahead) < AHEAD_CHECKS:
+                judge(text)
             if spoken or on_sentence is None or len(first) > generation[0]:
                 return
             parts = sentences(so_far)
             if len(parts) < 2:
                 return  # the first sentence is complete only once the next one starts
             mine = generation[0]
-            checking = asyncio.ensure_future(asyncio.to_thread(self.check, trigger, parts[0], history, robot_id))
+            # One sentence: the whole check of it (``best``) is its own check, most often made already.
+            checking = judge(parts[0]) if parts[0] in ahead or len(ahead) < AHEAD_CHECKS else asyncio.ensure_future(
+                asyncio.to_thread(self.check, trigger, parts[0], history, robot_id))
             first.append(checking)
 
             def said(done: asyncio.Future[Judged]) -> None:
@@ -235,8 +255,12 @@ class Responder:
             checking.add_done_callback(said)
 
         async def check(raw: str, complete: bool) -> Judged:
-            judged = await asyncio.to_thread(self.best, trigger, raw, history, complete=complete, at_least=len(spoken) or 1,
-                                             robot_id=robot_id)
+            # An output that ends a sentence reads the same finished or cut off (``best`` drops only an unfinished
+            # last sentence), so the check made while it streamed stands. ``spoken`` holds one sentence at most.
+            made = ahead.get(raw.strip())
+            ahead.clear()  # the next attempt's outputs are its own
+            judged = await made if made is not None else await asyncio.to_thread(
+                self.best, trigger, raw, history, complete=complete, at_least=len(spoken) or 1, robot_id=robot_id)
             generation[0] += 1
             while len(first) < generation[0]:
                 first.append(asyncio.get_running_loop().create_future())  # no first sentence was checked in that attempt
@@ -247,7 +271,8 @@ class Responder:
             return await attempts.ask(self.backend_for(trigger.type), made, check, kind=kind, robot_id=robot_id, deadline=deadline,
                                       temperatures=self.config.temperatures, max_tokens=self.config.max_tokens,
                                       on_text=stream, salvage=lambda: spoken[0] if spoken else "", affinity=trigger.type,
-                                      candidates=self.config.fired_candidates if fired else self.config.candidates, more_until=ready_by)
+                                      candidates=self.config.fired_candidates if fired else self.config.candidates, more_until=ready_by,
+                                      wanted=wanted)
         finally:
             finished[0] = True
 
