@@ -77,16 +77,25 @@ def test_a_prepared_reply_whose_trigger_fired_waits_from_then_as_a_trigger() -> 
             order.append(f"{kind}/{robot}")
             slots.release(robot)
 
+        hand = asyncio.Event()  # robot-d's reply made ahead: its hand goes up while it waits
+
+        async def wait_wanted() -> None:
+            await slots.acquire("prepared", "robot-d", time.monotonic() + 5, wanted=hand)
+            order.append("prepared/robot-d")
+            slots.release("robot-d")
+
         waiting = [asyncio.create_task(wait(kind, robot)) for kind, robot in
-                   [("question", "robot-b"), ("prepared", "robot-c"), ("prepared", "robot-d")]]
+                   [("question", "robot-b"), ("prepared", "robot-c"), ("prepared", "robot-e")]]
+        waiting.append(asyncio.create_task(wait_wanted()))
         await asyncio.sleep(0.05)
-        assert slots.promote("robot-d", "prepared", "trigger") == 1
+        hand.set()
         slots.release("robot-a")
         await asyncio.gather(*waiting)
         return order
 
-    # robot-d's hand went up: its reply, still waiting, goes before the question and the other preparation.
-    assert asyncio.run(go()) == ["prepared/robot-d", "question/robot-b", "prepared/robot-c"]
+    # robot-d's hand went up: its reply, still waiting, goes before the question and the other preparations;
+    # robot-e's preparation, of a robot whose trigger has not fired, keeps its place.
+    assert asyncio.run(go()) == ["prepared/robot-d", "question/robot-b", "prepared/robot-c", "prepared/robot-e"]
 
 
 def test_more_candidates_are_left_for_when_another_robot_or_more_urgent_work_waits() -> None:

@@ -111,7 +111,7 @@ async def ask(backend: Backend, made: Prompt, check: Check, *, kind: Kind, robot
     passed: list[tuple[Judged, int]] = []  # (judgement, index into outcome.attempts)
     started = time.monotonic()
     try:
-        async with backend.slots.hold(kind, robot_id, deadline) as waited:
+        async with backend.slots.hold(kind, robot_id, deadline, wanted) as waited:
             outcome.queued_sec = waited
             for number, temperature in enumerate(temperatures, start=1):
                 left = deadline - time.monotonic()
@@ -182,9 +182,11 @@ async def _unless(wanted: asyncio.Event | None, work: Coroutine[Any, Any, Comple
         waiting.cancel()
         if not task.done():
             task.cancel()
-    if not task.done() or task.cancelled():
+            # Its own ``finally`` (the stream closed, the in-flight count) runs before the slot is handed on.
+            await asyncio.wait({task})
+    if task.cancelled():
         raise _Wanted
-    return task.result()
+    return task.result()  # the completion, or its error for the loop to record
 
 
 def _enough(passed: int, candidates: int, last_sec: float, left: float, more_until: float | None) -> bool:

@@ -185,8 +185,7 @@ class Prepared:
             return None
         # Its trigger has fired: the reply is wanted now, as a fired trigger's would be (issue 30: a hand raised
         # before its reply was ready waited behind other robots' work, then for more candidates).
-        prep.wanted.set()
-        self.responder.backend_for(prep.pending.type).slots.promote(robot_id, "prepared", "trigger")
+        prep.wanted.set()  # its slot request, waiting or yet to come, ranks as a fired trigger's (Slots)
         try:
             made = await asyncio.wait_for(asyncio.shield(prep.task), wait)
         except (TimeoutError, asyncio.CancelledError):

@@ -48,6 +48,12 @@ AHEAD_CHECKS = 4
 _ENDS_SENTENCE = re.compile(r"[.!?]$")  # as ``best`` reads a sentence end
 
 
+def _retrieved(done: asyncio.Future[Judged]) -> None:
+    """A check made ahead and never used: its error, if any, is logged here, not lost."""
+    if not done.cancelled() and (error := done.exception()) is not None:
+        log.warning("a check made while the output streamed failed: %r", error)
+
+
 class History(collections.OrderedDict[str, collections.deque[str]]):
     """The recent responses of each robot, for at most ``robots`` robots (the least recent are forgotten)."""
 
@@ -223,14 +229,27 @@ class Responder:
         # reply usually ends there, and its check is then done or under way when the stream closes,
         # instead of starting after it (the meaning checker's ~12 ms, issue 30's overhead).
         ahead: dict[str, asyncio.Future[Judged]] = {}
+        streamed = [0]  # the length of the output so far: shorter, and a new attempt has begun
 
         def judge(text: str) -> asyncio.Future[Judged]:
             if text not in ahead:
                 ahead[text] = asyncio.ensure_future(asyncio.to_thread(
                     self.best, trigger, text, history, complete=True, at_least=1, robot_id=robot_id))
+                ahead[text].add_done_callback(_retrieved)
             return ahead[text]
 
+        def drop_ahead(keep: asyncio.Future[Judged] | None = None) -> None:
+            """Forget the checks made while the last output streamed; one not begun yet never runs (its thread is
+            free for another robot's check). A first sentence's check is left to say its sentence."""
+            for made in ahead.values():
+                if made is not keep and made not in first:
+                    made.cancel()
+            ahead.clear()
+
         def stream(so_far: str) -> None:
+            if len(so_far) < streamed[0]:
+                drop_ahead()  # the last attempt failed without a check (a model error): this is the next one
+            streamed[0] = len(so_far)
             text = so_far.strip()
             if _ENDS_SENTENCE.search(text) and len(ahead) < AHEAD_CHECKS:
                 judge(text)
@@ -258,7 +277,8 @@ class Responder:
             # An output that ends a sentence reads the same finished or cut off (``best`` drops only an unfinished
             # last sentence), so the check made while it streamed stands. ``spoken`` holds one sentence at most.
             made = ahead.get(raw.strip())
-            ahead.clear()  # the next attempt's outputs are its own
+            drop_ahead(keep=made)  # the next attempt's outputs are its own
+            streamed[0] = 0
             judged = await made if made is not None else await asyncio.to_thread(
                 self.best, trigger, raw, history, complete=complete, at_least=len(spoken) or 1, robot_id=robot_id)
             generation[0] += 1

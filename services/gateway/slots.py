@@ -23,7 +23,7 @@ import itertools
 import time
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Literal
 
 Kind = Literal["trigger", "question", "prepared", "keep_warm"]
@@ -41,12 +41,18 @@ class Shed(Exception):
         self.why = why
 
 
-@dataclass(order=True)
+@dataclass
 class _Waiter:
     order: tuple[int, int, float, int]
-    kind: Kind = field(compare=False)
-    robot_id: str = field(compare=False)
-    granted: asyncio.Future[None] = field(compare=False)
+    kind: Kind
+    robot_id: str
+    granted: asyncio.Future[None]
+    #: Set when the work is wanted now (a reply made ahead whose trigger fired): it then waits as a fired trigger.
+    wanted: asyncio.Event | None = None
+
+    @property
+    def rank(self) -> int:
+        return _RANK["trigger"] if self.wanted is not None and self.wanted.is_set() else self.order[0]
 
 
 class Slots:
@@ -80,8 +86,10 @@ class Slots:
         """Nothing running and nothing waiting."""
         return self._busy == 0 and not self._waiting
 
-    async def acquire(self, kind: Kind, robot_id: str, deadline: float) -> float:
-        """Wait for a slot until ``deadline`` (monotonic); returns the seconds waited. Raises :class:`Shed`."""
+    async def acquire(self, kind: Kind, robot_id: str, deadline: float, wanted: asyncio.Event | None = None) -> float:
+        """Wait for a slot until ``deadline`` (monotonic); returns the seconds waited. Raises :class:`Shed`.
+
+        ``wanted``, once set, ranks the work as a fired trigger's from then (it is still counted as ``kind``)."""
         started = time.monotonic()
         if kind == "keep_warm" and not self.idle():
             self._count_shed(kind)
@@ -89,10 +97,10 @@ class Slots:
         if self._busy < self.capacity and not self._waiting:
             self._take(kind, robot_id)
             return 0.0
-        waiter = _Waiter(self._order(kind, robot_id), kind, robot_id, asyncio.get_running_loop().create_future())
+        waiter = _Waiter(self._order(kind, robot_id), kind, robot_id, asyncio.get_running_loop().create_future(), wanted)
         self._waiting.append(waiter)
         if len(self._waiting) > self.queue_limit:
-            lowest = max(self._waiting)
+            lowest = max(self._waiting, key=lambda w: (w.rank, *w.order[1:]))
             self._waiting.remove(lowest)
             self._count_shed(lowest.kind)
             lowest.granted.set_exception(Shed(lowest.kind, "the queue is full"))
@@ -112,9 +120,9 @@ class Slots:
         return time.monotonic() - started
 
     @asynccontextmanager
-    async def hold(self, kind: Kind, robot_id: str, deadline: float) -> AsyncIterator[float]:
+    async def hold(self, kind: Kind, robot_id: str, deadline: float, wanted: asyncio.Event | None = None) -> AsyncIterator[float]:
         """A slot for the ``with`` block; yields the seconds waited for it. Raises :class:`Shed`."""
-        waited = await self.acquire(kind, robot_id, deadline)
+        waited = await self.acquire(kind, robot_id, deadline, wanted)
         try:
             yield waited
         finally:
@@ -128,25 +136,14 @@ class Slots:
             del self._holding[robot_id]
         while self._waiting and self._busy < self.capacity:
             # Orders are recomputed: who holds what has changed since they queued.
-            self._waiting.sort(key=lambda w: (w.order[0], self._holding[w.robot_id], self._last_served.get(w.robot_id, 0.0), w.order[3]))
+            self._waiting.sort(key=lambda w: (w.rank, self._holding[w.robot_id], self._last_served.get(w.robot_id, 0.0), w.order[3]))
             nxt = self._waiting.pop(0)
             self._take(nxt.kind, nxt.robot_id)
             nxt.granted.set_result(None)
 
     def needed_by_others(self, kind: Kind, robot_id: str) -> bool:
         """Whether work of another robot, or more urgent work of ``robot_id``'s, waits for a slot."""
-        return any(w.robot_id != robot_id or _RANK[w.kind] < _RANK[kind] for w in self._waiting)
-
-    def promote(self, robot_id: str, kind: Kind, to: Kind) -> int:
-        """``robot_id``'s waiting work of ``kind`` waits from now as ``to`` (a reply made ahead whose trigger
-        fired is as urgent as the trigger); returns how many waiters moved."""
-        moved = 0
-        for waiter in self._waiting:
-            if waiter.robot_id == robot_id and waiter.kind == kind:
-                waiter.kind = to
-                waiter.order = (_RANK[to], *waiter.order[1:])
-                moved += 1
-        return moved
+        return any(w.robot_id != robot_id or w.rank < _RANK[kind] for w in self._waiting)
 
     def _order(self, kind: Kind, robot_id: str) -> tuple[int, int, float, int]:
         return (_RANK[kind], self._holding[robot_id], self._last_served.get(robot_id, 0.0), next(self._seq))
