@@ -102,10 +102,8 @@ async def ask(backend: Backend, made: Prompt, check: Check, *, kind: Kind, robot
     it streams; ``salvage`` gives text already said from this output (a streamed first sentence),
     which stands as the reply when the rest fails or the model errs, and stops the search for more
     candidates (what follows must start with what was said). ``affinity`` names the prompt's kind,
-    so a backend with several servers sends it where that prompt is cached. ``wanted`` set: the
-    reply is needed now (a reply made ahead whose trigger fired): no more candidates after one has
-    passed, and a candidate being written after one passed is dropped. No more candidates either
-    while another robot's work, or more urgent work, waits for the model.
+    so a backend with several servers sends it where that prompt is cached. ``wanted``: see
+    :func:`_no_more` (a candidate being written after one passed is dropped once it is set).
     """
     outcome = Outcome()
     passed: list[tuple[Judged, int]] = []  # (judgement, index into outcome.attempts)
@@ -118,12 +116,8 @@ async def ask(backend: Backend, made: Prompt, check: Check, *, kind: Kind, robot
                 if left <= MIN_ATTEMPT_SEC:
                     outcome.reason = outcome.reason or "deadline"
                     break
-                if passed and (_enough(len(passed), candidates, outcome.attempts[-1].elapsed_sec, left, more_until)
-                               or (wanted is not None and wanted.is_set())):
-                    break
-                if passed and backend.slots.needed_by_others(kind, robot_id):
-                    # Another candidate is a luxury; another robot's first reply, or more urgent work, waiting for this slot is not.
-                    log.debug("%s for %s: others wait for the model, no more candidates", kind, robot_id)
+                if passed and _no_more(backend, kind, robot_id, len(passed), candidates, outcome.attempts[-1].elapsed_sec,
+                                       left, more_until, wanted):
                     break
                 try:
                     completion = await _unless(wanted if passed else None, backend.complete(
@@ -134,19 +128,14 @@ async def ask(backend: Backend, made: Prompt, check: Check, *, kind: Kind, robot
                     break
                 except LLMError as exc:
                     outcome.reason = _failed(outcome, exc, number, temperature, max(0.0, left - (deadline - time.monotonic())), robot_id)
-                    if salvage is not None and (kept := salvage()):
-                        # The first sentence of this attempt was said before the error: it is the reply.
-                        outcome.attempts[-1] = msgspec.structs.replace(outcome.attempts[-1], raw=kept, chosen=True)
-                        passed.append((Judged("ok", text=kept), -1))
+                    if _salvaged(outcome, passed, salvage):
                         break
                     continue
                 checked = await check(completion.text, completion.finish_reason != "length")
                 kept = salvage() if salvage is not None else ""
                 if not checked.ok and kept:
                     checked = Judged("ok", text=kept)
-                outcome.attempts.append(m.Attempt(number=number, temperature=temperature, raw=completion.text, verdict=checked.verdict,
-                                                  detail=checked.detail[:1000], first_token_sec=completion.first_token_sec,
-                                                  elapsed_sec=completion.elapsed_sec, scores=_bounded(checked.scores)))
+                outcome.attempts.append(_record(number, temperature, completion, checked))
                 if checked.ok:
                     passed.append((checked, len(outcome.attempts) - 1))
                     if kept:
@@ -187,6 +176,35 @@ async def _unless(wanted: asyncio.Event | None, work: Coroutine[Any, Any, Comple
     if task.cancelled():
         raise _Wanted
     return task.result()  # the completion, or its error for the loop to record
+
+
+def _salvaged(outcome: Outcome, passed: list[tuple[Judged, int]], salvage: Callable[[], str] | None) -> bool:
+    """After a model error: whether the first sentence of this attempt was said before it, and so is the reply."""
+    if salvage is None or not (kept := salvage()):
+        return False
+    outcome.attempts[-1] = msgspec.structs.replace(outcome.attempts[-1], raw=kept, chosen=True)
+    passed.append((Judged("ok", text=kept), -1))
+    return True
+
+
+def _no_more(backend: Backend, kind: Kind, robot_id: str, passed: int, candidates: int, last_sec: float, left: float,
+             more_until: float | None, wanted: asyncio.Event | None) -> bool:
+    """Whether to look for no further candidate, one having passed: :func:`_enough` of them; or the reply
+    is ``wanted`` now (a reply made ahead whose trigger fired); or another robot's work, or more urgent
+    work, waits for the model (another candidate is a luxury, another robot's first reply is not)."""
+    if _enough(passed, candidates, last_sec, left, more_until) or (wanted is not None and wanted.is_set()):
+        return True
+    if backend.slots.needed_by_others(kind, robot_id):
+        log.debug("%s for %s: others wait for the model, no more candidates", kind, robot_id)
+        return True
+    return False
+
+
+def _record(number: int, temperature: float, completion: Completion, checked: Judged) -> m.Attempt:
+    """The record of one attempt the model answered, with the check's verdict and scores."""
+    return m.Attempt(number=number, temperature=temperature, raw=completion.text, verdict=checked.verdict,
+                     detail=checked.detail[:1000], first_token_sec=completion.first_token_sec,
+                     elapsed_sec=completion.elapsed_sec, scores=_bounded(checked.scores))
 
 
 def _enough(passed: int, candidates: int, last_sec: float, left: float, more_until: float | None) -> bool:

@@ -48,6 +48,57 @@ AHEAD_CHECKS = 4
 _ENDS_SENTENCE = re.compile(r"[.!?]$")  # as ``best`` reads a sentence end
 
 
+class _Ahead:
+    """The output so far, checked whole each time it ends a sentence while the model writes on (issue 30).
+
+    The reply usually ends there, so its check is done or under way when the stream closes, instead of
+    starting after it (the meaning checker's ~12 ms was most of the gateway's overhead). An output that
+    ends a sentence reads the same finished or cut off (``best`` drops only an unfinished last sentence),
+    so a check made while it streamed stands for it. One reply's attempts, one after the other.
+    """
+
+    def __init__(self, best: Callable[[str], Judged], keep: list[asyncio.Future[Judged]]) -> None:
+        self._best = best
+        #: Checks not to cancel when the others are dropped (a first sentence's, which says it when it passes).
+        self._keep = keep
+        self._made: dict[str, asyncio.Future[Judged]] = {}
+        self._streamed = 0  # the length of the output so far: shorter, and a new attempt has begun
+
+    def judge(self, text: str) -> asyncio.Future[Judged]:
+        """The check of ``text`` (whole sentences), made now unless it is under way."""
+        if text not in self._made:
+            self._made[text] = asyncio.ensure_future(asyncio.to_thread(self._best, text))
+            self._made[text].add_done_callback(_retrieved)
+        return self._made[text]
+
+    def has_room(self, text: str) -> bool:
+        """Whether ``text`` is checked already or may be (at most ``AHEAD_CHECKS`` an attempt)."""
+        return text in self._made or len(self._made) < AHEAD_CHECKS
+
+    def saw(self, so_far: str) -> None:
+        """The output streamed so far: checked if it ends a sentence."""
+        if len(so_far) < self._streamed:
+            self.drop()  # the last attempt failed without a check (a model error): this is the next one
+        self._streamed = len(so_far)
+        text = so_far.strip()
+        if _ENDS_SENTENCE.search(text) and self.has_room(text):
+            self.judge(text)
+
+    def take(self, raw: str) -> asyncio.Future[Judged] | None:
+        """The check made of the whole output ``raw`` while it streamed, if any; the attempt's others are dropped."""
+        made = self._made.get(raw.strip())
+        self.drop(keep=made)
+        self._streamed = 0
+        return made
+
+    def drop(self, keep: asyncio.Future[Judged] | None = None) -> None:
+        """Forget the checks made so far; one not begun yet never runs (its thread is free for another robot's)."""
+        for made in self._made.values():
+            if made is not keep and made not in self._keep:
+                made.cancel()
+        self._made.clear()
+
+
 def _retrieved(done: asyncio.Future[Judged]) -> None:
     """A check made ahead and never used: its error, if any, is logged here, not lost."""
     if not done.cancelled() and (error := done.exception()) is not None:
@@ -225,34 +276,10 @@ class Responder:
         generation = [0]  # which attempt is streaming: a first sentence is said only from the current one
         first: list[asyncio.Future[Judged]] = []
         finished = [False]
-        # The output so far, checked whole each time it ends a sentence while the model writes on: the
-        # reply usually ends there, and its check is then done or under way when the stream closes,
-        # instead of starting after it (the meaning checker's ~12 ms, issue 30's overhead).
-        ahead: dict[str, asyncio.Future[Judged]] = {}
-        streamed = [0]  # the length of the output so far: shorter, and a new attempt has begun
-
-        def judge(text: str) -> asyncio.Future[Judged]:
-            if text not in ahead:
-                ahead[text] = asyncio.ensure_future(asyncio.to_thread(
-                    self.best, trigger, text, history, complete=True, at_least=1, robot_id=robot_id))
-                ahead[text].add_done_callback(_retrieved)
-            return ahead[text]
-
-        def drop_ahead(keep: asyncio.Future[Judged] | None = None) -> None:
-            """Forget the checks made while the last output streamed; one not begun yet never runs (its thread is
-            free for another robot's check). A first sentence's check is left to say its sentence."""
-            for made in ahead.values():
-                if made is not keep and made not in first:
-                    made.cancel()
-            ahead.clear()
+        ahead = _Ahead(lambda text: self.best(trigger, text, history, complete=True, at_least=1, robot_id=robot_id), first)
 
         def stream(so_far: str) -> None:
-            if len(so_far) < streamed[0]:
-                drop_ahead()  # the last attempt failed without a check (a model error): this is the next one
-            streamed[0] = len(so_far)
-            text = so_far.strip()
-            if _ENDS_SENTENCE.search(text) and len(ahead) < AHEAD_CHECKS:
-                judge(text)
+            ahead.saw(so_far)
             if spoken or on_sentence is None or len(first) > generation[0]:
                 return
             parts = sentences(so_far)
@@ -260,7 +287,7 @@ class Responder:
                 return  # the first sentence is complete only once the next one starts
             mine = generation[0]
             # One sentence: the whole check of it (``best``) is its own check, most often made already.
-            checking = judge(parts[0]) if parts[0] in ahead or len(ahead) < AHEAD_CHECKS else asyncio.ensure_future(
+            checking = ahead.judge(parts[0]) if ahead.has_room(parts[0]) else asyncio.ensure_future(
                 asyncio.to_thread(self.check, trigger, parts[0], history, robot_id))
             first.append(checking)
 
@@ -274,11 +301,7 @@ class Responder:
             checking.add_done_callback(said)
 
         async def check(raw: str, complete: bool) -> Judged:
-            # An output that ends a sentence reads the same finished or cut off (``best`` drops only an unfinished
-            # last sentence), so the check made while it streamed stands. ``spoken`` holds one sentence at most.
-            made = ahead.get(raw.strip())
-            drop_ahead(keep=made)  # the next attempt's outputs are its own
-            streamed[0] = 0
+            made = ahead.take(raw)  # ``spoken`` holds one sentence at most: ``at_least`` is 1 either way
             judged = await made if made is not None else await asyncio.to_thread(
                 self.best, trigger, raw, history, complete=complete, at_least=len(spoken) or 1, robot_id=robot_id)
             generation[0] += 1
