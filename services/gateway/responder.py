@@ -287,8 +287,7 @@ class Responder:
                 return  # the first sentence is complete only once the next one starts
             mine = generation[0]
             # One sentence: the whole check of it (``best``) is its own check, most often made already.
-            checking = ahead.judge(parts[0]) if ahead.has_room(parts[0]) else asyncio.ensure_future(
-                asyncio.to_thread(self.check, trigger, parts[0], history, robot_id))
+            checking = ahead.judge(parts[0])
             first.append(checking)
 
             def said(done: asyncio.Future[Judged]) -> None:
