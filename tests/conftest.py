@@ -17,6 +17,7 @@ import threading
 import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import msgspec
 import pytest
@@ -25,6 +26,9 @@ import zenoh
 from heedful.shared import messages as m
 from heedful.shared import topics
 from heedful.shared.bus import free_port
+
+if TYPE_CHECKING:
+    from heedful.services.gateway.embedded import EmbeddedServer
 
 REPO = Path(__file__).resolve().parent.parent
 
@@ -179,9 +183,15 @@ def spawn(heedful_env: dict[str, str]) -> Iterator[Callable[..., Process]]:
 
 
 @pytest.fixture(scope="session")
-def llm_server() -> Iterator[str]:
-    """The real embedded llama.cpp server on the real default model (gemma-3-270m); yields its endpoint."""
+def embedded_server() -> Iterator[EmbeddedServer]:
+    """The real embedded llama.cpp server on the real default model (gemma-3-270m), shared by the session."""
     from heedful.services.gateway.embedded import EmbeddedServer
 
     with EmbeddedServer() as server:
-        yield server.endpoint
+        yield server
+
+
+@pytest.fixture(scope="session")
+def llm_server(embedded_server: EmbeddedServer) -> str:
+    """The shared embedded server's endpoint."""
+    return embedded_server.endpoint

@@ -4,6 +4,7 @@ the real llama.cpp server on the real model and against fault servers."""
 from __future__ import annotations
 
 import asyncio
+import os
 import time
 
 import pytest
@@ -11,6 +12,7 @@ import pytest
 from heedful.services.gateway import prompt
 from heedful.services.gateway.backend import Backend
 from heedful.services.gateway.config import GatewayConfig
+from heedful.services.gateway.embedded import BACKGROUND_NICE, URGENT_NICE, EmbeddedServer, may_lower_nice
 from heedful.services.gateway.responder import Responder
 from heedful.shared import messages as m
 from heedful.shared import topics
@@ -83,6 +85,51 @@ def test_retries_climb_the_three_temperatures_on_the_real_model(llm_server: str)
     assert all(a.raw and a.verdict != "ok" for a in attempts[:-1]), "a retry followed an accepted output"
     assert len(attempts) == 3 or attempts[-1].verdict == "ok"
     assert response.fallback_used == (attempts[-1].verdict != "ok")
+
+
+def test_an_embedded_server_writing_ahead_runs_below_one_writing_a_fired_reply(embedded_server: EmbeddedServer) -> None:
+    """Issue 30: the server's threads are at the background nice while it writes a reply made ahead, at the urgent
+    one for a fired trigger, and back at the urgent one as soon as the reply made ahead is wanted (its trigger fired)."""
+    server, base = embedded_server, os.getpriority(os.PRIO_PROCESS, 0)
+    assert server.process is not None
+    pid = server.process.pid
+
+    def nices() -> set[int]:
+        return {os.getpriority(os.PRIO_PROCESS, int(tid)) for tid in os.listdir(f"/proc/{pid}/task")}
+
+    allowed = may_lower_nice()
+    if os.environ.get("CI") == "true":
+        assert allowed, "CI runs the gateway where it may lower a nice value (root, or systemd's LimitNICE=)"
+    server.follows_work = allowed
+    backend = Backend(server.endpoint, processes=(server,))
+    seen: dict[str, set[int]] = {}
+    wanted = asyncio.Event()
+
+    def watch(name: str, then: asyncio.Event | None = None):
+        def on_text(_text: str) -> None:
+            if then is not None and not then.is_set():
+                seen[name] = nices()
+                then.set()  # the trigger fires: from the next piece on it is wanted
+            else:
+                seen.setdefault(name if then is None else "wanted", nices())
+        return on_text
+
+    async def run() -> None:
+        counting = "Counting slowly: one, two, three, four,"
+        for name, kind in (("ahead", "prepared"), ("fired", "trigger")):
+            await backend.complete([], text=counting, temperature=0.0, max_tokens=6, timeout=60, kind=kind, on_text=watch(name))
+        await backend.complete([], text=counting, temperature=0.0, max_tokens=12, timeout=60, kind="prepared", wanted=wanted,
+                               on_text=watch("ahead, then wanted", wanted))
+        await backend.aclose()
+
+    try:
+        asyncio.run(run())
+    finally:
+        server.follows_work = False
+    urgent, background = min(19, base + URGENT_NICE), min(19, base + BACKGROUND_NICE)
+    assert seen["fired"] == {urgent}
+    assert seen["ahead"] == seen["ahead, then wanted"] == ({background} if allowed else {urgent})
+    assert seen["wanted"] == {urgent}, "a reply made ahead stayed in the background after its trigger fired"
 
 
 @pytest.mark.slow

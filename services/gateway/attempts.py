@@ -122,7 +122,7 @@ async def ask(backend: Backend, made: Prompt, check: Check, *, kind: Kind, robot
                 try:
                     completion = await _unless(wanted if passed else None, backend.complete(
                         made.messages, temperature=temperature, max_tokens=max_tokens, timeout=left, text=made.text,
-                        on_text=on_text, affinity=affinity))
+                        on_text=on_text, affinity=affinity, kind=kind, wanted=wanted))
                 except _Wanted:
                     log.info("%s for %s wanted now: the candidate being written is dropped", kind, robot_id)
                     break

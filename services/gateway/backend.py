@@ -8,17 +8,24 @@ import asyncio
 import json
 import logging
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Protocol
 
 import httpx
 
 from heedful.shared.errors import LLMBadResponse, LLMTimeout, LLMUnavailable
 from heedful.shared.messages import ChatMessage
 
-from .slots import Slots
+from .slots import URGENT, Kind, Slots
 
 log = logging.getLogger(__name__)
+
+
+class Process(Protocol):
+    """A model server process whose CPU priority follows the work (:class:`~.embedded.EmbeddedServer`)."""
+
+    def working_on(self, urgent: bool) -> None: ...
 
 
 @dataclass(frozen=True)
@@ -46,11 +53,17 @@ class Backend:
     embedded server's parallel slots: llama-cpp-python's server works on one
     request at a time). A request goes to a free one, preferring the one that
     last read a prompt of the same ``affinity`` (its cache holds that prefix).
+
+    ``processes``, one per server (the endpoint's, then the replicas'), are told whether the request each
+    takes is urgent, so an embedded server writing ahead runs below one writing a fired trigger's reply.
     """
 
     def __init__(self, endpoint: str, *, model: str = "", api_key: str = "", backend_id: str = "", max_connections: int = 64,
-                 slots: int = 1, replicas: tuple[str, ...] = ()) -> None:
+                 slots: int = 1, replicas: tuple[str, ...] = (), processes: Sequence[Process] = ()) -> None:
+        if processes and len(processes) != 1 + len(replicas):
+            raise ValueError("one process for the endpoint and each replica, or none")
         self.endpoint = endpoint.rstrip("/")
+        self.processes = tuple(processes)
         self.slots = Slots(slots + len(replicas))
         #: When the server last answered, and last failed to (``time.monotonic()``; 0: never), and why.
         self.last_ok = 0.0
@@ -112,7 +125,8 @@ class Backend:
         return None
 
     async def complete(self, messages: list[ChatMessage], *, temperature: float, max_tokens: int, timeout: float,
-                       text: str = "", on_text: Callable[[str], None] | None = None, affinity: str = "") -> Completion:
+                       text: str = "", on_text: Callable[[str], None] | None = None, affinity: str = "",
+                       kind: Kind = "trigger", wanted: asyncio.Event | None = None) -> Completion:
         """Stream one completion; raises an ``LLMError`` subclass on failure.
 
         With ``text`` it is a plain completion of that prompt (``/completions``,
@@ -120,7 +134,9 @@ class Backend:
         ``on_text`` sees the text so far after every piece, so a caller can act
         on a sentence before the rest is written. ``timeout`` bounds the whole
         call, so a server that stalls mid-stream cannot hold the caller past
-        its deadline.
+        its deadline. ``kind`` (and ``wanted``, once set: a reply made ahead
+        whose trigger fired) say how urgent the request is to its server's
+        process, if the backend has :attr:`processes`.
         """
         body: dict[str, object] = {
             "model": self.model or "default",
@@ -143,9 +159,13 @@ class Backend:
         first: float | None = None
         pieces: list[str] = []
         finish = "stop"
+        process = self.processes[chosen] if self.processes else None
+        urgent = kind in URGENT or (wanted is not None and wanted.is_set())
+        if process is not None:
+            process.working_on(urgent)
 
         async def stream() -> None:
-            nonlocal first, finish
+            nonlocal first, finish, urgent
             async with client.stream("POST", path, json=body) as response:
                 if response.status_code != 200:
                     detail = (await response.aread())[:200].decode(errors="replace")
@@ -165,6 +185,9 @@ class Backend:
                         break
                     piece, reason = _delta_content(data)
                     finish = reason or finish
+                    if not urgent and wanted is not None and wanted.is_set() and process is not None:
+                        urgent = True
+                        process.working_on(True)
                     if piece:
                         if first is None:
                             first = time.perf_counter() - start

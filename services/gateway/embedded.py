@@ -4,7 +4,9 @@ GPU runs the whole system."""
 
 from __future__ import annotations
 
+import contextlib
 import logging
+import os
 import subprocess
 import sys
 import tempfile
@@ -27,10 +29,47 @@ MODELS: dict[str, tuple[str, str]] = {
 }
 DEFAULT = "gemma-3-270m"
 
+#: The servers' CPU priority, as nice values above the gateway's own (issue 30). Every server runs a little below
+#: the gateway: the gateway's own work (reading the streams, the checks, timing) is short and on every reply's
+#: path. While a server writes work that can wait (a reply made ahead, keeping a prompt warm) it runs far below
+#: the servers writing a fired trigger's reply or a child's answer. Measured on two cores with three servers
+#: writing ahead beside a fourth: that one's replies took 0.77 s (median) with all at one nice, 0.29 s with the
+#: three at +15, 0.20 s alone.
+URGENT_NICE = 2
+BACKGROUND_NICE = 17
+
+
+def _nice(offset: int) -> int:
+    return min(19, os.getpriority(os.PRIO_PROCESS, 0) + offset)
+
+
+def may_lower_nice() -> bool:
+    """Whether this process may lower a thread's nice value again once raised (root, CAP_SYS_NICE, or
+    RLIMIT_NICE: systemd's ``LimitNICE=``): tried on a thread of its own, which ends at once."""
+    import threading
+
+    allowed: list[bool] = []
+
+    def attempt() -> None:
+        tid, base = threading.get_native_id(), os.getpriority(os.PRIO_PROCESS, 0)
+        try:
+            os.setpriority(os.PRIO_PROCESS, tid, _nice(BACKGROUND_NICE))
+            os.setpriority(os.PRIO_PROCESS, tid, base)
+            allowed.append(True)
+        except OSError:
+            allowed.append(False)
+
+    thread = threading.Thread(target=attempt, name="nice-probe")
+    thread.start()
+    thread.join()
+    return allowed[0]
+
 
 def _die_with_parent() -> None:
     """In the child before it runs: the kernel stops it when the gateway dies, even by SIGKILL,
-    where no ``ExitStack`` runs (a killed gateway left its servers running: the classroom bench's kill row)."""
+    where no ``ExitStack`` runs (a killed gateway left its servers running: the classroom bench's kill row);
+    and it runs a little below the gateway (:data:`URGENT_NICE`)."""
+    os.nice(URGENT_NICE)
     if sys.platform.startswith("linux"):
         import ctypes
         import signal
@@ -54,6 +93,28 @@ class EmbeddedServer:
         self.threads = threads
         self.process: subprocess.Popen[bytes] | None = None
         self._log: IO[bytes] | None = None
+        #: Whether its CPU priority follows the work (:meth:`working_on`): set where the gateway may lower a nice value.
+        self.follows_work = False
+        self._background = False
+
+    def working_on(self, urgent: bool) -> None:
+        """Set the server's CPU priority for the request it takes now: urgent work (a fired trigger, a child's
+        question, a reply made ahead whose trigger fired) at :data:`URGENT_NICE`, the rest far below it.
+
+        Every thread of the server is set (Linux keeps a nice value per thread; the one writing may be any
+        of its pool). Does nothing unless :attr:`follows_work`, or when the level is already right."""
+        if not self.follows_work or self._background == (not urgent) or self.process is None or self.process.poll() is not None:
+            return
+        nice = _nice(URGENT_NICE if urgent else BACKGROUND_NICE)
+        try:
+            for tid in os.listdir(f"/proc/{self.process.pid}/task"):
+                with contextlib.suppress(ProcessLookupError):
+                    os.setpriority(os.PRIO_PROCESS, int(tid), nice)
+        except OSError as exc:  # gone, or the permission lost: the priority stays as it is
+            log.warning("cannot set the embedded server's CPU priority: %s; it no longer follows the work", exc)
+            self.follows_work = False
+            return
+        self._background = not urgent
 
     @property
     def endpoint(self) -> str:
@@ -82,6 +143,7 @@ class EmbeddedServer:
         log.info("starting the embedded model server on %s", self.endpoint)
         # Its output goes to a file: a pipe nobody reads fills up and stalls the server.
         self._log = tempfile.TemporaryFile()
+        self._background = False
         self.process = subprocess.Popen(command, stdout=self._log, stderr=subprocess.STDOUT, preexec_fn=_die_with_parent)
 
     def wait_ready(self, timeout: float = 120.0) -> str:

@@ -66,7 +66,8 @@ class PromptCacheKeeper:
         backend = self.responder.backend_for(self.kind)
         try:
             async with backend.slots.hold("keep_warm", trigger.robot_id, time.monotonic() + 10.0):
-                await backend.complete(made.messages, temperature=0.0, max_tokens=1, timeout=10.0, text=made.text, affinity=self.kind)
+                await backend.complete(made.messages, temperature=0.0, max_tokens=1, timeout=10.0, text=made.text, affinity=self.kind,
+                                       kind="keep_warm")
             self._count("kept_warm")
         except Shed:
             self._count("shed_keep_warm")

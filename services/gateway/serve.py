@@ -21,7 +21,7 @@ from heedful.shared.errors import ConfigError, LLMUnavailable
 
 from .backend import Backend
 from .config import GatewayConfig
-from .embedded import EmbeddedServer
+from .embedded import EmbeddedServer, may_lower_nice
 from .health import Health
 from .ownership import Classroom
 from .responder import Responder
@@ -72,7 +72,12 @@ def run(config: GatewayConfig, bus: Bus, stop: threading.Event) -> None:
                         for _ in range(config.embedded_slots - 1)]
             own = {kind: EmbeddedServer(threads=config.embedded_threads, model=config.embedded_model)
                    for kind in dict.fromkeys(config.own_server)}
+            follows = may_lower_nice()
+            if not follows:
+                log.warning("the embedded servers' CPU priority cannot follow the work (the gateway may not lower a nice "
+                            "value again: systemd's LimitNICE=); replies made ahead compete with fired ones for the CPU")
             for each in (server, *replicas, *own.values()):
+                each.follows_work = follows
                 stack.callback(each.stop)
             _start([server, *replicas, *own.values()])
         api_key = ""
@@ -85,8 +90,9 @@ def run(config: GatewayConfig, bus: Bus, stop: threading.Event) -> None:
         backend_id = config.backend_id or ("llama.cpp-embedded" if server else "")
         backend = Backend(endpoint, model=config.model, api_key=api_key, backend_id=backend_id,
                           max_connections=max(8, slots_for(config, server)), slots=slots_for(config, server),
-                          replicas=tuple(r.endpoint for r in replicas))
-        routes = {kind: Backend(extra.endpoint, backend_id=f"llama.cpp-embedded-{kind}", slots=extra.slots) for kind, extra in own.items()}
+                          replicas=tuple(r.endpoint for r in replicas), processes=(server, *replicas) if server else ())
+        routes = {kind: Backend(extra.endpoint, backend_id=f"llama.cpp-embedded-{kind}", slots=extra.slots, processes=(extra,))
+                  for kind, extra in own.items()}
         for closing in (backend, *routes.values()):
             stack.callback(lambda c=closing: loop.run_until_complete(c.aclose()))
         responder = Responder(config, backend, routes=routes)  # a bad voice file stops here, the servers with it

@@ -30,6 +30,8 @@ Kind = Literal["trigger", "question", "prepared", "keep_warm"]
 #: Work kinds, most urgent first.
 KINDS: tuple[Kind, ...] = ("trigger", "question", "prepared", "keep_warm")
 _RANK = {kind: rank for rank, kind in enumerate(KINDS)}
+#: The kinds a child is waiting for now; the others can wait (and run at a lower CPU priority: ``Backend.processes``).
+URGENT: frozenset[Kind] = frozenset({"trigger", "question"})
 
 
 class Shed(Exception):
