@@ -74,7 +74,7 @@ def run(config: GatewayConfig, bus: Bus, stop: threading.Event) -> None:
                    for kind in dict.fromkeys(config.own_server)}
             follows = may_lower_nice()
             if not follows:
-                log.warning("the embedded servers' CPU priority cannot follow the work (the gateway may not lower a nice "
+                log.info("the embedded servers' CPU priority cannot follow the work (the gateway may not lower a nice "
                             "value again: systemd's LimitNICE=); replies made ahead compete with fired ones for the CPU")
             for each in (server, *replicas, *own.values()):
                 each.follows_work = follows
