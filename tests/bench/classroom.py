@@ -366,6 +366,8 @@ def main() -> None:
     if args.routing:
         routing()
         return
+    # Stopped (kill, timeout): the finally below stops the gateways, which would go on serving nobody otherwise.
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))
     counts = args.robots or [1, 5, 10, 20, 30]
     gateway_counts = args.gateways or [1, 2]
     router = f"tcp/127.0.0.1:{free_port()}"
