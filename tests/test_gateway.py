@@ -6,6 +6,7 @@ from __future__ import annotations
 import asyncio
 import os
 import time
+from collections.abc import Callable
 
 import pytest
 
@@ -101,11 +102,10 @@ def test_an_embedded_server_writing_ahead_runs_below_one_writing_a_fired_reply(e
     if os.environ.get("CI") == "true":
         assert allowed, "CI runs the gateway where it may lower a nice value (root, or systemd's LimitNICE=)"
     server.follows_work = allowed
-    backend = Backend(server.endpoint, processes=(server,))
     seen: dict[str, set[int]] = {}
     wanted = asyncio.Event()
 
-    def watch(name: str, then: asyncio.Event | None = None):
+    def watch(name: str, then: asyncio.Event | None = None) -> Callable[[str], None]:
         def on_text(_text: str) -> None:
             if then is not None and not then.is_set():
                 seen[name] = nices()
@@ -115,6 +115,7 @@ def test_an_embedded_server_writing_ahead_runs_below_one_writing_a_fired_reply(e
         return on_text
 
     async def run() -> None:
+        backend = Backend(server.endpoint, processes=(server,))
         counting = "Counting slowly: one, two, three, four,"
         for name, kind in (("ahead", "prepared"), ("fired", "trigger")):
             await backend.complete([], text=counting, temperature=0.0, max_tokens=6, timeout=60, kind=kind, on_text=watch(name))
@@ -122,14 +123,45 @@ def test_an_embedded_server_writing_ahead_runs_below_one_writing_a_fired_reply(e
                                on_text=watch("ahead, then wanted", wanted))
         await backend.aclose()
 
+    async def in_the_way() -> None:
+        """A fired trigger waits for the slot a reply made ahead holds: that reply is raised to the urgent level."""
+        backend = Backend(server.endpoint, processes=(server,))
+        streaming, waits = asyncio.Event(), asyncio.Event()
+
+        def on_text(_text: str) -> None:
+            streaming.set()
+            if waits.is_set():
+                seen.setdefault("ahead, a trigger waiting", nices())
+
+        async def ahead() -> None:
+            async with backend.slots.hold("prepared", "table-1", time.monotonic() + 60):
+                await backend.complete([], text="Counting on: five, six, seven,", temperature=0.0, max_tokens=12, timeout=60,
+                                       kind="prepared", on_text=on_text)
+
+        async def fired() -> None:
+            async with backend.slots.hold("trigger", "table-2", time.monotonic() + 60):
+                pass
+
+        making = asyncio.create_task(ahead())
+        await streaming.wait()
+        seen["ahead, nothing waiting"] = nices()
+        firing = asyncio.create_task(fired())
+        await asyncio.sleep(0)  # it asks for the slot and waits
+        waits.set()
+        await asyncio.gather(making, firing)
+        await backend.aclose()
+
     try:
         asyncio.run(run())
+        asyncio.run(in_the_way())
     finally:
+        server.working_on(True)
         server.follows_work = False
     urgent, background = min(19, base + URGENT_NICE), min(19, base + BACKGROUND_NICE)
     assert seen["fired"] == {urgent}
-    assert seen["ahead"] == seen["ahead, then wanted"] == ({background} if allowed else {urgent})
+    assert seen["ahead"] == seen["ahead, then wanted"] == seen["ahead, nothing waiting"] == ({background} if allowed else {urgent})
     assert seen["wanted"] == {urgent}, "a reply made ahead stayed in the background after its trigger fired"
+    assert seen["ahead, a trigger waiting"] == {urgent}, "a reply made ahead stayed in the background in a raised hand's way"
 
 
 @pytest.mark.slow

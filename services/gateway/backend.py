@@ -25,7 +25,8 @@ log = logging.getLogger(__name__)
 class Process(Protocol):
     """A model server process whose CPU priority follows the work (:class:`~.embedded.EmbeddedServer`)."""
 
-    def working_on(self, urgent: bool) -> None: ...
+    def working_on(self, urgent: bool) -> None:
+        """The request it takes now is urgent (a child waits for it) or can wait."""
 
 
 @dataclass(frozen=True)
@@ -65,6 +66,8 @@ class Backend:
         self.endpoint = endpoint.rstrip("/")
         self.processes = tuple(processes)
         self.slots = Slots(slots + len(replicas))
+        if self.processes:
+            self.slots.on_urgent_wait = self._hurry
         #: When the server last answered, and last failed to (``time.monotonic()``; 0: never), and why.
         self.last_ok = 0.0
         self.last_failed = 0.0
@@ -83,6 +86,13 @@ class Backend:
         #: Per client: requests in flight, and the affinity of the last prompt it read.
         self._in_flight = [0] * len(self._clients)
         self._last_read = [""] * len(self._clients)
+
+    def _hurry(self) -> None:
+        """Urgent work waits for a slot: every server working now runs at the urgent priority until its request
+        ends, so what stands in a raised hand's way is not left in the background (priority inheritance)."""
+        for index, process in enumerate(self.processes):
+            if self._in_flight[index]:
+                process.working_on(True)
 
     def _pick(self, affinity: str) -> int:
         """The client for the next request: free ones first, the one holding ``affinity``'s prompt among them."""
@@ -160,18 +170,22 @@ class Backend:
         pieces: list[str] = []
         finish = "stop"
         process = self.processes[chosen] if self.processes else None
-        urgent = kind in URGENT or (wanted is not None and wanted.is_set())
+        hurry: asyncio.Future[object] | None = None
         if process is not None:
+            urgent = kind in URGENT or (wanted is not None and wanted.is_set())
             process.working_on(urgent)
+            if not urgent and wanted is not None:  # wanted while the prompt is read, before any piece comes
+                hurry = asyncio.ensure_future(wanted.wait())
+                hurry.add_done_callback(lambda done: done.cancelled() or process.working_on(True))
 
         async def stream() -> None:
-            nonlocal first, finish, urgent
+            nonlocal first, finish
             async with client.stream("POST", path, json=body) as response:
                 if response.status_code != 200:
                     detail = (await response.aread())[:200].decode(errors="replace")
                     raise LLMUnavailable(f"HTTP {response.status_code}: {detail}")
-                kind = response.headers.get("content-type", "")
-                if "text/event-stream" not in kind:
+                content_type = response.headers.get("content-type", "")
+                if "text/event-stream" not in content_type:
                     # A server that ignores "stream" answers with one JSON body.
                     content, finish = _message_content(await response.aread())
                     pieces.append(content)
@@ -185,9 +199,6 @@ class Backend:
                         break
                     piece, reason = _delta_content(data)
                     finish = reason or finish
-                    if not urgent and wanted is not None and wanted.is_set() and process is not None:
-                        urgent = True
-                        process.working_on(True)
                     if piece:
                         if first is None:
                             first = time.perf_counter() - start
@@ -211,6 +222,8 @@ class Backend:
             raise
         finally:
             self._in_flight[chosen] -= 1
+            if hurry is not None:
+                hurry.cancel()
         self.last_ok = time.monotonic()
         return Completion("".join(pieces), first, time.perf_counter() - start, finish)
 

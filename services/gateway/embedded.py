@@ -10,6 +10,7 @@ import os
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from pathlib import Path
 from typing import IO
@@ -45,16 +46,15 @@ def _nice(offset: int) -> int:
 
 def may_lower_nice() -> bool:
     """Whether this process may lower a thread's nice value again once raised (root, CAP_SYS_NICE, or
-    RLIMIT_NICE: systemd's ``LimitNICE=``): tried on a thread of its own, which ends at once."""
-    import threading
-
+    RLIMIT_NICE: systemd's ``LimitNICE=``), from the background level to the urgent one: tried on a thread of its
+    own, which ends at once."""
     allowed: list[bool] = []
 
     def attempt() -> None:
-        tid, base = threading.get_native_id(), os.getpriority(os.PRIO_PROCESS, 0)
+        tid = threading.get_native_id()
         try:
             os.setpriority(os.PRIO_PROCESS, tid, _nice(BACKGROUND_NICE))
-            os.setpriority(os.PRIO_PROCESS, tid, base)
+            os.setpriority(os.PRIO_PROCESS, tid, _nice(URGENT_NICE))
             allowed.append(True)
         except OSError:
             allowed.append(False)
@@ -65,10 +65,10 @@ def may_lower_nice() -> bool:
     return allowed[0]
 
 
-def _die_with_parent() -> None:
-    """In the child before it runs: the kernel stops it when the gateway dies, even by SIGKILL,
-    where no ``ExitStack`` runs (a killed gateway left its servers running: the classroom bench's kill row);
-    and it runs a little below the gateway (:data:`URGENT_NICE`)."""
+def _in_the_child() -> None:
+    """In the child before it runs: it runs a little below the gateway (:data:`URGENT_NICE`), and the kernel
+    stops it when the gateway dies, even by SIGKILL,
+    where no ``ExitStack`` runs (a killed gateway left its servers running: the classroom bench's kill row)."""
     os.nice(URGENT_NICE)
     if sys.platform.startswith("linux"):
         import ctypes
@@ -110,9 +110,11 @@ class EmbeddedServer:
             for tid in os.listdir(f"/proc/{self.process.pid}/task"):
                 with contextlib.suppress(ProcessLookupError):
                     os.setpriority(os.PRIO_PROCESS, int(tid), nice)
-        except OSError as exc:  # gone, or the permission lost: the priority stays as it is
+        except PermissionError as exc:
             log.warning("cannot set the embedded server's CPU priority: %s; it no longer follows the work", exc)
             self.follows_work = False
+            return
+        except OSError:  # the process ended (a restart follows; the new one starts at the urgent level)
             return
         self._background = not urgent
 
@@ -144,7 +146,7 @@ class EmbeddedServer:
         # Its output goes to a file: a pipe nobody reads fills up and stalls the server.
         self._log = tempfile.TemporaryFile()
         self._background = False
-        self.process = subprocess.Popen(command, stdout=self._log, stderr=subprocess.STDOUT, preexec_fn=_die_with_parent)
+        self.process = subprocess.Popen(command, stdout=self._log, stderr=subprocess.STDOUT, preexec_fn=_in_the_child)
 
     def wait_ready(self, timeout: float = 120.0) -> str:
         """Wait until the launched server answers; returns its endpoint (a failed one is stopped and raises)."""

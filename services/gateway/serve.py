@@ -67,8 +67,9 @@ def run(config: GatewayConfig, bus: Bus, stop: threading.Event) -> None:
     """Serve every robot's triggers and questions until ``stop``."""
     # httpx logs every request at INFO: the health probes alone would fill the journal.
     logging.getLogger("httpx").setLevel(logging.WARNING)
-    sys.setswitchinterval(SWITCH_INTERVAL_SEC)
     with contextlib.ExitStack() as stack:
+        stack.callback(sys.setswitchinterval, sys.getswitchinterval())  # process-wide: as it was once the gateway stops
+        sys.setswitchinterval(SWITCH_INTERVAL_SEC)
         server: EmbeddedServer | None = None
         own: dict[str, EmbeddedServer] = {}
         replicas: list[EmbeddedServer] = []
@@ -83,7 +84,7 @@ def run(config: GatewayConfig, bus: Bus, stop: threading.Event) -> None:
             follows = may_lower_nice()
             if not follows:
                 log.info("the embedded servers' CPU priority cannot follow the work (the gateway may not lower a nice "
-                            "value again: systemd's LimitNICE=); replies made ahead compete with fired ones for the CPU")
+                         "value again: systemd's LimitNICE=); replies made ahead compete with fired ones for the CPU")
             for each in (server, *replicas, *own.values()):
                 each.follows_work = follows
                 stack.callback(each.stop)

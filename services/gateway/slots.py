@@ -21,7 +21,7 @@ import asyncio
 import collections
 import itertools
 import time
-from collections.abc import AsyncIterator
+from collections.abc import AsyncIterator, Callable
 from contextlib import asynccontextmanager
 from dataclasses import dataclass
 from typing import Literal
@@ -73,6 +73,9 @@ class Slots:
         self._last_served: dict[str, float] = {}
         self._waiting: list[_Waiter] = []
         self._seq = itertools.count()
+        #: Called when urgent work (a fired trigger, a child's question, work made ahead once wanted) has to wait:
+        #: the backend then runs what holds the slots at the urgent CPU priority (``Backend._hurry``).
+        self.on_urgent_wait: Callable[[], None] | None = None
 
     @property
     def busy(self) -> int:
@@ -106,6 +109,7 @@ class Slots:
             self._waiting.remove(lowest)
             self._count_shed(lowest.kind)
             lowest.granted.set_exception(Shed(lowest.kind, "the queue is full"))
+        watching = self._watch_urgency(waiter)
         try:
             await asyncio.wait_for(asyncio.shield(waiter.granted), max(0.0, deadline - time.monotonic()))
         except TimeoutError:
@@ -119,7 +123,24 @@ class Slots:
             else:
                 self._forget(waiter, count=False)
             raise
+        finally:
+            if watching is not None:
+                watching.cancel()
         return time.monotonic() - started
+
+    def _watch_urgency(self, waiter: _Waiter) -> asyncio.Future[object] | None:
+        """Tell :attr:`on_urgent_wait` that urgent work waits: now, or once the waiter's work is wanted."""
+        if self.on_urgent_wait is None:
+            return None
+        if waiter.rank <= _RANK["question"]:
+            self.on_urgent_wait()
+            return None
+        if waiter.wanted is None:
+            return None
+        hook = self.on_urgent_wait
+        watching = asyncio.ensure_future(waiter.wanted.wait())
+        watching.add_done_callback(lambda done: done.cancelled() or hook())
+        return watching
 
     @asynccontextmanager
     async def hold(self, kind: Kind, robot_id: str, deadline: float, wanted: asyncio.Event | None = None) -> AsyncIterator[float]:

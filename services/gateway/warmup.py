@@ -40,7 +40,8 @@ async def warm_up(responder: Responder, timeout: float = 120.0, last: str = "") 
         async def once(kind: str = kind, made: Prompt = made, backend: Backend = backend) -> None:
             async with backend.slots.hold("prepared", "warm-up", time.monotonic() + timeout):
                 await backend.complete(made.messages, temperature=responder.config.temperatures[0], max_tokens=8,
-                                       timeout=timeout, text=made.text, affinity=kind, kind="prepared")
+                                       timeout=timeout, text=made.text, affinity=kind,
+                                       kind="trigger")  # the CPU's priority: the start waits for it
 
         try:
             # At once on each of an embedded backend's servers, so every one reads every prefix.
