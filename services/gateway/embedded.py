@@ -33,9 +33,9 @@ DEFAULT = "gemma-3-270m"
 #: The servers' CPU priority, as nice values above the gateway's own (issue 30). Every server runs a little below
 #: the gateway: the gateway's own work (reading the streams, the checks, timing) is short and on every reply's
 #: path. While a server writes work that can wait (a reply made ahead, keeping a prompt warm) it runs far below
-#: the servers writing a fired trigger's reply or a child's answer. Measured on two cores with three servers
-#: writing ahead beside a fourth: that one's replies took 0.77 s (median) with all at one nice, 0.29 s with the
-#: three at +15, 0.20 s alone.
+#: the servers writing a fired trigger's reply or a child's answer. ``tests/bench/priority.py`` (two cores, three
+#: servers writing ahead beside a fourth): the fourth's replies took 1.71 s (median) with all at one level, 0.32 s
+#: with the three in the background, 0.40 s alone (load 4.8-6.6).
 URGENT_NICE = 2
 BACKGROUND_NICE = 17
 

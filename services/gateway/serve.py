@@ -12,7 +12,6 @@ import asyncio
 import contextlib
 import logging
 import os
-import sys
 import threading
 
 from heedful.shared import topics
@@ -31,12 +30,6 @@ from .tutor import Tutor
 from .warmup import warm_up
 
 log = logging.getLogger(__name__)
-
-#: How long a thread holds the interpreter before another may take it (Python's default is 5 ms). The checks run
-#: in threads beside the event loop that streams every reply and answers every trigger; with two threads checking
-#: without pause, the loop's wake-ups came late by 0.4-1.1 ms (p50) and 5.7-10.7 ms (p99) at 1 ms, against
-#: 0.5-1.9 ms and 5.9-15.3 ms at 5 ms (three runs each, alternating, load 5.5-7).
-SWITCH_INTERVAL_SEC = 0.001
 
 
 def slots_for(config: GatewayConfig, embedded: EmbeddedServer | None) -> int:
@@ -68,8 +61,6 @@ def run(config: GatewayConfig, bus: Bus, stop: threading.Event) -> None:
     # httpx logs every request at INFO: the health probes alone would fill the journal.
     logging.getLogger("httpx").setLevel(logging.WARNING)
     with contextlib.ExitStack() as stack:
-        stack.callback(sys.setswitchinterval, sys.getswitchinterval())  # process-wide: as it was once the gateway stops
-        sys.setswitchinterval(SWITCH_INTERVAL_SEC)
         server: EmbeddedServer | None = None
         own: dict[str, EmbeddedServer] = {}
         replicas: list[EmbeddedServer] = []

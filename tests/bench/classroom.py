@@ -383,8 +383,9 @@ def main() -> None:
     ):
         bench = Bench(session)
         for n_gateways in gateway_counts:
-            gateways = [Gateway(f"gw-{i}", router, data, args.slots) for i in range(1, n_gateways + 1)]
+            gateways: list[Gateway] = []
             try:
+                gateways.extend(Gateway(f"gw-{i}", router, data, args.slots) for i in range(1, n_gateways + 1))
                 for gateway in gateways:
                     gateway.wait_serving()
                 time.sleep(1.0)
@@ -407,8 +408,10 @@ def main() -> None:
                     for robot in robots:
                         robot.bus.close()
             finally:
+                signal.signal(signal.SIGTERM, signal.SIG_IGN)  # a second one must not cut the clean-up short
                 for gateway in gateways:
                     gateway.stop()
+                signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))
 
 
 def moved_after(survivors: list[Gateway], victim: str, killed: float) -> float | None:
