@@ -32,12 +32,13 @@ DEFAULT = "gemma-3-270m"
 
 #: The servers' CPU priority, as nice values above the gateway's own (issue 30). Every server runs a little below
 #: the gateway: the gateway's own work (reading the streams, the checks, timing) is short and on every reply's
-#: path. While a server writes work that can wait (a reply made ahead, keeping a prompt warm) it runs far below
-#: the servers writing a fired trigger's reply or a child's answer. ``tests/bench/priority.py`` (two cores, three
-#: servers writing ahead beside a fourth): the fourth's replies took 1.71 s (median) with all at one level, 0.32 s
-#: with the three in the background, 0.40 s alone (load 4.8-6.6).
+#: path. While a server writes work that can wait (a reply made ahead, keeping a prompt warm) it runs below the
+#: servers writing a fired trigger's reply or a child's answer. ``tests/bench/priority.py --levels 10 17`` (two
+#: cores, three servers writing ahead beside a fourth, load 8): the fourth's replies took 2.33 s (median) with all
+#: at one level, 0.33 s with the three at +10, 0.39 s at +17, 0.32 s alone. +10, not lower: work made ahead must
+#: still be made when other programs keep the CPU busy.
 URGENT_NICE = 2
-BACKGROUND_NICE = 17
+BACKGROUND_NICE = 10
 
 
 def _nice(offset: int) -> int:
@@ -99,7 +100,7 @@ class EmbeddedServer:
 
     def working_on(self, urgent: bool) -> None:
         """Set the server's CPU priority for the request it takes now: urgent work (a fired trigger, a child's
-        question, a reply made ahead whose trigger fired) at :data:`URGENT_NICE`, the rest far below it.
+        question, a reply made ahead whose trigger fired) at :data:`URGENT_NICE`, the rest at :data:`BACKGROUND_NICE`.
 
         Every thread of the server is set (Linux keeps a nice value per thread; the one writing may be any
         of its pool). Does nothing unless :attr:`follows_work`, or when the level is already right."""

@@ -25,6 +25,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 
 import httpx  # noqa: E402
 
+from heedful.services.gateway import embedded  # noqa: E402
 from heedful.services.gateway.embedded import EmbeddedServer, may_lower_nice  # noqa: E402
 
 PROMPT = "A kind robot tutor talks with a child during a maths quiz.\nThe child looked away.\nRobot:"
@@ -38,7 +39,7 @@ async def _reply(client: httpx.AsyncClient, endpoint: str, tokens: int) -> float
     return time.monotonic() - started
 
 
-async def _servers(rounds: int, replies: int) -> None:
+async def _servers(rounds: int, replies: int, levels: list[int]) -> None:
     if not may_lower_nice():
         print("this process may not lower a nice value again (root, CAP_SYS_NICE or RLIMIT_NICE): part 1 not run")
         return
@@ -54,7 +55,7 @@ async def _servers(rounds: int, replies: int) -> None:
         async with httpx.AsyncClient() as client:
             for server in servers:
                 await _reply(client, server.endpoint, 4)  # each reads the prompt once
-            modes = ["three ahead, all at one level", "three ahead, in the background"] * rounds + ["alone"]
+            modes = (["three ahead, all at one level"] + [f"three ahead, in the background +{n}" for n in levels]) * rounds + ["alone"]
             for mode in modes:
                 stop = asyncio.Event()
 
@@ -64,7 +65,10 @@ async def _servers(rounds: int, replies: int) -> None:
 
                 writers = []
                 if mode != "alone":
+                    if "+" in mode:
+                        embedded.BACKGROUND_NICE = int(mode.rsplit("+", 1)[1])
                     for server in ahead:
+                        server.working_on(True)  # the level set afresh each row
                         server.working_on(mode.endswith("one level"))
                         writers.append(asyncio.create_task(write_ahead(server)))
                     await asyncio.sleep(0.5)
@@ -72,7 +76,8 @@ async def _servers(rounds: int, replies: int) -> None:
                 times.setdefault(mode, []).extend([await _reply(client, urgent.endpoint, 30) for _ in range(replies)])
                 stop.set()
                 await asyncio.gather(*writers)
-        print(f"1. a reply a child waits for, seconds (median of {replies * rounds} each; alone: {replies})")
+        print(f"a reply a child waits for, urgent at +{embedded.URGENT_NICE}, seconds "
+              f"(median of {replies * rounds} each; alone: {replies})")
         for mode, seconds in times.items():
             print(f"   {mode:<32} {statistics.median(seconds):.2f} s")
     finally:
@@ -83,10 +88,12 @@ async def _servers(rounds: int, replies: int) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--rounds", type=int, default=2, help="alternations of each comparison")
-    parser.add_argument("--replies", type=int, default=6, help="replies timed per row and round (part 1)")
+    parser.add_argument("--replies", type=int, default=6, help="replies timed per row and round")
+    parser.add_argument("--levels", type=int, nargs="+", default=[embedded.BACKGROUND_NICE],
+                        help="background nice values to compare (above the gateway's; default: the gateway's own)")
     args = parser.parse_args()
     print(f"priority bench: {os.cpu_count()} cores, load {os.getloadavg()[0]:.1f}")
-    asyncio.run(_servers(args.rounds, args.replies))
+    asyncio.run(_servers(args.rounds, args.replies, args.levels))
     print(f"load {os.getloadavg()[0]:.1f}")
 
 
