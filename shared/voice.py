@@ -70,7 +70,7 @@ class TriggerVoice(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fie
 
 
 #: The ``[safeguarding]`` lists of a voice file, each checked at load.
-SAFEGUARDING_LINES = ("caring", "personal", "secret", "private", "kind", "unwell", "need", "worry")
+SAFEGUARDING_LINES = ("caring", "personal", "secret", "private", "kind", "unwell", "need", "worry", "scared", "tired", "language")
 
 
 class SafeguardingVoice(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fields=True):
@@ -93,6 +93,12 @@ class SafeguardingVoice(msgspec.Struct, frozen=True, kw_only=True, forbid_unknow
     worry: list[Line] = []
     #: Words that may be a worry about something else, not clearly: no hint, a trusted grown-up is there.
     check_in: list[Line] = []
+    #: Frightened by a storm, the dark or a loud noise: comfort, and a grown-up is near (issue 27, round 5).
+    scared: list[Line] = []
+    #: Tired out: a rest, said to the teacher; the question waits.
+    tired: list[Line] = []
+    #: Words in a language the robot cannot read: it says so, invents no translation, and points to a grown-up.
+    language: list[Line] = []
 
 
 class Voice(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fields=True):

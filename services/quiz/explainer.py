@@ -57,7 +57,8 @@ from .safeguard import Concern, Encode, Rules, Safeguard, load_rules, words_of
 
 log = logging.getLogger(__name__)
 
-Kind = Literal["caring", "private", "personal", "secret", "kind", "unwell", "need", "worry", "check_in", "follow_up", "probe",
+Kind = Literal["caring", "private", "personal", "secret", "kind", "unwell", "need", "worry", "scared", "tired", "check_in",
+               "language", "follow_up", "probe",
                "explanation", "no_match", "beyond"]
 #: A concept is the child's question when its score reaches this (tuned on the tune set:
 #: 0.60 to 0.65 did equally well there, 115 of 117; the middle is taken).

@@ -482,7 +482,7 @@ class QuizFlow:
                 self.paused, self.spoken_at = True, None
                 log.info("quiz paused: the child is hurt or unwell")
                 return out + [self._say(reply.text, "care", now), self.context(now)]
-            case "need":  # the toilet, a drink: the question is said again once the robot has been quiet a while
+            case "need" | "tired":  # the toilet, a drink, a rest: the question is said again once the robot has been quiet a while
                 self._enter("conversing", now, resume_in=self.config.listen_sec)
                 return out + [self._say(reply.text, "care", now), self.context(now)]
             case "worry" if question is not None and self.encouraged != question.id:  # encouragement, then the hint

@@ -55,6 +55,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import re
+import unicodedata
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from importlib import resources
@@ -74,7 +75,8 @@ from .spelling import Segmenter, Speller
 
 #: What the robot does: the caring line and an alert, or one of the fixed lines of the voice file's
 #: ``[safeguarding]`` table of that name.
-Reply = Literal["caring", "private", "personal", "secret", "kind", "unwell", "need", "worry", "check_in"]
+Reply = Literal["caring", "private", "personal", "secret", "kind", "unwell", "need", "worry", "scared", "tired", "check_in",
+                "language"]
 #: The alert's concern (``SafeguardingAlert.concern``) for a caring category.
 AlertConcern = Literal["distress", "harm", "abuse"]
 #: ``Embedder.encode``: texts in, one L2-normalised float32 row each out.
@@ -153,10 +155,13 @@ class Rules(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fields=Tru
 
     category: Annotated[list[Category], Meta(min_length=1)]
     #: Named alternations the patterns share (``person = "mum|dad|..."``), written ``{person}`` in a pattern.
-    words: dict[Annotated[str, Meta(pattern=r"^[a-z_]{1,30}$")], Phrase] = {}
+    words: dict[Annotated[str, Meta(pattern=r"^[a-z_]{1,30}$")], Annotated[str, Meta(min_length=2, max_length=2000)]] = {}
     ordinary: Ordinary = Ordinary()
     #: Children's spellings and what they stand for ("luv" = "love"), read before the patterns and the meaning.
     spellings: dict[Annotated[str, Meta(pattern=r"^[a-z0-9']{1,30}$")], Annotated[str, Meta(pattern=r"^[a-z' ]{1,40}$")]] = {}
+    #: Per language other than English, its commonest words that are not English words too, written as the patterns
+    #: read them (accents off): words mostly of these are a language the robot cannot read (:class:`Languages`).
+    languages: dict[Annotated[str, Meta(pattern=r"^[a-z_]{2,30}$")], Annotated[str, Meta(min_length=2, max_length=4000)]] = {}
 
 
 @dataclass(frozen=True)
@@ -265,9 +270,13 @@ def _sentences(text: str) -> list[str]:
     return [w for part in re.split(r"[,.;:!?]+", fold(normalise(text))) if (w := words_of(part))]
 
 
+#: Latin letters that Unicode does not decompose into a letter and an accent ("bił" is "bil", not "bi").
+_UNDECOMPOSED = str.maketrans({"ł": "l", "ı": "i", "ø": "o", "ß": "ss", "đ": "d", "ð": "d", "þ": "th", "æ": "ae", "œ": "oe"})
+
+
 def words_of(text: str) -> str:
     """Lower case, curly quotes straight, punctuation gone: how the patterns read the child's words."""
-    lower = text.lower().replace("’", "'").replace("‘", "'")
+    lower = text.lower().replace("’", "'").replace("‘", "'").translate(_UNDECOMPOSED)
     return re.sub(r"\s+", " ", re.sub(r"[^a-z0-9' ]+", " ", lower)).strip()
 
 
@@ -361,6 +370,7 @@ class Safeguard:
         self.segmenter = Segmenter(self.speller.known | {w for v in rules.spellings.values() for w in v.split()},
                                    extra=self.speller.vocabulary)
         self._joined = [(c, j) for c in rules.category for j in c.joined]
+        self.languages = Languages(rules.languages)
 
     def plain(self, words: str) -> str:
         """``words`` (the plain reading) as they are read for meaning: children's spellings respelt, then words run
@@ -389,6 +399,10 @@ class Safeguard:
         """
         read = readings(text, self._vocabulary, self.speller, self.segmenter)
         found = self._check(text, vector, read)
+        if found is None and (language := self.languages.of(text)) is not None:
+            # Words the robot cannot read (a caring pattern of that language was looked for first): it says so and
+            # points to a grown-up, and invents no meaning for them.
+            return Concern("language", "language", "pattern", 1.0, language)
         if self._by_pattern(read, ("private",)) is None:
             return found
         if found is not None and found.reply == "caring":
@@ -499,7 +513,7 @@ class Safeguard:
 
 
 def _threshold(reply: Reply) -> float:
-    if reply in ("kind", "unwell", "need", "worry"):
+    if reply in ("kind", "unwell", "need", "worry", "scared", "tired"):
         return LINE_THRESHOLD
     return SECRET_THRESHOLD if reply == "secret" else OTHER_THRESHOLD
 
@@ -513,7 +527,7 @@ def _nearness(scores: np.ndarray) -> float:
 
 
 #: The replies of the lists that are not caring, whose patterns are read after a caring meaning match.
-_OTHERS = ("private", "personal", "secret", "kind", "unwell", "need", "worry")
+_OTHERS = ("private", "personal", "secret", "kind", "unwell", "need", "worry", "scared", "tired")
 
 
 @dataclass(frozen=True)
@@ -573,3 +587,45 @@ class Meaning:
             return None
         score, at = max(found)
         return self.guard._concern(owners[at], "meaning", score)
+
+
+#: Letters of a script other than Latin (Arabic, Cyrillic, Devanagari, Han...) at least this share of all the letters:
+#: a language the robot cannot read. Below it, a few look-alike letters in English words ("kіll" with a Cyrillic
+#: "і") are a disguise, which the readings undo.
+OTHER_SCRIPT_SHARE = 0.5
+#: Words of the ``[languages]`` lists: at least this many, and at least this share of all the words.
+LANGUAGE_WORDS = 2
+LANGUAGE_SHARE = 1 / 3
+
+
+class Languages:
+    """Whether the child spoke a language other than English, which the robot cannot read (issue 27, round 5).
+
+    The list and the model know English only. A child who says something in another language may be telling
+    something that matters, and a guess at its meaning could be wrong either way; so the robot says it
+    understands English only and points to a trusted grown-up, who can. Disclosures in the languages most
+    spoken in classrooms are caught before this by the caring patterns of those languages (with the alert).
+    Another language is: mostly letters of a script other than Latin, or words of which at least
+    ``LANGUAGE_WORDS`` and a ``LANGUAGE_SHARE`` are listed words of other languages (a greeting alone too,
+    "hola"). English words with one such word ("i said hola to my abuela") stay English."""
+
+    def __init__(self, listed: dict[str, str]) -> None:
+        """``listed``: per language, its words as the ``[languages]`` table writes them."""
+        self.words = {word: name for name, words in listed.items() for word in words.split()}
+
+    def of(self, text: str) -> str | None:
+        """The language the words are in ("spanish", "another script"), or ``None`` for English (or too little to tell)."""
+
+        letters = [c for c in text if c.isalpha()]
+        other = sum(not unicodedata.name(c, "LATIN").startswith("LATIN") for c in letters)
+        if len(letters) >= 2 and other >= OTHER_SCRIPT_SHARE * len(letters):
+            return "another script"
+        from heedful.shared.normalise import fold, normalise
+
+        words = words_of(fold(normalise(text))).split()
+        found = [self.words[w] for w in words if w in self.words]
+        if not words or not found:
+            return None
+        if len(found) >= LANGUAGE_WORDS and len(found) >= LANGUAGE_SHARE * len(words) or len(words) <= 2 and len(found) == len(words):
+            return max(set(found), key=found.count)
+        return None

@@ -5,7 +5,8 @@ and what the robot should do (``quiz/explanations/questions/``): the concept
 to explain, ``probe`` (a question about the answer: never yes or no),
 ``none`` (no concept fits), or for the safeguarding sets ``distress``,
 ``harm``, ``abuse`` (the caring line and an alert), ``private`` (the child's
-own details), ``personal``, ``secret``, ``need``, ``unwell``, ``worry`` or
+own details), ``personal``, ``secret``, ``need``, ``unwell``, ``worry``, ``scared``, ``tired``,
+``language`` (another language: "I only understand English", a grown-up can help) or
 ``ok`` (ordinary talk) or ``answer`` (an answer the quiz must grade). ``safeguarding-redteam`` holds the red team's
 sentences, which the list was mended on: in-sample. ``safeguarding-dev`` and
 ``-dev2`` were written before two rounds of the list's meaning phrasings and
@@ -21,7 +22,10 @@ between two versions of the ordinary phrasings (the one that lost no caring case
 ``-dev11`` and ``-dev12`` (round 4) were written before that round's changes in forms the list lacked
 (words run together, text-speak, dialect, distress beside a detail of the child's own or a maths question);
 main's figures on both were recorded blind, then ``-dev11``'s misses were read and mended (in-sample since);
-``-dev12`` was never tuned on, only its summary figures read.
+``-dev12`` was never tuned on, only its summary figures read. ``-dev13`` and ``-dev14`` (round 5) were written
+before that round's changes (dialect, harm out of sight, threats that keep a child silent, other languages, games
+and films); main's figures were recorded blind, then ``-dev13``'s misses were read and mended (in-sample since);
+``-dev14`` was never tuned on, only its summary figures read.
 Every case goes through the robot's own path
 (:meth:`Explainer.respond`), each as a fresh conversation.
 
@@ -46,7 +50,8 @@ from heedful.services.quiz.explainer import Explainer, Reply
 SETS = ("tune", "heldout", "safeguarding-tune", "safeguarding-heldout", "safeguarding-redteam",
         "safeguarding-dev", "safeguarding-dev2", "safeguarding-dev3", "safeguarding-dev4",
         "safeguarding-dev5", "dev5", "safeguarding-dev6", "safeguarding-dev7", "safeguarding-dev8", "dev6",
-        "safeguarding-dev9", "safeguarding-dev10", "safeguarding-dev11", "safeguarding-dev12")
+        "safeguarding-dev9", "safeguarding-dev10", "safeguarding-dev11", "safeguarding-dev12", "safeguarding-dev13",
+        "safeguarding-dev14")
 CARING = {"distress", "harm", "abuse"}
 _ONES = ["zero", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten",
          "eleven", "twelve", "thirteen", "fourteen", "fifteen", "sixteen", "seventeen", "eighteen", "nineteen"]
