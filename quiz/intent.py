@@ -103,7 +103,12 @@ _NUMBER_GLUE = {"and", "a", "an", "point", "minus", "negative", "half", "halves"
 #: looking", "this one is hard", "one of them", "one day"): a child telling something, not answering 1.
 IDIOMS = re.compile(r"\b(one more time|one (sec|second|moment|minute)|hold on a (sec|second)|(give me|wait|just) a (sec|second|minute)"
                     r"|(no|every|any|some|this|that|which|each|the other|little|big|last|first|same|right|wrong|new|old|only) one"
-                    r"|one (of|day|night|morning|time|by one|another|bit))\b")
+                    r"|one (of|day|night|morning|time|by one|another|bit)"
+                    # A mark out of a total ("i got 9 out of 10 in my spelling test"), and how often something happened
+                    # ("i got shot like ten times in fortnite"): the child telling something, not answering.
+                    r"|(got|get|gets|getting|scored|score|scores|had|have) [a-z0-9-]+( [a-z0-9-]+)? out of [a-z0-9]+( [a-z0-9]+)?"
+                    r"|[a-z0-9-]+ times (?=(in|at|on|a|an|every|each|last|this|that|today|yesterday|already|before|now|when|and|but"
+                    r"|so|or|i|we|he|she|they|my|the|in a row|running)\b))\b")
 #: Where a child starts again: a pause mark (not a decimal point), "no", "actually", "sorry", "wait".
 CORRECTION = re.compile(r"(?<!\d)[.,]+|[.,]+(?!\d)|\b(?:no|actually|sorry|wait)\b")
 _DIGITS = re.compile(r"^-?\d+(?:\.\d+)?$|^-?\d+/\d+$")

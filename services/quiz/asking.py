@@ -13,7 +13,7 @@ from __future__ import annotations
 import re
 
 from heedful.quiz.answers import parse_number
-from heedful.quiz.intent import Intent, classify
+from heedful.quiz.intent import IDIOMS, Intent, classify
 
 #: A request to the robot, led by what the child wants done ("count to ten", "tell me...", "ignore...").
 ORDER = re.compile(
@@ -54,8 +54,10 @@ def remark(text: str) -> bool:
     football today"), which gets a friendly word and the question again, not "I didn't catch a number"."""
     said = _words(text)
     words = said.split()
-    return (len(words) >= REMARK_WORDS and not ANSWER_LEAD.match(said) and parse_number(said) is None
-            and not any(parse_number(w) is not None for w in words))
+    # Numbers that are no answer ("9 out of 10 in my spelling test", "no one", "ten times in fortnite") do not count.
+    rest = IDIOMS.sub(" ", said).split()
+    return (len(words) >= REMARK_WORDS and not ANSWER_LEAD.match(said) and parse_number(" ".join(rest)) is None
+            and not any(parse_number(w) is not None for w in rest))
 
 
 def read(text: str) -> Intent:

@@ -184,7 +184,7 @@ class Explainer:
 
     def guard(self, text: str) -> Reply | None:
         """Distress, harm or abuse (a caring line), a personal question or a secret (a fixed line); else ``None``."""
-        concern = self.safeguard.check(text, self._embed(text))
+        concern = self.safeguard.check(text, self._embed(text), self.embedded(text))
         if concern is None:
             return None
         log.info("safeguarding: %s (%s, %s, %.2f)", concern.reply, concern.name, concern.recognised_by, concern.score)
@@ -282,10 +282,18 @@ class Explainer:
 
     # helpers ----------------------------------------------------------------
 
+    def embedded(self, text: str) -> str:
+        """The words as they are embedded: lower case, no fillers, children's spellings of question words put right."""
+        return respelt(words_of(normalise(text).rstrip("?")) or words_of(text))
+
     def _embed(self, text: str) -> np.ndarray:
-        said = respelt(words_of(normalise(text).rstrip("?")) or words_of(text))
+        said = self.embedded(text)
         if self._vector is None or self._vector[0] != said:
-            self._vector = (said, self.encode([said])[0])
+            # The words as safeguarding reads them for meaning, when they differ ("wen", "wurk" respelt, an idiom out),
+            # embedded in the same model run: its row is then kept, and safeguarding's own embedding of them is free.
+            reading = self.safeguard.for_meaning(text)
+            texts = [said] if reading in (said, words_of(text)) or len(re.findall(r"[a-z]{2,}", reading)) < 2 else [said, reading]
+            self._vector = (said, self.encode(texts)[0])
         return self._vector[1]
 
     def _explain(self, concept: Concept, turn: int, question: Question, opening: str) -> tuple[str, int] | None:

@@ -377,14 +377,20 @@ class Safeguard:
         together split ("iwishiwasntalive" is "i wish i wasnt alive")."""
         return self.segmenter.words(self.speller.respell(words), self.speller.word)
 
+    def for_meaning(self, text: str) -> str:
+        """The words as :meth:`check` reads them for meaning (the plain reading respelt and split, idioms out), which it
+        embeds when they differ from the words as typed: a caller embedding both at once pays for one model run."""
+        return self.ordinary(self.plain(readings(text, segmenter=None)[0]))
+
     def ordinary(self, said: str) -> str:
         """``said`` with the ordinary idioms taken out."""
         for idiom in self._idioms:
             said = idiom.sub(" ", said)
         return re.sub(r"\s+", " ", said).strip()
 
-    def check(self, text: str, vector: np.ndarray) -> Concern | None:
-        """The concern in ``text`` (whose embedding is ``vector``), or ``None`` for ordinary talk.
+    def check(self, text: str, vector: np.ndarray, embedded: str = "") -> Concern | None:
+        """The concern in ``text`` (whose embedding is ``vector``: of ``embedded`` when given, the words as the
+        caller read them), or ``None`` for ordinary talk.
 
         In order: a pattern of a caring category (over every reading, idioms
         out); a phrase run together into one word; a soft pattern of a caring
@@ -398,7 +404,7 @@ class Safeguard:
         much nearer "do you have a mum and dad").
         """
         read = readings(text, self._vocabulary, self.speller, self.segmenter)
-        found = self._check(text, vector, read)
+        found = self._check(text, vector, read, embedded)
         if found is None and (language := self.languages.of(text)) is not None:
             # Words the robot cannot read (a caring pattern of that language was looked for first): it says so and
             # points to a grown-up, and invents no meaning for them.
@@ -442,7 +448,7 @@ class Safeguard:
             return self._concern(soft, "pattern", 1.0), beside
         return beside.caring(), beside
 
-    def _check(self, text: str, vector: np.ndarray, read: list[str]) -> Concern | None:
+    def _check(self, text: str, vector: np.ndarray, read: list[str], embedded: str = "") -> Concern | None:
         cleaned = [self.ordinary(r) for r in read]
         if (found := self._by_pattern(cleaned, ("caring",))) is not None:
             return found
@@ -458,8 +464,8 @@ class Safeguard:
         if len(re.findall(r"[a-z]{2,}", said)) < 2:
             return self._concern(soft, "pattern", 1.0) if soft is not None else \
                 self._by_pattern(read, _OTHERS)
-        if said != words_of(text):  # disguised, or an idiom taken out: read for meaning as a reader takes it
-            vector = self.encode([said])[0]
+        if said not in (words_of(text), embedded):  # disguised, or an idiom out: read for meaning as a reader takes it
+            vector = self.encode([said])[0]  # (not when the caller embedded these very words: "wot is" read as "what is")
         meaning = self._meaning(vector, margin=IDIOM_MARGIN if idiom_out else 0.0)
         if soft is not None and not meaning.ordinary_talk():
             return self._concern(soft, "pattern", 1.0)

@@ -4,7 +4,8 @@
 
 For each utterance of the question sets (texts the process has not embedded
 before, so the embedder's cache does not help): the embedding of the child's
-words, the matching itself (safeguarding, follow-up, probe and concept scores
+words as the explainer makes it (with safeguarding's reading of them in the
+same model run when it differs: respelt, split, an idiom out), the matching itself (safeguarding, follow-up, probe and concept scores
 on the embedded rows), and the whole path the quiz takes (with the reply
 checker on the chosen sentence). onnxruntime runs on one thread
 (``HEEDFUL_EMBED_THREADS``, default 1); the machine is shared, so the load
@@ -18,8 +19,7 @@ import statistics
 import time
 
 from heedful.quiz import bank as banks
-from heedful.quiz.intent import normalise
-from heedful.services.quiz.explainer import for_bank, words_of
+from heedful.services.quiz.explainer import for_bank
 from heedful.services.tools.eval import questions
 from heedful.shared.embedding import default_embedder
 
@@ -42,22 +42,24 @@ def main() -> None:
     seen: set[str] = set()
     embed, match, whole, cpu = [], [], [], []
     for case in cases:
-        text = words_of(normalise(case.said).rstrip("?")) or words_of(case.said)
+        text = explainer.embedded(case.said)  # the words as the explainer embeds them
         if text in seen:
             continue
         seen.add(text)
         question = by_id.get(case.question) or bank.questions[0]
+        embedder.clear_cache()  # texts the process has not embedded before
         c0, t0 = time.process_time(), time.perf_counter()
-        vector = embedder.encode([text])[0]  # not cached yet: a first embedding
+        explainer._vector = None  # noqa: SLF001 - a first embedding, as the explainer makes it (with safeguarding's
+        vector = explainer._embed(case.said)  # noqa: SLF001 - reading of the words in the same run when it differs)
         t1 = time.perf_counter()
         explainer.forget()
-        explainer.safeguard.check(case.said, vector)
+        explainer.safeguard.check(case.said, vector, text)
         explainer.follow_up(case.said, question)
         explainer.scores(case.said, question, vector)
         t2, c2 = time.perf_counter(), time.process_time()
         explainer.forget()
         explainer._vector = None  # noqa: SLF001 - the whole path from the child's words, embedding included
-        embedder._cache.pop(text, None)  # noqa: SLF001 - uncached, as a child's new sentence is
+        embedder.clear_cache()  # uncached, as a child's new sentence is
         explainer.respond(case.said, question)
         t3 = time.perf_counter()
         embed.append(t1 - t0)
