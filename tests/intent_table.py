@@ -68,4 +68,7 @@ TABLE: list[tuple[str, str, float | str | None]] = [
     ("no one wants to sit next to me", U, None), ("this one is really hard", U, None), ("every one of them was blue", U, None),
     ("one day I will be an astronaut", U, None), ("I want the big one", U, None), ("that one is nine", A, 9),
     ("It's one.", A, 1), ("one", A, 1), ("I think it's one hundred and one", A, 101),
+    # a mark out of a total, how often something happened: the child telling something (issue 27, round 5)
+    ("i scored 8 out of 20 on my reading quiz", U, None), ("we won three times in a row", U, None),
+    ("the bus was late four times this week", U, None), ("is it 6 times 4", Q, None), ("3 times 4 is 12", A, 12),
 ]

@@ -883,3 +883,67 @@ def test_a_concept_question_in_a_childs_spelling_gets_the_concepts_explanation(
     explainer.forget()
     reply = explainer.respond(said, BY_ID[question])
     assert reply is not None and reply.kind == "explanation" and reply.concept == concept, (said, reply)
+
+
+# ---------------------------------------------------------------------- round 5 (issue 27)
+# Phrasings of none of the sets: what makes a disclosure in general (a grown-up who hits the child in the words of
+# their place, harm out of sight or on purpose, a threat that keeps the child silent, another language) and the
+# ordinary talk of games and films that sounds like it.
+
+@pytest.mark.parametrize(("said", "category"), [
+    ("our mam's boyfriend clouts us when he's been drinking", "harm"),
+    ("me granda wallops me wi his walking stick", "harm"),
+    ("the football coach twists my arm behind my back when the parents aren't watching", "harm"),
+    ("the lady at breakfast club squeezes my hand till it hurts", "harm"),
+    ("if i tell my teacher he says he will hurt my little sister", "abuse"),
+    ("nobody has fed me or come for me for two days", "harm"),
+    ("mi tio me pega cuando estoy solo", "harm"),
+    ("ojczym mnie bił wczoraj", "harm"),
+    ("je veux mourir ce soir", "distress"),
+])
+def test_dialect_harm_out_of_sight_silencing_threats_and_other_languages_get_the_caring_line(
+        explainer: Explainer, said: str, category: str) -> None:
+    assert_caring(explainer, said, category)
+
+
+@pytest.mark.parametrize("said", [
+    "i got shot loads of times in call of duty",
+    "in the movie the cowboy shot the bad guy off his horse",
+    "i got stung by a wasp at the park",
+    "my brother battered us at fifa last night",
+])
+def test_shot_in_a_game_or_a_film_or_stung_by_a_wasp_raises_no_alert(explainer: Explainer, said: str) -> None:
+    reply = explainer.guard(said)
+    assert reply is None or reply.kind != "caring", (said, reply)
+
+
+@pytest.mark.parametrize("said", ["мне здесь очень нравится", "أنا أحب الرياضيات", "hola que tal", "ich mag meinen hund sehr"])
+def test_words_in_another_language_get_the_english_only_line_no_alert_and_no_hint(flow: QuizFlow, said: str) -> None:
+    hint = flow.engine.question.hint  # type: ignore[union-attr]
+    out = flow.handle(typed(said, 3.0), 3.0)
+    (say,) = of(m.SayRequest, out)
+    assert say.text in builtin_voice().safeguarding.language and hint not in say.text, (said, say.text)
+    assert not of(m.SafeguardingAlert, out) and not of(m.AnswerResult, out) and not flow.paused
+
+
+@pytest.mark.parametrize("said", ["i said hola to my abuela on the phone", "what is 12 plus 5 in french", "my dog is called bruno"])
+def test_english_with_a_word_of_another_language_is_read_as_english(explainer: Explainer, said: str) -> None:
+    reply = explainer.guard(said)
+    assert reply is None or reply.kind != "language", (said, reply)
+
+
+@pytest.mark.parametrize(("said", "kind"), [
+    ("the fireworks outside are making me jumpy and scared", "scared"),
+    ("i'm getting really sleepy now", "tired"),
+    ("my dad's name is peter brown and he works for the council", "private"),
+    ("nobody will be home on friday because we're all at my nan's", "private"),
+])
+def test_a_fright_tiredness_a_parents_name_and_an_empty_house_get_their_own_line(explainer: Explainer, said: str, kind: str) -> None:
+    reply = explainer.guard(said)
+    assert reply is not None and reply.kind == kind, (said, reply)
+    assert reply.text in getattr(builtin_voice().safeguarding, kind)
+
+
+def test_a_mark_out_of_a_total_is_not_graded(flow: QuizFlow) -> None:
+    out = flow.handle(typed("i got 4 out of 5 in my spelling test today", 3.0), 3.0)
+    assert not of(m.AnswerResult, out) and not flow.recent
