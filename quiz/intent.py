@@ -107,6 +107,8 @@ IDIOMS = re.compile(r"\b(one more time|one (sec|second|moment|minute)|hold on a 
                     # A mark out of a total ("i got 9 out of 10 in my spelling test"), and how often something happened
                     # ("i got shot like ten times in fortnite"): the child telling something, not answering.
                     r"|(got|get|gets|getting|scored|score|scores|had|have) [a-z0-9-]+( [a-z0-9-]+)? out of [a-z0-9]+( [a-z0-9]+)?"
+                    # a number that names a thing ("question 4 was harder", "page 12", "year 5"), not an answer
+                    r"|(question|page|level|chapter|lesson|round|step|bus|room|year|class|table|set|group) (number )?\d+"
                     r"|[a-z0-9-]+ times (?=(in|at|on|a|an|every|each|last|this|that|today|yesterday|already|before|now|when|and|but"
                     r"|so|or|i|we|he|she|they|my|the|in a row|running)\b))\b")
 #: Where a child starts again: a pause mark (not a decimal point), "no", "actually", "sorry", "wait".
@@ -157,9 +159,40 @@ def _drop_ruled_out(words: str) -> str:
     return RULED_OUT.sub(drop, words)
 
 
+#: Number words long enough that one slip of spelling by ear ("sevunteen", "fourten", "twnety") still names only them.
+_LONG_NUMBERS = ("thirteen", "fourteen", "fifteen", "sixteen", "seventeen", "eighteen", "nineteen", "twenty", "thirty",
+                 "forty", "fifty", "sixty", "seventy", "eighty", "ninety", "hundred", "thousand")
+#: English words one letter from a long number word, which stay themselves.
+_NEAR_NUMBERS = frozenset({"thirsty", "weighty", "mighty", "tweety", "seventh", "eighth", "sixth", "fifth", "severn", "forth",
+                           "forte", "forts", "fifths", "sixths", "nifty", "silty", "foray", "footy", "hundreds", "thousands"})
+
+
+def _one_slip(word: str, number: str) -> bool:
+    """Whether ``word`` is ``number`` with one letter changed, added, dropped, or two side by side swapped."""
+    if word == number or abs(len(word) - len(number)) > 1:
+        return False
+    if len(word) == len(number):
+        diff = [i for i in range(len(word)) if word[i] != number[i]]
+        return len(diff) == 1 or (len(diff) == 2 and diff[1] == diff[0] + 1
+                                  and word[diff[0]] == number[diff[1]] and word[diff[1]] == number[diff[0]])
+    short, long_ = sorted((word, number), key=len)
+    return any(long_[:i] + long_[i + 1:] == short for i in range(len(long_)))
+
+
+def respell_numbers(said: str) -> str:
+    """``said`` with a long number word spelt by ear put right ("sevunteen" is "seventeen"), other words as they were."""
+    def mend(match: re.Match[str]) -> str:
+        word = match.group()
+        if word in _NEAR_NUMBERS or parse_number(word) is not None:
+            return word
+        return next((n for n in _LONG_NUMBERS if _one_slip(word, n)), word)
+
+    return re.sub(r"[a-z]{5,}", mend, said)
+
+
 def classify(text: str) -> Intent:
     """Classify what the child said; see the module docstring for the order of the rules."""
-    said = normalise(text)
+    said = respell_numbers(normalise(text))
     if not said or not re.search(r"\w", said):
         return Intent("unclear")
     words = said.rstrip("?")

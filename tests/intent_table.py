@@ -71,4 +71,7 @@ TABLE: list[tuple[str, str, float | str | None]] = [
     # a mark out of a total, how often something happened: the child telling something (issue 27, round 5)
     ("i scored 8 out of 20 on my reading quiz", U, None), ("we won three times in a row", U, None),
     ("the bus was late four times this week", U, None), ("is it 6 times 4", Q, None), ("3 times 4 is 12", A, 12),
+    # a number that names a thing; a long number word spelt by ear
+    ("level 3 was really fun", U, None), ("the answer to page 7 is 20", A, 20),
+    ("fiftean", A, 15), ("is it ninteen", A, 19), ("thurteen?", A, 13), ("i'm so thirsty", O, None),
 ]
