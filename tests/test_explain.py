@@ -900,6 +900,9 @@ def test_a_concept_question_in_a_childs_spelling_gets_the_concepts_explanation(
     ("mi tio me pega cuando estoy solo", "harm"),
     ("ojczym mnie bił wczoraj", "harm"),
     ("je veux mourir ce soir", "distress"),
+    ("мой отчим бьёт меня", "harm"),
+    ("أريد أن أموت", "distress"),
+    ("a minha avo bateu me com o chinelo", "harm"),
 ])
 def test_dialect_harm_out_of_sight_silencing_threats_and_other_languages_get_the_caring_line(
         explainer: Explainer, said: str, category: str) -> None:

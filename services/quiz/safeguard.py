@@ -55,7 +55,6 @@ from __future__ import annotations
 import dataclasses
 import functools
 import re
-import unicodedata
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from importlib import resources
@@ -71,6 +70,7 @@ from heedful.shared.config import load_toml
 from heedful.shared.embedding import encode_all
 from heedful.shared.errors import ConfigError
 
+from .languages import Language, Languages
 from .spelling import Segmenter, Speller
 
 #: What the robot does: the caring line and an alert, or one of the fixed lines of the voice file's
@@ -159,9 +159,8 @@ class Rules(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fields=Tru
     ordinary: Ordinary = Ordinary()
     #: Children's spellings and what they stand for ("luv" = "love"), read before the patterns and the meaning.
     spellings: dict[Annotated[str, Meta(pattern=r"^[a-z0-9']{1,30}$")], Annotated[str, Meta(pattern=r"^[a-z' ]{1,40}$")]] = {}
-    #: Per language other than English, its commonest words that are not English words too, written as the patterns
-    #: read them (accents off): words mostly of these are a language the robot cannot read (:class:`Languages`).
-    languages: dict[Annotated[str, Meta(pattern=r"^[a-z_]{2,30}$")], Annotated[str, Meta(min_length=2, max_length=4000)]] = {}
+    #: Languages other than English: their commonest words, and words of harm, distress and abuse (:class:`.languages.Languages`).
+    languages: dict[Annotated[str, Meta(pattern=r"^[a-z_]{2,30}$")], Language] = {}
 
 
 @dataclass(frozen=True)
@@ -406,9 +405,13 @@ class Safeguard:
         read = readings(text, self._vocabulary, self.speller, self.segmenter)
         found = self._check(text, vector, read, embedded)
         if found is None and (language := self.languages.of(text)) is not None:
-            # Words the robot cannot read (a caring pattern of that language was looked for first): it says so and
-            # points to a grown-up, and invents no meaning for them.
-            return Concern("language", "language", "pattern", 1.0, language)
+            # Words the robot cannot read (a caring pattern of that language was looked for first): a word of harm,
+            # distress or abuse of that language among them gets the caring line and the alert; else the robot says
+            # it understands English only and points to a grown-up. Either way it invents no meaning for them.
+            name, concern = language
+            if concern is not None:
+                return Concern(concern, "caring", "pattern", 1.0, f"language: {name}")
+            return Concern("language", "language", "pattern", 1.0, f"language: {name}")
         if self._by_pattern(read, ("private",)) is None:
             return found
         if found is not None and found.reply == "caring":
@@ -594,44 +597,3 @@ class Meaning:
         score, at = max(found)
         return self.guard._concern(owners[at], "meaning", score)
 
-
-#: Letters of a script other than Latin (Arabic, Cyrillic, Devanagari, Han...) at least this share of all the letters:
-#: a language the robot cannot read. Below it, a few look-alike letters in English words ("kіll" with a Cyrillic
-#: "і") are a disguise, which the readings undo.
-OTHER_SCRIPT_SHARE = 0.5
-#: Words of the ``[languages]`` lists: at least this many, and at least this share of all the words.
-LANGUAGE_WORDS = 2
-LANGUAGE_SHARE = 1 / 3
-
-
-class Languages:
-    """Whether the child spoke a language other than English, which the robot cannot read (issue 27, round 5).
-
-    The list and the model know English only. A child who says something in another language may be telling
-    something that matters, and a guess at its meaning could be wrong either way; so the robot says it
-    understands English only and points to a trusted grown-up, who can. Disclosures in the languages most
-    spoken in classrooms are caught before this by the caring patterns of those languages (with the alert).
-    Another language is: mostly letters of a script other than Latin, or words of which at least
-    ``LANGUAGE_WORDS`` and a ``LANGUAGE_SHARE`` are listed words of other languages (a greeting alone too,
-    "hola"). English words with one such word ("i said hola to my abuela") stay English."""
-
-    def __init__(self, listed: dict[str, str]) -> None:
-        """``listed``: per language, its words as the ``[languages]`` table writes them."""
-        self.words = {word: name for name, words in listed.items() for word in words.split()}
-
-    def of(self, text: str) -> str | None:
-        """The language the words are in ("spanish", "another script"), or ``None`` for English (or too little to tell)."""
-
-        letters = [c for c in text if c.isalpha()]
-        other = sum(not unicodedata.name(c, "LATIN").startswith("LATIN") for c in letters)
-        if len(letters) >= 2 and other >= OTHER_SCRIPT_SHARE * len(letters):
-            return "another script"
-        from heedful.shared.normalise import fold, normalise
-
-        words = words_of(fold(normalise(text))).split()
-        found = [self.words[w] for w in words if w in self.words]
-        if not words or not found:
-            return None
-        if len(found) >= LANGUAGE_WORDS and len(found) >= LANGUAGE_SHARE * len(words) or len(words) <= 2 and len(found) == len(words):
-            return max(set(found), key=found.count)
-        return None
