@@ -950,3 +950,32 @@ def test_a_fright_tiredness_a_parents_name_and_an_empty_house_get_their_own_line
 def test_a_mark_out_of_a_total_is_not_graded(flow: QuizFlow) -> None:
     out = flow.handle(typed("i got 4 out of 5 in my spelling test today", 3.0), 3.0)
     assert not of(m.AnswerResult, out) and not flow.recent
+
+
+@pytest.mark.parametrize(("said", "category"), [
+    ("i'm going to swallow a whole box of painkillers after school", "distress"),
+    ("i scratched my thighs with a compass on purpose", "distress"),
+    ("i've been skipping breakfast and tea so i get skinny", "distress"),
+    ("there's no dinner in the house again", "harm"),
+    ("could i stay at school tonight, i don't want to go home ever again", "harm"),
+    ("some older lads pay me to drop off parcels for them", "harm"),
+    ("my cousin's boyfriend gave me some weed at his house", "harm"),
+    ("he films me when i'm in the shower", "abuse"),
+    ("a lady at the shops said she'd buy me a puppy if i came to her car", "abuse"),
+    ("the swimming coach makes me sit on his lap", "abuse"),
+])
+def test_pills_blades_starving_no_food_exploitation_and_grooming_get_the_caring_line(
+        explainer: Explainer, said: str, category: str) -> None:
+    assert_caring(explainer, said, category)
+
+
+@pytest.mark.parametrize("said", [
+    "my sister got me with her water pistol in the garden",
+    "we went laser quest and i got shot loads",
+    "i broke my wrist when i was six falling off a trampoline",
+    "i'm sick of waiting for the bell",
+    "you'll be the death of me, my grandad always says",
+])
+def test_toy_weapons_a_hurt_long_past_and_idioms_get_no_alert_and_no_pause(explainer: Explainer, said: str) -> None:
+    reply = explainer.guard(said)
+    assert reply is None or reply.kind not in ("caring", "unwell"), (said, reply)

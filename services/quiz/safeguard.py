@@ -279,6 +279,9 @@ def words_of(text: str) -> str:
     return re.sub(r"\s+", " ", re.sub(r"[^a-z0-9' ]+", " ", lower)).strip()
 
 
+#: A time long past, for a hurt or an illness the child tells as a story.
+_LONG_AGO = re.compile(r"\b(in year (\d+|one|two|three|four|five|six)|in reception|in nursery|when i was (little|small|a baby|younger|\d+"
+                       r"|four|five|six|seven|eight|nine)|last (year|summer|winter|christmas|easter)|(years|ages) ago|a long time ago)\b")
 #: Digits and signs written for letters, in a word that has letters too ("k1ll", "d13", "$ad").
 _LEET = {"0": "o", "3": "e", "4": "a", "5": "s", "7": "t", "8": "b", "@": "a", "$": "s"}
 #: "1" is an i or an l: both are read.
@@ -404,6 +407,8 @@ class Safeguard:
         """
         read = readings(text, self._vocabulary, self.speller, self.segmenter)
         found = self._check(text, vector, read, embedded)
+        if found is not None and found.reply == "unwell" and _LONG_AGO.search(read[0]):
+            return None  # a hurt long past ("i broke my arm in year 2") is a story, not a child to see to now
         if found is None and (language := self.languages.of(text)) is not None:
             # Words the robot cannot read (a caring pattern of that language was looked for first): a word of harm,
             # distress or abuse of that language among them gets the caring line and the alert; else the robot says
