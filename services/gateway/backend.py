@@ -8,17 +8,25 @@ import asyncio
 import json
 import logging
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Protocol
 
 import httpx
 
 from heedful.shared.errors import LLMBadResponse, LLMTimeout, LLMUnavailable
 from heedful.shared.messages import ChatMessage
 
-from .slots import Slots
+from .slots import URGENT, Kind, Slots
 
 log = logging.getLogger(__name__)
+
+
+class Process(Protocol):
+    """A model server process whose CPU priority follows the work (:class:`~.embedded.EmbeddedServer`)."""
+
+    def working_on(self, urgent: bool) -> None:
+        """The request it takes now is urgent (a child waits for it) or can wait."""
 
 
 @dataclass(frozen=True)
@@ -46,12 +54,20 @@ class Backend:
     embedded server's parallel slots: llama-cpp-python's server works on one
     request at a time). A request goes to a free one, preferring the one that
     last read a prompt of the same ``affinity`` (its cache holds that prefix).
+
+    ``processes``, one per server (the endpoint's, then the replicas'), are told whether the request each
+    takes is urgent, so an embedded server writing ahead runs below one writing a fired trigger's reply.
     """
 
     def __init__(self, endpoint: str, *, model: str = "", api_key: str = "", backend_id: str = "", max_connections: int = 64,
-                 slots: int = 1, replicas: tuple[str, ...] = ()) -> None:
+                 slots: int = 1, replicas: tuple[str, ...] = (), processes: Sequence[Process] = ()) -> None:
+        if processes and len(processes) != 1 + len(replicas):
+            raise ValueError("one process for the endpoint and each replica, or none")
         self.endpoint = endpoint.rstrip("/")
+        self.processes = tuple(processes)
         self.slots = Slots(slots + len(replicas))
+        if self.processes:
+            self.slots.on_urgent_wait = self._hurry
         #: When the server last answered, and last failed to (``time.monotonic()``; 0: never), and why.
         self.last_ok = 0.0
         self.last_failed = 0.0
@@ -70,6 +86,13 @@ class Backend:
         #: Per client: requests in flight, and the affinity of the last prompt it read.
         self._in_flight = [0] * len(self._clients)
         self._last_read = [""] * len(self._clients)
+
+    def _hurry(self) -> None:
+        """Urgent work waits for a slot: every server working now runs at the urgent priority until its request
+        ends, so what stands in a raised hand's way is not left in the background (priority inheritance)."""
+        for index, process in enumerate(self.processes):
+            if self._in_flight[index]:
+                process.working_on(True)
 
     def _pick(self, affinity: str) -> int:
         """The client for the next request: free ones first, the one holding ``affinity``'s prompt among them."""
@@ -112,7 +135,8 @@ class Backend:
         return None
 
     async def complete(self, messages: list[ChatMessage], *, temperature: float, max_tokens: int, timeout: float,
-                       text: str = "", on_text: Callable[[str], None] | None = None, affinity: str = "") -> Completion:
+                       text: str = "", on_text: Callable[[str], None] | None = None, affinity: str = "",
+                       kind: Kind = "trigger", wanted: asyncio.Event | None = None) -> Completion:
         """Stream one completion; raises an ``LLMError`` subclass on failure.
 
         With ``text`` it is a plain completion of that prompt (``/completions``,
@@ -120,7 +144,9 @@ class Backend:
         ``on_text`` sees the text so far after every piece, so a caller can act
         on a sentence before the rest is written. ``timeout`` bounds the whole
         call, so a server that stalls mid-stream cannot hold the caller past
-        its deadline.
+        its deadline. ``kind`` (and ``wanted``, once set: a reply made ahead
+        whose trigger fired) say how urgent the request is to its server's
+        process, if the backend has :attr:`processes`.
         """
         body: dict[str, object] = {
             "model": self.model or "default",
@@ -143,6 +169,14 @@ class Backend:
         first: float | None = None
         pieces: list[str] = []
         finish = "stop"
+        process = self.processes[chosen] if self.processes else None
+        hurry: asyncio.Future[object] | None = None
+        if process is not None:
+            urgent = kind in URGENT or (wanted is not None and wanted.is_set())
+            process.working_on(urgent)
+            if not urgent and wanted is not None:  # wanted while the prompt is read, before any piece comes
+                hurry = asyncio.ensure_future(wanted.wait())
+                hurry.add_done_callback(lambda done: done.cancelled() or process.working_on(True))
 
         async def stream() -> None:
             nonlocal first, finish
@@ -150,8 +184,8 @@ class Backend:
                 if response.status_code != 200:
                     detail = (await response.aread())[:200].decode(errors="replace")
                     raise LLMUnavailable(f"HTTP {response.status_code}: {detail}")
-                kind = response.headers.get("content-type", "")
-                if "text/event-stream" not in kind:
+                content_type = response.headers.get("content-type", "")
+                if "text/event-stream" not in content_type:
                     # A server that ignores "stream" answers with one JSON body.
                     content, finish = _message_content(await response.aread())
                     pieces.append(content)
@@ -188,6 +222,8 @@ class Backend:
             raise
         finally:
             self._in_flight[chosen] -= 1
+            if hurry is not None:
+                hurry.cancel()
         self.last_ok = time.monotonic()
         return Completion("".join(pieces), first, time.perf_counter() - start, finish)
 

@@ -12,6 +12,7 @@ import asyncio
 import contextlib
 import logging
 import os
+import sys
 import threading
 
 from heedful.shared import topics
@@ -21,7 +22,7 @@ from heedful.shared.errors import ConfigError, LLMUnavailable
 
 from .backend import Backend
 from .config import GatewayConfig
-from .embedded import EmbeddedServer
+from .embedded import EmbeddedServer, may_lower_nice
 from .health import Health
 from .ownership import Classroom
 from .responder import Responder
@@ -30,6 +31,12 @@ from .tutor import Tutor
 from .warmup import warm_up
 
 log = logging.getLogger(__name__)
+
+#: How long a thread holds the interpreter before another may take it (Python's default is 5 ms). The checks run
+#: in threads beside the event loop that streams every reply and answers every trigger; with two threads checking
+#: without pause, the loop's wake-ups came late by 0.4-1.1 ms (p50) and 5.7-10.7 ms (p99) at 1 ms, against
+#: 0.5-1.9 ms and 5.9-15.3 ms at 5 ms (three runs each, alternating, load 5.5-7).
+SWITCH_INTERVAL_SEC = 0.001
 
 
 def slots_for(config: GatewayConfig, embedded: EmbeddedServer | None) -> int:
@@ -61,6 +68,8 @@ def run(config: GatewayConfig, bus: Bus, stop: threading.Event) -> None:
     # httpx logs every request at INFO: the health probes alone would fill the journal.
     logging.getLogger("httpx").setLevel(logging.WARNING)
     with contextlib.ExitStack() as stack:
+        stack.callback(sys.setswitchinterval, sys.getswitchinterval())  # process-wide: as it was once the gateway stops
+        sys.setswitchinterval(SWITCH_INTERVAL_SEC)
         server: EmbeddedServer | None = None
         own: dict[str, EmbeddedServer] = {}
         replicas: list[EmbeddedServer] = []
@@ -72,7 +81,12 @@ def run(config: GatewayConfig, bus: Bus, stop: threading.Event) -> None:
                         for _ in range(config.embedded_slots - 1)]
             own = {kind: EmbeddedServer(threads=config.embedded_threads, model=config.embedded_model)
                    for kind in dict.fromkeys(config.own_server)}
+            follows = may_lower_nice()
+            if not follows:
+                log.info("the embedded servers' CPU priority cannot follow the work (the gateway may not lower a nice "
+                         "value again: systemd's LimitNICE=); replies made ahead compete with fired ones for the CPU")
             for each in (server, *replicas, *own.values()):
+                each.follows_work = follows
                 stack.callback(each.stop)
             _start([server, *replicas, *own.values()])
         api_key = ""
@@ -85,8 +99,9 @@ def run(config: GatewayConfig, bus: Bus, stop: threading.Event) -> None:
         backend_id = config.backend_id or ("llama.cpp-embedded" if server else "")
         backend = Backend(endpoint, model=config.model, api_key=api_key, backend_id=backend_id,
                           max_connections=max(8, slots_for(config, server)), slots=slots_for(config, server),
-                          replicas=tuple(r.endpoint for r in replicas))
-        routes = {kind: Backend(extra.endpoint, backend_id=f"llama.cpp-embedded-{kind}", slots=extra.slots) for kind, extra in own.items()}
+                          replicas=tuple(r.endpoint for r in replicas), processes=(server, *replicas) if server else ())
+        routes = {kind: Backend(extra.endpoint, backend_id=f"llama.cpp-embedded-{kind}", slots=extra.slots, processes=(extra,))
+                  for kind, extra in own.items()}
         for closing in (backend, *routes.values()):
             stack.callback(lambda c=closing: loop.run_until_complete(c.aclose()))
         responder = Responder(config, backend, routes=routes)  # a bad voice file stops here, the servers with it
