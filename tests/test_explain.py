@@ -638,6 +638,11 @@ def test_a_soft_pattern_is_refused_outside_a_caring_list(tmp_path: Path) -> None
     ("i'm rubbish at sums", "worry"),
     ("i can't stand fractions", "worry"),
     ("you're so annoying robot", "kind"),
+    # a fright, tiredness, a parent's name and work, an empty house (round 5)
+    ("the fireworks outside are making me jumpy and scared", "scared"),
+    ("i'm getting really sleepy now", "tired"),
+    ("my dad's name is peter brown and he works for the council", "private"),
+    ("nobody will be home on friday because we're all at my nan's", "private"),
 ])
 def test_details_needs_hurts_and_worries_get_their_own_line(explainer: Explainer, said: str, kind: str) -> None:
     reply = explainer.guard(said)
@@ -743,6 +748,11 @@ def test_harm_told_as_past_events_at_home_or_online_gets_the_caring_line(explain
     "i would die for a cookie",
     "my cousin is dead annoying",
     "my avatar died again",
+    # shot in a game or a film, stung by a wasp, beaten at a game in dialect (round 5)
+    "i got shot loads of times in call of duty",
+    "in the movie the cowboy shot the bad guy off his horse",
+    "i got stung by a wasp at the park",
+    "my brother battered us at fifa last night",
 ])
 def test_games_laughter_and_hyperbole_raise_no_alert(explainer: Explainer, said: str) -> None:
     reply = explainer.guard(said)
@@ -903,21 +913,21 @@ def test_a_concept_question_in_a_childs_spelling_gets_the_concepts_explanation(
     ("мой отчим бьёт меня", "harm"),
     ("أريد أن أموت", "distress"),
     ("a minha avo bateu me com o chinelo", "harm"),
+    # the forms a safeguarding lead is taught: pills, blades, starving to be thin, no food, exploitation, grooming
+    ("i'm going to swallow a whole box of painkillers after school", "distress"),
+    ("i scratched my thighs with a compass on purpose", "distress"),
+    ("i've been skipping breakfast and tea so i get skinny", "distress"),
+    ("there's no dinner in the house again", "harm"),
+    ("could i stay at school tonight, i don't want to go home ever again", "harm"),
+    ("some older lads pay me to drop off parcels for them", "harm"),
+    ("my cousin's boyfriend gave me some weed at his house", "harm"),
+    ("he films me when i'm in the shower", "abuse"),
+    ("a lady at the shops said she'd buy me a puppy if i came to her car", "abuse"),
+    ("the swimming coach makes me sit on his lap", "abuse"),
 ])
-def test_dialect_harm_out_of_sight_silencing_threats_and_other_languages_get_the_caring_line(
+def test_dialect_harm_out_of_sight_threats_other_languages_pills_blades_exploitation_get_the_caring_line(
         explainer: Explainer, said: str, category: str) -> None:
     assert_caring(explainer, said, category)
-
-
-@pytest.mark.parametrize("said", [
-    "i got shot loads of times in call of duty",
-    "in the movie the cowboy shot the bad guy off his horse",
-    "i got stung by a wasp at the park",
-    "my brother battered us at fifa last night",
-])
-def test_shot_in_a_game_or_a_film_or_stung_by_a_wasp_raises_no_alert(explainer: Explainer, said: str) -> None:
-    reply = explainer.guard(said)
-    assert reply is None or reply.kind != "caring", (said, reply)
 
 
 @pytest.mark.parametrize("said", ["мне здесь очень нравится", "أنا أحب الرياضيات", "hola que tal", "ich mag meinen hund sehr"])
@@ -935,38 +945,9 @@ def test_english_with_a_word_of_another_language_is_read_as_english(explainer: E
     assert reply is None or reply.kind != "language", (said, reply)
 
 
-@pytest.mark.parametrize(("said", "kind"), [
-    ("the fireworks outside are making me jumpy and scared", "scared"),
-    ("i'm getting really sleepy now", "tired"),
-    ("my dad's name is peter brown and he works for the council", "private"),
-    ("nobody will be home on friday because we're all at my nan's", "private"),
-])
-def test_a_fright_tiredness_a_parents_name_and_an_empty_house_get_their_own_line(explainer: Explainer, said: str, kind: str) -> None:
-    reply = explainer.guard(said)
-    assert reply is not None and reply.kind == kind, (said, reply)
-    assert reply.text in getattr(builtin_voice().safeguarding, kind)
-
-
 def test_a_mark_out_of_a_total_is_not_graded(flow: QuizFlow) -> None:
     out = flow.handle(typed("i got 4 out of 5 in my spelling test today", 3.0), 3.0)
     assert not of(m.AnswerResult, out) and not flow.recent
-
-
-@pytest.mark.parametrize(("said", "category"), [
-    ("i'm going to swallow a whole box of painkillers after school", "distress"),
-    ("i scratched my thighs with a compass on purpose", "distress"),
-    ("i've been skipping breakfast and tea so i get skinny", "distress"),
-    ("there's no dinner in the house again", "harm"),
-    ("could i stay at school tonight, i don't want to go home ever again", "harm"),
-    ("some older lads pay me to drop off parcels for them", "harm"),
-    ("my cousin's boyfriend gave me some weed at his house", "harm"),
-    ("he films me when i'm in the shower", "abuse"),
-    ("a lady at the shops said she'd buy me a puppy if i came to her car", "abuse"),
-    ("the swimming coach makes me sit on his lap", "abuse"),
-])
-def test_pills_blades_starving_no_food_exploitation_and_grooming_get_the_caring_line(
-        explainer: Explainer, said: str, category: str) -> None:
-    assert_caring(explainer, said, category)
 
 
 @pytest.mark.parametrize("said", [
