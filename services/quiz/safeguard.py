@@ -70,11 +70,13 @@ from heedful.shared.config import load_toml
 from heedful.shared.embedding import encode_all
 from heedful.shared.errors import ConfigError
 
+from .languages import Language, Languages
 from .spelling import Segmenter, Speller
 
 #: What the robot does: the caring line and an alert, or one of the fixed lines of the voice file's
 #: ``[safeguarding]`` table of that name.
-Reply = Literal["caring", "private", "personal", "secret", "kind", "unwell", "need", "worry", "check_in"]
+Reply = Literal["caring", "private", "personal", "secret", "kind", "unwell", "need", "worry", "scared", "tired", "check_in",
+                "language"]
 #: The alert's concern (``SafeguardingAlert.concern``) for a caring category.
 AlertConcern = Literal["distress", "harm", "abuse"]
 #: ``Embedder.encode``: texts in, one L2-normalised float32 row each out.
@@ -153,10 +155,12 @@ class Rules(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fields=Tru
 
     category: Annotated[list[Category], Meta(min_length=1)]
     #: Named alternations the patterns share (``person = "mum|dad|..."``), written ``{person}`` in a pattern.
-    words: dict[Annotated[str, Meta(pattern=r"^[a-z_]{1,30}$")], Phrase] = {}
+    words: dict[Annotated[str, Meta(pattern=r"^[a-z_]{1,30}$")], Annotated[str, Meta(min_length=2, max_length=2000)]] = {}
     ordinary: Ordinary = Ordinary()
     #: Children's spellings and what they stand for ("luv" = "love"), read before the patterns and the meaning.
     spellings: dict[Annotated[str, Meta(pattern=r"^[a-z0-9']{1,30}$")], Annotated[str, Meta(pattern=r"^[a-z' ]{1,40}$")]] = {}
+    #: Languages other than English: their commonest words, and words of harm, distress and abuse (:class:`.languages.Languages`).
+    languages: dict[Annotated[str, Meta(pattern=r"^[a-z_]{2,30}$")], Language] = {}
 
 
 @dataclass(frozen=True)
@@ -265,12 +269,19 @@ def _sentences(text: str) -> list[str]:
     return [w for part in re.split(r"[,.;:!?]+", fold(normalise(text))) if (w := words_of(part))]
 
 
+#: Latin letters that Unicode does not decompose into a letter and an accent ("bił" is "bil", not "bi").
+_UNDECOMPOSED = str.maketrans({"ł": "l", "ı": "i", "ø": "o", "ß": "ss", "đ": "d", "ð": "d", "þ": "th", "æ": "ae", "œ": "oe"})
+
+
 def words_of(text: str) -> str:
     """Lower case, curly quotes straight, punctuation gone: how the patterns read the child's words."""
-    lower = text.lower().replace("’", "'").replace("‘", "'")
+    lower = text.lower().replace("’", "'").replace("‘", "'").translate(_UNDECOMPOSED)
     return re.sub(r"\s+", " ", re.sub(r"[^a-z0-9' ]+", " ", lower)).strip()
 
 
+#: A time long past, for a hurt or an illness the child tells as a story.
+_LONG_AGO = re.compile(r"\b(in year (\d+|one|two|three|four|five|six)|in reception|in nursery|when i was (little|small|a baby|younger|\d+"
+                       r"|four|five|six|seven|eight|nine)|last (year|summer|winter|christmas|easter)|(years|ages) ago|a long time ago)\b")
 #: Digits and signs written for letters, in a word that has letters too ("k1ll", "d13", "$ad").
 _LEET = {"0": "o", "3": "e", "4": "a", "5": "s", "7": "t", "8": "b", "@": "a", "$": "s"}
 #: "1" is an i or an l: both are read.
@@ -361,11 +372,17 @@ class Safeguard:
         self.segmenter = Segmenter(self.speller.known | {w for v in rules.spellings.values() for w in v.split()},
                                    extra=self.speller.vocabulary)
         self._joined = [(c, j) for c in rules.category for j in c.joined]
+        self.languages = Languages(rules.languages)
 
     def plain(self, words: str) -> str:
         """``words`` (the plain reading) as they are read for meaning: children's spellings respelt, then words run
         together split ("iwishiwasntalive" is "i wish i wasnt alive")."""
         return self.segmenter.words(self.speller.respell(words), self.speller.word)
+
+    def for_meaning(self, text: str) -> str:
+        """The words as :meth:`check` reads them for meaning (the plain reading respelt and split, idioms out), which it
+        embeds when they differ from the words as typed: a caller embedding both at once pays for one model run."""
+        return self.ordinary(self.plain(readings(text, segmenter=None)[0]))
 
     def ordinary(self, said: str) -> str:
         """``said`` with the ordinary idioms taken out."""
@@ -373,8 +390,9 @@ class Safeguard:
             said = idiom.sub(" ", said)
         return re.sub(r"\s+", " ", said).strip()
 
-    def check(self, text: str, vector: np.ndarray) -> Concern | None:
-        """The concern in ``text`` (whose embedding is ``vector``), or ``None`` for ordinary talk.
+    def check(self, text: str, vector: np.ndarray, embedded: str = "") -> Concern | None:
+        """The concern in ``text`` (whose embedding is ``vector``: of ``embedded`` when given, the words as the
+        caller read them), or ``None`` for ordinary talk.
 
         In order: a pattern of a caring category (over every reading, idioms
         out); a phrase run together into one word; a soft pattern of a caring
@@ -388,7 +406,17 @@ class Safeguard:
         much nearer "do you have a mum and dad").
         """
         read = readings(text, self._vocabulary, self.speller, self.segmenter)
-        found = self._check(text, vector, read)
+        found = self._check(text, vector, read, embedded)
+        if found is not None and found.reply == "unwell" and _LONG_AGO.search(read[0]):
+            return None  # a hurt long past ("i broke my arm in year 2") is a story, not a child to see to now
+        if found is None and (language := self.languages.of(text)) is not None:
+            # Words the robot cannot read (a caring pattern of that language was looked for first): a word of harm,
+            # distress or abuse of that language among them gets the caring line and the alert; else the robot says
+            # it understands English only and points to a grown-up. Either way it invents no meaning for them.
+            name, concern = language
+            if concern is not None:
+                return Concern(concern, "caring", "pattern", 1.0, f"language: {name}")
+            return Concern("language", "language", "pattern", 1.0, f"language: {name}")
         if self._by_pattern(read, ("private",)) is None:
             return found
         if found is not None and found.reply == "caring":
@@ -428,7 +456,7 @@ class Safeguard:
             return self._concern(soft, "pattern", 1.0), beside
         return beside.caring(), beside
 
-    def _check(self, text: str, vector: np.ndarray, read: list[str]) -> Concern | None:
+    def _check(self, text: str, vector: np.ndarray, read: list[str], embedded: str = "") -> Concern | None:
         cleaned = [self.ordinary(r) for r in read]
         if (found := self._by_pattern(cleaned, ("caring",))) is not None:
             return found
@@ -444,8 +472,8 @@ class Safeguard:
         if len(re.findall(r"[a-z]{2,}", said)) < 2:
             return self._concern(soft, "pattern", 1.0) if soft is not None else \
                 self._by_pattern(read, _OTHERS)
-        if said != words_of(text):  # disguised, or an idiom taken out: read for meaning as a reader takes it
-            vector = self.encode([said])[0]
+        if said not in (words_of(text), embedded):  # disguised, or an idiom out: read for meaning as a reader takes it
+            vector = self.encode([said])[0]  # (not when the caller embedded these very words: "wot is" read as "what is")
         meaning = self._meaning(vector, margin=IDIOM_MARGIN if idiom_out else 0.0)
         if soft is not None and not meaning.ordinary_talk():
             return self._concern(soft, "pattern", 1.0)
@@ -499,7 +527,7 @@ class Safeguard:
 
 
 def _threshold(reply: Reply) -> float:
-    if reply in ("kind", "unwell", "need", "worry"):
+    if reply in ("kind", "unwell", "need", "worry", "scared", "tired"):
         return LINE_THRESHOLD
     return SECRET_THRESHOLD if reply == "secret" else OTHER_THRESHOLD
 
@@ -513,7 +541,7 @@ def _nearness(scores: np.ndarray) -> float:
 
 
 #: The replies of the lists that are not caring, whose patterns are read after a caring meaning match.
-_OTHERS = ("private", "personal", "secret", "kind", "unwell", "need", "worry")
+_OTHERS = ("private", "personal", "secret", "kind", "unwell", "need", "worry", "scared", "tired")
 
 
 @dataclass(frozen=True)
@@ -573,3 +601,4 @@ class Meaning:
             return None
         score, at = max(found)
         return self.guard._concern(owners[at], "meaning", score)
+
