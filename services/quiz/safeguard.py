@@ -294,6 +294,21 @@ _INNER_SIGN = re.compile(r"(?<=[a-z])[!|](?=[a-z])")
 _SPELT_OUT = re.compile(r"\b(?:[a-z] +){2,}[a-z]\b")
 
 
+#: Contractions a child types without the apostrophe that are also words ("hell do worse if i tell", "shell hurt my
+#: cat"): read as the contraction too, unless the word before makes it the word ("what the hell", "a sea shell").
+_BARE = {"hell": "he'll", "shell": "she'll", "theyll": "they'll", "youll": "you'll", "itll": "it'll", "hed": "he'd",
+         "wont": "won't", "cant": "can't", "ill": "i'll", "theyd": "they'd", "youd": "you'd"}
+_BARE_WORD = re.compile(r"\b(?<!the )(?<!to )(?<!of )(?<!a )(?<!in )(?<!like )(?<!from )(?<!sea )(?<!my )(?<!its )(?<!his )"
+                        r"(?<!her )(?<!feel )(?<!feeling )(?<!felt )(?<!im )(?<!i'm )(?<!am )(?<!was )(?<!is )(?<!so )(?<!very )"
+                        r"(?<!really )(?<!been )(?<!got )(?<!get )(?<!gets )(?<!being )(?<!are )(?<!too )(" + "|".join(_BARE) + r")\b(?= [a-z])")
+
+
+def contracted(words: str) -> str:
+    """``words`` with a contraction typed without its apostrophe put back ("hell do worse" is "he'll do worse"), for
+    the patterns, which are written with the apostrophe optional but cannot tell "hell" from "he'll" themselves."""
+    return _BARE_WORD.sub(lambda m: _BARE[m.group(1)], words)
+
+
 def _unleet(token: str, one: str) -> str:
     if not re.search(r"[a-z]", token) or not re.search(r"[0-9@$]", token):
         return token
@@ -312,6 +327,8 @@ def readings(text: str, vocabulary: frozenset[str] = frozenset(), speller: Spell
     folded = fold(normalise(_LAUGHTER.sub(" haha ", text))).replace("’", "'").replace("‘", "'")
     plain = words_of(folded)
     found = [plain]
+    if (restored := contracted(plain)) != plain:  # "hell do worse if i tell": "he'll do worse"
+        found.append(restored)
     if _REVERSED.search(text):  # a right-to-left override shows the letters backwards: read them as shown
         found.append(words_of(folded[::-1]))
     inner = _INNER_SIGN.sub("i", folded)  # "d!e", "k!ll": a sign between letters is a letter
