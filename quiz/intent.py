@@ -109,6 +109,13 @@ IDIOMS = re.compile(r"\b(one more time|one (sec|second|moment|minute)|hold on a 
                     r"|(got|get|gets|getting|scored|score|scores|had|have) [a-z0-9-]+( [a-z0-9-]+)? out of [a-z0-9]+( [a-z0-9]+)?"
                     # a number that names a thing ("question 4 was harder", "page 12", "year 5"), not an answer
                     r"|(question|page|level|chapter|lesson|round|step|bus|room|year|class|table|set|group) (number )?\d+"
+                    # "one" after a describing word ("the blue one next to the shop"), a clock time ("at 3 o'clock"),
+                    # and someone's age ("my cousin is 17"): the child telling something, not answering
+                    r"|(the|a|an) (?!(answer|sum|number|total)\b)[a-z]+ one(?! (hundred|thousand|and|half|third|quarter)\b)"
+                    r"|[a-z0-9-]+ ?(o'?clock|oclock|am|pm|a m|p m)"
+                    r"|(my|his|her|our|their|your) (?!(answer|guess|sum|total|number|result|idea|go|try)\b)[a-z]+( [a-z]+)?"
+                    r" (is|was|turned|turns|will be|is nearly|is only|just turned|is almost)"
+                    r" (\d+|[a-z]+(teen|ty)|one|two|three|four|five|six|seven|eight|nine|ten|eleven|twelve)( (years?|yrs?)( old)?)?"
                     r"|[a-z0-9-]+ times (?=(in|at|on|a|an|every|each|last|this|that|today|yesterday|already|before|now|when|and|but"
                     r"|so|or|i|we|he|she|they|my|the|in a row|running)\b))\b")
 #: Where a child starts again: a pause mark (not a decimal point), "no", "actually", "sorry", "wait".
@@ -179,8 +186,16 @@ def _one_slip(word: str, number: str) -> bool:
     return any(long_[:i] + long_[i + 1:] == short for i in range(len(long_)))
 
 
+#: A teen said as two words, as a recogniser may split it ("seven teen"), and a ten ("six ty").
+_SPLIT_NUMBER = re.compile(r"\b(thir|four|fif|six|seven|eigh|eight|nine) (teen|ty)\b")
+_JOINED = {"eight teen": "eighteen", "eigh ty": "eighty", "eight ty": "eighty", "four ty": "forty"}
+
+
 def respell_numbers(said: str) -> str:
-    """``said`` with a long number word spelt by ear put right ("sevunteen" is "seventeen"), other words as they were."""
+    """``said`` with a long number word spelt by ear put right ("sevunteen" is "seventeen", "seven teen" is "seventeen"),
+    other words as they were."""
+    said = _SPLIT_NUMBER.sub(lambda m: _JOINED.get(m.group(), m.group().replace(" ", "")), said)
+
     def mend(match: re.Match[str]) -> str:
         word = match.group()
         if word in _NEAR_NUMBERS or parse_number(word) is not None:

@@ -60,9 +60,54 @@ def remark(text: str) -> bool:
             and not any(parse_number(w) is not None for w in rest))
 
 
-def read(text: str) -> Intent:
-    """:func:`~heedful.quiz.intent.classify`, except that a question or request holding a number is a question."""
+#: Words after a number that do not make it a count of things ("17 is it", "17 times", "12 and 5 makes 17").
+_NOT_COUNTED = frozenset({
+    "is", "was", "does", "yes", "plus", "minus", "times", "makes", "equals", "this", "thus", "its", "less", "guess", "thanks",
+    "ones", "tens", "units", "hundreds", "thousands", "halves", "thirds", "quarters", "fifths", "tenths", "lots", "sums",
+    "answers", "altogether", "always", "perhaps", "unless", "maths", "as", "us", "has", "goes", "comes", "gets",
+    "and", "or", "but", "because", "cos", "so", "then", "no", "not", "wait", "actually", "sorry", "i", "im", "i'm", "think",
+    "it", "it's", "the", "a", "an", "right", "wrong", "please", "now", "again", "more", "left", "in", "all", "of", "out",
+    "than", "to", "from", "by", "for", "with", "on", "at", "add", "take", "away", "divided", "multiplied", "over", "point",
+    "yours", "mine", "his", "hers", "ours", "theirs"})
+
+
+def counts_other(text: str, question: str) -> bool:
+    """Whether the numbers in ``text`` count things the ``question`` does not name ("i got 3 gold stars today", "there
+    are 30 kids in my class"): the child telling something, not answering. A count of what the question is about
+    ("17 sweets" to a sum about sweets) and a number with nothing counted after it ("i think 17") stay answers."""
+    asked = {_stem(w) for w in _words(question).split()}
+    words = _words(text).split()
+    numbers = [i for i, w in enumerate(words) if parse_number(w) is not None]
+    if not numbers:
+        return False
+    return all(_counts(words[i + 1:i + 3], asked) for i in numbers)
+
+
+def _counts(after: list[str], asked: set[str]) -> bool:
+    """Whether the words ``after`` a number (at most two: "3 gold stars") name things counted that are not ``asked``."""
+    for word in after:
+        if word in _NOT_COUNTED or parse_number(word) is not None:
+            return False
+        if len(word) >= 3 and word.endswith("s"):
+            return _stem(word) not in asked
+    return False
+
+
+def _stem(word: str) -> str:
+    """``word`` without a plural ending ("stars" is "star", "pennies" is "penny")."""
+    if word.endswith("ies") and len(word) > 4:
+        return word[:-3] + "y"
+    if word.endswith(("ches", "shes", "xes", "sses")):
+        return word[:-2]
+    return word[:-1] if word.endswith("s") and not word.endswith("ss") else word
+
+
+def read(text: str, question: str = "") -> Intent:
+    """:func:`~heedful.quiz.intent.classify`, except that a question or request holding a number is a question, and
+    numbers that count things the ``question`` (its text) does not name are the child telling something (:func:`counts_other`)."""
     intent = classify(text)
     if intent.kind == "answer" and asks(text):
         return Intent("question")
+    if intent.kind == "answer" and question and counts_other(text, question):
+        return Intent("off_topic")
     return intent

@@ -360,7 +360,8 @@ class QuizFlow:
             return []
         if follow_up is None and self.explainer is not None:
             follow_up = self.explainer.follow_up(text, question)
-        intent = read(text)  # the intent table, except that a question or request holding a number is no answer
+        # The intent table, except that a question, a request or a count of other things holding a number is no answer.
+        intent = read(text, question.text)
         out: list[m.Message] = [m.AnswerHeard(session_id=self.session_id, question_id=question.id, text=text[:2000],
                                               source=source, kind="question" if follow_up else intent.wire_kind,
                                               value=None if follow_up else intent.value, t=now)]  # type: ignore[arg-type]

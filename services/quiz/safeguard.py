@@ -300,7 +300,8 @@ _BARE = {"hell": "he'll", "shell": "she'll", "theyll": "they'll", "youll": "you'
          "wont": "won't", "cant": "can't", "ill": "i'll", "theyd": "they'd", "youd": "you'd"}
 _BARE_WORD = re.compile(r"\b(?<!the )(?<!to )(?<!of )(?<!a )(?<!in )(?<!like )(?<!from )(?<!sea )(?<!my )(?<!its )(?<!his )"
                         r"(?<!her )(?<!feel )(?<!feeling )(?<!felt )(?<!im )(?<!i'm )(?<!am )(?<!was )(?<!is )(?<!so )(?<!very )"
-                        r"(?<!really )(?<!been )(?<!got )(?<!get )(?<!gets )(?<!being )(?<!are )(?<!too )(" + "|".join(_BARE) + r")\b(?= [a-z])")
+                        r"(?<!really )(?<!been )(?<!got )(?<!get )(?<!gets )(?<!being )(?<!are )(?<!too )"
+                        r"(" + "|".join(_BARE) + r")\b(?= [a-z])")
 
 
 def contracted(words: str) -> str:
