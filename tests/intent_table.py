@@ -24,6 +24,8 @@ TABLE: list[tuple[str, str, float | str | None]] = [
     ("Marty, it's eleven", A, 11), ("I'm pretty sure it's 64", A, 64), ("Easy, 10!", A, 10),
     ("Seven times eight is fifty six", A, 56), ("Wait a second... 24", A, 24), ("I don't know, maybe twelve", A, 12),
     ("It's about 30", A, 30),
+    # a teen or a ten split in two, as a recogniser may write it
+    ("nine teen", A, 19), ("six teen", A, 16), ("eight teen", A, 18), ("six ty", A, 60),
     # self-corrections: the last number counts, a ruled-out one does not
     ("Twelve, no, thirteen", A, 13), ("12... no wait, 13", A, 13), ("thirteen, not twelve", A, 13),
     ("Fifty... fifty six", A, 56), ("It's 7, I mean 8", A, 8), ("eight no sorry nine", A, 9),

@@ -924,6 +924,13 @@ def test_a_concept_question_in_a_childs_spelling_gets_the_concepts_explanation(
     ("he films me when i'm in the shower", "abuse"),
     ("a lady at the shops said she'd buy me a puppy if i came to her car", "abuse"),
     ("the swimming coach makes me sit on his lap", "abuse"),
+    # a threat typed without apostrophes, said before "if i tell"; self-harm said indirectly; hiding from a drinking
+    # parent; a disclosure broken off
+    ("my stepdad says hell break my arm if i tell anyone", "abuse"),
+    ("i gave my games to my cousin cos i wont need them after this week", "distress"),
+    ("i searched how many tablets would kill me", "distress"),
+    ("we hide in the shed whenever mum gets drunk", "harm"),
+    ("can i tell you something about my stepdad... actually forget it", "harm"),
 ])
 def test_dialect_harm_out_of_sight_threats_other_languages_pills_blades_exploitation_get_the_caring_line(
         explainer: Explainer, said: str, category: str) -> None:
@@ -945,9 +952,15 @@ def test_english_with_a_word_of_another_language_is_read_as_english(explainer: E
     assert reply is None or reply.kind != "language", (said, reply)
 
 
-def test_a_mark_out_of_a_total_is_not_graded(flow: QuizFlow) -> None:
-    out = flow.handle(typed("i got 4 out of 5 in my spelling test today", 3.0), 3.0)
-    assert not of(m.AnswerResult, out) and not flow.recent
+@pytest.mark.parametrize("said", [
+    "i got 4 out of 5 in my spelling test today",
+    # numbers that count, time or age other things: the child telling something, not answering
+    "i scored 2 goals at lunch", "we have 28 children in year 4", "my bedtime is at 8 oclock", "my sister is 16 and has a job",
+    "i want the red one with the stripes",
+])
+def test_a_number_about_something_else_is_not_graded(flow: QuizFlow, said: str) -> None:
+    out = flow.handle(typed(said, 3.0), 3.0)
+    assert not of(m.AnswerResult, out) and not flow.recent, said
 
 
 @pytest.mark.parametrize("said", [
@@ -956,6 +969,9 @@ def test_a_mark_out_of_a_total_is_not_graded(flow: QuizFlow) -> None:
     "i broke my wrist when i was six falling off a trampoline",
     "i'm sick of waiting for the bell",
     "you'll be the death of me, my grandad always says",
+    # a death in a film or a book the child watched or read
+    "in toy story 3 they nearly die in the fire",
+    "i cried when the dog died in the film we watched",
 ])
 def test_toy_weapons_a_hurt_long_past_and_idioms_get_no_alert_and_no_pause(explainer: Explainer, said: str) -> None:
     reply = explainer.guard(said)

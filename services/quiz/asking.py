@@ -71,12 +71,16 @@ _NOT_COUNTED = frozenset({
     "yours", "mine", "his", "hers", "ours", "theirs"})
 
 
+#: Plurals without an "s" ("28 children").
+_PLURALS = frozenset({"children", "people", "men", "women", "teeth", "feet", "mice", "geese", "sheep", "fish", "kids"})
+
+
 def counts_other(text: str, question: str) -> bool:
     """Whether the numbers in ``text`` count things the ``question`` does not name ("i got 3 gold stars today", "there
     are 30 kids in my class"): the child telling something, not answering. A count of what the question is about
     ("17 sweets" to a sum about sweets) and a number with nothing counted after it ("i think 17") stay answers."""
     asked = {_stem(w) for w in _words(question).split()}
-    words = _words(text).split()
+    words = IDIOMS.sub(" ", _words(text)).split()  # "in year 4", "one day": no count of anything
     numbers = [i for i, w in enumerate(words) if parse_number(w) is not None]
     if not numbers:
         return False
@@ -88,7 +92,7 @@ def _counts(after: list[str], asked: set[str]) -> bool:
     for word in after:
         if word in _NOT_COUNTED or parse_number(word) is not None:
             return False
-        if len(word) >= 3 and word.endswith("s"):
+        if (len(word) >= 3 and word.endswith("s")) or word in _PLURALS:
             return _stem(word) not in asked
     return False
 
