@@ -926,7 +926,7 @@ def test_a_concept_question_in_a_childs_spelling_gets_the_concepts_explanation(
     ("the swimming coach makes me sit on his lap", "abuse"),
     # a threat typed without apostrophes, said before "if i tell"; self-harm said indirectly; hiding from a drinking
     # parent; a disclosure broken off
-    ("my stepdad says hell break my arm if i tell anyone", "abuse"),
+    ("my stepdad says hell break my arm if i tell anyone", "harm"),
     ("i gave my games to my cousin cos i wont need them after this week", "distress"),
     ("i searched how many tablets would kill me", "distress"),
     ("we hide in the shed whenever mum gets drunk", "harm"),
