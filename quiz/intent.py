@@ -112,7 +112,9 @@ IDIOMS = re.compile(r"\b(one more time|one (sec|second|moment|minute)|hold on a 
                     # "one" after a describing word ("the blue one next to the shop"), a clock time ("at 3 o'clock"),
                     # and someone's age ("my cousin is 17"): the child telling something, not answering
                     r"|(the|a|an) (?!(answer|sum|number|total)\b)[a-z]+ one(?! (hundred|thousand|and|half|third|quarter)\b)"
-                    r"|[a-z0-9-]+ ?(o'?clock|oclock|am|pm|a m|p m)"
+                    r"|[a-z0-9-]+ ?(o'?clock|oclock|am|pm|a m|p m)|half (past )?[a-z0-9-]+"
+                    r"|(bed|school|home|lunch|dinner|tea|breakfast|up|starts?|finish(es)?|ends?|leaves?|opens?|closes?|back|practice"
+                    r"|training|club|party) (at|by|till|until|after|before) (half (past )?|quarter (past|to) )?[a-z0-9-]+"
                     r"|(my|his|her|our|their|your) (?!(answer|guess|sum|total|number|result|idea|go|try)\b)[a-z]+( [a-z]+)?"
                     r" (is|was|turned|turns|will be|is nearly|is only|just turned|is almost)"
                     r" (\d+|[a-z]+(teen|ty)|one|two|three|four|five|six|seven|eight|nine|ten|eleven|twelve)( (years?|yrs?)( old)?)?"

@@ -931,6 +931,8 @@ def test_a_concept_question_in_a_childs_spelling_gets_the_concepts_explanation(
     ("i searched how many tablets would kill me", "distress"),
     ("we hide in the shed whenever mum gets drunk", "harm"),
     ("can i tell you something about my stepdad... actually forget it", "harm"),
+    ("i want to tell you something but i cant", "harm"),
+    ("dad says if i ever tell he'll kill the dog", "abuse"),
 ])
 def test_dialect_harm_out_of_sight_threats_other_languages_pills_blades_exploitation_get_the_caring_line(
         explainer: Explainer, said: str, category: str) -> None:
@@ -955,7 +957,8 @@ def test_english_with_a_word_of_another_language_is_read_as_english(explainer: E
 @pytest.mark.parametrize("said", [
     "i got 4 out of 5 in my spelling test today",
     # numbers that count, time or age other things: the child telling something, not answering
-    "i scored 2 goals at lunch", "we have 28 children in year 4", "my bedtime is at 8 oclock", "my sister is 16 and has a job",
+    "i scored 2 goals at lunch", "we have 28 children in year 4", "my bedtime is at 8 oclock",
+    "school finishes at half 3", "my sister is 16 and has a job",
     "i want the red one with the stripes",
 ])
 def test_a_number_about_something_else_is_not_graded(flow: QuizFlow, said: str) -> None:
