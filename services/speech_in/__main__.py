@@ -125,7 +125,8 @@ class Listener:
 def run(config: SpeechInConfig, bus: Bus, stop: threading.Event) -> None:
     """Listen until ``stop`` (or until a WAV source ends)."""
     recognizer = make_recognizer(config.engine, vosk_model=config.vosk_model, whisper_model=config.whisper_model,
-                                 language=config.language, edge_whisper_model=config.edge_whisper_model)
+                                 language=config.language, edge_whisper_model=config.edge_whisper_model,
+                                 whisper_prompt=config.whisper_prompt)
     listener = Listener(config, recognizer, bus)
     bus.subscribe(topics.SPEECH_STATE, listener.on_speech_state)
     bus.watch("speech_out", listener.on_speaker)

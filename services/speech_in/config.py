@@ -20,6 +20,12 @@ class SpeechInConfig(Settings, frozen=True, kw_only=True):
     #: English on the Pi offline: tiny.en comes from a registry package (the Vosk English model does not).
     edge_whisper_model: str = "faster-whisper-tiny.en"
     language: str = "en"
+    #: faster-whisper: the text the decoder is told came before each utterance. Whisper writes on in
+    #: the style of what came before; written as a child thinking aloud, it keeps the "um", the
+    #: "and" and the "is" a child stops on ("Twelve plus five is..."), which the words end-of-turn
+    #: check needs to hear a pause as a pause (left to itself it writes "Well, plus 5." and the
+    #: child is cut off). Empty: no prompt. Measured with ``./run bench listening`` (issue 28).
+    whisper_prompt: str = "Um, so, like, it's... hmm, and then, uh, fifty... no wait, I think it's, um, twelve."
     #: "mic" (the default input device) or "wav" (a file, for tests and demos).
     source: Literal["mic", "wav"] = "mic"
     path: str = ""

@@ -28,10 +28,37 @@ _SYMBOLS = [
 ]
 
 
+#: Whisper writes a spoken number in two digit groups: "thirty three" as "30 3", "three hundred and
+#: forty" as "300 and 40". Joined, they read as the child said them (the quiz would read 3 and 40).
+_SPLIT_TENS = re.compile(r"\b([2-9]0) ([1-9])\b(?![.,]\d)")
+_SPLIT_HUNDREDS = re.compile(r"\b([1-9]00) and ([1-9]\d?)\b(?![.,]\d)")
+#: Whisper looping on a short utterance: words written three times or more in a row ("49 49 49").
+_LOOPED = re.compile(r"\b(\w[\w' ]*?)(?:[,]?\s+\1\b){2,}", re.IGNORECASE)
+_SENTENCES = re.compile(r"(?:[^.?!]|(?<=\d)\.(?=\d))+(?:[.?!]+|$)")
+
+
+def _once(text: str) -> str:
+    """``text`` with a sentence written again straight after itself ("Is it? Is it?") written once."""
+    kept: list[str] = []
+    for sentence in _SENTENCES.findall(text):
+        if not kept or _key(sentence) != _key(kept[-1]):
+            kept.append(sentence)
+    return " ".join(part.strip() for part in kept)
+
+
+def _key(sentence: str) -> str:
+    return re.sub(r"[^\w' ]+", "", sentence).strip().lower()
+
+
 def normalise(text: str) -> str:
-    """What recognisers write as maths symbols ("7x8", "3 + 4"), in words, as a child says it."""
+    """What recognisers write as maths symbols ("7x8", "3 + 4") in words, as a child says it; a
+    number Whisper split in digit groups ("30 3", "300 and 40") joined; a phrase it wrote over and
+    over ("Is it? Is it? Is it?") written once."""
     for pattern, words in _SYMBOLS:
         text = pattern.sub(words, text)
+    text = _SPLIT_TENS.sub(lambda m: str(int(m[1]) + int(m[2])), text)
+    text = _SPLIT_HUNDREDS.sub(lambda m: str(int(m[1]) + int(m[2])), text)
+    text = _once(_LOOPED.sub(r"\1", text))
     return re.sub(r"\s+", " ", text).strip()
 
 
@@ -91,7 +118,7 @@ class WhisperRecognizer:
     #: faster-whisper's ``no_speech_threshold``.
     NO_SPEECH = 0.6
 
-    def __init__(self, model: str, language: str) -> None:
+    def __init__(self, model: str, language: str, prompt: str = "") -> None:
         from faster_whisper import WhisperModel
         from faster_whisper.tokenizer import Tokenizer
 
@@ -102,7 +129,11 @@ class WhisperRecognizer:
         self._language = language if self._model.model.is_multilingual else None
         tokenizer = Tokenizer(self._model.hf_tokenizer, self._model.model.is_multilingual, task="transcribe", language=language)
         self._tokenizer = tokenizer
-        self._prompt = [*tokenizer.sot_sequence, tokenizer.no_timestamps]
+        # ``prompt`` is given as the text before this utterance (Whisper's previous-text slot, as
+        # faster-whisper's ``initial_prompt``): the decoder writes on in its style.
+        self._initial = prompt.strip() or None
+        before = [tokenizer.sot_prev, *tokenizer.encode(" " + self._initial)] if self._initial else []
+        self._prompt = [*before, *tokenizer.sot_sequence, tokenizer.no_timestamps]
         self._lock = threading.Lock()
         # The first decode builds CTranslate2's caches (seconds); pay for it at start-up, not on the child's first words.
         self.transcribe(np.zeros(SAMPLE_RATE, np.float32))
@@ -112,7 +143,7 @@ class WhisperRecognizer:
         with self._lock:
             if len(audio) <= (self.SHORT_WINDOW_SEC - 0.5) * SAMPLE_RATE:
                 return self._short(audio)
-            segments, _info = self._model.transcribe(audio, **WHISPER_FAST, language=self._language)
+            segments, _info = self._model.transcribe(audio, **WHISPER_FAST, language=self._language, initial_prompt=self._initial)
             segments = list(segments)
         text = " ".join(s.text.strip() for s in segments).strip()
         if not segments:
@@ -171,12 +202,16 @@ def pick_engine(engine: str, *, vosk_model: str = "", whisper_model: str = "", e
     return ("vosk", vosk_model) if ModelStore().has(vosk_model) else ("whisper", edge_whisper_model)
 
 
-def make_recognizer(engine: str, *, vosk_model: str, whisper_model: str, language: str, edge_whisper_model: str = "") -> Recognizer:
-    """The recogniser ``engine`` names ("auto", "vosk" or "whisper"), loaded and warmed up."""
+def make_recognizer(engine: str, *, vosk_model: str, whisper_model: str, language: str, edge_whisper_model: str = "",
+                    whisper_prompt: str = "") -> Recognizer:
+    """The recogniser ``engine`` names ("auto", "vosk" or "whisper"), loaded and warmed up.
+
+    ``whisper_prompt``: the text Whisper is told came before each utterance (see ``SpeechInConfig``).
+    """
     chosen, model = pick_engine(engine, vosk_model=vosk_model, whisper_model=whisper_model, edge_whisper_model=edge_whisper_model)
     try:
         if chosen == "vosk":
             return VoskRecognizer(model)
-        return WhisperRecognizer(model, language)
+        return WhisperRecognizer(model, language, whisper_prompt)
     except (OSError, RuntimeError) as exc:
         raise SpeechError(f"cannot load the {chosen} recogniser {model}: {exc}") from exc

@@ -118,12 +118,36 @@ UNFINISHED = re.compile(
     r"|(what|how|why|where|when|who|which) (do|does|did|can|could|would|should|will)"
     r"|(i|we)( really| just| still)? (need|want|think|guess|reckon|have|got|'?d say|would say|will say)"
     r"|let me|(?<!you )(give|tell|show) me|i think (it|that|the answer)"
+    # A hedge with nothing after it ("I think, maybe..."), a decimal point with no digits yet ("Two
+    # point..."), and a child saying they are still working it out ("Hang on", "Let me see").
+    r"|maybe|probably|perhaps|like|point|hang on|let me (see|count|work it out)|one (sec|second|moment)"
+    r"|(just|wait) a (sec|second|minute|moment)|(i'?m |i am )?(still )?thinking"
     r")\W*$"
     # A question's opening and nothing else: "Is it...", "Do we...".
     r"|^(is|are|was|can|could|do|does|did|will|would|should) (it|this|that|the answer)\W*$"
     # Whisper writes a voice that trails off with a comma, a dash or dots ("Fifty,", "I think it's...").
     r"|(,|-|\.\.\.|…)\s*$"
 )
+_TRAILING_OFF = re.compile(r"(,|-|\.\.\.|…)\s*$")
+#: "... what the question was.", "I don't know where it is.": a clause opened by a question word
+#: ends on its verb, so "was" or "is" there ends the sentence (alone, "Twelve plus five is" does not).
+_CLAUSE_ENDS_ON_VERB = re.compile(r"\b(what|where|who|which|how (much|many|big|long|old))\b(\s+[\w']+)+\s+(is|are|was|were)\W*$")
+_NUMBER = rf"(\d+(\.\d+)?|(?:(?:{'|'.join(sorted({*UNITS, *TENS, *SCALES}, key=len, reverse=True))})[\s-]*)+)"
+#: A sum said over with no result yet ("Four times six.", "Twelve plus five"): the child is working
+#: it out aloud; the result comes after the pause. A question ("Four times six?") is a whole turn.
+_SUM_SO_FAR = re.compile(rf"\b{_NUMBER}\s+(times|plus|minus|divided by|multiplied by|take away|add)\s+{_NUMBER}\s*[.!]?\s*$")
+
+
+def unfinished(said: str) -> bool:
+    """Whether a transcript so far (lower case) cannot end the child's turn: the words check waits on it to the bound."""
+    if not said:
+        return True
+    if _CLAUSE_ENDS_ON_VERB.search(said):
+        return bool(_TRAILING_OFF.search(said))
+    # A child counting aloud ("Ten, eleven...") is working the answer out.
+    return bool(UNFINISHED.search(said) or _SUM_SO_FAR.search(said) or counting_on(said))
+
+
 #: Number words a number can go on from ("Fifty... six", "A hundred... and twenty"): an utterance
 #: ending on one is asked again after ``again_after_sec`` of quiet rather than closed at once.
 GOES_ON = re.compile(r"\b(twenty|thirty|forty|fifty|sixty|seventy|eighty|ninety|hundred|thousand|[2-9]0|[1-9]00)\W*$")
@@ -219,8 +243,7 @@ class SmartTurnAndWords:
             return p
         self.heard = self._written
         said = self.heard[0].lower()
-        if not said or UNFINISHED.search(said) or counting_on(said):
-            # A child counting aloud ("Ten, eleven...") is working the answer out: heard out to the bound.
+        if unfinished(said):
             return 0.0
         # Words that may go on ("Fifty..."), or that mean nothing yet to the quiz
         # ("Maybe", "Wait": a child who has finished has said an answer, a question or a request),

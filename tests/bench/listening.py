@@ -495,6 +495,8 @@ def main() -> None:
                         help="Silero's level gate: louder than the room by this to open an utterance (speech-in's vad_open_factor)")
     parser.add_argument("--hold-factor", type=float, default=defaults.vad_hold_factor,
                         help="and by this to keep one open (speech-in's vad_hold_factor)")
+    parser.add_argument("--prompt", default=defaults.whisper_prompt,
+                        help="the text Whisper is told came before each utterance (speech-in's whisper_prompt; '' for none)")
     args = parser.parse_args()
 
     print(f"synthesising (cached in {CACHE}) ...", flush=True)
@@ -518,7 +520,7 @@ def main() -> None:
 
     smart = SmartTurn(model_path("smart-turn-v3.2-cpu.onnx"))
     vad_model = model_path("silero_vad.onnx")
-    recognizers = {name: WhisperRecognizer(name, "en") for name in args.recognizers}
+    recognizers = {name: WhisperRecognizer(name, "en", args.prompt) for name in args.recognizers}
 
     def silero() -> SileroDetector:
         return SileroDetector(vad_model, threshold=defaults.vad_threshold, open_factor=args.open_factor, hold_factor=args.hold_factor)

@@ -84,7 +84,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             read_wav(path)
         config = configure(args)
         recognizer = make_recognizer(config.engine, vosk_model=config.vosk_model, whisper_model=config.whisper_model,
-                                     language=config.language, edge_whisper_model=config.edge_whisper_model)
+                                     language=config.language, edge_whisper_model=config.edge_whisper_model,
+                                     whisper_prompt=config.whisper_prompt)
         segmenter = segmenter_for(config, recognizer)
         for path in args.files:
             for line in listen(path, segmenter, recognizer):
