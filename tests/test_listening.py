@@ -19,9 +19,18 @@ import pytest
 
 from heedful.quiz.intent import Intent, classify
 from heedful.services.speech_in.config import SpeechInConfig
-from heedful.services.speech_in.recognizers import WhisperRecognizer
+from heedful.services.speech_in.recognizers import WhisperRecognizer, normalise
 from heedful.services.speech_in.sources import to_16k
-from heedful.services.speech_in.turns import GOES_ON, UNFINISHED, Segmenter, SmartTurn, SmartTurnAndWords, counting_on, segmenter_for
+from heedful.services.speech_in.turns import (
+    GOES_ON,
+    UNFINISHED,
+    Segmenter,
+    SmartTurn,
+    SmartTurnAndWords,
+    counting_on,
+    segmenter_for,
+    unfinished,
+)
 from heedful.services.speech_in.vad import SAMPLE_RATE, WINDOW, WINDOW_SEC, EnergyDetector, RoomLevel, SileroDetector
 from heedful.services.speech_out.synth import PiperSynth
 from heedful.services.tools.models.catalogue import for_profile
@@ -240,6 +249,59 @@ def test_a_child_who_stops_after_i_need_or_counting_is_waited_for(piper: PiperSy
     assert heard.why == "finished" and heard.closed - heard.end <= 0.3 + WINDOW_SEC, (heard.closed - heard.end, heard.heard)
 
 
+def test_a_sum_a_hedge_or_a_helper_with_nothing_after_it_is_unfinished() -> None:
+    """The pauses a thinking child makes where the words so far read as a sentence to the old rules."""
+    for said in ("Four times six.", "Well, plus five.", "12 plus 5", "I think maybe.", "Two point.", "Hang on.", "Let me see.",
+                 "I really don't.", "I'm still thinking.", "300 in.", "So, if you take them away...", ""):
+        assert unfinished(said.lower()), said
+    for said in ("What is four times six?", "Six times seven is forty two.", "I forgot what the question was.",
+                 "I don't know what it is.", "Three hundred and forty.", "2.5", "Fifty six.", "I don't know.", "Can I have a hint?",
+                 "I like it."):
+        assert not unfinished(said.lower()), said
+
+
+def test_whisper_s_split_numbers_are_joined_and_its_loops_written_once() -> None:
+    """tiny.en writes "thirty three" as "30 3" (the quiz read 3) and loops on a short utterance."""
+    assert classify(normalise("300 and 40.")) == Intent("answer", 340.0)
+    assert classify(normalise("30 3")) == Intent("answer", 33.0)
+    assert normalise("Is it? Is it? Is it? Is it") == "Is it?"
+    assert normalise("Can we have a break? Can we have a break?") == "Can we have a break?"
+    assert normalise("49 49 49") == "49"
+    # A child's own repeats and corrections, and decimals, stay as written.
+    for kept in ("Fifty, fifty six.", "Two, two.", "Is it 2.5? Yes.", "30, 3", "It's 20.5", "Ten, eleven, twelve."):
+        assert normalise(kept) == kept, kept
+
+
+@pytest.fixture(scope="module")
+def child_tiny() -> WhisperRecognizer:
+    """tiny.en told, as speech-in tells it, that a child thinking aloud came before."""
+    return WhisperRecognizer("faster-whisper-tiny.en", "en", SpeechInConfig().whisper_prompt)
+
+
+def test_told_a_child_came_before_whisper_keeps_the_word_a_child_stops_on(piper: PiperSynth, child_tiny: WhisperRecognizer) -> None:
+    """Left to itself tiny.en writes "Two point" as "2." and "So if you take them away" as a sentence: each was cut there.
+
+    A finished answer still closes after 0.3 s of quiet, and its words are the quiz's.
+    """
+    for first, then in (("Two point", "five."), ("So if you take them away", "it's thirty two.")):
+        audio = np.concatenate([quiet(1.0), voice(piper, first), quiet(1.5), voice(piper, then), quiet(3.5)])
+        heard = run(Segmenter(silero(), end_of_turn=SmartTurnAndWords(None, child_tiny)), audio)
+        assert len(heard) == 1, [(u.end, u.why, u.heard) for u in heard]
+    (heard,) = run(Segmenter(silero(), end_of_turn=SmartTurnAndWords(None, child_tiny)),
+                   np.concatenate([quiet(1.0), voice(piper, "Twenty four."), quiet(2.0)]))
+    assert heard.why == "finished" and heard.closed - heard.end <= 0.3 + WINDOW_SEC, (heard.closed - heard.end, heard.heard)
+    assert heard.heard is not None and classify(heard.heard[0]) == Intent("answer", 24.0), heard.heard
+
+
+def test_an_utterance_waited_for_to_the_bound_keeps_the_words_read_in_its_pause(piper: PiperSynth, tiny: WhisperRecognizer) -> None:
+    """Written again from a longer tail at the bound, Whisper wrote other words than those the check had read."""
+    audio = np.concatenate([quiet(1.0), voice(piper, "I think, maybe"), quiet(3.5)])
+    segmenter = Segmenter(silero(), end_of_turn=SmartTurnAndWords(None, tiny), max_pause_sec=3.0)
+    (heard,) = run(segmenter, audio)
+    assert heard.why == "silence" and heard.closed - heard.end >= 3.0 - 0.2, heard
+    assert heard.heard is not None and unfinished(heard.heard[0].lower()), heard.heard
+
+
 @pytest.fixture(scope="module")
 def steady(piper: PiperSynth) -> Callable[[str], np.ndarray]:
     """Piper's joe without its sampled noise (the module's ``piper``): the same sound every run."""
@@ -322,7 +384,9 @@ def test_heedful_listen_prints_one_json_line_per_utterance(tmp_path: Path, piper
     lines = [json.loads(line) for line in out.stdout.splitlines()]
     assert [set(line) for line in lines] == [{"file", "start", "end", "text"}] * 3, lines
     assert [line["file"] for line in lines] == [str(first), str(first), str(second)]
-    assert "56" in lines[0]["text"] and "hint" in lines[1]["text"].lower() and "12" in lines[2]["text"], lines
+    # Told a child came before (speech-in's whisper_prompt), Whisper writes numbers as said: "Fifty-six.".
+    assert classify(lines[0]["text"]) == Intent("answer", 56.0) and "hint" in lines[1]["text"].lower(), lines
+    assert classify(lines[2]["text"]) == Intent("answer", 12.0), lines
     assert 0.9 <= lines[0]["start"] < lines[0]["end"] < lines[1]["start"] < lines[1]["end"], lines
 
 

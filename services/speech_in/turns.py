@@ -111,7 +111,8 @@ class SmartTurn:
 #: "no" and "actually" start a correction ("Twelve, no... thirteen").
 UNFINISHED = re.compile(
     r"\b(um+|uh+|uhm+|erm*|hmm+|mm+|the|a|an|and|or|but|so|if|because|then|is|are|was|it'?s|that'?s|than|of|to|for|by|with"
-    r"|from|times|plus|minus|divided|multiplied|add|take|equals|let me think|i think it'?s|wait|hold on|i mean|no|actually"
+    r"|from|in|into|on|at|about|between|times|plus|minus|divided|multiplied|add|take|equals"
+    r"|let me think|i think it'?s|wait|hold on|i mean|no|actually"
     # A sentence broken off before its verb or its object: a subject with no verb yet ("How do I...",
     # "Can we..."), a question word with only its helper ("What does..."), a modal with no verb ("It
     # could be..."), a verb with nothing after it ("I need...", "Give me...", "I think it...").
