@@ -279,11 +279,11 @@ def child_tiny() -> WhisperRecognizer:
 
 
 def test_told_a_child_came_before_whisper_keeps_the_word_a_child_stops_on(piper: PiperSynth, child_tiny: WhisperRecognizer) -> None:
-    """Left to itself tiny.en writes "Two point" as "2." and "So if you take them away" as a sentence: each was cut there.
+    """Left to itself tiny.en writes a child's "Nine, no wait..." as "9, no way.", a whole sentence: it was cut there.
 
     A finished answer still closes after 0.3 s of quiet, and its words are the quiz's.
     """
-    for first, then in (("Two point", "five."), ("So if you take them away", "it's thirty two.")):
+    for first, then in (("Nine, no wait", "ten."), ("Two point", "five.")):
         audio = np.concatenate([quiet(1.0), voice(piper, first), quiet(1.5), voice(piper, then), quiet(3.5)])
         heard = run(Segmenter(silero(), end_of_turn=SmartTurnAndWords(None, child_tiny)), audio)
         assert len(heard) == 1, [(u.end, u.why, u.heard) for u in heard]
