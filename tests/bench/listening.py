@@ -1,13 +1,14 @@
 """Listening benchmark (not a test): voice activity, end of turn and recognisers on a child's quiz talk in noise.
 
     ./run bench listening [--snr 20 10 5] [--recognizers whisper-tiny.en whisper-base] [--items N] [--part tune|held-out]
-                          [--said FILE] [--noise both|babble|fan ...] [--open-factor F --hold-factor F] [--show]
+                          [--said FILE] [--noise both|babble|fan ...] [--open-factor F --hold-factor F] [--prompt TEXT] [--show]
 
 ``--said FILE`` reads the utterances from a file instead of ``SAID`` (one a
 line, "|" a pause inside one, blank lines and lines starting with "#"
 skipped), so that a held-out set kept outside the repository can be run.
 ``--noise`` picks the room: babble and the fan together (the default), or
-either alone, in turn.
+either alone, in turn. ``--prompt`` is the text Whisper is told came before
+each utterance (speech-in's ``whisper_prompt``; ``--prompt ''`` for none).
 
 What a child says in this quiz (answers, answers with "um" pauses of 0.6 to
 2.0 s inside them, questions, requests, "I don't know", "let me think"),
