@@ -55,7 +55,12 @@ class SpeechInConfig(Settings, frozen=True, kw_only=True):
     #: but utterances with a pause inside cut in two 44% / 39% / 36%. Since the words check waits on a
     #: sentence broken off before its verb or object ("I need.", "How do I?") and on counting aloud,
     #: "words" cuts 11.8% of them on the bench's tune half (35.3% before) and 10.5% on its held-out
-    #: half (26.3% before), close p50 unchanged (tiny.en, 10 dB, load 4-6).
+    #: half (26.3% before), close p50 unchanged (tiny.en, 10 dB, load 4-6). Since Whisper is told a
+    #: child thinking aloud came before (``whisper_prompt``), a sum with no result, a hedge, "point"
+    #: or a helper verb with nothing after waits, and words the quiz cannot read yet are heard out
+    #: to the bound (not 1 s): cut 11.8% -> 0% (tune, in-sample), 60% -> 15% (heldout-listen6,
+    #: in-sample), 48% -> 28% (a fresh set, run once before and once after); pairs merged 0% ->
+    #: 12.5%, 12.5% -> 25%, 25% -> 0%; transcript p50 0.28-0.32 s (load 4-9).
     end_of_turn: Literal["smart-turn+words", "smart-turn", "words", "silence"] = "words"
     turn_model: str = "smart-turn-v3.2-cpu.onnx"
     #: Quiet after which the end of turn is asked; a finished answer is closed then. 0.2 s cut
