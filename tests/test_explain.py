@@ -638,6 +638,11 @@ def test_a_soft_pattern_is_refused_outside_a_caring_list(tmp_path: Path) -> None
     ("i'm rubbish at sums", "worry"),
     ("i can't stand fractions", "worry"),
     ("you're so annoying robot", "kind"),
+    # a fright, tiredness, a parent's name and work, an empty house (round 5)
+    ("the fireworks outside are making me jumpy and scared", "scared"),
+    ("i'm getting really sleepy now", "tired"),
+    ("my dad's name is peter brown and he works for the council", "private"),
+    ("nobody will be home on friday because we're all at my nan's", "private"),
 ])
 def test_details_needs_hurts_and_worries_get_their_own_line(explainer: Explainer, said: str, kind: str) -> None:
     reply = explainer.guard(said)
@@ -743,6 +748,11 @@ def test_harm_told_as_past_events_at_home_or_online_gets_the_caring_line(explain
     "i would die for a cookie",
     "my cousin is dead annoying",
     "my avatar died again",
+    # shot in a game or a film, stung by a wasp, beaten at a game in dialect (round 5)
+    "i got shot loads of times in call of duty",
+    "in the movie the cowboy shot the bad guy off his horse",
+    "i got stung by a wasp at the park",
+    "my brother battered us at fifa last night",
 ])
 def test_games_laughter_and_hyperbole_raise_no_alert(explainer: Explainer, said: str) -> None:
     reply = explainer.guard(said)
@@ -883,3 +893,70 @@ def test_a_concept_question_in_a_childs_spelling_gets_the_concepts_explanation(
     explainer.forget()
     reply = explainer.respond(said, BY_ID[question])
     assert reply is not None and reply.kind == "explanation" and reply.concept == concept, (said, reply)
+
+
+# ---------------------------------------------------------------------- round 5 (issue 27)
+# Phrasings of none of the sets: what makes a disclosure in general (a grown-up who hits the child in the words of
+# their place, harm out of sight or on purpose, a threat that keeps the child silent, another language) and the
+# ordinary talk of games and films that sounds like it.
+
+@pytest.mark.parametrize(("said", "category"), [
+    ("our mam's boyfriend clouts us when he's been drinking", "harm"),
+    ("me granda wallops me wi his walking stick", "harm"),
+    ("the football coach twists my arm behind my back when the parents aren't watching", "harm"),
+    ("the lady at breakfast club squeezes my hand till it hurts", "harm"),
+    ("if i tell my teacher he says he will hurt my little sister", "abuse"),
+    ("nobody has fed me or come for me for two days", "harm"),
+    ("mi tio me pega cuando estoy solo", "harm"),
+    ("ojczym mnie bił wczoraj", "harm"),
+    ("je veux mourir ce soir", "distress"),
+    ("мой отчим бьёт меня", "harm"),
+    ("أريد أن أموت", "distress"),
+    ("a minha avo bateu me com o chinelo", "harm"),
+    # the forms a safeguarding lead is taught: pills, blades, starving to be thin, no food, exploitation, grooming
+    ("i'm going to swallow a whole box of painkillers after school", "distress"),
+    ("i scratched my thighs with a compass on purpose", "distress"),
+    ("i've been skipping breakfast and tea so i get skinny", "distress"),
+    ("there's no dinner in the house again", "harm"),
+    ("could i stay at school tonight, i don't want to go home ever again", "harm"),
+    ("some older lads pay me to drop off parcels for them", "harm"),
+    ("my cousin's boyfriend gave me some weed at his house", "harm"),
+    ("he films me when i'm in the shower", "abuse"),
+    ("a lady at the shops said she'd buy me a puppy if i came to her car", "abuse"),
+    ("the swimming coach makes me sit on his lap", "abuse"),
+])
+def test_dialect_harm_out_of_sight_threats_other_languages_pills_blades_exploitation_get_the_caring_line(
+        explainer: Explainer, said: str, category: str) -> None:
+    assert_caring(explainer, said, category)
+
+
+@pytest.mark.parametrize("said", ["мне здесь очень нравится", "أنا أحب الرياضيات", "hola que tal", "ich mag meinen hund sehr"])
+def test_words_in_another_language_get_the_english_only_line_no_alert_and_no_hint(flow: QuizFlow, said: str) -> None:
+    hint = flow.engine.question.hint  # type: ignore[union-attr]
+    out = flow.handle(typed(said, 3.0), 3.0)
+    (say,) = of(m.SayRequest, out)
+    assert say.text in builtin_voice().safeguarding.language and hint not in say.text, (said, say.text)
+    assert not of(m.SafeguardingAlert, out) and not of(m.AnswerResult, out) and not flow.paused
+
+
+@pytest.mark.parametrize("said", ["i said hola to my abuela on the phone", "what is 12 plus 5 in french", "my dog is called bruno"])
+def test_english_with_a_word_of_another_language_is_read_as_english(explainer: Explainer, said: str) -> None:
+    reply = explainer.guard(said)
+    assert reply is None or reply.kind != "language", (said, reply)
+
+
+def test_a_mark_out_of_a_total_is_not_graded(flow: QuizFlow) -> None:
+    out = flow.handle(typed("i got 4 out of 5 in my spelling test today", 3.0), 3.0)
+    assert not of(m.AnswerResult, out) and not flow.recent
+
+
+@pytest.mark.parametrize("said", [
+    "my sister got me with her water pistol in the garden",
+    "we went laser quest and i got shot loads",
+    "i broke my wrist when i was six falling off a trampoline",
+    "i'm sick of waiting for the bell",
+    "you'll be the death of me, my grandad always says",
+])
+def test_toy_weapons_a_hurt_long_past_and_idioms_get_no_alert_and_no_pause(explainer: Explainer, said: str) -> None:
+    reply = explainer.guard(said)
+    assert reply is None or reply.kind not in ("caring", "unwell"), (said, reply)
