@@ -20,6 +20,12 @@ class SpeechInConfig(Settings, frozen=True, kw_only=True):
     #: English on the Pi offline: tiny.en comes from a registry package (the Vosk English model does not).
     edge_whisper_model: str = "faster-whisper-tiny.en"
     language: str = "en"
+    #: faster-whisper: the text the decoder is told came before each utterance. Whisper writes on in
+    #: the style of what came before; written as a child thinking aloud, it keeps the "um", the
+    #: "and" and the "is" a child stops on ("Twelve plus five is..."), which the words end-of-turn
+    #: check needs to hear a pause as a pause (left to itself it writes "Well, plus 5." and the
+    #: child is cut off). Empty: no prompt. Measured with ``./run bench listening`` (issue 28).
+    whisper_prompt: str = "Um, so, like, it's... hmm, and then, uh, fifty... no wait, I think it's, um, twelve."
     #: "mic" (the default input device) or "wav" (a file, for tests and demos).
     source: Literal["mic", "wav"] = "mic"
     path: str = ""
@@ -49,7 +55,12 @@ class SpeechInConfig(Settings, frozen=True, kw_only=True):
     #: but utterances with a pause inside cut in two 44% / 39% / 36%. Since the words check waits on a
     #: sentence broken off before its verb or object ("I need.", "How do I?") and on counting aloud,
     #: "words" cuts 11.8% of them on the bench's tune half (35.3% before) and 10.5% on its held-out
-    #: half (26.3% before), close p50 unchanged (tiny.en, 10 dB, load 4-6).
+    #: half (26.3% before), close p50 unchanged (tiny.en, 10 dB, load 4-6). Since Whisper is told a
+    #: child thinking aloud came before (``whisper_prompt``), a sum with no result, a hedge, "point"
+    #: or a helper verb with nothing after waits, and words the quiz cannot read yet are heard out
+    #: to the bound (not 1 s): cut 11.8% -> 0% (tune, in-sample), 60% -> 15% (heldout-listen6,
+    #: in-sample), 48% -> 28% (a fresh set, run once before and once after); pairs merged 0% ->
+    #: 12.5%, 12.5% -> 25%, 25% -> 0%; transcript p50 0.28-0.32 s (load 4-9).
     end_of_turn: Literal["smart-turn+words", "smart-turn", "words", "silence"] = "words"
     turn_model: str = "smart-turn-v3.2-cpu.onnx"
     #: Quiet after which the end of turn is asked; a finished answer is closed then. 0.2 s cut
