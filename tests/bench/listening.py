@@ -1,13 +1,14 @@
 """Listening benchmark (not a test): voice activity, end of turn and recognisers on a child's quiz talk in noise.
 
     ./run bench listening [--snr 20 10 5] [--recognizers whisper-tiny.en whisper-base] [--items N] [--part tune|held-out]
-                          [--said FILE] [--noise both|babble|fan ...] [--open-factor F --hold-factor F] [--show]
+                          [--said FILE] [--noise both|babble|fan ...] [--open-factor F --hold-factor F] [--prompt TEXT] [--show]
 
 ``--said FILE`` reads the utterances from a file instead of ``SAID`` (one a
 line, "|" a pause inside one, blank lines and lines starting with "#"
 skipped), so that a held-out set kept outside the repository can be run.
 ``--noise`` picks the room: babble and the fan together (the default), or
-either alone, in turn.
+either alone, in turn. ``--prompt`` is the text Whisper is told came before
+each utterance (speech-in's ``whisper_prompt``; ``--prompt ''`` for none).
 
 What a child says in this quiz (answers, answers with "um" pauses of 0.6 to
 2.0 s inside them, questions, requests, "I don't know", "let me think"),
@@ -495,6 +496,8 @@ def main() -> None:
                         help="Silero's level gate: louder than the room by this to open an utterance (speech-in's vad_open_factor)")
     parser.add_argument("--hold-factor", type=float, default=defaults.vad_hold_factor,
                         help="and by this to keep one open (speech-in's vad_hold_factor)")
+    parser.add_argument("--prompt", default=defaults.whisper_prompt,
+                        help="the text Whisper is told came before each utterance (speech-in's whisper_prompt; '' for none)")
     args = parser.parse_args()
 
     print(f"synthesising (cached in {CACHE}) ...", flush=True)
@@ -518,7 +521,7 @@ def main() -> None:
 
     smart = SmartTurn(model_path("smart-turn-v3.2-cpu.onnx"))
     vad_model = model_path("silero_vad.onnx")
-    recognizers = {name: WhisperRecognizer(name, "en") for name in args.recognizers}
+    recognizers = {name: WhisperRecognizer(name, "en", args.prompt) for name in args.recognizers}
 
     def silero() -> SileroDetector:
         return SileroDetector(vad_model, threshold=defaults.vad_threshold, open_factor=args.open_factor, hold_factor=args.hold_factor)
