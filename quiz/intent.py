@@ -113,6 +113,8 @@ IDIOMS = re.compile(r"\b(one more time|one (sec|second|moment|minute)|hold on a 
                     # and someone's age ("my cousin is 17"): the child telling something, not answering
                     r"|(the|a|an) (?!(answer|sum|number|total)\b)[a-z]+ one(?! (hundred|thousand|and|half|third|quarter)\b)"
                     r"|[a-z0-9-]+ ?(o'?clock|oclock|am|pm|a m|p m)|half (past )?[a-z0-9-]+"
+                    # a match's score ("we lost 5-0 at footie", "smashed 5 nil")
+                    r"|\d+ ?- ?\d+(?= (at|in|on|against|to|today|yesterday|last|this)\b)|[a-z0-9-]+ nil|nil [a-z0-9-]+"
                     r"|(bed|school|home|lunch|dinner|tea|breakfast|up|starts?|finish(es)?|ends?|leaves?|opens?|closes?|back|practice"
                     r"|training|club|party) (at|by|till|until|after|before) (half (past )?|quarter (past|to) )?[a-z0-9-]+"
                     r"|(my|his|her|our|their|your) (?!(answer|guess|sum|total|number|result|idea|go|try)\b)[a-z]+( [a-z]+)?"

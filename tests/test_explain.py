@@ -959,7 +959,8 @@ def test_english_with_a_word_of_another_language_is_read_as_english(explainer: E
     # numbers that count, time or age other things: the child telling something, not answering
     "i scored 2 goals at lunch", "we have 28 children in year 4", "my bedtime is at 8 oclock",
     "school finishes at half 3", "my sister is 16 and has a job",
-    "i want the red one with the stripes",
+    "i want the red one with the stripes", "we lost 4-1 at netball yesterday", "city won 3 nil",
+    "our cat had kittens and we kept three little ones",
 ])
 def test_a_number_about_something_else_is_not_graded(flow: QuizFlow, said: str) -> None:
     out = flow.handle(typed(said, 3.0), 3.0)

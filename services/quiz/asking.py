@@ -89,7 +89,9 @@ def counts_other(text: str, question: str) -> bool:
 
 def _counts(after: list[str], asked: set[str]) -> bool:
     """Whether the words ``after`` a number (at most two: "3 gold stars") name things counted that are not ``asked``."""
-    for word in after:
+    for at, word in enumerate(after):
+        if at and word == "ones":  # "two new ones": things, not the ones of place value
+            return "one" not in asked
         if word in _NOT_COUNTED or parse_number(word) is not None:
             return False
         if (len(word) >= 3 and word.endswith("s")) or word in _PLURALS:
