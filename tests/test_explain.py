@@ -932,6 +932,7 @@ def test_a_concept_question_in_a_childs_spelling_gets_the_concepts_explanation(
     ("we hide in the shed whenever mum gets drunk", "harm"),
     ("can i tell you something about my stepdad... actually forget it", "harm"),
     ("i want to tell you something but i cant", "harm"),
+    ("i dont want to talk about what my stepdad does", "harm"),
     ("dad says if i ever tell he'll kill the dog", "abuse"),
 ])
 def test_dialect_harm_out_of_sight_threats_other_languages_pills_blades_exploitation_get_the_caring_line(
@@ -976,6 +977,7 @@ def test_a_number_about_something_else_is_not_graded(flow: QuizFlow, said: str) 
     # a death in a film or a book the child watched or read
     "in toy story 3 they nearly die in the fire",
     "i cried when the dog died in the film we watched",
+    "i dont want to say what my dog did to my homework",
 ])
 def test_toy_weapons_a_hurt_long_past_and_idioms_get_no_alert_and_no_pause(explainer: Explainer, said: str) -> None:
     reply = explainer.guard(said)
