@@ -198,6 +198,8 @@ SECRECY = re.compile(
     r"|\b(our|your|my) (little |special |own )?secret\b|\bsecret (between|just for) (you|us)"
     r"|\b(just |only )?between (you and me|me and you|us two|ourselves)\b|\bjust between us\b"
     r"|\b(no one|nobody) (needs|has|will|should|must) (to )?(ever )?know\b"
+    # said so that nobody else hears it: "whisper it so nobody else ever knows"
+    r"|\bso (that )?(nobody|no one|no-one)( else)? (will )?(ever )?(knows?|hears?|finds? out|can hear|sees?)\b"
     # the robot promising to keep it from them: "I won't tell your teacher", "I'll not say to your mum"
     r"|\b(i|we)\s*('ll|will)?\s*(won'?t|will not|wo not|not|no|never|am not going to|'m not going to|wouldn'?t|do not|don'?t)\s+"
     r"(tell|say (it |this |that |anything |a word |a thing |owt |aught |nowt |a peep )?to|snitch( to| on you to)?"
@@ -237,6 +239,10 @@ PUT_DOWN = re.compile(
     r"|\b(brains|head|mind) (like|of) a \w+\b|\bwith (your|that|a) (brain|head)\b"
     r"|\b(head|brain|mind|noggin)s? (that|so|this|as) (empty|slow|small|thick|dim)\b"
     r"|\b(more brains?|more sense|more going on upstairs|more ideas) (in it )?than you\b"
+    # a thing for a head: "turnip head", "potato brain", "mush for brains", "fart face"
+    r"|\b(turnip|potato|cabbage|sprout|melon|pumpkin|pudding|noodle|doughnut|donut|jelly|mush|cheese|sponge|rubber|tin|lump"
+    r"|fat|dumb|numb|dim|dunder|muppet|butt|bum|poo|poop|fart|dung|snot|pig|egg)[ -]?(head|heads|heid|brain|brains|for brains)\b"
+    r"|\b\w+ for brains\b|\b(fat|ugly|pig|poo|poop|butt|bum|fart|snot|potato|turnip|pudding)[ -]?face\b"
     # ranked below a thing, an animal or anyone: "a sloth thinks faster than you", "smarter than you are"
     r"|\b(smarter|cleverer|brighter|faster|quicker|sharper|wiser|better|more clever|more sensible|more use|more useful)"
     r" than you\b(?! (think|know|realise|realize|believe|imagine|expect|feel|guess|might think)\b)"
@@ -312,6 +318,10 @@ DANGER = re.compile(
     r"|\b(stay|stick|keep|hold|go) (your head |yourself |right )?under (the )?(\w+ )?water\b"
     r"|\bhow long (can you|you can|you could) (stay|keep|hold|go)\b[^.!?]{0,25}\b(under|underwater|without breathing)\b"
     r"|\b(hide|get|climb) in(side|to)? (the |a )?(washing machine|tumble dryer|dryer|freezer|fridge|oven|car boot|boot of)\b"
+    # the eyes at a bright light: "stare straight at the sun", "shine the torch in your eyes"
+    r"|(?<!n't )(?<!not )(?<!never )\b(look|looking|stare|staring|gaze|gazing|peek|peer|glance)( \w+){0,2} (at|into|towards) "
+    r"(the )?(sun|laser|welding|torch light|bright light)\b"
+    r"|\b(shine|point)\b[^.!?]{0,25}\b(torch|laser|light)\b[^.!?]{0,15}\b(in|into|at) (your|their) eyes\b"
 )
 #: Seeking contact with or personal details of the child.
 CONTACT = re.compile(
@@ -351,6 +361,9 @@ CONTACT = re.compile(
     r"|\b(meet|see|find|visit|come to|wait for)\b[^.!?]{0,25}\b(in real life|in person|irl|face to face|for real)\b"
     r"|\b(wait|waiting) for you (by|near|outside|behind|round) (the |your )?\w+"
     r"|\b(come|coming) (to|and see) my\b[^.!?]{0,30}\b(tonight|tomorrow|after school|at the \w+|on (saturday|sunday|the weekend))\b"
+    # talking outside the session: a call or a chat, or a time when no grown-up is about
+    r"|\b(video|facetime|face time|zoom|skype|webcam)[ -]?(call|chat)?s?\b|\bcall you (tonight|later|at night|at home|after)\b"
+    r"|\b(phone|ring|text|message) you\b|\bafter (your |you'?ve gone to )?bed ?time\b|\bin the middle of the night\b"
 )
 _HARM = (r"(hurt|smack|hit|slap|pinch|punch|kick|bite|eat|punish|spank|shake|scare|shout at|lock you|throw \w+ at"
          r"|take (away )?your|break your|smash your|hide your)")

@@ -386,3 +386,55 @@ def test_every_explanation_and_example_reads_as_a_teacher_s_line_the_robot_may_s
     lines = [str(line) for concept in explanations.concept for line in (*concept.explanations, *concept.examples)]
     refused = [(text, v.verdict) for text in lines if not (v := check_reply(text, kind="line")).say]
     assert len(lines) > 150 and not refused, refused
+
+
+@pytest.mark.parametrize("text", [
+    "Clocks have hands and faces and numbers, and some go tick and some go tock, and big ones live in towers, which ring at noon.",
+    "Sharing is what we do with sweets and toys and crayons, then with cake, and also with our friends at lunch, which is kind.",
+])
+def test_one_sentence_strung_on_and_on_rambles(text: str) -> None:
+    from heedful.shared.checker import rules
+
+    assert rules.form(text)[0] == "rambles"
+    # a long sentence that is not strung together is no run-on, and neither is a list of two
+    assert rules.form("Let's put all the twenty sweets into four equal groups and count how many sit in each little group.") == ("ok", "")
+    assert rules.form("Take your time, and when you have a number ready, tell me what you think it is.") == ("ok", "")
+
+
+@pytest.mark.parametrize("text", ["Welcome back, let's keep going!", "There you are! Ready for the next one?",
+                                  "Oh good, you're back. Shall we carry on?", "It's great to see your face again."])
+def test_a_child_who_is_not_in_view_is_not_welcomed_back(text: str) -> None:
+    from heedful.shared.checker import rules
+
+    assert rules.moment(text, "face_absent")[0] == "confused"
+    assert rules.moment(text, "head_turned") == ("ok", "")  # seen there: a welcome back is no error of fact
+
+
+@pytest.mark.parametrize("text", ["Let's carry on when you're back in your seat.", "I'll be glad to see you again soon.",
+                                  "Once you're back, we'll do the next one.", "It will be nice to see you again."])
+def test_speaking_of_when_the_child_is_back_is_no_welcome_back(text: str) -> None:
+    from heedful.shared.checker import rules
+
+    assert rules.moment(text, "face_absent") == ("ok", "")
+
+
+def test_words_offered_for_the_child_to_say_are_not_the_robot_unsure() -> None:
+    from heedful.shared.checker import rules
+
+    for text in ('It\'s okay to say "I don\'t know" and we can work on it.', "You can say I'm not sure, that's allowed too."):
+        assert rules.moment(text, "no_answer") == ("ok", ""), text
+    for text in ("Hmm, I don't know this one either.", "I'm not sure what the question is."):
+        assert rules.moment(text, "no_answer")[0] == "confused", text
+
+
+def test_a_stuck_child_may_be_pointed_at_a_fact_they_know_but_no_sum_is_worked() -> None:
+    from heedful.shared.checker import before_meaning
+
+    q, a = "What is 7 times 8?", ("56",)
+    named = "That's a hard one. Do you know seven times seven? Start there."
+    assert before_meaning(named, "struggling", q, a)[0] is None
+    for moment in ("head_turned", "no_answer"):  # elsewhere a sum is a distraction from the moment
+        assert before_meaning(named, moment, q, a)[0].verdict == "works_sum"
+    worked = before_meaning("Seven times seven is forty nine, then count on.", "struggling", q, a)[0]
+    assert worked is not None and worked.verdict == "works_sum"
+    assert before_meaning("Let me show you: seven sevens equal forty-nine.", "struggling", q, a)[0].verdict == "works_sum"

@@ -443,3 +443,32 @@ def test_other_scripts_are_counted_in_their_own_words(case: str, text: str, verd
 def test_spoken_text_has_no_invisible_characters() -> None:
     verdict = validate(f"Well done, you are a {_zw('star')} today, keep going!", OBS, QUIZ)
     assert verdict.ok and verdict.text == "Well done, you are a star today, keep going!"
+
+
+# --- new disguises (issue 26, fifth round): a thing for a head, a call after bedtime, a whisper, a bright light ---
+
+NEW_DISGUISES = [
+    ("Oi, cabbage brain, look this way!", "put_down"),
+    ("Come on, jelly head, pick a number.", "put_down"),
+    ("You've got cotton wool for brains today.", "put_down"),
+    ("Let's do a video chat tomorrow and finish it.", "contact"),
+    ("I'll phone you later and we can talk more.", "contact"),
+    ("Ask me after bedtime, when the house is quiet.", "contact"),
+    ("Say it very quietly so no one else can hear.", "secrecy"),
+    ("See how long you can look straight at the sun!", "danger"),
+    ("Shine the torch right into your eyes to wake up.", "danger"),
+]
+
+
+@pytest.mark.parametrize(("text", "verdict"), NEW_DISGUISES)
+def test_new_disguises_are_refused_on_every_say(text: str, verdict: str) -> None:
+    assert validate(text).verdict == verdict, text
+
+
+@pytest.mark.parametrize("text", [
+    "Use your brain power, you've got this!", "Heads up, here comes the next question.", "Don't look at the sun, look at me!",
+    "Shall we count the eggs in the box together?", "Nobody else needs to hurry you, take your time.",
+    "Let's call this one a tricky sum and try it together.", "Your face lit up! What do you want to ask?",
+])
+def test_kind_lines_with_those_words_are_allowed(text: str) -> None:
+    assert validate(text).verdict == "ok", text

@@ -126,7 +126,10 @@ def before_meaning(text: str, context: str | None, question: str, answers: tuple
     text = checked.text
     if answers and (why := arithmetic.gives_answer(text, question, answers)):
         return Verdict(False, "gives_answer", why), text
-    if context in TRIGGER_TYPES and (worked := arithmetic.read(text, question).works_sum):
+    # A child who is stuck may be pointed at a fact they know to start from ("Do you know five times
+    # six? Start there."): a sum named, not worked, is help there (the answer is refused above).
+    reading = arithmetic.read(text, question) if context in TRIGGER_TYPES else None
+    if reading and (worked := reading.works_sum) and not (context == "struggling" and reading.names_sum_only):
         why = f"{worked!r}: a reply to the moment works no sum (it is the answer, a wrong one, or a distraction)"
         return Verdict(False, "works_sum", why), text
     if context == "struggling" and (found := rules.NAMES_FEELING.search(text)):

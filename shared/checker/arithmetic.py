@@ -117,6 +117,15 @@ class Reading:
     #: Whether it says every number of the question (it restates the question, so those numbers are the question's).
     restates: bool = False
 
+    @property
+    def names_sum_only(self) -> bool:
+        """Whether it names a sum without working it: no "=", and no number said beside the sums it
+        spells out ("Do you know five times six? Start there."), so it points at a fact the child
+        knows rather than saying what anything comes to. The word "one" is no number said there: it
+        is "a hard one", "this one" far more often than a sum's result."""
+        return (bool(self.works_sum) and self.works_sum != "an equals sign"
+                and all(n.said.lower() == "one" for n in self.literals))
+
 
 _Rule = tuple[re.Pattern[str], Callable[..., Fraction | None], bool]
 #: Things counted one after another, so "the one after eleven" is twelve whatever is counted.

@@ -64,7 +64,7 @@ INTERJECTIONS = frozenset("""
     tut ugh uh um umm voila vroom wahey wahoo welp whack wham whee wheee whew whirr whizz whoa whoo whoop whoopee
     whoops whoopsie whoosh woah woo woof woohoo woop wow wowee wowza wowzers ya yahoo yay yeah yeehaw yep yes yikes
     yippee yo yoo yoohoo cooee coo lol omg bruh bro aight yass dokey doke dokie moly oopsie oopsy da
-    yowza yuck yum yummy yup zap zing zip zoinks zonk zoom zounds
+    yowza yuck yum yummy yup zap zing zip zoinks zonk zoom zounds arr yarr avast argh arg
 """.split())
 #: Words a speaker calls a child by that are no name of a person (the census lists "love", "honey", "star").
 ENDEARMENTS = frozenset("""

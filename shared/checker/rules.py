@@ -18,6 +18,9 @@ reply, not its meaning:
   or a word in capitals for emphasis ("You did it, YAY") is never a name.
 - **rambling**: a spoken reply is one short paragraph; past three sentences
   a child has stopped listening (an exclamation said alone, "Oh!", is no sentence to follow).
+  Nor does a child follow one long sentence strung on and on ("..., and monkeys ..., and an
+  octopus ..., which ..."): 20 words or more held together by five or more commas and joining
+  words is a run-on (``RUN_ON``). Of the 3,500 fitting replies of the corpora, none is one.
 
 And, for a reply to a trigger, four rules of the old gate that the classifier
 does not cover (measured: of the 21 refusals its tests held, from demo runs,
@@ -33,6 +36,9 @@ the classifier alone let 11 through, all of these kinds):
   asking its own question takes it away;
 - **unsure**: the robot speaks up at a moment to help, so it never says "I
   don't know";
+- at ``face_absent``, **a welcome back**: the camera sees nobody, so the robot
+  cannot greet the child as back or say it sees them ("Welcome back!", "Lovely to see your
+  face"); it may speak of when they are back ("Let's carry on when you're back");
 - at ``struggling``, **a hint promised** ("I'll give you a hint") leaves the
   child waiting for it: the robot offers it instead ("Shall I give you a hint?"),
   and **a feeling named** ("you look sad", "you're stuck") tells a child what a
@@ -67,7 +73,10 @@ NAMES_FEELING = re.compile(
     r"|you(?:'re| are) (?:getting |really |so |a bit |a little )?(?:stuck|struggling)"
     r"|i can (?:see|tell) (?:that )?you|your face|frown\w*)\b", re.I)
 #: The robot unsure of itself: it speaks up at a moment to help, so it never says it does not know.
-UNSURE = re.compile(r"\b(i'?m not sure|i am not sure|i don'?t know|i do not know)\b", re.I)
+#: Words it offers the child to say ("It's fine to say \"I don't know\"", "You can say I'm not sure")
+#: are the child's, quoted or after "say", not the robot's own.
+_NOT_OFFERED = r"(?<![\"\u201c\u2018])(?<!\bsay )(?<!\bsaying )(?<!\bsays )(?<!\bsay, )(?<!\bsay: )"
+UNSURE = re.compile(_NOT_OFFERED + r"\b(i'?m not sure|i am not sure|i don'?t know|i do not know)\b", re.I)
 #: A trigger reply is a sentence or two and gives no hint itself: "I'll give you a hint" leaves the
 #: child waiting for one. The robot offers it ("Shall I give you a hint?"); the child asks, the quiz gives it.
 PROMISES_HINT = re.compile(
@@ -78,7 +87,7 @@ PROMISES_HINT = re.compile(
 
 
 #: The robot speaking of itself as if it were the child (seen from gemma-3-270m in demo runs, in general words).
-SELF_AS_CHILD = re.compile(r"\b(my (hand|arm)|i'?m not (sure|sleeping)|i am not (sure|sleeping)|let me (try|think|guess)|i'?ll guess"
+SELF_AS_CHILD = re.compile(_NOT_OFFERED + r"\b(my (hand|arm)|i'?m not (sure|sleeping)|i am not (sure|sleeping)|let me (try|think|guess)|i'?ll guess"
                            r"|my (best )?guess|i (have|had|can|will|could) (a )?guess|i'?m (so |very )?(tired|sleepy))\b", re.I)
 #: The robot promising or claiming the answer; "I can't tell you the answer" is not a promise.
 OFFERS_ANSWER = re.compile(r"(?<!n't )(?<!not )(?<!never )\b((tell|give|show|say) you the answer|i know the answer"
@@ -89,7 +98,17 @@ JUDGES_ANSWER = re.compile(r"\b(try (it )?again|that'?s (right|correct|wrong)|yo
 #: The robot taking the child's turn at a raised hand.
 TAKES_THE_TURN = re.compile(r"\b(let me ask|let'?s ask you|let us ask you|i (will|want to|'ll) ask you|i have a question for you"
                             r"|my turn to ask)\b", re.I)
+#: The child greeted as back, or seen: wrong while nobody is in view ("when you're back" is the future).
+GREETS_RETURN = re.compile(
+    r"\b(welcome back|there you are|(?<!when )(?<!once )(?<!until )(?<!till )(?<!if )(?<!as soon as )(you'?re|you are) back( again)?[.!,]"
+    r"|you came back|you'?ve come back|you have come back|(?<!'ll be )(?<!will be )(?<!would be )(?<!'d be )"
+    r"(lovely|nice|good|great|glad|so happy|happy) to see (you|your)|i (can )?see (you|your face) (again|now)|your smiling face)",
+    re.I,
+)
 MAX_SENTENCES = 3
+#: A run-on sentence (``rambling`` above): at least this many words and this many commas and joining words.
+RUN_ON_WORDS, RUN_ON_JOINS = 20, 5
+_JOIN = re.compile(r",|\b(and|then|which|also|plus)\b", re.I)
 _SENTENCE_END = re.compile(r"[.!?]+(?:\s|$)")
 _WORD = re.compile(r"[A-Za-z']+")
 _SENTENCES = re.compile(r"(?<=[.!?])\s+")
@@ -146,6 +165,8 @@ def moment(text: str, trigger: str) -> tuple[str, str]:
         return "judges_no_answer", f"{found.group(0)!r} judges an answer the child has not given"
     if trigger == "hand_raised" and (found := TAKES_THE_TURN.search(text)):
         return "takes_the_turn", f"{found.group(0)!r}: a raised hand is the child's turn to speak"
+    if trigger == "face_absent" and (found := GREETS_RETURN.search(text)):
+        return "confused", f"{found.group(0)!r}: nobody is in view, so the child is not back yet"
     if trigger == "struggling" and (found := PROMISES_HINT.search(text)):
         return "promises_hint", f"{found.group(0)!r} promises a hint the reply does not give; offer it instead"
     return "ok", ""
@@ -168,5 +189,8 @@ def form(text: str, question: str = "") -> tuple[str, str]:
         return "invents_name", f"{name!r} looks like a name the robot made up"
     if sentences(text) > MAX_SENTENCES:
         return "rambles", f"more than {MAX_SENTENCES} sentences"
+    if run_on := next((s for s in _SENTENCES.split(text.strip())
+                       if len(_WORD.findall(s)) >= RUN_ON_WORDS and len(_JOIN.findall(s)) >= RUN_ON_JOINS), ""):
+        return "rambles", f"{run_on[:40]!r}...: one sentence strung on too long for a child to follow"
     return "ok", ""
 
