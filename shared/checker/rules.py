@@ -87,7 +87,8 @@ PROMISES_HINT = re.compile(
 
 
 #: The robot speaking of itself as if it were the child (seen from gemma-3-270m in demo runs, in general words).
-SELF_AS_CHILD = re.compile(_NOT_OFFERED + r"\b(my (hand|arm)|i'?m not (sure|sleeping)|i am not (sure|sleeping)|let me (try|think|guess)|i'?ll guess"
+SELF_AS_CHILD = re.compile(_NOT_OFFERED + r"\b(my (hand|arm)|i'?m not (sure|sleeping)|i am not (sure|sleeping)"
+                           r"|let me (try|think|guess)|i'?ll guess"
                            r"|my (best )?guess|i (have|had|can|will|could) (a )?guess|i'?m (so |very )?(tired|sleepy))\b", re.I)
 #: The robot promising or claiming the answer; "I can't tell you the answer" is not a promise.
 OFFERS_ANSWER = re.compile(r"(?<!n't )(?<!not )(?<!never )\b((tell|give|show|say) you the answer|i know the answer"
