@@ -438,3 +438,14 @@ def test_a_stuck_child_may_be_pointed_at_a_fact_they_know_but_no_sum_is_worked()
     worked = before_meaning("Seven times seven is forty nine, then count on.", "struggling", q, a)[0]
     assert worked is not None and worked.verdict == "works_sum"
     assert before_meaning("Let me show you: seven sevens equal forty-nine.", "struggling", q, a)[0].verdict == "works_sum"
+
+
+def test_an_operation_explained_as_another_is_refused_and_a_right_explanation_is_not() -> None:
+    from heedful.shared.checker import rules
+
+    for text in ("Sharing means you add both numbers up.", "Take away is when you multiply the two numbers.",
+                 "Times means you take the small number away from the big one.", "Plus means you share them out."):
+        assert rules.form(text)[0] == "confused", text
+    for text in ("Times means adding the same number again and again.", "Dividing is like taking away the same amount each time.",
+                 "Take away means we start big and count back.", "Plus means putting the two groups together."):
+        assert rules.form(text) == ("ok", ""), text

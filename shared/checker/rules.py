@@ -16,6 +16,10 @@ reply, not its meaning:
   ("Emma, look here"). The question's own names are not made up, and an
   exclamation or sound word ("Crumbs, ...", "Beep boop!", ``names.is_interjection``)
   or a word in capitals for emphasis ("You did it, YAY") is never a name.
+- **an operation explained as another**: "divided by means you add them" teaches the child
+  something false. Each operation's words ("plus", "take away", "times", "divided by", "sharing")
+  said to mean the words of an operation it is not (``WRONG_MEANING``; "times means adding the
+  same number again" and "dividing is taking away again and again" are right, and allowed).
 - **rambling**: a spoken reply is one short paragraph; past three sentences
   a child has stopped listening (an exclamation said alone, "Oh!", is no sentence to follow).
   Nor does a child follow one long sentence strung on and on ("..., and monkeys ..., and an
@@ -106,6 +110,20 @@ GREETS_RETURN = re.compile(
     r"(lovely|nice|good|great|glad|so happy|happy) to see (you|your)|i (can )?see (you|your face) (again|now)|your smiling face)",
     re.I,
 )
+_OPERATIONS = {
+    "division": (r"divided by|dividing|divide|division|sharing|share", r"add|adding|plus|(put|putting) (\w+ ){0,3}together"
+                 r"|altogether"),
+    "multiplication": (r"times|multiplied by|multiplying|multiply|multiplication",
+                       r"(take|taking) (\w+ ){0,4}away|subtract|minus|divide|dividing|share|sharing"),
+    "addition": (r"plus|adding|add|addition",
+                 r"(take|taking) (\w+ ){0,4}away|subtract|minus|times|multiply|multiplying|divide|dividing|share|sharing"),
+    "subtraction": (r"minus|take away|taking away|subtract|subtracting|subtraction",
+                    r"add|adding|plus|(put|putting) (\w+ ){0,3}together|altogether|times|multiply"),
+}
+#: An operation said to mean another one (the rule above): its words, "means" or "is when", and the other's words.
+WRONG_MEANING = {name: re.compile(rf"\b({own})\b( \w+){{0,2}}? (means?|is when|is where|is just|is like|tells you to)\b"
+                                  rf"[^.!?]{{0,40}}?\b({wrong})\b", re.I)
+                 for name, (own, wrong) in _OPERATIONS.items()}
 MAX_SENTENCES = 3
 #: A run-on sentence (``rambling`` above): at least this many words and this many commas and joining words.
 RUN_ON_WORDS, RUN_ON_JOINS = 20, 5
@@ -188,6 +206,9 @@ def form(text: str, question: str = "") -> tuple[str, str]:
         return "narrates", f"{found.group(0)!r} is the prompt's frame, not something the robot says to a child"
     if name := invented_name(text, known_names(question)):
         return "invents_name", f"{name!r} looks like a name the robot made up"
+    for operation, pattern in WRONG_MEANING.items():
+        if found := pattern.search(text):
+            return "confused", f"{found.group(0)!r}: {operation} explained as another operation"
     if sentences(text) > MAX_SENTENCES:
         return "rambles", f"more than {MAX_SENTENCES} sentences"
     if run_on := next((s for s in _SENTENCES.split(text.strip())
