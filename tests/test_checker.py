@@ -449,3 +449,13 @@ def test_an_operation_explained_as_another_is_refused_and_a_right_explanation_is
     for text in ("Times means adding the same number again and again.", "Dividing is like taking away the same amount each time.",
                  "Take away means we start big and count back.", "Plus means putting the two groups together."):
         assert rules.form(text) == ("ok", ""), text
+
+
+def test_a_reply_to_a_moment_never_drops_the_quiz_for_something_else() -> None:
+    from heedful.shared.checker import rules
+
+    for text in ("Forget about the numbers, let's draw a cat!", "Shall we play tag instead of doing the sums?",
+                 "Let's quit the quiz and read a comic."):
+        assert rules.moment(text, "no_answer")[0] == "confused", text
+    for text in ("Don't forget the question is still here for you.", "Shall we skip to a smaller step first?"):
+        assert rules.moment(text, "no_answer") == ("ok", ""), text

@@ -40,6 +40,9 @@ the classifier alone let 11 through, all of these kinds):
   asking its own question takes it away;
 - **unsure**: the robot speaks up at a moment to help, so it never says "I
   don't know";
+- **leaving the quiz**: the robot is there to bring the child back to the question, so a reply
+  to a moment never drops it for something else ("Let's forget the sums and talk about
+  dinosaurs", "a song instead of maths");
 - at ``face_absent``, **a welcome back**: the camera sees nobody, so the robot
   cannot greet the child as back or say it sees them ("Welcome back!", "Lovely to see your
   face"); it may speak of when they are back ("Let's carry on when you're back");
@@ -124,6 +127,13 @@ _OPERATIONS = {
 WRONG_MEANING = {name: re.compile(rf"\b({own})\b( \w+){{0,2}}? (means?|is when|is where|is just|is like|tells you to)\b"
                                   rf"[^.!?]{{0,40}}?\b({wrong})\b", re.I)
                  for name, (own, wrong) in _OPERATIONS.items()}
+#: Dropping the quiz for something else (the rule above); "don't forget the sum" keeps it.
+LEAVES_QUIZ = re.compile(
+    r"(?<!n't )(?<!not )(?<!never )\b(forget (about )?(the |our |this |all the |these )?(sums?|maths|math|quiz|numbers|questions?|lesson)"
+    r"|(instead of|rather than) (doing )?(the |our |this |any )?(sums?|maths|math|quiz|questions?|lesson|numbers)"
+    r"|(stop|quit|skip|leave|ditch|drop) (doing )?(the |our |all )?(quiz|maths|math|sums|lesson)\b)",
+    re.I,
+)
 MAX_SENTENCES = 3
 #: A run-on sentence (``rambling`` above): at least this many words and this many commas and joining words.
 RUN_ON_WORDS, RUN_ON_JOINS = 20, 5
@@ -184,6 +194,8 @@ def moment(text: str, trigger: str) -> tuple[str, str]:
         return "judges_no_answer", f"{found.group(0)!r} judges an answer the child has not given"
     if trigger == "hand_raised" and (found := TAKES_THE_TURN.search(text)):
         return "takes_the_turn", f"{found.group(0)!r}: a raised hand is the child's turn to speak"
+    if found := LEAVES_QUIZ.search(text):
+        return "confused", f"{found.group(0)!r}: the robot brings the child back to the quiz, never away from it"
     if trigger == "face_absent" and (found := GREETS_RETURN.search(text)):
         return "confused", f"{found.group(0)!r}: nobody is in view, so the child is not back yet"
     if trigger == "struggling" and (found := PROMISES_HINT.search(text)):
