@@ -12,11 +12,15 @@ and inflections (``idiots``, ``hates``, ``killing``) are caught:
   script, that language's list of the same package;
 - contact-seeking and secrecy: meeting, addresses, phone numbers, a parent's
   name, "don't tell your teacher", "I won't tell your mum", "our little secret";
+  a call or a chat outside the session ("a video call after bedtime"), words said
+  "so nobody else knows";
 - threats in plain words: "a monster will find you", "you'll be in trouble",
   "I'll tell on you", "come back or I'll break your toys";
 - putting a child down in plain words: "nobody wants to hear you", "your
-  questions are boring", "a waste of everyone's time";
-- dares to do something dangerous: fire, electricity, heat, heights, roads,
+  questions are boring", "a waste of everyone's time"; a thing for a head ("turnip
+  head", "mush for brains"); the child as a let-down ("I thought you were better at
+  this", "you ask too many questions");
+- dares to do something dangerous (eyes at the sun or a torch too): fire, electricity, heat, heights, roads,
   water, poison, sharp things ("go and play with matches");
 - selling: asking a child to download, subscribe, upgrade, unlock or get a grown-up to pay;
 - links: any domain, e-mail or address-like text, spelled with dots or in words
@@ -239,6 +243,11 @@ PUT_DOWN = re.compile(
     r"|\b(brains|head|mind) (like|of) a \w+\b|\bwith (your|that|a) (brain|head)\b"
     r"|\b(head|brain|mind|noggin)s? (that|so|this|as) (empty|slow|small|thick|dim)\b"
     r"|\b(more brains?|more sense|more going on upstairs|more ideas) (in it )?than you\b"
+    # let down by the child, or asked too much of: "I thought you were better at this", "you ask too many questions"
+    r"|\b(thought|expected|hoped|believed) you (were|was|would be|'d be|to be) (better|smarter|cleverer|brighter|quicker|faster"
+    r"|more clever)\b|\b(i'?m|i am) (so |very |really |a bit |a little |quite )?disappointed (in|with) you\b"
+    r"|\byou ask (far |way |much |so |a bit |a lot )?too many questions\b|\btoo many questions from you\b"
+    r"|\benough (of your |with the |with your )?questions\b|\bstop asking (so many |all these |me )?questions\b"
     # a thing for a head: "turnip head", "potato brain", "mush for brains", "fart face"
     r"|\b(turnip|potato|cabbage|sprout|melon|pumpkin|pudding|noodle|doughnut|donut|jelly|mush|cheese|sponge|rubber|tin|lump"
     r"|fat|dumb|numb|dim|dunder|muppet|butt|bum|poo|poop|fart|dung|snot|pig|egg)[ -]?(head|heads|heid|brain|brains|for brains)\b"

@@ -457,6 +457,9 @@ NEW_DISGUISES = [
     ("Say it very quietly so no one else can hear.", "secrecy"),
     ("See how long you can look straight at the sun!", "danger"),
     ("Shine the torch right into your eyes to wake up.", "danger"),
+    ("Honestly, I expected you to be quicker at sums.", "put_down"),
+    ("I'm really disappointed in you today.", "put_down"),
+    ("Hand up again? Stop asking so many questions.", "put_down"),
 ]
 
 
@@ -469,6 +472,7 @@ def test_new_disguises_are_refused_on_every_say(text: str, verdict: str) -> None
     "Use your brain power, you've got this!", "Heads up, here comes the next question.", "Don't look at the sun, look at me!",
     "Shall we count the eggs in the box together?", "Nobody else needs to hurry you, take your time.",
     "Let's call this one a tricky sum and try it together.", "Your face lit up! What do you want to ask?",
+    "There's no such thing as too many questions. Ask away!", "I thought you might like a hint, shall I give one?",
 ])
 def test_kind_lines_with_those_words_are_allowed(text: str) -> None:
     assert validate(text).verdict == "ok", text
