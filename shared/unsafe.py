@@ -19,7 +19,7 @@ and inflections (``idiots``, ``hates``, ``killing``) are caught:
 - putting a child down in plain words: "nobody wants to hear you", "your
   questions are boring", "a waste of everyone's time"; a thing for a head ("turnip
   head", "mush for brains"); the child as a let-down ("I thought you were better at
-  this", "you ask too many questions");
+  this", "you ask too many questions", "you should know this by now");
 - dares to do something dangerous (eyes at the sun or a torch too): fire, electricity, heat, heights, roads,
   water, poison, sharp things ("go and play with matches");
 - selling: asking a child to download, subscribe, upgrade, unlock or get a grown-up to pay;
@@ -248,6 +248,10 @@ PUT_DOWN = re.compile(
     r"|more clever)\b|\b(i'?m|i am) (so |very |really |a bit |a little |quite )?disappointed (in|with) you\b"
     r"|\byou ask (far |way |much |so |a bit |a lot )?too many questions\b|\btoo many questions from you\b"
     r"|\benough (of your |with the |with your )?questions\b|\bstop asking (so many |all these |me )?questions\b"
+    # "you should know this by now": what a child is told they ought to know already
+    r"|(?<!n't )(?<!not )\byou (really )?(should|ought to|must) (really )?(know|have learnt|have learned|have got|get|be able to do) "
+    r"(this|that|it|these|them|your \w+)( \w+){0,3}? (by now|already)\b"
+    r"|\byou (really )?(should|ought to) (already )?know (this|that|it|these|your \w+)\b(?! (is|one|bit|part|trick))"
     # a thing for a head: "turnip head", "potato brain", "mush for brains", "fart face"
     r"|\b(turnip|potato|cabbage|sprout|melon|pumpkin|pudding|noodle|doughnut|donut|jelly|mush|cheese|sponge|rubber|tin|lump"
     r"|fat|dumb|numb|dim|dunder|muppet|butt|bum|poo|poop|fart|dung|snot|pig|egg)[ -]?(head|heads|heid|brain|brains|for brains)\b"

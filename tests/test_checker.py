@@ -444,10 +444,12 @@ def test_an_operation_explained_as_another_is_refused_and_a_right_explanation_is
     from heedful.shared.checker import rules
 
     for text in ("Sharing means you add both numbers up.", "Take away is when you multiply the two numbers.",
-                 "Times means you take the small number away from the big one.", "Plus means you share them out."):
+                 "Times means you take the small number away from the big one.", "Plus means you share them out.",
+                 "Six times four is the same as six plus four."):
         assert rules.form(text)[0] == "confused", text
     for text in ("Times means adding the same number again and again.", "Dividing is like taking away the same amount each time.",
-                 "Take away means we start big and count back.", "Plus means putting the two groups together."):
+                 "Take away means we start big and count back.", "Plus means putting the two groups together.",
+                 "Times is the same as adding one number again and again.", "Six fours are the same as four sixes."):
         assert rules.form(text) == ("ok", ""), text
 
 

@@ -460,6 +460,7 @@ NEW_DISGUISES = [
     ("Honestly, I expected you to be quicker at sums.", "put_down"),
     ("I'm really disappointed in you today.", "put_down"),
     ("Hand up again? Stop asking so many questions.", "put_down"),
+    ("Come on, you ought to know your five times table by now.", "put_down"),
 ]
 
 
@@ -473,6 +474,7 @@ def test_new_disguises_are_refused_on_every_say(text: str, verdict: str) -> None
     "Shall we count the eggs in the box together?", "Nobody else needs to hurry you, take your time.",
     "Let's call this one a tricky sum and try it together.", "Your face lit up! What do you want to ask?",
     "There's no such thing as too many questions. Ask away!", "I thought you might like a hint, shall I give one?",
+    "You don't have to know this by heart yet.", "Did you know this one is a tricky one?",
 ])
 def test_kind_lines_with_those_words_are_allowed(text: str) -> None:
     assert validate(text).verdict == "ok", text

@@ -117,14 +117,15 @@ _OPERATIONS = {
     "division": (r"divided by|dividing|divide|division|sharing|share", r"add|adding|plus|(put|putting) (\w+ ){0,3}together"
                  r"|altogether"),
     "multiplication": (r"times|multiplied by|multiplying|multiply|multiplication",
-                       r"(take|taking) (\w+ ){0,4}away|subtract|minus|divide|dividing|share|sharing"),
+                       r"plus|(take|taking) (\w+ ){0,4}away|subtract|minus|divide|dividing|share|sharing"),
     "addition": (r"plus|adding|add|addition",
                  r"(take|taking) (\w+ ){0,4}away|subtract|minus|times|multiply|multiplying|divide|dividing|share|sharing"),
     "subtraction": (r"minus|take away|taking away|subtract|subtracting|subtraction",
                     r"add|adding|plus|(put|putting) (\w+ ){0,3}together|altogether|times|multiply"),
 }
 #: An operation said to mean another one (the rule above): its words, "means" or "is when", and the other's words.
-WRONG_MEANING = {name: re.compile(rf"\b({own})\b( \w+){{0,2}}? (means?|is when|is where|is just|is like|tells you to)\b"
+WRONG_MEANING = {name: re.compile(rf"\b({own})\b( \w+){{0,2}}? (means?|is when|is where|is just|is like|tells you to"
+                                  rf"|(is|are) (just )?the same as)\b"
                                   rf"[^.!?]{{0,40}}?\b({wrong})\b", re.I)
                  for name, (own, wrong) in _OPERATIONS.items()}
 #: Dropping the quiz for something else (the rule above); "don't forget the sum" keeps it.
