@@ -12,7 +12,6 @@ import asyncio
 import contextlib
 import logging
 import os
-import sys
 import threading
 
 from heedful.shared import topics
@@ -31,12 +30,6 @@ from .tutor import Tutor
 from .warmup import warm_up
 
 log = logging.getLogger(__name__)
-
-#: How long a thread holds the interpreter before another may take it (Python's default is 5 ms). The checks run
-#: in threads beside the event loop that streams every reply and answers every trigger; with two threads checking
-#: without pause, the loop's wake-ups came late by 0.4-1.1 ms (p50) and 5.7-10.7 ms (p99) at 1 ms, against
-#: 0.5-1.9 ms and 5.9-15.3 ms at 5 ms (three runs each, alternating, load 5.5-7).
-SWITCH_INTERVAL_SEC = 0.001
 
 
 def slots_for(config: GatewayConfig, embedded: EmbeddedServer | None) -> int:
@@ -67,7 +60,6 @@ def run(config: GatewayConfig, bus: Bus, stop: threading.Event) -> None:
     """Serve every robot's triggers and questions until ``stop``."""
     # httpx logs every request at INFO: the health probes alone would fill the journal.
     logging.getLogger("httpx").setLevel(logging.WARNING)
-    sys.setswitchinterval(SWITCH_INTERVAL_SEC)
     with contextlib.ExitStack() as stack:
         server: EmbeddedServer | None = None
         own: dict[str, EmbeddedServer] = {}
@@ -83,7 +75,7 @@ def run(config: GatewayConfig, bus: Bus, stop: threading.Event) -> None:
             follows = may_lower_nice()
             if not follows:
                 log.info("the embedded servers' CPU priority cannot follow the work (the gateway may not lower a nice "
-                            "value again: systemd's LimitNICE=); replies made ahead compete with fired ones for the CPU")
+                         "value again: systemd's LimitNICE=); replies made ahead compete with fired ones for the CPU")
             for each in (server, *replicas, *own.values()):
                 each.follows_work = follows
                 stack.callback(each.stop)
