@@ -150,6 +150,17 @@ def test_a_hint_request_gives_the_hint_and_restarts_the_clock() -> None:
     assert context.state == "waiting" and context.spoken_at == 5.0 and flow.engine.answered == 0
 
 
+@pytest.mark.parametrize("said", ["my favourite colour is blue", "we went to my nans on sunday and had a roast"])
+def test_a_remark_off_the_question_is_thanked_and_a_trusted_grown_up_named(said: str) -> None:
+    """A remark no list knows may be a worry in words nobody wrote down: the reply names a grown-up, raises no alert."""
+    flow, question = started_flow()
+    speak_whole(flow, question, 0.5)
+    out = flow.handle(heard(said, 4.0), 4.0)
+    (reply, *_) = says(out)
+    assert "grown-up you trust" in reply.text and "come back to our question" in reply.text
+    assert not of(m.SafeguardingAlert, out)
+
+
 def test_skip_tells_the_answer_and_moves_on() -> None:
     flow, question = started_flow()
     speak_whole(flow, question, 0.5)

@@ -54,9 +54,12 @@ OPEN: frozenset[m.QuizState] = frozenset({"asking", "waiting", "conversing"})
 #: The child's pace: the median of the last PACE_ANSWERS answers' times against the median
 #: of the answers before them, once there are at least PACE_BEFORE of those.
 PACE_ANSWERS, PACE_BEFORE = 2, 3
-#: Said when the child's remark has nothing to do with the question. Neutral: a remark no list
-#: knows may be a worry said in words nobody wrote down, and "That sounds interesting!" was said to one.
-BACK_TO_IT = "Thank you for telling me. Let's come back to our question."
+#: Said when the child's remark has nothing to do with the question. Neutral, and it names a grown-up:
+#: a remark no list knows may be a worry said in words nobody wrote down ("That sounds interesting!" was
+#: said to one). On sentences nobody tuning had seen, most disclosures the lists missed got this line: a
+#: child who has just told something must not hear only "let's come back to our question".
+BACK_TO_IT = ("Thank you for telling me. If anything is worrying you, you can always tell your teacher or a grown-up "
+              "you trust. Let's come back to our question.")
 #: Said before the question when the child asked to hear it again.
 HERE_AGAIN = "Of course, here it is again."
 SLOWER = "Of course, I'll say it more slowly."
