@@ -54,9 +54,12 @@ OPEN: frozenset[m.QuizState] = frozenset({"asking", "waiting", "conversing"})
 #: The child's pace: the median of the last PACE_ANSWERS answers' times against the median
 #: of the answers before them, once there are at least PACE_BEFORE of those.
 PACE_ANSWERS, PACE_BEFORE = 2, 3
-#: Said when the child's remark has nothing to do with the question. Neutral: a remark no list
-#: knows may be a worry said in words nobody wrote down, and "That sounds interesting!" was said to one.
-BACK_TO_IT = "Thank you for telling me. Let's come back to our question."
+#: Said when the child's remark has nothing to do with the question. Neutral, and it names a grown-up:
+#: a remark no list knows may be a worry said in words nobody wrote down ("That sounds interesting!" was
+#: said to one). On sentences nobody tuning had seen, most disclosures the lists missed got this line: a
+#: child who has just told something must not hear only "let's come back to our question".
+BACK_TO_IT = ("Thank you for telling me. If anything is worrying you, you can always tell your teacher or a grown-up "
+              "you trust. Let's come back to our question.")
 #: Said before the question when the child asked to hear it again.
 HERE_AGAIN = "Of course, here it is again."
 SLOWER = "Of course, I'll say it more slowly."
@@ -360,7 +363,8 @@ class QuizFlow:
             return []
         if follow_up is None and self.explainer is not None:
             follow_up = self.explainer.follow_up(text, question)
-        intent = read(text)  # the intent table, except that a question or request holding a number is no answer
+        # The intent table, except that a question, a request or a count of other things holding a number is no answer.
+        intent = read(text, question.text)
         out: list[m.Message] = [m.AnswerHeard(session_id=self.session_id, question_id=question.id, text=text[:2000],
                                               source=source, kind="question" if follow_up else intent.wire_kind,
                                               value=None if follow_up else intent.value, t=now)]  # type: ignore[arg-type]
