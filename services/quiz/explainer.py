@@ -248,8 +248,7 @@ class Explainer:
             if speakable(line, question):  # maths this bank has no concept for: an honest "ask your teacher", no hint
                 return Reply("beyond", line, score=float(scores[best]))
         if self.safeguard.unsure(text):  # words that may be about a worry, not clearly: never a hint
-            lines = self.lines.check_in or builtin_voice().safeguarding.check_in  # type: ignore[union-attr]
-            return Reply("check_in", self._line("check_in", lines), score=float(scores[best]))
+            return Reply("check_in", self.check_in(), score=float(scores[best]))
         lead = self._line("no_match", self.explanations.no_match.replies)
         offer = f"{lead} {HINT_LEAD} {question.hint}"
         # The hint alone (checked with its question when the bank loaded) if the offer with it is refused.
@@ -309,6 +308,10 @@ class Explainer:
                 if speakable(candidate, question):
                     return candidate, index
         return None
+
+    def check_in(self) -> str:
+        """The voice file's line for words that may be about a worry (it names a trusted grown-up), in turn."""
+        return self._line("check_in", self.lines.check_in or builtin_voice().safeguarding.check_in)  # type: ignore[union-attr]
 
     def _line(self, key: str, lines: list[str]) -> str:
         """The next of a list of fixed lines, in turn, so a child who asks twice hears another."""

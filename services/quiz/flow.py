@@ -42,6 +42,7 @@ from heedful.shared import messages as m
 from heedful.shared.config import Settings
 from heedful.shared.tutoring import misleads_child
 from heedful.shared.validation import validate
+from heedful.shared.voice import builtin as builtin_voice
 
 from .alerts import Alerts
 from .asking import read, remark
@@ -54,12 +55,11 @@ OPEN: frozenset[m.QuizState] = frozenset({"asking", "waiting", "conversing"})
 #: The child's pace: the median of the last PACE_ANSWERS answers' times against the median
 #: of the answers before them, once there are at least PACE_BEFORE of those.
 PACE_ANSWERS, PACE_BEFORE = 2, 3
-#: Said when the child's remark has nothing to do with the question. Neutral, and it names a grown-up:
-#: a remark no list knows may be a worry said in words nobody wrote down ("That sounds interesting!" was
-#: said to one). On sentences nobody tuning had seen, most disclosures the lists missed got this line: a
-#: child who has just told something must not hear only "let's come back to our question".
-BACK_TO_IT = ("Thank you for telling me. If anything is worrying you, you can always tell your teacher or a grown-up "
-              "you trust. Let's come back to our question.")
+#: Said when the child's remark has nothing to do with the question, after the voice file's check-in line
+#: (:meth:`QuizFlow._remarked`). Neutral, and a trusted grown-up named first: a remark no list knows may be a
+#: worry said in words nobody wrote down ("That sounds interesting!" was said to one). On sentences nobody tuning
+#: had seen, most disclosures the lists missed got only "let's come back to our question".
+BACK_TO_IT = "Let's come back to our question."
 #: Said before the question when the child asked to hear it again.
 HERE_AGAIN = "Of course, here it is again."
 SLOWER = "Of course, I'll say it more slowly."
@@ -191,6 +191,11 @@ class QuizFlow:
         # A reply to the child's own question goes before anything queued, as the engagement service's do.
         priority = {"question": "question", "reply": "engagement"}.get(purpose, "feedback")
         return m.SayRequest(id=say_id, text=text, priority=priority, about=question_id, t=now, pace=pace)  # type: ignore[arg-type]
+
+    def _remarked(self) -> str:
+        """What a remark off the question gets before the question again: the check-in line, then :data:`BACK_TO_IT`."""
+        check_in = self.explainer.check_in() if self.explainer is not None else builtin_voice().safeguarding.check_in[0]
+        return f"{check_in} {BACK_TO_IT}"
 
     def _ask_again(self, now: float, lead: str = "", pace: float = 1.0) -> list[m.Message]:
         """Say the current question again (after a reply, a cut-off, or because the child asked)."""
@@ -387,13 +392,13 @@ class QuizFlow:
                 self.engine.hinted = True
                 return out + self._grade(Answer("dont_know"), text, now)
             case "off_topic":
-                return out + self._ask_again(now, BACK_TO_IT)
+                return out + self._ask_again(now, self._remarked())
             case "answer":
                 return out + self._grade(Answer("number", intent.value), text, now)
             case "dont_know":
                 return out + self._grade(Answer("dont_know"), text, now)
         if remark(text):  # "i killed it at football today": a sentence of the child's own, not a misheard number
-            return out + self._ask_again(now, BACK_TO_IT)
+            return out + self._ask_again(now, self._remarked())
         return out + self._grade(Answer("unclear"), text, now)
 
     def _hint(self, text: str, now: float) -> list[m.Message]:
