@@ -17,7 +17,7 @@ import httpx
 from heedful.shared.errors import LLMBadResponse, LLMTimeout, LLMUnavailable
 from heedful.shared.messages import ChatMessage
 
-from .slots import URGENT, Kind, Slots
+from .slots import URGENT, Kind, Slots, when_set
 
 log = logging.getLogger(__name__)
 
@@ -175,8 +175,7 @@ class Backend:
             urgent = kind in URGENT or (wanted is not None and wanted.is_set())
             process.working_on(urgent)
             if not urgent and wanted is not None:  # wanted while the prompt is read, before any piece comes
-                hurry = asyncio.ensure_future(wanted.wait())
-                hurry.add_done_callback(lambda done: done.cancelled() or process.working_on(True))
+                hurry = when_set(wanted, lambda: process.working_on(True))
 
         async def stream() -> None:
             nonlocal first, finish

@@ -34,6 +34,13 @@ _RANK = {kind: rank for rank, kind in enumerate(KINDS)}
 URGENT: frozenset[Kind] = frozenset({"trigger", "question"})
 
 
+def when_set(event: asyncio.Event, then: Callable[[], object]) -> asyncio.Future[object]:
+    """Call ``then`` once ``event`` is set, unless the returned future is cancelled first."""
+    waiting = asyncio.ensure_future(event.wait())
+    waiting.add_done_callback(lambda done: done.cancelled() or then())
+    return waiting
+
+
 class Shed(Exception):
     """The work was dropped before it reached the model (deadline, full queue, or idle-only work)."""
 
@@ -137,10 +144,7 @@ class Slots:
             return None
         if waiter.wanted is None:
             return None
-        hook = self.on_urgent_wait
-        watching = asyncio.ensure_future(waiter.wanted.wait())
-        watching.add_done_callback(lambda done: done.cancelled() or hook())
-        return watching
+        return when_set(waiter.wanted, self.on_urgent_wait)
 
     @asynccontextmanager
     async def hold(self, kind: Kind, robot_id: str, deadline: float, wanted: asyncio.Event | None = None) -> AsyncIterator[float]:
