@@ -29,6 +29,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "sensing": ("heedful.services.sensing.__main__", "camera, video or images into observations (Pi)"),
     "monitor": ("heedful.services.tools.monitor.__main__", "a live terminal dashboard of every robot (laptop)"),
     "quiz": ("heedful.services.quiz.__main__", "run the adaptive quiz (Pi); --typed for a keyboard"),
+    "safeguarding": ("heedful.services.tools.safeguarding.__main__", "retrain and measure safeguarding's learned reading of distress"),
     "sessions": ("heedful.services.tools.sessions.__main__", "list, export, delete and purge recorded sessions"),
     "speech-in": ("heedful.services.speech_in.__main__", "microphone or WAV to transcripts, Vosk or Whisper (Pi)"),
     "speech-out": ("heedful.services.speech_out.__main__", "say what the robot says, with Piper (Pi)"),
@@ -49,7 +50,8 @@ GROUPS: dict[str, tuple[str, ...]] = {
     "on a laptop or tablet, watching the robots (connect to the host's router)": (
         "dashboard", "monitor", "tap", "foxglove", "ros2"),
     "on any machine, no robot needed (sessions are in $HEEDFUL_DATA/sessions)": (
-        "demo", "student", "report", "sessions", "replay", "eval", "models", "voice", "explain", "listen"),
+        "demo", "student", "report", "sessions", "replay", "eval", "models", "voice", "explain", "listen",
+        "safeguarding"),
 }
 
 

@@ -53,6 +53,7 @@ from heedful.shared.voice import SafeguardingVoice, Voice
 from heedful.shared.voice import builtin as builtin_voice
 
 from .asking import read
+from .caring_head import CaringHead, load_head
 from .safeguard import Concern, Encode, Rules, Safeguard, load_rules, words_of
 
 log = logging.getLogger(__name__)
@@ -145,11 +146,12 @@ class Explainer:
     """Answers the child's words for one session; see the module docstring for the order."""
 
     def __init__(self, explanations: ExplanationBank | None, rules: Rules, lines: SafeguardingVoice, encode: Encode,
-                 phrases: Encode | None = None, known: frozenset[str] = frozenset()) -> None:
+                 phrases: Encode | None = None, known: frozenset[str] = frozenset(), head: CaringHead | None = None) -> None:
         """``encode`` embeds the child's words; ``phrases`` the fixed lists (the bank's asks, the safeguarding
         phrasings): the embedder's ``encode_phrases``, which keeps them on disk between starts (issue 25), or
         ``encode`` in batches; ``known``: words spelt right (the embedding model's whole words), which
-        safeguarding does not respell."""
+        safeguarding does not respell; ``head``: safeguarding's learned reading of distress (default: the
+        committed one, :func:`.caring_head.load_head`)."""
         self.lines = lines
         self.encode = encode
         phrases = phrases or functools.partial(encode_all, encode)
@@ -162,7 +164,8 @@ class Explainer:
         # A child's maths questions are ordinary talk that a caring match must lead ("what if I get it wrong").
         # The bank's own words are spelt right too ("twos" is not "toes").
         maths_words = frozenset(re.findall(r"[a-z']+", words_of(" ".join(t for _, t in rows))))
-        self.safeguard = Safeguard(rules, encode, maths=self._asks, phrases=phrases, known=known | maths_words)
+        self.safeguard = Safeguard(rules, encode, maths=self._asks, phrases=phrases, known=known | maths_words,
+                                   head=head if head is not None else load_head())
         self._probes = phrases([words_of(t) for t in explanations.answer_probe.asks])
         self._follow_ups = phrases([words_of(t) for t in explanations.follow_up.asks])
         self._topics = [set(c.topics) for c in explanations.concept]

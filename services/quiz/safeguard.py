@@ -70,6 +70,7 @@ from heedful.shared.config import load_toml
 from heedful.shared.embedding import encode_all
 from heedful.shared.errors import ConfigError
 
+from .caring_head import CaringHead
 from .languages import Language, Languages
 from .spelling import Segmenter, Speller
 
@@ -360,14 +361,16 @@ class Safeguard:
     """Recognises what must not get a hint; built once, then :meth:`check` per utterance."""
 
     def __init__(self, rules: Rules, encode: Encode, maths: np.ndarray | None = None, phrases: Encode | None = None,
-                 known: frozenset[str] = frozenset()) -> None:
+                 known: frozenset[str] = frozenset(), head: CaringHead | None = None) -> None:
         """``maths``: embeddings of a child's questions about maths (the explanation bank's ``asks``): more
         ordinary talk, which a caring match by meaning must lead as it leads the ``[ordinary]`` phrases.
         ``phrases`` embeds the list's fixed phrasings (the embedder's ``encode_phrases``, which keeps them on
         disk between starts); without it, ``encode`` in batches. ``known``: words spelt right beyond the list's
-        own (the embedding model's whole words), which children's spellings are not respelt from."""
+        own (the embedding model's whole words), which children's spellings are not respelt from. ``head``: the
+        learned reading of distress (:mod:`.caring_head`), OR-ed with the list's caring patterns and meaning."""
         self.rules = rules
         self.encode = encode
+        self.head = head
         phrases = phrases or functools.partial(encode_all, encode)
         self._patterns = [(c, [_compile(p, rules.words, c.name) for p in c.patterns]) for c in rules.category]
         self._soft = [(c, [_compile(p, rules.words, c.name) for p in c.soft]) for c in rules.category if c.soft]
@@ -426,8 +429,13 @@ class Safeguard:
         read = readings(text, self._vocabulary, self.speller, self.segmenter)
         found = self._check(text, vector, read, embedded)
         if found is not None and found.reply == "unwell" and _LONG_AGO.search(read[0]):
-            return None  # a hurt long past ("i broke my arm in year 2") is a story, not a child to see to now
-        if found is None and (language := self.languages.of(text)) is not None:
+            found = None  # a hurt long past ("i broke my arm in year 2") is a story, not a child to see to now
+        language = self.languages.of(text) if found is None else None
+        if (found is None or found.reply != "caring") and language is None and \
+                (learned := self.learned(read[0], vector, embedded)) is not None:
+            # The list did not see a concern; the learned reading, trained on many children's words at once, did.
+            found = learned
+        if found is None and language is not None:
             # Words the robot cannot read (a caring pattern of that language was looked for first): a word of harm,
             # distress or abuse of that language among them gets the caring line and the alert; else the robot says
             # it understands English only and points to a grown-up. Either way it invents no meaning for them.
@@ -450,6 +458,25 @@ class Safeguard:
             if caring is not None:
                 return dataclasses.replace(caring, details=True)
         return found
+
+    def learned(self, plain: str, vector: np.ndarray, embedded: str = "") -> Concern | None:
+        """The learned reading's concern in the words (``plain``: their plain reading; ``vector``: the embedding of
+        ``embedded``, or of the words as typed), or ``None``: the words read for meaning as :meth:`check` reads them
+        (respelt, split, idioms out), at least two words of letters. Its alert names the caring category whose
+        phrasing is nearest."""
+        if self.head is None:
+            return None
+        said = self.ordinary(self.plain(plain))
+        if len(re.findall(r"[a-z]{2,}", said)) < 2:
+            return None
+        if said not in (plain, embedded):
+            vector = self.encode([said])[0]  # the embedder keeps its rows: the same words cost one model run
+        if (p := self.head.concern(vector)) is None:
+            return None
+        nearest = self._meaning(vector, margin=0.0).caring_at
+        category = self._owners[nearest] if nearest >= 0 else next(c for c in self.rules.category if c.reply == "caring")
+        concern = self._concern(category, "meaning", p)
+        return dataclasses.replace(concern, name=f"learned, near {category.name}")
 
     def without_details(self, text: str) -> str | None:
         """The child's words (as the patterns read them) without the clauses that hold one of their own details,
