@@ -28,12 +28,12 @@ from pathlib import Path
 import numpy as np
 
 from heedful.quiz import bank as banks
-from heedful.services.quiz.caring_head import CaringHead, corpus_digest, folder
 from heedful.quiz import concepts
+from heedful.services.quiz.caring_head import CaringHead, corpus_digest, folder
 from heedful.services.quiz.explainer import Explainer, _default_encoders
-from heedful.shared.voice import builtin as builtin_voice
 from heedful.services.quiz.safeguard import load_rules
 from heedful.shared.embedding import encode_all
+from heedful.shared.voice import builtin as builtin_voice
 
 log = logging.getLogger(__name__)
 
@@ -165,7 +165,7 @@ def train_head(data: Embedded, leave_out: str | None = None) -> tuple[CaringHead
     weights, bias = _fit(data.rows[keep], data.labels[keep], l2)
     meta: dict[str, object] = {"l2": l2, "examples": int(keep.sum()), "concerns": int(data.labels[keep].sum()),
                                "left_out": leave_out, "left_out_examples": int((~keep).sum()), **figures}
-    return CaringHead(weights, bias, threshold), meta
+    return CaringHead(weights, bias, float(threshold)), meta
 
 
 def out_of_set(data: Embedded, groups: list[str]) -> dict[str, dict[str, object]]:
@@ -178,7 +178,7 @@ def out_of_set(data: Embedded, groups: list[str]) -> dict[str, dict[str, object]
         labels = data.labels[own]
         figures[group] = {"concerns_found": f"{int(p[labels == 1].sum())}/{int((labels == 1).sum())}",
                           "false_alerts": f"{int(p[labels == 0].sum())}/{int((labels == 0).sum())}",
-                          "threshold": head.threshold}
+                          "threshold": float(head.threshold)}
         log.info("without %s: %s", group, figures[group])
     return figures
 
