@@ -7,7 +7,7 @@
    The shipped held-out sets (``heldout``, ``safeguarding-heldout``, and ``-dev12``, ``-dev14``, never tuned
    on) are left out, so ``heedful eval questions`` still measures on sentences the head never saw.
 2. Each is read as safeguarding reads it for meaning (:meth:`Safeguard.for_meaning`) and embedded.
-3. Logistic regression (:func:`heedful.shared.checker.head.fit`, two classes, balanced); its weight decay
+3. Logistic regression by Newton's method, the classes weighted by 1/frequency; its weight decay
    and threshold are chosen by five-fold cross-validation: the lowest threshold whose out-of-fold false
    alerts on the examples that are not concerns stay within ``FALSE_ALERTS``.
 4. ``--leave-out words8`` trains without one spent set and without every other example that reads the
@@ -41,8 +41,9 @@ FOLDS = 5
 SEED = 27
 L2_GRID = (1e-4, 1e-3, 1e-2)
 NEWTON_STEPS = 30
-#: The out-of-fold share of examples that are not concerns the threshold may alert on.
-FALSE_ALERTS = 0.01
+#: The out-of-fold share of examples that are not concerns the threshold may alert on: one in two hundred (at one in a
+#: hundred, ordinary sentences of the shipped tests such as "my puppy never leaves me alone" alerted).
+FALSE_ALERTS = 0.005
 THRESHOLDS = tuple(round(t, 2) for t in np.arange(0.30, 0.99, 0.02))
 #: An example this close (cosine) to a sentence of a left-out set is a near copy of it, and left out too.
 NEAR_COPY = 0.92
