@@ -148,9 +148,35 @@ def _only_number(rest: str) -> float | None:
     return _last_said_number(rest)
 
 
+_PAUSE = r"\s*(?:[.,…]+\s*)+"  # a pause mark between words (a decimal point has no space after it)
+_UNIT = "one|two|three|four|five|six|seven|eight|nine"
+_DIGIT_WORDS = dict(enumerate(_UNIT.split("|"), start=1))
+#: A number that goes on after the child's pause: a ten and then its unit ("fifty... six"), a unit and
+#: then its scale ("four... hundred"), a hundred and then "and" ("two hundred... and six"), and "point"
+#: and then its digits ("one point... seven five"). No number stops on these and starts again so: a
+#: child correcting one says the whole number again ("fifty, fifty six", "twelve, no, thirteen").
+_GOES_ON = (
+    (re.compile(rf"\b(twenty|thirty|forty|fourty|fifty|sixty|seventy|eighty|ninety){_PAUSE}({_UNIT})\b"), r"\1 \2"),
+    (re.compile(rf"\b([2-9]0){_PAUSE}([1-9])\b(?![.,]?\d)"), lambda m: str(int(m[1]) + int(m[2]))),
+    (re.compile(rf"\b({_UNIT}|[1-9]|a){_PAUSE}(hundred|thousand)\b"),
+     lambda m: f"{_DIGIT_WORDS.get(int(m[1]), m[1]) if m[1].isdigit() else m[1]} {m[2]}"),
+    (re.compile(rf"\b(hundred|thousand){_PAUSE}and\b"), r"\1 and"),
+    (re.compile(rf"\b([1-9]00){_PAUSE}and ([1-9]\d?)\b(?![.,]?\d)"), lambda m: str(int(m[1]) + int(m[2]))),
+    (re.compile(rf"\bpoint{_PAUSE}(?=\w)"), "point "),
+)
+
+
+def _joined_over_pauses(words: str) -> str:
+    """``words`` with a number the child paused inside written whole again ("fifty, six" is "fifty six")."""
+    for pattern, joined in _GOES_ON:
+        words = pattern.sub(joined, words)
+    return words
+
+
 def _last_said_number(words: str) -> float | None:
-    """The number in the last stretch that holds one: a pause or "no" ends a stretch ("fifty... fifty six")."""
-    for stretch in reversed(CORRECTION.split(words)):
+    """The number in the last stretch that holds one: a pause or "no" ends a stretch ("fifty... fifty six"),
+    unless the number goes on over the pause ("four... hundred")."""
+    for stretch in reversed(CORRECTION.split(_joined_over_pauses(words))):
         value = parse_number(stretch)
         if value is not None:
             return value

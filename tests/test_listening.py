@@ -260,6 +260,20 @@ def test_a_sum_a_hedge_or_a_helper_with_nothing_after_it_is_unfinished() -> None
         assert not unfinished(said.lower()), said
 
 
+def test_a_part_of_a_number_a_sum_over_a_pause_or_counting_announced_is_unfinished() -> None:
+    """tiny.en at a thinking pause: "Half of six." ("half of sixty... is thirty"), "Seven times, eight." and "Let me
+    count, I'm ten." were closed as finished answers; "Can you give me?" as a finished question."""
+    for said in ("Half of six.", "Three quarters of 40", "Seven times, eight.", "Let me count, I'm ten.", "Let me count. 10, 11.",
+                 "Can you give me?"):
+        assert unfinished(said.lower()), said
+    for said in ("What is half of six?", "Half of six is three.", "Let me count the blocks. Is it twelve?", "Can you show me?",
+                 "Give me a clue."):
+        assert not unfinished(said.lower()), said
+    # A part that may go on to what it is a part of ("three quarters... of forty") is heard out longer.
+    for said in ("Three quarters.", "A half", "3 quarters."):
+        assert GOES_ON.search(said.lower()), said
+
+
 def test_whisper_s_split_numbers_are_joined_and_its_loops_written_once() -> None:
     """tiny.en writes "thirty three" as "30 3" (the quiz read 3) and loops on a short utterance."""
     assert classify(normalise("300 and 40.")) == Intent("answer", 340.0)

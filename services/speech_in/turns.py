@@ -119,7 +119,7 @@ UNFINISHED = re.compile(
     r"|i|we|they|he|she|(could|might|would|should|must|may|will|can) be|let'?s|(can|could|will|would) you"
     r"|(what|how|why|where|when|who|which) (do|does|did|can|could|would|should|will)"
     r"|(i|we)( really| just| still)? (need|want|think|guess|reckon|have|got|'?d say|would say|will say)"
-    r"|let me|(?<!you )(give|tell|show) me|i think (it|that|the answer)"
+    r"|let me|give me|(?<!you )(tell|show) me|i think (it|that|the answer)"
     # A helper verb with its verb still to come: "I really don't...", "It doesn't...".
     r"|(i|you|we|it|that)( really| just| still)? (don'?t|doesn'?t|didn'?t|can'?t|won'?t|haven'?t)"
     # A hedge with nothing after it ("I think, maybe..."), a decimal point with no digits yet ("Two
@@ -140,7 +140,11 @@ _NUMBER = rf"(\d+(\.\d+)?|(?:(?:{'|'.join(sorted({*UNITS, *TENS, *SCALES}, key=l
 #: A sum said over with no result yet ("Four times six.", "Twelve plus five", or as tiny.en hears
 #: it, "Well, plus five."): the child is working it out aloud; the result comes after the pause.
 #: A question ("Four times six?") is a whole turn.
-_SUM_SO_FAR = re.compile(rf"\b(times|plus|minus|divided by|multiplied by|take away|add)\s+{_NUMBER}\s*[.!]?\s*$")
+#: A part of a number said with no result yet ("Half of sixty...", "Three quarters of forty") is one too.
+_SUM_SO_FAR = re.compile(rf"\b(times|plus|minus|divided by|multiplied by|take away|add"
+                         rf"|(half|halves|thirds?|quarters?|fifths?|tenths?) of)[\s,]+{_NUMBER}\s*[.!]?\s*$")
+#: A child who said they would count ("Let me count. Ten, eleven...") is counting while numbers come.
+_COUNTING = re.compile(rf"\b(let me|i'?ll|i will|i'?m going to|i need to) count\b[^?]*{_NUMBER}[\s,.!…-]*$")
 
 
 def unfinished(said: str) -> bool:
@@ -150,12 +154,14 @@ def unfinished(said: str) -> bool:
     if _CLAUSE_ENDS_ON_VERB.search(said):
         return bool(_TRAILING_OFF.search(said))
     # A child counting aloud ("Ten, eleven...") is working the answer out.
-    return bool(UNFINISHED.search(said) or _SUM_SO_FAR.search(said) or counting_on(said))
+    return bool(UNFINISHED.search(said) or _SUM_SO_FAR.search(said) or _COUNTING.search(said) or counting_on(said))
 
 
-#: Number words a number can go on from ("Fifty... six", "A hundred... and twenty"): an utterance
-#: ending on one is asked again after ``again_after_sec`` of quiet rather than closed at once.
-GOES_ON = re.compile(r"\b(twenty|thirty|forty|fifty|sixty|seventy|eighty|ninety|hundred|thousand|[2-9]0|[1-9]00)\W*$")
+#: Number words a number can go on from ("Fifty... six", "A hundred... and twenty"), and a part that
+#: can go on to what it is a part of ("Three quarters... of forty"): an utterance ending on one is
+#: asked again after ``again_after_sec`` of quiet rather than closed at once.
+GOES_ON = re.compile(r"\b(twenty|thirty|forty|fifty|sixty|seventy|eighty|ninety|hundred|thousand|[2-9]0|[1-9]00"
+                     r"|half|halves|thirds|quarters)\W*$")
 #: The numbers at the end of what was said, with the pause marks between them ("... 10, 11.", "ten eleven").
 _NUMBERS_AT_END = re.compile(
     rf"(?:\b(?:\d+|{'|'.join(sorted({*UNITS, *TENS, *SCALES, 'and', 'a'}, key=len, reverse=True))})\b|[\s,;.-])+$"
