@@ -341,6 +341,16 @@ def test_the_words_alone_close_a_finished_answer_at_once_and_hear_fifty_out(stea
     assert len(heard) == 1, [(u.why, u.heard) for u in heard]
 
 
+def test_a_number_or_a_part_that_can_go_on_is_heard_out_over_a_two_second_pause(steady: Callable[[str], np.ndarray],
+                                                                                tiny: WhisperRecognizer) -> None:
+    """A child's thinking pause lasts up to 2 s (issue 28): heard out 1 s, "Three quarters... of forty" was cut in two."""
+    config = SpeechInConfig()
+    for first, then in (("Three quarters.", "of forty."), ("Fifty.", "six.")):
+        audio = np.concatenate([quiet(1.0), steady(first), quiet(2.0), steady(then), quiet(3.5)])
+        heard = run(Segmenter(silero(), end_of_turn=SmartTurnAndWords(None, tiny, config.again_after_sec)), audio)
+        assert len(heard) == 1, [(u.why, u.heard) for u in heard]
+
+
 def test_whisper_hears_the_words_either_side_of_a_long_pause(steady: Callable[[str], np.ndarray], tiny: WhisperRecognizer) -> None:
     """The pause inside an utterance is shortened before Whisper hears it (it stopped at "Let me think.")."""
     said = [steady("Let me think."), steady("It's eight.")]

@@ -68,10 +68,11 @@ class SpeechInConfig(Settings, frozen=True, kw_only=True):
     pause_sec: Annotated[float, Meta(ge=0.064, le=1)] = 0.3
     #: The longest quiet an unfinished utterance is waited for ("Is it more than... um... ten?").
     max_pause_sec: Annotated[float, Meta(gt=0.2, le=10)] = 3.0
-    #: The words check: a pause after a number that can go on ("Fifty...", "A hundred...") or
-    #: after words that mean nothing yet to the quiz ("Maybe", "I need") is judged again after
-    #: this much quiet, not closed at once.
-    again_after_sec: Annotated[float, Meta(ge=0.2, le=5)] = 1.0
+    #: The words check: a pause after a number that can go on ("Fifty...", "A hundred...", "Three
+    #: quarters...") is judged again after this much quiet, not closed at once. A thinking pause
+    #: lasts up to 2 s (issue 28); heard out 1 s, "three quarters... of forty" was cut in two
+    #: (heldout-listen7). Only an answer ending on a round number or a part waits so long.
+    again_after_sec: Annotated[float, Meta(ge=0.2, le=5)] = 2.5
     #: Smart Turn's P(finished) from which an utterance is closed (Pipecat's 0.5).
     finished_above: Annotated[float, Meta(gt=0, lt=1)] = 0.5
     #: Silence that ends an utterance without the model. Children pause mid-sentence: measured on

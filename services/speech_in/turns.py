@@ -201,7 +201,7 @@ class SmartTurnAndWords:
     (``smart_turn=None``, "words") the words alone decide.
     """
 
-    def __init__(self, smart_turn: SmartTurn | None, recognizer: Recognizer, again_after_sec: float = 1.0) -> None:
+    def __init__(self, smart_turn: SmartTurn | None, recognizer: Recognizer, again_after_sec: float = 2.5) -> None:
         self.smart_turn = smart_turn
         self.recognizer = recognizer
         self.name = "words" if smart_turn is None else "smart-turn+words"

@@ -550,8 +550,9 @@ def main() -> None:
                 short = name.removeprefix("faster-whisper-")
                 if snr == 10 or len(args.snr) == 1:
                     combos.append((f"silero  silence 1.3 s  {short}", Segmenter(silero()), rec))
-                combos.append((f"silero  smart-turn+words  {short}", turn(silero(), SmartTurnAndWords(smart, rec)), rec))
-                combos.append((f"silero  words  {short}", turn(silero(), SmartTurnAndWords(None, rec)), rec))
+                again = defaults.again_after_sec
+                combos.append((f"silero  smart-turn+words  {short}", turn(silero(), SmartTurnAndWords(smart, rec, again)), rec))
+                combos.append((f"silero  words  {short}", turn(silero(), SmartTurnAndWords(None, rec, again)), rec))
             for label, segmenter, rec in combos:
                 if args.only and not any(word in label for word in args.only):
                     continue
