@@ -152,17 +152,20 @@ _PAUSE = r"\s*(?:[.,…]+\s*)+"  # a pause mark between words (a decimal point h
 _UNIT = "one|two|three|four|five|six|seven|eight|nine"
 _DIGIT_WORDS = dict(enumerate(_UNIT.split("|"), start=1))
 #: A number that goes on after the child's pause: a ten and then its unit ("fifty... six"), a unit and
-#: then its scale ("four... hundred"), a hundred and then "and" ("two hundred... and six"), and "point"
-#: and then its digits ("one point... seven five"). No number stops on these and starts again so: a
-#: child correcting one says the whole number again ("fifty, fifty six", "twelve, no, thirteen").
+#: then its scale ("four... hundred"), a hundred and its "and" and what follows ("two hundred... and
+#: six", "three hundred and... forty"), and "point" and the digits either side ("one point... seven
+#: five"). No number stops on these and starts again so: a child correcting one says the whole number
+#: again ("fifty, fifty six", "twelve, no, thirteen").
 _GOES_ON = (
     (re.compile(rf"\b(twenty|thirty|forty|fourty|fifty|sixty|seventy|eighty|ninety){_PAUSE}({_UNIT})\b"), r"\1 \2"),
     (re.compile(rf"\b([2-9]0){_PAUSE}([1-9])\b(?![.,]?\d)"), lambda m: str(int(m[1]) + int(m[2]))),
     (re.compile(rf"\b({_UNIT}|[1-9]|a){_PAUSE}(hundred|thousand)\b"),
      lambda m: f"{_DIGIT_WORDS.get(int(m[1]), m[1]) if m[1].isdigit() else m[1]} {m[2]}"),
-    (re.compile(rf"\b(hundred|thousand){_PAUSE}and\b"), r"\1 and"),
-    (re.compile(rf"\b([1-9]00){_PAUSE}and ([1-9]\d?)\b(?![.,]?\d)"), lambda m: str(int(m[1]) + int(m[2]))),
+    (re.compile(rf"\b(hundred|thousand|[1-9]00)(?:{_PAUSE}and|\s+and{_PAUSE})(?=\s*\w)"), r"\1 and "),
+    (re.compile(r"\b([1-9]00) and\s+([1-9]\d?)\b(?![.,]?\d)"), lambda m: str(int(m[1]) + int(m[2]))),
+    (re.compile(rf"\b({_UNIT}|zero|nought|\d+){_PAUSE}point\b"), r"\1 point"),
     (re.compile(rf"\bpoint{_PAUSE}(?=\w)"), "point "),
+    (re.compile(r"\b(\d+) point (\d+)\b"), r"\1.\2"),
 )
 
 

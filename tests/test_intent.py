@@ -53,7 +53,8 @@ def test_a_number_the_child_paused_inside_is_read_whole() -> None:
     """Whisper writes a child's pause as a comma or dots: "fifty... six" is 56, not 6, and "one point... seven five" 1.75."""
     for said, value in (("Fifty, six.", 56), ("50, 6", 56), ("Four... hundred.", 400), ("a, hundred", 100),
                         ("Two hundred, and six.", 206), ("200, and 6", 206), ("One point, seven five.", 1.75),
-                        ("Two point... five", 2.5), ("It's, um, sixty... three", 63)):
+                        ("Two point... five", 2.5), ("It's, um, sixty... three", 63), ("Three hundred and, forty", 340),
+                        ("300 and, 40", 340), ("Two, point five", 2.5)):
         assert classify(said) == Intent("answer", value), said
     # A correction says the whole number again, or says "no": the last number counts.
     for said, value in (("Fifty, fifty six.", 56), ("Twelve, no, thirteen.", 13), ("Twenty, no wait, twenty one.", 21),

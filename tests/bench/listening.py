@@ -230,7 +230,8 @@ def build_speech(voices: Voices, chosen: list[str]) -> Stream:
             if n < len(parts) - 1:
                 silence(PAUSES[pause_i % len(PAUSES)])
                 pause_i += 1
-        said.append(Said(" ".join(parts), start, at, paused=len(parts) > 1, pair=pair, parts=spans))
+        # A pause is written as a comma, as the quiz reads a pause ("four times six, um, twenty four" is 24, not 4).
+        said.append(Said(", ".join(parts), start, at, paused=len(parts) > 1, pair=pair, parts=spans))
 
     for i, text in enumerate(chosen):
         voice = VOICES[i % len(VOICES)]
