@@ -249,7 +249,8 @@ def classify(text: str) -> Intent:
             return Intent("request", request=request)
     if ASKING.search(words):
         return Intent("question")
-    if DONT_KNOW.search(words) and parse_number(words) is None:
+    # "this one" is no number: "I really don't know this one" does not know (it was unclear).
+    if DONT_KNOW.search(words) and parse_number(IDIOMS.sub(" ", words)) is None:
         return Intent("dont_know")
     guess = TENTATIVE.match(said)
     if guess and (value := _only_number(guess.group("rest"))) is not None:

@@ -60,3 +60,11 @@ def test_a_number_the_child_paused_inside_is_read_whole() -> None:
     for said, value in (("Fifty, fifty six.", 56), ("Twelve, no, thirteen.", 13), ("Twenty, no wait, twenty one.", 21),
                         ("Ten, eleven, twelve.", 12), ("Seven, eight.", 8), ("Forty, no, six.", 6)):
         assert classify(said) == Intent("answer", value), said
+
+
+def test_this_one_is_no_number_beside_i_don_t_know() -> None:
+    """The pronoun "one" kept "I really don't know this one" from not knowing: the quiz read it as unclear."""
+    for said in ("Hmm, I really don't know this one.", "I'm not sure about this one", "I don't know which one"):
+        assert classify(said) == Intent("dont_know"), said
+    for said, value in (("I don't know, is it one?", 1), ("Not sure, maybe twelve.", 12)):
+        assert classify(said) == Intent("answer", value), said
