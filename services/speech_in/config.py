@@ -60,7 +60,11 @@ class SpeechInConfig(Settings, frozen=True, kw_only=True):
     #: or a helper verb with nothing after waits, and words the quiz cannot read yet are heard out
     #: to the bound (not 1 s): cut 11.8% -> 0% (tune, in-sample), 60% -> 15% (heldout-listen6,
     #: in-sample), 48% -> 28% (a fresh set, run once before and once after); pairs merged 0% ->
-    #: 12.5%, 12.5% -> 25%, 25% -> 0%; transcript p50 0.28-0.32 s (load 4-9).
+    #: 12.5%, 12.5% -> 25%, 25% -> 0%; transcript p50 0.28-0.32 s (load 4-9). Since a part of a number
+    #: or a sum said over a pause waits, counting announced waits, and a number that can go on is
+    #: heard out to ``again_after_sec`` (2.5 s): cut 20% -> 10% (heldout-listen7, in-sample), 24% ->
+    #: 20% (a fresh set, run once before and once after; energy 24%), close p50 unchanged on the
+    #: audio's clock.
     end_of_turn: Literal["smart-turn+words", "smart-turn", "words", "silence"] = "words"
     turn_model: str = "smart-turn-v3.2-cpu.onnx"
     #: Quiet after which the end of turn is asked; a finished answer is closed then. 0.2 s cut
