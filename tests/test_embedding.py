@@ -141,3 +141,42 @@ def test_a_damaged_phrase_cache_is_made_again_with_a_log_line_never_a_crash(tmp_
     healed = fresh(tmp_path)  # the file was written anew, whole
     healed.encode_phrases(PHRASES)
     assert healed.texts_embedded == 0
+
+
+def mapped(path: Path) -> bool:
+    """Whether this process maps ``path`` into its memory (a file onnxruntime reads its weights from in place)."""
+    return any(line.rstrip().endswith(str(path)) for line in Path("/proc/self/maps").read_text().splitlines())
+
+
+def test_the_weights_are_one_mapped_file_and_the_rows_the_same_to_the_bit(tmp_path: Path) -> None:
+    own = Embedder(default_embedder().model_dir, share=False)
+    shared = Embedder(default_embedder().model_dir, share=True, weights=tmp_path)
+    assert own.loaded == own.model_dir / "model.onnx"
+    assert shared.loaded.is_relative_to(tmp_path)
+    weights = shared.loaded.with_name("weights.bin")
+    assert weights.stat().st_size > 80e6  # every weight in float, folded once
+    assert mapped(weights)  # read in place from the page cache, one copy for every process that embeds
+    texts = [t for triple in TRIPLES for t in triple]
+    assert np.array_equal(uncached(shared, texts), uncached(own, texts))
+
+
+def test_a_damaged_copy_of_the_weights_is_made_again_never_run(tmp_path: Path, caplog: pytest.LogCaptureFixture) -> None:
+    first = Embedder(default_embedder().model_dir, weights=tmp_path)
+    weights = first.loaded.with_name("weights.bin")
+    good = uncached(first, PHRASES)
+    del first
+    with weights.open("r+b") as f:  # a stretch zeroed in every megabyte (every layer's weights): loads, embeds wrong
+        for at in range(0, weights.stat().st_size, 1 << 20):
+            f.seek(at)
+            f.write(bytes(4096))
+    with caplog.at_level(logging.WARNING, logger="heedful.shared.embedding_weights"):
+        again = Embedder(default_embedder().model_dir, weights=tmp_path)
+    assert "damaged" in caplog.text
+    assert np.array_equal(uncached(again, PHRASES), good)
+
+
+def test_a_cache_that_cannot_be_written_leaves_the_model_as_shipped(tmp_path: Path) -> None:
+    (tmp_path / "a-file").write_text("not a folder")
+    embedder = Embedder(default_embedder().model_dir, weights=tmp_path / "a-file" / "weights")
+    assert embedder.loaded == embedder.model_dir / "model.onnx"
+    assert np.allclose(uncached(embedder, PHRASES), uncached(default_embedder(), PHRASES), atol=1e-6)
