@@ -15,7 +15,11 @@ def models_dir() -> Path:
 
 
 def cache_dir() -> Path:
-    """What may be thrown away and made again: ``$XDG_CACHE_HOME/heedful``, else ``~/.cache/heedful``."""
+    """What may be thrown away and made again: ``$HEEDFUL_CACHE``, else ``$XDG_CACHE_HOME/heedful``, else
+    ``~/.cache/heedful``."""
+    env = os.environ.get("HEEDFUL_CACHE")
+    if env:
+        return Path(env)
     return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "heedful"
 
 
