@@ -180,3 +180,14 @@ def test_a_cache_that_cannot_be_written_leaves_the_model_as_shipped(tmp_path: Pa
     embedder = Embedder(default_embedder().model_dir, weights=tmp_path / "a-file" / "weights")
     assert embedder.loaded == embedder.model_dir / "model.onnx"
     assert np.allclose(uncached(embedder, PHRASES), uncached(default_embedder(), PHRASES), atol=1e-6)
+
+
+def test_the_caches_live_where_heedful_cache_says(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from heedful.shared import embedding_cache, embedding_weights
+
+    monkeypatch.setenv("HEEDFUL_CACHE", str(tmp_path / "cache"))  # a unit's CacheDirectory (deploy/*/heedful.env)
+    assert embedding_weights.default_folder() == tmp_path / "cache" / "embedding-weights"
+    assert embedding_cache.default_folder() == tmp_path / "cache" / "phrase-embeddings"
+    monkeypatch.delenv("HEEDFUL_CACHE")
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "xdg"))
+    assert embedding_weights.default_folder() == tmp_path / "xdg" / "heedful" / "embedding-weights"
