@@ -41,7 +41,7 @@ def test_llm_judge_answers_are_read_as_yes_no_or_unknown() -> None:
 @pytest.mark.slow
 def test_harness_runs_on_the_real_local_model(llm_server: str) -> None:
     triggers = snapshots.scenario_set(per_type=1, seed=3)
-    result = asyncio.run(relevance.evaluate(triggers, {"gemma": llm_server}, config=GatewayConfig(deadline_sec=10),
+    result = asyncio.run(relevance.evaluate(triggers, {"gemma": llm_server}, config=GatewayConfig(deadline_sec=10, deadlines={}),
                                             strategies=("fewshot_completion", "chat")))
     for system, strategy in (("gemma/fewshot_completion", "fewshot_completion"), ("gemma/chat", "chat")):
         rows = [r for r in result.rows if r.system == system]

@@ -18,6 +18,7 @@ from heedful.services.gateway.responder import Responder
 from heedful.shared import messages as m
 from heedful.shared import topics
 from heedful.shared.bus import Bus, Inbox, Received
+from heedful.shared.errors import ConfigError
 from heedful.shared.fallbacks import PHRASES
 
 from .conftest import wait_for
@@ -65,7 +66,7 @@ def test_real_model_gives_a_validated_response_or_a_logged_fallback(llm_server: 
     response = respond(llm_server, trigger(kind))
     temperatures = [a.temperature for a in response.attempts]
     assert temperatures == list(CONFIG.temperatures[: len(temperatures)]), "temperatures out of order"
-    assert response.total_sec <= CONFIG.deadline_sec + 0.3
+    assert response.total_sec <= CONFIG.deadline_for(kind) + 0.3
     assert response.model == "gemma-3-270m" and response.strategy == "fewshot_completion"
     assert response.prompt[0].content.endswith("Robot says:")
     if response.fallback_used:
@@ -79,7 +80,7 @@ def test_real_model_gives_a_validated_response_or_a_logged_fallback(llm_server: 
 @pytest.mark.slow
 def test_retries_climb_the_three_temperatures_on_the_real_model(llm_server: str) -> None:
     # An 8-token limit truncates nearly every real output, so the retries run.
-    config = GatewayConfig(max_tokens=8, deadline_sec=20)
+    config = GatewayConfig(max_tokens=8, deadline_sec=20, deadlines={})
     response = respond(llm_server, trigger("head_turned"), config)
     attempts = response.attempts
     assert [a.temperature for a in attempts] == list(config.temperatures)[: len(attempts)]
@@ -243,6 +244,33 @@ def test_gateway_survives_its_backend_going_away_and_coming_back() -> None:
     assert not back.fallback_used and back.text in OK_ANSWERS
 
 
+def test_a_raised_hand_waits_its_own_shorter_deadline_and_other_triggers_the_whole_one() -> None:
+    """Issue 30: a child with a hand up hears a fallback line at 1.5 s, not the model's after 2 s of silence;
+    a trigger nobody is waiting on (no answer yet) still gives the model the whole deadline."""
+    model = FaultServer("slow")
+    model.slow_sec = 2.0  # a model busy with other robots' work: its good reply comes after 2 s
+
+    async def go() -> list[m.LLMResponse]:
+        backend = Backend(model.endpoint)
+        responder = Responder(CONFIG, backend)
+        out = [await responder.respond(trigger(kind), f"marty-{n}") for n, kind in enumerate(("hand_raised", "head_turned", "no_answer"))]
+        await backend.aclose()
+        return out
+
+    try:
+        hand, head, nudge = asyncio.run(go())
+    finally:
+        model.close()
+    assert CONFIG.deadline_for("hand_raised") == CONFIG.deadline_for("head_turned") == 1.5
+    assert CONFIG.deadline_for("no_answer") == CONFIG.deadline_sec == 3.0
+    for fired in (hand, head):
+        assert fired.fallback_used and fired.text  # something fitting to say, at its deadline
+        assert 1.4 <= fired.total_sec <= 1.5 + 0.3
+    assert not nudge.fallback_used and nudge.text in OK_ANSWERS and nudge.total_sec >= 2.0
+    with pytest.raises(ConfigError, match="gateway.deadlines"):
+        GatewayConfig(deadlines={"hand_up": 1.0})
+
+
 def test_a_slow_robot_never_holds_up_another() -> None:
     stalling, fine = FaultServer("stall"), FaultServer("ok")
 
@@ -317,9 +345,10 @@ def test_requests_queue_for_a_single_stream_backend_and_still_meet_the_deadline(
         elapsed = time.monotonic() - started
     finally:
         server.close()
-    assert max(first.total_sec, second.total_sec) <= CONFIG.deadline_sec + 0.5 and elapsed <= CONFIG.deadline_sec + 3.0
+    limit = CONFIG.deadline_for(first.trigger_type)  # a head turned: the shorter deadline of a trigger a child waits on
+    assert max(first.total_sec, second.total_sec) <= limit + 0.5 and elapsed <= limit + 3.0
     assert first.fallback_used and second.fallback_used
-    assert max(first.queued_sec, second.queued_sec) >= CONFIG.deadline_sec - 0.5
+    assert max(first.queued_sec, second.queued_sec) >= limit - 0.5
     assert "deadline" in {first.fallback_reason, second.fallback_reason}
 
 

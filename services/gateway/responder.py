@@ -239,7 +239,7 @@ class Responder:
         looked for only while they would be done by then, and not once ``wanted`` is set (its trigger fired).
         """
         received = received_at or time.time()
-        deadline = attempts.deadline_from(received, deadline_sec or self.config.deadline_sec)
+        deadline = attempts.deadline_from(received, deadline_sec or self.config.deadline_for(trigger.type))
         ready_by = attempts.deadline_from(received, ready_by_sec) if ready_by_sec is not None else None
         mode = mode or self.mode_for(robot_id)
         history = list(self._history[robot_id])

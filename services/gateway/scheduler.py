@@ -174,7 +174,7 @@ class Gateway:
         with self.bus.handling(item.key):
             trigger, robot_id = item.msg, item.robot_id
             # A preparation under way is further along than a fresh start would be: wait for it, within the deadline.
-            wait = max(0.0, self.responder.config.deadline_sec - 0.3)
+            wait = max(0.0, self.responder.config.deadline_for(trigger.type) - 0.3)
             response = await self.prepared.take(trigger, robot_id, wait=wait, received=item.at)
             if response is None:
                 self.prepared.make_way(trigger.type)

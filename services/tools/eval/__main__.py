@@ -44,7 +44,7 @@ def _relevance(args: argparse.Namespace) -> int:
     if not triggers:
         print("heedful eval: no triggers to evaluate", file=sys.stderr)
         return 1
-    config = GatewayConfig(deadline_sec=args.deadline)
+    config = GatewayConfig(deadline_sec=args.deadline, deadlines={})  # the same time for every trigger
     strategies = tuple(args.strategies)
     endpoints: dict[str, str] = {}
     if args.endpoint:
@@ -125,7 +125,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     rel.add_argument("--compare", help="a second endpoint, side by side")
     rel.add_argument("--compare-name")
     rel.add_argument("--judge", default="", help="an LLM-as-judge endpoint, given the same rubric")
-    rel.add_argument("--deadline", type=float, default=10.0, help="seconds per trigger (the gateway's live deadline is 3)")
+    rel.add_argument("--deadline", type=float, default=10.0, help="seconds per trigger, any type (live: 3; a hand or head 1.5)")
     rel.add_argument("--out", type=Path, help="where the JSON of every row goes")
     rel.add_argument("--heldout-only", action="store_true", help="only the checker against the hand-labelled held-out corpus and outputs")
     rel.add_argument("--show-wrong", action="store_true", help="list the held-out replies the checker got wrong")
