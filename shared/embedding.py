@@ -24,6 +24,7 @@ tokenizer is configured once and only read, and the cache has its own lock.
 from __future__ import annotations
 
 import hashlib
+import logging
 import os
 import threading
 from collections import OrderedDict
@@ -36,6 +37,8 @@ from .embedding_cache import PhraseCache
 from .embedding_weights import shared_model
 from .errors import ConfigError, ModelError
 from .models import ModelStore, digest
+
+log = logging.getLogger(__name__)
 
 #: The model's name in the models directory.
 MODEL = "all-MiniLM-L6-v2-int8"
@@ -110,7 +113,14 @@ class Embedder:
         try:
             self._session = ort.InferenceSession(str(self.loaded), options, providers=["CPUExecutionProvider"])
         except Exception as exc:  # onnxruntime's errors have no common public base
-            raise ModelError(f"{self.loaded} cannot be loaded ({exc}): run `heedful models fetch --force {MODEL}`") from exc
+            if self.loaded == onnx_path:
+                raise ModelError(f"{onnx_path} cannot be loaded ({exc}): run `heedful models fetch --force {MODEL}`") from exc
+            log.warning("the shared embedding weights %s cannot be loaded (%s): loading the model as shipped", self.loaded, exc)
+            self.loaded = onnx_path
+            try:
+                self._session = ort.InferenceSession(str(onnx_path), options, providers=["CPUExecutionProvider"])
+            except Exception as exc2:  # noqa: BLE001 - as above
+                raise ModelError(f"{onnx_path} cannot be loaded ({exc2}): run `heedful models fetch --force {MODEL}`") from exc2
         self._inputs = {i.name for i in self._session.get_inputs()}
         self._cache: OrderedDict[tuple[str, tuple[tuple[int, int], ...]], np.ndarray] = OrderedDict()
         self._lock = threading.Lock()

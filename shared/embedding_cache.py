@@ -44,7 +44,7 @@ SALVAGE = 6
 
 
 def default_folder() -> Path:
-    """``~/.cache/heedful/phrase-embeddings`` (``$XDG_CACHE_HOME`` when set)."""
+    """``phrase-embeddings`` in the cache folder (``$HEEDFUL_CACHE``, else ``~/.cache/heedful``)."""
     return cache_dir() / FOLDER
 
 

@@ -8,7 +8,7 @@ copy of all 22.5 M weights: about 150 MiB of private memory each, most of it
 the 30,522-word table of which a reply reads a few dozen rows.
 
 :func:`shared_model` folds them once and keeps the result in the user's cache
-(``~/.cache/heedful/embedding-weights``): the graph in ``model.onnx`` and
+(``embedding-weights`` in ``$HEEDFUL_CACHE``, else ``~/.cache/heedful``): the graph in ``model.onnx`` and
 every weight in ``weights.bin`` beside it (ONNX external data). onnxruntime
 maps an external data file into memory instead of reading it, so the weights
 live in the page cache, one copy for all the processes that load them, and
@@ -27,6 +27,7 @@ does not depend on the CPU it was made on.
 
 from __future__ import annotations
 
+import fcntl
 import hashlib
 import json
 import logging
@@ -47,10 +48,15 @@ WEIGHTS = "weights.bin"
 SUMS = "sha256.json"
 #: Initializers at least this large go to the weights file; the small ones (shapes, scales) stay in the graph.
 EXTERNAL_MIN_BYTES = 1024
+#: How a copy is made (the optimisation level, the size above): part of its folder's name, so a copy made
+#: another way is not read.
+FORMAT = "basic-ext1024-v1"
+#: The lock file processes that start together take while one of them makes the copy.
+LOCK = ".lock"
 
 
 def default_folder() -> Path:
-    """``~/.cache/heedful/embedding-weights`` (``$XDG_CACHE_HOME`` when set)."""
+    """``embedding-weights`` in the cache folder (``$HEEDFUL_CACHE``, else ``~/.cache/heedful``)."""
     return cache_dir() / FOLDER
 
 
@@ -76,25 +82,49 @@ def shared_model(onnx_path: Path, checksum: str, folder: Path | None = None) -> 
 
     ``checksum``: the model's verified sha256 (it names the copy, so another model
     never loads this one's weights). ``None`` when no copy can be had (the cache
-    cannot be written, onnxruntime cannot save one): logged; the caller then
-    loads ``onnx_path`` itself.
+    cannot be written, onnxruntime cannot save one, a copy is there that this
+    user cannot replace): logged; the caller then loads ``onnx_path`` itself.
+    Processes that start together wait for one another (a lock file in the
+    folder): one makes the copy, the others load it.
     """
     import onnxruntime as ort
 
     root = folder if folder is not None else default_folder()
-    here = root / f"{checksum[:16]}-ort{ort.__version__}"
+    here = root / f"{checksum[:16]}-ort{ort.__version__}-{FORMAT}"
     if _sound(here):
         return here / "model.onnx"
     try:
         root.mkdir(parents=True, exist_ok=True)
-        if here.exists():
-            log.warning("the embedding weights in %s are damaged or half made: making them again", here)
-            shutil.rmtree(here, ignore_errors=True)
-        building = Path(tempfile.mkdtemp(prefix=".building-", dir=root))
+        lock = (root / LOCK).open("a")
     except OSError as exc:
         log.warning("cannot keep the embedding weights in %s (%s): each process loads its own copy", root, exc)
         return None
+    with lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)  # released when the file closes
+        if _sound(here):  # made by another process while this one waited
+            return here / "model.onnx"
+        for other in root.iterdir():  # half-made copies (a build killed), other models' and versions' copies
+            if other.is_dir() and other != here:
+                shutil.rmtree(other, ignore_errors=True)
+        if here.exists():
+            log.warning("the embedding weights in %s are damaged or half made: making them again", here)
+            shutil.rmtree(here, ignore_errors=True)
+            if here.exists():
+                log.warning("cannot replace %s (owned by uid %s): each process loads its own copy", here, _owner(here))
+                return None
+        if not _build(onnx_path, root, here):
+            return None
+    log.info("embedding weights folded once into %s: the processes that embed share them", here)
+    return here / "model.onnx"
+
+
+def _build(onnx_path: Path, root: Path, here: Path) -> bool:
+    """Fold ``onnx_path`` into ``here`` (made in a temporary folder, then renamed into place); False (logged) if it fails."""
+    import onnxruntime as ort
+
+    building = None
     try:
+        building = Path(tempfile.mkdtemp(prefix=".building-", dir=root))
         options = ort.SessionOptions()
         options.graph_optimization_level = ort.GraphOptimizationLevel.ORT_ENABLE_BASIC
         options.optimized_model_filepath = str(building / "model.onnx")
@@ -104,18 +134,17 @@ def shared_model(onnx_path: Path, checksum: str, folder: Path | None = None) -> 
         ort.InferenceSession(str(onnx_path), options, providers=["CPUExecutionProvider"])
         sums = {name: _sha(building / name) for name in ("model.onnx", WEIGHTS)}
         (building / SUMS).write_text(json.dumps(sums))
-        try:
-            os.rename(building, here)
-        except OSError:
-            if not _sound(here):  # another process made it first, or it failed: a sound copy or none
-                raise
-            shutil.rmtree(building, ignore_errors=True)
+        os.rename(building, here)
+        return True
     except Exception as exc:  # onnxruntime's errors have no common public base; OSError from the files
-        shutil.rmtree(building, ignore_errors=True)
+        if building is not None:
+            shutil.rmtree(building, ignore_errors=True)
         log.warning("cannot make the shared embedding weights in %s (%s): each process loads its own copy", root, exc)
-        return None
-    for old in root.glob(f"{checksum[:16]}-ort*"):  # an earlier onnxruntime's copy is not read again
-        if old != here:
-            shutil.rmtree(old, ignore_errors=True)
-    log.info("embedding weights folded once into %s: processes that embed share them", here)
-    return here / "model.onnx"
+        return False
+
+
+def _owner(path: Path) -> int | str:
+    try:
+        return path.stat().st_uid
+    except OSError:
+        return "?"

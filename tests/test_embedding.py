@@ -6,6 +6,8 @@ A missing model fails these tests (``ModelError`` names `heedful models fetch`);
 from __future__ import annotations
 
 import logging
+import subprocess
+import sys
 import threading
 from pathlib import Path
 
@@ -91,8 +93,10 @@ PHRASES = ["my dad hits me when he is angry", "what does times mean", "i don't w
 
 
 def fresh(cache: Path, checksum: str | None = None) -> Embedder:
-    """An embedder of its own (no rows in memory from other tests), keeping phrase lists in ``cache``."""
-    return Embedder(default_embedder().model_dir, checksum=checksum, phrases=PhraseCache(cache))
+    """An embedder of its own (no rows in memory from other tests), keeping phrase lists in ``cache``
+    (and, for another checksum, its weights' copy: never in the user's cache)."""
+    weights = cache / "weights" if checksum is not None else None
+    return Embedder(default_embedder().model_dir, checksum=checksum, phrases=PhraseCache(cache), weights=weights)
 
 
 def test_a_second_start_reads_the_phrase_lists_rows_from_disk_and_a_changed_phrase_is_embedded_again(tmp_path: Path) -> None:
@@ -143,9 +147,14 @@ def test_a_damaged_phrase_cache_is_made_again_with_a_log_line_never_a_crash(tmp_
     assert healed.texts_embedded == 0
 
 
-def mapped(path: Path) -> bool:
-    """Whether this process maps ``path`` into its memory (a file onnxruntime reads its weights from in place)."""
-    return any(line.rstrip().endswith(str(path)) for line in Path("/proc/self/maps").read_text().splitlines())
+def mapped(path: Path) -> int:
+    """How many bytes of ``path`` this process maps into its memory (a file onnxruntime reads weights from in place)."""
+    total = 0
+    for line in Path("/proc/self/maps").read_text().splitlines():
+        if line.rstrip().endswith(str(path)):
+            start, end = (int(x, 16) for x in line.split()[0].split("-"))
+            total += end - start
+    return total
 
 
 def test_the_weights_are_one_mapped_file_and_the_rows_the_same_to_the_bit(tmp_path: Path) -> None:
@@ -155,7 +164,8 @@ def test_the_weights_are_one_mapped_file_and_the_rows_the_same_to_the_bit(tmp_pa
     assert shared.loaded.is_relative_to(tmp_path)
     weights = shared.loaded.with_name("weights.bin")
     assert weights.stat().st_size > 80e6  # every weight in float, folded once
-    assert mapped(weights)  # read in place from the page cache, one copy for every process that embeds
+    # Read in place from the page cache, one copy for every process that embeds: the word table (45 MiB) at least.
+    assert mapped(weights) >= 40 << 20
     texts = [t for triple in TRIPLES for t in triple]
     assert np.array_equal(uncached(shared, texts), uncached(own, texts))
 
@@ -191,3 +201,22 @@ def test_the_caches_live_where_heedful_cache_says(tmp_path: Path, monkeypatch: p
     monkeypatch.delenv("HEEDFUL_CACHE")
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "xdg"))
     assert embedding_weights.default_folder() == tmp_path / "xdg" / "heedful" / "embedding-weights"
+
+
+def test_processes_that_start_together_make_one_copy_and_a_killed_build_is_cleared(tmp_path: Path) -> None:
+    """Two processes at once on an empty cache (the Pi's quiz and speech-out at boot): one folds, both share it."""
+    (tmp_path / ".building-killed").mkdir(parents=True)  # what a build killed half-way leaves
+    (tmp_path / ".building-killed" / "weights.bin").write_bytes(bytes(1 << 20))
+    script = ("import logging, sys; from pathlib import Path; from heedful.shared.embedding import Embedder, default_embedder; "
+              "logging.basicConfig(level=logging.INFO); "
+              "e = Embedder(default_embedder().model_dir, weights=Path(sys.argv[1])); print(e.loaded)")
+    runs = [subprocess.Popen([sys.executable, "-c", script, str(tmp_path)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                             text=True) for _ in range(2)]
+    outs = [run.communicate(timeout=240) for run in runs]
+    assert all(run.returncode == 0 for run in runs), [err[-800:] for _, err in outs]
+    loaded = {Path(out.strip()) for out, _ in outs}
+    assert len(loaded) == 1
+    copy = loaded.pop().parent
+    assert copy.parent == tmp_path
+    assert sum("folded once" in err for _, err in outs) == 1  # the other waited and loaded it
+    assert [p for p in tmp_path.iterdir() if p.is_dir()] == [copy]  # the killed build's folder is gone

@@ -6,7 +6,7 @@ import asyncio
 
 import pytest
 
-from heedful.services.gateway.config import GatewayConfig
+from heedful.services.gateway.config import ONE_DEADLINE, GatewayConfig
 from heedful.services.tools.eval import relevance, snapshots
 from heedful.services.tools.eval.judge import read_verdict
 from heedful.services.tools.eval.labelled import HandLabels, confusion, labelled_outputs, render
@@ -41,7 +41,7 @@ def test_llm_judge_answers_are_read_as_yes_no_or_unknown() -> None:
 @pytest.mark.slow
 def test_harness_runs_on_the_real_local_model(llm_server: str) -> None:
     triggers = snapshots.scenario_set(per_type=1, seed=3)
-    result = asyncio.run(relevance.evaluate(triggers, {"gemma": llm_server}, config=GatewayConfig(deadline_sec=10, deadlines={}),
+    result = asyncio.run(relevance.evaluate(triggers, {"gemma": llm_server}, config=GatewayConfig(deadline_sec=10, deadlines=ONE_DEADLINE),
                                             strategies=("fewshot_completion", "chat")))
     for system, strategy in (("gemma/fewshot_completion", "fewshot_completion"), ("gemma/chat", "chat")):
         rows = [r for r in result.rows if r.system == system]

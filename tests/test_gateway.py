@@ -12,12 +12,13 @@ import pytest
 
 from heedful.services.gateway import prompt
 from heedful.services.gateway.backend import Backend
-from heedful.services.gateway.config import GatewayConfig
+from heedful.services.gateway.config import ONE_DEADLINE, GatewayConfig
 from heedful.services.gateway.embedded import BACKGROUND_NICE, URGENT_NICE, EmbeddedServer, may_lower_nice
 from heedful.services.gateway.responder import Responder
 from heedful.shared import messages as m
 from heedful.shared import topics
 from heedful.shared.bus import Bus, Inbox, Received
+from heedful.shared.config import convert
 from heedful.shared.errors import ConfigError
 from heedful.shared.fallbacks import PHRASES
 
@@ -80,7 +81,7 @@ def test_real_model_gives_a_validated_response_or_a_logged_fallback(llm_server: 
 @pytest.mark.slow
 def test_retries_climb_the_three_temperatures_on_the_real_model(llm_server: str) -> None:
     # An 8-token limit truncates nearly every real output, so the retries run.
-    config = GatewayConfig(max_tokens=8, deadline_sec=20, deadlines={})
+    config = GatewayConfig(max_tokens=8, deadline_sec=20, deadlines=ONE_DEADLINE)
     response = respond(llm_server, trigger("head_turned"), config)
     attempts = response.attempts
     assert [a.temperature for a in attempts] == list(config.temperatures)[: len(attempts)]
@@ -267,8 +268,12 @@ def test_a_raised_hand_waits_its_own_shorter_deadline_and_other_triggers_the_who
         assert fired.fallback_used and fired.text  # something fitting to say, at its deadline
         assert 1.4 <= fired.total_sec <= 1.5 + 0.3
     assert not nudge.fallback_used and nudge.text in OK_ANSWERS and nudge.total_sec >= 2.0
-    with pytest.raises(ConfigError, match="gateway.deadlines"):
-        GatewayConfig(deadlines={"hand_up": 1.0})
+    for bad, field in (({"hand_up": 1.0}, "gateway.deadlines.hand_up"), ({"hand_raised": 0}, "gateway.deadlines.hand_raised")):
+        with pytest.raises(ConfigError, match=field):
+            convert({"deadlines": bad}, GatewayConfig, "gateway")
+    partial = convert({"deadlines": {"hand_raised": 2.0}}, GatewayConfig, "gateway")  # one type set: the others keep theirs
+    assert (partial.deadline_for("hand_raised"), partial.deadline_for("head_turned")) == (2.0, 1.5)
+    assert convert({"deadline_sec": 1.0}, GatewayConfig, "gateway").deadline_for("hand_raised") == 1.0  # never longer
 
 
 def test_a_slow_robot_never_holds_up_another() -> None:

@@ -4,9 +4,11 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from msgspec import Meta, field
+import msgspec
+from msgspec import Meta
 
 from heedful.shared.config import Settings
+from heedful.shared.messages import TRIGGER_TYPES
 
 Mode = Literal["grounded", "ungrounded"]
 
@@ -16,6 +18,19 @@ Mode = Literal["grounded", "ungrounded"]
 Strategy = Literal["chat", "fewshot_chat", "fewshot_completion"]
 #: The embedded models (files in ``embedded.MODELS``), and the strategy each does best with (measured, issue 15).
 EMBEDDED: dict[str, Strategy] = {"gemma-3-270m": "fewshot_completion", "SmolLM2-135M": "fewshot_chat"}
+
+
+
+#: Seconds from a fired trigger's arrival to its response, per trigger type (issue 30); a type left unset has
+#: ``deadline_sec``. A raised hand and a head just turned away want a word at once: a fallback line at 1.5 s
+#: serves a child better than the model's line after 2.5 s of silence (in a classroom, a hand raised while the
+#: model was still busy with other robots' replies made ahead). One field per type, from the trigger table.
+Deadlines = msgspec.defstruct(
+    "Deadlines", [(kind, Annotated[float, Meta(gt=0, le=60)] | None, {"hand_raised": 1.5, "head_turned": 1.5}.get(kind))
+                  for kind in TRIGGER_TYPES],
+    bases=(Settings,), module=__name__, frozen=True, kw_only=True)
+#: Every type on ``deadline_sec`` (an evaluation that gives the model the same time whatever the trigger).
+ONE_DEADLINE = Deadlines(**dict.fromkeys(TRIGGER_TYPES))
 
 
 class GatewayConfig(Settings, frozen=True, kw_only=True):
@@ -42,11 +57,8 @@ class GatewayConfig(Settings, frozen=True, kw_only=True):
     backend_id: str = ""
     #: End-to-end deadline per trigger, from arrival to response.
     deadline_sec: Annotated[float, Meta(gt=0, le=60)] = 3.0
-    #: Shorter deadlines for the triggers a child is waiting on (issue 30): a raised hand or a head just turned
-    #: away wants a word at once, and a fallback line at 1.5 s serves a child better than the model's line after
-    #: 2.5 s of silence (in a classroom, a hand raised while the model was still busy with other robots' work
-    #: made ahead). A type not named here has ``deadline_sec``; none is longer.
-    deadlines: dict[str, Annotated[float, Meta(gt=0, le=60)]] = field(default_factory=lambda: {"hand_raised": 1.5, "head_turned": 1.5})
+    #: Shorter deadlines for the triggers a child is waiting on (issue 30), per type: ``deadline_for``.
+    deadlines: Deadlines = Deadlines()  # type: ignore[valid-type]
     #: One attempt per temperature, in order. The paper used 0.7, 0.9, 1.1; the
     #: embedded gemma-3-270m's first attempt fitted the moment more often at 0.5
     #: (hand labels in issue 15's note), and the later ones still vary the reply.
@@ -117,16 +129,16 @@ class GatewayConfig(Settings, frozen=True, kw_only=True):
         return EMBEDDED[self.embedded_model] if embedded else "chat"
 
     def deadline_for(self, kind: str) -> float:
-        """A fired trigger's deadline, from its arrival to its response (``deadlines``, else ``deadline_sec``)."""
-        return min(self.deadlines.get(kind, self.deadline_sec), self.deadline_sec)
+        """A fired trigger's deadline, from its arrival to its response: its type's in ``deadlines``, never longer
+        than ``deadline_sec``, and ``deadline_sec`` where its type has none."""
+        own = getattr(self.deadlines, kind, None)
+        return self.deadline_sec if own is None else min(own, self.deadline_sec)
 
     def __post_init__(self) -> None:
         from heedful.shared.errors import ConfigError
-        from heedful.shared.messages import TRIGGER_TYPES
 
-        for name in ("situations", "deadlines"):
-            unknown = set(getattr(self, name)) - set(TRIGGER_TYPES)
-            if unknown:
-                raise ConfigError(f"gateway.{name}", f"unknown trigger type(s) {sorted(unknown)}; known: {list(TRIGGER_TYPES)}")
+        unknown = set(self.situations) - set(TRIGGER_TYPES)
+        if unknown:
+            raise ConfigError("gateway.situations", f"unknown trigger type(s) {sorted(unknown)}; known: {list(TRIGGER_TYPES)}")
         if self.endpoint and not self.endpoint.startswith(("http://", "https://")):
             raise ConfigError("gateway.endpoint", f"{self.endpoint!r} is not an http(s) URL")

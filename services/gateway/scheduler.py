@@ -36,6 +36,7 @@ from heedful.shared import messages as m
 from heedful.shared import topics
 from heedful.shared.bus import Bus, Publisher, Received
 
+from . import attempts
 from .keepwarm import PromptCacheKeeper
 from .ownership import Classroom
 from .prepared import Prepared
@@ -173,8 +174,9 @@ class Gateway:
     async def _answer(self, item: Received[m.Trigger]) -> None:
         with self.bus.handling(item.key):
             trigger, robot_id = item.msg, item.robot_id
-            # A preparation under way is further along than a fresh start would be: wait for it, within the deadline.
-            wait = max(0.0, self.responder.config.deadline_for(trigger.type) - 0.3)
+            # A preparation under way is further along than a fresh start would be: wait for it, within the deadline
+            # (counted from the trigger's arrival, less the time its check against the fired snapshot takes).
+            wait = max(0.0, attempts.deadline_from(item.at, self.responder.config.deadline_for(trigger.type)) - time.monotonic() - 0.3)
             response = await self.prepared.take(trigger, robot_id, wait=wait, received=item.at)
             if response is None:
                 self.prepared.make_way(trigger.type)

@@ -50,7 +50,8 @@ print(json.dumps({"import": imported - started, "model": loaded - imported, "exp
 
 def start(cache: Path) -> dict[str, float]:
     """One start of the explainer in a fresh process whose user cache is ``cache``."""
-    env = {**os.environ, "XDG_CACHE_HOME": str(cache), "HEEDFUL_MODELS": str(models_dir())}
+    # A cold start makes the phrase rows and the embedding weights' shared copy in ``cache`` (HEEDFUL_CACHE).
+    env = {**os.environ, "HEEDFUL_CACHE": str(cache / "heedful"), "HEEDFUL_MODELS": str(models_dir())}
     done = subprocess.run([sys.executable, "-c", START], env=env, capture_output=True, text=True, timeout=600, check=True)
     figures = json.loads(done.stdout.strip().splitlines()[-1])
     figures["load"] = os.getloadavg()[0]

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import msgspec
 
-from heedful.services.gateway.config import EMBEDDED, GatewayConfig
+from heedful.services.gateway.config import EMBEDDED, ONE_DEADLINE, GatewayConfig
 from heedful.services.gateway.embedded import EmbeddedServer
 from heedful.shared.errors import HeedfulError
 from heedful.shared.paths import data_dir
@@ -44,7 +44,7 @@ def _relevance(args: argparse.Namespace) -> int:
     if not triggers:
         print("heedful eval: no triggers to evaluate", file=sys.stderr)
         return 1
-    config = GatewayConfig(deadline_sec=args.deadline, deadlines={})  # the same time for every trigger
+    config = GatewayConfig(deadline_sec=args.deadline, deadlines=ONE_DEADLINE)  # the same time for every trigger
     strategies = tuple(args.strategies)
     endpoints: dict[str, str] = {}
     if args.endpoint:
