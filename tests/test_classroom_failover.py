@@ -41,7 +41,7 @@ def test_a_killed_gateways_streamed_replies_are_finished_by_the_other(tmp_path: 
         def start(name: str):  # noqa: ANN202
             config = tmp_path / f"{name}.toml"
             config.write_text(f'[gateway]\nbackend_id = "{name}-model"\nmax_concurrent = 8\nkeep_warm = ""\nown_server = []\n'
-                              f"deadline_sec = {DEADLINE_SEC}\ndeadlines = {{ hand_raised = {DEADLINE_SEC} }}\n")
+                              f"deadline_sec = {DEADLINE_SEC}\n")
             return spawn("gateway", "--connect", router, "--robot-id", name, "--endpoint", model.endpoint, "--config", str(config))
 
         a, b = start("gw-a"), start("gw-b")

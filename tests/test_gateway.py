@@ -12,7 +12,7 @@ import pytest
 
 from heedful.services.gateway import prompt
 from heedful.services.gateway.backend import Backend
-from heedful.services.gateway.config import ONE_DEADLINE, GatewayConfig
+from heedful.services.gateway.config import GatewayConfig
 from heedful.services.gateway.embedded import BACKGROUND_NICE, URGENT_NICE, EmbeddedServer, may_lower_nice
 from heedful.services.gateway.responder import Responder
 from heedful.shared import messages as m
@@ -81,7 +81,7 @@ def test_real_model_gives_a_validated_response_or_a_logged_fallback(llm_server: 
 @pytest.mark.slow
 def test_retries_climb_the_three_temperatures_on_the_real_model(llm_server: str) -> None:
     # An 8-token limit truncates nearly every real output, so the retries run.
-    config = GatewayConfig(max_tokens=8, deadline_sec=20, deadlines=ONE_DEADLINE)
+    config = GatewayConfig(max_tokens=8, deadline_sec=20)
     response = respond(llm_server, trigger("head_turned"), config)
     attempts = response.attempts
     assert [a.temperature for a in attempts] == list(config.temperatures)[: len(attempts)]
@@ -245,15 +245,16 @@ def test_gateway_survives_its_backend_going_away_and_coming_back() -> None:
     assert not back.fallback_used and back.text in OK_ANSWERS
 
 
-def test_a_raised_hand_waits_its_own_shorter_deadline_and_other_triggers_the_whole_one() -> None:
-    """Issue 30: a child with a hand up hears a fallback line at 1.5 s, not the model's after 2 s of silence;
-    a trigger nobody is waiting on (no answer yet) still gives the model the whole deadline."""
+def test_a_type_with_its_own_shorter_deadline_falls_back_at_it_and_the_others_wait_the_whole_one() -> None:
+    """Issue 30: a host may answer a raised hand sooner (gateway.deadlines): its fallback line at 1.5 s, not the
+    model's after 2 s of silence; a trigger without a deadline of its own still gives the model the whole one."""
     model = FaultServer("slow")
     model.slow_sec = 2.0  # a model busy with other robots' work: its good reply comes after 2 s
+    config = convert({"deadlines": {"hand_raised": 1.5, "head_turned": 1.5}}, GatewayConfig, "gateway")
 
     async def go() -> list[m.LLMResponse]:
         backend = Backend(model.endpoint)
-        responder = Responder(CONFIG, backend)
+        responder = Responder(config, backend)
         out = [await responder.respond(trigger(kind), f"marty-{n}") for n, kind in enumerate(("hand_raised", "head_turned", "no_answer"))]
         await backend.aclose()
         return out
@@ -262,18 +263,17 @@ def test_a_raised_hand_waits_its_own_shorter_deadline_and_other_triggers_the_who
         hand, head, nudge = asyncio.run(go())
     finally:
         model.close()
-    assert CONFIG.deadline_for("hand_raised") == CONFIG.deadline_for("head_turned") == 1.5
-    assert CONFIG.deadline_for("no_answer") == CONFIG.deadline_sec == 3.0
+    assert config.deadline_for("hand_raised") == config.deadline_for("head_turned") == 1.5
+    assert config.deadline_for("no_answer") == config.deadline_sec == 3.0
     for fired in (hand, head):
         assert fired.fallback_used and fired.text  # something fitting to say, at its deadline
         assert 1.4 <= fired.total_sec <= 1.5 + 0.3
     assert not nudge.fallback_used and nudge.text in OK_ANSWERS and nudge.total_sec >= 2.0
+    assert all(CONFIG.deadline_for(kind) == CONFIG.deadline_sec for kind in m.TRIGGER_TYPES)  # by default: one deadline
     for bad, field in (({"hand_up": 1.0}, "gateway.deadlines.hand_up"), ({"hand_raised": 0}, "gateway.deadlines.hand_raised")):
         with pytest.raises(ConfigError, match=field):
             convert({"deadlines": bad}, GatewayConfig, "gateway")
-    partial = convert({"deadlines": {"hand_raised": 2.0}}, GatewayConfig, "gateway")  # one type set: the others keep theirs
-    assert (partial.deadline_for("hand_raised"), partial.deadline_for("head_turned")) == (2.0, 1.5)
-    assert convert({"deadline_sec": 1.0}, GatewayConfig, "gateway").deadline_for("hand_raised") == 1.0  # never longer
+    assert convert({"deadline_sec": 1.0, "deadlines": {"hand_raised": 2.0}}, GatewayConfig, "gateway").deadline_for("hand_raised") == 1.0
 
 
 def test_a_slow_robot_never_holds_up_another() -> None:
@@ -350,7 +350,7 @@ def test_requests_queue_for_a_single_stream_backend_and_still_meet_the_deadline(
         elapsed = time.monotonic() - started
     finally:
         server.close()
-    limit = CONFIG.deadline_for(first.trigger_type)  # a head turned: the shorter deadline of a trigger a child waits on
+    limit = CONFIG.deadline_for(first.trigger_type)
     assert max(first.total_sec, second.total_sec) <= limit + 0.5 and elapsed <= limit + 3.0
     assert first.fallback_used and second.fallback_used
     assert max(first.queued_sec, second.queued_sec) >= limit - 0.5

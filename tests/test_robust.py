@@ -269,7 +269,7 @@ def slow_backend():
 
 def test_one_robot_flooding_triggers_cannot_starve_another(tmp_path, slow_backend, router, open_peer, spawn) -> None:
     config = tmp_path / "host.toml"
-    config.write_text("[gateway]\nmax_concurrent = 1\ndeadline_sec = 6.0\ndeadlines = { hand_raised = 6.0 }\n")
+    config.write_text("[gateway]\nmax_concurrent = 1\ndeadline_sec = 6.0\n")
     slow_backend.slow_sec = 1.0  # one backend slot, one second an answer: 40 triggers would take 40 s
     gateway = spawn("gateway", "--connect", router, "--robot-id", "gpu-host", "--config", str(config), "--endpoint", slow_backend.endpoint)
     gateway.wait_stderr("gateway ready", timeout=30)

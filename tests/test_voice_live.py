@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 
 from heedful.services.gateway.backend import Backend
-from heedful.services.gateway.config import ONE_DEADLINE, GatewayConfig
+from heedful.services.gateway.config import GatewayConfig
 from heedful.services.gateway.responder import Responder, sentences
 from heedful.shared import messages as m
 from heedful.shared import topics
@@ -75,7 +75,7 @@ def test_a_pending_trigger_is_spoken_from_its_prepared_reply_and_a_cancelled_one
     # A longer lead and deadline than the defaults, so the preparation finishes
     # on a loaded test machine: this checks what is said, not how fast.
     host.write_text("[engagement]\nface_absent_sec = 7.0\npending_lead_sec = 6.0\nresponse_timeout_sec = 12.0\n"
-                    "[gateway]\ndeadline_sec = 8.0\ndeadlines = { hand_raised = 8.0, head_turned = 8.0 }\n")
+                    "[gateway]\ndeadline_sec = 8.0\n")
     gateway, speech, engagement = voice_services(spawn, router, host, tmp_path / "voice")
     bus = Bus(open_peer(), "sensing", "marty-1")
     seen: Inbox[Received] = Inbox()
@@ -131,7 +131,7 @@ def test_a_raised_hand_is_answered_at_once_from_the_reply_made_while_the_questio
     host = tmp_path / "host.toml"
     # No nudge for a slow answer while the reply is made on a loaded machine: only the hand may fire.
     host.write_text("[engagement]\nresponse_timeout_sec = 12.0\nno_answer_sec = 300.0\n"
-                    "[gateway]\ndeadline_sec = 8.0\ndeadlines = { hand_raised = 8.0, head_turned = 8.0 }\n")
+                    "[gateway]\ndeadline_sec = 8.0\n")
     gateway, speech, engagement = voice_services(spawn, router, host, tmp_path / "voice")
     bus = Bus(open_peer(), "sensing", "marty-1")
     quiz = Bus(open_peer(), "quiz", "marty-1")
@@ -197,7 +197,7 @@ def test_the_first_sentence_is_handed_on_before_the_rest_is_written(llm_server: 
         """(sentences handed on with their time, the response, when its attempts began)."""
         backend = Backend(llm_server)
         await backend.discover_model()
-        responder = Responder(GatewayConfig(deadline_sec=30, deadlines=ONE_DEADLINE), backend, voice=voice)
+        responder = Responder(GatewayConfig(deadline_sec=30), backend, voice=voice)
         runs = []
         for n in range(6):
             handed: list[tuple[str, float]] = []

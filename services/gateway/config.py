@@ -22,12 +22,13 @@ EMBEDDED: dict[str, Strategy] = {"gemma-3-270m": "fewshot_completion", "SmolLM2-
 
 
 #: Seconds from a fired trigger's arrival to its response, per trigger type (issue 30); a type left unset has
-#: ``deadline_sec``. A raised hand and a head just turned away want a word at once: a fallback line at 1.5 s
-#: serves a child better than the model's line after 2.5 s of silence (in a classroom, a hand raised while the
-#: model was still busy with other robots' replies made ahead). One field per type, from the trigger table.
+#: ``deadline_sec``, and none is longer. Unset by default, measured: ``tests/bench/classroom.py`` with a 1.5 s deadline
+#: for a raised hand and a head turned gave their p95 1.5 s at 10 to 30 robots, but a hand raised while its reply was
+#: still being made ahead then heard a fallback line in its place, and fallbacks rose with the robots (30 robots on
+#: one gateway: 25%, against 1% with the whole deadline). A host that would rather say a fallback line sooner than
+#: the model's line later sets ``deadlines = { hand_raised = 1.5, head_turned = 1.5 }``. One field per type.
 Deadlines = msgspec.defstruct(
-    "Deadlines", [(kind, Annotated[float, Meta(gt=0, le=60)] | None, {"hand_raised": 1.5, "head_turned": 1.5}.get(kind))
-                  for kind in TRIGGER_TYPES],
+    "Deadlines", [(kind, Annotated[float, Meta(gt=0, le=60)] | None, None) for kind in TRIGGER_TYPES],
     bases=(Settings,), module=__name__, frozen=True, kw_only=True)
 #: Every type on ``deadline_sec`` (an evaluation that gives the model the same time whatever the trigger).
 ONE_DEADLINE = Deadlines(**dict.fromkeys(TRIGGER_TYPES))
@@ -57,7 +58,7 @@ class GatewayConfig(Settings, frozen=True, kw_only=True):
     backend_id: str = ""
     #: End-to-end deadline per trigger, from arrival to response.
     deadline_sec: Annotated[float, Meta(gt=0, le=60)] = 3.0
-    #: Shorter deadlines for the triggers a child is waiting on (issue 30), per type: ``deadline_for``.
+    #: Shorter deadlines per trigger type (issue 30): ``deadline_for``.
     deadlines: Deadlines = Deadlines()  # type: ignore[valid-type]
     #: One attempt per temperature, in order. The paper used 0.7, 0.9, 1.1; the
     #: embedded gemma-3-270m's first attempt fitted the moment more often at 0.5
