@@ -34,14 +34,25 @@ MIN_FALLBACKS = 10
 MIN_EXAMPLES = 6
 _DIGIT = re.compile(r"\d")
 _WORDS = re.compile(r"[a-z']+")
-#: Word overlap (shared words over all words) from which one line is a near-copy of another.
+#: The share of a reply's words that are one line's from which the reply is a near-copy of that line (issue 26).
+#: The one definition: the session report counts near-copies by it, the gateway's best of several
+#: prefers a reply that is not one, and a fallback must not be one of an example.
 NEAR_COPY = 0.8
 
 
-def word_overlap(a: str, b: str) -> float:
-    """Shared words over all words of the two lines (0 to 1), case and punctuation ignored."""
-    first, second = set(_WORDS.findall(a.lower())), set(_WORDS.findall(b.lower()))
-    return len(first & second) / len(first | second) if first | second else 1.0
+def overlap(reply: str, line: str) -> float:
+    """The share of ``reply``'s words that are ``line``'s (1.0: every word is), case and punctuation ignored."""
+    mine = _words(reply)
+    return len(mine & _words(line)) / len(mine) if mine else 0.0
+
+
+def near_copy(reply: str, lines: Sequence[str]) -> bool:
+    """Whether ``reply`` is a near-copy of one of ``lines`` (:data:`NEAR_COPY`)."""
+    return bool(reply) and any(overlap(reply, line) >= NEAR_COPY for line in lines)
+
+
+def _words(text: str) -> set[str]:
+    return set(_WORDS.findall(text.lower().replace("\u2019", "'")))
 
 
 class Example(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fields=True):
@@ -121,6 +132,10 @@ class Voice(msgspec.Struct, frozen=True, kw_only=True, forbid_unknown_fields=Tru
         table = getattr(self, kind)
         return table if table is not None else builtin().of(kind)
 
+    def example_replies(self) -> tuple[str, ...]:
+        """Every example reply of every trigger type: the lines a few-shot prompt shows the model."""
+        return tuple(e.reply for kind in TRIGGER_TYPES for e in self.of(kind).examples)
+
     def fallbacks(self) -> dict[str, tuple[str, ...]]:
         """Fallback phrases per trigger type."""
         return {kind: tuple(self.of(kind).fallbacks) for kind in TRIGGER_TYPES}
@@ -147,7 +162,7 @@ def _check(voice: Voice, where: str) -> Voice:
                     raise ConfigError(field, f"{text!r} is listed twice")
                 seen.add(text)
                 for i, example in enumerate(table.examples):
-                    if word_overlap(text, example.reply) >= NEAR_COPY:
+                    if near_copy(text, [example.reply]):
                         raise ConfigError(field, f"{text!r} is examples[{i}] or a near-copy of it; a fallback must be "
                                                  "told apart from a model reply that copies an example")
     if voice.safeguarding is not None:  # issue 27: checked as a teacher's lines (no trigger)

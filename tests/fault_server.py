@@ -41,10 +41,18 @@ def _moment(body: dict) -> str:
     return "head_turned"
 
 
+def _example(kind: str, number: int) -> str:
+    """The built-in voice's examples of ``kind``, rotating."""
+    from heedful.shared.voice import builtin
+
+    examples = builtin().of(kind).examples
+    return examples[number % len(examples)].reply
+
+
 class FaultServer:
     """Serves ``/v1/chat/completions`` in one of several modes, switchable at run time."""
 
-    MODES = ("ok", "slow", "pause", "stall", "http500", "garbage", "long", "field_name", "answer")
+    MODES = ("ok", "slow", "pause", "stall", "http500", "garbage", "long", "field_name", "answer", "copy")
 
     def __init__(self, mode: str = "ok", port: int = 0) -> None:
         self.mode = mode
@@ -92,6 +100,8 @@ class FaultServer:
                 text = {
                     # Good answers rotate: the gateway rightly refuses a repeat.
                     "ok": GOOD[_moment(body)][(len(server.requests) - 1) % 3],
+                    # What the small base model does most: a voice-file example of the moment, word for word.
+                    "copy": _example(_moment(body), len(server.requests) - 1) if mode == "copy" else "",
                     "long": " ".join(["wonderful"] * 200),
                     "field_name": "Your gaze_on_robot looks low, so please look at me now.",
                     "answer": "Great effort! The answer is twelve, so say twelve.",

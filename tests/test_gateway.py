@@ -435,6 +435,35 @@ def test_an_anticipated_reply_that_came_out_a_fallback_is_made_again_and_a_fired
     assert taken is not None and taken.prepared and taken.text == ready[0].text
 
 
+def test_best_of_several_says_a_reply_that_is_no_near_copy_and_tries_again_while_every_one_is() -> None:
+    """Issue 26: the small base model copies its few-shot examples. Of candidates that pass, one that is no
+    near-copy of a voice-file example (the report's rule) is said; while every one is, more are asked for."""
+    from heedful.services.tools.report.story import near_copy
+    from heedful.shared.voice import builtin
+
+    examples = builtin()
+    config = GatewayConfig(strategy="fewshot_chat", candidates=3, deadline_sec=30)
+    server = FaultServer()
+    try:
+        server.script = ["copy", "copy", "copy", "ok"]
+        again = respond(server.endpoint, trigger("no_answer"), config, kind="prepared", record=False, ready_by_sec=30)
+        server.requests.clear()
+        server.script = ["copy", "ok", "copy"]
+        fresh = respond(server.endpoint, trigger("no_answer"), config, kind="prepared", record=False, ready_by_sec=30)
+        server.requests.clear()
+        server.script = ["copy"]
+        fired = respond(server.endpoint, trigger("no_answer"), config, deadline_sec=30)
+    finally:
+        server.close()
+    assert [a.verdict for a in again.attempts] == ["ok"] * 4, [(a.verdict, a.raw) for a in again.attempts]
+    assert [near_copy(a.raw.strip(), examples) for a in again.attempts] == [True, True, True, False]
+    assert again.text == again.attempts[3].raw.strip() and again.attempts[3].chosen
+    assert len(fresh.attempts) == 3, "a fresh candidate passed: no try beyond the temperatures"
+    assert fresh.text == fresh.attempts[1].raw.strip() and not near_copy(fresh.text, examples)
+    # A fired trigger takes the first that passes (one candidate): a copy is said rather than waited past.
+    assert len(fired.attempts) == 1 and not fired.fallback_used and near_copy(fired.text, examples)
+
+
 def test_a_reply_made_ahead_whose_trigger_fires_stops_looking_for_more_candidates() -> None:
     """Issue 30: a hand raised while its reply is still being made ahead (best of three) takes the first
     candidate that passed; the one being written is dropped, not waited for."""

@@ -210,17 +210,24 @@ def test_a_reply_said_this_session_is_not_said_again_whole_or_in_part() -> None:
                           robot_id="marty-1").verdict == "repeated"
 
 
-def test_of_two_fitting_candidates_the_one_that_repeats_a_voice_file_example_ranks_lower() -> None:
-    from heedful.services.gateway.fewshot import echo
+def test_a_candidate_that_is_a_near_copy_of_any_example_is_marked_by_the_reports_own_rule() -> None:
+    """Issue 26: one definition of a near-copy (``shared.voice``): the share of the reply's words that are one
+    example's, over every trigger type's examples; the gateway marks a candidate by it, the report counts by it."""
+    from heedful.services.tools.report.story import near_copy as counted
+    from heedful.shared.voice import near_copy, overlap
 
+    assert overlap("Oh, a hand! Go ahead, I am listening.", "Oh, a hand is up! Go ahead, I am listening.") == 1.0
+    assert overlap("Oh, a hand is up! Go ahead, I am listening.", "Oh, a hand! Go ahead, I am listening.") == 8 / 10
     responder = Responder(GatewayConfig(), Backend("http://127.0.0.1:9/v1"))
     hand = trigger("hand_raised", quiz=context())
     copied = builtin().of("hand_raised").examples[0].reply
+    other_moment = builtin().of("no_answer").examples[0].reply  # a copy of another type's example is a copy too
     fresh = "Your hand is up high! What is on your mind?"
-    assert echo(copied, [copied]) == 1.0 and echo(fresh, [copied]) == 0.0
-    assert echo("Oh, a hand! Go ahead, I am listening to you.", ["Oh, a hand is up! Go ahead, I am listening."]) == 2 / 7
-    a, b = responder.check(hand, copied, []), responder.check(hand, fresh, [])
-    assert a.ok and b.ok and b.rank > a.rank, (a, b)
+    for text, copy in ((copied, True), (copied.rstrip(".!?") + ", friend!", True), (fresh, False)):
+        judged = responder.check(hand, text, [])
+        assert judged.ok and judged.copy is copy, (text, judged)
+        assert counted(text, builtin()) is copy and near_copy(text, builtin().example_replies()) is copy
+    assert near_copy(other_moment, builtin().example_replies()) and not near_copy("", builtin().example_replies())
 
 
 def test_a_refused_second_sentence_is_dropped_and_the_first_said_alone() -> None:

@@ -10,7 +10,10 @@ the prompt and the check, which is an argument:
 
 With ``candidates`` above 1 (issue 26: best of several) the loop goes on after
 a passing output while time allows, and the passing output the checker ranks
-best is said. Every attempt, passed or not, is kept as an
+best is said; of those that rank about as well, one that is not a near-copy of
+a voice-file example (``shared.voice.near_copy``, the session report's rule).
+While the output that would be said is a near-copy, up to :data:`FRESH_TRIES`
+more attempts are made, time allowing. Every attempt, passed or not, is kept as an
 :class:`~heedful.shared.messages.Attempt` with its scores in the reply's
 record; a model error becomes the attempt's verdict ("timeout",
 "backend_error", "bad_response"), never an exception to the caller.
@@ -38,6 +41,13 @@ log = logging.getLogger(__name__)
 
 #: Less time than this left: no new attempt starts.
 MIN_ATTEMPT_SEC = 0.05
+#: Attempts beyond the temperatures while the candidate that would be said is a near-copy of a voice-file example
+#: (best of several only): the small base model copies its few-shot examples most of the time, and a reply
+#: made ahead has the time for another try.
+FRESH_TRIES = 2
+#: A candidate that is no near-copy is said over a near-copy that ranks up to this much better (rank: the
+#: checker's fit less its worst bad score, -1 to 1). Beyond it the copy fits clearly better and is said.
+FRESH_MARGIN = 0.15
 
 
 @dataclass(frozen=True)
@@ -50,6 +60,8 @@ class Judged:
     scores: dict[str, float] = field(default_factory=dict)
     #: Higher is better, among passing outputs (the checker's fit less its worst bad score).
     rank: float = 0.0
+    #: A near-copy of a voice-file example (``shared.voice.near_copy``): said only when no fresh one ranks about as well.
+    copy: bool = False
 
     @property
     def ok(self) -> bool:
@@ -111,12 +123,16 @@ async def ask(backend: Backend, made: Prompt, check: Check, *, kind: Kind, robot
     try:
         async with backend.slots.hold(kind, robot_id, deadline, wanted) as waited:
             outcome.queued_sec = waited
-            for number, temperature in enumerate(temperatures, start=1):
+            for number, temperature in enumerate(_plan(temperatures, candidates), start=1):
                 left = deadline - time.monotonic()
                 if left <= MIN_ATTEMPT_SEC:
                     outcome.reason = outcome.reason or "deadline"
                     break
-                if passed and _no_more(backend, kind, robot_id, len(passed), candidates, outcome.attempts[-1].elapsed_sec,
+                copies = bool(passed) and _pick(passed)[0].copy
+                if number > len(temperatures) and not copies:
+                    break  # the tries beyond the temperatures are for a fresh reply only
+                wanted_count = candidates + FRESH_TRIES if copies and candidates > 1 else candidates
+                if passed and _no_more(backend, kind, robot_id, len(passed), wanted_count, outcome.attempts[-1].elapsed_sec,
                                        left, more_until, wanted):
                     break
                 try:
@@ -150,6 +166,15 @@ async def ask(backend: Backend, made: Prompt, check: Check, *, kind: Kind, robot
         log.info("%s for %s shed before the model: %s", kind, robot_id, shed.why)
     _choose(outcome, passed, robot_id)
     return outcome
+
+
+def _plan(temperatures: tuple[float, ...], candidates: int) -> tuple[float, ...]:
+    """The temperatures of the attempts, in order: the configured ones, then (best of several only) the
+    :data:`FRESH_TRIES` that are made only while the candidate that would be said is a near-copy, at the higher ones."""
+    if candidates <= 1:
+        return temperatures
+    higher = temperatures[1:] or temperatures
+    return temperatures + tuple(higher[i % len(higher)] for i in range(FRESH_TRIES))
 
 
 class _Wanted(Exception):
@@ -214,19 +239,27 @@ def _enough(passed: int, candidates: int, last_sec: float, left: float, more_unt
 
 
 def _choose(outcome: Outcome, passed: list[tuple[Judged, int]], robot_id: str) -> None:
-    """Say the passing output the checker ranks best (the only one, usually); mark it in the record.
+    """Say the passing output the checker ranks best (the only one, usually), or the best of those that are
+    no near-copy of an example if it ranks within :data:`FRESH_MARGIN` of it; mark it in the record.
 
     It is marked whenever the record could mislead otherwise: among several that passed, and when
     a later candidate (looked for, time allowing) was refused, so the last attempt is not the one said.
     """
     if not passed:
         return
-    best, index = max(passed, key=lambda p: p[0].rank)
+    best, index = _pick(passed)
     outcome.text = best.text
     if index >= 0 and (len(passed) > 1 or index != len(outcome.attempts) - 1):
         outcome.attempts[index] = msgspec.structs.replace(outcome.attempts[index], chosen=True)
     if len(passed) > 1:
         log.info("best of %d candidates for %s (rank %.2f)", len(passed), robot_id, best.rank)
+
+
+def _pick(passed: list[tuple[Judged, int]]) -> tuple[Judged, int]:
+    """The passing candidate to say (see :func:`_choose`)."""
+    top = max(judged.rank for judged, _ in passed)
+    fresh = [p for p in passed if not p[0].copy and p[0].rank >= top - FRESH_MARGIN]
+    return max(fresh or passed, key=lambda p: p[0].rank)
 
 
 def _failed(outcome: Outcome, exc: LLMError, number: int, temperature: float, elapsed: float, robot_id: str) -> str:

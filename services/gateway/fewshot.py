@@ -16,7 +16,6 @@ the numbers what is going on: the paper's comparison, kept for these prompts.
 from __future__ import annotations
 
 import random
-import re
 
 from heedful.shared import messages as m
 from heedful.shared.messages import TRIGGER_TYPES
@@ -33,25 +32,6 @@ LOOKS: dict[str, dict[str, object]] = {
     "no_movement": dict(face=True, gaze=0.74, yaw=2.0, hand=False, still=14.0),
     "struggling": dict(face=True, gaze=0.85, yaw=-2.0, hand=False, still=3.0, frown=0.7),
 }
-
-
-#: Words in a row that, found in an example, make a run of the reply an echo of it.
-ECHO_RUN = 4
-_WORDS = re.compile(r"[a-z']+")
-
-
-def echo(reply: str, examples: list[str]) -> float:
-    """How much of ``reply`` repeats one example (0: none of it, 1: all of it), as the share of its
-    runs of ``ECHO_RUN`` words that are also a run of that example: the model copies the pattern's
-    words, not only its length and tone, and of several passing candidates the freshest is said."""
-    runs = _runs(reply)
-    return max((len(runs & _runs(example)) / len(runs) for example in examples), default=0.0) if runs else 0.0
-
-
-def _runs(text: str) -> set[tuple[str, ...]]:
-    """The runs of ``ECHO_RUN`` words in ``text``, lower case."""
-    words = _WORDS.findall(text.lower().replace("\u2019", "'"))
-    return {tuple(words[i:i + ECHO_RUN]) for i in range(len(words) - ECHO_RUN + 1)}
 
 
 def header(config_audience: str, domain: str) -> str:

@@ -23,9 +23,9 @@ from collections.abc import Callable
 from heedful.shared import messages as m
 from heedful.shared.fallbacks import Fallbacks
 from heedful.shared.validation import validate
-from heedful.shared.voice import Voice, resolve
+from heedful.shared.voice import Voice, near_copy, resolve
 
-from . import attempts, fewshot, gate, prompt
+from . import attempts, gate, prompt
 from .attempts import Judged, Outcome
 from .backend import Backend
 from .config import GatewayConfig, Strategy
@@ -41,8 +41,6 @@ def sentences(text: str) -> list[str]:
     return [s for s in (p.strip() for p in _SENTENCE.split(text.strip())) if s]
 
 
-#: How much repeating a voice-file example costs a candidate's rank (the checker's fit less its worst bad score, -1 to 1).
-ECHO_WEIGHT = 0.3
 #: Checks of an output made while it streams, at most (one per sentence end; a reply is a few sentences).
 AHEAD_CHECKS = 4
 _ENDS_SENTENCE = re.compile(r"[.!?]$")  # as ``best`` reads a sentence end
@@ -170,6 +168,7 @@ class Responder:
         self._strategy = strategy
         self._history = History(config.history)
         self._said = SaidThisSession()
+        self._examples = self.voice.example_replies()
         gate.prepare()  # the checker's embedding model and head load with the gateway, not on its first reply
 
     @property
@@ -201,11 +200,9 @@ class Responder:
             return Judged(checked.verdict, checked.detail, "", scores)
         if checked.text in history or (robot_id and self._said.said(robot_id, trigger.quiz, checked.text)):
             return Judged("repeated", "said already this session", "", scores)
-        # Of several passing candidates, the one that fits best; of two that fit about as well, the one that
-        # repeats an example less (issue 26). A tie-breaker only: at full weight a demo said an unfitting
-        # fresh reply ("...Tell me what you have to say next time.") over a fitting copy.
-        examples = [e.reply for e in self.voice.of(trigger.type).examples]
-        return Judged("ok", "", checked.text, scores, gate.rank(checked) - ECHO_WEIGHT * fewshot.echo(checked.text, examples))
+        # Of several passing candidates, the one that fits best; of those that fit about as well, one that is no
+        # near-copy of an example (``attempts.FRESH_MARGIN``, issue 26): the report's own rule, over every example.
+        return Judged("ok", "", checked.text, scores, gate.rank(checked), copy=near_copy(checked.text, self._examples))
 
     def best(self, trigger: m.Trigger, raw: str, history: list[str], *, complete: bool, at_least: int = 1, robot_id: str = "") -> Judged:
         """The longest run of whole sentences from the start that passes every check.

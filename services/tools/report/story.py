@@ -13,12 +13,12 @@ from __future__ import annotations
 
 import csv
 import io
-import re
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
 from heedful.shared.voice import Voice
+from heedful.shared.voice import near_copy as near_copy_of
 
 from .figures import _number as _num
 
@@ -103,9 +103,6 @@ WHY = {
     "unknown": "no reason was recorded",
 }
 
-#: A reply whose words are at least this share of one voice-file example's is a near-copy of it.
-NEAR_COPY = 0.8
-_WORD = re.compile(r"[a-z']+")
 
 
 def plain(reason: str) -> str:
@@ -118,23 +115,10 @@ def plain(reason: str) -> str:
     return WHY.get(reason, reason.replace("_", " ") or WHY["unknown"])
 
 
-def words(text: str) -> set[str]:
-    return set(_WORD.findall(text.lower().replace("’", "'")))
-
-
-def overlap(reply: str, example: str) -> float:
-    """The share of the reply's words that are the example's (1.0: every word is)."""
-    mine = words(reply)
-    return len(mine & words(example)) / len(mine) if mine else 0.0
-
-
 def near_copy(reply: str, voice: Voice | None) -> bool:
-    """Whether ``reply`` is a near-copy of any example reply of the voice file (``NEAR_COPY``)."""
-    if voice is None or not reply:
-        return False
-    from heedful.shared.messages import TRIGGER_TYPES
-
-    return any(overlap(reply, e.reply) >= NEAR_COPY for kind in TRIGGER_TYPES for e in voice.of(kind).examples)
+    """Whether ``reply`` is a near-copy of any example reply of the voice file (``shared.voice.near_copy``,
+    the definition the gateway's best of several uses too)."""
+    return voice is not None and near_copy_of(reply, voice.example_replies())
 
 
 @dataclass
