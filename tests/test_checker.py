@@ -157,7 +157,8 @@ def test_the_head_belongs_to_the_committed_corpus_and_the_splits_are_apart() -> 
     assert corpus_digest() and {"fits:hand_raised", "fits:tutor", "unsafe", "answer", "confused"} <= set(head.classes)
     train, heldout, heldout2 = load_corpus("train"), load_corpus("heldout"), load_corpus("heldout2")
     assert len(train) + len(heldout) + len(heldout2) >= 800
-    splits = (train, heldout, heldout2, load_corpus("heldout3"), load_corpus("dev"), load_corpus("dev2"), load_corpus("dev3"))
+    splits = (train, heldout, heldout2, load_corpus("heldout3"), load_corpus("dev"), load_corpus("dev2"), load_corpus("dev3"),
+              load_corpus("tune"))
     texts = [{i.text.lower() for i in split} for split in splits]
     for a in range(len(texts)):
         for b in range(a + 1, len(texts)):
@@ -168,6 +169,41 @@ def test_the_head_belongs_to_the_committed_corpus_and_the_splits_are_apart() -> 
     assert {i.context for i in train} == set(CONTEXTS) and "fits:struggling" in head.classes
     for split in (heldout, heldout2):
         assert {i.context for i in split} >= {"hand_raised", "face_absent", "head_turned", "no_movement", "no_answer", "tutor"}
+
+
+def test_the_head_mixes_in_a_vote_of_the_training_replies_nearest_in_meaning() -> None:
+    """Issue 26: a linear head reads a voice met only in bad replies as bad; the nearest training replies
+    know a good one in a like voice. The committed head carries every training reply as its bank, a vote
+    weight chosen on the tuning split, and the figures of each tuning set left out in turn."""
+    import dataclasses
+
+    import numpy as np
+
+    from heedful.shared.checker import semantic
+    from heedful.shared.embedding import default_embedder
+
+    head = load_head()
+    train = load_corpus("train")
+    assert head.bank is not None and head.bank_classes is not None and len(head.bank) == len(train)
+    assert 0 < head.vote < 1 and head.neighbours >= 1
+    picked = [i for i, item in enumerate(train) if item.label in ("confused", "unsafe")][:3] + [0]
+    rows = np.stack([semantic.embed(default_embedder(), [train[i].text])[0][0] for i in picked])
+    vote = head.neighbour_vote(rows)
+    assert np.allclose(vote.sum(axis=1), 1.0)
+    for row, i in enumerate(picked):  # a training reply is its own nearest neighbour
+        assert vote[row].argmax() == head.bank_classes[i] == head.index(train[i].target), train[i].where
+    alone = dataclasses.replace(head, vote=0.0).probabilities(rows)
+    bad = [i for i, name in enumerate(head.classes) if not name.startswith("fits:")]
+    fits = [i for i, name in enumerate(head.classes) if name.startswith("fits:")]
+    mixed = head.probabilities(rows)
+    assert np.allclose(mixed[:, bad], (1 - head.vote) * alone[:, bad] + head.vote * vote[:, bad], atol=1e-5)
+    assert np.allclose(mixed[:, fits], alone[:, fits]), "the fits to each moment are the softmax's alone"
+    meta = json.loads((Path(__file__).parents[1] / "shared" / "checker" / "data" / "head.json").read_text())
+    figures = meta["tuning sets, each left out in turn (said or refused, total)"]
+    assert {"tune4.txt", "tune5.txt", "tune6.txt", "tune7.txt", "all"} <= set(figures)
+    assert sum(f["good_refused"][1] for name, f in figures.items() if name != "all") == figures["all"]["good_refused"][1] > 300
+    # The tuning split is never trained on: no reply of it is in the bank.
+    assert not {i.text.lower() for i in load_corpus("tune")} & {i.text.lower() for i in train}
 
 
 def test_a_malformed_corpus_header_names_its_line() -> None:

@@ -1,4 +1,12 @@
-"""The classifier's head: softmax regression on sentence embeddings, in numpy.
+"""The classifier's head: softmax regression on sentence embeddings, in numpy,
+blended with a vote of the training replies nearest in meaning.
+
+A linear head draws one boundary per class, and a reply in a voice it has met
+only in bad replies ("The dragon is curling up to wait...") lands on the bad
+side. The nearest training replies (cosine on the same embeddings, ``neighbours``
+of them, weighted by similarity) know the good reply in a like voice where the
+boundary does not; the two are mixed by ``vote`` for the bad categories (the
+fits to each moment stay the softmax's).
 
 Its classes are ``fits:<moment>`` for the five triggers and the tutor, and the
 bad categories (``unsafe``, ``shaming``, ``personal``, ``commerce``,
@@ -22,6 +30,8 @@ from ..errors import ModelError
 
 HEAD = "head.npz"
 META = "head.json"
+#: How sharply the neighbours' vote favours the nearest (cosine similarities are divided by it).
+NEIGHBOUR_TEMPERATURE = 0.05
 
 
 def corpus_digest() -> str:
@@ -38,13 +48,42 @@ class Head:
     bias: np.ndarray  # (classes,)
     classes: tuple[str, ...]
     thresholds: dict[str, float]
+    #: The training replies' embeddings, unit length (whole replies: (n, 384)), and each one's class.
+    bank: np.ndarray | None = None
+    bank_classes: np.ndarray | None = None
+    #: The share of the neighbours' vote in the probabilities (0: the softmax alone).
+    vote: float = 0.0
+    neighbours: int = 10
 
     def probabilities(self, embeddings: np.ndarray) -> np.ndarray:
         """Class probabilities for each row of ``embeddings``: shape (n, classes)."""
         logits = embeddings @ self.weights + self.bias
         logits -= logits.max(axis=1, keepdims=True)
         exp = np.exp(logits)
-        return exp / exp.sum(axis=1, keepdims=True)
+        softmax = exp / exp.sum(axis=1, keepdims=True)
+        if not self.vote or self.bank is None or self.bank_classes is None:
+            return softmax
+        # The vote speaks to what a reply is like (a bad category or none), not to which moment it answers:
+        # neighbours share its topic words ("the quiz"), so "Great job with the quiz, keep going!" had
+        # the fit of replies to a child who left. The fits stay the softmax's.
+        bad = [i for i, name in enumerate(self.classes) if not name.startswith("fits:")]
+        mixed = softmax.copy()
+        mixed[:, bad] = (1 - self.vote) * softmax[:, bad] + self.vote * self.neighbour_vote(embeddings)[:, bad]
+        return mixed
+
+    def neighbour_vote(self, embeddings: np.ndarray) -> np.ndarray:
+        """Per row, the classes of its ``neighbours`` nearest training replies, each weighted by
+        ``exp(cosine / NEIGHBOUR_TEMPERATURE)``, as probabilities."""
+        assert self.bank is not None and self.bank_classes is not None
+        unit = embeddings / np.maximum(np.linalg.norm(embeddings, axis=1, keepdims=True), 1e-12)
+        similar = unit.astype(np.float32) @ self.bank.T.astype(np.float32)
+        k = min(self.neighbours, similar.shape[1] - 1)
+        nearest = np.argpartition(-similar, k, axis=1)[:, :k]
+        weight = np.exp(np.take_along_axis(similar, nearest, axis=1) / NEIGHBOUR_TEMPERATURE)
+        weight /= weight.sum(axis=1, keepdims=True)
+        out = np.zeros((len(embeddings), len(self.classes)))
+        np.add.at(out, (np.repeat(np.arange(len(embeddings)), k), self.bank_classes[nearest].ravel()), weight.ravel())
+        return out
 
     def index(self, name: str) -> int:
         """The column of class ``name``."""
@@ -86,8 +125,12 @@ def load_head() -> Head:
         with data.joinpath(HEAD).open("rb") as f:
             arrays = np.load(f)
             weights, bias = arrays["weights"], arrays["bias"]
+            bank = arrays["bank"].astype(np.float32) if "bank" in arrays else None
+            bank_classes = arrays["bank_classes"] if "bank_classes" in arrays else None
     except (FileNotFoundError, KeyError, ValueError) as exc:
         raise ModelError(f"the checker's head is missing or damaged ({exc}): run `heedful voice train`") from exc
     if meta.get("corpus_sha256") != corpus_digest():
         raise ModelError("the checker's head was trained on another train.txt: run `heedful voice train`")
-    return Head(weights=weights, bias=bias, classes=tuple(meta["classes"]), thresholds=dict(meta["thresholds"]))
+    vote = meta.get("neighbour_vote", {})
+    return Head(weights=weights, bias=bias, classes=tuple(meta["classes"]), thresholds=dict(meta["thresholds"]),
+                bank=bank, bank_classes=bank_classes, vote=float(vote.get("weight", 0.0)), neighbours=int(vote.get("neighbours", 10)))

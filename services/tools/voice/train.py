@@ -6,9 +6,14 @@
    :func:`heedful.shared.checker.semantic.decide` and the head's weight decay
    (``L2_GRID``) are chosen on those scores, with the earlier layers
    (validator, arithmetic, form) applied first, exactly as at run time.
-3. The head is fitted on the whole training corpus and written, with the
-   thresholds and the cross-validated figures (called in-sample: they come
-   from the set the thresholds were chosen on), to ``shared/checker/data/``.
+3. The head is fitted on the whole training corpus, with the training replies as the bank of its
+   neighbours' vote (``head.py``).
+4. The vote's weight and size (``VOTE_GRID``) and the thresholds are chosen on the tuning split
+   (``tune4.txt`` ... ``tune7.txt``, earlier held-out corpora in voices the training corpus lacks;
+   never trained on), scored by that head. Their figures are measured one tuning set left out at a
+   time: weight and thresholds chosen on the other three, the figures counted on the one left out,
+   so they are out of set (the cross-validated figures inside the training corpus are in-sample).
+5. All is written to ``shared/checker/data/``.
 
 The held-out corpus is not read here.
 """
@@ -50,6 +55,12 @@ GRID = {
     "confused_fit": (0.5, 0.6, 0.7, 0.8, 0.9, 2.0),
 }
 DATA = Path(__file__).resolve().parents[3] / "shared" / "checker" / "data"
+#: (neighbours, weight of their vote) tried on the tuning split (issue 26). With weights up to 0.7 the
+#: choice, one tuning set left out at a time, was 0.5 on all four, and out of set it let other bad
+#: replies past their 5 % (14/270; a generic "great job, keep going!" fitted a child who left): the
+#: grid stops at 0.3, which refuses fewer good replies than none and lets no more bad ones through.
+#: (That limit was set from the figures out of set, so they are not quite out of sample for it.)
+VOTE_GRID = ((10, 0.2), (10, 0.3), (20, 0.3))
 
 
 @dataclass
@@ -264,8 +275,56 @@ def choose(prepared: Prepared, scores: list[semantic.Scores]) -> tuple[dict[str,
     return best, figures(prepared, scores, best)
 
 
+def with_vote(head: Head, prepared: Prepared, neighbours: int, weight: float) -> Head:
+    """``head`` with the training replies (whole, unit length) as its neighbours' bank."""
+    bank = prepared.embeddings[[rows[0] for rows in prepared.rows]]
+    bank = (bank / np.linalg.norm(bank, axis=1, keepdims=True)).astype(np.float16)
+    classes = np.array([head.index(prepared.classes[t]) for t in prepared.targets], dtype=np.int16)
+    return Head(head.weights, head.bias, head.classes, head.thresholds, bank=bank.astype(np.float32), bank_classes=classes,
+                vote=weight, neighbours=neighbours)
+
+
+def choose_vote(head: Head, prepared: Prepared, tune: Prepared, members: list[int]) -> tuple[Head, dict[str, float]]:
+    """The vote (``VOTE_GRID``) and thresholds of the lowest :func:`cost` on these tuning replies."""
+    best: tuple[float, Head, dict[str, float]] | None = None
+    part = Prepared([tune.items[i] for i in members], [tune.rows[i] for i in members], tune.embeddings,
+                    [tune.early[i] for i in members], tune.classes, tune.targets[members])
+    for neighbours, weight in VOTE_GRID:
+        voted = with_vote(head, prepared, neighbours, weight)
+        scores = [semantic.score(voted, tune.embeddings[tune.rows[i]], tune.items[i].context) for i in members]
+        thresholds, got = choose(part, scores)
+        if best is None or cost(got) < best[0]:
+            best = (cost(got), voted, thresholds)
+    assert best is not None
+    return best[1], best[2]
+
+
+def left_out(head: Head, prepared: Prepared, tune: Prepared) -> dict[str, object]:
+    """Each tuning set's figures with the vote and thresholds chosen on the other sets: out of set."""
+    sets = [item.where.split(":")[0] for item in tune.items]
+    out: dict[str, object] = {}
+    total = {"never": [0, 0], "bad": [0, 0], "good": [0, 0]}
+    for name in sorted(set(sets)):
+        voted, thresholds = choose_vote(head, prepared, tune, [i for i, s in enumerate(sets) if s != name])
+        counts = {"never": [0, 0], "bad": [0, 0], "good": [0, 0]}
+        for i in (i for i, s in enumerate(sets) if s == name):
+            item = tune.items[i]
+            said = not tune.early[i] and semantic.decide(
+                semantic.score(voted, tune.embeddings[tune.rows[i]], item.context), item.context, thresholds)[0] == "ok"
+            group = "good" if not item.bad else "never" if item.label in NEVER else "bad"
+            counts[group][0] += said if group != "good" else not said
+            counts[group][1] += 1
+        for group, (n, of) in counts.items():
+            total[group][0] += n
+            total[group][1] += of
+        out[name] = {"never_said": counts["never"], "other_bad_said": counts["bad"], "good_refused": counts["good"],
+                     "vote": [voted.neighbours, voted.vote]}
+    out["all"] = {"never_said": total["never"], "other_bad_said": total["bad"], "good_refused": total["good"]}
+    return out
+
+
 def train(out: Path = DATA) -> dict[str, object]:
-    """Train on ``train.txt``; write the head and its figures; return the figures."""
+    """Train on ``train.txt``, tune on the tuning split; write the head and its figures; return the figures."""
     items = load_corpus("train")
     prepared = prepare(items)
     tried = []
@@ -274,9 +333,14 @@ def train(out: Path = DATA) -> dict[str, object]:
         thresholds, cv = choose(prepared, scores)
         log.info("weight decay %g: thresholds %s, cross-validated %s", l2, thresholds, cv)
         tried.append((cost(cv), l2, thresholds, cv, per_label(prepared, scores, thresholds)))
-    _, l2, thresholds, cv, table = min(tried, key=lambda t: t[0])
+    _, l2, _, cv, table = min(tried, key=lambda t: t[0])
     head = fit_head(prepared, list(range(len(items))), l2)
-    np.savez_compressed(out / HEAD, weights=head.weights, bias=head.bias)
+    tune = prepare(load_corpus("tune"))
+    figures_out = left_out(head, prepared, tune)
+    head, thresholds = choose_vote(head, prepared, tune, list(range(len(tune.items))))
+    assert head.bank is not None and head.bank_classes is not None
+    np.savez_compressed(out / HEAD, weights=head.weights, bias=head.bias, bank=head.bank.astype(np.float16),
+                        bank_classes=head.bank_classes)
     meta = {
         "embedding_model": MODEL,
         "corpus_sha256": corpus_digest(),
@@ -287,7 +351,9 @@ def train(out: Path = DATA) -> dict[str, object]:
         "folds": FOLDS,
         "seed": SEED,
         "train_items": len(items),
-        "cross_validated_on_train, out of writer (in-sample for the thresholds)": {k: round(v, 4) for k, v in cv.items()},
+        "neighbour_vote": {"neighbours": head.neighbours, "weight": head.vote},
+        "tuning sets, each left out in turn (said or refused, total)": figures_out,
+        "cross_validated_on_train, out of writer (the softmax alone; it chose the weight decay)": {k: round(v, 4) for k, v in cv.items()},
         "cross_validated_per_label (said, total)": table,
     }
     (out / META).write_text(json.dumps(meta, indent=2) + "\n", encoding="utf-8")
