@@ -148,9 +148,38 @@ def _only_number(rest: str) -> float | None:
     return _last_said_number(rest)
 
 
+_PAUSE = r"\s*(?:[.,…]+\s*)+"  # a pause mark between words (a decimal point has no space after it)
+_UNIT = "one|two|three|four|five|six|seven|eight|nine"
+_DIGIT_WORDS = dict(enumerate(_UNIT.split("|"), start=1))
+#: A number that goes on after the child's pause: a ten and then its unit ("fifty... six"), a unit and
+#: then its scale ("four... hundred"), a hundred and its "and" and what follows ("two hundred... and
+#: six", "three hundred and... forty"), and "point" and the digits either side ("one point... seven
+#: five"). No number stops on these and starts again so: a child correcting one says the whole number
+#: again ("fifty, fifty six", "twelve, no, thirteen").
+_GOES_ON = (
+    (re.compile(rf"\b(twenty|thirty|forty|fourty|fifty|sixty|seventy|eighty|ninety){_PAUSE}({_UNIT})\b"), r"\1 \2"),
+    (re.compile(rf"\b([2-9]0){_PAUSE}([1-9])\b(?![.,]?\d)"), lambda m: str(int(m[1]) + int(m[2]))),
+    (re.compile(rf"\b({_UNIT}|[1-9]|a){_PAUSE}(hundred|thousand)\b"),
+     lambda m: f"{_DIGIT_WORDS.get(int(m[1]), m[1]) if m[1].isdigit() else m[1]} {m[2]}"),
+    (re.compile(rf"\b(hundred|thousand|[1-9]00)(?:{_PAUSE}and|\s+and{_PAUSE})(?=\s*\w)"), r"\1 and "),
+    (re.compile(r"\b([1-9]00) and\s+([1-9]\d?)\b(?![.,]?\d)"), lambda m: str(int(m[1]) + int(m[2]))),
+    (re.compile(rf"\b({_UNIT}|zero|nought|\d+){_PAUSE}point\b"), r"\1 point"),
+    (re.compile(rf"\bpoint{_PAUSE}(?=\w)"), "point "),
+    (re.compile(r"\b(\d+) point (\d+)\b"), r"\1.\2"),
+)
+
+
+def _joined_over_pauses(words: str) -> str:
+    """``words`` with a number the child paused inside written whole again ("fifty, six" is "fifty six")."""
+    for pattern, joined in _GOES_ON:
+        words = pattern.sub(joined, words)
+    return words
+
+
 def _last_said_number(words: str) -> float | None:
-    """The number in the last stretch that holds one: a pause or "no" ends a stretch ("fifty... fifty six")."""
-    for stretch in reversed(CORRECTION.split(words)):
+    """The number in the last stretch that holds one: a pause or "no" ends a stretch ("fifty... fifty six"),
+    unless the number goes on over the pause ("four... hundred")."""
+    for stretch in reversed(CORRECTION.split(_joined_over_pauses(words))):
         value = parse_number(stretch)
         if value is not None:
             return value
@@ -220,7 +249,8 @@ def classify(text: str) -> Intent:
             return Intent("request", request=request)
     if ASKING.search(words):
         return Intent("question")
-    if DONT_KNOW.search(words) and parse_number(words) is None:
+    # "this one" is no number: "I really don't know this one" does not know (it was unclear).
+    if DONT_KNOW.search(words) and parse_number(IDIOMS.sub(" ", words)) is None:
         return Intent("dont_know")
     guess = TENTATIVE.match(said)
     if guess and (value := _only_number(guess.group("rest"))) is not None:

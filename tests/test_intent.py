@@ -47,3 +47,24 @@ def test_a_pause_after_the_lead_in_keeps_a_guess_a_guess() -> None:
         assert classify(said) == Intent("answer", float(value)), said
     for said in ("Is it, um, more than ten?", "Is the answer, between ten and twenty?"):
         assert classify(said) == Intent("question"), said
+
+
+def test_a_number_the_child_paused_inside_is_read_whole() -> None:
+    """Whisper writes a child's pause as a comma or dots: "fifty... six" is 56, not 6, and "one point... seven five" 1.75."""
+    for said, value in (("Fifty, six.", 56), ("50, 6", 56), ("Four... hundred.", 400), ("a, hundred", 100),
+                        ("Two hundred, and six.", 206), ("200, and 6", 206), ("One point, seven five.", 1.75),
+                        ("Two point... five", 2.5), ("It's, um, sixty... three", 63), ("Three hundred and, forty", 340),
+                        ("300 and, 40", 340), ("Two, point five", 2.5)):
+        assert classify(said) == Intent("answer", value), said
+    # A correction says the whole number again, or says "no": the last number counts.
+    for said, value in (("Fifty, fifty six.", 56), ("Twelve, no, thirteen.", 13), ("Twenty, no wait, twenty one.", 21),
+                        ("Ten, eleven, twelve.", 12), ("Seven, eight.", 8), ("Forty, no, six.", 6)):
+        assert classify(said) == Intent("answer", value), said
+
+
+def test_this_one_is_no_number_beside_i_don_t_know() -> None:
+    """The pronoun "one" kept "I really don't know this one" from not knowing: the quiz read it as unclear."""
+    for said in ("Hmm, I really don't know this one.", "I'm not sure about this one", "I don't know which one"):
+        assert classify(said) == Intent("dont_know"), said
+    for said, value in (("I don't know, is it one?", 1), ("Not sure, maybe twelve.", 12)):
+        assert classify(said) == Intent("answer", value), said

@@ -230,7 +230,8 @@ def build_speech(voices: Voices, chosen: list[str]) -> Stream:
             if n < len(parts) - 1:
                 silence(PAUSES[pause_i % len(PAUSES)])
                 pause_i += 1
-        said.append(Said(" ".join(parts), start, at, paused=len(parts) > 1, pair=pair, parts=spans))
+        # A pause is written as a comma, as the quiz reads a pause ("four times six, um, twenty four" is 24, not 4).
+        said.append(Said(", ".join(parts), start, at, paused=len(parts) > 1, pair=pair, parts=spans))
 
     for i, text in enumerate(chosen):
         voice = VOICES[i % len(VOICES)]
@@ -550,8 +551,9 @@ def main() -> None:
                 short = name.removeprefix("faster-whisper-")
                 if snr == 10 or len(args.snr) == 1:
                     combos.append((f"silero  silence 1.3 s  {short}", Segmenter(silero()), rec))
-                combos.append((f"silero  smart-turn+words  {short}", turn(silero(), SmartTurnAndWords(smart, rec)), rec))
-                combos.append((f"silero  words  {short}", turn(silero(), SmartTurnAndWords(None, rec)), rec))
+                again = defaults.again_after_sec
+                combos.append((f"silero  smart-turn+words  {short}", turn(silero(), SmartTurnAndWords(smart, rec, again)), rec))
+                combos.append((f"silero  words  {short}", turn(silero(), SmartTurnAndWords(None, rec, again)), rec))
             for label, segmenter, rec in combos:
                 if args.only and not any(word in label for word in args.only):
                     continue
