@@ -125,15 +125,8 @@ async def ask(backend: Backend, made: Prompt, check: Check, *, kind: Kind, robot
             outcome.queued_sec = waited
             for number, temperature in enumerate(_plan(temperatures, candidates), start=1):
                 left = deadline - time.monotonic()
-                if left <= MIN_ATTEMPT_SEC:
-                    outcome.reason = outcome.reason or "deadline"
-                    break
-                copies = bool(passed) and _pick(passed)[0].copy
-                if number > len(temperatures) and not copies:
-                    break  # the tries beyond the temperatures are for a fresh reply only
-                wanted_count = candidates + FRESH_TRIES if copies and candidates > 1 else candidates
-                if passed and _no_more(backend, kind, robot_id, len(passed), wanted_count, outcome.attempts[-1].elapsed_sec,
-                                       left, more_until, wanted):
+                if not _another(backend, kind, robot_id, outcome, passed, number, left, len(temperatures), candidates,
+                                more_until, wanted):
                     break
                 try:
                     completion = await _unless(wanted if passed else None, backend.complete(
@@ -166,6 +159,23 @@ async def ask(backend: Backend, made: Prompt, check: Check, *, kind: Kind, robot
         log.info("%s for %s shed before the model: %s", kind, robot_id, shed.why)
     _choose(outcome, passed, robot_id)
     return outcome
+
+
+
+def _another(backend: Backend, kind: Kind, robot_id: str, outcome: Outcome, passed: list[tuple[Judged, int]], number: int,
+             left: float, temperatures: int, candidates: int, more_until: float | None, wanted: asyncio.Event | None) -> bool:
+    """Whether attempt ``number`` starts, ``left`` seconds before the deadline: not when too little time is left (the
+    reason is then "deadline"), not beyond the ``temperatures`` unless the candidate that would be said is a near-copy
+    (those tries are for a fresh reply only), and not once enough candidates passed (:func:`_no_more`)."""
+    if left <= MIN_ATTEMPT_SEC:
+        outcome.reason = outcome.reason or "deadline"
+        return False
+    copies = bool(passed) and _pick(passed)[0].copy
+    if number > temperatures and not copies:
+        return False
+    wanted_count = candidates + FRESH_TRIES if copies and candidates > 1 else candidates
+    return not (passed and _no_more(backend, kind, robot_id, len(passed), wanted_count, outcome.attempts[-1].elapsed_sec,
+                                    left, more_until, wanted))
 
 
 def _plan(temperatures: tuple[float, ...], candidates: int) -> tuple[float, ...]:
