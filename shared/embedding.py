@@ -108,19 +108,18 @@ class Embedder:
         options.inter_op_num_threads = 1
         options.graph_optimization_level = ort.GraphOptimizationLevel.ORT_ENABLE_ALL
         # The weights folded once into a file every process maps (embedding_weights), else each its own copy.
-        #: The graph onnxruntime runs: the shared copy, or the model as shipped.
-        self.loaded = (shared_model(onnx_path, self.checksum, weights) if share else None) or onnx_path
-        try:
-            self._session = ort.InferenceSession(str(self.loaded), options, providers=["CPUExecutionProvider"])
-        except Exception as exc:  # onnxruntime's errors have no common public base
-            if self.loaded == onnx_path:
-                raise ModelError(f"{onnx_path} cannot be loaded ({exc}): run `heedful models fetch --force {MODEL}`") from exc
-            log.warning("the shared embedding weights %s cannot be loaded (%s): loading the model as shipped", self.loaded, exc)
-            self.loaded = onnx_path
+        shared = shared_model(onnx_path, self.checksum, weights) if share else None
+        for path in (shared, onnx_path) if shared else (onnx_path,):
             try:
-                self._session = ort.InferenceSession(str(onnx_path), options, providers=["CPUExecutionProvider"])
-            except Exception as exc2:  # noqa: BLE001 - as above
-                raise ModelError(f"{onnx_path} cannot be loaded ({exc2}): run `heedful models fetch --force {MODEL}`") from exc2
+                self._session = ort.InferenceSession(str(path), options, providers=["CPUExecutionProvider"])
+            except Exception as exc:  # onnxruntime's errors have no common public base
+                if path == onnx_path:
+                    raise ModelError(f"{onnx_path} cannot be loaded ({exc}): run `heedful models fetch --force {MODEL}`") from exc
+                log.warning("the shared embedding weights %s cannot be loaded (%s): loading the model as shipped", path, exc)
+                continue
+            #: The graph onnxruntime runs: the shared copy, or the model as shipped.
+            self.loaded = path
+            break
         self._inputs = {i.name for i in self._session.get_inputs()}
         self._cache: OrderedDict[tuple[str, tuple[tuple[int, int], ...]], np.ndarray] = OrderedDict()
         self._lock = threading.Lock()

@@ -28,7 +28,6 @@ does not depend on the CPU it was made on.
 from __future__ import annotations
 
 import fcntl
-import hashlib
 import json
 import logging
 import os
@@ -36,6 +35,7 @@ import shutil
 import tempfile
 from pathlib import Path
 
+from .models import digest
 from .paths import cache_dir
 
 log = logging.getLogger(__name__)
@@ -60,19 +60,11 @@ def default_folder() -> Path:
     return cache_dir() / FOLDER
 
 
-def _sha(path: Path) -> str:
-    sha = hashlib.sha256()
-    with path.open("rb") as f:
-        while chunk := f.read(1 << 20):
-            sha.update(chunk)
-    return sha.hexdigest()
-
-
 def _sound(folder: Path) -> bool:
     """Whether ``folder`` holds a whole copy: both files present and hashing to what was written when it was made."""
     try:
         sums = json.loads((folder / SUMS).read_text())
-        return all(_sha(folder / name) == sums[name] for name in ("model.onnx", WEIGHTS))
+        return all(digest(folder / name) == sums[name] for name in ("model.onnx", WEIGHTS))
     except (OSError, ValueError, KeyError, TypeError):
         return False
 
@@ -132,7 +124,7 @@ def _build(onnx_path: Path, root: Path, here: Path) -> bool:
         options.add_session_config_entry("session.optimized_model_external_initializers_min_size_in_bytes",
                                          str(EXTERNAL_MIN_BYTES))
         ort.InferenceSession(str(onnx_path), options, providers=["CPUExecutionProvider"])
-        sums = {name: _sha(building / name) for name in ("model.onnx", WEIGHTS)}
+        sums = {name: digest(building / name) for name in ("model.onnx", WEIGHTS)}
         (building / SUMS).write_text(json.dumps(sums))
         os.rename(building, here)
         return True

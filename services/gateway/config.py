@@ -20,7 +20,6 @@ Strategy = Literal["chat", "fewshot_chat", "fewshot_completion"]
 EMBEDDED: dict[str, Strategy] = {"gemma-3-270m": "fewshot_completion", "SmolLM2-135M": "fewshot_chat"}
 
 
-
 #: Seconds from a fired trigger's arrival to its response, per trigger type (issue 30); a type left unset has
 #: ``deadline_sec``, and none is longer. Unset by default, measured: ``tests/bench/classroom.py`` with a 1.5 s deadline
 #: for a raised hand and a head turned gave their p95 1.5 s at 10 to 30 robots, but a hand raised while its reply was
