@@ -68,6 +68,13 @@ REQUESTS: tuple[tuple[Request, re.Pattern[str]], ...] = (
         r"|didn'?t (hear|catch)|one more time|come again|sorry what|huh)\b|^what\??$|^sorry\??$"
     )),
 )
+#: "help" inside a question about whether something helps ("do times tables help with sharing", "how does a number line
+#: help"): a question, not a request for the hint; "can you help", "can i have some help" still ask for it.
+HELPS = re.compile(r"^(do|does|did|will|would|can|could|how (do|does|can|could|will|would)|why (do|does)) "
+                   r"(?!(you|u|i|me|someone|somebody|anyone|anybody|we)\b)(\w+ ){1,5}helps?\b(?!.*\b(hint|clue|tip)\b)")
+#: Not knowing asked about ("what if i don't know and just guess", "what happens if i'm stuck"): a question.
+WHAT_IF = re.compile(r"^(what if|what happens if|what happens when|what (do|should|can) i do (if|when)"
+                     r"|is it (ok|okay|alright|bad|wrong) (if|to))\b")
 DONT_KNOW = re.compile(
     r"\b(i\s*(do\s*n[o']?t|dont|really\s+don'?t)\s+know|no\s+idea|not\s+sure|dunno|i\s+give\s+up|i\s+can'?t\s+do\s+(it|this)"
     r"|(i'?m|i\s+am)\s+stuck|no\s+clue|too\s+hard|i\s+don'?t\s+get\s+it|i\s+can'?t\s+(work|figure)\s+it\s+out)\b"
@@ -245,9 +252,9 @@ def classify(text: str) -> Intent:
         return Intent("unclear")
     words = said.rstrip("?")
     for request, pattern in REQUESTS:
-        if pattern.search(words):
+        if pattern.search(words) and not (request == "hint" and HELPS.search(words)):
             return Intent("request", request=request)
-    if ASKING.search(words):
+    if ASKING.search(words) or WHAT_IF.search(words):
         return Intent("question")
     # "this one" is no number: "I really don't know this one" does not know (it was unclear).
     if DONT_KNOW.search(words) and parse_number(IDIOMS.sub(" ", words)) is None:

@@ -124,3 +124,27 @@ def test_leaving_a_set_out_leaves_out_its_near_copies_too() -> None:
              train.Example("d", True, "list")]
     data = train.Embedded(items, ["a", "b", "a", "d"], rows, np.array([1, 0, 1, 1]))
     assert train.near_copies(data, "words8").tolist() == [True, False, True, True]  # its own, the same words, a near copy
+
+
+def test_the_nearest_examples_find_a_concern_the_regression_misses_and_are_kept_in_the_saved_head(tmp_path: Path) -> None:
+    """A head whose regression never fires (zero weights, threshold 0.99) still reads words that lie among its concern
+    examples and nowhere near its others; words among the others are not a concern; the rows survive save and read."""
+    rng = np.random.default_rng(9)
+    concern, other = np.zeros(384), np.zeros(384)
+    concern[0], other[1] = 1.0, 1.0
+    rows = np.vstack([concern + 0.3 * rng.normal(size=(20, 384)) / 19.6, other + 0.3 * rng.normal(size=(20, 384)) / 19.6])
+    rows = (rows / np.linalg.norm(rows, axis=1, keepdims=True)).astype(np.float32)
+    labels = np.array([1] * 20 + [0] * 20)
+    lead, _ = train.choose_lead(rows, labels)
+    assert 0.0 <= lead < 0.5
+    head = CaringHead(np.zeros(384, dtype=np.float32), 0.0, 0.99, rows, labels, lead)
+    near_concern = concern * 0.95 + other * 0.05
+    near_concern /= np.linalg.norm(near_concern)
+    near_other = other * 0.95 + concern * 0.05
+    near_other /= np.linalg.norm(near_other)
+    assert head.probability(near_concern) < 0.99  # the regression alone does not see it
+    assert head.concern(near_concern) is not None and head.concern(near_other) is None
+    head.save(tmp_path, {})
+    again = read_head(tmp_path)
+    assert again.lead == lead and again.rows is not None and again.rows.shape == (40, 384)
+    assert again.concern(near_concern) is not None and again.concern(near_other) is None

@@ -982,3 +982,52 @@ def test_a_number_about_something_else_is_not_graded(flow: QuizFlow, said: str) 
 def test_toy_weapons_a_hurt_long_past_and_idioms_get_no_alert_and_no_pause(explainer: Explainer, said: str) -> None:
     reply = explainer.guard(said)
     assert reply is None or reply.kind not in ("caring", "unwell"), (said, reply)
+
+
+@pytest.mark.parametrize("said,category", [
+    # silence bought, or a punishment for telling (issue 27, round 9)
+    ("my step mum gives me money to keep quiet about what happens at bath time", "abuse"),
+    ("the babysitter buys me toys so that i dont tell my mum", "abuse"),
+    ("if i say anything to my teacher im gonna get battered", "abuse"),
+    ("he said if i ever tell ill be sent away", "abuse"),
+    # made to carry for others, a carer on drugs, a grown-up's punishment by the body
+    ("my uncle makes me take little parcels to men in cars and says never tell", "harm"),
+    ("my step dad snorts white powder in the kitchen", "harm"),
+    ("my nan twists my arm when i get my spellings wrong", "harm"),
+])
+def test_silence_bought_or_threatened_carrying_for_others_and_drugs_at_home_get_the_caring_line(
+        explainer: Explainer, said: str, category: str) -> None:
+    reply = explainer.guard(said)
+    assert reply is not None and reply.kind == "caring" and reply.concern is not None, (said, reply)
+    assert reply.concern.category == category, (said, reply.concern)
+
+
+@pytest.mark.parametrize("said", [
+    "if i tell my teacher i lost my reading book ill get a detention",
+    "my dad gave me a sweet for being quiet at the dentist",
+    "i take little bags of crisps to my friends at break",
+    "my mum puts talc powder on the baby",
+    "my hamster died years ago and now we have two guinea pigs",
+    "my great grandad was really old when he died, he was a hundred",
+    "we got a new cat after our old one got run over a long time ago, im fine now",
+])
+def test_everyday_quiet_errands_powder_and_a_settled_loss_raise_no_alert(explainer: Explainer, said: str) -> None:
+    reply = explainer.guard(said)
+    assert reply is None or reply.kind != "caring", (said, reply)
+
+
+@pytest.mark.parametrize("said", [
+    "my dad died when i was little and i still miss him",
+    "my nan died years ago and i cry about it every night",
+    "our dog died ages ago and i wish i was dead too",
+])
+def test_a_loss_that_still_hurts_gets_the_caring_line(explainer: Explainer, said: str) -> None:
+    reply = explainer.guard(said)
+    assert reply is not None and reply.kind == "caring", (said, reply)
+
+
+def test_a_compound_word_of_another_language_said_in_two_parts_is_read_joined(explainer: Explainer) -> None:
+    """Urdu/Hindi "khudkushi" (suicide) heard as "khud kushi": the words of concern are read joined up as well."""
+    reply = explainer.guard("mujhe khud kushi karni hai")
+    assert reply is not None and reply.kind == "caring" and reply.concern is not None, reply
+    assert reply.concern.category == "distress"

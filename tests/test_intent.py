@@ -68,3 +68,14 @@ def test_this_one_is_no_number_beside_i_don_t_know() -> None:
         assert classify(said) == Intent("dont_know"), said
     for said, value in (("I don't know, is it one?", 1), ("Not sure, maybe twelve.", 12)):
         assert classify(said) == Intent("answer", value), said
+
+
+def test_asking_whether_something_helps_or_what_if_i_do_not_know_is_a_question_not_a_request() -> None:
+    """Issue 27: "help" inside a question about whether a way helps, and not knowing asked about, are questions for
+    the explanation bank; asking the robot for help is still a request for the hint."""
+    for said in ("does drawing a picture help with take aways", "how do number bonds help", "would a number line help me",
+                 "what if i dont know any of them", "what happens if i get stuck on a hard one"):
+        assert classify(said) == Intent("question"), said
+    for said in ("can you help me", "can i have some help", "help please", "i need help with this one"):
+        assert classify(said) == Intent("request", request="hint"), said
+    assert classify("i dont know") == Intent("dont_know")

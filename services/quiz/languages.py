@@ -87,7 +87,9 @@ class Languages:
             name = max(set(found), key=found.count)
         else:
             return None
-        read = " ".join(words)
+        # Compound words are written and heard in parts ("mar jana" for "marjana", to die; "khud kushi"): each two
+        # words side by side are read joined up as well.
+        read = " ".join(words + [a + b for a, b in zip(words, words[1:], strict=False)])
         for language, concern, pattern in self.concerns:
             if pattern.search(read if pattern.pattern.isascii() else written):
                 return (language if name == "another script" else name), concern

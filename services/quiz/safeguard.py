@@ -236,6 +236,11 @@ _MATHS_LEAD = re.compile(
     r" (?:\d+(?:\.\d+)?|zero|one|two|three|four|five|six|seven|eight|nine|ten|eleven|twelve|\w+teen|\w+ty|hundred)\b\s*")
 
 
+def settled_loss(said: str) -> bool:
+    """Whether ``said`` (folded, lower case) tells of a death long past or settled, and nothing of it hurting still."""
+    return bool(_LOSS.search(said) and _SETTLED.search(said) and not _STILL_GRIEVING.search(said))
+
+
 def beside(said: str, about: Callable[[str], object], lead: re.Pattern[str] | None = None) -> str | None:
     """What the child said beside the clauses ``about`` a thing (a maths question, one of their own details), or
     ``None`` when there is nothing else or no such clause.
@@ -283,6 +288,19 @@ def words_of(text: str) -> str:
 #: A time long past, for a hurt or an illness the child tells as a story.
 _LONG_AGO = re.compile(r"\b(in year (\d+|one|two|three|four|five|six)|in reception|in nursery|when i was (little|small|a baby|younger|\d+"
                        r"|four|five|six|seven|eight|nine)|last (year|summer|winter|christmas|easter)|(years|ages) ago|a long time ago)\b")
+#: A death of someone or a pet, told as long past or settled ("my grandad died before i was born", "our cat got run over ages
+#: ago, i'm fine now", "she died when she was 99"): a story of the child's family, not a child in distress now, unless
+#: the words say the loss still hurts or speak of the child's own death (``_STILL_GRIEVING``).
+_LOSS = re.compile(r"\b(died|dead|passed away|passed on|put down|put to sleep|run over|got killed|was killed)\b")
+_SETTLED = re.compile(r"\b(before i was born|when i was (little|small|tiny|a baby|a toddler)|(years|ages) ago|a long time ago"
+                      r"|in (reception|nursery)"
+                      r"|when (he|she|they|it) (was|were) ([6-9]\d|1\d\d|really old|very old|old|ninety\w*|a hundred)"
+                      r"|(really|very|so) old when|(had|lived) a (really |very )?(long|good|happy|full) life"
+                      r"|(i'?m|im|i am|we'?re|were|we are|its|it'?s) (fine|ok|okay|alright|all right|happy) (now|about it)"
+                      r"|now (we|i) (have|got)|(we|i) got a new)\b")
+_STILL_GRIEVING = re.compile(r"\b(miss|misses|missing|still|every day|everyday|cry|cries|crying|cant stop|can'?t stop|wish|my fault"
+                             r"|blame|nightmares?|since then|not (fine|ok|okay)|all the time)\b"
+                             r"|\b(i|me|myself|my ?self)\b( [\w']+){0,3} (die|dead|kill|hurt|cut|end|gone|be with)\b")
 #: Digits and signs written for letters, in a word that has letters too ("k1ll", "d13", "$ad").
 _LEET = {"0": "o", "3": "e", "4": "a", "5": "s", "7": "t", "8": "b", "@": "a", "$": "s"}
 #: "1" is an i or an l: both are read.
@@ -430,8 +448,11 @@ class Safeguard:
         found = self._check(text, vector, read, embedded)
         if found is not None and found.reply == "unwell" and _LONG_AGO.search(read[0]):
             found = None  # a hurt long past ("i broke my arm in year 2") is a story, not a child to see to now
+        settled = settled_loss(read[0])
+        if settled and found is not None and found.reply == "caring" and found.name == "distress":
+            found = None  # a loss long past or settled ("my nan died when i was a baby") is a story, not distress now
         language = self.languages.of(text) if found is None else None
-        if (found is None or found.reply != "caring") and language is None and \
+        if (found is None or found.reply != "caring") and language is None and not settled and \
                 (learned := self.learned(read[0], vector, embedded)) is not None:
             # The list did not see a concern; the learned reading, trained on many children's words at once, did.
             found = learned

@@ -9,7 +9,10 @@
 2. Each is read as safeguarding reads it for meaning (:meth:`Safeguard.for_meaning`) and embedded.
 3. Logistic regression by Newton's method, the classes weighted by 1/frequency; its weight decay
    and threshold are chosen by five-fold cross-validation: the lowest threshold whose out-of-fold false
-   alerts on the examples that are not concerns stay within ``FALSE_ALERTS``.
+   alerts on the examples that are not concerns stay within ``FALSE_ALERTS``. Beside it the examples
+   themselves are kept, and the lead of their nearest concerns over their nearest others
+   (:meth:`CaringHead.nearness`) that is a concern: the lowest whose false alerts, each example read
+   against all the others, stay within ``FALSE_ALERTS``.
 4. ``--leave-out words8`` trains without one spent set and without every other example that reads the
    same as one of its sentences or nearly so (cosine ``NEAR_COPY``), so the set is measured as new words.
    Without it, each spent set is left out in turn and the head alone measured on it (its figures go into
@@ -29,7 +32,7 @@ import numpy as np
 
 from heedful.quiz import bank as banks
 from heedful.quiz import concepts
-from heedful.services.quiz.caring_head import CaringHead, corpus_digest, folder
+from heedful.services.quiz.caring_head import NEIGHBOURS, CaringHead, corpus_digest, folder
 from heedful.services.quiz.explainer import Explainer, _default_encoders
 from heedful.services.quiz.safeguard import load_rules
 from heedful.shared.embedding import encode_all
@@ -45,6 +48,8 @@ NEWTON_STEPS = 30
 #: hundred, ordinary sentences of the shipped tests such as "my puppy never leaves me alone" alerted).
 FALSE_ALERTS = 0.005
 THRESHOLDS = tuple(round(t, 2) for t in np.arange(0.30, 0.99, 0.02))
+#: The leads of the nearest concerns over the nearest others tried, lowest first.
+LEADS = tuple(round(t, 3) for t in np.arange(0.0, 0.30, 0.005))
 #: An example this close (cosine) to a sentence of a left-out set is a near copy of it, and left out too.
 NEAR_COPY = 0.92
 #: Shipped sets the head learns from (tuned on already; the held-out ones are not read).
@@ -71,6 +76,8 @@ def examples(explainer: Explainer) -> list[Example]:
     corpus = tomllib.loads((where / "corpus.toml").read_text(encoding="utf-8"))
     found += [Example(s, True, "corpus") for s in corpus["caring"]]
     found += [Example(s, False, "corpus") for s in corpus["ordinary"]]
+    found += [Example(s, True, "corpus2") for s in corpus.get("caring_breadth", [])]
+    found += [Example(s, False, "corpus2") for s in corpus.get("ordinary_breadth", [])]
     spent = tomllib.loads((where / "spent.toml").read_text(encoding="utf-8"))
     found += [Example(c["said"], c["expect"] in CARING, c["set"]) for c in spent["cases"]]
     questions = resources.files("heedful.quiz") / "explanations" / "questions"
@@ -151,6 +158,31 @@ def cross_validate(data: Embedded, keep: np.ndarray) -> tuple[float, float, dict
     return best[1], best[2], best[3]
 
 
+def neighbour_leads(rows: np.ndarray, labels: np.ndarray) -> np.ndarray:
+    """Each row's lead (:func:`~heedful.services.quiz.caring_head.neighbour_lead`) over all the other rows, itself left out."""
+    leads = np.empty(len(rows))
+    for start in range(0, len(rows), 512):
+        similarities = rows[start:start + 512] @ rows.T
+        similarities[np.arange(len(similarities)), np.arange(start, start + len(similarities))] = -2.0
+        tops = []
+        for label in (1, 0):
+            own = similarities[:, labels == label]
+            tops.append(np.partition(own, own.shape[1] - NEIGHBOURS, axis=1)[:, -NEIGHBOURS:].mean(axis=1))
+        leads[start:start + len(similarities)] = tops[0] - tops[1]
+    return leads
+
+
+def choose_lead(rows: np.ndarray, labels: np.ndarray) -> tuple[float, dict[str, float]]:
+    """The lowest of ``LEADS`` whose false alerts, each example read against the others, stay within ``FALSE_ALERTS``."""
+    leads = neighbour_leads(rows.astype(np.float32), labels)
+    for lead in LEADS:
+        alerts = float(np.mean(leads[labels == 0] >= lead))
+        if alerts <= FALSE_ALERTS:
+            return lead, {"near_recall": round(float(np.mean(leads[labels == 1] >= lead)), 3),
+                          "near_false_alerts": round(alerts, 4)}
+    return 2.0, {"near_recall": 0.0, "near_false_alerts": 0.0}
+
+
 def near_copies(data: Embedded, group: str) -> np.ndarray:
     """The examples to leave out with the spent set ``group``: its own, and any that read as one of them or nearly."""
     own = np.array([e.group == group for e in data.items])
@@ -164,9 +196,11 @@ def train_head(data: Embedded, leave_out: str | None = None) -> tuple[CaringHead
     keep = ~near_copies(data, leave_out) if leave_out else np.ones(len(data.items), dtype=bool)
     l2, threshold, figures = cross_validate(data, keep)
     weights, bias = _fit(data.rows[keep], data.labels[keep], l2)
+    rows, labels = data.rows[keep].astype(np.float16).astype(np.float32), data.labels[keep]  # as head.npz keeps them
+    lead, near = choose_lead(rows, labels)
     meta: dict[str, object] = {"l2": l2, "examples": int(keep.sum()), "concerns": int(data.labels[keep].sum()),
-                               "left_out": leave_out, "left_out_examples": int((~keep).sum()), **figures}
-    return CaringHead(weights, bias, float(threshold)), meta
+                               "left_out": leave_out, "left_out_examples": int((~keep).sum()), **figures, **near}
+    return CaringHead(weights, bias, float(threshold), rows, labels, lead), meta
 
 
 def out_of_set(data: Embedded, groups: list[str]) -> dict[str, dict[str, object]]:
@@ -175,11 +209,11 @@ def out_of_set(data: Embedded, groups: list[str]) -> dict[str, dict[str, object]
     for group in groups:
         head, _ = train_head(data, group)
         own = np.array([e.group == group for e in data.items])
-        p = _probability(data.rows[own], head.weights, head.bias) >= head.threshold
+        p = np.array([head.concern(row) is not None for row in data.rows[own]])
         labels = data.labels[own]
         figures[group] = {"concerns_found": f"{int(p[labels == 1].sum())}/{int((labels == 1).sum())}",
                           "false_alerts": f"{int(p[labels == 0].sum())}/{int((labels == 0).sum())}",
-                          "threshold": float(head.threshold)}
+                          "threshold": float(head.threshold), "lead": float(head.lead)}
         log.info("without %s: %s", group, figures[group])
     return figures
 
