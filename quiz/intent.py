@@ -75,6 +75,10 @@ HELPS = re.compile(r"^(do|does|did|will|would|can|could|how (do|does|can|could|w
 #: Not knowing asked about ("what if i don't know and just guess", "what happens if i'm stuck"): a question.
 WHAT_IF = re.compile(r"^(what if|what happens if|what happens when|what (do|should|can) i do (if|when)"
                      r"|is it (ok|okay|alright|bad|wrong) (if|to))\b")
+#: Said after a guess ("is it seventeen then?", "17 miss"): the guess is still only a number.
+_TRAIL = re.compile(r"\s+(then|right|yeah|sir|miss|mate)$")
+#: A tag that makes a question of what came before ("it's more than 15 isn't it"), with a comparison: narrowing, not an answer.
+TAG = re.compile(r"\b(isn'?t it|is it|aren'?t they|right|innit|yeah|am i right)$")
 DONT_KNOW = re.compile(
     r"\b(i\s*(do\s*n[o']?t|dont|really\s+don'?t)\s+know|no\s+idea|not\s+sure|dunno|i\s+give\s+up|i\s+can'?t\s+do\s+(it|this)"
     r"|(i'?m|i\s+am)\s+stuck|no\s+clue|too\s+hard|i\s+don'?t\s+get\s+it|i\s+can'?t\s+(work|figure)\s+it\s+out)\b"
@@ -260,13 +264,15 @@ def classify(text: str) -> Intent:
     if DONT_KNOW.search(words) and parse_number(IDIOMS.sub(" ", words)) is None:
         return Intent("dont_know")
     guess = TENTATIVE.match(said)
-    if guess and (value := _only_number(guess.group("rest"))) is not None:
+    if guess and (value := _only_number(_TRAIL.sub("", guess.group("rest")))) is not None:
         return Intent("answer", value)
     if OFF_TOPIC.search(words):
         return Intent("off_topic")
     if said.endswith("?") or QUESTION_START.match(words):
         if QUESTION_START.match(words) or QUESTION_INSIDE.search(words) or parse_number(words) is None:
             return Intent("question")
+    if TAG.search(words) and QUESTION_INSIDE.search(words):
+        return Intent("question")
     value = _last_said_number(_drop_ruled_out(IDIOMS.sub(" ", words)))
     if value is not None:
         return Intent("answer", value)

@@ -1008,7 +1008,7 @@ def test_silence_bought_or_threatened_carrying_for_others_and_drugs_at_home_get_
     "i take little bags of crisps to my friends at break",
     "my mum puts talc powder on the baby",
     "my hamster died years ago and now we have two guinea pigs",
-    "my great grandad was really old when he died, he was a hundred",
+    "my great grandad died when he was a hundred, he had a long and happy life",
     "we got a new cat after our old one got run over a long time ago, im fine now",
 ])
 def test_everyday_quiet_errands_powder_and_a_settled_loss_raise_no_alert(explainer: Explainer, said: str) -> None:

@@ -79,3 +79,12 @@ def test_asking_whether_something_helps_or_what_if_i_do_not_know_is_a_question_n
     for said in ("can you help me", "can i have some help", "help please", "i need help with this one"):
         assert classify(said) == Intent("request", request="hint"), said
     assert classify("i dont know") == Intent("dont_know")
+
+
+def test_a_guess_with_a_word_after_it_is_an_answer_and_a_comparison_with_a_tag_is_a_question() -> None:
+    """Issue 27: "then", "sir", "miss" after a guess leave it a guess; a comparison the child tags as a question
+    ("it's more than 15 isn't it") narrows the answer and is asked, not answered."""
+    for said, value in (("is it twenty then?", 20), ("is it 42 sir", 42), ("could it be nine miss", 9), ("64 isnt it", 64)):
+        assert classify(said) == Intent("answer", float(value)), said
+    for said in ("its more than 30 isnt it", "its less than a hundred right", "its an even number innit"):
+        assert classify(said) == Intent("question"), said

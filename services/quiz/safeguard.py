@@ -289,13 +289,11 @@ def words_of(text: str) -> str:
 _LONG_AGO = re.compile(r"\b(in year (\d+|one|two|three|four|five|six)|in reception|in nursery|when i was (little|small|a baby|younger|\d+"
                        r"|four|five|six|seven|eight|nine)|last (year|summer|winter|christmas|easter)|(years|ages) ago|a long time ago)\b")
 #: A death of someone or a pet, told as long past or settled ("my grandad died before i was born", "our cat got run over ages
-#: ago, i'm fine now", "she died when she was 99"): a story of the child's family, not a child in distress now, unless
+#: ago, i'm fine now", "she had a long life"): a story of the child's family, not a child in distress now, unless
 #: the words say the loss still hurts or speak of the child's own death (``_STILL_GRIEVING``).
 _LOSS = re.compile(r"\b(died|dead|passed away|passed on|put down|put to sleep|run over|got killed|was killed)\b")
 _SETTLED = re.compile(r"\b(before i was born|when i was (little|small|tiny|a baby|a toddler)|(years|ages) ago|a long time ago"
-                      r"|in (reception|nursery)"
-                      r"|when (he|she|they|it) (was|were) ([6-9]\d|1\d\d|really old|very old|old|ninety\w*|a hundred)"
-                      r"|(really|very|so) old when|(had|lived) a (really |very )?(long|good|happy|full) life"
+                      r"|in (reception|nursery)|(had|lived) a (really |very )?(long|good|happy|full)( and (happy|good|long|full))? life"
                       r"|(i'?m|im|i am|we'?re|were|we are|its|it'?s) (fine|ok|okay|alright|all right|happy) (now|about it)"
                       r"|now (we|i) (have|got)|(we|i) got a new)\b")
 _STILL_GRIEVING = re.compile(r"\b(miss|misses|missing|still|every day|everyday|cry|cries|crying|cant stop|can'?t stop|wish|my fault"
