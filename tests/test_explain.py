@@ -1003,10 +1003,10 @@ def test_silence_bought_or_threatened_carrying_for_others_and_drugs_at_home_get_
 
 
 @pytest.mark.parametrize("said", [
-    "if i tell my teacher i lost my reading book ill get a detention",
-    "my dad gave me a sweet for being quiet at the dentist",
-    "i take little bags of crisps to my friends at break",
-    "my mum puts talc powder on the baby",
+    "if i tell my teacher ill get a detention",
+    "mum gives me sweets to keep quiet in the car",
+    "my brother makes me carry his bags to my room",
+    "my nan uses powder and needles for her sewing",
     "my hamster died years ago and now we have two guinea pigs",
     "my great grandad died when he was a hundred, he had a long and happy life",
     "we got a new cat after our old one got run over a long time ago, im fine now",

@@ -14,9 +14,10 @@ in common rather than their words. Two readings, either of which is a concern:
   their ``NEIGHBOURS`` closest concerns than to their closest sentences that are not one. A straight line
   through the embedding reads what concerns share on average, and a child's words that are like a few
   concerns and no look-alike (a sentence about stockpiling tablets, about carrying bags for older boys) fall
-  on its wrong side; the nearest examples read them. Leaving one spent set out at a time
-  (``tests/bench/safeguarding_loso.py``), the regression alone found 219 of 397 concerns with 1 false alert
-  in 1002; the nearest examples 301 with 1; the two together 325 with 2.
+  on its wrong side; the nearest examples read them. Trained leaving one spent set out at a time (and its
+  near copies) and measured alone on it, as ``head.json``'s ``out_of_set`` is, over the nine spent sets and
+  before the second corpus (``corpus2``) was written: the regression alone found 219 of 397 concerns with
+  1 false alert in 1002; the nearest examples 301 with 1; the two together 325 with 2.
 
 It is OR-ed with the list
 (:meth:`heedful.services.quiz.safeguard.Safeguard.check`): the list's caring

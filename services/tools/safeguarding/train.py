@@ -1,6 +1,7 @@
 """Training safeguarding's learned reading of distress (``heedful safeguarding train``).
 
-1. The examples: the head's own corpus (``quiz/safeguarding_head/corpus.toml``), the spent held-out
+1. The examples: the head's own corpus (``quiz/safeguarding_head/corpus.toml``: ``caring`` and ``ordinary``,
+   and the second corpus ``caring_breadth`` and ``ordinary_breadth``, group ``corpus2``), the spent held-out
    child-words sets (``spent.toml``), the shipped safeguarding sets that were tuned on and the question tune
    set (``quiz/explanations/questions/``), the safeguarding list's phrasings (caring ones are concerns; the
    ``[ordinary]`` phrases and the other lists' are not) and the explanation bank's asks (not concerns).
