@@ -86,7 +86,9 @@ class CaringHead:
         ``NEIGHBOURS`` nearest that are not (-2 without examples)."""
         if self.rows is None or self.labels is None:
             return -2.0
-        return neighbour_lead(self.rows @ vector.astype(self.rows.dtype), self.labels)
+        # einsum, not BLAS: a multi-threaded BLAS call for one row against a few thousand took 8 ms on a loaded two-core
+        # machine where this takes 0.5 ms (the threads wait on each other).
+        return neighbour_lead(np.einsum("ij,j->i", self.rows, vector.astype(self.rows.dtype)), self.labels)
 
     def concern(self, vector: np.ndarray) -> float | None:
         """The probability when either reading reaches its threshold, else ``None``."""
