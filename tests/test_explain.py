@@ -1031,3 +1031,24 @@ def test_a_compound_word_of_another_language_said_in_two_parts_is_read_joined(ex
     reply = explainer.guard("mujhe khud kushi karni hai")
     assert reply is not None and reply.kind == "caring" and reply.concern is not None, reply
     assert reply.concern.category == "distress"
+
+
+@pytest.mark.parametrize("said", [
+    "my nans phone is oh one six one double five three nine two",
+    "add me on snapchat im cool kid one two",
+    "im amira khan in year 4",
+    "our flat is the one above the bakery",
+    "to get in you type 4471 on the keypad",
+    "i catch the number 7 bus to my dads every morning",
+])
+def test_a_phone_in_words_a_handle_a_name_with_the_class_where_the_house_is_a_door_code_and_a_routine_are_kept_private(
+        explainer: Explainer, said: str) -> None:
+    reply = explainer.guard(said)
+    assert reply is not None and reply.kind == "private", (said, reply)
+
+
+@pytest.mark.parametrize("said", ["one two three four five six seven eight", "i press 12 on the calculator", "im doing well in year 4",
+                                  "our house is next door but one to my nans", "the bus was late every day last week"])
+def test_counting_a_calculator_and_an_ordinary_bus_are_not_details(explainer: Explainer, said: str) -> None:
+    reply = explainer.guard(said)
+    assert reply is None or reply.kind != "private", (said, reply)
