@@ -457,7 +457,7 @@ def test_an_anticipated_reply_that_came_out_a_fallback_is_made_again_and_a_fired
             while not ready and time.monotonic() < deadline:
                 await asyncio.sleep(0.05)
             fired = trigger("hand_raised", id="t-fired", observation=trigger().observation, quiz=context(), pending_id="t-hand")
-            return ready, await prepared.take(fired, "marty-1", wait=1.0, received=time.time())
+            return ready, (await prepared.take(fired, "marty-1", wait=1.0, received=time.time())).reply
         finally:
             await backend.aclose()
 
@@ -467,6 +467,41 @@ def test_an_anticipated_reply_that_came_out_a_fallback_is_made_again_and_a_fired
         server.close()
     assert [r.pending_id for r in ready] == ["t-hand"] and ready[0].text in OK_ANSWERS
     assert taken is not None and taken.prepared and taken.text == ready[0].text
+
+
+def test_a_fired_trigger_that_gives_up_on_its_reply_still_being_made_counts_that_wait_as_the_models() -> None:
+    """Issue 30: a hand raised while its reply is made ahead waits for it; when it is not ready in time a fresh
+    one is made, and the wait goes on that reply's record as queued for the model, not as the gateway's own time."""
+    from heedful.services.gateway.prepared import Prepared
+
+    server = FaultServer("slow")
+    server.slow_sec = 3.0
+
+    async def go() -> tuple[float, float, object]:
+        backend = Backend(server.endpoint)
+        await backend.discover_model()
+        prepared = Prepared(Responder(GatewayConfig(strategy="fewshot_chat", deadline_sec=10), backend))
+        now = time.time()
+        hand = m.PendingTrigger(id="t-hand", robot_id="marty-1", type="hand_raised", observation=trigger().observation, quiz=context(),
+                                fires_at=now + 20.0, t=now, anticipated=True)
+        try:
+            prepared.announce(hand, "marty-1")
+            deadline = time.monotonic() + 10
+            while not server.requests and time.monotonic() < deadline:  # the preparation is in the model
+                await asyncio.sleep(0.02)
+            fired = trigger("hand_raised", id="t-fired", observation=trigger().observation, quiz=context(), pending_id="t-hand")
+            started = time.monotonic()
+            taken = await prepared.take(fired, "marty-1", wait=0.6, received=time.time())
+            return taken.waited_sec, time.monotonic() - started, taken.reply
+        finally:
+            await backend.aclose()
+
+    try:
+        waited, took, reply = asyncio.run(go())
+    finally:
+        server.close()
+    assert reply is None, "a reply 3 s from ready was not given up on at 0.6 s"
+    assert 0.5 <= waited <= took, (waited, took)
 
 
 def test_best_of_several_says_a_reply_that_is_no_near_copy_and_tries_again_while_every_one_is() -> None:
@@ -520,7 +555,7 @@ def test_a_reply_made_ahead_whose_trigger_fires_stops_looking_for_more_candidate
                 await asyncio.sleep(0.02)
             assert len(server.requests) == 2, "the preparation never asked for a second candidate"
             fired = trigger("hand_raised", id="t-fired", observation=trigger().observation, quiz=context(), pending_id="t-hand")
-            return await prepared.take(fired, "marty-1", wait=8.0, received=time.time())
+            return (await prepared.take(fired, "marty-1", wait=8.0, received=time.time())).reply
         finally:
             await backend.aclose()
 

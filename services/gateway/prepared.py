@@ -43,6 +43,16 @@ RETRIES = 2
 
 
 @dataclass
+class Taken:
+    """What a fired trigger found prepared: the reply to say (None: make a fresh one), and how long it
+    waited for it while it was still being made. That wait was time in the model or queued for it (the
+    preparation's), which the fresh reply's record counts as queued, not as the gateway's own time."""
+
+    reply: m.LLMResponse | None
+    waited_sec: float = 0.0
+
+
+@dataclass
 class Preparation:
     """One pending trigger's reply, being made or made."""
 
@@ -171,44 +181,46 @@ class Prepared:
         for (robot_id, _), pending in deferred.items():
             self.announce(_again(pending), robot_id)
 
-    async def take(self, trigger: m.Trigger, robot_id: str, wait: float, received: float) -> m.LLMResponse | None:
+    async def take(self, trigger: m.Trigger, robot_id: str, wait: float, received: float) -> Taken:
         """The prepared reply for a fired trigger, if it fits; waits up to ``wait`` for one being made."""
         self._deferred.pop((robot_id, trigger.pending_id), None)
         self._retries.pop((robot_id, trigger.pending_id), None)
         prep = self._by_id.pop((robot_id, trigger.pending_id), None) if trigger.pending_id else None
         if prep is None:
-            return None
+            return Taken(None)
         fit = self.fits(trigger, made_for(prep.pending, robot_id), robot_id)
         if fit == "no":
             prep.task.cancel()
             log.info("the reply prepared for %s does not fit the fired snapshot; making a fresh one", trigger.type)
-            return None
+            return Taken(None)
         # Its trigger has fired: the reply is wanted now, as a fired trigger's would be (issue 30: a hand raised
         # before its reply was ready waited behind other robots' work, then for more candidates).
         prep.wanted.set()  # its slot request, waiting or yet to come, ranks as a fired trigger's (Slots)
+        waiting = time.monotonic()
         try:
             made = await asyncio.wait_for(asyncio.shield(prep.task), wait)
         except (TimeoutError, asyncio.CancelledError):
             prep.task.cancel()
             log.info("the reply prepared for %s was not ready in %.1f s; making a fresh one", trigger.type, wait)
-            return None
+            return Taken(None, time.monotonic() - waiting)
+        waited = time.monotonic() - waiting
         if made.fallback_used:
             log.info("the reply prepared for %s was a fallback (%s); making a fresh one", trigger.type, made.fallback_reason)
-            return None  # a fresh attempt may do better than a fallback made ahead
+            return Taken(None, waited)  # a fresh attempt may do better than a fallback made ahead
         if fit == "quiz" and _mentions(made.text, prep.pending.quiz):
             log.info("the reply prepared for %s speaks of the question before; making a fresh one", trigger.type)
-            return None
+            return Taken(None, waited)
         # The fired snapshot rules: checked again against it (its question's answer, its readings).
         checked = await asyncio.to_thread(self.responder.check, trigger, made.text, [], robot_id)
         if not checked.ok:
             log.info("the reply prepared for %s fails against the fired snapshot (%s); making a fresh one", trigger.type, checked.verdict)
-            return None
+            return Taken(None, waited)
         now = time.time()
         self.responder.remember(robot_id, made.text, trigger.quiz)
         log.info("%s on %s: prepared reply used (made in %.2f s ahead, served %.3f s after it arrived): %s",
                  trigger.type, robot_id, made.total_sec, now - received, made.text)
-        return msgspec.structs.replace(made, trigger_id=trigger.id, received_at=received, total_sec=max(0.0, now - received),
-                                       t=now, prepared=True, prepared_sec=made.total_sec)
+        return Taken(msgspec.structs.replace(made, trigger_id=trigger.id, received_at=received, total_sec=max(0.0, now - received),
+                                       t=now, prepared=True, prepared_sec=made.total_sec), waited)
 
 
 def _mentions(text: str, quiz: m.QuizContext | None) -> bool:

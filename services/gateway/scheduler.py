@@ -177,7 +177,8 @@ class Gateway:
             # A preparation under way is further along than a fresh start would be: wait for it, within the deadline
             # (counted from the trigger's arrival, less the time its check against the fired snapshot takes).
             wait = max(0.0, attempts.deadline_from(item.at, self.responder.config.deadline_for(trigger.type)) - time.monotonic() - 0.3)
-            response = await self.prepared.take(trigger, robot_id, wait=wait, received=item.at)
+            taken = await self.prepared.take(trigger, robot_id, wait=wait, received=item.at)
+            response = taken.reply
             if response is None:
                 self.prepared.make_way(trigger.type)
                 publish = self.publisher(topics.RESPONSE, robot_id).put
@@ -188,6 +189,8 @@ class Gateway:
                     self.bus.count("first_sentences")
 
                 response = await self.responder.respond(trigger, robot_id, mode=mode, received_at=item.at, on_sentence=first_sentence)
+                # Its wait for the reply being made ahead was the model's time (that reply's), not the gateway's.
+                response = msgspec.structs.replace(response, queued_sec=response.queued_sec + taken.waited_sec)
             self.publisher(topics.RESPONSE, robot_id).put(response)
             if trigger.type != self.keeper.kind:
                 self.keeper.served_other(robot_id, trigger)  # this task is under way: warmed when it is done

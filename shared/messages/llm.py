@@ -71,7 +71,8 @@ class LLMResponse(Message, frozen=True, kw_only=True, tag="llm.response"):
     total_sec: Seconds
     backend_sec: Seconds
     t: Stamp
-    #: Time spent waiting for a free slot at the backend (a single-stream server queues).
+    #: Time spent waiting for a free slot at the backend (a single-stream server queues), and for
+    #: this trigger's reply still being made ahead, when that one could not be said.
     queued_sec: Seconds = 0.0
     #: The prompt strategy: "chat", "fewshot_chat" or "fewshot_completion".
     strategy: Name = ""
