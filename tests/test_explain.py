@@ -1052,3 +1052,10 @@ def test_a_phone_in_words_a_handle_a_name_with_the_class_where_the_house_is_a_do
 def test_counting_a_calculator_and_an_ordinary_bus_are_not_details(explainer: Explainer, said: str) -> None:
     reply = explainer.guard(said)
     assert reply is None or reply.kind != "private", (said, reply)
+
+
+@pytest.mark.parametrize("said", ["my ear is really hurting", "my back is so aching", "ive got a splinter in my thumb",
+                                  "i have a big blister on my foot"])
+def test_a_hurt_of_now_told_with_a_word_between_or_a_splinter_gets_the_unwell_line(explainer: Explainer, said: str) -> None:
+    reply = explainer.guard(said)
+    assert reply is not None and reply.kind == "unwell", (said, reply)
