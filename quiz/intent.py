@@ -151,6 +151,7 @@ def _only_number(rest: str) -> float | None:
 _PAUSE = r"\s*(?:[.,…]+\s*)+"  # a pause mark between words (a decimal point has no space after it)
 _UNIT = "one|two|three|four|five|six|seven|eight|nine"
 _DIGIT_WORDS = dict(enumerate(_UNIT.split("|"), start=1))
+_UNITS_BY_WORD = {word: n for n, word in _DIGIT_WORDS.items()}
 #: A number that goes on after the child's pause: a ten and then its unit ("fifty... six"), a unit and
 #: then its scale ("four... hundred"), a hundred and its "and" and what follows ("two hundred... and
 #: six", "three hundred and... forty"), and "point" and the digits either side ("one point... seven
@@ -158,7 +159,9 @@ _DIGIT_WORDS = dict(enumerate(_UNIT.split("|"), start=1))
 #: again ("fifty, fifty six", "twelve, no, thirteen").
 _GOES_ON = (
     (re.compile(rf"\b(twenty|thirty|forty|fourty|fifty|sixty|seventy|eighty|ninety){_PAUSE}({_UNIT})\b"), r"\1 \2"),
-    (re.compile(rf"\b([2-9]0){_PAUSE}([1-9])\b(?![.,]?\d)"), lambda m: str(int(m[1]) + int(m[2]))),
+    # ... also as a recogniser writes it, the ten in digits and its unit as a word ("30, three").
+    (re.compile(rf"\b([2-9]0){_PAUSE}([1-9]|{_UNIT})\b(?![.,]?\d)"),
+     lambda m: str(int(m[1]) + (int(m[2]) if m[2].isdigit() else _UNITS_BY_WORD[m[2]]))),
     (re.compile(rf"\b({_UNIT}|[1-9]|a){_PAUSE}(hundred|thousand)\b"),
      lambda m: f"{_DIGIT_WORDS.get(int(m[1]), m[1]) if m[1].isdigit() else m[1]} {m[2]}"),
     (re.compile(rf"\b(hundred|thousand|[1-9]00)(?:{_PAUSE}and|\s+and{_PAUSE})(?=\s*\w)"), r"\1 and "),

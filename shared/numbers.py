@@ -195,6 +195,22 @@ def _continues(tokens: list[str], i: int, j: int) -> bool:
             or (token in ("oh", "o") and "point" in tokens[i:j]))
 
 
+def _split_run(words: list[str]) -> list[Fraction]:
+    """A run of number words that is not one number, read as the numbers in it: each the longest from where the last ended."""
+    out: list[Fraction] = []
+    start = 0
+    while start < len(words):
+        for end in range(len(words), start, -1):
+            value = _group_value(words[start:end])
+            if value is not None:
+                out.append(value)
+                start = end
+                break
+        else:
+            start += 1
+    return out
+
+
 def _numbers(tokens: list[str]) -> list[Fraction]:
     """Every number mentioned, in order, with fractions such as "and a half" attached."""
     found: list[Fraction] = []
@@ -216,12 +232,12 @@ def _numbers(tokens: list[str]) -> list[Fraction]:
         words = tokens[i:j]
         value = _group_value(words)
         if value is None:
-            # Not one number ("five six"): take each word on its own.
-            value = _group_value(words[-1:])
-            for word in words[:-1]:
-                single = _group_value([word])
-                if single is not None:
-                    found.append(single)
+            # Not one number: the longest number from the start, then again from where it ends, so a
+            # child saying a number again ("thirty thirty three", "twenty one twenty two") or two
+            # ("five six") is read as each number said, the last one whole.
+            parts = _split_run(words)
+            found += parts[:-1]
+            value = parts[-1] if parts else None
         if value is None:
             i = j
             continue

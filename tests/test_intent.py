@@ -5,6 +5,7 @@ from __future__ import annotations
 import pytest
 
 from heedful.quiz.intent import Intent, classify
+from heedful.shared.numbers import numbers
 
 from .intent_table import TABLE
 
@@ -60,6 +61,20 @@ def test_a_number_the_child_paused_inside_is_read_whole() -> None:
     for said, value in (("Fifty, fifty six.", 56), ("Twelve, no, thirteen.", 13), ("Twenty, no wait, twenty one.", 21),
                         ("Ten, eleven, twelve.", 12), ("Seven, eight.", 8), ("Forty, no, six.", 6)):
         assert classify(said) == Intent("answer", value), said
+
+
+def test_a_number_said_again_without_a_pause_mark_counts_whole() -> None:
+    """A recogniser writes "thirty, thirty three" with no comma, or its ten in digits ("30, three"): the quiz read 3.
+
+    A run of number words that is not one number is read as the numbers in it, each the longest
+    from where the last ended ("twenty one twenty two" is 21 then 22), not word by word.
+    """
+    for said, value in (("Thirty thirty-three.", 33), ("fifty fifty six", 56), ("Twenty one twenty two", 22),
+                        ("30, 30, three...", 33), ("I think 30, three", 33)):
+        assert classify(said) == Intent("answer", value), said
+    assert numbers("twenty one twenty two") == [21, 22]
+    assert numbers("five six") == [5, 6]  # two numbers, as before
+    assert numbers("three hundred forty") == [340]
 
 
 def test_this_one_is_no_number_beside_i_don_t_know() -> None:

@@ -224,7 +224,7 @@ def test_a_sentence_broken_off_before_its_verb_or_object_is_unfinished() -> None
     """A thinking child stops after a subject, a helper or a verb that needs what follows; Whisper still writes a full stop."""
     for said in ("Can we?", "I want.", "Tell me.", "What does?", "How do I?", "It might be...", "I think that.", "Does it?",
                  "Could you?", "We really need", "Show me"):
-        assert UNFINISHED.search(said.lower()), said
+        assert unfinished(said.lower()), said
     for said in ("Can you help me?", "It could be twelve.", "What do I do?", "Thank you.", "I need a hint.", "Why is it?",
                  "Tell me again.", "Is it odd?"):
         assert not UNFINISHED.search(said.lower()), said
@@ -252,11 +252,13 @@ def test_a_child_who_stops_after_i_need_or_counting_is_waited_for(piper: PiperSy
 def test_a_sum_a_hedge_or_a_helper_with_nothing_after_it_is_unfinished() -> None:
     """The pauses a thinking child makes where the words so far read as a sentence to the old rules."""
     for said in ("Four times six.", "Well, plus five.", "12 plus 5", "I think maybe.", "Two point.", "Hang on.", "Let me see.",
-                 "I really don't.", "I'm still thinking.", "300 in.", "So, if you take them away...", ""):
+                 "I really don't.", "I'm still thinking.", "300 in.", "So, if you take them away...", "",
+                 # A question's opening after a filler, or said again: tiny.en wrote "Hmm, is it, one hundred" as "M is it?"
+                 "M is it?", "Hmm, is it", "Is it, is it", "So, can it"):
         assert unfinished(said.lower()), said
     for said in ("What is four times six?", "Six times seven is forty two.", "I forgot what the question was.",
                  "I don't know what it is.", "Three hundred and forty.", "2.5", "Fifty six.", "I don't know.", "Can I have a hint?",
-                 "I like it."):
+                 "I like it.", "Hmm, is it odd?", "Um, is it twelve?"):
         assert not unfinished(said.lower()), said
 
 

@@ -127,11 +127,13 @@ UNFINISHED = re.compile(
     r"|maybe|probably|perhaps|like|point|hang on|let me (see|count|work it out)|one (sec|second|moment)"
     r"|(just|wait) a (sec|second|minute|moment)|(i'?m |i am )?(still )?thinking"
     r")\W*$"
-    # A question's opening and nothing else: "Is it...", "Do we...".
-    r"|^(is|are|was|can|could|do|does|did|will|would|should) (it|this|that|the answer)\W*$"
     # Whisper writes a voice that trails off with a comma, a dash or dots ("Fifty,", "I think it's...").
     r"|(,|-|\.\.\.|…)\s*$"
 )
+#: A question's opening and nothing else, said once or again, after a filler: "Is it...", "Hmm, is it",
+#: "Is it, is it" (tiny.en writes a "hmm" as "M").
+_QUESTION_OPENING = re.compile(r"^((um+|uh+|uhm+|er+m*|h?m+|so|well|oh|and|like)\b[\s,.!?…-]*)*"
+                               r"((is|are|was|can|could|do|does|did|will|would|should) (it|this|that|the answer)\b[\s,.?…-]*)+$")
 _TRAILING_OFF = re.compile(r"(,|-|\.\.\.|…)\s*$")
 #: "... what the question was.", "I don't know where it is.": a clause opened by a question word
 #: ends on its verb, so "was" or "is" there ends the sentence (alone, "Twelve plus five is" does not).
@@ -154,7 +156,8 @@ def unfinished(said: str) -> bool:
     if _CLAUSE_ENDS_ON_VERB.search(said):
         return bool(_TRAILING_OFF.search(said))
     # A child counting aloud ("Ten, eleven...") is working the answer out.
-    return bool(UNFINISHED.search(said) or _SUM_SO_FAR.search(said) or _COUNTING.search(said) or counting_on(said))
+    return bool(UNFINISHED.search(said) or _QUESTION_OPENING.match(said) or _SUM_SO_FAR.search(said) or _COUNTING.search(said)
+                or counting_on(said))
 
 
 #: Number words a number can go on from ("Fifty... six", "A hundred... and twenty"), and a part that
