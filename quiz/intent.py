@@ -60,8 +60,9 @@ FILLERS = re.compile(
 
 #: (request, pattern): checked before anything else.
 REQUESTS: tuple[tuple[Request, re.Pattern[str]], ...] = (
-    ("slower", re.compile(r"\b(slow(er|ly)?|too fast|not (so )?fast)\b")),
-    ("hint", re.compile(r"\b(hint|(?<!no )clue|tip|help)\b")),
+    ("slower", re.compile(r"\b(slow(er|ly)?|slow(ed|ing)? down|too fast|not (so )?fast)\b")),
+    # "Can I have a hand?": help, as children ask for it (and as tiny.en hears "a hint").
+    ("hint", re.compile(r"\b(hint|(?<!no )clue|tip|help|(can|could|may) (i|we) have a hand|(need|want|give me|lend me) a hand)\b")),
     ("skip", re.compile(r"\b(skip|next (one|question)|pass|move on|another (one|question))\b")),
     ("repeat", re.compile(
         r"\b(again|repeat|pardon|what was the question|what('?s| is) the question|say (it|that)|what did you say"

@@ -83,3 +83,13 @@ def test_this_one_is_no_number_beside_i_don_t_know() -> None:
         assert classify(said) == Intent("dont_know"), said
     for said, value in (("I don't know, is it one?", 1), ("Not sure, maybe twelve.", 12)):
         assert classify(said) == Intent("answer", value), said
+
+
+def test_asking_for_a_hand_or_to_slow_down_is_a_request() -> None:
+    """"Can I have a hand?" is a child asking for help (and how tiny.en hears "a hint"); "slow down" in any tense asks for slower."""
+    for said in ("Can I have a hand?", "I need a hand.", "Could you give me a hand please"):
+        assert classify(said) == Intent("request", request="hint"), said
+    for said in ("Slow down please.", "I'd be slowed down a bit, please."):
+        assert classify(said) == Intent("request", request="slower"), said
+    for said in ("I put my hand up.", "My hand is tired."):
+        assert classify(said).kind != "request", said

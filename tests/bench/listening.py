@@ -58,7 +58,7 @@ import os
 import re
 import sys
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from fractions import Fraction
 from pathlib import Path
 
@@ -328,6 +328,28 @@ def segment(audio: np.ndarray, segmenter: Segmenter, recognizer: WhisperRecogniz
     return result
 
 
+def joined(result: Result, join_sec: float) -> Result:
+    """The child's turns, were each utterance that starts within ``join_sec`` of the last one's close read as more of it.
+
+    A quiz that took the child's turn to last until the robot answers would read these: "It's nine." then "No wait,
+    ten." 0.7 s after its close is one turn, "It's nine. No wait, ten." (10). Its words are the pieces' words in
+    order. The quiz knows the turn is over only when ``join_sec`` has passed after its last piece's close with
+    nothing more said, so each turn closes that much later than its last piece (the wait is in the close and
+    transcript figures).
+    """
+    turns: list[Heard] = []
+    for h in sorted(result.heard, key=lambda h: h.utterance.start):
+        if turns and h.utterance.start - turns[-1].utterance.closed <= join_sec:
+            last = turns[-1]
+            text = None if last.text is None or h.text is None else f"{last.text} {h.text}".strip()
+            turns[-1] = Heard(replace(h.utterance, audio=np.concatenate([last.utterance.audio, h.utterance.audio]),
+                                      start=last.utterance.start), h.close_compute, text, h.asr_sec)
+        else:
+            turns.append(h)
+    turns = [replace(h, utterance=replace(h.utterance, closed=h.utterance.closed + join_sec)) for h in turns]
+    return Result(f"{result.name} joined {join_sec:g} s", turns, result.seconds)
+
+
 def overlaps(u: Utterance, a: float, b: float) -> bool:
     return u.start < b and u.end > a
 
@@ -497,6 +519,9 @@ def main() -> None:
                         help="Silero's level gate: louder than the room by this to open an utterance (speech-in's vad_open_factor)")
     parser.add_argument("--hold-factor", type=float, default=defaults.vad_hold_factor,
                         help="and by this to keep one open (speech-in's vad_hold_factor)")
+    parser.add_argument("--join", type=float, nargs="*", default=[],
+                        help="also score the child's turns, an utterance that starts within this many seconds of the last"
+                             " one's close read as more of it (a row per value, '+join S')")
     parser.add_argument("--prompt", default=defaults.whisper_prompt,
                         help="the text Whisper is told came before each utterance (speech-in's whisper_prompt; '' for none)")
     args = parser.parse_args()
@@ -558,17 +583,21 @@ def main() -> None:
                 if args.only and not any(word in label for word in args.only):
                     continue
                 result = segment(audio, segmenter, rec)
-                figures = score(result, stream)
-                rows.append((kind, label, snr, figures, result.seconds, load()))
-                if args.show:
-                    show(result, stream)
                 print(f"  {kind:6} {snr:4.0f} dB  {label:36} done in {result.seconds:5.1f} s ({load()})", flush=True)
-                if rec is not None:
-                    found = losses(result, stream)
+                views = [(label, result)]
+                if rec is not None:  # the child's turns, were the quiz to join an utterance started soon after a close
+                    views += [(f"{label} +join {sec:g}", joined(result, sec)) for sec in args.join]
+                for name, view in views:
+                    rows.append((kind, name, snr, score(view, stream), result.seconds, load()))
                     if args.show:
-                        show_losses(found)
-                    breakdown.append((kind, label, snr, found, perfect.intent(rec, audio, f"{kind} {snr}"),
-                                      perfect.intent(rec, stream.audio, "clean")))
+                        print(f"  {name}:")
+                        show(view, stream)
+                    if rec is not None:
+                        found = losses(view, stream)
+                        if args.show:
+                            show_losses(found)
+                        breakdown.append((kind, name, snr, found, perfect.intent(rec, audio, f"{kind} {snr}"),
+                                          perfect.intent(rec, stream.audio, "clean")))
 
     print("\nper noise, SNR, detector and end of turn (recogniser where transcripts were made):")
     print(f"{'noise':6} {'SNR':>4} {'detector / end of turn / recogniser':36} {'cut':>6} {'cut|pause':>9} {'merged':>6} {'noise':>6}"
