@@ -153,6 +153,8 @@ _PAUSE = r"\s*(?:[.,…]+\s*)+"  # a pause mark between words (a decimal point h
 _UNIT = "one|two|three|four|five|six|seven|eight|nine"
 _DIGIT_WORDS = dict(enumerate(_UNIT.split("|"), start=1))
 _UNITS_BY_WORD = {word: n for n, word in _DIGIT_WORDS.items()}
+_TENS_WORD = "twenty|thirty|forty|fourty|fifty|sixty|seventy|eighty|ninety"
+_TEEN = "ten|eleven|twelve|thirteen|fourteen|fifteen|sixteen|seventeen|eighteen|nineteen"
 #: A number that goes on after the child's pause: a ten and then its unit ("fifty... six"), a unit and
 #: then its scale ("four... hundred"), a hundred and its "and" and what follows ("two hundred... and
 #: six", "three hundred and... forty"), and "point" and the digits either side ("one point... seven
@@ -167,9 +169,15 @@ _GOES_ON = (
      lambda m: f"{_DIGIT_WORDS.get(int(m[1]), m[1]) if m[1].isdigit() else m[1]} {m[2]}"),
     (re.compile(rf"\b(hundred|thousand|[1-9]00)(?:{_PAUSE}and|\s+and{_PAUSE})(?=\s*\w)"), r"\1 and "),
     (re.compile(r"\b([1-9]00) and\s+([1-9]\d?)\b(?![.,]?\d)"), lambda m: str(int(m[1]) + int(m[2]))),
+    # ... the hundred in digits and the rest in words, as a recogniser writes it ("200 and six", "300 and, forty").
+    (re.compile(rf"\b([1-9]00) and\s+((?:{_TENS_WORD})(?:[\s-]+(?:{_UNIT}))?|{_UNIT}|{_TEEN})\b(?![.,]?\s*\d)"),
+     lambda m: str(int(m[1]) + int(parse_number(m[2]) or 0))),
     (re.compile(rf"\b({_UNIT}|zero|nought|\d+){_PAUSE}point\b"), r"\1 point"),
     (re.compile(rf"\bpoint{_PAUSE}(?=\w)"), "point "),
-    (re.compile(r"\b(\d+) point (\d+)\b"), r"\1.\2"),
+    # The digits after a point, each its own word, with pauses between them ("one point, seven, five").
+    (re.compile(rf"\bpoint ((?:{_UNIT}|zero|oh|\d)(?:(?:{_PAUSE}|\s+)(?:{_UNIT}|zero|oh|\d))+)\b(?![.,]?\d)"),
+     lambda m: "point " + " ".join(re.findall(r"\w+", m[1]))),
+    (re.compile(r"\b(\d+) point (\d+(?: \d\b)*)"), lambda m: f"{m[1]}.{m[2].replace(' ', '')}"),
 )
 
 

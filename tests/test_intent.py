@@ -70,8 +70,12 @@ def test_a_number_said_again_without_a_pause_mark_counts_whole() -> None:
     from where the last ended ("twenty one twenty two" is 21 then 22), not word by word.
     """
     for said, value in (("Thirty thirty-three.", 33), ("fifty fifty six", 56), ("Twenty one twenty two", 22),
-                        ("30, 30, three...", 33), ("I think 30, three", 33)):
+                        ("30, 30, three...", 33), ("I think 30, three", 33),
+                        # the hundred in digits, the rest in words; a decimal's digits each with a pause after
+                        ("200 and six.", 206), ("300 and, forty two", 342), ("One point, seven, five.", 1.75),
+                        ("1 point, 7, 5", 1.75)):
         assert classify(said) == Intent("answer", value), said
+    assert classify("200 and six, no, seven") == Intent("answer", 7)  # a correction still counts last
     assert numbers("twenty one twenty two") == [21, 22]
     assert numbers("five six") == [5, 6]  # two numbers, as before
     assert numbers("three hundred forty") == [340]

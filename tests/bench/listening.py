@@ -435,7 +435,7 @@ class Loss:
     text: str | None
 
 
-def losses(result: Result, stream: Stream) -> list[Loss]:
+def losses(result: Result, stream: Stream, pre_roll: float = PRE_ROLL_SEC) -> list[Loss]:
     """Each said utterance whose intent the transcript of its first heard piece lost (as ``score`` counts it), and where."""
     out: list[Loss] = []
     for s in stream.said:
@@ -449,7 +449,7 @@ def losses(result: Result, stream: Stream) -> list[Loss]:
             why = "cut"
         elif any(overlaps(mine[0].utterance, o.start, o.end) for o in stream.said if o is not s):
             why = "merged"
-        elif (mine[0].utterance.start - PRE_ROLL_SEC > s.parts[0][0] + CLIP_SEC
+        elif (mine[0].utterance.start - pre_roll > s.parts[0][0] + CLIP_SEC
               or mine[0].utterance.end + TAIL_SEC_KEPT < s.parts[-1][1] - CLIP_SEC):
             why = "clipped"
         elif words_of(text or "") != words_of(s.text):
@@ -519,6 +519,8 @@ def main() -> None:
                         help="Silero's level gate: louder than the room by this to open an utterance (speech-in's vad_open_factor)")
     parser.add_argument("--hold-factor", type=float, default=defaults.vad_hold_factor,
                         help="and by this to keep one open (speech-in's vad_hold_factor)")
+    parser.add_argument("--pre-roll", type=float, default=PRE_ROLL_SEC,
+                        help="audio kept from before an utterance's first voiced window (the Segmenter's pre_roll_sec)")
     parser.add_argument("--join", type=float, nargs="*", default=[],
                         help="also score the child's turns, an utterance that starts within this many seconds of the last"
                              " one's close read as more of it (a row per value, '+join S')")
@@ -555,7 +557,7 @@ def main() -> None:
     def turn(detector: SileroDetector, end_of_turn: SmartTurn | SmartTurnAndWords) -> Segmenter:
         """A segmenter that ends turns by ``end_of_turn``, with speech-in's settings (``--pause-sec`` aside)."""
         return Segmenter(detector, end_of_turn=end_of_turn, pause_sec=args.pause_sec, max_pause_sec=defaults.max_pause_sec,
-                         finished_above=defaults.finished_above, min_speech_sec=defaults.min_speech_sec)
+                         finished_above=defaults.finished_above, min_speech_sec=defaults.min_speech_sec, pre_roll_sec=args.pre_roll)
 
     rows: list[tuple[str, str, float, dict[str, object], float, str]] = []
     breakdown: list[tuple[str, str, float, list[Loss], float, float]] = []
@@ -593,7 +595,7 @@ def main() -> None:
                         print(f"  {name}:")
                         show(view, stream)
                     if rec is not None:
-                        found = losses(view, stream)
+                        found = losses(view, stream, args.pre_roll)
                         if args.show:
                             show_losses(found)
                         breakdown.append((kind, name, snr, found, perfect.intent(rec, audio, f"{kind} {snr}"),
