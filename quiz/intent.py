@@ -65,7 +65,8 @@ REQUESTS: tuple[tuple[Request, re.Pattern[str]], ...] = (
     ("hint", re.compile(r"\b(hint|(?<!no )clue|tip|help|(can|could|may) (i|we) have a hand|(need|want|give me|lend me) a hand)\b")),
     ("skip", re.compile(r"\b(skip|next (one|question)|pass|move on|another (one|question))\b")),
     ("repeat", re.compile(
-        r"\b(again|repeat|pardon|what was the question|what('?s| is) the question|say (it|that)|what did you say"
+        r"\b(again|repeat|pardon|what was the question|what('?s| is) the question|say (it|that)|(say|read|tell me) the question"
+        r"|what did you say"
         r"|didn'?t (hear|catch)|one more time|come again|sorry what|huh)\b|^what\??$|^sorry\??$"
     )),
 )

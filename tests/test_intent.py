@@ -97,3 +97,9 @@ def test_asking_for_a_hand_or_to_slow_down_is_a_request() -> None:
         assert classify(said) == Intent("request", request="slower"), said
     for said in ("I put my hand up.", "My hand is tired."):
         assert classify(said).kind != "request", said
+
+
+def test_asking_to_hear_the_question_again_is_a_request_to_repeat() -> None:
+    """"Can you say the question?" was read as a question about the problem, and the quiz sent it to the model."""
+    for said in ("Can you say the question?", "Could you read the question again", "Tell me the question please."):
+        assert classify(said) == Intent("request", request="repeat"), said

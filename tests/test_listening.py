@@ -223,10 +223,10 @@ def test_unfinished_words_are_read_from_the_end() -> None:
 def test_a_sentence_broken_off_before_its_verb_or_object_is_unfinished() -> None:
     """A thinking child stops after a subject, a helper or a verb that needs what follows; Whisper still writes a full stop."""
     for said in ("Can we?", "I want.", "Tell me.", "What does?", "How do I?", "It might be...", "I think that.", "Does it?",
-                 "Could you?", "We really need", "Show me"):
+                 "Could you?", "We really need", "Show me", "Could I get?"):
         assert unfinished(said.lower()), said
     for said in ("Can you help me?", "It could be twelve.", "What do I do?", "Thank you.", "I need a hint.", "Why is it?",
-                 "Tell me again.", "Is it odd?"):
+                 "Tell me again.", "Is it odd?", "I get it.", "Can I get a drink?"):
         assert not UNFINISHED.search(said.lower()), said
     # Counting aloud is working the answer out; a correction or a sum is not counting.
     for said in ("10. 11.", "Let me count. 7, 8,", "twenty one, twenty two"):

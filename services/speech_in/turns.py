@@ -118,7 +118,7 @@ UNFINISHED = re.compile(
     # could be..."), a verb with nothing after it ("I need...", "Give me...", "I think it...").
     r"|i|we|they|he|she|(could|might|would|should|must|may|will|can) be|let'?s|(can|could|will|would) you"
     r"|(what|how|why|where|when|who|which) (do|does|did|can|could|would|should|will)"
-    r"|(i|we)( really| just| still)? (need|want|think|guess|reckon|have|got|'?d say|would say|will say)"
+    r"|(i|we)( really| just| still)? (need|want|think|guess|reckon|have|got|get|'?d say|would say|will say)"
     r"|let me|give me|(?<!you )(tell|show) me|i think (it|that|the answer)"
     # A helper verb with its verb still to come: "I really don't...", "It doesn't...".
     r"|(i|you|we|it|that)( really| just| still)? (don'?t|doesn'?t|didn'?t|can'?t|won'?t|haven'?t)"
