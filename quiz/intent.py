@@ -66,12 +66,13 @@ REQUESTS: tuple[tuple[Request, re.Pattern[str]], ...] = (
     ("skip", re.compile(r"\b(skip|next (one|question)|pass|move on|another (one|question))\b")),
     ("repeat", re.compile(
         r"\b(again|repeat|pardon|what was the question|what('?s| is) the question|say (it|that)|(say|read|tell me) the question"
+        r"|forgot (what )?the question"
         r"|what did you say"
         r"|didn'?t (hear|catch)|one more time|come again|sorry what|huh)\b|^what\??$|^sorry\??$"
     )),
 )
 DONT_KNOW = re.compile(
-    r"\b(i\s*(do\s*n[o']?t|dont|really\s+don'?t)\s+know|no\s+idea|not\s+sure|dunno|i\s+give\s+up|i\s+can'?t\s+do\s+(it|this)"
+    r"\b(i\s*(do\s*n[o']?t|dont|really\s+don'?t)\s+know|no\s+idea|not\s+(really\s+|quite\s+)?sure|dunno|i\s+give\s+up|i\s+can'?t\s+do\s+(it|this)"
     r"|(i'?m|i\s+am)\s+stuck|no\s+clue|too\s+hard|i\s+don'?t\s+get\s+it|i\s+can'?t\s+(work|figure)\s+it\s+out)\b"
 )
 #: A guess worded as a question: the lead-in, then nothing but a number.
@@ -94,7 +95,7 @@ OFF_TOPIC = re.compile(
 )
 #: Asking the tutor without a question's word order ("tell me what plus means").
 ASKING = re.compile(
-    r"\b(tell me|explain|show me|teach me|i don'?t understand|i want to know|i wonder|i don'?t know (what|how|why|if))\b"
+    r"\b(tell me|explain|show me|teach me|i don'?t understand|i want to know|i wonder|i don'?t know (what|how|why|if)|i forgot how)\b"
 )
 #: "not twelve": a number the child rules out, so it is not their answer.
 RULED_OUT = re.compile(r"\bnot\s+((?:[a-z0-9.\-]+\s*){1,3})")
@@ -263,7 +264,8 @@ def classify(text: str) -> Intent:
     if ASKING.search(words):
         return Intent("question")
     # "this one" is no number: "I really don't know this one" does not know (it was unclear).
-    if DONT_KNOW.search(words) and parse_number(IDIOMS.sub(" ", words)) is None:
+    # A pause inside it ("I really don't, know this one") is still not knowing.
+    if DONT_KNOW.search(re.sub(r"[,.]+", " ", words)) and parse_number(IDIOMS.sub(" ", words)) is None:
         return Intent("dont_know")
     guess = TENTATIVE.match(said)
     if guess and (value := _only_number(guess.group("rest"))) is not None:

@@ -103,3 +103,13 @@ def test_asking_to_hear_the_question_again_is_a_request_to_repeat() -> None:
     """"Can you say the question?" was read as a question about the problem, and the quiz sent it to the model."""
     for said in ("Can you say the question?", "Could you read the question again", "Tell me the question please."):
         assert classify(said) == Intent("request", request="repeat"), said
+
+
+def test_not_knowing_or_forgetting_is_read_through_a_pause() -> None:
+    """A child's pause inside "I really don't, know" or "not really sure" left them unclear; forgetting the question
+    asks to hear it again, and forgetting how asks how (as "I don't know how to do it" does)."""
+    for said in ("Hmm, I really don't, know this one.", "I'm not really sure, sorry."):
+        assert classify(said) == Intent("dont_know"), said
+    assert classify("I forgot what the question was.") == Intent("request", request="repeat")
+    assert classify("I, I forgot how to do it.") == classify("I don't know how to do it.") == Intent("question")
+    assert classify("I'm not sure, is it twelve?") == Intent("answer", 12)
