@@ -2,6 +2,13 @@
 
     ./run bench listening [--snr 20 10 5] [--recognizers whisper-tiny.en whisper-base] [--items N] [--part tune|held-out]
                           [--said FILE] [--noise both|babble|fan ...] [--open-factor F --hold-factor F] [--prompt TEXT] [--show]
+                          [--join S ...] [--pre-roll S]
+
+``--join S ...`` adds, per run with transcripts, a row for the child's turns
+as a quiz would read them were it to take an utterance that starts within S
+seconds of the last one's close as more of the same turn (the wait of S
+counted in the close and transcript figures). ``--pre-roll`` sets the audio
+kept before an utterance's first voiced window.
 
 ``--said FILE`` reads the utterances from a file instead of ``SAID`` (one a
 line, "|" a pause inside one, blank lines and lines starting with "#"
