@@ -528,6 +528,8 @@ def main() -> None:
                         help="and by this to keep one open (speech-in's vad_hold_factor)")
     parser.add_argument("--pre-roll", type=float, default=PRE_ROLL_SEC,
                         help="audio kept from before an utterance's first voiced window (the Segmenter's pre_roll_sec)")
+    parser.add_argument("--prepare-sec", type=float, default=0.1,
+                        help="quiet after which the words check starts writing the words down (the Segmenter's prepare_sec)")
     parser.add_argument("--join", type=float, nargs="*", default=[],
                         help="also score the child's turns, an utterance that starts within this many seconds of the last"
                              " one's close read as more of it (a row per value, '+join S')")
@@ -564,7 +566,8 @@ def main() -> None:
     def turn(detector: SileroDetector, end_of_turn: SmartTurn | SmartTurnAndWords) -> Segmenter:
         """A segmenter that ends turns by ``end_of_turn``, with speech-in's settings (``--pause-sec`` aside)."""
         return Segmenter(detector, end_of_turn=end_of_turn, pause_sec=args.pause_sec, max_pause_sec=defaults.max_pause_sec,
-                         finished_above=defaults.finished_above, min_speech_sec=defaults.min_speech_sec, pre_roll_sec=args.pre_roll)
+                         finished_above=defaults.finished_above, min_speech_sec=defaults.min_speech_sec, pre_roll_sec=args.pre_roll,
+                         prepare_sec=args.prepare_sec)
 
     rows: list[tuple[str, str, float, dict[str, object], float, str]] = []
     breakdown: list[tuple[str, str, float, list[Loss], float, float]] = []
