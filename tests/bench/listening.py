@@ -2,6 +2,13 @@
 
     ./run bench listening [--snr 20 10 5] [--recognizers whisper-tiny.en whisper-base] [--items N] [--part tune|held-out]
                           [--said FILE] [--noise both|babble|fan ...] [--open-factor F --hold-factor F] [--prompt TEXT] [--show]
+                          [--join S ...] [--pre-roll S]
+
+``--join S ...`` adds, per run with transcripts, a row for the child's turns
+as a quiz would read them were it to take an utterance that starts within S
+seconds of the last one's close as more of the same turn (the wait of S
+counted in the close and transcript figures). ``--pre-roll`` sets the audio
+kept before an utterance's first voiced window.
 
 ``--said FILE`` reads the utterances from a file instead of ``SAID`` (one a
 line, "|" a pause inside one, blank lines and lines starting with "#"
@@ -58,7 +65,7 @@ import os
 import re
 import sys
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from fractions import Fraction
 from pathlib import Path
 
@@ -328,6 +335,28 @@ def segment(audio: np.ndarray, segmenter: Segmenter, recognizer: WhisperRecogniz
     return result
 
 
+def joined(result: Result, join_sec: float) -> Result:
+    """The child's turns, were each utterance that starts within ``join_sec`` of the last one's close read as more of it.
+
+    A quiz that took the child's turn to last until the robot answers would read these: "It's nine." then "No wait,
+    ten." 0.7 s after its close is one turn, "It's nine. No wait, ten." (10). Its words are the pieces' words in
+    order. The quiz knows the turn is over only when ``join_sec`` has passed after its last piece's close with
+    nothing more said, so each turn closes that much later than its last piece (the wait is in the close and
+    transcript figures).
+    """
+    turns: list[Heard] = []
+    for h in sorted(result.heard, key=lambda h: h.utterance.start):
+        if turns and h.utterance.start - turns[-1].utterance.closed <= join_sec:
+            last = turns[-1]
+            text = None if last.text is None or h.text is None else f"{last.text} {h.text}".strip()
+            turns[-1] = Heard(replace(h.utterance, audio=np.concatenate([last.utterance.audio, h.utterance.audio]),
+                                      start=last.utterance.start), h.close_compute, text, h.asr_sec)
+        else:
+            turns.append(h)
+    turns = [replace(h, utterance=replace(h.utterance, closed=h.utterance.closed + join_sec)) for h in turns]
+    return Result(f"{result.name} joined {join_sec:g} s", turns, result.seconds)
+
+
 def overlaps(u: Utterance, a: float, b: float) -> bool:
     return u.start < b and u.end > a
 
@@ -413,7 +442,7 @@ class Loss:
     text: str | None
 
 
-def losses(result: Result, stream: Stream) -> list[Loss]:
+def losses(result: Result, stream: Stream, pre_roll: float = PRE_ROLL_SEC) -> list[Loss]:
     """Each said utterance whose intent the transcript of its first heard piece lost (as ``score`` counts it), and where."""
     out: list[Loss] = []
     for s in stream.said:
@@ -427,7 +456,7 @@ def losses(result: Result, stream: Stream) -> list[Loss]:
             why = "cut"
         elif any(overlaps(mine[0].utterance, o.start, o.end) for o in stream.said if o is not s):
             why = "merged"
-        elif (mine[0].utterance.start - PRE_ROLL_SEC > s.parts[0][0] + CLIP_SEC
+        elif (mine[0].utterance.start - pre_roll > s.parts[0][0] + CLIP_SEC
               or mine[0].utterance.end + TAIL_SEC_KEPT < s.parts[-1][1] - CLIP_SEC):
             why = "clipped"
         elif words_of(text or "") != words_of(s.text):
@@ -497,6 +526,13 @@ def main() -> None:
                         help="Silero's level gate: louder than the room by this to open an utterance (speech-in's vad_open_factor)")
     parser.add_argument("--hold-factor", type=float, default=defaults.vad_hold_factor,
                         help="and by this to keep one open (speech-in's vad_hold_factor)")
+    parser.add_argument("--pre-roll", type=float, default=PRE_ROLL_SEC,
+                        help="audio kept from before an utterance's first voiced window (the Segmenter's pre_roll_sec)")
+    parser.add_argument("--prepare-sec", type=float, default=0.1,
+                        help="quiet after which the words check starts writing the words down (the Segmenter's prepare_sec)")
+    parser.add_argument("--join", type=float, nargs="*", default=[],
+                        help="also score the child's turns, an utterance that starts within this many seconds of the last"
+                             " one's close read as more of it (a row per value, '+join S')")
     parser.add_argument("--prompt", default=defaults.whisper_prompt,
                         help="the text Whisper is told came before each utterance (speech-in's whisper_prompt; '' for none)")
     args = parser.parse_args()
@@ -530,7 +566,8 @@ def main() -> None:
     def turn(detector: SileroDetector, end_of_turn: SmartTurn | SmartTurnAndWords) -> Segmenter:
         """A segmenter that ends turns by ``end_of_turn``, with speech-in's settings (``--pause-sec`` aside)."""
         return Segmenter(detector, end_of_turn=end_of_turn, pause_sec=args.pause_sec, max_pause_sec=defaults.max_pause_sec,
-                         finished_above=defaults.finished_above, min_speech_sec=defaults.min_speech_sec)
+                         finished_above=defaults.finished_above, min_speech_sec=defaults.min_speech_sec, pre_roll_sec=args.pre_roll,
+                         prepare_sec=args.prepare_sec)
 
     rows: list[tuple[str, str, float, dict[str, object], float, str]] = []
     breakdown: list[tuple[str, str, float, list[Loss], float, float]] = []
@@ -558,17 +595,21 @@ def main() -> None:
                 if args.only and not any(word in label for word in args.only):
                     continue
                 result = segment(audio, segmenter, rec)
-                figures = score(result, stream)
-                rows.append((kind, label, snr, figures, result.seconds, load()))
-                if args.show:
-                    show(result, stream)
                 print(f"  {kind:6} {snr:4.0f} dB  {label:36} done in {result.seconds:5.1f} s ({load()})", flush=True)
-                if rec is not None:
-                    found = losses(result, stream)
+                views = [(label, result)]
+                if rec is not None:  # the child's turns, were the quiz to join an utterance started soon after a close
+                    views += [(f"{label} +join {sec:g}", joined(result, sec)) for sec in args.join]
+                for name, view in views:
+                    rows.append((kind, name, snr, score(view, stream), result.seconds, load()))
                     if args.show:
-                        show_losses(found)
-                    breakdown.append((kind, label, snr, found, perfect.intent(rec, audio, f"{kind} {snr}"),
-                                      perfect.intent(rec, stream.audio, "clean")))
+                        print(f"  {name}:")
+                        show(view, stream)
+                    if rec is not None:
+                        found = losses(view, stream, args.pre_roll)
+                        if args.show:
+                            show_losses(found)
+                        breakdown.append((kind, name, snr, found, perfect.intent(rec, audio, f"{kind} {snr}"),
+                                          perfect.intent(rec, stream.audio, "clean")))
 
     print("\nper noise, SNR, detector and end of turn (recogniser where transcripts were made):")
     print(f"{'noise':6} {'SNR':>4} {'detector / end of turn / recogniser':36} {'cut':>6} {'cut|pause':>9} {'merged':>6} {'noise':>6}"
