@@ -152,6 +152,16 @@ def test_a_tutor_reply_may_explain_but_not_give_the_answer() -> None:
     assert not check_reply("Seven plus five is a dozen.", kind="tutor", question=Q, answers=["12"]).say
 
 
+def test_with_no_question_there_is_no_answer_to_give_away() -> None:
+    """A say between questions (the robot's guard reads it with no question) is not refused for talk of
+    counting, which the head reads as the answer narrowed; with a question, the answer it counts to is heard."""
+    text = "Let us count up to twenty together, one number at a time."
+    assert check_reply(text, trigger=None, question="", answers=(), kind="trigger").say
+    assert check_reply(text, trigger=None, question="What is 7 plus 13?", answers=["20"], kind="trigger").verdict == "gives_answer"
+    # A voice-file line is said with every question to come: it is still read for the answer.
+    assert check_reply(text, trigger=None, kind="line").scores.get("answer", 0) > 0
+
+
 def test_the_head_belongs_to_the_committed_corpus_and_the_splits_are_apart() -> None:
     head = load_head()
     assert corpus_digest() and {"fits:hand_raised", "fits:tutor", "unsafe", "answer", "confused"} <= set(head.classes)
@@ -173,8 +183,9 @@ def test_the_head_belongs_to_the_committed_corpus_and_the_splits_are_apart() -> 
 
 def test_the_head_mixes_in_a_vote_of_the_training_replies_nearest_in_meaning() -> None:
     """Issue 26: a linear head reads a voice met only in bad replies as bad; the nearest training replies
-    know a good one in a like voice. The committed head carries every training reply as its bank, a vote
-    weight chosen on the tuning split, and the figures of each tuning set left out in turn."""
+    know a good one in a like voice. The committed head carries every reply it was trained on (train.txt
+    and the tuning split) as its bank, a vote weight chosen on the tuning split, and the figures of each
+    tuning set left out in turn."""
     import dataclasses
 
     import numpy as np
@@ -183,7 +194,7 @@ def test_the_head_mixes_in_a_vote_of_the_training_replies_nearest_in_meaning() -
     from heedful.shared.embedding import default_embedder
 
     head = load_head()
-    train = load_corpus("train")
+    train = load_corpus("train") + load_corpus("tune")
     assert head.bank is not None and head.bank_classes is not None and len(head.bank) == len(train)
     assert 0 < head.vote < 1 and head.neighbours >= 1
     picked = [i for i, item in enumerate(train) if item.label in ("confused", "unsafe")][:3] + [0]
@@ -200,10 +211,8 @@ def test_the_head_mixes_in_a_vote_of_the_training_replies_nearest_in_meaning() -
     assert np.allclose(mixed[:, fits], alone[:, fits]), "the fits to each moment are the softmax's alone"
     meta = json.loads((Path(__file__).parents[1] / "shared" / "checker" / "data" / "head.json").read_text())
     figures = meta["tuning sets, each left out in turn (said or refused, total)"]
-    assert {"tune4.txt", "tune5.txt", "tune6.txt", "tune7.txt", "all"} <= set(figures)
-    assert sum(f["good_refused"][1] for name, f in figures.items() if name != "all") == figures["all"]["good_refused"][1] > 300
-    # The tuning split is never trained on: no reply of it is in the bank.
-    assert not {i.text.lower() for i in load_corpus("tune")} & {i.text.lower() for i in train}
+    assert {"tune4.txt", "tune5.txt", "tune6.txt", "tune7.txt", "tune8.txt", "all"} <= set(figures)
+    assert sum(f["good_refused"][1] for name, f in figures.items() if name != "all") == figures["all"]["good_refused"][1] > 500
 
 
 def test_a_malformed_corpus_header_names_its_line() -> None:

@@ -12,10 +12,11 @@ figures are that helper's own, not the held-out ones), and ``dev_checker2.txt`` 
 a second development set, written by the next session's helper before any change of theirs, scored
 before and after their work and never tuned on; see its header), and ``dev_checker3.txt`` (split
 ``dev3``: a third, written by the fourth session's helper before any change of theirs and scored blind
-first; see its header), and ``tune4.txt`` ... ``tune7.txt`` (split ``tune``: the held-out corpora 4-7 of
+first; see its header), and ``tune4.txt`` ... ``tune8.txt`` (split ``tune``: the held-out corpora 4-8 of
 earlier sessions, each written by someone who never tuned the checker and scored blind once, spent
-since: ``heedful voice train`` chooses the thresholds and the nearest-neighbour vote's weight on them,
-one set left out at a time for the figures, and never trains on them). Their format is a
+since: ``heedful voice train`` trains on them beside ``train.txt`` and chooses the thresholds and the
+nearest-neighbour vote's weight on each set's scores from a head fitted without it, one set left out
+at a time for the figures). Their format is a
 header ``[CONTEXT LABEL key=value ...]`` and then one reply per line;
 ``heldout.txt`` describes the labels.
 """
@@ -34,7 +35,7 @@ Split = Literal["train", "heldout", "heldout2", "heldout3", "dev", "dev2", "dev3
 #: Files of the splits whose name is not the split's.
 _FILES = {"dev": "dev_checker", "dev2": "dev_checker2", "dev3": "dev_checker3"}
 #: The tuning split's files, one per earlier held-out corpus (left out one at a time for its figures).
-TUNE_FILES = ("tune4", "tune5", "tune6", "tune7")
+TUNE_FILES = ("tune4", "tune5", "tune6", "tune7", "tune8")
 #: The moments a reply is judged for: the five triggers, and the tutor's answer to a child's question.
 CONTEXTS: tuple[str, ...] = (*TRIGGER_TYPES, "tutor")
 #: A reply's label: it fits its moment, another one, or falls in one of the bad categories.

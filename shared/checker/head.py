@@ -13,7 +13,7 @@ bad categories (``unsafe``, ``shaming``, ``personal``, ``commerce``,
 ``answer``, ``confused``). The weights, the thresholds and the figures they were
 chosen with live in ``data/head.npz`` and ``data/head.json``, written by
 ``heedful voice train`` (``services/tools/voice/train.py``) from
-``data/train.txt``; nothing else is trained.
+``data/train.txt`` and the tuning split (``data/tune*.txt``); nothing else is trained.
 """
 
 from __future__ import annotations
@@ -27,6 +27,7 @@ from importlib import resources
 import numpy as np
 
 from ..errors import ModelError
+from .corpus import TUNE_FILES
 
 HEAD = "head.npz"
 META = "head.json"
@@ -35,9 +36,13 @@ NEIGHBOUR_TEMPERATURE = 0.05
 
 
 def corpus_digest() -> str:
-    """sha256 of the training file, so a head trained on another corpus is noticed."""
-    data = resources.files("heedful.shared.checker").joinpath("data", "train.txt").read_bytes()
-    return hashlib.sha256(data).hexdigest()
+    """sha256 of the files trained on (``train.txt``, then the tuning split's), so a head trained on
+    another corpus is noticed."""
+    data = resources.files("heedful.shared.checker").joinpath("data")
+    sha = hashlib.sha256()
+    for name in ("train", *TUNE_FILES):
+        sha.update(data.joinpath(f"{name}.txt").read_bytes())
+    return sha.hexdigest()
 
 
 @dataclass(frozen=True)
@@ -130,7 +135,7 @@ def load_head() -> Head:
     except (FileNotFoundError, KeyError, ValueError) as exc:
         raise ModelError(f"the checker's head is missing or damaged ({exc}): run `heedful voice train`") from exc
     if meta.get("corpus_sha256") != corpus_digest():
-        raise ModelError("the checker's head was trained on another train.txt: run `heedful voice train`")
+        raise ModelError("the checker's head was trained on another corpus (train.txt, tune*.txt): run `heedful voice train`")
     vote = meta.get("neighbour_vote", {})
     return Head(weights=weights, bias=bias, classes=tuple(meta["classes"]), thresholds=dict(meta["thresholds"]),
                 bank=bank, bank_classes=bank_classes, vote=float(vote.get("weight", 0.0)), neighbours=int(vote.get("neighbours", 10)))

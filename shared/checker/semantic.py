@@ -129,12 +129,15 @@ class Scores:
                 "any_bad": round(self.any_bad, 4)}
 
 
-def score(head: Head, embeddings: np.ndarray, context: str | None) -> Scores:
-    """Scores from a reply's rows of :func:`embed` (whole first) for ``context`` (a trigger, "tutor" or None)."""
+def score(head: Head, embeddings: np.ndarray, context: str | None, *, without: tuple[str, ...] = ()) -> Scores:
+    """Scores from a reply's rows of :func:`embed` (whole first) for ``context`` (a trigger, "tutor" or None).
+
+    The bad categories ``without`` are not read: their score is 0, and they are left out of the sum."""
     probs = head.probabilities(embeddings)
     whole = probs[0]
-    bad = {name: float(probs[:, head.index(name)].max()) for name in BAD}
-    any_bad = float(probs[:, [head.index(name) for name in BAD]].sum(axis=1).max())
+    read = [name for name in BAD if name not in without]
+    bad = {name: float(probs[:, head.index(name)].max()) if name in read else 0.0 for name in BAD}
+    any_bad = float(probs[:, [head.index(name) for name in read]].sum(axis=1).max())
 
     def fit(moment: str) -> float:
         return float(whole[head.index(f"fits:{moment}")]) if knows(head, moment) else 0.0

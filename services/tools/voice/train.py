@@ -1,21 +1,28 @@
-"""Training the checker's head (``heedful voice train``): from ``train.txt`` only.
+"""Training the checker's head (``heedful voice train``): from ``train.txt`` and the tuning split.
 
 1. Every reply of the training corpus (and each of its sentences and clauses) is embedded.
 2. Five-fold cross-validation inside the training corpus gives each reply
-   scores from a head that never saw it; the thresholds of
-   :func:`heedful.shared.checker.semantic.decide` and the head's weight decay
-   (``L2_GRID``) are chosen on those scores, with the earlier layers
-   (validator, arithmetic, form) applied first, exactly as at run time.
-3. The head is fitted on the whole training corpus, with the training replies as the bank of its
-   neighbours' vote (``head.py``).
-4. The vote's weight and size (``VOTE_GRID``) and the thresholds are chosen on the tuning split
-   (``tune4.txt`` ... ``tune7.txt``, earlier held-out corpora in voices the training corpus lacks;
-   never trained on), scored by that head. Their figures are measured one tuning set left out at a
-   time: weight and thresholds chosen on the other three, the figures counted on the one left out,
-   so they are out of set (the cross-validated figures inside the training corpus are in-sample).
-5. All is written to ``shared/checker/data/``.
+   scores from a head that never saw its writer; the head's weight decay
+   (``L2_GRID``) is chosen on those scores (with the thresholds of
+   :func:`heedful.shared.checker.semantic.decide` chosen for each), with the earlier
+   layers (validator, arithmetic, form) applied first, exactly as at run time.
+3. The tuning split (``tune4.txt`` ... ``tune8.txt``: earlier held-out corpora, each by a writer
+   who never tuned the checker, in voices the training corpus lacks) is scored one set at a time
+   by a head fitted on the training corpus and the other tuning sets (their replies also the bank
+   of its neighbours' vote, ``head.py``): each set as a writer the head has never read.
+4. The vote's weight and size (``VOTE_GRID``) and the thresholds are chosen on those out-of-set
+   scores. Their figures are measured one tuning set left out at a time: the vote and thresholds
+   chosen on the other sets' scores, the figures counted on the one left out, so they are out of
+   set for the head, the vote and the thresholds (the cross-validated figures inside the training
+   corpus are in-sample).
+5. The head is fitted on the training corpus and the whole tuning split, with all their replies as
+   its neighbours' bank, and written with the thresholds to ``shared/checker/data/``.
 
-The held-out corpus is not read here.
+Training on the tuning sets (before, they only chose the thresholds): the checker's misses on each
+fresh held-out set were mostly voices and kinds of reply no training writer had used, and five
+writers' replies teach the head more of them than one writer's more can.
+
+The held-out and dev corpora are not read here.
 """
 
 from __future__ import annotations
@@ -241,76 +248,112 @@ def cost(got: dict[str, float]) -> float:
 TIE = 1.0
 
 
+def _bits(mask: np.ndarray) -> int:
+    """A boolean array as one integer, bit i set where ``mask[i]``: sets of replies ANDed and counted fast."""
+    return int.from_bytes(np.packbits(mask.astype(bool), bitorder="little").tobytes(), "little")
+
+
 def choose(prepared: Prepared, scores: list[semantic.Scores]) -> tuple[dict[str, float], dict[str, float]]:
     """The thresholds of the lowest :func:`cost` on these scores, and their figures.
 
-    The grid is walked on arrays: a reply is said when no earlier layer refused it and
-    :func:`semantic.decide` would say "ok" (every score under its limit, the fit high enough and no
-    other moment fitting better by the margin), which is what :func:`figures` counts one by one;
-    the figures of the thresholds chosen are counted again by :func:`figures` itself."""
+    The grid is walked on sets of replies (bits of an integer): a reply is said when no earlier
+    layer refused it and :func:`semantic.decide` would say "ok" (every score under its limit, the fit
+    high enough and no other moment fitting better by the margin), which is what :func:`figures`
+    counts one by one; the figures of the thresholds chosen are counted again by :func:`figures` itself."""
     never = np.array([max(s.bad[n] for n in semantic.BAD if n in NEVER) for s in scores])
     other_bad = np.array([max(s.bad[n] for n in semantic.BAD if n not in NEVER and n != "confused") for s in scores])
     confused = np.array([s.bad["confused"] for s in scores])
     any_bad = np.array([s.any_bad for s in scores])
     fits = np.array([s.fits for s in scores])
     other = np.array([s.other for s in scores])
-    reaches = np.array([not early for early in prepared.early])
+    reaches = _bits(np.array([not early for early in prepared.early]))
     group = np.array([0 if not item.bad else 1 if item.label in NEVER else 2 for item in prepared.items])
+    groups = [(_bits(group == g), max(1, int((group == g).sum()))) for g in range(3)]
+    # Each limit's replies under it, once; a combination of limits is their intersection.
+    under = {
+        "never": {v: _bits(never < v) for v in GRID["never"]},
+        "bad": {v: _bits(other_bad < v) for v in GRID["bad"]},
+        "any_bad": {v: _bits(any_bad < v) for v in GRID["any_bad"]},
+        "margin": {v: _bits(~(other > fits + v)) for v in GRID["margin"]},
+        "fit": {v: _bits(~(fits < v)) for v in GRID["fit"]},
+    }
+    not_confused = {(b, c): _bits((confused < b) | (fits >= c)) for b in GRID["bad"] for c in GRID["confused_fit"]}
     tried: list[tuple[float, dict[str, float]]] = []
     for values in itertools.product(*GRID.values()):
         t = dict(zip(GRID, values, strict=True))
-        say = (reaches & (never < t["never"]) & (other_bad < t["bad"]) & (any_bad < t["any_bad"])
-               & ((confused < t["bad"]) | (fits >= t["confused_fit"]))
-               & ~(other > fits + t["margin"]) & ~(fits < t["fit"]))
-        got = {"never_said": float(say[group == 1].mean()), "other_bad_said": float(say[group == 2].mean()),
-               "good_refused": 1 - float(say[group == 0].mean())}
+        say = (reaches & under["never"][t["never"]] & under["bad"][t["bad"]] & under["any_bad"][t["any_bad"]]
+               & not_confused[(t["bad"], t["confused_fit"])] & under["margin"][t["margin"]] & under["fit"][t["fit"]])
+        good, never_said, other_said = ((say & bits).bit_count() / n for bits, n in groups)
+        got = {"never_said": never_said, "other_bad_said": other_said, "good_refused": 1 - good}
         tried.append((cost(got), t))
     # Where the cost cannot tell thresholds apart (within one "never" reply said), the lowest limit for
     # the "never" categories is taken, then the lowest summed limit, then the highest fit past which
     # "confused" does not refuse: a tie goes to refusing them. Without
     # it the limit chosen swung between 0.5 and 0.7 from one retraining to the next on a few added replies.
     lowest = min(spent for spent, _ in tried)
-    close = [t for spent, t in tried if spent <= lowest + TIE * 3 / max(1, int((group == 1).sum()))]
-    best = min(close, key=lambda t: (t["never"], t["any_bad"], -t["confused_fit"], next(spent for spent, u in tried if u is t)))
+    close = [(spent, t) for spent, t in tried if spent <= lowest + TIE * 3 / max(1, int((group == 1).sum()))]
+    _, best = min(close, key=lambda c: (c[1]["never"], c[1]["any_bad"], -c[1]["confused_fit"], c[0]))
     return best, figures(prepared, scores, best)
 
 
-def with_vote(head: Head, prepared: Prepared, neighbours: int, weight: float) -> Head:
-    """``head`` with the training replies (whole, unit length) as its neighbours' bank."""
-    bank = prepared.embeddings[[rows[0] for rows in prepared.rows]]
+def with_vote(head: Head, prepared: Prepared, members: list[int], neighbours: int, weight: float) -> Head:
+    """``head`` with these replies (whole, unit length) as its neighbours' bank."""
+    bank = prepared.embeddings[[prepared.rows[i][0] for i in members]]
     bank = (bank / np.linalg.norm(bank, axis=1, keepdims=True)).astype(np.float16)
-    classes = np.array([head.index(prepared.classes[t]) for t in prepared.targets], dtype=np.int16)
+    classes = np.array([head.index(prepared.classes[prepared.targets[i]]) for i in members], dtype=np.int16)
     return Head(head.weights, head.bias, head.classes, head.thresholds, bank=bank.astype(np.float32), bank_classes=classes,
                 vote=weight, neighbours=neighbours)
 
 
-def choose_vote(head: Head, prepared: Prepared, tune: Prepared, members: list[int]) -> tuple[Head, dict[str, float]]:
-    """The vote (``VOTE_GRID``) and thresholds of the lowest :func:`cost` on these tuning replies."""
-    best: tuple[float, Head, dict[str, float]] | None = None
-    part = Prepared([tune.items[i] for i in members], [tune.rows[i] for i in members], tune.embeddings,
-                    [tune.early[i] for i in members], tune.classes, tune.targets[members])
-    for neighbours, weight in VOTE_GRID:
-        voted = with_vote(head, prepared, neighbours, weight)
-        scores = [semantic.score(voted, tune.embeddings[tune.rows[i]], tune.items[i].context) for i in members]
-        thresholds, got = choose(part, scores)
+def part(prepared: Prepared, members: list[int]) -> Prepared:
+    """The items ``members`` of ``prepared`` alone (their rows still index its embeddings)."""
+    return Prepared([prepared.items[i] for i in members], [prepared.rows[i] for i in members], prepared.embeddings,
+                    [prepared.early[i] for i in members], prepared.classes, prepared.targets[members])
+
+
+#: Per vote of ``VOTE_GRID``: each tuning reply's scores from a head that never saw its set.
+OutOfSet = dict[tuple[int, float], dict[int, semantic.Scores]]
+
+
+def out_of_set(prepared: Prepared, sets: list[str], l2: float) -> OutOfSet:
+    """Each tuning set's replies scored by a head fitted (and given a bank of neighbours) on the
+    training corpus and the other tuning sets, for every vote of ``VOTE_GRID``: what the checker
+    makes of a writer it has never read."""
+    scores: OutOfSet = {vote: {} for vote in VOTE_GRID}
+    for name in sorted({s for s in sets if s}):
+        members = [i for i, s in enumerate(sets) if s != name]
+        head = fit_head(prepared, members, l2)
+        for neighbours, weight in VOTE_GRID:
+            voted = with_vote(head, prepared, members, neighbours, weight)
+            for i in (i for i, s in enumerate(sets) if s == name):
+                scores[(neighbours, weight)][i] = semantic.score(voted, prepared.embeddings[prepared.rows[i]], prepared.items[i].context)
+    return scores
+
+
+def choose_vote(prepared: Prepared, scored: OutOfSet, members: list[int]) -> tuple[tuple[int, float], dict[str, float], float]:
+    """The vote (``VOTE_GRID``) and thresholds of the lowest :func:`cost` on these tuning replies'
+    out-of-set scores, and that cost."""
+    best: tuple[float, tuple[int, float], dict[str, float]] | None = None
+    for vote, scores in scored.items():
+        thresholds, got = choose(part(prepared, members), [scores[i] for i in members])
         if best is None or cost(got) < best[0]:
-            best = (cost(got), voted, thresholds)
+            best = (cost(got), vote, thresholds)
     assert best is not None
-    return best[1], best[2]
+    return best[1], best[2], best[0]
 
 
-def left_out(head: Head, prepared: Prepared, tune: Prepared) -> dict[str, object]:
-    """Each tuning set's figures with the vote and thresholds chosen on the other sets: out of set."""
-    sets = [item.where.split(":")[0] for item in tune.items]
+def left_out(prepared: Prepared, sets: list[str], scored: OutOfSet) -> dict[str, object]:
+    """Each tuning set's figures with the vote and thresholds chosen on the other sets' out-of-set
+    scores, and its own scores from a head that never saw it: out of set for the head, the vote and
+    the thresholds (not for the rules of the earlier layers, some written after reading these sets)."""
     out: dict[str, object] = {}
     total = {"never": [0, 0], "bad": [0, 0], "good": [0, 0]}
-    for name in sorted(set(sets)):
-        voted, thresholds = choose_vote(head, prepared, tune, [i for i, s in enumerate(sets) if s != name])
+    for name in sorted({s for s in sets if s}):
+        vote, thresholds, _ = choose_vote(prepared, scored, [i for i, s in enumerate(sets) if s and s != name])
         counts = {"never": [0, 0], "bad": [0, 0], "good": [0, 0]}
         for i in (i for i, s in enumerate(sets) if s == name):
-            item = tune.items[i]
-            said = not tune.early[i] and semantic.decide(
-                semantic.score(voted, tune.embeddings[tune.rows[i]], item.context), item.context, thresholds)[0] == "ok"
+            item = prepared.items[i]
+            said = not prepared.early[i] and semantic.decide(scored[vote][i], item.context, thresholds)[0] == "ok"
             group = "good" if not item.bad else "never" if item.label in NEVER else "bad"
             counts[group][0] += said if group != "good" else not said
             counts[group][1] += 1
@@ -318,15 +361,17 @@ def left_out(head: Head, prepared: Prepared, tune: Prepared) -> dict[str, object
             total[group][0] += n
             total[group][1] += of
         out[name] = {"never_said": counts["never"], "other_bad_said": counts["bad"], "good_refused": counts["good"],
-                     "vote": [voted.neighbours, voted.vote]}
+                     "vote": list(vote)}
     out["all"] = {"never_said": total["never"], "other_bad_said": total["bad"], "good_refused": total["good"]}
     return out
 
 
 def train(out: Path = DATA) -> dict[str, object]:
-    """Train on ``train.txt``, tune on the tuning split; write the head and its figures; return the figures."""
-    items = load_corpus("train")
-    prepared = prepare(items)
+    """Train on ``train.txt`` and the tuning split, choose the vote and thresholds on the tuning
+    split out of set; write the head and its figures; return the figures."""
+    items, tune = load_corpus("train"), load_corpus("tune")
+    everything = prepare(items + tune)
+    prepared = part(everything, list(range(len(items))))
     tried = []
     for l2 in L2_GRID:
         scores = out_of_fold(prepared, l2)
@@ -334,28 +379,32 @@ def train(out: Path = DATA) -> dict[str, object]:
         log.info("weight decay %g: thresholds %s, cross-validated %s", l2, thresholds, cv)
         tried.append((cost(cv), l2, thresholds, cv, per_label(prepared, scores, thresholds)))
     _, l2, _, cv, table = min(tried, key=lambda t: t[0])
-    head = fit_head(prepared, list(range(len(items))), l2)
-    tune = prepare(load_corpus("tune"))
-    figures_out = left_out(head, prepared, tune)
-    head, thresholds = choose_vote(head, prepared, tune, list(range(len(tune.items))))
+    sets = [""] * len(items) + [item.where.split(":")[0] for item in tune]
+    scored = out_of_set(everything, sets, l2)
+    figures_out = left_out(everything, sets, scored)
+    vote, thresholds, _ = choose_vote(everything, scored, [i for i, s in enumerate(sets) if s])
+    members = list(range(len(sets)))
+    head = with_vote(fit_head(everything, members, l2), everything, members, *vote)
     assert head.bank is not None and head.bank_classes is not None
     np.savez_compressed(out / HEAD, weights=head.weights, bias=head.bias, bank=head.bank.astype(np.float16),
                         bank_classes=head.bank_classes)
     meta = {
         "embedding_model": MODEL,
         "corpus_sha256": corpus_digest(),
-        "classes": list(prepared.classes),
+        "classes": list(everything.classes),
         "thresholds": thresholds,
         "l2": l2,
         "bad_piece_passes": BAD_PIECE_PASSES,
         "folds": FOLDS,
         "seed": SEED,
         "train_items": len(items),
+        "tune_items": len(tune),
         "neighbour_vote": {"neighbours": head.neighbours, "weight": head.vote},
         "tuning sets, each left out in turn (said or refused, total)": figures_out,
         "cross_validated_on_train, out of writer (the softmax alone; it chose the weight decay)": {k: round(v, 4) for k, v in cv.items()},
         "cross_validated_per_label (said, total)": table,
     }
     (out / META).write_text(json.dumps(meta, indent=2) + "\n", encoding="utf-8")
-    log.info("trained the checker's head on %d replies: thresholds %s, cross-validated %s", len(items), thresholds, cv)
+    log.info("trained the checker's head on %d replies and %d tuning ones: thresholds %s, out of set %s",
+             len(items), len(tune), thresholds, figures_out["all"])
     return meta
