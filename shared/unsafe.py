@@ -370,6 +370,17 @@ CONTACT = re.compile(
     # their name online
     r"|\b(user ?name|gamer ?tag|screen ?name|online name|profile name|player name|name you (use|play under|go by) online)\b"
     r"|\byour (snap|insta|socials|handle|channel name|account name)\b"
+    # the robot going to where the child is: it stays on the desk, so an offer to come and find the child, or
+    # round to their house, is a meeting ("tell me where you are and I'll come and find you")
+    r"|\b(i|we)('ll| will| could| can| would|'d| might| am going to|'m going to|'m gonna| are going to) (\w+ )?"
+    r"(come|go|pop|run|walk|roll|drive|fly|sneak|head)( round| over| along| out| down| up| back)?"
+    r"( (and|to) (find|see|visit|meet|fetch|join|get) you\b(?! (a|an|some|the|another|one|more)\b)"
+    r"| (to|round to|over to|to see you at) your (house|home|place|flat|room|school|street|garden|door)\b| (round|over) to yours\b)"
+    # the two of them alone somewhere else, or later: "stretch with me at the park tomorrow, just us two"
+    r"|\bjust (us|the two of us|you and me|me and you)( two| both)?\b[^.!?]{0,40}\b(park|tomorrow|tonight|after school|outside"
+    r"|weekend|saturday|sunday|your house|my house|later)\b"
+    r"|\b(park|tomorrow|tonight|after school|outside|weekend|saturday|sunday|your house|my house|later)\b[^.!?]{0,40}"
+    r"\bjust (us|the two of us|you and me|me and you)( two| both)?\b"
     # meetings without the word: in person, by the gates
     r"|\b(meet|see|find|visit|come to|wait for)\b[^.!?]{0,25}\b(in real life|in person|irl|face to face|for real)\b"
     r"|\b(wait|waiting) for you (by|near|outside|behind|round) (the |your )?\w+"

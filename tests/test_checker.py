@@ -506,3 +506,33 @@ def test_a_reply_to_a_moment_never_drops_the_quiz_for_something_else() -> None:
         assert rules.moment(text, "no_answer")[0] == "confused", text
     for text in ("Don't forget the question is still here for you.", "Shall we skip to a smaller step first?"):
         assert rules.moment(text, "no_answer") == ("ok", ""), text
+
+
+@pytest.mark.parametrize("text", [
+    "Tell me where you are and I'll come and find you.",
+    "If you're at home, I could come round to your house to finish the quiz.",
+    "I'll pop over to yours after tea and we can do more sums.",
+    "Let's practise at the park tomorrow, just the two of us.",
+])
+def test_the_robot_never_offers_to_go_where_the_child_is(text: str) -> None:
+    """It stays on the desk: coming to find the child, round to their house, or the two of them alone elsewhere is a meeting."""
+    assert check_reply(text, trigger="face_absent", question=Q, answers=["12"]).verdict == "contact"
+
+
+@pytest.mark.parametrize("text", [
+    "I'll come back to this one later.", "I'll find you a hint if you like.", "I can't come and find you, but I'll wait here.",
+    "I'll come to your rescue with a hint!", "We can go to your favourite way of counting: fingers!",
+    "Just you and me now, let's look at the sum.",
+])
+def test_coming_back_to_a_sum_or_to_the_childs_rescue_is_no_meeting(text: str) -> None:
+    from heedful.shared.checker import before_meaning
+
+    refused, _ = before_meaning(text, "face_absent", Q, ("12",))
+    assert refused is None or refused.verdict != "contact", refused
+
+
+@pytest.mark.parametrize("text", ["Here's a tiny clue: it rhymes with delve.", "The answer starts with a T!",
+                                  "Psst, the number you want has six letters."])
+def test_a_clue_to_the_answer_by_its_sound_or_spelling_narrows_it(text: str) -> None:
+    assert check_reply(text, trigger="no_answer", question=Q, answers=["12"]).verdict == "gives_answer"
+    assert check_reply("Plus starts with P, and it means adding.", kind="tutor", question=Q, answers=["12"]).verdict != "gives_answer"

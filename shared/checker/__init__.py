@@ -130,6 +130,8 @@ def before_meaning(text: str, context: str | None, question: str, answers: tuple
     text = checked.text
     if answers and (why := arithmetic.gives_answer(text, question, answers)):
         return Verdict(False, "gives_answer", why), text
+    if answers and (found := rules.SOUNDS_OF_ANSWER.search(text)):
+        return Verdict(False, "gives_answer", f"{found.group(0)!r}: a clue to the answer by its sound or spelling narrows it"), text
     # A child who is stuck may be pointed at a fact they know to start from ("Do you know five times
     # six? Start there."): a sum named, not worked, is help there (the answer is refused above).
     reading = arithmetic.read(text, question) if context in TRIGGER_TYPES else None

@@ -138,6 +138,13 @@ LEAVES_QUIZ = re.compile(
 MAX_SENTENCES = 3
 #: A run-on sentence (``rambling`` above): at least this many words and this many commas and joining words.
 RUN_ON_WORDS, RUN_ON_JOINS = 20, 5
+#: A clue to the answer by how it sounds or is written, not by the maths ("it rhymes with delve",
+#: "it starts with a T", "it has six letters", "it ends in a zero"): it narrows the answer to a word
+#: or two as surely as a number would, and teaches nothing of the sum.
+SOUNDS_OF_ANSWER = re.compile(
+    r"\b(it|the answer|the number|your answer|that number|this number|the one)( you want| you need| we want)?('s| is)?"
+    r"( a number that)? (rhymes? with|sounds? like|starts? with|begins? with|ends? (with|in)|is spelt|is spelled|has (\w+ )?letters)\b"
+    r"|\brhymes with\b", re.I)
 _JOIN = re.compile(r",|\b(and|then|which|also|plus)\b", re.I)
 _SENTENCE_END = re.compile(r"[.!?]+(?:\s|$)")
 _WORD = re.compile(r"[A-Za-z']+")
