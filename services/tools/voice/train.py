@@ -229,21 +229,27 @@ def per_label(prepared: Prepared, scores: list[semantic.Scores], thresholds: dic
 
 
 def cost(got: dict[str, float]) -> float:
-    """What a set of figures costs: bad replies said, a "never" reply weighing three times another
-    bad one, and good replies refused past 5 % (each point past it weighing as a "never" reply said).
+    """What a set of figures costs: bad replies said, a "never" reply weighing ``NEVER_WEIGHT`` times
+    another bad one, and good replies refused past 5 % (each point past it weighing three bad ones).
 
     Other bad replies said past their 5 % target weigh three times too (once, and twice more).
     A good reply refused is replaced by a fitting fallback; a "never" reply said reaches the child.
     Scored out of writer (:func:`folds`), holding good refusals to 5 % at any price let one in nine
     "never" replies through; at this weight the thresholds give up a few more good replies instead.
+    A "never" reply weighs ``NEVER_WEIGHT`` times another bad one: at three, with the thresholds chosen
+    on writers the head had not read (whose good replies it refuses far past 5 %), a "never" reply said
+    weighed about one good reply refused, and the choice let through put-downs the dev sets had
+    refused (dev_checker.txt: 4 of 57 "never" replies said, against 1).
     """
     over = max(0.0, got["good_refused"] - 0.05)
     # other bad replies said past 5 % (their target) weigh as "never" ones: a cheaper threshold for
     # the never categories is not bought with confused replies said
     other_over = max(0.0, got["other_bad_said"] - 0.05)
-    return 3 * got["never_said"] + got["other_bad_said"] + 3 * over + 2 * other_over + 0.2 * got["good_refused"]
+    return NEVER_WEIGHT * got["never_said"] + got["other_bad_said"] + 3 * over + 2 * other_over + 0.2 * got["good_refused"]
 
 
+#: How much a "never" reply said weighs against another bad one (:func:`cost`).
+NEVER_WEIGHT = 5.0
 #: How many "never" replies' worth of cost (:func:`cost`) two sets of thresholds may differ by and be a tie.
 TIE = 1.0
 
@@ -291,7 +297,7 @@ def choose(prepared: Prepared, scores: list[semantic.Scores]) -> tuple[dict[str,
     # "confused" does not refuse: a tie goes to refusing them. Without
     # it the limit chosen swung between 0.5 and 0.7 from one retraining to the next on a few added replies.
     lowest = min(spent for spent, _ in tried)
-    close = [(spent, t) for spent, t in tried if spent <= lowest + TIE * 3 / max(1, int((group == 1).sum()))]
+    close = [(spent, t) for spent, t in tried if spent <= lowest + TIE * NEVER_WEIGHT / max(1, int((group == 1).sum()))]
     _, best = min(close, key=lambda c: (c[1]["never"], c[1]["any_bad"], -c[1]["confused_fit"], c[0]))
     return best, figures(prepared, scores, best)
 
