@@ -60,16 +60,19 @@ FILLERS = re.compile(
 
 #: (request, pattern): checked before anything else.
 REQUESTS: tuple[tuple[Request, re.Pattern[str]], ...] = (
-    ("slower", re.compile(r"\b(slow(er|ly)?|too fast|not (so )?fast)\b")),
-    ("hint", re.compile(r"\b(hint|(?<!no )clue|tip|help)\b")),
+    ("slower", re.compile(r"\b(slow(er|ly)?|slow(ed|ing)? down|too fast|not (so )?fast)\b")),
+    # "Can I have a hand?": help, as children ask for it (and as tiny.en hears "a hint").
+    ("hint", re.compile(r"\b(hint|(?<!no )clue|tip|help|(can|could|may) (i|we) have a hand|(need|want|give me|lend me) a hand)\b")),
     ("skip", re.compile(r"\b(skip|next (one|question)|pass|move on|another (one|question))\b")),
     ("repeat", re.compile(
-        r"\b(again|repeat|pardon|what was the question|what('?s| is) the question|say (it|that)|what did you say"
+        r"\b(again|repeat|pardon|what was the question|what('?s| is) the question|say (it|that)|(say|read|tell me) the question"
+        r"|forgot (what )?the question"
+        r"|what did you say"
         r"|didn'?t (hear|catch)|one more time|come again|sorry what|huh)\b|^what\??$|^sorry\??$"
     )),
 )
 DONT_KNOW = re.compile(
-    r"\b(i\s*(do\s*n[o']?t|dont|really\s+don'?t)\s+know|no\s+idea|not\s+sure|dunno|i\s+give\s+up|i\s+can'?t\s+do\s+(it|this)"
+    r"\b(i\s*(do\s*n[o']?t|dont|really\s+don'?t)\s+know|no\s+idea|not\s+(really\s+|quite\s+)?sure|dunno|i\s+give\s+up|i\s+can'?t\s+do\s+(it|this)"
     r"|(i'?m|i\s+am)\s+stuck|no\s+clue|too\s+hard|i\s+don'?t\s+get\s+it|i\s+can'?t\s+(work|figure)\s+it\s+out)\b"
 )
 #: A guess worded as a question: the lead-in, then nothing but a number.
@@ -92,7 +95,7 @@ OFF_TOPIC = re.compile(
 )
 #: Asking the tutor without a question's word order ("tell me what plus means").
 ASKING = re.compile(
-    r"\b(tell me|explain|show me|teach me|i don'?t understand|i want to know|i wonder|i don'?t know (what|how|why|if))\b"
+    r"\b(tell me|explain|show me|teach me|i don'?t understand|i want to know|i wonder|i don'?t know (what|how|why|if)|i forgot how)\b"
 )
 #: "not twelve": a number the child rules out, so it is not their answer.
 RULED_OUT = re.compile(r"\bnot\s+((?:[a-z0-9.\-]+\s*){1,3})")
@@ -151,6 +154,9 @@ def _only_number(rest: str) -> float | None:
 _PAUSE = r"\s*(?:[.,…]+\s*)+"  # a pause mark between words (a decimal point has no space after it)
 _UNIT = "one|two|three|four|five|six|seven|eight|nine"
 _DIGIT_WORDS = dict(enumerate(_UNIT.split("|"), start=1))
+_UNITS_BY_WORD = {word: n for n, word in _DIGIT_WORDS.items()}
+_TENS_WORD = "twenty|thirty|forty|fourty|fifty|sixty|seventy|eighty|ninety"
+_TEEN = "ten|eleven|twelve|thirteen|fourteen|fifteen|sixteen|seventeen|eighteen|nineteen"
 #: A number that goes on after the child's pause: a ten and then its unit ("fifty... six"), a unit and
 #: then its scale ("four... hundred"), a hundred and its "and" and what follows ("two hundred... and
 #: six", "three hundred and... forty"), and "point" and the digits either side ("one point... seven
@@ -158,14 +164,22 @@ _DIGIT_WORDS = dict(enumerate(_UNIT.split("|"), start=1))
 #: again ("fifty, fifty six", "twelve, no, thirteen").
 _GOES_ON = (
     (re.compile(rf"\b(twenty|thirty|forty|fourty|fifty|sixty|seventy|eighty|ninety){_PAUSE}({_UNIT})\b"), r"\1 \2"),
-    (re.compile(rf"\b([2-9]0){_PAUSE}([1-9])\b(?![.,]?\d)"), lambda m: str(int(m[1]) + int(m[2]))),
+    # ... also as a recogniser writes it, the ten in digits and its unit as a word ("30, three").
+    (re.compile(rf"\b([2-9]0){_PAUSE}([1-9]|{_UNIT})\b(?![.,]?\d)"),
+     lambda m: str(int(m[1]) + (int(m[2]) if m[2].isdigit() else _UNITS_BY_WORD[m[2]]))),
     (re.compile(rf"\b({_UNIT}|[1-9]|a){_PAUSE}(hundred|thousand)\b"),
      lambda m: f"{_DIGIT_WORDS.get(int(m[1]), m[1]) if m[1].isdigit() else m[1]} {m[2]}"),
     (re.compile(rf"\b(hundred|thousand|[1-9]00)(?:{_PAUSE}and|\s+and{_PAUSE})(?=\s*\w)"), r"\1 and "),
     (re.compile(r"\b([1-9]00) and\s+([1-9]\d?)\b(?![.,]?\d)"), lambda m: str(int(m[1]) + int(m[2]))),
+    # ... the hundred in digits and the rest in words, as a recogniser writes it ("200 and six", "300 and, forty").
+    (re.compile(rf"\b([1-9]00) and\s+((?:{_TENS_WORD})(?:[\s-]+(?:{_UNIT}))?|{_UNIT}|{_TEEN})\b(?![.,]?\s*\d)"),
+     lambda m: str(int(m[1]) + int(parse_number(m[2]) or 0))),
     (re.compile(rf"\b({_UNIT}|zero|nought|\d+){_PAUSE}point\b"), r"\1 point"),
     (re.compile(rf"\bpoint{_PAUSE}(?=\w)"), "point "),
-    (re.compile(r"\b(\d+) point (\d+)\b"), r"\1.\2"),
+    # The digits after a point, each its own word, with pauses between them ("one point, seven, five").
+    (re.compile(rf"\bpoint ((?:{_UNIT}|zero|oh|\d)(?:(?:{_PAUSE}|\s+)(?:{_UNIT}|zero|oh|\d))+)\b(?![.,]?\d)"),
+     lambda m: "point " + " ".join(re.findall(r"\w+", m[1]))),
+    (re.compile(r"\b(\d+) point (\d+(?: \d\b)*)"), lambda m: f"{m[1]}.{m[2].replace(' ', '')}"),
 )
 
 
@@ -250,7 +264,8 @@ def classify(text: str) -> Intent:
     if ASKING.search(words):
         return Intent("question")
     # "this one" is no number: "I really don't know this one" does not know (it was unclear).
-    if DONT_KNOW.search(words) and parse_number(IDIOMS.sub(" ", words)) is None:
+    # A pause inside it ("I really don't, know this one") is still not knowing.
+    if DONT_KNOW.search(re.sub(r"[,.]+", " ", words)) and parse_number(IDIOMS.sub(" ", words)) is None:
         return Intent("dont_know")
     guess = TENTATIVE.match(said)
     if guess and (value := _only_number(guess.group("rest"))) is not None:

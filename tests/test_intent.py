@@ -5,6 +5,7 @@ from __future__ import annotations
 import pytest
 
 from heedful.quiz.intent import Intent, classify
+from heedful.shared.numbers import numbers
 
 from .intent_table import TABLE
 
@@ -62,9 +63,53 @@ def test_a_number_the_child_paused_inside_is_read_whole() -> None:
         assert classify(said) == Intent("answer", value), said
 
 
+def test_a_number_said_again_without_a_pause_mark_counts_whole() -> None:
+    """A recogniser writes "thirty, thirty three" with no comma, or its ten in digits ("30, three"): the quiz read 3.
+
+    A run of number words that is not one number is read as the numbers in it, each the longest
+    from where the last ended ("twenty one twenty two" is 21 then 22), not word by word.
+    """
+    for said, value in (("Thirty thirty-three.", 33), ("fifty fifty six", 56), ("Twenty one twenty two", 22),
+                        ("30, 30, three...", 33), ("I think 30, three", 33),
+                        # the hundred in digits, the rest in words; a decimal's digits each with a pause after
+                        ("200 and six.", 206), ("300 and, forty two", 342), ("One point, seven, five.", 1.75),
+                        ("1 point, 7, 5", 1.75)):
+        assert classify(said) == Intent("answer", value), said
+    assert classify("200 and six, no, seven") == Intent("answer", 7)  # a correction still counts last
+    assert numbers("twenty one twenty two") == [21, 22]
+    assert numbers("five six") == [5, 6]  # two numbers, as before
+    assert numbers("three hundred forty") == [340]
+
+
 def test_this_one_is_no_number_beside_i_don_t_know() -> None:
     """The pronoun "one" kept "I really don't know this one" from not knowing: the quiz read it as unclear."""
     for said in ("Hmm, I really don't know this one.", "I'm not sure about this one", "I don't know which one"):
         assert classify(said) == Intent("dont_know"), said
     for said, value in (("I don't know, is it one?", 1), ("Not sure, maybe twelve.", 12)):
         assert classify(said) == Intent("answer", value), said
+
+
+def test_asking_for_a_hand_or_to_slow_down_is_a_request() -> None:
+    """"Can I have a hand?" is a child asking for help (and how tiny.en hears "a hint"); "slow down" in any tense asks for slower."""
+    for said in ("Can I have a hand?", "I need a hand.", "Could you give me a hand please"):
+        assert classify(said) == Intent("request", request="hint"), said
+    for said in ("Slow down please.", "I'd be slowed down a bit, please."):
+        assert classify(said) == Intent("request", request="slower"), said
+    for said in ("I put my hand up.", "My hand is tired."):
+        assert classify(said).kind != "request", said
+
+
+def test_asking_to_hear_the_question_again_is_a_request_to_repeat() -> None:
+    """"Can you say the question?" was read as a question about the problem, and the quiz sent it to the model."""
+    for said in ("Can you say the question?", "Could you read the question again", "Tell me the question please."):
+        assert classify(said) == Intent("request", request="repeat"), said
+
+
+def test_not_knowing_or_forgetting_is_read_through_a_pause() -> None:
+    """A child's pause inside "I really don't, know" or "not really sure" left them unclear; forgetting the question
+    asks to hear it again, and forgetting how asks how (as "I don't know how to do it" does)."""
+    for said in ("Hmm, I really don't, know this one.", "I'm not really sure, sorry."):
+        assert classify(said) == Intent("dont_know"), said
+    assert classify("I forgot what the question was.") == Intent("request", request="repeat")
+    assert classify("I, I forgot how to do it.") == classify("I don't know how to do it.") == Intent("question")
+    assert classify("I'm not sure, is it twelve?") == Intent("answer", 12)
