@@ -162,7 +162,7 @@ def _only_number(rest: str) -> float | None:
     return _last_said_number(rest)
 
 
-_PAUSE = r"\s*(?:[.,…]+\s*)+"  # a pause mark between words (a decimal point has no space after it)
+_PAUSE = r"\s*(?:[.,…]\s*)+"  # a pause mark between words (a decimal point has no space after it)
 _UNIT = "one|two|three|four|five|six|seven|eight|nine"
 _DIGIT_WORDS = dict(enumerate(_UNIT.split("|"), start=1))
 _UNITS_BY_WORD = {word: n for n, word in _DIGIT_WORDS.items()}

@@ -133,3 +133,17 @@ def test_not_knowing_or_forgetting_is_read_through_a_pause() -> None:
     assert classify("I forgot what the question was.") == Intent("request", request="repeat")
     assert classify("I, I forgot how to do it.") == classify("I don't know how to do it.") == Intent("question")
     assert classify("I'm not sure, is it twelve?") == Intent("answer", 12)
+
+
+def test_a_long_run_of_pause_marks_is_read_at_once() -> None:
+    """Whisper can write a run of dots, and a message can be hostile: each nested repeat of the pause marks
+    doubled the time (30 dots froze the quiz for a minute). Thousands of marks must be read, and the number
+    before them still answers."""
+    from heedful.services.speech_in.turns import counting_on, unfinished
+
+    for marks in ("." * 5000, "," * 5000, ". " * 3000, ".," * 3000):
+        said = f"I think twenty{marks} x"
+        assert classify(said) == Intent("answer", 20.0), marks[:2]
+        unfinished(said.lower())
+        assert not counting_on(said)
+    assert classify("twenty" + "." * 5000) == Intent("answer", 20.0)

@@ -171,13 +171,27 @@ _NUMBERS_AT_END = re.compile(
 )
 
 
+#: How much of the end of a transcript counting on reads: many more than the last two numbers and their
+#: pauses. A bound, so a long run of marks ("...." from Whisper, or a hostile message) is not read over
+#: again from every mark in it.
+_TAIL_CHARS = 240
+
+
+def _last_words(said: str) -> str:
+    """The last :data:`_TAIL_CHARS` characters of ``said``, starting at a word."""
+    if len(said) <= _TAIL_CHARS:
+        return said
+    cut = said[-_TAIL_CHARS:]
+    return cut[cut.index(" ") + 1:] if " " in cut else cut
+
+
 def counting_on(said: str) -> bool:
     """Whether ``said`` ends counting up ("Ten, eleven...", "Let me count. 10, 11."): the child may count on.
 
     Its last two numbers are whole and the second is one more than the first, with nothing but
     pauses between them; the quiz would read the last as the answer.
     """
-    tail = _NUMBERS_AT_END.search(said.lower())
+    tail = _NUMBERS_AT_END.search(_last_words(said.lower()))
     if tail is None:
         return False
     stretches = [part for part in re.split(r"[,;]|\.(?!\d)", tail.group()) if part.strip()]
