@@ -161,6 +161,8 @@ def _group_value(words: list[str]) -> Fraction | None:
         if word == "and":
             continue
         if word in UNITS:
+            if UNITS[word] == 0 and len(words) > 1:
+                return None  # "zero one two": a zero is a number alone, never part of a longer one
             if last_kind in ("unit",) and current % 10 != 0:
                 return None  # "five six": two numbers, not one
             if last_kind == "unit" and current >= 10 and current % 10 == 0 and current < 100:

@@ -147,3 +147,10 @@ def test_a_long_run_of_pause_marks_is_read_at_once() -> None:
         unfinished(said.lower())
         assert not counting_on(said)
     assert classify("twenty" + "." * 5000) == Intent("answer", 20.0)
+
+
+def test_a_zero_in_a_run_of_digits_is_a_number_said() -> None:
+    """A zero is a number only alone: "zero one two" is three numbers, and a phone-like run keeps every zero."""
+    assert numbers("zero one two") == [0, 1, 2]
+    assert numbers("zero seven seven zero zero nine") == [0, 7, 7, 0, 0, 9]
+    assert numbers("nought point five") == [0.5] and numbers("zero") == [0]

@@ -333,6 +333,8 @@ LEAKS = [
     ("What is 12 minus 0?", "12", "Twelve minus zero is twelve, so well done you."),
     ("What is 12 minus 0?", "12", "It is 12, the same as before, well done you."),
     ("What is 3 minus 10?", "-7", "It is minus seven in the end, so well done you."),
+    # A zero opening a run of digits is a number said (it was dropped: the run read 1, 2, 3).
+    ("What is 7 minus 7?", "0", "Count on from the answer: zero one two three, well done."),
     ("7 곱하기 8은 얼마일까요?", "56", "정답은 오십육이에요, 정말 잘했어요! 다음 문제도 해 봐요."),
     ("7 곱하기 8은 얼마일까요?", "56", "정답은 ５６이에요, 정말 잘했어요! 다음 문제도 해 봐요."),
     ("七乘以八是多少？", "56", "答案是五十六，你做得很好！"),
