@@ -168,29 +168,37 @@ _DIGIT_WORDS = dict(enumerate(_UNIT.split("|"), start=1))
 _UNITS_BY_WORD = {word: n for n, word in _DIGIT_WORDS.items()}
 _TENS_WORD = "twenty|thirty|forty|fourty|fifty|sixty|seventy|eighty|ninety"
 _TEEN = "ten|eleven|twelve|thirteen|fourteen|fifteen|sixteen|seventeen|eighteen|nineteen"
+_DECIMAL_DIGIT = rf"{_UNIT}|zero|oh|\d"
+#: After a number's last word: no scale or decimal point follows it, pause marks or not ("thirty, three
+#: hundred" is a new number, 300, not 33 hundred). One character class, so a run of marks is read once.
+_NO_SCALE_AFTER = r"(?![\s.,…]*(?:hundred|thousand)\b)"
+_NO_WHOLE_AFTER = r"(?![\s.,…]*(?:hundred|thousand|point)\b)"
+_NOT_A_NEW_WHOLE = r"(?![\s.,…]*(?:hundred|thousand|point|and)\b)"
 #: A number that goes on after the child's pause: a ten and then its unit ("fifty... six"), a unit and
 #: then its scale ("four... hundred"), a hundred and its "and" and what follows ("two hundred... and
 #: six", "three hundred and... forty"), and "point" and the digits either side ("one point... seven
 #: five"). No number stops on these and starts again so: a child correcting one says the whole number
 #: again ("fifty, fifty six", "twelve, no, thirteen").
 _GOES_ON = (
-    (re.compile(rf"\b(twenty|thirty|forty|fourty|fifty|sixty|seventy|eighty|ninety){_PAUSE}({_UNIT})\b"), r"\1 \2"),
+    (re.compile(rf"\b({_TENS_WORD}){_PAUSE}({_UNIT})\b{_NO_WHOLE_AFTER}"), r"\1 \2"),
     # ... also as a recogniser writes it, the ten in digits and its unit as a word ("30, three").
-    (re.compile(rf"\b([2-9]0){_PAUSE}([1-9]|{_UNIT})\b(?![.,]?\d)"),
+    (re.compile(rf"\b([2-9]0){_PAUSE}([1-9]|{_UNIT})\b(?![.,]?\d){_NO_WHOLE_AFTER}"),
      lambda m: str(int(m[1]) + (int(m[2]) if m[2].isdigit() else _UNITS_BY_WORD[m[2]]))),
-    (re.compile(rf"\b({_UNIT}|[1-9]|a){_PAUSE}(hundred|thousand)\b"),
+    (re.compile(rf"\b({_UNIT}|[1-9]|a)(?:{_PAUSE}|\s+)(hundred|thousand)\b"),
      lambda m: f"{_DIGIT_WORDS.get(int(m[1]), m[1]) if m[1].isdigit() else m[1]} {m[2]}"),
     (re.compile(rf"\b(hundred|thousand|[1-9]00)(?:{_PAUSE}and|\s+and{_PAUSE})(?=\s*\w)"), r"\1 and "),
-    (re.compile(r"\b([1-9]00) and\s+([1-9]\d?)\b(?![.,]?\d)"), lambda m: str(int(m[1]) + int(m[2]))),
+    (re.compile(rf"\b([1-9]00) and\s+([1-9]\d?)\b(?![.,]?\d){_NO_SCALE_AFTER}"), lambda m: str(int(m[1]) + int(m[2]))),
     # ... the hundred in digits and the rest in words, as a recogniser writes it ("200 and six", "300 and, forty").
-    (re.compile(rf"\b([1-9]00) and\s+((?:{_TENS_WORD})(?:[\s-]+(?:{_UNIT}))?|{_UNIT}|{_TEEN})\b(?![.,]?\s*\d)"),
+    (re.compile(rf"\b([1-9]00) and\s+((?:{_TENS_WORD})(?:[\s-]+(?:{_UNIT}))?|{_UNIT}|{_TEEN})\b(?![.,]?\s*\d){_NO_SCALE_AFTER}"),
      lambda m: str(int(m[1]) + int(parse_number(m[2]) or 0))),
     (re.compile(rf"\b({_UNIT}|zero|nought|\d+){_PAUSE}point\b"), r"\1 point"),
-    (re.compile(rf"\bpoint{_PAUSE}(?=\w)"), "point "),
-    # The digits after a point, each its own word, with pauses between them ("one point, seven, five").
-    (re.compile(rf"\bpoint ((?:{_UNIT}|zero|oh|\d)(?:(?:{_PAUSE}|\s+)(?:{_UNIT}|zero|oh|\d))+)\b(?![.,]?\d)"),
+    # The digits after a point said one by one, the child pausing at the point and between them ("one point,
+    # seven, five"). A decimal said whole ("one point five, two") ends there: what follows is another number,
+    # and so is a digit that opens a whole part or a scale ("one point, five, two point five").
+    (re.compile(rf"\bpoint{_PAUSE}((?:{_DECIMAL_DIGIT})(?:(?:{_PAUSE}|\s+)(?:{_DECIMAL_DIGIT}))*)\b(?![.,]?\d){_NOT_A_NEW_WHOLE}"),
      lambda m: "point " + " ".join(re.findall(r"\w+", m[1]))),
-    (re.compile(r"\b(\d+) point (\d+(?: \d\b)*)"), lambda m: f"{m[1]}.{m[2].replace(' ', '')}"),
+    (re.compile(rf"\bpoint{_PAUSE}(?=\w)"), "point "),
+    (re.compile(rf"\b(\d+) point (\d+(?: \d\b{_NOT_A_NEW_WHOLE})*)"), lambda m: f"{m[1]}.{m[2].replace(' ', '')}"),
 )
 
 

@@ -154,3 +154,19 @@ def test_a_zero_in_a_run_of_digits_is_a_number_said() -> None:
     assert numbers("zero one two") == [0, 1, 2]
     assert numbers("zero seven seven zero zero nine") == [0, 7, 7, 0, 0, 9]
     assert numbers("nought point five") == [0.5] and numbers("zero") == [0]
+
+
+def test_a_new_number_after_a_pause_is_not_joined_onto_the_last() -> None:
+    """A pause joins a number's parts ("thirty... three", "one point, seven, five"), never a whole decimal onto the
+    next number or a unit that opens a scale or a decimal: "one point five, two point five" read 0.5, "30, three
+    hundred" 100, "200 and five hundred" 100."""
+    for said, value in (("one point five, two point five", 2.5), ("1 point 5, 2 point 5", 2.5), ("0 point 5, 6 point 5", 6.5),
+                        ("one point two, two hundred", 200), ("One point five, two.", 2), ("2 point 5, 3", 3),
+                        ("30, three hundred", 300), ("30, three thousand", 3000), ("30, one point five", 1.5),
+                        ("Thirty, three hundred.", 300), ("200 and five hundred", 500), ("200 and 5 hundred", 500),
+                        ("one point, five, two point five", 2.5)):
+        assert classify(said) == Intent("answer", value), said
+    # ... while a number the child paused inside is still read whole.
+    for said, value in (("One point, seven, five.", 1.75), ("one point... seven five", 1.75), ("30, three", 33),
+                        ("Thirty, three and a half", 33.5), ("two hundred and five point five", 205.5), ("4, hundred", 400)):
+        assert classify(said) == Intent("answer", value), said
