@@ -29,6 +29,8 @@ import re
 from dataclasses import dataclass
 from typing import Literal
 
+from heedful.shared.fillers import FILLER_WORDS
+
 from .answers import parse_number
 
 Kind = Literal["answer", "question", "request", "dont_know", "off_topic", "unclear"]
@@ -54,9 +56,7 @@ class Intent:
 
 
 #: Words a child puts around what they mean. Dropped before the rules run.
-FILLERS = re.compile(
-    r"\b(um+|uh+|uhm+|er+|erm+|hmm+|mm+|ah+|oh+|you know|i mean|so|well|okay|ok|hey|marty|robot|please)\b[,.]?"
-)
+FILLERS = re.compile(rf"\b({FILLER_WORDS})\b[,.]?")
 
 #: (request, pattern): checked before anything else.
 REQUESTS: tuple[tuple[Request, re.Pattern[str]], ...] = (

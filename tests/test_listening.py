@@ -422,3 +422,14 @@ def test_heedful_listen_names_a_bad_file(tmp_path: Path) -> None:
     out = subprocess.run([sys.executable, "-m", "heedful.services.cli", "listen", "--recognizer", "whisper-tiny.en", str(bad)],
                          capture_output=True, text=True, timeout=120, cwd=REPO)
     assert out.returncode == 2 and "not.wav" in out.stderr, out.stderr[-2000:]
+
+
+def test_a_question_word_s_question_ends_on_its_verb_and_an_instruction_is_whole() -> None:
+    """ "What do I get?" was held as unfinished ("I get" alone is), and so were "Well, do it" and "Hmm... do that."
+    (read as a question's opening); "ok is it" was not, its filler missing from the list."""
+    for said in ("What do I get?", "How many sweets do I get?", "So what do we get", "What do you think?",
+                 "Well, do it", "Hmm... do that.", "Do it."):
+        assert not unfinished(said.lower()), said
+    for said in ("Could I get?", "I get", "What does?", "How do I?", "What do I get,", "ok is it", "Okay, is it", "Hmm, is it",
+                 "So, can it", "Does it?"):
+        assert unfinished(said.lower()), said

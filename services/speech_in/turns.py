@@ -32,6 +32,7 @@ from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
+from heedful.shared.fillers import FILLER_WORDS, HESITATIONS
 from heedful.shared.numbers import SCALES, TENS, UNITS, numbers
 
 from .vad import SAMPLE_RATE, WINDOW, WINDOW_SEC, Detector, EnergyDetector, SileroDetector, Utterance
@@ -110,7 +111,7 @@ class SmartTurn:
 #: one of them ("Is it more than...", "It's, um...", "Let me think") is a pause, not an end.
 #: "no" and "actually" start a correction ("Twelve, no... thirteen").
 UNFINISHED = re.compile(
-    r"\b(um+|uh+|uhm+|erm*|hmm+|mm+|the|a|an|and|or|but|so|if|because|then|is|are|was|it'?s|that'?s|than|of|to|for|by|with"
+    rf"\b({HESITATIONS}|the|a|an|and|or|but|so|if|because|then|is|are|was|it'?s|that'?s|than|of|to|for|by|with"
     r"|from|in|into|on|at|about|between|times|plus|minus|divided|multiplied|add|take|equals"
     r"|let me think|i think it'?s|wait|hold on|i mean|no|actually"
     # A sentence broken off before its verb or its object: a subject with no verb yet ("How do I...",
@@ -131,13 +132,18 @@ UNFINISHED = re.compile(
     r"|(,|-|\.\.\.|…)\s*$"
 )
 #: A question's opening and nothing else, said once or again, after a filler: "Is it...", "Hmm, is it",
-#: "Is it, is it" (tiny.en writes a "hmm" as "M").
-_QUESTION_OPENING = re.compile(r"^((um+|uh+|uhm+|er+m*|h?m+|so|well|oh|and|like)\b[\s,.!?…-]*)*"
-                               r"((is|are|was|can|could|do|does|did|will|would|should) (it|this|that|the answer)\b[\s,.?…-]*)+$")
+#: "Is it, is it" (tiny.en writes a "hmm" as "M"). The fillers are the quiz's. Only a helper that opens
+#: a question: "do it", "do that" are an instruction, whole.
+_QUESTION_OPENING = re.compile(rf"^((h?m|{FILLER_WORDS}|and|like)\b[\s,.!?…-]*)*"
+                               r"((is|are|was|can|could|does|did) (it|this|that|the answer)\b[\s,.?…-]*)+$")
 _TRAILING_OFF = re.compile(r"(,|-|\.\.\.|…)\s*$")
 #: "... what the question was.", "I don't know where it is.": a clause opened by a question word
 #: ends on its verb, so "was" or "is" there ends the sentence (alone, "Twelve plus five is" does not).
-_CLAUSE_ENDS_ON_VERB = re.compile(r"\b(what|where|who|which|how (much|many|big|long|old))\b(\s+[\w']+)+\s+(is|are|was|were)\W*$")
+#: So does a question word's question with its helper and subject: "What do I get?", "How many sweets do we need?"
+#: (alone, "I get", "We need" do not).
+_CLAUSE_ENDS_ON_VERB = re.compile(r"\b(what|where|who|which|how (much|many|big|long|old))\b"
+                                  r"((\s+[\w']+)+\s+(is|are|was|were)|((\s+[\w']+)*\s+(do|does|did|can|could|will|would|should)"
+                                  r"\s+(i|we|you|they)(\s+(really|just|still))?\s+(need|want|think|guess|reckon|have|got|get)))\W*$")
 _NUMBER = rf"(\d+(\.\d+)?|(?:(?:{'|'.join(sorted({*UNITS, *TENS, *SCALES}, key=len, reverse=True))})[\s-]*)+)"
 #: A sum said over with no result yet ("Four times six.", "Twelve plus five", or as tiny.en hears
 #: it, "Well, plus five."): the child is working it out aloud; the result comes after the pause.
