@@ -60,7 +60,10 @@ FILLERS = re.compile(rf"\b({FILLER_WORDS})\b[,.]?")
 
 #: (request, pattern): checked before anything else.
 REQUESTS: tuple[tuple[Request, re.Pattern[str]], ...] = (
-    ("slower", re.compile(r"\b(slow(er|ly)?|slow(ed|ing)? down|too fast|not (so )?fast)\b")),
+    # "Slow down", or "slowed down" and "slowing down" asked for ("could you try slowing down", "I'd like it slowed
+    # down"): "The car slowed down" tells, it does not ask.
+    ("slower", re.compile(r"\b(slow(er|ly)?|slow (it |things )?down|too fast|not (so )?fast"
+                          r"|(can|could|would|will|i'?d|want|like|need|try|keep) (\w+ ){0,3}slow(ed|ing)? down)\b")),
     # "Can I have a hand?": help, as children ask for it (and as tiny.en hears "a hint").
     ("hint", re.compile(r"\b(hint|(?<!no )clue|tip|help|(can|could|may) (i|we) have a hand|(need|want|give me|lend me) a hand)\b")),
     ("skip", re.compile(r"\b(skip|next (one|question)|pass|move on|another (one|question))\b")),

@@ -110,12 +110,15 @@ def test_a_guess_with_a_word_after_it_is_an_answer_and_a_comparison_with_a_tag_i
 
 
 def test_asking_for_a_hand_or_to_slow_down_is_a_request() -> None:
-    """"Can I have a hand?" is a child asking for help (and how tiny.en hears "a hint"); "slow down" in any tense asks for slower."""
+    """"Can I have a hand?" is a child asking for help (and how tiny.en hears "a hint"); "slow down" asks for slower,
+    as does "slowed down" asked for."""
     for said in ("Can I have a hand?", "I need a hand.", "Could you give me a hand please"):
         assert classify(said) == Intent("request", request="hint"), said
-    for said in ("Slow down please.", "I'd be slowed down a bit, please."):
+    for said in ("Slow down please.", "I'd be slowed down a bit, please.", "Could you try slowing down?", "Can you slow it down",
+                 "I'd like it slowed down."):
         assert classify(said) == Intent("request", request="slower"), said
-    for said in ("I put my hand up.", "My hand is tired."):
+    # "slowed down" and "slowing down" told, not asked for, are no request.
+    for said in ("I put my hand up.", "My hand is tired.", "The car slowed down.", "The train is slowing down."):
         assert classify(said).kind != "request", said
 
 
