@@ -197,12 +197,17 @@ def _continues(tokens: list[str], i: int, j: int) -> bool:
             or (token in ("oh", "o") and "point" in tokens[i:j]))
 
 
+#: The most words one spoken number takes ("nine hundred and ninety nine thousand nine hundred and ninety nine" is
+#: 12, a decimal a few more): a bound, so a long run is read in time linear in its length (it was cubic).
+_LONGEST_NUMBER = 20
+
+
 def _split_run(words: list[str]) -> list[Fraction]:
     """A run of number words that is not one number, read as the numbers in it: each the longest from where the last ended."""
     out: list[Fraction] = []
     start = 0
     while start < len(words):
-        for end in range(len(words), start, -1):
+        for end in range(min(len(words), start + _LONGEST_NUMBER), start, -1):
             value = _group_value(words[start:end])
             if value is not None:
                 out.append(value)

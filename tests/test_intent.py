@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from fractions import Fraction
+
 import pytest
 
 from heedful.quiz.intent import Intent, classify
@@ -173,3 +175,12 @@ def test_a_new_number_after_a_pause_is_not_joined_onto_the_last() -> None:
     for said, value in (("One point, seven, five.", 1.75), ("one point... seven five", 1.75), ("30, three", 33),
                         ("Thirty, three and a half", 33.5), ("two hundred and five point five", 205.5), ("4, hundred", 400)):
         assert classify(said) == Intent("answer", value), said
+
+
+def test_a_long_run_of_number_words_is_split_at_once() -> None:
+    """A run that is no one number was split trying every length from every start (1200 words took 5 s; a message
+    at the 2000-character cap a third of a second per read). No number is longer than a sentence's worth of words."""
+    said = numbers("one point " * 1500)
+    assert len(said) == 1499 and said[:3] == [Fraction(11, 10), Fraction(1, 10), Fraction(1, 10)]
+    assert numbers("nought point one two three four five six seven eight nine one two") == [Fraction(12345678912, 10**11)]
+    assert numbers("nine hundred and ninety nine thousand nine hundred and ninety nine, twenty one twenty two") == [999999, 21, 22]
