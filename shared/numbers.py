@@ -202,20 +202,28 @@ def _continues(tokens: list[str], i: int, j: int) -> bool:
 _LONGEST_NUMBER = 20
 
 
-def _split_run(words: list[str]) -> list[Fraction]:
-    """A run of number words that is not one number, read as the numbers in it: each the longest from where the last ended."""
-    out: list[Fraction] = []
+def _split_run_spans(words: list[str]) -> list[tuple[Fraction, int, int]]:
+    """A run of number words that is not one number, read as the numbers in it: each the longest from where the last ended.
+
+    Each number with where it starts and ends in ``words``.
+    """
+    out: list[tuple[Fraction, int, int]] = []
     start = 0
     while start < len(words):
         for end in range(min(len(words), start + _LONGEST_NUMBER), start, -1):
             value = _group_value(words[start:end])
             if value is not None:
-                out.append(value)
+                out.append((value, start, end))
                 start = end
                 break
         else:
             start += 1
     return out
+
+
+def _split_run(words: list[str]) -> list[Fraction]:
+    """The numbers in a run that is not one number (:func:`_split_run_spans`)."""
+    return [value for value, _, _ in _split_run_spans(words)]
 
 
 def _numbers(tokens: list[str]) -> list[Fraction]:

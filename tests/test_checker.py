@@ -53,6 +53,9 @@ Q = "What is 7 plus 5?"
         ("What is 36 divided by 4?", "9", "Four nines make thirty-six, so that's your number."),
         ("What is 20 take away 6?", "14", "Fourteen and six more make twenty."),
         ("What is 3 times 4?", "12", "Twelve shared between three is four."),
+        # a count with no marks, split as the quiz splits it: 21 then 22, not 20, 1, 20, 2
+        ("What is 11 times 2?", "22", "Count up with me: twenty one twenty two."),
+        ("What is 10 plus 5?", "15", "Count on with me: thirteen fourteen fifteen."),
     ],
 )
 def test_the_answer_is_heard_however_it_is_worked_out(question: str, answer: str, text: str) -> None:

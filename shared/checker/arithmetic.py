@@ -27,7 +27,18 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 
 from ..normalise import fold, normalise
-from ..numbers import _NUMERIC, FRACTIONS, IDIOMS, SCALES, _group_value, _is_number_word, _starts_decimal, _tokens, numbers
+from ..numbers import (
+    _NUMERIC,
+    FRACTIONS,
+    IDIOMS,
+    SCALES,
+    _group_value,
+    _is_number_word,
+    _split_run_spans,
+    _starts_decimal,
+    _tokens,
+    numbers,
+)
 
 #: How many whole numbers a pair of bounds may leave before it narrows the answer too far.
 NARROW = 3
@@ -217,11 +228,9 @@ def _items(tokens: list[str], question: Counter[Fraction]) -> list[Num | str]:
                 j += 1
             words = tokens[i:j]
             value = _group_value(words)
-            if value is None:
-                for word in words:
-                    single = _group_value([word])
-                    if single is not None:
-                        out.append(Num(single, abs(single) in question, said=word))
+            if value is None:  # the numbers in it, each the longest, as the quiz splits it ("twenty one twenty two")
+                for part, start, end in _split_run_spans(words):
+                    out.append(Num(part, abs(part) in question, said=" ".join(words[start:end])))
             else:
                 fraction = j < len(tokens) and tokens[j] in FRACTIONS and tokens[j] != "second"
                 if fraction and value.denominator == 1 and 0 < value < 20:
