@@ -229,9 +229,12 @@ def test_a_sentence_broken_off_before_its_verb_or_object_is_unfinished() -> None
                  "Tell me again.", "Is it odd?", "I get it.", "Can I get a drink?"):
         assert not UNFINISHED.search(said.lower()), said
     # Counting aloud is working the answer out; a correction or a sum is not counting.
-    for said in ("10. 11.", "Let me count. 7, 8,", "twenty one, twenty two"):
+    for said in ("10. 11.", "Let me count. 7, 8,", "twenty one, twenty two",
+                 # no marks: each number the longest, as the quiz reads the run
+                 "twenty one twenty two", "forty nine fifty"):
         assert counting_on(said), said
-    for said in ("12, no, 13.", "Seven times eight is 56.", "10, 12.", "1.5, 2.5", "Eleven."):
+    for said in ("12, no, 13.", "Seven times eight is 56.", "10, 12.", "1.5, 2.5", "Eleven.", "twenty one twenty three",
+                 "fifty six"):
         assert not counting_on(said), said
 
 

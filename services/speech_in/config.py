@@ -64,9 +64,10 @@ class SpeechInConfig(Settings, frozen=True, kw_only=True):
     #: or a sum said over a pause waits, counting announced waits, and a number that can go on is
     #: heard out to ``again_after_sec`` (2.5 s): cut 20% -> 10% (heldout-listen7, in-sample), 24% ->
     #: 20% (a fresh set, run once before and once after; energy 24%), close p50 unchanged on the
-    #: audio's clock. "smart-turn+words" measured again on the three spent held-out sets (c9be508, tiny.en,
-    #: 10 dB, load 6): cut in two 13% of the paused utterances against 18% with "words", but pairs merged
-    #: 37.5% against 25%, transcript p50 0.51-0.64 s against 0.33-0.41 s, intent 65% against 66%: "words" stays.
+    #: audio's clock. "smart-turn+words" measured again on the three spent held-out sets (in-sample: the
+    #: rules were written from them; c9be508, tiny.en, 10 dB, load 6): cut in two 13% of the paused
+    #: utterances against 18% with "words", but pairs merged 37.5% against 25%, transcript p50
+    #: 0.51-0.64 s against 0.33-0.41 s, intent 65% against 66%: "words" stays.
     end_of_turn: Literal["smart-turn+words", "smart-turn", "words", "silence"] = "words"
     turn_model: str = "smart-turn-v3.2-cpu.onnx"
     #: Quiet after which the end of turn is asked; a finished answer is closed then. 0.2 s cut

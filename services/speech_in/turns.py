@@ -195,7 +195,9 @@ def counting_on(said: str) -> bool:
     """Whether ``said`` ends counting up ("Ten, eleven...", "Let me count. 10, 11."): the child may count on.
 
     Its last two numbers are whole and the second is one more than the first, with nothing but
-    pauses between them; the quiz would read the last as the answer.
+    pauses between them; the quiz would read the last as the answer. A run with no marks is split as
+    the quiz splits it, each number the longest: "twenty one twenty two" and "forty nine fifty" count
+    on too, so the turn waits for the next number (to the bound, if none comes).
     """
     tail = _NUMBERS_AT_END.search(_last_words(said.lower()))
     if tail is None:
