@@ -127,3 +127,35 @@ def test_two_gateways_answer_each_trigger_once_fail_over_and_drain(tmp_path: Pat
         assert any("handed its robots over (drained)" in line for line in b.stderr)
     finally:
         model.close()
+
+
+def test_a_hand_raised_while_its_reply_is_made_ahead_keeps_that_wait_on_its_record(tmp_path: Path, router, open_peer, spawn) -> None:
+    """Issue 30: a hand goes up while its reply is still being made ahead (the model takes 4 s); the gateway
+    waits for it within the deadline, then makes a fresh one, and the reply it publishes says how long it waited,
+    so that wait is not taken for the gateway's own time."""
+    model = FaultServer("slow")
+    model.slow_sec = 4.0
+    try:
+        config = gateway_config(tmp_path / "gw-a.toml", "gw-a")
+        config.write_text(config.read_text() + 'strategy = "fewshot_chat"\n')  # a prompt that shows no readings: made ahead
+        gateway = spawn("gateway", "--connect", router, "--robot-id", "gw-a", "--endpoint", model.endpoint, "--config", str(config))
+        gateway.wait_stderr("gateway serving", timeout=240)
+        robot = ROBOTS[0]
+        bus = Bus(open_peer(), "engagement", robot, alive=False)
+        inbox: Inbox[Received[m.LLMResponse]] = Inbox(100)
+        bus.subscribe(topics.RESPONSE, inbox.put)
+        pending, fired = bus.publisher(topics.PENDING), bus.publisher(topics.TRIGGER)
+        assert pending.wait_for_subscribers(10) and fired.wait_for_subscribers(10)
+        hand = trigger("hand_raised", id="t-hand", robot_id=robot, t=time.time(), pending_id="p-hand")
+        pending.put(m.PendingTrigger(id="p-hand", robot_id=robot, type="hand_raised", observation=hand.observation, quiz=hand.quiz,
+                                     fires_at=time.time() + 30, t=time.time(), anticipated=True))
+        wait_for(lambda: model.requests, timeout=20, what="the reply to be being made ahead")
+        fired.put(hand)
+        final = None
+        end = time.monotonic() + 20
+        while final is None and (item := inbox.get(max(0.0, end - time.monotonic()))) is not None:
+            final = None if item.msg.partial else item.msg
+    finally:
+        model.close()
+    assert final is not None and final.trigger_id == "t-hand" and not final.prepared
+    assert 1.5 <= final.prepared_wait_sec <= final.total_sec, (final.prepared_wait_sec, final.total_sec)

@@ -45,8 +45,8 @@ RETRIES = 2
 @dataclass
 class Taken:
     """What a fired trigger found prepared: the reply to say (None: make a fresh one), and how long it
-    waited for it while it was still being made. That wait was time in the model or queued for it (the
-    preparation's), which the fresh reply's record counts as queued, not as the gateway's own time."""
+    waited for it while it was still being made: the preparation's time in the model, queued for it, and
+    its candidates' checks. A fresh reply keeps it on its record (``LLMResponse.prepared_wait_sec``)."""
 
     reply: m.LLMResponse | None
     waited_sec: float = 0.0
@@ -182,7 +182,8 @@ class Prepared:
             self.announce(_again(pending), robot_id)
 
     async def take(self, trigger: m.Trigger, robot_id: str, wait: float, received: float) -> Taken:
-        """The prepared reply for a fired trigger, if it fits; waits up to ``wait`` for one being made."""
+        """The prepared reply for a fired trigger, if it fits (``Taken.reply``, else None), waiting up to
+        ``wait`` for one being made, and how long it waited (``Taken.waited_sec``)."""
         self._deferred.pop((robot_id, trigger.pending_id), None)
         self._retries.pop((robot_id, trigger.pending_id), None)
         prep = self._by_id.pop((robot_id, trigger.pending_id), None) if trigger.pending_id else None

@@ -189,8 +189,8 @@ class Gateway:
                     self.bus.count("first_sentences")
 
                 response = await self.responder.respond(trigger, robot_id, mode=mode, received_at=item.at, on_sentence=first_sentence)
-                # Its wait for the reply being made ahead was the model's time (that reply's), not the gateway's.
-                response = msgspec.structs.replace(response, queued_sec=response.queued_sec + taken.waited_sec)
+                # Its wait for the reply being made ahead is on the record apart (that reply's making, not this one's).
+                response = msgspec.structs.replace(response, prepared_wait_sec=taken.waited_sec)
             self.publisher(topics.RESPONSE, robot_id).put(response)
             if trigger.type != self.keeper.kind:
                 self.keeper.served_other(robot_id, trigger)  # this task is under way: warmed when it is done

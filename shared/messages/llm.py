@@ -71,8 +71,7 @@ class LLMResponse(Message, frozen=True, kw_only=True, tag="llm.response"):
     total_sec: Seconds
     backend_sec: Seconds
     t: Stamp
-    #: Time spent waiting for a free slot at the backend (a single-stream server queues), and for
-    #: this trigger's reply still being made ahead, when that one could not be said.
+    #: Time spent waiting for a free slot at the backend (a single-stream server queues).
     queued_sec: Seconds = 0.0
     #: The prompt strategy: "chat", "fewshot_chat" or "fewshot_completion".
     strategy: Name = ""
@@ -82,6 +81,9 @@ class LLMResponse(Message, frozen=True, kw_only=True, tag="llm.response"):
     #: Made ahead for a pending trigger, before it fired; ``prepared_sec`` is how long that took.
     prepared: bool = False
     prepared_sec: Seconds | None = None
+    #: Time this trigger first waited for its reply still being made ahead, when that one could not be
+    #: said and this one was made afresh: the preparation's time in the model, queued for it, and its checks.
+    prepared_wait_sec: Seconds = 0.0
 
 
 class PreparedReply(Message, frozen=True, kw_only=True, tag="llm.prepared"):

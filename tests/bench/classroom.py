@@ -19,8 +19,8 @@ fallbacks (the gateway's, and the robot's own when no response came in its
 5 s); work shed before the model, by kind; CPU per gateway (its process and
 its model servers, in cores) and per reply; the gateway's overhead beyond the
 backend (arrival at the robot minus time in the model and queued for it), p50
-and p99, for hand raises and head turns (a timed trigger may first wait for
-the reply being prepared for it, which is the model's time), and the same
+and p99, for hand raises and head turns (one raised while its reply was being
+made ahead may first wait for that one: that making's time, counted apart), and the same
 in its parts: the bus to the gateway, the gateway's own time beyond the
 model (its checks of each reply, by far the most of it), the bus back;
 those served from a reply made ahead (issue 25) are shown apart, trigger
@@ -286,12 +286,15 @@ def row(
     ahead = [1000 * (f.arrived - f.at) for f in replies if f.arrived is not None and f.kind in ACTIVE and f.finals[0].prepared]
     timed = [(f, f.finals[0]) for f in replies
              if f.arrived is not None and f.kind in ACTIVE and f.finals[0].attempts and not f.finals[0].prepared]
-    overhead = [1000 * (f.arrived - f.at - r.backend_sec - r.queued_sec) for f, r in timed]  # type: ignore[operator]
+    # A hand raised while its reply was being made ahead first waits for that one (``prepared_wait_sec``): its
+    # making's time, shown apart below, not this reply's gateway time.
+    overhead = [1000 * (f.arrived - f.at - r.backend_sec - r.queued_sec - r.prepared_wait_sec) for f, r in timed]  # type: ignore[operator]
+    waits = [1000 * r.prepared_wait_sec for _, r in timed if r.prepared_wait_sec]
     # The same overhead in its three parts, each from one clock (one machine): robot -> gateway on the bus, the gateway's
     # own time beyond the model (prompt, checks, its loop), gateway -> robot on the bus.
     parts = {
         "bus to the gateway": [1000 * (r.received_at - f.at) for f, r in timed],
-        "in the gateway beyond the model": [1000 * (r.total_sec - r.backend_sec - r.queued_sec) for f, r in timed],
+        "in the gateway beyond the model": [1000 * (r.total_sec - r.backend_sec - r.queued_sec - r.prepared_wait_sec) for f, r in timed],
         "bus back": [1000 * (f.arrived - r.t) for f, r in timed],  # type: ignore[operator]
     }
     shed: collections.Counter[str] = collections.Counter()
@@ -311,7 +314,8 @@ def row(
         flush=True,
     )
     shown = ", ".join(f"{k} {pct(v, 0.5):.1f}/{pct(v, 0.99):.1f}" for k, v in parts.items())
-    print(f"  overhead parts, ms p50/p99 (n={len(timed)}, made when fired): {shown}")
+    print(f"  overhead parts, ms p50/p99 (n={len(timed)}, made when fired): {shown}; first waited for the reply being made ahead:"
+          f" {len(waits)}, ms p50/p99 {pct(waits, 0.5):.0f}/{pct(waits, 0.99):.0f}")
     print(f"  hand raises and head turns served from a reply made ahead: {len(ahead)} of {len(active)}, trigger -> reply at the robot"
           f" ms p50/p99 {pct(ahead, 0.5):.1f}/{pct(ahead, 0.99):.1f} (the bus both ways, the check against the fired snapshot,"
           " and any wait for a reply still being made)")
