@@ -23,7 +23,7 @@ from heedful.shared.errors import ConfigError
 from heedful.shared.fallbacks import PHRASES
 
 from .conftest import wait_for
-from .fault_server import OK_ANSWERS, FaultServer
+from .fault_server import GOOD, OK_ANSWERS, FaultServer
 from .samples import context, trigger
 
 CONFIG = GatewayConfig()
@@ -471,7 +471,7 @@ def test_an_anticipated_reply_that_came_out_a_fallback_is_made_again_and_a_fired
 
 def test_a_fired_trigger_that_gives_up_on_its_reply_still_being_made_counts_that_wait_as_the_models() -> None:
     """Issue 30: a hand raised while its reply is made ahead waits for it; when it is not ready in time a fresh
-    one is made, and the wait goes on that reply's record as queued for the model, not as the gateway's own time."""
+    one is made, and the wait is handed on (``Taken.waited_sec``) for that reply's record, apart from its own time."""
     from heedful.services.gateway.prepared import Prepared
 
     server = FaultServer("slow")
@@ -531,6 +531,36 @@ def test_best_of_several_says_a_reply_that_is_no_near_copy_and_tries_again_while
     assert fresh.text == fresh.attempts[1].raw.strip() and not near_copy(fresh.text, examples)
     # A fired trigger takes the first that passes (one candidate): a copy is said rather than waited past.
     assert len(fired.attempts) == 1 and not fired.fallback_used and near_copy(fired.text, examples)
+
+
+def test_of_several_candidates_one_that_says_no_sentence_said_already_this_session_is_said() -> None:
+    """Issue 26: no sentence is said twice in one session while another fitting one is at hand. Two candidates
+    pass; the one with a sentence the robot said earlier this session (in another reply) gives way to the other,
+    whichever ranks higher."""
+    config = GatewayConfig(strategy="fewshot_chat", candidates=2, deadline_sec=30)
+    server = FaultServer()
+    first, second = GOOD["no_answer"][0], GOOD["no_answer"][1]  # the server's first and second candidates, no near-copies
+    quiet = trigger("no_answer")
+
+    async def go(said_before: str) -> m.LLMResponse:
+        server.requests.clear()
+        backend = Backend(server.endpoint)
+        await backend.discover_model()
+        try:
+            responder = Responder(config, backend)
+            responder.remember("marty-1", said_before, quiet.quiz)
+            return await responder.respond(quiet, "marty-1", kind="prepared", record=False, ready_by_sec=30)
+        finally:
+            await backend.aclose()
+
+    try:
+        # Each time, an earlier reply ended with the last sentence of one candidate.
+        after_first = asyncio.run(go("Well done on the last one. " + first.split(". ", 1)[1]))
+        after_second = asyncio.run(go("Good thinking. " + second.split(". ", 1)[1]))
+    finally:
+        server.close()
+    assert [a.verdict for a in after_first.attempts][:2] == ["ok", "ok"], [(a.verdict, a.raw) for a in after_first.attempts]
+    assert (after_first.text, after_second.text) == (second, first)
 
 
 def test_a_reply_made_ahead_whose_trigger_fires_stops_looking_for_more_candidates() -> None:

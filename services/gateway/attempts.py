@@ -60,7 +60,8 @@ class Judged:
     scores: dict[str, float] = field(default_factory=dict)
     #: Higher is better, among passing outputs (the checker's fit less its worst bad score).
     rank: float = 0.0
-    #: A near-copy of a voice-file example (``shared.voice.near_copy``): said only when no fresh one ranks about as well.
+    #: A near-copy of a voice-file example (``shared.voice.near_copy``), or a reply with a sentence said to the robot
+    #: already this session: said only when no fresh one ranks about as well.
     copy: bool = False
 
     @property

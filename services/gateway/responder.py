@@ -143,6 +143,14 @@ class SaidThisSession:
         said, words = self._of(robot_id, quiz), _norm(text)
         return words in said or any(f" {words} " in f" {before} " for before in said)
 
+    def repeats_a_sentence(self, robot_id: str, quiz: m.QuizContext | None, text: str) -> bool:
+        """Whether a sentence of ``text`` (of three words or more) was said to this robot in this session, in any
+        reply: a new reply that ends as an earlier one did ("… Go ahead, I am listening.") is said only when no
+        other fitting one is at hand (issue 26)."""
+        said = self._of(robot_id, quiz)
+        parts = [words for words in map(_norm, sentences(text)) if len(words.split()) >= 3]
+        return any(f" {words} " in f" {before} " for words in parts for before in said)
+
     def add(self, robot_id: str, quiz: m.QuizContext | None, text: str) -> None:
         """Note ``text`` as said."""
         said = self._of(robot_id, quiz)
@@ -201,8 +209,11 @@ class Responder:
         if checked.text in history or (robot_id and self._said.said(robot_id, trigger.quiz, checked.text)):
             return Judged("repeated", "said already this session", "", scores)
         # Of several passing candidates, the one that fits best; of those that fit about as well, one that is no
-        # near-copy of an example (``attempts.FRESH_MARGIN``, issue 26): the report's own rule, over every example.
-        return Judged("ok", "", checked.text, scores, gate.rank(checked), copy=near_copy(checked.text, self._examples))
+        # near-copy of an example (``attempts.FRESH_MARGIN``, issue 26: the report's own rule, over every example)
+        # and says no sentence said to this robot already.
+        stale = near_copy(checked.text, self._examples) or (bool(robot_id)
+                                                             and self._said.repeats_a_sentence(robot_id, trigger.quiz, checked.text))
+        return Judged("ok", "", checked.text, scores, gate.rank(checked), copy=stale)
 
     def best(self, trigger: m.Trigger, raw: str, history: list[str], *, complete: bool, at_least: int = 1, robot_id: str = "") -> Judged:
         """The longest run of whole sentences from the start that passes every check.
