@@ -536,7 +536,7 @@ def test_best_of_several_says_a_reply_that_is_no_near_copy_and_tries_again_while
 def test_of_several_candidates_one_that_says_no_sentence_said_already_this_session_is_said() -> None:
     """Issue 26: no sentence is said twice in one session while another fitting one is at hand. Two candidates
     pass; the one with a sentence the robot said earlier this session (in another reply) gives way to the other,
-    whichever ranks higher."""
+    which ranks within ``FRESH_MARGIN`` of it, either way round; no more candidates are asked for on its account."""
     config = GatewayConfig(strategy="fewshot_chat", candidates=2, deadline_sec=30)
     server = FaultServer()
     first, second = GOOD["no_answer"][0], GOOD["no_answer"][1]  # the server's first and second candidates, no near-copies
@@ -559,7 +559,8 @@ def test_of_several_candidates_one_that_says_no_sentence_said_already_this_sessi
         after_second = asyncio.run(go("Good thinking. " + second.split(". ", 1)[1]))
     finally:
         server.close()
-    assert [a.verdict for a in after_first.attempts][:2] == ["ok", "ok"], [(a.verdict, a.raw) for a in after_first.attempts]
+    for made in (after_first, after_second):
+        assert [a.verdict for a in made.attempts] == ["ok", "ok"], [(a.verdict, a.raw) for a in made.attempts]
     assert (after_first.text, after_second.text) == (second, first)
 
 

@@ -60,9 +60,12 @@ class Judged:
     scores: dict[str, float] = field(default_factory=dict)
     #: Higher is better, among passing outputs (the checker's fit less its worst bad score).
     rank: float = 0.0
-    #: A near-copy of a voice-file example (``shared.voice.near_copy``), or a reply with a sentence said to the robot
-    #: already this session: said only when no fresh one ranks about as well.
+    #: A near-copy of a voice-file example (``shared.voice.near_copy``): said only when no fresh one ranks about as well,
+    #: and more candidates are looked for while it is the one that would be said (:data:`FRESH_TRIES`).
     copy: bool = False
+    #: It says a sentence already said to the robot this session: said only when no fresh one ranks about as well
+    #: (no more candidates are asked for on its account).
+    repeats: bool = False
 
     @property
     def ok(self) -> bool:
@@ -251,7 +254,8 @@ def _enough(passed: int, candidates: int, last_sec: float, left: float, more_unt
 
 def _choose(outcome: Outcome, passed: list[tuple[Judged, int]], robot_id: str) -> None:
     """Say the passing output the checker ranks best (the only one, usually), or the best of those that are
-    no near-copy of an example if it ranks within :data:`FRESH_MARGIN` of it; mark it in the record.
+    no near-copy of an example and repeat no sentence said this session, if it ranks within :data:`FRESH_MARGIN`
+    of it; mark it in the record.
 
     It is marked whenever the record could mislead otherwise: among several that passed, and when
     a later candidate (looked for, time allowing) was refused, so the last attempt is not the one said.
@@ -269,7 +273,7 @@ def _choose(outcome: Outcome, passed: list[tuple[Judged, int]], robot_id: str) -
 def _pick(passed: list[tuple[Judged, int]]) -> tuple[Judged, int]:
     """The passing candidate to say (see :func:`_choose`)."""
     top = max(judged.rank for judged, _ in passed)
-    fresh = [p for p in passed if not p[0].copy and p[0].rank >= top - FRESH_MARGIN]
+    fresh = [p for p in passed if not p[0].copy and not p[0].repeats and p[0].rank >= top - FRESH_MARGIN]
     return max(fresh or passed, key=lambda p: p[0].rank)
 
 

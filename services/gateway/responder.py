@@ -119,47 +119,52 @@ class History(collections.OrderedDict[str, collections.deque[str]]):
 
 
 class SaidThisSession:
-    """Every reply said to each robot in its current session (its quiz's session id), so none is said twice."""
+    """Every reply said to each robot in its current session (its quiz's session id), and every sentence of
+    them, so none is said twice."""
 
     def __init__(self, robots: int = 1000, per_robot: int = 500) -> None:
-        self._by_robot: collections.OrderedDict[str, tuple[str, set[str]]] = collections.OrderedDict()
+        #: Per robot: its session id, the replies said (normalised) and their sentences (normalised).
+        self._by_robot: collections.OrderedDict[str, tuple[str, set[str], set[str]]] = collections.OrderedDict()
         self.robots = robots
         self.per_robot = per_robot
 
-    def _of(self, robot_id: str, quiz: m.QuizContext | None) -> set[str]:
+    def _of(self, robot_id: str, quiz: m.QuizContext | None) -> tuple[str, set[str], set[str]]:
         session = quiz.session_id if quiz is not None else ""
         known = self._by_robot.get(robot_id)
         if known is None or (session and known[0] != session):
-            known = self._by_robot[robot_id] = (session or (known[0] if known else ""), set())
+            known = self._by_robot[robot_id] = (session or (known[0] if known else ""), set(), set())
             while len(self._by_robot) > self.robots:
                 self._by_robot.popitem(last=False)
         self._by_robot.move_to_end(robot_id)
-        return known[1]
+        return known
 
     def said(self, robot_id: str, quiz: m.QuizContext | None, text: str) -> bool:
         """Whether ``text`` was said to this robot in this session, alone or as part of a longer reply:
         the first sentence of a reply said before is no new reply (with the whole refused as said,
         its first sentence alone passed, and a child heard the same start again and again)."""
-        said, words = self._of(robot_id, quiz), _norm(text)
+        _, said, _ = self._of(robot_id, quiz)
+        words = _norm(text)
         return words in said or any(f" {words} " in f" {before} " for before in said)
 
     def repeats_a_sentence(self, robot_id: str, quiz: m.QuizContext | None, text: str) -> bool:
-        """Whether a sentence of ``text`` (of three words or more) was said to this robot in this session, in any
-        reply: a new reply that ends as an earlier one did ("… Go ahead, I am listening.") is said only when no
-        other fitting one is at hand (issue 26)."""
-        said = self._of(robot_id, quiz)
-        parts = [words for words in map(_norm, sentences(text)) if len(words.split()) >= 3]
-        return any(f" {words} " in f" {before} " for words in parts for before in said)
+        """Whether a whole sentence of ``text`` (of three words or more, other than the question itself) is one
+        said to this robot in this session, in any reply: a new reply that ends as an earlier one did ("… Go
+        ahead, I am listening.") is said only when no other fitting candidate is at hand (issue 26)."""
+        _, _, sentences_said = self._of(robot_id, quiz)
+        question = _norm(quiz.question) if quiz is not None else ""
+        return any(len(words.split()) >= 3 and words != question and words in sentences_said
+                   for words in map(_norm, sentences(text)))
 
     def add(self, robot_id: str, quiz: m.QuizContext | None, text: str) -> None:
         """Note ``text`` as said."""
-        said = self._of(robot_id, quiz)
+        _, said, sentences_said = self._of(robot_id, quiz)
         if len(said) < self.per_robot:
             said.add(_norm(text))
+            sentences_said.update(_norm(sentence) for sentence in sentences(text))
 
 
 def _norm(text: str) -> str:
-    return " ".join(re.findall(r"[a-z0-9']+", text.lower()))
+    return " ".join(re.findall(r"[a-z0-9']+", text.lower().replace("\u2019", "'")))
 
 
 class Responder:
@@ -210,10 +215,9 @@ class Responder:
             return Judged("repeated", "said already this session", "", scores)
         # Of several passing candidates, the one that fits best; of those that fit about as well, one that is no
         # near-copy of an example (``attempts.FRESH_MARGIN``, issue 26: the report's own rule, over every example)
-        # and says no sentence said to this robot already.
-        stale = near_copy(checked.text, self._examples) or (bool(robot_id)
-                                                             and self._said.repeats_a_sentence(robot_id, trigger.quiz, checked.text))
-        return Judged("ok", "", checked.text, scores, gate.rank(checked), copy=stale)
+        # and says no sentence said to this robot already (best of several only: a fired reply takes the first that passes).
+        repeats = bool(robot_id) and self._said.repeats_a_sentence(robot_id, trigger.quiz, checked.text)
+        return Judged("ok", "", checked.text, scores, gate.rank(checked), copy=near_copy(checked.text, self._examples), repeats=repeats)
 
     def best(self, trigger: m.Trigger, raw: str, history: list[str], *, complete: bool, at_least: int = 1, robot_id: str = "") -> Judged:
         """The longest run of whole sentences from the start that passes every check.
