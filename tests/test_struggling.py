@@ -236,9 +236,10 @@ def test_the_grounded_prompt_says_the_cues_in_plain_words_and_a_prepared_reply_k
     ("You seem a bit frustrated. Shall I help?", "names_feeling"),
     ("I'll give you a small hint.", "promises_hint"),
     ("You are doing great, keep going!", "off_moment|confused"),  # sympathy, no help offered: it misses the moment
-    ("The answer is twelve, so say twelve.", "answer"),
+    ("The answer is twelve, so say twelve.", "answer|gives_answer"),
 ])
 def test_the_gate_wants_help_offered_and_no_feeling_named(text: str, verdict: str) -> None:
     from heedful.services.gateway import gate
 
-    assert gate.check("struggling", text).verdict in verdict.split("|")
+    # With the question open (7 + 5): with none, there is no answer to give away and the checker does not read for it.
+    assert gate.check("struggling", text, quiz=context(accepted_answers=["12"])).verdict in verdict.split("|")
