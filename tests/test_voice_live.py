@@ -66,6 +66,7 @@ def voice_services(spawn, router: str, host: Path, voice: Path) -> tuple:  # noq
     engagement = spawn("engagement", "--connect", router, "--robot-id", "marty-1", "--config", str(host))
     gateway.wait_stderr("gateway serving every robot", timeout=240)
     speech.wait_stderr("speaking with", timeout=60)
+    engagement.wait_stderr("engagement ready", timeout=60)  # it reads the quiz's context from then on
     return gateway, speech, engagement
 
 
@@ -141,7 +142,9 @@ def test_a_raised_hand_is_answered_at_once_from_the_reply_made_while_the_questio
     camera = Camera(bus)
     try:
         now = time.time()
-        quiz.publisher(topics.QUIZ_CONTEXT).put(context(asked_at=now, spoken_at=now, t=now))
+        asking = quiz.publisher(topics.QUIZ_CONTEXT)
+        assert asking.wait_for_subscribers(10), "nobody reads the quiz's context"
+        asking.put(context(asked_at=now, spoken_at=now, t=now))
         got: list[m.Message] = []
         deadline = time.monotonic() + 60.0
 
