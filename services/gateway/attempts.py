@@ -144,11 +144,13 @@ async def ask(backend: Backend, made: Prompt, check: Check, *, kind: Kind, robot
                     if _salvaged(outcome, passed, salvage):
                         break
                     continue
+                checking = time.monotonic()
                 checked = await check(completion.text, completion.finish_reason != "length")
+                check_sec = time.monotonic() - checking
                 kept = salvage() if salvage is not None else ""
                 if not checked.ok and kept:
                     checked = Judged("ok", text=kept)
-                outcome.attempts.append(_record(number, temperature, completion, checked))
+                outcome.attempts.append(_record(number, temperature, completion, checked, check_sec))
                 if checked.ok:
                     passed.append((checked, len(outcome.attempts) - 1))
                     if kept:
@@ -239,11 +241,11 @@ def _no_more(backend: Backend, kind: Kind, robot_id: str, passed: int, candidate
     return False
 
 
-def _record(number: int, temperature: float, completion: Completion, checked: Judged) -> m.Attempt:
-    """The record of one attempt the model answered, with the check's verdict and scores."""
+def _record(number: int, temperature: float, completion: Completion, checked: Judged, check_sec: float) -> m.Attempt:
+    """The record of one attempt the model answered, with the check's verdict and scores, and the wait for it."""
     return m.Attempt(number=number, temperature=temperature, raw=completion.text, verdict=checked.verdict,
                      detail=checked.detail[:1000], first_token_sec=completion.first_token_sec,
-                     elapsed_sec=completion.elapsed_sec, scores=_bounded(checked.scores))
+                     elapsed_sec=completion.elapsed_sec, scores=_bounded(checked.scores), check_sec=check_sec)
 
 
 def _enough(passed: int, candidates: int, last_sec: float, left: float, more_until: float | None) -> bool:

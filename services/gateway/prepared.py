@@ -27,6 +27,7 @@ import msgspec
 from heedful.shared import messages as m
 
 from .backend import Backend
+from .checks import THREADS
 from .responder import Responder
 
 log = logging.getLogger(__name__)
@@ -212,7 +213,7 @@ class Prepared:
             log.info("the reply prepared for %s speaks of the question before; making a fresh one", trigger.type)
             return Taken(None, waited)
         # The fired snapshot rules: checked again against it (its question's answer, its readings).
-        checked = await asyncio.to_thread(self.responder.check, trigger, made.text, [], robot_id)
+        checked = await THREADS.run(True, self.responder.check, trigger, made.text, [], robot_id)
         if not checked.ok:
             log.info("the reply prepared for %s fails against the fired snapshot (%s); making a fresh one", trigger.type, checked.verdict)
             return Taken(None, waited)

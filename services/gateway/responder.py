@@ -28,8 +28,9 @@ from heedful.shared.voice import Voice, near_copy, resolve
 from . import attempts, gate, prompt
 from .attempts import Judged, Outcome
 from .backend import Backend
+from .checks import THREADS
 from .config import GatewayConfig, Strategy
-from .slots import Kind
+from .slots import URGENT, Kind
 
 log = logging.getLogger(__name__)
 
@@ -55,8 +56,10 @@ class _Ahead:
     so a check made while it streamed stands for it. One reply's attempts, one after the other.
     """
 
-    def __init__(self, best: Callable[[str], Judged], keep: list[asyncio.Future[Judged]]) -> None:
+    def __init__(self, best: Callable[[str], Judged], keep: list[asyncio.Future[Judged]], urgent: Callable[[], bool]) -> None:
         self._best = best
+        #: Whether a child is waiting for this reply now: its checks then run on the urgent threads (``checks``).
+        self._urgent = urgent
         #: Checks not to cancel when the others are dropped (a first sentence's, which says it when it passes).
         self._keep = keep
         self._made: dict[str, asyncio.Future[Judged]] = {}
@@ -65,7 +68,7 @@ class _Ahead:
     def judge(self, text: str) -> asyncio.Future[Judged]:
         """The check of ``text`` (whole sentences), made now unless it is under way."""
         if text not in self._made:
-            self._made[text] = asyncio.ensure_future(asyncio.to_thread(self._best, text))
+            self._made[text] = asyncio.ensure_future(THREADS.run(self._urgent(), self._best, text))
             self._made[text].add_done_callback(_retrieved)
         return self._made[text]
 
@@ -219,18 +222,26 @@ class Responder:
         repeats = bool(robot_id) and self._said.repeats_a_sentence(robot_id, trigger.quiz, checked.text)
         return Judged("ok", "", checked.text, scores, gate.rank(checked), copy=near_copy(checked.text, self._examples), repeats=repeats)
 
-    def best(self, trigger: m.Trigger, raw: str, history: list[str], *, complete: bool, at_least: int = 1, robot_id: str = "") -> Judged:
+    def best(self, trigger: m.Trigger, raw: str, history: list[str], *, complete: bool, at_least: int = 1, robot_id: str = "",
+             known: dict[str, Judged] | None = None) -> Judged:
         """The longest run of whole sentences from the start that passes every check.
 
         ``complete`` is False when the output was cut off, so its last
         sentence is unfinished; ``at_least`` keeps sentences already spoken.
+        ``known``: checks made already for this reply (its robot's record and history unchanged since), kept
+        there by text: a run of sentences checked while the output streamed is not checked again.
         """
         parts = sentences(raw)
         if not complete and parts and not re.search(r"[.!?]$", parts[-1]):
             parts = parts[:-1]
         first: Judged | None = None
         for count in range(len(parts), at_least - 1, -1):
-            checked = self.check(trigger, " ".join(parts[:count]), history, robot_id)
+            text = " ".join(parts[:count])
+            checked = known.get(text) if known is not None else None
+            if checked is None:
+                checked = self.check(trigger, text, history, robot_id)
+                if known is not None:
+                    known[text] = checked
             if checked.ok:
                 return checked
             first = first or checked
@@ -288,7 +299,12 @@ class Responder:
         generation = [0]  # which attempt is streaming: a first sentence is said only from the current one
         first: list[asyncio.Future[Judged]] = []
         finished = [False]
-        ahead = _Ahead(lambda text: self.best(trigger, text, history, complete=True, at_least=1, robot_id=robot_id), first)
+        def urgent() -> bool:
+            return kind in URGENT or (wanted is not None and wanted.is_set())
+
+        known: dict[str, Judged] = {}  # every check of this reply's outputs, by text: none is made twice
+        ahead = _Ahead(lambda text: self.best(trigger, text, history, complete=True, at_least=1, robot_id=robot_id, known=known),
+                       first, urgent)
 
         def stream(so_far: str) -> None:
             ahead.saw(so_far)
@@ -313,8 +329,8 @@ class Responder:
 
         async def check(raw: str, complete: bool) -> Judged:
             made = ahead.take(raw)  # ``spoken`` holds one sentence at most: ``at_least`` is 1 either way
-            judged = await made if made is not None else await asyncio.to_thread(
-                self.best, trigger, raw, history, complete=complete, at_least=len(spoken) or 1, robot_id=robot_id)
+            judged = await made if made is not None else await THREADS.run(
+                urgent(), self.best, trigger, raw, history, complete=complete, at_least=len(spoken) or 1, robot_id=robot_id, known=known)
             generation[0] += 1
             while len(first) < generation[0]:
                 first.append(asyncio.get_running_loop().create_future())  # no first sentence was checked in that attempt

@@ -16,7 +16,6 @@ When the model is slow, down or keeps failing, the robot says the bank's hint
 
 from __future__ import annotations
 
-import asyncio
 import logging
 import re
 import time
@@ -31,6 +30,7 @@ from heedful.shared.validation import Verdict, validate
 from . import attempts, gate
 from .attempts import Judged, Outcome
 from .backend import Backend
+from .checks import THREADS
 from .config import GatewayConfig, Strategy
 from .prompt import Prompt
 
@@ -226,7 +226,7 @@ class Tutor:
                                    total_sec=done - received, t=done)
         made = make(self.strategy, request, self.config)
         async def checked(raw: str, complete: bool) -> Judged:
-            return await asyncio.to_thread(judge, raw, complete, request, self.config.max_tokens)
+            return await THREADS.run(True, judge, raw, complete, request, self.config.max_tokens)  # a child is waiting
 
         outcome = await attempts.ask(self.backend, made, checked,
                                      kind="question", robot_id=request.robot_id,

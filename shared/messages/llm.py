@@ -47,6 +47,9 @@ class Attempt(msgspec.Struct, frozen=True, kw_only=True):
     #: Whether this is the one said, when that is not plain from the record: among several passing
     #: candidates, or when a later candidate was refused.
     chosen: bool = False
+    #: How long the reply waited for this output's check once the model had finished it (issue 30: most of the
+    #: check is made while the output streams; this is the rest, the gateway's own time on the reply's path).
+    check_sec: Seconds = 0.0
 
 
 class LLMResponse(Message, frozen=True, kw_only=True, tag="llm.response"):

@@ -295,6 +295,8 @@ def row(
     parts = {
         "bus to the gateway": [1000 * (r.received_at - f.at) for f, r in timed],
         "in the gateway beyond the model": [1000 * (r.total_sec - r.backend_sec - r.queued_sec - r.prepared_wait_sec) for f, r in timed],
+        # Of the gateway's own: the waits for checks once the model was done (the rest is the prompt, the slot, its loop).
+        "of it waiting for checks": [1000 * sum(a.check_sec for a in r.attempts) for f, r in timed],
         "bus back": [1000 * (f.arrived - r.t) for f, r in timed],  # type: ignore[operator]
     }
     shed: collections.Counter[str] = collections.Counter()
