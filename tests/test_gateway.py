@@ -564,6 +564,23 @@ def test_of_several_candidates_one_that_says_no_sentence_said_already_this_sessi
     assert (after_first.text, after_second.text) == (second, first)
 
 
+def test_work_of_a_robot_s_session_before_never_empties_the_record_of_the_one_going_on() -> None:
+    """Issue 26: what was said this session stays known while work of the robot's session before (a reply made
+    ahead then, resumed after a restart) is checked; that work reads the old session's record."""
+    from heedful.services.gateway.responder import SaidThisSession
+
+    said = SaidThisSession()
+    old, new = context(session_id="s-old"), context(session_id="s-new")
+    line = "Have another look at the question. Take your time."
+    said.add("marty-1", old, "Well done, that was quick.")
+    said.add("marty-1", new, line)
+    assert said.said("marty-1", new, line) and not said.said("marty-1", new, "Well done, that was quick.")
+    assert said.said("marty-1", old, "Well done, that was quick.") and not said.said("marty-1", old, line)
+    assert said.said("marty-1", new, line)  # the old session's check left the new one's record as it was
+    assert said.repeats_a_sentence("marty-1", None, "Good try. Take your time.")  # no session named: the one going on
+    assert not said.said("marty-2", new, line)
+
+
 def test_a_reply_made_ahead_whose_trigger_fires_stops_looking_for_more_candidates() -> None:
     """Issue 30: a hand raised while its reply is still being made ahead (best of three) takes the first
     candidate that passed; the one being written is dropped, not waited for."""

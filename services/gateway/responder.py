@@ -122,30 +122,46 @@ class History(collections.OrderedDict[str, collections.deque[str]]):
 
 
 class SaidThisSession:
-    """Every reply said to each robot in its current session (its quiz's session id), and every sentence of
-    them, so none is said twice."""
+    """Every reply said to each robot in each of its sessions (its quiz's session id), and every sentence of
+    them, so none is said twice in a session.
+
+    A robot's sessions are kept apart: a reply made ahead in the session before (a preparation resumed after
+    a restart, say) reads and adds to that session's record, never empties the one going on now."""
+
+    #: Sessions kept per robot: the one going on, and those before it whose work may still be in flight.
+    SESSIONS = 3
 
     def __init__(self, robots: int = 1000, per_robot: int = 500) -> None:
-        #: Per robot: its session id, the replies said (normalised) and their sentences (normalised).
-        self._by_robot: collections.OrderedDict[str, tuple[str, set[str], set[str]]] = collections.OrderedDict()
+        #: Per (robot, session): the replies said (normalised) and their sentences (normalised), least recent first.
+        self._records: collections.OrderedDict[tuple[str, str], tuple[set[str], set[str]]] = collections.OrderedDict()
+        #: Per robot: the session whose id was seen first most recently, for work that names none.
+        self._current: collections.OrderedDict[str, str] = collections.OrderedDict()
         self.robots = robots
         self.per_robot = per_robot
 
-    def _of(self, robot_id: str, quiz: m.QuizContext | None) -> tuple[str, set[str], set[str]]:
+    def _of(self, robot_id: str, quiz: m.QuizContext | None) -> tuple[set[str], set[str]]:
         session = quiz.session_id if quiz is not None else ""
-        known = self._by_robot.get(robot_id)
-        if known is None or (session and known[0] != session):
-            known = self._by_robot[robot_id] = (session or (known[0] if known else ""), set(), set())
-            while len(self._by_robot) > self.robots:
-                self._by_robot.popitem(last=False)
-        self._by_robot.move_to_end(robot_id)
+        if not session:
+            session = self._current.get(robot_id, "")
+        key = (robot_id, session)
+        known = self._records.get(key)
+        if known is None:
+            known = self._records[key] = (set(), set())
+            if session:
+                self._current[robot_id] = session  # a session not seen before is the one going on now
+                self._current.move_to_end(robot_id)
+            while len(self._records) > self.robots * self.SESSIONS:  # the least recently used are forgotten
+                self._records.popitem(last=False)
+            while len(self._current) > self.robots:
+                self._current.popitem(last=False)
+        self._records.move_to_end(key)
         return known
 
     def said(self, robot_id: str, quiz: m.QuizContext | None, text: str) -> bool:
         """Whether ``text`` was said to this robot in this session, alone or as part of a longer reply:
         the first sentence of a reply said before is no new reply (with the whole refused as said,
         its first sentence alone passed, and a child heard the same start again and again)."""
-        _, said, _ = self._of(robot_id, quiz)
+        said, _ = self._of(robot_id, quiz)
         words = _norm(text)
         return words in said or any(f" {words} " in f" {before} " for before in said)
 
@@ -153,14 +169,14 @@ class SaidThisSession:
         """Whether a whole sentence of ``text`` (of three words or more, other than the question itself) is one
         said to this robot in this session, in any reply: a new reply that ends as an earlier one did ("… Go
         ahead, I am listening.") is said only when no other fitting candidate is at hand (issue 26)."""
-        _, _, sentences_said = self._of(robot_id, quiz)
+        _, sentences_said = self._of(robot_id, quiz)
         question = _norm(quiz.question) if quiz is not None else ""
         return any(len(words.split()) >= 3 and words != question and words in sentences_said
                    for words in map(_norm, sentences(text)))
 
     def add(self, robot_id: str, quiz: m.QuizContext | None, text: str) -> None:
         """Note ``text`` as said."""
-        _, said, sentences_said = self._of(robot_id, quiz)
+        said, sentences_said = self._of(robot_id, quiz)
         if len(said) < self.per_robot:
             said.add(_norm(text))
             sentences_said.update(_norm(sentence) for sentence in sentences(text))
