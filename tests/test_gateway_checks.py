@@ -131,3 +131,29 @@ def test_a_run_of_sentences_checked_already_for_this_reply_is_not_checked_again(
     assert len(responder.threads) == 2  # the whole, once; its first sentence was known
     again = responder.best(quiet, whole, [], complete=True, robot_id="marty-1")
     assert again.text == first and len(responder.threads) == 4  # without what is known, both are checked
+
+
+_BLAS_THREADS = """
+import ctypes, glob, os, sys
+import heedful.services.gateway.serve  # what the gateway's process loads first, then numpy
+import numpy
+found = glob.glob(os.path.join(os.path.dirname(numpy.__file__), "..", "numpy.libs", "*openblas*"))
+if not found:
+    sys.exit(3)
+print(ctypes.CDLL(found[0]).scipy_openblas_get_num_threads64_())
+"""
+
+
+@pytest.mark.parametrize(("given", "threads"), [(None, 1), ("2", 2)])
+def test_a_gateway_process_runs_numpy_on_one_blas_thread_unless_told_otherwise(given: str | None, threads: int) -> None:
+    """Issue 30: OpenBLAS's own threads made a reply's check four times slower on a busy host."""
+    import subprocess
+
+    env = {k: v for k, v in os.environ.items() if k != "OPENBLAS_NUM_THREADS"}
+    if given is not None:
+        env["OPENBLAS_NUM_THREADS"] = given
+    done = subprocess.run([sys.executable, "-c", _BLAS_THREADS], env=env, capture_output=True, text=True, timeout=120)
+    if done.returncode == 3:
+        pytest.skip("this numpy carries no OpenBLAS of its own")
+    assert done.returncode == 0, done.stderr
+    assert int(done.stdout.strip()) == threads
