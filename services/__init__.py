@@ -3,5 +3,3 @@
 Each ``services/<name>/__main__.py`` parses its options and calls one ``run``;
 the logic lives in a class that takes its collaborators in its constructor.
 """
-
-import heedful.shared  # noqa: F401 (first: it sets numpy's BLAS to one thread before any service loads numpy)

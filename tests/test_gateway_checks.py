@@ -157,3 +157,15 @@ def test_a_gateway_process_runs_numpy_on_one_blas_thread_unless_told_otherwise(g
         pytest.skip("this numpy carries no OpenBLAS of its own")
     assert done.returncode == 0, done.stderr
     assert int(done.stdout.strip()) == threads
+
+
+def test_speech_in_keeps_openblas_s_own_threads() -> None:
+    """Speech-in's recogniser on a Pi carries an OpenBLAS of its own that reads the same setting: only the gateway
+    and the quiz take one thread."""
+    import subprocess
+
+    env = {k: v for k, v in os.environ.items() if k != "OPENBLAS_NUM_THREADS"}
+    code = "import os, heedful.services.speech_in.__main__; print(os.environ.get('OPENBLAS_NUM_THREADS', '-'))"
+    done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "-"

@@ -14,7 +14,7 @@ check a child waits for is timed every 50 ms; a busy loop at the model server's 
 
 Prints p50/p95/p99 ms of the timed check in each, and the checks made ahead per second. One run;
 compare its rows as ratios (the machine is shared). ``--blas N`` gives numpy's OpenBLAS N threads (heedful's
-processes take 1: ``heedful/shared/__init__.py``); run it with 1 and with the cores, back to back, to compare.
+gateway and quiz take 1: ``shared/blas.py``); run it with 1 and with the cores, back to back, to compare.
 """
 
 from __future__ import annotations
@@ -30,7 +30,7 @@ from collections.abc import Awaitable, Callable
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
-if "--blas" in sys.argv:  # before numpy loads, as heedful.shared sets it
+if "--blas" in sys.argv:  # before numpy loads, as the gateway package sets it
     os.environ["OPENBLAS_NUM_THREADS"] = sys.argv[sys.argv.index("--blas") + 1]
 
 from heedful.services.gateway import embedded, gate  # noqa: E402
