@@ -157,3 +157,49 @@ def test_a_gateway_process_runs_numpy_on_one_blas_thread_unless_told_otherwise(g
         pytest.skip("this numpy carries no OpenBLAS of its own")
     assert done.returncode == 0, done.stderr
     assert int(done.stdout.strip()) == threads
+
+
+def test_a_reply_made_ahead_whose_trigger_fires_while_its_check_waits_is_checked_on_an_urgent_thread(monkeypatch) -> None:  # noqa: ANN001
+    """Its check was queued on the background thread while the reply could wait; once its trigger fires (``wanted``)
+    the child waits for it, so it must not stay behind the checks of other robots' replies made ahead."""
+    from heedful.services.gateway import responder as responder_module
+
+    submitted = threading.Event()
+
+    class _Seen(CheckThreads):
+        def run(self, urgent, fn, /, *args, **kwargs):  # noqa: ANN001, ANN002, ANN003, ANN202
+            submitted.set()
+            return super().run(urgent, fn, *args, **kwargs)
+
+    threads = _Seen()
+    monkeypatch.setattr(responder_module, "THREADS", threads)
+    release = threading.Event()
+    server = FaultServer()
+
+    async def go() -> tuple[bool, m.LLMResponse, list[str]]:
+        blocked = threads.run(False, release.wait, 60)  # another robot's check holds the background thread
+        submitted.clear()
+        backend = Backend(server.endpoint)
+        await backend.discover_model()
+        try:
+            responder = _Watched(GatewayConfig(strategy="fewshot_chat", deadline_sec=30), backend)
+            wanted = asyncio.Event()
+            made = asyncio.ensure_future(responder.respond(trigger("no_answer"), "marty-1", kind="prepared", record=False,
+                                                           ready_by_sec=30, wanted=wanted))
+            while not submitted.is_set():  # its check is queued behind the one holding the background thread
+                await asyncio.sleep(0.01)
+            wanted.set()  # its trigger fired
+            done = await asyncio.wait_for(made, 20)
+            return blocked.done(), done, responder.threads
+        finally:
+            release.set()
+            await backend.aclose()
+
+    try:
+        other_done, made, checked_on = asyncio.run(go())
+    finally:
+        release.set()
+        server.close()
+        threads.shutdown()
+    assert not other_done and not made.fallback_used  # made while the other robot's check still held the thread
+    assert checked_on and all(name.startswith("check-urgent") for name in checked_on), checked_on

@@ -14,6 +14,7 @@ above the gateway's), so on a busy host they take what the urgent work leaves.
 from __future__ import annotations
 
 import asyncio
+import concurrent.futures
 import functools
 import logging
 import os
@@ -21,9 +22,10 @@ import sys
 import threading
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
-from typing import TypeVar
+from typing import Generic, TypeVar
 
 from .embedded import BACKGROUND_NICE
+from .slots import when_set
 
 log = logging.getLogger(__name__)
 
@@ -46,6 +48,26 @@ def _lower_priority(offset: int) -> None:
         log.warning("cannot lower the background checks' CPU priority: %s", exc)
 
 
+class _Job(Generic[T]):
+    """One check, run by the first thread that takes it: it may be queued in both pools (one made ahead whose
+    trigger fired), and runs once. Cancelling ``result`` before it starts means it never runs."""
+
+    def __init__(self, call: Callable[[], T]) -> None:
+        self._call = call
+        self._taken = threading.Lock()
+        self.result: concurrent.futures.Future[T] = concurrent.futures.Future()
+
+    def __call__(self) -> None:
+        if not self._taken.acquire(blocking=False) or not self.result.set_running_or_notify_cancel():
+            return  # taken by the other pool's thread, or cancelled
+        try:
+            value = self._call()
+        except BaseException as exc:  # noqa: BLE001 (the awaiting side gets it, as from run_in_executor)
+            self.result.set_exception(exc)
+        else:
+            self.result.set_result(value)
+
+
 class CheckThreads:
     """Two pools of worker threads for checks: urgent ones, and one for work that can wait."""
 
@@ -54,11 +76,25 @@ class CheckThreads:
         self._background = ThreadPoolExecutor(background, thread_name_prefix="check-background",
                                               initializer=_lower_priority, initargs=(background_nice,))
 
-    def run(self, urgent: bool, fn: Callable[..., T], /, *args: object, **kwargs: object) -> asyncio.Future[T]:
+    def run(self, urgent: bool, fn: Callable[..., T], /, *args: object, wanted: asyncio.Event | None = None,
+            **kwargs: object) -> asyncio.Future[T]:
         """``fn(*args, **kwargs)`` on a thread of the urgent pool or the background one. Cancelling the future
-        before the call starts means it never runs."""
-        pool = self._urgent if urgent else self._background
-        return asyncio.get_running_loop().run_in_executor(pool, functools.partial(fn, *args, **kwargs))
+        before the call starts means it never runs.
+
+        ``wanted`` (set when the trigger of a reply made ahead fires): work that can wait until then, and not
+        after. Set already, it runs on the urgent pool; set while it waits for the background thread, an urgent
+        thread takes it (one running already ends where it is: a check's few milliseconds).
+        """
+        job = _Job(functools.partial(fn, *args, **kwargs))
+        future = asyncio.wrap_future(job.result)
+        if urgent or (wanted is not None and wanted.is_set()):
+            self._urgent.submit(job)
+        else:
+            self._background.submit(job)
+            if wanted is not None:
+                moving = when_set(wanted, lambda: self._urgent.submit(job))
+                future.add_done_callback(lambda _: moving.cancel())
+        return future
 
     def shutdown(self) -> None:
         """Stop both pools once their running checks end; waiting ones are dropped."""

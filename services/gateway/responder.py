@@ -56,10 +56,13 @@ class _Ahead:
     so a check made while it streamed stands for it. One reply's attempts, one after the other.
     """
 
-    def __init__(self, best: Callable[[str], Judged], keep: list[asyncio.Future[Judged]], urgent: Callable[[], bool]) -> None:
+    def __init__(self, best: Callable[[str], Judged], keep: list[asyncio.Future[Judged]], urgent: bool,
+                 wanted: asyncio.Event | None) -> None:
         self._best = best
-        #: Whether a child is waiting for this reply now: its checks then run on the urgent threads (``checks``).
+        #: Whether a child is waiting for this reply, or (``wanted`` set) will be once its trigger fires: its checks then
+        #: run on the urgent threads (``checks``), a check still waiting for the background thread included.
         self._urgent = urgent
+        self._wanted = wanted
         #: Checks not to cancel when the others are dropped (a first sentence's, which says it when it passes).
         self._keep = keep
         self._made: dict[str, asyncio.Future[Judged]] = {}
@@ -68,7 +71,7 @@ class _Ahead:
     def judge(self, text: str) -> asyncio.Future[Judged]:
         """The check of ``text`` (whole sentences), made now unless it is under way."""
         if text not in self._made:
-            self._made[text] = asyncio.ensure_future(THREADS.run(self._urgent(), self._best, text))
+            self._made[text] = asyncio.ensure_future(THREADS.run(self._urgent, self._best, text, wanted=self._wanted))
             self._made[text].add_done_callback(_retrieved)
         return self._made[text]
 
@@ -315,12 +318,9 @@ class Responder:
         generation = [0]  # which attempt is streaming: a first sentence is said only from the current one
         first: list[asyncio.Future[Judged]] = []
         finished = [False]
-        def urgent() -> bool:
-            return kind in URGENT or (wanted is not None and wanted.is_set())
-
         known: dict[str, Judged] = {}  # every check of this reply's outputs, by text: none is made twice
         ahead = _Ahead(lambda text: self.best(trigger, text, history, complete=True, at_least=1, robot_id=robot_id, known=known),
-                       first, urgent)
+                       first, kind in URGENT, wanted)
 
         def stream(so_far: str) -> None:
             ahead.saw(so_far)
@@ -346,7 +346,8 @@ class Responder:
         async def check(raw: str, complete: bool) -> Judged:
             made = ahead.take(raw)  # ``spoken`` holds one sentence at most: ``at_least`` is 1 either way
             judged = await made if made is not None else await THREADS.run(
-                urgent(), self.best, trigger, raw, history, complete=complete, at_least=len(spoken) or 1, robot_id=robot_id, known=known)
+                kind in URGENT, self.best, trigger, raw, history, complete=complete, at_least=len(spoken) or 1, robot_id=robot_id,
+                known=known, wanted=wanted)
             generation[0] += 1
             while len(first) < generation[0]:
                 first.append(asyncio.get_running_loop().create_future())  # no first sentence was checked in that attempt
