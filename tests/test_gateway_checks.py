@@ -137,10 +137,17 @@ _BLAS_THREADS = """
 import ctypes, glob, os, sys
 import heedful.services.gateway.serve  # what the gateway's process loads first, then numpy
 import numpy
-found = glob.glob(os.path.join(os.path.dirname(numpy.__file__), "..", "numpy.libs", "*openblas*"))
+here = os.path.dirname(numpy.__file__)  # numpy's own OpenBLAS: numpy.libs (Linux wheels), .dylibs (macOS ones)
+found = glob.glob(os.path.join(here, "..", "numpy.libs", "*openblas*")) + glob.glob(os.path.join(here, ".dylibs", "*openblas*"))
 if not found:
     sys.exit(3)
-print(ctypes.CDLL(found[0]).scipy_openblas_get_num_threads64_())
+blas = ctypes.CDLL(found[0])
+# numpy 2's scipy-openblas names it so; numpy 1.26's (pyproject allows it) without the prefix
+for name in ("scipy_openblas_get_num_threads64_", "openblas_get_num_threads64_", "openblas_get_num_threads"):
+    if hasattr(blas, name):
+        print(getattr(blas, name)())
+        sys.exit(0)
+sys.exit(3)
 """
 
 
