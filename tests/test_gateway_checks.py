@@ -47,8 +47,9 @@ def test_a_check_a_child_waits_for_never_waits_behind_checks_of_work_that_can_wa
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="a nice value per thread is Linux's")
-def test_checks_of_work_that_can_wait_run_below_the_gateway_and_urgent_ones_at_its_level() -> None:
-    threads = CheckThreads()
+def test_the_background_thread_runs_at_the_level_it_is_given_and_urgent_ones_at_the_gateway_s() -> None:
+    """The gateway runs it at its own level (``checks``: measured); the bench compares it lower."""
+    threads = CheckThreads(background_nice=BACKGROUND_NICE)
 
     def nice() -> int:
         return os.getpriority(os.PRIO_PROCESS, threading.get_native_id())
@@ -58,11 +59,15 @@ def test_checks_of_work_that_can_wait_run_below_the_gateway_and_urgent_ones_at_i
 
     try:
         urgent, background = asyncio.run(go())
+        threads.shutdown()
+        threads = CheckThreads()
+        default = asyncio.run(go())
     finally:
         threads.shutdown()
     own = os.getpriority(os.PRIO_PROCESS, 0)
     assert urgent == own
     assert background == min(19, own + BACKGROUND_NICE)
+    assert default == (own, own)
 
 
 class _Watched(Responder):

@@ -6,9 +6,16 @@ one pool of threads, at the gateway's own CPU priority, with the checks of repli
 a fired trigger's check then waited for a free thread, or shared the cores with checks that could wait.
 
 Now the checks a child is waiting for (a fired trigger, a child's question, a reply made ahead whose
-trigger fired) have threads of their own; the others run one at a time, on a thread at the level the
-model servers take for work that can wait (:data:`~heedful.services.gateway.embedded.BACKGROUND_NICE`
-above the gateway's), so on a busy host they take what the urgent work leaves.
+trigger fired) have threads of their own; the others run one at a time, on a thread of their own, so they
+never hold more than one core or make an urgent check queue.
+
+That thread runs at the gateway's own CPU priority, not below it as the model servers' work made ahead
+does: ``tests/bench/check_threads.py`` (load 6.9, back to back) gave a fired reply's check p50/p99 31.5/85.7
+ms with it at +0, 35.2/96.1 at +3, 25.8/100.0 at +10 (one pool: 142.0/297.5), while the checks made ahead
+fell from 43 to 20 and 8 a second: a reply made ahead that is not checked in time is made again when its
+trigger fires, which costs the child far more. And a niced thread that holds the GIL when it loses the CPU
+holds up the gateway's loop (the reviewer's measurement: the loop's wake-up p99 25 ms with it at +0,
+38-62 ms at +10). ``CheckThreads(background_nice=N)`` keeps the choice for the bench.
 """
 
 from __future__ import annotations
@@ -24,7 +31,6 @@ from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from typing import Generic, TypeVar
 
-from .embedded import BACKGROUND_NICE
 from .slots import when_set
 
 log = logging.getLogger(__name__)
@@ -71,7 +77,7 @@ class _Job(Generic[T]):
 class CheckThreads:
     """Two pools of worker threads for checks: urgent ones, and one for work that can wait."""
 
-    def __init__(self, urgent: int = URGENT_THREADS, background: int = BACKGROUND_THREADS, background_nice: int = BACKGROUND_NICE) -> None:
+    def __init__(self, urgent: int = URGENT_THREADS, background: int = BACKGROUND_THREADS, background_nice: int = 0) -> None:
         self._urgent = ThreadPoolExecutor(urgent, thread_name_prefix="check-urgent")
         self._background = ThreadPoolExecutor(background, thread_name_prefix="check-background",
                                               initializer=_lower_priority, initargs=(background_nice,))

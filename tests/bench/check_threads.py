@@ -9,10 +9,12 @@ check a child waits for is timed every 50 ms; a busy loop at the model server's 
 (``embedded.URGENT_NICE``) stands for the server writing that child's reply. Three arrangements, alternating:
 
 - one pool: every check on asyncio's default threads (``asyncio.to_thread``), as before ``checks.py``;
-- apart, level: ``CheckThreads`` with the background thread at the gateway's own level;
-- apart, below: ``CheckThreads`` as the gateway runs it (background at ``embedded.BACKGROUND_NICE``).
+- apart, background +0: ``CheckThreads`` as the gateway runs it, the background thread at its own level;
+- apart, background +N: with it N nice levels below (``--levels``, default the model servers' level for work
+  made ahead). A niced thread that holds the GIL when it loses the CPU holds up the others.
 
-Prints p50/p95/p99 ms of the timed check in each, and the checks made ahead per second. One run;
+Prints p50/p95/p99 ms of the timed check in each, the checks made ahead per second and how late the loop
+woke from a 5 ms sleep (the gateway's loop reads every stream and hands out the checks). One run;
 compare its rows as ratios (the machine is shared). ``--blas N`` gives numpy's OpenBLAS N threads (heedful's
 gateway and quiz take 1: ``shared/blas.py``); run it with 1 and with the cores, back to back, to compare.
 """
@@ -71,7 +73,14 @@ async def _row(run: Callable[[bool], Awaitable[None]], seconds: float, ahead: in
             await run(False)
             made[0] += 1
 
-    writers = [asyncio.create_task(write_ahead()) for _ in range(ahead)]
+    async def probe() -> None:  # how late the gateway's loop wakes (it reads every stream and hands out the checks)
+        while not stop.is_set():
+            before = time.monotonic()
+            await asyncio.sleep(0.005)
+            late.append(1000 * (time.monotonic() - before - 0.005))
+
+    late: list[float] = []
+    writers = [asyncio.create_task(write_ahead()) for _ in range(ahead)] + [asyncio.create_task(probe())]
     await asyncio.sleep(0.5)
     timed: list[float] = []
     started = time.monotonic()
@@ -82,32 +91,32 @@ async def _row(run: Callable[[bool], Awaitable[None]], seconds: float, ahead: in
         await asyncio.sleep(0.05)
     stop.set()
     await asyncio.gather(*writers)
-    return timed, made[0] / (time.monotonic() - started)
+    return timed, made[0] / (time.monotonic() - started), late
 
 
-async def _bench(seconds: float, rounds: int, ahead: int) -> None:
-    level, below = CheckThreads(background_nice=0), CheckThreads()
+async def _bench(seconds: float, rounds: int, ahead: int, levels: list[int]) -> None:
+    pools = {n: CheckThreads(background_nice=n) for n in [0, *levels]}
 
     async def one_pool(urgent: bool) -> None:
         await asyncio.to_thread(_check)
 
     arrangements: dict[str, Callable[[bool], Awaitable[None]]] = {
         "one pool": one_pool,
-        "apart, level": lambda urgent: level.run(urgent, _check),
-        f"apart, below (+{embedded.BACKGROUND_NICE})": lambda urgent: below.run(urgent, _check),
+        **{f"apart, background +{n}": (lambda urgent, pool=pool: pool.run(urgent, _check)) for n, pool in pools.items()},
     }
-    results: dict[str, tuple[list[float], list[float]]] = {name: ([], []) for name in arrangements}
+    results: dict[str, tuple[list[float], list[float], list[float]]] = {name: ([], [], []) for name in arrangements}
     for _ in range(rounds):
         for name, run in arrangements.items():
-            timed, rate = await _row(run, seconds, ahead)
+            timed, rate, late = await _row(run, seconds, ahead)
             results[name][0].extend(timed)
             results[name][1].append(rate)
-    print(f"{'arrangement':<26} {'n':>4} {'p50 ms':>7} {'p95 ms':>7} {'p99 ms':>7} {'ahead/s':>8}")
-    for name, (timed, rates) in results.items():
+            results[name][2].extend(late)
+    print(f"{'arrangement':<26} {'n':>4} {'p50 ms':>7} {'p95 ms':>7} {'p99 ms':>7} {'ahead/s':>8} {'loop late p50/p99 ms':>21}")
+    for name, (timed, rates, late) in results.items():
         print(f"{name:<26} {len(timed):4d} {pct(timed, 0.5):7.1f} {pct(timed, 0.95):7.1f} {pct(timed, 0.99):7.1f}"
-              f" {sum(rates) / len(rates):8.1f}")
-    level.shutdown()
-    below.shutdown()
+              f" {sum(rates) / len(rates):8.1f} {pct(late, 0.5):10.1f}/{pct(late, 0.99):.1f}")
+    for pool in pools.values():
+        pool.shutdown()
 
 
 def main() -> None:
@@ -117,6 +126,8 @@ def main() -> None:
     parser.add_argument("--ahead", type=int, default=6, help="checks of replies made ahead running at once")
     parser.add_argument("--busy", type=int, default=1, help="busy loops at the model server's urgent level")
     parser.add_argument("--blas", type=int, help="numpy's OpenBLAS threads (default: heedful's, 1)")
+    parser.add_argument("--levels", type=int, nargs="+", default=[embedded.BACKGROUND_NICE],
+                        help="background nice offsets to compare beside +0 (default: the gateway's)")
     args = parser.parse_args()
     gate.prepare()
     for _ in range(20):
@@ -128,7 +139,7 @@ def main() -> None:
     print(f"check threads bench: {os.cpu_count()} cores, {args.ahead} checks ahead at once, {args.busy} busy loop(s)"
           f" at +{embedded.URGENT_NICE}, OpenBLAS threads {os.environ.get('OPENBLAS_NUM_THREADS')}, load {os.getloadavg()[0]:.1f}")
     try:
-        asyncio.run(_bench(args.seconds, args.rounds, args.ahead))
+        asyncio.run(_bench(args.seconds, args.rounds, args.ahead, args.levels))
     finally:
         stop.set()
         for spinner in spinners:
