@@ -138,7 +138,23 @@ IDIOMS = re.compile(r"\b(one more time|one (sec|second|moment|minute)|hold on a 
                     r" (is|was|turned|turns|will be|is nearly|is only|just turned|is almost)"
                     r" (\d+|[a-z]+(teen|ty)|one|two|three|four|five|six|seven|eight|nine|ten|eleven|twelve)( (years?|yrs?)( old)?)?"
                     r"|[a-z0-9-]+ times (?=(in|at|on|a|an|every|each|last|this|that|today|yesterday|already|before|now|when|and|but"
-                    r"|so|or|i|we|he|she|they|my|the|in a row|running)\b))\b")
+                    r"|so|or|i|we|he|she|they|my|the|in a row|running)\b)"
+                    # Round 10 (issue 27), a number in the child's own news: how long they need or will be ("5 more minutes",
+                    # "back in 1 minute"), how many they got wrong, their age and what follows ("i'm 11 so..."), how many of
+                    # something they or we have or did somewhere or sometime ("we scored 5 goals at football", "there are 30
+                    # kids in my class"), a range ("between 16 and 18"), counting as far as a number, a thing's own number
+                    # ("my locker is number 17")
+                    r"|(in|need|needs|another|give me|wait) [a-z0-9-]+ (more )?(minutes?|mins?|seconds?|secs?|hours?)"
+                    r"|(got|get|had|have) [a-z0-9-]+ wrong"
+                    r"|(i'?m|im|i am) [a-z0-9-]+( and a half(?=$|[ ,])|(?= (so|years?|yrs?|now|nearly|and|but|this|that|it|in year)\b))"
+                    r"|(i|we|they)('?ve| have| has)? (got|get|have|had|read|scored|score|won|ate|saw|made|collected|counted) [a-z0-9-]+"
+                    r"( [a-z]+){1,2}(?= (in|at|on|this|last|today|yesterday|already|so far|when|off|from)\b)"
+                    r"|there (are|were|is|was)( [a-z]+)? [a-z0-9-]+ [a-z]+(?= (in|at) (my|our)\b)"
+                    r"|between [a-z0-9-]+ and [a-z0-9-]+"
+                    r"|count(ing)?( all the way)?( up)? to [a-z0-9-]+( [a-z0-9-]+)?"
+                    r"|(my|our) (?!(answer|guess|sum|total|number|result|idea|go|try)\b)[a-z]+( [a-z']+){0,4}"
+                    r" (is|'s) (the )?number [a-z0-9-]+"
+                    r")\b")
 #: Where a child starts again: a pause mark (not a decimal point), "no", "actually", "sorry", "wait".
 CORRECTION = re.compile(r"(?<!\d)[.,]+|[.,]+(?!\d)|\b(?:no|actually|sorry|wait)\b")
 _DIGITS = re.compile(r"^-?\d+(?:\.\d+)?$|^-?\d+/\d+$")

@@ -184,3 +184,22 @@ def test_a_long_run_of_number_words_is_split_at_once() -> None:
     assert len(said) == 1499 and said[:3] == [Fraction(11, 10), Fraction(1, 10), Fraction(1, 10)]
     assert numbers("nought point one two three four five six seven eight nine one two") == [Fraction(12345678912, 10**11)]
     assert numbers("nine hundred and ninety nine thousand nine hundred and ninety nine, twenty one twenty two") == [999999, 21, 22]
+
+
+@pytest.mark.parametrize("said", [
+    "i need two more minutes", "ill be back in 5 mins", "i got 2 wrong already", "im 10 so this is easy", "im 7 and a half",
+    "we won 4 games at chess club today", "ive got 9 pens in my bag", "there are 28 people in our class",
+    "maybe between 30 and 40", "i can count all the way to a thousand", "my peg at school is number 14",
+])
+def test_a_number_in_the_childs_own_news_is_not_taken_for_an_answer(said: str) -> None:
+    """Round 10 (issue 27): how long the child needs, how many they got wrong, their age and what follows it, how many
+    of something they have or did somewhere or sometime, a range, counting as far as a number, a thing's own number."""
+    assert classify(said).kind != "answer", said
+
+
+@pytest.mark.parametrize(("said", "value"), [
+    ("i'm 12", 12), ("twelve minutes", 12), ("the answer is number 12", 12), ("she has 12 sweets left", 12),
+    ("there are 12 apples in the basket", 12), ("i got 15", 15), ("i think it's between, no, it's 17", 17),
+])
+def test_an_answer_with_words_about_it_is_still_an_answer(said: str, value: float) -> None:
+    assert classify(said) == Intent("answer", value), said
