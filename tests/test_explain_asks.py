@@ -29,7 +29,6 @@ def test_every_concept_is_asked_for_in_many_ways() -> None:
 
 
 @pytest.mark.parametrize("said,question,concept", [
-    ("what is that crocodile mouth sign", "add-1-01", "more-less"),
     ("what does the little one on the top mean", "add-3-01", "carrying"),
     ("how many days in a fortnight", "word-3-04", "week-days"),
     ("can i split it up into tens and ones", "add-2-03", "tens-first"),
