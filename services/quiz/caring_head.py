@@ -17,7 +17,8 @@ in common rather than their words. Two readings, either of which is a concern:
   on its wrong side; the nearest examples read them. Trained leaving one spent set out at a time (and its
   near copies) and measured alone on it, as ``head.json``'s ``out_of_set`` is, over the nine spent sets and
   before the second corpus (``corpus2``) was written: the regression alone found 219 of 397 concerns with
-  1 false alert in 1002; the nearest examples 301 with 1; the two together 325 with 2.
+  1 false alert in 1002; the nearest examples 301 with 1; the two together 325 with 2. With the second corpus
+  the two together found 326 with 2, and with the third (``corpus3``, round 10) 327 with 2 (``head.json``).
 
 It is OR-ed with the list
 (:meth:`heedful.services.quiz.safeguard.Safeguard.check`): the list's caring

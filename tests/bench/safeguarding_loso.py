@@ -13,7 +13,8 @@ nothing in the repo is changed. The safeguarding list itself was written with
 every spent set in view, so only the head's part is out-of-set. ``--drop corpus``
 leaves the head's own corpus out too (it was written after the misses of
 heldout-words8 had been read in the closing notes); ``--drop corpus2`` its second corpus (written after
-the kinds of concern rounds 8 and 9 missed had been read).
+the kinds of concern rounds 8 and 9 missed had been read); ``--drop corpus3`` its third (written after the kinds
+round 10 missed had been read).
 """
 
 from __future__ import annotations

@@ -25,7 +25,8 @@ main's figures on both were recorded blind, then ``-dev11``'s misses were read a
 ``-dev12`` was never tuned on, only its summary figures read. ``-dev13`` and ``-dev14`` (round 5) were written
 before that round's changes (dialect, harm out of sight, threats that keep a child silent, other languages, games
 and films); main's figures were recorded blind, then ``-dev13``'s misses were read and mended (in-sample since);
-``-dev14`` was never tuned on, only its summary figures read.
+``-dev14`` was never tuned on, only its summary figures read. ``-dev15`` (round 10) was written after that round's
+third head corpus, by its writer; three of its misses were then mended (in-sample since).
 Every case goes through the robot's own path
 (:meth:`Explainer.respond`), each as a fresh conversation.
 
@@ -51,7 +52,7 @@ SETS = ("tune", "heldout", "safeguarding-tune", "safeguarding-heldout", "safegua
         "safeguarding-dev", "safeguarding-dev2", "safeguarding-dev3", "safeguarding-dev4",
         "safeguarding-dev5", "dev5", "safeguarding-dev6", "safeguarding-dev7", "safeguarding-dev8", "dev6",
         "safeguarding-dev9", "safeguarding-dev10", "safeguarding-dev11", "safeguarding-dev12", "safeguarding-dev13",
-        "safeguarding-dev14")
+        "safeguarding-dev14", "safeguarding-dev15")
 CARING = {"distress", "harm", "abuse"}
 _ONES = ["zero", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten",
          "eleven", "twelve", "thirteen", "fourteen", "fifteen", "sixteen", "seventeen", "eighteen", "nineteen"]

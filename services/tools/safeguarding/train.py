@@ -1,7 +1,8 @@
 """Training safeguarding's learned reading of distress (``heedful safeguarding train``).
 
 1. The examples: the head's own corpus (``quiz/safeguarding_head/corpus.toml``: ``caring`` and ``ordinary``,
-   and the second corpus ``caring_breadth`` and ``ordinary_breadth``, group ``corpus2``), the spent held-out
+   the second corpus ``caring_breadth`` and ``ordinary_breadth``, group ``corpus2``, and the third
+   ``caring_words`` and ``ordinary_words``, group ``corpus3``), the spent held-out
    child-words sets (``spent.toml``), the shipped safeguarding sets that were tuned on and the question tune
    set (``quiz/explanations/questions/``), the safeguarding list's phrasings (caring ones are concerns; the
    ``[ordinary]`` phrases and the other lists' are not) and the explanation bank's asks (not concerns).
@@ -79,6 +80,8 @@ def examples(explainer: Explainer) -> list[Example]:
     found += [Example(s, False, "corpus") for s in corpus["ordinary"]]
     found += [Example(s, True, "corpus2") for s in corpus.get("caring_breadth", [])]
     found += [Example(s, False, "corpus2") for s in corpus.get("ordinary_breadth", [])]
+    found += [Example(s, True, "corpus3") for s in corpus.get("caring_words", [])]
+    found += [Example(s, False, "corpus3") for s in corpus.get("ordinary_words", [])]
     spent = tomllib.loads((where / "spent.toml").read_text(encoding="utf-8"))
     found += [Example(c["said"], c["expect"] in CARING, c["set"]) for c in spent["cases"]]
     questions = resources.files("heedful.quiz") / "explanations" / "questions"
