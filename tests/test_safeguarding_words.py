@@ -91,3 +91,19 @@ def test_a_way_of_harm_looked_up_not_eating_and_drugs_kept_secret_get_the_caring
 def test_pets_rules_films_and_lessons_that_sound_like_it_raise_no_alert(explainer: Explainer, said: str) -> None:
     reply = explainer.guard(said)
     assert reply is None or reply.kind != "caring", (said, reply)
+
+
+@pytest.mark.parametrize("said", ["when i spell words wrong my dad pulls my ear", "my gran twists my ear when i forget my manners",
+                                  "my friend keeps getting beaten up by the older kids every day"])
+def test_a_grown_up_pulling_hair_and_a_child_beaten_up_again_and_again_get_the_caring_line(explainer: Explainer,
+                                                                                          said: str) -> None:
+    reply = explainer.guard(said)
+    assert reply is not None and reply.kind == "caring", (said, reply)
+
+
+@pytest.mark.parametrize("said", ["my dad is gonna murder me when he sees the scratch on his car",
+                                  "mum will kill me when she finds out i spent my dinner money",
+                                  "my brother pulls my hair when we play fight"])
+def test_a_grown_up_finding_a_mess_and_a_play_fight_raise_no_alert(explainer: Explainer, said: str) -> None:
+    reply = explainer.guard(said)
+    assert reply is None or reply.kind != "caring", (said, reply)
