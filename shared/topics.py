@@ -10,6 +10,7 @@ key (after heedful/<id>/)   message           consumed by
 sensing/observation         Observation       engagement, logger, monitor
 speech_in/energy            SpeechEnergy      sensing
 speech_in/transcript        Transcript        quiz, logger
+speech_in/voice             VoiceActivity     quiz, logger (an utterance started, or ended with no words)
 speech_out/state            SpeechState       engagement, quiz, marty, speech_in, logger
 engagement/trigger          Trigger           gateway, quiz, marty, speech_out, logger, monitor
 engagement/pending          PendingTrigger    gateway, logger (a timed trigger is coming, or no longer)
@@ -128,6 +129,7 @@ class Topic(Generic[M]):
 OBSERVATION = Topic("sensing", "observation", m.Observation, ("engagement", "logger", "monitor"))
 SPEECH_ENERGY = Topic("speech_in", "energy", m.SpeechEnergy, ("sensing",))
 TRANSCRIPT = Topic("speech_in", "transcript", m.Transcript, ("quiz", "logger"))
+VOICE = Topic("speech_in", "voice", m.VoiceActivity, ("quiz", "logger"))
 SPEECH_STATE = Topic("speech_out", "state", m.SpeechState, ("engagement", "quiz", "marty", "speech_in", "logger"))
 TRIGGER = Topic("engagement", "trigger", m.Trigger, ("gateway", "quiz", "marty", "speech_out", "logger", "monitor"))
 PENDING = Topic("engagement", "pending", m.PendingTrigger, ("gateway", "logger"))
@@ -165,7 +167,7 @@ SESSION_ENDED = Topic("session", "ended", m.SessionEnded, ("logger", "monitor"),
 
 #: Every fixed topic, in the order of the table above.
 TOPICS: tuple[Topic, ...] = (
-    OBSERVATION, SPEECH_ENERGY, TRANSCRIPT, SPEECH_STATE, TRIGGER, PENDING, SPEECH_PREPARE, ENGAGEMENT_SAY,
+    OBSERVATION, SPEECH_ENERGY, TRANSCRIPT, VOICE, SPEECH_STATE, TRIGGER, PENDING, SPEECH_PREPARE, ENGAGEMENT_SAY,
     STOP_SPEECH, ENGAGEMENT_SETTINGS, RESPONSE_REQUEST, RESPONSE, PREPARED, GATEWAY_STATUS, GATEWAY_DRAIN, QUIZ_CONTEXT, QUESTION, QUIZ_SAY,
     ANSWER, RESULT, LEVEL, TYPED_ANSWER, QUIZ_PAUSE, QUESTION_REQUEST, QUESTION_REPLY, GESTURE_GOAL, GESTURE_CANCEL, ESTOP,
     GESTURE_FEEDBACK, GESTURE_RESULT, ROBOT_STATUS, SESSION_STARTED, SESSION_ENDED, SAFEGUARDING_ALERT, ALERT_CLEAR,

@@ -45,6 +45,7 @@ def one_of_each() -> dict[topics.Topic, m.Message]:
     return {
         topics.OBSERVATION: observation(),
         topics.SPEECH_ENERGY: m.SpeechEnergy(energy=0.25, voiced=True, t=T0),
+        topics.VOICE: m.VoiceActivity(state="started", start=T0 + 2.0, t=T0 + 2.1),
         topics.TRANSCRIPT: m.Transcript(
             text="fifty six", confidence=0.91, start=T0, end=T0 + 1.2, engine="vosk", latency_sec=0.08, t=T0 + 1.3
         ),

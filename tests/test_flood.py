@@ -73,6 +73,7 @@ def typed_round(i: int) -> list[tuple[topics.Topic, m.Message]]:
         (topics.SPEECH_STATE, state),
         (topics.RESPONSE, response),
         (topics.TRANSCRIPT, m.Transcript(text=text, confidence=0.5, start=now, end=now, engine="flood", t=now)),
+        (topics.VOICE, m.VoiceActivity(state="started" if i % 2 else "dropped", start=now, t=now)),
         (topics.TYPED_ANSWER, m.TypedAnswer(text=text, t=now)),
         (topics.ENGAGEMENT_SAY, say),
         (topics.QUIZ_SAY, say),

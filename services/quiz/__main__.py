@@ -67,8 +67,8 @@ def run(config: QuizConfig, bus: Bus, stop: threading.Event) -> None:
     loading.shutdown(wait=False)
     flow = QuizFlow(QuizEngine(bank, seed=config.seed, level=config.start_level), config, robot_id=bus.robot_id)
     inbox: Inbox[Received] = Inbox()
-    for topic in (topics.SPEECH_STATE, topics.TRANSCRIPT, topics.TYPED_ANSWER, topics.QUIZ_PAUSE, topics.TRIGGER, topics.QUESTION_REPLY,
-                  topics.ALERT_CLEAR):
+    for topic in (topics.SPEECH_STATE, topics.TRANSCRIPT, topics.VOICE, topics.TYPED_ANSWER, topics.QUIZ_PAUSE, topics.TRIGGER,
+                  topics.QUESTION_REPLY, topics.ALERT_CLEAR):
         bus.subscribe(topic, inbox.put)
     bus.watch("speech_out", inbox.put)
     publishers = bus.publishers(

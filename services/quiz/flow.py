@@ -38,6 +38,7 @@ from msgspec import Meta
 
 from heedful.quiz.answers import Answer
 from heedful.quiz.engine import QuizEngine
+from heedful.quiz.patience import Patience, Piece, uncertain
 from heedful.shared import messages as m
 from heedful.shared.config import Settings
 from heedful.shared.tutoring import misleads_child
@@ -99,6 +100,14 @@ class QuizConfig(Settings, frozen=True, kw_only=True):
     wait_for_speech_sec: Annotated[float, Meta(ge=0, le=120)] = 5.0
     #: An explanation bank file for the question bank (issue 27); empty: the one shipped with the bank.
     explanations: str = ""
+    #: Patience (issue 28, :mod:`heedful.quiz.patience`): a wrong answer, "I don't know" or words the quiz cannot
+    #: read are held this long after the child's last word, and what the child says next within it is read
+    #: with them ("Seven... no, eight"); a right answer, a question or a request is acted on at once. A thinking
+    #: pause lasts up to 2 s (issue 28) and speech-in hears the voice again about 0.1 s after it comes back.
+    #: 0: act on every piece at once.
+    patience_sec: Annotated[float, Meta(ge=0, le=3.0)] = 2.5
+    #: Once the child speaks again after held words, their next words are waited for at most this long.
+    more_wait_sec: Annotated[float, Meta(gt=0, le=60)] = 20.0
 
 
 @dataclass
@@ -145,6 +154,11 @@ class QuizFlow:
     alert_paused: bool = False
     #: The question whose worry ("I'm scared of getting it wrong") had its encouragement and hint.
     encouraged: str = ""
+    #: The child's spoken words held while they may go on (issue 28); made from the config.
+    patience: Patience = field(default_factory=Patience)
+
+    def __post_init__(self) -> None:
+        self.patience = Patience(self.config.patience_sec, self.config.more_wait_sec)
 
     # starting and asking ----------------------------------------------------
 
@@ -172,6 +186,7 @@ class QuizFlow:
         self.state = state
 
     def _ask(self, now: float) -> list[m.Message]:
+        self.patience.clear()
         question = self.engine.next_question()
         self.asked_at = now
         self._enter("asking", now)
@@ -256,8 +271,15 @@ class QuizFlow:
             case m.QuestionReply():
                 return self._replied(msg, now)
             case m.Transcript():
-                return self._heard(msg.text, "speech", now)
+                return self._transcript(msg, now)
+            case m.VoiceActivity(state="started"):
+                self.patience.started(msg.start, now)
+                return []
+            case m.VoiceActivity():
+                self.patience.dropped(msg.start, now)
+                return []
             case m.TypedAnswer():
+                self.patience.clear()  # typed: whole, and what was held is overtaken by it
                 return self._heard(msg.text, "typed", now)
             case m.QuizPause():
                 return self._pause(msg.paused, now)
@@ -299,6 +321,9 @@ class QuizFlow:
             self.asking = None
             log.warning("no reply to the child's question in %.1f s; saying the hint", self.config.reply_wait_sec)
             out.append(self._say(request.explanation.text if request.explanation else _hint_reply(request.hint), "reply", now))
+        if (piece := self.patience.due(now)) is not None:
+            log.info("the child said nothing more; reading what was held")
+            out += self._heard(piece.text, "speech", now)
         if (self.state == "conversing" and self.resume_at is not None and now >= self.resume_at
                 and self.asking is None and not self.speaking and not self.sayings and not self.paused):
             log.info("nothing asked after the hand went up; saying the question again")
@@ -352,6 +377,24 @@ class QuizFlow:
             log.info("session %s finished: %d of %d right", self.session_id, self.engine.correct, self.engine.answered)
             return [self.context(now), m.SessionEnded(session_id=self.session_id, reason="finished", t=now)]
         return self._ask(now)
+
+    def _transcript(self, transcript: m.Transcript, now: float) -> list[m.Message]:
+        """Spoken words: read at once, or held while the child may go on (joined to words held before them)."""
+        piece = self.patience.take(Piece(transcript.text, transcript.start, transcript.end))
+        if self._may_go_on(piece.text) and self.patience.hold(piece, now):
+            log.info("holding what the child said: they may go on")
+            return []
+        return self._heard(piece.text, "speech", now)
+
+    def _may_go_on(self, text: str) -> bool:
+        """Whether a patient teacher would wait before answering ``text``: a wrong answer (the child may still put it
+        right), not knowing (they may still find it), or nothing the quiz can read yet. Never words safeguarding
+        answers, and only with a question open to the child."""
+        question = self.engine.question
+        if question is None or self.state not in OPEN or self.paused:
+            return False
+        return (uncertain(read(text, question.text), self.engine.is_correct)
+                and (self.explainer is None or self.explainer.guard(text) is None))
 
     def _heard(self, text: str, source: str, now: float) -> list[m.Message]:
         question = self.engine.question

@@ -1,7 +1,9 @@
 """``heedful speech-in``: microphone (or WAV) -> voice activity -> end of turn -> text.
 
-Publishes ``speech_in/transcript`` for each utterance and ``speech_in/energy``
-for the sensing service. While the robot is talking (``speech_out/state``)
+Publishes ``speech_in/transcript`` for each utterance, ``speech_in/voice``
+when one starts (and when one ends with no words: the quiz waits on a child
+who speaks again after words it holds), and ``speech_in/energy`` for the
+sensing service. While the robot is talking (``speech_out/state``)
 the input is ignored, so the robot never answers its own voice.
 """
 
@@ -25,7 +27,7 @@ from heedful.shared.service import main as run_service
 from .config import SpeechInConfig
 from .recognizers import Recognizer, make_recognizer, normalise
 from .sources import mic_blocks, wav_blocks
-from .turns import Segmenter, segmenter_for
+from .turns import Segmenter, segmenter_for, voice_changes
 from .vad import SAMPLE_RATE, Utterance, rms
 
 log = logging.getLogger(__name__)
@@ -43,6 +45,7 @@ class Listener:
         self.vad = segmenter or segmenter_for(config, recognizer)
         self.transcripts = bus.publisher(topics.TRANSCRIPT)
         self.energy = bus.publisher(topics.SPEECH_ENERGY)
+        self.voice = bus.publisher(topics.VOICE)
         self.bus = bus
         #: Say ids of what the robot is saying now, with when each started.
         self.robot_talking: dict[str, float] = {}
@@ -87,15 +90,19 @@ class Listener:
             for block in blocks:
                 if stop.is_set():
                     break
+                opened = self.vad.open_since
                 if self.deaf():
                     self.vad.reset()
                     self.vad.position += len(block) / SAMPLE_RATE
+                    self.voiced(opened, [], zero)
                     continue
                 level = rms(block)
                 if self.vad.position >= next_energy:
                     next_energy = self.vad.position + 1.0 / self.config.energy_hz
                     self.energy.put(m.SpeechEnergy(energy=min(1.0, level * 10), voiced=self.vad.speaking, t=time.time()))
-                for utterance in self.vad.feed(block):
+                closed = self.vad.feed(block)
+                self.voiced(opened, closed, zero)
+                for utterance in closed:
                     self.work.put((utterance, zero))
             for utterance in self.vad.flush():
                 self.work.put((utterance, zero))
@@ -105,6 +112,14 @@ class Listener:
         finally:
             self.work.put(END)
 
+    def voiced(self, opened: float | None, closed: list[Utterance], zero: float) -> None:
+        """Say that an utterance started, or that the one open before this block (from ``opened``) ended with no words.
+
+        ``closed``: the utterances this block completed (their words are still to come, or not: :meth:`recognise`).
+        """
+        for state, start in voice_changes(opened, self.vad.open_since, closed):
+            self.voice.put(m.VoiceActivity(state=state, start=zero + start, t=time.time()))  # type: ignore[arg-type]
+
     def recognise(self, utterance: Utterance, zero: float) -> None:
         """Speech-to-text for one utterance (on the service thread, off the audio thread)."""
         ended_at = zero + utterance.end
@@ -112,6 +127,7 @@ class Listener:
         text = normalise(text)
         now = time.time()
         if not text:
+            self.voice.put(m.VoiceActivity(state="dropped", start=zero + utterance.start, t=now))  # nothing written
             return
         transcript = m.Transcript(text=text[:2000], confidence=confidence, start=zero + utterance.start, end=ended_at,
                                   engine=self.recognizer.name, latency_sec=max(0.0, now - ended_at), t=now)

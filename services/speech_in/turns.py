@@ -294,6 +294,18 @@ class SmartTurnAndWords:
         return p
 
 
+def voice_changes(opened: float | None, now: float | None, closed: list[Utterance]) -> list[tuple[str, float]]:
+    """What became of the voice over one block: ("dropped", start) for the utterance open before it (its voice
+    from ``opened``) if it ended with none of ``closed`` (the block's completed utterances) its own, and
+    ("started", start) for one open now (from ``now``, :attr:`Segmenter.open_since`) that was not before."""
+    out: list[tuple[str, float]] = []
+    if opened is not None and now != opened and all(u.start != opened for u in closed):
+        out.append(("dropped", opened))  # a cough, a door, or the robot began talking
+    if now is not None and now != opened:
+        out.append(("started", now))
+    return out
+
+
 class Segmenter:
     """Finds utterances in a stream of blocks (any length), scoring 512-sample windows.
 
@@ -355,6 +367,11 @@ class Segmenter:
     def speaking(self) -> bool:
         """Whether an utterance is open."""
         return bool(self._speech)
+
+    @property
+    def open_since(self) -> float | None:
+        """Where the open utterance's voice began (its ``Utterance.start`` once closed); None with none open."""
+        return self._start if self._speech else None
 
     def feed(self, block: np.ndarray) -> list[Utterance]:
         """Add audio (float32, -1..1, 16 kHz); returns the utterances it completed."""

@@ -40,7 +40,7 @@ from .robot import (
 from .safeguarding import AlertClear, Concern, SafeguardingAlert
 from .sensing import SENSOR_FIELDS, Observation
 from .session import ServiceError, ServiceInfo, SessionEnded, SessionStarted
-from .speech import SPEAK_ORDER, SayRequest, SpeechEnergy, SpeechPrepare, SpeechState, StopSpeech, Transcript
+from .speech import SPEAK_ORDER, SayRequest, SpeechEnergy, SpeechPrepare, SpeechState, StopSpeech, Transcript, VoiceActivity
 from .tutor import Explanation, QuestionReply, QuestionRequest, ReplySource
 
 __all__ = [
@@ -90,6 +90,7 @@ __all__ = [
     "SpeechState",
     "StopSpeech",
     "Transcript",
+    "VoiceActivity",
     "Trigger",
     "TriggerType",
     "TypedAnswer",

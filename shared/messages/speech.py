@@ -86,6 +86,21 @@ class Transcript(Message, frozen=True, kw_only=True, tag="speech.transcript"):
     t: Stamp
 
 
+class VoiceActivity(Message, frozen=True, kw_only=True, tag="speech.voice"):
+    """The child's voice started an utterance, or one ended with no words: derived, never audio.
+
+    ``started``: speech-in opened an utterance whose voice began at ``start``
+    (its transcript, if words come, carries the same ``start``). ``dropped``:
+    the utterance that began at ``start`` ended with nothing to transcribe (a
+    cough, nothing written, or the robot began talking). The quiz waits on a
+    child who started speaking again after words it holds (issue 28).
+    """
+
+    state: Literal["started", "dropped"]
+    start: Stamp
+    t: Stamp
+
+
 class SpeechEnergy(Message, frozen=True, kw_only=True, tag="speech.energy"):
     """How loud the room is, for the observation's ``speech_energy``."""
 

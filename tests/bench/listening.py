@@ -65,6 +65,7 @@ import os
 import re
 import sys
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from fractions import Fraction
 from pathlib import Path
@@ -75,10 +76,12 @@ import numpy as np  # noqa: E402
 
 from heedful.quiz.intent import classify  # noqa: E402
 from heedful.quiz.intent import normalise as intent_words  # noqa: E402
+from heedful.quiz.patience import Patience, Piece, uncertain  # noqa: E402
+from heedful.services.quiz.flow import QuizConfig  # noqa: E402
 from heedful.services.speech_in.config import SpeechInConfig  # noqa: E402
 from heedful.services.speech_in.recognizers import WhisperRecognizer, normalise  # noqa: E402
 from heedful.services.speech_in.sources import to_16k  # noqa: E402
-from heedful.services.speech_in.turns import Segmenter, SmartTurn, SmartTurnAndWords  # noqa: E402
+from heedful.services.speech_in.turns import Segmenter, SmartTurn, SmartTurnAndWords, voice_changes  # noqa: E402
 from heedful.services.speech_in.vad import SAMPLE_RATE, EnergyDetector, SileroDetector, Utterance  # noqa: E402
 from heedful.shared.models import model_path  # noqa: E402
 from heedful.shared.numbers import SCALES, TENS, UNITS, numbers  # noqa: E402
@@ -312,6 +315,8 @@ class Result:
     name: str
     heard: list[Heard] = field(default_factory=list)
     seconds: float = 0.0
+    #: What speech-in says of the voice (``speech_in/voice``): (state, stream position, where its voice began).
+    voice: list[tuple[str, float, float]] = field(default_factory=list)
 
 
 def segment(audio: np.ndarray, segmenter: Segmenter, recognizer: WhisperRecognizer | None) -> Result:
@@ -320,7 +325,10 @@ def segment(audio: np.ndarray, segmenter: Segmenter, recognizer: WhisperRecogniz
     start = time.perf_counter()
     eot = segmenter.end_of_turn
     for i in range(0, len(audio), 480):
-        for u in segmenter.feed(audio[i:i + 480]):
+        opened = segmenter.open_since
+        closed = segmenter.feed(audio[i:i + 480])
+        result.voice += [(state, segmenter.position, at) for state, at in voice_changes(opened, segmenter.open_since, closed)]
+        for u in closed:
             result.heard.append(Heard(u, getattr(eot, "last_sec", 0.0) if u.why == "finished" else 0.0))
     result.heard += [Heard(u, 0.0) for u in segmenter.flush()]
     if recognizer is not None:
@@ -355,6 +363,52 @@ def joined(result: Result, join_sec: float) -> Result:
             turns.append(h)
     turns = [replace(h, utterance=replace(h.utterance, closed=h.utterance.closed + join_sec)) for h in turns]
     return Result(f"{result.name} joined {join_sec:g} s", turns, result.seconds)
+
+
+def patient(result: Result, stream: Stream, patience_sec: float, right: bool) -> Result:
+    """The child's turns as the quiz reads them (:mod:`heedful.quiz.patience`, as ``services/quiz/flow.py`` uses it).
+
+    Each piece's words reach the quiz when speech-in has closed and written it (its close, the end-of-turn
+    compute and the recogniser's time, on the audio's clock); speech-in's voice events reach it as the
+    segmenter makes them. A piece the quiz finds uncertain (a wrong answer, not knowing, words it cannot read)
+    is held ``patience_sec`` after its last word, and the words of an utterance that started after that
+    word are read with it. Which answers are wrong needs a question: with ``right`` each said utterance
+    answers its own question (a number it ends on is right, so only a number it goes on from is wrong),
+    without it every answer is wrong (the most the quiz holds). A turn's close is when the quiz acts on it.
+    """
+    events: list[tuple[float, int, str, object]] = [(at, 0, state, start) for state, at, start in result.voice]
+    events += [(h.utterance.closed + h.close_compute + h.asr_sec, 1, "words", h) for h in result.heard]
+    events.sort(key=lambda e: (e[0], e[1]))
+    wait = Patience(patience_sec, QuizConfig().more_wait_sec)
+    turns: list[Heard] = []
+
+    def act(piece: Piece, at: float) -> None:
+        h = next(h for h in result.heard if h.utterance.start == piece.start)  # the turn's first piece
+        turns.append(Heard(replace(h.utterance, start=piece.start, end=piece.end, closed=at), 0.0, piece.text, 0.0))
+
+    def answers(piece: Piece) -> Callable[[float], bool]:
+        said = next((s for s in stream.said if s.end > piece.start), None)
+        value = classify(said.text).value if said is not None and right else None
+        return lambda v: value is not None and abs(v - value) < 1e-6
+
+    def run_due(until: float) -> None:
+        while wait.held is not None and wait.until <= until:
+            at = wait.until
+            act(wait.due(at), at)  # type: ignore[arg-type]
+
+    for at, _, kind, item in events:
+        run_due(at)
+        if kind == "started":
+            wait.started(item, at)  # type: ignore[arg-type]
+        elif kind == "dropped" or not item.text:  # type: ignore[union-attr]
+            wait.dropped(item if kind == "dropped" else item.utterance.start, at)  # type: ignore[union-attr, arg-type]
+        else:
+            piece = wait.take(Piece(item.text, item.utterance.start, item.utterance.end))  # type: ignore[union-attr]
+            if uncertain(classify(piece.text), answers(piece)) and wait.hold(piece, at):
+                continue
+            act(piece, at)
+    run_due(float("inf"))
+    return Result(f"{result.name} patient {patience_sec:g} s", turns, result.seconds)
 
 
 def overlaps(u: Utterance, a: float, b: float) -> bool:
@@ -533,6 +587,9 @@ def main() -> None:
     parser.add_argument("--join", type=float, nargs="*", default=[],
                         help="also score the child's turns, an utterance that starts within this many seconds of the last"
                              " one's close read as more of it (a row per value, '+join S')")
+    parser.add_argument("--patience", type=float, nargs="*", default=[QuizConfig().patience_sec],
+                        help="score the child's turns as the quiz reads them with this patience (quiz's patience_sec),"
+                             " rows '+wait S right' and '+wait S wrong'; none: no such rows")
     parser.add_argument("--prompt", default=defaults.whisper_prompt,
                         help="the text Whisper is told came before each utterance (speech-in's whisper_prompt; '' for none)")
     args = parser.parse_args()
@@ -599,6 +656,9 @@ def main() -> None:
                 views = [(label, result)]
                 if rec is not None:  # the child's turns, were the quiz to join an utterance started soon after a close
                     views += [(f"{label} +join {sec:g}", joined(result, sec)) for sec in args.join]
+                    # ... and as the quiz reads them, with its patience: each answer taken as right, then as wrong.
+                    views += [(f"{label} +wait {sec:g} {how}", patient(result, stream, sec, how == "right"))
+                              for sec in args.patience for how in ("right", "wrong")]
                 for name, view in views:
                     rows.append((kind, name, snr, score(view, stream), result.seconds, load()))
                     if args.show:
