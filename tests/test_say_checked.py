@@ -163,6 +163,9 @@ def test_every_sentence_the_quiz_and_the_voice_file_say_passes_the_guard_unchang
                 now += 2
                 answer = ["I don't know", flow.engine.expected(), "a hundred and one"][turn % 3]
                 out += flow.handle(heard(str(answer), now), now)
+                if not says(out):  # a wrong answer or "I don't know" waits while the child may go on (issue 28)
+                    now += QuizConfig().patience_sec
+                    out += flow.tick(now)
     assert len(spoken) > 40
     for request in spoken:
         checked, why = guard.check(request, "quiz")

@@ -31,6 +31,7 @@ import logging
 import platform
 import statistics
 import uuid
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Annotated
 
@@ -393,8 +394,7 @@ class QuizFlow:
         question = self.engine.question
         if question is None or self.state not in OPEN or self.paused:
             return False
-        return (uncertain(read(text, question.text), self.engine.is_correct)
-                and (self.explainer is None or self.explainer.guard(text) is None))
+        return may_go_on(text, question.text, self.engine.is_correct) and (self.explainer is None or self.explainer.guard(text) is None)
 
     def _heard(self, text: str, source: str, now: float) -> list[m.Message]:
         question = self.engine.question
@@ -571,6 +571,14 @@ class QuizFlow:
     def alerts_again(self, now: float) -> list[m.Message]:
         """The standing alerts, every few seconds, for a teacher's page that joined late."""
         return list(self.alerts.again(now)) if self.alerts else []
+
+
+def may_go_on(text: str, question: str, right: Callable[[float], bool]) -> bool:
+    """Whether the child's words so far are uncertain (:func:`heedful.quiz.patience.uncertain`) as the quiz reads
+    them for ``question`` (its text): a wrong answer, not knowing, or nothing it can read, except a remark of the
+    child's own ("we went to my nan's on Sunday"), which is answered at once as before."""
+    intent = read(text, question)
+    return uncertain(intent, right) and not (intent.kind == "unclear" and remark(text))
 
 
 def _hint_reply(hint: str) -> str:

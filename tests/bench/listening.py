@@ -76,8 +76,8 @@ import numpy as np  # noqa: E402
 
 from heedful.quiz.intent import classify  # noqa: E402
 from heedful.quiz.intent import normalise as intent_words  # noqa: E402
-from heedful.quiz.patience import Patience, Piece, uncertain  # noqa: E402
-from heedful.services.quiz.flow import QuizConfig  # noqa: E402
+from heedful.quiz.patience import Patience, Piece  # noqa: E402
+from heedful.services.quiz.flow import QuizConfig, may_go_on  # noqa: E402
 from heedful.services.speech_in.config import SpeechInConfig  # noqa: E402
 from heedful.services.speech_in.recognizers import WhisperRecognizer, normalise  # noqa: E402
 from heedful.services.speech_in.sources import to_16k  # noqa: E402
@@ -404,7 +404,7 @@ def patient(result: Result, stream: Stream, patience_sec: float, right: bool) ->
             wait.dropped(item if kind == "dropped" else item.utterance.start, at)  # type: ignore[union-attr, arg-type]
         else:
             piece = wait.take(Piece(item.text, item.utterance.start, item.utterance.end))  # type: ignore[union-attr]
-            if uncertain(classify(piece.text), answers(piece)) and wait.hold(piece, at):
+            if may_go_on(piece.text, "", answers(piece)) and wait.hold(piece, at):
                 continue
             act(piece, at)
     run_due(float("inf"))
