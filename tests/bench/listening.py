@@ -2,13 +2,29 @@
 
     ./run bench listening [--snr 20 10 5] [--recognizers whisper-tiny.en whisper-base] [--items N] [--part tune|held-out]
                           [--said FILE] [--noise both|babble|fan ...] [--open-factor F --hold-factor F] [--prompt TEXT] [--show]
-                          [--join S ...] [--pre-roll S]
+                          [--join S ...] [--patience S ...] [--pre-roll S]
 
 ``--join S ...`` adds, per run with transcripts, a row for the child's turns
 as a quiz would read them were it to take an utterance that starts within S
 seconds of the last one's close as more of the same turn (the wait of S
 counted in the close and transcript figures). ``--pre-roll`` sets the audio
 kept before an utterance's first voiced window.
+
+``--patience S ...`` (by default the quiz's ``patience_sec``, 2.5 s) adds, per
+run with transcripts, rows for the child's turns as the quiz reads them
+(:mod:`heedful.quiz.patience`, with the quiz's own rule, ``may_go_on``): a
+piece it finds uncertain (a wrong answer, not knowing, words it cannot read)
+is held S s after its last word, and the words of an utterance speech-in
+starts after that word are read with it as one turn. Which answers are wrong
+needs a question: "+wait S right" takes each said utterance's own answer as
+the question's (so only a number the child goes on from is wrong), "+wait S
+wrong" takes every answer as wrong (the most the quiz holds). In those rows a
+said utterance is cut in two when more than one of the quiz's turns overlaps
+its voice (a piece held and joined with the next is one turn, as the child
+hears it answered once), merged when one turn overlaps two, and its
+transcript latency is from the end of its voice to when the quiz acts (the
+close, the end-of-turn compute, the recogniser and the wait). A third table
+splits that latency between the turns acted on at once and those held.
 
 ``--said FILE`` reads the utterances from a file instead of ``SAID`` (one a
 line, "|" a pause inside one, blank lines and lines starting with "#"
@@ -308,6 +324,8 @@ class Heard:
     close_compute: float
     text: str | None = None
     asr_sec: float = 0.0
+    #: The quiz held it while the child might go on (a ``+wait`` row's turn).
+    held: bool = False
 
 
 @dataclass
@@ -382,9 +400,9 @@ def patient(result: Result, stream: Stream, patience_sec: float, right: bool) ->
     wait = Patience(patience_sec, QuizConfig().more_wait_sec)
     turns: list[Heard] = []
 
-    def act(piece: Piece, at: float) -> None:
+    def act(piece: Piece, at: float, held: bool = False) -> None:
         h = next(h for h in result.heard if h.utterance.start == piece.start)  # the turn's first piece
-        turns.append(Heard(replace(h.utterance, start=piece.start, end=piece.end, closed=at), 0.0, piece.text, 0.0))
+        turns.append(Heard(replace(h.utterance, start=piece.start, end=piece.end, closed=at), 0.0, piece.text, 0.0, held))
 
     def answers(piece: Piece) -> Callable[[float], bool]:
         said = next((s for s in stream.said if s.end > piece.start), None)
@@ -394,7 +412,7 @@ def patient(result: Result, stream: Stream, patience_sec: float, right: bool) ->
     def run_due(until: float) -> None:
         while wait.held is not None and wait.until <= until:
             at = wait.until
-            act(wait.due(at), at)  # type: ignore[arg-type]
+            act(wait.due(at), at, held=True)  # type: ignore[arg-type]
 
     for at, _, kind, item in events:
         run_due(at)
@@ -406,9 +424,21 @@ def patient(result: Result, stream: Stream, patience_sec: float, right: bool) ->
             piece = wait.take(Piece(item.text, item.utterance.start, item.utterance.end))  # type: ignore[union-attr]
             if may_go_on(piece.text, "", answers(piece)) and wait.hold(piece, at):
                 continue
-            act(piece, at)
+            act(piece, at, held=piece.text != item.text)  # type: ignore[union-attr]
     run_due(float("inf"))
     return Result(f"{result.name} patient {patience_sec:g} s", turns, result.seconds)
+
+
+def acting(result: Result, stream: Stream) -> tuple[list[float], list[float]]:
+    """End of speech -> the quiz acts, for each said utterance heard whole and alone (as ``score`` counts latency):
+    those whose turn the quiz acted on at once, and those it held first."""
+    at_once: list[float] = []
+    held: list[float] = []
+    for s in stream.said:
+        mine = [h for h in result.heard if overlaps(h.utterance, s.start, s.end)]
+        if mine and not any(overlaps(mine[-1].utterance, o.start, o.end) for o in stream.said if o is not s):
+            (held if mine[-1].held else at_once).append(mine[-1].utterance.closed - s.end)
+    return at_once, held
 
 
 def overlaps(u: Utterance, a: float, b: float) -> bool:
@@ -587,6 +617,9 @@ def main() -> None:
     parser.add_argument("--join", type=float, nargs="*", default=[],
                         help="also score the child's turns, an utterance that starts within this many seconds of the last"
                              " one's close read as more of it (a row per value, '+join S')")
+    parser.add_argument("--again-after", type=float, default=defaults.again_after_sec,
+                        help="the words check: a pause after a number that can go on is judged again after this much quiet"
+                             " (speech-in's again_after_sec)")
     parser.add_argument("--patience", type=float, nargs="*", default=[QuizConfig().patience_sec],
                         help="score the child's turns as the quiz reads them with this patience (quiz's patience_sec),"
                              " rows '+wait S right' and '+wait S wrong'; none: no such rows")
@@ -627,6 +660,7 @@ def main() -> None:
                          prepare_sec=args.prepare_sec)
 
     rows: list[tuple[str, str, float, dict[str, object], float, str]] = []
+    acts: list[tuple[str, str, float, list[float], list[float]]] = []
     breakdown: list[tuple[str, str, float, list[Loss], float, float]] = []
     perfect = Oracle(stream)
     for kind, room in rooms.items():
@@ -645,7 +679,7 @@ def main() -> None:
                 short = name.removeprefix("faster-whisper-")
                 if snr == 10 or len(args.snr) == 1:
                     combos.append((f"silero  silence 1.3 s  {short}", Segmenter(silero()), rec))
-                again = defaults.again_after_sec
+                again = args.again_after
                 combos.append((f"silero  smart-turn+words  {short}", turn(silero(), SmartTurnAndWords(smart, rec, again)), rec))
                 combos.append((f"silero  words  {short}", turn(silero(), SmartTurnAndWords(None, rec, again)), rec))
             for label, segmenter, rec in combos:
@@ -661,6 +695,8 @@ def main() -> None:
                               for sec in args.patience for how in ("right", "wrong")]
                 for name, view in views:
                     rows.append((kind, name, snr, score(view, stream), result.seconds, load()))
+                    if "+wait" in name:
+                        acts.append((kind, name, snr, *acting(view, stream)))
                     if args.show:
                         print(f"  {name}:")
                         show(view, stream)
@@ -679,6 +715,14 @@ def main() -> None:
         intent = f"{f['intent']:.0%}" if f["intent"] == f["intent"] else "-"
         print(f"{kind:6} {snr:4.0f} {label:36} {f['cut']:6.1%} {f['cut_paused']:9.1%} {f['merged']:6.1%} {f['opened']:6.1%}"
               f" {f['missed']:6.1%} {f['delay50']:7.2f}/{f['delay95']:.2f} {lat:>20} {intent:>6}")
+    if acts:
+        print("\nend of speech -> the quiz acts (s), the turns it acted on at once (a right answer, a question, a request)"
+              " and those it held first (a wrong answer, not knowing, words it cannot read):")
+        print(f"{'noise':6} {'SNR':>4} {'detector / end of turn / recogniser':36} {'at once: n':>10} {'p50/p95':>11}"
+              f" {'held: n':>8} {'p50/p95':>11}")
+        for kind, label, snr, now, later in acts:
+            print(f"{kind:6} {snr:4.0f} {label:36} {len(now):10d} {pct(now, 50):5.2f}/{pct(now, 95):.2f}"
+                  f" {len(later):8d} {pct(later, 50):5.2f}/{pct(later, 95):.2f}")
     if breakdown:
         n = len(stream.said)
         print(f"\nwhere intent was lost, of {n} said (the first of {len(LOSSES)} that applies; 'classifier': the words as said,"
