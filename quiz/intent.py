@@ -194,6 +194,8 @@ _GOES_ON = (
     # ... the hundred in digits and the rest in words, as a recogniser writes it ("200 and six", "300 and, forty").
     (re.compile(rf"\b([1-9]00) and\s+((?:{_TENS_WORD})(?:[\s-]+(?:{_UNIT}))?|{_UNIT}|{_TEEN})\b(?![.,]?\s*\d){_NO_SCALE_AFTER}"),
      lambda m: str(int(m[1]) + int(parse_number(m[2]) or 0))),
+    # A part and, after the pause, what it is a part of ("three quarters... of forty").
+    (re.compile(rf"\b(half|halves|thirds?|quarters?|fifths?|tenths?){_PAUSE}of\b"), r"\1 of"),
     (re.compile(rf"\b({_UNIT}|zero|nought|\d+){_PAUSE}point\b"), r"\1 point"),
     # The digits after a point said one by one, the child pausing at the point and between them ("one point,
     # seven, five"). A decimal said whole ("one point five, two") ends there: what follows is another number,
@@ -220,6 +222,27 @@ def _last_said_number(words: str) -> float | None:
         if value is not None:
             return value
     return None
+
+
+#: A sum or a part said over with no result ("seven times eight", "three quarters of forty", "it's 12 plus 5"):
+#: the child is working it out (speech-in waits on it as unfinished, and the quiz holds it while they may go
+#: on); its last number is what the sum is of, not their answer. A lead-in may come first.
+_SUM_ONLY = re.compile(r"^(?:(?:it'?s|it is|so|maybe|like|i think(?: it'?s)?)\s+)*(?P<a>.+?)\s+"
+                       r"(?:times|plus|minus|add|take away|divided by|multiplied by|lots of|groups of|of)\s+(?P<b>.+?)$")
+_PART = re.compile(r"^((a|one) )?(half|third|quarter|fifth|tenth)$")
+
+
+def _before_a_sum(words: str) -> str | None:
+    """What the child said before a sum with no result that ends ``words`` ("fifty six, seven times eight" gives
+    "fifty six,"; "seven times eight" gives ""), or None when ``words`` does not end on one."""
+    said = _joined_over_pauses(words).rstrip(" .,?…")
+    start = max((m.end() for m in CORRECTION.finditer(said)), default=0)
+    found = _SUM_ONLY.match(said[start:].strip())
+    if found is None or _only_number(found["b"]) is None:
+        return None
+    if _only_number(found["a"]) is None and not _PART.match(found["a"]):
+        return None
+    return said[:start]
 
 
 def _drop_ruled_out(words: str) -> str:
@@ -299,7 +322,8 @@ def classify(text: str) -> Intent:
             return Intent("question")
     if TAG.search(words) and QUESTION_INSIDE.search(words):
         return Intent("question")
-    value = _last_said_number(_drop_ruled_out(IDIOMS.sub(" ", words)))
+    before = _before_a_sum(words)  # a sum said with no result after the answer ("56, seven times eight") is no answer
+    value = _last_said_number(_drop_ruled_out(IDIOMS.sub(" ", words if before is None else before)))
     if value is not None:
         return Intent("answer", value)
     return Intent("unclear")

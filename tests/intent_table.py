@@ -76,4 +76,8 @@ TABLE: list[tuple[str, str, float | str | None]] = [
     # a number that names a thing; a long number word spelt by ear
     ("level 3 was really fun", U, None), ("the answer to page 7 is 20", A, 20),
     ("fiftean", A, 15), ("is it ninteen", A, 19), ("thurteen?", A, 13), ("i'm so thirsty", O, None),
+    # a sum or a part said over with no result: the child working it out, not answering what it is of (issue 28)
+    ("seven times eight", U, None), ("um, it's 12 plus 5", U, None), ("three quarters of forty", U, None),
+    ("Three quarters... of forty.", U, None), ("half of sixty", U, None), ("twenty four divided by six", U, None),
+    ("fifty six, seven times eight", A, 56), ("Seven times eight. Fifty six.", A, 56),
 ]
