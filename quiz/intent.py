@@ -251,7 +251,8 @@ def _drop_ruled_out(words: str) -> str:
     def drop(match: re.Match[str]) -> str:
         parts = match.group(1).split()
         for n in range(len(parts), 0, -1):
-            if parse_number(" ".join(parts[:n])) is not None:
+            # Only a number said right after "not": "not sure. maybe twenty" rules out nothing.
+            if _only_number(" ".join(parts[:n])) is not None:
                 return " " + " ".join(parts[n:]) + " "
         return match.group(0)
 

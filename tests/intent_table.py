@@ -80,4 +80,6 @@ TABLE: list[tuple[str, str, float | str | None]] = [
     ("seven times eight", U, None), ("um, it's 12 plus 5", U, None), ("three quarters of forty", U, None),
     ("Three quarters... of forty.", U, None), ("half of sixty", U, None), ("twenty four divided by six", U, None),
     ("fifty six, seven times eight", A, 56), ("Seven times eight. Fifty six.", A, 56),
+    # not knowing and then a guess: "not" rules out only a number said right after it
+    ("I'm not sure. Maybe twenty.", A, 20), ("not sure, maybe 12", A, 12), ("not fifty six but fifty seven", A, 57),
 ]
