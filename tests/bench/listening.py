@@ -2,13 +2,29 @@
 
     ./run bench listening [--snr 20 10 5] [--recognizers whisper-tiny.en whisper-base] [--items N] [--part tune|held-out]
                           [--said FILE] [--noise both|babble|fan ...] [--open-factor F --hold-factor F] [--prompt TEXT] [--show]
-                          [--join S ...] [--pre-roll S]
+                          [--join S ...] [--patience S ...] [--pre-roll S]
 
 ``--join S ...`` adds, per run with transcripts, a row for the child's turns
 as a quiz would read them were it to take an utterance that starts within S
 seconds of the last one's close as more of the same turn (the wait of S
 counted in the close and transcript figures). ``--pre-roll`` sets the audio
 kept before an utterance's first voiced window.
+
+``--patience S ...`` (by default the quiz's ``patience_sec``, 2.5 s) adds, per
+run with transcripts, rows for the child's turns as the quiz reads them
+(:mod:`heedful.quiz.patience`, with the quiz's own rule, ``may_go_on``): a
+piece it finds uncertain (a wrong answer, not knowing, words it cannot read)
+is held S s after its last word, and the words of an utterance speech-in
+starts after that word are read with it as one turn. Which answers are wrong
+needs a question: "+wait S right" takes each said utterance's own answer as
+the question's (so only a number the child goes on from is wrong), "+wait S
+wrong" takes every answer as wrong (the most the quiz holds). In those rows a
+said utterance is cut in two when more than one of the quiz's turns overlaps
+its voice (a piece held and joined with the next is one turn, as the child
+hears it answered once), merged when one turn overlaps two, and its
+transcript latency is from the end of its voice to when the quiz acts (the
+close, the end-of-turn compute, the recogniser and the wait). A third table
+splits that latency between the turns acted on at once and those held.
 
 ``--said FILE`` reads the utterances from a file instead of ``SAID`` (one a
 line, "|" a pause inside one, blank lines and lines starting with "#"
@@ -65,6 +81,7 @@ import os
 import re
 import sys
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from fractions import Fraction
 from pathlib import Path
@@ -75,10 +92,12 @@ import numpy as np  # noqa: E402
 
 from heedful.quiz.intent import classify  # noqa: E402
 from heedful.quiz.intent import normalise as intent_words  # noqa: E402
+from heedful.quiz.patience import Patience, Piece  # noqa: E402
+from heedful.services.quiz.flow import QuizConfig, may_go_on  # noqa: E402
 from heedful.services.speech_in.config import SpeechInConfig  # noqa: E402
 from heedful.services.speech_in.recognizers import WhisperRecognizer, normalise  # noqa: E402
 from heedful.services.speech_in.sources import to_16k  # noqa: E402
-from heedful.services.speech_in.turns import Segmenter, SmartTurn, SmartTurnAndWords  # noqa: E402
+from heedful.services.speech_in.turns import Segmenter, SmartTurn, SmartTurnAndWords, voice_changes  # noqa: E402
 from heedful.services.speech_in.vad import SAMPLE_RATE, EnergyDetector, SileroDetector, Utterance  # noqa: E402
 from heedful.shared.models import model_path  # noqa: E402
 from heedful.shared.numbers import SCALES, TENS, UNITS, numbers  # noqa: E402
@@ -305,6 +324,8 @@ class Heard:
     close_compute: float
     text: str | None = None
     asr_sec: float = 0.0
+    #: The quiz held it while the child might go on (a ``+wait`` row's turn).
+    held: bool = False
 
 
 @dataclass
@@ -312,6 +333,8 @@ class Result:
     name: str
     heard: list[Heard] = field(default_factory=list)
     seconds: float = 0.0
+    #: What speech-in says of the voice (``speech_in/voice``): (state, stream position, where its voice began).
+    voice: list[tuple[str, float, float]] = field(default_factory=list)
 
 
 def segment(audio: np.ndarray, segmenter: Segmenter, recognizer: WhisperRecognizer | None) -> Result:
@@ -320,7 +343,10 @@ def segment(audio: np.ndarray, segmenter: Segmenter, recognizer: WhisperRecogniz
     start = time.perf_counter()
     eot = segmenter.end_of_turn
     for i in range(0, len(audio), 480):
-        for u in segmenter.feed(audio[i:i + 480]):
+        opened = segmenter.open_since
+        closed = segmenter.feed(audio[i:i + 480])
+        result.voice += [(state, segmenter.position, at) for state, at in voice_changes(opened, segmenter.open_since, closed)]
+        for u in closed:
             result.heard.append(Heard(u, getattr(eot, "last_sec", 0.0) if u.why == "finished" else 0.0))
     result.heard += [Heard(u, 0.0) for u in segmenter.flush()]
     if recognizer is not None:
@@ -355,6 +381,64 @@ def joined(result: Result, join_sec: float) -> Result:
             turns.append(h)
     turns = [replace(h, utterance=replace(h.utterance, closed=h.utterance.closed + join_sec)) for h in turns]
     return Result(f"{result.name} joined {join_sec:g} s", turns, result.seconds)
+
+
+def patient(result: Result, stream: Stream, patience_sec: float, right: bool) -> Result:
+    """The child's turns as the quiz reads them (:mod:`heedful.quiz.patience`, as ``services/quiz/flow.py`` uses it).
+
+    Each piece's words reach the quiz when speech-in has closed and written it (its close, the end-of-turn
+    compute and the recogniser's time, on the audio's clock); speech-in's voice events reach it as the
+    segmenter makes them. A piece the quiz finds uncertain (a wrong answer, not knowing, words it cannot read)
+    is held ``patience_sec`` after its last word, and the words of an utterance that started after that
+    word are read with it. Which answers are wrong needs a question: with ``right`` each said utterance
+    answers its own question (a number it ends on is right, so only a number it goes on from is wrong),
+    without it every answer is wrong (the most the quiz holds). A turn's close is when the quiz acts on it.
+    """
+    events: list[tuple[float, int, str, object]] = [(at, 0, state, start) for state, at, start in result.voice]
+    events += [(h.utterance.closed + h.close_compute + h.asr_sec, 1, "words", h) for h in result.heard]
+    events.sort(key=lambda e: (e[0], e[1]))
+    wait = Patience(patience_sec, QuizConfig().more_wait_sec)
+    turns: list[Heard] = []
+
+    def act(piece: Piece, at: float, held: bool = False) -> None:
+        h = next(h for h in result.heard if h.utterance.start == piece.start)  # the turn's first piece
+        turns.append(Heard(replace(h.utterance, start=piece.start, end=piece.end, closed=at), 0.0, piece.text, 0.0, held))
+
+    def answers(piece: Piece) -> Callable[[float], bool]:
+        said = next((s for s in stream.said if s.end > piece.start), None)
+        value = classify(said.text).value if said is not None and right else None
+        return lambda v: value is not None and abs(v - value) < 1e-6
+
+    def run_due(until: float) -> None:
+        while wait.held is not None and wait.until <= until:
+            at = wait.until
+            act(wait.due(at), at, held=True)  # type: ignore[arg-type]
+
+    for at, _, kind, item in events:
+        run_due(at)
+        if kind == "started":
+            wait.started(item, at)  # type: ignore[arg-type]
+        elif kind == "dropped" or not item.text:  # type: ignore[union-attr]
+            wait.dropped(item if kind == "dropped" else item.utterance.start, at)  # type: ignore[union-attr, arg-type]
+        else:
+            piece = wait.take(Piece(item.text, item.utterance.start, item.utterance.end))  # type: ignore[union-attr]
+            if may_go_on(piece.text, "", answers(piece)) and wait.hold(piece, at):
+                continue
+            act(piece, at, held=piece.text != item.text)  # type: ignore[union-attr]
+    run_due(float("inf"))
+    return Result(f"{result.name} patient {patience_sec:g} s", turns, result.seconds)
+
+
+def acting(result: Result, stream: Stream) -> tuple[list[float], list[float]]:
+    """End of speech -> the quiz acts, for each said utterance heard whole and alone (as ``score`` counts latency):
+    those whose turn the quiz acted on at once, and those it held first."""
+    at_once: list[float] = []
+    held: list[float] = []
+    for s in stream.said:
+        mine = [h for h in result.heard if overlaps(h.utterance, s.start, s.end)]
+        if mine and not any(overlaps(mine[-1].utterance, o.start, o.end) for o in stream.said if o is not s):
+            (held if mine[-1].held else at_once).append(mine[-1].utterance.closed - s.end)
+    return at_once, held
 
 
 def overlaps(u: Utterance, a: float, b: float) -> bool:
@@ -533,6 +617,12 @@ def main() -> None:
     parser.add_argument("--join", type=float, nargs="*", default=[],
                         help="also score the child's turns, an utterance that starts within this many seconds of the last"
                              " one's close read as more of it (a row per value, '+join S')")
+    parser.add_argument("--again-after", type=float, default=defaults.again_after_sec,
+                        help="the words check: a pause after a number that can go on is judged again after this much quiet"
+                             " (speech-in's again_after_sec)")
+    parser.add_argument("--patience", type=float, nargs="*", default=[QuizConfig().patience_sec],
+                        help="score the child's turns as the quiz reads them with this patience (quiz's patience_sec),"
+                             " rows '+wait S right' and '+wait S wrong'; none: no such rows")
     parser.add_argument("--prompt", default=defaults.whisper_prompt,
                         help="the text Whisper is told came before each utterance (speech-in's whisper_prompt; '' for none)")
     args = parser.parse_args()
@@ -570,6 +660,7 @@ def main() -> None:
                          prepare_sec=args.prepare_sec)
 
     rows: list[tuple[str, str, float, dict[str, object], float, str]] = []
+    acts: list[tuple[str, str, float, list[float], list[float]]] = []
     breakdown: list[tuple[str, str, float, list[Loss], float, float]] = []
     perfect = Oracle(stream)
     for kind, room in rooms.items():
@@ -588,7 +679,7 @@ def main() -> None:
                 short = name.removeprefix("faster-whisper-")
                 if snr == 10 or len(args.snr) == 1:
                     combos.append((f"silero  silence 1.3 s  {short}", Segmenter(silero()), rec))
-                again = defaults.again_after_sec
+                again = args.again_after
                 combos.append((f"silero  smart-turn+words  {short}", turn(silero(), SmartTurnAndWords(smart, rec, again)), rec))
                 combos.append((f"silero  words  {short}", turn(silero(), SmartTurnAndWords(None, rec, again)), rec))
             for label, segmenter, rec in combos:
@@ -599,8 +690,13 @@ def main() -> None:
                 views = [(label, result)]
                 if rec is not None:  # the child's turns, were the quiz to join an utterance started soon after a close
                     views += [(f"{label} +join {sec:g}", joined(result, sec)) for sec in args.join]
+                    # ... and as the quiz reads them, with its patience: each answer taken as right, then as wrong.
+                    views += [(f"{label} +wait {sec:g} {how}", patient(result, stream, sec, how == "right"))
+                              for sec in args.patience for how in ("right", "wrong")]
                 for name, view in views:
                     rows.append((kind, name, snr, score(view, stream), result.seconds, load()))
+                    if "+wait" in name:
+                        acts.append((kind, name, snr, *acting(view, stream)))
                     if args.show:
                         print(f"  {name}:")
                         show(view, stream)
@@ -619,6 +715,14 @@ def main() -> None:
         intent = f"{f['intent']:.0%}" if f["intent"] == f["intent"] else "-"
         print(f"{kind:6} {snr:4.0f} {label:36} {f['cut']:6.1%} {f['cut_paused']:9.1%} {f['merged']:6.1%} {f['opened']:6.1%}"
               f" {f['missed']:6.1%} {f['delay50']:7.2f}/{f['delay95']:.2f} {lat:>20} {intent:>6}")
+    if acts:
+        print("\nend of speech -> the quiz acts (s), the turns it acted on at once (a right answer, a question, a request)"
+              " and those it held first (a wrong answer, not knowing, words it cannot read):")
+        print(f"{'noise':6} {'SNR':>4} {'detector / end of turn / recogniser':36} {'at once: n':>10} {'p50/p95':>11}"
+              f" {'held: n':>8} {'p50/p95':>11}")
+        for kind, label, snr, now, later in acts:
+            print(f"{kind:6} {snr:4.0f} {label:36} {len(now):10d} {pct(now, 50):5.2f}/{pct(now, 95):.2f}"
+                  f" {len(later):8d} {pct(later, 50):5.2f}/{pct(later, 95):.2f}")
     if breakdown:
         n = len(stream.said)
         print(f"\nwhere intent was lost, of {n} said (the first of {len(LOSSES)} that applies; 'classifier': the words as said,"
