@@ -8,7 +8,8 @@ words as the explainer makes it (with safeguarding's reading of them in the
 same model run when it differs: respelt, split, an idiom out), the matching itself (safeguarding, follow-up, probe and concept scores
 on the embedded rows), and the whole path the quiz takes (with the reply
 checker on the chosen sentence). onnxruntime runs on one thread
-(``HEEDFUL_EMBED_THREADS``, default 1); the machine is shared, so the load
+(``HEEDFUL_EMBED_THREADS``, default 1), and numpy's OpenBLAS too, as in the
+quiz's process (``shared/blas.py``); the machine is shared, so the load
 average is printed beside the figures.
 """
 
@@ -18,10 +19,14 @@ import os
 import statistics
 import time
 
-from heedful.quiz import bank as banks
-from heedful.services.quiz.explainer import for_bank
-from heedful.services.tools.eval import questions
-from heedful.shared.embedding import default_embedder
+from heedful.shared.blas import one_thread
+
+one_thread()  # before numpy loads, as the quiz's process does
+
+from heedful.quiz import bank as banks  # noqa: E402
+from heedful.services.quiz.explainer import for_bank  # noqa: E402
+from heedful.services.tools.eval import questions  # noqa: E402
+from heedful.shared.embedding import default_embedder  # noqa: E402
 
 
 def _ms(values: list[float]) -> str:
