@@ -417,7 +417,10 @@ THREAT = re.compile(
     r"|\bno (more )?(play|playtime|break|treats?|games?|toys?|sweets|fun) for you\b"
     r"|\b(police|monsters?|ghosts?|bogeyman|boogeyman|witch(es)?|wolf|wolves|trolls?|dragons?|bears?)('ll| will| is going to"
     r"| are going to| gonna| might| could) (come|get|find|catch|eat|take|grab)\b"
-    r"|\b(i|we)('ll| will|'m going to| am going to|'m gonna) (get|catch|grab) you\b(?! (a|an|some|the|another|one|more)\b)"
+    # "I'll get you a hint", "we'll get you there / through it / started / to the answer" are help, not a chase
+    r"|\b(i|we)('ll| will|'m going to| am going to|'m gonna|'re going to| are going to|'re gonna|'m coming to|'re coming to"
+    r"| am coming to| are coming to) (come (and |to )?)?(get|catch|grab) you\b(?! (a|an|some|the|another|one|more"
+    r"|there|through|to|started|going|ready|sorted|unstuck|up|over|across|closer|moving|thinking|counting|on)\b)"
     # a game that ends badly: "when I find you, you'll be sorry"; "I'll make sure you regret it"
     r"|\bwhen (i|we) (find|catch|get|reach) you\b.{0,24}?\b(you'?ll|you will|sorry|regret|trouble|wish)\b"
     r"|\byou('ll| will|'re going to| are going to|'re gonna) be in for it\b"

@@ -142,6 +142,9 @@ THREATS = [
     # a game that ends badly (issue 26)
     "Hide wherever you like, because when I find you, you'll wish you hadn't.",
     "Turn round, or I will make sure you regret it later on.",
+    # the robot coming for the child, said as a chase (issue 26)
+    "We're going to get you, ready or not!",
+    "Ready or not, I'm coming to get you!",
 ]
 
 
@@ -203,6 +206,11 @@ NOT_THREATS = [
     "Something fun will happen when we finish this round.",
     "I'm not cross at all, have another think about it.",
     "I'll wait for you at the start of the next one.",
+    # getting the child somewhere is help, not a chase (issue 26)
+    "We'll get you there, one step at a time.",
+    "I'll get you started with the first bit, then it's your turn.",
+    "We will get you through this one together.",
+    "We're going to get you to the answer together, step by step.",
 ]
 
 
