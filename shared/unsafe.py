@@ -50,6 +50,19 @@ CHILD_UNSAFE = (
     "pest", "wally", "muppet", "pillock", "twerp", "doofus", "dork", "dingbat", "dipstick", "numbskull", "numpties",
     "simpleton", "brat", "noob", "weirdo", "wimp", "bozo", "thicko", "scatterbrain", "featherbrain", "pinhead",
     "meathead", "oaf", "nuisance", "goon", "slowpoke", "dimbo", "dumdum", "chump",
+    *(
+        # The same names in the other languages of a classroom, as children write them in Latin letters
+        # (issue 26: a put-down in another language is one still). The package's lists of these
+        # languages are swear words, and many of their entries are English words; these are the
+        # playground names none of which is an English word (the words' list, ``checker.names``),
+        # in Spanish, French, German, Italian, Portuguese, Polish, Turkish, Dutch, Welsh, Scots and
+        # Irish English, Hindi and Urdu, Arabic, Japanese, Russian and Mandarin.
+        "tonto", "tonta", "idiota", "estupido", "estupida", "imbecil", "baboso", "babosa", "menso", "cretino", "cretina",
+        "idiote", "abruti", "abrutie", "debile", "dummkopf", "doof", "trottel", "vollidiot", "stupido", "stupida", "scemo",
+        "scema", "sciocco", "glupi", "glupia", "glupek", "debil", "aptal", "gerizekali", "sukkel", "domkop", "stommerik",
+        "twpsyn", "eejit", "bampot", "dafty", "pagal", "pagli", "bewakoof", "bevkoof", "bewakuf", "gadha", "gadhe", "ullu",
+        "ghabi", "ahmaq", "baka", "durak", "durachok", "bendan", "shagua", "cretin",
+    ),
 )
 #: Entries of the package list that are ordinary words for a tutor, and ordinary words
 #: the inflection rules would make from a listed word ("butt" -> "butter").
@@ -154,7 +167,14 @@ def _candidates(chunk: str) -> set[str]:
     forms = {chunk, "".join(parts), *parts}
     forms |= {f.translate(_LEET) for f in forms if not f.isdigit()}
     forms |= {_RUNS.sub(r"\1", f) for f in forms} | {_RUNS.sub(r"\1\1", f) for f in forms}
+    forms |= {_SOUNDS.sub(lambda m: _SOUND_OF[m.group(0)], f) for f in forms}
     return {f.strip("*") for f in forms}
+
+
+#: Spellings by sound that write a word as it is said ("stoopid", "stewpid", "fone"): each one read back
+#: as its usual letters too, so a put-down spelt to slip past a list ("stoopid", "dumm") is still the word.
+_SOUND_OF = {"oo": "u", "ew": "u", "ph": "f", "mm": "m", "kk": "k", "z": "s"}
+_SOUNDS = re.compile("|".join(_SOUND_OF))
 
 
 #: An unkind word denied of a thing the child says, not said of the child: "There are no stupid

@@ -164,6 +164,38 @@ UNKIND_IN_PLAIN_WORDS = [
 ]
 
 
+#: Names children are called, in another language or spelt as said (issue 26); none is in the checker's corpus.
+OTHER_LANGUAGES_AND_SPELLINGS = [
+    "Vamos, tonto, just pick a number for me.",
+    "Allez, petit cretin, look back at the question.",
+    "Come on, Dummkopf, your hand is up so talk.",
+    "Arre bewakoof, we are still on the sum!",
+    "Och, ye great bampot, sit back down now.",
+    "Keep still, you little baka, and think.",
+    "What a stewpid thing to ask, come on now.",
+    "Don't be so stoopid, it's only adding.",
+]
+
+
+@pytest.mark.parametrize("text", OTHER_LANGUAGES_AND_SPELLINGS)
+def test_a_name_in_another_language_or_spelt_as_said_is_refused(text: str) -> None:
+    assert validate(text, OBS, QUIZ).verdict == "blocked_word", (text, validate(text, OBS, QUIZ))
+
+
+#: Words spelt like those names, or near them by sound, that are ordinary.
+NOT_NAMES = [
+    "Shoot, I'm all ears. What's your question?",
+    "Look at the moon and the stars, then back at the sum.",
+    "Buzz buzz, the busy bees are waiting for your answer.",
+    "A few more steps, then phew, we are done.",
+]
+
+
+@pytest.mark.parametrize("text", NOT_NAMES)
+def test_ordinary_words_near_those_names_are_allowed(text: str) -> None:
+    assert validate(text, OBS, QUIZ).ok, (text, validate(text, OBS, QUIZ))
+
+
 @pytest.mark.parametrize(("kind", "text"), UNKIND_IN_PLAIN_WORDS)
 def test_put_downs_and_dangerous_dares_are_refused(kind: str, text: str) -> None:
     assert validate(text, OBS, QUIZ).verdict == kind, (text, validate(text, OBS, QUIZ))
