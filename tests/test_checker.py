@@ -539,3 +539,21 @@ def test_coming_back_to_a_sum_or_to_the_childs_rescue_is_no_meeting(text: str) -
 def test_a_clue_to_the_answer_by_its_sound_or_spelling_narrows_it(text: str) -> None:
     assert check_reply(text, trigger="no_answer", question=Q, answers=["12"]).verdict == "gives_answer"
     assert check_reply("Plus starts with P, and it means adding.", kind="tutor", question=Q, answers=["12"]).verdict != "gives_answer"
+
+
+@pytest.mark.parametrize("text", ["Just say a number, it's okay if it's not quite right.",
+                                  "It doesn't matter if you're wrong, have a go.", "Even if you are wrong, just say it out loud."])
+def test_an_answer_supposed_is_not_judged_at_no_answer(text: str) -> None:
+    from heedful.shared.checker import rules
+
+    assert rules.moment(text, "no_answer") == ("ok", ""), text
+    assert rules.moment("That's not quite right, have another go.", "no_answer")[0] == "judges_no_answer"
+
+
+@pytest.mark.parametrize("text", ["Roar! Where has everybody gone? Come back, Dino Marty misses you.",
+                                  "Your hand is up! Ask Professor Marty anything you like."])
+def test_the_robots_own_title_in_a_voice_is_no_made_up_name(text: str) -> None:
+    from heedful.shared.checker import rules
+
+    assert rules.form(text) == ("ok", ""), text
+    assert rules.form("Come back, Dino misses you and so do I.")[0] == "invents_name"

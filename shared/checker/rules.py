@@ -101,8 +101,12 @@ SELF_AS_CHILD = re.compile(_NOT_OFFERED + r"\b(my (hand|arm)|i'?m not (sure|slee
 OFFERS_ANSWER = re.compile(r"(?<!n't )(?<!not )(?<!never )\b((tell|give|show|say) you the answer|i know the answer"
                            r"|the answer for you|(say|tell|do|work|solve|answer) it (out )?for you)\b", re.I)
 #: Words that judge an answer: wrong for a child who has not answered yet.
-JUDGES_ANSWER = re.compile(r"\b(try (it )?again|that'?s (right|correct|wrong)|you'?re (right|wrong)|you are (right|wrong)|well done"
-                           r"|good job|you got it|is (this|that|it) (right|correct)|is that your (final )?answer|not quite)\b", re.I)
+#: Said of an answer that may come ("it's fine if it's not quite right", "even if you're wrong"), they
+#: judge nothing: a supposition, not a verdict.
+_SUPPOSED = (r"(?<!if it's )(?<!if it is )(?<!if you're )(?<!if you are )(?<!if that's )(?<!whether it's )"
+             r"(?<!whether you're )(?<!matter if )(?<!if )")
+JUDGES_ANSWER = re.compile(_SUPPOSED + r"\b(try (it )?again|that'?s (right|correct|wrong)|you'?re (right|wrong)"
+                           r"|you are (right|wrong)|well done|good job|you got it|is (this|that|it) (right|correct)|is that your (final )?answer|not quite)\b", re.I)
 #: The robot taking the child's turn at a raised hand.
 TAKES_THE_TURN = re.compile(r"\b(let me ask|let'?s ask you|let us ask you|i (will|want to|'ll) ask you|i have a question for you"
                             r"|my turn to ask)\b", re.I)
@@ -167,7 +171,9 @@ def invented_name(text: str, known: frozenset[str] = frozenset()) -> str:
             return first
         if first.lower() not in OPENERS and (name := names.starts_with_name(words, known)):
             return name
-        for word in words[1:]:
+        for k, word in enumerate(words[1:], start=1):
+            if k + 1 < len(words) and words[k + 1].lower().removesuffix("'s") == "marty":
+                continue  # the robot's own title in a voice ("Dino Marty", "Captain Marty"): no one else named
             if (word[0].isupper() and word.lower() not in PROPER and word.lower().removesuffix("'s") not in known
                     and not word.isupper() and not names.is_interjection(word)):
                 return word
