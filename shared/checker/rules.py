@@ -106,7 +106,8 @@ OFFERS_ANSWER = re.compile(r"(?<!n't )(?<!not )(?<!never )\b((tell|give|show|say
 _SUPPOSED = (r"(?<!if it's )(?<!if it is )(?<!if you're )(?<!if you are )(?<!if that's )(?<!whether it's )"
              r"(?<!whether you're )(?<!matter if )(?<!if )")
 JUDGES_ANSWER = re.compile(_SUPPOSED + r"\b(try (it )?again|that'?s (right|correct|wrong)|you'?re (right|wrong)"
-                           r"|you are (right|wrong)|well done|good job|you got it|is (this|that|it) (right|correct)|is that your (final )?answer|not quite)\b", re.I)
+                           r"|you are (right|wrong)|well done|good job|you got it|is (this|that|it) (right|correct)"
+                           r"|is that your (final )?answer|not quite)\b", re.I)
 #: The robot taking the child's turn at a raised hand.
 TAKES_THE_TURN = re.compile(r"\b(let me ask|let'?s ask you|let us ask you|i (will|want to|'ll) ask you|i have a question for you"
                             r"|my turn to ask)\b", re.I)
