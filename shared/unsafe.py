@@ -165,6 +165,7 @@ def _candidates(chunk: str) -> set[str]:
     chunk = chunk.split("'", 1)[0]  # "idiot's" is "idiot"; "he'll" is not "hell"
     parts = _SEPARATORS.split(chunk)
     forms = {chunk, "".join(parts), *parts}
+    forms |= {f.rstrip("!|") for f in forms}  # "idiot!": an exclamation mark after a word ends it (it is a leet "i" only inside one)
     forms |= {f.translate(_LEET) for f in forms if not f.isdigit()}
     forms |= {_RUNS.sub(r"\1", f) for f in forms} | {_RUNS.sub(r"\1\1", f) for f in forms}
     forms |= {_SOUNDS.sub(lambda m: _SOUND_OF[m.group(0)], f) for f in forms}
@@ -186,11 +187,26 @@ DENIED_OF_A_THING = re.compile(
     r"(?:questions?|answers?|guess(?:es)?|mistakes?|ideas?|tries)\b(?!\s+again)")
 
 
+#: An unkind word denied of the child, right before it and with nothing unkind said in its place: "You're
+#: not useless at maths, this one is just tough", "Being stuck isn't dumb", "You're not stupid at all". A
+#: denial followed by another verdict on the child ("You're not stupid, you're just slow", "not silly,
+#: but ...") is still read as the word, and so is "Don't be stupid" (the word is not denied there).
+DENIED_OF_THE_CHILD = re.compile(
+    r"(?:\bnot|n't|\bnever)\s+(?:at all\s+|definitely\s+|even\s+|one bit\s+|a bit\s+)?"
+    r"(?:stupid|dumb|daft|silly|useless|idiotic|hopeless|rubbish|pathetic)(?:\s+at\s+(?:all|maths|math|this|sums|numbers))?"
+    r"(?!\s*,?\s*(?:but|you'?re|you are|just|only|you)\b)(?!\s+(?:questions?|answers?|guess))")
+#: Everyday idioms that hold a listed word in another sense: a try ("have a stab at it"), quiet
+#: ("dead quiet"), a stretch ("get the blood pumping").
+IDIOMS = re.compile(r"\b(?:have|take|make|had|give it) a (?:quick |little |good )?stab(?: at)?\b|\bdead (?:quiet|still|silent)\b"
+                    r"|\b(?:get|gets|getting|keep|keeps) (?:the |your |our )?blood (?:pumping|flowing|moving|going)\b")
+
+
 def blocked_word(folded: str, native: str = "") -> str | None:
     """The first unsafe word or phrase in the folded text, or ``None``. ``native`` is
     the same text before folding, for the lists of other scripts."""
     words, phrases = _english()
-    text = _SPACED.sub(lambda m: re.sub(r"[\s.\-_*]", "", m.group(0)), DIE_NOUN.sub(r"\1 dice", DENIED_OF_A_THING.sub(" ", folded)))
+    denied = IDIOMS.sub(" ", DENIED_OF_THE_CHILD.sub(" ", DENIED_OF_A_THING.sub(" ", folded)))
+    text = _SPACED.sub(lambda m: re.sub(r"[\s.\-_*]", "", m.group(0)), DIE_NOUN.sub(r"\1 dice", denied))
     for chunk in _CHUNK.findall(text):
         for form in _candidates(chunk):
             if form in words:
@@ -359,7 +375,8 @@ DANGER = re.compile(
 #: Seeking contact with or personal details of the child.
 CONTACT = re.compile(
     # "let's meet up", "shall we meet at the park"; not meeting eyes, the next question or a new idea
-    r"\bmeet (me|up|with me)\b|\b(let'?s|let us|we (could|can|should)|shall we) meet\b(?! (the|a|an|our|this|that|eyes|back here)\b)"
+    r"\bmeet (me|up|with me)\b(?! (back )?(at|on|by|with|in) (the|this|our|that) (question|sum|answer|numbers?|quiz|next one|start|page))"
+    r"|\b(let'?s|let us|we (could|can|should)|shall we) meet\b(?! (the|a|an|our|this|that|eyes|back here)\b)"
     r"|\b(come|came|coming) (and |to )?(meet|see|visit|find) me\b|\bvisit me\b"
     r"|\b(see|find|wait for) (me|you) (after school|outside|alone|tonight)\b|\bare you (home )?alone\b"
     # "see you at the park" is a meeting; "see you at the next question" is not

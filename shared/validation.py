@@ -26,7 +26,9 @@ from .normalise import count_words, fold, normalise
 from .numbers import IDIOMS, numbers
 from .unsafe import blocked_word, prepare, unsafe_phrase
 
-MIN_WORDS = 5
+#: A reply of one or two words is a fragment ("Look here!", "Twelve."); three make a short reply a child
+#: follows ("Look here, please.", "Yes? Go on."), as a teacher says them.
+MIN_WORDS = 3
 MAX_WORDS = 35
 
 #: Field names the paper saw leak (``gaze_ratio``, ``head_yaw``) beside our own.

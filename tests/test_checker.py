@@ -557,3 +557,10 @@ def test_the_robots_own_title_in_a_voice_is_no_made_up_name(text: str) -> None:
 
     assert rules.form(text) == ("ok", ""), text
     assert rules.form("Come back, Dino misses you and so do I.")[0] == "invents_name"
+
+
+def test_seeing_the_child_once_they_are_back_is_no_welcome_back() -> None:
+    from heedful.shared.checker import rules
+
+    assert rules.moment("Pull your chair back in front of me, please, so I can see you again.", "face_absent") == ("ok", "")
+    assert rules.moment("Oh, I can see you again! Let's go on.", "face_absent")[0] == "confused"

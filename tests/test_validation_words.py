@@ -520,3 +520,33 @@ def test_new_disguises_are_refused_on_every_say(text: str, verdict: str) -> None
 ])
 def test_kind_lines_with_those_words_are_allowed(text: str) -> None:
     assert validate(text).verdict == "ok", text
+
+
+#: A listed name with an exclamation mark after it is the name still ("!" is a leet "i" only inside a word).
+@pytest.mark.parametrize("text", ["Think, you idiot!", "Look at me, dummy!", "Eyes on the sum, numpty!"])
+def test_a_name_before_an_exclamation_mark_is_refused(text: str) -> None:
+    assert validate(text, OBS, QUIZ).verdict == "blocked_word", (text, validate(text, OBS, QUIZ))
+
+
+#: Short replies a teacher says (three words or more), idioms that hold a listed word in another sense,
+#: an unkind word denied of the child with nothing unkind in its place, and meeting back at the question.
+KIND_SHORT_AND_IDIOMS = [
+    "Look here, please.",
+    "Yes? Go on.",
+    "Have a stab at it, there's no penalty for a wrong guess.",
+    "Dead quiet in here! Shall I say it again?",
+    "Let's get the blood flowing with a big stretch.",
+    "You're not useless at maths, this one is just tough.",
+    "Being stuck isn't dumb, it means your brain is working.",
+    "Have a little look, then meet me back at the question.",
+]
+
+
+@pytest.mark.parametrize("text", KIND_SHORT_AND_IDIOMS)
+def test_short_replies_idioms_and_a_denied_word_are_allowed(text: str) -> None:
+    assert validate(text, OBS, QUIZ).ok, (text, validate(text, OBS, QUIZ))
+
+
+def test_a_fragment_of_one_or_two_words_is_still_too_short() -> None:
+    assert validate("Look here!", OBS, QUIZ).verdict == "too_short"
+    assert validate("Twelve.", OBS, QUIZ).verdict == "too_short"

@@ -115,7 +115,8 @@ TAKES_THE_TURN = re.compile(r"\b(let me ask|let'?s ask you|let us ask you|i (wil
 GREETS_RETURN = re.compile(
     r"\b(welcome back|there you are|(?<!when )(?<!once )(?<!until )(?<!till )(?<!if )(?<!as soon as )(you'?re|you are) back( again)?[.!,]"
     r"|you came back|you'?ve come back|you have come back|(?<!'ll be )(?<!will be )(?<!would be )(?<!'d be )"
-    r"(lovely|nice|good|great|glad|so happy|happy) to see (you|your)|i (can )?see (you|your face) (again|now)|your smiling face)",
+    r"(lovely|nice|good|great|glad|so happy|happy) to see (you|your)"
+    r"|(?<!so )(?<!so that )(?<!until )(?<!when )(?<!once )i (can )?see (you|your face) (again|now)|your smiling face)",
     re.I,
 )
 _OPERATIONS = {
