@@ -56,6 +56,12 @@ Q = "What is 7 plus 5?"
         # a count with no marks, split as the quiz splits it: 21 then 22, not 20, 1, 20, 2
         ("What is 11 times 2?", "22", "Count up with me: twenty one twenty two."),
         ("What is 10 plus 5?", "15", "Count on with me: thirteen fourteen fifteen."),
+        # more quantities known by heart (issue 26)
+        ("What is 5 plus 5?", "10", "Wiggle, and remember: it's the number of pins in bowling."),
+        ("What is 3 times 3?", "9", "It's how many lives a cat has."),
+        ("What is 25 plus 25?", "50", "Twenty-five and twenty-five make a half-century."),
+        ("What is 4 times 5?", "20", "Count all your fingers and toes, that's how many."),
+        ("What is 13 times 2?", "26", "It's the number of letters in the alphabet."),
     ],
 )
 def test_the_answer_is_heard_however_it_is_worked_out(question: str, answer: str, text: str) -> None:

@@ -46,7 +46,7 @@ NARROW = 3
 #: Quantities a child knows by heart, as the digits they stand for.
 _KNOWN: tuple[tuple[str, int], ...] = (
     (r"(?:a )?baker'?s dozen", 13), (r"half a dozen", 6), (r"a (?:couple|pair)(?: of)?", 2), (r"a score(?: of)?", 20),
-    (r"a century", 100), (r"a gross", 144), (r"a fortnight", 14),
+    (r"a century", 100), (r"a gross", 144), (r"a fortnight", 14), (r"(?:a )?half[- ]century", 50), (r"a decade", 10),
 )
 #: (what is counted, what holds it, how many): "the months in a year", "a spider's legs".
 _THINGS: tuple[tuple[str, str, int], ...] = (
@@ -62,6 +62,14 @@ _THINGS: tuple[tuple[str, str, int], ...] = (
     ("centimetres", "metre", 100), ("days", "(?:september|april|june|november)", 30), ("seasons", "year", 4),
     ("inches", "foot", 12), ("days", "two weeks", 14), ("months", "half a year", 6), ("minutes", "half an hour", 30),
     ("minutes", "quarter of an hour", 15), ("sides", "(?:cube|dice|die)", 6), ("faces", "(?:cube|dice|die)", 6),
+    # more that a child knows by heart (issue 26: the answer in disguise)
+    ("pins", "(?:ten[- ]pin )?bowling(?: alley)?", 10), ("lives", "cat", 9), ("players", "cricket team", 11),
+    ("players", "netball team", 7), ("players", "basketball team", 5), ("players", "baseball team", 9),
+    ("legs", "(?:crab|lobster)", 10), ("arms", "starfish", 5), ("sides", "heptagon", 7), ("sides", "nonagon", 9),
+    ("sides", "decagon", 10), ("sides", "dodecagon", 12), ("years", "decade", 10), ("years", "century", 100),
+    ("days", "leap year", 366), ("days", "(?:january|march|may|july|august|october|december)", 31),
+    ("planets", "solar system", 8), ("letters", "alphabet", 26), ("continents", "world", 7), ("dwarfs", "snow white", 7),
+    ("sides", "coin", 2), ("legs", "(?:tripod|stool)", 3), ("strings", "guitar", 6), ("wheels", "unicycle", 1),
 )
 #: "in a year", "in one whole day", "on a normal clock face": what holds the things counted.
 _HOLDERS = r"(?:in|on|of|does|has|have|at|round) (?:a|an|the|one|each)?\s*(?:(?:whole|full|single|normal|ordinary|usual) )?"
@@ -73,6 +81,9 @@ def _known_patterns() -> list[tuple[re.Pattern[str], int]]:
         out.append((re.compile(rf"\b{counted}\b(?: (?:are|is|there|there are|you get|you find))*\s*{_HOLDERS}{holder}\b"), value))
         out.append((re.compile(rf"\b(?:a|an|the|one)\s*{holder}'?s {counted}\b"), value))
         out.append((re.compile(rf"\b{holder} has (?:got )?(?:this many |that many |as many )?{counted}\b"), value))
+        # "how many lives a cat has"
+        out.append((re.compile(rf"\b{counted} (?:a|an|the|one|each) {holder} (?:has|have|gets|'s got)\b"), value))
+    out.insert(0, (re.compile(r"\b(?:all )?(?:your |my |our )?fingers and (?:all )?(?:your |my |our )?toes\b"), 20))
     out += [(re.compile(r"\b(?:fingers|toes) (?:on|of) (?:two|both) (?:hands|feet)\b|\ball (?:your|my) (?:fingers|toes)\b"), 10),
             (re.compile(r"\bdays of the week\b"), 7), (re.compile(r"\bmonths of the year\b"), 12),
             # "how many fingers you have": the child's own hands
