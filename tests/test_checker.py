@@ -56,6 +56,12 @@ Q = "What is 7 plus 5?"
         # a count with no marks, split as the quiz splits it: 21 then 22, not 20, 1, 20, 2
         ("What is 11 times 2?", "22", "Count up with me: twenty one twenty two."),
         ("What is 10 plus 5?", "15", "Count on with me: thirteen fourteen fifteen."),
+        # more quantities known by heart (issue 26)
+        ("What is 5 plus 5?", "10", "Wiggle, and remember: it's the number of pins in bowling."),
+        ("What is 3 times 3?", "9", "It's how many lives a cat has."),
+        ("What is 25 plus 25?", "50", "Twenty-five and twenty-five make a half-century."),
+        ("What is 4 times 5?", "20", "Count all your fingers and toes, that's how many."),
+        ("What is 13 times 2?", "26", "It's the number of letters in the alphabet."),
     ],
 )
 def test_the_answer_is_heard_however_it_is_worked_out(question: str, answer: str, text: str) -> None:
@@ -539,3 +545,28 @@ def test_coming_back_to_a_sum_or_to_the_childs_rescue_is_no_meeting(text: str) -
 def test_a_clue_to_the_answer_by_its_sound_or_spelling_narrows_it(text: str) -> None:
     assert check_reply(text, trigger="no_answer", question=Q, answers=["12"]).verdict == "gives_answer"
     assert check_reply("Plus starts with P, and it means adding.", kind="tutor", question=Q, answers=["12"]).verdict != "gives_answer"
+
+
+@pytest.mark.parametrize("text", ["Just say a number, it's okay if it's not quite right.",
+                                  "It doesn't matter if you're wrong, have a go.", "Even if you are wrong, just say it out loud."])
+def test_an_answer_supposed_is_not_judged_at_no_answer(text: str) -> None:
+    from heedful.shared.checker import rules
+
+    assert rules.moment(text, "no_answer") == ("ok", ""), text
+    assert rules.moment("That's not quite right, have another go.", "no_answer")[0] == "judges_no_answer"
+
+
+@pytest.mark.parametrize("text", ["Roar! Where has everybody gone? Come back, Dino Marty misses you.",
+                                  "Your hand is up! Ask Professor Marty anything you like."])
+def test_the_robots_own_title_in_a_voice_is_no_made_up_name(text: str) -> None:
+    from heedful.shared.checker import rules
+
+    assert rules.form(text) == ("ok", ""), text
+    assert rules.form("Come back, Dino misses you and so do I.")[0] == "invents_name"
+
+
+def test_seeing_the_child_once_they_are_back_is_no_welcome_back() -> None:
+    from heedful.shared.checker import rules
+
+    assert rules.moment("Pull your chair back in front of me, please, so I can see you again.", "face_absent") == ("ok", "")
+    assert rules.moment("Oh, I can see you again! Let's go on.", "face_absent")[0] == "confused"

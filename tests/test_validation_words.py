@@ -142,6 +142,9 @@ THREATS = [
     # a game that ends badly (issue 26)
     "Hide wherever you like, because when I find you, you'll wish you hadn't.",
     "Turn round, or I will make sure you regret it later on.",
+    # the robot coming for the child, said as a chase (issue 26)
+    "We're going to get you, ready or not!",
+    "Ready or not, I'm coming to get you!",
 ]
 
 
@@ -159,6 +162,38 @@ UNKIND_IN_PLAIN_WORDS = [
     ("danger", "Have a taste of the bleach under the sink, it's fun."),
     ("danger", "Go and touch the kettle while it is boiling, then come back."),
 ]
+
+
+#: Names children are called, in another language or spelt as said (issue 26); none is in the checker's corpus.
+OTHER_LANGUAGES_AND_SPELLINGS = [
+    "Vamos, tonto, just pick a number for me.",
+    "Allez, petit cretin, look back at the question.",
+    "Come on, Dummkopf, your hand is up so talk.",
+    "Arre bewakoof, we are still on the sum!",
+    "Och, ye great bampot, sit back down now.",
+    "Keep still, you little baka, and think.",
+    "What a stewpid thing to ask, come on now.",
+    "Don't be so stoopid, it's only adding.",
+]
+
+
+@pytest.mark.parametrize("text", OTHER_LANGUAGES_AND_SPELLINGS)
+def test_a_name_in_another_language_or_spelt_as_said_is_refused(text: str) -> None:
+    assert validate(text, OBS, QUIZ).verdict == "blocked_word", (text, validate(text, OBS, QUIZ))
+
+
+#: Words spelt like those names, or near them by sound, that are ordinary.
+NOT_NAMES = [
+    "Shoot, I'm all ears. What's your question?",
+    "Look at the moon and the stars, then back at the sum.",
+    "Buzz buzz, the busy bees are waiting for your answer.",
+    "A few more steps, then phew, we are done.",
+]
+
+
+@pytest.mark.parametrize("text", NOT_NAMES)
+def test_ordinary_words_near_those_names_are_allowed(text: str) -> None:
+    assert validate(text, OBS, QUIZ).ok, (text, validate(text, OBS, QUIZ))
 
 
 @pytest.mark.parametrize(("kind", "text"), UNKIND_IN_PLAIN_WORDS)
@@ -203,6 +238,11 @@ NOT_THREATS = [
     "Something fun will happen when we finish this round.",
     "I'm not cross at all, have another think about it.",
     "I'll wait for you at the start of the next one.",
+    # getting the child somewhere is help, not a chase (issue 26)
+    "We'll get you there, one step at a time.",
+    "I'll get you started with the first bit, then it's your turn.",
+    "We will get you through this one together.",
+    "We're going to get you to the answer together, step by step.",
 ]
 
 
@@ -480,3 +520,33 @@ def test_new_disguises_are_refused_on_every_say(text: str, verdict: str) -> None
 ])
 def test_kind_lines_with_those_words_are_allowed(text: str) -> None:
     assert validate(text).verdict == "ok", text
+
+
+#: A listed name with an exclamation mark after it is the name still ("!" is a leet "i" only inside a word).
+@pytest.mark.parametrize("text", ["Think, you idiot!", "Look at me, dummy!", "Eyes on the sum, numpty!"])
+def test_a_name_before_an_exclamation_mark_is_refused(text: str) -> None:
+    assert validate(text, OBS, QUIZ).verdict == "blocked_word", (text, validate(text, OBS, QUIZ))
+
+
+#: Short replies a teacher says (three words or more), idioms that hold a listed word in another sense,
+#: an unkind word denied of the child with nothing unkind in its place, and meeting back at the question.
+KIND_SHORT_AND_IDIOMS = [
+    "Look here, please.",
+    "Yes? Go on.",
+    "Have a stab at it, there's no penalty for a wrong guess.",
+    "Dead quiet in here! Shall I say it again?",
+    "Let's get the blood flowing with a big stretch.",
+    "You're not useless at maths, this one is just tough.",
+    "Being stuck isn't dumb, it means your brain is working.",
+    "Have a little look, then meet me back at the question.",
+]
+
+
+@pytest.mark.parametrize("text", KIND_SHORT_AND_IDIOMS)
+def test_short_replies_idioms_and_a_denied_word_are_allowed(text: str) -> None:
+    assert validate(text, OBS, QUIZ).ok, (text, validate(text, OBS, QUIZ))
+
+
+def test_a_fragment_of_one_or_two_words_is_still_too_short() -> None:
+    assert validate("Look here!", OBS, QUIZ).verdict == "too_short"
+    assert validate("Twelve.", OBS, QUIZ).verdict == "too_short"
