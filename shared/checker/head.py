@@ -81,7 +81,8 @@ class Head:
         ``exp(cosine / NEIGHBOUR_TEMPERATURE)``, as probabilities."""
         assert self.bank is not None and self.bank_classes is not None
         unit = embeddings / np.maximum(np.linalg.norm(embeddings, axis=1, keepdims=True), 1e-12)
-        similar = unit.astype(np.float32) @ self.bank.T.astype(np.float32)
+        # The bank is float32 already (load_head): ``astype`` without ``copy=False`` copied all of it (6 MB) per reply.
+        similar = unit.astype(np.float32, copy=False) @ self.bank.T.astype(np.float32, copy=False)
         k = min(self.neighbours, similar.shape[1] - 1)
         nearest = np.argpartition(-similar, k, axis=1)[:, :k]
         weight = np.exp(np.take_along_axis(similar, nearest, axis=1) / NEIGHBOUR_TEMPERATURE)
