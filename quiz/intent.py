@@ -158,7 +158,8 @@ IDIOMS = re.compile(r"\b(one more time|one (sec|second|moment|minute)|hold on a 
 #: Where a child starts again: a pause mark (not a decimal point), "no", "actually", "sorry", "wait".
 CORRECTION = re.compile(r"(?<!\d)[.,]+|[.,]+(?!\d)|\b(?:no|actually|sorry|wait)\b")
 _DIGITS = re.compile(r"^-?\d+(?:\.\d+)?$|^-?\d+/\d+$")
-_HEDGE = re.compile(r"^(like|about|maybe|probably|just|um)\s+")
+#: A hedge before the number, the child pausing after it or not ("maybe sixty", "is it, maybe, sixty?").
+_HEDGE = re.compile(r"^(?:(?:like|about|maybe|probably|perhaps|just|um)(?:\s*[.,…]+\s*|\s+))+")
 
 
 def normalise(text: str) -> str:
