@@ -1,0 +1,64 @@
+"""The segmenter's turns on scripted voice (issue 28, round 10): a short first word before a thinking pause.
+
+The detector here scores a window by its loudness alone, so the test says exactly which windows are voice;
+the real models' figures are ``./run bench listening``'s.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from heedful.services.speech_in.turns import Segmenter
+from heedful.services.speech_in.vad import SAMPLE_RATE, WINDOW, WINDOW_SEC
+
+
+class Loudness:
+    """Voice is a window louder than 0.01 RMS: the script's bursts, nothing else."""
+
+    name = "loudness"
+
+    def score(self, window: np.ndarray) -> float:
+        return 1.0 if float(np.sqrt(np.mean(window ** 2))) > 0.01 else 0.0
+
+    def reset(self) -> None:
+        pass
+
+
+class Finished:
+    """An end of turn that hears every pause as the end."""
+
+    name = "finished"
+
+    def finished(self, audio: np.ndarray, since: int = 0, words: np.ndarray | None = None, quiet: float = 0.0) -> float:
+        return 1.0
+
+
+def burst(windows: int) -> np.ndarray:
+    t = np.arange(windows * WINDOW) / SAMPLE_RATE
+    return (0.1 * np.sin(2 * np.pi * 220 * t)).astype(np.float32)
+
+
+def quiet(seconds: float) -> np.ndarray:
+    return np.zeros(int(seconds * SAMPLE_RATE), np.float32)
+
+
+def run(segmenter: Segmenter, audio: np.ndarray) -> list:
+    return [u for i in range(0, len(audio), 480) for u in segmenter.feed(audio[i:i + 480])] + segmenter.flush()
+
+
+def test_a_short_first_word_before_a_thinking_pause_is_kept_with_what_follows() -> None:
+    """In babble the room's level hides most of a child's short first word ("Fifty... fifty six."): a stretch with
+    less voice than ``min_speech_sec`` is waited for over a pause up to ``max_pause_sec`` (1.5 s here), as an
+    unfinished turn is, not dropped after the silence rule's 1.3 s with the answer's start."""
+    first = 2  # windows of 512, over four of the segmenter's: 0.128 s of voice, under min_speech_sec (0.15 s)
+    audio = np.concatenate([quiet(1.0), burst(first), quiet(1.5), burst(20), quiet(3.5)])
+    heard = run(Segmenter(Loudness(), end_of_turn=Finished(), min_speech_sec=0.15, max_pause_sec=3.0), audio)
+    assert len(heard) == 1, [(u.start, u.end, u.why) for u in heard]
+    assert abs(heard[0].start - 1.0) <= 2 * WINDOW_SEC, heard[0].start  # from the first word, not the second
+    assert heard[0].why == "finished"
+
+
+def test_a_short_noise_with_nothing_after_it_is_still_dropped() -> None:
+    """A cough or a door (less voice than ``min_speech_sec``) with nothing after it within the bound is no utterance."""
+    audio = np.concatenate([quiet(1.0), burst(3), quiet(4.0)])
+    assert run(Segmenter(Loudness(), end_of_turn=Finished(), min_speech_sec=0.15, max_pause_sec=3.0), audio) == []
