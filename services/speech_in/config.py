@@ -25,7 +25,14 @@ class SpeechInConfig(Settings, frozen=True, kw_only=True):
     #: "and" and the "is" a child stops on ("Twelve plus five is..."), which the words end-of-turn
     #: check needs to hear a pause as a pause (left to itself it writes "Well, plus 5." and the
     #: child is cut off). Empty: no prompt. Measured with ``./run bench listening`` (issue 28).
-    whisper_prompt: str = "Um, so, like, it's... hmm, and then, uh, fifty... no wait, I think it's, um, twelve."
+    #: Before it, the quiz's own words (issue 28, round 10): the teens and tens tiny.en confuses and the requests
+    #: the quiz knows, as a list. Whisper then writes the quiz's words where it wrote others ("Eddie IV." for
+    #: "Eighty four.", "taking..." for "Eighteen.", "Lower, please." in babble for "Slower please."). On utterances cut
+    #: perfectly from 10 dB babble and fan (tiny.en): 69% -> 76% of the bench's own and corrections sets (127,
+    #: spent) and 75% -> 79% of a set written this round (53); every teen and ten listed gave 74% and 74%,
+    #: numbers alone 70%.
+    whisper_prompt: str = ("A maths quiz: thirteen, thirty, fourteen, forty, eighteen, eighty, a hint, a clue, skip, slower,"
+                           " say it again. Um, so, like, it's... hmm, and then, uh, fifty... no wait, I think it's, um, twelve.")
     #: "mic" (the default input device) or "wav" (a file, for tests and demos).
     source: Literal["mic", "wav"] = "mic"
     path: str = ""
