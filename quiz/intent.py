@@ -62,7 +62,8 @@ FILLERS = re.compile(rf"\b({FILLER_WORDS})\b[,.]?")
 REQUESTS: tuple[tuple[Request, re.Pattern[str]], ...] = (
     # "Slow down", or "slowed down" and "slowing down" asked for ("could you try slowing down", "I'd like it slowed
     # down"): "The car slowed down" tells, it does not ask.
-    ("slower", re.compile(r"\b(slow(er|ly)?|slow (it |things )?down|too fast|not (so )?fast"
+    # "Too fast" as a recogniser may spell it ("Two fast.", "talking to fast"): nobody answers a number "fast".
+    ("slower", re.compile(r"\b(slow(er|ly)?|slow (it |things )?down|(too|two|to) fast|not (so )?fast"
                           r"|(can|could|would|will|i'?d|want|like|need|try|keep) (\w+ ){0,3}slow(ed|ing)? down)\b")),
     # "Can I have a hand?": help, as children ask for it (and as tiny.en hears "a hint").
     ("hint", re.compile(r"\b(hint|(?<!no )clue|tip|help|(can|could|may) (i|we) have a hand|(need|want|give me|lend me) a hand)\b")),

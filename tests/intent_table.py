@@ -82,6 +82,7 @@ TABLE: list[tuple[str, str, float | str | None]] = [
     ("fifty six, seven times eight", A, 56), ("Seven times eight. Fifty six.", A, 56),
     # not knowing and then a guess: "not" rules out only a number said right after it
     ("I'm not sure. Maybe twenty.", A, 20), ("not sure, maybe 12", A, 12), ("not fifty six but fifty seven", A, 57),
-    # a hedge the child pauses after is still a hedge before their guess (issue 28, round 10)
+    # a hedge the child pauses after is still a hedge before their guess; "too fast" as a recogniser spells it (issue 28, round 10)
+    ("Two fast.", R, "slower"), ("you're talking to fast", R, "slower"),
     ("Is it, maybe, sixty?", A, 60), ("Could it be, like, forty one?", A, 41), ("It's, probably... seventy.", A, 70),
 ]
