@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from heedful.services.speech_in.turns import Segmenter
+from heedful.services.speech_in.turns import Segmenter, SmartTurnAndWords, too_many_words
 from heedful.services.speech_in.vad import SAMPLE_RATE, WINDOW, WINDOW_SEC
 
 
@@ -29,7 +29,8 @@ class Finished:
 
     name = "finished"
 
-    def finished(self, audio: np.ndarray, since: int = 0, words: np.ndarray | None = None, quiet: float = 0.0) -> float:
+    def finished(self, audio: np.ndarray, since: int = 0, words: np.ndarray | None = None, quiet: float = 0.0,
+                 spoken: float = 0.0) -> float:
         return 1.0
 
 
@@ -62,3 +63,35 @@ def test_a_short_noise_with_nothing_after_it_is_still_dropped() -> None:
     """A cough or a door (less voice than ``min_speech_sec``) with nothing after it within the bound is no utterance."""
     audio = np.concatenate([quiet(1.0), burst(3), quiet(4.0)])
     assert run(Segmenter(Loudness(), end_of_turn=Finished(), min_speech_sec=0.15, max_pause_sec=3.0), audio) == []
+
+
+class Writes:
+    """A recogniser that writes the same words whatever it hears, as Whisper writes the room's talk in a pause."""
+
+    name = "writes"
+
+    def __init__(self, text: str) -> None:
+        self.text = text
+
+    def transcribe(self, audio: np.ndarray) -> tuple[str, float]:
+        return self.text, 0.5
+
+
+def test_more_words_than_the_voice_can_hold_are_heard_out_as_unfinished() -> None:
+    """0.13 s of a child's "um" in babble, written "And, I like it all.", is not a finished turn: the child's answer
+    after the pause is read with it (it was closed on its own and the answer cut off)."""
+    words = SmartTurnAndWords(None, Writes("And, I like it all."))
+    audio = np.concatenate([quiet(1.0), burst(5), quiet(1.2), burst(25), quiet(3.5)])
+    heard = run(Segmenter(Loudness(), end_of_turn=words, min_speech_sec=0.15, max_pause_sec=3.0), audio)
+    assert len(heard) == 1, [(u.start, u.end, u.why) for u in heard]
+    # The same words over a second of voice are a finished turn, closed after the pause.
+    audio = np.concatenate([quiet(1.0), burst(32), quiet(1.2), burst(25), quiet(3.5)])
+    heard = run(Segmenter(Loudness(), end_of_turn=SmartTurnAndWords(None, Writes("And, I like it all.")), max_pause_sec=3.0), audio)
+    assert len(heard) == 2 and heard[0].why == "finished", [(u.start, u.end, u.why) for u in heard]
+
+
+def test_a_child_s_short_answer_has_room_for_its_words() -> None:
+    """A word or three in a fraction of a second is what a child says: "Nine." in 0.2 s, "I don't know." in 0.3 s."""
+    assert not too_many_words("nine.", 0.2) and not too_many_words("i don't know.", 0.3)
+    assert not too_many_words("can i have a hint?", 0.7) and not too_many_words("anything at all here", 0.0)
+    assert too_many_words("and, i like it all.", 0.12) and too_many_words("so, my ten.", 0.15)

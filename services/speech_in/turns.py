@@ -49,7 +49,8 @@ class EndOfTurn(Protocol):
 
     name: str
 
-    def finished(self, audio: np.ndarray, since: int = 0, words: np.ndarray | None = None, quiet: float = 0.0) -> float:
+    def finished(self, audio: np.ndarray, since: int = 0, words: np.ndarray | None = None, quiet: float = 0.0,
+                 spoken: float = 0.0) -> float:
         """P(the speaker has finished) for an utterance so far (float32, 16 kHz).
 
         ``since`` is the sample from which the voice is to be judged: after an
@@ -58,7 +59,8 @@ class EndOfTurn(Protocol):
         one as unfinished), while the words are read from the start.
         ``words`` is the same utterance with its long pauses shortened (see
         :meth:`Segmenter.audio`), for a check that reads the words; ``quiet``
-        the seconds of quiet after it so far.
+        the seconds of quiet after it so far; ``spoken`` the seconds from its
+        first voiced window to its last (0: not known).
         """
 
 
@@ -100,7 +102,8 @@ class SmartTurn:
         x = (x - x.mean()) / np.sqrt(x.var() + 1e-7)
         return self._features(x, padding=0)[None, :, :800].astype(np.float32)
 
-    def finished(self, audio: np.ndarray, since: int = 0, words: np.ndarray | None = None, quiet: float = 0.0) -> float:
+    def finished(self, audio: np.ndarray, since: int = 0, words: np.ndarray | None = None, quiet: float = 0.0,
+                 spoken: float = 0.0) -> float:
         start = time.perf_counter()
         out = self._session.run(None, {"input_features": self.features(audio[since:])})[0]
         self.last_sec = time.perf_counter() - start
@@ -257,7 +260,8 @@ class SmartTurnAndWords:
         """The child spoke again: the words prepared or read for this pause are stale."""
         self._prepared, self._written, self.heard = None, None, None
 
-    def finished(self, audio: np.ndarray, since: int = 0, words: np.ndarray | None = None, quiet: float = 0.0) -> float:
+    def finished(self, audio: np.ndarray, since: int = 0, words: np.ndarray | None = None, quiet: float = 0.0,
+                 spoken: float = 0.0) -> float:
         from heedful.quiz.intent import classify
 
         from .recognizers import normalise
@@ -285,13 +289,24 @@ class SmartTurnAndWords:
         # writes a finished answer misheard this way; its child waits, but its words were lost
         # already. Heard out 1 s only, a child pausing 1.2 s in "Hmm... I really don't... know
         # this one" was cut at heldout-listen6; to the bound, 30% -> 15% of its paused ones.)
-        if unfinished(said) or classify(said).kind == "unclear":
+        if unfinished(said) or classify(said).kind == "unclear" or too_many_words(said, spoken):
             return 0.0
         # A number that may go on ("Fifty...", "Three hundred") is heard out a little longer.
         if quiet < self.again_after_sec and GOES_ON.search(said):
             self.ask_again_after = self.again_after_sec
             return 0.0
         return p
+
+
+#: The most words a child says in a second of voice, and a few more for the start (a child says two or three a second).
+WORDS_PER_SEC, WORDS_EXTRA = 5.0, 2
+
+
+def too_many_words(said: str, spoken: float) -> bool:
+    """Whether ``said`` has more words than ``spoken`` seconds of voice can hold: Whisper writing the talk behind the
+    child as words ("And, I like it all." for 0.12 s of a child's "um" in babble, "So, my ten." for a "hmm"). Such a
+    turn is heard out as an unfinished one is: the child's next words are read with it. 0 s: not known, never."""
+    return spoken > 0 and len(re.findall(r"[a-z0-9']+", said)) > WORDS_EXTRA + WORDS_PER_SEC * spoken
 
 
 def voice_changes(opened: float | None, now: float | None, closed: list[Utterance]) -> list[tuple[str, float]]:
@@ -432,7 +447,8 @@ class Segmenter:
             if not again:  # the first question in this pause: the voice is judged from here
                 self._pause_since = sum(len(w) for w in self._speech[:self._judge_from])
             self._asked = True
-            p = self.end_of_turn.finished(np.concatenate(self._speech), self._pause_since, words=self.audio(), quiet=quiet)
+            p = self.end_of_turn.finished(np.concatenate(self._speech), self._pause_since, words=self.audio(), quiet=quiet,
+                                          spoken=self._last_voiced - self._start)
             self.verdicts.append((self.position, p))
             log.debug("end of turn: P(finished) %.2f after %.2f s of quiet", p, quiet)
             if p >= self.finished_above:
