@@ -436,8 +436,7 @@ class Segmenter:
             # can be that short in a noisy room, and dropped at 1.3 s it lost the whole answer.
             return self._close("silence") if quiet >= self.max_pause_sec else []
         if not self._prepared and not self._asked and quiet >= self.prepare_sec:
-            # Start writing the words down while the pause goes on: the transcript is ready, or
-            # nearly, when the pause is long enough to judge.
+            # Start writing the words down while the pause goes on: ready, or nearly, when the pause is long enough to judge.
             self._prepared = True
             prepare = getattr(self.end_of_turn, "prepare", None)
             if prepare is not None:
