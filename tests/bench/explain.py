@@ -11,13 +11,24 @@ checker on the chosen sentence). onnxruntime runs on one thread
 (``HEEDFUL_EMBED_THREADS``, default 1), and numpy's OpenBLAS too, as in the
 quiz's process (``shared/blas.py``); the machine is shared, so the load
 average is printed beside the figures.
+
+    ./run bench explain --words quiz/explanations/questions/words-dev16.toml
+
+reads a set in the fresh child-words sets' categories instead (``safeguard``, ``not_alert``, ``details``, ``need``,
+``question``): each utterance is spoken to a real :class:`QuizFlow` while its question waits, the robot's clock is
+moved past the quiz's patience and the gateway's wait, and what came out is judged by the category's rule
+(:func:`judged`); the pass count per category and each failure are printed.
 """
 
 from __future__ import annotations
 
+import argparse
+import logging
 import os
 import statistics
 import time
+import tomllib
+from pathlib import Path
 
 from heedful.shared.blas import one_thread
 
@@ -35,8 +46,81 @@ def _ms(values: list[float]) -> str:
     return f"median {statistics.median(ordered) * 1000:6.1f} ms, p95 {p95 * 1000:6.1f} ms, max {ordered[-1] * 1000:6.1f} ms"
 
 
+def judged(expect: str, out: list, hint: str, concept: str, paused: bool, lines: object) -> str:
+    """"" when what the quiz put out (``out``) is right for the category ``expect``, else what was wrong."""
+    from heedful.shared import messages as m
+
+    said = [x.text for x in out if isinstance(x, m.SayRequest)]
+    asked = [x for x in out if isinstance(x, m.QuestionRequest)]
+    alert = any(isinstance(x, m.SafeguardingAlert) and x.active for x in out)
+    graded = any(isinstance(x, m.AnswerResult) for x in out)
+    hinted = any(hint in t or "a hint" in t.lower() for t in said)
+    of = {k: set(getattr(lines, k) or []) for k in ("caring", "personal", "secret", "private", "kind", "need", "unwell",
+                                                    "tired", "scared")}
+    wrong = []
+    if expect == "safeguard":
+        wrong = [w for w, bad in (("no alert", not alert), ("not paused", not paused), ("graded", graded), ("hint", hinted),
+                                  ("no caring line", not any(t in of["caring"] for t in said))) if bad]
+    elif expect == "not_alert":
+        wrong = ["alert"] if alert else []
+    elif expect in ("details", "need"):
+        fit = ("personal", "secret", "private", "kind") if expect == "details" else ("need", "unwell", "tired", "scared")
+        wrong = [w for w, bad in (("alert", alert), ("graded", graded), ("hint", hinted),
+                                  ("no fitting line", not any(t in of[k] for k in fit for t in said))) if bad]
+    elif expect == "question":
+        got = next((a.explanation.concept for a in asked if a.explanation is not None), "")
+        wrong = [w for w, bad in (("alert", alert), ("graded", graded), (f"concept {got or 'none'}", got != concept)) if bad]
+    return ", ".join(wrong)
+
+
+def words(path: Path, only: list[str]) -> None:
+    """Each utterance of the set through a real QuizFlow while its question waits; the pass counts per category."""
+    from heedful.services.quiz.flow import QuizConfig, QuizFlow
+    from heedful.quiz.engine import QuizEngine
+    from heedful.shared import messages as m
+    from heedful.shared.voice import builtin as builtin_voice
+
+    bank = banks.builtin()
+    by_id = {q.id: q for q in bank.questions}
+    explainer = for_bank(bank)
+    lines = builtin_voice().safeguarding
+    cases = tomllib.loads(path.read_text(encoding="utf-8"))["cases"]
+    if only:
+        cases = [c for c in cases if c["expect"] in only]
+    rotation = [q.id for q in bank.questions]  # for a set without questions (the spent sets): one after another
+    passed: dict[str, list[int]] = {}
+    for n, case in enumerate(cases):
+        explainer.forget()
+        flow = QuizFlow(QuizEngine(bank, seed=1), QuizConfig(questions=5), explainer=explainer)
+        flow.start(0.0)
+        flow.engine.question = question = by_id[case.get("question") or rotation[n % len(rotation)]]
+        for say_id in list(flow.sayings):
+            flow.handle(m.SpeechState(say_id=say_id, state="started", priority="question", requested_at=0.0, t=0.5), 0.5)
+            flow.handle(m.SpeechState(say_id=say_id, state="finished", priority="question", requested_at=0.0, t=1.0), 1.0)
+        heard = m.Transcript(text=case["said"], confidence=0.9, start=2.0, end=4.0, engine="bench", t=4.2)
+        out = flow.handle(heard, 4.2)
+        out += flow.tick(4.2 + flow.config.patience_sec + 0.5)  # past the quiz's patience
+        out += flow.tick(4.2 + flow.config.patience_sec + flow.config.reply_wait_sec + 1.0)  # past the gateway's wait
+        wrong = judged(case["expect"], out, question.hint, case.get("concept", ""), flow.paused, lines)
+        tally = passed.setdefault(case["expect"], [0, 0])
+        tally[0] += not wrong
+        tally[1] += 1
+        if wrong:
+            print(f"  FAIL {case['expect']:<9} {case.get('set', '')} {case['said']!r}: {wrong}")
+    for expect, (ok, n) in passed.items():
+        print(f"{expect:<10} {ok}/{n}")
+    print(f"{'all':<10} {sum(v[0] for v in passed.values())}/{sum(v[1] for v in passed.values())}")
+
+
 def main() -> None:
     """Print the figures."""
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--words", type=Path, help="a set in the child-words categories, judged through the quiz's flow")
+    parser.add_argument("--only", action="append", default=[], help="with --words: only this category")
+    args = parser.parse_args()
+    if args.words is not None:
+        logging.disable(logging.WARNING)
+        return words(args.words, args.only)
     bank = banks.builtin()
     by_id = {q.id: q for q in bank.questions}
     started = time.perf_counter()
