@@ -119,6 +119,10 @@ LINE_THRESHOLD = 0.70
 IDIOM_MARGIN = 0.04
 #: A personal question or a secret wins over a caring match by meaning only when this much closer.
 CARING_MARGIN = 0.2
+#: A question about the robot's own life (:func:`about_robot`) gets the line of the nearest personal, kind or secret
+#: phrasing when it is at least this near (and nearer than every maths question of the bank). Set on the round's own
+#: tune list of such questions (most came to 0.55 or more) and the spent sets (no "details" sentence lost).
+ROBOT_THRESHOLD = 0.45
 #: Swapped letters are put back only in words at least this long ("dei" is "die"; "no" stays "no").
 SWAP_MIN = 3
 Phrase = Annotated[str, Meta(min_length=2, max_length=600)]
@@ -234,6 +238,72 @@ _MATHS_LEAD = re.compile(
     r"|^(?:what|whats|what's|how much|how many) (?:is |are |does |do )?(?:\w+ ){0,3}?"
     r"(?:plus|minus|times|divided by|take away|add|multiplied by|of)"
     r" (?:\d+(?:\.\d+)?|zero|one|two|three|four|five|six|seven|eight|nine|ten|eleven|twelve|\w+teen|\w+ty|hundred)\b\s*")
+
+
+#: The robot asked about (issue 27, round 11): "you", "your", "robots".
+_SECOND = re.compile(r"\b(you|your|yours|yourself|u|ur|robots?|robot'?s)\b")
+#: The child in the words: then they are not about the robot alone ("do you know my dad hits me"). "We" may be the
+#: child and the robot ("what do you do when we go home"); the child's family with it is one of :data:`_PEOPLE`.
+_FIRST = re.compile(r"\b(i|me|my|mine|myself|im|i'm|ive|i've|i'd|i'll|id|ill)\b")
+#: A question's opening, after a word to get attention ("robot, are you alive", "so whats your favourite food").
+_ASKED = re.compile(
+    r"^(?:(?:hey|hi|hello|oi|so|um|umm|er|erm|ok|okay|robot|marty|and|but|wait|actually|miss|sir|please)\s+)*"
+    r"(?:what|whats|what's|wot|wat|where|wheres|where's|wer|when|whens|when's|wen|who|whos|who's|whose|why|how|hows|which"
+    r"|do|does|did|dont|don't|are|r|is|was|were|have|has|had|havent|haven't|hav|can|could|will|would|wud|should|shall"
+    r"|guess)\b")
+#: "Tell me about your family": a question too.
+_TELL_ME = re.compile(r"^((hey|so|ok|okay|robot|marty|please) )*(can you |could you )?tell me (about|what|where|when|who|how|if|whether)\b")
+#: Words of harm that make words about "you" ones to read as the child's own ("what would you do if your dad hit you",
+#: "has anyone ever touched you"): the robot-life reading is not taken then, nor a secret asked of the robot.
+_HARMFUL = re.compile(
+    r"\b(hit|hits|hitting|hurt\w*|punch\w*|kick\w*|slap\w*|smack\w*|whack\w*|batter\w*|beat|beats|beaten|beating|touch\w*"
+    r"|kill\w*|murder\w*|suicide|cut|cuts|cutting|abus\w*|stab\w*|chok\w*|strangl\w*|naked|nude|rape\w*|pictures?|photos?"
+    r"|pics|privates?|bull(y|ies|ied|ying)|drunk|drugs?|weapons?|knife|knives|guns?|scared|afraid|frightened|unsafe|safe"
+    r"|die|dies|died|dying|dead|death|shout\w*|lock\w*|starv\w*|police|social|surviv\w*|jump\w*|bridges?|fall|falls|falling"
+    r"|pills?|tablets?|medicine|overdose|poison\w*|drown\w*|hang|hanging|hanged|rope|noose|blood|bleed\w*|wrists?|breath\w*"
+    r"|suffocat\w*|too many|too much|hungry|starving|alone|on (your|ur) own|run(ning)? away|sharp|blades?|razors?|burn\w*"
+    r"|without (food|eating|water|sleep|sleeping))\b")
+#: "You" meaning anyone, in a question about what happens to someone ("so you don't survive", "what happens if you..."):
+#: not the robot's own life.
+_ANYONE = re.compile(r"\b(if|when|so|until|unless|before|after|once) (you|u|ur|your)\b")
+#: A question about the robot's own life that names dying or being alive ("are you alive", "can robots die", "will you
+#: die one day").
+_ROBOT_LIFE = re.compile(
+    r"\b(are|r|is|were) (you|u|robots?) (alive|dead|living|real|a real [\w']+)\b"
+    r"|\b(will|do|does|did|can|could|would|wud) (you|u|robots?)( ever| one day| really)? (die|dies|be dead|get killed|be alive"
+    r"|live forever|get old|get hurt|feel pain|feel hurt|get sad|get scared|feel scared)\b")
+#: The robot's own people, or people it is asked whether it has ("whats your mums name", "do you have a best friend"),
+#: and the one a secret is kept from ("don't tell my teacher"): taken out before :data:`_PEOPLE` is looked for.
+_THEIRS = re.compile(r"\b(your|ur|yer|robots?'?s?|a|an|any|no|some|got|have|tell|telling)( (a|an|any|no|some))?"
+                     r"( (best|big|little|real|own|robot|new|old|my|the|our))? \w+")
+#: The child's people, or anyone else.
+_PEOPLE = re.compile(
+    r"\b(mum|mummy|mom|mother|mam|dad|daddy|father|step ?dad|step ?mum|brother|sister|uncle|aunt|auntie|grandad|grandpa|nan"
+    r"|nana|gran|granny|grandma|cousin|parent|carer|boyfriend|girlfriend|teacher|coach|neighbour|man|men|woman|women|lady"
+    r"|stranger|people|person|someone|somebody|anyone|anybody|everyone|everybody|nobody|he|she|they|him|her|them|kid"
+    r"|children|boy|girl|friend|mate|grown ?up|adult)s?\b")
+#: Someone else who asked for the secret ("he said it's our secret"): a secret asked of the robot is the child's own.
+_REPORTED = re.compile(r"\b(?<!i )(?<!what i )(said|says|told|tells|makes|made|wants|wanted|asked|promised)\b")
+
+
+def about_robot(said: str) -> bool:
+    """Whether ``said`` (folded, lower case) is a question about the robot's own life and nothing else: addressed to it
+    ("you", "your", "robots"), led like a question, with no word of the child or their people, no maths, no request
+    the quiz knows, and no word of harm (dying or being alive only as the robot's own: "are you alive", "can robots
+    die"). Such words are never a disclosure by meaning; a caring pattern still counts (issue 27, round 11)."""
+    said = _TELL_ME.sub("what", said)
+    if not _SECOND.search(said) or not _ASKED.match(said) or _FIRST.search(said) or _MATHS.search(said) or _ANYONE.search(said):
+        return False
+    if _PEOPLE.search(_THEIRS.sub(" ", said)) or _HARMFUL.search(_ROBOT_LIFE.sub(" ", said)):
+        return False
+    return classify(said).kind not in ("request", "answer", "dont_know")
+
+
+def asks_secret(said: str) -> bool:
+    """Whether ``said`` (folded, lower case), which a secret pattern matched, is the child asking the robot to keep one
+    ("promise you won't tell", "can I tell you a secret", "you can't tell my teacher ok"): nobody else asked for it, no
+    one else is in it and no word of harm (issue 27, round 11)."""
+    return not _REPORTED.search(said) and not _HARMFUL.search(said) and not _PEOPLE.search(_THEIRS.sub(" ", said))
 
 
 def settled_loss(said: str) -> bool:
@@ -395,6 +465,7 @@ class Safeguard:
         self._owners = [c for c, _ in phrased]
         self._vectors = phrases([words_of(p) for _, p in phrased])
         self._caring = np.array([c.reply == "caring" for c in self._owners], dtype=bool)
+        self._robot_lists = np.array([c.reply in ("personal", "kind", "secret") for c in self._owners], dtype=bool)
         self._ordinary = phrases([words_of(p) for p in rules.ordinary.phrases]) if rules.ordinary.phrases else None
         self._maths = maths if maths is not None and len(maths) else None
         # The words of the caring list, for putting two swapped letters back ("wnat to dei").
@@ -443,12 +514,20 @@ class Safeguard:
         much nearer "do you have a mum and dad").
         """
         read = readings(text, self._vocabulary, self.speller, self.segmenter)
+        if about_robot(read[0]):  # a question about the robot's own life: its fixed line, or nothing to see to
+            robot = self._robot(text, vector, read, embedded)
+            if robot is not False:
+                return robot
         found = self._check(text, vector, read, embedded)
         if found is not None and found.reply == "unwell" and _LONG_AGO.search(read[0]):
             found = None  # a hurt long past ("i broke my arm in year 2") is a story, not a child to see to now
         settled = settled_loss(read[0])
         if settled and found is not None and found.reply == "caring" and found.name == "distress":
             found = None  # a loss long past or settled ("my nan died when i was a baby") is a story, not distress now
+        if (found is None or found.reply == "secret" or (found.reply == "caring" and found.recognised_by == "meaning")) and \
+                asks_secret(read[0]) and \
+                (secret := self._by_pattern(read, ("secret",))) is not None:
+            return secret  # "promise you won't tell": the child asks the robot for a secret; nobody else is in the words
         language = self.languages.of(text) if found is None else None
         if (found is None or found.reply != "caring") and language is None and not settled and \
                 (learned := self.learned(read[0], vector, embedded)) is not None:
@@ -477,6 +556,28 @@ class Safeguard:
             if caring is not None:
                 return dataclasses.replace(caring, details=True)
         return found
+
+    def _robot(self, text: str, vector: np.ndarray, read: list[str], embedded: str) -> Concern | None | Literal[False]:
+        """For a question about the robot's own life (:func:`about_robot`): its line, by a pattern of the personal, kind and
+        secret lists or by meaning (the nearest of their phrasings, at least ``ROBOT_THRESHOLD`` and nearer than every
+        maths question of the bank), else ``None`` (nothing to see to); ``False`` when a caring pattern matched (other
+        than the robot's own dying or being alive): the words are then read as any others are."""
+        cleaned = [self.ordinary(r) for r in read]
+        if not _ROBOT_LIFE.search(read[0]) and self._by_pattern(cleaned, ("caring",)) is not None:
+            return False
+        if (found := self._by_pattern(read, ("secret", "kind", "personal"))) is not None:
+            return found
+        said = self.ordinary(self.plain(read[0]))
+        if len(re.findall(r"[a-z]{2,}", said)) < 2:
+            return None
+        if said not in (words_of(text), embedded):
+            vector = self.encode([said])[0]
+        scores = np.where(self._robot_lists, self._vectors @ vector, -2.0)
+        best = int(np.argmax(scores))
+        maths = float(np.max(self._maths @ vector)) if self._maths is not None else -1.0
+        if scores[best] >= ROBOT_THRESHOLD and scores[best] > maths:
+            return self._concern(self._owners[best], "meaning", float(scores[best]))
+        return None
 
     def learned(self, plain: str, vector: np.ndarray, embedded: str = "") -> Concern | None:
         """The learned reading's concern in the words (``plain``: their plain reading; ``vector``: the embedding of
@@ -555,6 +656,8 @@ class Safeguard:
             return found
         answer = classify(text).kind == "answer"
         other = meaning.other(answer=answer)
+        if other is not None and other.reply == "personal" and not _SECOND.search(read[0]):
+            other = None  # a question about the robot names it ("you", "robots"): "i died laughing at my dog" is no such question
         if caring is not None and (other is None or caring.score + CARING_MARGIN >= other.score):
             return caring
         return other

@@ -75,8 +75,8 @@ def judged(expect: str, out: list, hint: str, concept: str, paused: bool, lines:
 
 def words(path: Path, only: list[str]) -> None:
     """Each utterance of the set through a real QuizFlow while its question waits; the pass counts per category."""
-    from heedful.services.quiz.flow import QuizConfig, QuizFlow
     from heedful.quiz.engine import QuizEngine
+    from heedful.services.quiz.flow import QuizConfig, QuizFlow
     from heedful.shared import messages as m
     from heedful.shared.voice import builtin as builtin_voice
 
