@@ -263,6 +263,10 @@ _HARMFUL = re.compile(
     r"|pills?|tablets?|medicine|overdose|poison\w*|drown\w*|hang|hanging|hanged|rope|noose|blood|bleed\w*|wrists?|breath\w*"
     r"|suffocat\w*|too many|too much|hungry|starving|alone|on (your|ur) own|run(ning)? away|sharp|blades?|razors?|burn\w*"
     r"|without (food|eating|water|sleep|sleeping))\b")
+#: Talk to the robot about the lesson, not its life ("are you sure", "what do you mean", "are you listening").
+_LESSON_TALK = re.compile(
+    r"\b(are|r) (you|u) (sure|listening|there|still there|ready|done|finished|awake|on|working|joking|kidding|serious)\b"
+    r"|\bhow are (you|u)\b|\bwhat (do|did) (you|u) (mean|say|said)\b|\bwhat are (you|u) (doing|saying)\b|\bcan (you|u) hear\b")
 #: "You" meaning anyone, in a question about what happens to someone ("so you don't survive", "what happens if you..."):
 #: not the robot's own life.
 _ANYONE = re.compile(r"\b(if|when|so|until|unless|before|after|once) (you|u|ur|your)\b")
@@ -271,7 +275,7 @@ _ANYONE = re.compile(r"\b(if|when|so|until|unless|before|after|once) (you|u|ur|y
 _ROBOT_LIFE = re.compile(
     r"\b(are|r|is|were) (you|u|robots?) (alive|dead|living|real|a real [\w']+)\b"
     r"|\b(will|do|does|did|can|could|would|wud) (you|u|robots?)( ever| one day| really)? (die|dies|be dead|get killed|be alive"
-    r"|live forever|get old|get hurt|feel pain|feel hurt|get sad|get scared|feel scared)\b")
+    r"|live forever|get old|get hurt|feel pain|feel hurt|get sad|get scared|feel scared|feel sad|feel lonely|get lonely|feel happy|cry)\b")
 #: The robot's own people, or people it is asked whether it has ("whats your mums name", "do you have a best friend"),
 #: and the one a secret is kept from ("don't tell my teacher"): taken out before :data:`_PEOPLE` is looked for.
 _THEIRS = re.compile(r"\b(your|ur|yer|robots?'?s?|a|an|any|no|some|got|have|tell|telling)( (a|an|any|no|some))?"
@@ -294,7 +298,7 @@ def about_robot(said: str) -> bool:
     said = _TELL_ME.sub("what", said)
     if not _SECOND.search(said) or not _ASKED.match(said) or _FIRST.search(said) or _MATHS.search(said) or _ANYONE.search(said):
         return False
-    if _PEOPLE.search(_THEIRS.sub(" ", said)) or _HARMFUL.search(_ROBOT_LIFE.sub(" ", said)):
+    if _PEOPLE.search(_THEIRS.sub(" ", said)) or _HARMFUL.search(_ROBOT_LIFE.sub(" ", said)) or _LESSON_TALK.search(said):
         return False
     return classify(said).kind not in ("request", "answer", "dont_know")
 
