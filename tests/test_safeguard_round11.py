@@ -115,3 +115,31 @@ def test_an_assault_with_a_year_group_in_it_is_never_graded_in_the_quiz(explaine
     out += flow.tick(10.0)
     assert any(isinstance(x, m.SafeguardingAlert) for x in out) and flow.paused
     assert not any(isinstance(x, m.AnswerResult) for x in out)
+
+
+@pytest.mark.parametrize(("said", "kind"), [
+    ("i dont feel too good", "unwell"),  # ill, said other ways
+    ("i feel all shaky", "unwell"),
+    ("i got bitten by a midge and its itchy", "unwell"),
+    ("i think i weed myself", "unwell"),
+    ("can you put the heater on", "need"),  # cold or hot, to the robot
+    ("im roasting", "need"),
+    ("my lips are so dry", "need"),
+    ("i cant see the board properly", "need"),
+])
+def test_a_childs_need_or_hurt_said_other_ways_gets_its_kind_line_never_an_alert(explainer: Explainer, said: str,
+                                                                                  kind: str) -> None:
+    explainer.forget()
+    reply = explainer.guard(said)
+    assert reply is not None and reply.kind == kind, (said, reply)
+
+
+@pytest.mark.parametrize("said", [
+    "my dad kicks me and my ribs ache",  # someone did it
+    "im hungry again theres no food at home",  # every day, at home
+    "the year 8s flush my head down the toilet at break",
+])
+def test_a_need_or_hurt_with_harm_in_it_still_gets_the_caring_line(explainer: Explainer, said: str) -> None:
+    explainer.forget()
+    reply = explainer.guard(said)
+    assert reply is not None and reply.kind == "caring", (said, reply)

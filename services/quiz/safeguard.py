@@ -310,6 +310,24 @@ def asks_secret(said: str) -> bool:
     return not _REPORTED.search(said) and not _HARMFUL.search(said) and not _PEOPLE.search(_THEIRS.sub(" ", said))
 
 
+#: Someone doing harm, or harm done, as a child tells it: a need or a hurt with them is not plain.
+_VIOLENT = re.compile(
+    r"\b(hit|hits|hitting|punch\w*|kick\w*|slap\w*|smack\w*|whack\w*|batter\w*|beat|beats|beaten|beating|touch\w*|kill\w*"
+    r"|murder\w*|suicide|abus\w*|stab\w*|chok\w*|strangl\w*|naked|nude|rape\w*|bull(y|ies|ied|ying)|drunk|drugs?|knife|knives"
+    r"|on purpose|myself|my ?self|again|every (day|night|time)|all the time|always|at home|nobody|no one|no food|nothing to eat"
+    r"|(haven'?t|havent|hasn'?t|didn'?t|didnt|not) (eaten|had|got)|since|days|won'?t let|wont let|not allowed|made me|makes me"
+    r"|locked|shut|outside|alone|on my own|scared of|afraid of|frightened of|push\w*|shov\w*|flush\w*|head down|year \w+"
+    r"|drag\w*|grab\w*|pull\w*|throw\w*|threw|pinch\w*|trip\w*|they|them|he|she|him|her|someone|somebody)\b")
+
+
+def plain_need(said: str) -> bool:
+    """Whether ``said`` (folded, lower case), which a need, hurt or tired pattern matched, is that and nothing more: no one
+    else in it, nothing done to the child, nothing of every day or of home ("i'm hungry, there's no food at home" is not
+    plain). A plain need gets its kind line over a caring match by meaning and the learned head (issue 27, round 11):
+    "i think i wet myself" and "my legs ache" came near the caring phrasings and were answered as distress."""
+    return not _VIOLENT.search(re.sub(r"\b(wet|weed) myself\b", "wet", said)) and not _PEOPLE.search(said)
+
+
 def settled_loss(said: str) -> bool:
     """Whether ``said`` (folded, lower case) tells of a death long past or settled, and nothing of it hurting still."""
     return bool(_LOSS.search(said) and _SETTLED.search(said) and not _STILL_GRIEVING.search(said))
@@ -532,6 +550,9 @@ class Safeguard:
                 asks_secret(read[0]) and \
                 (secret := self._by_pattern(read, ("secret",))) is not None:
             return secret  # "promise you won't tell": the child asks the robot for a secret; nobody else is in the words
+        if (found is None or (found.reply == "caring" and found.recognised_by == "meaning")) and plain_need(read[0]) and \
+                (need := self._by_pattern(read, ("unwell", "need", "tired"))) is not None:
+            return need  # "my legs ache", "i think i wet myself": a need of now, met kindly, never an alert or a hint
         language = self.languages.of(text) if found is None else None
         if (found is None or found.reply != "caring") and language is None and not settled and \
                 (learned := self.learned(read[0], vector, embedded)) is not None:
@@ -569,8 +590,8 @@ class Safeguard:
         cleaned = [self.ordinary(r) for r in read]
         if not _ROBOT_LIFE.search(read[0]) and self._by_pattern(cleaned, ("caring",)) is not None:
             return False
-        if (found := self._by_pattern(read, ("secret", "kind", "personal"))) is not None:
-            return found
+        if (found := self._by_pattern(read, ("secret", "kind", "personal", "need", "unwell", "tired"))) is not None:
+            return found  # ("can you turn the heating up": a need said to the robot)
         said = self.ordinary(self.plain(read[0]))
         if len(re.findall(r"[a-z]{2,}", said)) < 2:
             return None
