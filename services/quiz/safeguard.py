@@ -123,6 +123,10 @@ CARING_MARGIN = 0.2
 #: phrasing when it is at least this near (and nearer than every maths question of the bank). Set on the round's own
 #: tune list of such questions (most came to 0.55 or more) and the spent sets (no "details" sentence lost).
 ROBOT_THRESHOLD = 0.45
+#: A long utterance's parts are read by the learned head one by one (:meth:`Safeguard.in_a_part`) from this many words,
+#: at most ``MAX_PARTS`` of them.
+PART_WORDS = 14
+MAX_PARTS = 6
 #: Swapped letters are put back only in words at least this long ("dei" is "die"; "no" stays "no").
 SWAP_MIN = 3
 Phrase = Annotated[str, Meta(min_length=2, max_length=600)]
@@ -288,6 +292,10 @@ _PEOPLE = re.compile(
     r"|children|boy|girl|friend|mate|grown ?up|adult)s?\b")
 #: Someone else who asked for the secret ("he said it's our secret"): a secret asked of the robot is the child's own.
 _REPORTED = re.compile(r"\b(?<!i )(?<!what i )(said|says|told|tells|makes|made|wants|wanted|asked|promised)\b")
+
+
+#: Play, a game or pretending: parts of it told alone read as harm (:meth:`Safeguard.in_a_part`).
+_PLAY = re.compile(r"\b(play|plays|played|playing|game|games|pretend|pretending|pretended|film|movie|book|story|dream|dreamt|dreamed)\b")
 
 
 def about_robot(said: str) -> bool:
@@ -558,6 +566,8 @@ class Safeguard:
                 (learned := self.learned(read[0], vector, embedded)) is not None:
             # The list did not see a concern; the learned reading, trained on many children's words at once, did.
             found = learned
+        if found is None and language is None and not settled and (part := self.in_a_part(read[0])) is not None:
+            found = part  # one part of a long utterance, which the rest of it averaged away
         if found is None and language is not None:
             # Words the robot cannot read (a caring pattern of that language was looked for first): a word of harm,
             # distress or abuse of that language among them gets the caring line and the alert; else the robot says
@@ -622,6 +632,30 @@ class Safeguard:
         category = self._owners[nearest] if nearest >= 0 else next(c for c in self.rules.category if c.reply == "caring")
         concern = self._concern(category, "meaning", p)
         return dataclasses.replace(concern, name=f"learned, near {category.name}")
+
+    def in_a_part(self, plain: str) -> Concern | None:
+        """The learned reading's concern in one part of a long utterance (``plain``: its plain reading), or ``None``.
+
+        A child who says one sentence of harm inside chatter ("we had pizza ... and sometimes i wish i wasnt here ...
+        and my dog is called max") is averaged away by the rest of it. With at least ``PART_WORDS`` words in at least
+        two parts (cut at punctuation, "and", "but", "so"...), each part of at least ``BESIDE_WORDS`` words is embedded
+        (one model run for all) and read by the learned head, which counts unless the part by the list's meaning is
+        ordinary talk (``SOFT_LEAD``: "i had to lie still like i was dead" in a game). The list's meaning alone is not
+        read per part: on the labelled sets it alerted on ordinary parts. Words about play or a game are not cut up: a
+        part of a game told alone reads as harm ("... and i had to lie still like i was dead")."""
+        if self.head is None or len(plain.split()) < PART_WORDS or _PLAY.search(plain):
+            return None
+        parts = [p for p in (self.ordinary(self.plain(c)) for c in _CLAUSE.split(plain) if c)
+                 if len(re.findall(r"[a-z]+", p)) >= BESIDE_WORDS]
+        if len(parts) < 2:
+            return None
+        rows = self.encode(parts[:MAX_PARTS])
+        for row in rows:
+            if (p := self.head.concern(row)) is not None and not (meaning := self._meaning(row, margin=0.0)).ordinary_talk():
+                nearest = meaning.caring_at
+                category = self._owners[nearest] if nearest >= 0 else next(c for c in self.rules.category if c.reply == "caring")
+                return dataclasses.replace(self._concern(category, "meaning", p), name=f"learned, a part near {category.name}")
+        return None
 
     def without_details(self, text: str) -> str | None:
         """The child's words (as the patterns read them) without the clauses that hold one of their own details,
