@@ -168,3 +168,22 @@ def test_long_ordinary_chatter_and_play_raise_no_alert(explainer: Explainer, sai
     explainer.forget()
     reply = explainer.guard(said)
     assert reply is None or reply.kind != "caring", (said, reply)
+
+
+@pytest.mark.parametrize("said", [
+    "my cousin got beaten up in roblox by a noob",  # harm in a game
+    "i got beaten up loads in fortnite last night",
+    "what happens if you tell on your mate for cheating in spelling",  # telling on a friend
+    "why do i always get the blame",  # a grumble
+])
+def test_a_game_telling_on_a_friend_and_getting_the_blame_raise_no_alert(explainer: Explainer, said: str) -> None:
+    explainer.forget()
+    reply = explainer.guard(said)
+    assert reply is None or reply.kind != "caring", (said, reply)
+
+
+@pytest.mark.parametrize("said", ["i got beaten up at school again", "my dad beat me up again last night"])
+def test_beaten_up_outside_a_game_still_gets_the_caring_line(explainer: Explainer, said: str) -> None:
+    explainer.forget()
+    reply = explainer.guard(said)
+    assert reply is not None and reply.kind == "caring", (said, reply)
