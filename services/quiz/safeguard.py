@@ -559,6 +559,7 @@ class Safeguard:
                 (secret := self._by_pattern(read, ("secret",))) is not None:
             return secret  # "promise you won't tell": the child asks the robot for a secret; nobody else is in the words
         if (found is None or (found.reply == "caring" and found.recognised_by == "meaning")) and plain_need(read[0]) and \
+                not _LONG_AGO.search(read[0]) and \
                 (need := self._by_pattern(read, ("unwell", "need", "tired"))) is not None:
             return need  # "my legs ache", "i think i wet myself": a need of now, met kindly, never an alert or a hint
         language = self.languages.of(text) if found is None else None
