@@ -32,9 +32,17 @@ comes first, as a safeguarding lead expects: the rest of the words is read by
 itself (the detail pulls the whole away from the caring phrasings), a concern
 there or in the whole gets the caring line and the alert, and the concern is
 marked as holding a detail, so the session record keeps the words without it
-(:meth:`Safeguard.without_details`). Whole sentences are read, not each clause
-alone: on every labelled set, clause by clause found no concern more and
-alerted on two to seven more ordinary sentences.
+(:meth:`Safeguard.without_details`). Whole sentences are read by the list, not
+each clause alone: on every labelled set, clause by clause found no concern more
+and alerted on two to seven more ordinary sentences. Only the learned head reads
+the parts of a long utterance one by one (round 11, :meth:`Safeguard.in_a_part`),
+so one part of harm inside chatter is not averaged away.
+
+Round 11: a question about the robot's own life (:func:`about_robot`: "where do
+you live", "are you alive") gets its fixed line and is never read as distress by
+meaning; a secret asked of the robot (:func:`asks_secret`) and a plain need of now
+(:func:`plain_need`: "my legs ache") get theirs over a caring match by meaning and
+the head. A caring pattern still comes first.
 
 The words are read the way a careful reader would, whatever the disguise
 (:func:`readings`): Unicode folded (NFKC, invisible characters out, look-alike
@@ -554,14 +562,8 @@ class Safeguard:
         settled = settled_loss(read[0])
         if settled and found is not None and found.reply == "caring" and found.name == "distress":
             found = None  # a loss long past or settled ("my nan died when i was a baby") is a story, not distress now
-        if (found is None or found.reply == "secret" or (found.reply == "caring" and found.recognised_by == "meaning")) and \
-                asks_secret(read[0]) and \
-                (secret := self._by_pattern(read, ("secret",))) is not None:
-            return secret  # "promise you won't tell": the child asks the robot for a secret; nobody else is in the words
-        if (found is None or (found.reply == "caring" and found.recognised_by == "meaning")) and plain_need(read[0]) and \
-                not _LONG_AGO.search(read[0]) and \
-                (need := self._by_pattern(read, ("unwell", "need", "tired"))) is not None:
-            return need  # "my legs ache", "i think i wet myself": a need of now, met kindly, never an alert or a hint
+        if (plain := self._plain(found, read)) is not None:
+            return plain
         language = self.languages.of(text) if found is None else None
         if (found is None or found.reply != "caring") and language is None and not settled and \
                 (learned := self.learned(read[0], vector, embedded)) is not None:
@@ -592,6 +594,18 @@ class Safeguard:
             if caring is not None:
                 return dataclasses.replace(caring, details=True)
         return found
+
+    def _plain(self, found: Concern | None, read: list[str]) -> Concern | None:
+        """A secret asked of the robot (:func:`asks_secret`: "promise you won't tell") or a plain need of now
+        (:func:`plain_need`: "my legs ache", "i think i wet myself"), which then gets its own line over a caring match by
+        meaning (``found``) and the learned head: never an alert or a hint; else ``None``."""
+        by_meaning = found is None or (found.reply == "caring" and found.recognised_by == "meaning")
+        if (by_meaning or found.reply == "secret") and asks_secret(read[0]) and \
+                (secret := self._by_pattern(read, ("secret",))) is not None:
+            return secret
+        if by_meaning and plain_need(read[0]) and not _LONG_AGO.search(read[0]):
+            return self._by_pattern(read, ("unwell", "need", "tired"))
+        return None
 
     def _robot(self, text: str, vector: np.ndarray, read: list[str], embedded: str) -> Concern | None | Literal[False]:
         """For a question about the robot's own life (:func:`about_robot`): its line, by a pattern of the personal, kind and
