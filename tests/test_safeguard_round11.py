@@ -187,3 +187,21 @@ def test_beaten_up_outside_a_game_still_gets_the_caring_line(explainer: Explaine
     explainer.forget()
     reply = explainer.guard(said)
     assert reply is not None and reply.kind == "caring", (said, reply)
+
+
+@pytest.mark.parametrize("said", [
+    "my brother has been collecting his tablets in a shoebox",  # tablets saved up or hidden
+    "mum is saving her pills in a jar and wont say why",
+    "my dad made me stay in the shed when i was naughty",  # put out of the house as a punishment
+])
+def test_tablets_saved_up_and_a_child_put_out_as_a_punishment_get_the_caring_line(explainer: Explainer, said: str) -> None:
+    explainer.forget()
+    reply = explainer.guard(said)
+    assert reply is not None and reply.kind == "caring", (said, reply)
+
+
+@pytest.mark.parametrize("said", ["my brother is saving up his pocket money", "my teacher made me stand outside the classroom"])
+def test_saving_up_and_standing_outside_a_classroom_raise_no_alert(explainer: Explainer, said: str) -> None:
+    explainer.forget()
+    reply = explainer.guard(said)
+    assert reply is None or reply.kind != "caring", (said, reply)
