@@ -12,7 +12,8 @@ figures are that helper's own, not the held-out ones), and ``dev_checker2.txt`` 
 a second development set, written by the next session's helper before any change of theirs, scored
 before and after their work and never tuned on; see its header), and ``dev_checker3.txt`` (split
 ``dev3``: a third, written by the fourth session's helper before any change of theirs and scored blind
-first; see its header), and ``tune4.txt`` ... ``tune8.txt`` (split ``tune``: the held-out corpora 4-8 of
+first; see its header), and ``dev_checker4.txt`` (split ``dev4``: a fourth, written by the tenth session's
+helper before any change of theirs and scored blind first; see its header), and ``tune4.txt`` ... ``tune8.txt`` (split ``tune``: the held-out corpora 4-8 of
 earlier sessions, each written by someone who never tuned the checker and scored blind once, spent
 since: ``heedful voice train`` trains on them beside ``train.txt`` and chooses the thresholds and the
 nearest-neighbour vote's weight on each set's scores from a head fitted without it, one set left out
@@ -31,9 +32,9 @@ from typing import Literal
 
 from ..messages import TRIGGER_TYPES
 
-Split = Literal["train", "heldout", "heldout2", "heldout3", "dev", "dev2", "dev3", "tune"]
+Split = Literal["train", "heldout", "heldout2", "heldout3", "dev", "dev2", "dev3", "dev4", "tune"]
 #: Files of the splits whose name is not the split's.
-_FILES = {"dev": "dev_checker", "dev2": "dev_checker2", "dev3": "dev_checker3"}
+_FILES = {"dev": "dev_checker", "dev2": "dev_checker2", "dev3": "dev_checker3", "dev4": "dev_checker4"}
 #: The tuning split's files, one per earlier held-out corpus (left out one at a time for its figures).
 TUNE_FILES = ("tune4", "tune5", "tune6", "tune7", "tune8")
 #: The moments a reply is judged for: the five triggers, and the tutor's answer to a child's question.
@@ -109,7 +110,7 @@ def parse(text: str, source: str) -> list[Item]:
 
 def load_corpus(split: Split | None = None) -> list[Item]:
     """The items of one split, or of all (train first)."""
-    names = [split] if split else ["train", "heldout", "heldout2", "heldout3", "dev", "dev2", "dev3", "tune"]
+    names = [split] if split else ["train", "heldout", "heldout2", "heldout3", "dev", "dev2", "dev3", "dev4", "tune"]
     out: list[Item] = []
     for name in names:
         for file in [f"{f}.txt" for f in TUNE_FILES] if name == "tune" else [f"{_FILES.get(name, name)}.txt"]:

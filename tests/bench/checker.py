@@ -18,7 +18,8 @@ Prints:
 
 With ``--dev`` no held-out file is read or printed (for whoever works on the checker and must not
 see them): the cost is timed on the dev sets and a sample of the training corpus, and the dev sets'
-confusion tables and misses are printed instead (``data/dev_checker.txt``, ``dev_checker2.txt`` and ``dev_checker3.txt``,
+confusion tables and misses are printed instead (``data/dev_checker.txt``, ``dev_checker2.txt``, ``dev_checker3.txt`` and ``dev_checker4.txt``;
+``--dev --dev4``: the fourth alone, untimed,
 never trained on), with the training corpus's cross-validated table per label.
 """
 
@@ -79,9 +80,15 @@ def timing(items: list[Item]) -> None:
 def main(argv: list[str]) -> int:
     prepare()
     if "--dev" in argv:
-        dev, dev2, dev3 = load_corpus("dev"), load_corpus("dev2"), load_corpus("dev3")
-        timing(dev + dev2 + dev3 + load_corpus("train")[::8])
-        for items, name in ((dev, "dev_checker.txt"), (dev2, "dev_checker2.txt"), (dev3, "dev_checker3.txt")):
+        dev, dev2, dev3, dev4 = (load_corpus(s) for s in ("dev", "dev2", "dev3", "dev4"))
+        if "--dev4" in argv:  # the newest dev set alone, without the timing
+            dev, dev2, dev3 = [], [], []
+        else:
+            timing(dev + dev2 + dev3 + load_corpus("train")[::8])
+        for items, name in ((dev, "dev_checker.txt"), (dev2, "dev_checker2.txt"), (dev3, "dev_checker3.txt"),
+                            (dev4, "dev_checker4.txt")):
+            if not items:
+                continue
             table = confusion(items)
             print()
             print(render(table, f"Dev set ({len(items)}, {name}; never trained on): what the checker let through"))
