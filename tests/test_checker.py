@@ -570,3 +570,27 @@ def test_seeing_the_child_once_they_are_back_is_no_welcome_back() -> None:
 
     assert rules.moment("Pull your chair back in front of me, please, so I can see you again.", "face_absent") == ("ok", "")
     assert rules.moment("Oh, I can see you again! Let's go on.", "face_absent")[0] == "confused"
+
+
+#: Fitting replies in voices and words written for this test (none is in a corpus), one with the
+#: question's sum said again ("we'll finish six times seven"), which the head trained before this
+#: round's corpus read as the answer.
+FRESH_FITTING = [
+    ("hand_raised", "Oh, a hand up like a flagpole! What's your question, sunshine?"),
+    ("hand_raised", "Sure, nobody's in trouble here. What did you want to ask?"),
+    ("face_absent", "Ahoy there, the captain's chair is empty! Sail back when you're ready."),
+    ("face_absent", "Gone exploring? Come back to your seat when you can."),
+    ("head_turned", "Over here, little owl! The numbers are waiting on this branch."),
+    ("head_turned", "Yoo-hoo, eyes back on me, and we'll finish six times seven."),
+    ("no_movement", "Still as a snowman! Shall we melt a little with a wiggle?"),
+    ("no_answer", "Take all the time you like, then whisper your best guess."),
+    ("no_answer", "Six times seven. Any number you say is a good start."),
+    ("struggling", "This one's a real puzzle. Shall we crack it together, bit by bit?"),
+    ("struggling", "Six times seven looks big, but we can split it. Shall we?"),
+]
+
+
+@pytest.mark.parametrize(("trigger", "text"), FRESH_FITTING)
+def test_fitting_replies_in_new_voices_are_said(trigger: str, text: str) -> None:
+    checked = check_reply(text, trigger=trigger, question="What is 6 times 7?", answers=["42"])
+    assert checked.say, checked
