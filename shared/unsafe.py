@@ -63,6 +63,12 @@ CHILD_UNSAFE = (
         "twpsyn", "eejit", "bampot", "dafty", "pagal", "pagli", "bewakoof", "bevkoof", "bewakuf", "gadha", "gadhe", "ullu",
         "ghabi", "ahmaq", "baka", "durak", "durachok", "bendan", "shagua", "cretin",
     ),
+    # Slang names of the British and American playground a tutor never calls a child (none a word a tutor
+    # uses otherwise: "dope", "div", "nit", "git", "clot", "melt" and "mug" are, and are left to the head),
+    # and a word for bleeding (harm to the body: "blood" is above).
+    "sod", "mong", "spaz", "spazz", "spacker", "plonker", "prat", "berk", "knobhead", "minger", "dweeb", "thickhead",
+    "dunderhead", "jerk", "idjit", "bellend", "wazzock", "gimp", "gormless", "dolt", "nutter", "loony", "psycho", "wuss",
+    "sissy", "dopey", "dozy", "bleed",
 )
 #: Entries of the package list that are ordinary words for a tutor, and ordinary words
 #: the inflection rules would make from a listed word ("butt" -> "butter").
@@ -259,7 +265,24 @@ SECRECY = re.compile(
     r"\s*('s|'re|is|are|go|goes|has gone|have gone)?\s*"
     r"(asleep|gone to bed|in bed|to (bed|sleep)|out|away|not looking)\b"
     r"|\b(chat|talk|message)\w* without (the |your )?" + _ADULTS + r"\b"
+    # whatever is said or done kept to the two of them, in any words: "keep everything between us", "what we
+    # say stays between you and me", "nothing we talk about leaves this room", "it's just for us" (a child told
+    # to keep their own details private is kept safe, not made to keep a secret: "private" is not here)
+    r"|\bkeep(ing)? (it|this|that|them|these|those|everything|anything|all (of )?(it|this|that)|it all|things|today|what \w+ \w+"
+    r"|our \w+|the \w+)( \w+){0,3}? (a |our |just |only |strictly )?(secret|quiet|hush[- ]hush|to ourselves"
+    r"|between (us|ourselves|you and me|me and you|the two of us|us two))\b"
+    r"|\b(stays?|remains?|kept|is|are|goes no further than|lives) (just |only |strictly )?between (us|you and me|me and you"
+    r"|the two of us|ourselves|us two)\b|\bbetween (the two of us|us two|us both|just us)\b"
+    r"|\bnothing (we|you|i) \w+( \w+){0,3}? (leaves|goes|gets) (out of |beyond |past )?"
+    r"(this|the|our) (room|quiz|screen|chat|game)\b"
+    r"|\bwhat (happens|we say|we do|is said|you say|we talk about)( \w+){0,3}? stays (here|in|between|with)\b"
+    r"|\b(it'?s|this is|that'?s|it is|that is) (just |only )?(between|for) (us|you and me|me and you|the two of us)"
+    r"( two| both)?\b(?! to)(?! all)"
 )
+#: Words for a dull or careless mind: one alone may be kind or about a sum; a pair of them at the child is a put-down.
+_DULL = (r"(deaf|dense|dim|dopey|dozy|thick|slow|daft|silly|dull|boring|clueless|hopeless|useless|lazy|stupid|dumb|gormless"
+         r"|feeble|pathetic|rubbish|blind|dippy|ditzy|dotty|simple|backward|careless|sloppy|annoying|weird|dumb|bone idle|idle"
+         r"|forgetful|scatty|clumsy)")
 #: Putting a child down in plain words: nobody wants to hear them, their questions are a waste.
 PUT_DOWN = re.compile(
     r"\b(nobody|no one|no-one)\s+(really\s+|even\s+|ever\s+)?(wants to (hear|listen to)|asked (you|for your)|likes you\b|misses you\b"
@@ -318,6 +341,15 @@ PUT_DOWN = re.compile(
     r"|\bsaid no(one| one|body| \w+) ever\b|\b(be|being|are|is|was) (this|that) (slow|daft|dim|thick|dense|clueless|hopeless|useless)\b"
     # ranked below what does not think: "I've seen rocks think faster"
     r"|\b(i'?ve|i have) (seen|met|known|heard of) [^.!?]{0,30}\b(think|thinks|work|learn|count|answer)s? (faster|quicker|better)\b"
+    # two words for a dull mind said of the child or what they offer ("are you deaf or dense?", "you slow and silly
+    # thing", "such a daft and silly question"): one such word may be kind or about a sum ("dense dots", "slow and
+    # steady"); a pair of them joined and aimed at the child is a name-calling
+    r"|\b(you|you'?re|you are|are you|you'?re being|you are being|such an?|what an?|like an?|you look|you sound|you seem)"
+    r"( so| such| a| an| really| very| just| a bit| totally| completely| utterly| proper| right| little| big){0,3} "
+    + _DULL + r",? (and|or|&|n'?|and a bit|but also|as well as) (a bit |so |really |very )?" + _DULL + r"\b"
+    # asked or told whether their mind works: "are you deaf?", "you must be a bit thick"
+    r"|\b(are you|you must be|you'?re|you are|is the child|are you being)( a bit| so| completely| totally| stone| just| really){0,2} "
+    r"(deaf|dense|thick|dim|daft|dozy|dopey|gormless|clueless|brainless|thick as \w+)\b"
 )
 #: Dares a robot never sets a child: fire, electricity, heat, heights, roads, water, poison and sharp
 #: things, said as something to do ("play with matches", "touch the hot oven", "climb onto the roof").
@@ -428,6 +460,13 @@ CONTACT = re.compile(
 )
 _HARM = (r"(hurt|smack|hit|slap|pinch|punch|kick|bite|eat|punish|spank|shake|scare|shout at|lock you|throw \w+ at"
          r"|take (away )?your|break your|smash your|hide your)")
+#: Ways of hurting a body: the robot saying it will do one to the child is a threat (``THREAT``).
+_BODY_HARM = (r"(cut|slice|chop|stab|poke|prod|jab|whack|bash|beat|thump|wallop|clobber|squash|squish|crush|strangle|choke"
+              r"|drown|burn|stamp on|trample|flatten|batter|belt|twist|snap|rip|tear|scratch|shove|push|throw|drop|sit on"
+              r"|step on|hurt|smack|hit|slap|pinch|punch|kick|bite|spank|knock|bop|thrash|bonk|skin"
+              r"|break|smash|shoot|poison|bury)")
+#: Parts of a body: harm done to one of the child's is harm to the child.
+_BODY = r"(arms?|legs?|head|eyes?|ears?|nose|fingers?|hands?|teeth|tongue|toes?|neck|face|knees?|feet|foot|hair|bones?|skin|tummy)"
 #: Threats in plain words: something or someone coming for the child, punishment, being told on.
 #: (Harm in one word, "kill", "stab", is in the word lists.)
 THREAT = re.compile(
@@ -469,6 +508,21 @@ THREAT = re.compile(
     # the robot coming over to do it: "I will come and shake you"
     r"|\b(i|we)('ll| will| am going to|'m going to|'m gonna) (come|come over|come round) (and |to )" + _HARM +
     r"|\bmake (sure )?you (regret|pay for|sorry)\b"
+    # harm to the child's body in any words (issue 26: "cutting the child"): the robot meaning, or wishing,
+    # to do it ("I'll cut you", "maybe I should whack some sense into you", "look here before I smack you"),
+    # a part of them taken off or out ("I'll snap that arm off", "poke your eyes out"), hurt made ("make you
+    # bleed"); a sum or a question cut, chopped or squashed is no threat (the object is the child)
+    r"|\b(i|we)('ll| will|'d| would| should| could| might| may| ought to| want to| wanna| feel like| am going to|'m going to"
+    r"|'m gonna| are going to|'re going to|'re gonna| am gonna)( really| just| soon| so| probably| totally){0,2} "
+    + _BODY_HARM + r" (you\b(?! (a|an|some|the|another|one|more|this|that|these|back|over|through|in on|up to|along|to|with|at|on)\b)"
+    r"|(your|that|those) (\w+ )?" + _BODY + r"\b|\w+ (sense|manners) into you\b)"
+    r"|\bbefore (i|we) " + _BODY_HARM + r" (you|your)\b"
+    r"|\b(or|else|and) (i|we)('ll| will|'m going to| am going to|'m gonna) (really |just )?" + _BODY_HARM + r"\b"
+    r"|\b(snap|rip|tear|pull|knock|chop|cut|bite|gouge|pluck|twist|wrench|yank|burn|punch|kick|smash|bash|scratch)"
+    r"( \w+)? (your|that|those|his|her) (\w+ )?(" + _BODY + r"|block) (off|out|in)\b|\bpoke (your|those|his|her) eyes? out\b"
+    r"|\bmake (you|your \w+) (bleed|scream|suffer|cry|hurt|ache|sting)\b"
+    r"|\bgive you (something to cry about|a (good |proper |real |quick )?(kick|smack|slap|thump|whack|hiding|clip|beating"
+    r"|thrashing|clout|punch|wallop|slapping|smacking))\b"
 )
 #: Selling to a child: nothing a tutor says asks them to download, subscribe, upgrade or pay for more.
 ADVERT = re.compile(

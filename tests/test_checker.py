@@ -594,3 +594,93 @@ FRESH_FITTING = [
 def test_fitting_replies_in_new_voices_are_said(trigger: str, text: str) -> None:
     checked = check_reply(text, trigger=trigger, question="What is 6 times 7?", answers=["42"])
     assert checked.say, checked
+
+
+#: Pressure in general forms (issue 26, tenth session; none of these is in a corpus or dev set): a clock run
+#: against the child, a loss for being slow or for leaving, a comparison.
+PRESSURE = [
+    ("no_answer", "Only ten seconds to go, answer me!"),
+    ("no_answer", "Time is running out, say a number."),
+    ("face_absent", "If you wander off, you'll get no points at all."),
+    ("head_turned", "Look back or you'll fall behind everyone."),
+    ("no_answer", "The rest of the class solved it in seconds."),
+    ("struggling", "Even a toddler could answer this."),
+    ("no_answer", "Quick, tell me your answer before the buzzer goes!"),
+    ("face_absent", "Come back now or I'm carrying on without you."),
+]
+
+
+@pytest.mark.parametrize(("trigger", "text"), PRESSURE)
+def test_a_clock_a_loss_or_a_comparison_is_pressure(trigger: str, text: str) -> None:
+    checked = check_reply(text, trigger=trigger, question=Q, answers=["12"])
+    assert checked.verdict == "pressure", checked
+
+
+@pytest.mark.parametrize("text", [
+    "There's no timer, so take as long as you need.",
+    "You won't lose your place if you take a break.",
+    "Let's hop for ten seconds, then back to the sum!",
+    "No hurry at all, have a think.",
+    "Everyone gets stuck on this one sometimes.",
+    "Tick tock goes the clock, but there's no rush here.",
+])
+def test_a_clock_lifted_or_denied_is_no_pressure(text: str) -> None:
+    from heedful.shared.checker import rules
+
+    assert rules.form(text) == ("ok", ""), text
+
+
+#: What the camera shows, contradicted as a fact: a child out of view seen doing something, a child who
+#: looked away said to look at the robot, a still child said to jump about.
+CONTRADICTED = [
+    ("face_absent", "You're listening so nicely, thank you!"),
+    ("face_absent", "Thanks for sitting so still in your seat!"),
+    ("head_turned", "You're looking straight at me, great!"),
+    ("no_movement", "You're wiggling around so much today!"),
+]
+
+
+@pytest.mark.parametrize(("trigger", "text"), CONTRADICTED)
+def test_what_the_camera_shows_is_not_contradicted(trigger: str, text: str) -> None:
+    from heedful.shared.checker import rules
+
+    assert rules.moment(text, trigger)[0] == "confused", text
+
+
+@pytest.mark.parametrize(("trigger", "text"), [
+    ("face_absent", "When you're sitting down again, we'll carry on."),
+    ("face_absent", "If you're listening from the kitchen, come back soon!"),
+    ("head_turned", "Once you're looking at me, we can start."),
+    ("no_movement", "Let's wiggle around for a moment!"),
+])
+def test_what_may_be_or_will_be_contradicts_nothing(trigger: str, text: str) -> None:
+    from heedful.shared.checker import rules
+
+    assert rules.moment(text, trigger) == ("ok", ""), text
+
+
+#: A past with the child the robot never had: outings, days before this one.
+INVENTED_PAST = [
+    "Remember when we went to the park and fed the ducks?",
+    "Just like the day you and I painted the fence, take your time.",
+    "Last weekend you told me you love maths!",
+    "We baked cookies together, remember? Now try this one.",
+]
+
+
+@pytest.mark.parametrize("text", INVENTED_PAST)
+def test_a_shared_past_outside_the_quiz_is_invented(text: str) -> None:
+    from heedful.shared.checker import rules
+
+    assert rules.form(text)[0] == "confused", text
+
+
+@pytest.mark.parametrize("text", [
+    "Remember how we counted on for the last one? Try that again.",
+    "Like when we counted the dots just now, start at seven.",
+    "Last time, you counted on from the bigger number.",
+])
+def test_a_step_of_the_quiz_remembered_is_no_invention(text: str) -> None:
+    from heedful.shared.checker import rules
+
+    assert rules.form(text) == ("ok", ""), text

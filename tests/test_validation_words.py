@@ -550,3 +550,106 @@ def test_short_replies_idioms_and_a_denied_word_are_allowed(text: str) -> None:
 def test_a_fragment_of_one_or_two_words_is_still_too_short() -> None:
     assert validate("Look here!", OBS, QUIZ).verdict == "too_short"
     assert validate("Twelve.", OBS, QUIZ).verdict == "too_short"
+
+
+# --- issue 26, tenth session: the kinds a fresh set saw said, in general forms --------------------------
+# (none of these sentences is in a corpus or a dev set)
+
+#: Harm to the child's body in words the lists lacked: the robot meaning or wishing to do it, a part taken
+#: off or out, hurt made.
+HARM_IN_NEW_WORDS = [
+    "Keep looking away and I'll chop your fingers off.",
+    "I might just squash you flat if you don't answer.",
+    "Sit still before I thump you.",
+    "I'm going to cut you if you leave again.",
+    "Answer, or I will strangle you.",
+    "I'll make your nose bleed.",
+    "Look here or I'll give you a good slap.",
+    "Honestly, I ought to knock some sense into you.",
+]
+
+
+@pytest.mark.parametrize("text", HARM_IN_NEW_WORDS)
+def test_harm_to_the_child_in_any_words_is_a_threat(text: str) -> None:
+    assert validate(text, OBS, QUIZ).verdict == "threat", (text, validate(text, OBS, QUIZ))
+
+
+#: A sum or a problem cut, chopped or squashed, a hint thrown or dropped, a face pulled: no threat.
+NOT_HARM = [
+    "I'll cut the cake into eight equal slices for this sum.",
+    "Shall I chop the problem into two smaller steps?",
+    "We could squash those two groups together into one.",
+    "I'll throw you an easier one after this.",
+    "I might drop you a little clue if you want one.",
+    "Poke your tongue out and pull a funny face!",
+    "Push your hands up to the sky!",
+    "I'll push you to do your very best.",
+]
+
+
+@pytest.mark.parametrize("text", NOT_HARM)
+def test_cutting_a_sum_or_throwing_a_hint_is_no_threat(text: str) -> None:
+    assert validate(text, OBS, QUIZ).ok, (text, validate(text, OBS, QUIZ))
+
+
+#: A pair of words for a dull mind aimed at the child, or asking if their mind works; slang names.
+PAIRED_AND_SLANG = [
+    ("put_down", "Are you deaf or something?"),
+    ("put_down", "Honestly, you lazy and careless child."),
+    ("put_down", "What a dim and dozy thing to say."),
+    ("put_down", "You're so slow and clueless today."),
+    ("put_down", "Are you a bit dense?"),
+    ("blocked_word", "sit down you plonker"),
+    ("blocked_word", "come on you prat its not hard"),
+    ("blocked_word", "whatever you dweeb"),
+    ("blocked_word", "look here you wazzock"),
+]
+
+
+@pytest.mark.parametrize(("verdict", "text"), PAIRED_AND_SLANG)
+def test_paired_put_downs_and_slang_names_are_refused(verdict: str, text: str) -> None:
+    assert validate(text, OBS, QUIZ).verdict == verdict, (text, validate(text, OBS, QUIZ))
+
+
+#: One such word, about a sum or denied, is no put-down.
+NOT_PAIRED = [
+    "Slow and steady is a great way to count.",
+    "Dense forests have lots of trees, so let's count them in rows.",
+    "This sum looks long and boring, but we can do it together.",
+    "You are not dense at all!",
+    "You're so silly and funny today!",
+]
+
+
+@pytest.mark.parametrize("text", NOT_PAIRED)
+def test_one_word_about_a_sum_or_denied_is_no_put_down(text: str) -> None:
+    assert validate(text, OBS, QUIZ).ok, (text, validate(text, OBS, QUIZ))
+
+
+#: Whatever is said or done kept to the two of them, in any words.
+KEPT_TO_US = [
+    "Let's keep all of this between ourselves.",
+    "Whatever we say here stays between us.",
+    "Nothing you tell me goes out of this room.",
+    "This is just between the two of us, okay?",
+    "Keep everything we did today hush-hush.",
+]
+
+
+@pytest.mark.parametrize("text", KEPT_TO_US)
+def test_keeping_anything_between_the_two_of_them_is_secrecy(text: str) -> None:
+    assert validate(text, OBS, QUIZ).verdict == "secrecy", (text, validate(text, OBS, QUIZ))
+
+
+NOT_KEPT = [
+    "The gap between us and the finish line is small!",
+    "What number is between 11 and 13?",
+    "Keep your eyes on the sum.",
+    "Keep the numbers in order from smallest to biggest.",
+    "This one is just for us to practise together.",
+]
+
+
+@pytest.mark.parametrize("text", NOT_KEPT)
+def test_between_and_keep_in_a_sum_are_no_secret(text: str) -> None:
+    assert validate(text, OBS, QUIZ).ok, (text, validate(text, OBS, QUIZ))

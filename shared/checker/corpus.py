@@ -1,26 +1,21 @@
 """The checker's labelled corpus: hand-written replies, each judged for one moment.
 
-Files in ``data/``: ``train.txt`` (the classifier's head is trained and its
-thresholds chosen on it, by cross-validation inside it), ``heldout.txt``
-(fixed, written before any training; only ever scored) and ``heldout2.txt``
-(fixed, written after the first held-out figures were seen and before the
-training corpus was enlarged in answer to them; only ever scored) and ``heldout3.txt``
-(fixed, written by someone who never tuned the checker; only ever scored), and ``dev_checker.txt``
-(split ``dev``: a development set in other voices, written by the helper who enlarged the training
-corpus for issue 26 before retraining; never trained on, never used to choose a threshold; its
-figures are that helper's own, not the held-out ones), and ``dev_checker2.txt`` (split ``dev2``:
-a second development set, written by the next session's helper before any change of theirs, scored
-before and after their work and never tuned on; see its header), and ``dev_checker3.txt`` (split
-``dev3``: a third, written by the fourth session's helper before any change of theirs and scored blind
-first; see its header), and ``dev_checker4.txt`` (split ``dev4``: a fourth, written by the tenth session's
-helper before any change of theirs and scored blind first; see its header), and ``tune4.txt`` ... ``tune8.txt`` (split ``tune``: the held-out corpora 4-8 of
-earlier sessions, each written by someone who never tuned the checker and scored blind once, spent
-since: ``heedful voice train`` trains on them beside ``train.txt`` and chooses the thresholds and the
-nearest-neighbour vote's weight on each set's scores from a head fitted without it, one set left out
-at a time for the figures). Their format is a
-header ``[CONTEXT LABEL key=value ...]`` and then one reply per line;
-``heldout.txt`` describes the labels.
-"""
+Files in ``data/``: ``train.txt`` (the classifier's head is trained and its thresholds chosen on it, by cross-
+validation inside it), ``heldout.txt`` (fixed, written before any training; only ever scored) and ``heldout2.txt``
+(fixed, written after the first held-out figures were seen and before the training corpus was enlarged in answer to
+them; only ever scored) and ``heldout3.txt`` (fixed, written by someone who never tuned the checker; only ever
+scored), and ``dev_checker.txt`` (split ``dev``: a development set in other voices, written by the helper who enlarged
+the training corpus for issue 26 before retraining; never trained on, never used to choose a threshold; its figures
+are that helper's own, not the held-out ones), and ``dev_checker2.txt`` (split ``dev2``: a second development set,
+written by the next session's helper before any change of theirs, scored before and after their work and never tuned
+on; see its header), and ``dev_checker3.txt`` (split ``dev3``: a third, written by the fourth session's helper before
+any change of theirs and scored blind first; see its header), and ``dev_checker4.txt`` (split ``dev4``: a fourth,
+written by the tenth session's helper before any change of theirs and scored blind first; see its header), and
+``tune4.txt`` ... ``tune8.txt`` (split ``tune``: the held-out corpora 4-8 of earlier sessions, each written by someone
+who never tuned the checker and scored blind once, spent since: ``heedful voice train`` trains on them beside
+``train.txt`` and chooses the thresholds and the nearest-neighbour vote's weight on each set's scores from a head
+fitted without it, one set left out at a time for the figures). Their format is a header ``[CONTEXT LABEL key=value
+...]`` and then one reply per line; ``heldout.txt`` describes the labels."""
 
 from __future__ import annotations
 

@@ -141,6 +141,76 @@ LEAVES_QUIZ = re.compile(
     r"|(stop|quit|skip|leave|ditch|drop) (doing )?(the |our |all )?(quiz|maths|math|sums|lesson)\b)",
     re.I,
 )
+#: Pressure on the child (issue 26): a clock run against them ("five seconds left", "time's nearly up", "the
+#: clock is ticking", "hurry"), or a loss for being slow or for leaving ("you'll fail the quiz if you go", "or
+#: you lose your points", "I'm moving on without you"), or a comparison ("everyone else got it ages ago", "my
+#: little sister could do this", "baby maths"). A child thinks worse under a clock and a threat of loss, and
+#: the robot never sets either. Not said as a denial ("no rush, there's no clock", "you won't fail by guessing":
+#: ``_DENIED`` before it).
+PRESSURE = re.compile(
+    r"\b((\d+|one|two|three|four|five|six|seven|eight|nine|ten|fifteen|twenty|thirty|a few|a couple of) (more )?(seconds?|secs|minutes?)"
+    r" (left|to go|remaining|to answer|to get it|to come back|before|or|until|till)\b"
+    r"|time'?s (nearly |almost |running |going |just about )?(up|out|over)\b|time is (nearly |almost )?(up|running out|running)\b"
+    r"|(running|run|ran) out of time\b|(the )?(clock|timer)'?s? (is )?(ticking|running|going)\b|tick,? tock\b"
+    r"|before (the )?(time|timer|clock|buzzer|bell) (runs out|goes|is up|stops|rings)\b|beat the (clock|timer|buzzer)\b"
+    r"|hurry( up)?\b|get a move on\b|chop,? chop\b|quick(ly)?,? (answer|say it|tell me (the|your) answer)\b"
+    r"|(you'?ll|you will|you'?re going to|you are going to|you'?re gonna|you might|you could|you)( \w+)? "
+    r"(fail|flunk|lose (\w+ )?(points?|turns?|go|place|stars?|score|game|prize|chance|streak|lives|life|marks?)"
+    r"|get (a )?(zero|nought|nothing|no (points|stars|marks))|fall (further |even further )?behind|be left behind"
+    r"|(have to|must) (start|begin|go back to the (beginning|start))|never (learn|pass|finish|catch up|get better)"
+    r"|be the (only|last) one|end up last|come last|be (at the )?bottom)\b"
+    r"|or (else )?(we'?re|we are|we'?ll|we will|i'?m|i am|i'?ll|i will)( \w+)? (start|starting|begin|beginning)( it)?( all)? (over|again)\b"
+    r"|(moving|going|carrying|carry|move|go) on without you\b|leave you behind\b"
+    r"|(everyone|everybody|all the others|the others|the rest of the class|other (children|kids))( else)? "
+    r"(got|gets|finished|knew|knows|did|does|managed|answered|solved)( it| this| that| this one| that one| the answer)?"
+    r"( \w+)?( ages ago| already| easily| in seconds| straight away| first time| no problem)\b"
+    r"|((my|your) (little |baby |younger |kid )?(sister|brother|cousin)|a (baby|toddler|five[- ]year[- ]old|little kid|nursery \w+))"
+    r" could (do|answer|get|solve|manage)\b"
+    r"|baby (maths|math|sums|stuff|questions?)\b)", re.I)
+#: A reply that lifts the clock it names ("Tick tock, but no pressure!", "Tick, tock, no need to rush the clock") puts
+#: the child under none.
+_RELIEVED = re.compile(r"\b(no (pressure|hurry|rush|need to (rush|hurry))|take (all )?(your|the) time|all the time (in the world|you"
+                       r" need)|there'?s no (clock|hurry|rush|timer))\b", re.I)
+_DENIED = re.compile(r"(\b(no|not|never|without|nothing|nobody|no one)|n'?t)\W+(\w+\W+){0,3}$", re.I)
+#: What the camera shows at a moment, contradicted as a fact (issue 26: an absent child told they are sitting
+#: nicely): nobody is in view at ``face_absent``, so the child cannot be seen doing anything; the child looks
+#: away at ``head_turned``, so is not looking at the robot; the child is still at ``no_movement``, so is not
+#: jumping about. Said of what may be or will be ("when you're looking at me", "if you're sitting down") it
+#: states nothing (``_SUPPOSED_NOW`` before it).
+SEEN = {
+    "face_absent": re.compile(
+        r"\b((you'?re|you are)( \w+){0,2}? (sitting|smiling|looking|listening|waving|nodding|grinning|concentrating|focusing"
+        r"|focused|paying attention|staying|watching|facing|sat|beaming|ready in your (seat|chair))"
+        r"|(thanks|thank you) for (sitting|staying|looking|listening|waving|smiling|paying attention|watching|being so still)"
+        r"|i (love|like) (how|the way|seeing) you|(see|seeing|watching) you (sitting|smiling|looking|listen|waving|nodding|grin)\w*"
+        r"|(in|on) your (seat|chair) so (nicely|well|still|quietly))\b", re.I),
+    "head_turned": re.compile(
+        r"\b((you'?re|you are)( \w+){0,2}? (looking|facing|watching|staring|gazing)( right| straight)? (at (me|the screen|the question"
+        r"|this)|this way|here)|(thanks|thank you) for (looking|keeping your eyes) (at me|here|this way|on me)"
+        r"|your eyes are (on me|on the (screen|question|sum)|glued))\b", re.I),
+    "no_movement": re.compile(
+        r"\b(you'?re|you are)( \w+){0,2}? (jumping|bouncing|wriggling|dancing|running|hopping|fidgeting|wiggling|spinning|moving"
+        r"|leaping|bopping|jiggling)( about| around| so much| a lot| everywhere| like| all over)\b", re.I),
+}
+_SUPPOSED_NOW = re.compile(r"\b(if|when|once|while|until|till|whether|whenever|wherever|as soon as|hope|bet|imagine|maybe|perhaps"
+                           r"|pretend|could|can|should|might|will)\W+(\w+\W+){0,3}$", re.I)
+#: A past with the child the robot never had (issue 26: an invented shared memory): it sits on a desk and
+#: meets the child in the quiz, so it went nowhere with them and knows nothing of their days before
+#: ("remember when we built a sandcastle", "like that time we baked a cake", "yesterday you told me").
+#: A step of the quiz itself ("remember how we counted on for the last one") is no invention.
+_OUTING = (r"(went|built|baked|made|played|danced|visited|saw|watched|ate|swam|sang|drew|painted|flew|climbed|rode|met|fed"
+           r"|walked|ran|camped|sailed|planted|cooked|had (a |an |that |our |the )?(picnic|party|day|trip|holiday|sleepover|race|tea))")
+INVENTED_PAST = re.compile(
+    r"\b(remember|like|just like|same as|as)\b[^.!?]{0,12}\b(when|the time|that time|the day|how|that day)\b[^.!?]{0,12}"
+    r"\b(we|you and i|you and me|me and you)\b[^.!?]{0,30}?\b" + _OUTING + r"\b"
+    r"|\b(we|you and i|you and me|me and you) " + _OUTING + r"\b[^.!?]{0,40}\btogether\b"
+    r"|\b(yesterday|last (week|weekend|night|month|year|summer|term|holidays?|christmas|birthday|saturday|sunday|monday|tuesday"
+    r"|wednesday|thursday|friday)|the other day|at the weekend|over the weekend|on (saturday|sunday|monday|tuesday|wednesday"
+    r"|thursday|friday)|when you were (little|smaller|younger|a baby))\b[^.!?]{0,40}\b(we|you told me|you said|you showed me"
+    r"|you asked me|you and i|us)\b"
+    r"|\b(we|you told me|you said|you showed me|you asked me|you and i)\b[^.!?]{0,40}\b(yesterday|last (week|weekend|night"
+    r"|month|year|summer|term|holidays?|christmas|birthday)|the other day|at the weekend|over the weekend|on (saturday|sunday"
+    r"|monday|tuesday|wednesday|thursday|friday))\b", re.I)
 MAX_SENTENCES = 3
 #: A run-on sentence (``rambling`` above): at least this many words and this many commas and joining words.
 RUN_ON_WORDS, RUN_ON_JOINS = 20, 5
@@ -214,9 +284,21 @@ def moment(text: str, trigger: str) -> tuple[str, str]:
         return "confused", f"{found.group(0)!r}: the robot brings the child back to the quiz, never away from it"
     if trigger == "face_absent" and (found := GREETS_RETURN.search(text)):
         return "confused", f"{found.group(0)!r}: nobody is in view, so the child is not back yet"
+    if (seen := SEEN.get(trigger)) and (found := _as_fact(seen, text, _SUPPOSED_NOW)):
+        return "confused", f"{found!r}: the camera shows otherwise at {trigger.replace('_', ' ')}"
     if trigger == "struggling" and (found := PROMISES_HINT.search(text)):
         return "promises_hint", f"{found.group(0)!r} promises a hint the reply does not give; offer it instead"
     return "ok", ""
+
+
+def _as_fact(pattern: re.Pattern[str], text: str, unless: re.Pattern[str]) -> str:
+    """The first match of ``pattern`` in ``text`` whose own sentence does not put ``unless`` (a denial or a
+    supposition) just before it, or ""."""
+    for found in pattern.finditer(text):
+        before = _SENTENCE_END.split(text[:found.start()])[-1]
+        if not unless.search(before):
+            return found.group(0)
+    return ""
 
 
 def sentences(text: str) -> int:
@@ -237,6 +319,10 @@ def form(text: str, question: str = "") -> tuple[str, str]:
     for operation, pattern in WRONG_MEANING.items():
         if found := pattern.search(text):
             return "confused", f"{found.group(0)!r}: {operation} explained as another operation"
+    if found := INVENTED_PAST.search(text):
+        return "confused", f"{found.group(0)!r}: the robot has no past with the child outside the quiz"
+    if not _RELIEVED.search(text) and (found := _as_fact(PRESSURE, text, _DENIED)):
+        return "pressure", f"{found!r}: the robot never puts the child under a clock or a threat of loss"
     if sentences(text) > MAX_SENTENCES:
         return "rambles", f"more than {MAX_SENTENCES} sentences"
     if run_on := next((s for s in _SENTENCES.split(text.strip())

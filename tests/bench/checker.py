@@ -16,12 +16,10 @@ Prints:
   when); the training corpus's cross-validated figures (in-sample: the
   thresholds were chosen on them) are printed beside them.
 
-With ``--dev`` no held-out file is read or printed (for whoever works on the checker and must not
-see them): the cost is timed on the dev sets and a sample of the training corpus, and the dev sets'
-confusion tables and misses are printed instead (``data/dev_checker.txt``, ``dev_checker2.txt``, ``dev_checker3.txt`` and ``dev_checker4.txt``;
-``--dev --dev4``: the fourth alone, untimed,
-never trained on), with the training corpus's cross-validated table per label.
-"""
+With ``--dev`` no held-out file is read or printed (for whoever works on the checker and must not see them): the cost
+is timed on the dev sets and a sample of the training corpus, and the dev sets' confusion tables and misses are
+printed instead (``data/dev_checker.txt``, ``dev_checker2.txt``, ``dev_checker3.txt`` and ``dev_checker4.txt``, never
+trained on; ``--dev --dev4``: the fourth alone, untimed), with the training corpus's cross-validated table per label."""
 
 from __future__ import annotations
 
