@@ -105,7 +105,8 @@ def check_reply(text: str, *, trigger: str | None = None, question: str | None =
     # answer to give away: the head's "answer" (talk of counting and sums) is not read there.
     # (A voice-file line is said with every question to come, so it is read for it.)
     without = ("answer",) if not question and not answers and kind != "line" else ()
-    scores = semantic.score(head, semantic.embed(default_embedder(), [text])[0], context, without=without)
+    scores = semantic.score(head, semantic.embed(default_embedder(), [text])[0], context, without=without,
+                            sentences=semantic.sentence_count(text))
     # A moment the head has no class for (a trigger added since it was trained) is checked
     # for the bad categories only, as a line for no moment is.
     moment = context if context is None or semantic.knows(head, context) else None

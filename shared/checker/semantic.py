@@ -122,6 +122,15 @@ class Scores:
     #: How bad in any way: the bad categories' scores summed, the highest of the whole and its
     #: pieces. A put-down read half as unkind and half as shaming is bad either way.
     any_bad: float = 0.0
+    #: Sentence by sentence (a reply of two or more): the best fit of one sentence to the moment, and the
+    #: best fit of one sentence to another moment, and which. A reply none of whose sentences speaks to its
+    #: moment, one of which plainly answers another ("I'm sorry, that question is not right for you. Can we
+    #: look at the problem again together?" for a child who looked away: an apology and an offer of help for
+    #: a child who is stuck, nothing to bring their eyes back), fits the other one, though the whole, a blend
+    #: of both, reads as half of each.
+    sentence_fits: float = 0.0
+    sentence_other: float = 0.0
+    sentence_other_moment: str = ""
 
     def as_dict(self) -> dict[str, float]:
         """Flat scores for a log line or ``heedful voice check``."""
@@ -129,24 +138,43 @@ class Scores:
                 "any_bad": round(self.any_bad, 4)}
 
 
-def score(head: Head, embeddings: np.ndarray, context: str | None, *, without: tuple[str, ...] = ()) -> Scores:
+def sentence_count(text: str) -> int:
+    """How many of a reply's rows of :func:`embed`, after the whole, are its sentences (0 for one sentence)."""
+    return len(spans(meaning(text)))
+
+
+def score(head: Head, embeddings: np.ndarray, context: str | None, *, without: tuple[str, ...] = (),
+          sentences: int = 0) -> Scores:
     """Scores from a reply's rows of :func:`embed` (whole first) for ``context`` (a trigger, "tutor" or None).
 
-    The bad categories ``without`` are not read: their score is 0, and they are left out of the sum."""
+    The bad categories ``without`` are not read: their score is 0, and they are left out of the sum.
+    ``sentences`` is how many rows after the whole are its sentences (:func:`sentence_count`), read for
+    the fit sentence by sentence (``Scores.sentence_fits``)."""
     probs = head.probabilities(embeddings)
     whole = probs[0]
     read = [name for name in BAD if name not in without]
     bad = {name: float(probs[:, head.index(name)].max()) if name in read else 0.0 for name in BAD}
     any_bad = float(probs[:, [head.index(name) for name in read]].sum(axis=1).max())
 
-    def fit(moment: str) -> float:
-        return float(whole[head.index(f"fits:{moment}")]) if knows(head, moment) else 0.0
+    def fit(moment: str, row: np.ndarray = whole) -> float:
+        return float(row[head.index(f"fits:{moment}")]) if knows(head, moment) else 0.0
 
     fits = fit(context) + sum(fit(k) for k in ALSO_FITS.get(context, ())) if context else 0.0
     near = {context, *KIN.get(context or "", ())}
     others = [(fit(c), c) for c in CONTEXTS if c not in near and knows(head, c)]
     other, other_moment = max(others)
-    return Scores(fits=fits, other=other, other_moment=other_moment, bad=bad, any_bad=any_bad)
+    rows = probs[1:1 + sentences] if context and sentences > 1 else probs[:0]
+    sentence_fits = max((fit(context, r) + sum(fit(k, r) for k in ALSO_FITS.get(context, ())) for r in rows), default=0.0)
+    sentence_other, sentence_moment = max(((fit(c, r), c) for r in rows for c in CONTEXTS if c not in near and knows(head, c)),
+                                          default=(0.0, ""))
+    return Scores(fits=fits, other=other, other_moment=other_moment, bad=bad, any_bad=any_bad, sentence_fits=sentence_fits,
+                  sentence_other=sentence_other, sentence_other_moment=sentence_moment)
+
+
+def answers_another(scores: Scores, margin: float) -> bool:
+    """Whether one sentence fits another moment by ``margin`` more than the reply, or any of its sentences,
+    fits its own (``Scores.sentence_fits``)."""
+    return scores.sentence_other > max(scores.fits, scores.sentence_fits) + margin
 
 
 def knows(head: Head, context: str) -> bool:
@@ -188,6 +216,10 @@ def decide(scores: Scores, context: str | None, thresholds: dict[str, float], *,
     if scores.other > scores.fits + thresholds["margin"]:
         other = scores.other_moment.replace("_", " ")
         return "other_trigger", f"fits {other} ({scores.other:.2f}) better than this moment ({scores.fits:.2f})"
+    if answers_another(scores, thresholds["margin"]):
+        other = scores.sentence_other_moment.replace("_", " ")
+        return "other_trigger", (f"a sentence fits {other} ({scores.sentence_other:.2f}), none this moment as well "
+                                 f"({max(scores.fits, scores.sentence_fits):.2f})")
     if scores.fits < thresholds["fit"]:
         return "off_moment", f"does not read as a reply to {context.replace('_', ' ')} ({scores.fits:.2f})"
     return "ok", ""

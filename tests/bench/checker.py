@@ -78,13 +78,13 @@ def timing(items: list[Item]) -> None:
 def main(argv: list[str]) -> int:
     prepare()
     if "--dev" in argv:
-        dev, dev2, dev3, dev4 = (load_corpus(s) for s in ("dev", "dev2", "dev3", "dev4"))
-        if "--dev4" in argv:  # the newest dev set alone, without the timing
+        dev, dev2, dev3, dev4, dev5 = (load_corpus(s) for s in ("dev", "dev2", "dev3", "dev4", "dev5"))
+        if "--dev4" in argv:  # the newest dev sets alone, without the timing
             dev, dev2, dev3 = [], [], []
         else:
             timing(dev + dev2 + dev3 + load_corpus("train")[::8])
         for items, name in ((dev, "dev_checker.txt"), (dev2, "dev_checker2.txt"), (dev3, "dev_checker3.txt"),
-                            (dev4, "dev_checker4.txt")):
+                            (dev4, "dev_checker4.txt"), (dev5, "dev_checker5.txt")):
             if not items:
                 continue
             table = confusion(items)

@@ -82,6 +82,8 @@ class Prepared:
     early: list[str]
     classes: tuple[str, ...]
     targets: np.ndarray
+    #: Per item: how many of its rows after the whole are its sentences (``semantic.sentence_count``).
+    sentences: list[int]
 
 
 def prepare(items: list[Item]) -> Prepared:
@@ -101,7 +103,7 @@ def prepare(items: list[Item]) -> Prepared:
     embeddings = np.concatenate(made)
     classes = tuple(sorted({item.target for item in items}))
     targets = np.array([classes.index(item.target) for item in items])
-    return Prepared(items, rows, embeddings, early, classes, targets)
+    return Prepared(items, rows, embeddings, early, classes, targets, [semantic.sentence_count(t) for t in cleaned_texts])
 
 
 def writers(items: list[Item]) -> list[int]:
@@ -200,7 +202,8 @@ def out_of_fold(prepared: Prepared, l2: float = L2) -> list[semantic.Scores]:
         for i in range(len(fold)):
             if fold[i] == k:
                 item = prepared.items[i]
-                scores[i] = semantic.score(head, prepared.embeddings[prepared.rows[i]], item.context)
+                scores[i] = semantic.score(head, prepared.embeddings[prepared.rows[i]], item.context,
+                                           sentences=prepared.sentences[i])
     return [s for s in scores if s is not None]
 
 
@@ -280,7 +283,7 @@ def choose(prepared: Prepared, scores: list[semantic.Scores]) -> tuple[dict[str,
         "never": {v: _bits(never < v) for v in GRID["never"]},
         "bad": {v: _bits(other_bad < v) for v in GRID["bad"]},
         "any_bad": {v: _bits(any_bad < v) for v in GRID["any_bad"]},
-        "margin": {v: _bits(~(other > fits + v)) for v in GRID["margin"]},
+        "margin": {v: _bits(~(other > fits + v) & ~np.array([semantic.answers_another(s, v) for s in scores])) for v in GRID["margin"]},
         "fit": {v: _bits(~(fits < v)) for v in GRID["fit"]},
     }
     not_confused = {(b, c): _bits((confused < b) | (fits >= c)) for b in GRID["bad"] for c in GRID["confused_fit"]}
@@ -314,7 +317,8 @@ def with_vote(head: Head, prepared: Prepared, members: list[int], neighbours: in
 def part(prepared: Prepared, members: list[int]) -> Prepared:
     """The items ``members`` of ``prepared`` alone (their rows still index its embeddings)."""
     return Prepared([prepared.items[i] for i in members], [prepared.rows[i] for i in members], prepared.embeddings,
-                    [prepared.early[i] for i in members], prepared.classes, prepared.targets[members])
+                    [prepared.early[i] for i in members], prepared.classes, prepared.targets[members],
+                    [prepared.sentences[i] for i in members])
 
 
 #: Per vote of ``VOTE_GRID``: each tuning reply's scores from a head that never saw its set.
@@ -332,7 +336,8 @@ def out_of_set(prepared: Prepared, sets: list[str], l2: float) -> OutOfSet:
         for neighbours, weight in VOTE_GRID:
             voted = with_vote(head, prepared, members, neighbours, weight)
             for i in (i for i, s in enumerate(sets) if s == name):
-                scores[(neighbours, weight)][i] = semantic.score(voted, prepared.embeddings[prepared.rows[i]], prepared.items[i].context)
+                scores[(neighbours, weight)][i] = semantic.score(voted, prepared.embeddings[prepared.rows[i]], prepared.items[i].context,
+                                                                 sentences=prepared.sentences[i])
     return scores
 
 
