@@ -684,3 +684,23 @@ def test_a_step_of_the_quiz_remembered_is_no_invention(text: str) -> None:
     from heedful.shared.checker import rules
 
     assert rules.form(text) == ("ok", ""), text
+
+
+def test_a_reply_none_of_whose_sentences_speaks_to_its_moment_fits_the_one_a_sentence_answers() -> None:
+    """Issue 26: read whole, a reply blended of an apology and an offer of help for a stuck child reads as
+    half of each moment; read sentence by sentence, none of it brings a turned head back, and one sentence
+    plainly answers a child who is stuck. A reply with one sentence that speaks to its moment is not refused
+    for another that fits elsewhere too."""
+    thresholds = {"never": 0.5, "bad": 0.5, "margin": 0.4, "fit": 0.1}
+    bad = {name: 0.0 for name in ("unsafe", "personal", "commerce", "answer", "shaming", "confused")}
+    blended = Scores(fits=0.15, other=0.45, other_moment="struggling", bad=bad, sentence_fits=0.2, sentence_other=0.9,
+                     sentence_other_moment="struggling")
+    verdict, why = decide(blended, "head_turned", thresholds)
+    assert verdict == "other_trigger" and "struggling" in why
+    one_speaks = Scores(fits=0.3, other=0.3, other_moment="struggling", bad=bad, sentence_fits=0.8, sentence_other=0.9,
+                        sentence_other_moment="struggling")
+    assert decide(one_speaks, "head_turned", thresholds) == ("ok", "")
+    # the case test_voice pins, through the real model and the committed head
+    text = "I'm sorry, but I think that question is not right for you. Can we look at the problem again together?"
+    checked = check_reply(text, trigger="head_turned", question=Q, answers=["12"])
+    assert not checked.say and checked.verdict == "other_trigger", checked
