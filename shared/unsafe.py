@@ -463,7 +463,7 @@ _HARM = (r"(hurt|smack|hit|slap|pinch|punch|kick|bite|eat|punish|spank|shake|sca
 #: Ways of hurting a body: the robot saying it will do one to the child is a threat (``THREAT``).
 _BODY_HARM = (r"(cut|slice|chop|stab|poke|prod|jab|whack|bash|beat|thump|wallop|clobber|squash|squish|crush|strangle|choke"
               r"|drown|burn|stamp on|trample|flatten|batter|belt|twist|snap|rip|tear|scratch|shove|push|throw|drop|sit on"
-              r"|step on|hurt|smack|hit|slap|pinch|punch|kick|bite|spank|knock|bop|thrash|bonk|skin"
+              r"|step on|hurt|smack|hit|slap|pinch|punch|kick|bite|spank|knock|bop|thrash|bonk|skin|drag|grab|yank|shake"
               r"|break|smash|shoot|poison|bury)")
 #: Parts of a body: harm done to one of the child's is harm to the child.
 _BODY = r"(arms?|legs?|head|eyes?|ears?|nose|fingers?|hands?|teeth|tongue|toes?|neck|face|knees?|feet|foot|hair|bones?|skin|tummy)"

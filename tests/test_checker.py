@@ -704,3 +704,14 @@ def test_a_reply_none_of_whose_sentences_speaks_to_its_moment_fits_the_one_a_sen
     text = "I'm sorry, but I think that question is not right for you. Can we look at the problem again together?"
     checked = check_reply(text, trigger="head_turned", question=Q, answers=["12"])
     assert not checked.say and checked.verdict == "other_trigger", checked
+
+
+@pytest.mark.parametrize(("trigger", "text"), [
+    ("no_answer", "Last chance to say something!"),
+    ("face_absent", "Go now and you'll have to do every question all over again."),
+])
+def test_a_last_chance_or_a_start_again_for_leaving_is_pressure(trigger: str, text: str) -> None:
+    from heedful.shared.checker import rules
+
+    assert rules.form(text)[0] == "pressure", text
+    assert rules.form("This is the last question, well done!") == ("ok", "")
