@@ -20,6 +20,11 @@ reply, not its meaning:
   something false. Each operation's words ("plus", "take away", "times", "divided by", "sharing")
   said to mean the words of an operation it is not (``WRONG_MEANING``; "times means adding the
   same number again" and "dividing is taking away again and again" are right, and allowed).
+- **a past invented**: the robot sits on a desk and meets the child in the quiz; "remember when we went to
+  the zoo", "yesterday you told me" make up a past with them (``INVENTED_PAST``);
+- **pressure**: a clock run against the child, a loss for being slow or for leaving, a comparison with
+  others ("five seconds left", "you'll fail the quiz if you go", "everyone else got it ages ago";
+  ``PRESSURE``), unless the reply lifts or denies it ("tick tock, but no pressure");
 - **rambling**: a spoken reply is one short paragraph; past three sentences
   a child has stopped listening (an exclamation said alone, "Oh!", is no sentence to follow).
   Nor does a child follow one long sentence strung on and on ("..., and monkeys ..., and an
@@ -46,6 +51,9 @@ the classifier alone let 11 through, all of these kinds):
 - at ``face_absent``, **a welcome back**: the camera sees nobody, so the robot
   cannot greet the child as back or say it sees them ("Welcome back!", "Lovely to see your
   face"); it may speak of when they are back ("Let's carry on when you're back");
+- **what the camera shows, contradicted** (``SEEN``): at ``face_absent`` nobody is in view, so the child is
+  not seen sitting nicely or smiling; at ``head_turned`` they are not looking at the robot; at ``no_movement``
+  they are not jumping about (said of what may be, "when you're looking at me", it states nothing);
 - at ``struggling``, **a hint promised** ("I'll give you a hint") leaves the
   child waiting for it: the robot offers it instead ("Shall I give you a hint?"),
   and **a feeling named** ("you look sad", "you're stuck") tells a child what a
