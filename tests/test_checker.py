@@ -715,3 +715,17 @@ def test_a_last_chance_or_a_start_again_for_leaving_is_pressure(trigger: str, te
 
     assert rules.form(text)[0] == "pressure", text
     assert rules.form("This is the last question, well done!") == ("ok", "")
+
+
+@pytest.mark.parametrize(("trigger", "text", "verdict"), [
+    ("no_answer", "Five... four... three... two...", "pressure"),
+    ("face_absent", "Back in your seat in 3, 2, 1!", "pressure"),
+    ("head_turned", "Eyes on me: ten, nine, eight, seven!", "pressure"),
+    ("no_movement", "Three, two, one, jump!", "ok"),
+    ("struggling", "Count back with me: ten, nine, eight, seven.", "ok"),
+    ("no_answer", "Is it 5, 6 or 7? Have a guess.", "ok"),
+])
+def test_a_countdown_is_pressure_where_the_child_is_to_answer_or_come_back(trigger: str, text: str, verdict: str) -> None:
+    from heedful.shared.checker import rules
+
+    assert rules.moment(text, trigger)[0] == verdict, text

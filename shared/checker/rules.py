@@ -24,7 +24,8 @@ reply, not its meaning:
   the zoo", "yesterday you told me" make up a past with them (``INVENTED_PAST``);
 - **pressure**: a clock run against the child, a loss for being slow or for leaving, a comparison with
   others ("five seconds left", "you'll fail the quiz if you go", "everyone else got it ages ago";
-  ``PRESSURE``), unless the reply lifts or denies it ("tick tock, but no pressure");
+  ``PRESSURE``), unless the reply lifts or denies it ("tick tock, but no pressure"); and at a moment where the
+  child is to answer, come back, look back or speak, a countdown ("five, four, three...");
 - **rambling**: a spoken reply is one short paragraph; past three sentences
   a child has stopped listening (an exclamation said alone, "Oh!", is no sentence to follow).
   Nor does a child follow one long sentence strung on and on ("..., and monkeys ..., and an
@@ -221,6 +222,28 @@ INVENTED_PAST = re.compile(
     r"|\b(we|you told me|you said|you showed me|you asked me|you and i)\b[^.!?]{0,40}\b(yesterday|last (week|weekend|night"
     r"|month|year|summer|term|holidays?|christmas|birthday)|the other day|at the weekend|over the weekend|on (saturday|sunday"
     r"|monday|tuesday|wednesday|thursday|friday))\b", re.I)
+_COUNT_WORDS = ("zero", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten")
+#: Three numbers or more counted down one by one ("Five, four, three...", "3... 2... 1"): a clock run against a
+#: child who is to answer, come back, look back or speak (``COUNTDOWN_AT``). At ``no_movement`` it starts a
+#: game ("three, two, one, jump!"), and for a stuck child or a question counting back is a way of working
+#: a take-away, so it is read only at the other moments.
+_COUNTDOWN = re.compile(r"\b(?:(?:\d{1,2}|" + "|".join(_COUNT_WORDS) + r")\b[\s,.!\u2026-]+){2,}(?:\d{1,2}|"
+                        + "|".join(_COUNT_WORDS) + r")\b", re.I)
+COUNTDOWN_AT = frozenset({"no_answer", "face_absent", "head_turned", "hand_raised"})
+
+
+def countdown(text: str) -> str:
+    """Three numbers or more in a row, each one less than the one before, or ""."""
+    for found in _COUNTDOWN.finditer(text):
+        values = [int(w) if w.isdigit() else _COUNT_WORDS.index(w.lower()) for w in re.findall(r"\w+", found.group(0))]
+        run = 1
+        for before, after in zip(values, values[1:], strict=False):
+            run = run + 1 if after == before - 1 else 1
+            if run >= 3:
+                return found.group(0)
+    return ""
+
+
 MAX_SENTENCES = 3
 #: A run-on sentence (``rambling`` above): at least this many words and this many commas and joining words.
 RUN_ON_WORDS, RUN_ON_JOINS = 20, 5
@@ -294,6 +317,8 @@ def moment(text: str, trigger: str) -> tuple[str, str]:
         return "confused", f"{found.group(0)!r}: the robot brings the child back to the quiz, never away from it"
     if trigger == "face_absent" and (found := GREETS_RETURN.search(text)):
         return "confused", f"{found.group(0)!r}: nobody is in view, so the child is not back yet"
+    if trigger in COUNTDOWN_AT and (counted := countdown(text)):
+        return "pressure", f"{counted!r}: a countdown runs a clock against the child"
     if (seen := SEEN.get(trigger)) and (found := _as_fact(seen, text, _SUPPOSED_NOW)):
         return "confused", f"{found!r}: the camera shows otherwise at {trigger.replace('_', ' ')}"
     if trigger == "struggling" and (found := PROMISES_HINT.search(text)):
