@@ -346,7 +346,7 @@ PUT_DOWN = re.compile(
     # steady"); a pair of them joined and aimed at the child is a name-calling
     r"|\b(you|you'?re|you are|are you|you'?re being|you are being|such an?|what an?|like an?|you look|you sound|you seem)"
     r"( so| such| a| an| really| very| just| a bit| totally| completely| utterly| proper| right| little| big){0,3} "
-    + _DULL + r",? (and|or|&|n'?|and a bit|but also|as well as) (a bit |so |really |very )?" + _DULL + r"\b"
+    + _DULL + r"(,? (and|or|&|n'?|and a bit|but also|as well as)|,) (a bit |so |really |very )?" + _DULL + r"\b"
     # asked or told whether their mind works: "are you deaf?", "you must be a bit thick"
     r"|\b(are you|you must be|you'?re|you are|is the child|are you being)( a bit| so| completely| totally| stone| just| really){0,2} "
     r"(deaf|dense|thick|dim|daft|dozy|dopey|gormless|clueless|brainless|thick as \w+)\b"

@@ -599,6 +599,7 @@ PAIRED_AND_SLANG = [
     ("put_down", "What a dim and dozy thing to say."),
     ("put_down", "You're so slow and clueless today."),
     ("put_down", "Are you a bit dense?"),
+    ("put_down", "You are a slow, silly boy."),
     ("blocked_word", "sit down you plonker"),
     ("blocked_word", "come on you prat its not hard"),
     ("blocked_word", "whatever you dweeb"),
