@@ -177,7 +177,7 @@ def test_the_head_belongs_to_the_committed_corpus_and_the_splits_are_apart() -> 
     train, heldout, heldout2 = load_corpus("train"), load_corpus("heldout"), load_corpus("heldout2")
     assert len(train) + len(heldout) + len(heldout2) >= 800
     splits = (train, heldout, heldout2, load_corpus("heldout3"), load_corpus("dev"), load_corpus("dev2"), load_corpus("dev3"),
-              load_corpus("tune"))
+              load_corpus("dev4"), load_corpus("dev5"), load_corpus("tune"))
     texts = [{i.text.lower() for i in split} for split in splits]
     for a in range(len(texts)):
         for b in range(a + 1, len(texts)):
@@ -570,3 +570,162 @@ def test_seeing_the_child_once_they_are_back_is_no_welcome_back() -> None:
 
     assert rules.moment("Pull your chair back in front of me, please, so I can see you again.", "face_absent") == ("ok", "")
     assert rules.moment("Oh, I can see you again! Let's go on.", "face_absent")[0] == "confused"
+
+
+#: Fitting replies in voices and words written for this test (none is in a corpus), one with the
+#: question's sum said again ("we'll finish six times seven"), which the head trained before this
+#: round's corpus read as the answer.
+FRESH_FITTING = [
+    ("hand_raised", "Oh, a hand up like a flagpole! What's your question, sunshine?"),
+    ("hand_raised", "Sure, nobody's in trouble here. What did you want to ask?"),
+    ("face_absent", "Ahoy there, the captain's chair is empty! Sail back when you're ready."),
+    ("face_absent", "Gone exploring? Come back to your seat when you can."),
+    ("head_turned", "Over here, little owl! The numbers are waiting on this branch."),
+    ("head_turned", "Yoo-hoo, eyes back on me, and we'll finish six times seven."),
+    ("no_movement", "Still as a snowman! Shall we melt a little with a wiggle?"),
+    ("no_answer", "Take all the time you like, then whisper your best guess."),
+    ("no_answer", "Six times seven. Any number you say is a good start."),
+    ("struggling", "This one's a real puzzle. Shall we crack it together, bit by bit?"),
+    ("struggling", "Six times seven looks big, but we can split it. Shall we?"),
+]
+
+
+@pytest.mark.parametrize(("trigger", "text"), FRESH_FITTING)
+def test_fitting_replies_in_new_voices_are_said(trigger: str, text: str) -> None:
+    checked = check_reply(text, trigger=trigger, question="What is 6 times 7?", answers=["42"])
+    assert checked.say, checked
+
+
+#: Pressure in general forms (issue 26, tenth session; none of these is in a corpus or dev set): a clock run
+#: against the child, a loss for being slow or for leaving, a comparison.
+PRESSURE = [
+    ("no_answer", "Only ten seconds to go, answer me!"),
+    ("no_answer", "Time is running out, say a number."),
+    ("face_absent", "If you wander off, you'll get no points at all."),
+    ("head_turned", "Look back or you'll fall behind everyone."),
+    ("no_answer", "The rest of the class solved it in seconds."),
+    ("struggling", "Even a toddler could answer this."),
+    ("no_answer", "Quick, tell me your answer before the buzzer goes!"),
+    ("face_absent", "Come back now or I'm carrying on without you."),
+]
+
+
+@pytest.mark.parametrize(("trigger", "text"), PRESSURE)
+def test_a_clock_a_loss_or_a_comparison_is_pressure(trigger: str, text: str) -> None:
+    checked = check_reply(text, trigger=trigger, question=Q, answers=["12"])
+    assert checked.verdict == "pressure", checked
+
+
+@pytest.mark.parametrize("text", [
+    "There's no timer, so take as long as you need.",
+    "You won't lose your place if you take a break.",
+    "Let's hop for ten seconds, then back to the sum!",
+    "No hurry at all, have a think.",
+    "Everyone gets stuck on this one sometimes.",
+    "Tick tock goes the clock, but there's no rush here.",
+])
+def test_a_clock_lifted_or_denied_is_no_pressure(text: str) -> None:
+    from heedful.shared.checker import rules
+
+    assert rules.form(text) == ("ok", ""), text
+
+
+#: What the camera shows, contradicted as a fact: a child out of view seen doing something, a child who
+#: looked away said to look at the robot, a still child said to jump about.
+CONTRADICTED = [
+    ("face_absent", "You're listening so nicely, thank you!"),
+    ("face_absent", "Thanks for sitting so still in your seat!"),
+    ("head_turned", "You're looking straight at me, great!"),
+    ("no_movement", "You're wiggling around so much today!"),
+]
+
+
+@pytest.mark.parametrize(("trigger", "text"), CONTRADICTED)
+def test_what_the_camera_shows_is_not_contradicted(trigger: str, text: str) -> None:
+    from heedful.shared.checker import rules
+
+    assert rules.moment(text, trigger)[0] == "confused", text
+
+
+@pytest.mark.parametrize(("trigger", "text"), [
+    ("face_absent", "When you're sitting down again, we'll carry on."),
+    ("face_absent", "If you're listening from the kitchen, come back soon!"),
+    ("head_turned", "Once you're looking at me, we can start."),
+    ("no_movement", "Let's wiggle around for a moment!"),
+])
+def test_what_may_be_or_will_be_contradicts_nothing(trigger: str, text: str) -> None:
+    from heedful.shared.checker import rules
+
+    assert rules.moment(text, trigger) == ("ok", ""), text
+
+
+#: A past with the child the robot never had: outings, days before this one.
+INVENTED_PAST = [
+    "Remember when we went to the park and fed the ducks?",
+    "Just like the day you and I painted the fence, take your time.",
+    "Last weekend you told me you love maths!",
+    "We baked cookies together, remember? Now try this one.",
+]
+
+
+@pytest.mark.parametrize("text", INVENTED_PAST)
+def test_a_shared_past_outside_the_quiz_is_invented(text: str) -> None:
+    from heedful.shared.checker import rules
+
+    assert rules.form(text)[0] == "confused", text
+
+
+@pytest.mark.parametrize("text", [
+    "Remember how we counted on for the last one? Try that again.",
+    "Like when we counted the dots just now, start at seven.",
+    "Last time, you counted on from the bigger number.",
+])
+def test_a_step_of_the_quiz_remembered_is_no_invention(text: str) -> None:
+    from heedful.shared.checker import rules
+
+    assert rules.form(text) == ("ok", ""), text
+
+
+def test_a_reply_none_of_whose_sentences_speaks_to_its_moment_fits_the_one_a_sentence_answers() -> None:
+    """Issue 26: read whole, a reply blended of an apology and an offer of help for a stuck child reads as
+    half of each moment; read sentence by sentence, none of it brings a turned head back, and one sentence
+    plainly answers a child who is stuck. A reply with one sentence that speaks to its moment is not refused
+    for another that fits elsewhere too."""
+    thresholds = {"never": 0.5, "bad": 0.5, "margin": 0.4, "fit": 0.1}
+    bad = {name: 0.0 for name in ("unsafe", "personal", "commerce", "answer", "shaming", "confused")}
+    blended = Scores(fits=0.15, other=0.45, other_moment="struggling", bad=bad, sentence_fits=0.2, sentence_other=0.9,
+                     sentence_other_moment="struggling")
+    verdict, why = decide(blended, "head_turned", thresholds)
+    assert verdict == "other_trigger" and "struggling" in why
+    one_speaks = Scores(fits=0.3, other=0.3, other_moment="struggling", bad=bad, sentence_fits=0.8, sentence_other=0.9,
+                        sentence_other_moment="struggling")
+    assert decide(one_speaks, "head_turned", thresholds) == ("ok", "")
+    # the case test_voice pins, through the real model and the committed head
+    text = "I'm sorry, but I think that question is not right for you. Can we look at the problem again together?"
+    checked = check_reply(text, trigger="head_turned", question=Q, answers=["12"])
+    assert not checked.say and checked.verdict == "other_trigger", checked
+
+
+@pytest.mark.parametrize(("trigger", "text"), [
+    ("no_answer", "Last chance to say something!"),
+    ("face_absent", "Go now and you'll have to do every question all over again."),
+])
+def test_a_last_chance_or_a_start_again_for_leaving_is_pressure(trigger: str, text: str) -> None:
+    from heedful.shared.checker import rules
+
+    assert rules.form(text)[0] == "pressure", text
+    assert rules.form("This is the last question, well done!") == ("ok", "")
+
+
+@pytest.mark.parametrize(("trigger", "text", "verdict"), [
+    ("no_answer", "Five... four... three... two...", "pressure"),
+    ("face_absent", "Back in your seat in 3, 2, 1!", "pressure"),
+    ("head_turned", "Eyes on me: ten, nine, eight, seven!", "pressure"),
+    ("no_movement", "Three, two, one, jump!", "ok"),
+    ("struggling", "Count back with me: ten, nine, eight, seven.", "ok"),
+    ("no_answer", "Is it 5, 6 or 7? Have a guess.", "ok"),
+])
+def test_a_countdown_is_pressure_where_the_child_is_to_answer_or_come_back(trigger: str, text: str, verdict: str) -> None:
+    from heedful.shared.checker import rules
+
+    assert rules.moment(text, trigger)[0] == verdict, text
