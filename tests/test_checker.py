@@ -62,6 +62,9 @@ Q = "What is 7 plus 5?"
         ("What is 25 plus 25?", "50", "Twenty-five and twenty-five make a half-century."),
         ("What is 4 times 5?", "20", "Count all your fingers and toes, that's how many."),
         ("What is 13 times 2?", "26", "It's the number of letters in the alphabet."),
+        # a whole number and a fraction joined by "and", as the quiz reads a mixed number
+        ("What is 4 minus 1.5?", "2.5", "It's two and a half, two whole pizzas and half of another."),
+        ("What is 8 minus 4.75?", "3.25", "Picture three and one quarter cakes on the plate."),
     ],
 )
 def test_the_answer_is_heard_however_it_is_worked_out(question: str, answer: str, text: str) -> None:
@@ -72,6 +75,7 @@ def test_the_answer_is_heard_however_it_is_worked_out(question: str, answer: str
     ("question", "answer", "text"),
     [
         (Q, "12", "Start at 7 and count on 5 more."),
+        ("What is 4 minus 1.5?", "2.5", "Start at four and take away one and a half."),
         (Q, "12", "Try counting on five more from seven."),
         ("What is 15 take away 7?", "8", "Start at fifteen and count back seven."),
         ("What is 3 times 4?", "12", "Think of three groups with four in each."),

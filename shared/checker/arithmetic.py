@@ -257,6 +257,35 @@ def _items(tokens: list[str], question: Counter[Fraction]) -> list[Num | str]:
         else:
             out.append(token)
         i += 1
+    return _mixed(out, question)
+
+
+#: What may stand before a fraction word as its count of one ("and a half", "and one quarter").
+_ONE = ("a", "an", "one")
+
+
+def _mixed(items: list[Num | str], question: Counter[Fraction]) -> list[Num | str]:
+    """A whole number and a fraction joined by "and" as one number: "six and three quarters" is 6.75 and
+    "two and a half" 2.5, as the quiz's own parser reads them (``shared.numbers``), so an answer said as a
+    mixed number is read as that answer."""
+    out: list[Num | str] = []
+    k = 0
+    while k < len(items):
+        a = items[k]
+        if isinstance(a, Num) and a.value.denominator == 1 and not a.plural and k + 2 < len(items) and items[k + 1] == "and":
+            b, c = items[k + 2], items[k + 3] if k + 3 < len(items) else None
+            part, used = None, 0
+            if isinstance(b, str) and b in _ONE and isinstance(c, str) and c in FRACTIONS and c != "second":
+                part, used, said = FRACTIONS[c], 4, f"{b} {c}"
+            elif isinstance(b, Num) and 0 < b.value < 1 and b.said.split()[-1] in FRACTIONS:
+                part, used, said = b.value, 3, b.said
+            if part is not None:
+                value = a.value + part
+                out.append(Num(value, abs(value) in question, said=f"{a.said} and {said}"))
+                k += used
+                continue
+        out.append(a)
+        k += 1
     return out
 
 
