@@ -7,6 +7,7 @@ from __future__ import annotations
 import asyncio
 import json
 import logging
+import random
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -154,6 +155,10 @@ class Backend:
             "max_tokens": max_tokens,
             "stream": True,
         }
+        if self.processes:
+            # llama-cpp-python's server draws each request's seed from the last one's, from a fixed start: the same
+            # prompts got the same replies in every run (issue 26). Ours, drawn afresh, let runs differ as sampling does.
+            body["seed"] = random.getrandbits(31)
         if text:
             # One line is one reply: the next line would be the model inventing the next example.
             body |= {"prompt": text, "stop": ["\n"]}
