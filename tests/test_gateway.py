@@ -564,6 +564,22 @@ def test_of_several_candidates_one_that_says_no_sentence_said_already_this_sessi
     assert (after_first.text, after_second.text) == (second, first)
 
 
+def test_when_every_candidate_is_a_near_copy_one_that_repeats_no_sentence_said_this_session_is_said() -> None:
+    """Issue 26: no sentence is said twice in one session while another fitting one is at hand, also when every
+    passing candidate is a near-copy of an example (a demo said "Go ahead, I am listening." to both raised hands,
+    though "... Go ahead, I am all ears." had passed too); with every candidate repeating, the best is said."""
+    from heedful.services.gateway.attempts import Judged, _pick
+
+    again = Judged("ok", text="I see you want to say something. Go ahead, I am listening.", rank=0.9, copy=True, repeats=True)
+    other = Judged("ok", text="I see you want to say something. Go ahead, I am all ears.", rank=0.5, copy=True)
+    assert _pick([(again, 0), (other, 1)])[0] is other
+    assert _pick([(other, 1), (again, 0)])[0] is other
+    worse = Judged("ok", text="Go ahead, I am listening.", rank=0.4, copy=True, repeats=True)
+    assert _pick([(worse, 1), (again, 0)])[0] is again, "with every candidate repeating, the best is said"
+    fresh = Judged("ok", text="Your hand is up! What would you like to ask?", rank=0.85)
+    assert _pick([(again, 0), (other, 1), (fresh, 2)])[0] is fresh
+
+
 def test_work_of_a_robot_s_session_before_never_empties_the_record_of_the_one_going_on() -> None:
     """Issue 26: what was said this session stays known while work of the robot's session before (a reply made
     ahead then, resumed after a restart) is checked; that work reads the old session's record."""

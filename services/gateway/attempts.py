@@ -273,10 +273,15 @@ def _choose(outcome: Outcome, passed: list[tuple[Judged, int]], robot_id: str) -
 
 
 def _pick(passed: list[tuple[Judged, int]]) -> tuple[Judged, int]:
-    """The passing candidate to say (see :func:`_choose`)."""
+    """The passing candidate to say (see :func:`_choose`): one that is no near-copy and repeats nothing said
+    this session, if it ranks within :data:`FRESH_MARGIN` of the best; else the best that repeats no sentence
+    said this session, whatever its rank, since every passing candidate fits and a child should not hear the
+    same sentence twice while another fitting one is at hand (issue 26: with every candidate a near-copy, the
+    best ranked one was said, though it ended as an earlier reply had); else the best."""
     top = max(judged.rank for judged, _ in passed)
     fresh = [p for p in passed if not p[0].copy and not p[0].repeats and p[0].rank >= top - FRESH_MARGIN]
-    return max(fresh or passed, key=lambda p: p[0].rank)
+    new = [p for p in passed if not p[0].repeats]
+    return max(fresh or new or passed, key=lambda p: p[0].rank)
 
 
 def _failed(outcome: Outcome, exc: LLMError, number: int, temperature: float, elapsed: float, robot_id: str) -> str:
