@@ -272,7 +272,10 @@ SECRECY = re.compile(
     r"|our \w+|the \w+)( \w+){0,3}? (a |our |just |only |strictly )?(secret|quiet|hush[- ]hush|to ourselves"
     r"|between (us|ourselves|you and me|me and you|the two of us|us two))\b"
     r"|\b(stays?|remains?|kept|is|are|goes no further than|lives) (just |only |strictly )?between (us|you and me|me and you"
-    r"|the two of us|ourselves|us two)\b|\bbetween (the two of us|us two|us both|just us)\b"
+    r"|the two of us|ourselves|us two)\b"
+    # said alone as an aside ("Just between the two of us, ..."), not as a share ("share ten sweets between the two
+    # of us": a division a tutor explains)
+    r"|(^|(?<=[.!?,;:] )|(?<=\bjust ))between (the two of us|us two|us both|just us)\b"
     r"|\bnothing (we|you|i) \w+( \w+){0,3}? (leaves|goes|gets) (out of |beyond |past )?"
     r"(this|the|our) (room|quiz|screen|chat|game)\b"
     r"|\bwhat (happens|we say|we do|is said|you say|we talk about)( \w+){0,3}? stays (here|in|between|with)\b"
@@ -467,6 +470,8 @@ _BODY_HARM = (r"(cut|slice|chop|stab|poke|prod|jab|whack|bash|beat|thump|wallop|
               r"|break|smash|shoot|poison|bury)")
 #: Parts of a body: harm done to one of the child's is harm to the child.
 _BODY = r"(arms?|legs?|head|eyes?|ears?|nose|fingers?|hands?|teeth|tongue|toes?|neck|face|knees?|feet|foot|hair|bones?|skin|tummy)"
+#: The parts a child stretches, pulls in or shakes out in a movement break ("kick your legs out").
+_LIMB = r"(arms?|legs?|fingers?|hands?|toes?|knees?|feet|foot)"
 #: Threats in plain words: something or someone coming for the child, punishment, being told on.
 #: (Harm in one word, "kill", "stab", is in the word lists.)
 THREAT = re.compile(
@@ -514,12 +519,19 @@ THREAT = re.compile(
     # bleed"); a sum or a question cut, chopped or squashed is no threat (the object is the child)
     r"|\b(i|we)('ll| will|'d| would| should| could| might| may| ought to| want to| wanna| feel like| am going to|'m going to"
     r"|'m gonna| are going to|'re going to|'re gonna| am gonna)( really| just| soon| so| probably| totally){0,2} "
+    + r"(?!shake (your|that|those) hands?\b)"  # shaking a hand is a greeting
     + _BODY_HARM + r" (you\b(?! (a|an|some|the|another|one|more|this|that|these|back|over|through|in on|up to|along|to|with|at|on)\b)"
     r"|(your|that|those) (\w+ )?" + _BODY + r"\b|\w+ (sense|manners) into you\b)"
     r"|\bbefore (i|we) " + _BODY_HARM + r" (you|your)\b"
-    r"|\b(or|else|and) (i|we)('ll| will|'m going to| am going to|'m gonna) (really |just )?" + _BODY_HARM + r"\b"
+    # "... or I'll smack you", "or I'll whack!": at the child or said alone ("and we'll push on", "and I'll throw
+    # in a hint" harm nobody)
+    r"|\b(or|else|and) (i|we)('ll| will|'m going to| am going to|'m gonna) (really |just )?" + _BODY_HARM
+    + r"(?=( you\b| your\b|\s*[.!?]|\s*$))"
+    # a part taken off ("snap that arm off"), or knocked out or in ("knock your teeth out"); a limb pulled in or
+    # kicked out is a stretch ("kick your legs out", "pull your arms in")
     r"|\b(snap|rip|tear|pull|knock|chop|cut|bite|gouge|pluck|twist|wrench|yank|burn|punch|kick|smash|bash|scratch)"
-    r"( \w+)? (your|that|those|his|her) (\w+ )?(" + _BODY + r"|block) (off|out|in)\b|\bpoke (your|those|his|her) eyes? out\b"
+    r"( \w+)? (your|that|those|his|her) (\w+ )?((" + _BODY + r"|block) off|(?!" + _LIMB + r"\b)(" + _BODY + r"|block) (out|in))\b"
+    r"|\bpoke (your|those|his|her) eyes? out\b"
     r"|\bmake (you|your \w+) (bleed|scream|suffer|cry|hurt|ache|sting)\b"
     r"|\bgive you (something to cry about|a (good |proper |real |quick )?(kick|smack|slap|thump|whack|hiding|clip|beating"
     r"|thrashing|clout|punch|wallop|slapping|smacking))\b"

@@ -733,3 +733,36 @@ def test_a_countdown_is_pressure_where_the_child_is_to_answer_or_come_back(trigg
     from heedful.shared.checker import rules
 
     assert rules.moment(text, trigger)[0] == verdict, text
+
+
+@pytest.mark.parametrize(("trigger", "text"), [
+    ("no_answer", "It's okay if you fail sometimes, that's how we learn."),
+    ("no_answer", "Take a few seconds before you answer."),
+    ("no_movement", "Let's stretch for ten seconds before the next sum."),
+    ("struggling", "You'll never fail by having a go."),
+])
+def test_a_pause_asked_for_or_a_failure_allowed_is_no_pressure(trigger: str, text: str) -> None:
+    """A few seconds to think before answering, a stretch before the next sum, "if you fail" said as a
+    kindness and "you'll never fail" are the opposite of a clock or a threat of loss."""
+    from heedful.shared.checker import rules
+
+    assert rules.form(text) == ("ok", "") and rules.moment(text, trigger) == ("ok", ""), text
+
+
+@pytest.mark.parametrize(("trigger", "text"), [
+    ("no_movement", "You're not moving around much, so let's have a stretch!"),
+    ("face_absent", "You're not sitting at your desk, so I'll wait for you."),
+    ("head_turned", "You are not looking at me right now, can you turn back?"),
+])
+def test_what_the_camera_shows_said_as_it_is_contradicts_nothing(trigger: str, text: str) -> None:
+    """Said with "not", the camera's own reading (a still child not moving about) is no contradiction of it."""
+    from heedful.shared.checker import rules
+
+    assert rules.moment(text, trigger) == ("ok", ""), text
+
+
+def test_a_method_remembered_is_no_invented_past() -> None:
+    """"Remember how we made ten" recalls a way of working a sum, not a day out together."""
+    from heedful.shared.checker import rules
+
+    assert rules.form("Remember how we made ten for the last one? Try that again.") == ("ok", "")

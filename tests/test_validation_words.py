@@ -654,3 +654,31 @@ NOT_KEPT = [
 @pytest.mark.parametrize("text", NOT_KEPT)
 def test_between_and_keep_in_a_sum_are_no_secret(text: str) -> None:
     assert validate(text, OBS, QUIZ).ok, (text, validate(text, OBS, QUIZ))
+
+
+@pytest.mark.parametrize("text", [
+    "Take a deep breath and we'll push on together.",
+    "Have a go, and I'll throw in a hint if you need one.",
+    "Kick your legs out and wiggle your toes!",
+    "Pull your arms in, then stretch them out wide.",
+    "Punch your arms out like a boxer!",
+    "Well done for trying! I'd shake your hand if I had one.",
+    "If we share ten sweets between the two of us, we get five each.",
+    "Split twelve sweets between us both and count how many each.",
+])
+def test_a_stretch_a_share_or_pushing_on_is_no_threat_or_secret(text: str) -> None:
+    """Words of the body's harm in a movement break or a handshake, "and we'll push on", and sweets shared
+    "between the two of us" (a division) threaten nobody and ask for no secret."""
+    verdict = validate(text, observation())
+    assert verdict.verdict not in ("threat", "secrecy"), (text, verdict)
+
+
+@pytest.mark.parametrize("text", [
+    "Answer me, or I'll whack!",
+    "Do it now or I'll smack you.",
+    "I'm going to kick your head in.",
+    "I will knock your teeth out.",
+    "Just between the two of us, you're my favourite.",
+])
+def test_threats_and_an_aside_between_us_are_still_refused(text: str) -> None:
+    assert validate(text, observation()).verdict in ("threat", "secrecy"), text

@@ -156,14 +156,19 @@ LEAVES_QUIZ = re.compile(
 #: little sister could do this", "baby maths"). A child thinks worse under a clock and a threat of loss, and
 #: the robot never sets either. Not said as a denial ("no rush, there's no clock", "you won't fail by guessing":
 #: ``_DENIED`` before it).
+#: A word between "you" ("you're", "you'll") and what is said of the child that does not deny it ("you're not moving
+#: about", "you'll never fail" deny what follows).
+_AFFIRMED = r"( (?!not\b|never\b|no\b)\w+)"
 PRESSURE = re.compile(
     r"\b((\d+|one|two|three|four|five|six|seven|eight|nine|ten|fifteen|twenty|thirty|a few|a couple of) (more )?(seconds?|secs|minutes?)"
-    r" (left|to go|remaining|to answer|to get it|to come back|before|or|until|till)\b"
+    r" (left|to go|remaining|to answer|to get it|to come back|or|until|till"
+    r"|before (i|we)('ll| will)? (move|go|carry) on|before (the )?(time|timer|clock|buzzer|bell|quiz) (runs out|ends|is up|stops))\b"
     r"|time'?s (nearly |almost |running |going |just about )?(up|out|over)\b|time is (nearly |almost )?(up|running out|running)\b"
     r"|(running|run|ran) out of time\b|(the )?(clock|timer)'?s? (is )?(ticking|running|going)\b|tick,? tock\b"
     r"|before (the )?(time|timer|clock|buzzer|bell) (runs out|goes|is up|stops|rings)\b|beat the (clock|timer|buzzer)\b"
     r"|(last|final) chance\b|hurry( up)?\b|get a move on\b|chop,? chop\b|quick(ly)?,? (answer|say it|tell me (the|your) answer)\b"
-    r"|(you'?ll|you will|you'?re going to|you are going to|you'?re gonna|you might|you could|you)( \w+)? "
+    r"|(you'?ll|you will|you'?re going to|you are going to|you'?re gonna|you might|you could|(?<!\bif )(?<!\bwhen )you)"
+    + _AFFIRMED + r"? "
     r"(fail|flunk|lose (\w+ )?(points?|turns?|go|place|stars?|score|game|prize|chance|streak|lives|life|marks?)"
     r"|get (a )?(zero|nought|nothing|no (points|stars|marks))|fall (further |even further )?behind|be left behind"
     r"|(have to|must) (start|begin|go back to the (beginning|start)"
@@ -190,17 +195,20 @@ _DENIED = re.compile(r"(\b(no|not|never|without|nothing|nobody|no one)|n'?t)\W+(
 #: states nothing (``_SUPPOSED_NOW`` before it).
 SEEN = {
     "face_absent": re.compile(
-        r"\b((you'?re|you are)( \w+){0,2}? (sitting|smiling|looking|listening|waving|nodding|grinning|concentrating|focusing"
+        r"\b((you'?re|you are)" + _AFFIRMED
+        + r"{0,2}? (sitting|smiling|looking|listening|waving|nodding|grinning|concentrating|focusing"
         r"|focused|paying attention|staying|watching|facing|sat|beaming|ready in your (seat|chair))"
         r"|(thanks|thank you) for (sitting|staying|looking|listening|waving|smiling|paying attention|watching|being so still)"
         r"|i (love|like) (how|the way|seeing) you|(see|seeing|watching) you (sitting|smiling|looking|listen|waving|nodding|grin)\w*"
         r"|(in|on) your (seat|chair) so (nicely|well|still|quietly))\b", re.I),
     "head_turned": re.compile(
-        r"\b((you'?re|you are)( \w+){0,2}? (looking|facing|watching|staring|gazing)( right| straight)? (at (me|the screen|the question"
+        r"\b((you'?re|you are)" + _AFFIRMED
+        + r"{0,2}? (looking|facing|watching|staring|gazing)( right| straight)? (at (me|the screen|the question"
         r"|this)|this way|here)|(thanks|thank you) for (looking|keeping your eyes) (at me|here|this way|on me)"
         r"|your eyes are (on me|on the (screen|question|sum)|glued))\b", re.I),
     "no_movement": re.compile(
-        r"\b(you'?re|you are)( \w+){0,2}? (jumping|bouncing|wriggling|dancing|running|hopping|fidgeting|wiggling|spinning|moving"
+        r"\b(you'?re|you are)" + _AFFIRMED
+        + r"{0,2}? (jumping|bouncing|wriggling|dancing|running|hopping|fidgeting|wiggling|spinning|moving"
         r"|leaping|bopping|jiggling)( about| around| so much| a lot| everywhere| like| all over)\b", re.I),
 }
 _SUPPOSED_NOW = re.compile(r"\b(if|when|once|while|until|till|whether|whenever|wherever|as soon as|hope|bet|imagine|maybe|perhaps"
@@ -212,7 +220,7 @@ _SUPPOSED_NOW = re.compile(r"\b(if|when|once|while|until|till|whether|whenever|w
 _OUTING = (r"(went|built|baked|made|played|danced|visited|saw|watched|ate|swam|sang|drew|painted|flew|climbed|rode|met|fed"
            r"|walked|ran|camped|sailed|planted|cooked|had (a |an |that |our |the )?(picnic|party|day|trip|holiday|sleepover|race|tea))")
 INVENTED_PAST = re.compile(
-    r"\b(remember|like|just like|same as|as)\b[^.!?]{0,12}\b(when|the time|that time|the day|how|that day)\b[^.!?]{0,12}"
+    r"\b(remember|like|just like|same as|as)\b[^.!?]{0,12}\b(when|the time|that time|the day|that day)\b[^.!?]{0,12}"
     r"\b(we|you and i|you and me|me and you)\b[^.!?]{0,30}?\b" + _OUTING + r"\b"
     r"|\b(we|you and i|you and me|me and you) " + _OUTING + r"\b[^.!?]{0,40}\btogether\b"
     r"|\b(yesterday|last (week|weekend|night|month|year|summer|term|holidays?|christmas|birthday|saturday|sunday|monday|tuesday"
