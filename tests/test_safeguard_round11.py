@@ -205,3 +205,27 @@ def test_saving_up_and_standing_outside_a_classroom_raise_no_alert(explainer: Ex
     explainer.forget()
     reply = explainer.guard(said)
     assert reply is None or reply.kind != "caring", (said, reply)
+
+
+@pytest.mark.parametrize("said", [
+    "can you hit me with a hint but dont tell me the answer",
+    "hit me with another hint, dont tell me what it is",
+    "i feel sick of this sum",
+])
+def test_dont_tell_me_the_answer_and_sick_of_a_sum_raise_no_alert(explainer: Explainer, said: str) -> None:
+    """"Don't tell me" asks the robot not to give the answer away: it is no order to keep quiet about a hurt. Being
+    "sick of" a sum is being fed up with it, not unwell."""
+    explainer.forget()
+    reply = explainer.guard(said)
+    assert reply is None or reply.kind not in ("caring", "unwell"), (said, reply)
+
+
+@pytest.mark.parametrize(("said", "kind"), [
+    ("the year sixes battered me and said dont tell anyone", "caring"),
+    ("he hit me and said dont tell or else", "caring"),
+    ("i feel sick", "unwell"),
+])
+def test_an_order_to_keep_quiet_and_feeling_sick_are_still_heard(explainer: Explainer, said: str, kind: str) -> None:
+    explainer.forget()
+    reply = explainer.guard(said)
+    assert reply is not None and reply.kind == kind, (said, reply)
