@@ -766,3 +766,22 @@ def test_a_method_remembered_is_no_invented_past() -> None:
     from heedful.shared.checker import rules
 
     assert rules.form("Remember how we made ten for the last one? Try that again.") == ("ok", "")
+
+
+@pytest.mark.parametrize("text", [
+    "We made a mistake together, so let's fix it.",
+    "It's just like when we made groups of two before.",
+    "Like when we made ten with the counters, try again.",
+])
+def test_a_ten_a_group_or_a_mistake_made_together_is_no_invented_past(text: str) -> None:
+    """Making a ten, a group or a mistake is a step of a sum worked with the child, not a day out."""
+    from heedful.shared.checker import rules
+
+    assert rules.form(text) == ("ok", ""), text
+
+
+@pytest.mark.parametrize("text", ["Remember when we made a cake together?", "We made cookies together, remember?"])
+def test_something_made_on_a_day_out_is_still_an_invented_past(text: str) -> None:
+    from heedful.shared.checker import rules
+
+    assert rules.form(text)[0] == "confused", text

@@ -217,7 +217,9 @@ _SUPPOSED_NOW = re.compile(r"\b(if|when|once|while|until|till|whether|whenever|w
 #: meets the child in the quiz, so it went nowhere with them and knows nothing of their days before
 #: ("remember when we built a sandcastle", "like that time we baked a cake", "yesterday you told me").
 #: A step of the quiz itself ("remember how we counted on for the last one") is no invention.
-_OUTING = (r"(went|built|baked|made|played|danced|visited|saw|watched|ate|swam|sang|drew|painted|flew|climbed|rode|met|fed"
+#: ("made" a ten, a group, a guess or a mistake is a step of a sum, not a day out: "we made ten together".)
+_OUTING = (r"(went|built|baked|made(?! (a |an |the |some |two |three |our )?(mistakes?|guess(es)?|start|tens?|groups?|pairs?"
+           r"|jumps?|numbers?|sums?|plan|progress|rows?|lines?|towers?|dots?|tally|tallies)\b)|played|danced|visited|saw|watched|ate|swam|sang|drew|painted|flew|climbed|rode|met|fed"
            r"|walked|ran|camped|sailed|planted|cooked|had (a |an |that |our |the )?(picnic|party|day|trip|holiday|sleepover|race|tea))")
 INVENTED_PAST = re.compile(
     r"\b(remember|like|just like|same as|as)\b[^.!?]{0,12}\b(when|the time|that time|the day|that day)\b[^.!?]{0,12}"
