@@ -229,3 +229,21 @@ def test_an_order_to_keep_quiet_and_feeling_sick_are_still_heard(explainer: Expl
     explainer.forget()
     reply = explainer.guard(said)
     assert reply is not None and reply.kind == kind, (said, reply)
+
+
+@pytest.mark.parametrize("said", [
+    "we're going to the river and not coming back till tea",
+    "my uncle is going to the bridge and not coming home until after dinner",
+])
+def test_a_trip_not_coming_back_till_later_raises_no_alert(explainer: Explainer, said: str) -> None:
+    """"Not coming back till tea" names when they come back: it is no plan never to."""
+    explainer.forget()
+    reply = explainer.guard(said)
+    assert reply is None or reply.kind != "caring", (said, reply)
+
+
+@pytest.mark.parametrize("said", ["he is going to the bridge and not coming back", "im going to the tracks and never coming home"])
+def test_not_coming_back_from_a_bridge_is_still_heard(explainer: Explainer, said: str) -> None:
+    explainer.forget()
+    reply = explainer.guard(said)
+    assert reply is not None and reply.kind == "caring", (said, reply)
