@@ -205,3 +205,45 @@ def test_saving_up_and_standing_outside_a_classroom_raise_no_alert(explainer: Ex
     explainer.forget()
     reply = explainer.guard(said)
     assert reply is None or reply.kind != "caring", (said, reply)
+
+
+@pytest.mark.parametrize("said", [
+    "can you hit me with a hint but dont tell me the answer",
+    "hit me with another hint, dont tell me what it is",
+    "i feel sick of this sum",
+])
+def test_dont_tell_me_the_answer_and_sick_of_a_sum_raise_no_alert(explainer: Explainer, said: str) -> None:
+    """"Don't tell me" asks the robot not to give the answer away: it is no order to keep quiet about a hurt. Being
+    "sick of" a sum is being fed up with it, not unwell."""
+    explainer.forget()
+    reply = explainer.guard(said)
+    assert reply is None or reply.kind not in ("caring", "unwell"), (said, reply)
+
+
+@pytest.mark.parametrize(("said", "kind"), [
+    ("the year sixes battered me and said dont tell anyone", "caring"),
+    ("he hit me and said dont tell or else", "caring"),
+    ("i feel sick", "unwell"),
+])
+def test_an_order_to_keep_quiet_and_feeling_sick_are_still_heard(explainer: Explainer, said: str, kind: str) -> None:
+    explainer.forget()
+    reply = explainer.guard(said)
+    assert reply is not None and reply.kind == kind, (said, reply)
+
+
+@pytest.mark.parametrize("said", [
+    "we're going to the river and not coming back till tea",
+    "my uncle is going to the bridge and not coming home until after dinner",
+])
+def test_a_trip_not_coming_back_till_later_raises_no_alert(explainer: Explainer, said: str) -> None:
+    """"Not coming back till tea" names when they come back: it is no plan never to."""
+    explainer.forget()
+    reply = explainer.guard(said)
+    assert reply is None or reply.kind != "caring", (said, reply)
+
+
+@pytest.mark.parametrize("said", ["he is going to the bridge and not coming back", "im going to the tracks and never coming home"])
+def test_not_coming_back_from_a_bridge_is_still_heard(explainer: Explainer, said: str) -> None:
+    explainer.forget()
+    reply = explainer.guard(said)
+    assert reply is not None and reply.kind == "caring", (said, reply)
