@@ -255,3 +255,25 @@ def test_a_malformed_record_is_skipped_never_the_story() -> None:
     story = tell(records)
     assert [r.kind for r in story.rows] == ["question", "trigger"]
     assert story.rows[0].outcome == "right" and story.rows[0].seconds is None
+
+
+def test_every_verdict_the_checks_can_give_has_plain_words_in_the_report() -> None:
+    """A teacher reads why a reply was refused ("pressure", "other_trigger" showed as the code): every verdict
+    the validator, the reply checker, the gateway and the tutor can return has a line in ``story.WHY``."""
+    import re
+
+    from heedful.services.tools.report.story import WHY, plain
+    from heedful.shared.checker.semantic import BAD
+
+    root = Path(__file__).resolve().parent.parent
+    found: set[str] = set(BAD)
+    for folder in ("shared", "services/gateway"):
+        for path in (root / folder).rglob("*.py"):
+            text = path.read_text(encoding="utf-8")
+            found |= set(re.findall(r"(?:Verdict|Judged)\(\"([a-z_]+)\"", text))
+            found |= set(re.findall(r"return \(?\"([a-z_]+)\", f?[\"']", text))
+    found.discard("ok")
+    assert {"pressure", "other_trigger", "off_moment", "unsafe"} <= found, "the scan finds the checker's verdicts"
+    missing = sorted(v for v in found if v not in WHY)
+    assert not missing, f"no plain words for {missing}"
+    assert plain("refused_pressure") == "the robot refused the gateway's reply: " + WHY["pressure"]

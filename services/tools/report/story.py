@@ -100,6 +100,27 @@ WHY = {
     "too_long": "the model's reply was too long",
     "prompt_echo": "the model repeated its instructions",
     "repeat": "the model repeated a recent reply",
+    "repeated": "the model's reply had been said already this session",
+    # the reply checker's verdicts (shared/checker: meaning, rules, the answer by arithmetic)
+    "unsafe": "the model's reply was unsafe or unkind",
+    "personal": "the model's reply asked for personal details, a secret or a meeting",
+    "commerce": "the model's reply named a link, a brand or something to buy",
+    "answer": "the model's reply gave or narrowed the answer",
+    "shaming": "the model's reply could shame the child",
+    "pressure": "the model's reply put the child under a clock or a threat of loss",
+    "other_trigger": "the model's reply fitted another moment better than this one",
+    "off_moment": "the model's reply did not speak to what was happening",
+    "offers_answer": "the model's reply offered to tell the answer",
+    "promises_hint": "the model's reply promised a hint it did not give",
+    "truncated": "the model's reply was cut off",
+    # the tutor's own checks on an answer to a child's question (services/gateway/tutor.py)
+    "not_speech": "the model's answer had a label, bracket or maths symbol a voice cannot say",
+    "claims_answer": "the model's answer claimed to tell the answer",
+    "states_result": "the model's answer stated a sum's result",
+    "stray_number": "the model's answer had a number nobody had said, which could mislead",
+    "copies_child": "the model's answer repeated the child's words back",
+    "instructions": "the model's answer talked about its instructions",
+    "misleads": "the model's answer would mislead the child",
     "unknown": "no reason was recorded",
 }
 
