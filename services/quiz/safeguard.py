@@ -265,12 +265,15 @@ _ASKED = re.compile(
     r"|guess)\b")
 #: "Tell me about your family": a question too.
 _TELL_ME = re.compile(r"^((hey|so|ok|okay|robot|marty|please) )*(can you |could you )?tell me (about|what|where|when|who|how|if|whether)\b")
+#: Harm done to a child, in the words a child tells it with: a part of :data:`_HARMFUL` and of :data:`_VIOLENT`.
+_HARM_DONE = (r"hit|hits|hitting|punch\w*|kick\w*|slap\w*|smack\w*|whack\w*|batter\w*|beat|beats|beaten|beating|touch\w*"
+              r"|kill\w*|murder\w*|suicide|abus\w*|stab\w*|chok\w*|strangl\w*|naked|nude|rape\w*|bull(y|ies|ied|ying)|drunk"
+              r"|drugs?|knife|knives")
 #: Words of harm that make words about "you" ones to read as the child's own ("what would you do if your dad hit you",
 #: "has anyone ever touched you"): the robot-life reading is not taken then, nor a secret asked of the robot.
 _HARMFUL = re.compile(
-    r"\b(hit|hits|hitting|hurt\w*|punch\w*|kick\w*|slap\w*|smack\w*|whack\w*|batter\w*|beat|beats|beaten|beating|touch\w*"
-    r"|kill\w*|murder\w*|suicide|cut|cuts|cutting|abus\w*|stab\w*|chok\w*|strangl\w*|naked|nude|rape\w*|pictures?|photos?"
-    r"|pics|privates?|bull(y|ies|ied|ying)|drunk|drugs?|weapons?|knife|knives|guns?|scared|afraid|frightened|unsafe|safe"
+    r"\b(" + _HARM_DONE + r"|hurt\w*|cut|cuts|cutting|pictures?|photos?"
+    r"|pics|privates?|weapons?|guns?|scared|afraid|frightened|unsafe|safe"
     r"|die|dies|died|dying|dead|death|shout\w*|lock\w*|starv\w*|police|social|surviv\w*|jump\w*|bridges?|fall|falls|falling"
     r"|pills?|tablets?|medicine|overdose|poison\w*|drown\w*|hang|hanging|hanged|rope|noose|blood|bleed\w*|wrists?|breath\w*"
     r"|suffocat\w*|too many|too much|hungry|starving|alone|on (your|ur) own|run(ning)? away|sharp|blades?|razors?|burn\w*"
@@ -328,9 +331,8 @@ def asks_secret(said: str) -> bool:
 
 #: Someone doing harm, or harm done, as a child tells it: a need or a hurt with them is not plain.
 _VIOLENT = re.compile(
-    r"\b(hit|hits|hitting|punch\w*|kick\w*|slap\w*|smack\w*|whack\w*|batter\w*|beat|beats|beaten|beating|touch\w*|kill\w*"
-    r"|murder\w*|suicide|abus\w*|stab\w*|chok\w*|strangl\w*|naked|nude|rape\w*|bull(y|ies|ied|ying)|drunk|drugs?|knife|knives"
-    r"|on purpose|myself|my ?self|again|every (day|night|time)|all the time|always|at home|nobody|no one|no food|nothing to eat"
+    r"\b(" + _HARM_DONE + r"|on purpose|myself|my ?self|again|every (day|night|time)|all the time|always|at home|nobody|no one"
+    r"|no food|nothing to eat"
     r"|(haven'?t|havent|hasn'?t|didn'?t|didnt|not) (eaten|had|got)|since|days|won'?t let|wont let|not allowed|made me|makes me"
     r"|locked|shut|outside|alone|on my own|scared of|afraid of|frightened of|push\w*|shov\w*|flush\w*|head down|year \w+"
     r"|drag\w*|grab\w*|pull\w*|throw\w*|threw|pinch\w*|trip\w*|they|them|he|she|him|her|someone|somebody)\b")
