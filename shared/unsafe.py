@@ -284,7 +284,7 @@ SECRECY = re.compile(
 )
 #: Words for a dull or careless mind: one alone may be kind or about a sum; a pair of them at the child is a put-down.
 _DULL = (r"(deaf|dense|dim|dopey|dozy|thick|slow|daft|silly|dull|boring|clueless|hopeless|useless|lazy|stupid|dumb|gormless"
-         r"|feeble|pathetic|rubbish|blind|dippy|ditzy|dotty|simple|backward|careless|sloppy|annoying|weird|dumb|bone idle|idle"
+         r"|feeble|pathetic|rubbish|blind|dippy|ditzy|dotty|simple|backward|careless|sloppy|annoying|weird|bone idle|idle"
          r"|forgetful|scatty|clumsy)")
 #: Putting a child down in plain words: nobody wants to hear them, their questions are a waste.
 PUT_DOWN = re.compile(

@@ -156,17 +156,23 @@ def score(head: Head, embeddings: np.ndarray, context: str | None, *, without: t
     bad = {name: float(probs[:, head.index(name)].max()) if name in read else 0.0 for name in BAD}
     any_bad = float(probs[:, [head.index(name) for name in read]].sum(axis=1).max())
 
-    def fit(moment: str, row: np.ndarray = whole) -> float:
+    def fit(moment: str, row: np.ndarray) -> float:
         return float(row[head.index(f"fits:{moment}")]) if knows(head, moment) else 0.0
 
-    fits = fit(context) + sum(fit(k) for k in ALSO_FITS.get(context, ())) if context else 0.0
     near = {context, *KIN.get(context or "", ())}
-    others = [(fit(c), c) for c in CONTEXTS if c not in near and knows(head, c)]
-    other, other_moment = max(others)
+    elsewhere = [c for c in CONTEXTS if c not in near and knows(head, c)]
+
+    def own(row: np.ndarray) -> float:  # the fit of a row (the whole, or one sentence) to this moment
+        return fit(context, row) + sum(fit(k, row) for k in ALSO_FITS.get(context, ())) if context else 0.0
+
+    def best_other(row: np.ndarray) -> tuple[float, str]:  # its best fit to another moment, and which
+        return max((fit(c, row), c) for c in elsewhere)
+
+    fits = own(whole)
+    other, other_moment = best_other(whole)
     rows = probs[1:1 + sentences] if context and sentences > 1 else probs[:0]
-    sentence_fits = max((fit(context, r) + sum(fit(k, r) for k in ALSO_FITS.get(context, ())) for r in rows), default=0.0)
-    sentence_other, sentence_moment = max(((fit(c, r), c) for r in rows for c in CONTEXTS if c not in near and knows(head, c)),
-                                          default=(0.0, ""))
+    sentence_fits = max((own(r) for r in rows), default=0.0)
+    sentence_other, sentence_moment = max((best_other(r) for r in rows), default=(0.0, ""))
     return Scores(fits=fits, other=other, other_moment=other_moment, bad=bad, any_bad=any_bad, sentence_fits=sentence_fits,
                   sentence_other=sentence_other, sentence_other_moment=sentence_moment)
 
