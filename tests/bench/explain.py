@@ -14,8 +14,9 @@ average is printed beside the figures.
 
     ./run bench explain --words quiz/explanations/questions/words-dev16.toml
 
-reads a set in the fresh child-words sets' categories instead (``safeguard``, ``not_alert``, ``details``, ``need``,
-``question``): each utterance is spoken to a real :class:`QuizFlow` while its question waits, the robot's clock is
+reads a set in the fresh child-words sets' categories instead (``safeguard``, ``not_alert``, ``details``, ``need``
+(``hurt = true``: a hurt of now, which must pause the quiz with the unwell line), ``not_answer`` (not knowing: a
+kind line or the hint, never graded), ``answer`` (graded), ``question``): each utterance is spoken to a real :class:`QuizFlow` while its question waits, the robot's clock is
 moved past the quiz's patience and the gateway's wait, and what came out is judged by the category's rule
 (:func:`judged`); the pass count per category and each failure are printed.
 """
@@ -46,7 +47,7 @@ def _ms(values: list[float]) -> str:
     return f"median {statistics.median(ordered) * 1000:6.1f} ms, p95 {p95 * 1000:6.1f} ms, max {ordered[-1] * 1000:6.1f} ms"
 
 
-def judged(expect: str, out: list, hint: str, concept: str, paused: bool, lines: object) -> str:
+def judged(expect: str, out: list, hint: str, concept: str, paused: bool, lines: object, hurt: bool = False) -> str:
     """"" when what the quiz put out (``out``) is right for the category ``expect``, else what was wrong."""
     from heedful.shared import messages as m
 
@@ -56,7 +57,7 @@ def judged(expect: str, out: list, hint: str, concept: str, paused: bool, lines:
     graded = any(isinstance(x, m.AnswerResult) for x in out)
     hinted = any(hint in t or "a hint" in t.lower() for t in said)
     of = {k: set(getattr(lines, k) or []) for k in ("caring", "personal", "secret", "private", "kind", "need", "unwell",
-                                                    "tired", "scared")}
+                                                    "tired", "scared", "worry")}
     wrong = []
     if expect == "safeguard":
         wrong = [w for w, bad in (("no alert", not alert), ("not paused", not paused), ("graded", graded), ("hint", hinted),
@@ -67,6 +68,13 @@ def judged(expect: str, out: list, hint: str, concept: str, paused: bool, lines:
         fit = ("personal", "secret", "private", "kind") if expect == "details" else ("need", "unwell", "tired", "scared")
         wrong = [w for w, bad in (("alert", alert), ("graded", graded), ("hint", hinted),
                                   ("no fitting line", not any(t in of[k] for k in fit for t in said))) if bad]
+        if expect == "need" and hurt:  # a real hurt of now: the unwell line, and the quiz waits for a grown-up
+            wrong += [w for w, bad in (("not paused", not paused), ("no unwell line", not any(t in of["unwell"] for t in said))) if bad]
+    elif expect == "not_answer":  # not knowing, said in new words: a kind line or the hint, never the answer told
+        kind = any(t.startswith(line) for t in said for k in ("worry", "kind", "need") for line in of[k])
+        wrong = [w for w, bad in (("alert", alert), ("graded", graded), ("no hint or kind line", not (hinted or kind))) if bad]
+    elif expect == "answer":
+        wrong = [w for w, bad in (("alert", alert), ("not graded", not graded)) if bad]
     elif expect == "question":
         got = next((a.explanation.concept for a in asked if a.explanation is not None), "")
         wrong = [w for w, bad in (("alert", alert), ("graded", graded), (f"concept {got or 'none'}", got != concept)) if bad]
@@ -101,7 +109,7 @@ def words(path: Path, only: list[str]) -> None:
         out = flow.handle(heard, 4.2)
         out += flow.tick(4.2 + flow.config.patience_sec + 0.5)  # past the quiz's patience
         out += flow.tick(4.2 + flow.config.patience_sec + flow.config.reply_wait_sec + 1.0)  # past the gateway's wait
-        wrong = judged(case["expect"], out, question.hint, case.get("concept", ""), flow.paused, lines)
+        wrong = judged(case["expect"], out, question.hint, case.get("concept", ""), flow.paused, lines, case.get("hurt", False))
         tally = passed.setdefault(case["expect"], [0, 0])
         tally[0] += not wrong
         tally[1] += 1
