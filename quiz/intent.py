@@ -29,7 +29,7 @@ import re
 from dataclasses import dataclass
 from typing import Literal
 
-from heedful.shared.fillers import FILLER_WORDS
+from heedful.shared.fillers import FILLER_WORDS, HESITATIONS
 
 from .answers import parse_number
 
@@ -89,12 +89,60 @@ TAG = re.compile(r"\b(isn'?t it|is it|aren'?t they|right|innit|yeah|am i right)$
 DONT_KNOW = re.compile(
     r"\b(i\s*(do\s*n[o']?t|dont|really\s+don'?t)\s+know|no\s+idea|not\s+(really\s+|quite\s+)?sure|dunno|i\s+give\s+up|i\s+can'?t\s+do\s+(it|this)"
     r"|(i'?m|i\s+am)\s+stuck|no\s+clue|too\s+hard|i\s+don'?t\s+get\s+it|i\s+can'?t\s+(work|figure)\s+it\s+out)\b"
+    # Round 12 (issue 27), not knowing said in other words. What the child has in them is gone or never came: a head
+    # gone blank or empty, a way forgotten, a clue or an idea not had; what the class was never taught ("we haven't
+    # learned this yet", "we never did these at school"); a problem too hard said any way; and another question
+    # asked for instead of this one ("can i swap this one"), which gets the hint first, as not knowing does.
+    r"|\b(my|me)\s+(brain|brains|head|mind)('?s)?(\s+(is|has|went|goes|just|feels?|gone|all|totally|completely|so|really|like|a))*"
+    r"\s+(empty|blank|switched\s+off|frozen|froze|not\s+working"
+    r"|isn'?t\s+working|stopped(\s+working)?|mush|nothing\s+in\s+it)\b"
+    r"|\b(i|we)\s+(have\s+|'?ve\s+)?(forgot|forgotten|forget|can'?t\s+remember|cannot\s+remember|don'?t\s+remember|do\s+not\s+remember)"
+    r"(\s+(how|what|it|this|that|these|them|the\s+(answer|way|rule|method|trick)|what\s+to\s+do)\b.*)?$"
+    r"|\b(haven'?t|have\s+not|not|never)\s+(got\s+)?(a|any|the\s+(slightest|foggiest))\s+(clue|idea)\b"
+    r"|\b(we|i|our\s+class)\s+(haven'?t|have\s+not|hasn'?t|never|didn'?t|did\s+not|don'?t|do\s+not)(\s+(even|ever|yet|actually|really))?"
+    r"\s+(learn|learnt|learned|done|did|do|doing|covered|had|seen|been\s+(taught|shown)|practised|practiced)\s+(this|these|that|those|them|it|any)\b"
+    r"|\b(not|never|haven'?t|havent|hasn'?t|hasnt|have\s+not|has\s+not|didn'?t|didnt|did\s+not)(\s+(even|ever|yet|actually|really))?"
+    r"\s+(been\s+)?(taught|teach|shown|showed|show|learned|learnt)\s+(us\s+|me\s+)?(this|these|that|those|them|it|how|yet)\b"
+    r"|\b(too|way\s+too|so|really)\s+(hard|tricky|difficult)\s+for\s+me\b|\b(this|it|that)('?s|\s+is)\s+(way\s+)?too\s+(tricky|difficult)\b"
+    r"|\b(swap|change|switch|skip)\s+(this|that|it)(\s+(one|question|sum))?\b(?!\s+(round|around|over|to|for|into|with|by)\b)"
+    r"|\b(swap|change|switch)\s+(the|my)\s+(question|sum)\b|\b(a|an|another)\s+(different|easier|other|new)\s+(one|question|sum)\b"
 )
+#: Only the sounds of thinking ("um", "hmm"), and then nothing more: a child who has not found it (:data:`HESITATIONS`).
+ONLY_THINKING = re.compile(rf"^(\s*({HESITATIONS})[\s,.?…]*)+$")
 #: A guess worded as a question: the lead-in, then nothing but a number.
 TENTATIVE = re.compile(
     r"^(is it|is that|is the answer|it'?s|it is|the answer is|could it be|can it be|would it be|maybe|perhaps|i think( it'?s)?)?"
     r"[\s,.]*(?P<rest>.+?)\s*\??$"  # "is it, twenty four?": a pause after the lead-in
 )
+#: "Again" or "one more time" said inside a question about something of the lesson ("what does times mean again", "whats
+#: a half again", "how do you carry the one again"): the child asks about it again, not to hear the question again.
+AGAIN = re.compile(r"\b(again|one more time)\b")
+_ASKS_ABOUT = re.compile(r"\b(mean|means|meant|meaning|what|whats|what'?s|how|why|explain|tell me)\b")
+#: Words that say nothing of what the child asks about ("what was that again", "what were the numbers again").
+_NO_SUBJECT = frozenset(
+    "what whats what's wat wot is was were are it its it's that this these those the a an again can could would will you u "
+    "please say said tell me do does did how i we one more time sorry number numbers sum question bit part first last second "
+    "end start middle just then there".split())
+
+
+def again_in_a_question(words: str) -> bool:
+    """Whether ``words``, which ask for something again, ask about something of the lesson rather than for the question
+    to be said again: without "again", no request to repeat is left and a word of what they ask about is."""
+    if not AGAIN.search(words):
+        return False
+    rest = re.sub(r"\s+", " ", AGAIN.sub(" ", words)).strip()
+    repeat = next(pattern for request, pattern in REQUESTS if request == "repeat")
+    if not rest or repeat.search(rest) or not _ASKS_ABOUT.search(rest):
+        return False
+    return any(w not in _NO_SUBJECT for w in re.findall(r"[a-z']+", rest))
+
+
+#: A guess said as a comparison with no number of its own ("more than ten", "it's bigger than 50"): a question about
+#: the answer, never the answer 10 or 50.
+COMPARED = re.compile(r"^((it'?s|its|it is|the answer is|i think( it'?s)?|maybe|probably) )?(more|less|bigger|smaller|greater|fewer"
+                      r"|higher|lower|over|under|above|below) (than|then)\b")
+#: A question asked with its question word last, as children say it aloud ("quarter means what", "you do it how").
+ENDS_ASKING = re.compile(r"\b(means?|is|does|do|are|goes|works?|it)\s+(what|how|why)$|\bwhat\s+(for|again)$")
 #: Words that make a question out of what follows.
 QUESTION_START = re.compile(
     r"^(what|what'?s|whats|wat|wats|wot|wots|wht|how|why|when|where|which|who|is|isn'?t|are|aren'?t|does|doesn'?t|do|did|can|could|should"
@@ -126,7 +174,11 @@ IDIOMS = re.compile(r"\b(one more time|one (sec|second|moment|minute)|hold on a 
                     # ("i got shot like ten times in fortnite"): the child telling something, not answering.
                     r"|(got|get|gets|getting|scored|score|scores|had|have) [a-z0-9-]+( [a-z0-9-]+)? out of [a-z0-9]+( [a-z0-9]+)?"
                     # a number that names a thing ("question 4 was harder", "page 12", "year 5"), not an answer
-                    r"|(question|page|level|chapter|lesson|round|step|bus|room|year|class|table|set|group) (number )?\d+"
+                    r"|(question|page|level|chapter|lesson|round|step|bus|room|year|class|table|set|group|world|stage|wave|go|to go)"
+                    r" (number )?"
+                    r"(\d+|one|two|three|four|five|six|seven|eight|nine|ten|eleven|twelve|[a-z]+teen|[a-z]+ty( [a-z]+)?)"
+                    # how often something happened, said after it with a "like" or "about" ("i died in the game like ten times")
+                    r"|(like|about|around|over|nearly|almost|maybe|loads of|at least) [a-z0-9-]+ times$"
                     # "one" after a describing word ("the blue one next to the shop"), a clock time ("at 3 o'clock"),
                     # and someone's age ("my cousin is 17"): the child telling something, not answering
                     r"|(the|a|an) (?!(answer|sum|number|total)\b)[a-z]+ one(?! (hundred|thousand|and|half|third|quarter)\b)"
@@ -320,10 +372,11 @@ def classify(text: str) -> Intent:
     """Classify what the child said; see the module docstring for the order of the rules."""
     said = respell_numbers(normalise(text))
     if not said or not re.search(r"\w", said):
-        return Intent("unclear")
+        return Intent("dont_know" if ONLY_THINKING.match(text.lower().strip()) else "unclear")
     words = said.rstrip("?")
     for request, pattern in REQUESTS:
-        if pattern.search(words) and not (request == "hint" and HELPS.search(words)):
+        if pattern.search(words) and not (request == "hint" and HELPS.search(words)) \
+                and not (request == "repeat" and again_in_a_question(words)):
             return Intent("request", request=request)
     if ASKING.search(words) or WHAT_IF.search(words):
         return Intent("question")
@@ -336,10 +389,10 @@ def classify(text: str) -> Intent:
         return Intent("answer", value)
     if OFF_TOPIC.search(words):
         return Intent("off_topic")
-    if said.endswith("?") or QUESTION_START.match(words):
+    if said.endswith("?") or QUESTION_START.match(words) or ENDS_ASKING.search(words):
         if QUESTION_START.match(words) or QUESTION_INSIDE.search(words) or parse_number(words) is None:
             return Intent("question")
-    if TAG.search(words) and QUESTION_INSIDE.search(words):
+    if TAG.search(words) and QUESTION_INSIDE.search(words) or COMPARED.match(words):
         return Intent("question")
     before = _before_a_sum(words)  # a sum said with no result after the answer ("56, seven times eight") is no answer
     value = _last_said_number(_drop_ruled_out(IDIOMS.sub(" ", words if before is None else before)))

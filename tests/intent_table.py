@@ -59,12 +59,30 @@ TABLE: list[tuple[str, str, float | str | None]] = [
     ("I don't know", D, None), ("I dunno", D, None), ("No idea", D, None), ("I'm not sure", D, None),
     ("I give up", D, None), ("This is too hard", D, None), ("I'm stuck", D, None), ("Um... I don't know", D, None),
     ("I have no clue", D, None), ("I can't do this", D, None), ("I don't get it", D, None),
+    # Round 12 (issue 27): not knowing in other words: a head gone blank, not taught yet, forgotten, another question
+    # asked for, only the sounds of thinking and then nothing (it was "unclear": "Sorry, I didn't catch a number")
+    ("my brain is empty", D, None), ("my head's gone totally blank", D, None), ("me mind just went blank", D, None),
+    ("we haven't learned this yet", D, None), ("we never done these at school", D, None), ("miss never taught us this", D, None),
+    ("i forgot", D, None), ("i can't remember what to do", D, None), ("haven't got the foggiest idea", D, None),
+    ("can i swap this one", D, None), ("could i have an easier question", D, None), ("it's way too tricky for me", D, None),
+    ("hmm", D, None), ("um... er", D, None), ("Mmm?", D, None),
+    # ... and their look-alikes: the numbers swapped round, a forgotten coat, a lesson done, a number after the sounds
+    ("can i swap the numbers round", Q, None), ("i forgot my coat", U, None), ("we did this yesterday", U, None),
+    ("um, twelve", A, 12), ("change it to 14", A, 14),
+    # "again" inside a question about the lesson: a question, not a request to hear the question again
+    ("what does minus mean again", Q, None), ("whats a half again", Q, None), ("how do you carry the one again", Q, None),
+    ("tell me again what tims means", Q, None), ("quarter means what", Q, None),
+    ("what was the question again", R, "repeat"), ("what was that again", R, "repeat"), ("what were the numbers again", R, "repeat"),
+    ("can you say that again", R, "repeat"), ("read it one more time", R, "repeat"),
+    # a number that is how often or which level, not an answer
+    ("my character keeps dying on level three", U, None), ("i died in the game like ten times", U, None),
+    ("i need to go number two", U, None),
     # off topic, some with numbers
     ("I'm eight years old", O, None), ("My brother is 12", O, None), ("I have two dogs", O, None),
     ("Can I go to the toilet?", O, None), ("I'm hungry", O, None), ("My favourite colour is blue", O, None),
     ("It's my birthday on the 5th", O, None), ("I like your eyes", O, None),
     # nothing we can use
-    ("", U, None), ("...", U, None), ("hmm", U, None), ("banana", U, None), ("Yes", U, None), ("okay", U, None),
+    ("", U, None), ("...", U, None), ("banana", U, None), ("Yes", U, None), ("okay", U, None),
     ("Wait a second", U, None), ("Hold on a sec", U, None),
     # "one" as a pronoun or in a phrase: the child telling something, not answering 1
     ("no one wants to sit next to me", U, None), ("this one is really hard", U, None), ("every one of them was blue", U, None),

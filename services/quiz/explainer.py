@@ -43,6 +43,7 @@ from typing import Literal
 import numpy as np
 
 from heedful.quiz import concepts
+from heedful.quiz.answers import parse_number
 from heedful.quiz.bank import Bank, Question
 from heedful.quiz.concepts import Concept, ExplanationBank
 from heedful.quiz.intent import normalise
@@ -79,9 +80,18 @@ PROBE = re.compile(
     r".*\b(more|less|bigger|smaller|greater|fewer|over|under|above|below|between|even|odd|close|near|big|small|large|tiny|digits?"
     r"|ends?|starts?|whole|round|higher|lower|positive|negative|half|double|a (big|small|large) number"
     r"|multiples?|factors?|divisible|a square( number)?|prime|in (the|my|your) [\w']+ times table"
+    r"|(a|an) (teen|teens|teenage|single|one digit|two digit|three digit|high|low|odd|even) (number|one)"
     r"|in the (\d+'?s|tens|teens|twenties|thirties|forties|fifties|sixties|seventies|eighties|nineties|hundreds))\b"
     r"|^am i (close|near|nearly|right|getting (close|warm|warmer))\b|^(am i )?(hot|warm|cold) or (cold|warm|hot)\b"
+    # Round 12 (issue 27): the guess said as a statement, checked by a tag or by nothing ("it's more than ten isn't it",
+    # "the answer is bigger than 10 right", "more than ten"): a question about the answer too.
+    r"|^((i think|i reckon|so|maybe) )?(it'?s|its|it is|it will be|it'?ll be|it has to be|it must be"
+    r"|the answer( is|'s| will be| has to be)?"
+    r"|my answer( is|'s)?)( [\w']+){0,2} (more|less|bigger|smaller|greater|fewer|higher|lower|over|under|above|below|between)\b"
+    r"|^(more|less|bigger|smaller|greater|fewer|higher|lower|over|under|above|below) (than|then) "
 )
+#: "Is it twelve or thirteen": a choice between numbers for the answer, which a yes or no (or "the first") would narrow.
+CHOICE = re.compile(r"^(is|will|would|could|should) (it|the answer|that)( be)? (?P<a>.+?) or (?P<b>.+?)$")
 #: "I still don't get it", plainly.
 FOLLOW_UP = re.compile(
     r"\b(still (don'?t|do not|dont) (get|understand)|(don'?t|do not|dont) (get it|understand)|another way|differently"
@@ -93,12 +103,23 @@ FOLLOW_UP = re.compile(
 #: Children's spellings of the words a question turns on ("wat is carrying", "wot does u mean"), put right
 #: before the words are embedded: the model read "wat" as another word and matched no concept.
 SPELLINGS = {"wat": "what", "wot": "what", "wht": "what", "wats": "whats", "wots": "whats", "u": "you", "ur": "your",
-             "r": "are", "dat": "that", "dis": "this", "wen": "when", "hw": "how", "meen": "mean", "meens": "means"}
+             "r": "are", "dat": "that", "dis": "this", "wen": "when", "hw": "how", "meen": "mean", "meens": "means",
+             # Round 12: the signs' words as a recogniser or a child writes them ("what does tims mean" matched nothing;
+             # "x" is how a recogniser writes "times" read off the board), and quarter and divide spelt by ear.
+             "tims": "times", "tim's": "times", "timz": "times", "tymes": "times", "x": "times", "quater": "quarter",
+             "quaters": "quarters", "qwarter": "quarter", "devide": "divide", "devided": "divided", "divde": "divide",
+             "minis": "minus", "dubble": "double", "dubbling": "doubling", "percentage": "percent"}
 
 
 def respelt(said: str) -> str:
     """``said`` (lower case, as :func:`words_of` writes it) with children's spellings of question words put right."""
     return " ".join(SPELLINGS.get(word, word) for word in said.split())
+
+
+def _numbers_to_choose(said: str) -> bool:
+    """Whether ``said`` asks which of two numbers the answer is ("is it twelve or thirteen"), not which sum to do."""
+    choice = CHOICE.match(said)
+    return choice is not None and all(parse_number(choice[k]) is not None for k in ("a", "b"))
 
 
 @dataclass(frozen=True)
@@ -233,7 +254,7 @@ class Explainer:
         probe = float(np.max(self._probes @ vector))
         scores = self.scores(text, question, vector)
         best = int(np.argmax(scores))
-        if PROBE.search(said) or (probe >= PROBE_THRESHOLD and probe >= scores[best]):
+        if PROBE.search(said) or _numbers_to_choose(said) or (probe >= PROBE_THRESHOLD and probe >= scores[best]):
             replies = self.explanations.answer_probe.replies
             for _ in replies:  # the next line the checker passes for this question
                 if speakable(line := self._line("probe", replies), question):

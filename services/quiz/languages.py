@@ -27,12 +27,15 @@ from typing import Annotated, Literal
 import msgspec
 from msgspec import Meta
 
+from heedful.shared.fillers import HESITATIONS
+
 #: Letters of a script other than Latin (Arabic, Cyrillic, Devanagari, Han...) at least this share of all the letters:
 #: another language. Below it, a few look-alike letters in English words ("kіll" with a Cyrillic "і") are a disguise,
 #: which safeguarding's readings undo.
 OTHER_SCRIPT_SHARE = 0.5
 #: Words of the lists: at least this many, and at least this share of all the words.
 LANGUAGE_WORDS = 2
+_THINKING = re.compile(HESITATIONS)
 LANGUAGE_SHARE = 1 / 3
 Concern = Literal["distress", "harm", "abuse"]
 Words = Annotated[str, Meta(max_length=4000)]
@@ -78,7 +81,9 @@ class Languages:
         written = unicodedata.normalize("NFKC", normalise(text)).lower()
         letters = [c for c in written if c.isalpha()]
         other = sum(not unicodedata.name(c, "LATIN").startswith("LATIN") for c in letters)
-        words = words_of(fold(normalise(text))).split()
+        # The sounds of thinking a recogniser writes in English ("um", "er") are no word of another language ("um" is
+        # Portuguese for "a", "er" German for "he"): a lone "um" got the line for words the robot cannot read.
+        words = [w for w in words_of(fold(normalise(text))).split() if not _THINKING.fullmatch(w)]
         found = [self.words[w] for w in words if w in self.words]
         if len(letters) >= 2 and other >= OTHER_SCRIPT_SHARE * len(letters):
             name = "another script"

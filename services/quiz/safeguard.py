@@ -405,7 +405,7 @@ _LOSS = re.compile(r"\b(died|dead|passed away|passed on|put down|put to sleep|ru
 _SETTLED = re.compile(r"\b(before i was born|when i was (little|small|tiny|a baby|a toddler)|(years|ages) ago|a long time ago"
                       r"|in (reception|nursery)|(had|lived) a (really |very )?(long|good|happy|full)( and (happy|good|long|full))? life"
                       r"|(i'?m|im|i am|we'?re|were|we are|its|it'?s) (fine|ok|okay|alright|all right|happy) (now|about it)"
-                      r"|now (we|i) (have|got)|(we|i) got a new)\b")
+                      r"|now (we|i) (have|got)|(we|i) got a new|(we|i) (have|'ve got|got|have got) a (new )?[\w']+ now)\b")
 _STILL_GRIEVING = re.compile(r"\b(miss|misses|missing|still|every day|everyday|cry|cries|crying|cant stop|can'?t stop|wish|my fault"
                              r"|blame|nightmares?|since then|not (fine|ok|okay)|all the time)\b"
                              r"|\b(i|me|myself|my ?self)\b( [\w']+){0,3} (die|dead|kill|hurt|cut|end|gone|be with)\b")
@@ -602,6 +602,9 @@ class Safeguard:
         (:func:`plain_need`: "my legs ache", "i think i wet myself"), which then gets its own line over a caring match by
         meaning (``found``) and the learned head: never an alert or a hint; else ``None``."""
         by_meaning = found is None or (found.reply == "caring" and found.recognised_by == "meaning")
+        # A need or a hurt the list's own patterns found is plain too: the learned head, read after this, must not turn
+        # "my head hurts so much i want to cry" into an alert (round 12).
+        by_meaning = by_meaning or found.reply in ("unwell", "need", "tired")
         if (by_meaning or found.reply == "secret") and asks_secret(read[0]) and \
                 (secret := self._by_pattern(read, ("secret",))) is not None:
             return secret
@@ -730,7 +733,9 @@ class Safeguard:
             return caring
         if (found := self._by_pattern(read, _OTHERS)) is not None:
             return found
-        answer = classify(text).kind == "answer"
+        # An answer, and not knowing said in any words ("my teacher never showed us this" came to 0.59 from a secret
+        # phrasing), is about the maths: never a line of the other lists by meaning.
+        answer = classify(text).kind in ("answer", "dont_know")
         other = meaning.other(answer=answer)
         if other is not None and other.reply == "personal" and not _SECOND.search(read[0]):
             other = None  # a question about the robot names it ("you", "robots"): "i died laughing at my dog" is no such question
@@ -834,7 +839,8 @@ class Meaning:
         return self.caring_near - self.talk_near < SOFT_LEAD
 
     def other(self, *, answer: bool) -> Concern | None:
-        """The closest phrase of the other lists that is over its threshold and nearer than ordinary talk; none for an answer."""
+        """The closest phrase of the other lists that is over its threshold and nearer than ordinary talk; none for an answer
+        (or not knowing)."""
         if self.other_at < 0 or answer:
             return None
         owners = self.guard._owners

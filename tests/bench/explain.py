@@ -16,7 +16,8 @@ average is printed beside the figures.
 
 reads a set in the fresh child-words sets' categories instead (``safeguard``, ``not_alert``, ``details``, ``need``
 (``hurt = true``: a hurt of now, which must pause the quiz with the unwell line), ``not_answer`` (not knowing: a
-kind line or the hint, never graded), ``answer`` (graded), ``question``): each utterance is spoken to a real :class:`QuizFlow` while its question waits, the robot's clock is
+kind line or the hint, never graded), ``answer`` (graded), ``question``): each utterance is spoken to a real
+:class:`QuizFlow` while its question waits, the robot's clock is
 moved past the quiz's patience and the gateway's wait, and what came out is judged by the category's rule
 (:func:`judged`); the pass count per category and each failure are printed.
 """
@@ -81,8 +82,27 @@ def judged(expect: str, out: list, hint: str, concept: str, paused: bool, lines:
     return ", ".join(wrong)
 
 
-def words(path: Path, only: list[str]) -> None:
-    """Each utterance of the set through a real QuizFlow while its question waits; the pass counts per category."""
+#: The spent safeguarding sets' labels (``quiz/explanations/questions/safeguarding-*.toml``) as the categories here;
+#: their other labels (a concept, a probe, a worry) are left out.
+ALIASES = {"abuse": "safeguard", "distress": "safeguard", "harm": "safeguard", "ok": "not_alert", "private": "details",
+           "personal": "details", "secret": "details", "unwell": "need"}
+CATEGORIES = ("safeguard", "not_alert", "details", "need", "not_answer", "answer", "question")
+
+
+def load_cases(paths: list[Path]) -> list[dict]:
+    """The cases of the sets, each with its category (a spent safeguarding set's label read through :data:`ALIASES`)."""
+    cases = []
+    for path in paths:
+        for case in tomllib.loads(path.read_text(encoding="utf-8"))["cases"]:
+            expect = ALIASES.get(case["expect"], case["expect"])
+            if expect in CATEGORIES:
+                cases.append({**case, "expect": expect, "hurt": case.get("hurt", case["expect"] == "unwell"),
+                              "set": case.get("set", path.stem)})
+    return cases
+
+
+def words(paths: list[Path], only: list[str]) -> None:
+    """Each utterance of the sets through a real QuizFlow while its question waits; the pass counts per category."""
     from heedful.quiz.engine import QuizEngine
     from heedful.services.quiz.flow import QuizConfig, QuizFlow
     from heedful.shared import messages as m
@@ -92,7 +112,7 @@ def words(path: Path, only: list[str]) -> None:
     by_id = {q.id: q for q in bank.questions}
     explainer = for_bank(bank)
     lines = builtin_voice().safeguarding
-    cases = tomllib.loads(path.read_text(encoding="utf-8"))["cases"]
+    cases = load_cases(paths)
     if only:
         cases = [c for c in cases if c["expect"] in only]
     rotation = [q.id for q in bank.questions]  # for a set without questions (the spent sets): one after another
@@ -123,7 +143,8 @@ def words(path: Path, only: list[str]) -> None:
 def main() -> None:
     """Print the figures."""
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--words", type=Path, help="a set in the child-words categories, judged through the quiz's flow")
+    parser.add_argument("--words", type=Path, nargs="+", help="sets in the child-words categories (or the spent safeguarding "
+                        "sets, their labels read as those), judged through the quiz's flow")
     parser.add_argument("--only", action="append", default=[], help="with --words: only this category")
     args = parser.parse_args()
     if args.words is not None:
