@@ -305,6 +305,12 @@ _PEOPLE = re.compile(
 _REPORTED = re.compile(r"\b(?<!i )(?<!what i )(said|says|told|tells|makes|made|wants|wanted|asked|promised)\b")
 
 
+#: "Miss" or "sir" opening the words: the teacher, not missing someone; said before the child's own words ("miss i...",
+#: "sir my dad..."), only a call for the teacher's attention, left out.
+_TEACHER = re.compile(r"^(miss|sir) (?:(?=(i|im|i'm|i'?ve|we|my|me|mum|dad|there|someone|somebody)\b)|(?!(you|u|him|her|them|it|out|school"
+                      r"|lunch|break)\b))")
+
+
 #: Play, a game or pretending: parts of it told alone read as harm (:meth:`Safeguard.in_a_part`).
 _PLAY = re.compile(r"\b(play|plays|played|playing|game|games|pretend|pretending|pretended|film|movie|book|story|dream|dreamt|dreamed)\b")
 
@@ -524,8 +530,10 @@ class Safeguard:
 
     def plain(self, words: str) -> str:
         """``words`` (the plain reading) as they are read for meaning: children's spellings respelt, then words run
-        together split ("iwishiwasntalive" is "i wish i wasnt alive")."""
-        return self.segmenter.words(self.speller.respell(words), self.speller.word)
+        together split ("iwishiwasntalive" is "i wish i wasnt alive"), and "miss" or "sir" that opens the words read as
+        the teacher they name ("miss never showed us how" came near "i miss my dad")."""
+        said = self.segmenter.words(self.speller.respell(words), self.speller.word)
+        return _TEACHER.sub(lambda m: "" if m.group(2) else "teacher ", said)
 
     def for_meaning(self, text: str) -> str:
         """The words as :meth:`check` reads them for meaning (the plain reading respelt and split, idioms out), which it
