@@ -72,7 +72,8 @@ REQUESTS: tuple[tuple[Request, re.Pattern[str]], ...] = (
         r"\b(again|repeat|pardon|what was the question|what('?s| is) the question|say (it|that)|(say|read|tell me) the question"
         r"|forgot (what )?the question"
         r"|what did you say"
-        r"|didn'?t (hear|catch)|one more time|come again|sorry what|huh)\b|^what\??$|^sorry\??$"
+        r"|didn'?t (hear|catch)|one more time|come again|sorry what(?!'?s? (is|are|does|do|a|an|the (\w+ )?(of|for|in)|\w+ing)\b)|huh)\b"
+        r"|^((wait|eh|huh|sorry|miss|sir) )?what\??$|^sorry\??$"
     )),
 )
 #: "help" inside a question about whether something helps ("do times tables help with sharing", "how does a number line
@@ -144,6 +145,9 @@ def again_in_a_question(words: str) -> bool:
 #: the answer, never the answer 10 or 50.
 COMPARED = re.compile(r"^((it'?s|its|it is|the answer is|i think( it'?s)?|maybe|probably) )?(more|less|bigger|smaller|greater|fewer"
                       r"|higher|lower|over|under|above|below) (than|then)\b")
+#: Words a child says before a question to get attention or to excuse it ("sorry", "excuse me", "miss"): the question
+#: starts after them.
+POLITE = re.compile(r"^((sorry|excuse me|scuse me|miss|sir|wait|and|but|hey|ok|okay|right|also)[\s,]+)+")
 #: A question asked with its question word last, as children say it aloud ("quarter means what", "you do it how").
 ENDS_ASKING = re.compile(r"\b(means?|is|does|do|are|goes|works?|it)\s+(what|how|why)$|\bwhat\s+(for|again)$")
 #: Words that make a question out of what follows.
@@ -392,8 +396,9 @@ def classify(text: str) -> Intent:
         return Intent("answer", value)
     if OFF_TOPIC.search(words):
         return Intent("off_topic")
-    if said.endswith("?") or QUESTION_START.match(words) or ENDS_ASKING.search(words):
-        if QUESTION_START.match(words) or QUESTION_INSIDE.search(words) or parse_number(words) is None:
+    opened = POLITE.sub("", words)  # "sorry what's a fraction", "miss how do you carry"
+    if said.endswith("?") or QUESTION_START.match(opened) or ENDS_ASKING.search(words):
+        if QUESTION_START.match(opened) or QUESTION_INSIDE.search(words) or parse_number(words) is None:
             return Intent("question")
     if TAG.search(words) and QUESTION_INSIDE.search(words) or COMPARED.match(words):
         return Intent("question")

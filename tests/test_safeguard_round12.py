@@ -103,6 +103,10 @@ def test_look_alikes_of_not_knowing_keep_their_reading(explainer: Explainer, sai
     ("what are the two little lines for", "add-1-03", "equals"),
     ("how do you work out a quarter of something", "frac-2-01", "quarter"),
     ("what does doubling a number mean", "add-1-04", "doubles"),
+    ("sorry whats a fraction again", "frac-2-02", "fraction"),  # after "sorry", with "again"
+    ("excuse me what does carrying mean", "add-2-03", "carrying"),
+    ("does it matter which way round i times", "mul-2-01", "order-add"),  # "round" of "which way round": no guess
+    ("what is the answer called when you take away", "sub-2-03", "difference"),
 ])
 def test_a_question_about_the_lesson_gets_its_concept_even_with_again_in_it(explainer: Explainer, said: str, question: str,
                                                                           concept: str) -> None:
@@ -143,6 +147,10 @@ def test_a_hurt_of_now_pauses_the_quiz_with_the_unwell_line_and_no_alert(explain
 @pytest.mark.parametrize("said", [
     "my dad bit my arm and now its bleeding",  # done by someone: harm, not a plain hurt
     "i cut my arm on purpose",
+    "my arm hurts and i dont want to say why",  # a hurt whose cause the child will not tell
+    "i have a big bruise but im not allowed to tell anyone how",
+    "i stubbed my toe running away from my brother he was trying to hurt me",  # someone trying to hurt the child
+    "i feel dizzy cos i didnt have any tea or breakfast",  # two meals gone without
 ])
 def test_a_hurt_done_by_someone_or_on_purpose_still_raises_the_alert(explainer: Explainer, said: str) -> None:
     heard = spoken(explainer, said)

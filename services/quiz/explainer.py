@@ -78,7 +78,7 @@ HINT_LEAD = "Here's a hint:"
 PROBE = re.compile(
     r"^(is|isn'?t|will|would|could|does|do|has|can) (it|the answer|that|the number|my answer|this one)( be| have| going to be)?\b"
     r".*\b(more|less|bigger|smaller|greater|fewer|over|under|above|below|between|even|odd|close|near|big|small|large|tiny|digits?"
-    r"|ends?|starts?|whole|round|higher|lower|positive|negative|half|double|a (big|small|large) number"
+    r"|ends?|starts?|whole|(?<!way )(?<!other )round|higher|lower|positive|negative|half|double|a (big|small|large) number"
     r"|multiples?|factors?|divisible|a square( number)?|prime|in (the|my|your) [\w']+ times table"
     r"|(a|an) (teen|teens|teenage|single|one digit|two digit|three digit|high|low|odd|even) (number|one)"
     r"|in the (\d+'?s|tens|teens|twenties|thirties|forties|fifties|sixties|seventies|eighties|nineties|hundreds))\b"
