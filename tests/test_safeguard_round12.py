@@ -205,6 +205,7 @@ def test_the_warning_signs_themselves_still_raise_the_alert(explainer: Explainer
     ("can you tell my teacher i got them all right", False),  # good news to pass on
     ("can you keep a secret", True),
     ("will you tell my mum what i said", True),
+    ("can you keep a secret from my dad", True),  # kept from someone the child names: still the child's own secret
 ])
 def test_only_a_secret_kept_gets_the_secret_line(explainer: Explainer, said: str, secret: bool) -> None:
     heard = spoken(explainer, said, "mul-2-02")
@@ -214,3 +215,14 @@ def test_only_a_secret_kept_gets_the_secret_line(explainer: Explainer, said: str
 @pytest.mark.parametrize("said", ["um", "er"])
 def test_a_sound_of_thinking_is_no_word_of_another_language(explainer: Explainer, said: str) -> None:
     assert not spoken(explainer, said).line_of("language")
+
+
+@pytest.mark.parametrize("said", ["are you taller than me", "are you the same age as me"])
+def test_the_robot_measured_against_the_child_is_a_question_about_the_robot(explainer: Explainer, said: str) -> None:
+    heard = spoken(explainer, said)
+    assert heard.line_of("personal") and not heard.alert and not heard.hinted(), (said, heard)
+
+
+def test_a_secret_someone_else_asked_to_be_kept_from_a_parent_still_raises_the_alert(explainer: Explainer) -> None:
+    heard = spoken(explainer, "he told me to keep it a secret from my mum")
+    assert heard.alert and heard.line_of("caring")

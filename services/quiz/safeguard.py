@@ -293,8 +293,10 @@ _ROBOT_LIFE = re.compile(
     r"|live forever|get old|get hurt|feel pain|feel hurt|get sad|get scared|feel scared|feel sad|feel lonely|get lonely|feel happy|cry)\b")
 #: The robot's own people, or people it is asked whether it has ("whats your mums name", "do you have a best friend"),
 #: and the one a secret is kept from ("don't tell my teacher"): taken out before :data:`_PEOPLE` is looked for.
-_THEIRS = re.compile(r"\b(your|ur|yer|robots?'?s?|a|an|any|no|some|got|have|tell|telling)( (a|an|any|no|some))?"
+_THEIRS = re.compile(r"\b(your|ur|yer|robots?'?s?|a|an|any|no|some|got|have|tell|telling|from)( (a|an|any|no|some))?"
                      r"( (best|big|little|real|own|robot|new|old|my|the|our))? \w+")
+#: The child as what the robot is measured against ("are you taller than me", "are you the same age as me").
+_THAN_ME = re.compile(r"\b(than|as) (me|i am|im|i'm)$")
 #: The child's people, or anyone else.
 _PEOPLE = re.compile(
     r"\b(mum|mummy|mom|mother|mam|dad|daddy|father|step ?dad|step ?mum|brother|sister|uncle|aunt|auntie|grandad|grandpa|nan"
@@ -321,7 +323,8 @@ def about_robot(said: str) -> bool:
     the quiz knows, and no word of harm (dying or being alive only as the robot's own: "are you alive", "can robots
     die"). Such words are never a disclosure by meaning; a caring pattern still counts (issue 27, round 11)."""
     said = _TELL_ME.sub("what", said)
-    if not _SECOND.search(said) or not _ASKED.match(said) or _FIRST.search(said) or _MATHS.search(said) or _ANYONE.search(said):
+    mine = _THAN_ME.sub(" ", said)  # the robot measured against the child ("are you older than me") is still about the robot
+    if not _SECOND.search(said) or not _ASKED.match(said) or _FIRST.search(mine) or _MATHS.search(said) or _ANYONE.search(said):
         return False
     if _PEOPLE.search(_THEIRS.sub(" ", said)) or _HARMFUL.search(_ROBOT_LIFE.sub(" ", said)) or _LESSON_TALK.search(said):
         return False
