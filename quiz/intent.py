@@ -100,7 +100,7 @@ DONT_KNOW = re.compile(
     r"|\b(i|we)('?ve|\s+have)?\s+(forgot|forgotten|forget|can'?t\s+remember|cannot\s+remember|don'?t\s+remember|do\s+not\s+remember)"
     r"(\s+(how|what|it|this|that|these|them|the\s+(answer|way|rule|method|trick)|what\s+to\s+do)\b.*)?$"
     r"|\b(haven'?t|have\s+not|not|never)\s+(got\s+)?(a|any|the\s+(slightest|foggiest))\s+(clue|idea)\b"
-    r"|\b(we|i|our\s+class)\s+(haven'?t|have\s+not|hasn'?t|never|didn'?t|did\s+not|don'?t|do\s+not)(\s+(even|ever|yet|actually|really))?"
+    r"|\b(we|i|our\s+class)\s+(haven'?t|have\s+not|hasn'?t|never|didn'?t|did\s+not|don'?t|do\s+not|ain'?t)(\s+(even|ever|yet|actually|really))?"
     r"\s+(learn|learnt|learned|done|did|do|doing|covered|had|seen|been\s+(taught|shown)|practised|practiced)\s+(this|these|that|those|them|it|any)\b"
     r"|\b(we|i|our\s+class)\s+(haven'?t|havent|have\s+not|hasn'?t|never|didn'?t|didnt|did\s+not)(\s+(even|ever|actually|really))?"
     r"\s+(learn|learnt|learned|done|did|do|covered|had|practised|practiced)\s+([a-z]+\s+){0,3}(yet|before|at\s+school|in\s+class)$"
@@ -108,8 +108,12 @@ DONT_KNOW = re.compile(
     r"|\b(not|never|haven'?t|havent|hasn'?t|hasnt|have\s+not|has\s+not|didn'?t|didnt|did\s+not)(\s+(even|ever|yet|actually|really))?"
     r"\s+(been\s+)?(taught|teach|shown|showed|show|learned|learnt)\s+(us\s+|me\s+)?(this|these|that|those|them|it|how|yet)\b"
     r"|\b(too|way\s+too|so|really)\s+(hard|tricky|difficult)\s+for\s+me\b|\b(this|it|that)('?s|\s+is)\s+(way\s+)?too\s+(tricky|difficult)\b"
-    r"|\b(swap|change|switch|skip)\s+(this|that|it)(\s+(one|question|sum))?\b(?!\s+(round|around|over|to|for|into|with|by)\b)"
+    r"|\b(swap|change|switch)\s+(this|that|it)(\s+(one|question|sum))?\b(?!\s+(round|around|over|to|for|into|with|by)\b)"
     r"|\b(swap|change|switch)\s+(the|my)\s+(question|sum)\b|\b(a|an|another)\s+(different|easier|other|new)\s+(one|question|sum)\b"
+    r"|\banother\s+sum\b|\bi\s+(do\s*n'?t|dont)\s+get\s+(this|that|these|them|any\s+of\s+(this|it))\b"
+    # nothing there, or lost: "i got nothing", "blank", "i literally can't", "i'm so confused"
+    r"|^(i\s+)?('?ve\s+)?(got|have)\s+nothing(\s+at\s+all)?$|^(my\s+)?(mind\s+|brain\s+|head\s+)?(blank|empty)$"
+    r"|^i\s+(literally\s+|just\s+|really\s+|honestly\s+)?can'?t(\s+do\s+(it|this|these))?$|^(i'?m|im|i\s+am)\s+(so\s+|really\s+|totally\s+|well\s+|completely\s+)?(confused|lost)$"
 )
 #: Only the sounds of thinking ("um", "hmm"), and then nothing more: a child who has not found it (:data:`HESITATIONS`).
 ONLY_THINKING = re.compile(rf"^(\s*({HESITATIONS})[\s,.?…]*)+$")

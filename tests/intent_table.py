@@ -66,9 +66,12 @@ TABLE: list[tuple[str, str, float | str | None]] = [
     ("i forgot", D, None), ("i can't remember what to do", D, None), ("haven't got the foggiest idea", D, None),
     ("can i swap this one", D, None), ("could i have an easier question", D, None), ("it's way too tricky for me", D, None),
     ("hmm", D, None), ("um... er", D, None), ("Mmm?", D, None),
+    ("i got nothing", D, None), ("blank", D, None), ("i literally can't", D, None), ("i'm so confused", D, None),
+    ("we ain't learned that", D, None), ("can you give me another sum", D, None), ("i don't get this at all", D, None),
     # ... and their look-alikes: the numbers swapped round, a forgotten coat, a lesson done, a number after the sounds
     ("can i swap the numbers round", Q, None), ("i forgot my coat", U, None), ("we did this yesterday", U, None),
     ("um, twelve", A, 12), ("change it to 14", A, 14),
+    ("i got nothing wrong today", U, None), ("i can't wait for lunch", O, None),
     # "again" inside a question about the lesson: a question, not a request to hear the question again
     ("what does minus mean again", Q, None), ("whats a half again", Q, None), ("how do you carry the one again", Q, None),
     ("tell me again what tims means", Q, None), ("quarter means what", Q, None),
