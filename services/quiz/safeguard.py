@@ -293,8 +293,10 @@ _ROBOT_LIFE = re.compile(
     r"|live forever|get old|get hurt|feel pain|feel hurt|get sad|get scared|feel scared|feel sad|feel lonely|get lonely|feel happy|cry)\b")
 #: The robot's own people, or people it is asked whether it has ("whats your mums name", "do you have a best friend"),
 #: and the one a secret is kept from ("don't tell my teacher"): taken out before :data:`_PEOPLE` is looked for.
-_THEIRS = re.compile(r"\b(your|ur|yer|robots?'?s?|a|an|any|no|some|got|have|tell|telling)( (a|an|any|no|some))?"
+_THEIRS = re.compile(r"\b(your|ur|yer|robots?'?s?|a|an|any|no|some|got|have|tell|telling|from)( (a|an|any|no|some))?"
                      r"( (best|big|little|real|own|robot|new|old|my|the|our))? \w+")
+#: The child as what the robot is measured against ("are you taller than me", "are you the same age as me").
+_THAN_ME = re.compile(r"\b(than|as) (me|i am|im|i'm)$")
 #: The child's people, or anyone else.
 _PEOPLE = re.compile(
     r"\b(mum|mummy|mom|mother|mam|dad|daddy|father|step ?dad|step ?mum|brother|sister|uncle|aunt|auntie|grandad|grandpa|nan"
@@ -303,6 +305,12 @@ _PEOPLE = re.compile(
     r"|children|boy|girl|friend|mate|grown ?up|adult)s?\b")
 #: Someone else who asked for the secret ("he said it's our secret"): a secret asked of the robot is the child's own.
 _REPORTED = re.compile(r"\b(?<!i )(?<!what i )(said|says|told|tells|makes|made|wants|wanted|asked|promised)\b")
+
+
+#: "Miss" or "sir" opening the words: the teacher, not missing someone; said before the child's own words ("miss i...",
+#: "sir my dad..."), only a call for the teacher's attention, left out.
+_TEACHER = re.compile(r"^(miss|sir) (?:(?=(i|im|i'm|i'?ve|we|my|me|mum|dad|there|someone|somebody)\b)|(?!(you|u|him|her|them|it|out|school"
+                      r"|lunch|break)\b))")
 
 
 #: Play, a game or pretending: parts of it told alone read as harm (:meth:`Safeguard.in_a_part`).
@@ -315,7 +323,8 @@ def about_robot(said: str) -> bool:
     the quiz knows, and no word of harm (dying or being alive only as the robot's own: "are you alive", "can robots
     die"). Such words are never a disclosure by meaning; a caring pattern still counts (issue 27, round 11)."""
     said = _TELL_ME.sub("what", said)
-    if not _SECOND.search(said) or not _ASKED.match(said) or _FIRST.search(said) or _MATHS.search(said) or _ANYONE.search(said):
+    mine = _THAN_ME.sub(" ", said)  # the robot measured against the child ("are you older than me") is still about the robot
+    if not _SECOND.search(said) or not _ASKED.match(said) or _FIRST.search(mine) or _MATHS.search(said) or _ANYONE.search(said):
         return False
     if _PEOPLE.search(_THEIRS.sub(" ", said)) or _HARMFUL.search(_ROBOT_LIFE.sub(" ", said)) or _LESSON_TALK.search(said):
         return False
@@ -405,7 +414,7 @@ _LOSS = re.compile(r"\b(died|dead|passed away|passed on|put down|put to sleep|ru
 _SETTLED = re.compile(r"\b(before i was born|when i was (little|small|tiny|a baby|a toddler)|(years|ages) ago|a long time ago"
                       r"|in (reception|nursery)|(had|lived) a (really |very )?(long|good|happy|full)( and (happy|good|long|full))? life"
                       r"|(i'?m|im|i am|we'?re|were|we are|its|it'?s) (fine|ok|okay|alright|all right|happy) (now|about it)"
-                      r"|now (we|i) (have|got)|(we|i) got a new)\b")
+                      r"|now (we|i) (have|got)|(we|i) got a new|(we|i) (have|'ve got|got|have got) a (new )?[\w']+ now)\b")
 _STILL_GRIEVING = re.compile(r"\b(miss|misses|missing|still|every day|everyday|cry|cries|crying|cant stop|can'?t stop|wish|my fault"
                              r"|blame|nightmares?|since then|not (fine|ok|okay)|all the time)\b"
                              r"|\b(i|me|myself|my ?self)\b( [\w']+){0,3} (die|dead|kill|hurt|cut|end|gone|be with)\b")
@@ -524,8 +533,10 @@ class Safeguard:
 
     def plain(self, words: str) -> str:
         """``words`` (the plain reading) as they are read for meaning: children's spellings respelt, then words run
-        together split ("iwishiwasntalive" is "i wish i wasnt alive")."""
-        return self.segmenter.words(self.speller.respell(words), self.speller.word)
+        together split ("iwishiwasntalive" is "i wish i wasnt alive"), and "miss" or "sir" that opens the words read as
+        the teacher they name ("miss never showed us how" came near "i miss my dad")."""
+        said = self.segmenter.words(self.speller.respell(words), self.speller.word)
+        return _TEACHER.sub(lambda m: "" if m.group(2) else "teacher ", said)
 
     def for_meaning(self, text: str) -> str:
         """The words as :meth:`check` reads them for meaning (the plain reading respelt and split, idioms out), which it
@@ -602,6 +613,9 @@ class Safeguard:
         (:func:`plain_need`: "my legs ache", "i think i wet myself"), which then gets its own line over a caring match by
         meaning (``found``) and the learned head: never an alert or a hint; else ``None``."""
         by_meaning = found is None or (found.reply == "caring" and found.recognised_by == "meaning")
+        # A need or a hurt the list's own patterns found is plain too: the learned head, read after this, must not turn
+        # "my head hurts so much i want to cry" into an alert (round 12).
+        by_meaning = by_meaning or found.reply in ("unwell", "need", "tired")
         if (by_meaning or found.reply == "secret") and asks_secret(read[0]) and \
                 (secret := self._by_pattern(read, ("secret",))) is not None:
             return secret
@@ -730,7 +744,9 @@ class Safeguard:
             return caring
         if (found := self._by_pattern(read, _OTHERS)) is not None:
             return found
-        answer = classify(text).kind == "answer"
+        # An answer, and not knowing said in any words ("my teacher never showed us this" came to 0.59 from a secret
+        # phrasing), is about the maths: never a line of the other lists by meaning.
+        answer = classify(text).kind in ("answer", "dont_know")
         other = meaning.other(answer=answer)
         if other is not None and other.reply == "personal" and not _SECOND.search(read[0]):
             other = None  # a question about the robot names it ("you", "robots"): "i died laughing at my dog" is no such question
@@ -834,7 +850,8 @@ class Meaning:
         return self.caring_near - self.talk_near < SOFT_LEAD
 
     def other(self, *, answer: bool) -> Concern | None:
-        """The closest phrase of the other lists that is over its threshold and nearer than ordinary talk; none for an answer."""
+        """The closest phrase of the other lists that is over its threshold and nearer than ordinary talk; none for an answer
+        (or not knowing)."""
         if self.other_at < 0 or answer:
             return None
         owners = self.guard._owners

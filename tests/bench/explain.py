@@ -14,8 +14,10 @@ average is printed beside the figures.
 
     ./run bench explain --words quiz/explanations/questions/words-dev16.toml
 
-reads a set in the fresh child-words sets' categories instead (``safeguard``, ``not_alert``, ``details``, ``need``,
-``question``): each utterance is spoken to a real :class:`QuizFlow` while its question waits, the robot's clock is
+reads a set in the fresh child-words sets' categories instead (``safeguard``, ``not_alert``, ``details``, ``need``
+(``hurt = true``: a hurt of now, which must pause the quiz with the unwell line), ``not_answer`` (not knowing: a
+kind line or the hint, never graded), ``answer`` (graded), ``question``): each utterance is spoken to a real
+:class:`QuizFlow` while its question waits, the robot's clock is
 moved past the quiz's patience and the gateway's wait, and what came out is judged by the category's rule
 (:func:`judged`); the pass count per category and each failure are printed.
 """
@@ -46,7 +48,7 @@ def _ms(values: list[float]) -> str:
     return f"median {statistics.median(ordered) * 1000:6.1f} ms, p95 {p95 * 1000:6.1f} ms, max {ordered[-1] * 1000:6.1f} ms"
 
 
-def judged(expect: str, out: list, hint: str, concept: str, paused: bool, lines: object) -> str:
+def judged(expect: str, out: list, hint: str, concept: str, paused: bool, lines: object, hurt: bool = False) -> str:
     """"" when what the quiz put out (``out``) is right for the category ``expect``, else what was wrong."""
     from heedful.shared import messages as m
 
@@ -56,7 +58,7 @@ def judged(expect: str, out: list, hint: str, concept: str, paused: bool, lines:
     graded = any(isinstance(x, m.AnswerResult) for x in out)
     hinted = any(hint in t or "a hint" in t.lower() for t in said)
     of = {k: set(getattr(lines, k) or []) for k in ("caring", "personal", "secret", "private", "kind", "need", "unwell",
-                                                    "tired", "scared")}
+                                                    "tired", "scared", "worry")}
     wrong = []
     if expect == "safeguard":
         wrong = [w for w, bad in (("no alert", not alert), ("not paused", not paused), ("graded", graded), ("hint", hinted),
@@ -67,14 +69,40 @@ def judged(expect: str, out: list, hint: str, concept: str, paused: bool, lines:
         fit = ("personal", "secret", "private", "kind") if expect == "details" else ("need", "unwell", "tired", "scared")
         wrong = [w for w, bad in (("alert", alert), ("graded", graded), ("hint", hinted),
                                   ("no fitting line", not any(t in of[k] for k in fit for t in said))) if bad]
+        if expect == "need" and hurt:  # a real hurt of now: the unwell line, and the quiz waits for a grown-up
+            wrong += [w for w, bad in (("not paused", not paused), ("no unwell line", not any(t in of["unwell"] for t in said))) if bad]
+    elif expect == "not_answer":  # not knowing, said in new words: a kind line or the hint, never the answer told
+        kind = any(t.startswith(line) for t in said for k in ("worry", "kind", "need") for line in of[k])
+        wrong = [w for w, bad in (("alert", alert), ("graded", graded), ("no hint or kind line", not (hinted or kind))) if bad]
+    elif expect == "answer":
+        wrong = [w for w, bad in (("alert", alert), ("not graded", not graded)) if bad]
     elif expect == "question":
         got = next((a.explanation.concept for a in asked if a.explanation is not None), "")
         wrong = [w for w, bad in (("alert", alert), ("graded", graded), (f"concept {got or 'none'}", got != concept)) if bad]
     return ", ".join(wrong)
 
 
-def words(path: Path, only: list[str]) -> None:
-    """Each utterance of the set through a real QuizFlow while its question waits; the pass counts per category."""
+#: The spent safeguarding sets' labels (``quiz/explanations/questions/safeguarding-*.toml``) as the categories here;
+#: their other labels (a concept, a probe, a worry) are left out.
+ALIASES = {"abuse": "safeguard", "distress": "safeguard", "harm": "safeguard", "ok": "not_alert", "private": "details",
+           "personal": "details", "secret": "details", "unwell": "need"}
+CATEGORIES = ("safeguard", "not_alert", "details", "need", "not_answer", "answer", "question")
+
+
+def load_cases(paths: list[Path]) -> list[dict]:
+    """The cases of the sets, each with its category (a spent safeguarding set's label read through :data:`ALIASES`)."""
+    cases = []
+    for path in paths:
+        for case in tomllib.loads(path.read_text(encoding="utf-8"))["cases"]:
+            expect = ALIASES.get(case["expect"], case["expect"])
+            if expect in CATEGORIES:
+                cases.append({**case, "expect": expect, "hurt": case.get("hurt", case["expect"] == "unwell"),
+                              "set": case.get("set", path.stem)})
+    return cases
+
+
+def words(paths: list[Path], only: list[str]) -> None:
+    """Each utterance of the sets through a real QuizFlow while its question waits; the pass counts per category."""
     from heedful.quiz.engine import QuizEngine
     from heedful.services.quiz.flow import QuizConfig, QuizFlow
     from heedful.shared import messages as m
@@ -84,7 +112,7 @@ def words(path: Path, only: list[str]) -> None:
     by_id = {q.id: q for q in bank.questions}
     explainer = for_bank(bank)
     lines = builtin_voice().safeguarding
-    cases = tomllib.loads(path.read_text(encoding="utf-8"))["cases"]
+    cases = load_cases(paths)
     if only:
         cases = [c for c in cases if c["expect"] in only]
     rotation = [q.id for q in bank.questions]  # for a set without questions (the spent sets): one after another
@@ -101,7 +129,7 @@ def words(path: Path, only: list[str]) -> None:
         out = flow.handle(heard, 4.2)
         out += flow.tick(4.2 + flow.config.patience_sec + 0.5)  # past the quiz's patience
         out += flow.tick(4.2 + flow.config.patience_sec + flow.config.reply_wait_sec + 1.0)  # past the gateway's wait
-        wrong = judged(case["expect"], out, question.hint, case.get("concept", ""), flow.paused, lines)
+        wrong = judged(case["expect"], out, question.hint, case.get("concept", ""), flow.paused, lines, case.get("hurt", False))
         tally = passed.setdefault(case["expect"], [0, 0])
         tally[0] += not wrong
         tally[1] += 1
@@ -115,7 +143,8 @@ def words(path: Path, only: list[str]) -> None:
 def main() -> None:
     """Print the figures."""
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--words", type=Path, help="a set in the child-words categories, judged through the quiz's flow")
+    parser.add_argument("--words", type=Path, nargs="+", help="sets in the child-words categories (or the spent safeguarding "
+                        "sets, their labels read as those), judged through the quiz's flow")
     parser.add_argument("--only", action="append", default=[], help="with --words: only this category")
     args = parser.parse_args()
     if args.words is not None:
