@@ -145,7 +145,8 @@ PREPARED = Topic("gateway", "prepared", m.PreparedReply, ("engagement", "logger"
 GATEWAY_STATUS = Topic("gateway", "status", m.GatewayStatus, ("dashboard", "logger", "monitor"))
 GATEWAY_DRAIN = Topic("gateway", "drain", m.DrainRequest, ("gateway",))
 QUIZ_CONTEXT = Topic("quiz", "context", m.QuizContext, ("engagement", "speech_out", "logger", "monitor"))
-QUESTION = Topic("quiz", "question", m.QuestionAsked, ("logger", "monitor"))
+#: speech-in tells its recogniser the question (its words, never its answer: the message has none).
+QUESTION = Topic("quiz", "question", m.QuestionAsked, ("speech_in", "logger", "monitor"))
 QUIZ_SAY = Topic("quiz", "say", m.SayRequest, ("speech_out", "marty", "logger"))
 ANSWER = Topic("quiz", "answer", m.AnswerHeard, ("logger", "monitor"))
 RESULT = Topic("quiz", "result", m.AnswerResult, ("marty", "logger", "monitor"))

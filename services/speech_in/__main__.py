@@ -65,6 +65,12 @@ class Listener:
                 self.robot_talking.pop(item.msg.say_id, None)
                 self.quiet_until = time.time() + self.config.echo_tail_sec
 
+    def on_question(self, item: Received[m.QuestionAsked]) -> None:
+        """Zenoh callback: the quiz asked a question; the recogniser hears the child's answer with its words."""
+        hear = getattr(self.recognizer, "hear_question", None)
+        if self.config.question_prompt and hear is not None:
+            hear(item.msg.text)
+
     def on_speaker(self, item: Received[Presence]) -> None:
         """Zenoh callback: speech-out died or restarted, so nothing it was saying goes on."""
         with self._lock:
@@ -145,6 +151,7 @@ def run(config: SpeechInConfig, bus: Bus, stop: threading.Event) -> None:
                                  whisper_prompt=config.whisper_prompt)
     listener = Listener(config, recognizer, bus)
     bus.subscribe(topics.SPEECH_STATE, listener.on_speech_state)
+    bus.subscribe(topics.QUESTION, listener.on_question)
     bus.watch("speech_out", listener.on_speaker)
     blocks = wav_blocks(Path(config.path), config.realtime) if config.source == "wav" else mic_blocks(stop)
     source = threading.Thread(target=listener.listen, args=(blocks, stop), name="speech-in-source", daemon=True)

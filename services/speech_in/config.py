@@ -33,6 +33,9 @@ class SpeechInConfig(Settings, frozen=True, kw_only=True):
     #: numbers alone 70%.
     whisper_prompt: str = ("A maths quiz: thirteen, thirty, fourteen, forty, eighteen, eighty, a hint, a clue, skip, slower,"
                            " say it again. Um, so, like, it's... hmm, and then, uh, fifty... no wait, I think it's, um, twelve.")
+    #: faster-whisper: the question the quiz asked (``quiz/question``) goes before ``whisper_prompt`` in the same slot,
+    #: the robot's words before the child's. Its words and numbers only: the message carries no answer.
+    question_prompt: bool = True
     #: "mic" (the default input device) or "wav" (a file, for tests and demos).
     source: Literal["mic", "wav"] = "mic"
     path: str = ""

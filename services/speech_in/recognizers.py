@@ -101,6 +101,11 @@ WHISPER_FAST: dict[str, object] = {"beam_size": 1, "without_timestamps": True, "
                                    "condition_on_previous_text": False, "vad_filter": False}
 
 
+#: The most of a question's text put in Whisper's prompt (its previous-text slot holds 223 tokens; the fixed
+#: prompt takes about 70; the bank's questions are under 120 characters).
+QUESTION_CHARS = 240
+
+
 class WhisperRecognizer:
     """faster-whisper (CTranslate2): more accurate, heavier; a PC's choice.
 
@@ -131,12 +136,28 @@ class WhisperRecognizer:
         self._tokenizer = tokenizer
         # ``prompt`` is given as the text before this utterance (Whisper's previous-text slot, as
         # faster-whisper's ``initial_prompt``): the decoder writes on in its style.
-        self._initial = prompt.strip() or None
-        before = [tokenizer.sot_prev, *tokenizer.encode(" " + self._initial)] if self._initial else []
-        self._prompt = [*before, *tokenizer.sot_sequence, tokenizer.no_timestamps]
+        self._fixed = prompt.strip()
+        self._initial = self._fixed or None
+        self._prompt = self._tokens(self._initial)
         self._lock = threading.Lock()
         # The first decode builds CTranslate2's caches (seconds); pay for it at start-up, not on the child's first words.
         self.transcribe(np.zeros(SAMPLE_RATE, np.float32))
+
+    def _tokens(self, text: str | None) -> list[int]:
+        """The decoder's prompt: ``text`` in the previous-text slot, then the start of the transcript."""
+        before = [self._tokenizer.sot_prev, *self._tokenizer.encode(" " + text)] if text else []
+        return [*before, *self._tokenizer.sot_sequence, self._tokenizer.no_timestamps]
+
+    def hear_question(self, question: str) -> None:
+        """The question the child is answering now, from the quiz (``quiz/question``): its words and numbers go
+        before the fixed prompt in the previous-text slot, as the robot's words came before the child's. Only the
+        question as the robot said it: speech-in never learns the accepted answer (``QuestionAsked`` does not carry
+        it), so a wrong answer is never steered towards the right one. Empty: the fixed prompt alone."""
+        words = " ".join(question.split())[:QUESTION_CHARS].strip()
+        initial = " ".join(part for part in (words, self._fixed) if part) or None
+        tokens = self._tokens(initial)
+        with self._lock:
+            self._initial, self._prompt = initial, tokens
 
     def transcribe(self, audio: np.ndarray) -> tuple[str, float]:
         audio = audio.astype(np.float32)

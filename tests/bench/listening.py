@@ -190,6 +190,8 @@ class Said:
     pair: int = -1
     #: (start, end) of each stretch of voice, the pauses between them.
     parts: list[tuple[float, float]] = field(default_factory=list)
+    #: The question the robot asked before it (``--question``: "" when none is told to the recogniser).
+    question: str = ""
 
 
 @dataclass
@@ -229,8 +231,39 @@ def pick(said: list[str], part: str, items: int | None = None) -> list[str]:
     return [chosen[int(i * len(chosen) / items)] for i in range(items)]
 
 
-def build_speech(voices: Voices, chosen: list[str]) -> Stream:
-    """The clean speech stream (no noise yet) and where everything lies in it: ``PAIRS`` pairs per ``len(SAID)`` utterances."""
+def question_for(text: str, n: int) -> str:
+    """A question the quiz could have asked before ``text``, never holding the answer ``text`` gives.
+
+    An answer N gets a question of the quiz's bank whose accepted answer is N and whose text does not hold N,
+    else "What is A plus B?" with A + B = N (A, B never N): the quiz asks what the child then answers, and
+    speech-in hears the question, never the answer. Anything else (a request, a question, not knowing) gets the
+    bank's question ``n`` (cycled): the child says it to whatever was asked.
+    """
+    from heedful.quiz.bank import parse_number, resolve
+
+    bank = resolve("maths-7-14").questions
+    meant = classify(text)
+    if meant.kind != "answer" or meant.value is None:
+        return bank[n * 7 % len(bank)].text
+    value = Fraction(meant.value).limit_denominator(100)
+    fits = [q.text for q in bank if value in {parse_number(a) for a in q.answers} and value not in set(numbers(q.text))]
+    if fits:
+        return fits[n % len(fits)]
+    whole = int(value)
+    if value != whole or whole < 0:
+        return bank[n * 7 % len(bank)].text
+    if whole < 2:
+        return f"What is {whole + 7} take away 7?"
+    b = 1 + n % min(9, whole - 1)  # 1 <= b <= N - 1: neither A nor B is N
+    return f"What is {whole - b} plus {b}?"
+
+
+def build_speech(voices: Voices, chosen: list[str], questions: bool = False) -> Stream:
+    """The clean speech stream (no noise yet) and where everything lies in it: ``PAIRS`` pairs per ``len(SAID)`` utterances.
+
+    ``questions``: each said utterance has the question asked before it (:func:`question_for`); the second of a
+    pair, said before any new question, has its first's.
+    """
     pieces: list[np.ndarray] = []
     said: list[Said] = []
     noise_only: list[tuple[float, float]] = []
@@ -263,10 +296,13 @@ def build_speech(voices: Voices, chosen: list[str]) -> Stream:
         voice = VOICES[i % len(VOICES)]
         silence(LEAD_SEC)
         utterance(text, voice)
+        asked = question_for(said[-1].text, i) if questions else ""
+        said[-1].question = asked
         if i < round(len(chosen) * PAIRS / len(SAID)):
             silence(PAIR_GAP_SEC)
             utterance(chosen[(i * 7 + 3) % len(chosen)].replace("|", ""), VOICES[(i + 2) % len(VOICES)], pair=i)
             said[-2].pair = i
+            said[-1].question = asked
         silence(TAIL_SEC)
         if i % max(1, len(chosen) // NOISE_STRETCHES) == 0 and len(noise_only) < NOISE_STRETCHES:
             noise_only.append((at, at + NOISE_SEC))
@@ -337,12 +373,35 @@ class Result:
     voice: list[tuple[str, float, float]] = field(default_factory=list)
 
 
-def segment(audio: np.ndarray, segmenter: Segmenter, recognizer: WhisperRecognizer | None) -> Result:
-    """Run the segmenter over the stream (as speech-in does, in 30 ms blocks); transcribe if asked."""
+class Asking:
+    """The question the recogniser hears (``hear_question``) at each moment of the stream: a said utterance's
+    from half a second before it (the quiz asks it after it has acted on the last answer), as speech-in hears
+    ``quiz/question``."""
+
+    def __init__(self, said: list[Said], recognizer: WhisperRecognizer | None) -> None:
+        self._recognizer = recognizer if recognizer is not None and any(s.question for s in said) else None
+        self._from = [(0.0 if n == 0 else max(said[n - 1].end, s.start - 0.5), s.question) for n, s in enumerate(said)]
+        self._now: str | None = None
+
+    def at(self, position: float) -> None:
+        if self._recognizer is None:
+            return
+        asked = next((q for since, q in reversed(self._from) if since <= position), "")
+        if asked != self._now:
+            self._recognizer.hear_question(asked)
+            self._now = asked
+
+
+def segment(audio: np.ndarray, segmenter: Segmenter, recognizer: WhisperRecognizer | None, said: list[Said] | None = None) -> Result:
+    """Run the segmenter over the stream (as speech-in does, in 30 ms blocks); transcribe if asked.
+
+    ``said``: the stream's utterances, whose questions (``Said.question``) the recogniser is told as they come."""
     result = Result("")
     start = time.perf_counter()
     eot = segmenter.end_of_turn
+    asking = Asking(said or [], recognizer)
     for i in range(0, len(audio), 480):
+        asking.at(i / SAMPLE_RATE)
         opened = segmenter.open_since
         closed = segmenter.feed(audio[i:i + 480])
         result.voice += [(state, segmenter.position, at) for state, at in voice_changes(opened, segmenter.open_since, closed)]
@@ -354,6 +413,7 @@ def segment(audio: np.ndarray, segmenter: Segmenter, recognizer: WhisperRecogniz
             if h.utterance.heard is not None:
                 h.text = h.utterance.heard[0]
                 continue
+            asking.at(h.utterance.start)
             t0 = time.perf_counter()
             h.text = normalise(recognizer.transcribe(h.utterance.audio)[0])
             h.asr_sec = time.perf_counter() - t0
@@ -561,7 +621,13 @@ class Oracle:
     def intent(self, recognizer: WhisperRecognizer, audio: np.ndarray, key: str) -> float:
         """Intent accuracy of ``recognizer`` on every said utterance cut perfectly from ``audio`` (cached by ``key``)."""
         if (recognizer.name, key) not in self._cache:
-            texts = [normalise(recognizer.transcribe(oracle(s, audio))[0]) for s in self._stream.said]
+            texts = []
+            for s in self._stream.said:
+                if s.question:
+                    recognizer.hear_question(s.question)
+                texts.append(normalise(recognizer.transcribe(oracle(s, audio))[0]))
+            if any(s.question for s in self._stream.said):
+                recognizer.hear_question("")
             right = sum(classify(t) == classify(s.text) for t, s in zip(texts, self._stream.said, strict=True))
             self._cache[(recognizer.name, key)] = right / len(self._stream.said)
         return self._cache[(recognizer.name, key)]
@@ -623,6 +689,9 @@ def main() -> None:
     parser.add_argument("--patience", type=float, nargs="*", default=[QuizConfig().patience_sec],
                         help="score the child's turns as the quiz reads them with this patience (quiz's patience_sec),"
                              " rows '+wait S right' and '+wait S wrong'; none: no such rows")
+    parser.add_argument("--question", choices=["none", "asked"], default="none",
+                        help="asked: the recogniser is told the question asked before each said utterance (speech-in hears"
+                             " quiz/question), one of the bank's or 'What is A plus B?', never holding its answer")
     parser.add_argument("--prompt", default=defaults.whisper_prompt,
                         help="the text Whisper is told came before each utterance (speech-in's whisper_prompt; '' for none)")
     args = parser.parse_args()
@@ -630,7 +699,7 @@ def main() -> None:
     print(f"synthesising (cached in {CACHE}) ...", flush=True)
     voices = Voices()
     said = read_said(args.said) if args.said else SAID
-    stream = build_speech(voices, pick(said, args.part, args.items))
+    stream = build_speech(voices, pick(said, args.part, args.items), questions=args.question == "asked")
     talk = babble(voices, 120.0)
     talk = talk / float(np.sqrt(np.mean(talk ** 2)))
     hum = fan(len(talk))
@@ -685,7 +754,7 @@ def main() -> None:
             for label, segmenter, rec in combos:
                 if args.only and not any(word in label for word in args.only):
                     continue
-                result = segment(audio, segmenter, rec)
+                result = segment(audio, segmenter, rec, stream.said)
                 print(f"  {kind:6} {snr:4.0f} dB  {label:36} done in {result.seconds:5.1f} s ({load()})", flush=True)
                 views = [(label, result)]
                 if rec is not None:  # the child's turns, were the quiz to join an utterance started soon after a close
