@@ -34,8 +34,13 @@ class SpeechInConfig(Settings, frozen=True, kw_only=True):
     whisper_prompt: str = ("A maths quiz: thirteen, thirty, fourteen, forty, eighteen, eighty, a hint, a clue, skip, slower,"
                            " say it again. Um, so, like, it's... hmm, and then, uh, fifty... no wait, I think it's, um, twelve.")
     #: faster-whisper: the question the quiz asked (``quiz/question``) goes before ``whisper_prompt`` in the same slot,
-    #: the robot's words before the child's. Its words and numbers only: the message carries no answer.
-    question_prompt: bool = True
+    #: the robot's words before the child's. Its words and numbers only: the message carries no answer. Off: on
+    #: utterances cut perfectly from 10 dB babble and fan, each after a question of the bank or "What is A plus B?"
+    #: (never holding its answer), tiny.en's intent was 156/204 without it and 155/204 with it (the bench's own set
+    #: 79% -> 78%, fresh10b 70% -> 68%, fresh10 79% -> 81%; after the fixed prompt or as "The robot asked: ...",
+    #: 79% -> 79%), base's 81% -> 81% (the bench's set), and base's decode p50 0.27 -> 0.60 s (issue 28, round 11).
+    #: A child answers with a number the question does not hold.
+    question_prompt: bool = False
     #: "mic" (the default input device) or "wav" (a file, for tests and demos).
     source: Literal["mic", "wav"] = "mic"
     path: str = ""
