@@ -124,6 +124,9 @@ UNFINISHED = re.compile(
     r"|(what|how|why|where|when|who|which) (do|does|did|can|could|would|should|will)"
     r"|(i|we)( really| just| still)? (need|want|think|guess|reckon|have|got|get|'?d say|would say|will say)"
     r"|let me|give me|(?<!you )(tell|show) me|i think (it|that|the answer)"
+    # A request opened on a verb that needs what it asks for ("Can you say...", "Could you speak...", "Can you
+    # go... slower please?"): tiny.en writes "Can you say?" at the pause, and the quiz reads a question.
+    r"|(can|could|will|would) you( please)? (say|read|speak|talk|go|do|give)"
     # A helper verb with its verb still to come: "I really don't...", "It doesn't...".
     r"|(i|you|we|it|that)( really| just| still)? (don'?t|doesn'?t|didn'?t|can'?t|won'?t|haven'?t)"
     # A hedge with nothing after it ("I think, maybe..."), a decimal point with no digits yet ("Two
@@ -298,6 +301,9 @@ class SmartTurnAndWords:
         return p
 
 
+#: The most words of an answer kept from less voice than ``min_speech_sec`` ("It's sixty.", "Thirty five.").
+SHORT_ANSWER_WORDS = 3
+
 #: The most words a child says in a second of voice, and a few more for the start (a child says two or three a second).
 WORDS_PER_SEC, WORDS_EXTRA = 5.0, 2
 
@@ -428,12 +434,14 @@ class Segmenter:
             return self._close("silence") if quiet >= self.end_silence_sec else []
         if quiet >= self.max_pause_sec:
             return self._close("silence")
-        if self._voiced_sec < self.min_speech_sec:
+        short = self._voiced_sec < self.min_speech_sec
+        if short and getattr(self.end_of_turn, "heard", False) is False:
             # Too little voice to judge yet: at 10 dB a child's "Wait," or the "Why" of "Why is it
             # twelve?" had 0.16-0.19 s of windows over the room's level, and closing it after
             # 0.2 s of quiet dropped it. It is waited for as an unfinished turn is, to
             # ``max_pause_sec``: a child's first word before a thinking pause ("Fifty... fifty six")
             # can be that short in a noisy room, and dropped at 1.3 s it lost the whole answer.
+            # With the words read (below), such a stretch is kept only as a one-number answer.
             return self._close("silence") if quiet >= self.max_pause_sec else []
         if not self._prepared and not self._asked and quiet >= self.prepare_sec:
             # Start writing the words down while the pause goes on: ready, or nearly, when the pause is long enough to judge.
@@ -450,8 +458,8 @@ class Segmenter:
                                           spoken=self._last_voiced - self._start)
             self.verdicts.append((self.position, p))
             log.debug("end of turn: P(finished) %.2f after %.2f s of quiet", p, quiet)
-            if p >= self.finished_above:
-                return self._close("finished")
+            if p >= self.finished_above and (not short or self._one_number()):
+                return self._close("finished", keep=short)
             # "Fifty..." may go on: the end of turn asks to hear the pause out a little longer.
             wait = getattr(self.end_of_turn, "ask_again_after", 0.0)
             self._again_at = wait if wait > quiet else 0.0
@@ -482,7 +490,22 @@ class Segmenter:
         if forget is not None:
             forget()
 
-    def _close(self, why: str) -> list[Utterance]:
+    def _one_number(self) -> bool:
+        """Whether the words read in this pause are an answer of one number and little else ("Thirty.", "It's sixty."):
+        the one thing a child says in less voice than ``min_speech_sec`` over a loud room. At 10 dB babble a
+        child's "Thirty.", "Fifty." or "Sixteen." had 3 windows (0.1 s) over the room's level and was dropped, so
+        the answer was never heard (``./run bench listening``). The room's talk Whisper writes as words is rarely a
+        lone number, and then only as loud as the child."""
+        from heedful.quiz.intent import classify
+
+        heard = getattr(self.end_of_turn, "heard", None)
+        if not heard or not heard[0]:
+            return False
+        said = heard[0].lower()
+        return (classify(said).kind == "answer" and len(numbers(said)) == 1
+                and len(re.findall(r"[a-z0-9']+", said)) <= SHORT_ANSWER_WORDS)
+
+    def _close(self, why: str, keep: bool = False) -> list[Utterance]:
         end = min(self.position, self._last_voiced + self.tail_sec)
         keep = max(1, len(self._speech) - round((self.position - end) / WINDOW_SEC))
         audio = self.audio(keep)
@@ -494,7 +517,7 @@ class Segmenter:
         self._speech, self._quiet, self._asked = [], [], False
         self._forget()
         self._recent.clear()
-        if voiced < self.min_speech_sec:
+        if voiced < self.min_speech_sec and not keep:
             return []
         return [Utterance(audio, start, self._last_voiced, closed=self.position, why=why, heard=heard)]
 
