@@ -459,7 +459,7 @@ class Segmenter:
             self.verdicts.append((self.position, p))
             log.debug("end of turn: P(finished) %.2f after %.2f s of quiet", p, quiet)
             if p >= self.finished_above and (not short or self._one_number()):
-                return self._close("finished", keep=short)
+                return self._close("finished", short_answer=short)
             # "Fifty..." may go on: the end of turn asks to hear the pause out a little longer.
             wait = getattr(self.end_of_turn, "ask_again_after", 0.0)
             self._again_at = wait if wait > quiet else 0.0
@@ -505,7 +505,8 @@ class Segmenter:
         return (classify(said).kind == "answer" and len(numbers(said)) == 1
                 and len(re.findall(r"[a-z0-9']+", said)) <= SHORT_ANSWER_WORDS)
 
-    def _close(self, why: str, keep: bool = False) -> list[Utterance]:
+    def _close(self, why: str, short_answer: bool = False) -> list[Utterance]:
+        """The open utterance, closed for ``why``; dropped with too little voice unless ``short_answer`` (its words one number)."""
         end = min(self.position, self._last_voiced + self.tail_sec)
         keep = max(1, len(self._speech) - round((self.position - end) / WINDOW_SEC))
         audio = self.audio(keep)
@@ -517,7 +518,7 @@ class Segmenter:
         self._speech, self._quiet, self._asked = [], [], False
         self._forget()
         self._recent.clear()
-        if voiced < self.min_speech_sec and not keep:
+        if voiced < self.min_speech_sec and not short_answer:
             return []
         return [Utterance(audio, start, self._last_voiced, closed=self.position, why=why, heard=heard)]
 
