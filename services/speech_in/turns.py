@@ -436,13 +436,11 @@ class Segmenter:
             return self._close("silence")
         short = self._voiced_sec < self.min_speech_sec
         if short and getattr(self.end_of_turn, "heard", False) is False:
-            # Too little voice to judge yet: at 10 dB a child's "Wait," or the "Why" of "Why is it
-            # twelve?" had 0.16-0.19 s of windows over the room's level, and closing it after
-            # 0.2 s of quiet dropped it. It is waited for as an unfinished turn is, to
-            # ``max_pause_sec``: a child's first word before a thinking pause ("Fifty... fifty six")
-            # can be that short in a noisy room, and dropped at 1.3 s it lost the whole answer.
-            # With the words read (below), such a stretch is kept only as a one-number answer.
-            return self._close("silence") if quiet >= self.max_pause_sec else []
+            # Too little voice to judge yet: at 10 dB a child's "Wait," or the "Why" of "Why is it twelve?" had
+            # 0.16-0.19 s of windows over the room's level, and closing it after 0.2 s of quiet dropped it. It is
+            # waited for as an unfinished turn is, to ``max_pause_sec``: a child's first word before a thinking pause
+            # ("Fifty... fifty six") can be that short in a noisy room. With the words read, it may be kept (below).
+            return []
         if not self._prepared and not self._asked and quiet >= self.prepare_sec:
             # Start writing the words down while the pause goes on: ready, or nearly, when the pause is long enough to judge.
             self._prepared = True
