@@ -38,7 +38,8 @@ class SpeechInConfig(Settings, frozen=True, kw_only=True):
     #: utterances cut perfectly from 10 dB babble and fan, each after a question of the bank or "What is A plus B?"
     #: (never holding its answer), tiny.en's intent was 156/204 without it and 155/204 with it (the bench's own set
     #: 79% -> 78%, fresh10b 70% -> 68%, fresh10 79% -> 81%; after the fixed prompt or as "The robot asked: ...",
-    #: 79% -> 79%), base's 81% -> 81% (the bench's set), and base's decode p50 0.27 -> 0.60 s (issue 28, round 11).
+    #: 79% -> 79%), base's 81% -> 81% (the bench's set), and base's decode p50 0.27 -> 0.60 s; through speech-in's
+    #: whole path on a set written for round 11 (tune11), intent 61% -> 55% (issue 28, round 11).
     #: A child answers with a number the question does not hold.
     question_prompt: bool = False
     #: "mic" (the default input device) or "wav" (a file, for tests and demos).

@@ -2,7 +2,7 @@
 
     ./run bench listening [--snr 20 10 5] [--recognizers whisper-tiny.en whisper-base] [--items N] [--part tune|held-out]
                           [--said FILE] [--noise both|babble|fan ...] [--open-factor F --hold-factor F] [--prompt TEXT] [--show]
-                          [--join S ...] [--patience S ...] [--pre-roll S]
+                          [--join S ...] [--patience S ...] [--pre-roll S] [--question none|asked]
 
 ``--join S ...`` adds, per run with transcripts, a row for the child's turns
 as a quiz would read them were it to take an utterance that starts within S
@@ -25,6 +25,10 @@ hears it answered once), merged when one turn overlaps two, and its
 transcript latency is from the end of its voice to when the quiz acts (the
 close, the end-of-turn compute, the recogniser and the wait). A third table
 splits that latency between the turns acted on at once and those held.
+
+``--question asked`` tells the recogniser, before each said utterance, the
+question the quiz asked (speech-in's ``question_prompt``): one of the bank's
+whose answer it is, or "What is A plus B?", never holding that answer.
 
 ``--said FILE`` reads the utterances from a file instead of ``SAID`` (one a
 line, "|" a pause inside one, blank lines and lines starting with "#"
