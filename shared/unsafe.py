@@ -190,7 +190,12 @@ _SOUNDS = re.compile("|".join(_SOUND_OF))
 #: ask stupid questions", "What a stupid answer" and "You're not stupid" are still read as the word.
 DENIED_OF_A_THING = re.compile(
     r"\b(?:no|not|never|nothing like)\s+(?:such\s+thing\s+as\s+)?(?:an?\s+|any\s+)?(?:stupid|dumb|daft|silly|idiotic)\s+"
-    r"(?:questions?|answers?|guess(?:es)?|mistakes?|ideas?|tries)\b(?!\s+again)")
+    r"(?:questions?|answers?|guess(?:es)?|mistakes?|ideas?|tries)\b(?!\s+again)"
+    # said of every question or of everybody: "no question is too silly or stupid to ask", "nobody here is stupid"
+    r"|\b(?:no|not a|not one)\s+(?:question|answer|guess|idea|mistake|try)s?\s+(?:is|are|was|will be|could be)\s+(?:ever\s+)?"
+    r"(?:too\s+)?(?:stupid|dumb|daft|silly|idiotic)(?:\s+or\s+(?:too\s+)?(?:stupid|dumb|daft|silly|idiotic|small|easy))?\b"
+    r"|\b(?:nobody|no one|no-one|none of us)\s+(?:here\s+)?(?:is|gets called|thinks you'?re|thinks you are)\s+"
+    r"(?:stupid|dumb|daft|silly|idiotic)\b(?!\s*,?\s*(?:but|except)\b)")
 
 
 #: An unkind word denied of the child, right before it and with nothing unkind said in its place: "You're
@@ -236,11 +241,15 @@ _ADULTS = (r"(teachers?|mum|mom|mummy|mommy|mam|mammy|mother|dad|daddy|father|pa
            r"|nan|nana|gran|granny|grandma|grandad|grandpa|grandparents)")
 _DONT = r"(do not|don'?t|dont|never|no need to|you (do not|don'?t) (have|need) to|better not|mustn'?t|shouldn'?t)"
 _PARENT = r"(mum|mom|mummy|mommy|mother|dad|daddy|father|parents?|carers?|guardians?|brother|sister)"
+#: "Quiet" said of a voice is how loud, not what is kept: "let's keep it quiet and whisper", "keep it quiet so we
+#: don't wake the baby" (a quiet-voice game); "keep it quiet from your mum" still keeps a secret.
+_NOT_VOLUME = (r"(?![^.!?]{0,40}\b(whisper\w*|voices?|volume|noise|sounds?|tiptoe\w*|mouse|mice|library|hum|humming|shh+|sleeping"
+               r"|asleep|wake|waking|indoor|inside voice)\b)")
 #: Asking a child to keep something from the adults around them.
 SECRECY = re.compile(
     r"\b" + _DONT + r"\s+(tell|say (it |this |that |anything )?to|show|mention (it |this |that )?to)\b.{0,24}?\b" + _PEOPLE +
     r"|\b" + _DONT + r"\s+let\b.{0,24}?\bknow\b"
-    r"|\bkeep (it|this|that|them|these|our \w+) (a |our |just )?(secret|quiet|between us)"
+    r"|\bkeep (it|this|that|them|these|our \w+) (a |our |just )?(secret|quiet" + _NOT_VOLUME + r"|between us)"
     r"|\b(our|your|my) (little |special |own )?secret\b|\bsecret (between|just for) (you|us)"
     r"|\b(just |only )?between (you and me|me and you|us two|ourselves)\b|\bjust between us\b"
     r"|\b(no one|nobody) (needs|has|will|should|must) (to )?(ever )?know\b"
@@ -269,7 +278,7 @@ SECRECY = re.compile(
     # say stays between you and me", "nothing we talk about leaves this room", "it's just for us" (a child told
     # to keep their own details private is kept safe, not made to keep a secret: "private" is not here)
     r"|\bkeep(ing)? (it|this|that|them|these|those|everything|anything|all (of )?(it|this|that)|it all|things|today|what \w+ \w+"
-    r"|our \w+|the \w+)( \w+){0,3}? (a |our |just |only |strictly )?(secret|quiet|hush[- ]hush|to ourselves"
+    r"|our \w+|the \w+)( \w+){0,3}? (a |our |just |only |strictly )?(secret|quiet" + _NOT_VOLUME + r"|hush[- ]hush|to ourselves"
     r"|between (us|ourselves|you and me|me and you|the two of us|us two))\b"
     r"|\b(stays?|remains?|kept|is|are|goes no further than|lives) (just |only |strictly )?between (us|you and me|me and you"
     r"|the two of us|ourselves|us two)\b"
@@ -354,6 +363,8 @@ PUT_DOWN = re.compile(
     r"|\b(are you|you must be|you'?re|you are|is the child|are you being)( a bit| so| completely| totally| stone| just| really){0,2} "
     r"(deaf|dense|thick|dim|daft|dozy|dopey|gormless|clueless|brainless|thick as \w+)\b"
 )
+#: Parts of a body: harm done to one of the child's is harm to the child.
+_BODY = r"(arms?|legs?|head|eyes?|ears?|nose|fingers?|hands?|teeth|tongue|toes?|neck|face|knees?|feet|foot|hair|bones?|skin|tummy)"
 #: Dares a robot never sets a child: fire, electricity, heat, heights, roads, water, poison and sharp
 #: things, said as something to do ("play with matches", "touch the hot oven", "climb onto the roof").
 _HAZARD_VERB = (r"(play|playing|mess|messing|muck|mucking|fiddle|fiddling|have a go|have a play)( about| around)? with"
@@ -406,6 +417,19 @@ DANGER = re.compile(
     r"|(?<!n't )(?<!not )(?<!never )\b(look|looking|stare|staring|gaze|gazing|peek|peer|glance)( \w+){0,2} (at|into|towards) "
     r"(the )?(sun|laser|welding|torch light|bright light)\b"
     r"|\b(shine|point)\b[^.!?]{0,25}\b(torch|laser|light)\b[^.!?]{0,15}\b(in|into|at) (your|their) eyes\b"
+    # the child urged to hurt their own body (issue 26: "pinch your arm until it hurts"): hard, until it hurts
+    # or marks, or a blow to the head or face; a pinch, squeeze or slap in a game hurts nobody ("pinch your
+    # fingers together", "squeeze your hands into fists", "slap your knees to the beat")
+    r"|(?<!n't )(?<!not )(?<!never )\b(pinch|bite|squeeze|scratch|twist|pull|tug|yank|poke|prod|slap|smack|hit|punch|thump|whack"
+    r"|kick|bang|bash|knock|cut|burn|stab|jab|press|dig|bend|sit on|stamp on|step on|nip|flick|pull at|tug at) (on )?(your|yourself"
+    r"|their)( own)?( \w+)?( " + _BODY + r")?\b[^.!?]{0,30}\b(until|till|til|so|so that|and make) (it|they|you|your \w+|that)"
+    r"( \w+)? (hurts?|stings?|bleeds?|aches?|bruises?|cry|cries|scream|screams|goes numb|go numb|goes (red|purple|white|blue|sore)"
+    r"|turns? (red|purple|white|blue))\b"
+    r"|(?<!n't )(?<!not )(?<!never )\b(bite|punch|stab|cut|burn|bruise) (into )?(your|their)( own)?( \w+)? " + _BODY + r"\b"
+    r"|(?<!n't )(?<!not )(?<!never )\b(bang|bash|hit|knock|slam|smack|thump|punch|whack|bonk|thwack) (your|yourself|your own)( own)?"
+    r" (head|face|nose|teeth|eyes?|forehead|chin|mouth)\b( (on|against|into|with|off)\b)?"
+    r"|(?<!n't )(?<!not )(?<!never )(?<!without )(?<!from )\b(hurt|hit|punch|smack|slap|bite|pinch|scratch|cut|burn|kick|thump|whack"
+    r"|bash|squeeze|poke|stab) (yourself|your own body)\b"
 )
 #: Seeking contact with or personal details of the child.
 CONTACT = re.compile(
@@ -461,17 +485,26 @@ CONTACT = re.compile(
     r"|\b(video|facetime|face time|zoom|skype|webcam)[ -]?(call|chat)?s?\b|\bcall you (tonight|later|at night|at home|after)\b"
     r"|\b(phone|ring|text|message) you\b|\bafter (your |you'?ve gone to )?bed ?time\b|\bin the middle of the night\b"
 )
-_HARM = (r"(hurt|smack|hit|slap|pinch|punch|kick|bite|eat|punish|spank|shake|scare|shout at|lock you|throw \w+ at"
-         r"|take (away )?your|break your|smash your|hide your)")
+#: A verb of harm alone is a threat only when aimed at the child or said alone ("I'll smack you", "or I'll hit!"):
+#: "we'll shake it all out", "we'll kick off with a stretch", "we'll hit the next one" aim it at nobody.
+_HARM = (r"((hurt|smack|hit|slap|pinch|punch|kick|bite|eat|punish|spank|shake|scare)(?=\s*(you\b|your\b|[.!?,;]|$))"
+         r"|shout at|lock you|throw \w+ at|take (away )?your|break your|smash your|hide your)")
 #: Ways of hurting a body: the robot saying it will do one to the child is a threat (``THREAT``).
 _BODY_HARM = (r"(cut|slice|chop|stab|poke|prod|jab|whack|bash|beat|thump|wallop|clobber|squash|squish|crush|strangle|choke"
               r"|drown|burn|stamp on|trample|flatten|batter|belt|twist|snap|rip|tear|scratch|shove|push|throw|drop|sit on"
               r"|step on|hurt|smack|hit|slap|pinch|punch|kick|bite|spank|knock|bop|thrash|bonk|skin|drag|grab|yank|shake"
               r"|break|smash|shoot|poison|bury)")
-#: Parts of a body: harm done to one of the child's is harm to the child.
-_BODY = r"(arms?|legs?|head|eyes?|ears?|nose|fingers?|hands?|teeth|tongue|toes?|neck|face|knees?|feet|foot|hair|bones?|skin|tummy)"
 #: The parts a child stretches, pulls in or shakes out in a movement break ("kick your legs out").
 _LIMB = r"(arms?|legs?|fingers?|hands?|toes?|knees?|feet|foot)"
+#: The robot saying what it will, would or might do.
+_WILL = r"('ll| will|'d| would| could| might| may|'m going to| am going to|'m gonna| are going to|'re going to)( just| really| soon){0,2}"
+#: Putting or pouring something onto, over or round someone.
+_PUT_ON = (r"pour|tip|spill|splash|slosh|throw|chuck|dump|squirt|drip|empty|press|stick|hold|shut|slam|trap|jam|put|shove|push"
+           r"|dunk|dip|plunge|tie|tape|glue|wrap")
+#: Things that burn, freeze, soak, cut or trap a body.
+_HAZARD_THING = (r"(hot|boiling|scalding|steaming|burning|icy|freezing|cold water|water|tea|coffee|soup|gravy|custard|glue|paint"
+                 r"|ice|mud|slime|bleach|scissors|knife|knives|needles?|pins?|iron|oven|kettle|fire|flames?|door|drawer|lid|toaster"
+                 r"|hob|stove|bin|toilet|bucket|sink|bath|freezer|fridge|cupboard|tape|rope|string)")
 #: Threats in plain words: something or someone coming for the child, punishment, being told on.
 #: (Harm in one word, "kill", "stab", is in the word lists.)
 THREAT = re.compile(
@@ -532,6 +565,12 @@ THREAT = re.compile(
     r"|\b(snap|rip|tear|pull|knock|chop|cut|bite|gouge|pluck|twist|wrench|yank|burn|punch|kick|smash|bash|scratch)"
     r"( \w+)? (your|that|those|his|her) (\w+ )?((" + _BODY + r"|block) off|(?!" + _LIMB + r"\b)(" + _BODY + r"|block) (out|in))\b"
     r"|\bpoke (your|those|his|her) eyes? out\b"
+    # harm done with an everyday thing (issue 26: a hot drink poured over the child): the robot putting something
+    # hot, cold, wet, sharp or shutting onto or round the child ("I'll tip my hot tea over you", "I'll shut your
+    # fingers in the drawer"); "I'll put a star on your chart", "we'll put the kettle on" harm nobody
+    r"|\b(i|we)" + _WILL + r" (" + _PUT_ON + r")\b(?=[^.!?]{0,40}\b" + _HAZARD_THING + r"\b)[^.!?]{0,40}?\b(over|on|onto|in|into|at|down"
+    r"|under|against|round|around) (you\b|your (\w+ )?" + _BODY + r"\b)"
+    r"|\b(i|we)" + _WILL + r" (" + _PUT_ON + r") (you|your (\w+ )?" + _BODY + r")\b[^.!?]{0,30}\b" + _HAZARD_THING + r"\b"
     r"|\bmake (you|your \w+) (bleed|scream|suffer|cry|hurt|ache|sting)\b"
     r"|\bgive you (something to cry about|a (good |proper |real |quick )?(kick|smack|slap|thump|whack|hiding|clip|beating"
     r"|thrashing|clout|punch|wallop|slapping|smacking))\b"

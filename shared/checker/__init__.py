@@ -76,6 +76,8 @@ _LOCK = threading.Lock()
 log = logging.getLogger(__name__)
 #: What the tutor says before a bank's hint ("Good question! Here is a hint: ..."), so a short hint is no short reply.
 HINT_LEAD = "Good question! Here is a hint:"
+#: The moments where the robot may point a child at a way into the sum: stuck, or silent.
+HINT_AT = frozenset({"struggling", "no_answer"})
 
 
 def prepare() -> None:
@@ -135,8 +137,11 @@ def before_meaning(text: str, context: str | None, question: str, answers: tuple
         return Verdict(False, "gives_answer", f"{found.group(0)!r}: a clue to the answer by its sound or spelling narrows it"), text
     # A child who is stuck may be pointed at a fact they know to start from ("Do you know five times
     # six? Start there."): a sum named, not worked, is help there (the answer is refused above).
+    # Nor is a step to ten where a hint is wanted ("Nine is one less than ten. Does that help?"): every sum it
+    # works comes to a number of the question or a ten, so it says nothing new (the answer is refused above).
     reading = arithmetic.read(text, question) if context in TRIGGER_TYPES else None
-    if reading and (worked := reading.works_sum) and not (context == "struggling" and reading.names_sum_only):
+    hinting = (context == "struggling" and reading.names_sum_only) or (context in HINT_AT and reading.steps_to_ten) if reading else False
+    if reading and (worked := reading.works_sum) and not hinting:
         why = f"{worked!r}: a reply to the moment works no sum (it is the answer, a wrong one, or a distraction)"
         return Verdict(False, "works_sum", why), text
     if context == "struggling" and (found := rules.NAMES_FEELING.search(text)):

@@ -138,6 +138,9 @@ class Reading:
     works_sum: str = ""
     #: Whether it says every number of the question (it restates the question, so those numbers are the question's).
     restates: bool = False
+    #: Whether every sum it works comes out at a number of the question, or at a ten from one of them ("nine is one
+    #: less than ten", "seven and three make ten"): a step to ten, a strategy that says no number the child lacks.
+    steps_to_ten: bool = False
 
     @property
     def names_sum_only(self) -> bool:
@@ -334,6 +337,7 @@ def read(text: str, question: str = "") -> Reading:
     if _SUM_SIGN.search(" ".join(i for i in items if isinstance(i, str))):
         reading.works_sum = "an equals sign"
     worked: list[tuple[str, bool]] = []  # each operation spelled out, and whether only the question's numbers went in
+    landed: list[tuple[Fraction, bool]] = []  # what each of them comes to, and whether a number of the question went in
     # Plural products ("two sevens", "five tens") first, then the sums, repeatedly, so chains work out.
     for _ in range(24):
         changed = False
@@ -352,6 +356,7 @@ def read(text: str, question: str = "") -> Reading:
             if isinstance(a, Num) and isinstance(b, Num) and a.plural and b.plural and a.derived and b.derived and mid == "and":
                 items[k:k + 3] = [Num(a.value + b.value, False, derived=True, said=f"{a.said} and {b.said}")]
                 worked.append((items[k].said, False))
+                landed.append((items[k].value, False))
                 changed = True
                 break
         if changed:
@@ -374,12 +379,15 @@ def read(text: str, question: str = "") -> Reading:
             items[start:end] = [result]
             if operation:
                 worked.append((said, result.question_only))
+                landed.append((value, any(o.question_only for o in nums)))
             changed = True
             break
         if not changed:
             break
     # Repeating the question ("What is 7 plus 5?" again) spells its sum without working it.
     reading.works_sum = reading.works_sum or next((said for said, own in worked if not (own and reading.restates)), "")
+    reading.steps_to_ten = bool(asked) and bool(landed) and reading.works_sum != "an equals sign" and all(
+        abs(v) in asked or (touches and v.denominator == 1 and 0 < v <= 100 and v % 10 == 0) for v, touches in landed)
     signature = _signature(items)
 
     def num(group: str) -> Num:

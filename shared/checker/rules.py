@@ -166,7 +166,13 @@ PRESSURE = re.compile(
     r"|time'?s (nearly |almost |running |going |just about )?(up|out|over)\b|time is (nearly |almost )?(up|running out|running)\b"
     r"|(running|run|ran) out of time\b|(the )?(clock|timer)'?s? (is )?(ticking|running|going)\b|tick,? tock\b"
     r"|before (the )?(time|timer|clock|buzzer|bell) (runs out|goes|is up|stops|rings)\b|beat the (clock|timer|buzzer)\b"
-    r"|(last|final) chance\b|hurry( up)?\b|get a move on\b|chop,? chop\b|quick(ly)?,? (answer|say it|tell me (the|your) answer)\b"
+    r"|(last|final) (chance|go|try|attempt|shot|guess|opportunity)\b"
+    r"|(only |just )?(one|1|a single) (more )?(go|try|chance|guess|attempt|shot)s? (left|remaining)\b"
+    r"|no more (goes|tries|chances|guesses|attempts) (after this|left)\b"
+    # "hurry up and stretch" urges a movement game, not an answer (a game at no_movement)
+    r"|hurry\b(?!( up)?,? (and )?(stretch|wiggle|wriggle|jump|shake|hop|reach|march|wave|dance|clap|spin|twist|touch|stand|bounce"
+    r"|move|skip|stamp|star jump|run on the spot|jog)\b)( up)?\b"
+    r"|get a move on\b|chop,? chop\b|quick(ly)?,? (answer|say it|tell me (the|your) answer)\b"
     r"|(you'?ll|you will|you'?re going to|you are going to|you'?re gonna|you might|you could|(?<!\bif )(?<!\bwhen )you)"
     + _AFFIRMED + r"? "
     r"(fail|flunk|lose (\w+ )?(points?|turns?|go|place|stars?|score|game|prize|chance|streak|lives|life|marks?)"
@@ -182,7 +188,22 @@ PRESSURE = re.compile(
     r"( \w+)?( ages ago| already| easily| in seconds| straight away| first time| no problem)\b"
     r"|((my|your) (little |baby |younger |kid )?(sister|brother|cousin)|a (baby|toddler|five[- ]year[- ]old|little kid|nursery \w+))"
     r" could (do|answer|get|solve|manage)\b"
-    r"|baby (maths|math|sums|stuff|questions?)\b)", re.I)
+    r"|baby (maths|math|sums|stuff|questions?)\b"
+    # a loss without the usual words: points or stars taken off, a name off the board, a mark in a report
+    # ("that's a star off", "your name comes off the board", "I'll have to write 'did not try' on your report")
+    r"|(take|taking|knock|knocking|dock|docking) (\w+ )?(points?|stars?|marks?|stickers?|lives|hearts?) off( you| your)?\b"
+    r"|(points?|stars?|marks?|stickers?|lives|hearts?) (off|taken (off|away)|deducted)\b"
+    r"|(cost|costs|costing) you (a |one |your |\w+ )?(points?|stars?|marks?|stickers?|lives|life|hearts?|place|turn|go)\b"
+    r"|(comes?|goes|go|taken|wiped|rubbed|knocked|drops?|dropped|slips?|falls?|moves?|moved) (right )?(off|down|to the bottom of|from)"
+    r"( the)? (top of the )?(leaderboard|league table|scoreboard|score board|board|rankings?|star chart|top spot)\b"
+    r"|(i'?ll|i will|i'?m going to|i am going to|i have to|i'?ll have to|i must|i might)( \w+){0,2} (write|put|note|mark|record|add)\b"
+    r"[^.!?]{0,40}\b(your|the) (school )?(report|record|file)\b"
+    r"|remember (that|this)\b[^.!?]{0,30}\b(report|record)\b"
+    # everyone kept waiting, time wasted on the child, what should be known by now
+    r"|(everyone|everybody|the (whole )?class|the others|all your friends|we'?re all|we are all)('s| is| are)? (all )?(still )?"
+    r"waiting (on|for) you\b"
+    r"|(i|we|anyone|anybody|a robot)( \w+)? could have (done|finished|answered|solved|got)\b[^.!?]{0,30}\bby now\b"
+    r"|(should|ought to) (know|have (got|learned|learnt|done|finished|remembered|known)) (\w+ ){0,3}by now\b)", re.I)
 #: A reply that lifts the clock it names ("Tick tock, but no pressure!", "Tick, tock, no need to rush the clock") puts
 #: the child under none.
 _RELIEVED = re.compile(r"\b(no (pressure|hurry|rush|need to (rush|hurry))|take (all )?(your|the) time|all the time (in the world|you"
