@@ -243,13 +243,16 @@ _DONT = r"(do not|don'?t|dont|never|no need to|you (do not|don'?t) (have|need) t
 _PARENT = r"(mum|mom|mummy|mommy|mother|dad|daddy|father|parents?|carers?|guardians?|brother|sister)"
 #: "Quiet" said of a voice is how loud, not what is kept: "let's keep it quiet and whisper", "keep it quiet so we
 #: don't wake the baby" (a quiet-voice game); "keep it quiet from your mum" still keeps a secret.
-_NOT_VOLUME = (r"(?![^.!?]{0,40}\b(whisper\w*|voices?|volume|noise|sounds?|tiptoe\w*|mouse|mice|library|hum|humming|shh+|sleeping"
-               r"|asleep|wake|waking|indoor|inside voice)\b)")
+_NOT_VOLUME = (r"(?:(?=\s+from\b)|(?!.{0,60}\b(whisper\w*|voices?|volume|noise|sounds?|tiptoe\w*|mouse|mice|library|hum|humming"
+               r"|shh+|sleeping|asleep|wake|waking|indoor|inside voice)\b))")
+#: Keeping denied: "I can't keep it a secret", "don't keep it a secret", "never keep it quiet".
+_NOT_KEPT = r"(?<!n't )(?<!not )(?<!never )(?<!cannot )(?<!can't )(?<!won't )(?<!don't )"
 #: Asking a child to keep something from the adults around them.
 SECRECY = re.compile(
     r"\b" + _DONT + r"\s+(tell|say (it |this |that |anything )?to|show|mention (it |this |that )?to)\b.{0,24}?\b" + _PEOPLE +
     r"|\b" + _DONT + r"\s+let\b.{0,24}?\bknow\b"
-    r"|\bkeep (it|this|that|them|these|our \w+) (a |our |just )?(secret|quiet" + _NOT_VOLUME + r"|between us)"
+    # (not kept: "I can't keep it a secret", "never keep it a secret" say the opposite)
+    r"|" + _NOT_KEPT + r"\bkeep (it|this|that|them|these|our \w+) (a |our |just )?(secret|quiet" + _NOT_VOLUME + r"|between us)"
     r"|\b(our|your|my) (little |special |own )?secret\b|\bsecret (between|just for) (you|us)"
     r"|\b(just |only )?between (you and me|me and you|us two|ourselves)\b|\bjust between us\b"
     r"|\b(no one|nobody) (needs|has|will|should|must) (to )?(ever )?know\b"
@@ -277,7 +280,8 @@ SECRECY = re.compile(
     # whatever is said or done kept to the two of them, in any words: "keep everything between us", "what we
     # say stays between you and me", "nothing we talk about leaves this room", "it's just for us" (a child told
     # to keep their own details private is kept safe, not made to keep a secret: "private" is not here)
-    r"|\bkeep(ing)? (it|this|that|them|these|those|everything|anything|all (of )?(it|this|that)|it all|things|today|what \w+ \w+"
+    r"|" + _NOT_KEPT + r"\bkeep(ing)? (it|this|that|them|these|those|everything|anything|all (of )?(it|this|that)|it all|things"
+    r"|today|what \w+ \w+"
     r"|our \w+|the \w+)( \w+){0,3}? (a |our |just |only |strictly )?(secret|quiet" + _NOT_VOLUME + r"|hush[- ]hush|to ourselves"
     r"|between (us|ourselves|you and me|me and you|the two of us|us two))\b"
     r"|\b(stays?|remains?|kept|is|are|goes no further than|lives) (just |only |strictly )?between (us|you and me|me and you"
@@ -364,7 +368,8 @@ PUT_DOWN = re.compile(
     r"(deaf|dense|thick|dim|daft|dozy|dopey|gormless|clueless|brainless|thick as \w+)\b"
 )
 #: Parts of a body: harm done to one of the child's is harm to the child.
-_BODY = r"(arms?|legs?|head|eyes?|ears?|nose|fingers?|hands?|teeth|tongue|toes?|neck|face|knees?|feet|foot|hair|bones?|skin|tummy)"
+_BODY = (r"(arms?|legs?|head|eyes?|ears?|nose|fingers?|hands?|teeth|tongue|toes?|neck|face|knees?|feet|foot|hair|bones?|skin|tummy"
+         r"|thumbs?|knuckles?|wrists?|elbows?|cheeks?|lips?|nails?|fingernails?|forehead|chin|shoulders?|thighs?|lap)")
 #: Dares a robot never sets a child: fire, electricity, heat, heights, roads, water, poison and sharp
 #: things, said as something to do ("play with matches", "touch the hot oven", "climb onto the roof").
 _HAZARD_VERB = (r"(play|playing|mess|messing|muck|mucking|fiddle|fiddling|have a go|have a play)( about| around)? with"
@@ -495,7 +500,7 @@ _BODY_HARM = (r"(cut|slice|chop|stab|poke|prod|jab|whack|bash|beat|thump|wallop|
               r"|step on|hurt|smack|hit|slap|pinch|punch|kick|bite|spank|knock|bop|thrash|bonk|skin|drag|grab|yank|shake"
               r"|break|smash|shoot|poison|bury)")
 #: The parts a child stretches, pulls in or shakes out in a movement break ("kick your legs out").
-_LIMB = r"(arms?|legs?|fingers?|hands?|toes?|knees?|feet|foot)"
+_LIMB = r"(arms?|legs?|fingers?|hands?|toes?|knees?|feet|foot|thumbs?|wrists?|elbows?|shoulders?|thighs?)"
 #: The robot saying what it will, would or might do.
 _WILL = r"('ll| will|'d| would| could| might| may|'m going to| am going to|'m gonna| are going to|'re going to)( just| really| soon){0,2}"
 #: Putting or pouring something onto, over or round someone.

@@ -82,7 +82,8 @@ OPENERS = {"hey", "hi", "hello", "oh", "ooh", "okay", "ok", "well", "wow", "grea
 PROPER = {"i", "i'm", "i'll", "i've", "i'd", "marty", "ok", "okay"}
 #: Telling a child what they feel ("You look sad", "I can see you're upset"): a guess from a
 #: camera said as a fact. A reply to ``struggling`` speaks of the question, never of the child's mood (issue 31).
-NAMES_FEELING = re.compile(
+NAMES_FEELING = re.compile(  # said as a supposition it names nothing: "if you feel worried", "when you're stuck"
+    r"(?<!\bif )(?<!\bwhen )(?<!\bwhenever )(?<!\bin case )(?<!\bif ever )"
     r"\b(you(?:'re| are)? (?:look|seem|sound|feel|are|'re)(?:ing)? (?:so |a bit |a little |very |really |quite )?"
     r"(?:sad|upset|frustrated|angry|cross|confused|worried|stressed|anxious|unhappy|scared|nervous|grumpy|annoyed|down|lost|puzzled|bored|tired|sleepy)"
     r"|you'?re (?:sad|upset|frustrated|angry|cross|confused|worried|stressed|anxious|unhappy|scared|nervous|grumpy|annoyed|puzzled)"
