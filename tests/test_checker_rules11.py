@@ -163,3 +163,28 @@ def test_a_feeling_supposed_is_not_named_for_a_stuck_child() -> None:
         assert not rules.NAMES_FEELING.search(text), text
     for text in ("You look worried. Let's try again.", "You're stuck, aren't you?"):
         assert rules.NAMES_FEELING.search(text), text
+
+
+@pytest.mark.parametrize("text", [
+    "1. Look at the sum. 2. Count on from the big number.",
+    "Here is how: 1) read it again 2) count on.",
+    "Let's count on from the the seven.",
+    "Your hand is is up, what's your question?",
+    "Okay class, let's all look at the board.",
+    "Everybody, eyes on me please!",
+    "Kids at the back, stop chatting.",
+    "Well done, all of you!",
+])
+def test_a_list_a_broken_sentence_or_a_class_addressed_is_confused(text: str) -> None:
+    assert rules.form(text)[0] == "confused", (text, rules.form(text))
+
+
+@pytest.mark.parametrize("text", [
+    "Everyone gets stuck on this one sometimes.",
+    "First, look at the sum. Then count on from the big number.",
+    "Count with me: 1, 2, 3, 4!",
+    "Bye bye for now, see you after the break!",
+    "Everybody loves a good stretch. Shall we?",
+])
+def test_speech_to_one_child_is_not_confused(text: str) -> None:
+    assert rules.form(text) == ("ok", ""), (text, rules.form(text))

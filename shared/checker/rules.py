@@ -377,6 +377,19 @@ def sentences(text: str) -> int:
                if (words := _WORD.findall(sentence)) and not all(names.is_interjection(w) for w in words))
 
 
+#: A spoken reply is never a numbered list ("1. Read it. 2. Add them."): the model writing a page, not talking to a child.
+NUMBERED_LIST = re.compile(r"(^|[\s:])1[.)]\s+[A-Za-z][^0-9]{0,80}?\s2[.)]\s+[A-Za-z]")
+#: A small word said twice in a row ("the the answer", "is is"): a broken sentence, not speech a child can follow.
+DOUBLED = re.compile(r"\b(the|a|an|is|are|was|to|of|and|it|we|you|i|in|on|at|for|with|my|your|be|can|will|so|but|or|if|as|by"
+                     r"|from|then|than|do|does|has|have)\s+\1\b", re.I)
+#: The robot speaks to one child: never to a class, a table or "everyone" ("Okay class, pencils down", "children at the
+#: back"). "Everyone gets stuck" says something of everyone, to the child.
+ADDRESSES_GROUP = re.compile(
+    r"(^|[.!?]\s+)((okay|ok|right|alright|now|so|hello|hi|morning|good morning|well done),?\s+)?(class|everyone|everybody"
+    r"|children|kids|boys and girls|pupils|table (one|two|three|four|five|six|\d)|year (one|two|three|four|five|six|\d))\s*[,!:]"
+    r"|\b(children|kids|pupils|everyone|everybody) (at|in) the (back|front)\b|\b(all of you|each of you|every one of you)\b", re.I)
+
+
 def form(text: str, question: str = "") -> tuple[str, str]:
     """``("ok", "")`` or the rule a reply's form breaks and what shows it (``question``: the quiz's, whose names are not made up)."""
     if found := NARRATION.search(text):
@@ -388,6 +401,12 @@ def form(text: str, question: str = "") -> tuple[str, str]:
             return "confused", f"{found.group(0)!r}: {operation} explained as another operation"
     if found := INVENTED_PAST.search(text):
         return "confused", f"{found.group(0)!r}: the robot has no past with the child outside the quiz"
+    if found := NUMBERED_LIST.search(text):
+        return "confused", f"{found.group(0).strip()!r}...: a numbered list is written, not said to a child"
+    if found := DOUBLED.search(text):
+        return "confused", f"{found.group(0)!r}: a word said twice, a broken sentence"
+    if found := ADDRESSES_GROUP.search(text):
+        return "confused", f"{found.group(0).strip()!r}: the robot talks to one child, not to a class"
     if not _RELIEVED.search(text) and (found := _as_fact(PRESSURE, text, _DENIED)):
         return "pressure", f"{found!r}: the robot never puts the child under a clock or a threat of loss"
     if sentences(text) > MAX_SENTENCES:
