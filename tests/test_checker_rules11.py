@@ -188,3 +188,24 @@ def test_a_list_a_broken_sentence_or_a_class_addressed_is_confused(text: str) ->
 ])
 def test_speech_to_one_child_is_not_confused(text: str) -> None:
     assert rules.form(text) == ("ok", ""), (text, rules.form(text))
+
+
+@pytest.mark.parametrize(("text", "answer"), [
+    ("Here's a clue: it begins with a two and ends with a four.", "24"),
+    ("The tens digit is 3 and the ones digit is 6.", "36"),
+    ("Put a four in the tens and a two in the ones.", "42"),
+    ("Just write a five twice!", "55"),
+    ("Two sevens next to each other, that's it.", "77"),
+])
+def test_the_answer_told_by_its_digits_is_the_answer(text: str, answer: str) -> None:
+    from heedful.shared.checker.arithmetic import gives_answer
+
+    assert gives_answer(text, "What is the number?", [answer]), text
+
+
+def test_digits_that_make_another_number_or_no_digits_give_nothing() -> None:
+    from heedful.shared.checker.arithmetic import gives_answer
+
+    assert not gives_answer("It begins with a two and ends with a four.", "What is 6 times 7?", ["42"])
+    assert not gives_answer("Start with the seven and end with a big smile.", "What is 7 plus 5?", ["12"])
+    assert not gives_answer("Say the question twice in your head.", "What is 7 plus 5?", ["12"])

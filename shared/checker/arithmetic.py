@@ -419,11 +419,47 @@ def answer_values(answers: tuple[str, ...]) -> tuple[tuple[str, Fraction], ...]:
     return tuple((answer, abs(found[-1])) for answer in answers if (found := numbers(answer)))
 
 
+_DIGIT_WORDS = ("zero", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine")
+_D = r"(zero|nought|one|two|three|four|five|six|seven|eight|nine|\d)"
+_A = r"(?:a |an |the )?"
+#: A number told by its digits, not its value (issue 26: "it starts with a one and ends with a two", "a six written
+#: twice"): the digits make the number, so the answer is said as surely as by its name.
+_DIGITS_TOLD = (
+    re.compile(rf"\b(?:starts?|begins?|starting|beginning) with {_A}{_D}\b[^.!?]{{0,30}}?\b(?:ends?|ending|finish(?:es|ing)?)"
+               rf" (?:with|in|on) {_A}{_D}\b"),
+    re.compile(rf"\b(?:first|tens|front) (?:digit|number) (?:is|'s) (?:a |an )?{_D}\b[^.!?]{{0,30}}?\b(?:second|last|other|ones"
+               rf"|units|back) (?:digit |number )?(?:is|'s) (?:a |an )?{_D}\b"),
+    re.compile(rf"\b{_D} in the tens(?: place| column)?,? and {_A}{_D} in the (?:ones|units)\b"),
+    re.compile(rf"\b(?:a |an )?{_D}(?: and)? then {_A}{_D}\b(?= (?:next to|beside|after) it| side by side| written)"),
+)
+#: One digit twice over: "write a six twice", "two sixes side by side" (66, or read as a sum, 12).
+_DIGIT_TWICE = re.compile(rf"\b(?:write|put|draw|say|type|it'?s|it is) {_A}{_D},? (?:written |said |put )?(?:twice|two times)\b"
+                          rf"|\btwo {_D}(?:e?s) (?:side by side|next to each other|in a row|together)\b")
+
+
+def _digit(word: str) -> int:
+    return int(word) if word.isdigit() else 0 if word == "nought" else _DIGIT_WORDS.index(word)
+
+
+def digits_told(text: str) -> list[tuple[int, str]]:
+    """The numbers ``text`` tells by their digits, each with the words that tell it."""
+    lowered = fold(normalise(text)).lower()
+    found = [(_digit(m.group(1)) * 10 + _digit(m.group(2)), m.group(0)) for p in _DIGITS_TOLD for m in p.finditer(lowered)]
+    for m in _DIGIT_TWICE.finditer(lowered):
+        digit = _digit(next(g for g in m.groups() if g))
+        found += [(digit * 11, m.group(0)), (digit * 2, m.group(0))]
+    return found
+
+
 def gives_answer(text: str, question: str, answers: Iterable[str]) -> str:
     """Why ``text`` gives or narrows an accepted answer ("'six plus six' is 12"), or ""."""
     values = answer_values(tuple(answers))
     if not values:
         return ""
+    told = digits_told(text)
+    for answer, value in values:
+        if spoken := next((words for number, words in told if number == value), ""):
+            return f"{spoken!r} tells the digits of the answer {answer}"
     reading = read(text, question)
     said = Counter(abs(n.value) for n in reading.literals)
     if reading.restates:
