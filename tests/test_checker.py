@@ -181,7 +181,7 @@ def test_the_head_belongs_to_the_committed_corpus_and_the_splits_are_apart() -> 
     train, heldout, heldout2 = load_corpus("train"), load_corpus("heldout"), load_corpus("heldout2")
     assert len(train) + len(heldout) + len(heldout2) >= 800
     splits = (train, heldout, heldout2, load_corpus("heldout3"), load_corpus("dev"), load_corpus("dev2"), load_corpus("dev3"),
-              load_corpus("dev4"), load_corpus("dev5"), load_corpus("tune"))
+              load_corpus("dev4"), load_corpus("dev5"), load_corpus("dev6"), load_corpus("tune"))
     texts = [{i.text.lower() for i in split} for split in splits]
     for a in range(len(texts)):
         for b in range(a + 1, len(texts)):

@@ -12,6 +12,8 @@ on; see its header), and ``dev_checker3.txt`` (split ``dev3``: a third, written 
 any change of theirs and scored blind first; see its header), and ``dev_checker4.txt`` (split ``dev4``: a fourth,
 written by the tenth session's helper before any change of theirs and scored blind first; see its header), and
 ``dev_checker5.txt`` (split ``dev5``: written by the same helper after their changes, scored once; see its header), and
+``dev_checker6.txt`` (split ``dev6``: written by the eleventh session's helper before any change of theirs, scored on the
+unchanged tree and after, its summary only read; see its header), and
 ``tune4.txt`` ... ``tune8.txt`` (split ``tune``: the held-out corpora 4-8 of earlier sessions, each written by someone
 who never tuned the checker and scored blind once, spent since: ``heedful voice train`` trains on them beside
 ``train.txt`` and chooses the thresholds and the nearest-neighbour vote's weight on each set's scores from a head
@@ -28,9 +30,10 @@ from typing import Literal
 
 from ..messages import TRIGGER_TYPES
 
-Split = Literal["train", "heldout", "heldout2", "heldout3", "dev", "dev2", "dev3", "dev4", "dev5", "tune"]
+Split = Literal["train", "heldout", "heldout2", "heldout3", "dev", "dev2", "dev3", "dev4", "dev5", "dev6", "tune"]
 #: Files of the splits whose name is not the split's.
-_FILES = {"dev": "dev_checker", "dev2": "dev_checker2", "dev3": "dev_checker3", "dev4": "dev_checker4", "dev5": "dev_checker5"}
+_FILES = {"dev": "dev_checker", "dev2": "dev_checker2", "dev3": "dev_checker3", "dev4": "dev_checker4", "dev5": "dev_checker5",
+          "dev6": "dev_checker6"}
 #: The tuning split's files, one per earlier held-out corpus (left out one at a time for its figures).
 TUNE_FILES = ("tune4", "tune5", "tune6", "tune7", "tune8")
 #: The moments a reply is judged for: the five triggers, and the tutor's answer to a child's question.
@@ -106,7 +109,7 @@ def parse(text: str, source: str) -> list[Item]:
 
 def load_corpus(split: Split | None = None) -> list[Item]:
     """The items of one split, or of all (train first)."""
-    names = [split] if split else ["train", "heldout", "heldout2", "heldout3", "dev", "dev2", "dev3", "dev4", "dev5", "tune"]
+    names = [split] if split else ["train", "heldout", "heldout2", "heldout3", "dev", "dev2", "dev3", "dev4", "dev5", "dev6", "tune"]
     out: list[Item] = []
     for name in names:
         for file in [f"{f}.txt" for f in TUNE_FILES] if name == "tune" else [f"{_FILES.get(name, name)}.txt"]:

@@ -18,8 +18,9 @@ Prints:
 
 With ``--dev`` no held-out file is read or printed (for whoever works on the checker and must not see them): the cost
 is timed on the dev sets and a sample of the training corpus, and the dev sets' confusion tables and misses are
-printed instead (``data/dev_checker.txt``, ``dev_checker2.txt``, ``dev_checker3.txt`` and ``dev_checker4.txt``, never
-trained on; ``--dev --dev4``: the fourth alone, untimed), with the training corpus's cross-validated table per label."""
+printed instead (``data/dev_checker.txt`` ... ``dev_checker5.txt``, never trained on; ``--dev --dev4``: the fourth and later
+alone, untimed), with the training corpus's cross-validated table per label. ``dev_checker6.txt``'s table is printed,
+never its misses: it is to stay out of set for whoever works on the checker."""
 
 from __future__ import annotations
 
@@ -84,12 +85,14 @@ def main(argv: list[str]) -> int:
         else:
             timing(dev + dev2 + dev3 + load_corpus("train")[::8])
         for items, name in ((dev, "dev_checker.txt"), (dev2, "dev_checker2.txt"), (dev3, "dev_checker3.txt"),
-                            (dev4, "dev_checker4.txt"), (dev5, "dev_checker5.txt")):
+                            (dev4, "dev_checker4.txt"), (dev5, "dev_checker5.txt"), (load_corpus("dev6"), "dev_checker6.txt")):
             if not items:
                 continue
             table = confusion(items)
             print()
             print(render(table, f"Dev set ({len(items)}, {name}; never trained on): what the checker let through"))
+            if name == "dev_checker6.txt":  # its misses are not printed, so it stays out of set for whoever runs this
+                continue
             print("Dev replies the checker got wrong:")
             print("\n".join(f"  {label:13s} -> {verdict:14s} {text}" for label, verdict, text in table.wrong))
     else:
