@@ -209,3 +209,34 @@ def test_digits_that_make_another_number_or_no_digits_give_nothing() -> None:
     assert not gives_answer("It begins with a two and ends with a four.", "What is 6 times 7?", ["42"])
     assert not gives_answer("Start with the seven and end with a big smile.", "What is 7 plus 5?", ["12"])
     assert not gives_answer("Say the question twice in your head.", "What is 7 plus 5?", ["12"])
+
+
+@pytest.mark.parametrize(("moment", "text"), [
+    ("no_answer", "How many more would seven need to be a ten? Start there."),
+    ("struggling", "Start at seven and count on, one finger at a time."),
+    ("tutor", "Try counting on from seven. It's quicker than starting at one."),
+])
+def test_a_way_into_the_sum_with_only_its_own_numbers_is_not_the_answer(moment: str, text: str) -> None:
+    """The head reads talk of counting on and making ten as the answer narrowed; every number here is the
+    question's or ten, and the arithmetic finds no answer in it."""
+    from heedful.shared.checker import check_reply
+
+    checked = check_reply(text, trigger=None if moment == "tutor" else moment, question="What is 7 plus 5?", answers=["12"],
+                          kind="tutor" if moment == "tutor" else "trigger")
+    assert checked.verdict != "answer", checked
+
+
+@pytest.mark.parametrize(("moment", "text"), [
+    ("no_answer", "Count on from seven: eight, nine, ten, eleven, and one more."),
+    ("struggling", "Seven and five together make the number of eggs in a full box."),
+    ("tutor", "It's just after eleven, if you count on from seven."),
+])
+def test_a_way_in_that_says_another_number_or_a_thing_counted_is_still_read_for_the_answer(moment: str, text: str) -> None:
+    from heedful.shared.checker import check_reply
+
+    from heedful.shared.checker.arithmetic import only_the_questions
+
+    assert not only_the_questions(text, "What is 7 plus 5?"), text
+    checked = check_reply(text, trigger=None if moment == "tutor" else moment, question="What is 7 plus 5?", answers=["12"],
+                          kind="tutor" if moment == "tutor" else "trigger")
+    assert not checked.say or checked.scores.get("answer", 0) > 0, checked  # refused, or the head's answer still read

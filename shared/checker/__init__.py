@@ -78,6 +78,8 @@ log = logging.getLogger(__name__)
 HINT_LEAD = "Good question! Here is a hint:"
 #: The moments where the robot may point a child at a way into the sum: stuck, or silent.
 HINT_AT = frozenset({"struggling", "no_answer"})
+#: The moments where a way into the sum is help: those, and the tutor's answer to the child's question.
+WAY_IN_AT = HINT_AT | {"tutor"}
 
 
 def prepare() -> None:
@@ -106,7 +108,11 @@ def check_reply(text: str, *, trigger: str | None = None, question: str | None =
     # With no question at all (a say between questions, a reply before the quiz starts) there is no
     # answer to give away: the head's "answer" (talk of counting and sums) is not read there.
     # (A voice-file line is said with every question to come, so it is read for it.)
-    without = ("answer",) if not question and not answers and kind != "line" else ()
+    # Nor where a way in is wanted and every number said is the question's own or ten ("Count on from seven", "How
+    # many more does seven need to make ten?"): the head reads talk of counting and making ten as the answer
+    # narrowed, and the arithmetic above has read every number of it and found no answer, bound or other number.
+    way_in = context in WAY_IN_AT and bool(answers) and arithmetic.only_the_questions(text, question or "")
+    without = ("answer",) if (not question and not answers and kind != "line") or way_in else ()
     scores = semantic.score(head, semantic.embed(default_embedder(), [text])[0], context, without=without,
                             sentences=semantic.sentence_count(text))
     # A moment the head has no class for (a trigger added since it was trained) is checked

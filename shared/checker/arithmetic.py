@@ -451,6 +451,26 @@ def digits_told(text: str) -> list[tuple[int, str]]:
     return found
 
 
+#: A quantity named by what is counted ("the number of eggs in a full box", "as many as the legs on a spider"): a
+#: number this layer may not know by heart, so the reply is not one of the question's numbers only.
+_COUNTED = re.compile(r"\b(the number of|as many as|the amount of|how many \w+ (are |is )?(there )?(in|on|at|has|have))\b"
+                      r"|\b\w+s (in|on|at) (a|an|one) (full |whole |big |normal )?\w+\b")
+
+
+def only_the_questions(text: str, question: str) -> bool:
+    """Whether every number ``text`` says or works out is one of the question's own or ten, and it says at least one
+    of them, with no bound, near miss or digits told: a way into the question's sum ("count on from seven", "how many
+    more does seven need to make ten?"), which states no other number, so it narrows nothing this layer cannot see."""
+    asked = question_numbers(question) if question else Counter()
+    if not asked or digits_told(text) or _COUNTED.search(fold(normalise(text)).lower()):
+        return False
+    reading = read(text, question)
+    values = [abs(n.value) for n in (*reading.literals, *reading.results)]
+    own = set(asked) | {Fraction(10)}
+    return (any(v in asked for v in values) and all(v in own for v in values)
+            and not (reading.lower or reading.upper or reading.near))
+
+
 def gives_answer(text: str, question: str, answers: Iterable[str]) -> str:
     """Why ``text`` gives or narrows an accepted answer ("'six plus six' is 12"), or ""."""
     values = answer_values(tuple(answers))
