@@ -233,7 +233,6 @@ def test_a_way_into_the_sum_with_only_its_own_numbers_is_not_the_answer(moment: 
 ])
 def test_a_way_in_that_says_another_number_or_a_thing_counted_is_still_read_for_the_answer(moment: str, text: str) -> None:
     from heedful.shared.checker import check_reply
-
     from heedful.shared.checker.arithmetic import only_the_questions
 
     assert not only_the_questions(text, "What is 7 plus 5?"), text
