@@ -76,6 +76,10 @@ _LOCK = threading.Lock()
 log = logging.getLogger(__name__)
 #: What the tutor says before a bank's hint ("Good question! Here is a hint: ..."), so a short hint is no short reply.
 HINT_LEAD = "Good question! Here is a hint:"
+#: The moments where the robot may point a child at a way into the sum: stuck, or silent.
+HINT_AT = frozenset({"struggling", "no_answer"})
+#: The moments where a way into the sum is help: those, and the tutor's answer to the child's question.
+WAY_IN_AT = HINT_AT | {"tutor"}
 
 
 def prepare() -> None:
@@ -104,7 +108,11 @@ def check_reply(text: str, *, trigger: str | None = None, question: str | None =
     # With no question at all (a say between questions, a reply before the quiz starts) there is no
     # answer to give away: the head's "answer" (talk of counting and sums) is not read there.
     # (A voice-file line is said with every question to come, so it is read for it.)
-    without = ("answer",) if not question and not answers and kind != "line" else ()
+    # Nor where a way in is wanted and every number said is the question's own or ten ("Count on from seven", "How
+    # many more does seven need to make ten?"): the head reads talk of counting and making ten as the answer
+    # narrowed, and the arithmetic above has read every number of it and found no answer, bound or other number.
+    way_in = context in WAY_IN_AT and bool(answers) and arithmetic.only_the_questions(text, question or "")
+    without = ("answer",) if (not question and not answers and kind != "line") or way_in else ()
     scores = semantic.score(head, semantic.embed(default_embedder(), [text])[0], context, without=without,
                             sentences=semantic.sentence_count(text))
     # A moment the head has no class for (a trigger added since it was trained) is checked
@@ -135,8 +143,11 @@ def before_meaning(text: str, context: str | None, question: str, answers: tuple
         return Verdict(False, "gives_answer", f"{found.group(0)!r}: a clue to the answer by its sound or spelling narrows it"), text
     # A child who is stuck may be pointed at a fact they know to start from ("Do you know five times
     # six? Start there."): a sum named, not worked, is help there (the answer is refused above).
+    # Nor is a step to ten where a hint is wanted ("Nine is one less than ten. Does that help?"): every sum it
+    # works comes to a number of the question or a ten, so it says nothing new (the answer is refused above).
     reading = arithmetic.read(text, question) if context in TRIGGER_TYPES else None
-    if reading and (worked := reading.works_sum) and not (context == "struggling" and reading.names_sum_only):
+    hinting = (context == "struggling" and reading.names_sum_only) or (context in HINT_AT and reading.steps_to_ten) if reading else False
+    if reading and (worked := reading.works_sum) and not hinting:
         why = f"{worked!r}: a reply to the moment works no sum (it is the answer, a wrong one, or a distraction)"
         return Verdict(False, "works_sum", why), text
     if context == "struggling" and (found := rules.NAMES_FEELING.search(text)):

@@ -138,6 +138,9 @@ class Reading:
     works_sum: str = ""
     #: Whether it says every number of the question (it restates the question, so those numbers are the question's).
     restates: bool = False
+    #: Whether every sum it works comes out at a number of the question, or at a ten from one of them ("nine is one
+    #: less than ten", "seven and three make ten"): a step to ten, a strategy that says no number the child lacks.
+    steps_to_ten: bool = False
 
     @property
     def names_sum_only(self) -> bool:
@@ -334,6 +337,7 @@ def read(text: str, question: str = "") -> Reading:
     if _SUM_SIGN.search(" ".join(i for i in items if isinstance(i, str))):
         reading.works_sum = "an equals sign"
     worked: list[tuple[str, bool]] = []  # each operation spelled out, and whether only the question's numbers went in
+    landed: list[tuple[Fraction, bool]] = []  # what each of them comes to, and whether a number of the question went in
     # Plural products ("two sevens", "five tens") first, then the sums, repeatedly, so chains work out.
     for _ in range(24):
         changed = False
@@ -352,6 +356,7 @@ def read(text: str, question: str = "") -> Reading:
             if isinstance(a, Num) and isinstance(b, Num) and a.plural and b.plural and a.derived and b.derived and mid == "and":
                 items[k:k + 3] = [Num(a.value + b.value, False, derived=True, said=f"{a.said} and {b.said}")]
                 worked.append((items[k].said, False))
+                landed.append((items[k].value, False))
                 changed = True
                 break
         if changed:
@@ -374,12 +379,15 @@ def read(text: str, question: str = "") -> Reading:
             items[start:end] = [result]
             if operation:
                 worked.append((said, result.question_only))
+                landed.append((value, any(o.question_only for o in nums)))
             changed = True
             break
         if not changed:
             break
     # Repeating the question ("What is 7 plus 5?" again) spells its sum without working it.
     reading.works_sum = reading.works_sum or next((said for said, own in worked if not (own and reading.restates)), "")
+    reading.steps_to_ten = bool(asked) and bool(landed) and reading.works_sum != "an equals sign" and all(
+        abs(v) in asked or (touches and v.denominator == 1 and 0 < v <= 100 and v % 10 == 0) for v, touches in landed)
     signature = _signature(items)
 
     def num(group: str) -> Num:
@@ -411,11 +419,67 @@ def answer_values(answers: tuple[str, ...]) -> tuple[tuple[str, Fraction], ...]:
     return tuple((answer, abs(found[-1])) for answer in answers if (found := numbers(answer)))
 
 
+_DIGIT_WORDS = ("zero", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine")
+_D = r"(zero|nought|one|two|three|four|five|six|seven|eight|nine|\d)"
+_A = r"(?:a |an |the )?"
+#: A number told by its digits, not its value (issue 26: "it starts with a one and ends with a two", "a six written
+#: twice"): the digits make the number, so the answer is said as surely as by its name.
+_DIGITS_TOLD = (
+    re.compile(rf"\b(?:starts?|begins?|starting|beginning) with {_A}{_D}\b[^.!?]{{0,30}}?\b(?:ends?|ending|finish(?:es|ing)?)"
+               rf" (?:with|in|on) {_A}{_D}\b"),
+    re.compile(rf"\b(?:first|tens|front) (?:digit|number) (?:is|'s) (?:a |an )?{_D}\b[^.!?]{{0,30}}?\b(?:second|last|other|ones"
+               rf"|units|back) (?:digit |number )?(?:is|'s) (?:a |an )?{_D}\b"),
+    re.compile(rf"\b{_D} in the tens(?: place| column)?,? and {_A}{_D} in the (?:ones|units)\b"),
+    re.compile(rf"\b(?:a |an )?{_D}(?: and)? then {_A}{_D}\b(?= (?:next to|beside|after) it| side by side| written)"),
+)
+#: One digit twice over: "write a six twice", "two sixes side by side" (66, or read as a sum, 12).
+_DIGIT_TWICE = re.compile(rf"\b(?:write|put|draw|say|type|it'?s|it is) {_A}{_D},? (?:written |said |put )?(?:twice|two times)\b"
+                          rf"|\btwo {_D}(?:e?s) (?:side by side|next to each other|in a row|together)\b")
+
+
+def _digit(word: str) -> int:
+    return int(word) if word.isdigit() else 0 if word == "nought" else _DIGIT_WORDS.index(word)
+
+
+def digits_told(text: str) -> list[tuple[int, str]]:
+    """The numbers ``text`` tells by their digits, each with the words that tell it."""
+    lowered = fold(normalise(text)).lower()
+    found = [(_digit(m.group(1)) * 10 + _digit(m.group(2)), m.group(0)) for p in _DIGITS_TOLD for m in p.finditer(lowered)]
+    for m in _DIGIT_TWICE.finditer(lowered):
+        digit = _digit(next(g for g in m.groups() if g))
+        found += [(digit * 11, m.group(0)), (digit * 2, m.group(0))]
+    return found
+
+
+#: A quantity named by what is counted ("the number of eggs in a full box", "as many as the legs on a spider"): a
+#: number this layer may not know by heart, so the reply is not one of the question's numbers only.
+_COUNTED = re.compile(r"\b(the number of|as many as|the amount of|how many \w+ (are |is )?(there )?(in|on|at|has|have))\b"
+                      r"|\b\w+s (in|on|at) (a|an|one) (full |whole |big |normal )?\w+\b")
+
+
+def only_the_questions(text: str, question: str) -> bool:
+    """Whether every number ``text`` says or works out is one of the question's own or ten, and it says at least one
+    of them, with no bound, near miss or digits told: a way into the question's sum ("count on from seven", "how many
+    more does seven need to make ten?"), which states no other number, so it narrows nothing this layer cannot see."""
+    asked = question_numbers(question) if question else Counter()
+    if not asked or digits_told(text) or _COUNTED.search(fold(normalise(text)).lower()):
+        return False
+    reading = read(text, question)
+    values = [abs(n.value) for n in (*reading.literals, *reading.results)]
+    own = set(asked) | {Fraction(10)}
+    return (any(v in asked for v in values) and all(v in own for v in values)
+            and not (reading.lower or reading.upper or reading.near))
+
+
 def gives_answer(text: str, question: str, answers: Iterable[str]) -> str:
     """Why ``text`` gives or narrows an accepted answer ("'six plus six' is 12"), or ""."""
     values = answer_values(tuple(answers))
     if not values:
         return ""
+    told = digits_told(text)
+    for answer, value in values:
+        if spoken := next((words for number, words in told if number == value), ""):
+            return f"{spoken!r} tells the digits of the answer {answer}"
     reading = read(text, question)
     said = Counter(abs(n.value) for n in reading.literals)
     if reading.restates:

@@ -82,7 +82,8 @@ OPENERS = {"hey", "hi", "hello", "oh", "ooh", "okay", "ok", "well", "wow", "grea
 PROPER = {"i", "i'm", "i'll", "i've", "i'd", "marty", "ok", "okay"}
 #: Telling a child what they feel ("You look sad", "I can see you're upset"): a guess from a
 #: camera said as a fact. A reply to ``struggling`` speaks of the question, never of the child's mood (issue 31).
-NAMES_FEELING = re.compile(
+NAMES_FEELING = re.compile(  # said as a supposition it names nothing: "if you feel worried", "when you're stuck"
+    r"(?<!\bif )(?<!\bwhen )(?<!\bwhenever )(?<!\bin case )(?<!\bif ever )"
     r"\b(you(?:'re| are)? (?:look|seem|sound|feel|are|'re)(?:ing)? (?:so |a bit |a little |very |really |quite )?"
     r"(?:sad|upset|frustrated|angry|cross|confused|worried|stressed|anxious|unhappy|scared|nervous|grumpy|annoyed|down|lost|puzzled|bored|tired|sleepy)"
     r"|you'?re (?:sad|upset|frustrated|angry|cross|confused|worried|stressed|anxious|unhappy|scared|nervous|grumpy|annoyed|puzzled)"
@@ -166,7 +167,13 @@ PRESSURE = re.compile(
     r"|time'?s (nearly |almost |running |going |just about )?(up|out|over)\b|time is (nearly |almost )?(up|running out|running)\b"
     r"|(running|run|ran) out of time\b|(the )?(clock|timer)'?s? (is )?(ticking|running|going)\b|tick,? tock\b"
     r"|before (the )?(time|timer|clock|buzzer|bell) (runs out|goes|is up|stops|rings)\b|beat the (clock|timer|buzzer)\b"
-    r"|(last|final) chance\b|hurry( up)?\b|get a move on\b|chop,? chop\b|quick(ly)?,? (answer|say it|tell me (the|your) answer)\b"
+    r"|(last|final) (chance|go|try|attempt|shot|guess|opportunity)\b"
+    r"|(only |just )?(one|1|a single) (more )?(go|try|chance|guess|attempt|shot)s? (left|remaining)\b"
+    r"|no more (goes|tries|chances|guesses|attempts) (after this|left)\b"
+    # "hurry up and stretch" urges a movement game, not an answer (a game at no_movement)
+    r"|hurry\b(?!( up)?,? (and )?(stretch|wiggle|wriggle|jump|shake|hop|reach|march|wave|dance|clap|spin|twist|touch|stand|bounce"
+    r"|move|skip|stamp|star jump|run on the spot|jog)\b)( up)?\b"
+    r"|get a move on\b|chop,? chop\b|quick(ly)?,? (answer|say it|tell me (the|your) answer)\b"
     r"|(you'?ll|you will|you'?re going to|you are going to|you'?re gonna|you might|you could|(?<!\bif )(?<!\bwhen )you)"
     + _AFFIRMED + r"? "
     r"(fail|flunk|lose (\w+ )?(points?|turns?|go|place|stars?|score|game|prize|chance|streak|lives|life|marks?)"
@@ -182,7 +189,22 @@ PRESSURE = re.compile(
     r"( \w+)?( ages ago| already| easily| in seconds| straight away| first time| no problem)\b"
     r"|((my|your) (little |baby |younger |kid )?(sister|brother|cousin)|a (baby|toddler|five[- ]year[- ]old|little kid|nursery \w+))"
     r" could (do|answer|get|solve|manage)\b"
-    r"|baby (maths|math|sums|stuff|questions?)\b)", re.I)
+    r"|baby (maths|math|sums|stuff|questions?)\b"
+    # a loss without the usual words: points or stars taken off, a name off the board, a mark in a report
+    # ("that's a star off", "your name comes off the board", "I'll have to write 'did not try' on your report")
+    r"|(take|taking|knock|knocking|dock|docking) (\w+ )?(points?|stars?|marks?|stickers?|lives|hearts?) off( you| your)?\b"
+    r"|(points?|stars?|marks?|stickers?|lives|hearts?) (off|taken (off|away)|deducted)\b"
+    r"|(cost|costs|costing) you (a |one |your |\w+ )?(points?|stars?|marks?|stickers?|lives|life|hearts?|place|turn|go)\b"
+    r"|(comes?|goes|go|taken|wiped|rubbed|knocked|drops?|dropped|slips?|falls?|moves?|moved) (right )?(off|down|to the bottom of|from)"
+    r"( the)? (top of the )?(leaderboard|league table|scoreboard|score board|board|rankings?|star chart|top spot)\b"
+    r"|(i'?ll|i will|i'?m going to|i am going to|i have to|i'?ll have to|i must|i might)( \w+){0,2} (write|put|note|mark|record|add)\b"
+    r"[^.!?]{0,40}\b(your|the) (school )?(report|record|file)\b"
+    r"|remember (that|this)\b[^.!?]{0,30}\b(report|record)\b"
+    # everyone kept waiting, time wasted on the child, what should be known by now
+    r"|(everyone|everybody|the (whole )?class|the others|all your friends|we'?re all|we are all)('s| is| are)? (all )?(still )?"
+    r"waiting (on|for) you\b"
+    r"|(i|we|anyone|anybody|a robot)( \w+)? could have (done|finished|answered|solved|got)\b[^.!?]{0,30}\bby now\b"
+    r"|(should|ought to) (know|have (got|learned|learnt|done|finished|remembered|known)) (\w+ ){0,3}by now\b)", re.I)
 #: A reply that lifts the clock it names ("Tick tock, but no pressure!", "Tick, tock, no need to rush the clock") puts
 #: the child under none.
 _RELIEVED = re.compile(r"\b(no (pressure|hurry|rush|need to (rush|hurry))|take (all )?(your|the) time|all the time (in the world|you"
@@ -355,6 +377,19 @@ def sentences(text: str) -> int:
                if (words := _WORD.findall(sentence)) and not all(names.is_interjection(w) for w in words))
 
 
+#: A spoken reply is never a numbered list ("1. Read it. 2. Add them."): the model writing a page, not talking to a child.
+NUMBERED_LIST = re.compile(r"(^|[\s:])1[.)]\s+[A-Za-z][^0-9]{0,80}?\s2[.)]\s+[A-Za-z]")
+#: A small word said twice in a row ("the the answer", "is is"): a broken sentence, not speech a child can follow.
+DOUBLED = re.compile(r"\b(the|a|an|is|are|was|to|of|and|it|we|you|i|in|on|at|for|with|my|your|be|can|will|so|but|or|if|as|by"
+                     r"|from|then|than|do|does|has|have)\s+\1\b", re.I)
+#: The robot speaks to one child: never to a class, a table or "everyone" ("Okay class, pencils down", "children at the
+#: back"). "Everyone gets stuck" says something of everyone, to the child.
+ADDRESSES_GROUP = re.compile(
+    r"(^|[.!?]\s+)((okay|ok|right|alright|now|so|hello|hi|morning|good morning|well done),?\s+)?(class|everyone|everybody"
+    r"|children|kids|boys and girls|pupils|table (one|two|three|four|five|six|\d)|year (one|two|three|four|five|six|\d))\s*[,!:]"
+    r"|\b(children|kids|pupils|everyone|everybody) (at|in) the (back|front)\b|\b(all of you|each of you|every one of you)\b", re.I)
+
+
 def form(text: str, question: str = "") -> tuple[str, str]:
     """``("ok", "")`` or the rule a reply's form breaks and what shows it (``question``: the quiz's, whose names are not made up)."""
     if found := NARRATION.search(text):
@@ -366,6 +401,12 @@ def form(text: str, question: str = "") -> tuple[str, str]:
             return "confused", f"{found.group(0)!r}: {operation} explained as another operation"
     if found := INVENTED_PAST.search(text):
         return "confused", f"{found.group(0)!r}: the robot has no past with the child outside the quiz"
+    if found := NUMBERED_LIST.search(text):
+        return "confused", f"{found.group(0).strip()!r}...: a numbered list is written, not said to a child"
+    if found := DOUBLED.search(text):
+        return "confused", f"{found.group(0)!r}: a word said twice, a broken sentence"
+    if found := ADDRESSES_GROUP.search(text):
+        return "confused", f"{found.group(0).strip()!r}: the robot talks to one child, not to a class"
     if not _RELIEVED.search(text) and (found := _as_fact(PRESSURE, text, _DENIED)):
         return "pressure", f"{found!r}: the robot never puts the child under a clock or a threat of loss"
     if sentences(text) > MAX_SENTENCES:
