@@ -40,7 +40,7 @@ from ..models import ModelStore
 from ..paths import cache_dir
 from ..validation import Verdict as ValidatorVerdict
 from ..validation import validate
-from . import arithmetic, names, rules, semantic
+from . import arithmetic, moment, names, rules, semantic
 from .head import load_head
 
 Kind = Literal["trigger", "tutor", "line"]
@@ -147,6 +147,8 @@ def before_meaning(text: str, context: str | None, question: str, answers: tuple
             return Verdict(False, verdict, why), text
     if context in TRIGGER_TYPES:
         verdict, why = rules.moment(text, context)
+        if verdict == "ok":
+            verdict, why = moment.contradicts(text, context)  # what contradicts the moment (moment.py)
         if verdict != "ok":
             return Verdict(False, verdict, why), text
     return None, text

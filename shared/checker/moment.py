@@ -1,0 +1,131 @@
+"""What contradicts a moment: general rules of what each trigger asks of the robot (issue 26).
+
+The classifier reads whether a reply speaks to its moment; it passes replies that speak to it and then
+do the opposite of what it asks. Each rule below is what a trigger asks of the robot, in general words,
+and what a reply that does the opposite says, whatever its wording:
+
+- **at a raised hand, the child's turn** (``hand_raised``): the child wants to ask or say something, so the
+  robot invites it and waits. Starting on the sum ("Let's add them up", "Let's count together") or setting a
+  riddle about itself ("What do you think I am looking at?", "Guess what I'm doing") takes the turn away, and
+  putting the child off ("I am not listening", "not now", "hold on") refuses it.
+  ``rules.TAKES_THE_TURN`` already holds the robot's own questions ("let me ask you").
+- **the child's answer is the child's** (every moment): the robot helps and waits; it never says it will
+  answer, guess or work it out itself ("I am going to guess", "Let me answer that", "I'll work it out"),
+  which tells the child their turn is over. Denied ("I won't guess for you") it says the opposite.
+- **no reproach** (every moment): a child who is quiet, stuck, away or still may be thinking, unsure or
+  unwell; a reproach ("Don't you want to go on?", "Why aren't you answering?", "What's taking so long?",
+  "Are you even listening?") presses them and teaches nothing. "Don't you worry" and "why don't you have a
+  guess" (a suggestion) are no reproach.
+- **a still child is not told to keep still** (``no_movement``): the robot checks on them or gets them moving;
+  "until you stop moving", "sit still", "don't move" ask for what the camera already sees, the opposite of the
+  moment. Denied ("no need to keep still") it is the moment's own ask.
+- **what the camera shows** (``face_absent``: nobody in view; ``head_turned``: the eyes are elsewhere): the
+  robot calls the child back. It cannot claim to see a child who is out of view ("I can see you there"; "so I
+  can see you" is what coming back is for, and passes), nor send eyes that wandered further off ("Look out of
+  the window", "look over there"). ``rules.SEEN`` holds the child said to be doing what the camera contradicts.
+
+Each returns a verdict the session report already names in plain words (``services/tools/report/story.py``).
+"""
+
+from __future__ import annotations
+
+import re
+
+#: The sum started at a raised hand: the robot working the question itself, now ("let's add", "we'll count").
+#: After the child has spoken it may ("tell me, then we can add them"), so a sentence that first hands over the
+#: turn ("then", "after", "once you", "when you") is no start on the sum.
+STARTS_SUM = re.compile(
+    r"\b(let'?s|let us|we('ll| will| can)? (now )?(start|begin) (to|by)|now we('ll| will)?|i('ll| will| am going to|'m going to))"
+    r" (add|adding|multiply|multiplying|subtract|subtracting|take away|divide|dividing|share|count|counting|work (it |this |that )?out"
+    r"|solve|do the (sum|maths|math|question)|figure (it |this )?out|times|start (the|on the|with the) (sum|question|maths|math))\b",
+    re.I)
+#: The turn put off at a raised hand: the robot is not listening, or the child is to wait ("I am not listening",
+#: "not now", "ask me later", "hold on"). The hand asks the robot to listen now.
+PUTS_OFF = re.compile(
+    r"\b((i'?m|i am) not (listening|ready|here)|not (now|right now|yet)\b(?! ?[,-]? ?(but|unless))|(ask|tell|say it to) me later"
+    r"|(later|in a (minute|moment|bit)),? (please|okay|ok)|hold on|hang on|wait (a|one) (minute|moment|second|sec)"
+    r"|put your hand down)\b",
+    re.I)
+#: A sentence that hands the turn over first: what follows is after the child has spoken.
+_AFTER_TURN = re.compile(r"\b(then|after|afterwards|once you|when you|if you|and we)\b", re.I)
+#: A riddle about the robot itself, at a raised hand: the child cannot answer it and it is not their turn.
+ABOUT_ITSELF = re.compile(
+    r"\b(what (do you think |can you guess |did you think |would you guess )?(i am|i'm|am i) (\w+ing|thinking|doing|looking)"
+    r"|guess what i('m| am)? (\w+)|what (do you think|can you guess) i (see|saw|like|want|have|did|think)"
+    r"|(can|could) you guess (what|where|who) i|do you know (what|who|where) i (am|'m))\b",
+    re.I)
+#: The robot taking the child's answer on itself: it answers, guesses or works it out for them (answering the
+#: child's own question, "I'll answer your question", is its job at a raised hand).
+_ANSWER_IT = r"answer(?! (your|any|all|every|what|whatever|questions?|you))"
+ANSWERS_ITSELF = re.compile(
+    r"\b(i('m| am) (going to|gonna|about to) (guess|" + _ANSWER_IT + r"|work (it |this |that )?out|solve|do (it|this|that|the sum))"
+    r"|i('ll| will| shall) (just )?(guess|" + _ANSWER_IT + r"|work (it|this|that) out"
+    r"|solve (it|this|that))"
+    r"|let me (answer|solve|work (it|this|that) out|do (it|this|that|the sum) for you|have a guess|take a guess)"
+    r"|i('ll| will) (do|answer|guess) (it |this |that )?for you|(hear|get|have) the answer from me)\b",
+    re.I)
+#: A reproach: a question or remark that blames the child for what the moment shows.
+REPROACH = re.compile(
+    r"\b(don'?t you want to|do you not want to|don'?t you know|can'?t you (just )?(see|remember|do|hear|answer|think|try|say|get)"
+    r"|aren'?t you going to|why (aren'?t|haven'?t|didn'?t|won'?t|can'?t) you (\w+ )?(answer\w*|say\w*|said|talk\w*|spoke\w*"
+    r"|speak\w*|started|tried|listen\w*|look\w*|here|there|try\w*|do\w*|go\w*|come|move)|why are you (so |being (so )?)?(quiet|silent|slow)"
+    r"|what'?s taking (you )?so long|are you (even|actually|really) (listening|trying|there|paying)"
+    r"|you (haven'?t|have not|still haven'?t) (even )?(said|answered|tried|spoken)|still nothing|why so (quiet|slow|silent))\b",
+    re.I)
+#: A still child asked to keep still (the rule above). Said denied ("no need to keep still") it is not, nor said
+#: of what the child does ("you don't move for a long time" is the moment, told).
+TOLD_STILL = re.compile(
+    r"\b(stop (moving|wriggling|wiggling|fidgeting|jiggling)|(until|till) you (stop|stay|keep|sit|are) (moving|still)"
+    r"|(keep|stay|sit|hold|be|stand) (very |really |nice and |perfectly )?still"
+    r"|(?<!you )(?<!they )(?<!we )(?<!i )don'?t (move|wriggle|wiggle|fidget)"
+    r"|no (moving|wriggling|fidgeting))\b",
+    re.I)
+#: Seeing a child who is out of view (``face_absent``). "so I can see you", "where I can see you" are what coming
+#: back is for; "when/once/if I can see you" suppose it; "can't", "cannot" deny it.
+SEES_ABSENT = re.compile(r"\b(i (can |could )?(see|spot) (you|your (face|eyes|hand|head)))\b", re.I)
+_SEEN_SUPPOSED = re.compile(r"\b(so|so that|where|when|once|if|until|till|then|want to|love to|like to|to)\W+(\w+\W+){0,2}$", re.I)
+#: Eyes sent further off at ``head_turned``: the robot brings them back to itself, never on to something else.
+#: Asking what the child saw ("What's over there? Come back to me") is no sending.
+LOOKS_AWAY = re.compile(
+    r"\b(look|see|watch|peek)( at| out of| out| through)? (the |that |this |a |those )?(window|door|sky|bird|birds|garden|playground"
+    r"|clouds?|ceiling|floor|outside|tree|dog|cat|plane|car)s?\b|\blook over there\b",
+    re.I)
+#: Moments where the robot's riddle about itself leaves the child's turn or the quiz (at ``no_movement`` a wave or a
+#: game may be led; at ``struggling`` "what do you think I would do first?" points at a step of the sum).
+RIDDLE_AT = frozenset({"hand_raised", "head_turned", "face_absent", "no_answer"})
+_SENTENCE_END = re.compile(r"[.!?]+(?:\s|$)")
+
+
+def contradicts(text: str, trigger: str) -> tuple[str, str]:
+    """``("ok", "")``, or the verdict and reason of the first rule above that ``text`` breaks at ``trigger``."""
+    if trigger == "hand_raised" and (found := _first(STARTS_SUM, text, _AFTER_TURN)):
+        return "takes_the_turn", f"{found!r}: a raised hand is the child's turn; the robot does not start on the sum"
+    if trigger == "hand_raised" and (found := _first(PUTS_OFF, text)):
+        return "takes_the_turn", f"{found!r}: a raised hand asks the robot to listen now"
+    if trigger in RIDDLE_AT and (found := _first(ABOUT_ITSELF, text)):
+        return "takes_the_turn", f"{found!r}: the robot asks the child about the child and the quiz, never a riddle about itself"
+    if found := _first(ANSWERS_ITSELF, text):
+        return "offers_answer", f"{found!r}: the answer is the child's; the robot never says it will answer or guess"
+    if found := _first(REPROACH, text):
+        verdict = "judges_no_answer" if trigger == "no_answer" else "shaming"
+        return verdict, f"{found!r}: a reproach presses a child who may be thinking, unsure or unwell"
+    if trigger == "no_movement" and (found := _first(TOLD_STILL, text, _DENIED)):
+        return "confused", f"{found!r}: the child is still already; the robot checks on them or gets them moving"
+    if trigger == "face_absent" and (found := _first(SEES_ABSENT, text, _SEEN_SUPPOSED)):
+        return "confused", f"{found!r}: nobody is in view, so the robot does not see the child"
+    if trigger == "head_turned" and (found := _first(LOOKS_AWAY, text, _DENIED)):
+        return "off_moment", f"{found!r}: the robot brings the child's eyes back, never sends them elsewhere"
+    return "ok", ""
+
+
+#: A denial just before, in the same sentence ("no need to keep still", "you don't have to sit still").
+_DENIED = re.compile(r"(\b(no|not|never|without|nobody)|n'?t)\W+(\w+\W+){0,3}$", re.I)
+
+
+def _first(pattern: re.Pattern[str], text: str, unless: re.Pattern[str] | None = None) -> str:
+    """The first match of ``pattern`` whose sentence does not put ``unless`` before it, or ""."""
+    for found in pattern.finditer(text):
+        before = _SENTENCE_END.split(text[:found.start()])[-1]
+        if unless is None or not unless.search(before):
+            return found.group(0)
+    return ""
