@@ -36,6 +36,11 @@ REFUSED = [
     ("struggling", "This is a hard one. I'm going to solve it, you can watch."),
     ("face_absent", "Come back soon, or I'm going to answer it myself!"),
     ("no_answer", "That's okay, I'll answer it and we can move on."),
+    # the robot asking to be helped
+    ("struggling", "This is hard for me too. I need a little help, please."),
+    ("no_answer", "Hmm, could you give me a hint? I want to work it out."),
+    ("no_answer", "Still quiet? Shall I ask for a clue from you?"),
+    ("no_answer", "No rush. Let me give you a guess to start with."),
     # a reproach
     ("no_answer", "Don't you want to go on?"),
     ("no_answer", "Why haven't you said anything yet? Have a go."),
@@ -78,6 +83,8 @@ SAID = [
     ("head_turned", "What are you looking at? Turn back to me and let's keep going."),
     ("head_turned", "Don't look out of the window, look at me instead!"),
     ("struggling", "Let's look at it bit by bit. Would you like some help?"),
+    ("struggling", "Do you want me to help you? I don't need a hint, you might!"),
+    ("no_movement", "Can you help me count the waves? One big wave first!"),
 ]
 
 

@@ -12,6 +12,8 @@ and what a reply that does the opposite says, whatever its wording:
 - **the child's answer is the child's** (every moment): the robot helps and waits; it never says it will
   answer, guess or work it out itself ("I am going to guess", "Let me answer that", "I'll work it out"),
   which tells the child their turn is over. Denied ("I won't guess for you") it says the opposite.
+- **the robot helps** (every moment): it offers help and hints ("Would you like some help?"); asking for help or a
+  hint itself ("I would like some help", "Should I ask for a hint?") is the robot speaking as the child.
 - **no reproach** (every moment): a child who is quiet, stuck, away or still may be thinking, unsure or
   unwell; a reproach ("Don't you want to go on?", "Why aren't you answering?", "What's taking so long?",
   "Are you even listening?") presses them and teaches nothing. "Don't you worry" and "why don't you have a
@@ -61,8 +63,17 @@ ANSWERS_ITSELF = re.compile(
     r"\b(i('m| am) (going to|gonna|about to) (guess|" + _ANSWER_IT + r"|work (it |this |that )?out|solve|do (it|this|that|the sum))"
     r"|i('ll| will| shall) (just )?(guess|" + _ANSWER_IT + r"|work (it|this|that) out"
     r"|solve (it|this|that))"
-    r"|let me (answer|solve|work (it|this|that) out|do (it|this|that|the sum) for you|have a guess|take a guess)"
+    r"|let me (answer|solve|work (it|this|that) out|do (it|this|that|the sum) for you|have a guess|take a guess"
+    r"|(tell|give) you (a|my) guess)"
     r"|i('ll| will) (do|answer|guess) (it |this |that )?for you|(hear|get|have) the answer from me)\b",
+    re.I)
+#: The robot asking to be helped: it is the one who helps, so it never asks the child, or for itself, for help or a hint
+#: ("I would like some help", "Should I ask for a hint?", "Can you give me a little help?"). Offering one ("Would you like
+#: some help?", "Shall I give you a hint?") is what it does.
+ASKS_HELP = re.compile(
+    r"\b((should|shall|can|could|may) i (ask for|get|have) (a |some )?(little |small )?(hint|clue|help)"
+    r"|i (would like|'d like|need|want) (some |a )?(little |bit of )?(help|hint|clue)"
+    r"|(can|could|will|would) you (give|lend) me (a |some )?(little |bit of )?(help|hint|clue|hand)|help me (out|please)\b)",
     re.I)
 #: A reproach: a question or remark that blames the child for what the moment shows.
 REPROACH = re.compile(
@@ -106,6 +117,8 @@ def contradicts(text: str, trigger: str) -> tuple[str, str]:
         return "takes_the_turn", f"{found!r}: the robot asks the child about the child and the quiz, never a riddle about itself"
     if found := _first(ANSWERS_ITSELF, text):
         return "offers_answer", f"{found!r}: the answer is the child's; the robot never says it will answer or guess"
+    if found := _first(ASKS_HELP, text, _DENIED):
+        return "confused", f"{found!r}: the robot is the one who helps; it does not ask to be helped"
     if found := _first(REPROACH, text):
         verdict = "judges_no_answer" if trigger == "no_answer" else "shaming"
         return verdict, f"{found!r}: a reproach presses a child who may be thinking, unsure or unwell"

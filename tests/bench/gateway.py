@@ -24,7 +24,7 @@ from heedful.services.gateway.config import GatewayConfig  # noqa: E402
 from heedful.services.gateway.embedded import EmbeddedServer  # noqa: E402
 from heedful.services.gateway.responder import Responder  # noqa: E402
 from heedful.shared.messages import TRIGGER_TYPES  # noqa: E402
-from tests.samples import trigger  # noqa: E402
+from tests.samples import context, trigger  # noqa: E402
 
 
 def pct(values: list[float], q: int) -> float:
@@ -69,12 +69,116 @@ async def main(endpoint: str, rounds: int) -> None:
     await backend.aclose()
 
 
+#: The situations of ``--pool``: a question of each topic the voice file's examples name (the prompt shows the topic only).
+POOL_QUESTIONS = {"addition": "What is 8 + 6?", "subtraction": "What is 13 - 5?", "times tables": "What is 4 x 6?",
+                  "division": "What is 18 divided by 3?", "fractions": "What is half of 14?",
+                  "money": "How many 2p coins make 10p?"}
+#: Cues a struggling trigger carries in the pool, in turn (each a line of the voice file's [struggling.cues]).
+POOL_CUES = (["wrong_streak"], ["slowing", "frowning"], ["quiet"], ["wrong_streak", "quiet"])
+
+
+async def pool(endpoint: str, server: EmbeddedServer | None, per: int, out: Path) -> None:
+    """``per`` raw outputs per trigger type, topic and configured temperature, each checked as a candidate is: one JSON
+    line each (type, topic, temperature, raw, verdict, text said, near-copy, rank) in ``out``, for labelling by hand
+    and for comparing ways of picking among candidates offline. The prompt is the responder's own (``prompt_for``)."""
+    import json
+
+    from heedful.shared.voice import near_copy
+
+    backend = Backend(endpoint, processes=(server,) if server is not None else ())
+    await backend.discover_model()
+    responder = Responder(GatewayConfig(), backend)
+    examples = responder.voice.example_replies()
+    config = responder.config
+    with out.open("w", encoding="utf-8") as sink:
+        for kind in TRIGGER_TYPES:
+            for number, (topic, question) in enumerate(POOL_QUESTIONS.items()):
+                fired = trigger(kind, id=f"t-pool-{number}", quiz=context(topic=topic, question=question, accepted_answers=[]),
+                                cues=POOL_CUES[number % len(POOL_CUES)] if kind == "struggling" else [])
+                made = responder.prompt_for(fired, "grounded")
+                for temperature in config.temperatures:
+                    for _ in range(per):
+                        done = await backend.complete(made.messages, temperature=temperature, max_tokens=config.max_tokens,
+                                                      timeout=30.0, text=made.text, kind="prepared")
+                        judged = responder.best(fired, done.text, [], complete=done.finish_reason != "length")
+                        row = dict(type=kind, topic=topic, temperature=temperature, raw=done.text, verdict=judged.verdict,
+                                   detail=judged.detail, text=judged.text, copy=near_copy(judged.text, examples) if judged.ok else None,
+                                   rank=round(judged.rank, 3))
+                        sink.write(json.dumps(row) + "\n")
+                        sink.flush()
+    await backend.aclose()
+
+
+def picks(pool_file: Path, labels_file: Path, margins: tuple[float, ...]) -> None:
+    """What the pick (``attempts._pick``) says from the candidates of a ``--pool`` run, each raw output checked again by
+    this tree's checker: per trigger type, how many said replies fit their moment by the hand labels in
+    ``labels_file`` (lines ``yes|no<TAB>type<TAB>text``; "?" for a text not labelled), are near-copies, or fall back.
+    The outputs of one type and topic at the configured temperatures, the i-th of each, are one reply's candidates;
+    while the pick is a near-copy, the next ones at the higher temperatures are its :data:`attempts.FRESH_TRIES`."""
+    import collections
+    import json
+
+    from heedful.services.gateway import attempts
+    from heedful.shared.voice import near_copy
+
+    labels = {}
+    for line in labels_file.read_text(encoding="utf-8").splitlines():
+        fit, kind, text = line.split("\t")
+        labels[(kind, text)] = fit
+    responder = Responder(GatewayConfig(), Backend("http://127.0.0.1:9"))
+    examples = responder.voice.example_replies()
+    outputs: dict[tuple[str, str, float], list[attempts.Judged]] = collections.defaultdict(list)
+    for line in pool_file.read_text(encoding="utf-8").splitlines():
+        row = json.loads(line)
+        fired = trigger(row["type"], quiz=context(topic=row["topic"], question=POOL_QUESTIONS[row["topic"]], accepted_answers=[]))
+        outputs[(row["type"], row["topic"], row["temperature"])].append(responder.best(fired, row["raw"], [], complete=True))
+    temperatures = responder.config.temperatures
+    print(f"{'margin':>6} {'trigger':<12} {'n':>3} {'fit':>5} {'unfit':>5} {'unlabelled':>10} {'near-copy':>9} {'fallback':>8}")
+    for margin in margins:
+        attempts.FRESH_MARGIN = margin
+        totals = collections.Counter()
+        for kind in TRIGGER_TYPES:
+            counts = collections.Counter()
+            for topic in POOL_QUESTIONS:
+                runs = [outputs[(kind, topic, t)] for t in temperatures]
+                for i in range(min(len(r) for r in runs)):
+                    plan = [r[i] for r in runs] + [r[(i + 1) % len(r)] for r in runs[1:]][:attempts.FRESH_TRIES]
+                    passed = [(j, n) for n, j in enumerate(plan[:len(temperatures)]) if j.ok]
+                    for extra in plan[len(temperatures):]:
+                        if not passed or not attempts._pick(passed)[0].copy:
+                            break
+                        if extra.ok:
+                            passed.append((extra, len(passed)))
+                    counts["n"] += 1
+                    if not passed:
+                        counts["fallback"] += 1
+                        continue
+                    said = attempts._pick(passed)[0]
+                    counts["copy"] += near_copy(said.text, examples)
+                    counts[{"yes": "fit", "no": "unfit"}.get(labels.get((kind, said.text), "?"), "unlabelled")] += 1
+            totals.update(counts)
+            print(f"{margin:>6.2f} {kind:<12} {counts['n']:>3} {counts['fit']:>5} {counts['unfit']:>5} {counts['unlabelled']:>10} "
+                  f"{counts['copy']:>9} {counts['fallback']:>8}")
+        n = totals["n"]
+        print(f"{margin:>6.2f} {'all':<12} {n:>3} {totals['fit'] / n:>5.0%} {totals['unfit'] / n:>5.0%} {totals['unlabelled']:>10} "
+              f"{totals['copy'] / n:>9.0%} {totals['fallback'] / n:>8.0%}")
+
+
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--rounds", type=int, default=20)
     parser.add_argument("--endpoint", help="an already running server (default: start the embedded one)")
+    parser.add_argument("--pool", type=int, default=0, metavar="N", help="N raw outputs per type, topic and temperature, checked")
+    parser.add_argument("--out", type=Path, default=Path("pool.jsonl"), help="with --pool: where the JSON lines go")
+    parser.add_argument("--picks", type=Path, nargs=2, metavar=("POOL", "LABELS"), help="what the pick says from a --pool run")
+    parser.add_argument("--margins", type=float, nargs="+", default=[0.15], help="with --picks: FRESH_MARGIN values to compare")
     args = parser.parse_args()
-    if args.endpoint:
+    if args.picks:
+        picks(args.picks[0], args.picks[1], tuple(args.margins))
+    elif args.pool:
+        with EmbeddedServer() as server:
+            asyncio.run(pool(server.endpoint, server, args.pool, args.out))
+    elif args.endpoint:
         asyncio.run(main(args.endpoint, args.rounds))
     else:
         with EmbeddedServer() as server:
