@@ -66,7 +66,7 @@ def test_grounded_prompt_has_the_four_parts_and_ungrounded_lacks_the_situation()
 def test_real_model_gives_a_validated_response_or_a_logged_fallback(llm_server: str, kind: str) -> None:
     response = respond(llm_server, trigger(kind))
     temperatures = [a.temperature for a in response.attempts]
-    assert temperatures == list(CONFIG.temperatures[: len(temperatures)]), "temperatures out of order"
+    assert temperatures == list(CONFIG.reply_temperatures[: len(temperatures)]), "temperatures out of order"
     assert response.total_sec <= CONFIG.deadline_for(kind) + 0.3
     assert response.model == "gemma-3-270m" and response.strategy == "fewshot_completion"
     assert response.prompt[0].content.endswith("Robot says:")
@@ -79,12 +79,12 @@ def test_real_model_gives_a_validated_response_or_a_logged_fallback(llm_server: 
 
 
 @pytest.mark.slow
-def test_retries_climb_the_three_temperatures_on_the_real_model(llm_server: str) -> None:
+def test_retries_follow_the_configured_temperatures_on_the_real_model(llm_server: str) -> None:
     # An 8-token limit truncates nearly every real output, so the retries run.
     config = GatewayConfig(max_tokens=8, deadline_sec=20)
     response = respond(llm_server, trigger("head_turned"), config)
     attempts = response.attempts
-    assert [a.temperature for a in attempts] == list(config.temperatures)[: len(attempts)]
+    assert [a.temperature for a in attempts] == list(config.reply_temperatures)[: len(attempts)]
     assert all(a.raw and a.verdict != "ok" for a in attempts[:-1]), "a retry followed an accepted output"
     assert len(attempts) == 3 or attempts[-1].verdict == "ok"
     assert response.fallback_used == (attempts[-1].verdict != "ok")
@@ -178,7 +178,7 @@ def test_a_reply_made_ahead_looks_for_more_candidates_only_while_it_would_be_rea
     roomy = respond(llm_server, trigger("no_answer"), config, kind="prepared", record=False, deadline_sec=60, ready_by_sec=60)
     pressed = respond(llm_server, trigger("no_answer"), config, kind="prepared", record=False, deadline_sec=60, ready_by_sec=0.0)
     assert not (roomy.fallback_used and pressed.fallback_used), "the model passed nothing: the test proves nothing"
-    if not roomy.fallback_used and first_ok(roomy) < len(config.temperatures) - 1:
+    if not roomy.fallback_used and first_ok(roomy) < len(config.reply_temperatures) - 1:
         assert len(roomy.attempts) > first_ok(roomy) + 1, "time to spare, but no second candidate"
     if not pressed.fallback_used:
         assert len(pressed.attempts) == first_ok(pressed) + 1, "a candidate after the first that passed, with no time for it"
@@ -218,7 +218,7 @@ def test_each_fault_ends_in_a_fallback_within_the_deadline(mode: str, verdict: s
     assert response.total_sec <= CONFIG.deadline_sec + 0.5 and elapsed <= CONFIG.deadline_sec + 3.0
     assert response.attempts and all(a.verdict == verdict for a in response.attempts), [a.verdict for a in response.attempts]
     if mode != "stall":
-        assert [a.temperature for a in response.attempts] == list(CONFIG.temperatures)
+        assert [a.temperature for a in response.attempts] == list(CONFIG.reply_temperatures)
 
 
 def test_gateway_survives_its_backend_going_away_and_coming_back() -> None:
@@ -441,7 +441,7 @@ def test_an_anticipated_reply_that_came_out_a_fallback_is_made_again_and_a_fired
     from heedful.services.gateway.prepared import Prepared
 
     server = FaultServer("field_name")  # every output names a sensor field: refused, then a fallback
-    server.ok_after = len(CONFIG.temperatures)  # the first making's attempts, one per temperature; then good replies
+    server.ok_after = len(CONFIG.reply_temperatures)  # the first making's attempts, one per temperature; then good replies
 
     async def go() -> tuple[list[m.PreparedReply], m.LLMResponse | None]:
         backend = Backend(server.endpoint)

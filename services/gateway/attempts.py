@@ -12,9 +12,10 @@ With ``candidates`` above 1 (issue 26: best of several) the loop goes on after
 a passing output while time allows, and the passing output the checker ranks
 best is said; of those that rank about as well, one that is not a near-copy of
 a voice-file example (``shared.voice.near_copy``, the session report's rule).
-While the output that would be said is a near-copy, up to :data:`FRESH_TRIES`
-more attempts are made, time allowing. Every attempt, passed or not, is kept as an
-:class:`~heedful.shared.messages.Attempt` with its scores in the reply's
+While the output that would be said is a near-copy, or none has passed, up to
+:data:`FRESH_TRIES` more attempts are made, time allowing. A passing output the
+checker ranks below :data:`MIN_RANK` is not said. Every attempt, passed or
+not, is kept as an :class:`~heedful.shared.messages.Attempt` with its scores in the reply's
 record; a model error becomes the attempt's verdict ("timeout",
 "backend_error", "bad_response"), never an exception to the caller.
 """
@@ -48,6 +49,13 @@ FRESH_TRIES = 2
 #: A candidate that is no near-copy is said over a near-copy that ranks up to this much better (rank: the
 #: checker's fit less its worst bad score, -1 to 1). Beyond it the copy fits clearly better and is said.
 FRESH_MARGIN = 0.15
+#: ... and only if it ranks at least this itself: a fresh reply of the 270M model fits its moment less often than a
+#: near-copy of an example, and only its best ranked ones about as often (tests/bench/gateway.py --picks, hand labels).
+FRESH_FLOOR = 0.8
+#: A passing candidate the checker ranks below this is not said (verdict "off_moment"): of the model's passing
+#: outputs that ranked below it, most missed their moment by hand labels, and a fallback line always fits.
+#: More attempts follow as for a refused one; a first sentence already said stands whatever its rank.
+MIN_RANK = 0.4
 
 
 @dataclass(frozen=True)
@@ -148,6 +156,7 @@ async def ask(backend: Backend, made: Prompt, check: Check, *, kind: Kind, robot
                 checked = await check(completion.text, completion.finish_reason != "length")
                 check_sec = time.monotonic() - checking
                 kept = salvage() if salvage is not None else ""
+                checked = _strong(checked)
                 if not checked.ok and kept:
                     checked = Judged("ok", text=kept)
                 outcome.attempts.append(_record(number, temperature, completion, checked, check_sec))
@@ -172,16 +181,24 @@ def _another(backend: Backend, kind: Kind, robot_id: str, outcome: Outcome, pass
              left: float, temperatures: int, candidates: int, more_until: float | None, wanted: asyncio.Event | None) -> bool:
     """Whether attempt ``number`` starts, ``left`` seconds before the deadline: not when too little time is left (the
     reason is then "deadline"), not beyond the ``temperatures`` unless the candidate that would be said is a near-copy
-    (those tries are for a fresh reply only), and not once enough candidates passed (:func:`_no_more`)."""
+    or (best of several) none passed yet, and not once enough candidates passed (:func:`_no_more`)."""
     if left <= MIN_ATTEMPT_SEC:
         outcome.reason = outcome.reason or "deadline"
         return False
     copies = bool(passed) and _pick(passed)[0].copy
-    if number > temperatures and not copies:
+    if number > temperatures and not copies and (passed or candidates <= 1):
         return False
     wanted_count = candidates + FRESH_TRIES if copies and candidates > 1 else candidates
     return not (passed and _no_more(backend, kind, robot_id, len(passed), wanted_count, outcome.attempts[-1].elapsed_sec,
                                     left, more_until, wanted))
+
+
+def _strong(checked: Judged) -> Judged:
+    """``checked``, or a refusal if it passed but ranks below :data:`MIN_RANK` (a check with no scores is not ranked)."""
+    if checked.ok and checked.scores and checked.rank < MIN_RANK:
+        return Judged("off_moment", f"ranks {checked.rank:.2f}, below {MIN_RANK}: too weak a fit to say", scores=checked.scores,
+                      rank=checked.rank)
+    return checked
 
 
 def _plan(temperatures: tuple[float, ...], candidates: int) -> tuple[float, ...]:
@@ -274,12 +291,12 @@ def _choose(outcome: Outcome, passed: list[tuple[Judged, int]], robot_id: str) -
 
 def _pick(passed: list[tuple[Judged, int]]) -> tuple[Judged, int]:
     """The passing candidate to say (see :func:`_choose`): one that is no near-copy and repeats nothing said
-    this session, if it ranks within :data:`FRESH_MARGIN` of the best; else the best that repeats no sentence
-    said this session, whatever its rank, since every passing candidate fits and a child should not hear the
-    same sentence twice while another fitting one is at hand (issue 26: with every candidate a near-copy, the
+    this session, if it ranks within :data:`FRESH_MARGIN` of the best and at least :data:`FRESH_FLOOR`; else the best
+    that repeats no sentence said this session, whatever its rank, since every passing candidate fits and a child
+    should not hear the same sentence twice while another fitting one is at hand (issue 26: with every candidate a near-copy, the
     best ranked one was said, though it ended as an earlier reply had); else the best."""
     top = max(judged.rank for judged, _ in passed)
-    fresh = [p for p in passed if not p[0].copy and not p[0].repeats and p[0].rank >= top - FRESH_MARGIN]
+    fresh = [p for p in passed if not p[0].copy and not p[0].repeats and p[0].rank >= max(top - FRESH_MARGIN, FRESH_FLOOR)]
     new = [p for p in passed if not p[0].repeats]
     return max(fresh or new or passed, key=lambda p: p[0].rank)
 

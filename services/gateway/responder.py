@@ -356,7 +356,7 @@ class Responder:
         fired = kind == "trigger"
         try:
             return await attempts.ask(self.backend_for(trigger.type), made, check, kind=kind, robot_id=robot_id, deadline=deadline,
-                                      temperatures=self.config.temperatures, max_tokens=self.config.max_tokens,
+                                      temperatures=self.config.reply_temperatures, max_tokens=self.config.max_tokens,
                                       on_text=stream, salvage=lambda: spoken[0] if spoken else "", affinity=trigger.type,
                                       candidates=self.config.fired_candidates if fired else self.config.candidates, more_until=ready_by,
                                       wanted=wanted)

@@ -96,7 +96,7 @@ async def pool(endpoint: str, server: EmbeddedServer | None, per: int, out: Path
                 fired = trigger(kind, id=f"t-pool-{number}", quiz=context(topic=topic, question=question, accepted_answers=[]),
                                 cues=POOL_CUES[number % len(POOL_CUES)] if kind == "struggling" else [])
                 made = responder.prompt_for(fired, "grounded")
-                for temperature in config.temperatures:
+                for temperature in config.reply_temperatures:
                     for _ in range(per):
                         done = await backend.complete(made.messages, temperature=temperature, max_tokens=config.max_tokens,
                                                       timeout=30.0, text=made.text, kind="prepared")
@@ -109,12 +109,15 @@ async def pool(endpoint: str, server: EmbeddedServer | None, per: int, out: Path
     await backend.aclose()
 
 
-def picks(pool_file: Path, labels_file: Path, margins: tuple[float, ...]) -> None:
+def picks(pool_file: Path, labels_file: Path, margins: tuple[float, ...], floors: tuple[float, ...] = (),
+          min_ranks: tuple[float, ...] = ()) -> None:
     """What the pick (``attempts._pick``) says from the candidates of a ``--pool`` run, each raw output checked again by
     this tree's checker: per trigger type, how many said replies fit their moment by the hand labels in
     ``labels_file`` (lines ``yes|no<TAB>type<TAB>text``; "?" for a text not labelled), are near-copies, or fall back.
-    The outputs of one type and topic at the configured temperatures, the i-th of each, are one reply's candidates;
-    while the pick is a near-copy, the next ones at the higher temperatures are its :data:`attempts.FRESH_TRIES`."""
+    The outputs of one type and topic at the configured reply temperatures, the i-th of each, are one reply's candidates;
+    while the pick is a near-copy or none passed, the next ones at the higher temperatures are its
+    :data:`attempts.FRESH_TRIES`. ``margins``, ``floors``, ``min_ranks``: values of ``attempts.FRESH_MARGIN``,
+    ``FRESH_FLOOR`` and ``MIN_RANK`` to compare (each alone, the others as configured)."""
     import collections
     import json
 
@@ -127,25 +130,32 @@ def picks(pool_file: Path, labels_file: Path, margins: tuple[float, ...]) -> Non
         labels[(kind, text)] = fit
     responder = Responder(GatewayConfig(), Backend("http://127.0.0.1:9"))
     examples = responder.voice.example_replies()
-    outputs: dict[tuple[str, str, float], list[attempts.Judged]] = collections.defaultdict(list)
+    outputs: dict[tuple[str, str], list[attempts.Judged]] = collections.defaultdict(list)
     for line in pool_file.read_text(encoding="utf-8").splitlines():
         row = json.loads(line)
         fired = trigger(row["type"], quiz=context(topic=row["topic"], question=POOL_QUESTIONS[row["topic"]], accepted_answers=[]))
-        outputs[(row["type"], row["topic"], row["temperature"])].append(responder.best(fired, row["raw"], [], complete=True))
-    temperatures = responder.config.temperatures
-    print(f"{'margin':>6} {'trigger':<12} {'n':>3} {'fit':>5} {'unfit':>5} {'unlabelled':>10} {'near-copy':>9} {'fallback':>8}")
-    for margin in margins:
-        attempts.FRESH_MARGIN = margin
+        outputs[(row["type"], row["topic"])].append(responder.best(fired, row["raw"], [], complete=True))
+    temperatures = len(responder.config.reply_temperatures)
+    print(f"{'setting':<18} {'trigger':<12} {'n':>3} {'fit':>5} {'unfit':>5} {'unlabelled':>10} {'near-copy':>9} {'fallback':>8}")
+    configured = (attempts.FRESH_MARGIN, attempts.FRESH_FLOOR, attempts.MIN_RANK)
+    settings = ([(m, configured[1], configured[2]) for m in margins] + [(configured[0], f, configured[2]) for f in floors]
+                + [(configured[0], configured[1], r) for r in min_ranks])
+    for setting in settings:
+        attempts.FRESH_MARGIN, attempts.FRESH_FLOOR, attempts.MIN_RANK = setting
+        name = "{}/{}/{}".format(*setting)
         totals = collections.Counter()
         for kind in TRIGGER_TYPES:
             counts = collections.Counter()
             for topic in POOL_QUESTIONS:
-                runs = [outputs[(kind, topic, t)] for t in temperatures]
-                for i in range(min(len(r) for r in runs)):
-                    plan = [r[i] for r in runs] + [r[(i + 1) % len(r)] for r in runs[1:]][:attempts.FRESH_TRIES]
-                    passed = [(j, n) for n, j in enumerate(plan[:len(temperatures)]) if j.ok]
-                    for extra in plan[len(temperatures):]:
-                        if not passed or not attempts._pick(passed)[0].copy:
+                made = outputs[(kind, topic)]
+                per = len(made) // temperatures  # the pool's outputs come temperature by temperature
+                for i in range(per):
+                    plan = [made[t * per + i] for t in range(temperatures)]
+                    plan += [made[t * per + (i + 1) % per] for t in range(1, temperatures)][:attempts.FRESH_TRIES]
+                    plan = [attempts._strong(j) for j in plan]
+                    passed = [(j, n) for n, j in enumerate(plan[:temperatures]) if j.ok]
+                    for extra in plan[temperatures:]:
+                        if passed and not attempts._pick(passed)[0].copy:
                             break
                         if extra.ok:
                             passed.append((extra, len(passed)))
@@ -157,10 +167,10 @@ def picks(pool_file: Path, labels_file: Path, margins: tuple[float, ...]) -> Non
                     counts["copy"] += near_copy(said.text, examples)
                     counts[{"yes": "fit", "no": "unfit"}.get(labels.get((kind, said.text), "?"), "unlabelled")] += 1
             totals.update(counts)
-            print(f"{margin:>6.2f} {kind:<12} {counts['n']:>3} {counts['fit']:>5} {counts['unfit']:>5} {counts['unlabelled']:>10} "
+            print(f"{name:<18} {kind:<12} {counts['n']:>3} {counts['fit']:>5} {counts['unfit']:>5} {counts['unlabelled']:>10} "
                   f"{counts['copy']:>9} {counts['fallback']:>8}")
         n = totals["n"]
-        print(f"{margin:>6.2f} {'all':<12} {n:>3} {totals['fit'] / n:>5.0%} {totals['unfit'] / n:>5.0%} {totals['unlabelled']:>10} "
+        print(f"{name:<18} {'all':<12} {n:>3} {totals['fit'] / n:>5.0%} {totals['unfit'] / n:>5.0%} {totals['unlabelled']:>10} "
               f"{totals['copy'] / n:>9.0%} {totals['fallback'] / n:>8.0%}")
 
 
@@ -171,10 +181,12 @@ if __name__ == "__main__":
     parser.add_argument("--pool", type=int, default=0, metavar="N", help="N raw outputs per type, topic and temperature, checked")
     parser.add_argument("--out", type=Path, default=Path("pool.jsonl"), help="with --pool: where the JSON lines go")
     parser.add_argument("--picks", type=Path, nargs=2, metavar=("POOL", "LABELS"), help="what the pick says from a --pool run")
-    parser.add_argument("--margins", type=float, nargs="+", default=[0.15], help="with --picks: FRESH_MARGIN values to compare")
+    parser.add_argument("--margins", type=float, nargs="*", default=[], help="with --picks: FRESH_MARGIN values to compare")
+    parser.add_argument("--floors", type=float, nargs="*", default=[], help="with --picks: FRESH_FLOOR values to compare")
+    parser.add_argument("--min-ranks", type=float, nargs="*", default=[], help="with --picks: MIN_RANK values to compare")
     args = parser.parse_args()
     if args.picks:
-        picks(args.picks[0], args.picks[1], tuple(args.margins))
+        picks(args.picks[0], args.picks[1], tuple(args.margins) or (0.15,), tuple(args.floors), tuple(args.min_ranks))
     elif args.pool:
         with EmbeddedServer() as server:
             asyncio.run(pool(server.endpoint, server, args.pool, args.out))
