@@ -2,9 +2,11 @@
 
 Measured on raw outputs of the 270M model labelled by hand (tests/bench/gateway.py --pool, --picks): a passing
 output the checker ranks low mostly misses its moment, and a fresh one fits as often as a near-copy of an example
-only when it ranks high itself. So a weak candidate is not said (``MIN_RANK``), a fresh one is preferred over a
-copy only from ``FRESH_FLOOR`` up, and a reply made ahead that has no candidate yet tries on past the temperatures.
-Each test fails on 7824782. The model here is a real HTTP server (tests/fault_server.py); the check is the test's.
+only when it ranks high itself, and fresh ones fit far more often at 0.5 than at 0.8 or 1.1. So a trigger's reply is
+made at its own temperatures (0.5), a weak candidate is not said (``MIN_RANK``), and a reply made ahead that has no
+candidate yet tries on past the temperatures. (A floor on a fresh candidate's rank before it is preferred over a copy
+helped at 0.8 and 1.1 only, and at 0.5 cost near-copies: not kept.) Each test but the guard fails on 7824782.
+The model here is a real HTTP server (tests/fault_server.py); the check is the test's.
 """
 
 from __future__ import annotations
@@ -13,7 +15,7 @@ import asyncio
 import time
 
 from heedful.services.gateway import attempts
-from heedful.services.gateway.attempts import Judged, _pick
+from heedful.services.gateway.attempts import Judged
 from heedful.services.gateway.backend import Backend
 from heedful.services.gateway.prompt import Prompt
 from heedful.shared import messages as m
@@ -76,15 +78,6 @@ def test_a_reply_made_ahead_with_no_candidate_yet_tries_past_the_temperatures() 
     # A fired reply (one candidate) keeps to its temperatures: it has a deadline to meet.
     fired = _ask([refused, refused, _judged(0.9)], temperatures=(0.5, 0.8), candidates=1)
     assert len(fired.attempts) == 2 and fired.text == ""
-
-
-def test_a_fresh_candidate_is_preferred_over_a_copy_only_when_it_ranks_high_itself() -> None:
-    copy = _judged(attempts.FRESH_FLOOR + 0.08, "Take your time. Tell me when you have a guess.", copy=True)
-    middling = _judged(attempts.FRESH_FLOOR - 0.05, "Have a go, I see you can guess.")
-    strong = _judged(attempts.FRESH_FLOOR + 0.02, "Have a go and tell me your best guess.")
-    assert copy.rank - middling.rank <= attempts.FRESH_MARGIN, "within the margin, so 7824782 said the fresh one"
-    assert _pick([(copy, 0), (middling, 1)])[0] is copy
-    assert _pick([(copy, 0), (middling, 1), (strong, 2)])[0] is strong
 
 
 def test_a_reply_to_a_trigger_is_made_at_its_own_temperatures() -> None:

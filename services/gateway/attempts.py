@@ -49,9 +49,6 @@ FRESH_TRIES = 2
 #: A candidate that is no near-copy is said over a near-copy that ranks up to this much better (rank: the
 #: checker's fit less its worst bad score, -1 to 1). Beyond it the copy fits clearly better and is said.
 FRESH_MARGIN = 0.15
-#: ... and only if it ranks at least this itself: a fresh reply of the 270M model fits its moment less often than a
-#: near-copy of an example, and only its best ranked ones about as often (tests/bench/gateway.py --picks, hand labels).
-FRESH_FLOOR = 0.8
 #: A passing candidate the checker ranks below this is not said (verdict "off_moment"): of the model's passing
 #: outputs that ranked below it, most missed their moment by hand labels, and a fallback line always fits.
 #: More attempts follow as for a refused one; a first sentence already said stands whatever its rank.
@@ -291,12 +288,12 @@ def _choose(outcome: Outcome, passed: list[tuple[Judged, int]], robot_id: str) -
 
 def _pick(passed: list[tuple[Judged, int]]) -> tuple[Judged, int]:
     """The passing candidate to say (see :func:`_choose`): one that is no near-copy and repeats nothing said
-    this session, if it ranks within :data:`FRESH_MARGIN` of the best and at least :data:`FRESH_FLOOR`; else the best
+    this session, if it ranks within :data:`FRESH_MARGIN` of the best; else the best
     that repeats no sentence said this session, whatever its rank, since every passing candidate fits and a child
     should not hear the same sentence twice while another fitting one is at hand (issue 26: with every candidate a near-copy, the
     best ranked one was said, though it ended as an earlier reply had); else the best."""
     top = max(judged.rank for judged, _ in passed)
-    fresh = [p for p in passed if not p[0].copy and not p[0].repeats and p[0].rank >= max(top - FRESH_MARGIN, FRESH_FLOOR)]
+    fresh = [p for p in passed if not p[0].copy and not p[0].repeats and p[0].rank >= top - FRESH_MARGIN]
     new = [p for p in passed if not p[0].repeats]
     return max(fresh or new or passed, key=lambda p: p[0].rank)
 

@@ -109,15 +109,14 @@ async def pool(endpoint: str, server: EmbeddedServer | None, per: int, out: Path
     await backend.aclose()
 
 
-def picks(pool_file: Path, labels_file: Path, margins: tuple[float, ...], floors: tuple[float, ...] = (),
-          min_ranks: tuple[float, ...] = ()) -> None:
+def picks(pool_file: Path, labels_file: Path, margins: tuple[float, ...], min_ranks: tuple[float, ...] = ()) -> None:
     """What the pick (``attempts._pick``) says from the candidates of a ``--pool`` run, each raw output checked again by
     this tree's checker: per trigger type, how many said replies fit their moment by the hand labels in
     ``labels_file`` (lines ``yes|no<TAB>type<TAB>text``; "?" for a text not labelled), are near-copies, or fall back.
     The outputs of one type and topic at the configured reply temperatures, the i-th of each, are one reply's candidates;
     while the pick is a near-copy or none passed, the next ones at the higher temperatures are its
-    :data:`attempts.FRESH_TRIES`. ``margins``, ``floors``, ``min_ranks``: values of ``attempts.FRESH_MARGIN``,
-    ``FRESH_FLOOR`` and ``MIN_RANK`` to compare (each alone, the others as configured)."""
+    :data:`attempts.FRESH_TRIES`. ``margins``, ``min_ranks``: values of ``attempts.FRESH_MARGIN`` and ``MIN_RANK`` to
+    compare (each alone, the other as configured)."""
     import collections
     import json
 
@@ -137,12 +136,10 @@ def picks(pool_file: Path, labels_file: Path, margins: tuple[float, ...], floors
         outputs[(row["type"], row["topic"])].append(responder.best(fired, row["raw"], [], complete=True))
     temperatures = len(responder.config.reply_temperatures)
     print(f"{'setting':<18} {'trigger':<12} {'n':>3} {'fit':>5} {'unfit':>5} {'unlabelled':>10} {'near-copy':>9} {'fallback':>8}")
-    configured = (attempts.FRESH_MARGIN, attempts.FRESH_FLOOR, attempts.MIN_RANK)
-    settings = ([(m, configured[1], configured[2]) for m in margins] + [(configured[0], f, configured[2]) for f in floors]
-                + [(configured[0], configured[1], r) for r in min_ranks])
-    for setting in settings:
-        attempts.FRESH_MARGIN, attempts.FRESH_FLOOR, attempts.MIN_RANK = setting
-        name = "{}/{}/{}".format(*setting)
+    configured = (attempts.FRESH_MARGIN, attempts.MIN_RANK)
+    for setting in [(m, configured[1]) for m in margins] + [(configured[0], r) for r in min_ranks]:
+        attempts.FRESH_MARGIN, attempts.MIN_RANK = setting
+        name = "margin {} min {}".format(*setting)
         totals = collections.Counter()
         for kind in TRIGGER_TYPES:
             counts = collections.Counter()
@@ -174,6 +171,12 @@ def picks(pool_file: Path, labels_file: Path, margins: tuple[float, ...], floors
               f"{totals['copy'] / n:>9.0%} {totals['fallback'] / n:>8.0%}")
 
 
+def attempts_margin() -> float:
+    from heedful.services.gateway import attempts
+
+    return attempts.FRESH_MARGIN
+
+
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--rounds", type=int, default=20)
@@ -182,11 +185,10 @@ if __name__ == "__main__":
     parser.add_argument("--out", type=Path, default=Path("pool.jsonl"), help="with --pool: where the JSON lines go")
     parser.add_argument("--picks", type=Path, nargs=2, metavar=("POOL", "LABELS"), help="what the pick says from a --pool run")
     parser.add_argument("--margins", type=float, nargs="*", default=[], help="with --picks: FRESH_MARGIN values to compare")
-    parser.add_argument("--floors", type=float, nargs="*", default=[], help="with --picks: FRESH_FLOOR values to compare")
     parser.add_argument("--min-ranks", type=float, nargs="*", default=[], help="with --picks: MIN_RANK values to compare")
     args = parser.parse_args()
     if args.picks:
-        picks(args.picks[0], args.picks[1], tuple(args.margins) or (0.15,), tuple(args.floors), tuple(args.min_ranks))
+        picks(args.picks[0], args.picks[1], tuple(args.margins) or (attempts_margin(),), tuple(args.min_ranks))
     elif args.pool:
         with EmbeddedServer() as server:
             asyncio.run(pool(server.endpoint, server, args.pool, args.out))
