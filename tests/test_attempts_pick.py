@@ -87,7 +87,7 @@ def test_a_reply_to_a_trigger_is_made_at_its_own_temperatures() -> None:
     from heedful.services.gateway.responder import Responder
     from tests.samples import trigger
 
-    assert GatewayConfig().reply_temperatures == (0.5, 0.5, 0.5) and GatewayConfig().temperatures == (0.5, 0.8, 1.1)
+    assert GatewayConfig().reply_temperatures == (0.5,) * 5 and GatewayConfig().temperatures == (0.5, 0.8, 1.1)
     server = FaultServer("field_name")  # every output refused: one attempt per temperature, then a fallback
     config = GatewayConfig(strategy="fewshot_chat", reply_temperatures=(0.3, 0.4), temperatures=(0.9, 1.0), deadline_sec=20)
 

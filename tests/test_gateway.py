@@ -192,7 +192,8 @@ def test_the_candidate_said_is_marked_when_a_later_one_was_refused() -> None:
     server.script = ["ok", "answer", "answer"]
     try:
         response = respond(server.endpoint, trigger("no_answer", quiz=context(accepted_answers=["12"])),
-                           GatewayConfig(candidates=3, deadline_sec=30), kind="prepared", record=False, ready_by_sec=30)
+                           GatewayConfig(candidates=3, reply_temperatures=(0.5, 0.8, 1.1), deadline_sec=30), kind="prepared",
+                           record=False, ready_by_sec=30)
     finally:
         server.close()
     assert not response.fallback_used and response.text == response.attempts[0].raw.strip()

@@ -63,16 +63,19 @@ class GatewayConfig(Settings, frozen=True, kw_only=True):
     #: embedded gemma-3-270m's first attempt fitted the moment more often at 0.5
     #: (hand labels in issue 15's note), and the later ones still vary the reply.
     temperatures: Annotated[tuple[Annotated[float, Meta(ge=0, le=2)], ...], Meta(min_length=1, max_length=5)] = (0.5, 0.8, 1.1)
-    #: The same for a reply to a trigger (issue 26), one attempt each: at 0.5 every time. On raw outputs of the
-    #: embedded gemma-3-270m labelled by hand (tests/bench/gateway.py --pool, --picks: 648 outputs, 430 distinct passing
-    #: texts), the reply picked from three fitted its moment 93% of the time at 0.5 (fallbacks included), against 75% at
-    #: 0.5, 0.8, 1.1 and about 60% at 0.8 or 1.1 alone; the price is more near-copies of an example (56% against 38%).
-    #: The tutor's answers keep ``temperatures``.
-    reply_temperatures: Annotated[tuple[Annotated[float, Meta(ge=0, le=2)], ...], Meta(min_length=1, max_length=5)] = (0.5, 0.5, 0.5)
+    #: The same for a reply to a trigger (issue 26), one attempt each: at 0.5 every time, five at most (a reply made
+    #: ahead collects up to ``candidates``). On raw outputs of the embedded gemma-3-270m labelled by hand
+    #: (tests/bench/gateway.py --pool, --picks: pools A and B, 648 outputs at 0.5, 0.8 and 1.1), the reply picked from
+    #: three fitted its moment 93% of the time at 0.5 (fallbacks included), against 75% at 0.5, 0.8, 1.1 and about 60%
+    #: at 0.8 or 1.1 alone; the price is more near-copies of an example (56% against 38%). The tutor's answers keep
+    #: ``temperatures``.
+    reply_temperatures: Annotated[tuple[Annotated[float, Meta(ge=0, le=2)], ...], Meta(min_length=1, max_length=5)] = (0.5,) * 5
     max_tokens: Annotated[int, Meta(ge=8, le=512)] = 60
     #: Best of several (issue 26): passing outputs to collect, time allowing, before saying the one
-    #: the checker ranks best: for replies prepared ahead (which have seconds to spare) ...
-    candidates: Annotated[int, Meta(ge=1, le=5)] = 3
+    #: the checker ranks best: for replies prepared ahead (which have seconds to spare; five: on pool C, 324 outputs
+    #: at 0.5, the more candidates, the more often one that is no near-copy ranks about as well as the best, at the
+    #: same fit: 3, fit 93% and near-copies 52%; 5, 93% and 42%, by resampling its nine outputs per moment) ...
+    candidates: Annotated[int, Meta(ge=1, le=5)] = 5
     #: ... and for fired triggers, where each extra one costs a whole attempt before the robot speaks
     #: (1: the first that passes; a GPU host can afford 2 within the deadline).
     fired_candidates: Annotated[int, Meta(ge=1, le=5)] = 1
