@@ -7,6 +7,17 @@ overhead (end-to-end time minus time spent waiting on the backend) at p50 and
 p99, the fallback share, time to first token and time to a validated
 response. The backend is one CPU model server, so many robots queue on it;
 the overhead figure is what the gateway adds on top.
+
+    ./run bench gateway --pool 3 --out pool.jsonl        # raw outputs per type, topic and temperature, checked
+    ./run bench gateway --picks POOL LABELS [--margins ...] [--min-ranks ...]
+
+``--picks`` replays the pick over a pool against hand labels (issue 26): how many
+said replies fit their moment, are near-copies of an example, or fall back. Kept
+here: ``gateway_pool_a.jsonl`` and ``_b`` (made at 0.5, 0.8, 1.1 on 7824782's
+prompt; the pick's changes were chosen on them: in-sample), ``_c`` (made at 0.5
+after the choice, labelled before any replay: out of set for it, one labeller),
+and ``gateway_pool_labels.tsv`` (``yes|no<TAB>type<TAB>text``, a strict reading:
+a reply that ignores the moment, invents, rambles or does the sum does not fit).
 """
 
 from __future__ import annotations
