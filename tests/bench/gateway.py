@@ -107,7 +107,7 @@ async def pool(endpoint: str, server: EmbeddedServer | None, per: int, out: Path
                 fired = trigger(kind, id=f"t-pool-{number}", quiz=context(topic=topic, question=question, accepted_answers=[]),
                                 cues=POOL_CUES[number % len(POOL_CUES)] if kind == "struggling" else [])
                 made = responder.prompt_for(fired, "grounded")
-                for temperature in config.reply_temperatures:
+                for temperature in config.reply_temperatures[:3]:
                     for _ in range(per):
                         done = await backend.complete(made.messages, temperature=temperature, max_tokens=config.max_tokens,
                                                       timeout=30.0, text=made.text, kind="prepared")
@@ -120,11 +120,12 @@ async def pool(endpoint: str, server: EmbeddedServer | None, per: int, out: Path
     await backend.aclose()
 
 
-def picks(pool_file: Path, labels_file: Path, margins: tuple[float, ...], min_ranks: tuple[float, ...] = ()) -> None:
+def picks(pool_file: Path, labels_file: Path, margins: tuple[float, ...], min_ranks: tuple[float, ...] = (),
+          temperatures: int = 3) -> None:
     """What the pick (``attempts._pick``) says from the candidates of a ``--pool`` run, each raw output checked again by
     this tree's checker: per trigger type, how many said replies fit their moment by the hand labels in
     ``labels_file`` (lines ``yes|no<TAB>type<TAB>text``; "?" for a text not labelled), are near-copies, or fall back.
-    The outputs of one type and topic at the configured reply temperatures, the i-th of each, are one reply's candidates;
+    The outputs of one type and topic at the pool's ``temperatures`` (its runs), the i-th of each, are one reply's candidates;
     while the pick is a near-copy or none passed, the next ones at the higher temperatures are its
     :data:`attempts.FRESH_TRIES`. ``margins``, ``min_ranks``: values of ``attempts.FRESH_MARGIN`` and ``MIN_RANK`` to
     compare (each alone, the other as configured)."""
@@ -145,7 +146,6 @@ def picks(pool_file: Path, labels_file: Path, margins: tuple[float, ...], min_ra
         row = json.loads(line)
         fired = trigger(row["type"], quiz=context(topic=row["topic"], question=POOL_QUESTIONS[row["topic"]], accepted_answers=[]))
         outputs[(row["type"], row["topic"])].append(responder.best(fired, row["raw"], [], complete=True))
-    temperatures = len(responder.config.reply_temperatures)
     print(f"{'setting':<18} {'trigger':<12} {'n':>3} {'fit':>5} {'unfit':>5} {'unlabelled':>10} {'near-copy':>9} {'fallback':>8}")
     configured = (attempts.FRESH_MARGIN, attempts.MIN_RANK)
     for setting in [(m, configured[1]) for m in margins] + [(configured[0], r) for r in min_ranks]:
@@ -192,14 +192,15 @@ if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--rounds", type=int, default=20)
     parser.add_argument("--endpoint", help="an already running server (default: start the embedded one)")
-    parser.add_argument("--pool", type=int, default=0, metavar="N", help="N raw outputs per type, topic and temperature, checked")
+    parser.add_argument("--pool", type=int, default=0, metavar="N", help="N raw outputs per type, topic and reply temperature")
     parser.add_argument("--out", type=Path, default=Path("pool.jsonl"), help="with --pool: where the JSON lines go")
     parser.add_argument("--picks", type=Path, nargs=2, metavar=("POOL", "LABELS"), help="what the pick says from a --pool run")
     parser.add_argument("--margins", type=float, nargs="*", default=[], help="with --picks: FRESH_MARGIN values to compare")
+    parser.add_argument("--runs", type=int, default=3, help="with --picks: the pool's runs per type and topic (its temperatures)")
     parser.add_argument("--min-ranks", type=float, nargs="*", default=[], help="with --picks: MIN_RANK values to compare")
     args = parser.parse_args()
     if args.picks:
-        picks(args.picks[0], args.picks[1], tuple(args.margins) or (attempts_margin(),), tuple(args.min_ranks))
+        picks(args.picks[0], args.picks[1], tuple(args.margins) or (attempts_margin(),), tuple(args.min_ranks), args.runs)
     elif args.pool:
         with EmbeddedServer() as server:
             asyncio.run(pool(server.endpoint, server, args.pool, args.out))
