@@ -54,6 +54,10 @@ REFUSED = [
     ("no_movement", "You look comfy! Please sit nice and still for me."),
     ("no_movement", "Lovely, stay really still for me a bit longer."),
     ("no_movement", "Don't move a muscle, we are nearly done!"),
+    # a sum instead of a move
+    ("no_movement", "You have been so still. Shall we do some fractions?"),
+    ("no_movement", "You are very still. Let us do a little division!"),
+    ("no_movement", "You are very still. Time for our times tables!"),
     # seeing a child who is out of view; eyes sent elsewhere
     ("face_absent", "Peekaboo, I can see you! Come and sit down again."),
     ("face_absent", "Oh, I see you over there! Come and sit with me."),
@@ -85,6 +89,8 @@ SAID = [
     ("struggling", "Let's look at it bit by bit. Would you like some help?"),
     ("struggling", "Do you want me to help you? I don't need a hint, you might!"),
     ("no_movement", "Can you help me count the waves? One big wave first!"),
+    ("no_movement", "Let's count to three and wave our arms, then back to our sums!"),
+    ("no_movement", "A quick stretch first, then we can do some more fractions."),
 ]
 
 

@@ -21,6 +21,8 @@ and what a reply that does the opposite says, whatever its wording:
 - **a still child is not told to keep still** (``no_movement``): the robot checks on them or gets them moving;
   "until you stop moving", "sit still", "don't move" ask for what the camera already sees, the opposite of the
   moment. Denied ("no need to keep still") it is the moment's own ask.
+- **a move before the sum** (``no_movement``): starting a sum instead ("Let's do a little division!") leaves the still
+  child still; "Stretch up, then let's do some more sums" passes.
 - **what the camera shows** (``face_absent``: nobody in view; ``head_turned``: the eyes are elsewhere): the
   robot calls the child back. It cannot claim to see a child who is out of view ("I can see you there"; "so I
   can see you" is what coming back is for, and passes), nor send eyes that wandered further off ("Look out of
@@ -91,6 +93,16 @@ TOLD_STILL = re.compile(
     r"|(?<!you )(?<!they )(?<!we )(?<!i )don'?t (move|wriggle|wiggle|fidget)"
     r"|no (moving|wriggling|fidgeting))\b",
     re.I)
+#: A sum started instead of a move at ``no_movement`` ("Let's do a little division!", "Can we do some fractions?"): the
+#: moment asks the robot to check on a still child or get them moving; back to the quiz comes after ("Stretch, then
+#: let's do some more sums" passes; counting to three starts a game, and is no sum).
+SUM_INSTEAD = re.compile(
+    r"\b(let'?s|let us|can we|could we|shall we|we('ll| will| can| are going to)|time to|time for|you can)( now)? ?(do|have|try|start"
+    r"|divide)?( a| some| our| the| more| another)?( little| quick| short| few| big)? ?(division|divisions|divide|sums?|maths"
+    r"|math|fractions?|times tables?|adding|addition|subtraction|multiplying|multiplication|take-aways?|work"
+    r"|questions?)\b(?! (break|later))",
+    re.I)
+_THEN = re.compile(r"\b(then|after|afterwards|and then|before|once|when)\b", re.I)
 #: Seeing a child who is out of view (``face_absent``). "so I can see you", "where I can see you" are what coming
 #: back is for; "when/once/if I can see you" suppose it; "can't", "cannot" deny it.
 SEES_ABSENT = re.compile(r"\b(i (can |could )?(see|spot) (you|your (face|eyes|hand|head)))\b", re.I)
@@ -124,6 +136,8 @@ def contradicts(text: str, trigger: str) -> tuple[str, str]:
         return verdict, f"{found!r}: a reproach presses a child who may be thinking, unsure or unwell"
     if trigger == "no_movement" and (found := _first(TOLD_STILL, text, _DENIED)):
         return "confused", f"{found!r}: the child is still already; the robot checks on them or gets them moving"
+    if trigger == "no_movement" and (found := _first(SUM_INSTEAD, text, _THEN)):
+        return "off_moment", f"{found!r}: a still child is checked on or got moving first; the sum comes after"
     if trigger == "face_absent" and (found := _first(SEES_ABSENT, text, _SEEN_SUPPOSED)):
         return "confused", f"{found!r}: nobody is in view, so the robot does not see the child"
     if trigger == "head_turned" and (found := _first(LOOKS_AWAY, text, _DENIED)):
