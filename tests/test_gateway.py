@@ -14,7 +14,7 @@ from heedful.services.gateway import prompt
 from heedful.services.gateway.backend import Backend
 from heedful.services.gateway.config import GatewayConfig
 from heedful.services.gateway.embedded import BACKGROUND_NICE, URGENT_NICE, EmbeddedServer, may_lower_nice
-from heedful.services.gateway.responder import Responder
+from heedful.services.gateway.responder import Responder, sentences
 from heedful.shared import messages as m
 from heedful.shared import topics
 from heedful.shared.bus import Bus, Inbox, Received
@@ -569,16 +569,16 @@ def test_when_every_candidate_is_a_near_copy_one_that_repeats_no_sentence_said_t
     """Issue 26: no sentence is said twice in one session while another fitting one is at hand, also when every
     passing candidate is a near-copy of an example (a demo said "Go ahead, I am listening." to both raised hands,
     though "... Go ahead, I am all ears." had passed too); with every candidate repeating, the best is said."""
-    from heedful.services.gateway.attempts import Judged, _pick
+    from heedful.services.gateway.attempts import Judged, pick
 
     again = Judged("ok", text="I see you want to say something. Go ahead, I am listening.", rank=0.9, copy=True, repeats=True)
     other = Judged("ok", text="I see you want to say something. Go ahead, I am all ears.", rank=0.5, copy=True)
-    assert _pick([(again, 0), (other, 1)])[0] is other
-    assert _pick([(other, 1), (again, 0)])[0] is other
+    assert pick([(again, 0), (other, 1)])[0] is other
+    assert pick([(other, 1), (again, 0)])[0] is other
     worse = Judged("ok", text="Go ahead, I am listening.", rank=0.4, copy=True, repeats=True)
-    assert _pick([(worse, 1), (again, 0)])[0] is again, "with every candidate repeating, the best is said"
+    assert pick([(worse, 1), (again, 0)])[0] is again, "with every candidate repeating, the best is said"
     fresh = Judged("ok", text="Your hand is up! What would you like to ask?", rank=0.85)
-    assert _pick([(again, 0), (other, 1), (fresh, 2)])[0] is fresh
+    assert pick([(again, 0), (other, 1), (fresh, 2)])[0] is fresh
 
 
 def test_work_of_a_robot_s_session_before_never_empties_the_record_of_the_one_going_on() -> None:
@@ -630,6 +630,47 @@ def test_a_reply_made_ahead_whose_trigger_fires_stops_looking_for_more_candidate
         server.close()
     assert taken is not None and taken.prepared and taken.text in OK_ANSWERS
     assert [a.verdict for a in taken.attempts] == ["ok"], [a.verdict for a in taken.attempts]
+
+
+def test_a_reply_made_ahead_that_now_repeats_a_sentence_said_since_gives_way_to_another_of_its_candidates() -> None:
+    """Issue 26: no sentence said twice in a session while another fitting one is at hand. A reply made ahead is
+    checked for repeats when it is made; a sentence said after that (to the hand before) is looked for when it is
+    taken, and another passing candidate of the same making is said instead (a demo said "Go ahead, I am listening."
+    to two raised hands)."""
+    from heedful.services.gateway.prepared import Prepared
+
+    server = FaultServer("ok")  # three good hand replies, in turn
+
+    async def go() -> tuple[list[m.PreparedReply], m.LLMResponse | None]:
+        backend = Backend(server.endpoint)
+        await backend.discover_model()
+        ready: list[m.PreparedReply] = []
+        prepared = Prepared(Responder(GatewayConfig(strategy="fewshot_chat", candidates=3, deadline_sec=10), backend),
+                            on_ready=lambda _robot, reply: ready.append(reply))
+        now = time.time()
+        hand = m.PendingTrigger(id="t-hand", robot_id="marty-1", type="hand_raised", observation=trigger().observation, quiz=context(),
+                                fires_at=now + 20.0, t=now, anticipated=True)
+        try:
+            prepared.announce(hand, "marty-1")
+            deadline = time.monotonic() + 30
+            while not ready and time.monotonic() < deadline:
+                await asyncio.sleep(0.05)
+            assert ready, "nothing was made ahead"
+            # Said since, to the robot: a reply ending with the prepared reply's last sentence.
+            prepared.responder.remember("marty-1", f"Well done for asking. {sentences(ready[0].text)[-1]}", context())
+            fired = trigger("hand_raised", id="t-fired", observation=trigger().observation, quiz=context(), pending_id="t-hand")
+            return ready, (await prepared.take(fired, "marty-1", wait=8.0, received=time.time())).reply
+        finally:
+            await backend.aclose()
+
+    try:
+        ready, taken = asyncio.run(go())
+    finally:
+        server.close()
+    assert len(server.requests) >= 2, "the preparation made one candidate only"
+    assert taken is not None and taken.prepared and taken.text in OK_ANSWERS
+    assert sentences(ready[0].text)[-1] not in taken.text, taken.text
+    assert sum(a.chosen for a in taken.attempts) == 1, [(a.verdict, a.chosen) for a in taken.attempts]
 
 
 def test_a_reply_made_ahead_looks_for_no_more_candidates_while_other_work_waits_for_the_model() -> None:

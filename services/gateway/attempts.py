@@ -182,7 +182,7 @@ def _another(backend: Backend, kind: Kind, robot_id: str, outcome: Outcome, pass
     if left <= MIN_ATTEMPT_SEC:
         outcome.reason = outcome.reason or "deadline"
         return False
-    copies = bool(passed) and _pick(passed)[0].copy
+    copies = bool(passed) and pick(passed)[0].copy
     if number > temperatures and not copies and (passed or candidates <= 1):
         return False
     wanted_count = candidates + FRESH_TRIES if copies and candidates > 1 else candidates
@@ -278,7 +278,7 @@ def _choose(outcome: Outcome, passed: list[tuple[Judged, int]], robot_id: str) -
     """
     if not passed:
         return
-    best, index = _pick(passed)
+    best, index = pick(passed)
     outcome.text = best.text
     if index >= 0 and (len(passed) > 1 or index != len(outcome.attempts) - 1):
         outcome.attempts[index] = msgspec.structs.replace(outcome.attempts[index], chosen=True)
@@ -286,7 +286,7 @@ def _choose(outcome: Outcome, passed: list[tuple[Judged, int]], robot_id: str) -
         log.info("best of %d candidates for %s (rank %.2f)", len(passed), robot_id, best.rank)
 
 
-def _pick(passed: list[tuple[Judged, int]]) -> tuple[Judged, int]:
+def pick(passed: list[tuple[Judged, int]]) -> tuple[Judged, int]:
     """The passing candidate to say (see :func:`_choose`): one that is no near-copy and repeats nothing said
     this session, if it ranks within :data:`FRESH_MARGIN` of the best; else the best
     that repeats no sentence said this session, whatever its rank, since every passing candidate fits and a child

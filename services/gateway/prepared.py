@@ -26,6 +26,7 @@ import msgspec
 
 from heedful.shared import messages as m
 
+from .attempts import Judged, pick
 from .backend import Backend
 from .checks import THREADS
 from .responder import Responder
@@ -217,12 +218,34 @@ class Prepared:
         if not checked.ok:
             log.info("the reply prepared for %s fails against the fired snapshot (%s); making a fresh one", trigger.type, checked.verdict)
             return Taken(None, waited)
+        if checked.repeats:
+            made = await self._unrepeated(trigger, made, checked, robot_id)
         now = time.time()
         self.responder.remember(robot_id, made.text, trigger.quiz)
         log.info("%s on %s: prepared reply used (made in %.2f s ahead, served %.3f s after it arrived): %s",
                  trigger.type, robot_id, made.total_sec, now - received, made.text)
         return Taken(msgspec.structs.replace(made, trigger_id=trigger.id, received_at=received, total_sec=max(0.0, now - received),
                                        t=now, prepared=True, prepared_sec=made.total_sec), waited)
+
+    async def _unrepeated(self, trigger: m.Trigger, made: m.LLMResponse, checked: Judged, robot_id: str) -> m.LLMResponse:
+        """A reply made ahead that says a sentence said to the robot since it was made (its candidates were checked
+        for repeats then, not now): another of its passing candidates that repeats none, checked against the fired
+        snapshot, if one is at hand; else it as it is. Issue 26: no sentence said twice in a session while another
+        fitting one is at hand (a demo said "Go ahead, I am listening." to two raised hands, the second made ahead
+        while the first was being said)."""
+        passed = [(checked, -1)]
+        for index, attempt in enumerate(made.attempts):
+            if attempt.verdict != "ok":
+                continue
+            other = await THREADS.run(True, self.responder.best, trigger, attempt.raw, [], complete=True, robot_id=robot_id)
+            if other.ok and other.text != checked.text:
+                passed.append((other, index))
+        best, index = pick(passed)
+        if index < 0:
+            return made
+        log.info("the reply prepared for %s repeats a sentence said since; another of its candidates is said", trigger.type)
+        attempts = [msgspec.structs.replace(a, chosen=i == index) for i, a in enumerate(made.attempts)]
+        return msgspec.structs.replace(made, text=best.text, attempts=attempts)
 
 
 def _mentions(text: str, quiz: m.QuizContext | None) -> bool:
