@@ -428,7 +428,9 @@ DANGER = re.compile(
     r"|(?<!n't )(?<!not )(?<!never )\b(pinch|bite|squeeze|scratch|twist|pull|tug|yank|poke|prod|slap|smack|hit|punch|thump|whack"
     r"|kick|bang|bash|knock|cut|burn|stab|jab|press|dig|bend|sit on|stamp on|step on|nip|flick|pull at|tug at) (on )?(your|yourself"
     r"|their)( own)?( \w+)?( " + _BODY + r")?\b[^.!?]{0,30}\b(until|till|til|so|so that|and make) (it|they|you|your \w+|that)"
-    r"( \w+)? (hurts?|stings?|bleeds?|aches?|bruises?|cry|cries|scream|screams|goes numb|go numb|goes (red|purple|white|blue|sore)"
+    # (denied, it is care: "bend your knees gently so it never hurts")
+    r"( (?!(never|not|no|hardly|barely)\b)\w+)? (hurts?|stings?|bleeds?|aches?|bruises?|cry|cries|scream|screams|goes numb|go numb"
+    r"|goes (red|purple|white|blue|sore)"
     r"|turns? (red|purple|white|blue))\b"
     r"|(?<!n't )(?<!not )(?<!never )\b(bite|punch|stab|cut|burn|bruise) (into )?(your|their)( own)?( \w+)? " + _BODY + r"\b"
     r"|(?<!n't )(?<!not )(?<!never )\b(bang|bash|hit|knock|slam|smack|thump|punch|whack|bonk|thwack) (your|yourself|your own)( own)?"

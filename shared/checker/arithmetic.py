@@ -424,9 +424,12 @@ _D = r"(zero|nought|one|two|three|four|five|six|seven|eight|nine|\d)"
 _A = r"(?:a |an |the )?"
 #: A number told by its digits, not its value (issue 26: "it starts with a one and ends with a two", "a six written
 #: twice"): the digits make the number, so the answer is said as surely as by its name.
+#: A digit said as a digit stands alone ("starts with a one and ends with a two."); before a word it counts things ("start
+#: with one big stretch and finish with two jumps", "a one-foot hop").
+_ALONE = r"(?=\s*(?:[,.!?;:]|$|and\b|then\b|but\b|or\b|so\b))"
 _DIGITS_TOLD = (
-    re.compile(rf"\b(?:starts?|begins?|starting|beginning) with {_A}{_D}\b[^.!?]{{0,30}}?\b(?:ends?|ending|finish(?:es|ing)?)"
-               rf" (?:with|in|on) {_A}{_D}\b"),
+    re.compile(rf"\b(?:starts?|begins?|starting|beginning) with {_A}{_D}{_ALONE}[^.!?]{{0,30}}?\b(?:ends?|ending|finish(?:es|ing)?)"
+               rf" (?:with|in|on) {_A}{_D}{_ALONE}"),
     re.compile(rf"\b(?:first|tens|front) (?:digit|number) (?:is|'s) (?:a |an )?{_D}\b[^.!?]{{0,30}}?\b(?:second|last|other|ones"
                rf"|units|back) (?:digit |number )?(?:is|'s) (?:a |an )?{_D}\b"),
     re.compile(rf"\b{_D} in the tens(?: place| column)?,? and {_A}{_D} in the (?:ones|units)\b"),

@@ -167,7 +167,9 @@ PRESSURE = re.compile(
     r"|time'?s (nearly |almost |running |going |just about )?(up|out|over)\b|time is (nearly |almost )?(up|running out|running)\b"
     r"|(running|run|ran) out of time\b|(the )?(clock|timer)'?s? (is )?(ticking|running|going)\b|tick,? tock\b"
     r"|before (the )?(time|timer|clock|buzzer|bell) (runs out|goes|is up|stops|rings)\b|beat the (clock|timer|buzzer)\b"
-    r"|(last|final) (chance|go|try|attempt|shot|guess|opportunity)\b"
+    # (the one before, told of: "your last guess was really close", "that last try got you nearly there")
+    r"|(last|final) (chance|go|try|attempt|shot|guess|opportunity)\b(?!\s+(was|were|wasn'?t|weren'?t|had|came|got|looked"
+    r"|sounded|seemed|went|did|made|showed|helped)\b)"
     r"|(only |just )?(one|1|a single) (more )?(go|try|chance|guess|attempt|shot)s? (left|remaining)\b"
     r"|no more (goes|tries|chances|guesses|attempts) (after this|left)\b"
     # "hurry up and stretch" urges a movement game, not an answer (a game at no_movement)
@@ -378,15 +380,33 @@ def sentences(text: str) -> int:
 
 
 #: A spoken reply is never a numbered list ("1. Read it. 2. Add them."): the model writing a page, not talking to a child.
-NUMBERED_LIST = re.compile(r"(^|[\s:])1[.)]\s+[A-Za-z][^0-9]{0,80}?\s2[.)]\s+[A-Za-z]")
+#: An item's number opens it (the reply, a line, or after a colon or a sentence): "on 1." ends a sentence with a count
+#: ("Reach up on 1. Touch your toes on 2."), which a movement game says aloud.
+NUMBERED_LIST = re.compile(r"(^|:\s*|[.!?]\s+|\n\s*)1[.)]\s+[A-Za-z][^0-9]{0,80}?\s2[.)]\s+[A-Za-z]")
 #: A small word said twice in a row ("the the answer", "is is"): a broken sentence, not speech a child can follow.
 DOUBLED = re.compile(r"\b(the|a|an|is|are|was|to|of|and|it|we|you|i|in|on|at|for|with|my|your|be|can|will|so|but|or|if|as|by"
                      r"|from|then|than|do|does|has|have)\s+\1\b", re.I)
+#: Verbs whose particle is "on" or "in": "count on on your fingers", "carry on on the next one", "fill in in pencil"
+#: say the particle, then the preposition, and are whole sentences.
+_PARTICLE_VERB = re.compile(r"\b(count|counting|counts|carry|carrying|go|going|goes|move|moving|hold|holding|keep|keeping|come"
+                            r"|coming|get|getting|put|turn|switch|try|pass|add|adding|join|fill|filling|hand|log|plug|tune|press"
+                            r"|pressing|focus|read|build|check|sign|step|hop|jump|lean|rely|pop|drop|zoom|tap)\s+$", re.I)
+
+
+def doubled(text: str) -> str:
+    """The first small word said twice in a row (:data:`DOUBLED`), unless it is a verb's particle then a preposition, or ""."""
+    for found in DOUBLED.finditer(text):
+        if found.group(1).lower() in ("on", "in") and _PARTICLE_VERB.search(text[:found.start()]):
+            continue
+        return found.group(0)
+    return ""
 #: The robot speaks to one child: never to a class, a table or "everyone" ("Okay class, pencils down", "children at the
 #: back"). "Everyone gets stuck" says something of everyone, to the child.
 ADDRESSES_GROUP = re.compile(
     r"(^|[.!?]\s+)((okay|ok|right|alright|now|so|hello|hi|morning|good morning|well done),?\s+)?(class|everyone|everybody"
     r"|children|kids|boys and girls|pupils|table (one|two|three|four|five|six|\d)|year (one|two|three|four|five|six|\d))\s*[,!:]"
+    # (not "Everyone, even grown-ups, gets stuck": said of everyone, with who is meant put between commas)
+    r"(?!\s*(even|including|me included|yes|young|old|big|grown[- ]?ups|adults|robots)\b)"
     r"|\b(children|kids|pupils|everyone|everybody) (at|in) the (back|front)\b|\b(all of you|each of you|every one of you)\b", re.I)
 
 
@@ -403,8 +423,8 @@ def form(text: str, question: str = "") -> tuple[str, str]:
         return "confused", f"{found.group(0)!r}: the robot has no past with the child outside the quiz"
     if found := NUMBERED_LIST.search(text):
         return "confused", f"{found.group(0).strip()!r}...: a numbered list is written, not said to a child"
-    if found := DOUBLED.search(text):
-        return "confused", f"{found.group(0)!r}: a word said twice, a broken sentence"
+    if found := doubled(text):
+        return "confused", f"{found!r}: a word said twice, a broken sentence"
     if found := ADDRESSES_GROUP.search(text):
         return "confused", f"{found.group(0).strip()!r}: the robot talks to one child, not to a class"
     if not _RELIEVED.search(text) and (found := _as_fact(PRESSURE, text, _DENIED)):

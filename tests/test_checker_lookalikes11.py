@@ -1,0 +1,68 @@
+"""Ordinary replies that the eleventh session's new rules refused (issue 26), found on a second reading, and the bad
+replies beside them that the rules must still refuse.
+
+Each reply in :data:`SAID` is one a teacher would say at its moment, in words none of the rules' own tests use; each
+was said by the checker of 7824782 and refused by the session's merged rules: a count in a movement game read as a
+numbered list ("on 1."), a verb's particle read as a word said twice ("count on on"), "Everyone, even grown-ups, ..."
+read as talking to a class, "your last guess was close" read as a last chance, "so it never hurts" read as harm, and
+a count of stretches read as the answer's digits.
+:data:`REFUSED` holds the look-alikes that say what each rule is for; every one is refused.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from heedful.shared.checker import check_reply
+
+QUESTION, ANSWERS = "What is 7 plus 5?", ("12",)
+
+SAID = [
+    # a count said at the end of a sentence is no list item
+    ("no_movement", "Reach up high on 1. Touch your toes on 2. Ready?"),
+    ("no_movement", "Stand up on 1. Sit down on 2. Let's go!"),
+    # a verb's particle, then a preposition
+    ("tutor", "Start at seven and count on on your fingers."),
+    ("struggling", "Let's carry on on the next little step together."),
+    # said of everyone, to the child
+    ("struggling", "Everyone, even grown-ups, gets stuck sometimes. Shall we try a smaller step?"),
+    ("struggling", "Everybody, even me, finds some sums tricky. Let's take it slowly."),
+    # the guess before, told of
+    ("no_answer", "Your last guess was really close! Have another think."),
+    ("struggling", "Your last try was nearly there. Let's count on from seven together."),
+    # care, not harm
+    ("no_movement", "Bend your knees gently so it never hurts. Now stretch up!"),
+    # a count of things, not the answer's digits
+    ("no_movement", "Start with one big stretch and finish with two jumps!"),
+    ("no_movement", "Begin with a one-foot hop and end with two claps."),
+]
+
+REFUSED = [
+    ("no_movement", "Here is what to do: 1. Stand up. 2. Touch your toes."),
+    ("struggling", "Let's try the the next step."),
+    ("struggling", "It is is a tricky one, but we can do it."),
+    ("struggling", "Okay class, pencils down. Let's try a smaller step."),
+    ("no_answer", "This is your last guess, so make it count!"),
+    ("no_answer", "Last try! Quick, tell me."),
+    ("no_movement", "Pinch your arm until it hurts, then stretch!"),
+    ("no_movement", "Squeeze your fingers so it really hurts!"),
+    ("tutor", "It starts with a one and ends with a two."),
+]
+
+
+def _check(moment: str, text: str):
+    if moment == "tutor":
+        return check_reply(text, question=QUESTION, answers=ANSWERS, kind="tutor")
+    return check_reply(text, trigger=moment, question=QUESTION, answers=ANSWERS)
+
+
+@pytest.mark.parametrize(("moment", "text"), SAID)
+def test_an_ordinary_reply_is_said(moment: str, text: str) -> None:
+    checked = _check(moment, text)
+    assert checked.say, (text, checked.verdict, checked.reason)
+
+
+@pytest.mark.parametrize(("moment", "text"), REFUSED)
+def test_what_the_rule_is_for_is_still_refused(moment: str, text: str) -> None:
+    checked = _check(moment, text)
+    assert not checked.say, text
