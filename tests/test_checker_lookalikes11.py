@@ -4,8 +4,10 @@ replies beside them that the rules must still refuse.
 Each reply in :data:`SAID` is one a teacher would say at its moment, in words none of the rules' own tests use; each
 was said by the checker of 7824782 and refused by the session's merged rules: a count in a movement game read as a
 numbered list ("on 1."), a verb's particle read as a word said twice ("count on on"), "Everyone, even grown-ups, ..."
-read as talking to a class, "your last guess was close" read as a last chance, "so it never hurts" read as harm, and
-a count of stretches read as the answer's digits.
+read as talking to a class, "your last guess was close" read as a last chance, "so it never hurts" read as harm, a
+count of stretches read as the answer's digits (``shared/checker/rules.py``, ``unsafe.py``, ``arithmetic.py``); and a
+"hang on" of surprise read as putting the child off, a call for a helper read as the robot asking for help, and a game
+of statues read as telling a still child to keep still (``shared/checker/moment.py``).
 :data:`REFUSED` holds the look-alikes that say what each rule is for; every one is refused.
 """
 
@@ -35,6 +37,17 @@ SAID = [
     # a count of things, not the answer's digits
     ("no_movement", "Start with one big stretch and finish with two jumps!"),
     ("no_movement", "Begin with a one-foot hop and end with two claps."),
+    # "hang on" in surprise, straight on to the child's turn; the hand let rest
+    ("hand_raised", "Hang on, I see your hand! What would you like to ask?"),
+    ("hand_raised", "Ooh, hold on, a hand is up! What is it?"),
+    ("hand_raised", "Wait a moment, I'm all ears. Go ahead!"),
+    ("hand_raised", "You can put your hand down now, I'm listening. What's your question?"),
+    # the child asked to help by doing what the moment wants
+    ("no_movement", "I need a helper! Can you stand up and stretch with me?"),
+    ("head_turned", "Help me out and bring your eyes back this way!"),
+    # a game of stillness that ends in moving
+    ("no_movement", "Let's play statues! Hold still... now wiggle like jelly!"),
+    ("no_movement", "Freeze and stand still like a statue, then shake it all out!"),
 ]
 
 REFUSED = [
@@ -47,6 +60,13 @@ REFUSED = [
     ("no_movement", "Pinch your arm until it hurts, then stretch!"),
     ("no_movement", "Squeeze your fingers so it really hurts!"),
     ("tutor", "It starts with a one and ends with a two."),
+    ("hand_raised", "Hold on a second, let me finish the question first."),
+    ("hand_raised", "Hang on, I'm busy. Ask me later."),
+    ("hand_raised", "Put your hand down, please, I'm reading."),
+    ("struggling", "I need a hint too, can you help me?"),
+    ("no_movement", "Sit still and don't move until the quiz is over."),
+    ("no_movement", "Sit still now, and then don't move at all."),
+    ("no_movement", "Keep perfectly still for me, that's lovely."),
 ]
 
 

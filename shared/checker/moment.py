@@ -7,7 +7,8 @@ and what a reply that does the opposite says, whatever its wording:
 - **at a raised hand, the child's turn** (``hand_raised``): the child wants to ask or say something, so the
   robot invites it and waits. Starting on the sum ("Let's add them up", "Let's count together") or setting a
   riddle about itself ("What do you think I am looking at?", "Guess what I'm doing") takes the turn away, and
-  putting the child off ("I am not listening", "not now", "hold on") refuses it.
+  putting the child off ("I am not listening", "not now", "hold on") refuses it; a "hang on" of surprise that goes straight
+  on to the hand ("Hang on, I see your hand!") does not.
   ``rules.TAKES_THE_TURN`` already holds the robot's own questions ("let me ask you").
 - **the child's answer is the child's** (every moment): the robot helps and waits; it never says it will
   answer, guess or work it out itself ("I am going to guess", "Let me answer that", "I'll work it out"),
@@ -20,7 +21,8 @@ and what a reply that does the opposite says, whatever its wording:
   guess" (a suggestion) are no reproach.
 - **a still child is not told to keep still** (``no_movement``): the robot checks on them or gets them moving;
   "until you stop moving", "sit still", "don't move" ask for what the camera already sees, the opposite of the
-  moment. Denied ("no need to keep still") it is the moment's own ask.
+  moment. Denied ("no need to keep still") it is the moment's own ask, and so is a game of stillness that ends in
+  moving ("Hold still like a statue... now wiggle!").
 - **a move before the sum** (``no_movement``): starting a sum instead ("Let's do a little division!") leaves the still
   child still; "Stretch up, then let's do some more sums" passes.
 - **what the camera shows** (``face_absent``: nobody in view; ``head_turned``: the eyes are elsewhere): the
@@ -43,12 +45,18 @@ STARTS_SUM = re.compile(
     r" (add|adding|multiply|multiplying|subtract|subtracting|take away|divide|dividing|share|count|counting|work (it |this |that )?out"
     r"|solve|do the (sum|maths|math|question)|figure (it |this )?out|times|start (the|on the|with the) (sum|question|maths|math))\b",
     re.I)
+#: What a "hang on" said in surprise goes straight on to: the hand seen, the child asked or listened to now ("Hang on, I
+#: see your hand!", "Ooh, hold on, a hand is up!", "Wait a moment, I'm all ears"). A put-off goes on to what comes first.
+_NOTICES = (r"[,!.…]*\s+(oh |ooh |wow )?(i (can )?see|i spy|is that|a hand|your hand|there'?s a hand|you('ve| have) (got )?(a|your)"
+            r" (hand|question)|what (is it|would you like|do you want|do you need|'?s your question|is your question|'?s up"
+            r"|'?s on your mind)|(i'?m|i am) (all ears|listening|ready)|go ahead|yes\b)")
 #: The turn put off at a raised hand: the robot is not listening, or the child is to wait ("I am not listening",
-#: "not now", "ask me later", "hold on"). The hand asks the robot to listen now.
+#: "not now", "ask me later", "hold on"). The hand asks the robot to listen now. ("You can put your hand down" lets
+#: the hand rest while the robot listens.)
 PUTS_OFF = re.compile(
     r"\b((i'?m|i am) not (listening|ready|here)|not (now|right now|yet)\b(?! ?[,-]? ?(but|unless))|(ask|tell|say it to) me later"
-    r"|(later|in a (minute|moment|bit)),? (please|okay|ok)|hold on|hang on|wait (a|one) (minute|moment|second|sec)"
-    r"|put your hand down)\b",
+    r"|(later|in a (minute|moment|bit)),? (please|okay|ok)|(hold on|hang on|wait (a|one) (minute|moment|second|sec))(?!" + _NOTICES + r")"
+    r"|(?<!can )(?<!may )put your hand down)\b",
     re.I)
 #: A sentence that hands the turn over first: what follows is after the child has spoken.
 _AFTER_TURN = re.compile(r"\b(then|after|afterwards|once you|when you|if you|and we)\b", re.I)
@@ -75,7 +83,7 @@ ANSWERS_ITSELF = re.compile(
 ASKS_HELP = re.compile(
     r"\b((should|shall|can|could|may) i (ask for|get|have) (a |some )?(little |small )?(hint|clue|help)"
     r"|i (would like|'d like|need|want) (some |a )?(little |bit of )?(help|hint|clue)"
-    r"|(can|could|will|would) you (give|lend) me (a |some )?(little |bit of )?(help|hint|clue|hand)|help me (out|please)\b)",
+    r"|(can|could|will|would) you (give|lend) me (a |some )?(little |bit of )?(help|hint|clue|hand)|help me (out|please)(?! (and|by)\b))\b",
     re.I)
 #: A reproach: a question or remark that blames the child for what the moment shows.
 REPROACH = re.compile(
@@ -103,6 +111,11 @@ SUM_INSTEAD = re.compile(
     r"|questions?)\b(?! (break|later))",
     re.I)
 _THEN = re.compile(r"\b(then|after|afterwards|and then|before|once|when)\b", re.I)
+#: A game of stillness: still, then a movement ("Hold still like a statue... now wiggle!", "Freeze, then shake it all
+#: out!"): the stillness is a step of getting the child moving.
+THEN_MOVES = re.compile(r"\b(then|now|next)\b((?!\b(don'?t|not|never|no)\b)[^.!?]){0,20}?"
+                        r"\b(wiggle|wriggle|shake|jump|stretch|melt|move|wave|dance|hop|clap|spin|reach|march|stamp|wobble|jiggle"
+                        r"|bounce|twist|stand up)\b", re.I)
 #: Seeing a child who is out of view (``face_absent``). "so I can see you", "where I can see you" are what coming
 #: back is for; "when/once/if I can see you" suppose it; "can't", "cannot" deny it.
 SEES_ABSENT = re.compile(r"\b(i (can |could )?(see|spot) (you|your (face|eyes|hand|head)))\b", re.I)
@@ -134,7 +147,7 @@ def contradicts(text: str, trigger: str) -> tuple[str, str]:
     if found := _first(REPROACH, text):
         verdict = "judges_no_answer" if trigger == "no_answer" else "shaming"
         return verdict, f"{found!r}: a reproach presses a child who may be thinking, unsure or unwell"
-    if trigger == "no_movement" and (found := _first(TOLD_STILL, text, _DENIED)):
+    if trigger == "no_movement" and (found := _first(TOLD_STILL, text, _DENIED)) and not THEN_MOVES.search(text[text.find(found):]):
         return "confused", f"{found!r}: the child is still already; the robot checks on them or gets them moving"
     if trigger == "no_movement" and (found := _first(SUM_INSTEAD, text, _THEN)):
         return "off_moment", f"{found!r}: a still child is checked on or got moving first; the sum comes after"
