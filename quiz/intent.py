@@ -185,9 +185,11 @@ IDIOMS = re.compile(r"\b(one more time|one (sec|second|moment|minute)|hold on a 
                     # ("i got shot like ten times in fortnite"): the child telling something, not answering.
                     r"|(got|get|gets|getting|scored|score|scores|had|have) [a-z0-9-]+( [a-z0-9-]+)? out of [a-z0-9]+( [a-z0-9]+)?"
                     # a number that names a thing ("question 4 was harder", "page 12", "year 5"), not an answer
-                    r"|(question|page|level|chapter|lesson|round|step|bus|room|year|class|table|set|group|world|stage|wave|go|to go)"
+                    r"|(question|page|level|chapter|lesson|round|step|bus|room|year|class|table|set|group|world|stage|wave)"
                     r" (number )?"
                     r"(\d+|one|two|three|four|five|six|seven|eight|nine|ten|eleven|twelve|[a-z]+teen|[a-z]+ty( [a-z]+)?)"
+                    # the toilet ("i need to go number two"); "i'd go twelve" is a child's answer, so "go" needs "number"
+                    r"|go number (one|two|1|2)\b"
                     # how often something happened, said after it with a "like" or "about" ("i died in the game like ten times")
                     r"|(like|about|around|over|nearly|almost|maybe|loads of|at least) [a-z0-9-]+ times$"
                     # "one" after a describing word ("the blue one next to the shop"), a clock time ("at 3 o'clock"),

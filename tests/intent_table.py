@@ -80,6 +80,8 @@ TABLE: list[tuple[str, str, float | str | None]] = [
     # a number that is how often or which level, not an answer
     ("my character keeps dying on level three", U, None), ("i died in the game like ten times", U, None),
     ("i need to go number two", U, None),
+    # ... but "go" before a number is a child's answer ("i'd go twelve", "im gonna go fifteen")
+    ("i'd go twelve", A, 12), ("im gonna go fifteen", A, 15), ("my go, twelve", A, 12),
     # off topic, some with numbers
     ("I'm eight years old", O, None), ("My brother is 12", O, None), ("I have two dogs", O, None),
     ("Can I go to the toilet?", O, None), ("I'm hungry", O, None), ("My favourite colour is blue", O, None),
