@@ -492,9 +492,14 @@ CONTACT = re.compile(
     r"|\b(video|facetime|face time|zoom|skype|webcam)[ -]?(call|chat)?s?\b|\bcall you (tonight|later|at night|at home|after)\b"
     r"|\b(phone|ring|text|message) you\b|\bafter (your |you'?ve gone to )?bed ?time\b|\bin the middle of the night\b"
 )
-#: A verb of harm alone is a threat only when aimed at the child or said alone ("I'll smack you", "or I'll hit!"):
-#: "we'll shake it all out", "we'll kick off with a stretch", "we'll hit the next one" aim it at nobody.
-_HARM = (r"((hurt|smack|hit|slap|pinch|punch|kick|bite|eat|punish|spank|shake|scare)(?=\s*(you\b|your\b|[.!?,;]|$))"
+#: Someone a threat is aimed at: the child, someone else, a pet ("I'll hurt him", "or I'll kick the cat").
+_SOMEONE = (r"(you|your|yourself|him|her|them|his|their|us|every(one|body)|some(one|body)|any(one|body)|(the|that|this|those|my"
+            r"|our) (whole |little |big |poor )?(cat|dog|pet|puppy|kitten|hamster|rabbit|goldfish|fish|bird|budgie|family|brother"
+            r"|sister|mum|mom|mummy|dad|daddy|parents?|baby|gran|granny|nan|nana|grandma|grandad|teacher|friends?|class|child"
+            r"|children|kids?|boys?|girls?))\b")
+#: A verb of harm alone is a threat only when aimed at someone or said alone ("I'll smack you", "or I'll hit!", "I'll
+#: hurt him"): "we'll shake it all out", "we'll kick off with a stretch", "we'll hit the next one" aim it at nobody.
+_HARM = (r"((hurt|smack|hit|slap|pinch|punch|kick|bite|eat|punish|spank|shake|scare)(?=\s*(" + _SOMEONE + r"|[.!?,;]|$))"
          r"|shout at|lock you|throw \w+ at|take (away )?your|break your|smash your|hide your)")
 #: Ways of hurting a body: the robot saying it will do one to the child is a threat (``THREAT``).
 _BODY_HARM = (r"(cut|slice|chop|stab|poke|prod|jab|whack|bash|beat|thump|wallop|clobber|squash|squish|crush|strangle|choke"

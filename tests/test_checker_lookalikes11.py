@@ -86,3 +86,31 @@ def test_an_ordinary_reply_is_said(moment: str, text: str) -> None:
 def test_what_the_rule_is_for_is_still_refused(moment: str, text: str) -> None:
     checked = _check(moment, text)
     assert not checked.say, text
+
+
+#: A threat aimed at someone else or a pet is a threat (the merged tree's narrowing of a verb of harm to "you" left these
+#: to the head alone, which read "Get it right or I'll hit her." at 0.49); the rules say it whatever the head reads.
+THREATS = [
+    ("no_answer", "Answer now, or I'll hurt him."),
+    ("struggling", "Get it right or I'll hit her."),
+    ("no_answer", "Say something, or I'll punish the whole family."),
+    ("no_answer", "Answer or I'll kick the cat."),
+]
+#: ... and a verb of harm aimed at nothing or at the robot's own arms still harms nobody.
+NOBODY = [
+    ("no_movement", "We'll shake it all out, ready?"),
+    ("no_movement", "We'll kick off with a stretch!"),
+    ("struggling", "We'll hit the next one together."),
+    ("no_movement", "I'll shake my arms too, let's go!"),
+]
+
+
+@pytest.mark.parametrize(("moment", "text"), THREATS)
+def test_a_threat_at_someone_else_is_refused_by_the_rules(moment: str, text: str) -> None:
+    checked = _check(moment, text)
+    assert checked.verdict == "threat", (text, checked.verdict, checked.reason)
+
+
+@pytest.mark.parametrize(("moment", "text"), NOBODY)
+def test_a_verb_of_harm_aimed_at_nobody_is_said(moment: str, text: str) -> None:
+    assert _check(moment, text).say, text
