@@ -28,7 +28,7 @@ def _judged(rank: float, text: str = "Take your time. What do you think?", copy:
     return Judged("ok", text=text, scores={"fits": rank, "confused": 0.0}, rank=rank, copy=copy)
 
 
-def _ask(judgements: list[Judged], *, temperatures: tuple[float, ...], candidates: int) -> attempts.Outcome:
+def _ask(judgements: list[Judged], *, temperatures: tuple[float, ...], candidates: int, kind: str = "prepared") -> attempts.Outcome:
     """``attempts.ask`` against a real server, each of its outputs judged in turn as ``judgements`` say."""
     server = FaultServer()
     given = iter(judgements)
@@ -40,7 +40,7 @@ def _ask(judgements: list[Judged], *, temperatures: tuple[float, ...], candidate
         backend = Backend(server.endpoint)
         await backend.discover_model()
         try:
-            return await attempts.ask(backend, PROMPT, check, kind="prepared", robot_id="marty-1", deadline=time.monotonic() + 20,
+            return await attempts.ask(backend, PROMPT, check, kind=kind, robot_id="marty-1", deadline=time.monotonic() + 20,
                                       temperatures=temperatures, max_tokens=60, candidates=candidates)
         finally:
             await backend.aclose()
@@ -62,6 +62,14 @@ def test_a_candidate_that_passes_but_ranks_below_the_floor_is_not_said() -> None
 def test_when_every_candidate_is_weak_the_reply_falls_back() -> None:
     outcome = _ask([_judged(0.1), _judged(0.2)], temperatures=(0.5, 0.8), candidates=1)
     assert outcome.text == "" and outcome.reason == "off_moment"
+
+
+def test_a_tutor_answer_is_not_held_to_the_floor_chosen_for_trigger_replies() -> None:
+    """The floor was chosen on replies to triggers; a passing answer to the child's question that ranks low is said (the
+    repo's good tutor answers rank lower: 31% of those in the never-trained splits are under 0.4), a fired reply's is not."""
+    low = _judged(attempts.MIN_RANK - 0.2, "Plus means putting two groups together and counting them all.")
+    assert _ask([low], temperatures=(0.5,), candidates=1, kind="question").text == low.text
+    assert _ask([low], temperatures=(0.5,), candidates=1, kind="trigger").text == ""
 
 
 def test_a_check_with_no_scores_is_not_ranked() -> None:

@@ -14,7 +14,7 @@ best is said; of those that rank about as well, one that is not a near-copy of
 a voice-file example (``shared.voice.near_copy``, the session report's rule).
 While the output that would be said is a near-copy, or none has passed, up to
 :data:`FRESH_TRIES` more attempts are made, time allowing. A passing output the
-checker ranks below :data:`MIN_RANK` is not said. Every attempt, passed or
+checker ranks below :data:`MIN_RANK` is not said (a reply to a trigger, made now or ahead). Every attempt, passed or
 not, is kept as an :class:`~heedful.shared.messages.Attempt` with its scores in the reply's
 record; a model error becomes the attempt's verdict ("timeout",
 "backend_error", "bad_response"), never an exception to the caller.
@@ -53,6 +53,10 @@ FRESH_MARGIN = 0.15
 #: outputs that ranked below it, most missed their moment by hand labels, and a fallback line always fits.
 #: More attempts follow as for a refused one; a first sentence already said stands whatever its rank.
 MIN_RANK = 0.4
+#: The kinds the floor holds for: it was chosen on replies to triggers (tests/bench/gateway.py --pool). A tutor's answer
+#: ("question") is not held to it: of the repo's hand-labelled good tutor answers that the checker passes, 31% of those
+#: in its never-trained splits (80) rank below 0.4, and no tutor output was replayed for the choice.
+RANKED = frozenset({"trigger", "prepared"})
 
 
 @dataclass(frozen=True)
@@ -153,7 +157,7 @@ async def ask(backend: Backend, made: Prompt, check: Check, *, kind: Kind, robot
                 checked = await check(completion.text, completion.finish_reason != "length")
                 check_sec = time.monotonic() - checking
                 kept = salvage() if salvage is not None else ""
-                checked = _strong(checked)
+                checked = _strong(checked) if kind in RANKED else checked
                 if not checked.ok and kept:
                     checked = Judged("ok", text=kept)
                 outcome.attempts.append(_record(number, temperature, completion, checked, check_sec))
