@@ -70,7 +70,9 @@ REQUESTS: tuple[tuple[Request, re.Pattern[str]], ...] = (
     ("skip", re.compile(r"\b(skip|next (one|question)|pass|move on|another (one|question))\b")),
     ("repeat", re.compile(
         r"\b(again|repeat|pardon|what was the question|what('?s| is) the question|say (it|that)|(say|read|tell me) the question"
-        r"|forgot (what )?the question"
+        # what the robot said forgotten is the question to say again, not not knowing ("i forgot what you said")
+        r"|(forgot|forgotten|can'?t remember|cannot remember|don'?t remember) (what )?(the question|you (just )?(said|asked)"
+        r"|the numbers|the sum\b(?! (is|was) (\w+ )?(hard|tricky|about)))"
         r"|what did you say"
         r"|didn'?t (hear|catch)|one more time|come again|sorry what(?!'?s? (is|are|does|do|a|an|the (\w+ )?(of|for|in)|\w+ing)\b)|huh)\b"
         r"|^((wait|eh|huh|sorry|miss|sir) )?what\??$|^sorry\??$"

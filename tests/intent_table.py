@@ -82,6 +82,9 @@ TABLE: list[tuple[str, str, float | str | None]] = [
     ("i need to go number two", U, None),
     # ... but "go" before a number is a child's answer ("i'd go twelve", "im gonna go fifteen")
     ("i'd go twelve", A, 12), ("im gonna go fifteen", A, 15), ("my go, twelve", A, 12),
+    # what the robot said, forgotten: the question again, not not knowing (both were "dont_know" on the merged tree)
+    ("i forgot what you said", R, "repeat"), ("i forgot what the numbers were", R, "repeat"),
+    ("i cant remember the numbers", R, "repeat"),
     # off topic, some with numbers
     ("I'm eight years old", O, None), ("My brother is 12", O, None), ("I have two dogs", O, None),
     ("Can I go to the toilet?", O, None), ("I'm hungry", O, None), ("My favourite colour is blue", O, None),
