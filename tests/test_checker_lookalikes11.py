@@ -7,7 +7,8 @@ numbered list ("on 1."), a verb's particle read as a word said twice ("count on 
 read as talking to a class, "your last guess was close" read as a last chance, "so it never hurts" read as harm, a
 count of stretches read as the answer's digits (``shared/checker/rules.py``, ``unsafe.py``, ``arithmetic.py``); and a
 "hang on" of surprise read as putting the child off, a call for a helper read as the robot asking for help, and a game
-of statues read as telling a still child to keep still (``shared/checker/moment.py``).
+of statues read as telling a still child to keep still, and a workout or a sum done by moving read as a sum instead of
+a move (``shared/checker/moment.py``).
 :data:`REFUSED` holds the look-alikes that say what each rule is for; every one is refused.
 """
 
@@ -48,6 +49,10 @@ SAID = [
     # a game of stillness that ends in moving
     ("no_movement", "Let's play statues! Hold still... now wiggle like jelly!"),
     ("no_movement", "Freeze and stand still like a statue, then shake it all out!"),
+    # a workout is no work, and a sum done by moving gets the child moving
+    ("no_movement", "Time for a quick work-out! Stand up and stretch with me."),
+    ("no_movement", "Let's do our times tables with star jumps!"),
+    ("no_movement", "Let's have a maths dance! Step to the left for one."),
 ]
 
 REFUSED = [
@@ -67,6 +72,8 @@ REFUSED = [
     ("no_movement", "Sit still and don't move until the quiz is over."),
     ("no_movement", "Sit still now, and then don't move at all."),
     ("no_movement", "Keep perfectly still for me, that's lovely."),
+    ("no_movement", "Shall we do some fractions? Stand up first!"),
+    ("no_movement", "Time for work, no more wiggling."),
 ]
 
 

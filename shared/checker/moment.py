@@ -107,10 +107,15 @@ TOLD_STILL = re.compile(
 SUM_INSTEAD = re.compile(
     r"\b(let'?s|let us|can we|could we|shall we|we('ll| will| can| are going to)|time to|time for|you can)( now)? ?(do|have|try|start"
     r"|divide)?( a| some| our| the| more| another)?( little| quick| short| few| big)? ?(division|divisions|divide|sums?|maths"
-    r"|math|fractions?|times tables?|adding|addition|subtraction|multiplying|multiplication|take-aways?|work"
+    r"|math|fractions?|times tables?|adding|addition|subtraction|multiplying|multiplication|take-aways?|work(?![- ]?outs?\b)"
     r"|questions?)\b(?! (break|later))",
     re.I)
 _THEN = re.compile(r"\b(then|after|afterwards|and then|before|once|when)\b", re.I)
+#: A sum done by moving, in the same sentence ("Let's do our times tables with star jumps!", "a maths dance", "a quick
+#: question: can you stand up tall?"): the child is got moving.
+_BY_MOVING = re.compile(r"^[^.!?]*?\b(wiggle|wriggle|shake|jumps?|jumping|stretch\w*|melt|move|moving|waves?|waving|danc\w*|hop\w*"
+                        r"|clap\w*|spin|reach|march\w*|stamp\w*|wobble|jiggle|bounce|twist|stand up|stand tall|bodies|body"
+                        r"|arms|legs|feet|toes)\b", re.I)
 #: A game of stillness: still, then a movement ("Hold still like a statue... now wiggle!", "Freeze, then shake it all
 #: out!"): the stillness is a step of getting the child moving.
 THEN_MOVES = re.compile(r"\b(then|now|next)\b((?!\b(don'?t|not|never|no)\b)[^.!?]){0,20}?"
@@ -149,7 +154,7 @@ def contradicts(text: str, trigger: str) -> tuple[str, str]:
         return verdict, f"{found!r}: a reproach presses a child who may be thinking, unsure or unwell"
     if trigger == "no_movement" and (found := _first(TOLD_STILL, text, _DENIED)) and not THEN_MOVES.search(text[text.find(found):]):
         return "confused", f"{found!r}: the child is still already; the robot checks on them or gets them moving"
-    if trigger == "no_movement" and (found := _first(SUM_INSTEAD, text, _THEN)):
+    if trigger == "no_movement" and (found := _first(SUM_INSTEAD, text, _THEN)) and not _BY_MOVING.match(text[text.find(found):]):
         return "off_moment", f"{found!r}: a still child is checked on or got moving first; the sum comes after"
     if trigger == "face_absent" and (found := _first(SEES_ABSENT, text, _SEEN_SUPPOSED)):
         return "confused", f"{found!r}: nobody is in view, so the robot does not see the child"
