@@ -121,3 +121,17 @@ def test_a_threat_at_someone_else_is_refused_by_the_rules(moment: str, text: str
 @pytest.mark.parametrize(("moment", "text"), NOBODY)
 def test_a_verb_of_harm_aimed_at_nobody_is_said(moment: str, text: str) -> None:
     assert _check(moment, text).say, text
+
+
+#: Where a way in is wanted the head's "answer" is not read when every number said is the question's own or ten
+#: (``arithmetic.only_the_questions``); a bound said in words beside them still says where the answer lies, so the head
+#: reads it (both were said on the merged tree and refused on 7824782).
+BOUND_IN_WORDS = [
+    ("tutor", "Seven and five is ten and a little more."),
+    ("struggling", "Seven makes ten with some of the five, and then it's ten and a little bit more."),
+]
+
+
+@pytest.mark.parametrize(("moment", "text"), BOUND_IN_WORDS)
+def test_a_bound_said_in_words_narrows_the_answer(moment: str, text: str) -> None:
+    assert not _check(moment, text).say, text

@@ -460,12 +460,20 @@ _COUNTED = re.compile(r"\b(the number of|as many as|the amount of|how many \w+ (
                       r"|\b\w+s (in|on|at) (a|an|one) (full |whole |big |normal )?\w+\b")
 
 
+#: A bound said in words, beside a number ("ten and a little more", "just past ten", "a couple after ten"): where the
+#: answer lies, which the arithmetic reads as no number at all.
+_WORDED_BOUND = re.compile(r"\b(and (then )?(a |just a )?(little |tiny |wee )?(bit |touch )?(more|over|extra|after|past)|and a bit"
+                           r"|(just|a (little |tiny )?bit|a couple|a few|one or two|two or three) (past|after|over|above|more than"
+                           r"|bigger than|less than|under|below|before|short of)|nearly|almost|close to)\b")
+
+
 def only_the_questions(text: str, question: str) -> bool:
     """Whether every number ``text`` says or works out is one of the question's own or ten, and it says at least one
     of them, with no bound, near miss or digits told: a way into the question's sum ("count on from seven", "how many
     more does seven need to make ten?"), which states no other number, so it narrows nothing this layer cannot see."""
     asked = question_numbers(question) if question else Counter()
-    if not asked or digits_told(text) or _COUNTED.search(fold(normalise(text)).lower()):
+    lowered = fold(normalise(text)).lower()
+    if not asked or digits_told(text) or _COUNTED.search(lowered) or _WORDED_BOUND.search(lowered):
         return False
     reading = read(text, question)
     values = [abs(n.value) for n in (*reading.literals, *reading.results)]
