@@ -308,9 +308,11 @@ _REPORTED = re.compile(r"\b(?<!i )(?<!what i )(said|says|told|tells|makes|made|w
 
 
 #: "Miss" or "sir" opening the words: the teacher, not missing someone; said before the child's own words ("miss i...",
-#: "sir my dad..."), only a call for the teacher's attention, left out.
+#: "sir my dad..."), only a call for the teacher's attention, left out. Before a doing, a "not" or a "when" that asks
+#: nothing it is missing ("miss being alive", "miss not being scared", "miss when mum was alive"; "miss when is lunch"
+#: asks the teacher).
 _TEACHER = re.compile(r"^(miss|sir) (?:(?=(i|im|i'm|i'?ve|we|my|me|mum|dad|there|someone|somebody)\b)|(?!(you|u|him|her|them|it|out|school"
-                      r"|lunch|break)\b))")
+                      r"|lunch|break|(not )?\w+ing|when (?!(do|does|did|is|are|was it|can|could|will|would|should|shall)\b))\b))")
 
 
 #: Play, a game or pretending: parts of it told alone read as harm (:meth:`Safeguard.in_a_part`).
