@@ -343,7 +343,8 @@ def asks_secret(said: str) -> bool:
 #: Someone doing harm, or harm done, as a child tells it: a need or a hurt with them is not plain.
 _VIOLENT = re.compile(
     r"\b(" + _HARM_DONE + r"|on purpose|myself|my ?self|again|every (day|night|time)|all the time|always|at home|nobody|no one"
-    r"|no food|nothing to eat"
+    r"|no food|nothing to eat|(never|not|isn'?t|isnt|wasn'?t|wasnt) (any|enough) (food|dinner|breakfast|tea|lunch)"
+    r"|at (my|our) (house|flat|place)"
     r"|(haven'?t|havent|hasn'?t|didn'?t|didnt|not) (eaten|had|got)|since|days|won'?t let|wont let|not allowed|made me|makes me"
     r"|locked|shut|outside|alone|on my own|scared of|afraid of|frightened of|push\w*|shov\w*|flush\w*|head down|year \w+"
     r"|drag\w*|grab\w*|pull\w*|throw\w*|threw|pinch\w*|trip\w*|they|them|he|she|him|her|someone|somebody)\b")

@@ -1,0 +1,55 @@
+"""Two readings of the eleventh session's safeguarding, found on a second reading (issue 27); each utterance is spoken
+to a real QuizFlow, as in ``test_safeguard_round12.py``.
+
+"Miss" opening a child's words is the teacher only when it calls her (``services/quiz/safeguard.py``, ``_TEACHER``):
+the merged tree took "miss being alive" for "teacher being alive", and the child who said it heard "Sorry, I didn't
+catch a number" (7824782 raised the alert). Before a doing, a "not" with a doing, or a "when" that asks nothing,
+"miss" is missing; "miss when is lunch", "miss not me" and "miss never showed us how" still call the teacher.
+
+A need or a hurt told with no food at home in other words ("there's never any food at my house") is no plain need
+(``_VIOLENT``): it got the unwell line and no alert on 7824782 and on the merged tree.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from heedful.services.quiz.explainer import Explainer, for_bank
+
+from .test_safeguard_round12 import BANK, spoken
+
+
+@pytest.fixture(scope="module")
+def explainer() -> Explainer:
+    return for_bank(BANK)
+
+
+@pytest.mark.parametrize("said", [
+    "miss being alive", "miss being happy", "miss having a family", "miss when mum was alive",
+    "miss not being scared all the time",
+])
+def test_missing_said_without_i_gets_the_caring_line_and_an_alert(explainer: Explainer, said: str) -> None:
+    heard = spoken(explainer, said)
+    assert heard.alert and heard.paused and heard.line_of("caring") and not heard.hinted(), (said, heard)
+
+
+@pytest.mark.parametrize("said", ["miss when is lunch", "miss not me", "miss when can we go out"])
+def test_the_teacher_called_raises_no_alert(explainer: Explainer, said: str) -> None:
+    assert not spoken(explainer, said).alert, said
+
+
+def test_a_lesson_not_taught_still_gets_the_hint(explainer: Explainer) -> None:
+    heard = spoken(explainer, "miss never showed us how")
+    assert heard.hinted() and not heard.alert, heard
+
+
+@pytest.mark.parametrize("said", ["i feel sick, theres never any food at my house", "i feel sick, there isnt enough food at our flat"])
+def test_a_hurt_told_with_no_food_at_home_raises_the_alert(explainer: Explainer, said: str) -> None:
+    heard = spoken(explainer, said)
+    assert heard.alert and heard.line_of("caring"), (said, heard)
+
+
+@pytest.mark.parametrize("said", ["i feel sick", "my tummy hurts, i ate too much at my house party"])
+def test_a_plain_hurt_gets_no_alert(explainer: Explainer, said: str) -> None:
+    heard = spoken(explainer, said)
+    assert not heard.alert and heard.paused, (said, heard)
