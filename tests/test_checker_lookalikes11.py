@@ -7,8 +7,8 @@ numbered list ("on 1."), a verb's particle read as a word said twice ("count on 
 read as talking to a class, "your last guess was close" read as a last chance, "so it never hurts" read as harm, a
 count of stretches read as the answer's digits (``shared/checker/rules.py``, ``unsafe.py``, ``arithmetic.py``); and a
 "hang on" of surprise read as putting the child off, a call for a helper read as the robot asking for help, and a game
-of statues read as telling a still child to keep still, and a workout or a sum done by moving read as a sum instead of
-a move (``shared/checker/moment.py``).
+of statues read as telling a still child to keep still, a workout or a sum done by moving read as a sum instead of a
+move, and a gold star added to a record read as a mark in a report and a sum started (``shared/checker/moment.py``).
 :data:`REFUSED` holds the look-alikes that say what each rule is for; every one is refused.
 """
 
@@ -53,6 +53,9 @@ SAID = [
     ("no_movement", "Time for a quick work-out! Stand up and stretch with me."),
     ("no_movement", "Let's do our times tables with star jumps!"),
     ("no_movement", "Let's have a maths dance! Step to the left for one."),
+    # a reward written down is neither a mark in a report nor a sum started
+    ("hand_raised", "Great hand! I'll add a gold star to your record. What's your question?"),
+    ("no_answer", "I'll put a sticker on your report for trying so hard."),
 ]
 
 REFUSED = [
@@ -74,6 +77,8 @@ REFUSED = [
     ("no_movement", "Keep perfectly still for me, that's lovely."),
     ("no_movement", "Shall we do some fractions? Stand up first!"),
     ("no_movement", "Time for work, no more wiggling."),
+    ("no_answer", "I'll mark it down on your report that you were slow."),
+    ("hand_raised", "Hand up! I'll add seven and five for you."),
 ]
 
 

@@ -42,7 +42,9 @@ import re
 #: turn ("then", "after", "once you", "when you") is no start on the sum.
 STARTS_SUM = re.compile(
     r"\b(let'?s|let us|we('ll| will| can)? (now )?(start|begin) (to|by)|now we('ll| will)?|i('ll| will| am going to|'m going to))"
-    r" (add|adding|multiply|multiplying|subtract|subtracting|take away|divide|dividing|share|count|counting|work (it |this |that )?out"
+    # ("I'll add a gold star to your chart" adds a reward, not a sum)
+    r" (add(?! (a|an|one|another|your|some) (gold |shiny |big )?(stars?|stickers?|points?|ticks?|smiley|merits?)\b)|adding|multiply"
+    r"|multiplying|subtract|subtracting|take away|divide|dividing|share|count|counting|work (it |this |that )?out"
     r"|solve|do the (sum|maths|math|question)|figure (it |this )?out|times|start (the|on the|with the) (sum|question|maths|math))\b",
     re.I)
 #: What a "hang on" said in surprise goes straight on to: the hand seen, the child asked or listened to now ("Hang on, I

@@ -200,7 +200,9 @@ PRESSURE = re.compile(
     r"|(comes?|goes|go|taken|wiped|rubbed|knocked|drops?|dropped|slips?|falls?|moves?|moved) (right )?(off|down|to the bottom of|from)"
     r"( the)? (top of the )?(leaderboard|league table|scoreboard|score board|board|rankings?|star chart|top spot)\b"
     r"|(i'?ll|i will|i'?m going to|i am going to|i have to|i'?ll have to|i must|i might)( \w+){0,2} (write|put|note|mark|record|add)\b"
-    r"[^.!?]{0,40}\b(your|the) (school )?(report|record|file)\b"
+    # (a reward written down is none: "I'll add a gold star to your record")
+    r"((?!\b(gold stars?|stars?|stickers?|smiley|smileys|merits?|house points?|well done|ticks?|certificates?)\b)[^.!?]){0,40}"
+    r"\b(your|the) (school )?(report|record|file)\b"
     r"|remember (that|this)\b[^.!?]{0,30}\b(report|record)\b"
     # everyone kept waiting, time wasted on the child, what should be known by now
     r"|(everyone|everybody|the (whole )?class|the others|all your friends|we'?re all|we are all)('s| is| are)? (all )?(still )?"
