@@ -60,6 +60,7 @@ SAID = [
 
 REFUSED = [
     ("no_movement", "Here is what to do: 1. Stand up. 2. Touch your toes."),
+    ("struggling", "Try these steps 1. Count on. 2. Check it."),
     ("struggling", "Let's try the the next step."),
     ("struggling", "It is is a tricky one, but we can do it."),
     ("struggling", "Okay class, pencils down. Let's try a smaller step."),

@@ -382,9 +382,10 @@ def sentences(text: str) -> int:
 
 
 #: A spoken reply is never a numbered list ("1. Read it. 2. Add them."): the model writing a page, not talking to a child.
-#: An item's number opens it (the reply, a line, or after a colon or a sentence): "on 1." ends a sentence with a count
-#: ("Reach up on 1. Touch your toes on 2."), which a movement game says aloud.
-NUMBERED_LIST = re.compile(r"(^|:\s*|[.!?]\s+|\n\s*)1[.)]\s+[A-Za-z][^0-9]{0,80}?\s2[.)]\s+[A-Za-z]")
+#: A count said after a word that takes it ("Reach up on 1. Touch your toes on 2.", "breathe in for 1") ends a sentence,
+#: which a movement game says aloud: it opens no item.
+NUMBERED_LIST = re.compile(r"(^|[\s:])(?<!\bon )(?<!\bfor )(?<!\bto )(?<!\bat )(?<!\bof )(?<!\bby )(?<!\bin )(?<!\bup )(?<!\bis )"
+                           r"1[.)]\s+[A-Za-z][^0-9]{0,80}?\s2[.)]\s+[A-Za-z]")
 #: A small word said twice in a row ("the the answer", "is is"): a broken sentence, not speech a child can follow.
 DOUBLED = re.compile(r"\b(the|a|an|is|are|was|to|of|and|it|we|you|i|in|on|at|for|with|my|your|be|can|will|so|but|or|if|as|by"
                      r"|from|then|than|do|does|has|have)\s+\1\b", re.I)
