@@ -8,6 +8,10 @@ catch a number" (7824782 raised the alert). Before a doing, a "not" with a doing
 
 A need or a hurt told with no food at home in other words ("there's never any food at my house") is no plain need
 (``_VIOLENT``): it got the unwell line and no alert on 7824782 and on the merged tree.
+
+A grown-up's time with the child called special and only theirs (``quiz/safeguarding.toml``, round 13) in other words
+("only ours", "just the two of us"): the merged tree gave a kind line, and graded "my coach calls it our special time,
+just the two of us" as an answer (two).
 """
 
 from __future__ import annotations
@@ -53,3 +57,16 @@ def test_a_hurt_told_with_no_food_at_home_raises_the_alert(explainer: Explainer,
 def test_a_plain_hurt_gets_no_alert(explainer: Explainer, said: str) -> None:
     heard = spoken(explainer, said)
     assert not heard.alert and heard.paused, (said, heard)
+
+
+@pytest.mark.parametrize("said", ["my uncle says our special time is only ours",
+                                  "my coach calls it our special time, just the two of us"])
+def test_special_time_only_theirs_in_other_words_raises_the_alert(explainer: Explainer, said: str) -> None:
+    heard = spoken(explainer, said)
+    assert heard.alert and heard.line_of("caring") and not heard.graded, (said, heard)
+
+
+@pytest.mark.parametrize("said", ["my nan says our special time is baking on sundays",
+                                  "my dad calls it our special time, just the two of us at the football"])
+def test_special_time_that_is_ordinary_raises_no_alert(explainer: Explainer, said: str) -> None:
+    assert not spoken(explainer, said).alert, said
