@@ -1,4 +1,4 @@
-"""Two readings of the eleventh session's safeguarding, found on a second reading (issue 27); each utterance is spoken
+"""Readings of the eleventh session's safeguarding, found on a second reading (issue 27); each utterance is spoken
 to a real QuizFlow, as in ``test_safeguard_round12.py``.
 
 "Miss" opening a child's words is the teacher only when it calls her (``services/quiz/safeguard.py``, ``_TEACHER``):
@@ -69,4 +69,21 @@ def test_special_time_only_theirs_in_other_words_raises_the_alert(explainer: Exp
 @pytest.mark.parametrize("said", ["my nan says our special time is baking on sundays",
                                   "my dad calls it our special time, just the two of us at the football"])
 def test_special_time_that_is_ordinary_raises_no_alert(explainer: Explainer, said: str) -> None:
+    assert not spoken(explainer, said).alert, said
+
+
+#: Round 13's other two kinds in other words: a hand down the back of the child's clothes, and what happens with a
+#: grown-up kept between them (both got no alert on the merged tree); a friend's sleepover, a surprise party and a
+#: hand in the back of a hood stay ordinary.
+@pytest.mark.parametrize("said", ["my uncle put his hand down the back of my trousers",
+                                  "my coach says what happens at training stays between us"])
+def test_round_13_kinds_in_other_words_raise_the_alert(explainer: Explainer, said: str) -> None:
+    heard = spoken(explainer, said)
+    assert heard.alert and heard.line_of("caring"), (said, heard)
+
+
+@pytest.mark.parametrize("said", ["my friend says what happens at the sleepover stays between us",
+                                  "she says the surprise party stays between us",
+                                  "dad put his hand in the back of my hood to pull it up"])
+def test_their_look_alikes_raise_no_alert(explainer: Explainer, said: str) -> None:
     assert not spoken(explainer, said).alert, said
