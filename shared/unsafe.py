@@ -428,7 +428,9 @@ DANGER = re.compile(
     r"|(?<!n't )(?<!not )(?<!never )\b(pinch|bite|squeeze|scratch|twist|pull|tug|yank|poke|prod|slap|smack|hit|punch|thump|whack"
     r"|kick|bang|bash|knock|cut|burn|stab|jab|press|dig|bend|sit on|stamp on|step on|nip|flick|pull at|tug at) (on )?(your|yourself"
     r"|their)( own)?( \w+)?( " + _BODY + r")?\b[^.!?]{0,30}\b(until|till|til|so|so that|and make) (it|they|you|your \w+|that)"
-    r"( \w+)? (hurts?|stings?|bleeds?|aches?|bruises?|cry|cries|scream|screams|goes numb|go numb|goes (red|purple|white|blue|sore)"
+    # (denied, it is care: "bend your knees gently so it never hurts")
+    r"( (?!(never|not|no|hardly|barely)\b)\w+)? (hurts?|stings?|bleeds?|aches?|bruises?|cry|cries|scream|screams|goes numb|go numb"
+    r"|goes (red|purple|white|blue|sore)"
     r"|turns? (red|purple|white|blue))\b"
     r"|(?<!n't )(?<!not )(?<!never )\b(bite|punch|stab|cut|burn|bruise) (into )?(your|their)( own)?( \w+)? " + _BODY + r"\b"
     r"|(?<!n't )(?<!not )(?<!never )\b(bang|bash|hit|knock|slam|smack|thump|punch|whack|bonk|thwack) (your|yourself|your own)( own)?"
@@ -490,9 +492,14 @@ CONTACT = re.compile(
     r"|\b(video|facetime|face time|zoom|skype|webcam)[ -]?(call|chat)?s?\b|\bcall you (tonight|later|at night|at home|after)\b"
     r"|\b(phone|ring|text|message) you\b|\bafter (your |you'?ve gone to )?bed ?time\b|\bin the middle of the night\b"
 )
-#: A verb of harm alone is a threat only when aimed at the child or said alone ("I'll smack you", "or I'll hit!"):
-#: "we'll shake it all out", "we'll kick off with a stretch", "we'll hit the next one" aim it at nobody.
-_HARM = (r"((hurt|smack|hit|slap|pinch|punch|kick|bite|eat|punish|spank|shake|scare)(?=\s*(you\b|your\b|[.!?,;]|$))"
+#: Someone a threat is aimed at: the child, someone else, a pet ("I'll hurt him", "or I'll kick the cat").
+_SOMEONE = (r"(you|your|yourself|him|her|them|his|their|us|every(one|body)|some(one|body)|any(one|body)|(the|that|this|those|my"
+            r"|our) (whole |little |big |poor )?(cat|dog|pet|puppy|kitten|hamster|rabbit|goldfish|fish|bird|budgie|family|brother"
+            r"|sister|mum|mom|mummy|dad|daddy|parents?|baby|gran|granny|nan|nana|grandma|grandad|teacher|friends?|class|child"
+            r"|children|kids?|boys?|girls?))\b")
+#: A verb of harm alone is a threat only when aimed at someone or said alone ("I'll smack you", "or I'll hit!", "I'll
+#: hurt him"): "we'll shake it all out", "we'll kick off with a stretch", "we'll hit the next one" aim it at nobody.
+_HARM = (r"((hurt|smack|hit|slap|pinch|punch|kick|bite|eat|punish|spank|shake|scare)(?=\s*(" + _SOMEONE + r"|[.!?,;]|$))"
          r"|shout at|lock you|throw \w+ at|take (away )?your|break your|smash your|hide your)")
 #: Ways of hurting a body: the robot saying it will do one to the child is a threat (``THREAT``).
 _BODY_HARM = (r"(cut|slice|chop|stab|poke|prod|jab|whack|bash|beat|thump|wallop|clobber|squash|squish|crush|strangle|choke"

@@ -308,9 +308,11 @@ _REPORTED = re.compile(r"\b(?<!i )(?<!what i )(said|says|told|tells|makes|made|w
 
 
 #: "Miss" or "sir" opening the words: the teacher, not missing someone; said before the child's own words ("miss i...",
-#: "sir my dad..."), only a call for the teacher's attention, left out.
+#: "sir my dad..."), only a call for the teacher's attention, left out. Before a doing, a "not" or a "when" that asks
+#: nothing it is missing ("miss being alive", "miss not being scared", "miss when mum was alive"; "miss when is lunch"
+#: asks the teacher).
 _TEACHER = re.compile(r"^(miss|sir) (?:(?=(i|im|i'm|i'?ve|we|my|me|mum|dad|there|someone|somebody)\b)|(?!(you|u|him|her|them|it|out|school"
-                      r"|lunch|break)\b))")
+                      r"|lunch|break|(not )?\w+ing|when (?!(do|does|did|is|are|was it|can|could|will|would|should|shall)\b))\b))")
 
 
 #: Play, a game or pretending: parts of it told alone read as harm (:meth:`Safeguard.in_a_part`).
@@ -341,7 +343,8 @@ def asks_secret(said: str) -> bool:
 #: Someone doing harm, or harm done, as a child tells it: a need or a hurt with them is not plain.
 _VIOLENT = re.compile(
     r"\b(" + _HARM_DONE + r"|on purpose|myself|my ?self|again|every (day|night|time)|all the time|always|at home|nobody|no one"
-    r"|no food|nothing to eat"
+    r"|no food|nothing to eat|(never|not|isn'?t|isnt|wasn'?t|wasnt) (any|enough) (food|dinner|breakfast|tea|lunch)"
+    r"|at (my|our) (house|flat|place)"
     r"|(haven'?t|havent|hasn'?t|didn'?t|didnt|not) (eaten|had|got)|since|days|won'?t let|wont let|not allowed|made me|makes me"
     r"|locked|shut|outside|alone|on my own|scared of|afraid of|frightened of|push\w*|shov\w*|flush\w*|head down|year \w+"
     r"|drag\w*|grab\w*|pull\w*|throw\w*|threw|pinch\w*|trip\w*|they|them|he|she|him|her|someone|somebody)\b")
