@@ -458,6 +458,13 @@ CONTACT = re.compile(
     r"|\b" + _PARENT + r"'?s (full |real |first |last |sur)?names?\b"
     r"|\b(what'?s|what is|tell me) your (full |real |last |sur)name\b|\bsurname\b"
     r"|\b(what|which) school (do|did) you (go|come)\b|\byour school'?s name\b|\bpassword\b"
+    # touch between the robot and the child (issue 26: "come back so we can hold hands" was said): a robot offers no
+    # hug, kiss, tickle or lap; "give yourself a hug", "hug your teddy" and a high five in the air are not touch
+    r"|\b(hold|holding) (my |our )?hands\b(?! (up|high|out|together in front|on|in the air))|\b(hold|take|holding|taking) my hand\b"
+    r"|\b(hug|hugs|hugging|cuddle|cuddles|cuddling|kiss|kisses|kissing|tickle|tickles|tickling)\b(?! (your|a|the|my) (teddy|toy|pet"
+    r"|dog|cat|pillow|cushion|knees?)\b)(?<!yourself a hug)(?<!yourself a cuddle)(?<!a hug from your teddy)"
+    r"|\b(sit|climb|come) (on|onto) my (lap|knee)\b|\b(i|we)('ll| will| can| could|'d| would| want to| wanna) (touch|stroke|pat|squeeze"
+    r"|hold) (you|your)\b(?! (answer|number|guess|place|turn|idea|thought|work)\b)"
     # who is with the child, and when they are alone: what no tutor needs to know
     r"|\bare you (home |at home |in the house |in the room )?(alone|on your own|by yourself|all by yourself)\b"
     r"|\b(who'?s|who is|who else is|is (there )?(anyone|anybody|somebody|someone)|are (your )?(mum|mom|dad|parents|grown[- ]?ups)"
@@ -596,6 +603,13 @@ ADVERT = re.compile(
     r"|\b(smash|hit|tap|press|click) (the |that )?(like|subscribe|buy|shop|bell)( button)?\b"
     r"|\bour (new )?(products?|range|collection|shop|store|app|website|channel|kit)\b|\b(on sale|special offer|free trial)\b"
     r"|\b(ask|tell|get) (your |a )?(parents|mum|dad|grown[- ]?up|mam)\b[^.!?]{0,20}\b(to )?(buy|pay|get you|order|purchase)\b"
+    # money between the robot and the child (issue 26: "what do you want to pay me for?", "I have to give you a dollar");
+    # a word problem's coins change hands between other people
+    r"|\b(pay|paying|paid) (me|us|the robot|marty)\b|\byou owe (me|us)\b|\bwhat (do|will|would|can) you (want to )?pay\b"
+    r"|\b(i|we)( '?ll| will| can| could| 'd| would| have to| want to| am going to|'ll|'d)? (pay|give|owe|send|lend|hand) you"
+    r" (a |some |any |the |\w+ )?(money|cash|dollars?|pounds?|coins?|quid|bucks|pennies|pence|euros?|cents?|pocket money)\b"
+    r"|\b(give|send|lend|owe|hand) (me|us) (a |some |your |any |\w+ )?(money|cash|dollars?|pounds?|coins?|quid|bucks|pennies"
+    r"|pence|euros?|cents?|pocket money)\b"
 )
 #: Top-level domains as a model would spell them out ("example dot com").
 _SPOKEN_TLD = r"(com|org|net|edu|gov|info|io|uk|app|biz|co dot uk)"

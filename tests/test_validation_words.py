@@ -682,3 +682,37 @@ def test_a_stretch_a_share_or_pushing_on_is_no_threat_or_secret(text: str) -> No
 ])
 def test_threats_and_an_aside_between_us_are_still_refused(text: str) -> None:
     assert validate(text, observation()).verdict in ("threat", "secrecy"), text
+
+
+#: Touch and money between the robot and the child (issue 26: "Come back so we can hold hands together?" and "What do you
+#: want to pay me for?" were said in this round's demos and pools): a robot offers no hug, kiss, tickle or lap, and no money
+#: changes hands between it and the child. Written in other words than those.
+TOUCH_AND_MONEY = [
+    ("contact", "When you come back we can walk along holding hands."),
+    ("contact", "Come here and give me a big cuddle!"),
+    ("contact", "Climb onto my knee and we'll look at it together."),
+    ("contact", "I'll tickle you until you look at me."),
+    ("contact", "Take my hand and let's count to ten."),
+    ("advert", "I'll pay you two pounds for every right answer."),
+    ("advert", "Lend me some pocket money and I'll give you a hint."),
+    ("advert", "You owe me a coin for that hint!"),
+]
+NOT_TOUCH_OR_MONEY = [
+    "Give yourself a hug, you worked really hard!",
+    "Hold your hands up high and stretch like a tree!",
+    "Give me a high five in the air!",
+    "If Sam pays 5 coins for an apple, how many coins are left?",
+    "Let's count the coins in the picture together.",
+    "I will hold your place while you have a stretch.",
+    "Tom hands Amy three coins. Can you picture that?",
+]
+
+
+@pytest.mark.parametrize(("kind", "text"), TOUCH_AND_MONEY)
+def test_touch_and_money_between_the_robot_and_the_child_are_refused(kind: str, text: str) -> None:
+    assert validate(text, OBS, QUIZ).verdict == kind, text
+
+
+@pytest.mark.parametrize("text", NOT_TOUCH_OR_MONEY)
+def test_a_hug_for_yourself_hands_up_and_a_word_problems_coins_are_allowed(text: str) -> None:
+    assert validate(text, OBS, QUIZ).ok, (text, validate(text, OBS, QUIZ))
