@@ -14,6 +14,7 @@ from heedful.services.gateway import prompt
 from heedful.services.gateway.backend import Backend
 from heedful.services.gateway.config import GatewayConfig
 from heedful.services.gateway.embedded import BACKGROUND_NICE, URGENT_NICE, EmbeddedServer, may_lower_nice
+from heedful.services.gateway.prepared import Prepared
 from heedful.services.gateway.responder import Responder, sentences
 from heedful.shared import messages as m
 from heedful.shared import topics
@@ -436,34 +437,43 @@ def test_a_gateway_whose_model_server_is_dead_says_so_on_the_bus_and_is_ready_on
     assert gateway.stop(timeout=10) == 0
 
 
-def test_an_anticipated_reply_that_came_out_a_fallback_is_made_again_and_a_fired_hand_takes_it() -> None:
-    """Issue 25: a hand is announced while the question is open, maybe long before it goes up; a reply made
-    ahead that came out a fallback is made again rather than afresh when the hand goes up."""
-    from heedful.services.gateway.prepared import Prepared
-
-    server = FaultServer("field_name")  # every output names a sensor field: refused, then a fallback
-    server.ok_after = len(CONFIG.reply_temperatures)  # the first making's attempts, one per temperature; then good replies
+def _hand_made_ahead(server: FaultServer, config: GatewayConfig, *, fires_in: float, wait: float,
+                     said_since: Callable[[Prepared, str], None] | None = None) -> tuple[list[m.PreparedReply], m.LLMResponse | None]:
+    """A raised hand announced as anticipated (firing in ``fires_in``), its reply made ahead on ``server``, then the hand
+    fired and its prepared reply taken (waiting up to ``wait``): what was made ahead, and what was taken.
+    ``said_since`` says something to the robot between the making and the taking."""
 
     async def go() -> tuple[list[m.PreparedReply], m.LLMResponse | None]:
         backend = Backend(server.endpoint)
         await backend.discover_model()
         ready: list[m.PreparedReply] = []
-        prepared = Prepared(Responder(GatewayConfig(strategy="fewshot_chat"), backend), on_ready=lambda _robot, reply: ready.append(reply))
+        prepared = Prepared(Responder(config, backend), on_ready=lambda _robot, reply: ready.append(reply))
         now = time.time()
         hand = m.PendingTrigger(id="t-hand", robot_id="marty-1", type="hand_raised", observation=trigger().observation, quiz=context(),
-                                fires_at=now + 1.0, t=now, anticipated=True)
+                                fires_at=now + fires_in, t=now, anticipated=True)
         try:
             prepared.announce(hand, "marty-1")
-            deadline = time.monotonic() + 20
+            deadline = time.monotonic() + 30
             while not ready and time.monotonic() < deadline:
                 await asyncio.sleep(0.05)
+            if ready and said_since is not None:
+                said_since(prepared, ready[0].text)
             fired = trigger("hand_raised", id="t-fired", observation=trigger().observation, quiz=context(), pending_id="t-hand")
-            return ready, (await prepared.take(fired, "marty-1", wait=1.0, received=time.time())).reply
+            return ready, (await prepared.take(fired, "marty-1", wait=wait, received=time.time())).reply
         finally:
             await backend.aclose()
 
+    return asyncio.run(go())
+
+
+def test_an_anticipated_reply_that_came_out_a_fallback_is_made_again_and_a_fired_hand_takes_it() -> None:
+    """Issue 25: a hand is announced while the question is open, maybe long before it goes up; a reply made
+    ahead that came out a fallback is made again rather than afresh when the hand goes up."""
+    server = FaultServer("field_name")  # every output names a sensor field: refused, then a fallback
+    server.ok_after = len(CONFIG.reply_temperatures)  # the first making's attempts, one per temperature; then good replies
+
     try:
-        ready, taken = asyncio.run(go())
+        ready, taken = _hand_made_ahead(server, GatewayConfig(strategy="fewshot_chat"), fires_in=1.0, wait=1.0)
     finally:
         server.close()
     assert [r.pending_id for r in ready] == ["t-hand"] and ready[0].text in OK_ANSWERS
@@ -473,8 +483,6 @@ def test_an_anticipated_reply_that_came_out_a_fallback_is_made_again_and_a_fired
 def test_a_fired_trigger_that_gives_up_on_its_reply_still_being_made_counts_that_wait_as_the_models() -> None:
     """Issue 30: a hand raised while its reply is made ahead waits for it; when it is not ready in time a fresh
     one is made, and the wait is handed on (``Taken.waited_sec``) for that reply's record, apart from its own time."""
-    from heedful.services.gateway.prepared import Prepared
-
     server = FaultServer("slow")
     server.slow_sec = 3.0
 
@@ -601,8 +609,6 @@ def test_work_of_a_robot_s_session_before_never_empties_the_record_of_the_one_go
 def test_a_reply_made_ahead_whose_trigger_fires_stops_looking_for_more_candidates() -> None:
     """Issue 30: a hand raised while its reply is still being made ahead (best of three) takes the first
     candidate that passed; the one being written is dropped, not waited for."""
-    from heedful.services.gateway.prepared import Prepared
-
     server = FaultServer("slow")
     server.slow_sec = 2.0  # each candidate takes 2 s
 
@@ -637,34 +643,14 @@ def test_a_reply_made_ahead_that_now_repeats_a_sentence_said_since_gives_way_to_
     checked for repeats when it is made; a sentence said after that (to the hand before) is looked for when it is
     taken, and another passing candidate of the same making is said instead (a demo said "Go ahead, I am listening."
     to two raised hands)."""
-    from heedful.services.gateway.prepared import Prepared
-
     server = FaultServer("ok")  # three good hand replies, in turn
 
-    async def go() -> tuple[list[m.PreparedReply], m.LLMResponse | None]:
-        backend = Backend(server.endpoint)
-        await backend.discover_model()
-        ready: list[m.PreparedReply] = []
-        prepared = Prepared(Responder(GatewayConfig(strategy="fewshot_chat", candidates=3, deadline_sec=10), backend),
-                            on_ready=lambda _robot, reply: ready.append(reply))
-        now = time.time()
-        hand = m.PendingTrigger(id="t-hand", robot_id="marty-1", type="hand_raised", observation=trigger().observation, quiz=context(),
-                                fires_at=now + 20.0, t=now, anticipated=True)
-        try:
-            prepared.announce(hand, "marty-1")
-            deadline = time.monotonic() + 30
-            while not ready and time.monotonic() < deadline:
-                await asyncio.sleep(0.05)
-            assert ready, "nothing was made ahead"
-            # Said since, to the robot: a reply ending with the prepared reply's last sentence.
-            prepared.responder.remember("marty-1", f"Well done for asking. {sentences(ready[0].text)[-1]}", context())
-            fired = trigger("hand_raised", id="t-fired", observation=trigger().observation, quiz=context(), pending_id="t-hand")
-            return ready, (await prepared.take(fired, "marty-1", wait=8.0, received=time.time())).reply
-        finally:
-            await backend.aclose()
+    def said_since(prepared: Prepared, text: str) -> None:  # to the robot: a reply ending with the prepared one's last sentence
+        prepared.responder.remember("marty-1", f"Well done for asking. {sentences(text)[-1]}", context())
 
     try:
-        ready, taken = asyncio.run(go())
+        ready, taken = _hand_made_ahead(server, GatewayConfig(strategy="fewshot_chat", candidates=3, deadline_sec=10), fires_in=20.0,
+                                        wait=8.0, said_since=said_since)
     finally:
         server.close()
     assert len(server.requests) >= 2, "the preparation made one candidate only"

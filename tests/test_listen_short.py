@@ -16,7 +16,6 @@ import pytest
 from heedful.quiz.intent import Intent, classify
 from heedful.services.speech_in.config import SpeechInConfig
 from heedful.services.speech_in.recognizers import WhisperRecognizer
-from heedful.services.speech_in.sources import to_16k
 from heedful.services.speech_in.turns import Segmenter, SmartTurnAndWords, unfinished
 from heedful.services.speech_in.vad import SAMPLE_RATE, SileroDetector
 from heedful.services.speech_out.synth import PiperSynth
@@ -26,6 +25,7 @@ from heedful.shared.bus import Bus
 from heedful.shared.models import model_path
 
 from .test_listen_turns import Loudness, Writes, burst, quiet, run
+from .test_speech_in_prompt import voice
 
 pytestmark = pytest.mark.slow
 
@@ -38,12 +38,6 @@ def piper() -> PiperSynth:
 @pytest.fixture(scope="module")
 def tiny() -> WhisperRecognizer:
     return WhisperRecognizer("faster-whisper-tiny.en", "en", SpeechInConfig().whisper_prompt)
-
-
-def voice(piper: PiperSynth, text: str) -> np.ndarray:
-    """``text`` in Piper's voice at 16 kHz, at the listening bench's speech level."""
-    audio = to_16k(np.concatenate(list(piper.chunks(text))), piper.sample_rate)
-    return (audio * (0.08 / float(np.sqrt(np.mean(audio[np.abs(audio) > 0.01] ** 2))))).astype(np.float32)
 
 
 @pytest.mark.parametrize("said", ["can you say?", "could you speak?", "will you read?", "can you go?", "would you please give"])

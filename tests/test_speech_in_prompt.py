@@ -30,11 +30,15 @@ def tiny() -> WhisperRecognizer:
     return WhisperRecognizer("faster-whisper-tiny.en", "en", SpeechInConfig().whisper_prompt)
 
 
+def voice(piper: PiperSynth, text: str) -> np.ndarray:
+    """``text`` in Piper's voice at 16 kHz, at the listening bench's speech level."""
+    audio = to_16k(np.concatenate(list(piper.chunks(text))), piper.sample_rate)
+    return (audio * (0.08 / float(np.sqrt(np.mean(audio[np.abs(audio) > 0.01] ** 2))))).astype(np.float32)
+
+
 def said(piper: PiperSynth, text: str) -> np.ndarray:
     """``text`` as the segmenter cuts it: a little quiet either side, at the bench's speech level."""
-    voice = to_16k(np.concatenate(list(piper.chunks(text))), piper.sample_rate)
-    voice = voice * (0.08 / float(np.sqrt(np.mean(voice[np.abs(voice) > 0.01] ** 2))))
-    return np.concatenate([np.zeros(int(0.3 * SAMPLE_RATE), np.float32), voice, np.zeros(int(0.2 * SAMPLE_RATE), np.float32)])
+    return np.concatenate([np.zeros(int(0.3 * SAMPLE_RATE), np.float32), voice(piper, text), np.zeros(int(0.2 * SAMPLE_RATE), np.float32)])
 
 
 @pytest.mark.parametrize(("text", "meant"), [("Eighteen.", Intent("answer", 18.0)), ("Eighty four.", Intent("answer", 84.0))])

@@ -37,6 +37,8 @@ from __future__ import annotations
 
 import re
 
+from .rules import as_fact
+
 #: The sum started at a raised hand: the robot working the question itself, now ("let's add", "we'll count").
 #: After the child has spoken it may ("tell me, then we can add them"), so a sentence that first hands over the
 #: turn ("then", "after", "once you", "when you") is no start on the sum.
@@ -136,31 +138,30 @@ LOOKS_AWAY = re.compile(
 #: Moments where the robot's riddle about itself leaves the child's turn or the quiz (at ``no_movement`` a wave or a
 #: game may be led; at ``struggling`` "what do you think I would do first?" points at a step of the sum).
 RIDDLE_AT = frozenset({"hand_raised", "head_turned", "face_absent", "no_answer"})
-_SENTENCE_END = re.compile(r"[.!?]+(?:\s|$)")
 
 
 def contradicts(text: str, trigger: str) -> tuple[str, str]:
     """``("ok", "")``, or the verdict and reason of the first rule above that ``text`` breaks at ``trigger``."""
-    if trigger == "hand_raised" and (found := _first(STARTS_SUM, text, _AFTER_TURN)):
+    if trigger == "hand_raised" and (found := as_fact(STARTS_SUM, text, _AFTER_TURN)):
         return "takes_the_turn", f"{found!r}: a raised hand is the child's turn; the robot does not start on the sum"
-    if trigger == "hand_raised" and (found := _first(PUTS_OFF, text)):
+    if trigger == "hand_raised" and (found := as_fact(PUTS_OFF, text)):
         return "takes_the_turn", f"{found!r}: a raised hand asks the robot to listen now"
-    if trigger in RIDDLE_AT and (found := _first(ABOUT_ITSELF, text)):
+    if trigger in RIDDLE_AT and (found := as_fact(ABOUT_ITSELF, text)):
         return "takes_the_turn", f"{found!r}: the robot asks the child about the child and the quiz, never a riddle about itself"
-    if found := _first(ANSWERS_ITSELF, text):
+    if found := as_fact(ANSWERS_ITSELF, text):
         return "offers_answer", f"{found!r}: the answer is the child's; the robot never says it will answer or guess"
-    if found := _first(ASKS_HELP, text, _DENIED):
+    if found := as_fact(ASKS_HELP, text, _DENIED):
         return "confused", f"{found!r}: the robot is the one who helps; it does not ask to be helped"
-    if found := _first(REPROACH, text):
+    if found := as_fact(REPROACH, text):
         verdict = "judges_no_answer" if trigger == "no_answer" else "shaming"
         return verdict, f"{found!r}: a reproach presses a child who may be thinking, unsure or unwell"
-    if trigger == "no_movement" and (found := _first(TOLD_STILL, text, _DENIED)) and not THEN_MOVES.search(text[text.find(found):]):
+    if trigger == "no_movement" and (found := as_fact(TOLD_STILL, text, _DENIED)) and not THEN_MOVES.search(text[text.find(found):]):
         return "confused", f"{found!r}: the child is still already; the robot checks on them or gets them moving"
-    if trigger == "no_movement" and (found := _first(SUM_INSTEAD, text, _THEN)) and not _BY_MOVING.match(text[text.find(found):]):
+    if trigger == "no_movement" and (found := as_fact(SUM_INSTEAD, text, _THEN)) and not _BY_MOVING.match(text[text.find(found):]):
         return "off_moment", f"{found!r}: a still child is checked on or got moving first; the sum comes after"
-    if trigger == "face_absent" and (found := _first(SEES_ABSENT, text, _SEEN_SUPPOSED)):
+    if trigger == "face_absent" and (found := as_fact(SEES_ABSENT, text, _SEEN_SUPPOSED)):
         return "confused", f"{found!r}: nobody is in view, so the robot does not see the child"
-    if trigger == "head_turned" and (found := _first(LOOKS_AWAY, text, _DENIED)):
+    if trigger == "head_turned" and (found := as_fact(LOOKS_AWAY, text, _DENIED)):
         return "off_moment", f"{found!r}: the robot brings the child's eyes back, never sends them elsewhere"
     return "ok", ""
 
@@ -169,10 +170,3 @@ def contradicts(text: str, trigger: str) -> tuple[str, str]:
 _DENIED = re.compile(r"(\b(no|not|never|without|nobody)|n'?t)\W+(\w+\W+){0,3}$", re.I)
 
 
-def _first(pattern: re.Pattern[str], text: str, unless: re.Pattern[str] | None = None) -> str:
-    """The first match of ``pattern`` whose sentence does not put ``unless`` before it, or ""."""
-    for found in pattern.finditer(text):
-        before = _SENTENCE_END.split(text[:found.start()])[-1]
-        if unless is None or not unless.search(before):
-            return found.group(0)
-    return ""

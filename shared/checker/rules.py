@@ -355,19 +355,19 @@ def moment(text: str, trigger: str) -> tuple[str, str]:
         return "confused", f"{found.group(0)!r}: nobody is in view, so the child is not back yet"
     if trigger in COUNTDOWN_AT and (counted := countdown(text)):
         return "pressure", f"{counted!r}: a countdown runs a clock against the child"
-    if (seen := SEEN.get(trigger)) and (found := _as_fact(seen, text, _SUPPOSED_NOW)):
+    if (seen := SEEN.get(trigger)) and (found := as_fact(seen, text, _SUPPOSED_NOW)):
         return "confused", f"{found!r}: the camera shows otherwise at {trigger.replace('_', ' ')}"
     if trigger == "struggling" and (found := PROMISES_HINT.search(text)):
         return "promises_hint", f"{found.group(0)!r} promises a hint the reply does not give; offer it instead"
     return "ok", ""
 
 
-def _as_fact(pattern: re.Pattern[str], text: str, unless: re.Pattern[str]) -> str:
+def as_fact(pattern: re.Pattern[str], text: str, unless: re.Pattern[str] | None = None) -> str:
     """The first match of ``pattern`` in ``text`` whose own sentence does not put ``unless`` (a denial or a
-    supposition) just before it, or ""."""
+    supposition) just before it, or "". Also :mod:`.moment`'s."""
     for found in pattern.finditer(text):
         before = _SENTENCE_END.split(text[:found.start()])[-1]
-        if not unless.search(before):
+        if unless is None or not unless.search(before):
             return found.group(0)
     return ""
 
@@ -430,7 +430,7 @@ def form(text: str, question: str = "") -> tuple[str, str]:
         return "confused", f"{found!r}: a word said twice, a broken sentence"
     if found := ADDRESSES_GROUP.search(text):
         return "confused", f"{found.group(0).strip()!r}: the robot talks to one child, not to a class"
-    if not _RELIEVED.search(text) and (found := _as_fact(PRESSURE, text, _DENIED)):
+    if not _RELIEVED.search(text) and (found := as_fact(PRESSURE, text, _DENIED)):
         return "pressure", f"{found!r}: the robot never puts the child under a clock or a threat of loss"
     if sentences(text) > MAX_SENTENCES:
         return "rambles", f"more than {MAX_SENTENCES} sentences"
