@@ -20,6 +20,13 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 import msgspec
+
+# numpy's OpenBLAS reads its thread count once, when numpy first loads. The gateway's and the quiz's packages ask
+# for one thread (shared/blas.py) for their own processes; a test module importing one of them first would give
+# every test in this process one thread, speech-in's recogniser too, which runs with the default in its own
+# process. Whisper base on a short window of faint noise decodes otherwise on one thread (a word where nothing
+# was said): tests/test_speech.py failed after tests/test_attempts_pick.py. Load numpy here, before any test module.
+import numpy  # noqa: F401
 import pytest
 import zenoh
 
