@@ -232,12 +232,13 @@ class Prepared:
         for repeats then, not now): another of its passing candidates that repeats none, checked against the fired
         snapshot, if one is at hand; else it as it is. Issue 26: no sentence said twice in a session while another
         fitting one is at hand (a demo said "Go ahead, I am listening." to two raised hands, the second made ahead
-        while the first was being said)."""
+        while the first was being said).
+
+        The candidate said, and any other that wrote the same words, is not checked again: its check gives the
+        same sentence said since (the checks run one after another on the urgent threads, a child waiting)."""
         passed = [(checked, -1)]
-        for index, attempt in enumerate(made.attempts):
-            if attempt.verdict != "ok":
-                continue
-            other = await THREADS.run(True, self.responder.best, trigger, attempt.raw, [], complete=True, robot_id=robot_id)
+        for index in _others(made):
+            other = await THREADS.run(True, self.responder.best, trigger, made.attempts[index].raw, [], complete=True, robot_id=robot_id)
             if other.ok and other.text != checked.text:
                 passed.append((other, index))
         best, index = pick(passed)
@@ -246,6 +247,22 @@ class Prepared:
         log.info("the reply prepared for %s repeats a sentence said since; another of its candidates is said", trigger.type)
         attempts = [msgspec.structs.replace(a, chosen=i == index) for i, a in enumerate(made.attempts)]
         return msgspec.structs.replace(made, text=best.text, attempts=attempts)
+
+
+def _others(made: m.LLMResponse) -> list[int]:
+    """The passing candidates of ``made`` but the one said (marked chosen, or the only one that passed), one of each
+    output written more than once, and none that wrote what the said one wrote."""
+    ok = [i for i, a in enumerate(made.attempts) if a.verdict == "ok"]
+    said = [i for i in ok if made.attempts[i].chosen] or (ok if len(ok) == 1 else [])
+    seen = {made.attempts[i].raw.strip() for i in said}
+    seen.add(made.text.strip())
+    others = []
+    for i in ok:
+        raw = made.attempts[i].raw.strip()
+        if raw not in seen:
+            seen.add(raw)
+            others.append(i)
+    return others
 
 
 def _mentions(text: str, quiz: m.QuizContext | None) -> bool:
