@@ -131,7 +131,7 @@ def test_a_raised_hand_is_answered_at_once_from_the_reply_made_while_the_questio
     """Issue 25: a hand fires the moment it goes up, so its reply is made while the question is open."""
     host = tmp_path / "host.toml"
     # No nudge for a slow answer while the reply is made on a loaded machine: only the hand may fire.
-    host.write_text("[engagement]\nresponse_timeout_sec = 12.0\nno_answer_sec = 300.0\n"
+    host.write_text("[engagement]\nresponse_timeout_sec = 12.0\nhand_response_timeout_sec = 12.0\nno_answer_sec = 300.0\n"
                     "[gateway]\ndeadline_sec = 8.0\n")
     gateway, speech, engagement = voice_services(spawn, router, host, tmp_path / "voice")
     bus = Bus(open_peer(), "sensing", "marty-1")

@@ -58,6 +58,12 @@ class EngagementConfig(Settings, frozen=True, kw_only=True):
     observation_stale_sec: Positive = 2.0
     #: With no response from the gateway this long after a trigger, the robot says a fallback.
     response_timeout_sec: Positive = 5.0
+    #: The same for a raised hand (issue 26): a child waits with a hand up, for a reply meant to come within a second.
+    #: The gateway answers a hand within its ``deadline_for("hand_raised")`` (3 s by default: the model's reply, one made
+    #: ahead, or its own fallback, whatever happens to the model), so a robot still waiting half a second after that has
+    #: no gateway answering it; at ``response_timeout_sec`` it would have sat 2 s more in silence. Never longer than
+    #: ``response_timeout_sec``. A host that gives its gateway longer sets this longer too.
+    hand_response_timeout_sec: Positive = 3.5
     #: Speech that started longer ago than this without finishing is taken as over.
     max_speech_sec: Positive = 60.0
     #: Timed triggers are announced this long before they fire, so the reply is
@@ -75,6 +81,12 @@ class EngagementConfig(Settings, frozen=True, kw_only=True):
     tired_eyes_closed_sec: Positive = 1.0
     #: Trigger types that never fire (``["struggling"]``).
     off: Annotated[list[m.TriggerType], Meta(max_length=len(TRIGGERS))] = []
+
+    def response_timeout_for(self, kind: str) -> float:
+        """How long the robot waits for the gateway's response to a trigger of type ``kind`` before its own fallback."""
+        if kind == "hand_raised":
+            return min(self.hand_response_timeout_sec, self.response_timeout_sec)
+        return self.response_timeout_sec
 
     def __post_init__(self) -> None:
         ranks = msgspec.structs.asdict(self.priority)

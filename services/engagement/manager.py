@@ -297,7 +297,7 @@ class EngagementManager:
     def _expire(self, now: float) -> list[Outgoing]:
         out: list[Outgoing] = []
         for trigger_id, pending in list(self.pending.items()):
-            if now - pending.fired_at >= self.config.response_timeout_sec:
+            if now - pending.fired_at >= self.config.response_timeout_for(pending.trigger.type):
                 del self.pending[trigger_id]
                 if pending.first_say is not None:
                     continue  # its first sentence was said: that is the reply

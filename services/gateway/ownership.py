@@ -65,7 +65,7 @@ MARGIN_SEC = 0.1
 #: Less time than this left before the deadline: leave a lost gateway's trigger to the robot's own fallback.
 TAKE_OVER_MIN_SEC = 0.4
 #: Work whose first sentence was said is kept this long past its deadline: finishing it needs no model, and the
-#: robot waits longer than the gateway (engagement's ``response_timeout_sec``, 5 s, against the gateway's 3 s).
+#: robot waits longer than the gateway (engagement's ``response_timeout_sec``, 5 s, 3.5 s for a hand, against the gateway's 3 s).
 SAID_GRACE_SEC = 2.0
 
 

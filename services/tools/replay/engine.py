@@ -181,7 +181,7 @@ class _Run:
             return
         self.invented.add(trigger.id)
         delay = self.session.response_sec(trigger.type)
-        if delay is not None and delay < self.manager.config.response_timeout_sec:
+        if delay is not None and delay < self.manager.config.response_timeout_for(trigger.type):
             self.put(now + delay, m.LLMResponse(
                 id=f"replay-{uuid.uuid4().hex[:8]}", trigger_id=trigger.id, robot_id=trigger.robot_id, trigger_type=trigger.type,
                 mode="grounded", text="", fallback_used=True, backend_id="replay", model="replay", received_at=now,
