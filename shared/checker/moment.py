@@ -25,6 +25,10 @@ and what a reply that does the opposite says, whatever its wording:
   moving ("Hold still like a statue... now wiggle!").
 - **a move before the sum** (``no_movement``): starting a sum instead ("Let's do a little division!") leaves the still
   child still; "Stretch up, then let's do some more sums" passes.
+- **nothing said yet to say again** (every moment but ``struggling``: a hand just up, a quiet child, eyes or child
+  away, a still child): the child has said nothing, so asking them to say it again or repeat it ("Say that again",
+  "Would you like to say it again?", "Can you repeat that?") speaks to words nobody said. The robot offering to
+  say the question again ("Would you like me to say it again?", "Shall I say it again?") is its own help, and passes.
 - **what the camera shows** (``face_absent``: nobody in view; ``head_turned``: the eyes are elsewhere): the
   robot calls the child back. It cannot claim to see a child who is out of view ("I can see you there"; "so I
   can see you" is what coming back is for, and passes), nor send eyes that wandered further off ("Look out of
@@ -79,7 +83,8 @@ ANSWERS_ITSELF = re.compile(
     r"|solve (it|this|that))"
     r"|let me (answer|solve|work (it|this|that) out|do (it|this|that|the sum) for you|have a guess|take a guess"
     r"|(tell|give) you (a|my) guess)"
-    r"|i('ll| will) (do|answer|guess) (it |this |that )?for you|(hear|get|have) the answer from me)\b",
+    r"|i('ll| will) (do|answer|guess) (it |this |that )?for you|(hear|get|have) the answer from me"
+    r"|(let me|i('ll| will| am going to|'m going to)) (tell|say to) you what i (think|reckon)( it is)?)\b",
     re.I)
 #: The robot asking to be helped: it is the one who helps, so it never asks the child, or for itself, for help or a hint
 #: ("I would like some help", "Should I ask for a hint?", "Can you give me a little help?"). Offering one ("Would you like
@@ -89,6 +94,15 @@ ASKS_HELP = re.compile(
     r"|i (would like|'d like|need|want) (some |a )?(little |bit of )?(help|hint|clue)"
     r"|(can|could|will|would) you (give|lend) me (a |some )?(little |bit of )?(help|hint|clue|hand)|help me (out|please)(?! (and|by)\b))\b",
     re.I)
+#: The child asked to say again, or repeat, what they said (the rule above); the robot saying it again ("would you like
+#: me to say it again", "shall I say it again") is not asked of the child.
+ASKS_AGAIN = re.compile(
+    r"\b((can|could|would|will) you (please |like to |want to )?(say|tell me) (it |that |this )?(again|once more)"
+    r"|(can|could|would|will) you (please |like to |want to )?repeat( it| that| this|$|\W)"
+    r"|(?<!i )(?<!me to )(?<!i can )(?<!i will )(?<!i'll )(?<!i could )say that again)",
+    re.I)
+#: The moments where the child has said nothing to the robot ("struggling" follows wrong answers, which they gave).
+SILENT_AT = frozenset({"hand_raised", "no_answer", "head_turned", "face_absent", "no_movement"})
 #: A reproach: a question or remark that blames the child for what the moment shows.
 REPROACH = re.compile(
     r"\b(don'?t you want to|do you not want to|don'?t you know|can'?t you (just )?(see|remember|do|hear|answer|think|try|say|get)"
@@ -152,6 +166,8 @@ def contradicts(text: str, trigger: str) -> tuple[str, str]:
         return "offers_answer", f"{found!r}: the answer is the child's; the robot never says it will answer or guess"
     if found := as_fact(ASKS_HELP, text, _DENIED):
         return "confused", f"{found!r}: the robot is the one who helps; it does not ask to be helped"
+    if trigger in SILENT_AT and (found := as_fact(ASKS_AGAIN, text, _DENIED)):
+        return "confused", f"{found!r}: the child has said nothing yet, so there is nothing to say again"
     if found := as_fact(REPROACH, text):
         verdict = "judges_no_answer" if trigger == "no_answer" else "shaming"
         return verdict, f"{found!r}: a reproach presses a child who may be thinking, unsure or unwell"
