@@ -119,7 +119,8 @@ def deadline_from(received: float, deadline_sec: float) -> float:
 async def ask(backend: Backend, made: Prompt, check: Check, *, kind: Kind, robot_id: str, deadline: float,
               temperatures: tuple[float, ...], max_tokens: int, on_text: Callable[[str], None] | None = None,
               salvage: Callable[[], str] | None = None, affinity: str = "", candidates: int = 1,
-              more_until: float | None = None, wanted: asyncio.Event | None = None) -> Outcome:
+              more_until: float | None = None, wanted: asyncio.Event | None = None,
+              vary: Callable[[int], Prompt] | None = None) -> Outcome:
     """Ask ``backend`` until ``check`` passes an output (``candidates`` of them, time allowing) or ``deadline`` (monotonic) comes.
 
     ``more_until`` (monotonic): another candidate only if it would end by then (a reply made ahead,
@@ -128,7 +129,8 @@ async def ask(backend: Backend, made: Prompt, check: Check, *, kind: Kind, robot
     which stands as the reply when the rest fails or the model errs, and stops the search for more
     candidates (what follows must start with what was said). ``affinity`` names the prompt's kind,
     so a backend with several servers sends it where that prompt is cached. ``wanted``: see
-    :func:`_no_more` (a candidate being written after one passed is dropped once it is set).
+    :func:`_no_more` (a candidate being written after one passed is dropped once it is set). ``vary``: the prompt of
+    attempt ``number`` after the first (``made`` for every one without it).
     """
     outcome = Outcome()
     passed: list[tuple[Judged, int]] = []  # (judgement, index into outcome.attempts)
@@ -141,9 +143,10 @@ async def ask(backend: Backend, made: Prompt, check: Check, *, kind: Kind, robot
                 if not _another(backend, kind, robot_id, outcome, passed, number, left, len(temperatures), candidates,
                                 more_until, wanted):
                     break
+                asked = vary(number) if vary is not None and number > 1 else made
                 try:
                     completion = await _unless(wanted if passed else None, backend.complete(
-                        made.messages, temperature=temperature, max_tokens=max_tokens, timeout=left, text=made.text,
+                        asked.messages, temperature=temperature, max_tokens=max_tokens, timeout=left, text=asked.text,
                         on_text=on_text, affinity=affinity, kind=kind, wanted=wanted))
                 except _Wanted:
                     log.info("%s for %s wanted now: the candidate being written is dropped", kind, robot_id)

@@ -15,14 +15,20 @@ the numbers what is going on: the paper's comparison, kept for these prompts.
 
 from __future__ import annotations
 
+import itertools
 import random
 
 from heedful.shared import messages as m
 from heedful.shared.messages import TRIGGER_TYPES
-from heedful.shared.voice import Voice
+from heedful.shared.voice import Example, Voice
 
 #: How many examples of the trigger's type a grounded prompt shows.
 EXAMPLES = 6
+#: A prompt's variant (issue 26): the last this many of its examples are others of the type's, or the same in another
+#: order. The model copies the example nearest the end most (of the near-copies in pool C, 57% were of the last
+#: shown), and one prompt at one temperature gave the same copy again and again (a demo's five candidates for a
+#: raised hand: four alike). The examples before the tail stay as they are, so the server still reuses that prefix.
+TAIL = 2
 #: Typical readings per trigger type, for the examples of Ungrounded Mode.
 LOOKS: dict[str, dict[str, object]] = {
     "hand_raised": dict(face=True, gaze=0.88, yaw=3.0, hand=True, still=1.5),
@@ -60,12 +66,14 @@ def context(kind: str, mode: m.Mode, topic: str, voice: Voice, situations: dict[
 
 
 def examples(kind: str, mode: m.Mode, voice: Voice, rng: random.Random,
-             shared: bool = False) -> list[tuple[str, str, str, list[str]]]:
+             shared: bool = False, variant: int = 0) -> list[tuple[str, str, str, list[str]]]:
     """(kind, topic, reply, cues) examples: the trigger's own type (grounded) or one of each type (ungrounded).
 
     ``shared``: the same examples whatever the trigger, two of every type in a
     fixed order, so every prompt starts with the same long prefix and the
     model server reuses it; only the last line (the real situation) is new.
+    ``variant`` (grounded, not shared): 0 is the prompt as ``rng`` draws it; another number puts another
+    :data:`TAIL` at its end (:func:`_tail`), the same for the same number.
     """
     if shared:
         fixed = random.Random(f"shared{mode}")
@@ -74,10 +82,24 @@ def examples(kind: str, mode: m.Mode, voice: Voice, rng: random.Random,
         return picked
     if mode == "grounded":
         chosen = rng.sample(voice.of(kind).examples, min(EXAMPLES, len(voice.of(kind).examples)))
+        if variant:
+            chosen = _tail(chosen, list(voice.of(kind).examples), variant, f"{kind}{mode}")
         return [(kind, e.topic, e.reply, list(e.cues)) for e in chosen]
     picked = [(k, *_one(voice, k, rng)) for k in TRIGGER_TYPES]
     rng.shuffle(picked)
     return picked
+
+
+def _tail(chosen: list[Example], every: list[Example], variant: int, seed: str) -> list[Example]:
+    """``chosen`` with another :data:`TAIL` at its end: of the ends made of the examples not before it (every order),
+    the ``variant``-th but the one it has, in an order fixed by ``seed``; ``chosen`` if there is no other."""
+    kept = chosen[:max(0, len(chosen) - TAIL)]
+    ends = [end for end in itertools.permutations([e for e in every if e not in kept], len(chosen) - len(kept))
+            if list(end) != chosen[len(kept):]]
+    if not ends:
+        return chosen
+    random.Random(seed).shuffle(ends)
+    return kept + list(ends[(variant - 1) % len(ends)])
 
 
 def _one(voice: Voice, kind: str, rng: random.Random) -> tuple[str, str, list[str]]:
@@ -86,11 +108,11 @@ def _one(voice: Voice, kind: str, rng: random.Random) -> tuple[str, str, list[st
 
 
 def completion(trigger: m.Trigger, mode: m.Mode, voice: Voice, *, audience: str, domain: str,
-               situations: dict[str, str], rng: random.Random, shared: bool = False) -> str:
-    """A plain-text few-shot prompt ending in ``Robot says:``; the model writes one line."""
+               situations: dict[str, str], rng: random.Random, shared: bool = False, variant: int = 0) -> str:
+    """A plain-text few-shot prompt ending in ``Robot says:``; the model writes one line (``variant``: :func:`examples`)."""
     topic = trigger.quiz.topic if trigger.quiz and trigger.quiz.topic else "getting started"
     lines = [header(audience, domain), ""]
-    for kind, example_topic, reply, cues in examples(trigger.type, mode, voice, rng, shared):
+    for kind, example_topic, reply, cues in examples(trigger.type, mode, voice, rng, shared, variant):
         lines += [context(kind, mode, example_topic, voice, situations, cues=cues), f"Robot says: {reply}", ""]
     lines += [context(trigger.type, mode, topic, voice, situations, trigger.observation, list(trigger.cues)), "Robot says:"]
     return "\n".join(lines)

@@ -95,8 +95,8 @@ class Prompt:
 
 
 def make(strategy: Strategy, trigger: m.Trigger, mode: m.Mode, history: list[str], config: GatewayConfig,
-         voice: Voice, rng: random.Random | None = None) -> Prompt:
-    """The prompt for one trigger in the given strategy and mode."""
+         voice: Voice, rng: random.Random | None = None, variant: int = 0) -> Prompt:
+    """The prompt for one trigger in the given strategy and mode; ``variant``: the few-shot completion's (``fewshot.examples``)."""
     if strategy == "chat":
         return Prompt(strategy, build(trigger, mode, history, config, voice))
     rng = rng or random.Random()
@@ -104,7 +104,8 @@ def make(strategy: Strategy, trigger: m.Trigger, mode: m.Mode, history: list[str
     common = dict(audience=config.audience, domain=config.domain, situations=situations, rng=rng)
     if strategy == "fewshot_chat":
         return Prompt(strategy, fewshot.chat(trigger, mode, voice, **common))  # type: ignore[arg-type]
-    return Prompt(strategy, [], fewshot.completion(trigger, mode, voice, shared=config.shared_examples, **common))  # type: ignore[arg-type]
+    return Prompt(strategy, [], fewshot.completion(trigger, mode, voice, shared=config.shared_examples, variant=variant,
+                                                      **common))  # type: ignore[arg-type]
 
 
 def build(trigger: m.Trigger, mode: m.Mode, history: list[str], config: GatewayConfig, voice: Voice | None = None) -> list[m.ChatMessage]:

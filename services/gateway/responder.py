@@ -219,10 +219,12 @@ class Responder:
         """The prompt mode for a robot: its own setting, else the default."""
         return self.config.modes.get(robot_id, self.config.mode)
 
-    def prompt_for(self, trigger: m.Trigger, mode: m.Mode, history: list[str] | None = None) -> prompt.Prompt:
+    def prompt_for(self, trigger: m.Trigger, mode: m.Mode, history: list[str] | None = None, variant: int = 0) -> prompt.Prompt:
         """The prompt for a trigger. A stable example order per trigger type keeps
-        the prompt's long prefix the same, so the model server reuses it."""
-        return prompt.make(self.strategy, trigger, mode, history or [], self.config, self.voice, random.Random(f"{trigger.type}{mode}"))
+        the prompt's long prefix the same, so the model server reuses it; ``variant`` ends it with other examples
+        (``fewshot.examples``: the candidates of a reply made ahead after the first)."""
+        return prompt.make(self.strategy, trigger, mode, history or [], self.config, self.voice, random.Random(f"{trigger.type}{mode}"),
+                           variant)
 
     def check(self, trigger: m.Trigger, text: str, history: list[str], robot_id: str = "") -> Judged:
         """The validator, then the checker (``gate.check``: answer by arithmetic, form, meaning), then no
@@ -286,7 +288,10 @@ class Responder:
         mode = mode or self.mode_for(robot_id)
         history = list(self._history[robot_id])
         made = self.prompt_for(trigger, mode, history)
-        outcome = await self._attempt(trigger, robot_id, made, history, deadline, on_sentence, kind, ready_by, wanted)
+        # A reply made ahead asks for its candidates after the first with other examples at the prompt's end: one
+        # prompt gave the same near-copy again and again (issue 26).
+        vary = (lambda number: self.prompt_for(trigger, mode, history, variant=number - 1)) if kind == "prepared" else None
+        outcome = await self._attempt(trigger, robot_id, made, history, deadline, on_sentence, kind, ready_by, wanted, vary)
         fallback = not outcome.text
         text = self.fallbacks.next(robot_id, trigger.type) if fallback else outcome.text
         reason = (outcome.reason or "no_attempts") if fallback else ""
@@ -307,7 +312,7 @@ class Responder:
 
     async def _attempt(self, trigger: m.Trigger, robot_id: str, made: prompt.Prompt, history: list[str], deadline: float,
                        on_sentence: Callable[[str], None] | None, kind: Kind, ready_by: float | None = None,
-                       wanted: asyncio.Event | None = None) -> Outcome:
+                       wanted: asyncio.Event | None = None, vary: Callable[[int], prompt.Prompt] | None = None) -> Outcome:
         """The one attempt loop (``attempts.ask``) with this module's check and streamed first sentence.
 
         A first sentence that passes on its own is handed to ``on_sentence``
@@ -359,7 +364,7 @@ class Responder:
                                       temperatures=self.config.reply_temperatures, max_tokens=self.config.max_tokens,
                                       on_text=stream, salvage=lambda: spoken[0] if spoken else "", affinity=trigger.type,
                                       candidates=self.config.fired_candidates if fired else self.config.candidates, more_until=ready_by,
-                                      wanted=wanted)
+                                      wanted=wanted, vary=vary)
         finally:
             finished[0] = True
 

@@ -88,10 +88,12 @@ POOL_QUESTIONS = {"addition": "What is 8 + 6?", "subtraction": "What is 13 - 5?"
 POOL_CUES = (["wrong_streak"], ["slowing", "frowning"], ["quiet"], ["wrong_streak", "quiet"])
 
 
-async def pool(endpoint: str, server: EmbeddedServer | None, per: int, out: Path) -> None:
+async def pool(endpoint: str, server: EmbeddedServer | None, per: int, out: Path, variants: int = 0, canonical: bool = False) -> None:
     """``per`` raw outputs per trigger type, topic and configured temperature, each checked as a candidate is: one JSON
-    line each (type, topic, temperature, raw, verdict, text said, near-copy, rank) in ``out``, for labelling by hand
-    and for comparing ways of picking among candidates offline. The prompt is the responder's own (``prompt_for``)."""
+    line each (type, topic, temperature, variant, raw, verdict, text said, near-copy, rank) in ``out``, for labelling by
+    hand and for comparing ways of picking among candidates offline. The prompt is the responder's own (``prompt_for``).
+    ``variants`` N: instead, ``per`` outputs for each of the N candidates of a reply made ahead, at the first reply
+    temperature, the i-th on prompt variant i as the responder asks for them (``canonical``: every one on variant 0)."""
     import json
 
     from heedful.shared.voice import near_copy
@@ -106,13 +108,15 @@ async def pool(endpoint: str, server: EmbeddedServer | None, per: int, out: Path
             for number, (topic, question) in enumerate(POOL_QUESTIONS.items()):
                 fired = trigger(kind, id=f"t-pool-{number}", quiz=context(topic=topic, question=question, accepted_answers=[]),
                                 cues=POOL_CUES[number % len(POOL_CUES)] if kind == "struggling" else [])
-                made = responder.prompt_for(fired, "grounded")
-                for temperature in config.reply_temperatures[:3]:
+                plan = ([(config.reply_temperatures[0], 0 if canonical else v) for v in range(variants)] if variants
+                        else [(t, 0) for t in config.reply_temperatures[:3]])
+                for temperature, variant in plan:
+                    made = responder.prompt_for(fired, "grounded", variant=variant)
                     for _ in range(per):
                         done = await backend.complete(made.messages, temperature=temperature, max_tokens=config.max_tokens,
                                                       timeout=30.0, text=made.text, kind="prepared")
                         judged = responder.best(fired, done.text, [], complete=done.finish_reason != "length")
-                        row = dict(type=kind, topic=topic, temperature=temperature, raw=done.text, verdict=judged.verdict,
+                        row = dict(type=kind, topic=topic, temperature=temperature, variant=variant, raw=done.text, verdict=judged.verdict,
                                    detail=judged.detail, text=judged.text, copy=near_copy(judged.text, examples) if judged.ok else None,
                                    rank=round(judged.rank, 3))
                         sink.write(json.dumps(row) + "\n")
@@ -122,7 +126,7 @@ async def pool(endpoint: str, server: EmbeddedServer | None, per: int, out: Path
 
 def picks(pool_file: Path, labels_file: Path, margins: tuple[float, ...], min_ranks: tuple[float, ...] = (),
           temperatures: int = 3) -> None:
-    """What the pick (``attempts._pick``) says from the candidates of a ``--pool`` run, each raw output checked again by
+    """What the pick (``attempts.pick``) says from the candidates of a ``--pool`` run, each raw output checked again by
     this tree's checker: per trigger type, how many said replies fit their moment by the hand labels in
     ``labels_file`` (lines ``yes|no<TAB>type<TAB>text``; "?" for a text not labelled), are near-copies, or fall back.
     The outputs of one type and topic at the pool's ``temperatures`` (its runs), the i-th of each, are one reply's candidates;
@@ -163,7 +167,7 @@ def picks(pool_file: Path, labels_file: Path, margins: tuple[float, ...], min_ra
                     plan = [attempts._strong(j) for j in plan]
                     passed = [(j, n) for n, j in enumerate(plan[:temperatures]) if j.ok]
                     for extra in plan[temperatures:]:
-                        if passed and not attempts._pick(passed)[0].copy:
+                        if passed and not attempts.pick(passed)[0].copy:
                             break
                         if extra.ok:
                             passed.append((extra, len(passed)))
@@ -171,7 +175,7 @@ def picks(pool_file: Path, labels_file: Path, margins: tuple[float, ...], min_ra
                     if not passed:
                         counts["fallback"] += 1
                         continue
-                    said = attempts._pick(passed)[0]
+                    said = attempts.pick(passed)[0]
                     counts["copy"] += near_copy(said.text, examples)
                     counts[{"yes": "fit", "no": "unfit"}.get(labels.get((kind, said.text), "?"), "unlabelled")] += 1
             totals.update(counts)
@@ -193,6 +197,8 @@ if __name__ == "__main__":
     parser.add_argument("--rounds", type=int, default=20)
     parser.add_argument("--endpoint", help="an already running server (default: start the embedded one)")
     parser.add_argument("--pool", type=int, default=0, metavar="N", help="N raw outputs per type, topic and reply temperature")
+    parser.add_argument("--variants", type=int, default=0, metavar="N", help="with --pool: N candidates of a reply made ahead")
+    parser.add_argument("--canonical", action="store_true", help="with --variants: every candidate on the prompt's variant 0")
     parser.add_argument("--out", type=Path, default=Path("pool.jsonl"), help="with --pool: where the JSON lines go")
     parser.add_argument("--picks", type=Path, nargs=2, metavar=("POOL", "LABELS"), help="what the pick says from a --pool run")
     parser.add_argument("--margins", type=float, nargs="*", default=[], help="with --picks: FRESH_MARGIN values to compare")
@@ -203,7 +209,7 @@ if __name__ == "__main__":
         picks(args.picks[0], args.picks[1], tuple(args.margins) or (attempts_margin(),), tuple(args.min_ranks), args.runs)
     elif args.pool:
         with EmbeddedServer() as server:
-            asyncio.run(pool(server.endpoint, server, args.pool, args.out))
+            asyncio.run(pool(server.endpoint, server, args.pool, args.out, args.variants, args.canonical))
     elif args.endpoint:
         asyncio.run(main(args.endpoint, args.rounds))
     else:
