@@ -2,7 +2,8 @@
 near-copy of its last example again and again (a demo's five candidates for a raised hand: four alike), so each
 candidate after the first ends its prompt with other examples of the type (``fewshot.TAIL``), while the examples
 before that stay as they were and the model server still reuses that prefix. A fired trigger's prompt stays the one
-kept warm. The model here is a real HTTP server (tests/fault_server.py)."""
+kept warm, and a server that made candidates on variants is had to read the prompt itself again once idle, so
+the next reply of the type does not first read a variant's end again. The model here is a real HTTP server (tests/fault_server.py)."""
 
 from __future__ import annotations
 
@@ -49,15 +50,21 @@ def test_a_reply_made_ahead_asks_for_its_later_candidates_on_other_prompts_and_a
         await backend.discover_model()
         responder = Responder(GatewayConfig(strategy="fewshot_completion", candidates=3, deadline_sec=10), backend)
         try:
-            await responder.respond(HAND, "marty-1", kind="prepared", record=False, deadline_sec=20, ready_by_sec=20)
-            made = len(server.requests)
+            ahead = await responder.respond(HAND, "marty-1", kind="prepared", record=False, deadline_sec=20, ready_by_sec=20)
+            made = len(ahead.attempts)
+            for _ in range(100):  # the server is had to read the prompt itself again, once idle
+                if len(server.requests) > made:
+                    break
+                await asyncio.sleep(0.02)
+            read_again = server.requests[made:]
             await responder.respond(trigger("hand_raised", id="t-fired", quiz=context()), "marty-1")
-            fired = server.requests[made:]
+            fired = server.requests[made + len(read_again):]
             assert made >= 2, "one candidate only"
             prompts = [body["prompt"] for body in server.requests[:made]]
             assert len(set(prompts[:6])) == min(made, 6), "candidates made ahead on the same prompt"  # the first and five ends
             assert prompts[0] == responder.prompt_for(HAND, "grounded").text
-            assert [body["prompt"] for body in fired] == [prompts[0]] * len(fired)  # on 4877747 every prompt was the first
+            assert [(body["prompt"], body["max_tokens"]) for body in read_again] == [(prompts[0], 1)]
+            assert fired and [body["prompt"] for body in fired] == [prompts[0]] * len(fired)  # on 4877747 every prompt was the first
         finally:
             await backend.aclose()
 

@@ -118,9 +118,8 @@ def deadline_from(received: float, deadline_sec: float) -> float:
 
 async def ask(backend: Backend, made: Prompt, check: Check, *, kind: Kind, robot_id: str, deadline: float,
               temperatures: tuple[float, ...], max_tokens: int, on_text: Callable[[str], None] | None = None,
-              salvage: Callable[[], str] | None = None, affinity: str = "", candidates: int = 1,
-              more_until: float | None = None, wanted: asyncio.Event | None = None,
-              vary: Callable[[int], Prompt] | None = None) -> Outcome:
+              salvage: Callable[[], str] | None = None, affinity: str = "", candidates: int = 1, more_until: float | None = None,
+              wanted: asyncio.Event | None = None, vary: Callable[[int], Prompt] | None = None) -> Outcome:
     """Ask ``backend`` until ``check`` passes an output (``candidates`` of them, time allowing) or ``deadline`` (monotonic) comes.
 
     ``more_until`` (monotonic): another candidate only if it would end by then (a reply made ahead,
@@ -129,9 +128,8 @@ async def ask(backend: Backend, made: Prompt, check: Check, *, kind: Kind, robot
     which stands as the reply when the rest fails or the model errs, and stops the search for more
     candidates (what follows must start with what was said). ``affinity`` names the prompt's kind,
     so a backend with several servers sends it where that prompt is cached. ``wanted``: see
-    :func:`_no_more` (a candidate being written after one passed is dropped once it is set). ``vary``: the prompt of
-    attempt ``number`` after the first (``made`` for every one without it).
-    """
+    :func:`_no_more` (a candidate being written after one passed is dropped once it is set). ``vary(number)``: the
+    prompt of each attempt after the first (``made`` without it)."""
     outcome = Outcome()
     passed: list[tuple[Judged, int]] = []  # (judgement, index into outcome.attempts)
     started = time.monotonic()

@@ -21,6 +21,7 @@ import uuid
 from collections.abc import Callable
 
 from heedful.shared import messages as m
+from heedful.shared.errors import LLMError
 from heedful.shared.fallbacks import Fallbacks
 from heedful.shared.validation import validate
 from heedful.shared.voice import Voice, near_copy, resolve
@@ -30,7 +31,7 @@ from .attempts import Judged, Outcome
 from .backend import Backend
 from .checks import THREADS
 from .config import GatewayConfig, Strategy
-from .slots import URGENT, Kind
+from .slots import URGENT, Kind, Shed
 
 log = logging.getLogger(__name__)
 
@@ -204,6 +205,8 @@ class Responder:
         self._history = History(config.history)
         self._said = SaidThisSession()
         self._examples = self.voice.example_replies()
+        #: Model servers being had to read a trigger type's own prompt again (:meth:`_read_again`).
+        self._reading: set[asyncio.Task[None]] = set()
         gate.prepare()  # the checker's embedding model and head load with the gateway, not on its first reply
 
     @property
@@ -290,8 +293,11 @@ class Responder:
         made = self.prompt_for(trigger, mode, history)
         # A reply made ahead asks for its candidates after the first with other examples at the prompt's end: one
         # prompt gave the same near-copy again and again (issue 26).
-        vary = (lambda number: self.prompt_for(trigger, mode, history, variant=number - 1)) if kind == "prepared" else None
+        varies = kind == "prepared" and self.strategy == "fewshot_completion" and mode == "grounded" and not self.config.shared_examples
+        vary = (lambda number: self.prompt_for(trigger, mode, history, variant=number - 1)) if varies else None
         outcome = await self._attempt(trigger, robot_id, made, history, deadline, on_sentence, kind, ready_by, wanted, vary)
+        if vary is not None and any(a.number > 1 for a in outcome.attempts):
+            self._read_again(trigger, made, robot_id)
         fallback = not outcome.text
         text = self.fallbacks.next(robot_id, trigger.type) if fallback else outcome.text
         reason = (outcome.reason or "no_attempts") if fallback else ""
@@ -367,6 +373,24 @@ class Responder:
                                       wanted=wanted, vary=vary)
         finally:
             finished[0] = True
+
+    def _read_again(self, trigger: m.Trigger, made: prompt.Prompt, robot_id: str) -> None:
+        """Have the server that made a reply ahead on a prompt's variants read the prompt itself again, once idle: it
+        holds the last prompt it read, and the next reply of the type (a fired one, a child waiting) would first read the
+        variant's end again (0.5-0.8 s in a loaded demo). As a keep-warm request: never waits for the model."""
+        backend = self.backend_for(trigger.type)
+
+        async def read() -> None:
+            try:
+                async with backend.slots.hold("keep_warm", robot_id, time.monotonic() + 10.0):
+                    await backend.complete(made.messages, temperature=0.0, max_tokens=1, timeout=10.0, text=made.text,
+                                           affinity=trigger.type, kind="keep_warm")
+            except (Shed, LLMError) as exc:
+                log.debug("reading the %s prompt again failed: %s", trigger.type, exc)
+
+        task = asyncio.get_running_loop().create_task(read())
+        self._reading.add(task)
+        task.add_done_callback(self._reading.discard)
 
     def remember(self, robot_id: str, text: str, quiz: m.QuizContext | None = None) -> None:
         """Count a reply as said, so the next replies do not repeat it."""
