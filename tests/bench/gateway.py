@@ -17,7 +17,11 @@ here: ``gateway_pool_a.jsonl`` and ``_b`` (made at 0.5, 0.8, 1.1 on 7824782's
 prompt; the pick's changes were chosen on them: in-sample), ``_c`` (made at 0.5
 after the choice, labelled before any replay: out of set for it, one labeller),
 and ``gateway_pool_labels.tsv`` (``yes|no<TAB>type<TAB>text``, a strict reading:
-a reply that ignores the moment, invents, rambles or does the sum does not fit).
+a reply that ignores the moment, invents, rambles or does the sum does not fit). Made with ``--variants 5`` (the
+five candidates of a reply made ahead, each on its prompt variant) and labelled by another labeller in
+``gateway_pool_labels12.tsv`` (every passing text ranked 0.4 or more, labelled before any replay; replay them with
+``--runs 5``): ``_d`` (2 replies per type and topic; the moment rules of that stop were written after reading it:
+in-sample for them) and ``_e`` (1 per type and topic, made after every change of that stop: out of set).
 """
 
 from __future__ import annotations
