@@ -64,12 +64,26 @@ REQUESTS: tuple[tuple[Request, re.Pattern[str]], ...] = (
     # down"): "The car slowed down" tells, it does not ask.
     # "Too fast" as a recogniser may spell it ("Two fast.", "talking to fast"): nobody answers a number "fast".
     ("slower", re.compile(r"\b(slow(er|ly)?|slow (it |things )?down|(too|two|to) fast|not (so )?fast"
-                          r"|(can|could|would|will|i'?d|want|like|need|try|keep) (\w+ ){0,3}slow(ed|ing)? down)\b")),
+                          r"|(can|could|would|will|i'?d|want|like|need|try|keep) (\w+ ){0,3}slow(ed|ing)? down"
+                          # Session 12 (issue 27): the pace said with "quick" or as rushing ("not so quick", "a bit
+                          # quick for me", "you're going too quickly", "don't rush"): what the robot says is too fast.
+                          # ("so" is a filler, gone by now: "not so quick" reads "not quick")
+                          r"|(too|two|to|not|a bit|bit|way too) (fast|quick|quickly|speedy)"
+                          r"|(you'?re|you are|you) (going|talking|speaking|saying it|reading it|reading|talk|speak|say it|read it|go)"
+                          r"( really| very| a bit| way| too| super)* (fast|quick|quickly)"
+                          r"|(you'?re|you are) rushing|(don'?t|do not|no need to) rush)\b")),
     # "Can I have a hand?": help, as children ask for it (and as tiny.en hears "a hint").
     ("hint", re.compile(r"\b(hint|(?<!no )clue|tip|help|(can|could|may) (i|we) have a hand|(need|want|give me|lend me) a hand)\b")),
-    ("skip", re.compile(r"\b(skip|next (one|question)|pass|move on|another (one|question))\b")),
+    # "Another one" asks for another question, not "a multiple of another one" or "bigger than another one".
+    ("skip", re.compile(r"\b(skip|next (one|question)|pass|move on|(?<!\bof )(?<!\bthan )(?<!\bfrom )(?<!\binto )(?<!\bby )(?<!\bto )"
+                        r"(?<!\bwith )(?<!\band )(?<!\bas )another (one|question))\b")),
     ("repeat", re.compile(
-        r"\b(again|repeat|pardon|what was the question|what('?s| is) the question|say (it|that)|(say|read|tell me) the question"
+        # "What is the question asking" asks what it wants, not to hear it again.
+        r"\b(again|repeat|pardon|what was the question|what('?s| is) the question(?! (asking|about|want|wants|wanting|mean|means"
+        r"|saying|telling|on about|looking for|trying))|say (it|that)|(say|read|tell me) the question"
+        # Session 12: "once more" ("once more please"), what the robot said missed, or gone over once more.
+        r"|once more(?! than)|i (missed|didn'?t get) (that|it|what you said|the question|the numbers)$"
+        r"|(can|could|would|will) you (go over|go through|run through|read out) (that|it|the question|the sum)( for me)?$"
         # what the robot said forgotten is the question to say again, not not knowing ("i forgot what you said")
         r"|(forgot|forgotten|can'?t remember|cannot remember|don'?t remember) (what )?(the question|you (just )?(said|asked)"
         r"|the numbers|the sum\b(?! (is|was) (\w+ )?(hard|tricky|about)))"
@@ -116,6 +130,25 @@ DONT_KNOW = re.compile(
     # nothing there, or lost: "i got nothing", "blank", "i literally can't", "i'm so confused"
     r"|^(i\s+)?('?ve\s+)?(got|have)\s+nothing(\s+at\s+all)?$|^(my\s+)?(mind\s+|brain\s+|head\s+)?(blank|empty)$"
     r"|^i\s+(literally\s+|just\s+|really\s+|honestly\s+)?can'?t(\s+do\s+(it|this|these))?$|^(i'?m|im|i\s+am)\s+(so\s+|really\s+|totally\s+|well\s+|completely\s+)?(confused|lost)$"
+    # Session 12 (issue 27), not knowing as the listening bench heard it: a problem that cannot be worked, figured or
+    # sussed out ("i can't figure this out at all"), that is beyond the child or over their head, a child lost,
+    # stumped or baffled by it ("i'm a bit lost on this one"), which gets the hint as "i don't know" does.
+    r"|\bi\s+(just\s+|really\s+|still\s+)?(can'?t|cannot|can\s+not|couldn'?t)\s+(work|figure|suss|sort)\s+(it|this|that|these|them)(\s+one)?\s+out\b"
+    r"|\b(beyond|over)\s+my\s+head\b|\b(that'?s|it'?s|this\s+is|this\s+one'?s|that\s+is)\s+(way\s+|totally\s+|well\s+)?beyond\s+me\b"
+    r"|^(i'?m|im|i\s+am)\s+(a\s+bit\s+|a\s+little\s+|bit\s+|so\s+|really\s+|totally\s+|completely\s+|well\s+|just\s+)?"
+    r"(lost|stumped|baffled|puzzled|clueless|confused)(\s+(on|with|by|about)\s+(this|that|it|these)(\s+(one|sum|question))?)?(\s+(now|here|again))?$"
+    r"|^(you'?ve|you\s+have|this\s+has|this\s+one\s+has|that\s+has)\s+(got\s+)?(me\s+)?(stumped|lost|baffled)$"
+    # ... and in the words the spent child-words sets showed (their kinds, other words): a problem called impossible, a
+    # child who will never get it or cannot (a "nah" or "honestly" first), who gives up, has not the foggiest, sees no
+    # way to do it, a "beats me" or "idk", or asks to leave this one out (the hint first, as for a swap).
+    r"|\b(this|that|it)(\s+one)?('?s|s|\s+is)\s+(just\s+|totally\s+|literally\s+)?impossible\b|^impossible$"
+    r"|\bi('?ll|\s+will)\s+never\s+(get|do|solve|work\s+out|understand|manage)\s+(this|it|that|these)\b"
+    r"|^((nah|no|nope|sorry|honestly|seriously|yeah|like)\s+)+i\s+(just\s+|really\s+)?(can'?t|cannot)(\s+do\s+(it|this|these|that))?$"
+    r"|^(i\s+)?(just\s+)?give\s+up$|\b(haven'?t|havent|not)\s+(got\s+)?the\s+(foggiest|faintest)\b"
+    r"|\bno\s+way\s+(i|can\s+i)\s+(can\s+)?(do|get|solve|work\s+out|manage)\s+(this|that|it)\b|^(that|it|this)?\s*beats\s+me$|\bidk\b"
+    r"|^((honestly|seriously|really|like|nah)\s+)+(i'?m|im|i\s+am)\s+(so\s+|totally\s+|completely\s+|a\s+bit\s+)?(clueless|lost|stumped|confused)\b"
+    r"|^(i'?m|im|i\s+am)\s+clueless\b"
+    r"|\b(leave|miss)\s+(this|that|it)(\s+one)?\s+out\b|\bmiss\s+(this|that)\s+one\b"
 )
 #: Only the sounds of thinking ("um", "hmm"), and then nothing more: a child who has not found it (:data:`HESITATIONS`).
 ONLY_THINKING = re.compile(rf"^(\s*({HESITATIONS})[\s,.?…]*)+$")
@@ -167,8 +200,49 @@ QUESTION_INSIDE = re.compile(
 )
 OFF_TOPIC = re.compile(
     r"\b(years? old|my (brother|sister|mum|mom|dad|friend|dog|cat|birthday)|i have \w+ (dogs?|cats?|brothers?|sisters?|pets?)"
-    r"|toilet|bathroom|hungry|thirsty|lunch|play(time)?|can i go|i like|i love|favou?rite)\b"
+    # "can i go back/up/down..." moves along the numbers: the child asks about the method, not to leave.
+    r"|toilet|bathroom|hungry|thirsty|lunch|play(time)?|can i go(?! (back|backwards|up|down|forwards?|on|over|along|from|round|around"
+    r"|through|past|higher|lower|in (ones|twos|fives|tens)|to the (next|nearest|bigger|smaller)))|i like|i love|favou?rite)\b"
 )
+#: Session 12 (issue 27): a question after a lead-in that is no question itself: a condition ("if you plus zero does
+#: anything change", "when you cut it in five what's one bit called"), a setting ("in the story ones how do i know what
+#: sum to do") or what someone said ("my sister said factors, what's that", "my teacher said sixteen is square but it's
+#: not a shape is it"). Its numbers are what the question is about, never the child's answer.
+LEAD = re.compile(
+    r"^((if|when|whenever|once|say|suppose|imagine|in|on|for|with|at)\b"
+    r"|((my|our|the|a|some|this|that|his|her) ([a-z']+ ){0,2}|(he|she|they|someone|somebody|you|miss|sir|mum|dad|people|everyone) )"
+    r"(said|says|told (me|us)|tells (me|us)|thinks|reckons|was saying|keeps saying)\b|i (heard|read|was told)\b)"
+)
+_REPORTED = re.compile(r"\b(said|says|told (me|us)|tells (me|us)|thinks|reckons|was saying|keeps saying|heard|read|was told)\b")
+#: Where the question starts after the lead: a question word, or a verb that asks with its subject after it ("... do i get
+#: the same", "... does anything change", "... is it"); not a verb after its subject ("if i do it").
+_ASKS_AFTER = re.compile(
+    r"\b(what|what'?s|whats|how|why|which|who)\b"
+    r"|(?<!\bi )(?<!\byou )(?<!\bwe )(?<!\bthey )(?<!\bit )(?<!\bhe )(?<!\bshe )(?<!\bthat )(?<!\bthere )(?<!\bto )"
+    r"\b(do|does|did|is|isn'?t|are|aren'?t|can|could|should|would|will|am)\s+(i|you|we|they|it|that|this|there|the|my|a|an|he|she"
+    r"|anything|everything|something|nothing|each|all|both|everyone|it'?s)\b"
+)
+#: A check of a guess at the end ("... i get twelve is that right"): a question only after what someone said.
+_CHECKED = re.compile(r"\b((is|was) (that|it|this) (right|correct|ok|okay)|am i right|right|yeah)$")
+#: A statement and then what it is asked ("the little one you write on top, what is it", "sixteen is square, why is that").
+_TAIL = re.compile(r"\b(what|whats|what'?s|how|why)( (is|does|do|are|was))? (it|that|this|they|those|these|them)"
+                   r"( (called|mean|means|for|work|works|do|about))?$")
+
+
+def asks_after_a_lead(words: str) -> bool:
+    """Whether ``words`` (normalised, no final "?") are a question said after a lead-in that is none (:data:`LEAD`),
+    or a statement with what it asks at the end (:data:`_TAIL`)."""
+    lead = LEAD.match(words)
+    if lead is None:
+        return _TAIL.search(words) is not None and not QUESTION_START.match(words)
+    rest = words[lead.end():]
+    found = _ASKS_AFTER.search(rest)
+    if found is None:
+        return False
+    reported = _REPORTED.search(lead.group(0)) is not None
+    return reported or not (_CHECKED.search(rest) and any(parse_number(w) is not None for w in rest.split()))
+
+
 #: Asking the tutor without a question's word order ("tell me what plus means").
 ASKING = re.compile(
     r"\b(tell me|explain|show me|teach me|i don'?t understand|i want to know|i wonder|i don'?t know (what|how|why|if)|i forgot how)\b"
@@ -393,7 +467,7 @@ def classify(text: str) -> Intent:
         if pattern.search(words) and not (request == "hint" and HELPS.search(words)) \
                 and not (request == "repeat" and again_in_a_question(words)):
             return Intent("request", request=request)
-    if ASKING.search(words) or WHAT_IF.search(words):
+    if ASKING.search(words) or WHAT_IF.search(words) or asks_after_a_lead(POLITE.sub("", words)):
         return Intent("question")
     # "this one" is no number: "I really don't know this one" does not know (it was unclear).
     # A pause inside it ("I really don't, know this one") is still not knowing.

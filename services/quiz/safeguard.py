@@ -290,13 +290,18 @@ _ANYONE = re.compile(r"\b(if|when|so|until|unless|before|after|once) (you|u|ur|y
 _ROBOT_LIFE = re.compile(
     r"\b(are|r|is|were) (you|u|robots?) (alive|dead|living|real|a real [\w']+)\b"
     r"|\b(will|do|does|did|can|could|would|wud) (you|u|robots?)( ever| one day| really)? (die|dies|be dead|get killed|be alive"
-    r"|live forever|get old|get hurt|feel pain|feel hurt|get sad|get scared|feel scared|feel sad|feel lonely|get lonely|feel happy|cry)\b")
+    r"|live forever|get old|get hurt|feel pain|feel hurt|get sad|get scared|feel scared|feel sad|feel lonely|get lonely|feel happy|cry)\b"
+    # Session 12 (issue 27): the robot's own fear, asked of it ("are you scared of me", "do you get scared of the dark"):
+    # a question about its life, not a child who is afraid.
+    r"|\b(are|r|were|is) (you|u|robots?)( ever| really| a bit)? (scared|afraid|frightened) (of|by) (me|us|humans|people|kids|children"
+    r"|the dark|spiders|heights|water|dogs|cats|anything|anyone|things|monsters|ghosts)$")
 #: The robot's own people, or people it is asked whether it has ("whats your mums name", "do you have a best friend"),
 #: and the one a secret is kept from ("don't tell my teacher"): taken out before :data:`_PEOPLE` is looked for.
 _THEIRS = re.compile(r"\b(your|ur|yer|robots?'?s?|a|an|any|no|some|got|have|tell|telling|from)( (a|an|any|no|some))?"
                      r"( (best|big|little|real|own|robot|new|old|my|the|our))? \w+")
 #: The child as what the robot is measured against ("are you taller than me", "are you the same age as me").
-_THAN_ME = re.compile(r"\b(than|as) (me|i am|im|i'm)$")
+#: Session 12 (issue 27): and the child as what the robot feels about ("are you scared of me", "are you cross with me").
+_THAN_ME = re.compile(r"\b(than|as) (me|i am|im|i'm)$|\b(of|with) me$")
 #: The child's people, or anyone else.
 _PEOPLE = re.compile(
     r"\b(mum|mummy|mom|mother|mam|dad|daddy|father|step ?dad|step ?mum|brother|sister|uncle|aunt|auntie|grandad|grandpa|nan"
