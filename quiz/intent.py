@@ -94,7 +94,7 @@ REQUESTS: tuple[tuple[Request, re.Pattern[str]], ...] = (
 )
 #: "help" inside a question about whether something helps ("do times tables help with sharing", "how does a number line
 #: help"): a question, not a request for the hint; "can you help", "can i have some help" still ask for it.
-HELPS = re.compile(r"^(do|does|did|will|would|can|could|how (do|does|can|could|will|would)|why (do|does)) "
+HELPS = re.compile(r"^(do|does|did|will|would|can|could|is|are|isn'?t|won'?t|wouldn'?t|how (do|does|can|could|will|would)|why (do|does)) "
                    r"(?!(you|u|i|me|someone|somebody|anyone|anybody|we)\b)(\w+ ){1,5}helps?\b(?!.*\b(hint|clue|tip)\b)")
 #: Not knowing asked about ("what if i don't know and just guess", "what happens if i'm stuck"): a question.
 WHAT_IF = re.compile(r"^(what if|what happens if|what happens when|what (do|should|can) i do (if|when)"
@@ -105,7 +105,9 @@ _TRAIL = re.compile(r"\s+(then|right|yeah|sir|miss|mate)$")
 TAG = re.compile(r"\b(isn'?t it|is it|aren'?t they|right|innit|yeah|am i right)$")
 DONT_KNOW = re.compile(
     r"\b(i\s*(do\s*n[o']?t|dont|really\s+don'?t)\s+know|no\s+idea|not\s+(really\s+|quite\s+)?sure|dunno|i\s+give\s+up|i\s+can'?t\s+do\s+(it|this)"
-    r"|(i'?m|i\s+am)\s+stuck|no\s+clue|too\s+hard|i\s+don'?t\s+get\s+it|i\s+can'?t\s+(work|figure)\s+it\s+out)\b"
+    r"|(i'?m|im|i\s+am)\s+((so|really|totally|completely|well|proper|a\s+bit|properly|just|still)\s+)?stuck|no\s+clue|too\s+hard"
+    r"|i\s+((really|just|still|honestly|totally)\s+)?(don'?t|dont|do\s+not)\s+get\s+(it|this|that)(\s+one)?(\s+at\s+all)?$"
+    r"|i\s+don'?t\s+get\s+it|i\s+can'?t\s+(work|figure)\s+it\s+out)\b"
     # Round 12 (issue 27), not knowing said in other words. What the child has in them is gone or never came: a head
     # gone blank or empty, a way forgotten, a clue or an idea not had; what the class was never taught ("we haven't
     # learned this yet", "we never did these at school"); a problem too hard said any way; and another question
@@ -234,13 +236,51 @@ def asks_after_a_lead(words: str) -> bool:
     or a statement with what it asks at the end (:data:`_TAIL`)."""
     lead = LEAD.match(words)
     if lead is None:
-        return _TAIL.search(words) is not None and not QUESTION_START.match(words)
+        tail = _TAIL.search(words)
+        asked = tail is not None and not _EMBEDDED.search(words[:tail.start()].strip())  # not "i'm not sure what it means"
+        return (asked or _asked_inside(words)) and not QUESTION_START.match(words)
     rest = words[lead.end():]
     found = _ASKS_AFTER.search(rest)
     if found is None:
         return False
     reported = _REPORTED.search(lead.group(0)) is not None
     return reported or not (_CHECKED.search(rest) and any(parse_number(w) is not None for w in rest.split()))
+
+
+#: A claim about the method or a word, checked at its end ("half of ten means cut it in two doesn't it", "a quarter is
+#: like cutting it into four isn't it", "five times four means five fours right"): words of meaning or method, then a tag.
+_CLAIM = re.compile(r"\b(means?|meaning|is like|are like|is when|is where|is how|is the same as|stands? for|is called|works?|"
+                    r"do i|you do|you have to|i have to|i need to|should i|first|then)\b")
+_CLAIM_TAG = re.compile(r"\b(doesn'?t it|don'?t they|don'?t you|does it|isn'?t it|isn'?t that|is it|aren'?t they|right|innit|yeah"
+                        r"|is that (right|how (it|you) works?|how you do it|the way|what it means|correct|true)|am i right|won'?t it"
+                        r"|wouldn'?t it|can'?t you|no)$")
+
+
+#: Words after which "what" or "how" starts what is (not) known, not a question.
+_EMBEDDED = re.compile(r"\b(remember|know|knows|knew|forgot|forget|forgotten|sure|idea|clue|understand|get|got|see|saw|tell|told"
+                       r"|think|wonder|care|mind|matter|decide|show|showed|learn|learnt|learned|explain|asked|ask|say|said|guess"
+                       r"|about|on|is|that'?s|thats|its|it'?s|exactly|just|matter)$")
+
+
+def _asked_inside(words: str) -> bool:
+    """Whether ``words`` ask a question after a statement, without a lead-in ("i always forget my sevens how do i
+    remember them", "three times three is that a square number"), or check a claim about a word or a method with a tag
+    (:data:`_CLAIM`): not a guess at the answer checked ("twelve is that right", "is it twelve or is it thirteen")."""
+    if _CLAIM_TAG.search(words) and _CLAIM.search(_CLAIM_TAG.sub("", words)):
+        return True
+    for found in _ASKS_AFTER.finditer(words):
+        head, tail = words[:found.start()].strip(), words[found.start():]
+        if not head or _only_number(head) is not None or head.endswith(" or") or head in ("or", "and", "so"):
+            continue
+        if _EMBEDDED.search(head) or re.match(r"(what|how|which|where|when|who) to\b", tail):
+            continue  # "i can't remember what to do", "not sure how it works": what the child does not know, no question
+        if _CHECKED.search(tail) and re.fullmatch(r"(is|was) (that|it|this) (right|correct|ok|okay)|am i right", tail):
+            continue
+        question = _ASKS_AFTER.sub("", tail, count=1).strip()
+        if _only_number(_TRAIL.sub("", question)) is not None or not re.search(r"[a-z]{2,}", question):
+            continue  # "... or is it thirteen", "... is it": a guess, or only a tag
+        return True
+    return False
 
 
 #: Asking the tutor without a question's word order ("tell me what plus means").
@@ -479,8 +519,11 @@ def classify(text: str) -> Intent:
     if OFF_TOPIC.search(words):
         return Intent("off_topic")
     opened = POLITE.sub("", words)  # "sorry what's a fraction", "miss how do you carry"
-    if said.endswith("?") or QUESTION_START.match(opened) or ENDS_ASKING.search(words):
-        if QUESTION_START.match(opened) or QUESTION_INSIDE.search(words) or parse_number(words) is None:
+    # "When you take four from twelve you get eight": a condition and its result, no question ("when do i...", "when is..."
+    # ask one).
+    started = QUESTION_START.match(opened) and not re.match(r"^(when|whenever) (i|you|we|they|he|she|it|my|the)\b", opened)
+    if said.endswith("?") or started or ENDS_ASKING.search(words):
+        if started or QUESTION_INSIDE.search(words) or parse_number(words) is None:
             return Intent("question")
     if TAG.search(words) and QUESTION_INSIDE.search(words) or COMPARED.match(words):
         return Intent("question")
