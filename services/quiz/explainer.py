@@ -83,7 +83,8 @@ PROBE = re.compile(
     r"|(a|an) (teen|teens|teenage|single|one digit|two digit|three digit|high|low|odd|even) (number|one)"
     r"|in the (\d+'?s|tens|teens|twenties|thirties|forties|fifties|sixties|seventies|eighties|nineties|hundreds)"
     # Session 12 (issue 27): a rough size ("is it thirty something", "is it fifty ish", "is it about forty")
-    r"|(twenty|thirty|forty|fifty|sixty|seventy|eighty|ninety|hundred|\d+) ?(something|odd|ish)|about [a-z0-9]+$|roughly|around [a-z0-9]+$)\b"
+    r"|(twenty|thirty|forty|fifty|sixty|seventy|eighty|ninety|hundred|\d+) ?(something|odd|ish)"
+    r"|about [a-z0-9]+$|roughly|around [a-z0-9]+$)\b"
     r"|^am i (close|near|nearly|right|getting (close|warm|warmer))\b|^(am i )?(hot|warm|cold) or (cold|warm|hot)\b"
     # Round 12 (issue 27): the guess said as a statement, checked by a tag or by nothing ("it's more than ten isn't it",
     # "the answer is bigger than 10 right", "more than ten"): a question about the answer too.
