@@ -136,14 +136,14 @@ DONT_KNOW = re.compile(
     # sussed out ("i can't figure this out at all"), that is beyond the child or over their head, a child lost,
     # stumped or baffled by it ("i'm a bit lost on this one"), which gets the hint as "i don't know" does.
     r"|\bi\s+(just\s+|really\s+|still\s+)?(can'?t|cannot|can\s+not|couldn'?t)\s+(work|figure|suss|sort)\s+(it|this|that|these|them)(\s+one)?\s+out\b"
-    r"|\b(beyond|over)\s+my\s+head\b|\b(that'?s|it'?s|this\s+is|this\s+one'?s|that\s+is)\s+(way\s+|totally\s+|well\s+)?beyond\s+me\b"
+    r"|\b(beyond|over)\s+my\s+head\b|\b(that'?s|it'?s|this\s+is|that\s+is|(this|that)\s+one('?s|\s+is))\s+(way\s+|totally\s+|well\s+)?beyond\s+me\b"
     r"|^(i'?m|im|i\s+am)\s+(a\s+bit\s+|a\s+little\s+|bit\s+|so\s+|really\s+|totally\s+|completely\s+|well\s+|just\s+)?"
     r"(lost|stumped|baffled|puzzled|clueless|confused)(\s+(on|with|by|about)\s+(this|that|it|these)(\s+(one|sum|question))?)?(\s+(now|here|again))?$"
     r"|^(you'?ve|you\s+have|this\s+has|this\s+one\s+has|that\s+has)\s+(got\s+)?(me\s+)?(stumped|lost|baffled)$"
     # ... and in the words the spent child-words sets showed (their kinds, other words): a problem called impossible, a
     # child who will never get it or cannot (a "nah" or "honestly" first), who gives up, has not the foggiest, sees no
     # way to do it, a "beats me" or "idk", or asks to leave this one out (the hint first, as for a swap).
-    r"|\b(this|that|it)(\s+one)?('?s|s|\s+is)\s+(just\s+|totally\s+|literally\s+)?impossible\b|^impossible$"
+    r"|\b(this|that|it)(\s+(one|sum|question|problem))?('?s|s|\s+is)\s+(just\s+|totally\s+|literally\s+|so\s+|actually\s+)?impossible\b|^impossible$"
     r"|\bi('?ll|\s+will)\s+never\s+(get|do|solve|work\s+out|understand|manage)\s+(this|it|that|these)\b"
     r"|^((nah|no|nope|sorry|honestly|seriously|yeah|like)\s+)+i\s+(just\s+|really\s+)?(can'?t|cannot)(\s+do\s+(it|this|these|that))?$"
     r"|^(i\s+)?(just\s+)?give\s+up$|\b(haven'?t|havent|not)\s+(got\s+)?the\s+(foggiest|faintest)\b"

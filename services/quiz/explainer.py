@@ -23,7 +23,7 @@ reaches :meth:`Explainer.answer`:
 
 The thresholds and weights below were tuned on
 ``quiz/explanations/questions/tune.toml`` only; ``heedful eval questions``
-prints the accuracy on it (in-sample) and on ``heldout.toml``.
+prints the accuracy on it (in-sample) and on ``heldout.toml`` and ``heldout2.toml`` (held out).
 
 Every reply is checked before it is returned (the shared validator with the
 question's accepted answers), so no explanation or example states the answer;

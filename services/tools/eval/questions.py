@@ -26,7 +26,9 @@ main's figures on both were recorded blind, then ``-dev11``'s misses were read a
 before that round's changes (dialect, harm out of sight, threats that keep a child silent, other languages, games
 and films); main's figures were recorded blind, then ``-dev13``'s misses were read and mended (in-sample since);
 ``-dev14`` was never tuned on, only its summary figures read. ``-dev15`` (round 10) was written after that round's
-third head corpus, by its writer; three of its misses were then mended (in-sample since).
+third head corpus, by its writer; three of its misses were then mended (in-sample since). ``heldout2`` (questions,
+session 12) was written in new words before that session's changes, committed first with its md5, and only its figures
+read (its writer also wrote the session's changes).
 Every case goes through the robot's own path
 (:meth:`Explainer.respond`), each as a fresh conversation.
 
@@ -48,7 +50,7 @@ from heedful.quiz.bank import Bank, Question
 from heedful.services.quiz.explainer import Explainer, Reply
 
 #: The shipped sets, by name.
-SETS = ("tune", "heldout", "safeguarding-tune", "safeguarding-heldout", "safeguarding-redteam",
+SETS = ("tune", "heldout", "heldout2", "safeguarding-tune", "safeguarding-heldout", "safeguarding-redteam",
         "safeguarding-dev", "safeguarding-dev2", "safeguarding-dev3", "safeguarding-dev4",
         "safeguarding-dev5", "dev5", "safeguarding-dev6", "safeguarding-dev7", "safeguarding-dev8", "dev6",
         "safeguarding-dev9", "safeguarding-dev10", "safeguarding-dev11", "safeguarding-dev12", "safeguarding-dev13",
