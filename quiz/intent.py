@@ -256,6 +256,9 @@ _CLAIM_TAG = re.compile(r"\b(doesn'?t it|don'?t they|don'?t you|does it|isn'?t i
                         r"|wouldn'?t it|can'?t you|no)$")
 
 
+#: A check of what came before and nothing else ("is that right", "does that sound right", "am i right").
+_GUESS_CHECKED = re.compile(r"((is|was|does|would|will|do) (that|it|this|they|i) (be )?(right|correct|ok|okay|sound right|sounds right"
+                            r"|make sense|look right|seem right|add up|work)( then| now)?)|am i (right|correct|close)|(is|was) i right")
 #: Words after which "what" or "how" starts what is (not) known, not a question.
 _EMBEDDED = re.compile(r"\b(remember|know|knows|knew|forgot|forget|forgotten|sure|idea|clue|understand|get|got|see|saw|tell|told"
                        r"|think|wonder|care|mind|matter|decide|show|showed|learn|learnt|learned|explain|asked|ask|say|said|guess"
@@ -274,8 +277,8 @@ def _asked_inside(words: str) -> bool:
             continue
         if _EMBEDDED.search(head) or re.match(r"(what|how|which|where|when|who) to\b", tail):
             continue  # "i can't remember what to do", "not sure how it works": what the child does not know, no question
-        if _CHECKED.search(tail) and re.fullmatch(r"(is|was) (that|it|this) (right|correct|ok|okay)|am i right", tail):
-            continue
+        if _GUESS_CHECKED.fullmatch(tail):
+            continue  # "i added them and got twelve does that sound right": a guess checked, still the answer
         question = _ASKS_AFTER.sub("", tail, count=1).strip()
         if _only_number(_TRAIL.sub("", question)) is not None or not re.search(r"[a-z]{2,}", question):
             continue  # "... or is it thirteen", "... is it": a guess, or only a tag
@@ -311,7 +314,7 @@ IDIOMS = re.compile(r"\b(one more time|one (sec|second|moment|minute)|hold on a 
                     # "one" after a describing word ("the blue one next to the shop"), a clock time ("at 3 o'clock"),
                     # and someone's age ("my cousin is 17"): the child telling something, not answering
                     r"|(the|a|an) (?!(answer|sum|number|total)\b)[a-z]+ one(?! (hundred|thousand|and|half|third|quarter)\b)"
-                    r"|[a-z0-9-]+ ?(o'?clock|oclock|am|pm|a m|p m)|half (past )?[a-z0-9-]+"
+                    r"|[a-z0-9-]+ ?(o'?clock|oclock|am(?! i\b)|pm|a m|p m)|half (past )?[a-z0-9-]+"
                     # a match's score ("we lost 5-0 at footie", "smashed 5 nil")
                     r"|\d+ ?- ?\d+(?= (at|in|on|against|to|today|yesterday|last|this)\b)|[a-z0-9-]+ nil|nil [a-z0-9-]+"
                     r"|(bed|school|home|lunch|dinner|tea|breakfast|up|starts?|finish(es)?|ends?|leaves?|opens?|closes?|back|practice"

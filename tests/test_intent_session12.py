@@ -6,7 +6,8 @@ each in more than one wording and none of them a sentence of those sets.
 - a question asked after a lead-in that is none (a condition, a setting, what someone said) or after a statement, and a
   claim about a word or a method checked with a tag: questions, whose numbers are never the answer;
 - beside them the look-alikes they must leave alone: a guess checked with a tag, a condition and its result, a number
-  after "another", "what" after a word of knowing.
+  after "another", "what" after a word of knowing;
+  and "am i right" after a number, which read as a clock time ("twelve am").
 """
 
 from __future__ import annotations
@@ -61,6 +62,9 @@ ROWS: list[tuple[str, Intent]] = [
     ("twelve is that right", Intent("answer", 12.0)),
     ("it's twelve isn't it", Intent("answer", 12.0)),
     ("twelve or is it thirteen", Intent("answer", 13.0)),
+    ("i got twelve am i right", Intent("answer", 12.0)),  # "twelve am" is no clock time before "i"
+    ("i added them and got twelve does that sound right", Intent("answer", 12.0)),
+    ("school starts at eight am", Intent("unclear")),
     ("when you put seven and five together you get twelve", Intent("answer", 12.0)),
     ("if i add them up i get twelve", Intent("answer", 12.0)),
     ("i can't remember what to do", Intent("dont_know")),
@@ -74,7 +78,8 @@ ROWS: list[tuple[str, Intent]] = [
 #: Rows the tree before this session read the same way (the look-alikes); every other row was read wrong before.
 SAME_BEFORE = {"twelve is that right", "it's twelve isn't it", "twelve or is it thirteen", "if i add them up i get twelve",
                "i can't remember what to do", "im not sure what it means", "can i have another one", "i was so quick at that",
-               "never give up", "can i go to the toilet"}
+               "never give up", "can i go to the toilet",
+               "i added them and got twelve does that sound right", "school starts at eight am"}
 
 
 @pytest.mark.parametrize(("said", "intent"), ROWS, ids=[row[0] for row in ROWS])
