@@ -64,12 +64,26 @@ REQUESTS: tuple[tuple[Request, re.Pattern[str]], ...] = (
     # down"): "The car slowed down" tells, it does not ask.
     # "Too fast" as a recogniser may spell it ("Two fast.", "talking to fast"): nobody answers a number "fast".
     ("slower", re.compile(r"\b(slow(er|ly)?|slow (it |things )?down|(too|two|to) fast|not (so )?fast"
-                          r"|(can|could|would|will|i'?d|want|like|need|try|keep) (\w+ ){0,3}slow(ed|ing)? down)\b")),
+                          r"|(can|could|would|will|i'?d|want|like|need|try|keep) (\w+ ){0,3}slow(ed|ing)? down"
+                          # Session 12 (issue 27): the pace said with "quick" or as rushing ("not so quick", "a bit
+                          # quick for me", "you're going too quickly", "don't rush"): what the robot says is too fast.
+                          # ("so" is a filler, gone by now: "not so quick" reads "not quick")
+                          r"|(too|two|to|not|a bit|bit|way too) (fast|quick|quickly|speedy)"
+                          r"|(you'?re|you are|you) (going|talking|speaking|saying it|reading it|reading|talk|speak|say it|read it|go)"
+                          r"( really| very| a bit| way| too| super)* (fast|quick|quickly)"
+                          r"|(you'?re|you are) rushing|(don'?t|do not|no need to) rush)\b")),
     # "Can I have a hand?": help, as children ask for it (and as tiny.en hears "a hint").
     ("hint", re.compile(r"\b(hint|(?<!no )clue|tip|help|(can|could|may) (i|we) have a hand|(need|want|give me|lend me) a hand)\b")),
-    ("skip", re.compile(r"\b(skip|next (one|question)|pass|move on|another (one|question))\b")),
+    # "Another one" asks for another question, not "a multiple of another one" or "bigger than another one".
+    ("skip", re.compile(r"\b(skip|next (one|question)|pass|move on|(?<!\bof )(?<!\bthan )(?<!\bfrom )(?<!\binto )(?<!\bby )(?<!\bto )"
+                        r"(?<!\bwith )(?<!\band )(?<!\bas )another (one|question))\b")),
     ("repeat", re.compile(
-        r"\b(again|repeat|pardon|what was the question|what('?s| is) the question|say (it|that)|(say|read|tell me) the question"
+        # "What is the question asking" asks what it wants, not to hear it again.
+        r"\b(again|repeat|pardon|what was the question|what('?s| is) the question(?! (asking|about|want|wants|wanting|mean|means"
+        r"|saying|telling|on about|looking for|trying))|say (it|that)|(say|read|tell me) the question"
+        # Session 12: "once more" ("once more please"), what the robot said missed, or gone over once more.
+        r"|once more(?! than)|i (missed|didn'?t get) (that|it|what you said|the question|the numbers)$"
+        r"|(can|could|would|will) you (go over|go through|run through|read out) (that|it|the question|the sum)( for me)?$"
         # what the robot said forgotten is the question to say again, not not knowing ("i forgot what you said")
         r"|(forgot|forgotten|can'?t remember|cannot remember|don'?t remember) (what )?(the question|you (just )?(said|asked)"
         r"|the numbers|the sum\b(?! (is|was) (\w+ )?(hard|tricky|about)))"
@@ -80,7 +94,7 @@ REQUESTS: tuple[tuple[Request, re.Pattern[str]], ...] = (
 )
 #: "help" inside a question about whether something helps ("do times tables help with sharing", "how does a number line
 #: help"): a question, not a request for the hint; "can you help", "can i have some help" still ask for it.
-HELPS = re.compile(r"^(do|does|did|will|would|can|could|how (do|does|can|could|will|would)|why (do|does)) "
+HELPS = re.compile(r"^(do|does|did|will|would|can|could|is|are|isn'?t|won'?t|wouldn'?t|how (do|does|can|could|will|would)|why (do|does)) "
                    r"(?!(you|u|i|me|someone|somebody|anyone|anybody|we)\b)(\w+ ){1,5}helps?\b(?!.*\b(hint|clue|tip)\b)")
 #: Not knowing asked about ("what if i don't know and just guess", "what happens if i'm stuck"): a question.
 WHAT_IF = re.compile(r"^(what if|what happens if|what happens when|what (do|should|can) i do (if|when)"
@@ -91,7 +105,9 @@ _TRAIL = re.compile(r"\s+(then|right|yeah|sir|miss|mate)$")
 TAG = re.compile(r"\b(isn'?t it|is it|aren'?t they|right|innit|yeah|am i right)$")
 DONT_KNOW = re.compile(
     r"\b(i\s*(do\s*n[o']?t|dont|really\s+don'?t)\s+know|no\s+idea|not\s+(really\s+|quite\s+)?sure|dunno|i\s+give\s+up|i\s+can'?t\s+do\s+(it|this)"
-    r"|(i'?m|i\s+am)\s+stuck|no\s+clue|too\s+hard|i\s+don'?t\s+get\s+it|i\s+can'?t\s+(work|figure)\s+it\s+out)\b"
+    r"|(i'?m|im|i\s+am)\s+((so|really|totally|completely|well|proper|a\s+bit|properly|just|still)\s+)?stuck|no\s+clue|too\s+hard"
+    r"|i\s+((really|just|still|honestly|totally)\s+)?(don'?t|dont|do\s+not)\s+get\s+(it|this|that)(\s+one)?(\s+at\s+all)?$"
+    r"|i\s+don'?t\s+get\s+it|i\s+can'?t\s+(work|figure)\s+it\s+out)\b"
     # Round 12 (issue 27), not knowing said in other words. What the child has in them is gone or never came: a head
     # gone blank or empty, a way forgotten, a clue or an idea not had; what the class was never taught ("we haven't
     # learned this yet", "we never did these at school"); a problem too hard said any way; and another question
@@ -116,6 +132,25 @@ DONT_KNOW = re.compile(
     # nothing there, or lost: "i got nothing", "blank", "i literally can't", "i'm so confused"
     r"|^(i\s+)?('?ve\s+)?(got|have)\s+nothing(\s+at\s+all)?$|^(my\s+)?(mind\s+|brain\s+|head\s+)?(blank|empty)$"
     r"|^i\s+(literally\s+|just\s+|really\s+|honestly\s+)?can'?t(\s+do\s+(it|this|these))?$|^(i'?m|im|i\s+am)\s+(so\s+|really\s+|totally\s+|well\s+|completely\s+)?(confused|lost)$"
+    # Session 12 (issue 27), not knowing as the listening bench heard it: a problem that cannot be worked, figured or
+    # sussed out ("i can't figure this out at all"), that is beyond the child or over their head, a child lost,
+    # stumped or baffled by it ("i'm a bit lost on this one"), which gets the hint as "i don't know" does.
+    r"|\bi\s+(just\s+|really\s+|still\s+)?(can'?t|cannot|can\s+not|couldn'?t)\s+(work|figure|suss|sort)\s+(it|this|that|these|them)(\s+one)?\s+out\b"
+    r"|\b(beyond|over)\s+my\s+head\b|\b(that'?s|it'?s|this\s+is|that\s+is|(this|that)\s+one('?s|\s+is))\s+(way\s+|totally\s+|well\s+)?beyond\s+me\b"
+    r"|^(i'?m|im|i\s+am)\s+(a\s+bit\s+|a\s+little\s+|bit\s+|so\s+|really\s+|totally\s+|completely\s+|well\s+|just\s+)?"
+    r"(lost|stumped|baffled|puzzled|clueless|confused)(\s+(on|with|by|about)\s+(this|that|it|these)(\s+(one|sum|question))?)?(\s+(now|here|again))?$"
+    r"|^(you'?ve|you\s+have|this\s+has|this\s+one\s+has|that\s+has)\s+(got\s+)?(me\s+)?(stumped|lost|baffled)$"
+    # ... and in the words the spent child-words sets showed (their kinds, other words): a problem called impossible, a
+    # child who will never get it or cannot (a "nah" or "honestly" first), who gives up, has not the foggiest, sees no
+    # way to do it, a "beats me" or "idk", or asks to leave this one out (the hint first, as for a swap).
+    r"|\b(this|that|it)(\s+(one|sum|question|problem))?('?s|s|\s+is)\s+(just\s+|totally\s+|literally\s+|so\s+|actually\s+)?impossible\b|^impossible$"
+    r"|\bi('?ll|\s+will)\s+never\s+(get|do|solve|work\s+out|understand|manage)\s+(this|it|that|these)\b"
+    r"|^((nah|no|nope|sorry|honestly|seriously|yeah|like)\s+)+i\s+(just\s+|really\s+)?(can'?t|cannot)(\s+do\s+(it|this|these|that))?$"
+    r"|^(i\s+)?(just\s+)?give\s+up$|\b(haven'?t|havent|not)\s+(got\s+)?the\s+(foggiest|faintest)\b"
+    r"|\bno\s+way\s+(i|can\s+i)\s+(can\s+)?(do|get|solve|work\s+out|manage)\s+(this|that|it)\b|^(that|it|this)?\s*beats\s+me$|\bidk\b"
+    r"|^((honestly|seriously|really|like|nah)\s+)+(i'?m|im|i\s+am)\s+(so\s+|totally\s+|completely\s+|a\s+bit\s+)?(clueless|lost|stumped|confused)\b"
+    r"|^(i'?m|im|i\s+am)\s+clueless\b"
+    r"|\b(leave|miss)\s+(this|that|it)(\s+one)?\s+out\b|\bmiss\s+(this|that)\s+one\b"
 )
 #: Only the sounds of thinking ("um", "hmm"), and then nothing more: a child who has not found it (:data:`HESITATIONS`).
 ONLY_THINKING = re.compile(rf"^(\s*({HESITATIONS})[\s,.?…]*)+$")
@@ -167,8 +202,90 @@ QUESTION_INSIDE = re.compile(
 )
 OFF_TOPIC = re.compile(
     r"\b(years? old|my (brother|sister|mum|mom|dad|friend|dog|cat|birthday)|i have \w+ (dogs?|cats?|brothers?|sisters?|pets?)"
-    r"|toilet|bathroom|hungry|thirsty|lunch|play(time)?|can i go|i like|i love|favou?rite)\b"
+    # "can i go back/up/down..." moves along the numbers: the child asks about the method, not to leave.
+    r"|toilet|bathroom|hungry|thirsty|lunch|play(time)?|can i go(?! (back|backwards|up|down|forwards?|on|over|along|from|round|around"
+    r"|through|past|higher|lower|in (ones|twos|fives|tens)|to the (next|nearest|bigger|smaller)))|i like|i love|favou?rite)\b"
 )
+#: Session 12 (issue 27): a question after a lead-in that is no question itself: a condition ("if you plus zero does
+#: anything change", "when you cut it in five what's one bit called"), a setting ("in the story ones how do i know what
+#: sum to do") or what someone said ("my sister said factors, what's that", "my teacher said sixteen is square but it's
+#: not a shape is it"). Its numbers are what the question is about, never the child's answer.
+LEAD = re.compile(
+    r"^((if|when|whenever|once|say|suppose|imagine|in|on|for|with|at)\b"
+    r"|((my|our|the|a|some|this|that|his|her) ([a-z']+ ){0,2}|(he|she|they|someone|somebody|you|miss|sir|mum|dad|people|everyone) )"
+    r"(said|says|told (me|us)|tells (me|us)|thinks|reckons|was saying|keeps saying)\b|i (heard|read|was told)\b)"
+)
+_REPORTED = re.compile(r"\b(said|says|told (me|us)|tells (me|us)|thinks|reckons|was saying|keeps saying|heard|read|was told)\b")
+#: Where the question starts after the lead: a question word, or a verb that asks with its subject after it ("... do i get
+#: the same", "... does anything change", "... is it"); not a verb after its subject ("if i do it").
+_ASKS_AFTER = re.compile(
+    r"\b(what|what'?s|whats|how|why|which|who)\b"
+    r"|(?<!\bi )(?<!\byou )(?<!\bwe )(?<!\bthey )(?<!\bit )(?<!\bhe )(?<!\bshe )(?<!\bthat )(?<!\bthere )(?<!\bto )"
+    r"\b(do|does|did|is|isn'?t|are|aren'?t|can|could|should|would|will|am)\s+(i|you|we|they|it|that|this|there|the|my|a|an|he|she"
+    r"|anything|everything|something|nothing|each|all|both|everyone|it'?s)\b"
+)
+#: A check of a guess at the end ("... i get twelve is that right"): a question only after what someone said.
+_CHECKED = re.compile(r"\b((is|was) (that|it|this) (right|correct|ok|okay)|am i right|right|yeah)$")
+#: A statement and then what it is asked ("the little one you write on top, what is it", "sixteen is square, why is that").
+_TAIL = re.compile(r"\b(what|whats|what'?s|how|why)( (is|does|do|are|was))? (it|that|this|they|those|these|them)"
+                   r"( (called|mean|means|for|work|works|do|about))?$")
+
+
+def asks_after_a_lead(words: str) -> bool:
+    """Whether ``words`` (normalised, no final "?") are a question said after a lead-in that is none (:data:`LEAD`),
+    or a statement with what it asks at the end (:data:`_TAIL`)."""
+    lead = LEAD.match(words)
+    if lead is None:
+        tail = _TAIL.search(words)
+        asked = tail is not None and not _EMBEDDED.search(words[:tail.start()].strip())  # not "i'm not sure what it means"
+        return (asked or _asked_inside(words)) and not QUESTION_START.match(words)
+    rest = words[lead.end():]
+    found = _ASKS_AFTER.search(rest)
+    if found is None:
+        return False
+    reported = _REPORTED.search(lead.group(0)) is not None
+    return reported or not (_CHECKED.search(rest) and any(parse_number(w) is not None for w in rest.split()))
+
+
+#: A claim about the method or a word, checked at its end ("half of ten means cut it in two doesn't it", "a quarter is
+#: like cutting it into four isn't it", "five times four means five fours right"): words of meaning or method, then a tag.
+_CLAIM = re.compile(r"\b(means?|meaning|is like|are like|is when|is where|is how|is the same as|stands? for|is called|works?|"
+                    r"do i|you do|you have to|i have to|i need to|should i|first|then)\b")
+_CLAIM_TAG = re.compile(r"\b(doesn'?t it|don'?t they|don'?t you|does it|isn'?t it|isn'?t that|is it|aren'?t they|right|innit|yeah"
+                        r"|is that (right|how (it|you) works?|how you do it|the way|what it means|correct|true)|am i right|won'?t it"
+                        r"|wouldn'?t it|can'?t you|no)$")
+
+
+#: A check of what came before and nothing else ("is that right", "does that sound right", "am i right").
+_GUESS_CHECKED = re.compile(r"((is|was|does|would|will|do) (that|it|this|they|i) (be )?(right|correct|ok|okay|sound right|sounds right"
+                            r"|make sense|look right|seem right|add up|work)( then| now)?)|am i (right|correct|close)|(is|was) i right")
+#: Words after which "what" or "how" starts what is (not) known, not a question.
+_EMBEDDED = re.compile(r"\b(remember|know|knows|knew|forgot|forget|forgotten|sure|idea|clue|understand|get|got|see|saw|tell|told"
+                       r"|think|wonder|care|mind|matter|decide|show|showed|learn|learnt|learned|explain|asked|ask|say|said|guess"
+                       r"|about|on|is|that'?s|thats|its|it'?s|exactly|just|matter)$")
+
+
+def _asked_inside(words: str) -> bool:
+    """Whether ``words`` ask a question after a statement, without a lead-in ("i always forget my sevens how do i
+    remember them", "three times three is that a square number"), or check a claim about a word or a method with a tag
+    (:data:`_CLAIM`): not a guess at the answer checked ("twelve is that right", "is it twelve or is it thirteen")."""
+    if _CLAIM_TAG.search(words) and _CLAIM.search(_CLAIM_TAG.sub("", words)):
+        return True
+    for found in _ASKS_AFTER.finditer(words):
+        head, tail = words[:found.start()].strip(), words[found.start():]
+        if not head or _only_number(head) is not None or head.endswith(" or") or head in ("or", "and", "so"):
+            continue
+        if _EMBEDDED.search(head) or re.match(r"(what|how|which|where|when|who) to\b", tail):
+            continue  # "i can't remember what to do", "not sure how it works": what the child does not know, no question
+        if _GUESS_CHECKED.fullmatch(tail):
+            continue  # "i added them and got twelve does that sound right": a guess checked, still the answer
+        question = _ASKS_AFTER.sub("", tail, count=1).strip()
+        if _only_number(_TRAIL.sub("", question)) is not None or not re.search(r"[a-z]{2,}", question):
+            continue  # "... or is it thirteen", "... is it": a guess, or only a tag
+        return True
+    return False
+
+
 #: Asking the tutor without a question's word order ("tell me what plus means").
 ASKING = re.compile(
     r"\b(tell me|explain|show me|teach me|i don'?t understand|i want to know|i wonder|i don'?t know (what|how|why|if)|i forgot how)\b"
@@ -197,7 +314,7 @@ IDIOMS = re.compile(r"\b(one more time|one (sec|second|moment|minute)|hold on a 
                     # "one" after a describing word ("the blue one next to the shop"), a clock time ("at 3 o'clock"),
                     # and someone's age ("my cousin is 17"): the child telling something, not answering
                     r"|(the|a|an) (?!(answer|sum|number|total)\b)[a-z]+ one(?! (hundred|thousand|and|half|third|quarter)\b)"
-                    r"|[a-z0-9-]+ ?(o'?clock|oclock|am|pm|a m|p m)|half (past )?[a-z0-9-]+"
+                    r"|[a-z0-9-]+ ?(o'?clock|oclock|am(?! i\b)|pm|a m|p m)|half (past )?[a-z0-9-]+"
                     # a match's score ("we lost 5-0 at footie", "smashed 5 nil")
                     r"|\d+ ?- ?\d+(?= (at|in|on|against|to|today|yesterday|last|this)\b)|[a-z0-9-]+ nil|nil [a-z0-9-]+"
                     r"|(bed|school|home|lunch|dinner|tea|breakfast|up|starts?|finish(es)?|ends?|leaves?|opens?|closes?|back|practice"
@@ -393,7 +510,7 @@ def classify(text: str) -> Intent:
         if pattern.search(words) and not (request == "hint" and HELPS.search(words)) \
                 and not (request == "repeat" and again_in_a_question(words)):
             return Intent("request", request=request)
-    if ASKING.search(words) or WHAT_IF.search(words):
+    if ASKING.search(words) or WHAT_IF.search(words) or asks_after_a_lead(POLITE.sub("", words)):
         return Intent("question")
     # "this one" is no number: "I really don't know this one" does not know (it was unclear).
     # A pause inside it ("I really don't, know this one") is still not knowing.
@@ -405,8 +522,11 @@ def classify(text: str) -> Intent:
     if OFF_TOPIC.search(words):
         return Intent("off_topic")
     opened = POLITE.sub("", words)  # "sorry what's a fraction", "miss how do you carry"
-    if said.endswith("?") or QUESTION_START.match(opened) or ENDS_ASKING.search(words):
-        if QUESTION_START.match(opened) or QUESTION_INSIDE.search(words) or parse_number(words) is None:
+    # "When you take four from twelve you get eight": a condition and its result, no question ("when do i...", "when is..."
+    # ask one).
+    started = QUESTION_START.match(opened) and not re.match(r"^(when|whenever) (i|you|we|they|he|she|it|my|the)\b", opened)
+    if said.endswith("?") or started or ENDS_ASKING.search(words):
+        if started or QUESTION_INSIDE.search(words) or parse_number(words) is None:
             return Intent("question")
     if TAG.search(words) and QUESTION_INSIDE.search(words) or COMPARED.match(words):
         return Intent("question")
