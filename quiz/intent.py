@@ -352,6 +352,7 @@ def normalise(text: str) -> str:
     lower = text.lower().strip()
     asked = lower.endswith("?")
     lower = lower.replace("’", "'").replace("…", " ")
+    lower = _POINT_OH.sub(lambda m: re.sub(r"\boh\b", "zero", m[0]), lower)  # "oh" is a digit there
     lower = FILLERS.sub(" ", lower)
     lower = re.sub(r"[!;:\"()]+", " ", lower)
     lower = re.sub(r"\s+", " ", lower).strip(" ,.?")
@@ -374,6 +375,9 @@ _UNITS_BY_WORD = {word: n for n, word in _DIGIT_WORDS.items()}
 _TENS_WORD = "twenty|thirty|forty|fourty|fifty|sixty|seventy|eighty|ninety"
 _TEEN = "ten|eleven|twelve|thirteen|fourteen|fifteen|sixteen|seventeen|eighteen|nineteen"
 _DECIMAL_DIGIT = rf"{_UNIT}|zero|oh|\d"
+#: The digits after a decimal point, where "oh" is nought ("one point oh five" is 1.05), not the
+#: filler "oh" that ``normalise`` drops.
+_POINT_OH = re.compile(rf"\bpoint(?:[\s,]+(?:{_DECIMAL_DIGIT})\b)+")
 #: After a number's last word: no scale or decimal point follows it, pause marks or not ("thirty, three
 #: hundred" is a new number, 300, not 33 hundred). One character class, so a run of marks is read once.
 _NO_SCALE_AFTER = r"(?![\s.,…]*(?:hundred|thousand)\b)"
