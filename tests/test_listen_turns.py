@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from heedful.services.speech_in.turns import Segmenter, SmartTurnAndWords, too_many_words
+from heedful.services.speech_in.turns import Segmenter, SmartTurnAndWords, too_many_words, unfinished
 from heedful.services.speech_in.vad import SAMPLE_RATE, WINDOW, WINDOW_SEC
 
 
@@ -28,9 +28,18 @@ class Finished:
     """An end of turn that hears every pause as the end."""
 
     name = "finished"
+    reads_words = False
+    heard = None
+    ask_again_after = 0.0
+
+    def prepare(self, words: np.ndarray, quiet: float) -> None:
+        pass
+
+    def forget(self) -> None:
+        pass
 
     def finished(self, audio: np.ndarray, since: int = 0, words: np.ndarray | None = None, quiet: float = 0.0,
-                 spoken: float = 0.0) -> float:
+                 spoken: float = 0.0, voiced: float = 0.0) -> float:
         return 1.0
 
 
@@ -95,3 +104,43 @@ def test_a_child_s_short_answer_has_room_for_its_words() -> None:
     assert not too_many_words("nine.", 0.2) and not too_many_words("i don't know.", 0.3)
     assert not too_many_words("can i have a hint?", 0.7) and not too_many_words("anything at all here", 0.0)
     assert too_many_words("and, i like it all.", 0.12) and too_many_words("so, my ten.", 0.15)
+
+
+def test_words_the_quiz_cannot_read_from_much_voice_end_the_turn_at_the_pause() -> None:
+    """A sentence tiny.en misheard in babble ("Let's remain here." for "What's a remainder?") from most of a second of
+    the child's voice is what the child said: closed after the pause, not heard out to the bound (3 s), where waiting
+    makes it no more readable and the quiz's patience holds it anyway (issue 28, round 12)."""
+    audio = np.concatenate([quiet(1.0), burst(25), quiet(3.5)])
+    (heard,) = run(Segmenter(Loudness(), end_of_turn=SmartTurnAndWords(None, Writes("Let's remain here.")), max_pause_sec=3.0), audio)
+    assert heard.why == "finished" and heard.closed - heard.end <= 0.3 + 2 * WINDOW_SEC, (heard.why, heard.closed - heard.end)
+
+
+def test_words_the_quiz_cannot_read_from_a_first_word_are_heard_out() -> None:
+    """A child's "Um," (0.2 s of voice) written as the room's words ("Thank you.") before a 1.5 s thinking pause is the
+    start of the turn: the answer after the pause is read with it."""
+    audio = np.concatenate([quiet(1.0), burst(6), quiet(1.5), burst(25), quiet(3.5)])
+    heard = run(Segmenter(Loudness(), end_of_turn=SmartTurnAndWords(None, Writes("Thank you.")), max_pause_sec=3.0), audio)
+    assert len(heard) == 1, [(u.start, u.end, u.why) for u in heard]
+
+
+def test_a_round_number_ending_a_sentence_is_not_waited_for() -> None:
+    """ "My answer is eighty." from a second of voice is whole: closed after the pause, not heard out 2.5 s as
+    "Fifty..." from a fraction of a second is (the child may say "fifty... six")."""
+    audio = np.concatenate([quiet(1.0), burst(30), quiet(3.5)])
+    (heard,) = run(Segmenter(Loudness(), end_of_turn=SmartTurnAndWords(None, Writes("My answer is eighty.")), max_pause_sec=3.0), audio)
+    assert heard.why == "finished" and heard.closed - heard.end <= 0.3 + 2 * WINDOW_SEC, (heard.why, heard.closed - heard.end)
+    audio = np.concatenate([quiet(1.0), burst(8), quiet(3.5)])
+    (heard,) = run(Segmenter(Loudness(), end_of_turn=SmartTurnAndWords(None, Writes("Fifty.")), max_pause_sec=3.0), audio)
+    assert heard.closed - heard.end >= 2.5, (heard.why, heard.closed - heard.end)
+
+
+def test_a_question_ending_on_its_preposition_or_an_answer_with_a_hedge_after_it_is_whole() -> None:
+    """English leaves a question's preposition at its end ("What's the sign with two lines for?") and puts a hedge
+    after an answer ("Twenty seven, maybe."): written with a stop or a question mark, both end the turn. Broken off
+    ("Is it more than?", "Twelve, I think...", "Maybe") they do not."""
+    for whole in ("what's the sign with two little lines for?", "which one do i take away from?", "what is it made of?",
+                  "mmm, twenty seven, maybe.", "twenty five, i think.", "fifteen, i'm pretty sure.", "sixty, probably."):
+        assert not unfinished(whole), whole
+    for broken in ("is it more than?", "what is ten divided by?", "twelve, i think...", "maybe", "i think", "it's, um, maybe",
+                   "what is it for", "twenty seven, maybe,"):
+        assert unfinished(broken), broken

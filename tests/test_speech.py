@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import json
+import os
 import subprocess
+import sys
 import time
 import wave
 from pathlib import Path
@@ -227,3 +230,36 @@ def test_whisper_on_its_short_window_hears_a_child_s_words_and_not_noise(piper: 
     # Longer than the short window: the library's own 30 s path.
     long = np.concatenate([speak(piper, "Is it more than ten?"), np.zeros(10 * SAMPLE_RATE, np.float32)])
     assert "more than 10" in whisper.transcribe(long)[0]
+
+
+#: Run in a fresh process, whose OpenBLAS reads OPENBLAS_NUM_THREADS when numpy loads: Whisper base and tiny.en, with
+#: no prompt and with speech-in's, on 2 s of faint noise at several levels and seeds; prints what each wrote.
+_NOISE_DECODES = """
+import json, sys
+import numpy as np
+from heedful.services.speech_in.config import SpeechInConfig
+from heedful.services.speech_in.recognizers import WhisperRecognizer
+written = []
+for model in ("faster-whisper-base", "faster-whisper-tiny.en"):
+    for prompt in ("", SpeechInConfig().whisper_prompt):
+        whisper = WhisperRecognizer(model, "en", prompt)
+        for seed in range(10, 14):  # not the seeds the rule was measured on (0-5)
+            rng = np.random.default_rng(seed)
+            for level in (0.003, 0.006, 0.01, 0.02, 0.03):
+                text, _ = whisper.transcribe(rng.normal(0, level, 32000).astype(np.float32))
+                if text:
+                    written.append([model, bool(prompt), seed, level, text])
+print(json.dumps(written))
+"""
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("threads", ["1", "2"])
+def test_whisper_writes_nothing_for_faint_noise_on_one_blas_thread_or_two(threads: str) -> None:
+    """Faint noise is nothing said, whichever way the BLAS threads round: on one thread Whisper base wrote "I'm going
+    to put the" for 2 s of it (no-speech 0.52, decode -2.5, just inside faster-whisper's rule), and with speech-in's
+    prompt "I'm not sure if I can make it." (-1.9), which the quiz reads as not knowing."""
+    env = {**os.environ, "OPENBLAS_NUM_THREADS": threads}
+    done = subprocess.run([sys.executable, "-c", _NOISE_DECODES], env=env, capture_output=True, text=True, timeout=600, check=False)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert json.loads(done.stdout.strip().splitlines()[-1]) == []

@@ -8,6 +8,7 @@ import math
 import platform
 import re
 import threading
+from pathlib import Path
 from typing import Protocol
 
 import numpy as np
@@ -95,6 +96,46 @@ class VoskRecognizer:
         return result.get("text", ""), float(confidence)
 
 
+class VoiceCheck:
+    """Whether a stretch of sound has a voice in it, by Silero VAD's own speech probability from a fresh state.
+
+    Whisper writes words for sound with no voice in it, and its two scores do not tell: on 2 s of faint noise
+    Whisper base had no-speech 0.39-0.91 with decodes of -1.8 to -5.2 ("I'm going to put the" on one BLAS thread
+    and nothing on two, so which side of faster-whisper's rule a window fell came down to the threads' rounding;
+    with speech-in's prompt, "I'm not sure if I can make it.", which the quiz reads as not knowing), and tiny.en
+    0.76-0.96, writing the prompt's own words on at -0.7 ("I think it's, uh, twenty, twenty, ..."); a child's
+    "Twelve." had 0.69 and -2.2, clean. Silero scores such noise near 0 and a voice near 1, the same on any thread.
+    It is asked only where Whisper is in doubt (no-speech over :attr:`WhisperRecognizer.DOUBT`): a few windows of
+    a millisecond or less each.
+    """
+
+    #: Silero's speech probability from which a window is voice (its authors' default).
+    VOICED = 0.5
+
+    def __init__(self, model: Path) -> None:
+        from .vad import SileroDetector
+
+        self._silero = SileroDetector(model)
+
+    @classmethod
+    def load(cls) -> VoiceCheck | None:
+        """The check with the model store's Silero VAD; None where it is not fetched (Whisper's rule alone then)."""
+        from heedful.shared.errors import ModelError
+
+        try:
+            return cls(model_path("silero_vad.onnx"))
+        except (ModelError, OSError, RuntimeError) as exc:
+            log.info("no voice check for Whisper's doubtful decodes: %s", exc)
+            return None
+
+    def heard(self, audio: np.ndarray) -> bool:
+        """Whether any 32 ms window of ``audio`` (float32, 16 kHz) is voice; called under the recogniser's lock."""
+        from .vad import WINDOW
+
+        self._silero.reset()
+        return any(self._silero.probability(audio[i:i + WINDOW]) >= self.VOICED for i in range(0, len(audio) - WINDOW + 1, WINDOW))
+
+
 #: faster-whisper for one short utterance: greedy (beam 1), no timestamp tokens, and no
 #: re-decoding at higher temperatures (a child's few words are not worth three passes).
 WHISPER_FAST: dict[str, object] = {"beam_size": 1, "without_timestamps": True, "temperature": 0.0,
@@ -120,8 +161,10 @@ class WhisperRecognizer:
 
     #: The encoder's window for short utterances (Whisper's own is 30 s).
     SHORT_WINDOW_SEC = 10.0
-    #: faster-whisper's ``no_speech_threshold``.
+    #: faster-whisper's ``no_speech_threshold``, with its ``log_prob_threshold`` (-1.0).
     NO_SPEECH = 0.6
+    #: From this no-speech probability, a decode the library's rule keeps is checked for voice (:class:`VoiceCheck`).
+    DOUBT = 0.3
 
     def __init__(self, model: str, language: str, prompt: str = "") -> None:
         from faster_whisper import WhisperModel
@@ -140,6 +183,7 @@ class WhisperRecognizer:
         self._initial = self._fixed or None
         self._prompt = self._tokens(self._initial)
         self._lock = threading.Lock()
+        self._voice = VoiceCheck.load()
         # The first decode builds CTranslate2's caches (seconds); pay for it at start-up, not on the child's first words.
         self.transcribe(np.zeros(SAMPLE_RATE, np.float32))
 
@@ -188,14 +232,16 @@ class WhisperRecognizer:
                                             return_scores=True, return_no_speech_prob=True, suppress_blank=True)[0]
         tokens = [t for t in result.sequences_ids[0] if t < self._tokenizer.eot]
         avg_logprob = result.scores[0] if result.scores else -10.0
-        # faster-whisper's own rule (likely silence and a poor decode: nothing was said). A
-        # stricter one (no-speech > 0.3 at -1.0, or any decode under -1.5) dropped a child's
-        # one-word answers ("Eighteen!" at -2.3, "Three." at -2.2, clean), and the voice
-        # activity detector already keeps the room's noise out (``./run bench listening``).
+        # faster-whisper's own rule (likely silence and a poor decode: nothing was said). A stricter one (no-speech
+        # > 0.3 at -1.0, or any decode under -1.5) dropped a child's one-word answers ("Eighteen!" at -2.3, "Three."
+        # at -2.2, clean), and the voice activity detector already keeps the room's noise out (``./run bench
+        # listening``). Where it is in doubt, the sound is asked whether any voice is in it (:class:`VoiceCheck`).
         if result.no_speech_prob > self.NO_SPEECH and avg_logprob < -1.0:
             return "", 0.0
         text = self._tokenizer.decode(tokens).strip()
-        if not text:
+        if not re.search(r"\w", text):  # "...", ". .": Whisper wrote no word
+            return "", 0.0
+        if result.no_speech_prob > self.DOUBT and self._voice is not None and not self._voice.heard(audio):
             return "", 0.0
         return text, min(1.0, max(0.0, math.exp(avg_logprob)))
 

@@ -48,9 +48,23 @@ class EndOfTurn(Protocol):
     """Hears whether an utterance is finished."""
 
     name: str
+    #: Whether it reads the words: then ``heard`` None means "no words read yet in this pause", and a stretch
+    #: with too little voice to judge by its sound may be judged by its words (:meth:`Segmenter._one_number`).
+    #: Without (Smart Turn alone), ``heard`` is always None.
+    reads_words: bool
+    #: (text, confidence) of the audio last judged finished, else None.
+    heard: tuple[str, float] | None
+    #: After an "unfinished" verdict: ask again after this much quiet in the same pause (0: not again).
+    ask_again_after: float
+
+    def prepare(self, words: np.ndarray, quiet: float) -> None:
+        """The child has been quiet ``quiet`` s: a head start on ``words`` (the utterance, its long pauses shortened)."""
+
+    def forget(self) -> None:
+        """The child spoke again, or the utterance ended: what was prepared or read for this pause is stale."""
 
     def finished(self, audio: np.ndarray, since: int = 0, words: np.ndarray | None = None, quiet: float = 0.0,
-                 spoken: float = 0.0) -> float:
+                 spoken: float = 0.0, voiced: float = 0.0) -> float:
         """P(the speaker has finished) for an utterance so far (float32, 16 kHz).
 
         ``since`` is the sample from which the voice is to be judged: after an
@@ -60,7 +74,8 @@ class EndOfTurn(Protocol):
         ``words`` is the same utterance with its long pauses shortened (see
         :meth:`Segmenter.audio`), for a check that reads the words; ``quiet``
         the seconds of quiet after it so far; ``spoken`` the seconds from its
-        first voiced window to its last (0: not known).
+        first voiced window to its last (0: not known); ``voiced`` the seconds
+        of its windows voiced over the room (the child's own voice; 0: not known).
         """
 
 
@@ -77,6 +92,9 @@ class SmartTurn:
 
     name = "smart-turn"
     SECONDS = 8
+    reads_words = False
+    heard = None
+    ask_again_after = 0.0
 
     def __init__(self, model: Path, threads: int = 1) -> None:
         import onnxruntime as ort
@@ -102,8 +120,14 @@ class SmartTurn:
         x = (x - x.mean()) / np.sqrt(x.var() + 1e-7)
         return self._features(x, padding=0)[None, :, :800].astype(np.float32)
 
+    def prepare(self, words: np.ndarray, quiet: float) -> None:
+        """The sound alone is judged, when asked: nothing to start early."""
+
+    def forget(self) -> None:
+        """Nothing kept between pauses."""
+
     def finished(self, audio: np.ndarray, since: int = 0, words: np.ndarray | None = None, quiet: float = 0.0,
-                 spoken: float = 0.0) -> float:
+                 spoken: float = 0.0, voiced: float = 0.0) -> float:
         start = time.perf_counter()
         out = self._session.run(None, {"input_features": self.features(audio[since:])})[0]
         self.last_sec = time.perf_counter() - start
@@ -161,11 +185,22 @@ _SUM_SO_FAR = re.compile(rf"\b(times|plus|minus|divided by|multiplied by|take aw
 _COUNTING = re.compile(rf"\b(let me|i'?ll|i will|i'?m going to|i need to) count\b[^?]*{_NUMBER}[\s,.!…-]*$")
 
 
+#: A question whose preposition stands at its end, as English puts it: "What's the sign with two lines for?",
+#: "Which one do I take away from?", "What is it made of?". Written with its question mark (Whisper's ear for the
+#: voice rising to an end), it is whole; "Is it more than?" (no question word) and "What is ten divided by?" are not.
+_STRANDED = re.compile(r"\b(what|which|who|whom|where)\b[^?]*\b(for|from|with|about|of|on|in|into|to|at"
+                       r"|(?<!divided )(?<!multiplied )by)\?\s*$")
+#: An answer with a hedge after it: "Twenty seven, maybe.", "Twenty five, I think.", "Fifteen, I'm pretty sure.". The
+#: hedge alone ("Maybe...", "I think") is a start; after a number and ended with a stop, it is the answer's end.
+_HEDGED_ANSWER = re.compile(rf"{_NUMBER}[\s,]+(maybe|probably|perhaps|i think|i guess|i reckon|i'?m (pretty |quite )?sure)"
+                            r"\s*(?<![.…])[.!?]\s*$")
+
+
 def unfinished(said: str) -> bool:
     """Whether a transcript so far (lower case) cannot end the child's turn: the words check waits on it to the bound."""
     if not said:
         return True
-    if _CLAUSE_ENDS_ON_VERB.search(said):
+    if _CLAUSE_ENDS_ON_VERB.search(said) or _STRANDED.search(said) or _HEDGED_ANSWER.search(said):
         return bool(_TRAILING_OFF.search(said))
     # A child counting aloud ("Ten, eleven...") is working the answer out.
     return bool(UNFINISHED.search(said) or _QUESTION_OPENING.match(said) or _SUM_SO_FAR.search(said) or _COUNTING.search(said)
@@ -232,12 +267,18 @@ class SmartTurnAndWords:
     (``smart_turn=None``, "words") the words alone decide.
     """
 
-    def __init__(self, smart_turn: SmartTurn | None, recognizer: Recognizer, again_after_sec: float = 2.5) -> None:
+    reads_words = True
+
+    def __init__(self, smart_turn: SmartTurn | None, recognizer: Recognizer, again_after_sec: float = 2.5,
+                 little_voice_sec: float = 0.5) -> None:
         self.smart_turn = smart_turn
         self.recognizer = recognizer
         self.name = "words" if smart_turn is None else "smart-turn+words"
         #: Quiet after which a pause is judged again when its words may go on ("fifty...") or mean nothing yet.
         self.again_after_sec = again_after_sec
+        #: Less of the child's voice than this (windows over the room's level) is a start: words that mean nothing yet
+        #: or a number that may go on are heard out. From more, they end the turn unless they cannot end a sentence.
+        self.little_voice_sec = little_voice_sec
         #: (text, confidence) of the audio last judged finished, else None.
         self.heard: tuple[str, float] | None = None
         #: When the last verdict was "unfinished" for now: ask again after this much quiet (else 0).
@@ -264,7 +305,7 @@ class SmartTurnAndWords:
         self._prepared, self._written, self.heard = None, None, None
 
     def finished(self, audio: np.ndarray, since: int = 0, words: np.ndarray | None = None, quiet: float = 0.0,
-                 spoken: float = 0.0) -> float:
+                 spoken: float = 0.0, voiced: float = 0.0) -> float:
         from heedful.quiz.intent import classify
 
         from .recognizers import normalise
@@ -286,18 +327,22 @@ class SmartTurnAndWords:
             return p
         self.heard = self._written
         said = self.heard[0].lower()
-        # Words that mean nothing yet to the quiz ("Maybe", "I really don't": a child who has
-        # finished has said an answer, a question or a request) are heard out to the bound, as
-        # words that cannot end a sentence are: the child is still finding them. (tiny.en also
-        # writes a finished answer misheard this way; its child waits, but its words were lost
-        # already. Heard out 1 s only, a child pausing 1.2 s in "Hmm... I really don't... know
-        # this one" was cut at heldout-listen6; to the bound, 30% -> 15% of its paused ones.)
-        if unfinished(said) or classify(said).kind == "unclear" or too_many_words(said, spoken):
+        if unfinished(said) or too_many_words(said, spoken):
             return 0.0
-        # A number that may go on ("Fifty...", "Three hundred") is heard out a little longer.
-        if quiet < self.again_after_sec and GOES_ON.search(said):
-            self.ask_again_after = self.again_after_sec
-            return 0.0
+        # Words that mean nothing yet to the quiz ("Maybe", "I really don't": a child who has finished has said an
+        # answer, a question or a request), and a number that may go on ("Fifty...", "Three hundred"), are heard out
+        # when they come from little of the child's voice: a first word or a filler before a thinking pause ("Um,"
+        # "Oh," "Fifty,"), written in babble as the room's words ("Thank you.", "Let's go.") or as a number alone. From
+        # more voice they are what the child said, a sentence misheard ("I think it, um, not point seven five.") or
+        # one that ends on a round number ("My answer is eighty.", "Is it more than forty?"): heard out, the child
+        # waited 2.5-3 s for nothing, and the quiz's own patience holds words it cannot read and a wrong answer,
+        # and reads with them what the child says next (issue 28, round 12).
+        if voiced < self.little_voice_sec:
+            if classify(said).kind == "unclear":
+                return 0.0  # to the bound: heard out 1 s only, "Hmm... I really don't... know this one" was cut
+            if quiet < self.again_after_sec and GOES_ON.search(said):
+                self.ask_again_after = self.again_after_sec
+                return 0.0
         return p
 
 
@@ -435,7 +480,7 @@ class Segmenter:
         if quiet >= self.max_pause_sec:
             return self._close("silence")
         short = self._voiced_sec < self.min_speech_sec
-        if short and getattr(self.end_of_turn, "heard", False) is False:
+        if short and not self.end_of_turn.reads_words:
             # Too little voice to judge yet: at 10 dB a child's "Wait," or the "Why" of "Why is it twelve?" had
             # 0.16-0.19 s of windows over the room's level, and closing it after 0.2 s of quiet dropped it. It is
             # waited for as an unfinished turn is, to ``max_pause_sec``: a child's first word before a thinking pause
@@ -444,22 +489,20 @@ class Segmenter:
         if not self._prepared and not self._asked and quiet >= self.prepare_sec:
             # Start writing the words down while the pause goes on: ready, or nearly, when the pause is long enough to judge.
             self._prepared = True
-            prepare = getattr(self.end_of_turn, "prepare", None)
-            if prepare is not None:
-                prepare(self.audio(), quiet)
+            self.end_of_turn.prepare(self.audio(), quiet)
         again = self._asked and 0 < self._again_at <= quiet
         if (quiet >= self.pause_sec and not self._asked) or again:
             if not again:  # the first question in this pause: the voice is judged from here
                 self._pause_since = sum(len(w) for w in self._speech[:self._judge_from])
             self._asked = True
             p = self.end_of_turn.finished(np.concatenate(self._speech), self._pause_since, words=self.audio(), quiet=quiet,
-                                          spoken=self._last_voiced - self._start)
+                                          spoken=self._last_voiced - self._start, voiced=self._voiced_sec)
             self.verdicts.append((self.position, p))
             log.debug("end of turn: P(finished) %.2f after %.2f s of quiet", p, quiet)
             if p >= self.finished_above and (not short or self._one_number()):
                 return self._close("finished", short_answer=short)
             # "Fifty..." may go on: the end of turn asks to hear the pause out a little longer.
-            wait = getattr(self.end_of_turn, "ask_again_after", 0.0)
+            wait = self.end_of_turn.ask_again_after
             self._again_at = wait if wait > quiet else 0.0
             self._judge_from = len(self._speech)
         return []
@@ -484,9 +527,8 @@ class Segmenter:
     def _forget(self) -> None:
         """The child spoke again (or the utterance ended): what the end of turn prepared for the pause is stale."""
         self._prepared = False
-        forget = getattr(self.end_of_turn, "forget", None)
-        if forget is not None:
-            forget()
+        if self.end_of_turn is not None:
+            self.end_of_turn.forget()
 
     def _one_number(self) -> bool:
         """Whether the words read in this pause are an answer of one number and little else ("Thirty.", "It's sixty."):
@@ -496,7 +538,7 @@ class Segmenter:
         lone number, and then only as loud as the child."""
         from heedful.quiz.intent import classify
 
-        heard = getattr(self.end_of_turn, "heard", None)
+        heard = None if self.end_of_turn is None else self.end_of_turn.heard
         if not heard or not heard[0]:
             return False
         said = heard[0].lower()
@@ -512,7 +554,9 @@ class Segmenter:
         # The words the end of turn read in this pause are the utterance's, also when the pause ran
         # out to the bound with nothing said since: written again from a slightly longer tail,
         # Whisper wrote other words ("I forgot what the question was." then "... what was last year was.").
-        heard = getattr(self.end_of_turn, "heard", None) if why == "finished" or (why == "silence" and self._asked) else None
+        heard = None
+        if self.end_of_turn is not None and (why == "finished" or (why == "silence" and self._asked)):
+            heard = self.end_of_turn.heard
         self._speech, self._quiet, self._asked = [], [], False
         self._forget()
         self._recent.clear()
