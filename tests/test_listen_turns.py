@@ -124,14 +124,15 @@ def test_words_the_quiz_cannot_read_from_a_first_word_are_heard_out() -> None:
 
 
 def test_a_round_number_ending_a_sentence_is_not_waited_for() -> None:
-    """ "My answer is eighty." from a second of voice is whole: closed after the pause, not heard out 2.5 s as
-    "Fifty..." from a fraction of a second is (the child may say "fifty... six")."""
+    """ "My answer is eighty." and "Is it more than forty?" are whole: closed after the pause, not heard out 2.5 s as
+    "Fifty." and "Three quarters." are, said alone over as much voice (the child may say "fifty... six")."""
     audio = np.concatenate([quiet(1.0), burst(30), quiet(3.5)])
-    (heard,) = run(Segmenter(Loudness(), end_of_turn=SmartTurnAndWords(None, Writes("My answer is eighty.")), max_pause_sec=3.0), audio)
-    assert heard.why == "finished" and heard.closed - heard.end <= 0.3 + 2 * WINDOW_SEC, (heard.why, heard.closed - heard.end)
-    audio = np.concatenate([quiet(1.0), burst(8), quiet(3.5)])
-    (heard,) = run(Segmenter(Loudness(), end_of_turn=SmartTurnAndWords(None, Writes("Fifty.")), max_pause_sec=3.0), audio)
-    assert heard.closed - heard.end >= 2.5, (heard.why, heard.closed - heard.end)
+    for whole in ("My answer is eighty.", "Is it more than forty?"):
+        (heard,) = run(Segmenter(Loudness(), end_of_turn=SmartTurnAndWords(None, Writes(whole)), max_pause_sec=3.0), audio)
+        assert heard.why == "finished" and heard.closed - heard.end <= 0.3 + 2 * WINDOW_SEC, (whole, heard.why, heard.closed - heard.end)
+    for alone in ("Fifty.", "Um, three quarters."):
+        (heard,) = run(Segmenter(Loudness(), end_of_turn=SmartTurnAndWords(None, Writes(alone)), max_pause_sec=3.0), audio)
+        assert heard.closed - heard.end >= 2.5, (alone, heard.why, heard.closed - heard.end)
 
 
 def test_a_question_ending_on_its_preposition_or_an_answer_with_a_hedge_after_it_is_whole() -> None:

@@ -212,6 +212,10 @@ def unfinished(said: str) -> bool:
 #: asked again after ``again_after_sec`` of quiet rather than closed at once.
 GOES_ON = re.compile(r"\b(twenty|thirty|forty|fifty|sixty|seventy|eighty|ninety|hundred|thousand|[2-9]0|[1-9]00"
                      r"|half|halves|thirds|quarters)\W*$")
+#: A number and nothing else, but fillers and "it's" ("Fifty.", "Um, three quarters.", "It's a hundred"): a child
+#: building a number may go on from it; in a sentence ("My answer is eighty.") it ends it.
+_NUMBER_WORDS = "|".join(sorted({*UNITS, *TENS, *SCALES, "and", "a", "half", "halves", "thirds", "quarters"}, key=len, reverse=True))
+BARE_NUMBER = re.compile(rf"^(?:\b(?:{FILLER_WORDS}|it'?s|it is|\d+|{_NUMBER_WORDS})\b|[\s,;.!?…-])+$")
 #: The numbers at the end of what was said, with the pause marks between them ("... 10, 11.", "ten eleven").
 _NUMBERS_AT_END = re.compile(
     rf"(?:\b(?:\d+|{'|'.join(sorted({*UNITS, *TENS, *SCALES, 'and', 'a'}, key=len, reverse=True))})\b|[\s,;.-])+$"
@@ -330,19 +334,18 @@ class SmartTurnAndWords:
         if unfinished(said) or too_many_words(said, spoken):
             return 0.0
         # Words that mean nothing yet to the quiz ("Maybe", "I really don't": a child who has finished has said an
-        # answer, a question or a request), and a number that may go on ("Fifty...", "Three hundred"), are heard out
-        # when they come from little of the child's voice: a first word or a filler before a thinking pause ("Um,"
-        # "Oh," "Fifty,"), written in babble as the room's words ("Thank you.", "Let's go.") or as a number alone. From
-        # more voice they are what the child said, a sentence misheard ("I think it, um, not point seven five.") or
-        # one that ends on a round number ("My answer is eighty.", "Is it more than forty?"): heard out, the child
-        # waited 2.5-3 s for nothing, and the quiz's own patience holds words it cannot read and a wrong answer,
-        # and reads with them what the child says next (issue 28, round 12).
-        if voiced < self.little_voice_sec:
-            if classify(said).kind == "unclear":
-                return 0.0  # to the bound: heard out 1 s only, "Hmm... I really don't... know this one" was cut
-            if quiet < self.again_after_sec and GOES_ON.search(said):
-                self.ask_again_after = self.again_after_sec
-                return 0.0
+        # answer, a question or a request) are heard out when they come from little of the child's voice: a first
+        # word or a filler before a thinking pause ("Um," "Oh,"), which babble makes the room's words ("Thank you.",
+        # "Let's go."). From more voice they are what the child said, a sentence misheard ("I think it, um, not point
+        # seven five."): heard out, the child waited 3 s for nothing, and the quiz's own patience holds words it
+        # cannot read and reads with them what the child says next. A number that may go on ("Fifty...", "Three
+        # quarters...") is heard out a little longer when it is all that was said; one ending a sentence ("My answer
+        # is eighty.", "Is it more than forty?") is whole (issue 28, round 12).
+        if voiced < self.little_voice_sec and classify(said).kind == "unclear":
+            return 0.0  # to the bound: heard out 1 s only, "Hmm... I really don't... know this one" was cut
+        if quiet < self.again_after_sec and GOES_ON.search(said) and BARE_NUMBER.match(said):
+            self.ask_again_after = self.again_after_sec
+            return 0.0
         return p
 
 
