@@ -63,6 +63,18 @@ def test_maths_symbols_become_words() -> None:
     assert normalise("3 + 4 = 7") == "3 plus 4 equals 7"
 
 
+def test_a_decimal_whisper_writes_as_points_or_not_point_is_a_decimal() -> None:
+    """tiny.en in babble wrote "Ah, two point five." as "Ah, in two points five." and "Erm, nought point seven five." as
+    "Um, not point seven five.": the quiz read 5 and nothing. "Not" and "points" elsewhere are the words as said."""
+    from heedful.quiz.intent import Intent, classify
+
+    assert classify(normalise("Ah, in two points five.")) == Intent("answer", 2.5)
+    assert classify(normalise("That'd be four points five.")) == Intent("answer", 4.5)
+    assert classify(normalise("Um, not point seven five.")) == Intent("answer", 0.75)
+    for said in ("Not now, please.", "I got ten points.", "Is it not twelve?", "Points five and six are the same."):
+        assert normalise(said) == said
+
+
 def test_piper_says_a_question_and_whisper_hears_it(piper, whisper) -> None:
     text, confidence = whisper.transcribe(speak(piper, "What is seven times eight?"))
     heard = normalise(text).lower()

@@ -83,7 +83,12 @@ class SpeechInConfig(Settings, frozen=True, kw_only=True):
     #: audio's clock. "smart-turn+words" measured again on the three spent held-out sets (in-sample: the
     #: rules were written from them; c9be508, tiny.en, 10 dB, load 6): cut in two 13% of the paused
     #: utterances against 18% with "words", but pairs merged 37.5% against 25%, transcript p50
-    #: 0.51-0.64 s against 0.33-0.41 s, intent 65% against 66%: "words" stays.
+    #: 0.51-0.64 s against 0.33-0.41 s, intent 65% against 66%: "words" stays. Smart Turn does not hear the end in
+    #: babble: at 10 dB its P(finished) at the pauses inside utterances was as high as at their ends (median 0.94
+    #: against 0.93, heldout-listen10 and 12). Since words the quiz cannot read wait only when they come from under
+    #: half a second of the child's voice, and a round number only when it is all that was said (issue 28, round 12):
+    #: transcript p50 0.64 -> 0.43 s, pairs merged 50% -> 20%, cut 20% -> 20% of the paused ones, intent 66% ->
+    #: 71% (listening_fresh11, not tuned on; tiny.en, 10 dB, load 7-10).
     end_of_turn: Literal["smart-turn+words", "smart-turn", "words", "silence"] = "words"
     turn_model: str = "smart-turn-v3.2-cpu.onnx"
     #: Quiet after which the end of turn is asked; a finished answer is closed then. 0.2 s cut

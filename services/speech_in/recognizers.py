@@ -33,6 +33,11 @@ _SYMBOLS = [
 #: forty" as "300 and 40". Joined, they read as the child said them (the quiz would read 3 and 40).
 _SPLIT_TENS = re.compile(r"\b([2-9]0) ([1-9])\b(?![.,]\d)")
 _SPLIT_HUNDREDS = re.compile(r"\b([1-9]00) and ([1-9]\d?)\b(?![.,]\d)")
+#: Whisper writes a decimal point after a number as "points" ("two points five") and a "nought" before one as "not"
+#: ("not point seven five"): the quiz would read 5 and nothing. Only between numbers, and "not" only before "point".
+_NUMBER_WORD = r"(?:\d+|zero|nought|one|two|three|four|five|six|seven|eight|nine|ten|eleven|twelve|\w*teen|\w+ty)"
+_POINTS = re.compile(rf"\b({_NUMBER_WORD}) points (?={_NUMBER_WORD}\b)", re.IGNORECASE)
+_NOT_POINT = re.compile(r"\bnot (?=point (?:\d|zero|one|two|three|four|five|six|seven|eight|nine)\b)", re.IGNORECASE)
 #: Whisper looping on a short utterance: words written three times or more in a row ("49 49 49").
 _LOOPED = re.compile(r"\b(\w[\w' ]*?)(?:[,]?\s+\1\b){2,}", re.IGNORECASE)
 _SENTENCES = re.compile(r"(?:[^.?!]|(?<=\d)\.(?=\d))+(?:[.?!]+|$)")
@@ -53,10 +58,12 @@ def _key(sentence: str) -> str:
 
 def normalise(text: str) -> str:
     """What recognisers write as maths symbols ("7x8", "3 + 4") in words, as a child says it; a
-    number Whisper split in digit groups ("30 3", "300 and 40") joined; a phrase it wrote over and
-    over ("Is it? Is it? Is it?") written once."""
+    number Whisper split in digit groups ("30 3", "300 and 40") joined; a decimal it wrote as
+    "two points five" or "not point seven five" as a decimal; a phrase it wrote over and over
+    ("Is it? Is it? Is it?") written once."""
     for pattern, words in _SYMBOLS:
         text = pattern.sub(words, text)
+    text = _NOT_POINT.sub("nought ", _POINTS.sub(r"\1 point ", text))
     text = _SPLIT_TENS.sub(lambda m: str(int(m[1]) + int(m[2])), text)
     text = _SPLIT_HUNDREDS.sub(lambda m: str(int(m[1]) + int(m[2])), text)
     text = _once(_LOOPED.sub(r"\1", text))

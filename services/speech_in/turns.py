@@ -14,8 +14,9 @@ How long a pause is enough is the end-of-turn question:
   reads the words where the model says finished, and words that cannot end a
   sentence ("than", "it's", "um", "let me think", "I need", "How do I", "Four
   times six"), a child counting aloud ("Ten, eleven") or words the quiz cannot
-  read yet make it wait, to ``max_pause_sec``; the transcript made there is
-  the one the quiz gets, also when the wait runs out.
+  read yet from little of the child's voice make it wait, to ``max_pause_sec``
+  (a round number said alone, to ``again_after_sec``); the transcript made
+  there is the one the quiz gets, also when the wait runs out.
 
 Pure and clocked by the audio itself: a test feeds windows and reads utterances.
 """
