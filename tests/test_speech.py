@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import json
+import os
 import subprocess
+import sys
 import time
 import wave
 from pathlib import Path
@@ -58,6 +61,18 @@ def test_sentences_split_for_streaming() -> None:
 def test_maths_symbols_become_words() -> None:
     assert normalise("What is 7x8?") == "What is 7 times 8?"
     assert normalise("3 + 4 = 7") == "3 plus 4 equals 7"
+
+
+def test_a_decimal_whisper_writes_as_points_or_not_point_is_a_decimal() -> None:
+    """tiny.en in babble wrote "Ah, two point five." as "Ah, in two points five." and "Erm, nought point seven five." as
+    "Um, not point seven five.": the quiz read 5 and nothing. "Not" and "points" elsewhere are the words as said."""
+    from heedful.quiz.intent import Intent, classify
+
+    assert classify(normalise("Ah, in two points five.")) == Intent("answer", 2.5)
+    assert classify(normalise("That'd be four points five.")) == Intent("answer", 4.5)
+    assert classify(normalise("Um, not point seven five.")) == Intent("answer", 0.75)
+    for said in ("Not now, please.", "I got ten points.", "Is it not twelve?", "Points five and six are the same."):
+        assert normalise(said) == said
 
 
 def test_piper_says_a_question_and_whisper_hears_it(piper, whisper) -> None:
@@ -227,3 +242,36 @@ def test_whisper_on_its_short_window_hears_a_child_s_words_and_not_noise(piper: 
     # Longer than the short window: the library's own 30 s path.
     long = np.concatenate([speak(piper, "Is it more than ten?"), np.zeros(10 * SAMPLE_RATE, np.float32)])
     assert "more than 10" in whisper.transcribe(long)[0]
+
+
+#: Run in a fresh process, whose OpenBLAS reads OPENBLAS_NUM_THREADS when numpy loads: Whisper base and tiny.en, with
+#: no prompt and with speech-in's, on 2 s of faint noise at several levels and seeds; prints what each wrote.
+_NOISE_DECODES = """
+import json, sys
+import numpy as np
+from heedful.services.speech_in.config import SpeechInConfig
+from heedful.services.speech_in.recognizers import WhisperRecognizer
+written = []
+for model in ("faster-whisper-base", "faster-whisper-tiny.en"):
+    for prompt in ("", SpeechInConfig().whisper_prompt):
+        whisper = WhisperRecognizer(model, "en", prompt)
+        for seed in range(10, 14):  # not the seeds the rule was measured on (0-5)
+            rng = np.random.default_rng(seed)
+            for level in (0.003, 0.006, 0.01, 0.02, 0.03):
+                text, _ = whisper.transcribe(rng.normal(0, level, 32000).astype(np.float32))
+                if text:
+                    written.append([model, bool(prompt), seed, level, text])
+print(json.dumps(written))
+"""
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("threads", ["1", "2"])
+def test_whisper_writes_nothing_for_faint_noise_on_one_blas_thread_or_two(threads: str) -> None:
+    """Faint noise is nothing said, whichever way the BLAS threads round: on one thread Whisper base wrote "I'm going
+    to put the" for 2 s of it (no-speech 0.52, decode -2.5, just inside faster-whisper's rule), and with speech-in's
+    prompt "I'm not sure if I can make it." (-1.9), which the quiz reads as not knowing."""
+    env = {**os.environ, "OPENBLAS_NUM_THREADS": threads}
+    done = subprocess.run([sys.executable, "-c", _NOISE_DECODES], env=env, capture_output=True, text=True, timeout=600, check=False)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert json.loads(done.stdout.strip().splitlines()[-1]) == []
