@@ -135,7 +135,12 @@ DONT_KNOW = re.compile(
     # Session 12 (issue 27), not knowing as the listening bench heard it: a problem that cannot be worked, figured or
     # sussed out ("i can't figure this out at all"), that is beyond the child or over their head, a child lost,
     # stumped or baffled by it ("i'm a bit lost on this one"), which gets the hint as "i don't know" does.
-    r"|\bi\s+(just\s+|really\s+|still\s+)?(can'?t|cannot|can\s+not|couldn'?t)\s+(work|figure|suss|sort)\s+(it|this|that|these|them)(\s+one)?\s+out\b"
+    r"|\bi\s+(just\s+|really\s+|still\s+|honestly\s+|genuinely\s+|literally\s+|simply\s+|totally\s+)?(can'?t|cannot|can\s+not|couldn'?t)"
+    r"\s+(work|figure|suss|sort)\s+(it|this|that|these|them)(\s+one)?\s+out\b"
+    # ... and sure said as certain, a problem that is confusing the child, clues none ("not certain", "this is confusing
+    # me", "no clues, sorry")
+    r"|\bnot\s+(really\s+|quite\s+|totally\s+|completely\s+|a\s+hundred\s+percent\s+)?certain$|\bconfusing\s+me\b"
+    r"|\b(this|that|it)(\s+one)?('?s|\s+is)\s+(so\s+|really\s+|a\s+bit\s+|well\s+|very\s+)?confusing$|\bno\s+clues\b"
     r"|\b(beyond|over)\s+my\s+head\b|\b(that'?s|it'?s|this\s+is|that\s+is|(this|that)\s+one('?s|\s+is))\s+(way\s+|totally\s+|well\s+)?beyond\s+me\b"
     r"|^(i'?m|im|i\s+am)\s+(a\s+bit\s+|a\s+little\s+|bit\s+|so\s+|really\s+|totally\s+|completely\s+|well\s+|just\s+)?"
     r"(lost|stumped|baffled|puzzled|clueless|confused)(\s+(on|with|by|about)\s+(this|that|it|these)(\s+(one|sum|question))?)?(\s+(now|here|again))?$"
