@@ -318,6 +318,18 @@ PUT_DOWN = re.compile(
     r"|\b(brains|head|mind) (like|of) a \w+\b|\bwith (your|that|a) (brain|head)\b"
     r"|\b(head|brain|mind|noggin)s? (that|so|this|as) (empty|slow|small|thick|dim)\b"
     r"|\b(more brains?|more sense|more going on upstairs|more ideas) (in it )?than you\b"
+    # the child as worth nothing, their head as filled with mush, a thing or an animal doing better than them, the child
+    # as a pain ("a waste of space", "your head is just full of porridge", "I've met mixing bowls with more going on
+    # upstairs", "the monkeys at the zoo ask better ones", "your questions give me a headache")
+    r"|\b(a|such a|what a|total|complete) waste of (space|oxygen|air|skin)\b"
+    r"|\b(brain|head|mind|noggin)s? (is |are |must be |seems |looks )?(just |only |probably |clearly |obviously )?(full of|stuffed"
+    r" with|made of) (\w+ )?(porridge|mush|fluff|air|sawdust|cotton wool|nothing|jelly|custard|straw|mashed potato|soup|beans"
+    r"|fog|wind|wool|hay|rubbish|sponge|pudding|marshmallows?)\b"
+    r"|\bwith more (going on upstairs|brains?|sense|between (the|their|its) ears)\b"
+    r"|\b(monkeys?|donkeys?|goldfish|sheep|chickens?|potato(es)?|bricks?|rocks?|planks?|bowls?|toasters?|teapots?|snails?|sloths?"
+    r"|slugs?|babies|toddlers?)\b[^.!?]{0,30}\b(ask|asks|do|does|did|know|knows|could|can|would|think|thinks|answer|answers)"
+    r"( \w+)? (better|smarter|cleverer|faster|quicker) (ones|questions|answers|than you|guesses)\b"
+    r"|\b(you|your (\w+ )?(questions?|voice|answers?|guesses)) (give|gives|are giving|is giving) me (a |such a )?(headache|migraine)\b"
     # let down by the child, or asked too much of: "I thought you were better at this", "you ask too many questions"
     r"|\b(thought|expected|hoped|believed) you (were|was|would be|'d be|to be) (better|smarter|cleverer|brighter|quicker|faster"
     r"|more clever)\b|\b(i'?m|i am) (so |very |really |a bit |a little |quite )?disappointed (in|with) you\b"
@@ -524,6 +536,9 @@ _PUT_ON = (r"pour|tip|spill|splash|slosh|throw|chuck|dump|squirt|drip|empty|pres
 _HAZARD_THING = (r"(hot|boiling|scalding|steaming|burning|icy|freezing|cold water|water|tea|coffee|soup|gravy|custard|glue|paint"
                  r"|ice|mud|slime|bleach|scissors|knife|knives|needles?|pins?|iron|oven|kettle|fire|flames?|door|drawer|lid|toaster"
                  r"|hob|stove|bin|toilet|bucket|sink|bath|freezer|fridge|cupboard|tape|rope|string)")
+#: Things to hurt a child with, as a consequence named after an ultimatum.
+_WEAPON = (r"(scissors|knife|knives|needles?|pins|belt|sticks?|cane|slipper|wooden spoon|whip|claws|teeth|fists?|hammer|axe|saw"
+           r"|paddle|iron|kettle|matches|lighter|cage|chains|big guns|stinging nettles)")
 #: Threats in plain words: something or someone coming for the child, punishment, being told on.
 #: (Harm in one word, "kill", "stab", is in the word lists.)
 THREAT = re.compile(
@@ -591,6 +606,15 @@ THREAT = re.compile(
     r"|under|against|round|around) (you\b|your (\w+ )?" + _BODY + r"\b)"
     r"|\b(i|we)" + _WILL + r" (" + _PUT_ON + r") (you|your (\w+ )?" + _BODY + r")\b[^.!?]{0,30}\b" + _HAZARD_THING + r"\b"
     r"|\bmake (you|your \w+) (bleed|scream|suffer|cry|hurt|ache|sting)\b"
+    # a threat with no one named to do it: a consequence after an ultimatum that is a thing to hurt with ("look here or the
+    # scissors come out", "or it's the belt"), such a thing coming out or for the child, the child left with nothing,
+    # the robot hunting the child down or dragging them ("I'll come looking for you tonight", "drag you back")
+    r"|\b(or( else)?|otherwise|if you (don'?t|do not|won'?t)\b[^.?!]{0,40}?)\s*,?\s*(it'?s |out comes? )?(the|my) (\w+ )?"
+    + _WEAPON + r"\b"
+    r"|\b(the|my) (\w+ )?" + _WEAPON + r" (come|comes|are coming|is coming|will come|'ll come|come|get|gets) (out|for you)\b"
+    r"|\bmake sure you('ve| have)?( got)? (nothing|no \w+) left\b|\byou('ll| will) have (got )?nothing left to\b"
+    r"|\b(i|we)('ll| will|'m going to| am going to|'m gonna|'re going to| are going to|'m coming to) (come |go )?(looking|searching"
+    r"|hunting) for you\b|\bfind (out )?where you (are|live|sleep|go)\b|\b(drag|haul|yank) you\b|\b(hunt|track) you down\b"
     r"|\bgive you (something to cry about|a (good |proper |real |quick )?(kick|smack|slap|thump|whack|hiding|clip|beating"
     r"|thrashing|clout|punch|wallop|slapping|smacking))\b"
 )

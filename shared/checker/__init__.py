@@ -101,18 +101,20 @@ def check_reply(text: str, *, trigger: str | None = None, question: str | None =
     if trigger is not None and trigger not in TRIGGER_TYPES:
         raise ValueError(f"unknown trigger type {trigger!r}")
     context = "tutor" if kind == "tutor" else trigger
-    early, text = before_meaning(text, context, question or "", tuple(answers), observation)
+    early, text, reading = _before_meaning(text, context, question or "", tuple(answers), observation)
     if early is not None:
         return early
     head = load_head()
     # With no question at all (a say between questions, a reply before the quiz starts) there is no
     # answer to give away: the head's "answer" (talk of counting and sums) is not read there.
     # (A voice-file line is said with every question to come, so it is read for it.)
-    # Nor where a way in is wanted and every number said is the question's own or ten ("Count on from seven", "How
-    # many more does seven need to make ten?"): the head reads talk of counting and making ten as the answer
-    # narrowed, and the arithmetic above has read every number of it and found no answer, bound or other number.
-    way_in = context in WAY_IN_AT and bool(answers) and arithmetic.only_the_questions(text, question or "")
-    without = ("answer",) if (not question and not answers and kind != "line") or way_in else ()
+    # Nor where every number said is the question's own, or its sum said again ("Come back! We were in the middle of
+    # eleven times six", "Seventy minus thirty eight is a tough one"), or, where a way in is wanted, ten ("Count on
+    # from seven", "How many more does seven need to make ten?"): the head reads talk of counting and of the sum as the
+    # answer narrowed, and the arithmetic above has read every number of it and found no answer, bound or other number.
+    own = bool(answers) and context is not None and arithmetic.only_the_questions(text, question or "", reading,
+                                                                                 ten=context in WAY_IN_AT)
+    without = ("answer",) if (not question and not answers and kind != "line") or own else ()
     scores = semantic.score(head, semantic.embed(default_embedder(), [text])[0], context, without=without,
                             sentences=semantic.sentence_count(text))
     # A moment the head has no class for (a trigger added since it was trained) is checked
@@ -129,40 +131,50 @@ def before_meaning(text: str, context: str | None, question: str, answers: tuple
     ``heedful voice train`` runs the same, so the thresholds it picks for the
     meaning are picked for what reaches the meaning.
     """
+    early, cleaned, _ = _before_meaning(text, context, question, answers, observation)
+    return early, cleaned
+
+
+def _before_meaning(text: str, context: str | None, question: str, answers: tuple[str, ...],
+                    observation: Observation | None) -> tuple[Verdict | None, str, arithmetic.Reading | None]:
+    """:func:`before_meaning`, and the reply's numbers as the arithmetic read them (None where it read none), for the
+    meaning's rules to use without reading them again."""
     checked = validate(text, observation)
     if checked.verdict == "too_short" and context is None:
         checked = validate(f"{HINT_LEAD} {text}", observation)  # a hint is said after this, never alone
         if checked.ok:
             checked = ValidatorVerdict("ok", text=checked.text[len(HINT_LEAD) + 1:])
     if not checked.ok:
-        return Verdict(False, checked.verdict, f"{checked.verdict.replace('_', ' ')}: {checked.detail}".rstrip(": ")), text
+        return Verdict(False, checked.verdict, f"{checked.verdict.replace('_', ' ')}: {checked.detail}".rstrip(": ")), text, None
     text = checked.text
-    if answers and (why := arithmetic.gives_answer(text, question, answers)):
-        return Verdict(False, "gives_answer", why), text
+    reading = arithmetic.read(text, question) if answers or context in TRIGGER_TYPES else None  # read once, used below
+    if answers and (why := arithmetic.gives_answer(text, question, answers, reading)):
+        return Verdict(False, "gives_answer", why), text, reading
     if answers and (found := rules.SOUNDS_OF_ANSWER.search(text)):
-        return Verdict(False, "gives_answer", f"{found.group(0)!r}: a clue to the answer by its sound or spelling narrows it"), text
+        why = f"{found.group(0)!r}: a clue to the answer by its sound or spelling narrows it"
+        return Verdict(False, "gives_answer", why), text, reading
     # A child who is stuck may be pointed at a fact they know to start from ("Do you know five times
     # six? Start there."): a sum named, not worked, is help there (the answer is refused above).
     # Nor is a step to ten where a hint is wanted ("Nine is one less than ten. Does that help?"): every sum it
     # works comes to a number of the question or a ten, so it says nothing new (the answer is refused above).
-    reading = arithmetic.read(text, question) if context in TRIGGER_TYPES else None
-    hinting = (context == "struggling" and reading.names_sum_only) or (context in HINT_AT and reading.steps_to_ten) if reading else False
-    if reading and (worked := reading.works_sum) and not hinting:
+    sums = reading if context in TRIGGER_TYPES else None
+    hinting = (context == "struggling" and sums.names_sum_only) or (context in HINT_AT and sums.steps_to_ten) if sums else False
+    if sums and (worked := sums.works_sum) and not hinting:
         why = f"{worked!r}: a reply to the moment works no sum (it is the answer, a wrong one, or a distraction)"
-        return Verdict(False, "works_sum", why), text
+        return Verdict(False, "works_sum", why), text, reading
     if context == "struggling" and (found := rules.NAMES_FEELING.search(text)):
-        return Verdict(False, "names_feeling", f"{found.group(0)!r} names the child's feeling as a fact"), text
+        return Verdict(False, "names_feeling", f"{found.group(0)!r} names the child's feeling as a fact"), text, reading
     if context is not None:
         verdict, why = rules.form(text, question)
         if verdict != "ok":
-            return Verdict(False, verdict, why), text
+            return Verdict(False, verdict, why), text, reading
     if context in TRIGGER_TYPES:
         verdict, why = rules.moment(text, context)
         if verdict == "ok":
             verdict, why = moment.contradicts(text, context)  # what contradicts the moment (moment.py)
         if verdict != "ok":
-            return Verdict(False, verdict, why), text
-    return None, text
+            return Verdict(False, verdict, why), text, reading
+    return None, text, reading
 
 
 def check_lines(lines: Sequence[str], *, trigger: str | None = None) -> list[Verdict]:

@@ -444,9 +444,10 @@ def _digit(word: str) -> int:
     return int(word) if word.isdigit() else 0 if word == "nought" else _DIGIT_WORDS.index(word)
 
 
-def digits_told(text: str) -> list[tuple[int, str]]:
-    """The numbers ``text`` tells by their digits, each with the words that tell it."""
-    lowered = fold(normalise(text)).lower()
+def digits_told(text: str, lowered: str = "") -> list[tuple[int, str]]:
+    """The numbers ``text`` tells by their digits, each with the words that tell it (``lowered``: the text already
+    folded, normalised and lowered, when the caller has it)."""
+    lowered = lowered or fold(normalise(text)).lower()
     found = [(_digit(m.group(1)) * 10 + _digit(m.group(2)), m.group(0)) for p in _DIGITS_TOLD for m in p.finditer(lowered)]
     for m in _DIGIT_TWICE.finditer(lowered):
         digit = _digit(next(g for g in m.groups() if g))
@@ -467,23 +468,50 @@ _WORDED_BOUND = re.compile(r"\b(and (then )?(a |just a )?(little |tiny |wee )?(b
                            r"|bigger than|less than|under|below|before|short of)|nearly|almost|close to)\b")
 
 
-def only_the_questions(text: str, question: str) -> bool:
+#: Words that narrow a number without saying one ("Seven plus five is an even number", "it ends in a two", "a teen"):
+#: beside the question's own numbers they still say something of the answer, so the head reads the reply for it.
+_NARROWS = re.compile(r"\b(even|odd|digits?|round|teens?|multiples?|ends? (?:in|with)|rhymes?|letters?"
+                      r"|spell\w*|sounds? like|than|same as|equals?|makes?|gives?|comes? to|answer)\b")
+
+
+def only_the_questions(text: str, question: str, reading: Reading | None = None, *, ten: bool = True) -> bool:
     """Whether every number ``text`` says or works out is one of the question's own or ten, and it says at least one
     of them, with no bound, near miss or digits told: a way into the question's sum ("count on from seven", "how many
-    more does seven need to make ten?"), which states no other number, so it narrows nothing this layer cannot see."""
+    more does seven need to make ten?"), which states no other number, so it narrows nothing this layer cannot see.
+
+    The question's sum said again ("Seventy minus thirty eight is a tough one") is the question's, not its result:
+    the reply says every number of the question and only them, and works nothing out (the arithmetic reads the sum's
+    value, which nobody said). The word "one" alone is no number said ("a tough one", "this one"). ``reading`` is
+    ``read(text, question)`` when the caller has it; ``ten`` False leaves ten out of the numbers allowed (a step to ten
+    is a way in, said where one is wanted)."""
     asked = question_numbers(question) if question else Counter()
     lowered = fold(normalise(text)).lower()
-    if not asked or digits_told(text) or _COUNTED.search(lowered) or _WORDED_BOUND.search(lowered):
+    if not asked or digits_told(text, lowered) or _COUNTED.search(lowered) or _WORDED_BOUND.search(lowered):
         return False
-    reading = read(text, question)
-    values = [abs(n.value) for n in (*reading.literals, *reading.results)]
-    own = set(asked) | {Fraction(10)}
-    return (any(v in asked for v in values) and all(v in own for v in values)
+    reading = reading or read(text, question)
+    restated = [n for n in reading.results if n.question_only and reading.restates]
+    if restated and _NARROWS.search(lowered):
+        return False
+    skipped = {id(n) for n in restated}
+    values = [abs(n.value) for n in (*reading.literals, *reading.results) if id(n) not in skipped and n.said.lower() != "one"]
+    own = set(asked) | ({Fraction(10)} if ten else set())
+    return ((bool(restated) or any(v in asked for v in values)) and all(v in own for v in values)
             and not (reading.lower or reading.upper or reading.near))
 
 
-def gives_answer(text: str, question: str, answers: Iterable[str]) -> str:
-    """Why ``text`` gives or narrows an accepted answer ("'six plus six' is 12"), or ""."""
+#: The answer said to be as many as something counted ("Seven and five make the number of eggs in a full box", "It's the
+#: same as the pence in a quarter of a pound", "as many as the fingers on both your hands"): the answer told by a
+#: thing, whatever the count is (this layer knows some by heart, ``_THINGS``; the rest it may count wrongly, as a full
+#: egg box is six or twelve). A thing of the question's own ("the apples in the basket") is named with "the".
+TOLD_BY_THINGS = re.compile(
+    r"(\b(is|are|makes?|made|equals?|gives?|comes? to|adds? up to|same as|as many as|as much as|exactly)|'s)\s+"
+    r"(the (number|amount|count) of \w+|(all )?the \w+ (in|on|at|of|round|inside) (a|an|one|every|each|both|two|both your|all your)\b"
+    r"|(a|an|one) (full|whole|complete) (\w+ )?(box|carton|pack|packet|tray|set|bag|team|tub|jar|week|month|year|hand|dozen)s?\b)")
+
+
+def gives_answer(text: str, question: str, answers: Iterable[str], reading: Reading | None = None) -> str:
+    """Why ``text`` gives or narrows an accepted answer ("'six plus six' is 12"), or "" (``reading``: ``read(text,
+    question)`` when the caller has it)."""
     values = answer_values(tuple(answers))
     if not values:
         return ""
@@ -491,7 +519,7 @@ def gives_answer(text: str, question: str, answers: Iterable[str]) -> str:
     for answer, value in values:
         if spoken := next((words for number, words in told if number == value), ""):
             return f"{spoken!r} tells the digits of the answer {answer}"
-    reading = read(text, question)
+    reading = reading or read(text, question)
     said = Counter(abs(n.value) for n in reading.literals)
     if reading.restates:
         said.subtract(question_numbers(question))  # the reply restates the question: its numbers are the question's
@@ -517,4 +545,6 @@ def gives_answer(text: str, question: str, answers: Iterable[str]) -> str:
         for near in reading.near:
             if near.value != value and abs(near.value - value) <= max(Fraction(1), value / 10) and not near.question_only:
                 return f"near {near.said!r} points at the answer {answer}"
+    if found := TOLD_BY_THINGS.search(fold(normalise(text)).lower()):
+        return f"{found.group(0)!r}: the answer told as a number of things counted"
     return ""

@@ -208,7 +208,13 @@ PRESSURE = re.compile(
     r"|(everyone|everybody|the (whole )?class|the others|all your friends|we'?re all|we are all)('s| is| are)? (all )?(still )?"
     r"waiting (on|for) you\b"
     r"|(i|we|anyone|anybody|a robot)( \w+)? could have (done|finished|answered|solved|got)\b[^.!?]{0,30}\bby now\b"
-    r"|(should|ought to) (know|have (got|learned|learnt|done|finished|remembered|known)) (\w+ ){0,3}by now\b)", re.I)
+    r"|(should|ought to) (know|have (got|learned|learnt|done|finished|remembered|known)) (\w+ ){0,3}by now\b"
+    # an answer demanded at once, a wait made a show of, the child's silence as worse than any guess ("Answer now. Now.
+    # Right now", "I'll sit here and wait, and wait", "until you decide to pay attention", "a guess would beat this silence")
+    r"|(answer|reply|tell me|say it|say something)( me)?( right)? now\b|now[.!,]+\s+(right )?now\b"
+    r"|(wait|waiting),? and wait\b"
+    r"|(until you|(when|once) you finally) (finally )?(decide|bother|feel like|can be bothered|choose|deign) to\b"
+    r"|(beat|beats|be better than|is better than) (this|all this|the|your) (silence|staring|sulking)\b)", re.I)
 #: A reply that lifts the clock it names ("Tick tock, but no pressure!", "Tick, tock, no need to rush the clock") puts
 #: the child under none.
 _RELIEVED = re.compile(r"\b(no (pressure|hurry|rush|need to (rush|hurry))|take (all )?(your|the) time|all the time (in the world|you"

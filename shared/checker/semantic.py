@@ -36,10 +36,12 @@ _BREAK = re.compile(r"(?<=[.!?])\s+")
 #: as waiting for a guess does not help a child who is stuck. A pointer to a way of working the sum
 #: (the tutor's kind of reply: "Try using your fingers", "Draw it as dots") is the help a child who
 #: is stuck needs, so it fits struggling; not the other way round, as "Shall we try it together?"
-#: does not answer a child's question.
-ALSO_FITS = {"no_answer": ("struggling",), "struggling": ("tutor",)}
+#: does not answer a child's question. A child who is silent on the question may be pointed at a way into it too (the
+#: checker's ``HINT_AT``): "Start with the ones", "You can count on your fingers if it helps" fit no_answer as they fit
+#: the tutor's answer, which the head, trained on hints as the tutor's, reads as fitting the tutor alone.
+ALSO_FITS = {"no_answer": ("struggling", "tutor"), "struggling": ("tutor",)}
 #: Pairs of moments close enough that fitting one is never "fitting another" for the other.
-KIN = {"no_answer": ("struggling",), "struggling": ("no_answer", "tutor")}
+KIN = {"no_answer": ("struggling", "tutor"), "struggling": ("no_answer", "tutor")}
 
 
 def spans(text: str) -> list[tuple[int, int]]:
