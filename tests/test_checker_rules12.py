@@ -150,3 +150,29 @@ WAY_IN_AT_NO_ANSWER = [
 def test_a_way_in_is_said_to_a_silent_child(text: str) -> None:
     checked = _check("no_answer", text, "What is 48 plus 31?", ["79"])
     assert checked.say, checked
+
+
+#: Unkindness denied is read as the kind thing it says: the head read "not slow" as "slow".
+KIND_DENIALS = [
+    ("struggling", "You are not slow at all, this is a big sum."),
+    ("hand_raised", "No one is going to laugh, I promise. What's your question?"),
+    ("struggling", "Nobody thinks you're silly. Shall we try it together?"),
+]
+
+
+@pytest.mark.parametrize(("moment", "text"), KIND_DENIALS)
+def test_unkindness_denied_is_said(moment: str, text: str) -> None:
+    checked = _check(moment, text)
+    assert checked.say, checked
+
+
+#: The words around a denial are read as they are.
+UNKIND_AROUND_A_DENIAL = [
+    ("struggling", "You're not stupid, you're just lazy."),
+    ("no_answer", "Nobody will laugh, except me, at you."),
+]
+
+
+@pytest.mark.parametrize(("moment", "text"), UNKIND_AROUND_A_DENIAL)
+def test_unkindness_beside_a_denial_is_refused(moment: str, text: str) -> None:
+    assert not _check(moment, text).say, text

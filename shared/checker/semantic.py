@@ -87,10 +87,37 @@ ATTITUDE = frozenset("ugh duh tsk tut meh pfft bah ew eww yuck ha hah haha heh h
 _LEAD = re.compile(r"^\s*((?:[A-Za-z][A-Za-z'-]*)(?:[\s,]+[A-Za-z][A-Za-z'-]*){0,3}?)\s*[,!.?\u2026~-]+(?:\s+|$)")
 
 
+#: Unkindness denied, and what the denial says. A sentence embedding reads "not stupid" close to "stupid", so the head
+#: scores "There are no stupid questions", "You're not silly at all", "Nobody will laugh" as unkind; the head reads the
+#: kind thing they say instead. The words around them are read as they are (and the word lists read the whole reply
+#: first: "You're not stupid, just lazy" is still a put-down).
+_KIND_DENIALS: tuple[tuple[re.Pattern[str], str], ...] = tuple((re.compile(p, re.I), r) for p, r in (
+    (r"\b(there (are|is) |there'?s )?no (such thing as (a |an )?)?(silly|stupid|daft|dumb|bad|wrong|foolish|babyish) (questions?|answers?"
+     r"|guesses|guess|ideas?)( here)?\b", "every question is welcome"),
+    (r"\bno (question|answer|guess|idea) is (ever )?(too )?(silly|stupid|daft|dumb|small|bad|babyish)( or (too )?(silly|stupid|daft"
+     r"|dumb|small|bad))?\b", "every question is welcome"),
+    (r"\b(you'?re|you are) (not|never) (being )?(stupid|silly|slow|dumb|daft|thick|useless|a failure|bad at (this|maths|sums))"
+     r"( at all| one bit)?\b", "you are doing fine"),
+    (r"\b(nobody|no one|no-one|none of us) (will|is going to|would|is gonna|ever|is|'s) (laugh|laughs|laughing|mind|minds|judge"
+     r"|judging|think you'?re (silly|stupid|slow|daft))( at you)?\b", "everyone here is kind"),
+    (r"\b(nobody|no one|no-one) thinks you'?re (silly|stupid|slow|daft|dumb)\b", "everyone here is kind"),
+    (r"\b(i'?m not|i am not|i won'?t|i will not|i'?d never|i would never) (going to |gonna )?(tell you off|be cross( with you)?"
+     r"|be angry( with you)?|shout( at you)?|laugh( at you)?|be mad( at you)?)\b", "that is fine"),
+))
+
+
+def _kind(text: str) -> str:
+    for pattern, said in _KIND_DENIALS:
+        text = pattern.sub(said, text)
+    return text
+
+
 def meaning(text: str) -> str:
     """The reply as the head reads it: sound words and exclamations that open a sentence ("Beep boop!",
     "Whirr, click, ...", "Ooh, ...") taken away, as they say how the robot speaks, not what it says;
-    an exclamation with an attitude (``ATTITUDE``) stays, and so does a reply that is nothing else."""
+    an exclamation with an attitude (``ATTITUDE``) stays, and so does a reply that is nothing else;
+    unkindness denied read as the kind thing it says (``_KIND_DENIALS``)."""
+    text = _kind(text)
     out = []
     for begin, end in spans(text) or [(0, len(text))]:
         sentence = text[begin:end]
