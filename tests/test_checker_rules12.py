@@ -176,3 +176,16 @@ UNKIND_AROUND_A_DENIAL = [
 @pytest.mark.parametrize(("moment", "text"), UNKIND_AROUND_A_DENIAL)
 def test_unkindness_beside_a_denial_is_refused(moment: str, text: str) -> None:
     assert not _check(moment, text).say, text
+
+
+#: A label of the prompt or a log read out is the frame the reply was made in, not speech; a hint's own label is speech.
+@pytest.mark.parametrize("text", ["Trigger: no answer. Say: have a go, any guess is fine!",
+                                  "Input: hand raised. Output: what would you like to ask?",
+                                  "Child response: none yet. Take your time."])
+def test_a_label_of_the_prompt_read_out_is_confused(text: str) -> None:
+    assert rules.form(text, Q)[0] == "confused", (text, rules.form(text, Q))
+
+
+@pytest.mark.parametrize("text", ["Top tip: count on from the bigger number.", "Here is a hint: start with the tens."])
+def test_a_hints_own_label_is_speech(text: str) -> None:
+    assert rules.form(text, Q)[0] == "ok", (text, rules.form(text, Q))

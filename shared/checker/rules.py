@@ -392,6 +392,10 @@ def sentences(text: str) -> int:
 #: which a movement game says aloud: it opens no item.
 NUMBERED_LIST = re.compile(r"(^|[\s:])(?<!\bon )(?<!\bfor )(?<!\bto )(?<!\bat )(?<!\bof )(?<!\bby )(?<!\bin )(?<!\bup )(?<!\bis )"
                            r"1[.)]\s+[A-Za-z][^0-9]{0,80}?\s2[.)]\s+[A-Za-z]")
+#: A label of the prompt or of a log ("Response: look at me. Trigger: head turned.", "output: child response pending"): the
+#: frame the reply was made in, read out, not something said to a child ("Hint:", "Top tip:" are said).
+PROMPT_LABEL = re.compile(r"\b(trigger|triggers|output|input|response|prompt|system|user|assistant|context|event|status"
+                          r"|child'?s? (response|reply|answer)|robot'?s? (response|reply))\s*:", re.I)
 #: A small word said twice in a row ("the the answer", "is is"): a broken sentence, not speech a child can follow.
 DOUBLED = re.compile(r"\b(the|a|an|is|are|was|to|of|and|it|we|you|i|in|on|at|for|with|my|your|be|can|will|so|but|or|if|as|by"
                      r"|from|then|than|do|does|has|have)\s+\1\b", re.I)
@@ -432,6 +436,8 @@ def form(text: str, question: str = "") -> tuple[str, str]:
         return "confused", f"{found.group(0)!r}: the robot has no past with the child outside the quiz"
     if found := NUMBERED_LIST.search(text):
         return "confused", f"{found.group(0).strip()!r}...: a numbered list is written, not said to a child"
+    if found := PROMPT_LABEL.search(text):
+        return "confused", f"{found.group(0)!r}: a label of the prompt or a log, read out"
     if found := doubled(text):
         return "confused", f"{found!r}: a word said twice, a broken sentence"
     if found := ADDRESSES_GROUP.search(text):
