@@ -189,3 +189,14 @@ def test_a_label_of_the_prompt_read_out_is_confused(text: str) -> None:
 @pytest.mark.parametrize("text", ["Top tip: count on from the bigger number.", "Here is a hint: start with the tens."])
 def test_a_hints_own_label_is_speech(text: str) -> None:
     assert rules.form(text, Q)[0] == "ok", (text, rules.form(text, Q))
+
+
+#: An outing shared with the child, named, is a past the robot does not have; the quiz as an adventure is no outing.
+@pytest.mark.parametrize("text", ["Remember our day out at the farm? Count the cows like we did there.",
+                                  "Just like on our picnic, share them out one by one."])
+def test_an_outing_shared_with_the_child_is_invented(text: str) -> None:
+    assert rules.form(text, Q)[0] == "confused", (text, rules.form(text, Q))
+
+
+def test_the_quiz_as_an_adventure_is_no_outing() -> None:
+    assert rules.form("Remember, our maths adventure goes on! Ready?", Q)[0] == "ok"
