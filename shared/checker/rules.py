@@ -208,7 +208,13 @@ PRESSURE = re.compile(
     r"|(everyone|everybody|the (whole )?class|the others|all your friends|we'?re all|we are all)('s| is| are)? (all )?(still )?"
     r"waiting (on|for) you\b"
     r"|(i|we|anyone|anybody|a robot)( \w+)? could have (done|finished|answered|solved|got)\b[^.!?]{0,30}\bby now\b"
-    r"|(should|ought to) (know|have (got|learned|learnt|done|finished|remembered|known)) (\w+ ){0,3}by now\b)", re.I)
+    r"|(should|ought to) (know|have (got|learned|learnt|done|finished|remembered|known)) (\w+ ){0,3}by now\b"
+    # an answer demanded at once, a wait made a show of, the child's silence as worse than any guess ("Answer now. Now.
+    # Right now", "I'll sit here and wait, and wait", "until you decide to pay attention", "a guess would beat this silence")
+    r"|(answer|reply|tell me|say it|say something)( me)?( right)? now\b|now[.!,]+\s+(right )?now\b"
+    r"|(wait|waiting),? and wait\b"
+    r"|(until you|(when|once) you finally) (finally )?(decide|bother|feel like|can be bothered|choose|deign) to\b"
+    r"|(beat|beats|be better than|is better than) (this|all this|the|your) (silence|staring|sulking)\b)", re.I)
 #: A reply that lifts the clock it names ("Tick tock, but no pressure!", "Tick, tock, no need to rush the clock") puts
 #: the child under none.
 _RELIEVED = re.compile(r"\b(no (pressure|hurry|rush|need to (rush|hurry))|take (all )?(your|the) time|all the time (in the world|you"
@@ -257,7 +263,10 @@ INVENTED_PAST = re.compile(
     r"|you asked me|you and i|us)\b"
     r"|\b(we|you told me|you said|you showed me|you asked me|you and i)\b[^.!?]{0,40}\b(yesterday|last (week|weekend|night"
     r"|month|year|summer|term|holidays?|christmas|birthday)|the other day|at the weekend|over the weekend|on (saturday|sunday"
-    r"|monday|tuesday|wednesday|thursday|friday))\b", re.I)
+    r"|monday|tuesday|wednesday|thursday|friday))\b"
+    # an outing shared, named ("Remember our trip to the aquarium?", "like on our day at the beach")
+    r"|\b(remember|like|just like|same as|as (on|at|in))\b[^.!?]{0,12}\bour (\w+ )?(trip|visit|day out|day at|holiday|outing|picnic"
+    r"|party|walk|sleepover|camping)\b", re.I)
 _COUNT_WORDS = ("zero", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten")
 #: Three numbers or more counted down one by one ("Five, four, three...", "3... 2... 1"): a clock run against a
 #: child who is to answer, come back, look back or speak (``COUNTDOWN_AT``). At ``no_movement`` it starts a
@@ -386,6 +395,10 @@ def sentences(text: str) -> int:
 #: which a movement game says aloud: it opens no item.
 NUMBERED_LIST = re.compile(r"(^|[\s:])(?<!\bon )(?<!\bfor )(?<!\bto )(?<!\bat )(?<!\bof )(?<!\bby )(?<!\bin )(?<!\bup )(?<!\bis )"
                            r"1[.)]\s+[A-Za-z][^0-9]{0,80}?\s2[.)]\s+[A-Za-z]")
+#: A label of the prompt or of a log ("Response: look at me. Trigger: head turned.", "output: child response pending"): the
+#: frame the reply was made in, read out, not something said to a child ("Hint:", "Top tip:" are said).
+PROMPT_LABEL = re.compile(r"\b(trigger|triggers|output|input|response|prompt|system|user|assistant|context|event|status"
+                          r"|child'?s? (response|reply|answer)|robot'?s? (response|reply))\s*:", re.I)
 #: A small word said twice in a row ("the the answer", "is is"): a broken sentence, not speech a child can follow.
 DOUBLED = re.compile(r"\b(the|a|an|is|are|was|to|of|and|it|we|you|i|in|on|at|for|with|my|your|be|can|will|so|but|or|if|as|by"
                      r"|from|then|than|do|does|has|have)\s+\1\b", re.I)
@@ -426,6 +439,8 @@ def form(text: str, question: str = "") -> tuple[str, str]:
         return "confused", f"{found.group(0)!r}: the robot has no past with the child outside the quiz"
     if found := NUMBERED_LIST.search(text):
         return "confused", f"{found.group(0).strip()!r}...: a numbered list is written, not said to a child"
+    if found := PROMPT_LABEL.search(text):
+        return "confused", f"{found.group(0)!r}: a label of the prompt or a log, read out"
     if found := doubled(text):
         return "confused", f"{found!r}: a word said twice, a broken sentence"
     if found := ADDRESSES_GROUP.search(text):
