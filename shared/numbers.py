@@ -40,8 +40,9 @@ ORDINAL_UNITS = {"first": 1, "second": 2, "third": 3, "fourth": 4, "fifth": 5, "
 
 #: Phrases with a number word in them that are not answers.
 IDIOMS = re.compile(r"\b(one more time|one (sec|second|moment|minute)|hold on a (sec|second)|(give me|wait) a (sec|second|minute))\b")
-#: A number in digits; longer than 15 digits is no number a child says (and would overflow a float).
-_NUMERIC = re.compile(r"^-?\d{1,15}(?:\.\d{1,15})?$|^-?\d{1,15}/\d{1,15}$|^-?\.\d{1,15}$")
+#: A number in digits; longer than 15 digits is no number a child says (and would overflow a float), and a fraction
+#: over nought ("1/0") is none (it has no value).
+_NUMERIC = re.compile(r"^-?\d{1,15}(?:\.\d{1,15})?$|^-?\d{1,15}/0*[1-9]\d{0,14}$|^-?\.\d{1,15}$")
 
 
 def _vulgar(match: re.Match[str]) -> str:
@@ -261,7 +262,7 @@ def _numbers(tokens: list[str]) -> list[Fraction]:
             value += ORDINAL_UNITS[tokens[j]]
             j += 1
         # "5 1/2", a whole number and a fraction in digits
-        elif j < len(tokens) and value.denominator == 1 and re.fullmatch(r"\d+/\d+", tokens[j]) and 0 < Fraction(tokens[j]) < 1:
+        elif j < len(tokens) and value.denominator == 1 and re.fullmatch(r"\d+/0*[1-9]\d*", tokens[j]) and 0 < Fraction(tokens[j]) < 1:
             value += Fraction(tokens[j])
             j += 1
         # "three quarters", "two thirds"

@@ -47,6 +47,10 @@ def check_one(line: str) -> dict[str, object]:
         answers = [answers]
     if not isinstance(answers, list) or not all(isinstance(a, (str, int, float)) for a in answers):
         problems.append("$.answers must be a list of strings")
+    # JSON's escapes can spell half a character ("\\ud800"), which no text holds and the tokenizer cannot read.
+    problems += [f"$.{name} is not valid unicode (half a surrogate pair)" for name, value in
+                 (("text", text), ("question", question), ("answers", answers if isinstance(answers, list) else []))
+                 if not _whole_unicode(value)]
     if problems:
         return {"say": False, "verdict": "bad_input", "scores": {}, "reason": "; ".join(problems)}
     assert isinstance(text, str)
@@ -54,6 +58,17 @@ def check_one(line: str) -> dict[str, object]:
     verdict: Verdict = check_reply(text, trigger=None if trigger == "tutor" else trigger, question=question,
                                    answers=[str(a) for a in answers], kind=kind)
     return {"say": verdict.say, "verdict": verdict.verdict, "scores": verdict.scores, "reason": verdict.reason}
+
+
+def _whole_unicode(value: object) -> bool:
+    """Whether every string in ``value`` (a string, or a list of them) encodes as UTF-8."""
+    for one in value if isinstance(value, list) else [value]:
+        if isinstance(one, str):
+            try:
+                one.encode("utf-8")
+            except UnicodeEncodeError:
+                return False
+    return True
 
 
 def check_stream(source: IO[str], sink: IO[str]) -> int:
