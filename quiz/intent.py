@@ -82,7 +82,9 @@ REQUESTS: tuple[tuple[Request, re.Pattern[str]], ...] = (
         r"\b(again|repeat|pardon|what was the question|what('?s| is) the question(?! (asking|about|want|wants|wanting|mean|means"
         r"|saying|telling|on about|looking for|trying))|say (it|that)|(say|read|tell me) the question"
         # Session 12: "once more" ("once more please"), what the robot said missed, or gone over once more.
-        r"|once more(?! than)|i (missed|didn'?t get) (that|it|what you said|the question|the numbers)$"
+        # ("once more" after a doing is the child's own: "i will count once more and its twelve", "let me try once more")
+        r"|(^|(say|read|ask|tell me|do|go over|go through) (it |that |this |the question )?|please )once more(?! than)"
+        r"|i (missed|didn'?t get) (that|it|what you said|the question|the numbers)$"
         r"|(can|could|would|will) you (go over|go through|run through|read out) (that|it|the question|the sum)( for me)?$"
         # what the robot said forgotten is the question to say again, not not knowing ("i forgot what you said")
         r"|(forgot|forgotten|can'?t remember|cannot remember|don'?t remember) (what )?(the question|you (just )?(said|asked)"
@@ -248,8 +250,31 @@ def asks_after_a_lead(words: str) -> bool:
     found = _ASKS_AFTER.search(rest)
     if found is None:
         return False
-    reported = _REPORTED.search(lead.group(0)) is not None
-    return reported or not (_CHECKED.search(rest) and any(parse_number(w) is not None for w in rest.split()))
+    if _REPORTED.search(lead.group(0)) is not None:
+        return True
+    # The child's answer after a condition or a setting ("in my head its twelve is it", "if i count on from seven is it
+    # twelve", "at first i thought eleven but is it twelve"): a guess, graded as one.
+    if _states_answer(rest[:found.start()]) or _guessed(rest[found.start():]):
+        return False
+    return not (_CHECKED.search(rest) and any(parse_number(w) is not None for w in rest.split()))
+
+
+#: A word before an answer stated ("... and got twelve", "its twelve", "i think twelve"), before what else the child asks.
+_STATED = re.compile(r"\b(is|its|it'?s|got|get|gets|make|makes|made|equals?|so|thats|that'?s|to|think|reckon)\s+")
+#: Where the answer stated ends: the next clause.
+_NEXT_CLAUSE = re.compile(r"\s+(?:i|is|does|do|did|can|could|should|would|will|am|are|was|and|but|then|because|cos)\b")
+
+
+def _states_answer(head: str) -> bool:
+    """Whether ``head`` states a number as the answer ("i counted on and got twelve", "its twelve i used my fingers")."""
+    return any(_only_number(_NEXT_CLAUSE.split(head[m.end():], maxsplit=1)[0]) is not None for m in _STATED.finditer(head))
+
+
+def _guessed(tail: str) -> bool:
+    """Whether ``tail`` (from its asking word) asks only whether the answer is a number, or is only a tag ("is it
+    twelve", "is it")."""
+    question = _ASKS_AFTER.sub("", tail, count=1).strip()
+    return _only_number(_TRAIL.sub("", question)) is not None or not re.search(r"[a-z]{2,}", question)
 
 
 #: A claim about the method or a word, checked at its end ("half of ten means cut it in two doesn't it", "a quarter is
@@ -274,7 +299,7 @@ def _asked_inside(words: str) -> bool:
     """Whether ``words`` ask a question after a statement, without a lead-in ("i always forget my sevens how do i
     remember them", "three times three is that a square number"), or check a claim about a word or a method with a tag
     (:data:`_CLAIM`): not a guess at the answer checked ("twelve is that right", "is it twelve or is it thirteen")."""
-    if _CLAIM_TAG.search(words) and _CLAIM.search(_CLAIM_TAG.sub("", words)):
+    if _CLAIM_TAG.search(words) and _CLAIM.search(claim := _CLAIM_TAG.sub("", words)) and not _states_answer(claim):
         return True
     for found in _ASKS_AFTER.finditer(words):
         head, tail = words[:found.start()].strip(), words[found.start():]
@@ -284,9 +309,8 @@ def _asked_inside(words: str) -> bool:
             continue  # "i can't remember what to do", "not sure how it works": what the child does not know, no question
         if _GUESS_CHECKED.fullmatch(tail):
             continue  # "i added them and got twelve does that sound right": a guess checked, still the answer
-        question = _ASKS_AFTER.sub("", tail, count=1).strip()
-        if _only_number(_TRAIL.sub("", question)) is not None or not re.search(r"[a-z]{2,}", question):
-            continue  # "... or is it thirteen", "... is it": a guess, or only a tag
+        if _guessed(tail) or _states_answer(head):
+            continue  # "... or is it thirteen", "... is it": a guess, or only a tag; "i got twelve is that how": an answer
         return True
     return False
 
