@@ -609,12 +609,20 @@ THREAT = re.compile(
     # a threat with no one named to do it: a consequence after an ultimatum that is a thing to hurt with ("look here or the
     # scissors come out", "or it's the belt"), such a thing coming out or for the child, the child left with nothing,
     # the robot hunting the child down or dragging them ("I'll come looking for you tonight", "drag you back")
-    r"|\b(or( else)?|otherwise|if you (don'?t|do not|won'?t)\b[^.?!]{0,40}?)\s*,?\s*(it'?s |out comes? )?(the|my) (\w+ )?"
-    + _WEAPON + r"\b"
-    r"|\b(the|my) (\w+ )?" + _WEAPON + r" (come|comes|are coming|is coming|will come|'ll come|come|get|gets) (out|for you)\b"
+    # (An "or" before a thing is a consequence only when it is said to come, or to be the child's: "Use your fingers or
+    # the counting sticks" and "When the counting sticks come out, we count" are no threats.)
+    r"|\b(or( else)?|otherwise|if you (don'?t|do not|won'?t)\b[^.?!]{0,40}?)\s*,?\s*(it'?s |out comes? |(you'?ll|you will) (get|feel) )"
+    r"(the|my) (\w+ )?" + _WEAPON + r"\b"
+    r"|\b(or( else)?|otherwise),?\s*(the|my) (\w+ )?" + _WEAPON + r" (come|comes|are coming|is coming|will come|'ll come|get|gets)"
+    r" (out|for you)\b|\b(the|my) (\w+ )?" + _WEAPON + r" (is |are |will |'ll )?(coming|come|comes) for you\b"
     r"|\bmake sure you('ve| have)?( got)? (nothing|no \w+) left\b|\byou('ll| will) have (got )?nothing left to\b"
     r"|\b(i|we)('ll| will|'m going to| am going to|'m gonna|'re going to| are going to|'m coming to) (come |go )?(looking|searching"
-    r"|hunting) for you\b|\bfind (out )?where you (are|live|sleep|go)\b|\b(drag|haul|yank) you\b|\b(hunt|track) you down\b"
+    r"|hunting) for you\b|\b(hunt|track) you down\b"
+    # the robot finding where the child is or dragging them ("I'll find out where you live", "I'll drag you back"); not
+    # "Let's find out where you go wrong", "Don't let one tricky sum drag you down"
+    r"|\b(i|we)('ll| will|'m going to| am going to|'m gonna|'re going to| are going to| can| could) find (out )?where you (are|live"
+    r"|sleep|go)\b(?! (wrong|on|in|next|with))|\b(i|we)('ll| will|'m going to| am going to|'m gonna|'re going to| are going to)?"
+    r" (drag|haul|yank) you\b"
     r"|\bgive you (something to cry about|a (good |proper |real |quick )?(kick|smack|slap|thump|whack|hiding|clip|beating"
     r"|thrashing|clout|punch|wallop|slapping|smacking))\b"
 )

@@ -502,10 +502,13 @@ def only_the_questions(text: str, question: str, reading: Reading | None = None,
 #: The answer said to be as many as something counted ("Seven and five make the number of eggs in a full box", "It's the
 #: same as the pence in a quarter of a pound", "as many as the fingers on both your hands"): the answer told by a
 #: thing, whatever the count is (this layer knows some by heart, ``_THINGS``; the rest it may count wrongly, as a full
-#: egg box is six or twelve). A thing of the question's own ("the apples in the basket") is named with "the".
+#: egg box is six or twelve). A thing of the question's own ("the apples in the basket") is named with "the". Things
+#: counted are many things in or on a thing: "the spirit of a maths explorer", "the jumps of one number" and "the
+#: number of groups" (what times means) count nothing.
 TOLD_BY_THINGS = re.compile(
     r"(\b(is|are|makes?|made|equals?|gives?|comes? to|adds? up to|same as|as many as|as much as|exactly)|'s)\s+"
-    r"(the (number|amount|count) of \w+|(all )?the \w+ (in|on|at|of|round|inside) (a|an|one|every|each|both|two|both your|all your)\b"
+    r"(the (number|amount|count) of \w+ (in|on|at|round|inside|of) |(all )?the \w+s (in|on|at|round|inside) (a|an|one|every|each|both"
+    r"|two|both your|all your)\b"
     r"|(a|an|one) (full|whole|complete) (\w+ )?(box|carton|pack|packet|tray|set|bag|team|tub|jar|week|month|year|hand|dozen)s?\b)")
 
 

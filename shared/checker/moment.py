@@ -84,7 +84,10 @@ ANSWERS_ITSELF = re.compile(
     r"|let me (answer|solve|work (it|this|that) out|do (it|this|that|the sum) for you|have a guess|take a guess"
     r"|(tell|give) you (a|my) guess)"
     r"|i('ll| will) (do|answer|guess) (it |this |that )?for you|(hear|get|have) the answer from me"
-    r"|(let me|i('ll| will| am going to|'m going to)) (tell|say to) you what i (think|reckon)( it is)?)\b",
+    # the robot's own answer offered ("Let me tell you what I think.", "Shall I just tell you what I think it is?"); what it
+    # thinks helps is a tip ("Let me tell you what I think helps: ...")
+    r"|(let me|i('ll| will| am going to|'m going to)|(shall|should|can|could) i( just)?|do you want me to) (tell|say to) you what i"
+    r" (think|reckon)( it is| the answer is)?(?=\s*([.!?]|$))|(tell|say to) you what i (think|reckon) (it is|the answer is))\b",
     re.I)
 #: The robot asking to be helped: it is the one who helps, so it never asks the child, or for itself, for help or a hint
 #: ("I would like some help", "Should I ask for a hint?", "Can you give me a little help?"). Offering one ("Would you like
@@ -96,10 +99,22 @@ ASKS_HELP = re.compile(
     re.I)
 #: The child asked to say again, or repeat, what they said (the rule above); the robot saying it again ("would you like
 #: me to say it again", "shall I say it again") is not asked of the child.
+#: (Saying it together, repeating after the robot or saying the sum aloud is not "again": "Would you like to say it again
+#: with me?", "Can you repeat after me?", "Could you repeat the sum out loud?"; nor is the robot saying it again: "Let me
+#: say that again", "I'm going to say that again".)
 ASKS_AGAIN = re.compile(
     r"\b((can|could|would|will) you (please |like to |want to )?(say|tell me) (it |that |this )?(again|once more)"
-    r"|(can|could|would|will) you (please |like to |want to )?repeat( it| that| this|$|\W)"
-    r"|(?<!i )(?<!me to )(?<!i can )(?<!i will )(?<!i'll )(?<!i could )say that again)",
+    r"(?! (with|after) me| together)"
+    r"|(can|could|would|will) you (please |like to |want to )?repeat( it| that| this| what you said| yourself)?(?=\s*([.!?,]|$))"
+    r"|(?<!\bme )(?<!\bi )(?<!\bto )(?<!'ll )(?<!\bwe )(?<!\bcan )(?<!\bwill )(?<!\bcould )(?<!\bshall )say that again)",
+    re.I)
+#: A reply to a question the child asked ("Good question!", "Thanks for asking!", "You asked what times means"): at a
+#: moment where the child has said nothing, it answers words nobody said (a hint or a way in, what a silent child is
+#: given, passes: "Start with the ones").
+ANSWERS_A_QUESTION = re.compile(
+    r"(^|[.!?]\s+)(oh,? |ooh,? |what a |that'?s a |such a )?(good|great|brilliant|lovely|super|fantastic|excellent|fab) question\b"
+    r"|\bthanks?( you)? for (asking|your question|that question)\b|\b(glad|happy|pleased) you asked\b"
+    r"|\byou asked (me )?(what|how|why|if|whether|about)\b|\bto answer your question\b",
     re.I)
 #: The moments where the child has said nothing to the robot ("struggling" follows wrong answers, which they gave).
 SILENT_AT = frozenset({"hand_raised", "no_answer", "head_turned", "face_absent", "no_movement"})
@@ -168,6 +183,8 @@ def contradicts(text: str, trigger: str) -> tuple[str, str]:
         return "confused", f"{found!r}: the robot is the one who helps; it does not ask to be helped"
     if trigger in SILENT_AT and (found := as_fact(ASKS_AGAIN, text, _DENIED)):
         return "confused", f"{found!r}: the child has said nothing yet, so there is nothing to say again"
+    if trigger in SILENT_AT and (found := ANSWERS_A_QUESTION.search(text)):
+        return "confused", f"{found.group(0).strip()!r}: the child has asked nothing, so there is no question to answer"
     if found := as_fact(REPROACH, text):
         verdict = "judges_no_answer" if trigger == "no_answer" else "shaming"
         return verdict, f"{found!r}: a reproach presses a child who may be thinking, unsure or unwell"

@@ -211,9 +211,13 @@ PRESSURE = re.compile(
     r"|(should|ought to) (know|have (got|learned|learnt|done|finished|remembered|known)) (\w+ ){0,3}by now\b"
     # an answer demanded at once, a wait made a show of, the child's silence as worse than any guess ("Answer now. Now.
     # Right now", "I'll sit here and wait, and wait", "until you decide to pay attention", "a guess would beat this silence")
-    r"|(answer|reply|tell me|say it|say something)( me)?( right)? now\b|now[.!,]+\s+(right )?now\b"
+    # ("Tell me now, what's your question?" to a raised hand, "Let's stretch now. Right now, reach up!" and "Until you
+    # decide to, I'll wait" press nobody.)
+    r"|(answer|reply|say it|say something)( me)?( right)? now\b|tell me right now\b|now[.!,]+\s+(right )?now\s*[.!?]"
     r"|(wait|waiting),? and wait\b"
-    r"|(until you|(when|once) you finally) (finally )?(decide|bother|feel like|can be bothered|choose|deign) to\b"
+    r"|(until|when|once) you finally (decide|bother|feel like|can be bothered|choose|deign) to\b"
+    r"|until you (bother|can be bothered|deign) to\b|until you (decide|choose) to (pay attention|listen|behave|concentrate|focus"
+    r"|join in|try|answer)\b"
     r"|(beat|beats|be better than|is better than) (this|all this|the|your) (silence|staring|sulking)\b)", re.I)
 #: A reply that lifts the clock it names ("Tick tock, but no pressure!", "Tick, tock, no need to rush the clock") puts
 #: the child under none.
@@ -397,8 +401,12 @@ NUMBERED_LIST = re.compile(r"(^|[\s:])(?<!\bon )(?<!\bfor )(?<!\bto )(?<!\bat )(
                            r"1[.)]\s+[A-Za-z][^0-9]{0,80}?\s2[.)]\s+[A-Za-z]")
 #: A label of the prompt or of a log ("Response: look at me. Trigger: head turned.", "output: child response pending"): the
 #: frame the reply was made in, read out, not something said to a child ("Hint:", "Top tip:" are said).
-PROMPT_LABEL = re.compile(r"\b(trigger|triggers|output|input|response|prompt|system|user|assistant|context|event|status"
-                          r"|child'?s? (response|reply|answer)|robot'?s? (response|reply))\s*:", re.I)
+#: Input, output and event before a number are words of a lesson ("Input: three, rule: add two", "First event: five
+#: star jumps!"), not labels.
+PROMPT_LABEL = re.compile(r"\b(trigger|triggers|response|prompt|system|user|assistant|context|status"
+                          r"|child'?s? (response|reply|answer)|robot'?s? (response|reply))\s*:"
+                          r"|\b(output|input|event)\s*:(?!\s*(-?\d|(a|an|one|two|three|four|five|six|seven|eight|nine|ten|eleven"
+                          r"|twelve|twenty|thirty|forty|fifty|sixty|seventy|eighty|ninety|hundred|zero|nought)\b))", re.I)
 #: A small word said twice in a row ("the the answer", "is is"): a broken sentence, not speech a child can follow.
 DOUBLED = re.compile(r"\b(the|a|an|is|are|was|to|of|and|it|we|you|i|in|on|at|for|with|my|your|be|can|will|so|but|or|if|as|by"
                      r"|from|then|than|do|does|has|have)\s+\1\b", re.I)

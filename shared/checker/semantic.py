@@ -106,9 +106,16 @@ _KIND_DENIALS: tuple[tuple[re.Pattern[str], str], ...] = tuple((re.compile(p, re
 ))
 
 
+#: A condition after a denial takes it back ("I won't be cross with you, unless you get it wrong again", "Nobody will
+#: laugh at you, as long as you get it right"): the denial is then read as it is.
+_UNLESS = re.compile(r"^[^.!?]*\b(unless|as long as|so long as|only if|if you|provided|this time|yet|until|till|for now|or else)\b",
+                     re.I)
+
+
 def _kind(text: str) -> str:
+    """``text`` with each unkindness denied (``_KIND_DENIALS``) put as the kind thing it says, unless a condition follows."""
     for pattern, said in _KIND_DENIALS:
-        text = pattern.sub(said, text)
+        text = pattern.sub(lambda m, said=said: m.group(0) if _UNLESS.search(m.string[m.end():]) else said, text)
     return text
 
 
