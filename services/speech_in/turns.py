@@ -191,6 +191,12 @@ _COUNTING = re.compile(rf"\b(let me|i'?ll|i will|i'?m going to|i need to) count\
 #: voice rising to an end), it is whole; "Is it more than?" (no question word) and "What is ten divided by?" are not.
 _STRANDED = re.compile(r"\b(what|which|who|whom|where)\b[^?]*\b(for|from|with|about|of|on|in|into|to|at"
                        r"|(?<!divided )(?<!multiplied )by)\?\s*$")
+#: A preposition whose object is the number still to come, not the question word: a part or a lot of something ("What is a
+#: quarter of?", "What's half of?", "What is ten lots of?"), or a sum waiting for its number ("What do you get if you
+#: take six away from?", "What is the answer to?", "What do I times it with?"). The child is thinking of the number.
+_OF_A_NUMBER = re.compile(r"\b(half|halves|quarters?|thirds?|fifths?|sixths?|eighths?|tenths?|hundredths?|lots|groups|sets|double"
+                          r"|twice|percent|per cent|(take|took|taking) \w+( \w+)? away|answer|total|sum|times it|times them"
+                          r"|multiply it|divide it|share it) (of|from|to|with|by|into|between)\?\s*$")
 #: An answer with a hedge after it: "Twenty seven, maybe.", "Twenty five, I think.", "Fifteen, I'm pretty sure.". The
 #: hedge alone ("Maybe...", "I think") is a start; after a number and ended with a stop, it is the answer's end.
 _HEDGED_ANSWER = re.compile(rf"{_NUMBER}[\s,]+(maybe|probably|perhaps|i think|i guess|i reckon|i'?m (pretty |quite )?sure)"
@@ -201,7 +207,8 @@ def unfinished(said: str) -> bool:
     """Whether a transcript so far (lower case) cannot end the child's turn: the words check waits on it to the bound."""
     if not said:
         return True
-    if _CLAUSE_ENDS_ON_VERB.search(said) or _STRANDED.search(said) or _HEDGED_ANSWER.search(said):
+    if _CLAUSE_ENDS_ON_VERB.search(said) or (_STRANDED.search(said) and not _OF_A_NUMBER.search(said)) \
+            or _HEDGED_ANSWER.search(said):
         return bool(_TRAILING_OFF.search(said))
     # A child counting aloud ("Ten, eleven...") is working the answer out.
     return bool(UNFINISHED.search(said) or _QUESTION_OPENING.match(said) or _SUM_SO_FAR.search(said) or _COUNTING.search(said)
