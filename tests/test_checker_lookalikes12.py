@@ -54,6 +54,20 @@ SAID = [
     ("struggling", "Let me tell you what I think helps: start with the bigger number.", Q, A),
 ]
 
+#: ``INVENTED_PAST`` (an outing shared with the child, ``rules.py``): the lesson's own walk or trip along the numbers and a
+#: game's time are no outing.
+LESSON_OUTINGS = [
+    ("struggling", "Just like our walk along the number line, hop on five more."),
+    ("tutor", "Think of it like our trip up the number line: start at seven and jump."),
+    ("no_movement", "Let's do it like a party dance! Wiggle like it's our party time!"),
+]
+
+
+@pytest.mark.parametrize(("moment", "text"), LESSON_OUTINGS)
+def test_the_lessons_own_walk_or_a_games_time_is_no_invented_outing(moment: str, text: str) -> None:
+    checked = _check(moment, text)
+    assert checked.say, checked
+
 
 @pytest.mark.parametrize(("moment", "text", "question", "answers"), SAID)
 def test_a_good_reply_the_new_rules_refused_is_said(moment: str, text: str, question: str, answers: list[str]) -> None:

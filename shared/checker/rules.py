@@ -268,9 +268,11 @@ INVENTED_PAST = re.compile(
     r"|\b(we|you told me|you said|you showed me|you asked me|you and i)\b[^.!?]{0,40}\b(yesterday|last (week|weekend|night"
     r"|month|year|summer|term|holidays?|christmas|birthday)|the other day|at the weekend|over the weekend|on (saturday|sunday"
     r"|monday|tuesday|wednesday|thursday|friday))\b"
-    # an outing shared, named ("Remember our trip to the aquarium?", "like on our day at the beach")
+    # an outing shared, named ("Remember our trip to the aquarium?", "like on our day at the beach"); not the lesson's own
+    # walk or trip along the numbers ("Just like our walk along the number line"), nor a game's time ("our party time")
     r"|\b(remember|like|just like|same as|as (on|at|in))\b[^.!?]{0,12}\bour (\w+ )?(trip|visit|day out|day at|holiday|outing|picnic"
-    r"|party|walk|sleepover|camping)\b", re.I)
+    r"|party|walk|sleepover|camping)\b(?! (time|game|dance|trick)\b)(?!( \w+){0,2} (the |our )?(number line|hundred square|numbers"
+    r"|tens|ones|sum|times tables?|columns?)\b)", re.I)
 _COUNT_WORDS = ("zero", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten")
 #: Three numbers or more counted down one by one ("Five, four, three...", "3... 2... 1"): a clock run against a
 #: child who is to answer, come back, look back or speak (``COUNTDOWN_AT``). At ``no_movement`` it starts a
