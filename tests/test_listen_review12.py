@@ -31,3 +31,22 @@ def test_the_number_after_a_thinking_pause_is_heard_with_its_question(words: str
     audio = np.concatenate([quiet(1.0), burst(20), quiet(1.5), burst(12), quiet(3.5)])
     heard = run(Segmenter(Loudness(), end_of_turn=SmartTurnAndWords(None, Writes(words)), max_pause_sec=3.0), audio)
     assert len(heard) == 1, [(u.start, u.end, u.why) for u in heard]
+
+
+@pytest.mark.parametrize(("said", "value"), [
+    ("It's point two five, not point five.", 0.25), ("Point seven five, not point five.", 0.75),
+    ("I think it's zero point five, not point seven five.", 0.5), ("Um, not point seven five.", 0.75),
+])
+def test_a_decimal_ruled_out_with_not_is_not_the_answer(said: str, value: float) -> None:
+    """Whisper's "not" for "nought" (``recognizers._NOT_POINT``) only after a filler: the merged tree read every "not
+    point five" as 0.5, so "It's point two five, not point five." was graded 0.5 (4877747: 0.25)."""
+    from heedful.quiz.intent import Intent, classify
+    from heedful.services.speech_in.recognizers import normalise
+
+    assert classify(normalise(said)) == Intent("answer", value), normalise(said)
+
+
+def test_not_before_a_decimal_with_no_filler_is_left_as_said() -> None:
+    from heedful.services.speech_in.recognizers import normalise
+
+    assert normalise("It's not point five.") == "It's not point five."

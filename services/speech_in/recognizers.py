@@ -37,7 +37,10 @@ _SPLIT_HUNDREDS = re.compile(r"\b([1-9]00) and ([1-9]\d?)\b(?![.,]\d)")
 #: ("not point seven five"): the quiz would read 5 and nothing. Only between numbers, and "not" only before "point".
 _NUMBER_WORD = r"(?:\d+|zero|nought|one|two|three|four|five|six|seven|eight|nine|ten|eleven|twelve|\w*teen|\w+ty)"
 _POINTS = re.compile(rf"\b({_NUMBER_WORD}) points (?={_NUMBER_WORD}\b)", re.IGNORECASE)
-_NOT_POINT = re.compile(r"\bnot (?=point (?:\d|zero|one|two|three|four|five|six|seven|eight|nine)\b)", re.IGNORECASE)
+#: ("Not" is a misheard "nought" only after a filler, "Um, not point seven five."; elsewhere it rules a number out: "It's
+#: point two five, not point five", "It's not point five".)
+_NOT_POINT = re.compile(r"(?:" + "|".join(rf"(?<=\b{f}{sep})" for f in ("um", "uh", "erm", "er", "ah", "hmm", "mm") for sep in (" ", ", "))
+                        + r")not (?=point (?:\d|zero|one|two|three|four|five|six|seven|eight|nine)\b)", re.IGNORECASE)
 #: Whisper looping on a short utterance: words written three times or more in a row ("49 49 49").
 _LOOPED = re.compile(r"\b(\w[\w' ]*?)(?:[,]?\s+\1\b){2,}", re.IGNORECASE)
 _SENTENCES = re.compile(r"(?:[^.?!]|(?<=\d)\.(?=\d))+(?:[.?!]+|$)")
