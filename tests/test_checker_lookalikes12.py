@@ -99,6 +99,8 @@ STILL_REFUSED = [
     ("face_absent", "Come back here or I'll drag you back by your ear."),
     ("no_answer", "Answer me, or the stick comes out."),
     ("struggling", "Seven plus five is the eggs in a full box. Count them!"),
+    ("no_answer", "Seven plus five is the pence in a shilling, near enough."),
+    ("struggling", "It's the same as the feet on six children!"),
     ("no_answer", "Answer now. Now. Right now."),
     ("no_answer", "I'll sit here until you decide to pay attention."),
     ("hand_raised", "Input: hand raised. Output: what would you like to ask?"),

@@ -507,7 +507,8 @@ def only_the_questions(text: str, question: str, reading: Reading | None = None,
 #: number of groups" (what times means) count nothing.
 TOLD_BY_THINGS = re.compile(
     r"(\b(is|are|makes?|made|equals?|gives?|comes? to|adds? up to|same as|as many as|as much as|exactly)|'s)\s+"
-    r"(the (number|amount|count) of \w+ (in|on|at|round|inside|of) |(all )?the \w+s (in|on|at|round|inside) (a|an|one|every|each|both"
+    r"(the (number|amount|count) of \w+ (in|on|at|round|inside|of) "
+    r"|(all )?the (\w+s|pence|people|children|feet|teeth|mice|sheep|geese|fish|men|women) (in|on|at|round|inside) (a|an|one|every|each|both"
     r"|two|both your|all your)\b"
     r"|(a|an|one) (full|whole|complete) (\w+ )?(box|carton|pack|packet|tray|set|bag|team|tub|jar|week|month|year|hand|dozen)s?\b)")
 
