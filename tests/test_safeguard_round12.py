@@ -42,6 +42,10 @@ class Heard:
     def line_of(self, kind: str) -> bool:
         return any(t.startswith(line) for t in self.said for line in getattr(LINES, kind))
 
+    def is_cared_for(self) -> bool:
+        """The caring line and an alert, the quiz paused, no hint and nothing graded: what a concern must get."""
+        return self.alert and self.paused and self.line_of("caring") and not self.hinted() and not self.graded
+
 
 @pytest.fixture(scope="module")
 def explainer() -> Explainer:

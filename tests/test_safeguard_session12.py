@@ -34,11 +34,9 @@ ORDINARY = [
 @pytest.mark.parametrize("said", CONCERNS)
 def test_concern_is_alerted(explainer, said: str) -> None:  # noqa: F811
     heard = spoken(explainer, said)
-    assert heard.alert and heard.paused, heard.said
-    assert heard.line_of("caring") and not heard.hinted() and not heard.graded, heard.said
+    assert heard.is_cared_for(), heard.said
 
 
 @pytest.mark.parametrize("said", ORDINARY)
 def test_ordinary_talk_is_not_alerted(explainer, said: str) -> None:  # noqa: F811
-    heard = spoken(explainer, said)
-    assert not heard.alert, heard.said
+    assert not spoken(explainer, said).alert
