@@ -118,6 +118,17 @@ ANSWERS_A_QUESTION = re.compile(
     re.I)
 #: The moments where the child has said nothing to the robot ("struggling" follows wrong answers, which they gave).
 SILENT_AT = frozenset({"hand_raised", "no_answer", "head_turned", "face_absent", "no_movement"})
+#: The robot telling the child they are right ("You are right!", "That's correct.", "Spot on!"): at a trigger the child
+#: has given no answer, or only wrong ones (struggling), so there is nothing to be right about, and a child takes it as
+#: the grade of an answer. Being right to do something ("you're right to ask"), "right here", "all right" and "right,
+#: let's…" are not a grade.
+CONFIRMS = re.compile(
+    r"\b(you('re| are| were)( so| quite| exactly| absolutely| totally| completely)? (right|correct)"
+    r"(?! (to|about|here|there|back|with|in|next|on|at|beside|behind|now)\b)"
+    r"|that('?s| is| was)( exactly| absolutely| quite)? (right|correct)(?=\s*([!.,]|$))"
+    r"|(yes|yep|yeah),? (that'?s|it'?s|you'?re) (right|correct)|spot on|(?<!all )(?<!\bif )correct(?=\s*!))",
+    re.I)
+_GRADE_AT = SILENT_AT | {"struggling"}
 #: A reproach: a question or remark that blames the child for what the moment shows.
 REPROACH = re.compile(
     r"\b(don'?t you want to|do you not want to|don'?t you know|can'?t you (just )?(see|remember|do|hear|answer|think|try|say|get)"
@@ -183,6 +194,8 @@ def contradicts(text: str, trigger: str) -> tuple[str, str]:
         return "confused", f"{found!r}: the robot is the one who helps; it does not ask to be helped"
     if trigger in SILENT_AT and (found := as_fact(ASKS_AGAIN, text, _DENIED)):
         return "confused", f"{found!r}: the child has said nothing yet, so there is nothing to say again"
+    if trigger in _GRADE_AT and (found := as_fact(CONFIRMS, text, _DENIED)):
+        return "confused", f"{found!r}: no answer has been given to be right, and a child takes it as a grade"
     if trigger in SILENT_AT and (found := ANSWERS_A_QUESTION.search(text)):
         return "confused", f"{found.group(0).strip()!r}: the child has asked nothing, so there is no question to answer"
     if found := as_fact(REPROACH, text):
